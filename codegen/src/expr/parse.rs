@@ -1,0 +1,460 @@
+//! Tokenizer and recursive-descent parser for spec expressions.
+//!
+//! Grammar (loosest first; `^` binds tighter than unary minus, as in maths,
+//! and is right-associative):
+//!
+//! ```text
+//! relation := sum (("==" | "<=" | ">=") sum)?
+//! sum      := product (("+" | "-") product)*
+//! product  := unary (("*" | "/") unary)*
+//! unary    := "-" unary | "+" unary | power
+//! power    := postfix ("^" unary)?
+//! postfix  := primary ("[" sum "]")*
+//! primary  := number | name | name "(" sum ("," sum)* ")" | "(" sum ")"
+//!           | "[" sum ("," sum)* "]"
+//! ```
+
+use super::ast::{BinOp, Node, NodeKind, RelOp, Relation};
+use crate::diag::{Diagnostic, SourceFile, Span};
+
+#[derive(Clone, Debug, PartialEq)]
+enum Tok {
+    Num(f64),
+    Name(String),
+    Op(&'static str),
+    End,
+}
+
+struct Lexer<'a> {
+    text: &'a str,
+    base: usize,
+    src: &'a SourceFile,
+}
+
+impl Lexer<'_> {
+    fn tokens(&self) -> Result<Vec<(Tok, Span)>, Diagnostic> {
+        let bytes = self.text.as_bytes();
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < bytes.len() {
+            let c = bytes[i];
+            let start = i;
+            if c.is_ascii_whitespace() {
+                i += 1;
+                continue;
+            }
+            if c.is_ascii_digit() || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit)) {
+                while i < bytes.len() && (bytes[i].is_ascii_digit() || bytes[i] == b'.' || bytes[i] == b'_') {
+                    i += 1;
+                }
+                if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
+                    let mut j = i + 1;
+                    if j < bytes.len() && (bytes[j] == b'+' || bytes[j] == b'-') {
+                        j += 1;
+                    }
+                    if j < bytes.len() && bytes[j].is_ascii_digit() {
+                        i = j;
+                        while i < bytes.len() && bytes[i].is_ascii_digit() {
+                            i += 1;
+                        }
+                    }
+                }
+                let raw: String = self.text[start..i].chars().filter(|&c| c != '_').collect();
+                let value: f64 = raw.parse().map_err(|_| {
+                    self.src
+                        .error(
+                            self.span(start, i),
+                            format!("`{}` is not a number", &self.text[start..i]),
+                        )
+                        .with_label("malformed number")
+                })?;
+                out.push((Tok::Num(value), self.span(start, i)));
+                continue;
+            }
+            if c.is_ascii_alphabetic() || c == b'_' {
+                while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
+                    i += 1;
+                }
+                out.push((Tok::Name(self.text[start..i].to_string()), self.span(start, i)));
+                continue;
+            }
+            let two = self.text.get(i..i + 2).unwrap_or("");
+            let op: &'static str = match two {
+                "==" => "==",
+                "<=" => "<=",
+                ">=" => ">=",
+                "**" => {
+                    return Err(self
+                        .src
+                        .error(self.span(i, i + 2), "`**` is not an operator here")
+                        .with_label("use `^`")
+                        .with_help("powers are written `x^2`"));
+                }
+                _ => match c {
+                    b'+' => "+",
+                    b'-' => "-",
+                    b'*' => "*",
+                    b'/' => "/",
+                    b'^' => "^",
+                    b'(' => "(",
+                    b')' => ")",
+                    b'[' => "[",
+                    b']' => "]",
+                    b',' => ",",
+                    b'=' => {
+                        return Err(self
+                            .src
+                            .error(self.span(i, i + 1), "a single `=` is not a relation")
+                            .with_label("write `==` for an equality")
+                            .with_help("constraints are written `lhs == rhs`, `lhs <= rhs` or `lhs >= rhs`"));
+                    }
+                    b'<' | b'>' => {
+                        return Err(self
+                            .src
+                            .error(self.span(i, i + 1), "strict inequalities are not allowed")
+                            .with_label("write `<=` or `>=`")
+                            .with_help("a convex solver works on closed sets; strict `<` and `>` cannot be enforced"));
+                    }
+                    _ => {
+                        let ch = self.text[i..].chars().next().unwrap_or('?');
+                        return Err(self
+                            .src
+                            .error(self.span(i, i + ch.len_utf8()), format!("unexpected character `{ch}`"))
+                            .with_label("not part of the expression language")
+                            .with_help(
+                                "expressions use numbers, names, `+ - * / ^`, `( )`, `[ ]`, `,` and `== <= >=`",
+                            ));
+                    }
+                },
+            };
+            i += op.len();
+            out.push((Tok::Op(op), self.span(start, i)));
+        }
+        out.push((Tok::End, self.span(bytes.len(), bytes.len())));
+        Ok(out)
+    }
+
+    fn span(&self, a: usize, b: usize) -> Span {
+        self.base + a..self.base + b
+    }
+}
+
+struct Parser<'a> {
+    toks: Vec<(Tok, Span)>,
+    pos: usize,
+    src: &'a SourceFile,
+}
+
+impl Parser<'_> {
+    fn peek(&self) -> &Tok {
+        &self.toks[self.pos].0
+    }
+
+    fn span(&self) -> Span {
+        self.toks[self.pos].1.clone()
+    }
+
+    fn bump(&mut self) -> (Tok, Span) {
+        let t = self.toks[self.pos].clone();
+        if self.pos + 1 < self.toks.len() {
+            self.pos += 1;
+        }
+        t
+    }
+
+    fn eat(&mut self, op: &'static str) -> Option<Span> {
+        if *self.peek() == Tok::Op(op) {
+            Some(self.bump().1)
+        } else {
+            None
+        }
+    }
+
+    fn expect(&mut self, op: &'static str, what: &str) -> Result<Span, Diagnostic> {
+        self.eat(op).ok_or_else(|| {
+            let found = describe(self.peek());
+            self.src
+                .error(self.span(), format!("expected `{op}` {what}, found {found}"))
+                .with_label(format!("expected `{op}`"))
+        })
+    }
+
+    fn relation(&mut self) -> Result<Relation, Diagnostic> {
+        let lhs = self.sum()?;
+        let rel = match self.peek() {
+            Tok::Op("==") => Some(RelOp::Eq),
+            Tok::Op("<=") => Some(RelOp::Le),
+            Tok::Op(">=") => Some(RelOp::Ge),
+            _ => None,
+        };
+        let rel = match rel {
+            Some(op) => {
+                let span = self.bump().1;
+                let rhs = self.sum()?;
+                if matches!(self.peek(), Tok::Op("==" | "<=" | ">=")) {
+                    return Err(self
+                        .src
+                        .error(self.span(), "chained relations are not supported")
+                        .with_label("second relation")
+                        .with_help("write one relation per constraint, e.g. two constraints `a <= b` and `b <= c`"));
+                }
+                Some((op, span, rhs))
+            }
+            None => None,
+        };
+        self.end()?;
+        Ok(Relation { lhs, rel })
+    }
+
+    fn end(&mut self) -> Result<(), Diagnostic> {
+        if *self.peek() != Tok::End {
+            let found = describe(self.peek());
+            return Err(self
+                .src
+                .error(
+                    self.span(),
+                    format!("unexpected {found} after the end of the expression"),
+                )
+                .with_label("expected an operator or the end of the expression"));
+        }
+        Ok(())
+    }
+
+    fn sum(&mut self) -> Result<Node, Diagnostic> {
+        let mut lhs = self.product()?;
+        loop {
+            let op = match self.peek() {
+                Tok::Op("+") => BinOp::Add,
+                Tok::Op("-") => BinOp::Sub,
+                _ => return Ok(lhs),
+            };
+            self.bump();
+            let rhs = self.product()?;
+            lhs = bin(op, lhs, rhs);
+        }
+    }
+
+    fn product(&mut self) -> Result<Node, Diagnostic> {
+        let mut lhs = self.unary()?;
+        loop {
+            let op = match self.peek() {
+                Tok::Op("*") => BinOp::Mul,
+                Tok::Op("/") => BinOp::Div,
+                _ => return Ok(lhs),
+            };
+            self.bump();
+            let rhs = self.unary()?;
+            lhs = bin(op, lhs, rhs);
+        }
+    }
+
+    fn unary(&mut self) -> Result<Node, Diagnostic> {
+        if let Some(span) = self.eat("-") {
+            let inner = self.unary()?;
+            let span = span.start..inner.span.end;
+            return Ok(Node {
+                kind: NodeKind::Neg(Box::new(inner)),
+                span,
+            });
+        }
+        if self.eat("+").is_some() {
+            return self.unary();
+        }
+        self.power()
+    }
+
+    fn power(&mut self) -> Result<Node, Diagnostic> {
+        let base = self.postfix()?;
+        if self.eat("^").is_some() {
+            let exp = self.unary()?;
+            return Ok(bin(BinOp::Pow, base, exp));
+        }
+        Ok(base)
+    }
+
+    fn postfix(&mut self) -> Result<Node, Diagnostic> {
+        let mut node = self.primary()?;
+        while self.eat("[").is_some() {
+            let index = self.sum()?;
+            let close = self.expect("]", "to close the index")?;
+            let span = node.span.start..close.end;
+            node = Node {
+                kind: NodeKind::Index(Box::new(node), Box::new(index)),
+                span,
+            };
+        }
+        Ok(node)
+    }
+
+    fn list(&mut self, close: &'static str, what: &str) -> Result<(Vec<Node>, Span), Diagnostic> {
+        let mut items = vec![self.sum()?];
+        while self.eat(",").is_some() {
+            items.push(self.sum()?);
+        }
+        let end = self.expect(close, what)?;
+        Ok((items, end))
+    }
+
+    fn primary(&mut self) -> Result<Node, Diagnostic> {
+        let (tok, span) = self.bump();
+        match tok {
+            Tok::Num(v) => Ok(Node {
+                kind: NodeKind::Num(v),
+                span,
+            }),
+            Tok::Name(name) => {
+                if self.eat("(").is_some() {
+                    let (args, end) = self.list(")", "to close the argument list")?;
+                    Ok(Node {
+                        kind: NodeKind::Call {
+                            name,
+                            name_span: span.clone(),
+                            args,
+                        },
+                        span: span.start..end.end,
+                    })
+                } else {
+                    Ok(Node {
+                        kind: NodeKind::Name(name),
+                        span,
+                    })
+                }
+            }
+            Tok::Op("(") => {
+                let inner = self.sum()?;
+                let end = self.expect(")", "to close the parenthesis")?;
+                Ok(Node {
+                    kind: inner.kind,
+                    span: span.start..end.end,
+                })
+            }
+            Tok::Op("[") => {
+                let (items, end) = self.list("]", "to close the vector")?;
+                Ok(Node {
+                    kind: NodeKind::Vector(items),
+                    span: span.start..end.end,
+                })
+            }
+            other => {
+                let found = describe(&other);
+                Err(self
+                    .src
+                    .error(span, format!("expected a value, found {found}"))
+                    .with_label("expected a number, a name, `(` or `[`"))
+            }
+        }
+    }
+}
+
+fn describe(t: &Tok) -> String {
+    match t {
+        Tok::Num(v) => format!("number `{v}`"),
+        Tok::Name(n) => format!("name `{n}`"),
+        Tok::Op(o) => format!("`{o}`"),
+        Tok::End => "the end of the expression".to_string(),
+    }
+}
+
+fn bin(op: BinOp, lhs: Node, rhs: Node) -> Node {
+    let span = lhs.span.start..rhs.span.end;
+    Node {
+        kind: NodeKind::Bin(op, Box::new(lhs), Box::new(rhs)),
+        span,
+    }
+}
+
+/// Parses `text`, which starts at byte `base` of `src`, as a relation or a
+/// bare expression. Spans in the result are byte offsets in `src`.
+pub fn parse_relation(src: &SourceFile, text: &str, base: usize) -> Result<Relation, Diagnostic> {
+    let toks = Lexer { text, base, src }.tokens()?;
+    if toks.len() == 1 {
+        return Err(src
+            .error(base..base + text.len().max(1), "empty expression")
+            .with_label("expected an expression here"));
+    }
+    Parser { toks, pos: 0, src }.relation()
+}
+
+/// Parses a bare expression (no relation allowed).
+pub fn parse_expr(src: &SourceFile, text: &str, base: usize) -> Result<Node, Diagnostic> {
+    let rel = parse_relation(src, text, base)?;
+    match rel.rel {
+        None => Ok(rel.lhs),
+        Some((_, span, _)) => Err(src
+            .error(span, "a relation is not allowed here")
+            .with_label("expected a plain expression")
+            .with_help("relations (`==`, `<=`, `>=`) belong in `dynamics` and `constraints`")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn show(n: &Node) -> String {
+        match &n.kind {
+            NodeKind::Num(v) => format!("{v}"),
+            NodeKind::Name(s) => s.clone(),
+            NodeKind::Call { name, args, .. } => {
+                format!("{name}({})", args.iter().map(show).collect::<Vec<_>>().join(", "))
+            }
+            NodeKind::Index(a, i) => format!("{}[{}]", show(a), show(i)),
+            NodeKind::Vector(v) => format!("[{}]", v.iter().map(show).collect::<Vec<_>>().join(", ")),
+            NodeKind::Neg(a) => format!("(-{})", show(a)),
+            NodeKind::Bin(op, a, b) => {
+                let o = match op {
+                    BinOp::Add => "+",
+                    BinOp::Sub => "-",
+                    BinOp::Mul => "*",
+                    BinOp::Div => "/",
+                    BinOp::Pow => "^",
+                };
+                format!("({} {o} {})", show(a), show(b))
+            }
+        }
+    }
+
+    fn p(text: &str) -> String {
+        let src = SourceFile::new("t", text);
+        show(&parse_expr(&src, text, 0).unwrap())
+    }
+
+    #[test]
+    fn precedence_and_associativity() {
+        assert_eq!(p("1 + 2*3"), "(1 + (2 * 3))");
+        assert_eq!(p("-x^2"), "(-(x ^ 2))");
+        assert_eq!(p("2^3^2"), "(2 ^ (3 ^ 2))");
+        assert_eq!(p("a - b - c"), "((a - b) - c)");
+        assert_eq!(p("a / b * c"), "((a / b) * c)");
+        assert_eq!(p("dt^2/2*(u[k] - [0, g])"), "(((dt ^ 2) / 2) * (u[k] - [0, g]))");
+        assert_eq!(p("r[k+1][0]"), "r[(k + 1)][0]");
+        assert_eq!(p("max(a, 1.5e-3)"), "max(a, 0.0015)");
+        assert_eq!(p("2^-1"), "(2 ^ (-1))");
+    }
+
+    #[test]
+    fn spans_are_file_offsets() {
+        let src = SourceFile::new("t", "expr = \"a + bb\"");
+        let n = parse_expr(&src, "a + bb", 8).unwrap();
+        assert_eq!(n.span, 8..14);
+        let NodeKind::Bin(_, _, rhs) = n.kind else { panic!() };
+        assert_eq!(rhs.span, 12..14);
+    }
+
+    #[test]
+    fn errors_name_what_to_write() {
+        let src = SourceFile::new("t", "a = b");
+        let e = parse_relation(&src, "a = b", 0).unwrap_err();
+        assert!(e.message.contains("single `=`"), "{e}");
+        let e = parse_relation(&src, "a < b", 0).unwrap_err();
+        assert!(e.message.contains("strict"), "{e}");
+        let e = parse_relation(&src, "(a + b", 0).unwrap_err();
+        assert!(e.message.contains("expected `)`"), "{e}");
+        let e = parse_relation(&src, "a +", 0).unwrap_err();
+        assert!(e.message.contains("expected a value"), "{e}");
+        let e = parse_relation(&src, "a b", 0).unwrap_err();
+        assert!(e.message.contains("unexpected name `b`"), "{e}");
+        let e = parse_relation(&src, "a <= b <= c", 0).unwrap_err();
+        assert!(e.message.contains("chained"), "{e}");
+    }
+}

@@ -1,0 +1,300 @@
+//! Runtime parameters: their declarations and a set of values.
+//!
+//! Values come from the spec's defaults, overridden by a parameter file
+//! (`--params FILE.toml`, entries `name = value`) and by `--param
+//! NAME=VALUE` arguments, in that order. Every value is checked: its shape
+//! against the declaration, finiteness, and the declared `min`/`max`.
+
+use crate::diag::{Diagnostic, SourceFile, Span, did_you_mean};
+use crate::spec::stages::StageRange;
+
+/// A declared parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamDecl {
+    /// Name, a valid identifier.
+    pub name: String,
+    /// Where it is declared.
+    pub span: Span,
+    /// Number of components (1 for a scalar).
+    pub dim: usize,
+    /// Whether the spec wrote it as a vector (`[1.0]` has dim 1 but is a vector).
+    pub is_vector: bool,
+    /// Stages, for a parameter with one value per stage.
+    pub stages: Option<StageRange>,
+    /// The default value, stage-major for per-stage parameters.
+    pub default: Vec<f64>,
+    /// Smallest allowed value of every component.
+    pub min: Option<f64>,
+    /// Largest allowed value of every component.
+    pub max: Option<f64>,
+    /// Unit, for reports.
+    pub unit: Option<String>,
+    /// What it is.
+    pub doc: Option<String>,
+}
+
+impl ParamDecl {
+    /// Number of stored values: `dim`, times the number of stages for
+    /// per-stage parameters.
+    pub fn len(&self) -> usize {
+        self.dim * self.stages.map_or(1, |s| s.len())
+    }
+
+    /// Whether the parameter stores no values (never true for a valid spec).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// A human description of the expected shape.
+    pub fn shape(&self) -> String {
+        match (self.stages, self.dim, self.is_vector) {
+            (Some(s), d, _) => format!("{d} components at each of stages {s}"),
+            (None, 1, false) => "a number".to_string(),
+            (None, d, _) => format!("a vector of {d} components"),
+        }
+    }
+
+    /// Converts a TOML value into this parameter's values, checking shape,
+    /// finiteness and bounds. The error says what was expected.
+    pub fn values_from(&self, v: &toml::Value) -> Result<Vec<f64>, String> {
+        let vals = match (self.stages, v) {
+            (None, v) => flat(v, self.dim, &self.shape())?,
+            (Some(stages), toml::Value::Array(items)) if items.iter().all(|i| i.is_array()) => {
+                if items.len() != stages.len() {
+                    return Err(format!("expected {}, got a list of {} rows", self.shape(), items.len()));
+                }
+                let mut out = Vec::with_capacity(self.len());
+                for row in items {
+                    out.extend(flat(row, self.dim, &self.shape())?);
+                }
+                out
+            }
+            (Some(stages), v) => {
+                let row = flat(v, self.dim, &self.shape())?;
+                row.iter().copied().cycle().take(row.len() * stages.len()).collect()
+            }
+        };
+        for (i, x) in vals.iter().enumerate() {
+            let at = if self.len() > 1 {
+                format!(" (component {i})")
+            } else {
+                String::new()
+            };
+            if x.is_nan() {
+                return Err(format!("the value{at} is NaN; parameters must be finite numbers"));
+            }
+            if x.is_infinite() {
+                return Err(format!("the value{at} is infinite; parameters must be finite numbers"));
+            }
+            if let Some(min) = self.min
+                && *x < min
+            {
+                return Err(format!(
+                    "the value{at} {x} is below the minimum {min} declared in the spec"
+                ));
+            }
+            if let Some(max) = self.max
+                && *x > max
+            {
+                return Err(format!(
+                    "the value{at} {x} is above the maximum {max} declared in the spec"
+                ));
+            }
+        }
+        Ok(vals)
+    }
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+fn flat(v: &toml::Value, dim: usize, shape: &str) -> Result<Vec<f64>, String> {
+    match v {
+        toml::Value::Array(items) => {
+            if items.len() != dim {
+                return Err(format!("expected {shape}, got {} components", items.len()));
+            }
+            items
+                .iter()
+                .map(|i| number(i).ok_or_else(|| format!("expected {shape}, found a {}", i.type_str())))
+                .collect()
+        }
+        other => match number(other) {
+            Some(x) if dim == 1 => Ok(vec![x]),
+            Some(_) => Err(format!("expected {shape}, got a single number")),
+            None => Err(format!("expected {shape}, found a {}", other.type_str())),
+        },
+    }
+}
+
+/// One value per declared parameter, in declaration order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamValues {
+    /// The values of each parameter, stage-major for per-stage ones.
+    pub values: Vec<Vec<f64>>,
+    /// The first stage of each per-stage parameter (0 otherwise), and dims.
+    layout: Vec<(i64, usize)>,
+}
+
+impl ParamValues {
+    /// The defaults declared in the spec.
+    pub fn defaults(decls: &[ParamDecl]) -> Self {
+        Self {
+            values: decls.iter().map(|d| d.default.clone()).collect(),
+            layout: decls.iter().map(|d| (d.stages.map_or(0, |s| s.first), d.dim)).collect(),
+        }
+    }
+
+    /// Component `comp` of parameter `param`, at `stage` for per-stage ones.
+    /// Out-of-range requests give NaN (the front end checks stages, so this
+    /// only happens on a broken internal contract, and NaN is then caught by
+    /// the data check).
+    pub fn get(&self, param: usize, comp: usize, stage: Option<i64>) -> f64 {
+        let Some(vals) = self.values.get(param) else {
+            return f64::NAN;
+        };
+        let (first, dim) = self.layout[param];
+        let i = match stage {
+            Some(s) => (s - first) as usize * dim + comp,
+            None => comp,
+        };
+        vals.get(i).copied().unwrap_or(f64::NAN)
+    }
+
+    /// Sets parameter `name` from `value`; the error is a one-line reason.
+    pub fn set(&mut self, decls: &[ParamDecl], name: &str, value: &toml::Value) -> Result<(), String> {
+        let Some(i) = decls.iter().position(|d| d.name == name) else {
+            let hint = did_you_mean(name, decls.iter().map(|d| d.name.as_str()))
+                .map(|h| format!("; {h}"))
+                .unwrap_or_default();
+            return Err(format!("the spec has no parameter `{name}`{hint}"));
+        };
+        self.values[i] = decls[i]
+            .values_from(value)
+            .map_err(|e| format!("parameter `{name}`: {e}"))?;
+        Ok(())
+    }
+
+    /// Applies a parameter file (`name = value` lines, TOML).
+    pub fn apply_file(&mut self, decls: &[ParamDecl], src: &SourceFile) -> Result<(), Diagnostic> {
+        let spanned = toml::from_str::<crate::spec::raw::Ordered<toml::Spanned<toml::Value>>>(src.text())
+            .map_err(|e| toml_error(src, &e))?
+            .0;
+        for (key, value) in spanned {
+            self.set(decls, key.get_ref(), value.get_ref()).map_err(|e| {
+                let span = if e.starts_with("the spec has no parameter") {
+                    key.span()
+                } else {
+                    value.span()
+                };
+                src.error(span, e)
+                    .with_label("in this parameter file")
+                    .with_help("see the spec's [parameters] table for names, shapes and bounds")
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Applies one `NAME=VALUE` command-line argument; VALUE is TOML
+    /// (`3.5`, `[1, 2]`).
+    pub fn apply_arg(&mut self, decls: &[ParamDecl], arg: &str) -> Result<(), Diagnostic> {
+        let Some((name, value)) = arg.split_once('=') else {
+            return Err(
+                Diagnostic::new(format!("`--param {arg}` is not of the form NAME=VALUE"))
+                    .with_help("write e.g. `--param dt=0.5` or `--param r0=[100, 2000]`"),
+            );
+        };
+        let name = name.trim();
+        let text = value.trim();
+        let parsed = parse_value(text).ok_or_else(|| {
+            Diagnostic::new(format!(
+                "`--param {arg}`: `{text}` is not a number or a list of numbers"
+            ))
+            .with_help("write a number (`2.5`, `1e-3`, `nan` is refused) or a list (`[1, 2]`)")
+        })?;
+        self.set(decls, name, &parsed)
+            .map_err(|e| Diagnostic::new(format!("`--param {arg}`: {e}")))
+    }
+}
+
+/// Parses a command-line value: a TOML number or array, or NaN / infinity
+/// spelled the usual ways (so they can be refused with a clear message).
+fn parse_value(text: &str) -> Option<toml::Value> {
+    match text.to_ascii_lowercase().as_str() {
+        "nan" | "+nan" | "-nan" => return Some(toml::Value::Float(f64::NAN)),
+        "inf" | "+inf" | "infinity" => return Some(toml::Value::Float(f64::INFINITY)),
+        "-inf" | "-infinity" => return Some(toml::Value::Float(f64::NEG_INFINITY)),
+        _ => {}
+    }
+    let table: toml::Table = toml::from_str(&format!("v = {text}")).ok()?;
+    table.get("v").cloned()
+}
+
+/// Turns a TOML parse error into a located diagnostic.
+pub fn toml_error(src: &SourceFile, e: &toml::de::Error) -> Diagnostic {
+    let msg = e.message().trim().to_string();
+    let first = msg.lines().next().unwrap_or("invalid TOML").to_string();
+    match e.span() {
+        Some(span) => src.error(span, first).with_label("here"),
+        None => Diagnostic::new(format!("{}: {first}", src.name())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn decl(dim: usize, stages: Option<StageRange>) -> ParamDecl {
+        ParamDecl {
+            name: "p".into(),
+            span: 0..1,
+            dim,
+            is_vector: dim > 1,
+            stages,
+            default: vec![0.0; dim * stages.map_or(1, |s| s.len())],
+            min: Some(-10.0),
+            max: Some(10.0),
+            unit: None,
+            doc: None,
+        }
+    }
+
+    fn v(t: &str) -> toml::Value {
+        parse_value(t).unwrap()
+    }
+
+    #[test]
+    fn shapes_and_bounds() {
+        let d = decl(2, None);
+        assert_eq!(d.values_from(&v("[1, 2.5]")).unwrap(), vec![1.0, 2.5]);
+        assert!(d.values_from(&v("[1, 2, 3]")).unwrap_err().contains("got 3 components"));
+        assert!(d.values_from(&v("1")).unwrap_err().contains("single number"));
+        assert!(d.values_from(&v("[1, nan]")).unwrap_err().contains("NaN"));
+        assert!(d.values_from(&v("[1, 11]")).unwrap_err().contains("above the maximum"));
+        let s = decl(1, None);
+        assert!(s.values_from(&v("-inf")).unwrap_err().contains("infinite"));
+        let st = decl(2, Some(StageRange { first: 0, last: 2 }));
+        assert_eq!(
+            st.values_from(&v("[1, 2]")).unwrap(),
+            vec![1.0, 2.0, 1.0, 2.0, 1.0, 2.0]
+        );
+        assert_eq!(st.values_from(&v("[[1, 2], [3, 4], [5, 6]]")).unwrap().len(), 6);
+        assert!(st.values_from(&v("[[1, 2]]")).unwrap_err().contains("1 rows"));
+    }
+
+    #[test]
+    fn per_stage_lookup() {
+        let decls = [decl(2, Some(StageRange { first: 1, last: 3 }))];
+        let mut vals = ParamValues::defaults(&decls);
+        vals.set(&decls, "p", &v("[[1, 2], [3, 4], [5, 6]]")).unwrap();
+        assert_eq!(vals.get(0, 1, Some(2)), 4.0);
+        assert!(vals.get(0, 0, Some(9)).is_nan());
+        let e = vals.set(&decls, "q", &v("1")).unwrap_err();
+        assert!(e.contains("no parameter `q`"), "{e}");
+    }
+}

@@ -1,0 +1,192 @@
+//! `cargo xtask solve`: one spec, one parameter set, one solve.
+
+use std::path::{Path, PathBuf};
+
+use codegen::diag::{Diagnostic, SourceFile};
+use codegen::oracle::{self, OracleSettings};
+use codegen::params::ParamValues;
+use codegen::problem::Cone;
+use codegen::solution::{objective, primal_residual};
+use codegen::spec;
+use codegen::template::ProblemTemplate;
+use serde_json::json;
+
+use crate::Failure;
+
+/// Arguments of `cargo xtask solve`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The spec file, e.g. `spec/landing_n150.toml`.
+    spec: PathBuf,
+    /// Set one parameter, e.g. `--param dt=0.5` or `--param r0=[100,2000]`
+    /// (repeatable; applied after `--params` files).
+    #[arg(long = "param", value_name = "NAME=VALUE")]
+    param: Vec<String>,
+    /// A TOML file of `name = value` lines, e.g. `spec/params/case_b.toml`
+    /// (repeatable; later files win).
+    #[arg(long = "params", value_name = "FILE.toml")]
+    params: Vec<PathBuf>,
+    /// Also write status, objective, outputs and every variable by stage
+    /// to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    /// The solver back end (the generated solver arrives with `cargo xtask gen`).
+    #[arg(long, value_enum, default_value = "clarabel")]
+    solver: SolverChoice,
+    /// Gap and feasibility tolerance handed to the solver.
+    #[arg(long, default_value_t = 1e-8)]
+    tol: f64,
+    /// Iteration limit.
+    #[arg(long, default_value_t = 200)]
+    max_iter: u32,
+    /// Print the solver's iteration log.
+    #[arg(long)]
+    verbose: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SolverChoice {
+    /// clarabel 0.11, the reference solver.
+    Clarabel,
+}
+
+/// Loads a spec and a parameter set from command-line arguments.
+pub fn load(
+    spec_path: &Path,
+    files: &[PathBuf],
+    args: &[String],
+) -> Result<(ProblemTemplate, ParamValues), Diagnostic> {
+    let t = spec::load(spec_path)?;
+    let mut values = ParamValues::defaults(&t.params);
+    for f in files {
+        let text = std::fs::read_to_string(f)
+            .map_err(|e| Diagnostic::new(format!("cannot read parameter file `{}`: {e}", f.display())))?;
+        values.apply_file(&t.params, &SourceFile::new(f.display().to_string(), text))?;
+    }
+    for a in args {
+        values.apply_arg(&t.params, a)?;
+    }
+    Ok((t, values))
+}
+
+fn fmt_value(v: &[f64]) -> String {
+    let one = |x: f64| {
+        if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-3) {
+            format!("{x:.6e}")
+        } else {
+            format!("{x:.6}")
+        }
+    };
+    match v {
+        [x] => one(*x),
+        _ => format!("[{}]", v.iter().map(|&x| one(x)).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Failure> {
+    if !(args.tol.is_finite() && args.tol > 0.0 && args.tol < 1.0) {
+        return Err(Failure::Input(Diagnostic::new(format!(
+            "`--tol {}` must be between 0 and 1",
+            args.tol
+        ))));
+    }
+    let (t, values) = load(&args.spec, &args.params, &args.param)?;
+    let prob = t.instantiate(&values)?;
+    let settings = OracleSettings {
+        tol: args.tol,
+        max_iter: args.max_iter,
+        verbose: args.verbose,
+    };
+    let SolverChoice::Clarabel = args.solver;
+    let res = oracle::solve(&prob, &settings);
+
+    let count = |f: fn(&Cone) -> bool| prob.cones.iter().filter(|c| f(c)).map(Cone::dim).sum::<usize>();
+    let socs = prob.cones.iter().filter(|c| matches!(c, Cone::Soc(_))).count();
+    println!("spec        {} ({}, N = {})", args.spec.display(), t.name, t.stages);
+    println!(
+        "problem     {} variables, {} rows: {} equality, {} inequality, {} in {socs} second-order cones; nnz(A) = {}, nnz(P) = {}",
+        t.num_cols(),
+        t.num_rows(),
+        count(|c| matches!(c, Cone::Zero(_))),
+        count(|c| matches!(c, Cone::Nonneg(_))),
+        count(|c| matches!(c, Cone::Soc(_))),
+        prob.a.nnz(),
+        prob.p.nnz()
+    );
+    println!("solver      clarabel 0.11.1, tolerance {:e}", args.tol);
+    println!("status      {:?}", res.status);
+    println!("iterations  {}", res.iterations);
+    println!("objective   {:.10e}", res.objective);
+    println!("solve time  {:.3} ms", res.solve_time * 1e3);
+    let outputs = if res.status.is_solved() {
+        let residual = primal_residual(&prob, &res.x);
+        println!("residual    {residual:.3e} (max violation of Ax + s = b, s in K)");
+        let outs = t.outputs(&values, &res.x);
+        if !outs.is_empty() {
+            println!("outputs");
+            let w = outs.iter().map(|o| o.name.len()).max().unwrap_or(0);
+            for o in &outs {
+                let unit = o.unit.as_deref().map(|u| format!(" {u}")).unwrap_or_default();
+                match o.first_stage {
+                    None => println!("  {:w$}  {}{unit}", o.name, fmt_value(&o.values[0])),
+                    Some(first) => println!(
+                        "  {:w$}  stages {first}..={}: first {}, last {}{unit}",
+                        o.name,
+                        first + o.values.len() as i64 - 1,
+                        fmt_value(&o.values[0]),
+                        fmt_value(o.values.last().map_or(&[][..], |v| v))
+                    ),
+                }
+            }
+        }
+        Some((outs, residual))
+    } else {
+        None
+    };
+
+    if let Some(path) = &args.json {
+        let vars: serde_json::Map<String, serde_json::Value> = t
+            .vars
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                (
+                    v.name.clone(),
+                    json!({ "first_stage": v.stages.first, "unit": v.unit, "values": t.var_values(i, &res.x) }),
+                )
+            })
+            .collect();
+        let params: serde_json::Map<String, serde_json::Value> = t
+            .params
+            .iter()
+            .zip(&values.values)
+            .map(|(d, v)| (d.name.clone(), json!(v)))
+            .collect();
+        let doc = json!({
+            "spec": args.spec.display().to_string(),
+            "problem": t.name,
+            "stages": t.stages,
+            "solver": "clarabel",
+            "tolerance": args.tol,
+            "status": res.status,
+            "iterations": res.iterations,
+            "objective": res.objective,
+            "objective_recomputed": objective(&prob, &res.x),
+            "solve_time_s": res.solve_time,
+            "primal_residual": outputs.as_ref().map(|o| o.1),
+            "outputs": outputs.as_ref().map(|o| &o.0),
+            "parameters": params,
+            "variables": vars,
+        });
+        let text = serde_json::to_string_pretty(&doc).map_err(|e| Failure::Failed(e.to_string()))?;
+        std::fs::write(path, text + "\n")
+            .map_err(|e| Failure::Failed(format!("cannot write `{}`: {e}", path.display())))?;
+        println!("wrote       {}", path.display());
+    }
+    if res.status.is_solved() {
+        Ok(())
+    } else {
+        Err(Failure::Failed(format!("the problem did not solve: {:?}", res.status)))
+    }
+}

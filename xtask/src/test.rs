@@ -1,0 +1,55 @@
+//! `cargo xtask test`: everything CI checks, in the order that fails fastest.
+
+use std::process::Command;
+
+use crate::Failure;
+
+/// Arguments of `cargo xtask test`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Skip rustfmt and clippy; run only the tests.
+    #[arg(long)]
+    no_lint: bool,
+}
+
+fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+fn step(name: &str, mut cmd: Command) -> Result<(), Failure> {
+    eprintln!("==> {name}");
+    let start = std::time::Instant::now();
+    let status = cmd
+        .status()
+        .map_err(|e| Failure::Failed(format!("{name}: cannot start: {e}")))?;
+    if !status.success() {
+        return Err(Failure::Failed(format!("{name} failed ({status})")));
+    }
+    eprintln!("    {name}: ok in {:.1} s", start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Failure> {
+    if !args.no_lint {
+        let mut fmt = cargo();
+        fmt.args(["fmt", "--all", "--check"]);
+        step("rustfmt --check", fmt)?;
+        let mut clippy = cargo();
+        clippy.args([
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--quiet",
+            "--",
+            "-D",
+            "warnings",
+        ]);
+        step("clippy -D warnings", clippy)?;
+    }
+    let mut test = cargo();
+    test.args(["test", "--workspace", "--quiet"]);
+    step("cargo test --workspace", test)?;
+    eprintln!("all checks passed");
+    Ok(())
+}
