@@ -56,7 +56,12 @@ impl Solved {
 
     /// The value of parameter `name` (all components).
     pub fn param(&self, name: &str) -> Vec<f64> {
-        let i = self.t.params.iter().position(|p| p.name == name).unwrap_or_else(|| panic!("no parameter `{name}`"));
+        let i = self
+            .t
+            .params
+            .iter()
+            .position(|p| p.name == name)
+            .unwrap_or_else(|| panic!("no parameter `{name}`"));
         self.values.values[i].clone()
     }
 }

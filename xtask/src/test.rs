@@ -29,9 +29,33 @@ fn step(name: &str, mut cmd: Command) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Installs a rustup component when its cargo subcommand is missing.
+fn ensure_component(subcommand: &str, component: &str) -> Result<(), Failure> {
+    let present = cargo()
+        .args([subcommand, "--version"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if present {
+        return Ok(());
+    }
+    eprintln!("==> installing {component} (cargo {subcommand} is missing)");
+    let status = Command::new("rustup")
+        .args(["component", "add", component])
+        .status()
+        .map_err(|e| Failure::Failed(format!("cargo {subcommand} is missing and rustup cannot run: {e}")))?;
+    if !status.success() {
+        return Err(Failure::Failed(format!(
+            "cargo {subcommand} is missing; `rustup component add {component}` failed"
+        )));
+    }
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
     if !args.no_lint {
+        ensure_component("fmt", "rustfmt")?;
+        ensure_component("clippy", "clippy")?;
         let mut fmt = cargo();
         fmt.args(["fmt", "--all", "--check"]);
         step("rustfmt --check", fmt)?;

@@ -139,11 +139,21 @@ impl Lexer<'_> {
     }
 }
 
+/// The deepest expression tree accepted: far beyond any real constraint,
+/// and shallow enough that the recursive passes over it (lowering,
+/// linearisation, evaluation) cannot overflow the stack.
+const MAX_DEPTH: usize = 200;
+
 struct Parser<'a> {
     toks: Vec<(Tok, Span)>,
     pos: usize,
     src: &'a SourceFile,
+    /// Current recursion depth of `unary`, through which every nesting goes.
+    nesting: usize,
 }
+
+/// A parsed node and the height of its tree.
+type Parsed = (Node, usize);
 
 impl Parser<'_> {
     fn peek(&self) -> &Tok {
@@ -179,8 +189,30 @@ impl Parser<'_> {
         })
     }
 
+    /// Refuses a tree taller than [`MAX_DEPTH`], pointing at `span`.
+    fn check_depth(&self, height: usize, span: Span) -> Result<usize, Diagnostic> {
+        if height > MAX_DEPTH {
+            return Err(self
+                .src
+                .error(span, format!("expression nested too deeply (more than {MAX_DEPTH} levels)"))
+                .with_label("too deep")
+                .with_help("split it with [definitions], or write long sums with `sum(...)`"));
+        }
+        Ok(height)
+    }
+
+    fn node(&self, kind: NodeKind, span: Span, height: usize) -> Result<Parsed, Diagnostic> {
+        let height = self.check_depth(height, span.clone())?;
+        Ok((Node { kind, span }, height))
+    }
+
+    fn bin(&self, op: BinOp, (lhs, hl): Parsed, (rhs, hr): Parsed) -> Result<Parsed, Diagnostic> {
+        let span = lhs.span.start..rhs.span.end;
+        self.node(NodeKind::Bin(op, Box::new(lhs), Box::new(rhs)), span, hl.max(hr) + 1)
+    }
+
     fn relation(&mut self) -> Result<Relation, Diagnostic> {
-        let lhs = self.sum()?;
+        let (lhs, _) = self.sum()?;
         let rel = match self.peek() {
             Tok::Op("==") => Some(RelOp::Eq),
             Tok::Op("<=") => Some(RelOp::Le),
@@ -190,7 +222,7 @@ impl Parser<'_> {
         let rel = match rel {
             Some(op) => {
                 let span = self.bump().1;
-                let rhs = self.sum()?;
+                let (rhs, _) = self.sum()?;
                 if matches!(self.peek(), Tok::Op("==" | "<=" | ">=")) {
                     return Err(self
                         .src
@@ -220,7 +252,7 @@ impl Parser<'_> {
         Ok(())
     }
 
-    fn sum(&mut self) -> Result<Node, Diagnostic> {
+    fn sum(&mut self) -> Result<Parsed, Diagnostic> {
         let mut lhs = self.product()?;
         loop {
             let op = match self.peek() {
@@ -230,11 +262,11 @@ impl Parser<'_> {
             };
             self.bump();
             let rhs = self.product()?;
-            lhs = bin(op, lhs, rhs);
+            lhs = self.bin(op, lhs, rhs)?;
         }
     }
 
-    fn product(&mut self) -> Result<Node, Diagnostic> {
+    fn product(&mut self) -> Result<Parsed, Diagnostic> {
         let mut lhs = self.unary()?;
         loop {
             let op = match self.peek() {
@@ -244,18 +276,23 @@ impl Parser<'_> {
             };
             self.bump();
             let rhs = self.unary()?;
-            lhs = bin(op, lhs, rhs);
+            lhs = self.bin(op, lhs, rhs)?;
         }
     }
 
-    fn unary(&mut self) -> Result<Node, Diagnostic> {
+    fn unary(&mut self) -> Result<Parsed, Diagnostic> {
+        self.nesting += 1;
+        self.check_depth(self.nesting, self.span())?;
+        let out = self.unary_inner();
+        self.nesting -= 1;
+        out
+    }
+
+    fn unary_inner(&mut self) -> Result<Parsed, Diagnostic> {
         if let Some(span) = self.eat("-") {
-            let inner = self.unary()?;
+            let (inner, h) = self.unary()?;
             let span = span.start..inner.span.end;
-            return Ok(Node {
-                kind: NodeKind::Neg(Box::new(inner)),
-                span,
-            });
+            return self.node(NodeKind::Neg(Box::new(inner)), span, h + 1);
         }
         if self.eat("+").is_some() {
             return self.unary();
@@ -263,77 +300,81 @@ impl Parser<'_> {
         self.power()
     }
 
-    fn power(&mut self) -> Result<Node, Diagnostic> {
+    fn power(&mut self) -> Result<Parsed, Diagnostic> {
         let base = self.postfix()?;
         if self.eat("^").is_some() {
             let exp = self.unary()?;
-            return Ok(bin(BinOp::Pow, base, exp));
+            return self.bin(BinOp::Pow, base, exp);
         }
         Ok(base)
     }
 
-    fn postfix(&mut self) -> Result<Node, Diagnostic> {
-        let mut node = self.primary()?;
+    fn postfix(&mut self) -> Result<Parsed, Diagnostic> {
+        let (mut node, mut h) = self.primary()?;
         while self.eat("[").is_some() {
-            let index = self.sum()?;
+            let (index, hi) = self.sum()?;
             let close = self.expect("]", "to close the index")?;
             let span = node.span.start..close.end;
-            node = Node {
-                kind: NodeKind::Index(Box::new(node), Box::new(index)),
-                span,
-            };
+            (node, h) = self.node(NodeKind::Index(Box::new(node), Box::new(index)), span, h.max(hi) + 1)?;
         }
-        Ok(node)
+        Ok((node, h))
     }
 
-    fn list(&mut self, close: &'static str, what: &str) -> Result<(Vec<Node>, Span), Diagnostic> {
-        let mut items = vec![self.sum()?];
+    fn list(&mut self, close: &'static str, what: &str) -> Result<(Vec<Node>, usize, Span), Diagnostic> {
+        let (first, mut h) = self.sum()?;
+        let mut items = vec![first];
         while self.eat(",").is_some() {
-            items.push(self.sum()?);
+            let (item, hi) = self.sum()?;
+            items.push(item);
+            h = h.max(hi);
         }
         let end = self.expect(close, what)?;
-        Ok((items, end))
+        Ok((items, h, end))
     }
 
-    fn primary(&mut self) -> Result<Node, Diagnostic> {
+    fn primary(&mut self) -> Result<Parsed, Diagnostic> {
         let (tok, span) = self.bump();
         match tok {
-            Tok::Num(v) => Ok(Node {
-                kind: NodeKind::Num(v),
-                span,
-            }),
+            Tok::Num(v) => Ok((
+                Node {
+                    kind: NodeKind::Num(v),
+                    span,
+                },
+                1,
+            )),
             Tok::Name(name) => {
                 if self.eat("(").is_some() {
-                    let (args, end) = self.list(")", "to close the argument list")?;
-                    Ok(Node {
-                        kind: NodeKind::Call {
-                            name,
-                            name_span: span.clone(),
-                            args,
-                        },
-                        span: span.start..end.end,
-                    })
+                    let (args, h, end) = self.list(")", "to close the argument list")?;
+                    let kind = NodeKind::Call {
+                        name,
+                        name_span: span.clone(),
+                        args,
+                    };
+                    self.node(kind, span.start..end.end, h + 1)
                 } else {
-                    Ok(Node {
-                        kind: NodeKind::Name(name),
-                        span,
-                    })
+                    Ok((
+                        Node {
+                            kind: NodeKind::Name(name),
+                            span,
+                        },
+                        1,
+                    ))
                 }
             }
             Tok::Op("(") => {
-                let inner = self.sum()?;
+                let (inner, h) = self.sum()?;
                 let end = self.expect(")", "to close the parenthesis")?;
-                Ok(Node {
-                    kind: inner.kind,
-                    span: span.start..end.end,
-                })
+                Ok((
+                    Node {
+                        kind: inner.kind,
+                        span: span.start..end.end,
+                    },
+                    h,
+                ))
             }
             Tok::Op("[") => {
-                let (items, end) = self.list("]", "to close the vector")?;
-                Ok(Node {
-                    kind: NodeKind::Vector(items),
-                    span: span.start..end.end,
-                })
+                let (items, h, end) = self.list("]", "to close the vector")?;
+                self.node(NodeKind::Vector(items), span.start..end.end, h + 1)
             }
             other => {
                 let found = describe(&other);
@@ -355,14 +396,6 @@ fn describe(t: &Tok) -> String {
     }
 }
 
-fn bin(op: BinOp, lhs: Node, rhs: Node) -> Node {
-    let span = lhs.span.start..rhs.span.end;
-    Node {
-        kind: NodeKind::Bin(op, Box::new(lhs), Box::new(rhs)),
-        span,
-    }
-}
-
 /// Parses `text`, which starts at byte `base` of `src`, as a relation or a
 /// bare expression. Spans in the result are byte offsets in `src`.
 pub fn parse_relation(src: &SourceFile, text: &str, base: usize) -> Result<Relation, Diagnostic> {
@@ -372,7 +405,13 @@ pub fn parse_relation(src: &SourceFile, text: &str, base: usize) -> Result<Relat
             .error(base..base + text.len().max(1), "empty expression")
             .with_label("expected an expression here"));
     }
-    Parser { toks, pos: 0, src }.relation()
+    Parser {
+        toks,
+        pos: 0,
+        src,
+        nesting: 0,
+    }
+    .relation()
 }
 
 /// Parses a bare expression (no relation allowed).

@@ -170,7 +170,7 @@ impl Sym {
     /// Negation, folded for constants.
     pub fn negate(self) -> Self {
         match self.kind {
-            SymKind::Num(v) => Self::num(-v, self.span),
+            SymKind::Num(v) => Self::num(if v == 0.0 { 0.0 } else { -v }, self.span),
             SymKind::Neg(inner) => *inner,
             _ => {
                 let span = self.span.clone();
