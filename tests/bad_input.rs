@@ -171,7 +171,7 @@ fn the_base_specs_compile() {
 fn toml_syntax_error() {
     let text = hop(r#"name = "start""#, r#"name = "start"#);
     let e = compile_err(&text);
-    assert!(e.contains("bad.toml:50:"), "{e}");
+    assert_at(&e, &text, "\nexpr = \"r[0] == r0\"");
     snap!("unterminated string: name = \"start", e);
 }
 
@@ -234,6 +234,15 @@ fn wrong_toml_type() {
 }
 
 #[test]
+fn table_instead_of_array_of_tables() {
+    let text = hop("[[objective]]", "[objective]");
+    let e = compile_err(&text);
+    assert!(e.contains("double brackets"), "{e}");
+    assert!(e.contains("bad.toml:"), "{e}");
+    snap!("[objective] instead of [[objective]]", e);
+}
+
+#[test]
 fn problem_stages_out_of_range() {
     let e = hop_case("stages = 10", "stages = 0", "0\n");
     snap!("stages = 0", e);
@@ -278,6 +287,13 @@ fn definition_used_before_it_is_defined() {
 }
 
 #[test]
+fn definition_refers_to_itself() {
+    let e = hop_case(r#"acc = "[0, g]""#, r#"acc = "[0, g] + acc""#, "acc\"");
+    assert!(e.contains("refers to itself"), "{e}");
+    snap!("acc = \"[0, g] + acc\"", e);
+}
+
+#[test]
 fn unknown_function() {
     let e = hop_case("norm(u[k]) <= s[k]", "nrom(u[k]) <= s[k]", "nrom");
     assert!(e.contains("did you mean `norm`?"), "{e}");
@@ -286,7 +302,7 @@ fn unknown_function() {
 
 #[test]
 fn function_without_call() {
-    let e = hop_case("s[k] <= umax", "s[k] <= umax * exp", "exp");
+    let e = hop_case("s[k] <= umax", "s[k] <= umax * exp", "exp\"");
     assert!(e.contains("function"), "{e}");
     snap!("s[k] <= umax * exp", e);
 }
@@ -662,15 +678,22 @@ fn unclosed_parenthesis() {
 
 #[test]
 fn extra_closing_parenthesis() {
-    let e = hop_case("dt * (u[k] - acc)", "dt * (u[k] - acc))", "))");
-    let e2 = e.clone();
-    assert!(e2.contains("`)`"), "{e}");
+    let e = hop_case(
+        "dt * (u[k] - acc)",
+        "dt * (u[k] - acc))",
+        ")\"\n\n[[constraints]]\nname = \"start\"",
+    );
+    assert!(e.contains("`)`"), "{e}");
     snap!("dt * (u[k] - acc))", e);
 }
 
 #[test]
 fn unclosed_bracket() {
-    let e = hop_case("r[N] == [0, 0]", "r[N == [0, 0]", "== [0, 0]");
+    let e = hop_case(
+        "r[N] == [0, 0]",
+        "r[N == [0, 0]",
+        "== [0, 0]\"\n\n[[constraints]]\nname = \"thrust\"",
+    );
     snap!("r[N == [0, 0]", e);
 }
 
@@ -706,7 +729,11 @@ fn relation_in_definition() {
 
 #[test]
 fn empty_expression() {
-    let e = hop_case(r#"expr = "r[0] == r0""#, r#"expr = """#, "\"\"");
+    let e = hop_case(
+        r#"expr = "r[0] == r0""#,
+        r#"expr = """#,
+        "\"\n\n[[constraints]]\nname = \"rest\"",
+    );
     snap!("expr = \"\"", e);
 }
 
@@ -737,6 +764,12 @@ fn literal_string_and_multiline_spans() {
     assert_at(&compile_err(&text), &text, "umx");
     let text = hop(r#"expr = "s[k] <= umax""#, "expr = '''s[k] <= umx'''");
     assert_at(&compile_err(&text), &text, "umx");
+    // A line continuation and a unicode escape in a multi-line basic string.
+    let text = hop(
+        r#"expr = "s[k] <= umax""#,
+        "expr = \"\"\"\ns[k] \\\n    <= \\u0075max + umx\"\"\"",
+    );
+    assert_at(&compile_err(&text), &text, "umx");
 }
 
 #[test]
@@ -757,6 +790,20 @@ fn deep_nesting_is_an_error_not_a_crash() {
     let deep = format!("s[k] <= {}umax", "-".repeat(100_000));
     let e = compile_err(&hop("s[k] <= umax", &deep));
     assert!(e.contains("nested"), "{e}");
+}
+
+#[test]
+fn deep_but_allowed_nesting_compiles() {
+    // Just under the depth limit: accepted, and lowered without trouble.
+    let deep = format!("s[k] <= {}umax{}", "(-".repeat(95), ")".repeat(95));
+    let _ = from_text("bad.toml", &hop("s[k] <= umax", &deep)).unwrap_or_else(|d| panic!("{d}"));
+    let long = format!("s[k] <= umax{}", " + 0 * s[k]".repeat(190));
+    template(&hop("s[k] <= umax", &long));
+    let e = compile_err(&hop(
+        "s[k] <= umax",
+        &format!("s[k] <= umax{}", " + 0 * s[k]".repeat(250)),
+    ));
+    assert!(e.contains("nested too deeply") && e.contains("sum(...)"), "{e}");
 }
 
 #[test]
@@ -846,7 +893,7 @@ fn nan_bound() {
 
 #[test]
 fn variable_dim_zero() {
-    let e = hop_case("r = { dim = 2", "r = { dim = 0", "0, stages");
+    let e = hop_case("r = { dim = 2", "r = { dim = 0", "0, stages = \"all\" }\nv");
     snap!("r = { dim = 0, ... }", e);
 }
 
@@ -870,11 +917,9 @@ fn arg_err(arg: &str) -> String {
 #[track_caller]
 fn file_err(text: &str) -> String {
     let (t, mut v) = hop_values();
-    let e = v
-        .apply_file(&t.params, &SourceFile::new("params.toml", text))
+    v.apply_file(&t.params, &SourceFile::new("params.toml", text))
         .expect_err(text)
-        .to_string();
-    e
+        .to_string()
 }
 
 #[test]
@@ -1072,21 +1117,37 @@ fn coefficient_infinite_from_parameter() {
 
 #[test]
 fn coefficient_overflow_in_landing() {
-    // Tmin has no upper bound in the spec; at 1e308 N the lower thrust
-    // bound's coefficients overflow.
+    // Tmin has no upper bound in the spec: at 1e308 N on a 1 kg vehicle the
+    // lower thrust bound's coefficients overflow. The message names the
+    // constraint and points at the definition that overflows.
     let t = from_text("bad.toml", LANDING).unwrap();
     let mut v = ParamValues::defaults(&t.params);
-    v.apply_arg(&t.params, "Tmin=1e308").unwrap();
+    for arg in ["Tmin=1e308", "m0=1", "m_dry=1"] {
+        v.apply_arg(&t.params, arg).unwrap();
+    }
     let e = t.instantiate(&v).unwrap_err().to_string();
-    assert!(e.contains("infinite") && e.contains("thrust_lower"), "{e}");
-    assert_at(&e, LANDING, "2 * (sigma[k] - a_lo");
-    snap!("landing_n150 with Tmin = 1e308", e);
+    assert!(e.contains("infinite") && e.contains("`thrust_lower`"), "{e}");
+    assert_at(&e, LANDING, "Tmin * exp(-z0)");
+    snap!("landing_n150 with Tmin = 1e308, m0 = m_dry = 1", e);
 }
 
 #[test]
 fn coefficient_nan_folded_at_compile_time() {
-    let text = edit(LOG_SPEC, "x[k] <= ln(p)", "x[k] <= sqrt(-1)");
+    let text = edit(LOG_SPEC, "x[k] <= ln(p)", "x[k] <= 2 * sqrt(-1)");
     let e = compile_err(&text);
     assert_at(&e, &text, "sqrt(-1)");
-    snap!("x[k] <= sqrt(-1)", e);
+    assert!(e.contains("NaN"), "{e}");
+    snap!("x[k] <= 2 * sqrt(-1)", e);
+    for (bad, at) in [
+        ("1 / 0", "1 / 0"),
+        ("1e308 * 10", "1e308"),
+        ("ln(0)", "ln"),
+        ("0 * ln(-1)", "ln(-1)"),
+    ] {
+        let text = edit(LOG_SPEC, "x[k] <= ln(p)", &format!("x[k] <= p + {bad}"));
+        let e = compile_err(&text);
+        assert_at(&e, &text, at);
+    }
+    let text = edit(LOG_SPEC, "x[k] <= ln(p)", "x[k] <= 1e999");
+    assert_at(&compile_err(&text), &text, "1e999");
 }

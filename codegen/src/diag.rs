@@ -162,7 +162,9 @@ impl fmt::Display for Diagnostic {
             writeln!(f, "  = note: {label}")?;
         }
         if let Some(help) = &self.help {
-            writeln!(f, "  = help: {help}")?;
+            // Aligned under the gutter's `|`, as rustc does.
+            let pad = self.location.as_ref().map_or(1, |l| l.line.to_string().len());
+            writeln!(f, "{} = help: {help}", " ".repeat(pad))?;
         }
         Ok(())
     }
@@ -183,19 +185,31 @@ pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str
     best.map(|(_, c)| format!("did you mean `{c}`?"))
 }
 
+/// Edit distance counting an insertion, deletion, substitution or swap of
+/// two neighbouring characters as one edit (so `nrom` is one edit from
+/// `norm`).
 fn edit_distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.iter().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
+    // d[i][j]: distance between a[..i] and b[..j].
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
     }
-    prev[b.len()]
+    for (j, x) in d[0].iter_mut().enumerate() {
+        *x = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut best = (d[i - 1][j - 1] + cost).min(d[i - 1][j] + 1).min(d[i][j - 1] + 1);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                best = best.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = best;
+        }
+    }
+    d[a.len()][b.len()]
 }
 
 #[cfg(test)]
@@ -231,5 +245,9 @@ mod tests {
             Some("did you mean `Tmax`?")
         );
         assert_eq!(did_you_mean("zzzz", ["Tmax", "dt"]), None);
+        assert_eq!(
+            did_you_mean("nrom", ["norm", "ln"]).as_deref(),
+            Some("did you mean `norm`?")
+        );
     }
 }

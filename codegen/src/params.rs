@@ -48,10 +48,51 @@ impl ParamDecl {
     /// A human description of the expected shape.
     pub fn shape(&self) -> String {
         match (self.stages, self.dim, self.is_vector) {
-            (Some(s), d, _) => format!("{d} components at each of stages {s}"),
+            (Some(s), d, _) => format!("{d} component{} at each of stages {s}", plural(d)),
             (None, 1, false) => "a number".to_string(),
-            (None, d, _) => format!("a vector of {d} components"),
+            (None, d, _) => format!("a vector of {d} component{}", plural(d)),
         }
+    }
+
+    /// The declared range, e.g. `between 0 and 10`, `at least 0`.
+    pub fn range(&self) -> Option<String> {
+        match (self.min, self.max) {
+            (Some(lo), Some(hi)) => Some(format!("between {lo} and {hi}")),
+            (Some(lo), None) => Some(format!("at least {lo}")),
+            (None, Some(hi)) => Some(format!("at most {hi}")),
+            (None, None) => None,
+        }
+    }
+
+    /// The default in TOML syntax (one stage's row for per-stage
+    /// parameters), as an example value for messages.
+    pub fn example(&self) -> String {
+        let row = &self.default[..self.dim.min(self.default.len())];
+        match row {
+            [x] if !self.is_vector => format!("{x:?}"),
+            _ => format!(
+                "[{}]",
+                row.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", ")
+            ),
+        }
+    }
+
+    /// What to write instead of a refused value: shape, range and an
+    /// example, `sep` joining name and value (`=` or ` = `).
+    pub fn hint(&self, prefix: &str, sep: &str) -> String {
+        let rows = if self.stages.is_some() {
+            " (one row for all stages, or a list of one row per stage)"
+        } else {
+            ""
+        };
+        let range = self.range().map(|r| format!(" ({r})")).unwrap_or_default();
+        format!(
+            "`{}` takes {}{range}{rows}, e.g. `{prefix}{}{sep}{}`",
+            self.name,
+            self.shape(),
+            self.name,
+            self.example()
+        )
     }
 
     /// Converts a TOML value into this parameter's values, checking shape,
@@ -105,6 +146,10 @@ impl ParamDecl {
     }
 }
 
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
 fn number(v: &toml::Value) -> Option<f64> {
     match v {
         toml::Value::Float(f) => Some(*f),
@@ -117,17 +162,21 @@ fn flat(v: &toml::Value, dim: usize, shape: &str) -> Result<Vec<f64>, String> {
     match v {
         toml::Value::Array(items) => {
             if items.len() != dim {
-                return Err(format!("expected {shape}, got {} components", items.len()));
+                return Err(format!(
+                    "expected {shape}, got {} component{}",
+                    items.len(),
+                    plural(items.len())
+                ));
             }
             items
                 .iter()
-                .map(|i| number(i).ok_or_else(|| format!("expected {shape}, found a {}", i.type_str())))
+                .map(|i| number(i).ok_or_else(|| format!("expected {shape}, found {}", a_type(i))))
                 .collect()
         }
         other => match number(other) {
             Some(x) if dim == 1 => Ok(vec![x]),
             Some(_) => Err(format!("expected {shape}, got a single number")),
-            None => Err(format!("expected {shape}, found a {}", other.type_str())),
+            None => Err(format!("expected {shape}, found {}", a_type(other))),
         },
     }
 }
@@ -160,20 +209,29 @@ impl ParamValues {
         };
         let (first, dim) = self.layout[param];
         let i = match stage {
-            Some(s) => (s - first) as usize * dim + comp,
+            Some(s) => match usize::try_from(s.saturating_sub(first)) {
+                Ok(i) => i.saturating_mul(dim).saturating_add(comp),
+                Err(_) => return f64::NAN,
+            },
             None => comp,
         };
         vals.get(i).copied().unwrap_or(f64::NAN)
     }
 
+    /// The index of parameter `name`, or a one-line reason and a hint.
+    fn find(decls: &[ParamDecl], name: &str) -> Result<usize, (String, String)> {
+        decls.iter().position(|d| d.name == name).ok_or_else(|| {
+            let help = did_you_mean(name, decls.iter().map(|d| d.name.as_str())).unwrap_or_else(|| {
+                let names: Vec<String> = decls.iter().map(|d| format!("`{}`", d.name)).collect();
+                format!("the spec's parameters are {}", names.join(", "))
+            });
+            (format!("the spec has no parameter `{name}`"), help)
+        })
+    }
+
     /// Sets parameter `name` from `value`; the error is a one-line reason.
     pub fn set(&mut self, decls: &[ParamDecl], name: &str, value: &toml::Value) -> Result<(), String> {
-        let Some(i) = decls.iter().position(|d| d.name == name) else {
-            let hint = did_you_mean(name, decls.iter().map(|d| d.name.as_str()))
-                .map(|h| format!("; {h}"))
-                .unwrap_or_default();
-            return Err(format!("the spec has no parameter `{name}`{hint}"));
-        };
+        let i = Self::find(decls, name).map_err(|(e, hint)| format!("{e}; {hint}"))?;
         self.values[i] = decls[i]
             .values_from(value)
             .map_err(|e| format!("parameter `{name}`: {e}"))?;
@@ -186,15 +244,16 @@ impl ParamValues {
             .map_err(|e| toml_error(src, &e))?
             .0;
         for (key, value) in spanned {
-            self.set(decls, key.get_ref(), value.get_ref()).map_err(|e| {
-                let span = if e.starts_with("the spec has no parameter") {
-                    key.span()
-                } else {
-                    value.span()
-                };
-                src.error(span, e)
-                    .with_label("in this parameter file")
-                    .with_help("see the spec's [parameters] table for names, shapes and bounds")
+            let name = key.get_ref();
+            let i = Self::find(decls, name).map_err(|(e, help)| {
+                src.error(key.span(), e)
+                    .with_label("not a parameter of the spec")
+                    .with_help(help)
+            })?;
+            self.values[i] = decls[i].values_from(value.get_ref()).map_err(|e| {
+                src.error(value.span(), format!("parameter `{name}`: {e}"))
+                    .with_label(label_for(&e, &decls[i]))
+                    .with_help(decls[i].hint("", " = "))
             })?;
         }
         Ok(())
@@ -211,14 +270,33 @@ impl ParamValues {
         };
         let name = name.trim();
         let text = value.trim();
+        let i = Self::find(decls, name)
+            .map_err(|(e, help)| Diagnostic::new(format!("`--param {arg}`: {e}")).with_help(help))?;
         let parsed = parse_value(text).ok_or_else(|| {
             Diagnostic::new(format!(
                 "`--param {arg}`: `{text}` is not a number or a list of numbers"
             ))
-            .with_help("write a number (`2.5`, `1e-3`, `nan` is refused) or a list (`[1, 2]`)")
+            .with_help(decls[i].hint("--param ", "="))
         })?;
-        self.set(decls, name, &parsed)
-            .map_err(|e| Diagnostic::new(format!("`--param {arg}`: {e}")))
+        self.values[i] = decls[i].values_from(&parsed).map_err(|e| {
+            Diagnostic::new(format!("`--param {arg}`: parameter `{name}`: {e}"))
+                .with_help(decls[i].hint("--param ", "="))
+        })?;
+        Ok(())
+    }
+}
+
+/// The few words under a refused value, from the reason it was refused.
+pub(crate) fn label_for(reason: &str, decl: &ParamDecl) -> String {
+    if reason.contains("NaN") || reason.contains("infinite") {
+        "not a finite number".to_string()
+    } else if reason.contains("minimum") || reason.contains("maximum") {
+        match decl.range() {
+            Some(r) => format!("allowed: {r}"),
+            None => "out of the declared range".to_string(),
+        }
+    } else {
+        format!("expected {}", decl.shape())
     }
 }
 
@@ -239,10 +317,69 @@ fn parse_value(text: &str) -> Option<toml::Value> {
 pub fn toml_error(src: &SourceFile, e: &toml::de::Error) -> Diagnostic {
     let msg = e.message().trim().to_string();
     let first = msg.lines().next().unwrap_or("invalid TOML").to_string();
-    match e.span() {
+    let snippet = e.span().and_then(|s| src.text().get(s)).unwrap_or("");
+    let help = toml_help(&first, snippet);
+    let d = match e.span() {
         Some(span) => src.error(span, first).with_label("here"),
-        None => Diagnostic::new(format!("{}: {first}", src.name())),
+        None => src.error(0..0, first).with_label("in this file"),
+    };
+    match help {
+        Some(h) => d.with_help(h),
+        None => d,
     }
+}
+
+/// What to change, for the TOML errors where we can tell.
+fn toml_help(msg: &str, snippet: &str) -> Option<String> {
+    let quoted = |s: &str| -> Vec<String> { s.split('`').skip(1).step_by(2).map(str::to_string).collect() };
+    if let Some(rest) = msg.strip_prefix("unknown field ") {
+        let (field, expected) = rest.split_once(", expected").unwrap_or((rest, ""));
+        let field = field.trim_matches('`');
+        let expected = quoted(expected);
+        return Some(
+            did_you_mean(field, expected.iter().map(String::as_str))
+                .unwrap_or_else(|| format!("remove `{field}`, or use one of the fields listed")),
+        );
+    }
+    if let Some(rest) = msg.strip_prefix("invalid type: ") {
+        let (found, expected) = rest.rsplit_once(", expected ")?;
+        if found.starts_with("map") && expected.contains("sequence") {
+            let name = snippet.trim().trim_matches(['[', ']']).trim();
+            let name = if name.is_empty() { "constraints" } else { name };
+            return Some(format!(
+                "a list of tables is written with double brackets, `[[{name}]]`, once per entry"
+            ));
+        }
+        let what = match expected.trim() {
+            "i64" | "i32" | "u32" | "u64" | "usize" | "an integer" => "a whole number here, without quotes",
+            "f64" | "f32" | "a float" => "a number here, without quotes",
+            "a string" => "text in double quotes here",
+            "a sequence" => "a list `[...]` here",
+            "a boolean" => "`true` or `false` here",
+            _ => return None,
+        };
+        return Some(format!("write {what}"));
+    }
+    if let Some(rest) = msg.strip_prefix("missing field ") {
+        let field = rest.trim().trim_matches('`');
+        return Some(if field == "problem" {
+            "a spec starts with a `[problem]` table giving `name` and `stages`".to_string()
+        } else {
+            format!("add `{field} = ...` to this table")
+        });
+    }
+    None
+}
+
+/// `a string`, `an array`: a TOML type with its article, for messages.
+pub(crate) fn a_type(v: &toml::Value) -> String {
+    let t = v.type_str();
+    let article = if t.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    };
+    format!("{article} {t}")
 }
 
 #[cfg(test)]

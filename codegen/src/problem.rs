@@ -155,9 +155,15 @@ impl ProblemTemplate {
                     self.vars[v.var].name
                 ))
             })?;
-            let name = &self.vars[v.var].name;
+            let var = &self.vars[v.var];
+            let comp = if var.dim > 1 {
+                format!("[{}]", v.comp)
+            } else {
+                String::new()
+            };
+            let name = format!("{}[{stage}]{comp}", var.name);
             let x = self.eval_checked(coef, env, k, &|| {
-                format!("the coefficient of `{name}[{}]` in {what} at {}", v.comp, at(k))
+                format!("the coefficient of `{name}` in {what} at {}", at(k))
             })?;
             triplets.push((r, col, x));
         }

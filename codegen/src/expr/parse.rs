@@ -27,7 +27,8 @@ enum Tok {
 
 struct Lexer<'a> {
     text: &'a str,
-    base: usize,
+    /// File offset of each byte of `text`, and of its end.
+    offsets: &'a [usize],
     src: &'a SourceFile,
 }
 
@@ -68,6 +69,13 @@ impl Lexer<'_> {
                         )
                         .with_label("malformed number")
                 })?;
+                if !value.is_finite() {
+                    return Err(self
+                        .src
+                        .error(self.span(start, i), format!("`{}` is too large", &self.text[start..i]))
+                        .with_label("not a finite number")
+                        .with_help("numbers must be below about 1.8e308"));
+                }
                 out.push((Tok::Num(value), self.span(start, i)));
                 continue;
             }
@@ -135,7 +143,8 @@ impl Lexer<'_> {
     }
 
     fn span(&self, a: usize, b: usize) -> Span {
-        self.base + a..self.base + b
+        let at = |i: usize| self.offsets.get(i).or(self.offsets.last()).copied().unwrap_or(0);
+        at(a)..at(b).max(at(a))
     }
 }
 
@@ -194,7 +203,10 @@ impl Parser<'_> {
         if height > MAX_DEPTH {
             return Err(self
                 .src
-                .error(span, format!("expression nested too deeply (more than {MAX_DEPTH} levels)"))
+                .error(
+                    span,
+                    format!("expression nested too deeply (more than {MAX_DEPTH} levels)"),
+                )
                 .with_label("too deep")
                 .with_help("split it with [definitions], or write long sums with `sum(...)`"));
         }
@@ -241,13 +253,25 @@ impl Parser<'_> {
     fn end(&mut self) -> Result<(), Diagnostic> {
         if *self.peek() != Tok::End {
             let found = describe(self.peek());
-            return Err(self
+            let err = self
                 .src
                 .error(
                     self.span(),
                     format!("unexpected {found} after the end of the expression"),
                 )
-                .with_label("expected an operator or the end of the expression"));
+                .with_label("expected an operator or the end of the expression");
+            return Err(match self.peek() {
+                Tok::Op(close @ (")" | "]")) => {
+                    let open = if *close == ")" { "(" } else { "[" };
+                    err.with_help(format!(
+                        "this `{close}` has no matching `{open}`; remove it or add the `{open}`"
+                    ))
+                }
+                Tok::Name(_) | Tok::Num(_) | Tok::Op("(" | "[") => {
+                    err.with_help("an operator is missing here: products are written `a * b`")
+                }
+                _ => err,
+            });
         }
         Ok(())
     }
@@ -399,10 +423,20 @@ fn describe(t: &Tok) -> String {
 /// Parses `text`, which starts at byte `base` of `src`, as a relation or a
 /// bare expression. Spans in the result are byte offsets in `src`.
 pub fn parse_relation(src: &SourceFile, text: &str, base: usize) -> Result<Relation, Diagnostic> {
-    let toks = Lexer { text, base, src }.tokens()?;
+    let offsets: Vec<usize> = (base..=base + text.len()).collect();
+    parse_relation_mapped(src, text, &offsets)
+}
+
+/// Like [`parse_relation`] for a text that is not a verbatim slice of the
+/// file (a TOML string with escapes): `offsets[i]` is the file offset of
+/// byte `i` of `text`, `offsets[text.len()]` that of its end.
+pub fn parse_relation_mapped(src: &SourceFile, text: &str, offsets: &[usize]) -> Result<Relation, Diagnostic> {
+    let toks = Lexer { text, offsets, src }.tokens()?;
     if toks.len() == 1 {
+        let start = offsets.first().copied().unwrap_or(0);
+        let end = offsets.last().copied().unwrap_or(start).max(start + 1);
         return Err(src
-            .error(base..base + text.len().max(1), "empty expression")
+            .error(start..end, "empty expression")
             .with_label("expected an expression here"));
     }
     Parser {
@@ -416,7 +450,13 @@ pub fn parse_relation(src: &SourceFile, text: &str, base: usize) -> Result<Relat
 
 /// Parses a bare expression (no relation allowed).
 pub fn parse_expr(src: &SourceFile, text: &str, base: usize) -> Result<Node, Diagnostic> {
-    let rel = parse_relation(src, text, base)?;
+    let offsets: Vec<usize> = (base..=base + text.len()).collect();
+    parse_expr_mapped(src, text, &offsets)
+}
+
+/// [`parse_expr`] with an offset map, as for [`parse_relation_mapped`].
+pub fn parse_expr_mapped(src: &SourceFile, text: &str, offsets: &[usize]) -> Result<Node, Diagnostic> {
+    let rel = parse_relation_mapped(src, text, offsets)?;
     match rel.rel {
         None => Ok(rel.lhs),
         Some((_, span, _)) => Err(src

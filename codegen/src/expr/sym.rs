@@ -20,7 +20,11 @@ pub struct StageRef {
 impl StageRef {
     /// The stage for constraint instance `k`.
     pub fn at(self, k: i64) -> i64 {
-        if self.from_k { k + self.offset } else { self.offset }
+        if self.from_k {
+            k.saturating_add(self.offset)
+        } else {
+            self.offset
+        }
     }
 }
 

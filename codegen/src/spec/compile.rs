@@ -7,7 +7,7 @@ use super::raw::{RawConstraint, RawObjective, RawSpec};
 use super::stages::{self, StageRange};
 use crate::diag::{Diagnostic, SourceFile, Span};
 use crate::expr::ast::{Node, NodeKind, RelOp};
-use crate::expr::parse::{parse_expr, parse_relation};
+use crate::expr::parse::{parse_expr_mapped, parse_relation_mapped};
 use crate::expr::sym::{Lin, Sym, SymKind};
 use crate::params::ParamDecl;
 use crate::template::{
@@ -16,34 +16,105 @@ use crate::template::{
 };
 use toml::Spanned;
 
-/// Byte offset in the file where the text of the string value at `span`
-/// starts (after its opening quote).
-fn inner_base(src: &SourceFile, span: &Span, value: &str) -> usize {
+/// The file offset of each byte of the TOML string value `value` whose
+/// source (quotes included) is at `span`, and of its end: escapes and line
+/// continuations are decoded so that spans in expressions point at the
+/// right text. Falls back to "the value starts after the opening quote"
+/// when the source does not decode to `value`.
+fn string_offsets(src: &SourceFile, span: &Span, value: &str) -> Vec<usize> {
     let raw = src.text().get(span.clone()).unwrap_or("");
-    for q in ["\"\"\"", "'''"] {
-        if let Some(rest) = raw.strip_prefix(q) {
-            let skip = if rest.starts_with("\r\n") {
-                2
-            } else {
-                usize::from(rest.starts_with('\n'))
-            };
-            return span.start + 3 + skip;
-        }
-    }
-    // For a quoted string whose raw text equals its value, offsets map 1:1.
-    if raw.len() >= 2 && &raw[1..raw.len() - 1] == value {
-        span.start + 1
+    let (quote, basic) = if raw.starts_with("\"\"\"") {
+        (3, true)
+    } else if raw.starts_with("'''") {
+        (3, false)
+    } else if raw.starts_with('"') {
+        (1, true)
+    } else if raw.starts_with('\'') {
+        (1, false)
     } else {
-        span.start
+        (0, false)
+    };
+    let mut start = span.start + quote;
+    let end = span.end.saturating_sub(quote).max(start);
+    if quote == 3 {
+        // A newline right after the opening quotes is not part of the value.
+        let rest = src.text().get(start..end).unwrap_or("");
+        start += if rest.starts_with("\r\n") {
+            2
+        } else {
+            usize::from(rest.starts_with('\n'))
+        };
     }
+    let identity = |start: usize| (start..=start + value.len()).collect::<Vec<_>>();
+    let content = src.text().get(start..end).unwrap_or("");
+    if !basic || content == value {
+        return identity(start);
+    }
+    match decode_basic(content, start, quote == 3) {
+        Some((decoded, offsets)) if decoded == value => offsets,
+        _ => identity(start),
+    }
+}
+
+/// Decodes the content of a TOML basic string that starts at file offset
+/// `base`: the value and the file offset of each of its bytes (then of
+/// the end).
+fn decode_basic(content: &str, base: usize, multiline: bool) -> Option<(String, Vec<usize>)> {
+    let mut out = String::with_capacity(content.len());
+    let mut offsets = Vec::with_capacity(content.len() + 1);
+    let mut push = |out: &mut String, c: char, at: usize| {
+        out.push(c);
+        offsets.extend(std::iter::repeat_n(base + at, c.len_utf8()));
+    };
+    let mut chars = content.char_indices().peekable();
+    while let Some((i, c)) = chars.next() {
+        if c != '\\' {
+            push(&mut out, c, i);
+            continue;
+        }
+        let (_, e) = chars.next()?;
+        let simple = match e {
+            'b' => Some('\u{8}'),
+            't' => Some('\t'),
+            'n' => Some('\n'),
+            'f' => Some('\u{c}'),
+            'r' => Some('\r'),
+            'e' => Some('\u{1b}'),
+            '"' => Some('"'),
+            '\\' => Some('\\'),
+            _ => None,
+        };
+        if let Some(ch) = simple {
+            push(&mut out, ch, i);
+            continue;
+        }
+        let digits = match e {
+            'x' => 2,
+            'u' => 4,
+            'U' => 8,
+            ' ' | '\t' | '\r' | '\n' if multiline => {
+                // Line continuation: skip all whitespace and newlines.
+                while chars.next_if(|(_, c)| c.is_whitespace()).is_some() {}
+                continue;
+            }
+            _ => return None,
+        };
+        let mut code = 0u32;
+        for _ in 0..digits {
+            code = code * 16 + chars.next()?.1.to_digit(16)?;
+        }
+        push(&mut out, char::from_u32(code)?, i);
+    }
+    offsets.push(base + content.len());
+    Some((out, offsets))
 }
 
 fn parse_rel(src: &SourceFile, s: &Spanned<String>) -> Result<crate::expr::ast::Relation, Diagnostic> {
-    parse_relation(src, s.get_ref(), inner_base(src, &s.span(), s.get_ref()))
+    parse_relation_mapped(src, s.get_ref(), &string_offsets(src, &s.span(), s.get_ref()))
 }
 
 fn parse_node(src: &SourceFile, s: &Spanned<String>) -> Result<Node, Diagnostic> {
-    parse_expr(src, s.get_ref(), inner_base(src, &s.span(), s.get_ref()))
+    parse_expr_mapped(src, s.get_ref(), &string_offsets(src, &s.span(), s.get_ref()))
 }
 
 fn check_ident(src: &SourceFile, name: &Spanned<String>, what: &str, taken: &[String]) -> Result<(), Diagnostic> {
@@ -129,6 +200,7 @@ pub fn compile(src: &SourceFile, raw: RawSpec) -> Result<ProblemTemplate, Diagno
             doc: r.doc.clone(),
         });
     }
+    let def_names: Vec<String> = raw.definitions.0.iter().map(|(k, _)| k.get_ref().clone()).collect();
     let mut defs: Vec<(String, Node)> = Vec::new();
     for (key, text) in &raw.definitions.0 {
         check_ident(src, key, "definition", &taken)?;
@@ -140,6 +212,7 @@ pub fn compile(src: &SourceFile, raw: RawSpec) -> Result<ProblemTemplate, Diagno
             n,
             params: &params,
             defs: &defs,
+            def_names: &def_names,
             vars: &vars,
             allow_vars: false,
             k: Some(StageRange { first: 0, last: n }),
@@ -156,6 +229,7 @@ pub fn compile(src: &SourceFile, raw: RawSpec) -> Result<ProblemTemplate, Diagno
         n,
         params: &params,
         defs: &defs,
+        def_names: &def_names,
         vars: &vars,
     };
     let mut constraints = Vec::new();
@@ -304,7 +378,8 @@ fn compile_param(
                     key.get_ref()
                 ),
             )
-            .with_label(format!("found a {}", default.type_str())));
+            .with_label(format!("found {}", crate::params::a_type(default)))
+            .with_help("write a number such as `1.5` or a list such as `[1.0, 2.0]`, without quotes"));
     };
     let dim = match &r.dim {
         Some(d) if *d.get_ref() < 1 || *d.get_ref() > 4096 => {
@@ -316,6 +391,16 @@ fn compile_param(
         Some(d) => *d.get_ref() as usize,
         None => inferred_dim.max(1),
     };
+    for (which, bound) in [("min", &r.min), ("max", &r.max)] {
+        if let Some(b) = bound
+            && b.get_ref().is_nan()
+        {
+            return Err(src
+                .error(b.span(), format!("`{which} = nan` is not a bound"))
+                .with_label("NaN")
+                .with_help(format!("give a number, or leave `{which}` out for no bound")));
+        }
+    }
     if let (Some(lo), Some(hi)) = (&r.min, &r.max)
         && lo.get_ref() > hi.get_ref()
     {
@@ -324,7 +409,8 @@ fn compile_param(
                 lo.span(),
                 format!("`min = {}` is above `max = {}`", lo.get_ref(), hi.get_ref()),
             )
-            .with_label("empty range"));
+            .with_label("empty range")
+            .with_help("`min` must not be above `max`; swap them?"));
     }
     let mut decl = ParamDecl {
         name: key.get_ref().clone(),
@@ -338,9 +424,30 @@ fn compile_param(
         unit: r.unit.clone(),
         doc: r.doc.clone(),
     };
+    if stages.is_none()
+        && let toml::Value::Array(items) = default
+        && items.iter().any(toml::Value::is_array)
+    {
+        return Err(src
+            .error(
+                r.default.span(),
+                format!("the default of `{}` is a list of lists", key.get_ref()),
+            )
+            .with_label("one row per stage needs `stages`")
+            .with_help(format!(
+                "write a flat list such as `[1.0, 2.0]`, or give `{}` a `stages = \"...\"` range for one row per stage",
+                key.get_ref()
+            )));
+    }
     decl.default = decl.values_from(default).map_err(|e| {
+        let help = if e.contains("minimum") || e.contains("maximum") {
+            "change the default, or the declared `min`/`max`".to_string()
+        } else {
+            format!("write {}", decl.shape())
+        };
         src.error(r.default.span(), format!("bad default for `{}`: {e}", key.get_ref()))
-            .with_label(format!("expected {}", decl.shape()))
+            .with_label(crate::params::label_for(&e, &decl))
+            .with_help(help)
     })?;
     Ok(decl)
 }
@@ -350,6 +457,7 @@ struct Ctx<'a> {
     n: i64,
     params: &'a [ParamDecl],
     defs: &'a [(String, Node)],
+    def_names: &'a [String],
     vars: &'a [VarDecl],
 }
 
@@ -375,6 +483,7 @@ impl<'a> Ctx<'a> {
             n: self.n,
             params: self.params,
             defs: self.defs,
+            def_names: self.def_names,
             vars: self.vars,
             allow_vars: true,
             k,
@@ -399,6 +508,18 @@ impl<'a> Ctx<'a> {
                         .with_label("not affine in the variables")
                         .with_help("constraints and objective terms must be affine in the variables, apart from `norm(...) <= ...` cones and `sum_squares`")
                 })?;
+                for c in lin.terms.iter().map(|(_, c)| c).chain([&lin.constant]) {
+                    if let Some(v) = c.as_num()
+                        && !v.is_finite()
+                    {
+                        let kind = if v.is_nan() { "NaN" } else { "infinite" };
+                        return Err(self
+                            .src
+                            .error(c.span.clone(), format!("a coefficient of {what} is {kind}"))
+                            .with_label(format!("evaluates to {kind}"))
+                            .with_help("a logarithm or square root of a negative number, or a division by zero, gives NaN or infinity; fix the constants"));
+                    }
+                }
                 // Canonical form a·x + s = b: for s = lin (cones, inequalities)
                 // a = -coeffs, b = constant; for equalities lin = 0 gives
                 // a = coeffs, b = -constant.
@@ -529,13 +650,14 @@ impl<'a> Ctx<'a> {
             }
             (l, r) => {
                 let span = an.span.start.min(bn.span.start)..an.span.end.max(bn.span.end);
+                let (left, right) = if an.span.start <= bn.span.start { (l, r) } else { (r, l) };
                 Err(self
                     .src
                     .error(
                         span,
-                        format!("dimension mismatch: the sides have {l} and {r} components"),
+                        format!("dimension mismatch: the left side has {left} components, the right side {right}"),
                     )
-                    .with_label("sides of different lengths")
+                    .with_label(format!("left side has {left}, right side has {right}"))
                     .with_help("both sides of a relation need the same number of components, or one side a scalar"))
             }
         }
@@ -550,16 +672,33 @@ impl<'a> Ctx<'a> {
         let what = format!("objective `{name}`");
         let stages = self.stages(&r.stages)?;
         let scope = self.scope(stages, false, &what);
+        let without_k = |syms: &[Sym]| {
+            let s = r.stages.as_ref().filter(|_| !uses_k(syms))?;
+            Some(
+                self.src
+                    .error(s.span(), format!("{what} has `stages` but never uses `k`"))
+                    .with_label("every stage would add the same term")
+                    .with_help(
+                        "use `k` in the expression (e.g. `dt * sigma[k]`), or remove `stages` for a one-off term",
+                    ),
+            )
+        };
         let (expr, kind) = match (&r.minimize, &r.sum_squares) {
             (Some(e), None) => {
                 let node = parse_node(self.src, e)?;
                 let s = scope.scalar(&node, "a `minimize` term")?;
+                if let Some(err) = without_k(std::slice::from_ref(&s)) {
+                    return Err(err);
+                }
                 let mut rows = self.rows(std::slice::from_ref(&s), true, &what)?;
                 (e, ObjectiveKind::Linear(rows.remove(0)))
             }
             (None, Some(e)) => {
                 let node = parse_node(self.src, e)?;
                 let syms = scope.lower(&node)?;
+                if let Some(err) = without_k(&syms) {
+                    return Err(err);
+                }
                 (e, ObjectiveKind::SumSquares(self.rows(&syms, true, &what)?))
             }
             _ => {

@@ -33,6 +33,9 @@ pub struct Scope<'a> {
     pub params: &'a [ParamDecl],
     /// Definitions visible here (each may use only those before it).
     pub defs: &'a [(String, Node)],
+    /// The names of all definitions of the spec, in order, for messages
+    /// about one used before it is defined.
+    pub def_names: &'a [String],
     /// Variables.
     pub vars: &'a [VarDecl],
     /// Whether variables may appear (not in definitions).
@@ -62,8 +65,21 @@ impl Scope<'_> {
             .chain(RESERVED.iter().copied())
     }
 
-    /// Lowers `node` to its components.
+    /// Lowers `node` to its components. A part that folds to a constant
+    /// NaN or infinity (`ln(-1)`, `1/0`) is refused where it first appears.
     pub fn lower(&self, node: &Node) -> Result<Vec<Sym>, Diagnostic> {
+        let out = self.lower_inner(node)?;
+        if let Some(v) = out.iter().filter_map(Sym::as_num).find(|v| !v.is_finite()) {
+            let kind = if v.is_nan() { "NaN" } else { "infinite" };
+            return Err(self
+                .err(node.span.clone(), format!("this evaluates to {kind} in {}", self.what))
+                .with_label(kind)
+                .with_help("a logarithm or square root of a negative number, a division by zero or an overflow gives NaN or infinity; fix the constants"));
+        }
+        Ok(out)
+    }
+
+    fn lower_inner(&self, node: &Node) -> Result<Vec<Sym>, Diagnostic> {
         let span = node.span.clone();
         match &node.kind {
             NodeKind::Num(v) => Ok(vec![Sym::num(*v, span)]),
@@ -154,6 +170,28 @@ impl Scope<'_> {
                 .with_help(format!(
                     "write `{name}[k]`, `{name}[k+1]` or a fixed stage such as `{name}[N]`"
                 )));
+        }
+        if let Some(j) = self.def_names.iter().position(|d| d == name) {
+            // Declared, but not visible: the definition being lowered is
+            // `def_names[defs.len()]`, and later ones are not in scope yet.
+            return Err(if j == self.defs.len() {
+                self.err(span, format!("{} refers to itself", self.what))
+                    .with_label("a recursive definition")
+                    .with_help("definitions are expanded where they are used and cannot refer to themselves; write the expression out")
+            } else {
+                self.err(span, format!("`{name}` is defined after {}", self.what))
+                    .with_label("declared further down in [definitions]")
+                    .with_help(format!(
+                        "move the definition of `{name}` above {}: a definition can use only the definitions before it",
+                        self.what
+                    ))
+            });
+        }
+        if FUNCTIONS.contains(&name) {
+            return Err(self
+                .err(span, format!("`{name}` is a function, not a value"))
+                .with_label("needs arguments")
+                .with_help(format!("call it with its arguments, e.g. `{name}(x)`")));
         }
         let help = did_you_mean(name, self.names())
             .unwrap_or_else(|| "declare it under [parameters], [definitions] or [variables]".to_string());
@@ -300,6 +338,28 @@ impl Scope<'_> {
             _ => None,
         };
         let Some(i) = i else {
+            if let NodeKind::Name(name) = &base.kind
+                && idx.iter().any(mentions_k)
+            {
+                let is_param = self.params.iter().any(|p| &p.name == name);
+                let (msg, help) = if is_param {
+                    (
+                        format!("`{name}` has one value for all stages and cannot be indexed by a stage"),
+                        format!(
+                            "write `{name}` alone, or give `{name}` `stages = \"...\"` in [parameters] for one value per stage"
+                        ),
+                    )
+                } else {
+                    (
+                        format!("`{name}` cannot be indexed by a stage"),
+                        format!("a definition that uses `k` is evaluated at the entry's own `k`; write `{name}` alone"),
+                    )
+                };
+                return Err(self
+                    .err(index.span.clone(), msg)
+                    .with_label("a stage index")
+                    .with_help(help));
+            }
             return Err(self
                 .err(
                     index.span.clone(),
@@ -342,7 +402,10 @@ impl Scope<'_> {
                 let (a, b) = (self.lower(&args[0])?, self.lower(&args[1])?);
                 if a.len() != b.len() {
                     return Err(self
-                        .err(span, format!("`dot` needs equal lengths, got {} and {}", a.len(), b.len()))
+                        .err(
+                            span,
+                            format!("`dot` needs equal lengths, got {} and {}", a.len(), b.len()),
+                        )
                         .with_label("dimension mismatch"));
                 }
                 let terms = a.into_iter().zip(b).map(|(x, y)| Sym::bin(BinOp::Mul, x, y));
@@ -355,10 +418,20 @@ impl Scope<'_> {
                 }
                 Ok(vec![sum(all.into_iter(), span)])
             }
-            "norm" if !self.nonlinear => Err(self
-                .err(span, format!("`norm` cannot appear inside an expression in {}", self.what))
-                .with_label("not affine")
-                .with_help("a cone is written `norm(x) <= t` with norm(...) alone on the smaller side; scale t instead of the norm")),
+            "norm" if !self.nonlinear => {
+                let help = if self.what.starts_with("objective") {
+                    "to minimise a norm, add a variable t, the constraint `norm(x) <= t[k]`, and minimise t"
+                } else {
+                    "a cone is written `norm(x) <= t` with norm(...) alone on the smaller side; scale t instead of the norm"
+                };
+                Err(self
+                    .err(
+                        span,
+                        format!("`norm` cannot appear inside an expression in {}", self.what),
+                    )
+                    .with_label("not affine")
+                    .with_help(help))
+            }
             _ => {
                 let Some(f) = Func::from_name(name) else {
                     let help = did_you_mean(name, FUNCTIONS.iter().copied())
@@ -411,4 +484,16 @@ impl Scope<'_> {
 
 fn sum(terms: impl Iterator<Item = Sym>, span: Span) -> Sym {
     terms.fold(Sym::num(0.0, span), |acc, t| Sym::bin(BinOp::Add, acc, t))
+}
+
+fn mentions_k(s: &Sym) -> bool {
+    match &s.kind {
+        SymKind::K => true,
+        SymKind::Var(v) => v.stage.from_k,
+        SymKind::Param { stage, .. } => stage.is_some_and(|s| s.from_k),
+        SymKind::Num(_) => false,
+        SymKind::Neg(a) => mentions_k(a),
+        SymKind::Bin(_, a, b) => mentions_k(a) || mentions_k(b),
+        SymKind::Call(_, args) => args.iter().any(mentions_k),
+    }
 }

@@ -15,7 +15,7 @@ pub struct StageRange {
 impl StageRange {
     /// Number of stages in the range.
     pub fn len(&self) -> usize {
-        (self.last - self.first + 1).max(0) as usize
+        (i128::from(self.last) - i128::from(self.first) + 1).clamp(0, i128::from(u32::MAX)) as usize
     }
 
     /// Whether the range is empty.
@@ -66,7 +66,10 @@ pub fn parse(src: &SourceFile, text: &str, span: Span, n: i64) -> Result<StageRa
             } else if let Some((a, b)) = t.split_once("..") {
                 let first = bound(a, n).ok_or_else(|| bad(format!("`{a}` is not a stage")))?;
                 let end = bound(b, n).ok_or_else(|| bad(format!("`{b}` is not a stage")))?;
-                StageRange { first, last: end - 1 }
+                StageRange {
+                    first,
+                    last: end.saturating_sub(1),
+                }
             } else {
                 let s = bound(t, n).ok_or_else(|| bad(format!("`{t}` is not a stage range")))?;
                 StageRange { first: s, last: s }
@@ -94,10 +97,10 @@ fn bound(s: &str, n: i64) -> Option<i64> {
         return Some(n);
     }
     if let Some(rest) = s.strip_prefix("N-") {
-        return rest.parse::<i64>().ok().map(|d| n - d);
+        return rest.parse::<i64>().ok().and_then(|d| n.checked_sub(d));
     }
     if let Some(rest) = s.strip_prefix("N+") {
-        return rest.parse::<i64>().ok().map(|d| n + d);
+        return rest.parse::<i64>().ok().and_then(|d| n.checked_add(d));
     }
     s.parse().ok()
 }
