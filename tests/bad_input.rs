@@ -1073,25 +1073,7 @@ fn param_file_table() {
 
 // --- data errors: coefficients that evaluate to NaN or infinity -----------------
 
-const LOG_SPEC: &str = r#"[problem]
-name = "log_bound"
-stages = 3
-
-[parameters]
-p = { default = 2.0 }
-
-[variables]
-x = { stages = "all" }
-
-[[constraints]]
-name = "upper"
-stages = "all"
-expr = "x[k] <= ln(p)"
-
-[[objective]]
-stages = "all"
-minimize = "-x[k]"
-"#;
+const LOG_SPEC: &str = include_str!("fixtures/log_bound.toml");
 
 #[test]
 fn coefficient_nan_from_parameter() {

@@ -4,7 +4,7 @@
 //! and cost propellant when tightened.
 
 use codegen::oracle::{self, OracleSettings, Status};
-use integration_tests::{Solved, norm, solve};
+use integration_tests::{Solved, assert_lands, assert_lossless, norm, solve};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -69,29 +69,10 @@ fn active(slacks: &[(f64, f64)]) -> Vec<usize> {
 /// Lands at rf with vf, never below ground or dry mass, σ = |u|, and all
 /// three extra cones respected.
 fn assert_lands_within_limits(s: &Solved) {
-    assert_eq!(s.res.status, Status::Solved);
-    let (r, v) = (s.var("r"), s.var("v"));
-    let (rf, vf) = (s.param("rf"), s.param("vf"));
-    let n = r.len() - 1;
-    for i in 0..2 {
-        assert!((r[n][i] - rf[i]).abs() <= 1e-6, "final position {:?}", r[n]);
-        assert!((v[n][i] - vf[i]).abs() <= 1e-6, "final velocity {:?}", v[n]);
-    }
-    assert!(r.iter().all(|rk| rk[1] >= -1e-6), "underground");
-    let m_dry = s.param("m_dry")[0];
-    assert!(s.var("eta").iter().all(|e| e[0].exp() >= m_dry * (1.0 - 1e-9)));
-    let (u, sigma) = (s.var("u"), s.var("sigma"));
-    let peak = sigma.iter().map(|x| x[0]).fold(0.0, f64::max);
-    for (k, (sig, uk)) in sigma.iter().zip(&u).enumerate() {
-        if sig[0] > 1e-3 * peak {
-            assert!(
-                sig[0] - norm(uk) <= 1e-5 * sig[0],
-                "stage {k}: sigma {} but |u| {}",
-                sig[0],
-                norm(uk)
-            );
-        }
-    }
+    assert_lands(s);
+    assert_lossless(s);
+    let (u, v) = (s.var("u"), s.var("v"));
+    let peak = s.var("sigma").iter().map(|x| x[0]).fold(0.0, f64::max);
     let c = cones(s);
     assert_respected("thrust_rate", &c.rate);
     assert_respected("angle_of_attack", &c.aoa);

@@ -80,3 +80,51 @@ pub fn solve(name: &str, files: &[&str], overrides: &[&str]) -> Solved {
 pub fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
+
+/// Thrust magnitude [N] at each burn stage: m‖u‖ with m = e^η.
+pub fn thrust(s: &Solved) -> Vec<f64> {
+    let eta = s.var("eta");
+    s.var("u").iter().zip(&eta).map(|(u, e)| e[0].exp() * norm(u)).collect()
+}
+
+/// Solved, at `rf` with `vf` to 1e-6, never below the pad (the last
+/// component of r is up) and never below the dry mass.
+pub fn assert_lands(s: &Solved) {
+    assert_eq!(s.res.status, codegen::oracle::Status::Solved);
+    let (r, v) = (s.var("r"), s.var("v"));
+    let (rf, vf) = (s.param("rf"), s.param("vf"));
+    let n = r.len() - 1;
+    for i in 0..rf.len() {
+        assert!((r[n][i] - rf[i]).abs() <= 1e-6, "final position {:?}", r[n]);
+        assert!((v[n][i] - vf[i]).abs() <= 1e-6, "final velocity {:?}", v[n]);
+    }
+    let up = rf.len() - 1;
+    for (k, rk) in r.iter().enumerate() {
+        assert!(rk[up] >= rf[up] - 1e-6, "below the pad at stage {k}: {rk:?}");
+    }
+    let m_dry = s.param("m_dry")[0];
+    for (k, e) in s.var("eta").iter().enumerate() {
+        assert!(
+            e[0].exp() >= m_dry * (1.0 - 1e-9),
+            "mass {} below dry mass at stage {k}",
+            e[0].exp()
+        );
+    }
+}
+
+/// Lossless convexification: σ − ‖u‖ ≤ 1e-5 σ wherever the engine burns
+/// (σ above 1e-3 of its peak).
+pub fn assert_lossless(s: &Solved) {
+    let sigma: Vec<f64> = s.var("sigma").iter().map(|x| x[0]).collect();
+    let peak = sigma.iter().copied().fold(0.0, f64::max);
+    assert!(peak > 0.0);
+    for (k, (sig, u)) in sigma.iter().zip(s.var("u")).enumerate() {
+        if *sig > 1e-3 * peak {
+            assert!(
+                sig - norm(&u) <= 1e-5 * sig,
+                "stage {k}: sigma {sig} but |u| {}",
+                norm(&u)
+            );
+        }
+    }
+}

@@ -73,25 +73,7 @@ impl Drop for TempFile {
 }
 
 /// A small valid spec: `x[k] <= ln(p)`, maximise the sum of x.
-const LOG_SPEC: &str = r#"[problem]
-name = "log_bound"
-stages = 3
-
-[parameters]
-p = { default = 2.0 }
-
-[variables]
-x = { stages = "all" }
-
-[[constraints]]
-name = "upper"
-stages = "all"
-expr = "x[k] <= ln(p)"
-
-[[objective]]
-stages = "all"
-minimize = "-x[k]"
-"#;
+const LOG_SPEC: &str = include_str!("../../tests/fixtures/log_bound.toml");
 
 #[test]
 fn a_small_spec_solves() {
