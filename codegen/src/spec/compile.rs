@@ -240,8 +240,7 @@ pub fn compile(src: &SourceFile, raw: RawSpec) -> Result<ProblemTemplate, Diagno
         .chain(raw.constraints.iter().map(|c| (Section::Constraints, c)));
     for (section, c) in all {
         let cname = c.get_ref().name.get_ref();
-        if let Some(prev) = constraints.iter().find(|p: &&Constraint| &p.name == cname) {
-            let _ = prev;
+        if constraints.iter().any(|p: &Constraint| &p.name == cname) {
             return Err(src
                 .error(
                     c.get_ref().name.span(),
@@ -562,7 +561,7 @@ impl<'a> Ctx<'a> {
                         .with_help("write `norm(x) <= t`; in a minimisation it is often tight at the optimum"));
                 }
                 let (l, r) = (scope.lower(&rel.lhs)?, scope.lower(&rhs)?);
-                let diff = self.sub(&scope, l, r, &rel.lhs, &rhs)?;
+                let diff = self.sub(l, r, &rel.lhs, &rhs)?;
                 (ConeKind::Zero, diff, false)
             }
             RelOp::Le | RelOp::Ge => {
@@ -591,7 +590,7 @@ impl<'a> Ctx<'a> {
                     (ConeKind::Soc, syms, true)
                 } else {
                     let (s, b) = (scope.lower(small)?, scope.lower(big)?);
-                    let diff = self.sub(&scope, b, s, big, small)?;
+                    let diff = self.sub(b, s, big, small)?;
                     (ConeKind::Nonneg, diff, true)
                 }
             }
@@ -633,8 +632,7 @@ impl<'a> Ctx<'a> {
         })
     }
 
-    fn sub(&self, scope: &Scope, a: Vec<Sym>, b: Vec<Sym>, an: &Node, bn: &Node) -> Result<Vec<Sym>, Diagnostic> {
-        let _ = scope;
+    fn sub(&self, a: Vec<Sym>, b: Vec<Sym>, an: &Node, bn: &Node) -> Result<Vec<Sym>, Diagnostic> {
         match (a.len(), b.len()) {
             (l, r) if l == r || l == 1 || r == 1 => {
                 let n = l.max(r);
