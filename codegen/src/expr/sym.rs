@@ -171,6 +171,20 @@ impl Sym {
         }
     }
 
+    /// Whether the value depends on the stage index `k`: `k` itself, or a
+    /// variable or per-stage parameter indexed relative to `k`.
+    pub fn mentions_k(&self) -> bool {
+        match &self.kind {
+            SymKind::K => true,
+            SymKind::Var(v) => v.stage.from_k,
+            SymKind::Param { stage, .. } => stage.is_some_and(|s| s.from_k),
+            SymKind::Num(_) => false,
+            SymKind::Neg(a) => a.mentions_k(),
+            SymKind::Bin(_, a, b) => a.mentions_k() || b.mentions_k(),
+            SymKind::Call(_, args) => args.iter().any(Sym::mentions_k),
+        }
+    }
+
     /// Negation, folded for constants.
     pub fn negate(self) -> Self {
         match self.kind {

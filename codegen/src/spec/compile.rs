@@ -8,7 +8,7 @@ use super::stages::{self, StageRange};
 use crate::diag::{Diagnostic, SourceFile, Span};
 use crate::expr::ast::{Node, NodeKind, RelOp};
 use crate::expr::parse::{parse_expr_mapped, parse_relation_mapped};
-use crate::expr::sym::{Lin, Sym, SymKind};
+use crate::expr::sym::{Lin, Sym};
 use crate::params::ParamDecl;
 use crate::template::{
     ConeKind, Constraint, Layout, ObjectiveKind, ObjectiveTerm, Options, Output, ProblemTemplate, Row, Scalar, Section,
@@ -461,18 +461,7 @@ struct Ctx<'a> {
 }
 
 fn uses_k(syms: &[Sym]) -> bool {
-    fn walk(s: &Sym) -> bool {
-        match &s.kind {
-            SymKind::K => true,
-            SymKind::Var(v) => v.stage.from_k,
-            SymKind::Param { stage, .. } => stage.is_some_and(|s| s.from_k),
-            SymKind::Num(_) => false,
-            SymKind::Neg(a) => walk(a),
-            SymKind::Bin(_, a, b) => walk(a) || walk(b),
-            SymKind::Call(_, args) => args.iter().any(walk),
-        }
-    }
-    syms.iter().any(walk)
+    syms.iter().any(Sym::mentions_k)
 }
 
 impl<'a> Ctx<'a> {

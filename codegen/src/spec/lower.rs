@@ -339,7 +339,7 @@ impl Scope<'_> {
         };
         let Some(i) = i else {
             if let NodeKind::Name(name) = &base.kind
-                && idx.iter().any(mentions_k)
+                && idx.iter().any(Sym::mentions_k)
             {
                 let is_param = self.params.iter().any(|p| &p.name == name);
                 let (msg, help) = if is_param {
@@ -484,16 +484,4 @@ impl Scope<'_> {
 
 fn sum(terms: impl Iterator<Item = Sym>, span: Span) -> Sym {
     terms.fold(Sym::num(0.0, span), |acc, t| Sym::bin(BinOp::Add, acc, t))
-}
-
-fn mentions_k(s: &Sym) -> bool {
-    match &s.kind {
-        SymKind::K => true,
-        SymKind::Var(v) => v.stage.from_k,
-        SymKind::Param { stage, .. } => stage.is_some_and(|s| s.from_k),
-        SymKind::Num(_) => false,
-        SymKind::Neg(a) => mentions_k(a),
-        SymKind::Bin(_, a, b) => mentions_k(a) || mentions_k(b),
-        SymKind::Call(_, args) => args.iter().any(mentions_k),
-    }
 }
