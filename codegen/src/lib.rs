@@ -18,10 +18,16 @@
 //! ```
 
 pub mod diag;
+pub mod draws;
+pub mod eval;
+pub mod emit;
 pub mod expr;
+pub mod kkt;
 pub mod oracle;
 pub mod params;
 pub mod problem;
+pub mod schedule;
 pub mod solution;
 pub mod spec;
 pub mod template;
+pub mod verify;

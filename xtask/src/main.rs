@@ -5,8 +5,13 @@
 //! (a spec, parameter or argument mistake, with a message saying what to
 //! change).
 
+mod bench;
+mod cross;
+mod generate;
+mod report;
 mod solve;
 mod test;
+mod verify;
 
 use std::process::ExitCode;
 
@@ -22,14 +27,39 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Generate the no_std solver module of each spec into
+    /// `generated-solver/src/<name>/` (all of `spec/*.toml` by default).
+    ///
+    /// Prints the KKT size, nnz(L), flops per factorisation, the unroll
+    /// strategy, the generated lines and the generation time. With
+    /// `--check`, writes nothing and fails when a committed module is stale.
+    Gen(generate::Args),
+    /// Time the generated solver against clarabel: alternately, in one
+    /// process, on the same draws, at the same tolerance (1e-8).
+    ///
+    /// Prints the median and the 10th–90th percentile of each solver's solve
+    /// time and iterations, and as its last line `speedup vs clarabel: X.Xx`.
+    Bench(bench::Args),
+    /// Check a generated solver against clarabel on seeded parameter draws.
+    ///
+    /// Draws around the spec's defaults (mild, strong, badly scaled and
+    /// near-default perturbations, so feasible and infeasible problems
+    /// both occur), solves each with the generated solver and with
+    /// clarabel, and ends with `agreement: K/N statuses, max objective rel
+    /// diff X, max residual R`. Exit status 1 if any status disagrees.
+    Verify(verify::Args),
     /// Build a spec's conic problem for given parameters and solve it.
     ///
     /// Parameter values start from the spec's defaults, then `--params`
     /// files, then `--param` arguments, in that order. Prints status,
     /// iterations, objective, solve time and the spec's outputs.
     Solve(solve::Args),
-    /// Run every check CI runs: rustfmt, clippy (warnings are errors) and
-    /// all tests.
+    /// What a spec's generated solver costs: host compile time, and on the
+    /// Cortex-M7 the flash and RAM of a probe binary linking it (against a
+    /// baseline without a solver) and whether any panic path survives.
+    Report(report::Args),
+    /// Run every check CI runs: rustfmt, clippy (warnings are errors), the
+    /// Cortex-M7 cross build and all tests.
     Test(test::Args),
 }
 
@@ -50,7 +80,11 @@ impl From<codegen::diag::Diagnostic> for Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Gen(args) => generate::run(&args),
+        Command::Bench(args) => bench::run(&args),
+        Command::Verify(args) => verify::run(&args),
         Command::Solve(args) => solve::run(&args),
+        Command::Report(args) => report::run(&args),
         Command::Test(args) => test::run(&args),
     };
     match result {

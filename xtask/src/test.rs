@@ -10,6 +10,9 @@ pub struct Args {
     /// Skip rustfmt and clippy; run only the tests.
     #[arg(long)]
     no_lint: bool,
+    /// Skip the thumbv7em-none-eabihf (Cortex-M7) cross build.
+    #[arg(long)]
+    no_cross: bool,
 }
 
 fn cargo() -> Command {
@@ -70,6 +73,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "warnings",
         ]);
         step("clippy -D warnings", clippy)?;
+    }
+    if !args.no_cross {
+        crate::cross::check()?;
     }
     let mut test = cargo();
     test.args(["test", "--workspace", "--quiet"]);

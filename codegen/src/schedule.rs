@@ -1,0 +1,179 @@
+//! The static schedule of the numeric LDLᵀ factorisation and the
+//! triangular solves: every operation, grouped by stage, with repeating
+//! stages detected so they can be emitted as one loop body.
+//!
+//! The factorisation is right-looking on the factor storage (each column's
+//! diagonal, then its strictly lower entries): for pivot column j, the
+//! pivot d is guarded, its inverse stored on the diagonal, every entry t of
+//! the column scaled to l = t/d, and the trailing entries updated by
+//! −l_b·t_a. Operations of a stage are written relative to the stage's first
+//! storage position and first pivot, so two stages with the same relative
+//! operations share one emitted body.
+
+use std::ops::Range;
+
+use crate::kkt::{Kkt, Symbolic};
+
+/// The factorisation of one pivot column, positions relative to its group.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Column {
+    /// Pivot position (relative).
+    pub pivot: usize,
+    /// Storage position of the diagonal.
+    pub diag: usize,
+    /// Whether the pivot must be positive (a variable) or negative (a row).
+    pub positive: bool,
+    /// (pivot row, storage position) of each strictly lower entry.
+    pub entries: Vec<(usize, usize)>,
+    /// (target position, a, b): target −= l_b · t_a, indices into `entries`.
+    pub updates: Vec<(usize, usize, usize)>,
+}
+
+/// The operations of one group of pivots, relative to its bases.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Shape {
+    /// Columns in pivot order.
+    pub columns: Vec<Column>,
+    /// Storage positions touched: `0..f_window`.
+    pub f_window: usize,
+    /// Pivot positions touched: `0..y_window`.
+    pub y_window: usize,
+}
+
+/// A run of consecutive groups with the same shape.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Run {
+    /// Index into [`Schedule::shapes`].
+    pub shape: usize,
+    /// Storage base of the first group.
+    pub f_base: usize,
+    /// Pivot base of the first group.
+    pub y_base: usize,
+    /// Storage stride between groups.
+    pub f_stride: usize,
+    /// Pivot stride between groups.
+    pub y_stride: usize,
+    /// Number of groups.
+    pub count: usize,
+}
+
+/// The whole schedule.
+#[derive(Clone, Debug)]
+pub struct Schedule {
+    /// Distinct shapes.
+    pub shapes: Vec<Shape>,
+    /// Runs, in pivot order.
+    pub runs: Vec<Run>,
+    /// Length of the factor storage.
+    pub factor_len: usize,
+    /// KKT dimension.
+    pub dim: usize,
+}
+
+impl Schedule {
+    /// Schedules the factor of `kkt`. With `loops`, consecutive groups of the
+    /// same shape become one run; without, every group is its own run
+    /// (straight-line code) and the whole matrix is one group.
+    pub fn new(kkt: &Kkt, loops: bool) -> Self {
+        let sym = &kkt.symbolic;
+        let dim = sym.dim();
+        let groups: Vec<Range<usize>> = if loops { kkt.groups.clone() } else { vec![0..dim] };
+        let mut shapes: Vec<Shape> = Vec::new();
+        let mut runs: Vec<Run> = Vec::new();
+        for g in groups {
+            let f_base = sym.col_ptr[g.start];
+            let shape = shape_of(kkt, sym, g.clone(), f_base);
+            let id = match shapes.iter().position(|s| *s == shape) {
+                Some(i) => i,
+                None => {
+                    shapes.push(shape);
+                    shapes.len() - 1
+                }
+            };
+            if let Some(last) = runs.last_mut()
+                && last.shape == id
+                && loops
+            {
+                let (fs, ys) = (f_base - last.f_base, g.start - last.y_base);
+                if last.count == 1 || (fs == last.f_stride * last.count && ys == last.y_stride * last.count) {
+                    if last.count == 1 {
+                        last.f_stride = fs;
+                        last.y_stride = ys;
+                    }
+                    last.count += 1;
+                    continue;
+                }
+            }
+            runs.push(Run {
+                shape: id,
+                f_base,
+                y_base: g.start,
+                f_stride: 0,
+                y_stride: 0,
+                count: 1,
+            });
+        }
+        Self {
+            shapes,
+            runs,
+            factor_len: sym.row_idx.len(),
+            dim,
+        }
+    }
+
+    /// Straight-line operations emitted: one per update, scaling and pivot,
+    /// counting each shape once.
+    pub fn emitted_ops(&self) -> usize {
+        self.shapes
+            .iter()
+            .map(|s| s.columns.iter().map(|c| 1 + c.entries.len() + c.updates.len()).sum::<usize>())
+            .sum()
+    }
+}
+
+fn shape_of(kkt: &Kkt, sym: &Symbolic, g: Range<usize>, f_base: usize) -> Shape {
+    let mut columns = Vec::with_capacity(g.len());
+    let mut f_max = 0;
+    let mut y_max = 0;
+    for j in g.clone() {
+        let start = sym.col_ptr[j];
+        let rows = &sym.row_idx[start + 1..sym.col_ptr[j + 1]];
+        let entries: Vec<(usize, usize)> = rows
+            .iter()
+            .enumerate()
+            .map(|(o, &r)| (r - g.start, start + 1 + o - f_base))
+            .collect();
+        let mut updates = Vec::new();
+        for a in 0..rows.len() {
+            for b in a..rows.len() {
+                let (ra, rb) = (rows[a], rows[b]);
+                let cs = sym.col_ptr[ra];
+                let col = &sym.row_idx[cs..sym.col_ptr[ra + 1]];
+                // The pattern of L is closed under this update: the entry exists.
+                let o = col.binary_search(&rb).unwrap_or_else(|_| panic!("L pattern misses ({rb}, {ra})"));
+                updates.push((cs + o - f_base, a, b));
+            }
+        }
+        for &(r, p) in &entries {
+            y_max = y_max.max(r);
+            f_max = f_max.max(p);
+        }
+        for &(t, _, _) in &updates {
+            f_max = f_max.max(t);
+        }
+        f_max = f_max.max(start - f_base);
+        y_max = y_max.max(j - g.start);
+        columns.push(Column {
+            pivot: j - g.start,
+            diag: start - f_base,
+            positive: sym.perm[j] < kkt.n,
+            entries,
+            updates,
+        });
+    }
+    Shape {
+        columns,
+        f_window: f_max + 1,
+        y_window: y_max + 1,
+    }
+}

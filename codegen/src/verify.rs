@@ -1,0 +1,128 @@
+//! Agreement of a generated solver with clarabel on one parameter set: the
+//! check behind `cargo xtask verify` and the agreement tests.
+//!
+//! The generated solver is passed in as a closure, so this crate (which the
+//! generator is) never depends on generated code. Status is compared with
+//! clarabel at the same tolerance (1e-8); the objective against clarabel at
+//! 1e-10, the reference; the primal residual is computed here from the
+//! generated solver's x on the problem assembled by [`ProblemTemplate::instantiate`],
+//! independently of the generated coefficient code.
+
+use crate::diag::Diagnostic;
+use crate::oracle::{self, OracleSettings, Status};
+use crate::params::ParamValues;
+use crate::solution::{objective, primal_residual};
+use crate::template::ProblemTemplate;
+
+/// What the generated solver returned.
+#[derive(Clone, Debug)]
+pub struct GenOutcome {
+    /// Its status, by variant name (`Solved`, `PrimalInfeasible`, …).
+    pub status: String,
+    /// Iterations.
+    pub iterations: u32,
+    /// Primal solution.
+    pub x: Vec<f64>,
+}
+
+/// The comparison on one draw.
+#[derive(Clone, Debug)]
+pub struct DrawCheck {
+    /// clarabel's status at 1e-8.
+    pub clarabel: Status,
+    /// clarabel's iterations at 1e-8.
+    pub clarabel_iterations: u32,
+    /// The generated solver's outcome.
+    pub generated: GenOutcome,
+    /// Whether the statuses are in the same class.
+    pub agree: bool,
+    /// |f_gen − f_ref| / max(1, |f_ref|) when both solved.
+    pub objective_rel: Option<f64>,
+    /// Largest violation of Ax + s = b, s ∈ K by the generated x, relative
+    /// to max(1, ‖b‖∞), when it solved.
+    pub residual: Option<f64>,
+}
+
+/// The class a status name belongs to: solved, primal infeasible, dual
+/// infeasible (reduced-accuracy variants included), or itself.
+pub fn class(status: &str) -> &str {
+    match status {
+        "Solved" | "AlmostSolved" => "solved",
+        "PrimalInfeasible" | "AlmostPrimalInfeasible" => "primal infeasible",
+        "DualInfeasible" | "AlmostDualInfeasible" => "dual infeasible",
+        other => other,
+    }
+}
+
+/// Solves `values` with clarabel and with `generated`, and compares.
+pub fn check(
+    t: &ProblemTemplate,
+    values: &ParamValues,
+    generated: &mut dyn FnMut(&[&[f64]]) -> GenOutcome,
+) -> Result<DrawCheck, Diagnostic> {
+    let prob = t.instantiate(values)?;
+    let same = oracle::solve(&prob, &OracleSettings::default());
+    let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
+    let g = generated(&slices);
+    let clarabel_name = format!("{:?}", same.status);
+    let agree = class(&clarabel_name) == class(&g.status);
+    let solved = class(&g.status) == "solved";
+    let (objective_rel, residual) = if solved && agree {
+        let reference = oracle::solve(&prob, &OracleSettings::reference());
+        let f = objective(&prob, &g.x);
+        let rel = (f - reference.objective).abs() / reference.objective.abs().max(1.0);
+        let bmax = prob.b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        (Some(rel), Some(primal_residual(&prob, &g.x) / bmax.max(1.0)))
+    } else {
+        (None, None)
+    };
+    Ok(DrawCheck {
+        clarabel: same.status,
+        clarabel_iterations: same.iterations,
+        generated: g,
+        agree,
+        objective_rel,
+        residual,
+    })
+}
+
+/// Totals over many draws.
+#[derive(Clone, Debug, Default)]
+pub struct Summary {
+    /// Draws.
+    pub draws: usize,
+    /// Draws whose statuses agree.
+    pub agree: usize,
+    /// Largest objective difference.
+    pub max_objective_rel: f64,
+    /// Largest relative residual.
+    pub max_residual: f64,
+    /// Draws where the generated solver took more iterations than clarabel.
+    pub more_iterations: usize,
+    /// Draws solved by both.
+    pub solved: usize,
+}
+
+impl Summary {
+    /// Adds one draw.
+    pub fn add(&mut self, c: &DrawCheck) {
+        self.draws += 1;
+        self.agree += usize::from(c.agree);
+        if let Some(r) = c.objective_rel {
+            self.max_objective_rel = self.max_objective_rel.max(r);
+            self.solved += 1;
+        }
+        if let Some(r) = c.residual {
+            self.max_residual = self.max_residual.max(r);
+        }
+        self.more_iterations += usize::from(c.generated.iterations > c.clarabel_iterations);
+    }
+
+    /// The verdict line `cargo xtask verify` ends with.
+    pub fn line(&self) -> String {
+        format!(
+            "agreement: {}/{} statuses, max objective rel diff {:.1e}, max residual {:.1e}",
+            self.agree, self.draws, self.max_objective_rel, self.max_residual
+        )
+    }
+}

@@ -1,0 +1,112 @@
+//! What a spec fixes: dimensions, cones, sparsity, the KKT layout and the
+//! generated factorisation.
+
+use super::Float;
+
+/// Kind of one cone of K.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConeKind {
+    /// {0}ⁿ: equality rows, s = 0.
+    Zero,
+    /// ℝ₊ⁿ: inequality rows.
+    Nonneg,
+    /// {(t, w) : ‖w‖ ≤ t}, t first.
+    Soc,
+}
+
+/// One cone of K: rows `offset .. offset + dim` of A.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cone {
+    /// Kind.
+    pub kind: ConeKind,
+    /// First row.
+    pub offset: u32,
+    /// Number of rows.
+    pub dim: u32,
+}
+
+/// Parameters of the pivot guard used by the generated factorisation
+/// (clarabel's dynamic regularisation).
+#[derive(Clone, Copy, Debug)]
+pub struct Pivot<T> {
+    /// A pivot whose signed value is at most this is replaced.
+    pub eps: T,
+    /// Magnitude of the replacement.
+    pub delta: T,
+}
+
+/// Checks one pivot of the quasi-definite factorisation: pivots of variable
+/// columns must be positive, pivots of constraint rows negative. A pivot with
+/// the wrong sign or too small is replaced by ±`delta` and counted.
+#[inline(always)]
+pub fn pivot<T: Float>(d: T, positive: bool, p: &Pivot<T>, count: &mut u32) -> T {
+    let signed = if positive { d } else { -d };
+    if signed > p.eps {
+        d
+    } else {
+        *count += 1;
+        if positive { p.delta } else { -p.delta }
+    }
+}
+
+/// The quasi-definite KKT matrix [P + δI, Aᵀ; A, −(WᵀW + δI)] of one spec,
+/// factorised by generated code.
+///
+/// KKT index `j < n` is variable `j`, index `n + i` is row `i` of A. The
+/// factor storage (`F` values) holds the permuted matrix column by column,
+/// each column's diagonal first and then its strictly lower entries; the
+/// generated `factor` overwrites it in place with D (on the diagonals) and L.
+/// Positions below are indices into that storage.
+pub struct KktLayout<T: 'static> {
+    /// `perm[i]` is the KKT index placed at position `i` of the pivot order.
+    pub perm: &'static [u32],
+    /// Position of the diagonal of each KKT index (original order), `n + m`.
+    pub diag: &'static [u32],
+    /// Position of each entry of P (same order as [`Structure::p_row`]);
+    /// diagonal entries of P map to the diagonal's position.
+    pub p_pos: &'static [u32],
+    /// Position of each entry of A (same order as [`Structure::a_row`]).
+    pub a_pos: &'static [u32],
+    /// For each second-order cone in order, the positions of its block's
+    /// strictly upper pairs (0,1), (0,2), …, (0,d−1), (1,2), …, (d−2,d−1).
+    pub soc_pos: &'static [u32],
+    /// In-place LDLᵀ of the assembled storage; returns how many pivots were
+    /// replaced by [`pivot`].
+    pub factor: fn(&mut [T], &Pivot<T>) -> u32,
+    /// Solves L D Lᵀ y = r in place, `y` in pivot order (length n + m).
+    pub solve: fn(&[T], &mut [T]),
+}
+
+/// Everything a spec fixes about its problem family.
+pub struct Structure<T: 'static> {
+    /// Number of variables.
+    pub n: usize,
+    /// Number of rows of A.
+    pub m: usize,
+    /// Cones of K, in row order, covering rows 0..m.
+    pub cones: &'static [Cone],
+    /// Row of each stored entry of P (upper triangle: row ≤ column).
+    pub p_row: &'static [u32],
+    /// Column of each stored entry of P.
+    pub p_col: &'static [u32],
+    /// Row of each stored entry of A.
+    pub a_row: &'static [u32],
+    /// Column of each stored entry of A.
+    pub a_col: &'static [u32],
+    /// KKT layout and the generated factorisation.
+    pub kkt: KktLayout<T>,
+}
+
+/// Values of one problem instance, as evaluated from the parameters. The
+/// runtime may scale them in place (equilibration); they are re-evaluated
+/// before every solve.
+pub struct Data<'a, T> {
+    /// Values of P's entries (order of [`Structure::p_row`]).
+    pub p: &'a mut [T],
+    /// Linear cost, n.
+    pub q: &'a mut [T],
+    /// Values of A's entries (order of [`Structure::a_row`]).
+    pub a: &'a mut [T],
+    /// Right-hand side, m.
+    pub b: &'a mut [T],
+}

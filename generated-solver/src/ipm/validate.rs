@@ -1,0 +1,87 @@
+//! Consistency of a [`Structure`], its [`Data`] and the workspace sizes,
+//! checked once per solve so that the iterations never meet an index out of
+//! range (they would skip it rather than panic, but silently).
+
+use super::cones::{Kind, blocks};
+use super::{Data, Float, Structure};
+
+/// True if `st` and `data` fit a workspace of sizes `N`, `M`, `D`, `F`;
+/// `marks` (length `D`) is scratch for the permutation check.
+pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+    st: &Structure<T>,
+    data: &Data<'_, T>,
+    marks: &mut [T; D],
+) -> bool {
+    let k = &st.kkt;
+    let dims = st.n == N && st.m == M && N.checked_add(M) == Some(D);
+    let lens = k.perm.len() == D
+        && k.diag.len() == D
+        && st.p_row.len() == st.p_col.len()
+        && st.p_row.len() == k.p_pos.len()
+        && st.p_row.len() == data.p.len()
+        && st.a_row.len() == st.a_col.len()
+        && st.a_row.len() == k.a_pos.len()
+        && st.a_row.len() == data.a.len()
+        && data.q.len() == N
+        && data.b.len() == M;
+    if !(dims && lens) {
+        return false;
+    }
+    let in_f = |p: &u32| (*p as usize) < F;
+    let p_ok = st.p_row.iter().zip(st.p_col).all(|(&r, &c)| r <= c && (c as usize) < N);
+    let a_ok = st.a_row.iter().zip(st.a_col).all(|(&r, &c)| (r as usize) < M && (c as usize) < N);
+    let pos_ok = k.diag.iter().all(in_f)
+        && k.p_pos.iter().all(in_f)
+        && k.a_pos.iter().all(in_f)
+        && k.soc_pos.iter().all(in_f);
+    if !(p_ok && a_ok && pos_ok) {
+        return false;
+    }
+
+    // perm is a permutation of 0..D
+    for m in marks.iter_mut() {
+        *m = T::ZERO;
+    }
+    for &p in k.perm {
+        match marks.get_mut(p as usize) {
+            Some(m) if *m == T::ZERO => *m = T::ONE,
+            _ => return false,
+        }
+    }
+
+    // cones tile the rows 0..M in order
+    let mut next: usize = 0;
+    for c in st.cones {
+        if c.offset as usize != next {
+            return false;
+        }
+        match next.checked_add(c.dim as usize) {
+            Some(v) => next = v,
+            None => return false,
+        }
+    }
+    if next != M {
+        return false;
+    }
+
+    // one position per strictly upper pair of every second-order block
+    let mut pairs: usize = 0;
+    for b in blocks(st.cones) {
+        if b.kind == Kind::Soc {
+            let Some(p) = b.dim.checked_mul(b.dim.saturating_sub(1)) else {
+                return false;
+            };
+            match pairs.checked_add(p / 2) {
+                Some(v) => pairs = v,
+                None => return false,
+            }
+        }
+    }
+    pairs == k.soc_pos.len()
+}
+
+/// True if every coefficient is finite.
+pub(super) fn finite<T: Float>(data: &Data<'_, T>) -> bool {
+    let f = |v: &[T]| v.iter().all(|x| x.is_finite());
+    f(data.p) && f(data.q) && f(data.a) && f(data.b)
+}

@@ -1,0 +1,65 @@
+//! Every generated solver against clarabel: 200 seeded draws per spec
+//! around its defaults (feasible, infeasible and badly scaled), statuses in
+//! the same class on every draw, objectives within 1e-6 of clarabel's
+//! 1e-10 reference, primal residuals within 1e-7 (relative to ‖b‖∞).
+
+use codegen::draws::draw;
+use codegen::verify::{Summary, check};
+use generated_solver::ipm::Settings;
+use integration_tests::{root, spec};
+
+const DRAWS: usize = 200;
+
+fn agree(name: &str, draws: usize) {
+    let t = spec(name);
+    let mut solver = generated_solver::boxed(&t.name)
+        .unwrap_or_else(|| panic!("no generated module for {name}: run `cargo xtask gen spec/{name}.toml`"));
+    let settings = Settings::<f64>::default();
+    let mut summary = Summary::default();
+    let mut failures = Vec::new();
+    for i in 0..draws {
+        let values = draw(&t.params, 1, i);
+        let c = check(&t, &values, &mut |p| {
+            let info = solver.solve_dyn(p, &settings);
+            codegen::verify::GenOutcome {
+                status: format!("{:?}", info.status),
+                iterations: info.iterations,
+                x: solver.primal_f64().to_vec(),
+            }
+        })
+        .unwrap_or_else(|d| panic!("{d}"));
+        let bad = !c.agree || c.objective_rel.is_some_and(|r| r > 1e-6) || c.residual.is_some_and(|r| r > 1e-7);
+        if bad {
+            failures.push(format!(
+                "draw {i}: clarabel {:?}, generated {} (objective rel {:?}, residual {:?})",
+                c.clarabel, c.generated.status, c.objective_rel, c.residual
+            ));
+        }
+        summary.add(&c);
+    }
+    eprintln!("{name}: {}", summary.line());
+    assert!(failures.is_empty(), "{name}: {}\n{}", summary.line(), failures.join("\n"));
+    assert!(summary.solved > 0, "{name}: no draw solved, the comparison is empty");
+}
+
+#[test]
+fn every_spec_is_generated() {
+    let mut specs: Vec<String> = std::fs::read_dir(root().join("spec"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter_map(|n| n.strip_suffix(".toml").map(str::to_string))
+        .collect();
+    specs.sort();
+    assert_eq!(generated_solver::SPECS, specs.as_slice(), "run `cargo xtask gen`");
+}
+
+#[test]
+fn tiny_n3() {
+    agree("tiny_n3", DRAWS);
+}
+
+#[test]
+fn landing_n150() {
+    agree("landing_n150", DRAWS);
+}

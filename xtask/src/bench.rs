@@ -1,0 +1,104 @@
+//! `cargo xtask bench`: the generated solver and clarabel, alternately, in
+//! one process, on the same draws, at the same tolerance (1e-8).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use codegen::draws::draw;
+use codegen::oracle::{self, OracleSettings};
+use generated_solver::ipm::Settings;
+use serde_json::json;
+
+use crate::Failure;
+use crate::verify::solver_for;
+
+/// Arguments of `cargo xtask bench`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The spec file, e.g. `spec/landing_n150.toml`.
+    spec: PathBuf,
+    /// Parameter draws (the defaults are draw 0's neighbourhood; see `verify`).
+    #[arg(long, default_value_t = 10)]
+    draws: usize,
+    /// Solves of each draw by each solver.
+    #[arg(long, default_value_t = 5)]
+    repeats: usize,
+    /// Seed of the draws.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Also write the figures to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+}
+
+/// Median and the 10th and 90th percentiles of `v` (sorted in place).
+fn spread(v: &mut [f64]) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v.get(((v.len().saturating_sub(1)) as f64 * q).round() as usize).copied().unwrap_or(0.0);
+    (at(0.5), at(0.1), at(0.9))
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let t = codegen::spec::load(&args.spec)?;
+    let mut solver = solver_for(&t.name)?;
+    let settings = Settings::<f64>::default();
+    let cl = OracleSettings::default();
+    let (mut tg, mut tc) = (Vec::new(), Vec::new());
+    let (mut ig, mut ic) = (Vec::new(), Vec::new());
+    let mut statuses = Vec::new();
+    for i in 0..args.draws {
+        let values = draw(&t.params, args.seed, i);
+        let prob = t.instantiate(&values)?;
+        let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
+        for _ in 0..args.repeats {
+            let start = Instant::now();
+            let info = solver.solve_dyn(&slices, &settings);
+            tg.push(start.elapsed().as_secs_f64());
+            let r = oracle::solve(&prob, &cl);
+            tc.push(r.solve_time);
+            ig.push(f64::from(info.iterations));
+            ic.push(f64::from(r.iterations));
+            statuses.push((format!("{:?}", info.status), format!("{:?}", r.status)));
+        }
+    }
+    let (gm, g10, g90) = spread(&mut tg);
+    let (cm, c10, c90) = spread(&mut tc);
+    let (igm, _, ig90) = spread(&mut ig);
+    let (icm, _, ic90) = spread(&mut ic);
+    let n = tg.len();
+    println!("{}: {} draws x {} solves each, tolerance 1e-8, one process, alternating", t.name, args.draws, args.repeats);
+    println!("  solver      median      p10 .. p90            iterations (median, p90)");
+    println!(
+        "  generated   {:8.3} ms  {:.3} .. {:.3} ms    {igm:.0}, {ig90:.0}",
+        gm * 1e3,
+        g10 * 1e3,
+        g90 * 1e3
+    );
+    println!(
+        "  clarabel    {:8.3} ms  {:.3} .. {:.3} ms    {icm:.0}, {ic90:.0}   (clarabel's own solve timer)",
+        cm * 1e3,
+        c10 * 1e3,
+        c90 * 1e3
+    );
+    let same = statuses
+        .iter()
+        .filter(|(a, b)| codegen::verify::class(a) == codegen::verify::class(b))
+        .count();
+    println!("  statuses agree on {same}/{n} solves");
+    let speedup = cm / gm;
+    if let Some(path) = &args.json {
+        let doc = json!({
+            "spec": t.name,
+            "solves": n,
+            "generated_ms": {"median": gm * 1e3, "p10": g10 * 1e3, "p90": g90 * 1e3},
+            "clarabel_ms": {"median": cm * 1e3, "p10": c10 * 1e3, "p90": c90 * 1e3},
+            "iterations": {"generated_median": igm, "clarabel_median": icm},
+            "speedup": speedup,
+        });
+        std::fs::write(path, serde_json::to_string_pretty(&doc).unwrap_or_default())
+            .map_err(|e| Failure::Failed(format!("{}: {e}", path.display())))?;
+    }
+    println!("speedup vs clarabel: {speedup:.1}x");
+    Ok(())
+}

@@ -1,0 +1,241 @@
+//! `cargo xtask report SPEC`: what one spec's generated solver costs.
+//!
+//! - Host: release compile time of the generated-solver crate (after
+//!   `cargo clean -p generated-solver --release`; the crate holds every
+//!   generated module, not only SPEC's).
+//! - Cortex-M7 (thumbv7em-none-eabihf, `-C target-cpu=cortex-m7`):
+//!   `.text/.rodata/.data/.bss` of the size probe (`firmware/probe`) linking
+//!   SPEC's module, at opt-level 3 and "s", against the baseline probe
+//!   (`PROBE_SPEC=none`) so the solver's share is the difference; the
+//!   target's `size_of` of its `Solver` and `Params`; and the panic link
+//!   check.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use codegen::diag::Diagnostic;
+use serde_json::json;
+
+use crate::Failure;
+use crate::cross::{self, BASELINE, Opt, Probe, ProbeElf, Sizes};
+
+/// Arguments of `cargo xtask report`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The spec file, e.g. `spec/tiny_n3.toml`; its solver must have been
+    /// generated (`cargo xtask gen SPEC`).
+    spec: PathBuf,
+    /// Also write the figures to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+}
+
+/// One optimisation level: the baseline probe and the spec's.
+struct Row {
+    opt: Opt,
+    baseline: ProbeElf,
+    spec: Result<ProbeElf, String>,
+}
+
+fn cargo() -> Command {
+    let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cmd.current_dir(cross::workspace_root());
+    cmd
+}
+
+fn run_cargo(what: &str, args: &[&str]) -> Result<(), Failure> {
+    let out = cross::output(what, cargo().args(args))?;
+    if out.status.success() {
+        return Ok(());
+    }
+    Err(Failure::Failed(format!(
+        "{what} failed ({}):\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    )))
+}
+
+/// Seconds of `cargo build --release -p generated-solver` after cleaning only
+/// that package (its dependencies are built first, untimed).
+fn host_compile_seconds() -> Result<f64, Failure> {
+    let build = ["build", "--release", "--quiet", "-p", "generated-solver"];
+    run_cargo("cargo build --release -p generated-solver", &build)?;
+    run_cargo(
+        "cargo clean -p generated-solver --release",
+        &["clean", "--release", "--quiet", "-p", "generated-solver"],
+    )?;
+    let start = Instant::now();
+    run_cargo("cargo build --release -p generated-solver", &build)?;
+    Ok(start.elapsed().as_secs_f64())
+}
+
+fn probe(tc: cross::Toolchain, spec: &str, opt: Opt) -> Result<Result<ProbeElf, String>, Failure> {
+    eprintln!("    probe PROBE_SPEC={spec} ({})", opt.label());
+    Ok(match cross::build_probe(tc, spec, opt)? {
+        Probe::Elf(elf) => Ok(cross::measure(&elf)?),
+        Probe::DoesNotFit(msg) => Err(msg),
+    })
+}
+
+fn diff(a: u64, b: u64) -> i64 {
+    i64::try_from(a).unwrap_or(i64::MAX) - i64::try_from(b).unwrap_or(i64::MAX)
+}
+
+fn sizes_json(s: &Sizes) -> serde_json::Value {
+    json!({
+        "text": s.text, "rodata": s.rodata, "data": s.data, "bss": s.bss,
+        "flash": s.flash(), "ram": s.ram(),
+    })
+}
+
+fn share_json(s: &Sizes, b: &Sizes) -> serde_json::Value {
+    let [text, rodata, data, bss, flash, ram] = share(s, b);
+    json!({ "text": text, "rodata": rodata, "data": data, "bss": bss, "flash": flash, "ram": ram })
+}
+
+fn print_row(label: &str, cells: [i64; 6]) {
+    let [text, rodata, data, bss, flash, ram] = cells;
+    println!("  {label:<24} {text:>9} {rodata:>9} {data:>9} {bss:>9} {flash:>9} {ram:>9}");
+}
+
+fn cells(s: &Sizes) -> [u64; 6] {
+    [s.text, s.rodata, s.data, s.bss, s.flash(), s.ram()]
+}
+
+/// What the spec's probe adds to the baseline's, cell by cell.
+fn share(s: &Sizes, b: &Sizes) -> [i64; 6] {
+    let (s, b) = (cells(s), cells(b));
+    std::array::from_fn(|i| diff(s[i], b[i]))
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let template = codegen::spec::load(&args.spec)?;
+    let name = template.name.clone();
+    let spec_path = args.spec.display().to_string();
+    if !cross::module_generated(&name) {
+        return Err(Failure::Input(
+            Diagnostic::new(format!(
+                "the solver for `{spec_path}` has not been generated yet: generated-solver has no module `{name}`"
+            ))
+            .with_help(format!("run `cargo xtask gen {spec_path}` first")),
+        ));
+    }
+
+    eprintln!("==> report for {spec_path} (module {name})");
+    let tc = cross::ensure_toolchain()?;
+    eprintln!("    host: cargo build --release -p generated-solver (after cargo clean -p)");
+    let compile_s = host_compile_seconds()?;
+    let mut rows = Vec::new();
+    for opt in [Opt::O3, Opt::Os] {
+        let baseline = probe(tc, BASELINE, opt)?.map_err(|m| Failure::Failed(format!("baseline probe: {m}")))?;
+        let spec = probe(tc, &name, opt)?;
+        rows.push(Row { opt, baseline, spec });
+    }
+    let o3_elf = cross::workspace_root().join("target/cross/probe").join(format!("{name}-O3.elf"));
+    let panics = match &rows[0].spec {
+        Ok(_) => Some(cross::panic_report(tc, &name, &o3_elf)?),
+        Err(_) => None,
+    };
+
+    println!();
+    println!("report: {spec_path} (module generated_solver::{name})");
+    println!();
+    println!("host: release compile of generated-solver: {compile_s:.1} s (whole crate: every generated module)");
+    println!();
+    println!(
+        "{} -C target-cpu={} probe ELF, bytes ({}):",
+        cross::TARGET,
+        cross::CPU,
+        tc.describe()
+    );
+    println!(
+        "  {:<24} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
+        "build", ".text", ".rodata", ".data", ".bss", "flash", "ram"
+    );
+    for row in &rows {
+        let opt = row.opt.label();
+        let b = row.baseline.sizes;
+        print_row(&format!("{opt} baseline (none)"), cells(&b).map(|v| diff(v, 0)));
+        match &row.spec {
+            Ok(p) => {
+                let s = p.sizes;
+                print_row(&format!("{opt} {name}"), cells(&s).map(|v| diff(v, 0)));
+                print_row(&format!("{opt} solver share"), share(&s, &b));
+            }
+            Err(msg) => println!("  {opt} {name}: does not fit the Teensy 4.1 (512 KiB DTCM, 7936 KiB flash):\n{msg}"),
+        }
+    }
+    println!("  flash = .text + .rodata + .data; ram = .data + .bss (static; stack not counted)");
+    if let Some(p) = rows.iter().find_map(|r| r.spec.as_ref().ok()) {
+        println!(
+            "  static solver: size_of::<{name}::Solver>() = {} bytes, size_of::<{name}::Params>() = {} bytes ({})",
+            p.solver_size_of,
+            p.params_size_of,
+            cross::TARGET
+        );
+    }
+    match &panics {
+        Some(p) => {
+            p.print("  ", &name);
+        }
+        None => println!("  panic paths: not checked (the probe does not link)"),
+    }
+
+    if let Some(path) = &args.json {
+        write_json(path, &spec_path, &name, tc, compile_s, &rows, panics.as_ref())?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn write_json(
+    path: &Path,
+    spec_path: &str,
+    name: &str,
+    tc: cross::Toolchain,
+    compile_s: f64,
+    rows: &[Row],
+    panics: Option<&cross::PanicReport>,
+) -> Result<(), Failure> {
+    let mut probes = serde_json::Map::new();
+    for row in rows {
+        let b = &row.baseline.sizes;
+        let value = match &row.spec {
+            Ok(p) => json!({
+                "baseline": sizes_json(b),
+                "spec": sizes_json(&p.sizes),
+                "solver_share": share_json(&p.sizes, b),
+                "solver_size_of": p.solver_size_of,
+                "params_size_of": p.params_size_of,
+            }),
+            Err(msg) => json!({ "baseline": sizes_json(b), "does_not_fit": msg }),
+        };
+        probes.insert(row.opt.label().to_owned(), value);
+    }
+    let panic_json = panics.map(|p| {
+        json!({
+            "free": p.free,
+            "summary": p.summary(),
+            "call_sites": p.call_sites(),
+            "sites": p.sites,
+            "symbols": p.symbols,
+        })
+    });
+    let doc = json!({
+        "spec": spec_path,
+        "module": name,
+        "host": {
+            "release_compile_s": compile_s,
+            "what": "cargo build --release -p generated-solver after cargo clean -p generated-solver --release (whole crate)",
+        },
+        "target": cross::TARGET,
+        "cpu": cross::CPU,
+        "toolchain": tc.name(),
+        "probe": probes,
+        "panic_paths": panic_json,
+    });
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| Failure::Failed(format!("JSON: {e}")))?;
+    std::fs::write(path, text + "\n").map_err(|e| Failure::Failed(format!("cannot write {}: {e}", path.display())))
+}
