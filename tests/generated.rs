@@ -1,7 +1,8 @@
 //! Every generated solver against clarabel: 200 seeded draws per spec
 //! around its defaults (feasible, infeasible and badly scaled), statuses in
-//! the same class on every draw, objectives within 1e-6 of clarabel's
-//! 1e-10 reference, primal residuals within 1e-7 (relative to ‖b‖∞).
+//! the same class on every draw (both at 1e-8); at 1e-10, objectives within
+//! 1e-6 of clarabel's at 1e-10 and primal residuals within 1e-7 (relative
+//! to ‖b‖∞).
 
 use codegen::draws::draw;
 use codegen::verify::{Summary, check};
@@ -10,16 +11,30 @@ use integration_tests::{root, spec};
 
 const DRAWS: usize = 200;
 
-fn agree(name: &str, draws: usize) {
+fn agree(name: &'static str, draws: usize) {
+    // The solvers are fixed-size structs of up to a few MB, built on the
+    // stack before they are boxed: give them room.
+    std::thread::Builder::new()
+        .stack_size(256 << 20)
+        .spawn(move || agree_on_this_thread(name, draws))
+        .unwrap()
+        .join()
+        .unwrap_or_else(|e| std::panic::resume_unwind(e));
+}
+
+fn agree_on_this_thread(name: &str, draws: usize) {
     let t = spec(name);
     let mut solver = generated_solver::boxed(&t.name)
         .unwrap_or_else(|| panic!("no generated module for {name}: run `cargo xtask gen spec/{name}.toml`"));
-    let settings = Settings::<f64>::default();
     let mut summary = Summary::default();
     let mut failures = Vec::new();
     for i in 0..draws {
         let values = draw(&t.params, 1, i);
-        let c = check(&t, &values, &mut |p| {
+        let c = check(&t, &values, &mut |p, tol| {
+            let mut settings = Settings::<f64>::default();
+            settings.tol_gap_abs = tol;
+            settings.tol_gap_rel = tol;
+            settings.tol_feas = tol;
             let info = solver.solve_dyn(p, &settings);
             codegen::verify::GenOutcome {
                 status: format!("{:?}", info.status),
@@ -38,7 +53,12 @@ fn agree(name: &str, draws: usize) {
         summary.add(&c);
     }
     eprintln!("{name}: {}", summary.line());
-    assert!(failures.is_empty(), "{name}: {}\n{}", summary.line(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{name}: {}\n{}",
+        summary.line(),
+        failures.join("\n")
+    );
     assert!(summary.solved > 0, "{name}: no draw solved, the comparison is empty");
 }
 
@@ -62,4 +82,24 @@ fn tiny_n3() {
 #[test]
 fn landing_n150() {
     agree("landing_n150", DRAWS);
+}
+
+#[test]
+fn landing_n1000() {
+    agree("landing_n1000", DRAWS);
+}
+
+#[test]
+fn landing_limits_n150() {
+    agree("landing_limits_n150", DRAWS);
+}
+
+#[test]
+fn launch_n150() {
+    agree("launch_n150", DRAWS);
+}
+
+#[test]
+fn landing3d_n100() {
+    agree("landing3d_n100", DRAWS);
 }

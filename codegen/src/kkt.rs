@@ -255,7 +255,10 @@ fn symbolic(
         let col = &mut l_idx[l_ptr[j]..l_ptr[j + 1]];
         col.sort_unstable();
         if col.first() != Some(&j) {
-            return Err(internal("factor pattern", format!("column {j} does not start at its diagonal")));
+            return Err(internal(
+                "factor pattern",
+                format!("column {j} does not start at its diagonal"),
+            ));
         }
     }
     let etree = etree.iter().map(|&p| usize::try_from(p).ok()).collect();

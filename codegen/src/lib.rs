@@ -19,8 +19,8 @@
 
 pub mod diag;
 pub mod draws;
-pub mod eval;
 pub mod emit;
+pub mod eval;
 pub mod expr;
 pub mod kkt;
 pub mod oracle;

@@ -126,7 +126,12 @@ impl Schedule {
     pub fn emitted_ops(&self) -> usize {
         self.shapes
             .iter()
-            .map(|s| s.columns.iter().map(|c| 1 + c.entries.len() + c.updates.len()).sum::<usize>())
+            .map(|s| {
+                s.columns
+                    .iter()
+                    .map(|c| 1 + c.entries.len() + c.updates.len())
+                    .sum::<usize>()
+            })
             .sum()
     }
 }
@@ -150,7 +155,9 @@ fn shape_of(kkt: &Kkt, sym: &Symbolic, g: Range<usize>, f_base: usize) -> Shape 
                 let cs = sym.col_ptr[ra];
                 let col = &sym.row_idx[cs..sym.col_ptr[ra + 1]];
                 // The pattern of L is closed under this update: the entry exists.
-                let o = col.binary_search(&rb).unwrap_or_else(|_| panic!("L pattern misses ({rb}, {ra})"));
+                let o = col
+                    .binary_search(&rb)
+                    .unwrap_or_else(|_| panic!("L pattern misses ({rb}, {ra})"));
                 updates.push((cs + o - f_base, a, b));
             }
         }

@@ -1,12 +1,15 @@
 //! Agreement of a generated solver with clarabel on one parameter set: the
 //! check behind `cargo xtask verify` and the agreement tests.
 //!
-//! The generated solver is passed in as a closure, so this crate (which the
-//! generator is) never depends on generated code. Status is compared with
-//! clarabel at the same tolerance (1e-8); the objective against clarabel at
-//! 1e-10, the reference; the primal residual is computed here from the
-//! generated solver's x on the problem assembled by [`ProblemTemplate::instantiate`],
-//! independently of the generated coefficient code.
+//! The generated solver is passed in as a closure (taking the tolerance),
+//! so this crate (which the generator is) never depends on generated code.
+//! Status and iterations are compared with clarabel at the same tolerance
+//! (1e-8, both solvers' default). Accuracy is compared at 1e-10: the
+//! generated solver's objective against clarabel's at 1e-10 (the reference,
+//! see DESIGN.md: at 1e-8 an interior-point method may stop 1e-6 short),
+//! and its primal residual, computed here from its x on the problem
+//! assembled by [`ProblemTemplate::instantiate`], independently of the
+//! generated coefficient code.
 
 use crate::diag::Diagnostic;
 use crate::oracle::{self, OracleSettings, Status};
@@ -32,8 +35,10 @@ pub struct DrawCheck {
     pub clarabel: Status,
     /// clarabel's iterations at 1e-8.
     pub clarabel_iterations: u32,
-    /// The generated solver's outcome.
+    /// The generated solver's outcome at 1e-8.
     pub generated: GenOutcome,
+    /// The generated solver's status at 1e-10, when it solved at 1e-8.
+    pub tight: Option<String>,
     /// Whether the statuses are in the same class.
     pub agree: bool,
     /// |f_gen − f_ref| / max(1, |f_ref|) when both solved.
@@ -58,28 +63,30 @@ pub fn class(status: &str) -> &str {
 pub fn check(
     t: &ProblemTemplate,
     values: &ParamValues,
-    generated: &mut dyn FnMut(&[&[f64]]) -> GenOutcome,
+    generated: &mut dyn FnMut(&[&[f64]], f64) -> GenOutcome,
 ) -> Result<DrawCheck, Diagnostic> {
     let prob = t.instantiate(values)?;
     let same = oracle::solve(&prob, &OracleSettings::default());
     let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
-    let g = generated(&slices);
+    let g = generated(&slices, 1e-8);
     let clarabel_name = format!("{:?}", same.status);
     let agree = class(&clarabel_name) == class(&g.status);
     let solved = class(&g.status) == "solved";
-    let (objective_rel, residual) = if solved && agree {
+    let (objective_rel, residual, tight) = if solved && agree {
         let reference = oracle::solve(&prob, &OracleSettings::reference());
-        let f = objective(&prob, &g.x);
+        let fine = generated(&slices, 1e-10);
+        let f = objective(&prob, &fine.x);
         let rel = (f - reference.objective).abs() / reference.objective.abs().max(1.0);
         let bmax = prob.b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        (Some(rel), Some(primal_residual(&prob, &g.x) / bmax.max(1.0)))
+        (Some(rel), Some(primal_residual(&prob, &fine.x) / bmax.max(1.0)), Some(fine.status))
     } else {
-        (None, None)
+        (None, None, None)
     };
     Ok(DrawCheck {
         clarabel: same.status,
         clarabel_iterations: same.iterations,
         generated: g,
+        tight,
         agree,
         objective_rel,
         residual,

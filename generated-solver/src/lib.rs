@@ -11,19 +11,38 @@ pub mod dynamic;
 pub mod ipm;
 
 #[rustfmt::skip]
+pub mod landing3d_n100;
+#[rustfmt::skip]
+pub mod landing_limits_n150;
+#[rustfmt::skip]
+pub mod landing_n1000;
+#[rustfmt::skip]
 pub mod landing_n150;
+#[rustfmt::skip]
+pub mod launch_n150;
 #[rustfmt::skip]
 pub mod tiny_n3;
 
 /// Names of the generated specs.
-pub const SPECS: &[&str] = &["landing_n150", "tiny_n3"];
+pub const SPECS: &[&str] = &[
+    "landing3d_n100",
+    "landing_limits_n150",
+    "landing_n1000",
+    "landing_n150",
+    "launch_n150",
+    "tiny_n3",
+];
 
 /// A boxed solver for spec `name`, for host tools.
 #[cfg(feature = "std")]
 pub fn boxed(name: &str) -> Option<std::boxed::Box<dyn dynamic::DynSolver>> {
     use std::boxed::Box;
     Some(match name {
+        "landing3d_n100" => Box::new(landing3d_n100::Solver::new()),
+        "landing_limits_n150" => Box::new(landing_limits_n150::Solver::new()),
+        "landing_n1000" => Box::new(landing_n1000::Solver::new()),
         "landing_n150" => Box::new(landing_n150::Solver::new()),
+        "launch_n150" => Box::new(launch_n150::Solver::new()),
         "tiny_n3" => Box::new(tiny_n3::Solver::new()),
         _ => return None,
     })

@@ -34,7 +34,11 @@ pub struct Args {
 /// Median and the 10th and 90th percentiles of `v` (sorted in place).
 fn spread(v: &mut [f64]) -> (f64, f64, f64) {
     v.sort_by(f64::total_cmp);
-    let at = |q: f64| v.get(((v.len().saturating_sub(1)) as f64 * q).round() as usize).copied().unwrap_or(0.0);
+    let at = |q: f64| {
+        v.get(((v.len().saturating_sub(1)) as f64 * q).round() as usize)
+            .copied()
+            .unwrap_or(0.0)
+    };
     (at(0.5), at(0.1), at(0.9))
 }
 
@@ -67,7 +71,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let (igm, _, ig90) = spread(&mut ig);
     let (icm, _, ic90) = spread(&mut ic);
     let n = tg.len();
-    println!("{}: {} draws x {} solves each, tolerance 1e-8, one process, alternating", t.name, args.draws, args.repeats);
+    println!(
+        "{}: {} draws x {} solves each, tolerance 1e-8, one process, alternating",
+        t.name, args.draws, args.repeats
+    );
     println!("  solver      median      p10 .. p90            iterations (median, p90)");
     println!(
         "  generated   {:8.3} ms  {:.3} .. {:.3} ms    {igm:.0}, {ig90:.0}",

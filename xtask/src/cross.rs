@@ -26,7 +26,13 @@ pub const TARGET: &str = "thumbv7em-none-eabihf";
 /// The `-C target-cpu`.
 pub const CPU: &str = "cortex-m7";
 /// Debian packages of the cross toolchain (`ld.lld` and the ELF tools too).
-const DEBIAN_PACKAGES: [&str; 5] = ["rustc-web", "cargo-web", "rust-web-src", "lld", "binutils-arm-none-eabi"];
+const DEBIAN_PACKAGES: [&str; 5] = [
+    "rustc-web",
+    "cargo-web",
+    "rust-web-src",
+    "lld",
+    "binutils-arm-none-eabi",
+];
 const DEBIAN_CARGO: &str = "/usr/bin/cargo";
 const DEBIAN_RUSTC: &str = "/usr/bin/rustc";
 const DEBIAN_CORE_SRC: &str = "/usr/lib/rustlib/src/rust/library/core/Cargo.toml";
@@ -135,7 +141,11 @@ fn check_debian() -> Result<String, Failure> {
             problems.push(format!("{path} is missing"));
         }
     }
-    if !Command::new("ld.lld").arg("--version").output().is_ok_and(|o| o.status.success()) {
+    if !Command::new("ld.lld")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+    {
         problems.push("ld.lld is not on PATH".to_owned());
     }
     let version = Command::new(DEBIAN_RUSTC)
@@ -195,6 +205,11 @@ fn scrub_env(cmd: &mut Command, tc: Toolchain) {
 /// `cargo build` for the target with `profile`, run from the workspace root
 /// into `target/cross`; the caller adds the package.
 pub fn cargo_build(tc: Toolchain, profile: &str) -> Command {
+    cargo_for_target(tc, "build", profile)
+}
+
+/// `cargo <subcommand>` (`build`, `check`) for the target: see [`cargo_build`].
+fn cargo_for_target(tc: Toolchain, subcommand: &str, profile: &str) -> Command {
     let program = match tc {
         Toolchain::Rustup => std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()),
         Toolchain::Debian => DEBIAN_CARGO.into(),
@@ -202,7 +217,15 @@ pub fn cargo_build(tc: Toolchain, profile: &str) -> Command {
     let mut cmd = Command::new(program);
     scrub_env(&mut cmd, tc);
     cmd.current_dir(workspace_root())
-        .args(["build", "--quiet", "--target", TARGET, "--profile", profile, "--target-dir"])
+        .args([
+            subcommand,
+            "--quiet",
+            "--target",
+            TARGET,
+            "--profile",
+            profile,
+            "--target-dir",
+        ])
         .arg(cross_dir());
     let mut rustflags = format!("-C target-cpu={CPU}");
     if tc == Toolchain::Debian {
@@ -231,22 +254,34 @@ fn failed(what: &str, out: &Output) -> Failure {
     ))
 }
 
-/// Cross-builds the library of a workspace `package`.
-pub fn build_lib(tc: Toolchain, package: &str) -> Result<(), Failure> {
-    let what = format!("cross build of {package} for {TARGET}");
-    let mut cmd = cargo_build(tc, "release");
+/// `cargo check --release` of the library of a workspace `package` for the
+/// target: every module type-checks as `no_std` code for thumbv7em, without
+/// machine code (seconds, where `build` of every generated module takes a
+/// minute; the probe builds and links the code that runs).
+pub fn check_lib(tc: Toolchain, package: &str) -> Result<(), Failure> {
+    let subcommand = "check";
+    let what = format!("cross {subcommand} of {package} for {TARGET}");
+    let mut cmd = cargo_for_target(tc, subcommand, "release");
     cmd.args(["-p", package, "--lib"]);
     let out = output(&what, &mut cmd)?;
-    if out.status.success() { Ok(()) } else { Err(failed(&what, &out)) }
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(failed(&what, &out))
+    }
 }
 
 /// Whether `cargo xtask gen` has produced the module `name` of generated-solver.
 pub fn module_generated(name: &str) -> bool {
     let lib = workspace_root().join("generated-solver").join("src").join("lib.rs");
-    let Ok(text) = std::fs::read_to_string(lib) else { return false };
+    let Ok(text) = std::fs::read_to_string(lib) else {
+        return false;
+    };
     let decl = format!("mod {name};");
     let inline = format!("mod {name} {{");
-    text.lines().map(str::trim).any(|l| !l.starts_with("//") && (l.contains(&decl) || l.contains(&inline)))
+    text.lines()
+        .map(str::trim)
+        .any(|l| !l.starts_with("//") && (l.contains(&decl) || l.contains(&inline)))
 }
 
 /// Optimisation level of a probe build (a profile of `firmware/probe`).
@@ -292,8 +327,13 @@ fn probe_command(tc: Toolchain, spec: &str, opt: Opt) -> Command {
     cmd
 }
 
+/// The linker's own error lines (`ld.lld: error: …`, `rust-lld: error: …`).
 fn linker_errors(stderr: &str) -> String {
-    let lines: Vec<&str> = stderr.lines().filter(|l| l.contains("error:")).collect();
+    let lines: Vec<&str> = stderr
+        .lines()
+        .map(str::trim)
+        .filter(|l| l.contains("lld: error:"))
+        .collect();
     lines.join("\n")
 }
 
@@ -449,22 +489,21 @@ impl PanicReport {
     }
 
     /// The summary for the probe of `spec`, then one line per call site.
-    pub fn print(&self, indent: &str, spec: &str) {
-        eprintln!("{indent}panic paths ({spec}): {}", self.summary());
+    pub fn lines(&self, spec: &str) -> Vec<String> {
+        let mut out = vec![format!("panic paths ({spec}): {}", self.summary())];
         if self.free {
-            return;
+            return out;
         }
         if let Some(note) = &self.note {
-            eprintln!("{indent}  ({note})");
+            out.push(format!("  ({note})"));
         }
         for s in &self.sites {
-            eprintln!("{indent}  {:>4} × {} → {}", s.count, s.caller, s.callee);
+            out.push(format!("  {:>4} × {} → {}", s.count, s.caller, s.callee));
         }
         if self.sites.is_empty() {
-            for s in &self.symbols {
-                eprintln!("{indent}  symbol {s}");
-            }
+            out.extend(self.symbols.iter().map(|s| format!("  symbol {s}")));
         }
+        out
     }
 }
 
@@ -503,7 +542,9 @@ pub fn panic_report(tc: Toolchain, spec: &str, elf: &Path) -> Result<PanicReport
     let text = match disassembly {
         Ok(o) if o.status.success() => String::from_utf8_lossy(&o.stdout).into_owned(),
         _ => {
-            report.note = Some(format!("{OBJDUMP} unavailable (apt-get install binutils-arm-none-eabi): no call sites"));
+            report.note = Some(format!(
+                "{OBJDUMP} unavailable (apt-get install binutils-arm-none-eabi): no call sites"
+            ));
             report.symbols = panic_symbols_raw(elf)?;
             return Ok(report);
         }
@@ -517,7 +558,9 @@ pub fn panic_report(tc: Toolchain, spec: &str, elf: &Path) -> Result<PanicReport
             }
             continue;
         }
-        let Some((_, insn)) = line.split_once(":\t") else { continue };
+        let Some((_, insn)) = line.split_once(":\t") else {
+            continue;
+        };
         let mnemonic = insn.split_whitespace().next().unwrap_or("");
         if !mnemonic.starts_with('b') || is_panic_symbol(&caller) {
             continue;
@@ -529,7 +572,11 @@ pub fn panic_report(tc: Toolchain, spec: &str, elf: &Path) -> Result<PanicReport
         if !is_panic_symbol(callee) {
             continue;
         }
-        match report.sites.iter_mut().find(|s| s.caller == caller && s.callee == callee) {
+        match report
+            .sites
+            .iter_mut()
+            .find(|s| s.caller == caller && s.callee == callee)
+        {
             Some(s) => s.count += 1,
             None => report.sites.push(PanicSite {
                 caller: caller.clone(),
@@ -557,27 +604,39 @@ fn panic_symbols_raw(elf: &Path) -> Result<Vec<String>, Failure> {
 fn print_sizes(label: &str, p: &ProbeElf) {
     let s = p.sizes;
     eprintln!(
-        "    {label}: .text {} .rodata {} .data {} .bss {} bytes (flash {}, static RAM {})",
+        "    {label}: .text {} .rodata {} .data {} .bss {} bytes (flash {}, static RAM {}; size_of Solver {})",
         s.text,
         s.rodata,
         s.data,
         s.bss,
         s.flash(),
-        s.ram()
+        s.ram(),
+        p.solver_size_of
     );
 }
 
-/// The `cargo xtask test` step: cross-builds generated-solver, then the probe
-/// (baseline, and `tiny_n3` once generated) with its panic link check.
-/// Panic paths are printed, not (yet) a failure.
+/// The `cargo xtask test` step: checks the whole generated-solver crate for
+/// the target (`cargo check`: a full build of every module, landing_n1000
+/// included, would cost a minute more), then builds and links the probe
+/// (baseline, and `tiny_n3` once generated: machine code for the runtime
+/// and one module) with its panic link check. Panic paths are printed, not
+/// (yet) a failure.
 pub fn check() -> Result<(), Failure> {
     let name = format!("build generated-solver for {TARGET} ({CPU})");
     eprintln!("==> {name}");
     let start = Instant::now();
     let tc = ensure_toolchain()?;
-    build_lib(tc, "generated-solver")?;
-    eprintln!("    generated-solver (lib): ok");
-    let spec = if module_generated("tiny_n3") { "tiny_n3" } else { BASELINE };
+    let lib = Instant::now();
+    check_lib(tc, "generated-solver")?;
+    eprintln!(
+        "    cargo check -p generated-solver (every module, no_std, {TARGET}): ok in {:.1} s",
+        lib.elapsed().as_secs_f64()
+    );
+    let spec = if module_generated("tiny_n3") {
+        "tiny_n3"
+    } else {
+        BASELINE
+    };
     let mut specs = vec![BASELINE];
     if spec != BASELINE {
         specs.push(spec);
@@ -595,7 +654,9 @@ pub fn check() -> Result<(), Failure> {
         }
     }
     let panics = panic_report(tc, spec, &elf)?;
-    panics.print("    ", spec);
+    for line in panics.lines(spec) {
+        eprintln!("    {line}");
+    }
     eprintln!("    {name}: ok in {:.1} s", start.elapsed().as_secs_f64());
     Ok(())
 }
@@ -606,7 +667,10 @@ mod tests {
 
     #[test]
     fn hashes_are_stripped() {
-        assert_eq!(strip_hash("core::panicking::panic::h0123456789abcdef"), "core::panicking::panic");
+        assert_eq!(
+            strip_hash("core::panicking::panic::h0123456789abcdef"),
+            "core::panicking::panic"
+        );
         assert_eq!(strip_hash("probe_main"), "probe_main");
         assert_eq!(strip_hash("a::hello"), "a::hello");
     }
@@ -618,18 +682,5 @@ mod tests {
         assert!(is_panic_symbol("core::option::unwrap_failed"));
         assert!(!is_panic_symbol("generated_solver::tiny_n3::Solver::solve"));
         assert!(!is_panic_symbol("__aeabi_memclr8"));
-    }
-}
-
-#[cfg(test)]
-mod tmp_check {
-    #[test]
-    #[ignore]
-    fn run_check() {
-        match super::check() {
-            Ok(()) => {}
-            Err(crate::Failure::Failed(m)) => panic!("{m}"),
-            Err(crate::Failure::Input(d)) => panic!("{d}"),
-        }
     }
 }

@@ -79,6 +79,16 @@ impl From<codegen::diag::Diagnostic> for Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Generated solvers are fixed-size structs (several MB for N = 1000)
+    // built on the stack before they are boxed: run on a thread with room.
+    let worker = std::thread::Builder::new().stack_size(512 << 20).spawn(move || dispatch(cli));
+    match worker.map(|w| w.join()) {
+        Ok(Ok(code)) => code,
+        _ => ExitCode::from(101),
+    }
+}
+
+fn dispatch(cli: Cli) -> ExitCode {
     let result = match cli.command {
         Command::Gen(args) => generate::run(&args),
         Command::Bench(args) => bench::run(&args),

@@ -133,7 +133,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let spec = probe(tc, &name, opt)?;
         rows.push(Row { opt, baseline, spec });
     }
-    let o3_elf = cross::workspace_root().join("target/cross/probe").join(format!("{name}-O3.elf"));
+    let o3_elf = cross::workspace_root()
+        .join("target/cross/probe")
+        .join(format!("{name}-O3.elf"));
     let panics = match &rows[0].spec {
         Ok(_) => Some(cross::panic_report(tc, &name, &o3_elf)?),
         Err(_) => None,
@@ -145,9 +147,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     println!("host: release compile of generated-solver: {compile_s:.1} s (whole crate: every generated module)");
     println!();
     println!(
-        "{} -C target-cpu={} probe ELF, bytes ({}):",
+        "{} -C target-cpu={}: probe ELF sizes in bytes",
         cross::TARGET,
-        cross::CPU,
+        cross::CPU
+    );
+    println!(
+        "  ({}; firmware/probe, lto, codegen-units=1, panic=abort)",
         tc.describe()
     );
     println!(
@@ -164,7 +169,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 print_row(&format!("{opt} {name}"), cells(&s).map(|v| diff(v, 0)));
                 print_row(&format!("{opt} solver share"), share(&s, &b));
             }
-            Err(msg) => println!("  {opt} {name}: does not fit the Teensy 4.1 (512 KiB DTCM, 7936 KiB flash):\n{msg}"),
+            Err(msg) => {
+                println!("  {opt} {name}: does not fit the Teensy 4.1 (512 KiB DTCM, 7936 KiB flash):");
+                for line in msg.lines() {
+                    println!("    {line}");
+                }
+            }
         }
     }
     println!("  flash = .text + .rodata + .data; ram = .data + .bss (static; stack not counted)");
@@ -178,7 +188,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     match &panics {
         Some(p) => {
-            p.print("  ", &name);
+            for line in p.lines(&name) {
+                println!("  {line}");
+            }
         }
         None => println!("  panic paths: not checked (the probe does not link)"),
     }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use codegen::diag::{Diagnostic, SourceFile};
 use codegen::oracle::{self, OracleSettings};
 use codegen::params::ParamValues;
-use codegen::problem::Cone;
+use codegen::problem::{Cone, ConicProblem};
 use codegen::solution::{objective, primal_residual};
 use codegen::spec;
 use codegen::template::ProblemTemplate;
@@ -30,7 +30,8 @@ pub struct Args {
     /// to this JSON file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
-    /// The solver back end (the generated solver arrives with `cargo xtask gen`).
+    /// The solver back end: clarabel, or the solver `cargo xtask gen`
+    /// generated from this spec (its own iterations and timing).
     #[arg(long, value_enum, default_value = "clarabel")]
     solver: SolverChoice,
     /// Gap and feasibility tolerance handed to the solver.
@@ -48,6 +49,65 @@ pub struct Args {
 enum SolverChoice {
     /// clarabel 0.11, the reference solver.
     Clarabel,
+    /// The no_std solver generated from the spec.
+    Generated,
+}
+
+/// What either back end returned.
+struct Outcome {
+    solver: String,
+    status: String,
+    solved: bool,
+    iterations: u32,
+    objective: f64,
+    solve_time: f64,
+    x: Vec<f64>,
+}
+
+fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &ConicProblem) -> Result<Outcome, Failure> {
+    match args.solver {
+        SolverChoice::Clarabel => {
+            let settings = OracleSettings {
+                tol: args.tol,
+                max_iter: args.max_iter,
+                verbose: args.verbose,
+            };
+            let res = oracle::solve(prob, &settings);
+            Ok(Outcome {
+                solver: format!("clarabel 0.11.1, tolerance {:e}", args.tol),
+                status: format!("{:?}", res.status),
+                solved: res.status.is_solved(),
+                iterations: res.iterations,
+                objective: res.objective,
+                solve_time: res.solve_time,
+                x: res.x,
+            })
+        }
+        SolverChoice::Generated => {
+            let mut solver = crate::verify::solver_for(&t.name)?;
+            let mut settings = generated_solver::ipm::Settings::<f64>::default();
+            settings.tol_gap_abs = args.tol;
+            settings.tol_gap_rel = args.tol;
+            settings.tol_feas = args.tol;
+            settings.max_iter = args.max_iter;
+            let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
+            let start = std::time::Instant::now();
+            let info = solver.solve_dyn(&slices, &settings);
+            let solve_time = start.elapsed().as_secs_f64();
+            let x = solver.primal_f64().to_vec();
+            let status = format!("{:?}", info.status);
+            let solved = matches!(status.as_str(), "Solved" | "AlmostSolved");
+            Ok(Outcome {
+                solver: format!("generated (generated-solver/src/{}), tolerance {:e}", t.name, args.tol),
+                status,
+                solved,
+                iterations: info.iterations,
+                objective: objective(prob, &x),
+                solve_time,
+                x,
+            })
+        }
+    }
 }
 
 /// Loads a spec and a parameter set from command-line arguments.
@@ -93,13 +153,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     let (t, values) = load(&args.spec, &args.params, &args.param)?;
     let prob = t.instantiate(&values)?;
-    let settings = OracleSettings {
-        tol: args.tol,
-        max_iter: args.max_iter,
-        verbose: args.verbose,
-    };
-    let SolverChoice::Clarabel = args.solver;
-    let res = oracle::solve(&prob, &settings);
+    let res = solve_with(args, &t, &values, &prob)?;
 
     let count = |f: fn(&Cone) -> bool| prob.cones.iter().filter(|c| f(c)).map(Cone::dim).sum::<usize>();
     let socs = prob.cones.iter().filter(|c| matches!(c, Cone::Soc(_))).count();
@@ -114,12 +168,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         prob.a.nnz(),
         prob.p.nnz()
     );
-    println!("solver      clarabel 0.11.1, tolerance {:e}", args.tol);
-    println!("status      {:?}", res.status);
+    println!("solver      {}", res.solver);
+    println!("status      {}", res.status);
     println!("iterations  {}", res.iterations);
     println!("objective   {:.10e}", res.objective);
     println!("solve time  {:.3} ms", res.solve_time * 1e3);
-    let outputs = if res.status.is_solved() {
+    let outputs = if res.solved {
         let residual = primal_residual(&prob, &res.x);
         println!("residual    {residual:.3e} (max violation of Ax + s = b, s in K)");
         let outs = t.outputs(&values, &res.x);
@@ -167,7 +221,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "spec": args.spec.display().to_string(),
             "problem": t.name,
             "stages": t.stages,
-            "solver": "clarabel",
+            "solver": res.solver,
             "tolerance": args.tol,
             "status": res.status,
             "iterations": res.iterations,
@@ -184,9 +238,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .map_err(|e| Failure::Failed(format!("cannot write `{}`: {e}", path.display())))?;
         println!("wrote       {}", path.display());
     }
-    if res.status.is_solved() {
+    if res.solved {
         Ok(())
     } else {
-        Err(Failure::Failed(format!("the problem did not solve: {:?}", res.status)))
+        Err(Failure::Failed(format!("the problem did not solve: {}", res.status)))
     }
 }

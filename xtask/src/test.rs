@@ -74,6 +74,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         ]);
         step("clippy -D warnings", clippy)?;
     }
+    eprintln!("==> cargo xtask gen --check");
+    crate::generate::run(&crate::generate::Args::check_all())?;
     if !args.no_cross {
         crate::cross::check()?;
     }

@@ -41,8 +41,12 @@ pub fn solver_for(name: &str) -> Result<Box<dyn DynSolver>, Failure> {
 }
 
 /// Solves with the generated solver, as [`check`] wants it.
-pub fn generated(solver: &mut dyn DynSolver, settings: &Settings<f64>, params: &[&[f64]]) -> GenOutcome {
-    let info = solver.solve_dyn(params, settings);
+pub fn generated(solver: &mut dyn DynSolver, params: &[&[f64]], tol: f64) -> GenOutcome {
+    let mut settings = Settings::<f64>::default();
+    settings.tol_gap_abs = tol;
+    settings.tol_gap_rel = tol;
+    settings.tol_feas = tol;
+    let info = solver.solve_dyn(params, &settings);
     GenOutcome {
         status: format!("{:?}", info.status),
         iterations: info.iterations,
@@ -54,16 +58,17 @@ pub fn generated(solver: &mut dyn DynSolver, settings: &Settings<f64>, params: &
 pub fn run(args: &Args) -> Result<(), Failure> {
     let t = codegen::spec::load(&args.spec)?;
     let mut solver = solver_for(&t.name)?;
-    let settings = Settings::<f64>::default();
     let mut summary = Summary::default();
     let mut rows = Vec::new();
     let mut classes: std::collections::BTreeMap<String, usize> = Default::default();
     let (mut gen_iters, mut cl_iters) = (Vec::new(), Vec::new());
     for i in 0..args.draws {
         let values = draw(&t.params, args.seed, i);
-        let c = check(&t, &values, &mut |p| generated(solver.as_mut(), &settings, p))?;
+        let c = check(&t, &values, &mut |p, tol| generated(solver.as_mut(), p, tol))?;
         summary.add(&c);
-        *classes.entry(class(&format!("{:?}", c.clarabel)).to_string()).or_default() += 1;
+        *classes
+            .entry(class(&format!("{:?}", c.clarabel)).to_string())
+            .or_default() += 1;
         gen_iters.push(c.generated.iterations);
         cl_iters.push(c.clarabel_iterations);
         if args.verbose || !c.agree {
@@ -75,7 +80,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 c.generated.status,
                 c.generated.iterations,
                 c.objective_rel
-                    .map(|r| format!(", objective rel diff {r:.1e}, residual {:.1e}", c.residual.unwrap_or(0.0)))
+                    .map(|r| format!(
+                        ", at 1e-10: {}, objective rel diff {r:.1e}, residual {:.1e}",
+                        c.tight.as_deref().unwrap_or("-"),
+                        c.residual.unwrap_or(0.0)
+                    ))
                     .unwrap_or_default()
             );
         }

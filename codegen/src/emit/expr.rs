@@ -20,7 +20,11 @@ pub fn float(v: f64) -> TokenStream {
     if v.is_nan() {
         quote!(R::NAN)
     } else if v.is_infinite() {
-        if v > 0.0 { quote!(R::INFINITY) } else { quote!(R::NEG_INFINITY) }
+        if v > 0.0 {
+            quote!(R::INFINITY)
+        } else {
+            quote!(R::NEG_INFINITY)
+        }
     } else if v < 0.0 || (v == 0.0 && v.is_sign_negative()) {
         let l = Literal::f64_unsuffixed(-v);
         quote!((-#l))
@@ -64,7 +68,11 @@ impl ExprEmitter<'_> {
                             quote!(stage_index(k + #o).and_then(|i| p.#field.get(i)).map_or(R::NAN, |v| #at))
                         } else {
                             let i = idx(usize::try_from(st.offset - range.first).unwrap_or(usize::MAX));
-                            if scalar_field { quote!(p.#field[#i]) } else { quote!(p.#field[#i][#c]) }
+                            if scalar_field {
+                                quote!(p.#field[#i])
+                            } else {
+                                quote!(p.#field[#i][#c])
+                            }
                         }
                     }
                     _ => {

@@ -122,7 +122,12 @@ impl<'a> Module<'a> {
                 Some(s) => {
                     let len = idx(s.len());
                     if scalar_field {
-                        (quote!([R; #len]), quote!([#(#vals),*]), quote!(&self.#name[..]), quote!(&mut self.#name[..]))
+                        (
+                            quote!([R; #len]),
+                            quote!([#(#vals),*]),
+                            quote!(&self.#name[..]),
+                            quote!(&mut self.#name[..]),
+                        )
                     } else {
                         let rows = vals.chunks(d.dim.max(1)).map(|c| quote!([#(#c),*]));
                         (
@@ -142,7 +147,12 @@ impl<'a> Module<'a> {
                         quote!(core::slice::from_mut(&mut self.#name)),
                     )
                 }
-                None => (quote!([R; #dim]), quote!([#(#vals),*]), quote!(&self.#name[..]), quote!(&mut self.#name[..])),
+                None => (
+                    quote!([R; #dim]),
+                    quote!([#(#vals),*]),
+                    quote!(&self.#name[..]),
+                    quote!(&mut self.#name[..]),
+                ),
             };
             let mut text = d.doc.clone().unwrap_or_else(|| format!("Parameter `{}`.", d.name));
             if let Some(u) = &d.unit {
@@ -354,7 +364,10 @@ impl<'a> Module<'a> {
                 ConeKind::Nonneg => quote!(ConeKind::Nonneg),
                 ConeKind::Soc => quote!(ConeKind::Soc),
             };
-            let (o, d) = (Literal::u32_unsuffixed(c.offset as u32), Literal::u32_unsuffixed(c.dim as u32));
+            let (o, d) = (
+                Literal::u32_unsuffixed(c.offset as u32),
+                Literal::u32_unsuffixed(c.dim as u32),
+            );
             quote!(Cone { kind: #kind, offset: #o, dim: #d })
         });
         let nc = idx(prog.cones.len());
@@ -475,7 +488,9 @@ impl<'a> Module<'a> {
             }
             match o.stages {
                 Some(s) => {
-                    text.push_str(&format!(" at stage `k` ({s}) of the last solve, or `None` outside them."));
+                    text.push_str(&format!(
+                        " at stage `k` ({s}) of the last solve, or `None` outside them."
+                    ));
                     let docs = doc(&text);
                     let (lo, hi) = (Literal::i64_unsuffixed(s.first), Literal::i64_unsuffixed(s.last));
                     accessors.extend(quote! {

@@ -41,7 +41,9 @@ pub extern "C" fn probe_main() -> ! {
     // interrupts enabled, no other function touches `SOLVER`, and this is
     // its only borrow, taken once and never returned, so it is unique.
     let solver: &mut spec::Solver = unsafe { &mut *&raw mut SOLVER };
-    let settings: Settings<spec::Real> = black_box(Settings::default());
+    // The scalar type is inferred from `solve`'s signature, so the probe
+    // does not depend on the name of the module's scalar alias.
+    let settings = black_box(Settings::default());
     loop {
         let params: &spec::Params = black_box(&spec::Params::DEFAULT);
         let info = solver.solve(params, black_box(&settings));

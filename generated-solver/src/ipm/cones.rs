@@ -47,19 +47,23 @@ pub(super) fn blocks(cones: &[Cone]) -> impl Iterator<Item = Block> + '_ {
             ConeKind::Soc if dim == 1 => Kind::Nonneg,
             ConeKind::Soc => Kind::Soc,
         };
-        Block { kind, off: c.offset as usize, dim }
+        Block {
+            kind,
+            off: c.offset as usize,
+            dim,
+        }
     })
 }
 
 /// Degree ν of K: rows of nonnegative cones plus one per second-order cone.
 pub(super) fn degree(cones: &[Cone]) -> usize {
-    blocks(cones)
-        .map(|b| match b.kind {
+    blocks(cones).fold(0usize, |acc, b| {
+        acc.saturating_add(match b.kind {
             Kind::Zero => 0,
             Kind::Nonneg => b.dim,
             Kind::Soc => 1,
         })
-        .sum()
+    })
 }
 
 /// Splits `v` into its first entry and the rest.
@@ -115,9 +119,12 @@ pub(super) fn update_scaling<T: Float, const M: usize>(
 ) -> bool {
     for b in blocks(cones) {
         let r = b.range();
-        let (Some(s), Some(z), Some(w), Some(lam)) =
-            (s.get(r.clone()), z.get(r.clone()), sc.w.get_mut(r.clone()), sc.lambda.get_mut(r))
-        else {
+        let (Some(s), Some(z), Some(w), Some(lam)) = (
+            s.get(r.clone()),
+            z.get(r.clone()),
+            sc.w.get_mut(r.clone()),
+            sc.lambda.get_mut(r),
+        ) else {
             return false;
         };
         match b.kind {
@@ -317,9 +324,12 @@ pub(super) fn combined_ds_shift<T: Float, const M: usize>(
 ) {
     for b in blocks(cones) {
         let r = b.range();
-        let (Some(tmp), Some(dz), Some(ds), Some(w)) =
-            (shift.get_mut(r.clone()), step_z.get_mut(r.clone()), step_s.get_mut(r.clone()), sc.w.get(r))
-        else {
+        let (Some(tmp), Some(dz), Some(ds), Some(w)) = (
+            shift.get_mut(r.clone()),
+            step_z.get_mut(r.clone()),
+            step_s.get_mut(r.clone()),
+            sc.w.get(r),
+        ) else {
             continue;
         };
         if b.kind == Kind::Zero {
@@ -353,9 +363,13 @@ pub(super) fn ds_from_dz_offset<T: Float, const M: usize>(
 ) {
     for b in blocks(cones) {
         let r = b.range();
-        let (Some(out), Some(ds), Some(z), Some(w), Some(lam)) =
-            (out.get_mut(r.clone()), ds.get(r.clone()), z.get(r.clone()), sc.w.get(r.clone()), sc.lambda.get(r))
-        else {
+        let (Some(out), Some(ds), Some(z), Some(w), Some(lam)) = (
+            out.get_mut(r.clone()),
+            ds.get(r.clone()),
+            z.get(r.clone()),
+            sc.w.get(r.clone()),
+            sc.lambda.get(r),
+        ) else {
             continue;
         };
         match b.kind {
@@ -390,9 +404,9 @@ fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w: &[T], la
     *o0 = z0;
     let c = l0 * ds0 - l1ds1;
     let f = c / resz;
-    *o0 = *o0 * f;
+    *o0 *= f;
     for oi in o1.iter_mut() {
-        *oi = *oi * f;
+        *oi *= f;
     }
     *o0 += eta * w1ds1;
     let g = w1ds1 / (T::ONE + w0);
@@ -419,9 +433,9 @@ fn soc_step_length<T: Float>(x: &[T], y: &[T], amax: T) -> T {
     let c = T::ZERO.fmax(soc_residual(x));
     let d = b * b - four * a * c;
 
-    if (a > T::ZERO && b > T::ZERO) || d < T::ZERO {
-        return amax;
-    } else if a == T::ZERO {
+    // all roots negative or complex, or a single root on the boundary:
+    // unbounded step
+    if (a > T::ZERO && b > T::ZERO) || d < T::ZERO || a == T::ZERO {
         return amax;
     } else if c == T::ZERO {
         return if a >= T::ZERO { amax } else { T::ZERO };
@@ -505,7 +519,7 @@ fn unit_shift<T: Float>(kind: Kind, v: &mut [T], alpha: T, primal: bool) {
         }
         Kind::Nonneg => {
             for vi in v.iter_mut() {
-                *vi = *vi + alpha;
+                *vi += alpha;
             }
         }
         Kind::Soc => {

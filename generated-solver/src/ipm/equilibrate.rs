@@ -22,7 +22,13 @@ pub(super) fn equilibrate<T: Float, const N: usize, const M: usize>(
     if !settings.equilibrate_enable {
         return;
     }
-    let Equilibration { d, dinv: dwork, e, einv: ework, c } = eq;
+    let Equilibration {
+        d,
+        dinv: dwork,
+        e,
+        einv: ework,
+        c,
+    } = eq;
     let smin = settings.equilibrate_min_scaling;
     let smax = settings.equilibrate_max_scaling;
     let p_pat = || st.p_row.iter().zip(st.p_col).map(|(&r, &c)| (r as usize, c as usize));

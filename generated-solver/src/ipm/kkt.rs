@@ -70,14 +70,15 @@ pub(super) fn assemble_and_factor<T: Float, const M: usize>(
         let (Some(w), eta) = (sc.w.get(b.range()), sc.eta.get(b.off).copied().unwrap_or(T::ONE)) else {
             continue;
         };
-        for i in 0..b.dim {
-            if let Some(f) = at_pos(n + b.off + i).and_then(|p| factor.get_mut(p)) {
+        let cone_diag = k.diag.get(n..).and_then(|d| d.get(b.range())).unwrap_or(&[]);
+        for (i, &p) in cone_diag.iter().enumerate() {
+            if let Some(f) = factor.get_mut(p as usize) {
                 *f = -hs_diag(b.kind, w, eta, i) - delta;
             }
         }
         if b.kind == Kind::Soc {
             for r in 0..b.dim {
-                for c in r + 1..b.dim {
+                for c in (r..b.dim).skip(1) {
                     if let Some(f) = soc_pos.next().and_then(|&p| factor.get_mut(p as usize)) {
                         *f = -soc_hs_entry(w, eta, r, c);
                     }
@@ -96,9 +97,14 @@ pub(super) fn assemble_and_factor<T: Float, const M: usize>(
         }
     }
 
-    let pivot = Pivot { eps: settings.dynamic_regularization_eps, delta: settings.dynamic_regularization_delta };
+    let pivot = Pivot {
+        eps: settings.dynamic_regularization_eps,
+        delta: settings.dynamic_regularization_delta,
+    };
     let _replaced = (k.factor)(factor, &pivot);
-    k.diag.iter().all(|&p| factor.get(p as usize).is_some_and(|d| d.recip().is_finite()))
+    k.diag
+        .iter()
+        .all(|&p| factor.get(p as usize).is_some_and(|d| d.recip().is_finite()))
 }
 
 /// out ← K ξ with K the unregularised KKT matrix [P, Aᵀ; A, −WᵀW].
@@ -115,11 +121,38 @@ fn kkt_mul<T: Float, const M: usize, const D: usize>(
     fill(ox, T::ZERO);
     prob.p.symv_add(ox, xx);
     prob.a.gemv_t_add(ox, xz);
-    mul_hs(prob.cones(), sc, oz, xz);
-    for v in oz.iter_mut() {
-        *v = -*v;
-    }
+    hs_mul_assembled(prob, sc, oz, xz);
     prob.a.gemv_add(oz, xx);
+}
+
+/// y ← −WᵀW x with the block entries rounded exactly as assembled, so that
+/// refinement converges to the solution of the factored matrix (less δ).
+fn hs_mul_assembled<T: Float, const M: usize>(prob: &Problem<'_, T>, sc: &Scaling<T, M>, y: &mut [T], x: &[T]) {
+    for b in blocks(prob.cones()) {
+        let r = b.range();
+        let (Some(y), Some(x), Some(w)) = (y.get_mut(r.clone()), x.get(r.clone()), sc.w.get(r)) else {
+            continue;
+        };
+        match b.kind {
+            Kind::Zero => fill(y, T::ZERO),
+            Kind::Nonneg => {
+                for ((yi, &wi), &xi) in y.iter_mut().zip(w).zip(x) {
+                    *yi = -(wi * wi) * xi;
+                }
+            }
+            Kind::Soc => {
+                let eta = sc.eta.get(b.off).copied().unwrap_or(T::ONE);
+                for (i, yi) in y.iter_mut().enumerate() {
+                    let mut acc = T::ZERO;
+                    for (j, &xj) in x.iter().enumerate() {
+                        let (r, c) = if i <= j { (i, j) } else { (j, i) };
+                        acc += -soc_hs_entry(w, eta, r, c) * xj;
+                    }
+                    *yi = acc;
+                }
+            }
+        }
+    }
 }
 
 /// e ← b − K ξ; returns ‖e‖∞.
@@ -190,8 +223,6 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
             return false;
         }
         let ratio = lastnorme / norme;
-        #[cfg(debug_trace)]
-        std::eprintln!("    refine {:.3e} -> {:.3e} (normb {:.3e})", lastnorme.to_f64(), norme.to_f64(), normb.to_f64());
         if ratio < stopratio {
             if ratio > T::ONE {
                 core::mem::swap(x, dx);
@@ -226,7 +257,9 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
     ws: &mut Workspace<T, N, M, D, F>,
     settings: &Settings<T>,
 ) -> bool {
-    let Workspace { factor, scaling, kkt, .. } = ws;
+    let Workspace {
+        factor, scaling, kkt, ..
+    } = ws;
     if !assemble_and_factor(prob, scaling, factor, settings) {
         return false;
     }
@@ -249,7 +282,15 @@ pub(super) fn solve_initial_point<T: Float, const N: usize, const M: usize, cons
     ws: &mut Workspace<T, N, M, D, F>,
     settings: &Settings<T>,
 ) -> bool {
-    let Workspace { x, s, z, factor, scaling, kkt, .. } = ws;
+    let Workspace {
+        x,
+        s,
+        z,
+        factor,
+        scaling,
+        kkt,
+        ..
+    } = ws;
     let KktWork { workx, lin, .. } = kkt;
     if prob.p.row.is_empty() {
         // LP: [0; b] gives (x, −s), [−q; 0] gives z
@@ -302,10 +343,37 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
     affine: bool,
     settings: &Settings<T>,
 ) -> bool {
-    let Workspace { x, s, z, tau, kappa, factor, step, rhs, scaling, kkt, .. } = ws;
-    let KktWork { x1, z1, x2, z2, workx, workz, work_conic, lin } = kkt;
+    let Workspace {
+        x,
+        s,
+        z,
+        tau,
+        kappa,
+        factor,
+        step,
+        rhs,
+        scaling,
+        kkt,
+        ..
+    } = ws;
+    let KktWork {
+        x1,
+        z1,
+        x2,
+        z2,
+        workx,
+        workz,
+        work_conic,
+        lin,
+    } = kkt;
     let (tau, kappa) = (*tau, *kappa);
-    let Dir { x: rhs_x, s: rhs_s, z: rhs_z, tau: rhs_tau, kappa: rhs_kappa } = rhs;
+    let Dir {
+        x: rhs_x,
+        s: rhs_s,
+        z: rhs_z,
+        tau: rhs_tau,
+        kappa: rhs_kappa,
+    } = rhs;
 
     copy(workx, rhs_x);
     if affine {

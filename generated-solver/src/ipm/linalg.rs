@@ -24,16 +24,18 @@ pub(super) fn norm_inf<T: Float>(x: &[T]) -> T {
 
 /// Overflow-safe 2-norm of the values of `it` (clarabel's `stable_norm`).
 pub(super) fn stable_norm<T: Float, I: Iterator<Item = T>>(it: I) -> T {
-    let (scale, sumsq) = it.filter(|&v| v != T::ZERO).fold((T::ZERO, T::ONE), |(scale, sumsq), v| {
-        let a = v.abs();
-        if scale < a {
-            let r = scale / a;
-            (a, T::ONE + sumsq * r * r)
-        } else {
-            let r = a / scale;
-            (scale, sumsq + r * r)
-        }
-    });
+    let (scale, sumsq) = it
+        .filter(|&v| v != T::ZERO)
+        .fold((T::ZERO, T::ONE), |(scale, sumsq), v| {
+            let a = v.abs();
+            if scale < a {
+                let r = scale / a;
+                (a, T::ONE + sumsq * r * r)
+            } else {
+                let r = a / scale;
+                (scale, sumsq + r * r)
+            }
+        });
     scale * sumsq.sqrt()
 }
 
@@ -61,7 +63,7 @@ pub(super) fn axpby<T: Float>(y: &mut [T], a: T, x: &[T], b: T) {
 #[inline]
 pub(super) fn scale<T: Float>(y: &mut [T], c: T) {
     for yi in y.iter_mut() {
-        *yi = *yi * c;
+        *yi *= c;
     }
 }
 
@@ -110,7 +112,11 @@ impl<'a, T: Float> Triplets<'a, T> {
     /// (row, column, value) of every entry, in storage order.
     #[inline]
     pub(super) fn iter(&self) -> impl Iterator<Item = (usize, usize, T)> + 'a {
-        self.row.iter().zip(self.col).zip(self.val).map(|((&r, &c), &v)| (r as usize, c as usize, v))
+        self.row
+            .iter()
+            .zip(self.col)
+            .zip(self.val)
+            .map(|((&r, &c), &v)| (r as usize, c as usize, v))
     }
 
     /// y ← y + M x (y[row] += v·x[col]).

@@ -18,8 +18,16 @@ impl<'a, T: Float> Problem<'a, T> {
     pub(super) fn new(st: &'a Structure<T>, data: &'a Data<'_, T>) -> Self {
         Self {
             st,
-            p: Triplets { row: st.p_row, col: st.p_col, val: &*data.p },
-            a: Triplets { row: st.a_row, col: st.a_col, val: &*data.a },
+            p: Triplets {
+                row: st.p_row,
+                col: st.p_col,
+                val: &*data.p,
+            },
+            a: Triplets {
+                row: st.a_row,
+                col: st.a_col,
+                val: &*data.a,
+            },
             q: &*data.q,
             b: &*data.b,
         }

@@ -10,8 +10,27 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F>,
 ) {
-    let Workspace { x, s, z, tau, kappa, res, .. } = ws;
-    let Residuals { rx, rz, rtau, rx_inf, rz_inf, px, dot_qx, dot_bz, dot_sz, dot_xpx } = res;
+    let Workspace {
+        x,
+        s,
+        z,
+        tau,
+        kappa,
+        res,
+        ..
+    } = ws;
+    let Residuals {
+        rx,
+        rz,
+        rtau,
+        rx_inf,
+        rz_inf,
+        px,
+        dot_qx,
+        dot_bz,
+        dot_sz,
+        dot_xpx,
+    } = res;
     let (tau, kappa) = (*tau, *kappa);
 
     let qx = dot(prob.q, x);

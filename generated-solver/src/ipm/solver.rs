@@ -22,7 +22,7 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
     normb: T,
 ) -> Info<T> {
     let cones = prob.cones();
-    let central = T::from_f64((degree(cones) + 1) as f64);
+    let central = T::from_f64(degree(cones).saturating_add(1) as f64);
     let mut pr = Progress::new();
     let mut iter: u32 = 0;
     let mut alpha = T::ZERO;
@@ -35,22 +35,6 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         mu = (ws.res.dot_sz + ws.tau * ws.kappa) / central;
         pr.save_scalars(mu, alpha, iter);
         pr.update(ws, normq, normb);
-        #[cfg(debug_trace)]
-        {
-            let i = &pr.info;
-            std::eprintln!(
-                "{:3} {:+.8e} {:+.8e} {:.2e} {:.2e} {:.2e} {:.2e} {:.2e} {:.2e}",
-                iter,
-                i.cost_primal.to_f64(),
-                i.cost_dual.to_f64(),
-                i.gap_abs.to_f64(),
-                i.res_primal.to_f64(),
-                i.res_dual.to_f64(),
-                i.ktratio.to_f64(),
-                i.mu.to_f64(),
-                i.step_length.to_f64()
-            );
-        }
 
         if pr.check_termination(&ws.res, settings, iter) {
             if pr.info.status == Status::InsufficientProgress {
@@ -64,7 +48,7 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
             pr.info.status = Status::NumericalError;
             break;
         }
-        iter += 1;
+        iter = iter.saturating_add(1);
 
         let mut ok = kkt::update(prob, ws, settings);
         step::affine_rhs(prob, ws);
@@ -98,7 +82,10 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
     if alpha == T::ZERO {
         pr.save_scalars(mu, alpha, iter);
     }
-    if matches!(pr.info.status, Status::NumericalError | Status::InsufficientProgress | Status::MaxIterations) {
+    if matches!(
+        pr.info.status,
+        Status::NumericalError | Status::InsufficientProgress | Status::MaxIterations
+    ) {
         pr.check_convergence_almost(&ws.res, settings);
     }
     unscale(ws, pr.info.status);

@@ -12,7 +12,14 @@ pub(super) fn affine_rhs<T: Float, const N: usize, const M: usize, const D: usiz
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F>,
 ) {
-    let Workspace { tau, kappa, rhs, res, scaling, .. } = ws;
+    let Workspace {
+        tau,
+        kappa,
+        rhs,
+        res,
+        scaling,
+        ..
+    } = ws;
     rhs.x = res.rx;
     rhs.z = res.rz;
     affine_ds(prob.cones(), scaling, &mut rhs.s);
@@ -30,7 +37,15 @@ pub(super) fn combined_rhs<T: Float, const N: usize, const M: usize, const D: us
     mu: T,
     m: T,
 ) {
-    let Workspace { tau, kappa, rhs, res, scaling, step, .. } = ws;
+    let Workspace {
+        tau,
+        kappa,
+        rhs,
+        res,
+        scaling,
+        step,
+        ..
+    } = ws;
     let sigma_mu = sigma * mu;
     let one_minus = T::ONE - sigma;
     for (r, &v) in rhs.x.iter_mut().zip(res.rx.iter()) {
@@ -60,10 +75,18 @@ pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usi
 ) -> T {
     let st = &ws.step;
     let at = if st.tau < T::ZERO { -ws.tau / st.tau } else { T::MAX };
-    let ak = if st.kappa < T::ZERO { -ws.kappa / st.kappa } else { T::MAX };
+    let ak = if st.kappa < T::ZERO {
+        -ws.kappa / st.kappa
+    } else {
+        T::MAX
+    };
     let alpha = [at, ak, T::ONE].iter().fold(T::INFINITY, |r, &v| r.fmin(v));
     let alpha = cone_step_length(prob.cones(), &st.z, &st.s, &ws.z, &ws.s, alpha);
-    if combined { alpha * settings.max_step_fraction } else { alpha }
+    if combined {
+        alpha * settings.max_step_fraction
+    } else {
+        alpha
+    }
 }
 
 /// (x, s, z, τ, κ) += α·step.
@@ -71,7 +94,15 @@ pub(super) fn add_step<T: Float, const N: usize, const M: usize, const D: usize,
     ws: &mut Workspace<T, N, M, D, F>,
     alpha: T,
 ) {
-    let Workspace { x, s, z, tau, kappa, step, .. } = ws;
+    let Workspace {
+        x,
+        s,
+        z,
+        tau,
+        kappa,
+        step,
+        ..
+    } = ws;
     axpby(x, alpha, &step.x, T::ONE);
     axpby(s, alpha, &step.s, T::ONE);
     axpby(z, alpha, &step.z, T::ONE);

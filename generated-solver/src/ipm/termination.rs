@@ -132,11 +132,7 @@ impl<T: Float> Progress<T> {
         i.gap_rel = self.prev_gap_rel;
     }
 
-    fn check_convergence_full<const N: usize, const M: usize>(
-        &mut self,
-        res: &Residuals<T, N, M>,
-        s: &Settings<T>,
-    ) {
+    fn check_convergence_full<const N: usize, const M: usize>(&mut self, res: &Residuals<T, N, M>, s: &Settings<T>) {
         let tol = Tolerances {
             gap_abs: s.tol_gap_abs,
             gap_rel: s.tol_gap_rel,
@@ -145,7 +141,11 @@ impl<T: Float> Progress<T> {
             infeas_rel: s.tol_infeas_rel,
             ktratio: s.tol_ktratio,
         };
-        self.check_convergence(res, &tol, [Status::Solved, Status::PrimalInfeasible, Status::DualInfeasible]);
+        self.check_convergence(
+            res,
+            &tol,
+            [Status::Solved, Status::PrimalInfeasible, Status::DualInfeasible],
+        );
     }
 
     /// After an error or the iteration limit: accept the reduced tolerances.
@@ -165,7 +165,11 @@ impl<T: Float> Progress<T> {
         self.check_convergence(
             res,
             &tol,
-            [Status::AlmostSolved, Status::AlmostPrimalInfeasible, Status::AlmostDualInfeasible],
+            [
+                Status::AlmostSolved,
+                Status::AlmostPrimalInfeasible,
+                Status::AlmostDualInfeasible,
+            ],
         );
     }
 

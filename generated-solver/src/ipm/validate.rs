@@ -29,11 +29,13 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
     }
     let in_f = |p: &u32| (*p as usize) < F;
     let p_ok = st.p_row.iter().zip(st.p_col).all(|(&r, &c)| r <= c && (c as usize) < N);
-    let a_ok = st.a_row.iter().zip(st.a_col).all(|(&r, &c)| (r as usize) < M && (c as usize) < N);
-    let pos_ok = k.diag.iter().all(in_f)
-        && k.p_pos.iter().all(in_f)
-        && k.a_pos.iter().all(in_f)
-        && k.soc_pos.iter().all(in_f);
+    let a_ok = st
+        .a_row
+        .iter()
+        .zip(st.a_col)
+        .all(|(&r, &c)| (r as usize) < M && (c as usize) < N);
+    let pos_ok =
+        k.diag.iter().all(in_f) && k.p_pos.iter().all(in_f) && k.a_pos.iter().all(in_f) && k.soc_pos.iter().all(in_f);
     if !(p_ok && a_ok && pos_ok) {
         return false;
     }

@@ -78,7 +78,13 @@ pub(super) struct Dir<T, const N: usize, const M: usize> {
 
 impl<T: Float, const N: usize, const M: usize> Dir<T, N, M> {
     const fn new() -> Self {
-        Self { x: [T::ZERO; N], s: [T::ZERO; M], z: [T::ZERO; M], tau: T::ZERO, kappa: T::ZERO }
+        Self {
+            x: [T::ZERO; N],
+            s: [T::ZERO; M],
+            z: [T::ZERO; M],
+            tau: T::ZERO,
+            kappa: T::ZERO,
+        }
     }
 }
 
@@ -131,7 +137,13 @@ pub(super) struct Equilibration<T, const N: usize, const M: usize> {
 
 impl<T: Float, const N: usize, const M: usize> Equilibration<T, N, M> {
     const fn new() -> Self {
-        Self { d: [T::ONE; N], dinv: [T::ONE; N], e: [T::ONE; M], einv: [T::ONE; M], c: T::ONE }
+        Self {
+            d: [T::ONE; N],
+            dinv: [T::ONE; N],
+            e: [T::ONE; M],
+            einv: [T::ONE; M],
+            c: T::ONE,
+        }
     }
 }
 
@@ -146,7 +158,11 @@ pub(super) struct Scaling<T, const M: usize> {
 
 impl<T: Float, const M: usize> Scaling<T, M> {
     const fn new() -> Self {
-        Self { w: [T::ONE; M], lambda: [T::ZERO; M], eta: [T::ONE; M] }
+        Self {
+            w: [T::ONE; M],
+            lambda: [T::ZERO; M],
+            eta: [T::ONE; M],
+        }
     }
 }
 
@@ -195,6 +211,12 @@ pub(super) struct LinWork<T, const D: usize> {
 
 impl<T: Float, const D: usize> LinWork<T, D> {
     const fn new() -> Self {
-        Self { b: [T::ZERO; D], x: [T::ZERO; D], e: [T::ZERO; D], dx: [T::ZERO; D], y: [T::ZERO; D] }
+        Self {
+            b: [T::ZERO; D],
+            x: [T::ZERO; D],
+            e: [T::ZERO; D],
+            dx: [T::ZERO; D],
+            y: [T::ZERO; D],
+        }
     }
 }

@@ -35,7 +35,17 @@ fn run_t<T: Float, const N: usize, const M: usize, const D: usize, const F: usiz
     let mut a: Vec<T> = prob.a.iter().map(|e| T::from_f64(e.2)).collect();
     let mut b: Vec<T> = prob.b.iter().map(|&v| T::from_f64(v)).collect();
     let mut ws = Box::new(Workspace::<T, N, M, D, F>::new());
-    let info = solve(&st, Data { p: &mut p, q: &mut q, a: &mut a, b: &mut b }, &mut ws, settings);
+    let info = solve(
+        &st,
+        Data {
+            p: &mut p,
+            q: &mut q,
+            a: &mut a,
+            b: &mut b,
+        },
+        &mut ws,
+        settings,
+    );
     let info = Info {
         status: info.status,
         iterations: info.iterations,
@@ -52,7 +62,12 @@ fn run_t<T: Float, const N: usize, const M: usize, const D: usize, const F: usiz
         mu: info.mu.to_f64(),
     };
     let f = |v: &[T]| v.iter().map(|x| x.to_f64()).collect();
-    Out { info, x: f(&ws.x), s: f(&ws.s), z: f(&ws.z) }
+    Out {
+        info,
+        x: f(&ws.x),
+        s: f(&ws.s),
+        z: f(&ws.z),
+    }
 }
 
 /// `run_t` in f64 with sizes from the literals `n`, `m`.
@@ -123,7 +138,11 @@ fn assert_optimal(prob: &Prob, out: &Out, obj: f64, tol: f64) {
     assert_eq!(out.info.status, Status::Solved, "{:?}", out.info);
     let o = objective(prob, &out.x);
     assert!((o - obj).abs() <= tol * (1.0 + obj.abs()), "objective {o} vs {obj}");
-    assert!((out.info.cost_primal - obj).abs() <= tol * (1.0 + obj.abs()), "{:?}", out.info);
+    assert!(
+        (out.info.cost_primal - obj).abs() <= tol * (1.0 + obj.abs()),
+        "{:?}",
+        out.info
+    );
     assert!(primal_residual(prob, &out.x, &out.s) <= 1e-7, "primal residual");
     assert!(dual_residual(prob, &out.x, &out.z) <= 1e-6, "dual residual");
     assert!(in_cone(prob, &out.s, true, 1e-9) && in_cone(prob, &out.z, false, 1e-9));
@@ -212,7 +231,11 @@ fn rescale(prob: &Prob, r: f64, c: f64) -> Prob {
 fn lp_known_optimum() {
     let out = run!(lp(), 2, 4);
     assert_optimal(&lp(), &out, -2.8, 1e-8);
-    assert!((out.x[0] - 1.6).abs() < 1e-7 && (out.x[1] - 1.2).abs() < 1e-7, "{:?}", out.x);
+    assert!(
+        (out.x[0] - 1.6).abs() < 1e-7 && (out.x[1] - 1.2).abs() < 1e-7,
+        "{:?}",
+        out.x
+    );
 }
 
 #[test]
@@ -242,7 +265,10 @@ fn socp_known_optimum() {
 #[test]
 fn reversed_pivot_order_agrees() {
     let s = Settings::<f64>::default();
-    for (a, b) in [(run!(lp(), 2, 4), run!(lp(), 2, 4, true, &s)), (run!(qp(), 2, 1), run!(qp(), 2, 1, true, &s))] {
+    for (a, b) in [
+        (run!(lp(), 2, 4), run!(lp(), 2, 4, true, &s)),
+        (run!(qp(), 2, 1), run!(qp(), 2, 1, true, &s)),
+    ] {
         assert_eq!(a.info.status, b.info.status);
         assert!((a.info.cost_primal - b.info.cost_primal).abs() < 1e-9);
     }
@@ -268,7 +294,11 @@ fn primal_infeasible_lp() {
     // certificate: Aᵀz = 0, bᵀz < 0, z ≥ 0
     let atz = -out.z[0] + out.z[1];
     let btz = -out.z[0];
-    assert!(atz.abs() < 1e-8 && btz < 0.0 && in_cone(&prob, &out.z, false, 1e-12), "{:?}", out.z);
+    assert!(
+        atz.abs() < 1e-8 && btz < 0.0 && in_cone(&prob, &out.z, false, 1e-12),
+        "{:?}",
+        out.z
+    );
 }
 
 #[test]
@@ -310,7 +340,11 @@ fn badly_scaled_lp_and_socp() {
     let prob = socp(1e4, 1e-3);
     let out = run!(prob, 3, 4);
     assert_eq!(out.info.status, Status::Solved, "{:?}", out.info);
-    assert!((out.info.cost_primal - 3.0 * 2f64.sqrt()).abs() < 1e-6, "{:?}", out.info);
+    assert!(
+        (out.info.cost_primal - 3.0 * 2f64.sqrt()).abs() < 1e-6,
+        "{:?}",
+        out.info
+    );
     assert!((out.x[0] * 1e-3 - 3.0 * 2f64.sqrt()).abs() < 1e-6);
 }
 
@@ -343,9 +377,17 @@ fn mismatched_structure_is_a_numerical_error() {
 #[test]
 fn iteration_counts() {
     let s = Settings::<f64>::default();
-    for (out, most) in [(run!(lp(), 2, 4), 10), (run!(qp(), 2, 1), 10), (run!(socp(1.0, 1.0), 3, 4), 12)] {
+    for (out, most) in [
+        (run!(lp(), 2, 4), 10),
+        (run!(qp(), 2, 1), 10),
+        (run!(socp(1.0, 1.0), 3, 4), 12),
+    ] {
         assert_eq!(out.info.status, Status::Solved);
-        assert!(out.info.iterations >= 3 && out.info.iterations <= most, "{:?}", out.info);
+        assert!(
+            out.info.iterations >= 3 && out.info.iterations <= most,
+            "{:?}",
+            out.info
+        );
     }
     let few = Settings { max_iter: 2, ..s };
     let out = run!(lp(), 2, 4, false, &few);
@@ -359,7 +401,11 @@ fn iteration_counts() {
 
 #[test]
 fn without_equilibration_or_refinement() {
-    let s = Settings { equilibrate_enable: false, iterative_refinement_enable: false, ..Settings::<f64>::default() };
+    let s = Settings {
+        equilibrate_enable: false,
+        iterative_refinement_enable: false,
+        ..Settings::<f64>::default()
+    };
     assert_optimal(&lp(), &run!(lp(), 2, 4, false, &s), -2.8, 1e-8);
     assert_optimal(&qp(), &run!(qp(), 2, 1, false, &s), -2.25, 1e-8);
     let prob = socp(1.0, 1.0);
@@ -378,7 +424,17 @@ fn deterministic_and_workspace_reusable() {
         let mut q = prob.q.clone();
         let mut a: Vec<f64> = prob.a.iter().map(|e| e.2).collect();
         let mut b = prob.b.clone();
-        let info = solve(&st, Data { p: &mut p, q: &mut q, a: &mut a, b: &mut b }, &mut ws, &s);
+        let info = solve(
+            &st,
+            Data {
+                p: &mut p,
+                q: &mut q,
+                a: &mut a,
+                b: &mut b,
+            },
+            &mut ws,
+            &s,
+        );
         assert_eq!(info.status, Status::Solved);
         let v: Vec<u64> = ws.x.iter().chain(&ws.s).chain(&ws.z).map(|x| x.to_bits()).collect();
         bits.push((v, info.iterations));
@@ -391,7 +447,10 @@ fn const_settings_match_default() {
     const S: Settings<f64> = Settings::<f64>::new();
     let d = Settings::<f64>::default();
     assert_eq!(S.max_iter, d.max_iter);
-    assert_eq!(S.static_regularization_proportional, d.static_regularization_proportional);
+    assert_eq!(
+        S.static_regularization_proportional,
+        d.static_regularization_proportional
+    );
     assert_eq!(S.reduced_tol_infeas_abs, d.reduced_tol_infeas_abs);
     let f = Settings::<f32>::new();
     assert_eq!(f.static_regularization_proportional, f32::EPSILON * f32::EPSILON);
@@ -409,12 +468,24 @@ fn f32_smoke() {
         ..Settings::<f32>::default()
     };
     let out = run_t::<f32, 2, 4, 6, 21, false>(&lp(), &s);
-    assert!(matches!(out.info.status, Status::Solved | Status::AlmostSolved), "{:?}", out.info);
+    assert!(
+        matches!(out.info.status, Status::Solved | Status::AlmostSolved),
+        "{:?}",
+        out.info
+    );
     assert!((out.info.cost_primal + 2.8).abs() < 1e-3, "{:?}", out.info);
     let prob = socp(1.0, 1.0);
     let out = run_t::<f32, 3, 4, 7, 28, true>(&prob, &s);
-    assert!(matches!(out.info.status, Status::Solved | Status::AlmostSolved), "{:?}", out.info);
-    assert!((out.info.cost_primal - 3.0 * 2f64.sqrt()).abs() < 1e-3, "{:?}", out.info);
+    assert!(
+        matches!(out.info.status, Status::Solved | Status::AlmostSolved),
+        "{:?}",
+        out.info
+    );
+    assert!(
+        (out.info.cost_primal - 3.0 * 2f64.sqrt()).abs() < 1e-3,
+        "{:?}",
+        out.info
+    );
 }
 
 /// A small deterministic generator for random problems.
@@ -422,7 +493,10 @@ struct Lcg(u64);
 
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
     }
 }
@@ -437,8 +511,8 @@ fn random_prob(seed: u64, with_p: bool) -> Prob {
     let mut dense = vec![0.0; m * n];
     let mut b = vec![0.0; m];
     let (c0, c1) = (g.next() * 0.5, g.next() * 0.5);
-    for j in 0..n {
-        dense[j] = g.next();
+    for v in dense.iter_mut().take(n) {
+        *v = g.next();
     }
     // feasible at (c₀, c₁, 0, 0)
     b[0] = dense[0] * c0 + dense[1] * c1;
@@ -497,12 +571,158 @@ fn random_problems_satisfy_kkt_conditions() {
             assert!(out.info.iterations <= 20, "seed {seed}: {:?}", out.info);
             assert!(primal_residual(&prob, &out.x, &out.s) <= 1e-7, "seed {seed}");
             assert!(dual_residual(&prob, &out.x, &out.z) <= 1e-6, "seed {seed}");
-            assert!(in_cone(&prob, &out.s, true, 1e-9) && in_cone(&prob, &out.z, false, 1e-9), "seed {seed}");
+            assert!(
+                in_cone(&prob, &out.s, true, 1e-9) && in_cone(&prob, &out.z, false, 1e-9),
+                "seed {seed}"
+            );
             let gap: f64 = out.s.iter().zip(&out.z).map(|(s, z)| s * z).sum();
             assert!(gap.abs() <= 1e-6, "seed {seed}: sᵀz = {gap}");
             let rev = run!(prob, 4, 14, true, &Settings::<f64>::default());
             assert_eq!(rev.info.status, Status::Solved);
             assert!((rev.info.cost_primal - out.info.cost_primal).abs() <= 1e-7 * (1.0 + out.info.cost_primal.abs()));
+        }
+    }
+}
+
+/// Which outcome [`family`] builds.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Outcome {
+    Optimal,
+    Infeasible,
+    Unbounded,
+}
+
+/// A random n = 6, m = 25 problem with two zero rows, a box, a 5-row and a
+/// 3-row second-order cone and three random inequalities, optionally with
+/// rows and columns scaled over four decades (per cone for the SOCs).
+fn family(seed: u64, with_p: bool, outcome: Outcome, scaled: bool) -> Prob {
+    let mut g = Lcg(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xabcdef);
+    let (n, m) = (6, 25);
+    let unb = outcome == Outcome::Unbounded;
+    let mut dense = vec![0.0; m * n];
+    let mut b = vec![0.0; m];
+    let bx = 2.0 + 3.0 * g.next().abs();
+    let c: Vec<f64> = (0..4).map(|_| g.next()).collect();
+    let xs = [
+        c[0],
+        c[1],
+        c[2],
+        c[3],
+        0.5 * g.next(),
+        if unb { 0.0 } else { 0.5 * g.next() },
+    ];
+    let feasible_row = |dense: &mut [f64], r: usize, g: &mut Lcg| {
+        for j in 0..n {
+            dense[r * n + j] = if unb && j == 5 { 0.0 } else { g.next() };
+        }
+        (0..n).map(|j| dense[r * n + j] * xs[j]).sum::<f64>()
+    };
+    for r in 0..2 {
+        b[r] = feasible_row(&mut dense, r, &mut g);
+    }
+    for j in 0..n {
+        if !(unb && j == 5) {
+            dense[(2 + 2 * j) * n + j] = 1.0;
+            dense[(3 + 2 * j) * n + j] = -1.0;
+            b[2 + 2 * j] = bx;
+            b[3 + 2 * j] = bx;
+        }
+    }
+    // ‖x₀..₃ − c‖ ≤ t₀ + x₅/10 and ‖(x₄, x₅)‖ ≤ 3 (≤ −1 if infeasible)
+    dense[14 * n + 5] = -0.1;
+    b[14] = 0.5 + g.next().abs();
+    for k in 0..4 {
+        dense[(15 + k) * n + k] = -1.0;
+        b[15 + k] = -c[k];
+    }
+    b[19] = if outcome == Outcome::Infeasible { -1.0 } else { 3.0 };
+    dense[20 * n + 4] = -1.0;
+    if !unb {
+        dense[21 * n + 5] = -1.0;
+    }
+    for r in 22..25 {
+        b[r] = feasible_row(&mut dense, r, &mut g) + g.next().abs();
+    }
+    let mut pd = vec![0.0; n * n];
+    if with_p {
+        let l: Vec<f64> = (0..2 * n).map(|_| g.next()).collect();
+        for i in 0..n {
+            for j in 0..n {
+                let keep = !(unb && (i == 5 || j == 5));
+                pd[i * n + j] = if keep {
+                    l[2 * i] * l[2 * j] + l[2 * i + 1] * l[2 * j + 1]
+                } else {
+                    0.0
+                };
+            }
+        }
+    }
+    let mut q: Vec<f64> = (0..n).map(|_| g.next()).collect();
+    if unb {
+        q[5] = -1.0;
+    }
+    if scaled {
+        let cs: Vec<f64> = (0..n).map(|_| 10f64.powf(2.0 * g.next())).collect();
+        let mut rs: Vec<f64> = (0..m).map(|_| 10f64.powf(2.0 * g.next())).collect();
+        let (s5, s3) = (rs[14], rs[19]);
+        rs[14..19].fill(s5);
+        rs[19..22].fill(s3);
+        for r in 0..m {
+            for j in 0..n {
+                dense[r * n + j] *= rs[r] * cs[j];
+            }
+            b[r] *= rs[r];
+        }
+        for i in 0..n {
+            q[i] *= cs[i];
+            for j in 0..n {
+                pd[i * n + j] *= cs[i] * cs[j];
+            }
+        }
+    }
+    Prob {
+        n,
+        m,
+        cones: vec![(Zero, 2), (Nonneg, 12), (Soc, 5), (Soc, 3), (Nonneg, 3)],
+        p: if with_p { upper(n, &pd) } else { vec![] },
+        q,
+        a: triplets(m, n, &dense),
+        b,
+    }
+}
+
+#[test]
+fn random_family_statuses_and_certificates() {
+    let s = Settings::<f64>::default();
+    for outcome in [Outcome::Optimal, Outcome::Infeasible, Outcome::Unbounded] {
+        for with_p in [false, true] {
+            for scaled in [false, true] {
+                for seed in 1..=15u64 {
+                    let prob = family(seed, with_p, outcome, scaled);
+                    let out = run!(prob, 6, 25, true, &s);
+                    let tag = std::format!("{outcome:?} P {with_p} scaled {scaled} seed {seed}: {:?}", out.info);
+                    assert!(out.info.iterations <= 30, "{tag}");
+                    match outcome {
+                        Outcome::Optimal => {
+                            assert_eq!(out.info.status, Status::Solved, "{tag}");
+                            let scale = prob.b.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                            assert!(primal_residual(&prob, &out.x, &out.s) <= 1e-7 * scale, "{tag}");
+                            assert!(in_cone(&prob, &out.s, true, 1e-9 * scale), "{tag}");
+                            assert!(in_cone(&prob, &out.z, false, 1e-9), "{tag}");
+                        }
+                        Outcome::Infeasible => {
+                            assert_eq!(out.info.status, Status::PrimalInfeasible, "{tag}");
+                            let btz: f64 = prob.b.iter().zip(&out.z).map(|(b, z)| b * z).sum();
+                            assert!(btz < 0.0 && in_cone(&prob, &out.z, false, 1e-9), "{tag}");
+                        }
+                        Outcome::Unbounded => {
+                            assert_eq!(out.info.status, Status::DualInfeasible, "{tag}");
+                            let qx: f64 = prob.q.iter().zip(&out.x).map(|(q, x)| q * x).sum();
+                            assert!(qx < 0.0 && in_cone(&prob, &out.s, true, 1e-9), "{tag}");
+                        }
+                    }
+                }
+            }
         }
     }
 }
