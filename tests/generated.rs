@@ -39,7 +39,7 @@ fn agree_on_this_thread(name: &str, draws: usize) {
             codegen::verify::GenOutcome {
                 status: format!("{:?}", info.status),
                 iterations: info.iterations,
-                x: solver.primal_f64().to_vec(),
+                x: solver.primal_f64(),
             }
         })
         .unwrap_or_else(|d| panic!("{d}"));

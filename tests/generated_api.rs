@@ -165,7 +165,7 @@ fn solution_summaries_for_fixed_parameters() {
             let mut s = generated_solver::boxed(name).unwrap();
             let slices: Vec<&[f64]> = v.values.iter().map(Vec::as_slice).collect();
             let info = s.solve_dyn(&slices, &Settings::default());
-            let x = s.primal_f64();
+            let x = &s.primal_f64();
             let f = codegen::solution::objective(&prob, x);
             out.push_str(&format!(
                 "{name} {files:?}: {:?}, objective {:.6e}, residual < 1e-6: {}\n",

@@ -1,16 +1,11 @@
-/* Link script of the size probe: Teensy 4.1 (i.MX RT1062) memory.
+/* Link script of the size probe.
  *
  * The probe is measured, never run, so there is no boot header or vector
- * table: code and constants go to the QSPI flash, the solver's storage to
- * DTCM (FlexRAM configured all-DTCM: 512 KiB). A solver whose storage does not
- * fit fails to link with "section '.bss' will not fit in region 'DTCM'".
+ * table: code and constants go to flash, the solver's storage to RAM. The
+ * regions come from memory.x, which build.rs copies from memory-teensy41.x
+ * (default) or memory-unbounded.x (`PROBE_MEMORY`).
  */
-MEMORY
-{
-  /* 8 MiB chip, the last 64 KiB hold the Teensy's restore program. */
-  FLASH (rx) : ORIGIN = 0x60000000, LENGTH = 7936K
-  DTCM (rw)  : ORIGIN = 0x20000000, LENGTH = 512K
-}
+INCLUDE memory.x
 
 ENTRY(probe_main)
 
@@ -29,13 +24,13 @@ SECTIONS
   .data : ALIGN(8)
   {
     *(.data .data.*)
-  } > DTCM AT > FLASH
+  } > RAM AT > FLASH
 
   .bss (NOLOAD) : ALIGN(8)
   {
     *(.bss .bss.*)
     *(COMMON)
-  } > DTCM
+  } > RAM
 
   /* panic = "abort": no unwinding tables. */
   /DISCARD/ :

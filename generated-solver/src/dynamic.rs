@@ -1,8 +1,11 @@
 //! A uniform interface to every generated solver, for host tools (`cargo
 //! xtask verify`, `bench`, `solve --solver generated`) and tests that pick a
-//! solver by spec name at run time.
+//! solver by spec name at run time. Values cross it as f64 whatever the
+//! solver's scalar type. Only with the `std` feature.
 
-use crate::ipm::{Info, Settings};
+use std::vec::Vec;
+
+use crate::ipm::{Float, Info, Settings};
 
 /// A generated solver behind a trait object.
 pub trait DynSolver {
@@ -11,12 +14,65 @@ pub trait DynSolver {
     /// (variables, constraint rows).
     fn dims(&self) -> (usize, usize);
     /// Solves with parameter values given in declaration order (stage-major
-    /// within each parameter); missing trailing parameters keep their defaults.
+    /// within each parameter); missing trailing parameters keep their
+    /// defaults, a value list of the wrong length gives `InvalidParameters`.
     fn solve_dyn(&mut self, params: &[&[f64]], settings: &Settings<f64>) -> Info<f64>;
     /// Primal solution of the last solve.
-    fn primal_f64(&self) -> &[f64];
+    fn primal_f64(&self) -> Vec<f64>;
     /// Slacks of the last solve.
-    fn slacks_f64(&self) -> &[f64];
+    fn slacks_f64(&self) -> Vec<f64>;
     /// Duals of the last solve.
-    fn duals_f64(&self) -> &[f64];
+    fn duals_f64(&self) -> Vec<f64>;
+}
+
+/// `settings` in the solver's scalar type (rounded for f32).
+pub fn settings_from_f64<T: Float>(s: &Settings<f64>) -> Settings<T> {
+    Settings {
+        max_step_fraction: T::from_f64(s.max_step_fraction),
+        tol_gap_abs: T::from_f64(s.tol_gap_abs),
+        tol_gap_rel: T::from_f64(s.tol_gap_rel),
+        tol_feas: T::from_f64(s.tol_feas),
+        tol_infeas_abs: T::from_f64(s.tol_infeas_abs),
+        tol_infeas_rel: T::from_f64(s.tol_infeas_rel),
+        tol_ktratio: T::from_f64(s.tol_ktratio),
+        reduced_tol_gap_abs: T::from_f64(s.reduced_tol_gap_abs),
+        reduced_tol_gap_rel: T::from_f64(s.reduced_tol_gap_rel),
+        reduced_tol_feas: T::from_f64(s.reduced_tol_feas),
+        reduced_tol_infeas_abs: T::from_f64(s.reduced_tol_infeas_abs),
+        reduced_tol_infeas_rel: T::from_f64(s.reduced_tol_infeas_rel),
+        reduced_tol_ktratio: T::from_f64(s.reduced_tol_ktratio),
+        equilibrate_min_scaling: T::from_f64(s.equilibrate_min_scaling),
+        equilibrate_max_scaling: T::from_f64(s.equilibrate_max_scaling),
+        static_regularization_constant: T::from_f64(s.static_regularization_constant),
+        static_regularization_proportional: T::from_f64(s.static_regularization_proportional),
+        dynamic_regularization_eps: T::from_f64(s.dynamic_regularization_eps),
+        dynamic_regularization_delta: T::from_f64(s.dynamic_regularization_delta),
+        iterative_refinement_reltol: T::from_f64(s.iterative_refinement_reltol),
+        iterative_refinement_abstol: T::from_f64(s.iterative_refinement_abstol),
+        iterative_refinement_stop_ratio: T::from_f64(s.iterative_refinement_stop_ratio),
+        max_iter: s.max_iter,
+        equilibrate_enable: s.equilibrate_enable,
+        equilibrate_max_iter: s.equilibrate_max_iter,
+        iterative_refinement_enable: s.iterative_refinement_enable,
+        iterative_refinement_max_iter: s.iterative_refinement_max_iter,
+    }
+}
+
+/// `info` in f64.
+pub fn info_to_f64<T: Float>(i: &Info<T>) -> Info<f64> {
+    Info {
+        status: i.status,
+        iterations: i.iterations,
+        cost_primal: i.cost_primal.to_f64(),
+        cost_dual: i.cost_dual.to_f64(),
+        res_primal: i.res_primal.to_f64(),
+        res_dual: i.res_dual.to_f64(),
+        res_primal_inf: i.res_primal_inf.to_f64(),
+        res_dual_inf: i.res_dual_inf.to_f64(),
+        gap_abs: i.gap_abs.to_f64(),
+        gap_rel: i.gap_rel.to_f64(),
+        ktratio: i.ktratio.to_f64(),
+        step_length: i.step_length.to_f64(),
+        mu: i.mu.to_f64(),
+    }
 }

@@ -7,6 +7,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+#[cfg(feature = "std")]
 pub mod dynamic;
 pub mod ipm;
 

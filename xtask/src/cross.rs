@@ -310,20 +310,37 @@ impl Opt {
     }
 }
 
-/// Outcome of a probe build.
-pub enum Probe {
-    /// Linked: the ELF, copied out of cargo's directory (`target/cross/probe/`).
-    Elf(PathBuf),
-    /// The link failed because the solver does not fit the Teensy's memory:
-    /// the linker's messages.
-    DoesNotFit(String),
+/// A linked probe.
+pub struct Probe {
+    /// The ELF, copied out of cargo's directory (`target/cross/probe/`).
+    pub elf: PathBuf,
+    /// `None` when it links with the Teensy 4.1's memory regions; otherwise
+    /// the linker's overflow messages (the ELF is then linked with unbounded
+    /// regions, to be measured all the same).
+    pub does_not_fit: Option<String>,
 }
 
-fn probe_command(tc: Toolchain, spec: &str, opt: Opt) -> Command {
+/// Memory regions of a probe link (`firmware/probe/memory-*.x`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Memory {
+    /// The Teensy 4.1's: 7936 KiB flash, 512 KiB RAM (DTCM).
+    Teensy41,
+    /// Regions nothing overflows.
+    Unbounded,
+}
+
+fn probe_command(tc: Toolchain, spec: &str, opt: Opt, memory: Memory) -> Command {
     let mut cmd = cargo_build(tc, opt.profile());
     cmd.arg("--manifest-path")
         .arg(workspace_root().join("firmware").join("probe").join("Cargo.toml"))
-        .env("PROBE_SPEC", spec);
+        .env("PROBE_SPEC", spec)
+        .env(
+            "PROBE_MEMORY",
+            match memory {
+                Memory::Teensy41 => "teensy41",
+                Memory::Unbounded => "unbounded",
+            },
+        );
     cmd
 }
 
@@ -337,16 +354,23 @@ fn linker_errors(stderr: &str) -> String {
     lines.join("\n")
 }
 
-/// Builds the size probe linking the module `spec` (or [`BASELINE`]).
+/// Builds the size probe linking the module `spec` (or [`BASELINE`]) with
+/// the Teensy 4.1's memory regions or, when it overflows them, with
+/// unbounded ones.
 pub fn build_probe(tc: Toolchain, spec: &str, opt: Opt) -> Result<Probe, Failure> {
     let what = format!("probe build (PROBE_SPEC={spec}, {})", opt.label());
-    let out = output(&what, &mut probe_command(tc, spec, opt))?;
+    let mut out = output(&what, &mut probe_command(tc, spec, opt, Memory::Teensy41))?;
+    let mut does_not_fit = None;
     if !out.status.success() {
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        if stderr.contains("will not fit in region") {
-            return Ok(Probe::DoesNotFit(linker_errors(&stderr)));
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        if !stderr.contains("will not fit in region") {
+            return Err(failed(&what, &out));
         }
-        return Err(failed(&what, &out));
+        does_not_fit = Some(linker_errors(&stderr));
+        out = output(&what, &mut probe_command(tc, spec, opt, Memory::Unbounded))?;
+        if !out.status.success() {
+            return Err(failed(&format!("{what}, unbounded memory"), &out));
+        }
     }
     let built = cross_dir().join(TARGET).join(opt.profile()).join("solver-probe");
     let dir = cross_dir().join("probe");
@@ -354,15 +378,16 @@ pub fn build_probe(tc: Toolchain, spec: &str, opt: Opt) -> Result<Probe, Failure
     std::fs::create_dir_all(&dir)
         .and_then(|()| std::fs::copy(&built, &elf))
         .map_err(|e| Failure::Failed(format!("cannot copy {} to {}: {e}", built.display(), elf.display())))?;
-    Ok(Probe::Elf(elf))
+    Ok(Probe { elf, does_not_fit })
 }
 
-/// Links the probe for `spec` with the panic handler that calls an undefined
-/// symbol: `Ok(true)` when the link succeeds, i.e. no panic path survives
-/// optimisation, `Ok(false)` when the linker reports that symbol.
+/// Links the probe for `spec` (unbounded memory: this is about code, not
+/// size) with the panic handler that calls an undefined symbol: `Ok(true)`
+/// when the link succeeds, i.e. no panic path survives optimisation,
+/// `Ok(false)` when the linker reports that symbol.
 pub fn panic_free(tc: Toolchain, spec: &str) -> Result<bool, Failure> {
     let what = format!("panic link check (PROBE_SPEC={spec})");
-    let mut cmd = probe_command(tc, spec, Opt::O3);
+    let mut cmd = probe_command(tc, spec, Opt::O3, Memory::Unbounded);
     cmd.args(["--features", "panic-check"]);
     let out = output(&what, &mut cmd)?;
     if out.status.success() {
@@ -645,13 +670,15 @@ pub fn check() -> Result<(), Failure> {
     }
     let mut elf = PathBuf::new();
     for s in specs {
-        match build_probe(tc, s, Opt::O3)? {
-            Probe::Elf(path) => {
-                print_sizes(&format!("probe {s} (O3)"), &measure(&path)?);
-                elf = path;
-            }
-            Probe::DoesNotFit(msg) => return Err(Failure::Failed(format!("probe {s} does not fit:\n{msg}"))),
+        let probe = build_probe(tc, s, Opt::O3)?;
+        print_sizes(&format!("probe {s} (O3)"), &measure(&probe.elf)?);
+        if let Some(msg) = &probe.does_not_fit {
+            eprintln!(
+                "    probe {s} does not fit the Teensy 4.1:\n      {}",
+                msg.replace('\n', "\n      ")
+            );
         }
+        elf = probe.elf;
     }
     let panics = panic_report(tc, spec, &elf)?;
     for line in panics.lines(spec) {

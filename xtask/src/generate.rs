@@ -79,6 +79,7 @@ fn lib_rs(names: &[String]) -> String {
          #![no_std]\n\n\
          #[cfg(feature = \"std\")]\n\
          extern crate std;\n\n\
+         #[cfg(feature = \"std\")]\n\
          pub mod dynamic;\n\
          pub mod ipm;\n\n",
     );

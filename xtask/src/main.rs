@@ -5,12 +5,14 @@
 //! (a spec, parameter or argument mistake, with a message saying what to
 //! change).
 
+#[cfg(feature = "solvers")]
 mod bench;
 mod cross;
 mod generate;
 mod report;
 mod solve;
 mod test;
+#[cfg(feature = "solvers")]
 mod verify;
 
 use std::process::ExitCode;
@@ -39,6 +41,7 @@ enum Command {
     ///
     /// Prints the median and the 10th–90th percentile of each solver's solve
     /// time and iterations, and as its last line `speedup vs clarabel: X.Xx`.
+    #[cfg(feature = "solvers")]
     Bench(bench::Args),
     /// Check a generated solver against clarabel on seeded parameter draws.
     ///
@@ -47,6 +50,7 @@ enum Command {
     /// both occur), solves each with the generated solver and with
     /// clarabel, and ends with `agreement: K/N statuses, max objective rel
     /// diff X, max residual R`. Exit status 1 if any status disagrees.
+    #[cfg(feature = "solvers")]
     Verify(verify::Args),
     /// Build a spec's conic problem for given parameters and solve it.
     ///
@@ -81,7 +85,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     // Generated solvers are fixed-size structs (several MB for N = 1000)
     // built on the stack before they are boxed: run on a thread with room.
-    let worker = std::thread::Builder::new().stack_size(512 << 20).spawn(move || dispatch(cli));
+    let worker = std::thread::Builder::new()
+        .stack_size(512 << 20)
+        .spawn(move || dispatch(cli));
     match worker.map(|w| w.join()) {
         Ok(Ok(code)) => code,
         _ => ExitCode::from(101),
@@ -91,7 +97,9 @@ fn main() -> ExitCode {
 fn dispatch(cli: Cli) -> ExitCode {
     let result = match cli.command {
         Command::Gen(args) => generate::run(&args),
+        #[cfg(feature = "solvers")]
         Command::Bench(args) => bench::run(&args),
+        #[cfg(feature = "solvers")]
         Command::Verify(args) => verify::run(&args),
         Command::Solve(args) => solve::run(&args),
         Command::Report(args) => report::run(&args),

@@ -18,7 +18,7 @@ use codegen::diag::Diagnostic;
 use serde_json::json;
 
 use crate::Failure;
-use crate::cross::{self, BASELINE, Opt, Probe, ProbeElf, Sizes};
+use crate::cross::{self, BASELINE, Opt, ProbeElf, Sizes};
 
 /// Arguments of `cargo xtask report`.
 #[derive(clap::Args)]
@@ -35,7 +35,11 @@ pub struct Args {
 struct Row {
     opt: Opt,
     baseline: ProbeElf,
-    spec: Result<ProbeElf, String>,
+    spec: ProbeElf,
+    /// The spec's probe ELF.
+    elf: PathBuf,
+    /// The linker's messages when the spec's probe overflows the Teensy 4.1.
+    does_not_fit: Option<String>,
 }
 
 fn cargo() -> Command {
@@ -70,12 +74,10 @@ fn host_compile_seconds() -> Result<f64, Failure> {
     Ok(start.elapsed().as_secs_f64())
 }
 
-fn probe(tc: cross::Toolchain, spec: &str, opt: Opt) -> Result<Result<ProbeElf, String>, Failure> {
+fn probe(tc: cross::Toolchain, spec: &str, opt: Opt) -> Result<(ProbeElf, cross::Probe), Failure> {
     eprintln!("    probe PROBE_SPEC={spec} ({})", opt.label());
-    Ok(match cross::build_probe(tc, spec, opt)? {
-        Probe::Elf(elf) => Ok(cross::measure(&elf)?),
-        Probe::DoesNotFit(msg) => Err(msg),
-    })
+    let probe = cross::build_probe(tc, spec, opt)?;
+    Ok((cross::measure(&probe.elf)?, probe))
 }
 
 fn diff(a: u64, b: u64) -> i64 {
@@ -129,17 +131,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let compile_s = host_compile_seconds()?;
     let mut rows = Vec::new();
     for opt in [Opt::O3, Opt::Os] {
-        let baseline = probe(tc, BASELINE, opt)?.map_err(|m| Failure::Failed(format!("baseline probe: {m}")))?;
-        let spec = probe(tc, &name, opt)?;
-        rows.push(Row { opt, baseline, spec });
+        let (baseline, _) = probe(tc, BASELINE, opt)?;
+        let (spec, p) = probe(tc, &name, opt)?;
+        rows.push(Row {
+            opt,
+            baseline,
+            spec,
+            elf: p.elf,
+            does_not_fit: p.does_not_fit,
+        });
     }
-    let o3_elf = cross::workspace_root()
-        .join("target/cross/probe")
-        .join(format!("{name}-O3.elf"));
-    let panics = match &rows[0].spec {
-        Ok(_) => Some(cross::panic_report(tc, &name, &o3_elf)?),
-        Err(_) => None,
-    };
+    let panics = cross::panic_report(tc, &name, &rows[0].elf)?;
 
     println!();
     println!("report: {spec_path} (module generated_solver::{name})");
@@ -163,40 +165,36 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let opt = row.opt.label();
         let b = row.baseline.sizes;
         print_row(&format!("{opt} baseline (none)"), cells(&b).map(|v| diff(v, 0)));
-        match &row.spec {
-            Ok(p) => {
-                let s = p.sizes;
-                print_row(&format!("{opt} {name}"), cells(&s).map(|v| diff(v, 0)));
-                print_row(&format!("{opt} solver share"), share(&s, &b));
-            }
-            Err(msg) => {
-                println!("  {opt} {name}: does not fit the Teensy 4.1 (512 KiB DTCM, 7936 KiB flash):");
-                for line in msg.lines() {
-                    println!("    {line}");
-                }
-            }
-        }
+        let s = row.spec.sizes;
+        let mark = if row.does_not_fit.is_some() { " *" } else { "" };
+        print_row(&format!("{opt} {name}{mark}"), cells(&s).map(|v| diff(v, 0)));
+        print_row(&format!("{opt} solver share"), share(&s, &b));
     }
     println!("  flash = .text + .rodata + .data; ram = .data + .bss (static; stack not counted)");
-    if let Some(p) = rows.iter().find_map(|r| r.spec.as_ref().ok()) {
-        println!(
-            "  static solver: size_of::<{name}::Solver>() = {} bytes, size_of::<{name}::Params>() = {} bytes ({})",
-            p.solver_size_of,
-            p.params_size_of,
-            cross::TARGET
-        );
-    }
-    match &panics {
-        Some(p) => {
-            for line in p.lines(&name) {
-                println!("  {line}");
+    for row in &rows {
+        if let Some(msg) = &row.does_not_fit {
+            println!(
+                "  * {}: does not fit the Teensy 4.1 (7936 KiB flash, 512 KiB DTCM; measured with unbounded regions):",
+                row.opt.label()
+            );
+            for line in msg.lines() {
+                println!("      {line}");
             }
         }
-        None => println!("  panic paths: not checked (the probe does not link)"),
+    }
+    let p = &rows[0].spec;
+    println!(
+        "  static solver: size_of::<{name}::Solver>() = {} bytes, size_of::<{name}::Params>() = {} bytes ({})",
+        p.solver_size_of,
+        p.params_size_of,
+        cross::TARGET
+    );
+    for line in panics.lines(&name) {
+        println!("  {line}");
     }
 
     if let Some(path) = &args.json {
-        write_json(path, &spec_path, &name, tc, compile_s, &rows, panics.as_ref())?;
+        write_json(path, &spec_path, &name, tc, compile_s, &rows, &panics)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
@@ -209,31 +207,29 @@ fn write_json(
     tc: cross::Toolchain,
     compile_s: f64,
     rows: &[Row],
-    panics: Option<&cross::PanicReport>,
+    panics: &cross::PanicReport,
 ) -> Result<(), Failure> {
     let mut probes = serde_json::Map::new();
     for row in rows {
         let b = &row.baseline.sizes;
-        let value = match &row.spec {
-            Ok(p) => json!({
-                "baseline": sizes_json(b),
-                "spec": sizes_json(&p.sizes),
-                "solver_share": share_json(&p.sizes, b),
-                "solver_size_of": p.solver_size_of,
-                "params_size_of": p.params_size_of,
-            }),
-            Err(msg) => json!({ "baseline": sizes_json(b), "does_not_fit": msg }),
-        };
+        let p = &row.spec;
+        let value = json!({
+            "baseline": sizes_json(b),
+            "spec": sizes_json(&p.sizes),
+            "solver_share": share_json(&p.sizes, b),
+            "solver_size_of": p.solver_size_of,
+            "params_size_of": p.params_size_of,
+            "fits_teensy41": row.does_not_fit.is_none(),
+            "does_not_fit": row.does_not_fit,
+        });
         probes.insert(row.opt.label().to_owned(), value);
     }
-    let panic_json = panics.map(|p| {
-        json!({
-            "free": p.free,
-            "summary": p.summary(),
-            "call_sites": p.call_sites(),
-            "sites": p.sites,
-            "symbols": p.symbols,
-        })
+    let panic_json = json!({
+        "free": panics.free,
+        "summary": panics.summary(),
+        "call_sites": panics.call_sites(),
+        "sites": panics.sites,
+        "symbols": panics.symbols,
     });
     let doc = json!({
         "spec": spec_path,

@@ -83,6 +83,11 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
                 x: res.x,
             })
         }
+        #[cfg(not(feature = "solvers"))]
+        SolverChoice::Generated => Err(Failure::Failed(
+            "this xtask was built without the generated solvers (feature `solvers`)".into(),
+        )),
+        #[cfg(feature = "solvers")]
         SolverChoice::Generated => {
             let mut solver = crate::verify::solver_for(&t.name)?;
             let mut settings = generated_solver::ipm::Settings::<f64>::default();
@@ -94,7 +99,7 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
             let start = std::time::Instant::now();
             let info = solver.solve_dyn(&slices, &settings);
             let solve_time = start.elapsed().as_secs_f64();
-            let x = solver.primal_f64().to_vec();
+            let x = solver.primal_f64();
             let status = format!("{:?}", info.status);
             let solved = matches!(status.as_str(), "Solved" | "AlmostSolved");
             Ok(Outcome {

@@ -50,7 +50,7 @@ pub fn generated(solver: &mut dyn DynSolver, params: &[&[f64]], tol: f64) -> Gen
     GenOutcome {
         status: format!("{:?}", info.status),
         iterations: info.iterations,
-        x: solver.primal_f64().to_vec(),
+        x: solver.primal_f64(),
     }
 }
 

@@ -185,7 +185,7 @@ impl<'a> Module<'a> {
         let count = idx(names.len());
         quote! {
             //! The spec's parameters, typed (named as in the spec).
-            #![allow(non_snake_case)]
+            #![allow(non_snake_case, clippy::unnecessary_cast)]
             use super::R;
 
             /// Names of the parameters, in declaration order (the index used by
@@ -231,9 +231,8 @@ impl<'a> Module<'a> {
                 /// Sets parameter `index` from `values` (stage-major); false when
                 /// the index or the number of values is wrong.
                 pub fn set(&mut self, index: usize, values: &[R]) -> bool {
-                    let dst: &mut [R] = match index {
-                        #set_arms
-                        _ => return false,
+                    let Some(dst) = self.slot(index) else {
+                        return false;
                     };
                     if dst.len() != values.len() {
                         return false;
@@ -242,6 +241,27 @@ impl<'a> Module<'a> {
                         *d = *v;
                     }
                     true
+                }
+
+                /// [`Params::set`] from f64 values, rounded to the solver's scalar type.
+                pub fn set_f64(&mut self, index: usize, values: &[f64]) -> bool {
+                    let Some(dst) = self.slot(index) else {
+                        return false;
+                    };
+                    if dst.len() != values.len() {
+                        return false;
+                    }
+                    for (d, v) in dst.iter_mut().zip(values) {
+                        *d = *v as R;
+                    }
+                    true
+                }
+
+                fn slot(&mut self, index: usize) -> Option<&mut [R]> {
+                    Some(match index {
+                        #set_arms
+                        _ => return None,
+                    })
                 }
             }
         }
@@ -532,7 +552,7 @@ impl<'a> Module<'a> {
         let docs = inner_doc(&text);
         quote! {
             #docs
-            #![allow(non_snake_case, unused_parens, unused_variables, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines)]
+            #![allow(non_snake_case, unused_parens, unused_variables, clippy::unnecessary_cast, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines)]
 
             mod eval;
             mod kkt;
@@ -658,6 +678,7 @@ impl<'a> Module<'a> {
                 #accessors
             }
 
+            #[cfg(feature = "std")]
             impl crate::dynamic::DynSolver for Solver {
                 fn name(&self) -> &'static str {
                     NAME
@@ -668,20 +689,20 @@ impl<'a> Module<'a> {
                 fn solve_dyn(&mut self, params: &[&[f64]], settings: &Settings<f64>) -> Info<f64> {
                     let mut p = Params::DEFAULT;
                     for (i, v) in params.iter().enumerate() {
-                        if !p.set(i, v) {
+                        if !p.set_f64(i, v) {
                             return Info::new(Status::InvalidParameters);
                         }
                     }
-                    self.solve(&p, settings)
+                    crate::dynamic::info_to_f64(&self.solve(&p, &crate::dynamic::settings_from_f64(settings)))
                 }
-                fn primal_f64(&self) -> &[f64] {
-                    &self.ws.x
+                fn primal_f64(&self) -> std::vec::Vec<f64> {
+                    self.ws.x.iter().map(|&v| v as f64).collect()
                 }
-                fn slacks_f64(&self) -> &[f64] {
-                    &self.ws.s
+                fn slacks_f64(&self) -> std::vec::Vec<f64> {
+                    self.ws.s.iter().map(|&v| v as f64).collect()
                 }
-                fn duals_f64(&self) -> &[f64] {
-                    &self.ws.z
+                fn duals_f64(&self) -> std::vec::Vec<f64> {
+                    self.ws.z.iter().map(|&v| v as f64).collect()
                 }
             }
         }

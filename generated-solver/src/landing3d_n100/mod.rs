@@ -10,6 +10,7 @@
     non_snake_case,
     unused_parens,
     unused_variables,
+    clippy::unnecessary_cast,
     clippy::excessive_precision,
     clippy::unreadable_literal,
     clippy::too_many_lines
@@ -252,6 +253,7 @@ impl Solver {
         )
     }
 }
+#[cfg(feature = "std")]
 impl crate::dynamic::DynSolver for Solver {
     fn name(&self) -> &'static str {
         NAME
@@ -262,19 +264,21 @@ impl crate::dynamic::DynSolver for Solver {
     fn solve_dyn(&mut self, params: &[&[f64]], settings: &Settings<f64>) -> Info<f64> {
         let mut p = Params::DEFAULT;
         for (i, v) in params.iter().enumerate() {
-            if !p.set(i, v) {
+            if !p.set_f64(i, v) {
                 return Info::new(Status::InvalidParameters);
             }
         }
-        self.solve(&p, settings)
+        crate::dynamic::info_to_f64(
+            &self.solve(&p, &crate::dynamic::settings_from_f64(settings)),
+        )
     }
-    fn primal_f64(&self) -> &[f64] {
-        &self.ws.x
+    fn primal_f64(&self) -> std::vec::Vec<f64> {
+        self.ws.x.iter().map(|&v| v as f64).collect()
     }
-    fn slacks_f64(&self) -> &[f64] {
-        &self.ws.s
+    fn slacks_f64(&self) -> std::vec::Vec<f64> {
+        self.ws.s.iter().map(|&v| v as f64).collect()
     }
-    fn duals_f64(&self) -> &[f64] {
-        &self.ws.z
+    fn duals_f64(&self) -> std::vec::Vec<f64> {
+        self.ws.z.iter().map(|&v| v as f64).collect()
     }
 }

@@ -2,7 +2,7 @@
 // Do not edit: change the spec and regenerate. `cargo xtask gen --check` fails when this is stale.
 
 //! The spec's parameters, typed (named as in the spec).
-#![allow(non_snake_case)]
+#![allow(non_snake_case, clippy::unnecessary_cast)]
 use super::R;
 /// Names of the parameters, in declaration order (the index used by
 /// [`Params::values`] and [`Params::set`]).
@@ -316,21 +316,8 @@ impl Params {
     /// Sets parameter `index` from `values` (stage-major); false when
     /// the index or the number of values is wrong.
     pub fn set(&mut self, index: usize, values: &[R]) -> bool {
-        let dst: &mut [R] = match index {
-            0 => core::slice::from_mut(&mut self.dt),
-            1 => core::slice::from_mut(&mut self.g),
-            2 => core::slice::from_mut(&mut self.isp),
-            3 => core::slice::from_mut(&mut self.Tmax),
-            4 => core::slice::from_mut(&mut self.Tmin),
-            5 => core::slice::from_mut(&mut self.m0),
-            6 => core::slice::from_mut(&mut self.m_dry),
-            7 => &mut self.r0[..],
-            8 => &mut self.v0[..],
-            9 => &mut self.rf[..],
-            10 => &mut self.vf[..],
-            11 => core::slice::from_mut(&mut self.rate_max),
-            12 => self.m_ref.as_flattened_mut(),
-            _ => return false,
+        let Some(dst) = self.slot(index) else {
+            return false;
         };
         if dst.len() != values.len() {
             return false;
@@ -339,5 +326,38 @@ impl Params {
             *d = *v;
         }
         true
+    }
+    /// [`Params::set`] from f64 values, rounded to the solver's scalar type.
+    pub fn set_f64(&mut self, index: usize, values: &[f64]) -> bool {
+        let Some(dst) = self.slot(index) else {
+            return false;
+        };
+        if dst.len() != values.len() {
+            return false;
+        }
+        for (d, v) in dst.iter_mut().zip(values) {
+            *d = *v as R;
+        }
+        true
+    }
+    fn slot(&mut self, index: usize) -> Option<&mut [R]> {
+        Some(
+            match index {
+                0 => core::slice::from_mut(&mut self.dt),
+                1 => core::slice::from_mut(&mut self.g),
+                2 => core::slice::from_mut(&mut self.isp),
+                3 => core::slice::from_mut(&mut self.Tmax),
+                4 => core::slice::from_mut(&mut self.Tmin),
+                5 => core::slice::from_mut(&mut self.m0),
+                6 => core::slice::from_mut(&mut self.m_dry),
+                7 => &mut self.r0[..],
+                8 => &mut self.v0[..],
+                9 => &mut self.rf[..],
+                10 => &mut self.vf[..],
+                11 => core::slice::from_mut(&mut self.rate_max),
+                12 => self.m_ref.as_flattened_mut(),
+                _ => return None,
+            },
+        )
     }
 }

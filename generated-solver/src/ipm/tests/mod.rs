@@ -617,8 +617,8 @@ fn family(seed: u64, with_p: bool, outcome: Outcome, scaled: bool) -> Prob {
         }
         (0..n).map(|j| dense[r * n + j] * xs[j]).sum::<f64>()
     };
-    for r in 0..2 {
-        b[r] = feasible_row(&mut dense, r, &mut g);
+    for (r, br) in b.iter_mut().enumerate().take(2) {
+        *br = feasible_row(&mut dense, r, &mut g);
     }
     for j in 0..n {
         if !(unb && j == 5) {
@@ -640,8 +640,8 @@ fn family(seed: u64, with_p: bool, outcome: Outcome, scaled: bool) -> Prob {
     if !unb {
         dense[21 * n + 5] = -1.0;
     }
-    for r in 22..25 {
-        b[r] = feasible_row(&mut dense, r, &mut g) + g.next().abs();
+    for (r, br) in b.iter_mut().enumerate().skip(22) {
+        *br = feasible_row(&mut dense, r, &mut g) + g.next().abs();
     }
     let mut pd = vec![0.0; n * n];
     if with_p {
