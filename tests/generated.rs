@@ -31,10 +31,12 @@ fn agree_on_this_thread(name: &str, draws: usize) {
     for i in 0..draws {
         let values = draw(&t.params, 1, i);
         let c = check(&t, &values, &mut |p, tol| {
-            let mut settings = Settings::<f64>::default();
-            settings.tol_gap_abs = tol;
-            settings.tol_gap_rel = tol;
-            settings.tol_feas = tol;
+            let settings = Settings::<f64> {
+                tol_gap_abs: tol,
+                tol_gap_rel: tol,
+                tol_feas: tol,
+                ..Settings::default()
+            };
             let info = solver.solve_dyn(p, &settings);
             codegen::verify::GenOutcome {
                 status: format!("{:?}", info.status),

@@ -54,7 +54,8 @@ fn nan_infinite_and_out_of_range_parameters_are_refused() {
     let mut s = TINY.lock().unwrap();
     let settings = Settings::default();
     let base = tiny_n3::Params::DEFAULT;
-    let cases: [(&str, fn(&mut tiny_n3::Params)); 5] = [
+    type Change = fn(&mut tiny_n3::Params);
+    let cases: [(&str, Change); 5] = [
         ("NaN scalar", |p| p.dt = f64::NAN),
         ("infinite vector component", |p| p.r0[1] = f64::INFINITY),
         ("NaN per-stage value", |p| p.bias[2][0] = f64::NAN),
@@ -108,7 +109,9 @@ fn spec_paths() -> Vec<std::path::PathBuf> {
 
 #[test]
 fn kkt_summaries() {
-    let mut out = String::from("spec | n | m | KKT | nnz(L) | nnz(L) AMD | flops | flops AMD | ordering | strategy | bodies | runs\n");
+    let mut out = String::from(
+        "spec | n | m | KKT | nnz(L) | nnz(L) AMD | flops | flops AMD | ordering | strategy | bodies | runs\n",
+    );
     for path in spec_paths() {
         let t = codegen::spec::load(&path).unwrap_or_else(|d| panic!("{d}"));
         let g = emit::generate(&t, "test").unwrap_or_else(|d| panic!("{d}"));
@@ -171,7 +174,8 @@ fn solution_summaries_for_fixed_parameters() {
                 "{name} {files:?}: {:?}, objective {:.6e}, residual < 1e-6: {}\n",
                 info.status,
                 f,
-                codegen::solution::primal_residual(&prob, x) < 1e-6 * prob.b.iter().fold(1.0_f64, |m, b| m.max(b.abs()))
+                codegen::solution::primal_residual(&prob, x)
+                    < 1e-6 * prob.b.iter().fold(1.0_f64, |m, b| m.max(b.abs()))
             ));
         }
         insta::assert_snapshot!(out);

@@ -273,8 +273,7 @@ impl EvalProgram {
                         for i in 0..cols.len() {
                             for j in 0..cols.len() {
                                 let mut targets = Vec::with_capacity(stages.len());
-                                for s in 0..stages.len() {
-                                    let (ci, cj) = (cols[i][s], cols[j][s]);
+                                for (&ci, &cj) in cols[i].iter().zip(&cols[j]) {
                                     // Same rule as `instantiate`: pairs with ci ≤ cj; a
                                     // stage where the pair is skipped gets no target.
                                     if ci > cj {

@@ -129,7 +129,7 @@ impl Kkt {
         let groups = if use_stage {
             stage_groups(prog, &symbolic.perm)
         } else {
-            vec![0..dim]
+            std::iter::once(0..dim).collect()
         };
         Ok(Self {
             n,

@@ -77,7 +77,11 @@ impl Schedule {
     pub fn new(kkt: &Kkt, loops: bool) -> Self {
         let sym = &kkt.symbolic;
         let dim = sym.dim();
-        let groups: Vec<Range<usize>> = if loops { kkt.groups.clone() } else { vec![0..dim] };
+        let groups: Vec<Range<usize>> = if loops {
+            kkt.groups.clone()
+        } else {
+            std::iter::once(0..dim).collect()
+        };
         let mut shapes: Vec<Shape> = Vec::new();
         let mut runs: Vec<Run> = Vec::new();
         for g in groups {

@@ -78,7 +78,11 @@ pub fn check(
         let f = objective(&prob, &fine.x);
         let rel = (f - reference.objective).abs() / reference.objective.abs().max(1.0);
         let bmax = prob.b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        (Some(rel), Some(primal_residual(&prob, &fine.x) / bmax.max(1.0)), Some(fine.status))
+        (
+            Some(rel),
+            Some(primal_residual(&prob, &fine.x) / bmax.max(1.0)),
+            Some(fine.status),
+        )
     } else {
         (None, None, None)
     };

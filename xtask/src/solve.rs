@@ -90,11 +90,13 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
         #[cfg(feature = "solvers")]
         SolverChoice::Generated => {
             let mut solver = crate::verify::solver_for(&t.name)?;
-            let mut settings = generated_solver::ipm::Settings::<f64>::default();
-            settings.tol_gap_abs = args.tol;
-            settings.tol_gap_rel = args.tol;
-            settings.tol_feas = args.tol;
-            settings.max_iter = args.max_iter;
+            let settings = generated_solver::ipm::Settings::<f64> {
+                tol_gap_abs: args.tol,
+                tol_gap_rel: args.tol,
+                tol_feas: args.tol,
+                max_iter: args.max_iter,
+                ..Default::default()
+            };
             let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
             let start = std::time::Instant::now();
             let info = solver.solve_dyn(&slices, &settings);

@@ -42,10 +42,12 @@ pub fn solver_for(name: &str) -> Result<Box<dyn DynSolver>, Failure> {
 
 /// Solves with the generated solver, as [`check`] wants it.
 pub fn generated(solver: &mut dyn DynSolver, params: &[&[f64]], tol: f64) -> GenOutcome {
-    let mut settings = Settings::<f64>::default();
-    settings.tol_gap_abs = tol;
-    settings.tol_gap_rel = tol;
-    settings.tol_feas = tol;
+    let settings = Settings::<f64> {
+        tol_gap_abs: tol,
+        tol_gap_rel: tol,
+        tol_feas: tol,
+        ..Settings::default()
+    };
     let info = solver.solve_dyn(params, &settings);
     GenOutcome {
         status: format!("{:?}", info.status),

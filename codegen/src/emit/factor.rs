@@ -66,6 +66,13 @@ fn backward_body(shape: &Shape) -> TokenStream {
             continue;
         }
         let j = idx(col.pivot);
+        if let [(r, p)] = col.entries[..] {
+            let (r, p) = (idx(r), idx(p));
+            out.extend(quote! {
+                y[#j] -= w[#p] * y[#r];
+            });
+            continue;
+        }
         let terms = col.entries.iter().map(|&(r, p)| {
             let (r, p) = (idx(r), idx(p));
             quote!(- w[#p] * y[#r])

@@ -108,6 +108,7 @@ impl<'a> Module<'a> {
     pub fn params(&self) -> TokenStream {
         let mut fields = TokenStream::new();
         let mut defaults = TokenStream::new();
+        let mut zeros = TokenStream::new();
         let mut set_arms = TokenStream::new();
         let mut get_arms = TokenStream::new();
         let mut checks = TokenStream::new();
@@ -171,6 +172,19 @@ impl<'a> Module<'a> {
             let docs = doc(&text);
             fields.extend(quote!(#docs pub #name: #ty,));
             defaults.extend(quote!(#name: #default,));
+            let zero = match d.stages {
+                Some(s) => {
+                    let len = idx(s.len());
+                    if scalar_field {
+                        quote!([0.0; #len])
+                    } else {
+                        quote!([[0.0; #dim]; #len])
+                    }
+                }
+                None if scalar_field => quote!(0.0),
+                None => quote!([0.0; #dim]),
+            };
+            zeros.extend(quote!(#name: #zero,));
             let pi_l = idx(pi);
             set_arms.extend(quote!(#pi_l => #slice_mut,));
             get_arms.extend(quote!(#pi_l => #slice,));
@@ -212,6 +226,11 @@ impl<'a> Module<'a> {
             impl Params {
                 /// The spec's default values.
                 pub const DEFAULT: Params = Params { #defaults };
+
+                /// Every value zero (not a valid parameter set in general): the
+                /// state of a new solver, so that it is all zero bits and a
+                /// `static` solver lives in `.bss`, not `.data`.
+                pub const ZERO: Params = Params { #zeros };
 
                 /// Checks every value is finite and within its declared range;
                 /// the error is the index of the first parameter that is not.
@@ -552,7 +571,7 @@ impl<'a> Module<'a> {
         let docs = inner_doc(&text);
         quote! {
             #docs
-            #![allow(non_snake_case, unused_parens, unused_variables, clippy::unnecessary_cast, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines)]
+            #![allow(non_snake_case, unused_parens, unused_variables, clippy::unnecessary_cast, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::identity_op, clippy::erasing_op, clippy::double_parens, clippy::needless_question_mark, clippy::manual_range_contains, clippy::assign_op_pattern)]
 
             mod eval;
             mod kkt;
@@ -634,7 +653,7 @@ impl<'a> Module<'a> {
                         q: [0.0; N],
                         a: [0.0; NA],
                         b: [0.0; M],
-                        params: Params::DEFAULT,
+                        params: Params::ZERO,
                     }
                 }
 

@@ -423,6 +423,28 @@ impl Params {
             [300000.0],
         ],
     };
+    /// Every value zero (not a valid parameter set in general): the
+    /// state of a new solver, so that it is all zero bits and a
+    /// `static` solver lives in `.bss`, not `.data`.
+    pub const ZERO: Params = Params {
+        dt: 0.0,
+        g: 0.0,
+        isp: 0.0,
+        Tmax: 0.0,
+        Tmin: 0.0,
+        m0: 0.0,
+        m_dry: 0.0,
+        r0: [0.0; 2],
+        v0: [0.0; 2],
+        rf: [0.0; 2],
+        vf: [0.0; 2],
+        glide_slope: 0.0,
+        rate_max: 0.0,
+        aoa_max: 0.0,
+        axis: [[0.0; 2]; 150],
+        v_max: 0.0,
+        m_ref: [[0.0; 1]; 150],
+    };
     /// Checks every value is finite and within its declared range;
     /// the error is the index of the first parameter that is not.
     pub fn check(&self) -> Result<(), usize> {

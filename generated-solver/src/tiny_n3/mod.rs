@@ -13,7 +13,13 @@
     clippy::unnecessary_cast,
     clippy::excessive_precision,
     clippy::unreadable_literal,
-    clippy::too_many_lines
+    clippy::too_many_lines,
+    clippy::identity_op,
+    clippy::erasing_op,
+    clippy::double_parens,
+    clippy::needless_question_mark,
+    clippy::manual_range_contains,
+    clippy::assign_op_pattern
 )]
 mod eval;
 mod kkt;
@@ -96,7 +102,7 @@ impl Solver {
             q: [0.0; N],
             a: [0.0; NA],
             b: [0.0; M],
-            params: Params::DEFAULT,
+            params: Params::ZERO,
         }
     }
     /// Solves the problem for `params`. A parameter that is NaN,

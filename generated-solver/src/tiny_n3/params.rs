@@ -53,6 +53,18 @@ impl Params {
         v0: [0.0, 0.0],
         bias: [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
     };
+    /// Every value zero (not a valid parameter set in general): the
+    /// state of a new solver, so that it is all zero bits and a
+    /// `static` solver lives in `.bss`, not `.data`.
+    pub const ZERO: Params = Params {
+        dt: 0.0,
+        g: 0.0,
+        umax: 0.0,
+        w: 0.0,
+        r0: [0.0; 2],
+        v0: [0.0; 2],
+        bias: [[0.0; 2]; 3],
+    };
     /// Checks every value is finite and within its declared range;
     /// the error is the index of the first parameter that is not.
     pub fn check(&self) -> Result<(), usize> {
