@@ -1,8 +1,8 @@
 //! Every generated solver against clarabel: 200 seeded draws per spec
 //! around its defaults (feasible, infeasible and badly scaled), statuses in
 //! the same class on every draw (both at 1e-8); at 1e-10, objectives within
-//! 1e-6 of clarabel's at 1e-10 and primal residuals within 1e-7 (relative
-//! to ‖b‖∞).
+//! 1e-6 of clarabel's at 1e-10 where both reach 1e-10, and primal residuals
+//! within 1e-7 (relative to ‖b‖∞).
 
 use codegen::draws::draw;
 use codegen::verify::{Summary, check};
@@ -54,7 +54,7 @@ fn agree_on_this_thread(name: &str, draws: usize) {
         }
         summary.add(&c);
     }
-    eprintln!("{name}: {}", summary.line());
+    eprintln!("{name}: {}; {}", summary.line(), summary.coverage());
     assert!(
         failures.is_empty(),
         "{name}: {}\n{}",
@@ -62,6 +62,8 @@ fn agree_on_this_thread(name: &str, draws: usize) {
         failures.join("\n")
     );
     assert!(summary.solved > 0, "{name}: no draw solved, the comparison is empty");
+    // Draws the reference itself cannot take to 1e-10 must stay rare.
+    assert!(summary.hard * 10 <= draws, "{name}: {}", summary.coverage());
 }
 
 #[test]

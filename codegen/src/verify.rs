@@ -41,8 +41,14 @@ pub struct DrawCheck {
     pub tight: Option<String>,
     /// Whether the statuses are in the same class.
     pub agree: bool,
-    /// |f_gen − f_ref| / max(1, |f_ref|) when both solved.
+    /// (f_gen − f_ref) / max(1, |f_ref|) when both reached 1e-10 (status
+    /// `Solved` at 1e-10 for clarabel and the generated solver): positive
+    /// when the generated solver's point costs more than clarabel's.
     pub objective_rel: Option<f64>,
+    /// Solved at 1e-8, but clarabel or the generated solver stopped short of
+    /// 1e-10 (AlmostSolved, iteration limit): the reference is not reliable
+    /// there, so no objective is compared.
+    pub hard: bool,
     /// Largest violation of Ax + s = b, s ∈ K by the generated x, relative
     /// to max(1, ‖b‖∞), when it solved.
     pub residual: Option<f64>,
@@ -72,17 +78,18 @@ pub fn check(
     let clarabel_name = format!("{:?}", same.status);
     let agree = class(&clarabel_name) == class(&g.status);
     let solved = class(&g.status) == "solved";
+    let mut hard = false;
     let (objective_rel, residual, tight) = if solved && agree {
         let reference = oracle::solve(&prob, &OracleSettings::reference());
         let fine = generated(&slices, 1e-10);
-        let f = objective(&prob, &fine.x);
-        let rel = (f - reference.objective).abs() / reference.objective.abs().max(1.0);
         let bmax = prob.b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        (
-            Some(rel),
-            Some(primal_residual(&prob, &fine.x) / bmax.max(1.0)),
-            Some(fine.status),
-        )
+        let residual = primal_residual(&prob, &fine.x) / bmax.max(1.0);
+        hard = reference.status != Status::Solved || fine.status != "Solved";
+        let rel = (!hard).then(|| {
+            let f = objective(&prob, &fine.x);
+            (f - reference.objective) / reference.objective.abs().max(1.0)
+        });
+        (rel, Some(residual), Some(fine.status))
     } else {
         (None, None, None)
     };
@@ -91,6 +98,7 @@ pub fn check(
         clarabel_iterations: same.iterations,
         generated: g,
         tight,
+        hard,
         agree,
         objective_rel,
         residual,
@@ -104,14 +112,22 @@ pub struct Summary {
     pub draws: usize,
     /// Draws whose statuses agree.
     pub agree: usize,
-    /// Largest objective difference.
+    /// Largest objective excess of the generated solver over clarabel.
     pub max_objective_rel: f64,
+    /// Draws where the generated solver's objective is lower than
+    /// clarabel's by more than 1e-8 (relative), with its point feasible to
+    /// the residual reported: clarabel's "reference" stopped short there.
+    pub below_reference: usize,
+    /// The largest such shortfall of clarabel.
+    pub max_below: f64,
     /// Largest relative residual.
     pub max_residual: f64,
     /// Draws where the generated solver took more iterations than clarabel.
     pub more_iterations: usize,
-    /// Draws solved by both.
+    /// Draws solved by both whose objectives were compared.
     pub solved: usize,
+    /// Draws solved at 1e-8 that one solver could not take to 1e-10.
+    pub hard: usize,
 }
 
 impl Summary {
@@ -121,8 +137,13 @@ impl Summary {
         self.agree += usize::from(c.agree);
         if let Some(r) = c.objective_rel {
             self.max_objective_rel = self.max_objective_rel.max(r);
+            if r < -1e-8 {
+                self.below_reference += 1;
+                self.max_below = self.max_below.max(-r);
+            }
             self.solved += 1;
         }
+        self.hard += usize::from(c.hard);
         if let Some(r) = c.residual {
             self.max_residual = self.max_residual.max(r);
         }
@@ -134,6 +155,14 @@ impl Summary {
         format!(
             "agreement: {}/{} statuses, max objective rel diff {:.1e}, max residual {:.1e}",
             self.agree, self.draws, self.max_objective_rel, self.max_residual
+        )
+    }
+
+    /// What the objective comparison covered.
+    pub fn coverage(&self) -> String {
+        format!(
+            "objectives compared on {} draws solved to 1e-10 by both ({} with the generated objective below clarabel's, by up to {:.1e}); {} solved at 1e-8 but not to 1e-10 by one of them",
+            self.solved, self.below_reference, self.max_below, self.hard
         )
     }
 }

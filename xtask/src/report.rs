@@ -126,6 +126,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
 
     eprintln!("==> report for {spec_path} (module {name})");
+    let (generated, gen_s) = crate::generate::generate(&args.spec)?;
+    let generation = Generation {
+        seconds: gen_s,
+        lines: generated.lines(),
+        kkt_dim: generated.kkt.dim(),
+        nnz_l: generated.kkt.symbolic.nnz_l(),
+        flops: generated.kkt.symbolic.flops(),
+        strategy: codegen::emit::strategy_name(generated.strategy),
+    };
     let tc = cross::ensure_toolchain()?;
     eprintln!("    host: cargo build --release -p generated-solver (after cargo clean -p)");
     let compile_s = host_compile_seconds()?;
@@ -146,6 +155,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     println!();
     println!("report: {spec_path} (module generated_solver::{name})");
     println!();
+    println!(
+        "generation: {:.2} s, {} lines (KKT dimension {}, nnz(L) {}, {} flops per factorisation, `{}` unrolling)",
+        generation.seconds,
+        generation.lines,
+        generation.kkt_dim,
+        generation.nnz_l,
+        generation.flops,
+        generation.strategy
+    );
     println!("host: release compile of generated-solver: {compile_s:.1} s (whole crate: every generated module)");
     println!();
     println!(
@@ -194,18 +212,30 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
 
     if let Some(path) = &args.json {
-        write_json(path, &spec_path, &name, tc, compile_s, &rows, &panics)?;
+        write_json(path, &spec_path, &name, tc, compile_s, &generation, &rows, &panics)?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
 }
 
+/// Figures of the generation itself.
+struct Generation {
+    seconds: f64,
+    lines: usize,
+    kkt_dim: usize,
+    nnz_l: usize,
+    flops: usize,
+    strategy: &'static str,
+}
+
+#[allow(clippy::too_many_arguments)]
 fn write_json(
     path: &Path,
     spec_path: &str,
     name: &str,
     tc: cross::Toolchain,
     compile_s: f64,
+    generation: &Generation,
     rows: &[Row],
     panics: &cross::PanicReport,
 ) -> Result<(), Failure> {
@@ -234,6 +264,14 @@ fn write_json(
     let doc = json!({
         "spec": spec_path,
         "module": name,
+        "generation": {
+            "seconds": generation.seconds,
+            "lines": generation.lines,
+            "kkt_dim": generation.kkt_dim,
+            "nnz_l": generation.nnz_l,
+            "flops": generation.flops,
+            "strategy": generation.strategy,
+        },
         "host": {
             "release_compile_s": compile_s,
             "what": "cargo build --release -p generated-solver after cargo clean -p generated-solver --release (whole crate)",

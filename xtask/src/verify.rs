@@ -129,11 +129,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "max_objective_rel": summary.max_objective_rel,
             "max_residual": summary.max_residual,
             "more_iterations": summary.more_iterations,
+            "objectives_compared": summary.solved,
+            "hard": summary.hard,
             "rows": rows,
         });
         std::fs::write(path, serde_json::to_string_pretty(&doc).unwrap_or_default())
             .map_err(|e| Failure::Failed(format!("{}: {e}", path.display())))?;
     }
+    println!("{}", summary.coverage());
     println!("{}", summary.line());
     if summary.agree != summary.draws {
         return Err(Failure::Failed(format!(

@@ -211,7 +211,11 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
     if !norme.is_finite() {
         return false;
     }
+    #[cfg(feature = "std")]
+    let n0 = norme;
+    let mut passes = 0;
     for _ in 0..settings.iterative_refinement_max_iter {
+        passes += 1;
         if norme <= abstol + reltol * normb {
             break;
         }
@@ -231,6 +235,15 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
         }
         core::mem::swap(x, dx);
     }
+    #[cfg(feature = "std")]
+    std::eprintln!(
+        "REF {:e} {:e} {} {:e}",
+        n0.to_f64(),
+        normb.to_f64(),
+        passes,
+        norme.to_f64()
+    );
+    let _ = passes;
     true
 }
 

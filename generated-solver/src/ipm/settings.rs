@@ -132,7 +132,7 @@ impl<T: Float> Default for Settings<T> {
             dynamic_regularization_eps: c(1e-13),
             dynamic_regularization_delta: c(2e-7),
             iterative_refinement_enable: true,
-            iterative_refinement_reltol: c(1e-13),
+            iterative_refinement_reltol: c(1e-6),
             iterative_refinement_abstol: c(1e-12),
             iterative_refinement_max_iter: 10,
             iterative_refinement_stop_ratio: c(5.0),
