@@ -131,18 +131,31 @@ impl ParamDecl {
                 && *x < min
             {
                 return Err(format!(
-                    "the value{at} {x} is below the minimum {min} declared in the spec"
+                    "the value{at} {} is below the minimum {} declared in the spec",
+                    human(*x),
+                    human(min)
                 ));
             }
             if let Some(max) = self.max
                 && *x > max
             {
                 return Err(format!(
-                    "the value{at} {x} is above the maximum {max} declared in the spec"
+                    "the value{at} {} is above the maximum {} declared in the spec",
+                    human(*x),
+                    human(max)
                 ));
             }
         }
         Ok(vals)
+    }
+}
+
+/// A number as a person writes it: `1e-300`, not three hundred zeros.
+fn human(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e15).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
@@ -413,6 +426,8 @@ mod tests {
         assert!(d.values_from(&v("1")).unwrap_err().contains("single number"));
         assert!(d.values_from(&v("[1, nan]")).unwrap_err().contains("NaN"));
         assert!(d.values_from(&v("[1, 11]")).unwrap_err().contains("above the maximum"));
+        assert_eq!(human(1e-300), "1e-300");
+        assert_eq!(human(2.5), "2.5");
         let s = decl(1, None);
         assert!(s.values_from(&v("-inf")).unwrap_err().contains("infinite"));
         let st = decl(2, Some(StageRange { first: 0, last: 2 }));

@@ -73,6 +73,34 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .or_default() += 1;
         gen_iters.push(c.generated.iterations);
         cl_iters.push(c.clarabel_iterations);
+        let suspicious = c.objective_rel.is_some_and(|r| r.abs() > 1e-6);
+        if suspicious {
+            // Which of the two is off? Ask clarabel again, much tighter.
+            let prob = t.instantiate(&values)?;
+            let tight = codegen::oracle::solve(
+                &prob,
+                &codegen::oracle::OracleSettings {
+                    tol: 1e-13,
+                    max_iter: 1000,
+                    verbose: false,
+                },
+            );
+            let ours = {
+                let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
+                let g = generated(solver.as_mut(), &slices, 1e-10);
+                codegen::solution::objective(&prob, &g.x)
+            };
+            let reference = codegen::oracle::solve(&prob, &codegen::oracle::OracleSettings::reference()).objective;
+            let scale = tight.objective.abs().max(1.0);
+            println!(
+                "draw {i:4}: objective differs by {:.1e}; clarabel at 1e-13 ({:?}, {} it): generated at 1e-10 is {:+.1e} from it, clarabel at 1e-10 {:+.1e}",
+                c.objective_rel.unwrap_or(0.0),
+                tight.status,
+                tight.iterations,
+                (ours - tight.objective) / scale,
+                (reference - tight.objective) / scale
+            );
+        }
         if args.verbose || !c.agree {
             println!(
                 "draw {i:4} ({:?}): clarabel {:?} in {} it, generated {} in {} it{}",
