@@ -58,7 +58,9 @@ fn agree_on_this_thread(name: &str, draws: usize) {
             }
         })
         .unwrap_or_else(|d| panic!("{d}"));
-        let bad = !c.agree || c.objective_rel.is_some_and(|r| r > objective_tol(name)) || c.residual.is_some_and(|r| r > 1e-7);
+        let bad = !c.agree
+            || c.objective_rel.is_some_and(|r| r > objective_tol(name))
+            || c.residual.is_some_and(|r| r > 1e-7);
         if bad {
             failures.push(format!(
                 "draw {i}: clarabel {:?}, generated {} (objective rel {:?}, residual {:?})",
@@ -79,7 +81,11 @@ fn agree_on_this_thread(name: &str, draws: usize) {
     // a known regression of the faster runtime, which stops at AlmostSolved
     // at 1e-10 on about half its draws; at 1e-8 every status agrees).
     let hard_share = if name == "tiny_n3" { 0.6 } else { 0.1 };
-    assert!(summary.hard as f64 <= hard_share * draws as f64, "{name}: {}", summary.coverage());
+    assert!(
+        summary.hard as f64 <= hard_share * draws as f64,
+        "{name}: {}",
+        summary.coverage()
+    );
 }
 
 #[test]

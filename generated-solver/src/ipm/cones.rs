@@ -242,14 +242,7 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
 /// strictly upper pairs at `pairs` in order (0,1), (0,2), …; returns the
 /// ∞-norm of the diagonal (NaN if one is NaN).
 #[inline(always)]
-fn soc_write_block<T: Float>(
-    w0: T,
-    w1: &[T],
-    eta: T,
-    pos: &[u32],
-    pairs: &[u32],
-    put: &mut impl FnMut(u32, T),
-) -> T {
+fn soc_write_block<T: Float>(w0: T, w1: &[T], eta: T, pos: &[u32], pairs: &[u32], put: &mut impl FnMut(u32, T)) -> T {
     let e2 = eta * eta;
     let two = T::from_f64(2.0);
     let s2 = T::from_f64(core::f64::consts::SQRT_2);

@@ -334,7 +334,17 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
         trigger: tr,
     } = kkt;
     *tr = trigger;
-    let (ok, refined) = solve(prob, scaling, factor, e, y, Rhs::QB, xz2, Refine::Check(trigger), settings);
+    let (ok, refined) = solve(
+        prob,
+        scaling,
+        factor,
+        e,
+        y,
+        Rhs::QB,
+        xz2,
+        Refine::Check(trigger),
+        settings,
+    );
     *refine_steps = refined;
     ok
 }

@@ -62,7 +62,18 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         if settings.tol_feas.to_f64() < 1e-9 && std::env::var("ITDBG").is_ok() {
             extern crate std;
             let i = &pr.info;
-            if iter < 300 { std::eprintln!("IT {iter} trig {:.1e} refine {} pc {:.10} gap {:.2e} rp {:.2e} rd {:.2e} mu {:.2e}", trigger.to_f64(), ws.kkt.refine_steps, i.cost_primal.to_f64(), i.gap_rel.to_f64(), i.res_primal.to_f64(), i.res_dual.to_f64(), mu.to_f64()); }
+            if iter < 300 {
+                std::eprintln!(
+                    "IT {iter} trig {:.1e} refine {} pc {:.10} gap {:.2e} rp {:.2e} rd {:.2e} mu {:.2e}",
+                    trigger.to_f64(),
+                    ws.kkt.refine_steps,
+                    i.cost_primal.to_f64(),
+                    i.gap_rel.to_f64(),
+                    i.res_primal.to_f64(),
+                    i.res_dual.to_f64(),
+                    mu.to_f64()
+                );
+            }
         }
         if ok {
             alpha = step::step_length(prob, ws, false, settings);

@@ -3,6 +3,7 @@
 
 extern crate std;
 
+mod kcheck;
 mod layout;
 
 use std::boxed::Box;
