@@ -3,7 +3,6 @@
 
 extern crate std;
 
-mod kcheck;
 mod layout;
 
 use std::boxed::Box;
