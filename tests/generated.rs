@@ -77,15 +77,8 @@ fn agree_on_this_thread(name: &str, draws: usize) {
         failures.join("\n")
     );
     assert!(summary.solved > 0, "{name}: no draw solved, the comparison is empty");
-    // Draws one of the solvers cannot take to 1e-10 must stay rare (tiny_n3:
-    // a known regression of the faster runtime, which stops at AlmostSolved
-    // at 1e-10 on about half its draws; at 1e-8 every status agrees).
-    let hard_share = if name == "tiny_n3" { 0.6 } else { 0.1 };
-    assert!(
-        summary.hard as f64 <= hard_share * draws as f64,
-        "{name}: {}",
-        summary.coverage()
-    );
+    // Draws one of the solvers cannot take to 1e-10 must stay rare.
+    assert!(summary.hard * 10 <= draws, "{name}: {}", summary.coverage());
 }
 
 #[test]

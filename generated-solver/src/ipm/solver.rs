@@ -1,14 +1,12 @@
 //! The predictor-corrector loop (clarabel `solver/core/solver.rs`), for
 //! symmetric cones with primal-dual scaling only.
 
-use super::cones::{degree, shift_to_interior};
+use super::cones::{degree, set_identity_scaling, shift_to_interior, update_scaling};
 use super::linalg::fill;
 use super::problem::Problem;
 use super::termination::Progress;
 use super::workspace::Workspace;
 use super::{Float, Info, Settings, Status, kkt, residuals, step};
-#[cfg(feature = "std")]
-extern crate std;
 
 /// clarabel's `min_terminate_step_length`: a combined step this short ends
 /// the solve with [`Status::InsufficientProgress`].
@@ -40,47 +38,28 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
 
         if pr.check_termination(&ws.res, settings, iter) {
             if pr.info.status == Status::InsufficientProgress {
-                // back to the previous iterate (check_termination flags
-                // this only after a step, still in ws.step, of length α)
                 pr.reset_to_prev();
-                step::undo_step(ws, alpha);
+                restore_prev(ws);
             }
             break;
         }
 
-        if !kkt::assemble(prob, ws, false, settings) {
+        if !update_scaling(cones, &ws.s, &ws.z, &mut ws.scaling) {
             pr.info.status = Status::NumericalError;
             break;
         }
         iter = iter.saturating_add(1);
 
-        // the refinement each solve needs, from how far the iterate is
-        let progress = pr.info.res_primal.fmax(pr.info.res_dual).fmax(pr.info.gap_rel);
-        let trigger = kkt::trigger(settings, progress);
-        let mut ok = kkt::update(prob, ws, trigger, settings) && step::affine(prob, ws, settings);
-        #[cfg(feature = "std")]
-        if settings.tol_feas.to_f64() < 1e-9 && std::env::var("ITDBG").is_ok() {
-            extern crate std;
-            let i = &pr.info;
-            if iter < 300 {
-                std::eprintln!(
-                    "IT {iter} trig {:.1e} refine {} pc {:.10} gap {:.2e} rp {:.2e} rd {:.2e} mu {:.2e}",
-                    trigger.to_f64(),
-                    ws.kkt.refine_steps,
-                    i.cost_primal.to_f64(),
-                    i.gap_rel.to_f64(),
-                    i.res_primal.to_f64(),
-                    i.res_dual.to_f64(),
-                    mu.to_f64()
-                );
-            }
-        }
+        let mut ok = kkt::update(prob, ws, settings);
+        step::affine_rhs(prob, ws);
+        ok = ok && kkt::solve_step(prob, ws, true, settings);
         if ok {
             alpha = step::step_length(prob, ws, false, settings);
             let t = T::ONE - alpha;
             let sigma = t * t * t;
             let m = if iter > 1 { T::ONE } else { alpha };
-            ok = step::combined(prob, ws, sigma, mu, m, settings);
+            step::combined_rhs(prob, ws, sigma, mu, m);
+            ok = kkt::solve_step(prob, ws, false, settings);
         }
         if !ok {
             pr.info.status = Status::NumericalError;
@@ -96,6 +75,7 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         }
 
         pr.save_prev();
+        save_prev(ws);
         step::add_step(ws, alpha);
     }
 
@@ -122,15 +102,34 @@ fn default_start<T: Float, const N: usize, const M: usize, const D: usize, const
     fill(&mut ws.x, T::ZERO);
     fill(&mut ws.s, T::ZERO);
     fill(&mut ws.z, T::ZERO);
-    // as clarabel, failures here surface at the first iteration (which
-    // refactors, so the factorisation's [x₂; z₂] solve is not needed here)
-    let _ = kkt::assemble(prob, ws, true, settings)
-        && kkt::factorise(prob, &mut ws.factor, settings)
-        && kkt::solve_initial_point(prob, ws, settings);
+    set_identity_scaling(cones, &mut ws.scaling);
+    // as clarabel, failures here surface at the first iteration
+    let _ = kkt::update(prob, ws, settings);
+    let _ = kkt::solve_initial_point(prob, ws, settings);
     shift_to_interior(cones, &mut ws.s, true);
     shift_to_interior(cones, &mut ws.z, false);
     ws.tau = T::ONE;
     ws.kappa = T::ONE;
+}
+
+fn save_prev<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+    ws: &mut Workspace<T, N, M, D, F>,
+) {
+    ws.prev.x = ws.x;
+    ws.prev.s = ws.s;
+    ws.prev.z = ws.z;
+    ws.prev.tau = ws.tau;
+    ws.prev.kappa = ws.kappa;
+}
+
+fn restore_prev<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+    ws: &mut Workspace<T, N, M, D, F>,
+) {
+    ws.x = ws.prev.x;
+    ws.s = ws.prev.s;
+    ws.z = ws.prev.z;
+    ws.tau = ws.prev.tau;
+    ws.kappa = ws.prev.kappa;
 }
 
 /// Back to the caller's units: x = D x̂/τ, z = E ẑ/(cτ), s = E⁻¹ ŝ/τ, with κ
@@ -155,8 +154,8 @@ fn unscale<T: Float, const N: usize, const M: usize, const D: usize, const F: us
     for (z, &e) in ws.z.iter_mut().zip(eq.e.iter()) {
         *z = (*z * e) * zc;
     }
-    for (s, &e) in ws.s.iter_mut().zip(eq.e.iter()) {
-        *s = (*s * e.recip()) * scaleinv;
+    for (s, &ei) in ws.s.iter_mut().zip(eq.einv.iter()) {
+        *s = (*s * ei) * scaleinv;
     }
     ws.tau *= scaleinv;
     ws.kappa *= scaleinv;
