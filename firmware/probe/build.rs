@@ -9,6 +9,12 @@ use std::env;
 use std::fs;
 use std::path::PathBuf;
 
+/// Stops the build with a message a person can act on.
+fn fail(msg: String) -> ! {
+    eprintln!("{msg}");
+    std::process::exit(1);
+}
+
 fn main() {
     println!("cargo::rerun-if-env-changed=PROBE_SPEC");
     println!("cargo::rerun-if-env-changed=PROBE_MEMORY");
@@ -32,16 +38,24 @@ fn main() {
     } else {
         format!("pub use generated_solver::{spec} as spec;\n")
     };
-    let out = PathBuf::from(env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-    fs::write(out.join("selected.rs"), selected).expect("cannot write $OUT_DIR/selected.rs");
+    let out =
+        PathBuf::from(env::var_os("OUT_DIR").unwrap_or_else(|| fail("OUT_DIR is not set: build with cargo".into())));
+    if let Err(e) = fs::write(out.join("selected.rs"), selected) {
+        fail(format!("cannot write {}: {e}", out.join("selected.rs").display()));
+    }
 
-    let dir = PathBuf::from(env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let dir = PathBuf::from(
+        env::var_os("CARGO_MANIFEST_DIR")
+            .unwrap_or_else(|| fail("CARGO_MANIFEST_DIR is not set: build with cargo".into())),
+    );
     let memory = env::var("PROBE_MEMORY").unwrap_or_else(|_| "teensy41".to_owned());
     if memory != "teensy41" && memory != "unbounded" {
         eprintln!("PROBE_MEMORY=`{memory}`: give `teensy41` or `unbounded`");
         std::process::exit(1);
     }
-    fs::copy(dir.join(format!("memory-{memory}.x")), out.join("memory.x")).expect("cannot write $OUT_DIR/memory.x");
+    if let Err(e) = fs::copy(dir.join(format!("memory-{memory}.x")), out.join("memory.x")) {
+        fail(format!("cannot write {}: {e}", out.join("memory.x").display()));
+    }
     println!("cargo::rustc-link-search={}", out.display());
     println!("cargo::rustc-link-search={}", dir.display());
     println!("cargo::rustc-link-arg-bins=-Tprobe.ld");
