@@ -657,6 +657,12 @@ pub fn check() -> Result<(), Failure> {
         "    cargo check -p generated-solver (every module, no_std, {TARGET}): ok in {:.1} s",
         lib.elapsed().as_secs_f64()
     );
+    let fw = Instant::now();
+    check_lib(tc, "firmware")?;
+    eprintln!(
+        "    cargo check -p firmware (plant, guidance, flight; no_std, {TARGET}): ok in {:.1} s",
+        fw.elapsed().as_secs_f64()
+    );
     let spec = if module_generated("tiny_n3") {
         "tiny_n3"
     } else {

@@ -10,6 +10,8 @@ mod bench;
 mod cross;
 mod generate;
 mod report;
+#[cfg(feature = "solvers")]
+mod sim;
 mod solve;
 mod test;
 #[cfg(feature = "solvers")]
@@ -62,6 +64,14 @@ enum Command {
     /// Cortex-M7 the flash and RAM of a probe binary linking it (against a
     /// baseline without a solver) and whether any panic path survives.
     Report(report::Args),
+    /// Fly one of the thesis's cases in closed loop: the plant (point mass,
+    /// drag and lift) guided by MPC over the generated solver or clarabel.
+    ///
+    /// Writes `trajectory.csv`, `solves.csv`, `summary.json`, `summary.md`
+    /// (beside the thesis's published final states) and the plots
+    /// `path.svg` (path with thrust vectors) and `states.svg` to `--out`.
+    #[cfg(feature = "solvers")]
+    Sim(sim::Args),
     /// Run every check CI runs: rustfmt, clippy (warnings are errors), the
     /// Cortex-M7 cross build and all tests.
     Test(test::Args),
@@ -102,6 +112,8 @@ fn dispatch(cli: Cli) -> ExitCode {
         #[cfg(feature = "solvers")]
         Command::Verify(args) => verify::run(&args),
         Command::Solve(args) => solve::run(&args),
+        #[cfg(feature = "solvers")]
+        Command::Sim(args) => sim::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Test(args) => test::run(&args),
     };

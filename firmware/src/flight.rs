@@ -1,0 +1,283 @@
+//! A closed-loop flight: the plant ([`PointMass2`], with aerodynamics)
+//! flown by the guidance ([`Mpc`]) through the phases launch → coast to
+//! apogee → landing, or any part of them. The same code runs in host
+//! simulations, Monte Carlo campaigns and, later, on the boards.
+//!
+//! Timing model: the guidance solves at each tick of its period from the
+//! exact plant state and the new plan applies at once (as in the thesis);
+//! between solves the plant flies the plan's thrust acceleration, held over
+//! each plan step, times its own current mass (throttle tracking the
+//! commanded acceleration), clipped by the engine.
+
+use crate::guidance::{Config, Decision, Estimate, Mission, Mpc, Phase, Planner, Search, Stats};
+use crate::plant::{Event, Events, PointMass2, State2};
+
+/// One powered phase of a flight.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leg {
+    /// How the controller runs it.
+    pub config: Config,
+    /// Target, guidance model and constraints.
+    pub mission: Mission,
+}
+
+/// A flight to simulate.
+#[derive(Clone, Copy, Debug)]
+pub struct Scenario {
+    /// The plant (vehicle, planet, aerodynamics on or off).
+    pub plant: PointMass2,
+    /// State at `t = 0`.
+    pub initial: State2,
+    /// Powered ascent first, if any.
+    pub launch: Option<Leg>,
+    /// Then (after a coast to apogee when still climbing) the landing.
+    pub landing: Option<Leg>,
+    /// Longest RK4 step of the plant, s.
+    pub max_step: f64,
+}
+
+/// How a flight ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum End {
+    /// Ground contact during the landing phase.
+    Touchdown,
+    /// Ground contact in any other phase.
+    Crash,
+    /// The launch phase ended (no landing leg).
+    LaunchComplete,
+    /// The phase's time ran out before touchdown.
+    Timeout,
+}
+
+/// The state at a moment of the flight.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Moment {
+    /// Flight time, s.
+    pub t: f64,
+    /// State.
+    pub state: State2,
+}
+
+/// What a flight did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outcome {
+    /// How it ended.
+    pub end: End,
+    /// The final moment.
+    pub last: Moment,
+    /// End of the launch phase, if flown.
+    pub launch_end: Option<Moment>,
+    /// Apogee of the coast, if flown.
+    pub apogee: Option<Moment>,
+    /// Start of the landing phase, if flown.
+    pub landing_start: Option<Moment>,
+    /// Solver counters over the flight.
+    pub stats: Stats,
+}
+
+/// Receives what happens during a flight (every method defaults to
+/// nothing). `sample` is called after every plant step.
+pub trait FlightLog {
+    /// The plant state after a step, with the thrust force applied over it.
+    fn sample(&mut self, t: f64, phase: Phase, state: &State2, thrust: [f64; 2]) {
+        let _ = (t, phase, state, thrust);
+    }
+    /// A guidance step.
+    fn decision(&mut self, t: f64, phase: Phase, decision: &Decision, mpc: &Mpc) {
+        let _ = (t, phase, decision, mpc);
+    }
+    /// A phase begins (after its time-to-go search, if any).
+    fn phase(&mut self, t: f64, phase: Phase, state: &State2, search: Option<&Search>) {
+        let _ = (t, phase, state, search);
+    }
+}
+
+/// A log that keeps nothing.
+pub struct NoLog;
+
+impl FlightLog for NoLog {}
+
+fn estimate(s: &State2) -> Estimate {
+    Estimate {
+        r: [s.x, s.z],
+        v: [s.vx, s.vz],
+        m: s.m,
+    }
+}
+
+/// Longest engines-off fall after the landing plan is flown, s.
+const POST_PLAN_FALL: f64 = 60.0;
+
+/// Shortest segment the loop integrates: below it, times are equal.
+const EPS_T: f64 = 1e-9;
+
+/// Why a powered phase stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Stop {
+    /// Ground contact.
+    Ground,
+    /// The controller stopped solving and its last plan is flown.
+    PlanFlown,
+    /// The phase's window ran out while the controller was still solving.
+    WindowOver,
+}
+
+/// Flies one powered phase from `start`; returns the end moment and why it
+/// stopped.
+fn fly_phase<P: Planner, L: FlightLog>(
+    scenario: &Scenario,
+    mpc: &mut Mpc,
+    planner: &mut P,
+    log: &mut L,
+    phase: Phase,
+    leg: &Leg,
+    start: Moment,
+) -> (Moment, Stop) {
+    let est = estimate(&start.state);
+    let search = mpc.begin(planner, phase, leg.config, leg.mission, start.t, &est);
+    log.phase(start.t, phase, &start.state, search.as_ref());
+    let period = leg.config.period.max(1e-3);
+    let t_stop = start.t + leg.config.max_time;
+    let events = Events {
+        touchdown: true,
+        apogee: false,
+        burnout: false,
+    };
+    let (mut t, mut state) = (start.t, start.state);
+    // A bounded loop: each pass advances by at least EPS_T or stops.
+    let max_ticks = (leg.config.max_time / period) as usize + 2;
+    for _ in 0..max_ticks {
+        if t >= t_stop - EPS_T {
+            break;
+        }
+        let decision = mpc.update(planner, t, &estimate(&state));
+        log.decision(t, phase, &decision, mpc);
+        let holding = matches!(decision, Decision::Holding);
+        // Once the last plan is flown, the phase is over.
+        if holding && mpc.plan().is_none_or(|p| t >= p.t_end() - EPS_T) {
+            return (Moment { t, state }, Stop::PlanFlown);
+        }
+        let tick_end = (t + period).min(t_stop);
+        let mut segments = 0;
+        while t < tick_end - EPS_T && segments < 100_000 {
+            segments += 1;
+            let switch = mpc.plan().and_then(|p| p.next_switch(t + EPS_T));
+            let seg_end = switch.map_or(tick_end, |s| s.min(tick_end));
+            let a = mpc.accel(t + EPS_T);
+            let p = scenario.plant.propagate(
+                t,
+                state,
+                seg_end - t,
+                scenario.max_step,
+                events,
+                |_, s| [a[0] * s.m, a[1] * s.m],
+                |ts, s, thrust| log.sample(ts, phase, s, thrust),
+            );
+            t = p.t;
+            state = p.state;
+            if p.event.is_some() {
+                return (Moment { t, state }, Stop::Ground);
+            }
+        }
+    }
+    (Moment { t, state }, Stop::WindowOver)
+}
+
+/// Engines off from `start` for at most `duration`, until the ground (and
+/// the apogee, when `apogee`), logged as `phase`.
+fn engines_off<L: FlightLog>(
+    scenario: &Scenario,
+    log: &mut L,
+    phase: Phase,
+    start: Moment,
+    duration: f64,
+    apogee: bool,
+) -> (Moment, Option<Event>) {
+    let events = Events {
+        touchdown: true,
+        apogee,
+        burnout: false,
+    };
+    let p = scenario.plant.propagate(
+        start.t,
+        start.state,
+        duration,
+        scenario.max_step,
+        events,
+        |_, _| [0.0; 2],
+        |ts, s, thrust| log.sample(ts, phase, s, thrust),
+    );
+    (Moment { t: p.t, state: p.state }, p.event)
+}
+
+/// Engines off from `start` until the apogee (or the ground).
+fn coast<L: FlightLog>(scenario: &Scenario, log: &mut L, start: Moment, max_time: f64) -> (Moment, Option<Event>) {
+    log.phase(start.t, Phase::Coast, &start.state, None);
+    if start.state.vz <= 0.0 {
+        return (start, Some(Event::Apogee));
+    }
+    engines_off(scenario, log, Phase::Coast, start, max_time, true)
+}
+
+/// Flies `scenario` in closed loop with `planner`; `mpc` carries the
+/// configuration of the first leg and is reconfigured per leg.
+pub fn fly<P: Planner, L: FlightLog>(scenario: &Scenario, mpc: &mut Mpc, planner: &mut P, log: &mut L) -> Outcome {
+    let mut now = Moment {
+        t: 0.0,
+        state: scenario.initial,
+    };
+    let mut out = Outcome {
+        end: End::Timeout,
+        last: now,
+        launch_end: None,
+        apogee: None,
+        landing_start: None,
+        stats: Stats::default(),
+    };
+    if let Some(leg) = &scenario.launch {
+        let (m, stop) = fly_phase(scenario, mpc, planner, log, Phase::Launch, leg, now);
+        now = m;
+        out.launch_end = Some(m);
+        if stop == Stop::Ground {
+            out.end = End::Crash;
+            out.last = now;
+            out.stats = mpc.stats;
+            return out;
+        }
+        out.end = End::LaunchComplete;
+    }
+    if let Some(leg) = &scenario.landing {
+        if scenario.launch.is_some() || now.state.vz > 0.0 {
+            let (m, event) = coast(scenario, log, now, leg.config.max_time);
+            now = m;
+            if event == Some(Event::Touchdown) {
+                out.end = End::Crash;
+                out.last = now;
+                out.stats = mpc.stats;
+                return out;
+            }
+            out.apogee = Some(m);
+        }
+        out.landing_start = Some(now);
+        let (m, stop) = fly_phase(scenario, mpc, planner, log, Phase::Landing, leg, now);
+        now = m;
+        out.end = match stop {
+            Stop::Ground => End::Touchdown,
+            Stop::WindowOver => End::Timeout,
+            Stop::PlanFlown => {
+                // The last plan is flown: engines off to the ground (a plan ends
+                // at rest on the pad, so this is the last few centimetres).
+                let (m, event) = engines_off(scenario, log, Phase::Landing, now, POST_PLAN_FALL, false);
+                now = m;
+                if event == Some(Event::Touchdown) {
+                    End::Touchdown
+                } else {
+                    End::Timeout
+                }
+            }
+        };
+    }
+    out.last = now;
+    out.stats = mpc.stats;
+    out
+}

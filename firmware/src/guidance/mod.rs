@@ -1,0 +1,20 @@
+//! Guidance: model-predictive control over the generated solvers.
+//!
+//! Once per guidance period the [`Mpc`] builds a [`Problem`] from the
+//! current state (phase, horizon from the [`Horizon`] policy, target,
+//! model), hands it to a [`Planner`] — the generated solvers here
+//! ([`Generated`]), clarabel on the host — and flies the newest [`Plan`]
+//! between solves: thrust acceleration held over each step. When a solve
+//! fails it keeps the last feasible plan and says so ([`Decision`]).
+
+mod horizon;
+mod mpc;
+mod plan;
+mod planner;
+mod problem;
+
+pub use horizon::{Horizon, TpufSchedule, minimise};
+pub use mpc::{Config, Decision, Estimate, Mission, Mpc, Search, Stats};
+pub use plan::Plan;
+pub use planner::{Generated, Planner, Report};
+pub use problem::{Limits, Model, Phase, Problem, STAGES, Target};

@@ -1,0 +1,388 @@
+//! The model-predictive controller: once per guidance period it picks the
+//! horizon, solves from the current state, and keeps flying the last
+//! feasible plan when a solve fails.
+
+use super::horizon::{Horizon, TpufSchedule, minimise};
+use super::plan::Plan;
+use super::planner::{Planner, Report};
+use super::problem::{Limits, Model, Phase, Problem, STAGES, Target};
+
+/// The state the guidance sees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// Position (x, z), m.
+    pub r: [f64; 2],
+    /// Velocity, m/s.
+    pub v: [f64; 2],
+    /// Mass, kg.
+    pub m: f64,
+}
+
+/// How the controller runs a phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Horizon policy.
+    pub policy: Horizon,
+    /// Receding and TPUF: the horizon `t_h`, s. Time to go: the upper end of
+    /// the search for the arrival time.
+    pub horizon: f64,
+    /// TPUF: the window `t_sim_max` of the phase, s.
+    pub max_time: f64,
+    /// Guidance period (one solve per period), s.
+    pub period: f64,
+    /// Below this horizon the controller stops solving and flies the last
+    /// plan to its end, s.
+    pub min_horizon: f64,
+    /// Time to go: the lower end of the arrival-time search, s.
+    pub search_min: f64,
+    /// Time to go: grid points of the coarse search.
+    pub search_grid: usize,
+    /// Time to go: tolerance of the golden-section refinement, s.
+    pub search_tol: f64,
+}
+
+impl Config {
+    /// The thesis's configuration (table 5.6) for a phase with horizon
+    /// `t_h` and window `t_sim_max`: one solve per second, TPUF 0.2.
+    pub fn thesis(horizon: f64, max_time: f64) -> Self {
+        Self {
+            policy: Horizon::Tpuf(0.2),
+            horizon,
+            max_time,
+            period: 1.0,
+            min_horizon: 1.0,
+            search_min: 5.0,
+            search_grid: 12,
+            search_tol: 0.05,
+        }
+    }
+}
+
+/// What a phase flies to, and with what model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mission {
+    /// Target of the phase.
+    pub target: Target,
+    /// The guidance model of vehicle and planet.
+    pub model: Model,
+    /// Phase constraints.
+    pub limits: Limits,
+}
+
+/// What [`Mpc::update`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Decision {
+    /// Solved; the new plan is flown.
+    Replanned {
+        /// Horizon of the solve, s.
+        horizon: f64,
+        /// The solve.
+        report: Report,
+    },
+    /// The solve failed; the last feasible plan is flown.
+    KeptLastPlan {
+        /// Horizon of the solve, s.
+        horizon: f64,
+        /// The failed solve.
+        report: Report,
+    },
+    /// The solve failed and there is no plan: engine off.
+    NoPlan {
+        /// Horizon of the solve, s.
+        horizon: f64,
+        /// The failed solve.
+        report: Report,
+    },
+    /// Time to go: the arrival time was infeasible and was moved; the new
+    /// plan is flown.
+    Retimed {
+        /// The new horizon, s.
+        horizon: f64,
+        /// The solve with it.
+        report: Report,
+        /// The solve that failed at the old arrival time.
+        failed: Report,
+    },
+    /// The horizon is below [`Config::min_horizon`]: the last plan is flown
+    /// to its end without solving.
+    Holding,
+}
+
+/// Outcome of the time-to-go search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Search {
+    /// Optimal time to the target, s.
+    pub horizon: f64,
+    /// Propellant of that plan, kg.
+    pub propellant: f64,
+    /// Solves spent.
+    pub solves: u32,
+}
+
+/// Counters over a flight.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Stats {
+    /// Solves (searches included).
+    pub solves: u32,
+    /// Solves that gave no usable plan.
+    pub failures: u32,
+    /// Most iterations of one solve.
+    pub max_iterations: u32,
+    /// Iterations over all solves.
+    pub iterations: u64,
+}
+
+/// The controller.
+#[derive(Clone, Debug)]
+pub struct Mpc {
+    /// Configuration.
+    pub config: Config,
+    phase: Phase,
+    mission: Mission,
+    tpuf: TpufSchedule,
+    arrival: f64,
+    plan: Plan,
+    scratch: Plan,
+    have_plan: bool,
+    replanning: bool,
+    failures_in_row: u32,
+    /// Counters.
+    pub stats: Stats,
+}
+
+impl Mpc {
+    /// A controller with no phase begun.
+    pub fn new(config: Config, mission: Mission) -> Self {
+        Self {
+            config,
+            phase: Phase::Coast,
+            mission,
+            tpuf: TpufSchedule::new(0.2, 0.0, config.horizon, config.max_time),
+            arrival: 0.0,
+            plan: Plan::EMPTY,
+            scratch: Plan::EMPTY,
+            have_plan: false,
+            replanning: false,
+            failures_in_row: 0,
+            stats: Stats::default(),
+        }
+    }
+
+    /// The phase being flown.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The plan being flown, if any.
+    pub fn plan(&self) -> Option<&Plan> {
+        self.have_plan.then_some(&self.plan)
+    }
+
+    /// Time-to-go policy: the arrival time, s.
+    pub fn arrival(&self) -> Option<f64> {
+        matches!(self.config.policy, Horizon::TimeToGo).then_some(self.arrival)
+    }
+
+    /// Commanded thrust acceleration at `t` (zero without a plan, or past
+    /// its end).
+    pub fn accel(&self, t: f64) -> [f64; 2] {
+        if self.have_plan {
+            self.plan.accel_at(t)
+        } else {
+            [0.0; 2]
+        }
+    }
+
+    /// Starts `phase` at `t` with new `config` and `mission`, forgetting the
+    /// last plan. For the time-to-go policy this runs the arrival-time search
+    /// from `est` and returns it (`None` also when no horizon is feasible:
+    /// the controller then solves with the longest one and reports failure).
+    pub fn begin<P: Planner>(
+        &mut self,
+        planner: &mut P,
+        phase: Phase,
+        config: Config,
+        mission: Mission,
+        t: f64,
+        est: &Estimate,
+    ) -> Option<Search> {
+        self.config = config;
+        self.phase = phase;
+        self.mission = mission;
+        self.have_plan = false;
+        self.replanning = phase != Phase::Coast;
+        self.failures_in_row = 0;
+        let factor = match config.policy {
+            Horizon::Tpuf(f) => f,
+            _ => 1.0,
+        };
+        self.tpuf = TpufSchedule::new(factor, t, config.horizon, config.max_time);
+        self.arrival = t + config.horizon;
+        if phase == Phase::Coast || config.policy != Horizon::TimeToGo {
+            return None;
+        }
+        self.search(planner, t, est)
+    }
+
+    /// The time-to-go search from `est` at `t`: sets the arrival time.
+    fn search<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate) -> Option<Search> {
+        let before = self.stats.solves;
+        let (lo, hi) = (self.config.search_min, self.config.horizon.max(self.config.search_min));
+        let mut scratch = Plan::EMPTY;
+        let found = minimise(lo, hi, self.config.search_grid, self.config.search_tol, |tf| {
+            self.solve_fresh(planner, t, est, tf, &mut scratch)
+                .ok()
+                .map(|_| est.m - scratch.mass[STAGES])
+        });
+        let solves = self.stats.solves - before;
+        let (horizon, propellant) = found?;
+        self.arrival = t + horizon;
+        Some(Search {
+            horizon,
+            propellant,
+            solves,
+        })
+    }
+
+    /// The problem from `est` at `t` with horizon `tf` and tangent masses
+    /// `m_ref`.
+    fn problem(&self, est: &Estimate, horizon: f64, m_ref: [f64; STAGES]) -> Problem {
+        Problem {
+            phase: self.phase,
+            r0: est.r,
+            v0: est.v,
+            m0: est.m,
+            horizon,
+            target: self.mission.target,
+            model: self.mission.model,
+            limits: self.mission.limits,
+            m_ref,
+        }
+    }
+
+    fn count(&mut self, report: &Report) {
+        self.stats.solves += 1;
+        self.stats.iterations += u64::from(report.iterations);
+        self.stats.max_iterations = self.stats.max_iterations.max(report.iterations);
+        if !report.usable() {
+            self.stats.failures += 1;
+        }
+    }
+
+    /// Solves without a previous plan: first with the least-mass tangent
+    /// profile, then again about the masses of that answer (which restores
+    /// lossless convexification, see `spec/landing_n150.toml`). `Ok` with
+    /// the last usable report, `out` holding its plan; `Err` with the failed
+    /// first solve.
+    fn solve_fresh<P: Planner>(
+        &mut self,
+        planner: &mut P,
+        t: f64,
+        est: &Estimate,
+        horizon: f64,
+        out: &mut Plan,
+    ) -> Result<Report, Report> {
+        let first = planner.solve(&self.problem(est, horizon, [0.0; STAGES]), t, out);
+        self.count(&first);
+        if !first.usable() {
+            return Err(first);
+        }
+        let m_ref = out.reference_masses(t, horizon / STAGES as f64);
+        let mut again = *out;
+        let second = planner.solve(&self.problem(est, horizon, m_ref), t, &mut again);
+        self.count(&second);
+        if second.usable() {
+            *out = again;
+            Ok(second)
+        } else {
+            Ok(first)
+        }
+    }
+
+    /// The horizon in force at `t`.
+    pub fn horizon_at(&mut self, t: f64) -> f64 {
+        match self.config.policy {
+            Horizon::Receding => self.config.horizon,
+            Horizon::Tpuf(_) => self.tpuf.horizon_at(t),
+            Horizon::TimeToGo => self.arrival - t,
+        }
+    }
+
+    /// One guidance step at `t` from `est`: solve (unless holding) and
+    /// say what is flown now.
+    pub fn update<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate) -> Decision {
+        if self.phase == Phase::Coast || !self.replanning {
+            return Decision::Holding;
+        }
+        let horizon = self.horizon_at(t);
+        // NaN (a broken clock or configuration) also stops the solving.
+        if horizon.is_nan() || horizon < self.config.min_horizon {
+            self.replanning = false;
+            return Decision::Holding;
+        }
+        let report = self.solve_at(planner, t, est, horizon);
+        if report.usable() {
+            self.failures_in_row = 0;
+            return Decision::Replanned { horizon, report };
+        }
+        self.failures_in_row += 1;
+        if self.config.policy == Horizon::TimeToGo {
+            // The arrival time became infeasible: the plant is not the model
+            // (drag slows the fall, and the thrust cannot pull down). Arrive
+            // later: 1, 2, 4, … 32 s, then search again from here.
+            for delay in [1.0, 2.0, 4.0, 8.0, 16.0, 32.0] {
+                let later = horizon + delay;
+                let retry = self.solve_at(planner, t, est, later);
+                if retry.usable() {
+                    self.arrival = t + later;
+                    self.failures_in_row = 0;
+                    return Decision::Retimed {
+                        horizon: later,
+                        report: retry,
+                        failed: report,
+                    };
+                }
+            }
+            if self.search(planner, t, est).is_some() {
+                let h = self.arrival - t;
+                let retry = self.solve_at(planner, t, est, h);
+                if retry.usable() {
+                    self.failures_in_row = 0;
+                    return Decision::Retimed {
+                        horizon: h,
+                        report: retry,
+                        failed: report,
+                    };
+                }
+            }
+        }
+        if self.have_plan {
+            Decision::KeptLastPlan { horizon, report }
+        } else {
+            Decision::NoPlan { horizon, report }
+        }
+    }
+
+    /// One solve from `est` at `t` with `horizon`, about the current plan's
+    /// masses (or fresh, without a plan); a usable answer becomes the plan.
+    fn solve_at<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate, horizon: f64) -> Report {
+        let mut scratch = self.scratch;
+        let report = if self.have_plan {
+            let m_ref = self.plan.reference_masses(t, horizon / STAGES as f64);
+            let problem = self.problem(est, horizon, m_ref);
+            let report = planner.solve(&problem, t, &mut scratch);
+            self.count(&report);
+            report
+        } else {
+            match self.solve_fresh(planner, t, est, horizon, &mut scratch) {
+                Ok(r) | Err(r) => r,
+            }
+        };
+        self.scratch = scratch;
+        if report.usable() {
+            self.plan = self.scratch;
+            self.have_plan = true;
+        }
+        report
+    }
+}

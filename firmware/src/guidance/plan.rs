@@ -1,0 +1,140 @@
+//! A plan: the solver's answer as the vehicle flies it — thrust
+//! acceleration held over each step (zero-order hold), with the predicted
+//! states and masses.
+
+use super::problem::{Phase, STAGES};
+
+/// A thrust plan over [`STAGES`] equal steps starting at `t0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plan {
+    /// Phase the plan flies.
+    pub phase: Phase,
+    /// Flight time at stage 0, s.
+    pub t0: f64,
+    /// Step, s.
+    pub dt: f64,
+    /// Thrust acceleration T/m per stage (x, z), m/s².
+    pub accel: [[f64; 2]; STAGES],
+    /// Predicted positions, m (stages 0..=N).
+    pub r: [[f64; 2]; STAGES + 1],
+    /// Predicted velocities, m/s.
+    pub v: [[f64; 2]; STAGES + 1],
+    /// Predicted masses, kg.
+    pub mass: [f64; STAGES + 1],
+}
+
+impl Plan {
+    /// An empty landing plan at t = 0 (all zero).
+    pub const EMPTY: Plan = Plan {
+        phase: Phase::Landing,
+        t0: 0.0,
+        dt: 0.0,
+        accel: [[0.0; 2]; STAGES],
+        r: [[0.0; 2]; STAGES + 1],
+        v: [[0.0; 2]; STAGES + 1],
+        mass: [0.0; STAGES + 1],
+    };
+
+    /// Flight time at the plan's last stage, s.
+    pub fn t_end(&self) -> f64 {
+        self.t0 + self.dt * STAGES as f64
+    }
+
+    /// Stage whose step holds time `t`; `None` before `t0`, at or after the
+    /// end, or for an empty plan.
+    pub fn stage_at(&self, t: f64) -> Option<usize> {
+        if self.dt.is_nan() || self.dt <= 0.0 || t.is_nan() || t < self.t0 {
+            return None;
+        }
+        let k = libm::floor((t - self.t0) / self.dt);
+        if k < STAGES as f64 { Some(k as usize) } else { None }
+    }
+
+    /// Start time of the step after the one holding `t` (the next instant the
+    /// command changes); `None` outside the plan.
+    pub fn next_switch(&self, t: f64) -> Option<f64> {
+        let k = self.stage_at(t)?;
+        Some(self.t0 + self.dt * (k + 1) as f64)
+    }
+
+    /// Commanded thrust acceleration at `t`: zero outside the plan.
+    pub fn accel_at(&self, t: f64) -> [f64; 2] {
+        match self.stage_at(t).and_then(|k| self.accel.get(k)) {
+            Some(a) => *a,
+            None => [0.0; 2],
+        }
+    }
+
+    /// Predicted mass at `t`, linear between stages, held outside the plan.
+    pub fn mass_at(&self, t: f64) -> f64 {
+        if self.dt.is_nan() || self.dt <= 0.0 {
+            return self.mass[0];
+        }
+        let s = ((t - self.t0) / self.dt).clamp(0.0, STAGES as f64);
+        let k = (libm::floor(s) as usize).min(STAGES - 1);
+        let w = s - k as f64;
+        let (a, b) = (self.mass[k], self.mass[k + 1]);
+        a + w * (b - a)
+    }
+
+    /// The plan's masses at the stages of a new plan starting at `t0` with
+    /// step `dt`: the tangent points (`m_ref`) for the next solve.
+    pub fn reference_masses(&self, t0: f64, dt: f64) -> [f64; STAGES] {
+        let mut m = [0.0; STAGES];
+        for (k, mk) in m.iter_mut().enumerate() {
+            *mk = self.mass_at(t0 + dt * k as f64);
+        }
+        m
+    }
+
+    /// Thrust magnitude at stage `k` for the predicted mass, N.
+    pub fn thrust(&self, k: usize) -> f64 {
+        match (self.accel.get(k), self.mass.get(k)) {
+            (Some(a), Some(m)) => libm::hypot(a[0], a[1]) * m,
+            _ => 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan() -> Plan {
+        let mut p = Plan::EMPTY;
+        p.t0 = 10.0;
+        p.dt = 0.5;
+        for k in 0..STAGES {
+            p.accel[k] = [k as f64, 1.0];
+        }
+        for k in 0..=STAGES {
+            p.mass[k] = 1000.0 - k as f64;
+        }
+        p
+    }
+
+    #[test]
+    fn stages_are_found_by_time() {
+        let p = plan();
+        assert_eq!(p.stage_at(9.99), None);
+        assert_eq!(p.stage_at(10.0), Some(0));
+        assert_eq!(p.stage_at(10.74), Some(1));
+        assert_eq!(p.stage_at(p.t_end() - 1e-9), Some(STAGES - 1));
+        assert_eq!(p.stage_at(p.t_end()), None);
+        assert_eq!(p.accel_at(11.2), [2.0, 1.0]);
+        assert_eq!(p.accel_at(p.t_end() + 1.0), [0.0, 0.0]);
+        assert_eq!(p.next_switch(10.1), Some(10.5));
+        assert_eq!(Plan::EMPTY.stage_at(0.0), None);
+    }
+
+    #[test]
+    fn masses_interpolate_and_hold() {
+        let p = plan();
+        assert_eq!(p.mass_at(10.25), 999.5);
+        assert_eq!(p.mass_at(0.0), 1000.0);
+        assert_eq!(p.mass_at(1e6), 1000.0 - STAGES as f64);
+        let m = p.reference_masses(11.0, 1.0);
+        assert_eq!((m[0], m[1]), (998.0, 996.0));
+        assert_eq!(m[STAGES - 1], 1000.0 - STAGES as f64);
+    }
+}

@@ -1,0 +1,110 @@
+//! The solver behind the guidance: a trait with two back ends — the
+//! generated solvers here (`no_std`, what the boards fly), clarabel on the
+//! host (`xtask`, the reference).
+
+use generated_solver::ipm::{Settings, Status};
+use generated_solver::{landing_n150, launch_n150};
+
+use super::plan::Plan;
+use super::problem::{Phase, Problem, STAGES};
+
+/// What one solve reported.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Report {
+    /// Solver status (clarabel's names).
+    pub status: Status,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Objective (landing: propellant per unit mass, Σ σ dt; launch: Δv).
+    pub cost: f64,
+}
+
+impl Report {
+    /// Whether the plan may be flown: solved, or solved to the reduced
+    /// tolerances.
+    pub fn usable(&self) -> bool {
+        matches!(self.status, Status::Solved | Status::AlmostSolved)
+    }
+
+    /// A report for a problem that was never handed to a solver.
+    pub const fn rejected(status: Status) -> Report {
+        Report {
+            status,
+            iterations: 0,
+            cost: f64::NAN,
+        }
+    }
+}
+
+/// A solver for guidance problems.
+pub trait Planner {
+    /// Solves `problem`, whose stage 0 is flight time `t0`. When the report
+    /// is [`Report::usable`], `plan` holds the answer; otherwise `plan` is
+    /// left as it was.
+    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report;
+}
+
+/// The generated solvers of `spec/landing_n150.toml` and
+/// `spec/launch_n150.toml`, borrowed (each is about half a megabyte: on a
+/// board they live in `static`s, on the host in a `Box`).
+pub struct Generated<'a> {
+    landing: &'a mut landing_n150::Solver,
+    launch: &'a mut launch_n150::Solver,
+    /// Solver settings (clarabel's defaults: tolerances 1e-8).
+    pub settings: Settings<f64>,
+}
+
+impl<'a> Generated<'a> {
+    /// Back end over two solvers, with default settings.
+    pub fn new(landing: &'a mut landing_n150::Solver, launch: &'a mut launch_n150::Solver) -> Self {
+        Self {
+            landing,
+            launch,
+            settings: Settings::default(),
+        }
+    }
+}
+
+/// Copies a generated solver's solution into `plan` (the accessors of both
+/// specs have the same names and shapes).
+macro_rules! fill_plan {
+    ($solver:expr, $plan:expr) => {{
+        let s = $solver;
+        let plan: &mut Plan = $plan;
+        for k in 0..=STAGES {
+            if let (Some(r), Some(v), Some(eta)) = (s.r(k), s.v(k), s.eta(k)) {
+                plan.r[k] = r;
+                plan.v[k] = v;
+                plan.mass[k] = libm::exp(eta);
+            }
+            if let (Some(u), Some(a)) = (s.u(k), plan.accel.get_mut(k)) {
+                *a = u;
+            }
+        }
+    }};
+}
+
+impl Planner for Generated<'_> {
+    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+        let info = match problem.phase {
+            Phase::Landing => self.landing.solve(&problem.landing_params(), &self.settings),
+            Phase::Launch => self.launch.solve(&problem.launch_params(), &self.settings),
+            Phase::Coast => return Report::rejected(Status::InvalidParameters),
+        };
+        let report = Report {
+            status: info.status,
+            iterations: info.iterations,
+            cost: info.cost_primal,
+        };
+        if report.usable() {
+            plan.phase = problem.phase;
+            plan.t0 = t0;
+            plan.dt = problem.dt();
+            match problem.phase {
+                Phase::Landing => fill_plan!(&*self.landing, plan),
+                _ => fill_plan!(&*self.launch, plan),
+            }
+        }
+        report
+    }
+}

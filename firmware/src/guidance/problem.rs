@@ -1,0 +1,204 @@
+//! What the guidance asks a solver: one phase's optimal-control problem
+//! from the current state, and its translation into the parameters of the
+//! generated solvers (`spec/landing_n150.toml`, `spec/launch_n150.toml`).
+
+use generated_solver::{landing_n150, launch_n150};
+
+/// Stages of every guidance problem (the specs' `N`).
+pub const STAGES: usize = 150;
+
+/// Flight phase a problem belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Powered ascent to a target point with a least final velocity
+    /// (thesis table 3.1, column launch; `spec/launch_n150.toml`).
+    Launch,
+    /// Engines off until the apogee.
+    Coast,
+    /// Powered descent to the pad at rest (`spec/landing_n150.toml`).
+    Landing,
+}
+
+impl Phase {
+    /// Lower-case name, as in logs and CSV files.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Phase::Launch => "launch",
+            Phase::Coast => "coast",
+            Phase::Landing => "landing",
+        }
+    }
+}
+
+/// The vehicle and planet as the guidance models them. Kept apart from the
+/// plant's data on purpose: the optimiser's model (no aerodynamics, constant
+/// gravity) is not the plant, and studies may perturb one and not the other.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Model {
+    /// Gravity, m/s².
+    pub g: f64,
+    /// Specific impulse, s.
+    pub isp: f64,
+    /// Maximum thrust, N.
+    pub t_max: f64,
+    /// Minimum thrust while the engine burns, N.
+    pub t_min: f64,
+    /// Dry mass, kg.
+    pub m_dry: f64,
+}
+
+/// The target of a phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    /// Final position (x, z), m.
+    pub r: [f64; 2],
+    /// Final velocity (landing: exactly; launch: the least value per
+    /// component), m/s.
+    pub v: [f64; 2],
+}
+
+/// Constraint settings particular to one phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Landing: minimum elevation of the vehicle seen from the pad, rad.
+    pub glide_slope: f64,
+    /// Launch: maximum turn rate of the thrust direction, rad/s.
+    pub rate_max: f64,
+}
+
+impl Limits {
+    /// The specs' defaults: 5° glide slope, 0.1 rad/s turn rate.
+    pub const DEFAULT: Limits = Limits {
+        glide_slope: 0.087_266_462_6,
+        rate_max: 0.1,
+    };
+}
+
+/// One guidance problem: fly `phase` from `r0, v0, m0` to `target` in
+/// `horizon` seconds, with [`STAGES`] equal steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Problem {
+    /// Landing or launch ([`Phase::Coast`] has no problem).
+    pub phase: Phase,
+    /// Position now, m.
+    pub r0: [f64; 2],
+    /// Velocity now, m/s.
+    pub v0: [f64; 2],
+    /// Mass now, kg.
+    pub m0: f64,
+    /// Time to the target, s.
+    pub horizon: f64,
+    /// Where to go.
+    pub target: Target,
+    /// Vehicle and planet.
+    pub model: Model,
+    /// Phase constraints.
+    pub limits: Limits,
+    /// Tangent point of the thrust-bound linearisation at each stage, kg
+    /// (the previous plan's mass; zeros for the Açıkmeşe–Ploen least-mass
+    /// profile).
+    pub m_ref: [f64; STAGES],
+}
+
+impl Problem {
+    /// The step of the plan, s.
+    pub fn dt(&self) -> f64 {
+        self.horizon / STAGES as f64
+    }
+
+    /// Parameters of the generated landing solver.
+    pub fn landing_params(&self) -> landing_n150::Params {
+        let mut p = landing_n150::Params::DEFAULT;
+        p.dt = self.dt();
+        p.g = self.model.g;
+        p.isp = self.model.isp;
+        p.Tmax = self.model.t_max;
+        p.Tmin = self.model.t_min;
+        p.m0 = self.m0;
+        p.m_dry = self.model.m_dry;
+        p.r0 = self.r0;
+        p.v0 = self.v0;
+        p.rf = self.target.r;
+        p.vf = self.target.v;
+        p.glide_slope = self.limits.glide_slope;
+        for (d, m) in p.m_ref.iter_mut().zip(&self.m_ref) {
+            *d = [*m];
+        }
+        p
+    }
+
+    /// Parameters of the generated launch solver.
+    pub fn launch_params(&self) -> launch_n150::Params {
+        let mut p = launch_n150::Params::DEFAULT;
+        p.dt = self.dt();
+        p.g = self.model.g;
+        p.isp = self.model.isp;
+        p.Tmax = self.model.t_max;
+        p.Tmin = self.model.t_min;
+        p.m0 = self.m0;
+        p.m_dry = self.model.m_dry;
+        p.r0 = self.r0;
+        p.v0 = self.v0;
+        p.rf = self.target.r;
+        p.vf = self.target.v;
+        p.rate_max = self.limits.rate_max;
+        for (d, m) in p.m_ref.iter_mut().zip(&self.m_ref) {
+            *d = [*m];
+        }
+        p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(phase: Phase) -> Problem {
+        Problem {
+            phase,
+            r0: [1.0, 2.0],
+            v0: [3.0, 4.0],
+            m0: 5.0e3,
+            horizon: 30.0,
+            target: Target {
+                r: [6.0, 7.0],
+                v: [8.0, 9.0],
+            },
+            model: Model {
+                g: 3.7,
+                isp: 300.0,
+                t_max: 1.0e5,
+                t_min: 1.0e4,
+                m_dry: 1.0e3,
+            },
+            limits: Limits {
+                glide_slope: 0.2,
+                rate_max: 0.3,
+            },
+            m_ref: [4.0e3; STAGES],
+        }
+    }
+
+    #[test]
+    fn landing_parameters_carry_every_field() {
+        let p = problem(Phase::Landing).landing_params();
+        assert_eq!(p.dt, 30.0 / 150.0);
+        assert_eq!((p.g, p.isp, p.Tmax, p.Tmin, p.m_dry), (3.7, 300.0, 1.0e5, 1.0e4, 1.0e3));
+        assert_eq!(
+            (p.r0, p.v0, p.rf, p.vf),
+            ([1.0, 2.0], [3.0, 4.0], [6.0, 7.0], [8.0, 9.0])
+        );
+        assert_eq!((p.m0, p.glide_slope), (5.0e3, 0.2));
+        assert!(p.m_ref.iter().all(|m| m[0] == 4.0e3));
+        assert_eq!(p.check(), Ok(()));
+    }
+
+    #[test]
+    fn launch_parameters_carry_every_field() {
+        let p = problem(Phase::Launch).launch_params();
+        assert_eq!(p.dt, 0.2);
+        assert_eq!((p.rate_max, p.m0, p.rf, p.vf), (0.3, 5.0e3, [6.0, 7.0], [8.0, 9.0]));
+        assert!(p.m_ref.iter().all(|m| m[0] == 4.0e3));
+        assert_eq!(p.check(), Ok(()));
+    }
+}

@@ -1,0 +1,177 @@
+//! Closed-loop guidance on short landings: the plant (with drag and lift)
+//! flown by the MPC over the generated landing solver, for each horizon
+//! policy, plus the fallback to the last feasible plan and determinism.
+
+use firmware::flight::{self, End, FlightLog, Leg, Outcome, Scenario};
+use firmware::guidance::{
+    Config, Decision, Generated, Horizon, Limits, Mission, Model, Mpc, Phase, Plan, Planner, Problem, Report, Target,
+};
+use firmware::plant::{self, PointMass2, State2};
+use generated_solver::{landing_n150, launch_n150};
+
+/// The Dummy Rocket on Earth, 1.5 km up and 400 m out, falling at 30 m/s.
+fn scenario(policy: Horizon) -> Scenario {
+    let v = plant::DUMMY;
+    let p = plant::EARTH;
+    let mut config = Config::thesis(40.0, 60.0);
+    config.policy = policy;
+    if policy == Horizon::TimeToGo {
+        config.horizon = 60.0;
+    }
+    Scenario {
+        plant: PointMass2::new(v, p),
+        initial: State2 {
+            x: 400.0,
+            z: 1500.0,
+            vx: -10.0,
+            vz: -30.0,
+            m: 18_000.0,
+        },
+        launch: None,
+        landing: Some(Leg {
+            config,
+            mission: Mission {
+                target: Target {
+                    r: [0.0; 2],
+                    v: [0.0; 2],
+                },
+                model: Model {
+                    g: p.g,
+                    isp: v.isp,
+                    t_max: 0.95 * v.t_max(),
+                    t_min: v.t_min(),
+                    m_dry: v.dry_mass,
+                },
+                limits: Limits::DEFAULT,
+            },
+        }),
+        max_step: 0.05,
+    }
+}
+
+/// Counts decisions.
+#[derive(Default)]
+struct Count {
+    kept: usize,
+    replanned: usize,
+    samples: usize,
+}
+
+impl FlightLog for Count {
+    fn sample(&mut self, _t: f64, _p: Phase, _s: &State2, _thrust: [f64; 2]) {
+        self.samples += 1;
+    }
+    fn decision(&mut self, _t: f64, _p: Phase, d: &Decision, _m: &Mpc) {
+        match d {
+            Decision::KeptLastPlan { .. } => self.kept += 1,
+            Decision::Replanned { .. } | Decision::Retimed { .. } => self.replanned += 1,
+            _ => {}
+        }
+    }
+}
+
+fn fly<P: Planner>(s: &Scenario, planner: &mut P, log: &mut Count) -> Outcome {
+    let leg = s.landing.unwrap_or_else(|| unreachable!());
+    let mut mpc = Mpc::new(leg.config, leg.mission);
+    flight::fly(s, &mut mpc, planner, log)
+}
+
+fn with_generated<T>(f: impl FnOnce(&mut Generated<'_>) -> T) -> T {
+    let mut landing = Box::new(landing_n150::Solver::new());
+    let mut launch = Box::new(launch_n150::Solver::new());
+    let mut g = Generated::new(&mut landing, &mut launch);
+    f(&mut g)
+}
+
+/// Runs `f` on a thread with room for the solvers built on the stack.
+fn big_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    std::thread::Builder::new()
+        .stack_size(64 << 20)
+        .spawn(f)
+        .and_then(|h| h.join().map_err(|_| std::io::Error::other("test thread panicked")))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn touchdown(o: &Outcome) -> (f64, f64) {
+    let s = o.last.state;
+    (s.x.hypot(s.z), s.vx.hypot(s.vz))
+}
+
+#[test]
+fn time_to_go_lands_on_the_pad_gently() {
+    let (o, log) = big_stack(|| {
+        let mut log = Count::default();
+        let o = with_generated(|g| fly(&scenario(Horizon::TimeToGo), g, &mut log));
+        (o, log)
+    });
+    let (d, v) = touchdown(&o);
+    assert_eq!(o.end, End::Touchdown, "{o:?}");
+    assert!(d <= 0.5 && v <= 0.5, "touchdown {d} m from the pad at {v} m/s");
+    assert!(o.stats.failures == 0 || log.replanned > 0);
+    assert!(log.samples > 100);
+}
+
+#[test]
+fn decreasing_horizon_lands_within_the_thesis_margins() {
+    let o = big_stack(|| with_generated(|g| fly(&scenario(Horizon::Tpuf(0.2)), g, &mut Count::default())));
+    let (d, v) = touchdown(&o);
+    assert_eq!(o.end, End::Touchdown, "{o:?}");
+    // The thesis's success margin (2 m, 2 m/s).
+    assert!(d <= 2.0 && v <= 2.0, "touchdown {d} m from the pad at {v} m/s");
+}
+
+#[test]
+fn receding_horizon_never_lands() {
+    let (o, log) = big_stack(|| {
+        let mut log = Count::default();
+        let o = with_generated(|g| fly(&scenario(Horizon::Receding), g, &mut log));
+        (o, log)
+    });
+    // The target recedes with the vehicle: the window runs out in the air.
+    assert_eq!(o.end, End::Timeout, "{o:?}");
+    assert!(o.last.state.z > 1.0, "still in the air: z = {}", o.last.state.z);
+    assert!(log.replanned >= 50, "it kept solving ({} solves)", log.replanned);
+}
+
+/// Fails every solve between 5 s and 10 s of flight, as a solver in
+/// trouble would.
+struct Flaky<'a, 'b> {
+    inner: &'a mut Generated<'b>,
+}
+
+impl Planner for Flaky<'_, '_> {
+    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+        if (5.0..10.0).contains(&t0) {
+            return Report::rejected(generated_solver::ipm::Status::NumericalError);
+        }
+        self.inner.solve(problem, t0, plan)
+    }
+}
+
+#[test]
+fn failed_solves_fly_the_last_feasible_plan() {
+    let (o, log) = big_stack(|| {
+        let mut log = Count::default();
+        let o = with_generated(|g| {
+            let mut flaky = Flaky { inner: g };
+            fly(&scenario(Horizon::TimeToGo), &mut flaky, &mut log)
+        });
+        (o, log)
+    });
+    assert_eq!(log.kept, 5, "the five failed guidance steps flew the last plan");
+    let (d, v) = touchdown(&o);
+    assert_eq!(o.end, End::Touchdown);
+    assert!(d <= 0.5 && v <= 0.5, "touchdown {d} m from the pad at {v} m/s");
+}
+
+#[test]
+fn flights_are_deterministic() {
+    let (a, b) = big_stack(|| {
+        let a = with_generated(|g| fly(&scenario(Horizon::TimeToGo), g, &mut Count::default()));
+        let b = with_generated(|g| fly(&scenario(Horizon::TimeToGo), g, &mut Count::default()));
+        (a, b)
+    });
+    assert_eq!(a.last.t.to_bits(), b.last.t.to_bits());
+    assert_eq!(a.last.state, b.last.state);
+    assert_eq!(a.stats, b.stats);
+}

@@ -1,0 +1,265 @@
+//! `cargo xtask sim`: the thesis's cases flown in closed loop — the plant
+//! (with drag and lift) guided by MPC over the generated solver or
+//! clarabel — with a CSV of the trajectory, a JSON and a markdown summary
+//! beside the thesis's numbers, and plots.
+
+mod backend;
+mod cases;
+mod plot;
+mod record;
+mod report;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use firmware::flight::{self, Outcome};
+use firmware::guidance::{Config, Horizon, Mpc, Phase, Planner, STAGES};
+
+use crate::Failure;
+use backend::{Clarabel, GeneratedOwned, Timed};
+use cases::{Case, Guidance};
+use record::Recorder;
+
+/// Arguments of `cargo xtask sim`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The thesis's case: a (launch, Falcon 9, Earth), b (landing, Falcon 9,
+    /// Earth), c (landing, Falcon 9, Mars), d (launch and landing, Falcon 9,
+    /// Earth), e (launch and landing, Dummy Rocket, Mars).
+    #[arg(value_parser = ["a", "b", "c", "d", "e"])]
+    case: String,
+    /// Solver back end of the guidance.
+    #[arg(long, value_enum, default_value = "generated")]
+    solver: SolverChoice,
+    /// Horizon policy: `ttg` plans to the optimal arrival time (found once
+    /// by a search over the horizon); `tpuf` is the thesis's decreasing
+    /// horizon; `receding` the fixed one that never lands.
+    #[arg(long, value_enum, default_value = "ttg")]
+    horizon: HorizonChoice,
+    /// Time Percentage Update Factor of `--horizon tpuf`, in (0, 1].
+    #[arg(long, default_value_t = 0.2)]
+    tpuf: f64,
+    /// Guidance period (one solve per period), s (the thesis's "sim Δt").
+    #[arg(long, default_value_t = 1.0)]
+    period: f64,
+    /// Fraction of the maximum thrust the guidance plans with (the rest is
+    /// margin for the feedback), in (0, 1].
+    #[arg(long, default_value_t = 0.95)]
+    throttle: f64,
+    /// Fly without drag and lift in the plant.
+    #[arg(long)]
+    no_aero: bool,
+    /// Output directory (default `target/sim/<case>-<solver>-<horizon>`).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// Solver back ends.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverChoice {
+    /// The no_std solvers generated from spec/landing_n150.toml and
+    /// spec/launch_n150.toml.
+    Generated,
+    /// clarabel 0.11 on the same specs.
+    Clarabel,
+}
+
+impl SolverChoice {
+    fn name(self) -> &'static str {
+        match self {
+            SolverChoice::Generated => "generated",
+            SolverChoice::Clarabel => "clarabel",
+        }
+    }
+}
+
+/// Horizon policies.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum HorizonChoice {
+    /// Time to go: plan to the optimal arrival time.
+    Ttg,
+    /// Decreasing horizon with the thesis's TPUF.
+    Tpuf,
+    /// Fixed horizon (hovers).
+    Receding,
+}
+
+/// One closed-loop flight and everything measured about it.
+pub struct Run {
+    /// The case.
+    pub case: Case,
+    /// Solver back end.
+    pub solver: SolverChoice,
+    /// Horizon policy.
+    pub policy: Horizon,
+    /// Guidance period, s.
+    pub period: f64,
+    /// Fraction of the maximum thrust planned with.
+    pub throttle: f64,
+    /// Aerodynamics in the plant.
+    pub aero: bool,
+    /// The outcome.
+    pub outcome: Outcome,
+    /// The log.
+    pub log: Recorder,
+    /// Every solve, timed.
+    pub solves: Vec<backend::SolveRecord>,
+    /// Wall-clock time of the flight, s.
+    pub wall: f64,
+    /// The open-loop optimum of the landing from where the landing phase
+    /// began: (propellant kg, time below 50 m s), if a landing was flown.
+    pub open_loop: Option<(f64, f64)>,
+}
+
+fn policy(args: &Args) -> Result<Horizon, Failure> {
+    Ok(match args.horizon {
+        HorizonChoice::Ttg => Horizon::TimeToGo,
+        HorizonChoice::Receding => Horizon::Receding,
+        HorizonChoice::Tpuf => {
+            if !(args.tpuf > 0.0 && args.tpuf <= 1.0) {
+                return Err(Failure::Input(
+                    codegen::diag::Diagnostic::new(format!("--tpuf {} is outside (0, 1]", args.tpuf))
+                        .with_help("the thesis's value is 0.2 (table 5.6); its study spans 0.1 to 1.0 (table 5.16)"),
+                ));
+            }
+            Horizon::Tpuf(args.tpuf)
+        }
+    })
+}
+
+/// Flies `case` with `planner`.
+fn fly_with<P: Planner>(
+    case: &Case,
+    guidance: &Guidance,
+    aero: bool,
+    planner: P,
+) -> (Outcome, Recorder, Vec<backend::SolveRecord>, f64) {
+    let scenario = case.scenario(guidance, aero);
+    let first = scenario.launch.or(scenario.landing);
+    let (config, mission) = match first {
+        Some(l) => (l.config, l.mission),
+        None => (
+            Config::thesis(100.0, 200.0),
+            firmware::guidance::Mission {
+                target: firmware::guidance::Target {
+                    r: [0.0; 2],
+                    v: [0.0; 2],
+                },
+                model: cases::model(&case.vehicle, &case.planet),
+                limits: firmware::guidance::Limits::DEFAULT,
+            },
+        ),
+    };
+    let mut mpc = Mpc::new(config, mission);
+    let mut timed = Timed::new(planner);
+    let mut log = Recorder::default();
+    let start = Instant::now();
+    let outcome = flight::fly(&scenario, &mut mpc, &mut timed, &mut log);
+    let wall = start.elapsed().as_secs_f64();
+    (outcome, log, timed.solves, wall)
+}
+
+/// The open-loop free-final-time optimum of the landing from `outcome`'s
+/// landing start: propellant and time spent below 50 m.
+fn open_loop<P: Planner>(case: &Case, guidance: &Guidance, outcome: &Outcome, planner: &mut P) -> Option<(f64, f64)> {
+    let start = outcome.landing_start?;
+    let scenario = case.scenario(
+        &Guidance {
+            policy: Horizon::TimeToGo,
+            period: guidance.period,
+            throttle: 1.0,
+        },
+        false,
+    );
+    let leg = scenario.landing?;
+    let mut mpc = Mpc::new(leg.config, leg.mission);
+    let est = firmware::guidance::Estimate {
+        r: [start.state.x, start.state.z],
+        v: [start.state.vx, start.state.vz],
+        m: start.state.m,
+    };
+    let search = mpc.begin(planner, Phase::Landing, leg.config, leg.mission, start.t, &est)?;
+    let _ = mpc.update(planner, start.t, &est);
+    let plan = mpc.plan()?;
+    // Time from the last crossing of 50 m (going down) to the end.
+    let mut below = 0.0;
+    for k in (0..STAGES).rev() {
+        let (z0, z1) = (plan.r[k][1], plan.r[k + 1][1]);
+        if z0 >= 50.0 {
+            let w = if z0 > z1 { (z0 - 50.0) / (z0 - z1) } else { 0.0 };
+            below = plan.dt * ((STAGES - k) as f64 - w);
+            break;
+        }
+        below = plan.dt * (STAGES - k) as f64;
+    }
+    Some((search.propellant, below))
+}
+
+/// Flies one case as the arguments say.
+pub fn run_case(case: &Case, solver: SolverChoice, guidance: Guidance, aero: bool) -> Result<Run, Failure> {
+    let (policy, period) = (guidance.policy, guidance.period);
+    let (outcome, log, solves, wall, open) = match solver {
+        SolverChoice::Generated => {
+            let (o, l, s, w) = fly_with(case, &guidance, aero, GeneratedOwned::new());
+            let mut p = GeneratedOwned::new();
+            let open = open_loop(case, &guidance, &o, &mut p);
+            (o, l, s, w, open)
+        }
+        SolverChoice::Clarabel => {
+            let root = crate::cross::workspace_root();
+            let (o, l, s, w) = fly_with(case, &guidance, aero, Clarabel::load(&root)?);
+            let mut p = Clarabel::load(&root)?;
+            let open = open_loop(case, &guidance, &o, &mut p);
+            (o, l, s, w, open)
+        }
+    };
+    Ok(Run {
+        case: *case,
+        solver,
+        policy,
+        period,
+        throttle: guidance.throttle,
+        aero,
+        outcome,
+        log,
+        solves,
+        wall,
+        open_loop: open,
+    })
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Failure> {
+    let Some(case) = cases::find(&args.case) else {
+        return Err(Failure::Failed(format!("no case `{}`", args.case)));
+    };
+    if !(args.period > 0.0 && args.period <= 10.0) {
+        return Err(Failure::Input(
+            codegen::diag::Diagnostic::new(format!("--period {} is outside (0, 10] s", args.period))
+                .with_help("the thesis re-plans once per second (table 5.6: sim Δt 1 s)"),
+        ));
+    }
+    let policy = policy(args)?;
+    if !(args.throttle > 0.0 && args.throttle <= 1.0) {
+        return Err(Failure::Input(
+            codegen::diag::Diagnostic::new(format!("--throttle {} is outside (0, 1]", args.throttle))
+                .with_help("e.g. 0.95: plan with 95 % of the maximum thrust, keep 5 % for the feedback"),
+        ));
+    }
+    let guidance = Guidance {
+        policy,
+        period: args.period,
+        throttle: args.throttle,
+    };
+    let run = run_case(&case, args.solver, guidance, !args.no_aero)?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        crate::cross::workspace_root().join(format!(
+            "target/sim/{}-{}-{}",
+            case.id,
+            args.solver.name(),
+            policy.name()
+        ))
+    });
+    report::write(&run, &out)?;
+    Ok(())
+}

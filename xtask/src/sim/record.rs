@@ -1,0 +1,113 @@
+//! A flight log that keeps everything, for CSV files, summaries and plots.
+
+use firmware::flight::FlightLog;
+use firmware::guidance::{Decision, Mpc, Phase, Search};
+use firmware::plant::State2;
+
+/// One plant step.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Flight time, s.
+    pub t: f64,
+    /// Phase.
+    pub phase: Phase,
+    /// State after the step.
+    pub state: State2,
+    /// Thrust force applied over the step, N.
+    pub thrust: [f64; 2],
+}
+
+/// A guidance step that did not replan.
+#[derive(Clone, Debug)]
+pub struct Note {
+    /// Flight time, s.
+    pub t: f64,
+    /// What happened, for a person.
+    pub text: String,
+}
+
+/// Everything a flight logged.
+#[derive(Default)]
+pub struct Recorder {
+    /// Plant steps.
+    pub samples: Vec<Sample>,
+    /// Failed solves and phase changes, in words.
+    pub notes: Vec<Note>,
+    /// Time-to-go searches, by phase.
+    pub searches: Vec<(Phase, Search)>,
+    holding_noted: bool,
+}
+
+impl FlightLog for Recorder {
+    fn sample(&mut self, t: f64, phase: Phase, state: &State2, thrust: [f64; 2]) {
+        self.samples.push(Sample {
+            t,
+            phase,
+            state: *state,
+            thrust,
+        });
+    }
+
+    fn decision(&mut self, t: f64, phase: Phase, decision: &Decision, _mpc: &Mpc) {
+        let text = match decision {
+            Decision::Replanned { .. } => {
+                self.holding_noted = false;
+                return;
+            }
+            Decision::Retimed {
+                horizon,
+                report,
+                failed,
+            } => format!(
+                "{}: the arrival time became infeasible ({:?}): arriving later, horizon {horizon:.2} s ({} it)",
+                phase.name(),
+                failed.status,
+                report.iterations
+            ),
+            Decision::KeptLastPlan { horizon, report } => format!(
+                "{}: solve with horizon {horizon:.2} s failed ({:?}, {} it): flying the last feasible plan",
+                phase.name(),
+                report.status,
+                report.iterations
+            ),
+            Decision::NoPlan { horizon, report } => format!(
+                "{}: solve with horizon {horizon:.2} s failed ({:?}, {} it) and there is no plan: engine off",
+                phase.name(),
+                report.status,
+                report.iterations
+            ),
+            Decision::Holding => {
+                if self.holding_noted {
+                    return;
+                }
+                self.holding_noted = true;
+                format!(
+                    "{}: horizon below the guidance period: flying the last plan to its end",
+                    phase.name()
+                )
+            }
+        };
+        self.notes.push(Note { t, text });
+    }
+
+    fn phase(&mut self, t: f64, phase: Phase, state: &State2, search: Option<&Search>) {
+        self.holding_noted = false;
+        let mut text = format!(
+            "{} begins at x {:.1} m, z {:.1} m, v ({:.2}, {:.2}) m/s, m {:.0} kg",
+            phase.name(),
+            state.x,
+            state.z,
+            state.vx,
+            state.vz,
+            state.m
+        );
+        if let Some(s) = search {
+            text.push_str(&format!(
+                "; optimal time to go {:.2} s ({:.0} kg of propellant, {} solves)",
+                s.horizon, s.propellant, s.solves
+            ));
+            self.searches.push((phase, *s));
+        }
+        self.notes.push(Note { t, text });
+    }
+}
