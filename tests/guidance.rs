@@ -41,6 +41,7 @@ fn scenario(policy: Horizon) -> Scenario {
                     t_max: 0.95 * v.t_max(),
                     t_min: v.t_min(),
                     m_dry: v.dry_mass,
+                    drag: None,
                 },
                 limits: Limits::DEFAULT,
             },

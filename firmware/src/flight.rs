@@ -9,7 +9,7 @@
 //! each plan step, times its own current mass (throttle tracking the
 //! commanded acceleration), clipped by the engine.
 
-use crate::guidance::{Config, Decision, Estimate, Mission, Mpc, Phase, Planner, Search, Stats};
+use crate::guidance::{Config, Decision, Estimate, Horizon, Mission, Mpc, Phase, Planner, Search, Stats};
 use crate::plant::{Event, Events, PointMass2, State2};
 
 /// One powered phase of a flight.
@@ -137,7 +137,7 @@ fn fly_phase<P: Planner, L: FlightLog>(
     let search = mpc.begin(planner, phase, leg.config, leg.mission, start.t, &est);
     log.phase(start.t, phase, &start.state, search.as_ref());
     let period = leg.config.period.max(1e-3);
-    let t_stop = start.t + leg.config.max_time;
+    let mut t_stop = start.t + leg.config.max_time;
     let events = Events {
         touchdown: true,
         apogee: false,
@@ -145,10 +145,20 @@ fn fly_phase<P: Planner, L: FlightLog>(
     };
     let (mut t, mut state) = (start.t, start.state);
     // A bounded loop: each pass advances by at least EPS_T or stops.
-    let max_ticks = (leg.config.max_time / period) as usize + 2;
+    let max_ticks = (2.0 * leg.config.max_time / period) as usize + 4;
     for _ in 0..max_ticks {
         if t >= t_stop - EPS_T {
-            break;
+            // The decreasing horizon ends its window by flying the last plan
+            // to its end (thesis §3.4.2); a receding one never ends.
+            let rest = mpc.plan().map_or(t, |p| p.t_end());
+            if matches!(leg.config.policy, Horizon::Tpuf(_)) && mpc.replanning() && rest > t + EPS_T {
+                mpc.hold();
+                t_stop = rest;
+            } else if !mpc.replanning() {
+                return (Moment { t, state }, Stop::PlanFlown);
+            } else {
+                break;
+            }
         }
         let decision = mpc.update(planner, t, &estimate(&state));
         log.decision(t, phase, &decision, mpc);

@@ -72,6 +72,16 @@ enum Command {
     /// `path.svg` (path with thrust vectors) and `states.svg` to `--out`.
     #[cfg(feature = "solvers")]
     Sim(sim::Args),
+    /// Monte Carlo landings (thesis tables 5.12–5.15): MC1 (Falcon 9,
+    /// Earth) and MC2 (Dummy Rocket, Mars), parallel over cores, seeded,
+    /// shardable (`--shard I/N`, then `mc merge DIR…`).
+    ///
+    /// Each run is also classified landable or not by the open-loop
+    /// free-final-time optimum from its initial state. Writes `runs.csv`,
+    /// `summary.md`, `summary.json` and `scatter.svg` (initial conditions
+    /// coloured by outcome).
+    #[cfg(feature = "solvers")]
+    Mc(sim::mc::Args),
     /// Run every check CI runs: rustfmt, clippy (warnings are errors), the
     /// Cortex-M7 cross build and all tests.
     Test(test::Args),
@@ -114,6 +124,8 @@ fn dispatch(cli: Cli) -> ExitCode {
         Command::Solve(args) => solve::run(&args),
         #[cfg(feature = "solvers")]
         Command::Sim(args) => sim::run(&args),
+        #[cfg(feature = "solvers")]
+        Command::Mc(args) => sim::mc::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Test(args) => test::run(&args),
     };

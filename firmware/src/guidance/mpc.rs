@@ -244,9 +244,22 @@ impl Mpc {
         })
     }
 
-    /// The problem from `est` at `t` with horizon `tf` and tangent masses
-    /// `m_ref`.
-    fn problem(&self, est: &Estimate, horizon: f64, m_ref: [f64; STAGES]) -> Problem {
+    /// The problem from `est` at `t` with `horizon`, linearised about
+    /// `reference` (tangent masses, and the aerodynamics predicted along
+    /// it when the model has them), or in vacuum about the least-mass
+    /// profile without one.
+    fn problem(&self, est: &Estimate, t: f64, horizon: f64, reference: Option<&Plan>) -> Problem {
+        let dt = horizon / STAGES as f64;
+        let (m_ref, a_ext) = match reference {
+            Some(p) => (
+                p.reference_masses(t, dt),
+                match &self.mission.model.drag {
+                    Some(d) => p.predicted_aero(d, t, dt),
+                    None => [[0.0; 2]; STAGES],
+                },
+            ),
+            None => ([0.0; STAGES], [[0.0; 2]; STAGES]),
+        };
         Problem {
             phase: self.phase,
             r0: est.r,
@@ -257,6 +270,7 @@ impl Mpc {
             model: self.mission.model,
             limits: self.mission.limits,
             m_ref,
+            a_ext,
         }
     }
 
@@ -270,8 +284,9 @@ impl Mpc {
     }
 
     /// Solves without a previous plan: first with the least-mass tangent
-    /// profile, then again about the masses of that answer (which restores
-    /// lossless convexification, see `spec/landing_n150.toml`). `Ok` with
+    /// profile in vacuum, then again about that answer: its masses (which
+    /// restores lossless convexification, see `spec/landing_n150.toml`) and
+    /// the aerodynamics along it (one step of successive approximation). `Ok` with
     /// the last usable report, `out` holding its plan; `Err` with the failed
     /// first solve.
     fn solve_fresh<P: Planner>(
@@ -282,14 +297,13 @@ impl Mpc {
         horizon: f64,
         out: &mut Plan,
     ) -> Result<Report, Report> {
-        let first = planner.solve(&self.problem(est, horizon, [0.0; STAGES]), t, out);
+        let first = planner.solve(&self.problem(est, t, horizon, None), t, out);
         self.count(&first);
         if !first.usable() {
             return Err(first);
         }
-        let m_ref = out.reference_masses(t, horizon / STAGES as f64);
         let mut again = *out;
-        let second = planner.solve(&self.problem(est, horizon, m_ref), t, &mut again);
+        let second = planner.solve(&self.problem(est, t, horizon, Some(out)), t, &mut again);
         self.count(&second);
         if second.usable() {
             *out = again;
@@ -297,6 +311,16 @@ impl Mpc {
         } else {
             Ok(first)
         }
+    }
+
+    /// Whether the controller still solves (not yet holding its last plan).
+    pub fn replanning(&self) -> bool {
+        self.replanning
+    }
+
+    /// Stops solving: the last plan is flown to its end.
+    pub fn hold(&mut self) {
+        self.replanning = false;
     }
 
     /// The horizon in force at `t`.
@@ -368,8 +392,7 @@ impl Mpc {
     fn solve_at<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate, horizon: f64) -> Report {
         let mut scratch = self.scratch;
         let report = if self.have_plan {
-            let m_ref = self.plan.reference_masses(t, horizon / STAGES as f64);
-            let problem = self.problem(est, horizon, m_ref);
+            let problem = self.problem(est, t, horizon, Some(&self.plan));
             let report = planner.solve(&problem, t, &mut scratch);
             self.count(&report);
             report

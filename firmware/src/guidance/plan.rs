@@ -3,6 +3,7 @@
 //! states and masses.
 
 use super::problem::{Phase, STAGES};
+use crate::plant::{PointMass2, State2};
 
 /// A thrust plan over [`STAGES`] equal steps starting at `t0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,6 +76,53 @@ impl Plan {
         let w = s - k as f64;
         let (a, b) = (self.mass[k], self.mass[k + 1]);
         a + w * (b - a)
+    }
+
+    /// Predicted position, velocity and mass at `t`, linear between stages,
+    /// held outside the plan.
+    pub fn state_at(&self, t: f64) -> ([f64; 2], [f64; 2], f64) {
+        if self.dt.is_nan() || self.dt <= 0.0 {
+            return (self.r[0], self.v[0], self.mass[0]);
+        }
+        let s = ((t - self.t0) / self.dt).clamp(0.0, STAGES as f64);
+        let k = (libm::floor(s) as usize).min(STAGES - 1);
+        let w = s - k as f64;
+        let lerp = |a: f64, b: f64| a + w * (b - a);
+        let (r0, r1, v0, v1) = (self.r[k], self.r[k + 1], self.v[k], self.v[k + 1]);
+        (
+            [lerp(r0[0], r1[0]), lerp(r0[1], r1[1])],
+            [lerp(v0[0], v1[0]), lerp(v0[1], v1[1])],
+            lerp(self.mass[k], self.mass[k + 1]),
+        )
+    }
+
+    /// The acceleration `model` predicts (drag and lift over mass) at the
+    /// middle of each step of a new plan starting at `t0` with step `dt`,
+    /// along this plan's states: the `a_ext` of the next solve. The body
+    /// axis is taken upright (as the plant takes it with the engine off), not
+    /// along the planned thrust: the aerodynamic force then depends on the
+    /// planned states only, so successive plans cannot feed on the
+    /// thrust direction of the last one (a sideways thrust would predict
+    /// broadside drag, the next plan would use it, and so on).
+    pub fn predicted_aero(&self, model: &PointMass2, t0: f64, dt: f64) -> [[f64; 2]; STAGES] {
+        let mut a = [[0.0; 2]; STAGES];
+        for (k, ak) in a.iter_mut().enumerate() {
+            let t = t0 + dt * (k as f64 + 0.5);
+            let (r, v, m) = self.state_at(t);
+            if m.is_nan() || m <= 0.0 {
+                continue;
+            }
+            let state = State2 {
+                x: r[0],
+                z: r[1],
+                vx: v[0],
+                vz: v[1],
+                m,
+            };
+            let f = model.aero_force(&state, [0.0; 2]);
+            *ak = [f[0] / m, f[1] / m];
+        }
+        a
     }
 
     /// The plan's masses at the stages of a new plan starting at `t0` with

@@ -4,6 +4,8 @@
 
 use generated_solver::{landing_n150, launch_n150};
 
+use crate::plant::PointMass2;
+
 /// Stages of every guidance problem (the specs' `N`).
 pub const STAGES: usize = 150;
 
@@ -45,6 +47,10 @@ pub struct Model {
     pub t_min: f64,
     /// Dry mass, kg.
     pub m_dry: f64,
+    /// The aerodynamics the guidance predicts along its previous plan and
+    /// hands to the solver as a known acceleration per stage (`a_ext` in the
+    /// specs); `None` plans in vacuum.
+    pub drag: Option<PointMass2>,
 }
 
 /// The target of a phase.
@@ -98,6 +104,9 @@ pub struct Problem {
     /// (the previous plan's mass; zeros for the Açıkmeşe–Ploen least-mass
     /// profile).
     pub m_ref: [f64; STAGES],
+    /// Known extra acceleration at each stage (x, z), m/s² (drag and lift
+    /// predicted along the previous plan; zeros in vacuum).
+    pub a_ext: [[f64; 2]; STAGES],
 }
 
 impl Problem {
@@ -124,6 +133,7 @@ impl Problem {
         for (d, m) in p.m_ref.iter_mut().zip(&self.m_ref) {
             *d = [*m];
         }
+        p.a_ext = self.a_ext;
         p
     }
 
@@ -145,6 +155,7 @@ impl Problem {
         for (d, m) in p.m_ref.iter_mut().zip(&self.m_ref) {
             *d = [*m];
         }
+        p.a_ext = self.a_ext;
         p
     }
 }
@@ -170,12 +181,14 @@ mod tests {
                 t_max: 1.0e5,
                 t_min: 1.0e4,
                 m_dry: 1.0e3,
+                drag: None,
             },
             limits: Limits {
                 glide_slope: 0.2,
                 rate_max: 0.3,
             },
             m_ref: [4.0e3; STAGES],
+            a_ext: [[0.5, -0.25]; STAGES],
         }
     }
 
@@ -190,6 +203,7 @@ mod tests {
         );
         assert_eq!((p.m0, p.glide_slope), (5.0e3, 0.2));
         assert!(p.m_ref.iter().all(|m| m[0] == 4.0e3));
+        assert!(p.a_ext.iter().all(|a| *a == [0.5, -0.25]));
         assert_eq!(p.check(), Ok(()));
     }
 
@@ -199,6 +213,7 @@ mod tests {
         assert_eq!(p.dt, 0.2);
         assert_eq!((p.rate_max, p.m0, p.rf, p.vf), (0.3, 5.0e3, [6.0, 7.0], [8.0, 9.0]));
         assert!(p.m_ref.iter().all(|m| m[0] == 4.0e3));
+        assert!(p.a_ext.iter().all(|a| *a == [0.5, -0.25]));
         assert_eq!(p.check(), Ok(()));
     }
 }

@@ -41,7 +41,7 @@ impl State2 {
 }
 
 /// A vehicle flying as a point mass over a planet in the x–z plane.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointMass2 {
     /// The vehicle (thrust, Isp, masses, size).
     pub vehicle: Vehicle,

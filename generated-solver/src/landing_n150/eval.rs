@@ -275,10 +275,15 @@ pub(super) fn evaluate(
             *e += (-(powi(p.dt, 2) / 2.0));
         }
         if let Some(e) = b.get_mut(T0.get(i).map_or(usize::MAX, |&e| e as usize)) {
-            *e = 0.0;
+            *e = (stage_index(k + 0)
+                .and_then(|i| p.a_ext.get(i))
+                .map_or(R::NAN, |v| v[0]) * (powi(p.dt, 2) / 2.0));
         }
         if let Some(e) = b.get_mut(T1.get(i).map_or(usize::MAX, |&e| e as usize)) {
-            *e = ((-p.g) * (powi(p.dt, 2) / 2.0));
+            *e = ((-(p.g
+                - stage_index(k + 0)
+                    .and_then(|i| p.a_ext.get(i))
+                    .map_or(R::NAN, |v| v[1]))) * (powi(p.dt, 2) / 2.0));
         }
     }
     for (i, k) in (0..=149).enumerate() {
@@ -301,10 +306,15 @@ pub(super) fn evaluate(
             *e += (-p.dt);
         }
         if let Some(e) = b.get_mut(T2.get(i).map_or(usize::MAX, |&e| e as usize)) {
-            *e = 0.0;
+            *e = (stage_index(k + 0)
+                .and_then(|i| p.a_ext.get(i))
+                .map_or(R::NAN, |v| v[0]) * p.dt);
         }
         if let Some(e) = b.get_mut(T3.get(i).map_or(usize::MAX, |&e| e as usize)) {
-            *e = ((-p.g) * p.dt);
+            *e = ((-(p.g
+                - stage_index(k + 0)
+                    .and_then(|i| p.a_ext.get(i))
+                    .map_or(R::NAN, |v| v[1]))) * p.dt);
         }
     }
     for (i, k) in (0..=149).enumerate() {

@@ -48,7 +48,8 @@ pub struct Case {
     pub thesis: &'static [Published],
 }
 
-const PAD: Target = Target {
+/// The pad, at rest.
+pub const PAD: Target = Target {
     r: [0.0, 0.0],
     v: [0.0, 0.0],
 };
@@ -230,6 +231,7 @@ pub fn model(vehicle: &Vehicle, planet: &Planet) -> Model {
         t_max: vehicle.t_max(),
         t_min: vehicle.t_min(),
         m_dry: vehicle.dry_mass,
+        drag: None,
     }
 }
 
@@ -244,6 +246,9 @@ pub struct Guidance {
     /// rest is authority for the feedback to reject what the model lacks
     /// (drag and lift, mass tracking).
     pub throttle: f64,
+    /// Whether the guidance predicts the aerodynamics along its previous
+    /// plan and plans with them (else it plans in vacuum).
+    pub drag: bool,
 }
 
 fn leg(spec: &LegSpec, g: &Guidance, model: Model) -> Leg {
@@ -273,6 +278,9 @@ impl Case {
         model.t_max *= guidance.throttle;
         let mut plant = PointMass2::new(self.vehicle, self.planet);
         plant.aero = aero;
+        if aero && guidance.drag {
+            model.drag = Some(plant);
+        }
         Scenario {
             plant,
             initial: self.initial,

@@ -5,9 +5,11 @@
 
 mod backend;
 mod cases;
+pub mod mc;
 mod plot;
 mod record;
 mod report;
+mod study;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -25,8 +27,10 @@ use record::Recorder;
 pub struct Args {
     /// The thesis's case: a (launch, Falcon 9, Earth), b (landing, Falcon 9,
     /// Earth), c (landing, Falcon 9, Mars), d (launch and landing, Falcon 9,
-    /// Earth), e (launch and landing, Dummy Rocket, Mars).
-    #[arg(value_parser = ["a", "b", "c", "d", "e"])]
+    /// Earth), e (launch and landing, Dummy Rocket, Mars); tpuf-study (table
+    /// 5.16: the Dummy Rocket landing on Earth with TPUF 0.1 … 1.0 and the
+    /// time-to-go horizon).
+    #[arg(value_parser = ["a", "b", "c", "d", "e", "tpuf-study"])]
     case: String,
     /// Solver back end of the guidance.
     #[arg(long, value_enum, default_value = "generated")]
@@ -46,6 +50,11 @@ pub struct Args {
     /// margin for the feedback), in (0, 1].
     #[arg(long, default_value_t = 0.95)]
     throttle: f64,
+    /// Predict drag and lift along the previous plan (body upright) and hand
+    /// them to the solver as a known acceleration per stage (`a_ext`); by
+    /// default the guidance plans in vacuum, as the thesis's did.
+    #[arg(long)]
+    drag_guidance: bool,
     /// Fly without drag and lift in the plant.
     #[arg(long)]
     no_aero: bool,
@@ -160,7 +169,8 @@ fn fly_with<P: Planner>(
 }
 
 /// The open-loop free-final-time optimum of the landing from `outcome`'s
-/// landing start: propellant and time spent below 50 m.
+/// landing start, in vacuum (the physics the planner models; compare it
+/// with a `--no-aero` flight): propellant and time spent below 50 m.
 fn open_loop<P: Planner>(case: &Case, guidance: &Guidance, outcome: &Outcome, planner: &mut P) -> Option<(f64, f64)> {
     let start = outcome.landing_start?;
     let scenario = case.scenario(
@@ -168,6 +178,7 @@ fn open_loop<P: Planner>(case: &Case, guidance: &Guidance, outcome: &Outcome, pl
             policy: Horizon::TimeToGo,
             period: guidance.period,
             throttle: 1.0,
+            drag: false,
         },
         false,
     );
@@ -230,6 +241,13 @@ pub fn run_case(case: &Case, solver: SolverChoice, guidance: Guidance, aero: boo
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
+    if args.case == "tpuf-study" {
+        let dir = args
+            .out
+            .clone()
+            .unwrap_or_else(|| crate::cross::workspace_root().join("target/sim/tpuf-study"));
+        return study::run(args.solver, args.period, &dir);
+    }
     let Some(case) = cases::find(&args.case) else {
         return Err(Failure::Failed(format!("no case `{}`", args.case)));
     };
@@ -250,6 +268,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         policy,
         period: args.period,
         throttle: args.throttle,
+        drag: args.drag_guidance,
     };
     let run = run_case(&case, args.solver, guidance, !args.no_aero)?;
     let out = args.out.clone().unwrap_or_else(|| {

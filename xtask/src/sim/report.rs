@@ -167,8 +167,13 @@ pub fn markdown(run: &Run) -> String {
         if let (Some(c), Some((ol, ol_below))) = (f.landing_propellant, run.open_loop) {
             let _ = writeln!(
                 md,
-                "Landing propellant: {c:.0} kg closed loop vs {ol:.0} kg for the open-loop free-final-time optimum from the landing start ({:+.2} %).",
-                100.0 * (c / ol - 1.0)
+                "Landing propellant: {c:.0} kg closed loop vs {ol:.0} kg for the open-loop free-final-time optimum in vacuum from the landing start ({:+.2} %{}).",
+                100.0 * (c / ol - 1.0),
+                if run.aero {
+                    "; the plant has drag, which brakes for free, so compare a `--no-aero` flight"
+                } else {
+                    ""
+                }
             );
             let _ = writeln!(
                 md,
