@@ -25,37 +25,9 @@ pub trait DynSolver {
     fn duals_f64(&self) -> Vec<f64>;
 }
 
-/// `settings` in the solver's scalar type (rounded for f32).
+/// `settings` in the solver's scalar type: [`Settings::from_f64`].
 pub fn settings_from_f64<T: Float>(s: &Settings<f64>) -> Settings<T> {
-    Settings {
-        max_step_fraction: T::from_f64(s.max_step_fraction),
-        tol_gap_abs: T::from_f64(s.tol_gap_abs),
-        tol_gap_rel: T::from_f64(s.tol_gap_rel),
-        tol_feas: T::from_f64(s.tol_feas),
-        tol_infeas_abs: T::from_f64(s.tol_infeas_abs),
-        tol_infeas_rel: T::from_f64(s.tol_infeas_rel),
-        tol_ktratio: T::from_f64(s.tol_ktratio),
-        reduced_tol_gap_abs: T::from_f64(s.reduced_tol_gap_abs),
-        reduced_tol_gap_rel: T::from_f64(s.reduced_tol_gap_rel),
-        reduced_tol_feas: T::from_f64(s.reduced_tol_feas),
-        reduced_tol_infeas_abs: T::from_f64(s.reduced_tol_infeas_abs),
-        reduced_tol_infeas_rel: T::from_f64(s.reduced_tol_infeas_rel),
-        reduced_tol_ktratio: T::from_f64(s.reduced_tol_ktratio),
-        equilibrate_min_scaling: T::from_f64(s.equilibrate_min_scaling),
-        equilibrate_max_scaling: T::from_f64(s.equilibrate_max_scaling),
-        static_regularization_constant: T::from_f64(s.static_regularization_constant),
-        static_regularization_proportional: T::from_f64(s.static_regularization_proportional),
-        dynamic_regularization_eps: T::from_f64(s.dynamic_regularization_eps),
-        dynamic_regularization_delta: T::from_f64(s.dynamic_regularization_delta),
-        iterative_refinement_reltol: T::from_f64(s.iterative_refinement_reltol),
-        iterative_refinement_abstol: T::from_f64(s.iterative_refinement_abstol),
-        iterative_refinement_stop_ratio: T::from_f64(s.iterative_refinement_stop_ratio),
-        max_iter: s.max_iter,
-        equilibrate_enable: s.equilibrate_enable,
-        equilibrate_max_iter: s.equilibrate_max_iter,
-        iterative_refinement_enable: s.iterative_refinement_enable,
-        iterative_refinement_max_iter: s.iterative_refinement_max_iter,
-    }
+    Settings::<T>::from_f64(s)
 }
 
 /// `info` in f64.

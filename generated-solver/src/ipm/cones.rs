@@ -2,10 +2,17 @@
 //! Jordan-algebra products, step lengths and interior shifts, ported from
 //! clarabel's `solver/core/cones/{zerocone, nonnegativecone, socone,
 //! symmetric_common, compositecone}.rs`.
+//!
+//! Every per-iteration operation is one pass over the cones. Second-order
+//! kernels are written once over slices and instantiated for dimensions 2,
+//! 3 and 4 (where everything stays in registers) besides the general one
+//! ([`soc_fixed`]). A second-order cone's scaling is stored in its rows of
+//! [`Scaling::w`] as (η, w̄₁): w̄₀ = √(1 + ‖w̄₁‖²) is recomputed where needed,
+//! as clarabel computes it.
 
 use core::ops::Range;
 
-use super::linalg::{dot, fill, norm, scale};
+use super::linalg::{dot_seq as dot, fill, norm};
 use super::workspace::Scaling;
 use super::{Cone, ConeKind, Float};
 
@@ -38,6 +45,7 @@ impl Block {
 }
 
 /// The nonempty cones of `cones`, in order.
+#[inline]
 pub(super) fn blocks(cones: &[Cone]) -> impl Iterator<Item = Block> + '_ {
     cones.iter().filter(|c| c.dim > 0).map(|c| {
         let dim = c.dim as usize;
@@ -55,6 +63,44 @@ pub(super) fn blocks(cones: &[Cone]) -> impl Iterator<Item = Block> + '_ {
     })
 }
 
+/// Runs `$call` with the slices `$m` (mutable) and `$s` shadowed by
+/// fixed-length views when `$dim` is 2, 3 or 4, so that an inlined
+/// slice kernel is unrolled; `$t` name scratch vectors of length `$dim`,
+/// local arrays in the fixed cases and prefixes of the given slices
+/// otherwise (a unit `$call` is skipped if they are too short).
+macro_rules! soc_fixed {
+    ($dim:expr; mut [$($m:ident),*]; [$($s:ident),*]; scratch [$($t:ident),+]; $call:expr) => {
+        match $dim {
+            2 => soc_fixed!(@k 2; [$($m),*]; [$($s),*]; [$($t),+]; $call),
+            3 => soc_fixed!(@k 3; [$($m),*]; [$($s),*]; [$($t),+]; $call),
+            4 => soc_fixed!(@k 4; [$($m),*]; [$($s),*]; [$($t),+]; $call),
+            d => {
+                if let ($(Some($t),)+) = ($($t.get_mut(..d),)+) {
+                    $call
+                }
+            }
+        }
+    };
+    ($dim:expr; mut [$($m:ident),*]; [$($s:ident),*]; $call:expr) => {
+        match $dim {
+            2 => soc_fixed!(@k 2; [$($m),*]; [$($s),*]; []; $call),
+            3 => soc_fixed!(@k 3; [$($m),*]; [$($s),*]; []; $call),
+            4 => soc_fixed!(@k 4; [$($m),*]; [$($s),*]; []; $call),
+            _ => $call,
+        }
+    };
+    (@k $k:literal; [$($m:ident),*]; [$($s:ident),*]; [$($t:ident),*]; $call:expr) => {
+        if let ($(Some($m),)* $(Some($s),)*) = ($($m.first_chunk_mut::<$k>(),)* $($s.first_chunk::<$k>(),)*) {
+            $(let $m: &mut [_] = $m;)*
+            $(let $s: &[_] = $s;)*
+            $(let mut $t = [T::ZERO; $k]; let $t: &mut [T] = &mut $t;)*
+            $call
+        } else {
+            $call
+        }
+    };
+}
+
 /// Degree ν of K: rows of nonnegative cones plus one per second-order cone.
 pub(super) fn degree(cones: &[Cone]) -> usize {
     blocks(cones).fold(0usize, |acc, b| {
@@ -67,12 +113,13 @@ pub(super) fn degree(cones: &[Cone]) -> usize {
 }
 
 /// Splits `v` into its first entry and the rest.
-#[inline]
+#[inline(always)]
 fn head<T>(v: &[T]) -> Option<(&T, &[T])> {
     v.split_first()
 }
 
 /// (z₀ − ‖z₁‖)(z₀ + ‖z₁‖).
+#[inline(always)]
 fn soc_residual<T: Float>(z: &[T]) -> T {
     match head(z) {
         Some((&z0, z1)) => {
@@ -84,73 +131,150 @@ fn soc_residual<T: Float>(z: &[T]) -> T {
 }
 
 /// √(soc_residual(z)) if positive, else 0.
+#[inline(always)]
 fn sqrt_soc_residual<T: Float>(z: &[T]) -> T {
     let r = soc_residual(z);
     if r > T::ZERO { r.sqrt() } else { T::ZERO }
 }
 
-/// Identity scaling: W = I on nonnegative and second-order cones.
-pub(super) fn set_identity_scaling<T: Float, const M: usize>(cones: &[Cone], sc: &mut Scaling<T, M>) {
-    for b in blocks(cones) {
-        let (Some(w), Some(eta)) = (sc.w.get_mut(b.range()), sc.eta.get_mut(b.off)) else {
-            continue;
-        };
-        match b.kind {
-            Kind::Zero => {}
-            Kind::Nonneg => fill(w, T::ONE),
-            Kind::Soc => {
-                fill(w, T::ZERO);
-                if let Some(w0) = w.first_mut() {
-                    *w0 = T::ONE;
-                }
-                *eta = T::ONE;
-            }
-        }
+/// (η, w̄₀, w̄₁) of a second-order cone from its rows of [`Scaling::w`].
+#[inline(always)]
+fn soc_w<T: Float>(w: &[T]) -> (T, T, &[T]) {
+    match w.split_first() {
+        Some((&eta, w1)) => (eta, (T::ONE + dot(w1, w1)).sqrt(), w1),
+        None => (T::ONE, T::ONE, &[]),
     }
 }
 
-/// Nesterov–Todd scaling at (s, z); false if some second-order (s, z) or
-/// scaling point is not interior.
-pub(super) fn update_scaling<T: Float, const M: usize>(
+/// How [`scale_and_write_blocks`] sets the scaling.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum ScaleAt<'a, T> {
+    /// W = I (the initial point).
+    Identity,
+    /// The Nesterov–Todd scaling at (s, z).
+    Point(&'a [T], &'a [T]),
+}
+
+/// Sets the scaling of every cone and writes the blocks −WᵀW into the
+/// factor storage: the diagonal of row i at `zdiag[i]`, the strictly upper
+/// pairs of each second-order cone at `soc_pos` (in order). Returns the
+/// ∞-norm of the blocks' diagonals (NaN if one is NaN), or `None` if some
+/// second-order (s, z) or scaling point is not interior.
+pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
     cones: &[Cone],
-    s: &[T],
-    z: &[T],
+    at: ScaleAt<'_, T>,
     sc: &mut Scaling<T, M>,
-) -> bool {
+    factor: &mut [T],
+    zdiag: &[u32],
+    soc_pos: &[u32],
+) -> Option<T> {
+    let mut maxdiag = T::ZERO;
+    let mut nan = false;
+    let mut see = |v: T| {
+        nan |= v.is_nan();
+        maxdiag = maxdiag.fmax(v.abs());
+    };
+    let mut put = |p: u32, v: T| {
+        if let Some(f) = factor.get_mut(p as usize) {
+            *f = v;
+        }
+    };
+    // the diagonal's ∞-norm, NaN-propagating
+    let mut soc_pos = soc_pos;
+    let Scaling { w, lambda } = sc;
     for b in blocks(cones) {
         let r = b.range();
-        let (Some(s), Some(z), Some(w), Some(lam)) = (
-            s.get(r.clone()),
-            z.get(r.clone()),
-            sc.w.get_mut(r.clone()),
-            sc.lambda.get_mut(r),
-        ) else {
-            return false;
+        let (Some(w), Some(lam), Some(pos)) = (w.get_mut(r.clone()), lambda.get_mut(r.clone()), zdiag.get(r.clone()))
+        else {
+            return None;
         };
         match b.kind {
             Kind::Zero => {}
             Kind::Nonneg => {
-                for (((l, w), &s), &z) in lam.iter_mut().zip(w.iter_mut()).zip(s).zip(z) {
-                    *l = (s * z).sqrt();
-                    *w = (s / z).sqrt();
-                }
-            }
-            Kind::Soc => match soc_update_scaling(s, z, w, lam) {
-                Some(eta) => {
-                    if let Some(e) = sc.eta.get_mut(b.off) {
-                        *e = eta;
+                match at {
+                    ScaleAt::Identity => fill(w, T::ONE),
+                    ScaleAt::Point(s, z) => {
+                        let (Some(s), Some(z)) = (s.get(r.clone()), z.get(r)) else {
+                            return None;
+                        };
+                        for (((l, w), &s), &z) in lam.iter_mut().zip(w.iter_mut()).zip(s).zip(z) {
+                            *l = (s * z).sqrt();
+                            *w = *l / z;
+                        }
                     }
                 }
-                None => return false,
-            },
+                for (&wi, &p) in w.iter().zip(pos) {
+                    let h = wi * wi;
+                    see(h);
+                    put(p, -h);
+                }
+            }
+            Kind::Soc => {
+                let (eta, w0) = match at {
+                    ScaleAt::Identity => {
+                        fill(w, T::ZERO);
+                        if let Some(w0) = w.first_mut() {
+                            *w0 = T::ONE;
+                        }
+                        (T::ONE, T::ONE)
+                    }
+                    ScaleAt::Point(s, z) => {
+                        let (Some(s), Some(z)) = (s.get(r.clone()), z.get(r)) else {
+                            return None;
+                        };
+                        soc_fixed!(b.dim; mut [w, lam]; [s, z]; soc_update_scaling(s, z, w, lam))?
+                    }
+                };
+                let npairs = b.dim.saturating_mul(b.dim.saturating_sub(1)) / 2;
+                let (pairs, rest) = soc_pos.split_at_checked(npairs)?;
+                soc_pos = rest;
+                let w1 = w.get(1..).unwrap_or(&[]);
+                let d = soc_fixed!(b.dim; mut []; [pos]; soc_write_block(w0, w1, eta, pos, pairs, &mut put));
+                see(d);
+            }
         }
     }
-    true
+    Some(if nan { T::NAN } else { maxdiag })
 }
 
-/// Second-order NT scaling (clarabel `SecondOrderCone::update_scaling`);
-/// returns η.
-fn soc_update_scaling<T: Float>(s: &[T], z: &[T], w: &mut [T], lam: &mut [T]) -> Option<T> {
+/// Writes −WᵀW of one second-order cone with scaling (η, w̄₀, w̄₁) (entries
+/// rounded as clarabel's dense `get_Hs`): the diagonal at `pos`, the
+/// strictly upper pairs at `pairs` in order (0,1), (0,2), …; returns the
+/// ∞-norm of the diagonal (NaN if one is NaN).
+#[inline(always)]
+fn soc_write_block<T: Float>(w0: T, w1: &[T], eta: T, pos: &[u32], pairs: &[u32], put: &mut impl FnMut(u32, T)) -> T {
+    let e2 = eta * eta;
+    let two = T::from_f64(2.0);
+    let s2 = T::from_f64(core::f64::consts::SQRT_2);
+    let mut maxd = T::ZERO;
+    let mut nan = false;
+    let mut pairs = pairs.iter();
+    let w = || core::iter::once(w0).chain(w1.iter().copied());
+    for (r, (wr, &p)) in w().zip(pos).enumerate() {
+        let h = if r == 0 {
+            ((s2 * wr - T::ONE) * (s2 * wr + T::ONE)) * e2
+        } else {
+            (two * wr * wr + T::ONE) * e2
+        };
+        nan |= h.is_nan();
+        maxd = maxd.fmax(h.abs());
+        put(p, -h);
+        for wc in w().skip(r + 1) {
+            if let Some(&q) = pairs.next() {
+                put(q, -((two * wr * wc) * e2));
+            }
+        }
+    }
+    if nan { T::NAN } else { maxd }
+}
+
+/// Second-order NT scaling (clarabel `SecondOrderCone::update_scaling`):
+/// writes λ and (η, w̄₁) into the cone's rows, returns (η, w̄₀). The scaling
+/// point is normalised once, from w′ = zscale·s + sscale·Jz (clarabel's
+/// s/sscale + Jz/zscale times sscale·zscale), which keeps the chain of
+/// square roots and divisions short.
+#[inline(always)]
+fn soc_update_scaling<T: Float>(s: &[T], z: &[T], w: &mut [T], lam: &mut [T]) -> Option<(T, T)> {
     let half = T::from_f64(0.5);
     let two = T::from_f64(2.0);
     let zscale = sqrt_soc_residual(z);
@@ -158,267 +282,285 @@ fn soc_update_scaling<T: Float>(s: &[T], z: &[T], w: &mut [T], lam: &mut [T]) ->
     if zscale == T::ZERO || sscale == T::ZERO {
         return None;
     }
-    let eta = (sscale / zscale).sqrt();
-
     let (&s0, s1) = head(s)?;
     let (&z0, z1) = head(z)?;
-    let rs = sscale.recip();
-    let rz = zscale.recip();
-    for (wi, &si) in w.iter_mut().zip(s) {
-        *wi = si * rs;
-    }
     {
         let (w0, w1) = w.split_first_mut()?;
-        *w0 += z0 / zscale;
-        for (wi, &zi) in w1.iter_mut().zip(z1) {
-            *wi = (-rz) * zi + T::ONE * *wi;
+        *w0 = zscale * s0 + sscale * z0;
+        for ((wi, &si), &zi) in w1.iter_mut().zip(s1).zip(z1) {
+            *wi = zscale * si - sscale * zi;
         }
     }
     let wscale = sqrt_soc_residual(w);
     if wscale == T::ZERO {
         return None;
     }
-    scale(w, wscale.recip());
+    let rw = wscale.recip();
     let (w0, w1) = w.split_first_mut()?;
-    let w1sq = dot(w1, w1);
-    *w0 = (T::ONE + w1sq).sqrt();
+    for wi in w1.iter_mut() {
+        *wi *= rw;
+    }
+    let w0bar = (T::ONE + dot(w1, w1)).sqrt();
 
-    let gamma = half * wscale;
+    let rs = sscale.recip();
+    let rz = zscale.recip();
+    let eta = (sscale * rz).sqrt();
+    // √(sscale·zscale) = η·zscale; γ = ‖s/sscale + Jz/zscale‖_J / 2
+    let root = eta * zscale;
+    let gamma = half * (wscale * rs * rz);
+    let s0n = s0 * rs;
+    let z0n = z0 * rz;
     let (l0, l1) = lam.split_first_mut()?;
-    *l0 = gamma;
-    let a = (gamma + z0 / zscale) / sscale;
-    let b = (gamma + s0 / sscale) / zscale;
+    *l0 = gamma * root;
+    let f = (s0n + z0n + two * gamma).recip() * root;
+    let a = (gamma + z0n) * rs * f;
+    let b = (gamma + s0n) * rz * f;
     for ((li, &si), &zi) in l1.iter_mut().zip(s1).zip(z1) {
         *li = a * si + b * zi;
     }
-    scale(l1, (s0 / sscale + z0 / zscale + two * gamma).recip());
-    scale(lam, (sscale * zscale).sqrt());
-    Some(eta)
+    *w0 = eta;
+    Some((eta, w0bar))
 }
 
-/// Entry (r, c) of the second-order block WᵀW = η²(2w̄w̄ᵀ − J), rounded as
-/// clarabel's dense `get_Hs`.
-#[inline]
-pub(super) fn soc_hs_entry<T: Float>(w: &[T], eta: T, r: usize, c: usize) -> T {
-    let wr = w.get(r).copied().unwrap_or(T::ZERO);
-    let wc = w.get(c).copied().unwrap_or(T::ZERO);
+/// y_i ← f(y_i, (WᵀW x)_i) on one second-order cone with scaling
+/// (η, w̄₀, w̄₁), by the rank-one form η²(2w̄(w̄ᵀx) − Jx).
+#[inline(always)]
+fn soc_hs_map<T: Float>(y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T, f: &impl Fn(T, T) -> T) {
     let e2 = eta * eta;
-    if r == 0 && c == 0 {
-        let s2 = T::from_f64(core::f64::consts::SQRT_2);
-        ((s2 * wr - T::ONE) * (s2 * wr + T::ONE)) * e2
-    } else if r == c {
-        (T::from_f64(2.0) * wr * wc + T::ONE) * e2
-    } else {
-        (T::from_f64(2.0) * wr * wc) * e2
+    let (Some((y0, y1)), Some((&x0, x1))) = (y.split_first_mut(), head(x)) else {
+        return;
+    };
+    let c = (w0 * x0 + dot(w1, x1)) * T::from_f64(2.0);
+    *y0 = f(*y0, (c * w0 - x0) * e2);
+    for ((yi, &wi), &xi) in y1.iter_mut().zip(w1).zip(x1) {
+        *yi = f(*yi, (c * wi + xi) * e2);
     }
 }
 
-/// y ← WᵀW x (the zero cone's block is 0).
-pub(super) fn mul_hs<T: Float, const M: usize>(cones: &[Cone], sc: &Scaling<T, M>, y: &mut [T], x: &[T]) {
+/// y_i ← f(y_i, (WᵀW x)_i) on one second-order cone with the block's
+/// entries rounded exactly as [`soc_write_block`] assembles them, so that
+/// refinement converges to the solution of the factored matrix (less δ):
+/// the rank-one form rounds differently, and near the cone's boundary that
+/// difference stalls the refinement.
+#[inline(always)]
+fn soc_hs_map_assembled<T: Float>(y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T, f: &impl Fn(T, T) -> T) {
+    let e2 = eta * eta;
+    let two = T::from_f64(2.0);
+    let s2 = T::from_f64(core::f64::consts::SQRT_2);
+    let w = || core::iter::once(w0).chain(w1.iter().copied());
+    for (r, (yr, wr)) in y.iter_mut().zip(w()).enumerate() {
+        let mut acc = T::ZERO;
+        for (c, (&xc, wc)) in x.iter().zip(w()).enumerate() {
+            let h = if r == c {
+                if r == 0 {
+                    ((s2 * wr - T::ONE) * (s2 * wr + T::ONE)) * e2
+                } else {
+                    (two * wr * wr + T::ONE) * e2
+                }
+            } else if r < c {
+                (two * wr * wc) * e2
+            } else {
+                (two * wc * wr) * e2
+            };
+            acc += h * xc;
+        }
+        *yr = f(*yr, acc);
+    }
+}
+
+/// y_i ← f(y_i, (WᵀW x)_i) on every row with the blocks rounded as they are
+/// assembled into the factor storage (the refinement residual's product;
+/// the zero cone's block is 0).
+pub(super) fn hs_map_assembled<T: Float, const M: usize>(
+    cones: &[Cone],
+    sc: &Scaling<T, M>,
+    y: &mut [T],
+    x: &[T],
+    f: impl Fn(T, T) -> T,
+) {
     for b in blocks(cones) {
         let r = b.range();
         let (Some(y), Some(x), Some(w)) = (y.get_mut(r.clone()), x.get(r.clone()), sc.w.get(r)) else {
             continue;
         };
         match b.kind {
-            Kind::Zero => fill(y, T::ZERO),
+            Kind::Zero => {}
             Kind::Nonneg => {
                 for ((yi, &wi), &xi) in y.iter_mut().zip(w).zip(x) {
-                    *yi = wi * (wi * xi);
+                    *yi = f(*yi, (wi * wi) * xi);
                 }
             }
             Kind::Soc => {
-                let eta = sc.eta.get(b.off).copied().unwrap_or(T::ONE);
-                let c = dot(w, x) * T::from_f64(2.0);
-                for (yi, &xi) in y.iter_mut().zip(x) {
-                    *yi = xi;
-                }
-                if let (Some(y0), Some(&x0)) = (y.first_mut(), x.first()) {
-                    *y0 = -x0;
-                }
-                for (yi, &wi) in y.iter_mut().zip(w) {
-                    *yi = c * wi + T::ONE * *yi;
-                }
-                scale(y, eta * eta);
+                soc_fixed!(b.dim; mut [y]; [x, w]; {
+                    let (eta, w0, w1) = soc_w(w);
+                    soc_hs_map_assembled(y, x, w0, w1, eta, &f)
+                });
             }
         }
     }
 }
 
-/// Jordan product x = y ∘ z on one cone of `kind`.
-fn circ_op<T: Float>(kind: Kind, x: &mut [T], y: &[T], z: &[T]) {
-    match kind {
-        Kind::Zero => fill(x, T::ZERO),
-        Kind::Nonneg => {
-            for ((xi, &yi), &zi) in x.iter_mut().zip(y).zip(z) {
-                *xi = yi * zi;
-            }
+/// y ← W x (`inverse`: W⁻¹ x) on one second-order cone with scaling
+/// (η, w̄₀, w̄₁); `c1` = 1/(1 + w̄₀).
+#[inline(always)]
+fn soc_mul_w<T: Float>(inverse: bool, y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T, c1: T) {
+    let (Some((y0, y1)), Some((&x0, x1))) = (y.split_first_mut(), head(x)) else {
+        return;
+    };
+    let zeta = dot(w1, x1);
+    if inverse {
+        let c = -x0 + zeta * c1;
+        let ie = eta.recip();
+        *y0 = ie * (w0 * x0 - zeta);
+        for ((yi, &wi), &xi) in y1.iter_mut().zip(w1).zip(x1) {
+            let t = (ie * c) * wi;
+            *yi = ie * xi + t;
         }
-        Kind::Soc => {
-            let d = dot(y, z);
-            let (Some((x0, x1)), Some((&y0, y1)), Some((&z0, z1))) = (x.split_first_mut(), head(y), head(z)) else {
-                return;
-            };
-            *x0 = d;
-            for ((xi, &yi), &zi) in x1.iter_mut().zip(y1).zip(z1) {
-                *xi = y0 * zi + z0 * yi;
-            }
-        }
-    }
-}
-
-/// ds ← λ ∘ λ (the affine complementarity right-hand side).
-pub(super) fn affine_ds<T: Float, const M: usize>(cones: &[Cone], sc: &Scaling<T, M>, ds: &mut [T]) {
-    for b in blocks(cones) {
-        let r = b.range();
-        let (Some(ds), Some(lam)) = (ds.get_mut(r.clone()), sc.lambda.get(r)) else {
-            continue;
-        };
-        circ_op(b.kind, ds, lam, lam);
-    }
-}
-
-/// y ← W x (`inverse`: W⁻¹ x) on one nonnegative or second-order cone.
-fn mul_w<T: Float>(kind: Kind, inverse: bool, y: &mut [T], x: &[T], w: &[T], eta: T) {
-    match kind {
-        Kind::Zero => fill(y, T::ZERO),
-        Kind::Nonneg => {
-            for ((yi, &xi), &wi) in y.iter_mut().zip(x).zip(w) {
-                *yi = if inverse { xi / wi } else { xi * wi };
-            }
-        }
-        Kind::Soc => {
-            let (Some((y0, y1)), Some((&x0, x1)), Some((&w0, w1))) = (y.split_first_mut(), head(x), head(w)) else {
-                return;
-            };
-            let zeta = dot(w1, x1);
-            if inverse {
-                let c = -x0 + zeta / (T::ONE + w0);
-                let ie = eta.recip();
-                *y0 = ie * (w0 * x0 - zeta);
-                for ((yi, &wi), &xi) in y1.iter_mut().zip(w1).zip(x1) {
-                    let t = (ie * c) * wi;
-                    *yi = ie * xi + t;
-                }
-            } else {
-                let c = x0 + zeta / (T::ONE + w0);
-                *y0 = eta * (w0 * x0 + zeta);
-                for ((yi, &wi), &xi) in y1.iter_mut().zip(w1).zip(x1) {
-                    let t = (eta * c) * wi;
-                    *yi = eta * xi + t;
-                }
-            }
+    } else {
+        let c = x0 + zeta * c1;
+        *y0 = eta * (w0 * x0 + zeta);
+        for ((yi, &wi), &xi) in y1.iter_mut().zip(w1).zip(x1) {
+            let t = (eta * c) * wi;
+            *yi = eta * xi + t;
         }
     }
 }
 
-/// The Mehrotra shift of the combined step: with `step_z` ← WΔz and
-/// `step_s` ← W⁻¹Δs (both overwritten), shift ← W⁻¹Δs ∘ WΔz − σμe.
-pub(super) fn combined_ds_shift<T: Float, const M: usize>(
-    cones: &[Cone],
-    sc: &Scaling<T, M>,
-    shift: &mut [T],
-    step_z: &mut [T],
-    step_s: &mut [T],
+/// x ← y ∘ z on one second-order cone.
+#[inline(always)]
+fn soc_circ<T: Float>(x: &mut [T], y: &[T], z: &[T]) {
+    let d = dot(y, z);
+    let (Some((x0, x1)), Some((&y0, y1)), Some((&z0, z1))) = (x.split_first_mut(), head(y), head(z)) else {
+        return;
+    };
+    *x0 = d;
+    for ((xi, &yi), &zi) in x1.iter_mut().zip(y1).zip(z1) {
+        *xi = y0 * zi + z0 * yi;
+    }
+}
+
+/// The combined step's conic offset on one second-order cone:
+/// `ds` ← Wᵀ(λ \ (λ∘λ + W⁻¹Δs ∘ WΔz − σμe)), Δs in `ds`, Δz in `dz`
+/// (overwritten), `t1`, `t2` scratch.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn soc_combined_offset<T: Float>(
+    ds: &mut [T],
+    dz: &mut [T],
+    z: &[T],
+    w: &[T],
+    lam: &[T],
+    t1: &mut [T],
+    t2: &mut [T],
     sigma_mu: T,
 ) {
-    for b in blocks(cones) {
-        let r = b.range();
-        let (Some(tmp), Some(dz), Some(ds), Some(w)) = (
-            shift.get_mut(r.clone()),
-            step_z.get_mut(r.clone()),
-            step_s.get_mut(r.clone()),
-            sc.w.get(r),
-        ) else {
-            continue;
-        };
-        if b.kind == Kind::Zero {
-            fill(tmp, T::ZERO);
-            continue;
+    let (eta, w0, w1) = soc_w(w);
+    let c1 = (T::ONE + w0).recip();
+    soc_mul_w(false, t1, dz, w0, w1, eta, c1);
+    soc_mul_w(true, t2, ds, w0, w1, eta, c1);
+    // dz ← W⁻¹Δs ∘ WΔz − σμe + λ∘λ
+    soc_circ(dz, t2, t1);
+    soc_circ(t1, lam, lam);
+    let mut first = true;
+    for (d, &l) in dz.iter_mut().zip(t1.iter()) {
+        if first {
+            *d += -sigma_mu;
+            first = false;
         }
-        let eta = sc.eta.get(b.off).copied().unwrap_or(T::ONE);
-        copy_into(tmp, dz);
-        mul_w(b.kind, false, dz, tmp, w, eta);
-        copy_into(tmp, ds);
-        mul_w(b.kind, true, ds, tmp, w, eta);
-        circ_op(b.kind, tmp, ds, dz);
-        unit_shift(b.kind, tmp, -sigma_mu, true);
+        *d += l;
     }
+    soc_ds_from_dz_offset(ds, dz, z, w1, lam, eta, c1);
 }
 
-#[inline]
-fn copy_into<T: Float>(y: &mut [T], x: &[T]) {
-    for (yi, &xi) in y.iter_mut().zip(x) {
-        *yi = xi;
-    }
-}
-
-/// out ← Wᵀ(λ \ ds), the constant part of Δs as a function of Δz.
-pub(super) fn ds_from_dz_offset<T: Float, const M: usize>(
-    cones: &[Cone],
-    sc: &Scaling<T, M>,
-    out: &mut [T],
-    ds: &[T],
-    z: &[T],
-) {
-    for b in blocks(cones) {
-        let r = b.range();
-        let (Some(out), Some(ds), Some(z), Some(w), Some(lam)) = (
-            out.get_mut(r.clone()),
-            ds.get(r.clone()),
-            z.get(r.clone()),
-            sc.w.get(r.clone()),
-            sc.lambda.get(r),
-        ) else {
-            continue;
-        };
-        match b.kind {
-            Kind::Zero => fill(out, T::ZERO),
-            Kind::Nonneg => {
-                for ((oi, &dsi), &zi) in out.iter_mut().zip(ds).zip(z) {
-                    *oi = dsi / zi;
-                }
-            }
-            Kind::Soc => {
-                let eta = sc.eta.get(b.off).copied().unwrap_or(T::ONE);
-                soc_ds_from_dz_offset(out, ds, z, w, lam, eta);
-            }
-        }
-    }
-}
-
-fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w: &[T], lam: &[T], eta: T) {
+/// out ← Wᵀ(λ \ ds) on one second-order cone (clarabel
+/// `SecondOrderCone::Δs_from_Δz_offset`).
+#[inline(always)]
+fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w1: &[T], lam: &[T], eta: T, c1: T) {
     let resz = soc_residual(z);
-    let (Some((&ds0, ds1)), Some((&z0, _)), Some((&w0, w1)), Some((&l0, l1))) = (head(ds), head(z), head(w), head(lam))
+    let (Some((&ds0, ds1)), Some((&z0, z1)), Some((&l0, l1)), Some((o0, o1))) =
+        (head(ds), head(z), head(lam), out.split_first_mut())
     else {
         return;
     };
     let l1ds1 = dot(l1, ds1);
     let w1ds1 = dot(w1, ds1);
-    for (oi, &zi) in out.iter_mut().zip(z) {
-        *oi = -zi;
+    let il0 = l0.recip();
+    let f = (l0 * ds0 - l1ds1) / resz;
+    *o0 = (z0 * f + eta * w1ds1) * il0;
+    let g = w1ds1 * c1;
+    for (((oi, &zi), &dsi), &wi) in o1.iter_mut().zip(z1).zip(ds1).zip(w1) {
+        *oi = (-zi * f + eta * (dsi + g * wi)) * il0;
     }
-    let Some((o0, o1)) = out.split_first_mut() else {
-        return;
-    };
-    *o0 = z0;
-    let c = l0 * ds0 - l1ds1;
-    let f = c / resz;
-    *o0 *= f;
-    for oi in o1.iter_mut() {
-        *oi *= f;
+}
+
+/// The conic offset of the combined step, cone by cone:
+/// `ds` ← Wᵀ(λ \ (λ∘λ + W⁻¹Δs ∘ WΔz − σμe)) from the affine step (Δz in
+/// `dz`, Δs in `ds`); `dz`, `t1` and `t2` are overwritten (scratch).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn combined_offset<T: Float, const M: usize>(
+    cones: &[Cone],
+    sc: &Scaling<T, M>,
+    z: &[T],
+    dz: &mut [T],
+    ds: &mut [T],
+    t1: &mut [T],
+    t2: &mut [T],
+    sigma_mu: T,
+) {
+    for b in blocks(cones) {
+        let r = b.range();
+        let Some(ds) = ds.get_mut(r.clone()) else {
+            continue;
+        };
+        if b.kind == Kind::Zero {
+            fill(ds, T::ZERO);
+            continue;
+        }
+        let (Some(dz), Some(z), Some(lam)) = (dz.get_mut(r.clone()), z.get(r.clone()), sc.lambda.get(r.clone())) else {
+            continue;
+        };
+        if b.kind == Kind::Nonneg {
+            // (W⁻¹Δs)(WΔz) = ΔsΔz on ℝ₊
+            for (((dsi, &dzi), &zi), &li) in ds.iter_mut().zip(dz.iter()).zip(z).zip(lam) {
+                let shift = *dsi * dzi + (-sigma_mu);
+                *dsi = (shift + li * li) / zi;
+            }
+            continue;
+        }
+        let Some(w) = sc.w.get(r) else {
+            continue;
+        };
+        let (t1, t2) = (&mut *t1, &mut *t2);
+        soc_fixed!(b.dim; mut [ds, dz]; [z, w, lam]; scratch [t1, t2];
+            soc_combined_offset(ds, dz, z, w, lam, t1, t2, sigma_mu));
     }
-    *o0 += eta * w1ds1;
-    let g = w1ds1 / (T::ONE + w0);
-    for ((oi, &dsi), &wi) in o1.iter_mut().zip(ds1).zip(w1) {
-        *oi += eta * (dsi + g * wi);
-    }
-    scale(out, l0.recip());
 }
 
 /// Largest α ≤ `amax` keeping x + αy in the second-order cone
-/// (clarabel `_step_length_soc_component`).
+/// (clarabel `_step_length_soc_component`). When x + `amax`·y is clearly
+/// interior the segment is (the cone is convex and x interior), and the
+/// roots are not computed.
+#[inline(always)]
 fn soc_step_length<T: Float>(x: &[T], y: &[T], amax: T) -> T {
+    let (Some((&x0, x1)), Some((&y0, y1))) = (head(x), head(y)) else {
+        return amax;
+    };
+    let p0 = x0 + amax * y0;
+    if p0 > T::ZERO {
+        let p1sq = x1.iter().zip(y1).fold(T::ZERO, |acc, (&a, &b)| {
+            let p = a + amax * b;
+            acc + p * p
+        });
+        if p1sq < (p0 * p0) * T::from_f64(1.0 - 1e-6) {
+            return amax;
+        }
+    }
+    soc_step_length_roots(x, y, amax)
+}
+
+/// The roots of [`soc_step_length`], out of line: few cones need them.
+#[inline(never)]
+fn soc_step_length_roots<T: Float>(x: &[T], y: &[T], amax: T) -> T {
     let (Some((&x0, x1)), Some((&y0, y1))) = (head(x), head(y)) else {
         return amax;
     };
@@ -448,33 +590,71 @@ fn soc_step_length<T: Float>(x: &[T], y: &[T], amax: T) -> T {
     amax.fmin(r1.fmin(r2))
 }
 
-/// Largest α ≤ `amax` keeping z + αΔz and s + αΔs in K (the cones are
-/// visited in order, each starting from the running minimum).
-pub(super) fn step_length<T: Float>(cones: &[Cone], dz: &[T], ds: &[T], z: &[T], s: &[T], amax: T) -> T {
+/// min(α, −vᵢ/dvᵢ over dvᵢ < 0); a row with vᵢ + α·dvᵢ > 0 cannot lower α
+/// and is skipped without a division.
+#[inline(always)]
+fn nonneg_step_length<T: Float>(v: &[T], dv: &[T], alpha: T) -> T {
+    let mut a = alpha;
+    for (&vi, &di) in v.iter().zip(dv) {
+        if di < T::ZERO && vi + a * di <= T::ZERO {
+            a = a.fmin(-vi / di);
+        }
+    }
+    a
+}
+
+/// Finishes a step direction and measures it: Δs ← −(`ds` + WᵀWΔz) (`ds`
+/// holding the conic offset), then the largest α ≤ `amax` keeping
+/// z + αΔz and s + αΔs in K (the cones are visited in order, each starting
+/// from the running minimum).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn finish_step<T: Float, const M: usize>(
+    cones: &[Cone],
+    sc: &Scaling<T, M>,
+    dz: &[T],
+    ds: &mut [T],
+    z: &[T],
+    s: &[T],
+    amax: T,
+) -> T {
     let mut alpha = amax;
+    let neg = |off: T, h: T| -off - h;
     for b in blocks(cones) {
         let r = b.range();
-        let (Some(dz), Some(ds), Some(z), Some(s)) = (dz.get(r.clone()), ds.get(r.clone()), z.get(r.clone()), s.get(r))
-        else {
+        let (Some(dz), Some(ds), Some(z), Some(s), Some(w)) = (
+            dz.get(r.clone()),
+            ds.get_mut(r.clone()),
+            z.get(r.clone()),
+            s.get(r.clone()),
+            sc.w.get(r),
+        ) else {
             continue;
         };
-        let (az, as_) = match b.kind {
-            Kind::Zero => (alpha, alpha),
-            Kind::Nonneg => {
-                let (mut az, mut as_) = (alpha, alpha);
-                for (((&dzi, &dsi), &zi), &si) in dz.iter().zip(ds).zip(z).zip(s) {
-                    if dzi < T::ZERO {
-                        az = az.fmin(-zi / dzi);
-                    }
-                    if dsi < T::ZERO {
-                        as_ = as_.fmin(-si / dsi);
-                    }
+        match b.kind {
+            Kind::Zero => {
+                for d in ds.iter_mut() {
+                    *d = neg(*d, T::ZERO);
                 }
-                (az, as_)
             }
-            Kind::Soc => (soc_step_length(z, dz, alpha), soc_step_length(s, ds, alpha)),
-        };
-        alpha = alpha.fmin(az.fmin(as_));
+            Kind::Nonneg => {
+                for ((di, &wi), &xi) in ds.iter_mut().zip(w).zip(dz) {
+                    *di = neg(*di, wi * (wi * xi));
+                }
+                let az = nonneg_step_length(z, dz, alpha);
+                let as_ = nonneg_step_length(s, ds, alpha);
+                alpha = alpha.fmin(az.fmin(as_));
+            }
+            Kind::Soc => {
+                let ds: &mut [T] = ds;
+                soc_fixed!(b.dim; mut [ds]; [dz, w, z, s]; {
+                    let (eta, w0, w1) = soc_w(w);
+                    soc_hs_map(ds, dz, w0, w1, eta, &neg);
+                    let az = soc_step_length(z, dz, alpha);
+                    let as_ = soc_step_length(s, ds, alpha);
+                    alpha = alpha.fmin(az.fmin(as_));
+                });
+            }
+        }
     }
     alpha
 }

@@ -27,6 +27,19 @@ pub trait Float:
     const INFINITY: Self;
     /// Largest finite value.
     const MAX: Self;
+    /// A quiet NaN.
+    const NAN: Self;
+    /// Blue's 2-norm thresholds (LAPACK's `la_constants`): values below
+    /// `NORM_SMALL` are squared after scaling up by `NORM_SMALL_SCALE`,
+    /// values above `NORM_BIG` after scaling down by `NORM_BIG_SCALE`
+    /// (powers of two, so the scalings are exact).
+    const NORM_SMALL: Self;
+    /// See [`Float::NORM_SMALL`].
+    const NORM_BIG: Self;
+    /// See [`Float::NORM_SMALL`].
+    const NORM_SMALL_SCALE: Self;
+    /// See [`Float::NORM_SMALL`].
+    const NORM_BIG_SCALE: Self;
     /// Conversion from f64 (rounding for f32).
     fn from_f64(v: f64) -> Self;
     /// Conversion to f64.
@@ -39,6 +52,8 @@ pub trait Float:
     fn is_finite(self) -> bool;
     /// x^y.
     fn powf(self, y: Self) -> Self;
+    /// The default [`Settings`](super::Settings) of this scalar type.
+    fn default_settings() -> super::Settings<Self>;
 
     /// NaN.
     #[inline(always)]
@@ -69,6 +84,11 @@ impl Float for f64 {
     const EPSILON: Self = f64::EPSILON;
     const INFINITY: Self = f64::INFINITY;
     const MAX: Self = f64::MAX;
+    const NAN: Self = f64::NAN;
+    const NORM_SMALL: Self = f64::from_bits(0x2000_0000_0000_0000); // 2^-511
+    const NORM_BIG: Self = f64::from_bits(0x5E50_0000_0000_0000); // 2^486
+    const NORM_SMALL_SCALE: Self = f64::from_bits(0x6180_0000_0000_0000); // 2^537
+    const NORM_BIG_SCALE: Self = f64::from_bits(0x1E50_0000_0000_0000); // 2^-538
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
         v
@@ -93,6 +113,9 @@ impl Float for f64 {
     fn powf(self, y: Self) -> Self {
         libm::pow(self, y)
     }
+    fn default_settings() -> super::Settings<Self> {
+        super::Settings::<f64>::new()
+    }
 }
 
 impl Float for f32 {
@@ -101,6 +124,11 @@ impl Float for f32 {
     const EPSILON: Self = f32::EPSILON;
     const INFINITY: Self = f32::INFINITY;
     const MAX: Self = f32::MAX;
+    const NAN: Self = f32::NAN;
+    const NORM_SMALL: Self = f32::from_bits(0x2000_0000); // 2^-63
+    const NORM_BIG: Self = f32::from_bits(0x5980_0000); // 2^52
+    const NORM_SMALL_SCALE: Self = f32::from_bits(0x6500_0000); // 2^75
+    const NORM_BIG_SCALE: Self = f32::from_bits(0x1980_0000); // 2^-76
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
         v as f32
@@ -124,5 +152,8 @@ impl Float for f32 {
     #[inline(always)]
     fn powf(self, y: Self) -> Self {
         libm::powf(self, y)
+    }
+    fn default_settings() -> super::Settings<Self> {
+        super::Settings::<f32>::new()
     }
 }

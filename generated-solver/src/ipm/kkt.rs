@@ -3,255 +3,310 @@
 //! solves with iterative refinement against the unregularised matrix, and
 //! the reduced Newton solve of the homogeneous embedding (clarabel's
 //! `DirectLDLKKTSolver` and `DefaultKKTSystem`).
+//!
+//! Vectors of the solves are in KKT order (variables, then rows) except the
+//! one handed to the generated triangular solves, which is in pivot order.
+//! Right-hand sides are not stored: [`Rhs`] forms them from the data and
+//! the residuals whenever the refinement needs them.
 
-use super::cones::{Kind, blocks, ds_from_dz_offset, mul_hs, soc_hs_entry};
-use super::linalg::{all_finite, axpby, copy, dot, fill, norm_inf};
+use super::cones::{ScaleAt, hs_map_assembled, scale_and_write_blocks};
+use super::linalg::{copy, dot, fill, norm_inf};
 use super::problem::Problem;
-use super::workspace::{Dir, KktWork, LinWork, Scaling, Workspace};
+use super::workspace::{KktWork, Scaling, Step, Workspace};
 use super::{Float, Pivot, Settings};
 
-/// Value of the WᵀW block's diagonal at row `i` of a cone.
-fn hs_diag<T: Float>(kind: Kind, w: &[T], eta: T, i: usize) -> T {
-    match kind {
-        Kind::Zero => T::ZERO,
-        Kind::Nonneg => {
-            let wi = w.get(i).copied().unwrap_or(T::ZERO);
-            wi * wi
-        }
-        Kind::Soc => soc_hs_entry(w, eta, i, i),
-    }
+/// Right-hand side of one KKT solve, [bₓ; b_z].
+#[derive(Clone, Copy)]
+pub(super) enum Rhs<'a, T> {
+    /// [−q; b]: the embedding's constant system (and the QP start).
+    QB,
+    /// [0; b]: the LP start's x and −s.
+    ZeroB,
+    /// [−q; 0]: the LP start's z.
+    QZero,
+    /// [c·rx; wc − c·rz], a Newton step with conic offset `wc`.
+    Step {
+        c: T,
+        rx: &'a [T],
+        rz: &'a [T],
+        wc: &'a [T],
+    },
 }
 
-/// Writes the regularised KKT matrix into `factor` and factorises it; false
-/// if a pivot came out zero or non-finite.
-pub(super) fn assemble_and_factor<T: Float, const M: usize>(
-    prob: &Problem<'_, T>,
-    sc: &Scaling<T, M>,
-    factor: &mut [T],
-    settings: &Settings<T>,
-) -> bool {
-    let k = &prob.st.kkt;
-    let n = prob.st.n;
-    let at_pos = |i: usize| k.diag.get(i).map(|&p| p as usize);
-
-    // ∞-norm of the unregularised diagonal (NaN-propagating, as clarabel)
-    let mut maxdiag = T::ZERO;
-    let mut nan = false;
-    let mut see = |v: T| {
-        nan |= v.is_nan();
-        maxdiag = maxdiag.fmax(v.abs());
-    };
-    for (r, c, v) in prob.p.iter() {
-        if r == c {
-            see(v);
-        }
-    }
-    for b in blocks(prob.cones()) {
-        let (Some(w), eta) = (sc.w.get(b.range()), sc.eta.get(b.off).copied().unwrap_or(T::ONE)) else {
-            continue;
-        };
-        for i in 0..b.dim {
-            see(hs_diag(b.kind, w, eta, i));
-        }
-    }
-    if nan {
-        maxdiag = T::from_f64(f64::NAN);
-    }
-    let delta = settings.static_regularization_constant + settings.static_regularization_proportional * maxdiag;
-
-    fill(factor, T::ZERO);
-    for j in 0..n {
-        if let Some(f) = at_pos(j).and_then(|p| factor.get_mut(p)) {
-            *f = delta;
-        }
-    }
-    let mut soc_pos = k.soc_pos.iter();
-    for b in blocks(prob.cones()) {
-        let (Some(w), eta) = (sc.w.get(b.range()), sc.eta.get(b.off).copied().unwrap_or(T::ONE)) else {
-            continue;
-        };
-        let cone_diag = k.diag.get(n..).and_then(|d| d.get(b.range())).unwrap_or(&[]);
-        for (i, &p) in cone_diag.iter().enumerate() {
-            if let Some(f) = factor.get_mut(p as usize) {
-                *f = -hs_diag(b.kind, w, eta, i) - delta;
+impl<T: Float> Rhs<'_, T> {
+    /// Writes the right-hand side into (bx, bz).
+    #[inline]
+    fn fill(&self, prob: &Problem<'_, T>, bx: &mut [T], bz: &mut [T]) {
+        let neg_q = |bx: &mut [T]| {
+            for (o, &q) in bx.iter_mut().zip(prob.q) {
+                *o = -q;
             }
-        }
-        if b.kind == Kind::Soc {
-            for r in 0..b.dim {
-                for c in (r..b.dim).skip(1) {
-                    if let Some(f) = soc_pos.next().and_then(|&p| factor.get_mut(p as usize)) {
-                        *f = -soc_hs_entry(w, eta, r, c);
-                    }
+        };
+        let copy = |o: &mut [T], v: &[T]| {
+            for (o, &v) in o.iter_mut().zip(v) {
+                *o = v;
+            }
+        };
+        match *self {
+            Self::QB => {
+                neg_q(bx);
+                copy(bz, prob.b);
+            }
+            Self::ZeroB => {
+                fill(bx, T::ZERO);
+                copy(bz, prob.b);
+            }
+            Self::QZero => {
+                neg_q(bx);
+                fill(bz, T::ZERO);
+            }
+            Self::Step { c, rx, rz, wc } => {
+                for (o, &r) in bx.iter_mut().zip(rx) {
+                    *o = c * r;
+                }
+                for ((o, &w), &r) in bz.iter_mut().zip(wc).zip(rz) {
+                    *o = w - c * r;
                 }
             }
         }
     }
-    for (&pos, (_, _, v)) in k.p_pos.iter().zip(prob.p.iter()) {
-        if let Some(f) = factor.get_mut(pos as usize) {
-            *f += v;
-        }
-    }
-    for (&pos, (_, _, v)) in k.a_pos.iter().zip(prob.a.iter()) {
-        if let Some(f) = factor.get_mut(pos as usize) {
-            *f += v;
-        }
-    }
+}
 
+/// Writes the regularised KKT matrix into `factor`, setting the scaling
+/// (at the identity or at ws.s, ws.z) on the way; false if some
+/// second-order (s, z) or scaling point is not interior.
+pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+    prob: &Problem<'_, T>,
+    ws: &mut Workspace<T, N, M, D, F>,
+    identity: bool,
+    settings: &Settings<T>,
+) -> bool {
+    let Workspace {
+        s, z, factor, scaling, ..
+    } = ws;
+    let k = &prob.st.kkt;
+    let n = prob.st.n;
+    let (xdiag, zdiag) = halves(k.diag, n);
+
+    fill(factor, T::ZERO);
+    let at = if identity {
+        ScaleAt::Identity
+    } else {
+        ScaleAt::Point(s, z)
+    };
+    let Some(mut maxdiag) = scale_and_write_blocks(prob.cones(), at, scaling, factor, zdiag, k.soc_pos) else {
+        return false;
+    };
+    // P, and the ∞-norm of the unregularised diagonal (NaN-propagating, as
+    // clarabel)
+    for ((&pos, &r), (&c, &v)) in k.p_pos.iter().zip(prob.p.row).zip(prob.p.col.iter().zip(prob.p.val)) {
+        if r == c {
+            maxdiag = if v.is_nan() || maxdiag.is_nan() {
+                T::NAN
+            } else {
+                maxdiag.fmax(v.abs())
+            };
+        }
+        if let Some(f) = factor.get_mut(pos as usize) {
+            *f += v;
+        }
+    }
+    let delta = settings.static_regularization_constant + settings.static_regularization_proportional * maxdiag;
+    for &p in xdiag {
+        if let Some(f) = factor.get_mut(p as usize) {
+            *f += delta;
+        }
+    }
+    for &p in zdiag {
+        if let Some(f) = factor.get_mut(p as usize) {
+            *f -= delta;
+        }
+    }
+    for (&pos, &v) in k.a_pos.iter().zip(prob.a.val) {
+        if let Some(f) = factor.get_mut(pos as usize) {
+            *f += v;
+        }
+    }
+    true
+}
+
+/// Factorises the assembled storage; false if an inverse pivot came out
+/// zero (an infinite pivot) or non-finite.
+pub(super) fn factorise<T: Float>(prob: &Problem<'_, T>, factor: &mut [T], settings: &Settings<T>) -> bool {
+    let k = &prob.st.kkt;
     let pivot = Pivot {
         eps: settings.dynamic_regularization_eps,
         delta: settings.dynamic_regularization_delta,
     };
     let _replaced = (k.factor)(factor, &pivot);
+    // the diagonals now hold D⁻¹
     k.diag
         .iter()
-        .all(|&p| factor.get(p as usize).is_some_and(|d| d.recip().is_finite()))
+        .all(|&p| factor.get(p as usize).is_some_and(|&d| d.is_finite() && d != T::ZERO))
 }
 
-/// out ← K ξ with K the unregularised KKT matrix [P, Aᵀ; A, −WᵀW].
-fn kkt_mul<T: Float, const M: usize, const D: usize>(
+/// e ← b − K ξ with K the unregularised KKT matrix [P, Aᵀ; A, −WᵀW] and b
+/// from `rhs`; returns ‖e‖∞ (NaN if e has a NaN).
+fn residual<T: Float, const M: usize, const D: usize>(
     prob: &Problem<'_, T>,
     sc: &Scaling<T, M>,
-    out: &mut [T; D],
-    xi: &[T; D],
-) {
-    let n = prob.st.n;
-    let (Some((ox, oz)), Some((xx, xz))) = (out.split_at_mut_checked(n), xi.split_at_checked(n)) else {
-        return;
-    };
-    fill(ox, T::ZERO);
-    prob.p.symv_add(ox, xx);
-    prob.a.gemv_t_add(ox, xz);
-    hs_mul_assembled(prob, sc, oz, xz);
-    prob.a.gemv_add(oz, xx);
-}
-
-/// y ← −WᵀW x with the block entries rounded exactly as assembled, so that
-/// refinement converges to the solution of the factored matrix (less δ).
-fn hs_mul_assembled<T: Float, const M: usize>(prob: &Problem<'_, T>, sc: &Scaling<T, M>, y: &mut [T], x: &[T]) {
-    for b in blocks(prob.cones()) {
-        let r = b.range();
-        let (Some(y), Some(x), Some(w)) = (y.get_mut(r.clone()), x.get(r.clone()), sc.w.get(r)) else {
-            continue;
-        };
-        match b.kind {
-            Kind::Zero => fill(y, T::ZERO),
-            Kind::Nonneg => {
-                for ((yi, &wi), &xi) in y.iter_mut().zip(w).zip(x) {
-                    *yi = -(wi * wi) * xi;
-                }
-            }
-            Kind::Soc => {
-                let eta = sc.eta.get(b.off).copied().unwrap_or(T::ONE);
-                for (i, yi) in y.iter_mut().enumerate() {
-                    let mut acc = T::ZERO;
-                    for (j, &xj) in x.iter().enumerate() {
-                        let (r, c) = if i <= j { (i, j) } else { (j, i) };
-                        acc += -soc_hs_entry(w, eta, r, c) * xj;
-                    }
-                    *yi = acc;
-                }
-            }
-        }
-    }
-}
-
-/// e ← b − K ξ; returns ‖e‖∞.
-fn refine_error<T: Float, const M: usize, const D: usize>(
-    prob: &Problem<'_, T>,
-    sc: &Scaling<T, M>,
+    rhs: &Rhs<'_, T>,
     e: &mut [T; D],
-    b: &[T; D],
     xi: &[T; D],
 ) -> T {
-    kkt_mul(prob, sc, e, xi);
-    for (ei, &bi) in e.iter_mut().zip(b.iter()) {
-        *ei = bi - *ei;
+    let n = prob.st.n;
+    let (Some((ex, ez)), Some((xx, xz))) = (e.split_at_mut_checked(n), xi.split_at_checked(n)) else {
+        return T::NAN;
+    };
+    rhs.fill(prob, ex, ez);
+    if !prob.p.is_empty() {
+        prob.p.symv::<true>(ex, xx);
     }
+    hs_map_assembled(prob.cones(), sc, ez, xz, |e, h| e + h);
+    prob.a.both::<true>(ex, xz, ez, xx);
     norm_inf(e)
 }
 
-/// x ← K̃⁻¹ r through the generated triangular solves, in pivot order.
-fn factored_solve<T: Float, const D: usize>(
-    prob: &Problem<'_, T>,
-    factor: &[T],
-    y: &mut [T; D],
-    x: &mut [T; D],
-    r: &[T; D],
-) {
-    let k = &prob.st.kkt;
-    for (yi, &p) in y.iter_mut().zip(k.perm) {
-        *yi = r.get(p as usize).copied().unwrap_or(T::ZERO);
-    }
-    (k.solve)(factor, y);
-    for (&yi, &p) in y.iter().zip(k.perm) {
-        if let Some(xi) = x.get_mut(p as usize) {
-            *xi = yi;
-        }
+/// y ← v in pivot order.
+#[inline]
+fn gather<T: Float>(y: &mut [T], v: &[T], perm: &[u32]) {
+    for (yi, &p) in y.iter_mut().zip(perm) {
+        *yi = v.get(p as usize).copied().unwrap_or(T::ZERO);
     }
 }
 
-/// lin.x ← K⁻¹ lin.b, refined; false if the result is not finite.
+/// v ← v + σy (σ = +1, or −1 if `SUB`; `v ← y` if `SET`) from pivot order;
+/// true if every y is finite.
+#[inline]
+fn scatter<T: Float, const SET: bool, const SUB: bool>(v: &mut [T], y: &[T], perm: &[u32]) -> bool {
+    let mut zero = T::ZERO;
+    for (&yi, &p) in y.iter().zip(perm) {
+        zero += yi * T::ZERO;
+        if let Some(vi) = v.get_mut(p as usize) {
+            *vi = if SET {
+                yi
+            } else if SUB {
+                *vi - yi
+            } else {
+                *vi + yi
+            };
+        }
+    }
+    zero == T::ZERO
+}
+
+/// How a solve uses iterative refinement.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Refine<T> {
+    /// Accept the unrefined solution if its residual is within abstol +
+    /// this·‖b‖∞, else refine as `Full`.
+    Check(T),
+    /// Refine to the settings' tolerance.
+    Full,
+}
+
+/// xz ← K⁻¹ b, b from `rhs`, with iterative refinement as `mode` says
+/// (clarabel's `DirectLDLKKTSolver::solve`, refining in place). Returns
+/// (finite, refined): false if the result is not finite, and whether
+/// refinement ran. `e` and `y` are the refinement's vectors.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn solve<T: Float, const M: usize, const D: usize>(
     prob: &Problem<'_, T>,
     sc: &Scaling<T, M>,
     factor: &[T],
-    lin: &mut LinWork<T, D>,
+    e: &mut [T; D],
+    y: &mut [T; D],
+    rhs: Rhs<'_, T>,
+    xz: &mut [T; D],
+    mode: Refine<T>,
+    settings: &Settings<T>,
+) -> (bool, bool) {
+    let n = prob.st.n;
+    let k = &prob.st.kkt;
+    {
+        let (bx, bz) = halves_mut(e, n);
+        rhs.fill(prob, bx, bz);
+    }
+    let normb = norm_inf(e);
+    gather(y, e, k.perm);
+    (k.solve)(factor, y);
+    let finite = scatter::<T, true, false>(xz, y, k.perm);
+    if !settings.iterative_refinement_enable {
+        return (finite, false);
+    }
+    let norme = residual(prob, sc, &rhs, e, xz);
+    if !norme.is_finite() {
+        return (false, false);
+    }
+    if let Refine::Check(rel) = mode
+        && norme <= settings.iterative_refinement_abstol + rel * normb
+    {
+        return (true, false);
+    }
+    (refine(prob, sc, factor, e, y, &rhs, xz, norme, normb, settings), true)
+}
+
+/// Refines xz towards K⁻¹ b from its residual `norme` (in `e`) to
+/// abstol + reltol·`normb`; false if the result is not finite.
+#[allow(clippy::too_many_arguments)]
+fn refine<T: Float, const M: usize, const D: usize>(
+    prob: &Problem<'_, T>,
+    sc: &Scaling<T, M>,
+    factor: &[T],
+    e: &mut [T; D],
+    y: &mut [T; D],
+    rhs: &Rhs<'_, T>,
+    xz: &mut [T; D],
+    norme: T,
+    normb: T,
     settings: &Settings<T>,
 ) -> bool {
-    let LinWork { b, x, e, dx, y } = lin;
-    factored_solve(prob, factor, y, x, b);
-    if !settings.iterative_refinement_enable {
-        return all_finite(x);
-    }
-    let reltol = settings.iterative_refinement_reltol;
-    let abstol = settings.iterative_refinement_abstol;
+    let k = &prob.st.kkt;
+    let tol = settings.iterative_refinement_abstol + settings.iterative_refinement_reltol * normb;
     let stopratio = settings.iterative_refinement_stop_ratio;
-    let normb = norm_inf(b);
-    let mut norme = refine_error(prob, sc, e, b, x);
-    if !norme.is_finite() {
-        return false;
-    }
+    let mut norme = norme;
     for _ in 0..settings.iterative_refinement_max_iter {
-        if norme <= abstol + reltol * normb {
+        if norme <= tol {
             break;
         }
         let lastnorme = norme;
-        factored_solve(prob, factor, y, dx, e);
-        axpby(dx, T::ONE, x, T::ONE);
-        norme = refine_error(prob, sc, e, b, dx);
+        gather(y, e, k.perm);
+        (k.solve)(factor, y);
+        let _ = scatter::<T, false, false>(xz, y, k.perm);
+        norme = residual(prob, sc, rhs, e, xz);
         if !norme.is_finite() {
             return false;
         }
         let ratio = lastnorme / norme;
         if ratio < stopratio {
-            if ratio > T::ONE {
-                core::mem::swap(x, dx);
+            // too little progress: keep the better of the last two
+            if ratio <= T::ONE {
+                let _ = scatter::<T, false, true>(xz, y, k.perm);
             }
             break;
         }
-        core::mem::swap(x, dx);
     }
     true
 }
 
-/// lin.b ← [rx; rz].
-fn set_rhs<T: Float, const D: usize>(lin: &mut LinWork<T, D>, rx: &[T], rz: &[T]) {
-    for (bi, &v) in lin.b.iter_mut().zip(rx.iter().chain(rz)) {
-        *bi = v;
-    }
+/// The relative residual below which an unrefined solve is accepted
+/// ([`Refine::Check`]): the unrefined solution is the exact solution of
+/// the regularised matrix K + δ·diag(I, −I) (and of the pivot guard's
+/// changes), which stands in for K while the residual it leaves against K
+/// is [`TRIGGER_PER_TOL_FEAS`]·`tol_feas` of the right-hand side or less.
+#[inline]
+fn trigger<T: Float>(settings: &Settings<T>) -> T {
+    T::from_f64(TRIGGER_PER_TOL_FEAS) * settings.tol_feas
 }
 
-/// Splits lin.x into (x, z) parts, copying whichever is asked for.
-fn get_lhs<T: Float, const D: usize>(lin: &LinWork<T, D>, n: usize, x: Option<&mut [T]>, z: Option<&mut [T]>) {
-    if let Some(x) = x {
-        copy(x, lin.x.get(..n).unwrap_or(&[]));
-    }
-    if let Some(z) = z {
-        copy(z, lin.x.get(n..).unwrap_or(&[]));
-    }
-}
+/// See [`trigger`].
+const TRIGGER_PER_TOL_FEAS: f64 = 100.0;
 
-/// Refactors with the current scaling and solves K[x2; z2] = [−q; b].
+/// Factorises the assembled matrix and solves K[x₂; z₂] = [−q; b]. Every
+/// solve of one factorisation is checked ([`Refine::Check`]); once one
+/// needs refinement, all of the iteration's solves are refined (those
+/// before it retroactively), so that one Newton system never mixes
+/// solutions of K and of its regularised factorisation.
 pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F>,
@@ -260,22 +315,22 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
     let Workspace {
         factor, scaling, kkt, ..
     } = ws;
-    if !assemble_and_factor(prob, scaling, factor, settings) {
+    if !factorise(prob, factor, settings) {
         return false;
     }
-    let KktWork { x2, z2, workx, lin, .. } = kkt;
-    for (w, &q) in workx.iter_mut().zip(prob.q) {
-        *w = -q;
-    }
-    set_rhs(lin, workx, prob.b);
-    let ok = solve(prob, scaling, factor, lin, settings);
-    if ok {
-        get_lhs(lin, N, Some(x2), Some(z2));
-    }
+    let KktWork {
+        xz2,
+        e,
+        y,
+        refine_steps,
+    } = kkt;
+    let check = Refine::Check(trigger(settings));
+    let (ok, refined) = solve(prob, scaling, factor, e, y, Rhs::QB, xz2, check, settings);
+    *refine_steps = refined;
     ok
 }
 
-/// Initial (x, s, z) from the factorisation at identity scaling
+/// Initial (x, s, z) from a factorisation at identity scaling
 /// (clarabel `solve_initial_point`); the caller shifts (s, z) into K.
 pub(super) fn solve_initial_point<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     prob: &Problem<'_, T>,
@@ -291,14 +346,16 @@ pub(super) fn solve_initial_point<T: Float, const N: usize, const M: usize, cons
         kkt,
         ..
     } = ws;
-    let KktWork { workx, lin, .. } = kkt;
-    if prob.p.row.is_empty() {
+    // xz2 is scratch here: the first iteration recomputes it
+    let KktWork { xz2, e, y, .. } = kkt;
+    let check = Refine::Check(trigger(settings));
+    if prob.p.is_empty() {
         // LP: [0; b] gives (x, −s), [−q; 0] gives z
-        fill(workx, T::ZERO);
-        set_rhs(lin, workx, prob.b);
-        let ok = solve(prob, scaling, factor, lin, settings);
+        let (ok, _) = solve(prob, scaling, factor, e, y, Rhs::ZeroB, xz2, check, settings);
         if ok {
-            get_lhs(lin, N, Some(x), Some(s));
+            let (px, pz) = halves(xz2, N);
+            copy(x, px);
+            copy(s, pz);
         }
         for v in s.iter_mut() {
             *v = -*v;
@@ -306,26 +363,18 @@ pub(super) fn solve_initial_point<T: Float, const N: usize, const M: usize, cons
         if !ok {
             return false;
         }
-        for (w, &q) in workx.iter_mut().zip(prob.q) {
-            *w = -q;
-        }
-        for (bi, &v) in lin.b.iter_mut().zip(workx.iter().chain(core::iter::repeat(&T::ZERO))) {
-            *bi = v;
-        }
-        let ok = solve(prob, scaling, factor, lin, settings);
+        let (ok, _) = solve(prob, scaling, factor, e, y, Rhs::QZero, xz2, check, settings);
         if ok {
-            get_lhs(lin, N, None, Some(z));
+            copy(z, halves(xz2, N).1);
         }
         ok
     } else {
         // QP: [−q; b] gives (x, z), s = −z
-        for (w, &q) in workx.iter_mut().zip(prob.q) {
-            *w = -q;
-        }
-        set_rhs(lin, workx, prob.b);
-        let ok = solve(prob, scaling, factor, lin, settings);
+        let (ok, _) = solve(prob, scaling, factor, e, y, Rhs::QB, xz2, check, settings);
         if ok {
-            get_lhs(lin, N, Some(x), Some(z));
+            let (px, pz) = halves(xz2, N);
+            copy(x, px);
+            copy(z, pz);
         }
         for (si, &zi) in s.iter_mut().zip(z.iter()) {
             *si = -zi;
@@ -334,88 +383,117 @@ pub(super) fn solve_initial_point<T: Float, const N: usize, const M: usize, cons
     }
 }
 
-/// Solves the Newton system of the embedding for `ws.step` from `ws.rhs`
-/// (clarabel `DefaultKKTSystem::solve`); `affine` selects the shortcut
-/// Wᵀ(λ \ λ∘λ) = s.
+/// (v[..n], v[n..]), or `v` and nothing if it is shorter than `n`.
+#[inline]
+pub(super) fn halves<T>(v: &[T], n: usize) -> (&[T], &[T]) {
+    v.split_at_checked(n).unwrap_or((v, &[]))
+}
+
+/// Mutable [`halves`].
+#[inline]
+pub(super) fn halves_mut<T>(v: &mut [T], n: usize) -> (&mut [T], &mut [T]) {
+    v.split_at_mut_checked(n).unwrap_or_default()
+}
+
+/// Solves the Newton system of the embedding for (Δx, Δz, Δτ, Δκ) in
+/// `ws.step`, the conic offset of the right-hand side already in
+/// `ws.step.s` (clarabel `DefaultKKTSystem::solve`): the right-hand side is
+/// [c·rx; offset − c·rz] with τ and κ parts `rhs_tau`, `rhs_kappa`. Δs is
+/// left to the step length ([`finish_step`](super::cones::finish_step)).
 pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F>,
-    affine: bool,
+    c: T,
+    rhs_tau: T,
+    rhs_kappa: T,
     settings: &Settings<T>,
 ) -> bool {
     let Workspace {
         x,
-        s,
-        z,
         tau,
         kappa,
         factor,
         step,
-        rhs,
+        res,
         scaling,
         kkt,
         ..
     } = ws;
     let KktWork {
-        x1,
-        z1,
-        x2,
-        z2,
-        workx,
-        workz,
-        work_conic,
-        lin,
+        xz2,
+        e,
+        y,
+        refine_steps,
     } = kkt;
-    let (tau, kappa) = (*tau, *kappa);
-    let Dir {
-        x: rhs_x,
-        s: rhs_s,
-        z: rhs_z,
-        tau: rhs_tau,
-        kappa: rhs_kappa,
-    } = rhs;
-
-    copy(workx, rhs_x);
-    if affine {
-        copy(work_conic, s);
+    let mode = if *refine_steps {
+        Refine::Full
     } else {
-        ds_from_dz_offset(prob.cones(), scaling, work_conic, rhs_s, z);
-    }
-    for ((w, &c), &r) in workz.iter_mut().zip(work_conic.iter()).zip(rhs_z.iter()) {
-        *w = T::ONE * c + (-T::ONE) * r;
-    }
-    set_rhs(lin, workx, workz);
-    if !solve(prob, scaling, factor, lin, settings) {
+        Refine::Check(trigger(settings))
+    };
+    let Step {
+        xz,
+        s: ds,
+        tau: dtau_out,
+        kappa: dkappa_out,
+    } = step;
+    let (tau, kappa) = (*tau, *kappa);
+    let rhs = Rhs::Step {
+        c,
+        rx: &res.rx,
+        rz: &res.rz,
+        wc: ds,
+    };
+    let (ok, refined) = solve(prob, scaling, factor, e, y, rhs, xz, mode, settings);
+    if !ok {
         return false;
     }
-    get_lhs(lin, N, Some(x1), Some(z1));
+    if refined && !*refine_steps {
+        // this solve needed refinement: refine [x₂; z₂] too (the solve's
+        // own residual vectors are free now)
+        *refine_steps = true;
+        let rhs2 = Rhs::QB;
+        {
+            let (bx, bz) = halves_mut(e, N);
+            rhs2.fill(prob, bx, bz);
+        }
+        let normb = norm_inf(e);
+        let norme = residual(prob, scaling, &rhs2, e, xz2);
+        if !norme.is_finite() || !refine(prob, scaling, factor, e, y, &rhs2, xz2, norme, normb, settings) {
+            return false;
+        }
+    }
+    let n = N;
+    let (x1, z1) = halves(xz, n);
+    let (x2, z2) = halves(xz2, n);
 
     // Δτ
     let two = T::from_f64(2.0);
-    let tinv = tau.recip();
-    for (xi, &v) in workx.iter_mut().zip(x.iter()) {
-        *xi = tinv * v;
-    }
-    let tau_num = *rhs_tau - *rhs_kappa / tau + dot(prob.q, x1) + dot(prob.b, z1) + two * prob.p.quad_form(workx, x1);
-    axpby(workx, -T::ONE, x2, T::ONE);
+    let mut tau_num = rhs_tau - rhs_kappa / tau + dot(prob.q, x1) + dot(prob.b, z1);
     let mut tau_den = kappa / tau - dot(prob.q, x2) - dot(prob.b, z2);
-    tau_den += prob.p.quad_form(workx, workx) - prob.p.quad_form(x2, x2);
+    if !prob.p.is_empty() {
+        // y is scratch after the solve
+        let w = y.get_mut(..n).unwrap_or(&mut []);
+        let tinv = tau.recip();
+        for (wi, &v) in w.iter_mut().zip(x.iter()) {
+            *wi = tinv * v;
+        }
+        tau_num += two * prob.p.quad_form(w, x1);
+        for (wi, &v) in w.iter_mut().zip(x2) {
+            *wi = -v + *wi;
+        }
+        tau_den += prob.p.quad_form(w, w) - prob.p.quad_form(x2, x2);
+    }
     let dtau = tau_num / tau_den;
-    step.tau = dtau;
+    *dtau_out = dtau;
 
-    // (Δx, Δz)
-    for ((d, &a), &b) in step.x.iter_mut().zip(x1.iter()).zip(x2.iter()) {
-        *d = T::ONE * a + dtau * b;
-    }
-    for ((d, &a), &b) in step.z.iter_mut().zip(z1.iter()).zip(z2.iter()) {
-        *d = T::ONE * a + dtau * b;
+    // (Δx, Δz) = (x₁, z₁) + Δτ (x₂, z₂)
+    for (d, &b) in xz.iter_mut().zip(xz2.iter()) {
+        *d += dtau * b;
     }
 
-    // Δs = −(WᵀWΔz + offset)
-    mul_hs(prob.cones(), scaling, &mut step.s, &step.z);
-    axpby(&mut step.s, -T::ONE, work_conic, -T::ONE);
+    // Δs = −(WᵀWΔz + offset) is left to `cones::finish_step`
 
     // Δκ
-    step.kappa = -(*rhs_kappa + kappa * dtau) / tau;
+    *dkappa_out = -(rhs_kappa + kappa * dtau) / tau;
     true
 }

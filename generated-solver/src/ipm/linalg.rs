@@ -1,62 +1,150 @@
-//! Vector kernels and products with the triplet-stored P and A, written to
-//! round as clarabel's (`algebra/vecmath.rs`, `algebra/csc/matrix_math.rs`)
-//! when the triplets are in CSC order.
+//! Vector kernels and products with the triplet-stored P and A.
+//!
+//! Long reductions (dot products, 2-norms) run in four interleaved partial
+//! sums, which lets them pipeline (and vectorise) while staying
+//! deterministic: the order of operations depends only on the lengths.
 
 use super::Float;
 
-/// xᵀy, accumulated left to right.
+/// The common prefix of `x` and `y`.
+#[inline(always)]
+fn pair<'a, 'b, T>(x: &'a [T], y: &'b [T]) -> (&'a [T], &'b [T]) {
+    let n = x.len().min(y.len());
+    (x.get(..n).unwrap_or(&[]), y.get(..n).unwrap_or(&[]))
+}
+
+/// xᵀy in four partial sums.
 #[inline]
 pub(super) fn dot<T: Float>(x: &[T], y: &[T]) -> T {
+    let (x, y) = pair(x, y);
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let tail = dot_seq(xc.remainder(), yc.remainder());
+    let mut acc = [T::ZERO; 4];
+    for (a, b) in xc.zip(yc) {
+        for ((s, &p), &q) in acc.iter_mut().zip(a).zip(b) {
+            *s += p * q;
+        }
+    }
+    let [a0, a1, a2, a3] = acc;
+    ((a0 + a1) + (a2 + a3)) + tail
+}
+
+/// xᵀy accumulated left to right (for the short vectors of one cone).
+#[inline(always)]
+pub(super) fn dot_seq<T: Float>(x: &[T], y: &[T]) -> T {
     x.iter().zip(y).fold(T::ZERO, |acc, (&a, &b)| acc + a * b)
 }
 
-/// ‖x‖∞; NaN if any entry is NaN.
+/// ‖x‖∞ in four partial maxima; NaN if any entry is NaN.
+#[inline]
 pub(super) fn norm_inf<T: Float>(x: &[T]) -> T {
-    let mut out = T::ZERO;
-    for &v in x {
-        if v.is_nan() {
-            return v;
-        }
-        out = out.fmax(v.abs());
+    let chunks = x.chunks_exact(4);
+    let mut out = [T::ZERO; 4];
+    let mut nan = false;
+    let mut tail = T::ZERO;
+    for &v in chunks.remainder() {
+        let a = v.abs();
+        nan |= a.is_nan();
+        tail = if a > tail { a } else { tail };
     }
-    out
-}
-
-/// Overflow-safe 2-norm of the values of `it` (clarabel's `stable_norm`).
-pub(super) fn stable_norm<T: Float, I: Iterator<Item = T>>(it: I) -> T {
-    let (scale, sumsq) = it
-        .filter(|&v| v != T::ZERO)
-        .fold((T::ZERO, T::ONE), |(scale, sumsq), v| {
+    for c in chunks {
+        for (o, &v) in out.iter_mut().zip(c) {
             let a = v.abs();
-            if scale < a {
-                let r = scale / a;
-                (a, T::ONE + sumsq * r * r)
-            } else {
-                let r = a / scale;
-                (scale, sumsq + r * r)
-            }
-        });
-    scale * sumsq.sqrt()
-}
-
-/// ‖x‖₂.
-#[inline]
-pub(super) fn norm<T: Float>(x: &[T]) -> T {
-    stable_norm(x.iter().copied())
-}
-
-/// ‖x ∘ v‖₂.
-#[inline]
-pub(super) fn norm_scaled<T: Float>(x: &[T], v: &[T]) -> T {
-    stable_norm(x.iter().zip(v).map(|(&a, &b)| a * b))
-}
-
-/// y ← a·x + b·y.
-#[inline]
-pub(super) fn axpby<T: Float>(y: &mut [T], a: T, x: &[T], b: T) {
-    for (yi, &xi) in y.iter_mut().zip(x) {
-        *yi = a * xi + b * *yi;
+            nan |= a.is_nan();
+            *o = if a > *o { a } else { *o };
+        }
     }
+    let [a, b, c, d] = out;
+    let m = a.fmax(b).fmax(c.fmax(d)).fmax(tail);
+    if nan { T::NAN } else { m }
+}
+
+/// An overflow- and underflow-safe 2-norm accumulator (Blue's algorithm,
+/// as LAPACK's `dnrm2`): squares of mid-range values are summed directly,
+/// tiny and huge ones after an exact power-of-two scaling. NaN propagates.
+#[derive(Clone, Copy)]
+pub(super) struct Norm2<T> {
+    small: T,
+    mid: T,
+    big: T,
+}
+
+impl<T: Float> Norm2<T> {
+    /// Empty sum.
+    #[inline(always)]
+    pub(super) fn new() -> Self {
+        Self {
+            small: T::ZERO,
+            mid: T::ZERO,
+            big: T::ZERO,
+        }
+    }
+
+    /// Adds v².
+    #[inline(always)]
+    pub(super) fn add(&mut self, v: T) {
+        let a = v.abs();
+        // one well-predicted branch: `&`, `|` do not short-circuit
+        if (a <= T::NORM_BIG) & ((a >= T::NORM_SMALL) | (a == T::ZERO)) {
+            self.mid += a * a;
+        } else {
+            *self = self.add_extreme(a);
+        }
+    }
+
+    /// The slow path, by value so that the accumulator can stay in
+    /// registers on the fast one.
+    #[inline(never)]
+    fn add_extreme(self, a: T) -> Self {
+        let mut n = self;
+        if a > T::NORM_BIG {
+            let t = a * T::NORM_BIG_SCALE;
+            n.big += t * t;
+        } else if a < T::NORM_SMALL {
+            let t = a * T::NORM_SMALL_SCALE;
+            n.small += t * t;
+        } else {
+            // NaN
+            n.mid += a;
+        }
+        n
+    }
+
+    /// √(sum of squares).
+    pub(super) fn value(self) -> T {
+        let Self { small, mid, big } = self;
+        if big > T::ZERO {
+            let mut big = big;
+            if mid > T::ZERO || mid.is_nan() {
+                big += (mid * T::NORM_BIG_SCALE) * T::NORM_BIG_SCALE;
+            }
+            return big.sqrt() / T::NORM_BIG_SCALE;
+        }
+        if small > T::ZERO {
+            if mid > T::ZERO || mid.is_nan() {
+                let m = mid.sqrt();
+                let s = small.sqrt() / T::NORM_SMALL_SCALE;
+                let (lo, hi) = if s > m { (m, s) } else { (s, m) };
+                let r = lo / hi;
+                return hi * (T::ONE + r * r).sqrt();
+            }
+            return small.sqrt() / T::NORM_SMALL_SCALE;
+        }
+        mid.sqrt()
+    }
+}
+
+/// ‖x‖₂ of a short vector (one cone).
+#[inline(always)]
+pub(super) fn norm<T: Float>(x: &[T]) -> T {
+    if let [v] = x {
+        return v.abs();
+    }
+    let mut n = Norm2::new();
+    for &v in x {
+        n.add(v);
+    }
+    n.value()
 }
 
 /// y ← c·y.
@@ -70,9 +158,11 @@ pub(super) fn scale<T: Float>(y: &mut [T], c: T) {
 /// y ← x.
 #[inline]
 pub(super) fn copy<T: Float>(y: &mut [T], x: &[T]) {
-    for (yi, &xi) in y.iter_mut().zip(x) {
-        *yi = xi;
-    }
+    let (y, x) = {
+        let n = y.len().min(x.len());
+        (y.get_mut(..n).unwrap_or(&mut []), x.get(..n).unwrap_or(&[]))
+    };
+    y.copy_from_slice(x);
 }
 
 /// y ← c.
@@ -95,11 +185,6 @@ pub(super) fn clip<T: Float>(v: T, lo: T, hi: T) -> T {
     }
 }
 
-/// All entries finite.
-pub(super) fn all_finite<T: Float>(x: &[T]) -> bool {
-    x.iter().all(|v| v.is_finite())
-}
-
 /// A sparse matrix as parallel arrays of rows, columns and values.
 #[derive(Clone, Copy)]
 pub(super) struct Triplets<'a, T> {
@@ -119,36 +204,61 @@ impl<'a, T: Float> Triplets<'a, T> {
             .map(|((&r, &c), &v)| (r as usize, c as usize, v))
     }
 
-    /// y ← y + M x (y[row] += v·x[col]).
-    pub(super) fn gemv_add(&self, y: &mut [T], x: &[T]) {
-        for (r, c, v) in self.iter() {
-            if let (Some(yr), Some(&xc)) = (y.get_mut(r), x.get(c)) {
-                *yr += v * xc;
-            }
-        }
+    /// No stored entries.
+    #[inline]
+    pub(super) fn is_empty(&self) -> bool {
+        self.val.is_empty()
     }
 
-    /// y ← y − Mᵀ x (y[col] −= v·x[row]).
-    pub(super) fn gemv_t_sub(&self, y: &mut [T], x: &[T]) {
-        for (r, c, v) in self.iter() {
-            if let (Some(yc), Some(&xr)) = (y.get_mut(c), x.get(r)) {
-                *yc -= v * xr;
+    /// Both products with M in one pass: `yc ← yc − Mᵀ xr` and
+    /// `yr ← yr + σ M xc` with σ = −1 if `SUB_ROWS`, else +1. A run of
+    /// consecutive entries in one row (or one column) is summed in a
+    /// register before it reaches `yr` (or `yc`), which keeps dependent
+    /// read-modify-writes of one element apart; any order is correct.
+    #[inline]
+    pub(super) fn both<const SUB_ROWS: bool>(&self, yc: &mut [T], xr: &[T], yr: &mut [T], xc: &[T]) {
+        let flush_r = |yr: &mut [T], i: usize, acc: T| {
+            if let Some(y) = yr.get_mut(i) {
+                if SUB_ROWS {
+                    *y -= acc;
+                } else {
+                    *y += acc;
+                }
             }
+        };
+        let flush_c = |yc: &mut [T], i: usize, acc: T| {
+            if let Some(y) = yc.get_mut(i) {
+                *y -= acc;
+            }
+        };
+        let gx = |x: &[T], i: usize| x.get(i).copied().unwrap_or(T::ZERO);
+        let (mut cur_r, mut acc_r, mut x_r) = (usize::MAX, T::ZERO, T::ZERO);
+        let (mut cur_c, mut acc_c, mut x_c) = (usize::MAX, T::ZERO, T::ZERO);
+        for (r, c, v) in self.iter() {
+            if r != cur_r {
+                flush_r(yr, cur_r, acc_r);
+                cur_r = r;
+                acc_r = T::ZERO;
+                x_r = gx(xr, r);
+            }
+            if c != cur_c {
+                flush_c(yc, cur_c, acc_c);
+                cur_c = c;
+                acc_c = T::ZERO;
+                x_c = gx(xc, c);
+            }
+            acc_r += v * x_c;
+            acc_c += v * x_r;
         }
+        flush_r(yr, cur_r, acc_r);
+        flush_c(yc, cur_c, acc_c);
     }
 
-    /// y ← y + Mᵀ x (y[col] += v·x[row]).
-    pub(super) fn gemv_t_add(&self, y: &mut [T], x: &[T]) {
+    /// y ← y + σ S x (σ = −1 if `SUB`), S the symmetric matrix whose upper
+    /// triangle `self` holds.
+    pub(super) fn symv<const SUB: bool>(&self, y: &mut [T], x: &[T]) {
         for (r, c, v) in self.iter() {
-            if let (Some(yc), Some(&xr)) = (y.get_mut(c), x.get(r)) {
-                *yc += v * xr;
-            }
-        }
-    }
-
-    /// y ← y + S x, S the symmetric matrix whose upper triangle `self` holds.
-    pub(super) fn symv_add(&self, y: &mut [T], x: &[T]) {
-        for (r, c, v) in self.iter() {
+            let v = if SUB { -v } else { v };
             if let (Some(yr), Some(&xc)) = (y.get_mut(r), x.get(c)) {
                 *yr += v * xc;
             }

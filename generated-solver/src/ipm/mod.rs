@@ -51,12 +51,12 @@ pub fn solve<T: Float, const N: usize, const M: usize, const D: usize, const F: 
     ws: &mut Workspace<T, N, M, D, F>,
     settings: &Settings<T>,
 ) -> Info<T> {
-    if !validate::structure::<T, N, M, D, F>(st, &data, &mut ws.kkt.lin.y) || !validate::finite(&data) {
+    if !validate::structure::<T, N, M, D, F>(st, &data, &mut ws.kkt.y) || !validate::finite(&data) {
         return Info::new(Status::NumericalError);
     }
     let normq = linalg::norm_inf(data.q);
     let normb = linalg::norm_inf(data.b);
-    equilibrate::equilibrate(st, &mut data, &mut ws.equil, settings);
+    equilibrate::equilibrate(st, &mut data, &mut ws.equil, &mut ws.kkt.e, &mut ws.kkt.y, settings);
     let prob = problem::Problem::new(st, &data);
     solver::run(&prob, ws, settings, normq, normb)
 }

@@ -2,7 +2,8 @@
 
 use super::Float;
 
-/// Settings of a solve. [`Settings::default`] matches clarabel's defaults.
+/// Settings of a solve, named like clarabel's. [`Settings::default`] is
+/// [`Settings::<f64>::new`] or [`Settings::<f32>::new`] by scalar type.
 #[derive(Clone, Copy, Debug)]
 pub struct Settings<T> {
     /// Iteration limit.
@@ -49,11 +50,21 @@ pub struct Settings<T> {
     pub dynamic_regularization_eps: T,
     /// Pivot replacement value.
     pub dynamic_regularization_delta: T,
-    /// Iterative refinement on.
+    /// Iterative refinement on. Refinement is decided once per
+    /// factorisation: the first solve after it, [x₂; z₂] = K⁻¹[−q; b], is
+    /// checked against the unregularised K. If its residual is within
+    /// `iterative_refinement_abstol` + 100·`tol_feas`·‖b‖∞, the regularised
+    /// factorisation stands in for K in all of the iteration's solves (no
+    /// residuals are formed); otherwise every solve of the iteration is
+    /// refined to `iterative_refinement_abstol` +
+    /// `iterative_refinement_reltol`·‖b‖∞, as clarabel refines every solve.
+    /// Refining some solves of one Newton system and not others mixes
+    /// solutions of two matrices and can derail the embedding, so the
+    /// choice is per iteration.
     pub iterative_refinement_enable: bool,
-    /// Refinement relative tolerance.
+    /// Relative tolerance of a refined solve (clarabel's, 1e-13 in f64).
     pub iterative_refinement_reltol: T,
-    /// Refinement absolute tolerance.
+    /// Absolute tolerance of a refined solve and of the per-iteration check.
     pub iterative_refinement_abstol: T,
     /// Refinement passes.
     pub iterative_refinement_max_iter: u32,
@@ -61,81 +72,171 @@ pub struct Settings<T> {
     pub iterative_refinement_stop_ratio: T,
 }
 
-/// Clarabel's defaults, written once for both scalar types.
-macro_rules! clarabel_defaults {
-    ($t:ty) => {
-        impl Settings<$t> {
-            /// Clarabel 0.11.1's default settings, usable in a `const`.
-            pub const fn new() -> Self {
-                Self {
-                    max_iter: 200,
-                    max_step_fraction: 0.99,
-                    tol_gap_abs: 1e-8,
-                    tol_gap_rel: 1e-8,
-                    tol_feas: 1e-8,
-                    tol_infeas_abs: 1e-8,
-                    tol_infeas_rel: 1e-8,
-                    tol_ktratio: 1e-6,
-                    reduced_tol_gap_abs: 5e-5,
-                    reduced_tol_gap_rel: 5e-5,
-                    reduced_tol_feas: 1e-4,
-                    reduced_tol_infeas_abs: 5e-12,
-                    reduced_tol_infeas_rel: 5e-5,
-                    reduced_tol_ktratio: 1e-4,
-                    equilibrate_enable: true,
-                    equilibrate_max_iter: 10,
-                    equilibrate_min_scaling: 1e-4,
-                    equilibrate_max_scaling: 1e4,
-                    static_regularization_constant: 1e-8,
-                    static_regularization_proportional: <$t>::EPSILON * <$t>::EPSILON,
-                    dynamic_regularization_eps: 1e-13,
-                    dynamic_regularization_delta: 2e-7,
-                    iterative_refinement_enable: true,
-                    iterative_refinement_reltol: 1e-13,
-                    iterative_refinement_abstol: 1e-12,
-                    iterative_refinement_max_iter: 10,
-                    iterative_refinement_stop_ratio: 5.0,
-                }
-            }
-        }
-    };
-}
-
-clarabel_defaults!(f64);
-clarabel_defaults!(f32);
-
-impl<T: Float> Default for Settings<T> {
-    /// Clarabel 0.11.1's defaults (`DefaultSettings::default()`).
-    fn default() -> Self {
-        let c = T::from_f64;
+impl Settings<f64> {
+    /// The f64 defaults, usable in a `const`: clarabel 0.11.1's values
+    /// (how refinement uses them differs: see
+    /// [`iterative_refinement_enable`](Self::iterative_refinement_enable)).
+    pub const fn new() -> Self {
         Self {
             max_iter: 200,
-            max_step_fraction: c(0.99),
-            tol_gap_abs: c(1e-8),
-            tol_gap_rel: c(1e-8),
-            tol_feas: c(1e-8),
-            tol_infeas_abs: c(1e-8),
-            tol_infeas_rel: c(1e-8),
-            tol_ktratio: c(1e-6),
-            reduced_tol_gap_abs: c(5e-5),
-            reduced_tol_gap_rel: c(5e-5),
-            reduced_tol_feas: c(1e-4),
-            reduced_tol_infeas_abs: c(5e-12),
-            reduced_tol_infeas_rel: c(5e-5),
-            reduced_tol_ktratio: c(1e-4),
+            max_step_fraction: 0.99,
+            tol_gap_abs: 1e-8,
+            tol_gap_rel: 1e-8,
+            tol_feas: 1e-8,
+            tol_infeas_abs: 1e-8,
+            tol_infeas_rel: 1e-8,
+            tol_ktratio: 1e-6,
+            reduced_tol_gap_abs: 5e-5,
+            reduced_tol_gap_rel: 5e-5,
+            reduced_tol_feas: 1e-4,
+            reduced_tol_infeas_abs: 5e-12,
+            reduced_tol_infeas_rel: 5e-5,
+            reduced_tol_ktratio: 1e-4,
             equilibrate_enable: true,
             equilibrate_max_iter: 10,
-            equilibrate_min_scaling: c(1e-4),
-            equilibrate_max_scaling: c(1e4),
-            static_regularization_constant: c(1e-8),
-            static_regularization_proportional: T::EPSILON * T::EPSILON,
-            dynamic_regularization_eps: c(1e-13),
-            dynamic_regularization_delta: c(2e-7),
+            equilibrate_min_scaling: 1e-4,
+            equilibrate_max_scaling: 1e4,
+            static_regularization_constant: 1e-8,
+            static_regularization_proportional: f64::EPSILON * f64::EPSILON,
+            dynamic_regularization_eps: 1e-13,
+            dynamic_regularization_delta: 2e-7,
             iterative_refinement_enable: true,
-            iterative_refinement_reltol: c(1e-13),
-            iterative_refinement_abstol: c(1e-12),
+            iterative_refinement_reltol: 1e-13,
+            iterative_refinement_abstol: 1e-12,
             iterative_refinement_max_iter: 10,
-            iterative_refinement_stop_ratio: c(5.0),
+            iterative_refinement_stop_ratio: 5.0,
+        }
+    }
+}
+
+impl Settings<f32> {
+    /// The f32 defaults, usable in a `const`: clarabel's, with what single
+    /// precision (ε ≈ 1.2e-7) cannot meet relaxed. Gap tolerances 1e-5 and
+    /// feasibility 1e-4 (the primal residual of an f32 solve levels off
+    /// near 1e-5); static regularisation 1e-5, since a pivot of δ = 1e-8
+    /// (on a variable with no cone row and P = 0) makes the f32
+    /// factorisation cancel catastrophically; pivot guard 1e-7 → 1e-4;
+    /// refinement to 1e-6.
+    pub const fn new() -> Self {
+        Self {
+            max_iter: 200,
+            max_step_fraction: 0.99,
+            tol_gap_abs: 1e-5,
+            tol_gap_rel: 1e-5,
+            tol_feas: 1e-4,
+            tol_infeas_abs: 1e-5,
+            tol_infeas_rel: 1e-5,
+            tol_ktratio: 1e-4,
+            reduced_tol_gap_abs: 1e-3,
+            reduced_tol_gap_rel: 1e-3,
+            reduced_tol_feas: 1e-3,
+            reduced_tol_infeas_abs: 1e-6,
+            reduced_tol_infeas_rel: 1e-3,
+            reduced_tol_ktratio: 1e-2,
+            equilibrate_enable: true,
+            equilibrate_max_iter: 10,
+            equilibrate_min_scaling: 1e-4,
+            equilibrate_max_scaling: 1e4,
+            static_regularization_constant: 1e-5,
+            static_regularization_proportional: f32::EPSILON * f32::EPSILON,
+            dynamic_regularization_eps: 1e-7,
+            dynamic_regularization_delta: 1e-4,
+            iterative_refinement_enable: true,
+            iterative_refinement_reltol: 1e-6,
+            iterative_refinement_abstol: 1e-6,
+            iterative_refinement_max_iter: 10,
+            iterative_refinement_stop_ratio: 5.0,
+        }
+    }
+}
+
+impl<T: Float> Default for Settings<T> {
+    /// [`Settings::<f64>::new`] or [`Settings::<f32>::new`].
+    fn default() -> Self {
+        T::default_settings()
+    }
+}
+
+impl<T: Float> Settings<T> {
+    /// `s` in the scalar type T, where a field left at its f64 default
+    /// takes T's default instead (so f32 solvers get f32 defaults) and any
+    /// other value is converted (rounded for f32).
+    pub fn from_f64(s: &Settings<f64>) -> Self {
+        let d64 = Settings::<f64>::new();
+        let d = Self::default();
+        let c = |v: f64, v64: f64, dt: T| if v == v64 { dt } else { T::from_f64(v) };
+        Self {
+            max_iter: s.max_iter,
+            max_step_fraction: c(s.max_step_fraction, d64.max_step_fraction, d.max_step_fraction),
+            tol_gap_abs: c(s.tol_gap_abs, d64.tol_gap_abs, d.tol_gap_abs),
+            tol_gap_rel: c(s.tol_gap_rel, d64.tol_gap_rel, d.tol_gap_rel),
+            tol_feas: c(s.tol_feas, d64.tol_feas, d.tol_feas),
+            tol_infeas_abs: c(s.tol_infeas_abs, d64.tol_infeas_abs, d.tol_infeas_abs),
+            tol_infeas_rel: c(s.tol_infeas_rel, d64.tol_infeas_rel, d.tol_infeas_rel),
+            tol_ktratio: c(s.tol_ktratio, d64.tol_ktratio, d.tol_ktratio),
+            reduced_tol_gap_abs: c(s.reduced_tol_gap_abs, d64.reduced_tol_gap_abs, d.reduced_tol_gap_abs),
+            reduced_tol_gap_rel: c(s.reduced_tol_gap_rel, d64.reduced_tol_gap_rel, d.reduced_tol_gap_rel),
+            reduced_tol_feas: c(s.reduced_tol_feas, d64.reduced_tol_feas, d.reduced_tol_feas),
+            reduced_tol_infeas_abs: c(
+                s.reduced_tol_infeas_abs,
+                d64.reduced_tol_infeas_abs,
+                d.reduced_tol_infeas_abs,
+            ),
+            reduced_tol_infeas_rel: c(
+                s.reduced_tol_infeas_rel,
+                d64.reduced_tol_infeas_rel,
+                d.reduced_tol_infeas_rel,
+            ),
+            reduced_tol_ktratio: c(s.reduced_tol_ktratio, d64.reduced_tol_ktratio, d.reduced_tol_ktratio),
+            equilibrate_enable: s.equilibrate_enable,
+            equilibrate_max_iter: s.equilibrate_max_iter,
+            equilibrate_min_scaling: c(
+                s.equilibrate_min_scaling,
+                d64.equilibrate_min_scaling,
+                d.equilibrate_min_scaling,
+            ),
+            equilibrate_max_scaling: c(
+                s.equilibrate_max_scaling,
+                d64.equilibrate_max_scaling,
+                d.equilibrate_max_scaling,
+            ),
+            static_regularization_constant: c(
+                s.static_regularization_constant,
+                d64.static_regularization_constant,
+                d.static_regularization_constant,
+            ),
+            static_regularization_proportional: c(
+                s.static_regularization_proportional,
+                d64.static_regularization_proportional,
+                d.static_regularization_proportional,
+            ),
+            dynamic_regularization_eps: c(
+                s.dynamic_regularization_eps,
+                d64.dynamic_regularization_eps,
+                d.dynamic_regularization_eps,
+            ),
+            dynamic_regularization_delta: c(
+                s.dynamic_regularization_delta,
+                d64.dynamic_regularization_delta,
+                d.dynamic_regularization_delta,
+            ),
+            iterative_refinement_enable: s.iterative_refinement_enable,
+            iterative_refinement_reltol: c(
+                s.iterative_refinement_reltol,
+                d64.iterative_refinement_reltol,
+                d.iterative_refinement_reltol,
+            ),
+            iterative_refinement_abstol: c(
+                s.iterative_refinement_abstol,
+                d64.iterative_refinement_abstol,
+                d.iterative_refinement_abstol,
+            ),
+            iterative_refinement_max_iter: s.iterative_refinement_max_iter,
+            iterative_refinement_stop_ratio: c(
+                s.iterative_refinement_stop_ratio,
+                d64.iterative_refinement_stop_ratio,
+                d.iterative_refinement_stop_ratio,
+            ),
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The predictor-corrector loop (clarabel `solver/core/solver.rs`), for
 //! symmetric cones with primal-dual scaling only.
 
-use super::cones::{degree, set_identity_scaling, shift_to_interior, update_scaling};
+use super::cones::{degree, shift_to_interior};
 use super::linalg::fill;
 use super::problem::Problem;
 use super::termination::Progress;
@@ -38,28 +38,27 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
 
         if pr.check_termination(&ws.res, settings, iter) {
             if pr.info.status == Status::InsufficientProgress {
+                // back to the previous iterate (check_termination flags
+                // this only after a step, still in ws.step, of length α)
                 pr.reset_to_prev();
-                restore_prev(ws);
+                step::undo_step(ws, alpha);
             }
             break;
         }
 
-        if !update_scaling(cones, &ws.s, &ws.z, &mut ws.scaling) {
+        if !kkt::assemble(prob, ws, false, settings) {
             pr.info.status = Status::NumericalError;
             break;
         }
         iter = iter.saturating_add(1);
 
-        let mut ok = kkt::update(prob, ws, settings);
-        step::affine_rhs(prob, ws);
-        ok = ok && kkt::solve_step(prob, ws, true, settings);
+        let mut ok = kkt::update(prob, ws, settings) && step::affine(prob, ws, settings);
         if ok {
             alpha = step::step_length(prob, ws, false, settings);
             let t = T::ONE - alpha;
             let sigma = t * t * t;
             let m = if iter > 1 { T::ONE } else { alpha };
-            step::combined_rhs(prob, ws, sigma, mu, m);
-            ok = kkt::solve_step(prob, ws, false, settings);
+            ok = step::combined(prob, ws, sigma, mu, m, settings);
         }
         if !ok {
             pr.info.status = Status::NumericalError;
@@ -75,7 +74,6 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         }
 
         pr.save_prev();
-        save_prev(ws);
         step::add_step(ws, alpha);
     }
 
@@ -102,34 +100,15 @@ fn default_start<T: Float, const N: usize, const M: usize, const D: usize, const
     fill(&mut ws.x, T::ZERO);
     fill(&mut ws.s, T::ZERO);
     fill(&mut ws.z, T::ZERO);
-    set_identity_scaling(cones, &mut ws.scaling);
-    // as clarabel, failures here surface at the first iteration
-    let _ = kkt::update(prob, ws, settings);
-    let _ = kkt::solve_initial_point(prob, ws, settings);
+    // as clarabel, failures here surface at the first iteration (which
+    // refactors, so the factorisation's [x₂; z₂] solve is not needed here)
+    let _ = kkt::assemble(prob, ws, true, settings)
+        && kkt::factorise(prob, &mut ws.factor, settings)
+        && kkt::solve_initial_point(prob, ws, settings);
     shift_to_interior(cones, &mut ws.s, true);
     shift_to_interior(cones, &mut ws.z, false);
     ws.tau = T::ONE;
     ws.kappa = T::ONE;
-}
-
-fn save_prev<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
-    ws: &mut Workspace<T, N, M, D, F>,
-) {
-    ws.prev.x = ws.x;
-    ws.prev.s = ws.s;
-    ws.prev.z = ws.z;
-    ws.prev.tau = ws.tau;
-    ws.prev.kappa = ws.kappa;
-}
-
-fn restore_prev<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
-    ws: &mut Workspace<T, N, M, D, F>,
-) {
-    ws.x = ws.prev.x;
-    ws.s = ws.prev.s;
-    ws.z = ws.prev.z;
-    ws.tau = ws.prev.tau;
-    ws.kappa = ws.prev.kappa;
 }
 
 /// Back to the caller's units: x = D x̂/τ, z = E ẑ/(cτ), s = E⁻¹ ŝ/τ, with κ
@@ -154,8 +133,8 @@ fn unscale<T: Float, const N: usize, const M: usize, const D: usize, const F: us
     for (z, &e) in ws.z.iter_mut().zip(eq.e.iter()) {
         *z = (*z * e) * zc;
     }
-    for (s, &ei) in ws.s.iter_mut().zip(eq.einv.iter()) {
-        *s = (*s * ei) * scaleinv;
+    for (s, &e) in ws.s.iter_mut().zip(eq.e.iter()) {
+        *s = (*s * e.recip()) * scaleinv;
     }
     ws.tau *= scaleinv;
     ws.kappa *= scaleinv;

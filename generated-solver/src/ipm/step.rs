@@ -1,79 +1,67 @@
-//! Right-hand sides of the affine and combined (Mehrotra) steps, step length
-//! and update of the iterate (clarabel `DefaultVariables`).
+//! The affine and combined (Mehrotra) steps, step length and update of the
+//! iterate (clarabel `DefaultVariables` and the step part of
+//! `DefaultSolver::solve`).
 
-use super::cones::{affine_ds, combined_ds_shift, step_length as cone_step_length};
-use super::linalg::{axpby, scale};
+use super::cones::{combined_offset, finish_step};
+use super::kkt::{self, halves, halves_mut};
+use super::linalg::{copy, scale};
 use super::problem::Problem;
-use super::workspace::Workspace;
+use super::workspace::{KktWork, Step, Workspace};
 use super::{Float, Settings};
 
-/// rhs ← (rx, λ∘λ, rz, rτ, τκ).
-pub(super) fn affine_rhs<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+/// Affine step: right-hand side (rx, λ∘λ, rz, rτ, τκ), whose conic offset
+/// Wᵀ(λ \ λ∘λ) is s.
+pub(super) fn affine<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F>,
-) {
-    let Workspace {
-        tau,
-        kappa,
-        rhs,
-        res,
-        scaling,
-        ..
-    } = ws;
-    rhs.x = res.rx;
-    rhs.z = res.rz;
-    affine_ds(prob.cones(), scaling, &mut rhs.s);
-    rhs.tau = res.rtau;
-    rhs.kappa = *tau * *kappa;
+    settings: &Settings<T>,
+) -> bool {
+    copy(&mut ws.step.s, &ws.s);
+    let rhs_tau = ws.res.rtau;
+    let rhs_kappa = ws.tau * ws.kappa;
+    kkt::solve_step(prob, ws, T::ONE, rhs_tau, rhs_kappa, settings)
 }
 
-/// rhs ← ((1−σ)rx, λ∘λ + W⁻¹Δs∘WΔz − σμe, (1−σ)rz, (1−σ)rτ,
-/// τκ + mΔτΔκ − σμ), from the affine step in `ws.step` (which it overwrites
-/// with scaled copies); `m` damps the Mehrotra correction.
-pub(super) fn combined_rhs<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+/// Combined step from the affine one in `ws.step`: right-hand side
+/// ((1−σ)rx, λ∘λ + W⁻¹Δs∘WΔz − σμe, (1−σ)rz, (1−σ)rτ, τκ + mΔτΔκ − σμ);
+/// `m` damps the Mehrotra correction.
+pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F>,
     sigma: T,
     mu: T,
     m: T,
-) {
-    let Workspace {
-        tau,
-        kappa,
-        rhs,
-        res,
-        scaling,
-        step,
-        ..
-    } = ws;
+    settings: &Settings<T>,
+) -> bool {
     let sigma_mu = sigma * mu;
     let one_minus = T::ONE - sigma;
-    for (r, &v) in rhs.x.iter_mut().zip(res.rx.iter()) {
-        *r = one_minus * v + T::ZERO * *r;
+    let rhs_tau = one_minus * ws.res.rtau;
+    let rhs_kappa = -sigma_mu + m * ws.step.tau * ws.step.kappa + ws.tau * ws.kappa;
+    {
+        let Workspace {
+            z, step, scaling, kkt, ..
+        } = ws;
+        let Step { xz, s: ds, .. } = step;
+        let KktWork { e, y, .. } = kkt;
+        let dz = halves_mut(xz, N).1;
+        if m != T::ONE {
+            scale(dz, m);
+        }
+        combined_offset(prob.cones(), scaling, z, dz, ds, halves_mut(e, N).1, y, sigma_mu);
     }
-    rhs.tau = one_minus * res.rtau;
-    rhs.kappa = -sigma_mu + m * step.tau * step.kappa + *tau * *kappa;
-
-    if m != T::ONE {
-        scale(&mut step.z, m);
-    }
-    // rhs.z is the shift's workspace; rhs.s still holds λ∘λ
-    combined_ds_shift(prob.cones(), scaling, &mut rhs.z, &mut step.z, &mut step.s, sigma_mu);
-    axpby(&mut rhs.s, T::ONE, &rhs.z, T::ONE);
-    for (r, &v) in rhs.z.iter_mut().zip(res.rz.iter()) {
-        *r = one_minus * v + T::ZERO * *r;
-    }
+    kkt::solve_step(prob, ws, one_minus, rhs_tau, rhs_kappa, settings)
 }
 
-/// Largest step along `ws.step` keeping the iterate in the cone (times the
-/// step fraction for the combined step).
+/// Completes `ws.step` with Δs and returns the largest step along it
+/// keeping the iterate in the cone (times the step fraction for the
+/// combined step).
 pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     prob: &Problem<'_, T>,
-    ws: &Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F>,
     combined: bool,
     settings: &Settings<T>,
 ) -> T {
-    let st = &ws.step;
+    let st = &mut ws.step;
     let at = if st.tau < T::ZERO { -ws.tau / st.tau } else { T::MAX };
     let ak = if st.kappa < T::ZERO {
         -ws.kappa / st.kappa
@@ -81,7 +69,8 @@ pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usi
         T::MAX
     };
     let alpha = [at, ak, T::ONE].iter().fold(T::INFINITY, |r, &v| r.fmin(v));
-    let alpha = cone_step_length(prob.cones(), &st.z, &st.s, &ws.z, &ws.s, alpha);
+    let dz = halves(&st.xz, N).1;
+    let alpha = finish_step(prob.cones(), &ws.scaling, dz, &mut st.s, &ws.z, &ws.s, alpha);
     if combined {
         alpha * settings.max_step_fraction
     } else {
@@ -103,9 +92,25 @@ pub(super) fn add_step<T: Float, const N: usize, const M: usize, const D: usize,
         step,
         ..
     } = ws;
-    axpby(x, alpha, &step.x, T::ONE);
-    axpby(s, alpha, &step.s, T::ONE);
-    axpby(z, alpha, &step.z, T::ONE);
+    let (dx, dz) = halves(&step.xz, N);
+    for (v, &d) in x.iter_mut().zip(dx) {
+        *v += alpha * d;
+    }
+    for (v, &d) in s.iter_mut().zip(&step.s) {
+        *v += alpha * d;
+    }
+    for (v, &d) in z.iter_mut().zip(dz) {
+        *v += alpha * d;
+    }
     *tau += alpha * step.tau;
     *kappa += alpha * step.kappa;
+}
+
+/// Undoes [`add_step`] with the same α (restoring the previous iterate up to
+/// rounding).
+pub(super) fn undo_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+    ws: &mut Workspace<T, N, M, D, F>,
+    alpha: T,
+) {
+    add_step(ws, -alpha);
 }

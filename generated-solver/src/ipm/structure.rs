@@ -55,8 +55,9 @@ pub fn pivot<T: Float>(d: T, positive: bool, p: &Pivot<T>, count: &mut u32) -> T
 /// KKT index `j < n` is variable `j`, index `n + i` is row `i` of A. The
 /// factor storage (`F` values) holds the permuted matrix column by column,
 /// each column's diagonal first and then its strictly lower entries; the
-/// generated `factor` overwrites it in place with D (on the diagonals) and L.
-/// Positions below are indices into that storage.
+/// generated `factor` overwrites it in place with D⁻¹ (the inverse pivots,
+/// on the diagonals) and L (below). Positions below are indices into that
+/// storage.
 pub struct KktLayout<T: 'static> {
     /// `perm[i]` is the KKT index placed at position `i` of the pivot order.
     pub perm: &'static [u32],
@@ -70,10 +71,11 @@ pub struct KktLayout<T: 'static> {
     /// For each second-order cone in order, the positions of its block's
     /// strictly upper pairs (0,1), (0,2), …, (0,d−1), (1,2), …, (d−2,d−1).
     pub soc_pos: &'static [u32],
-    /// In-place LDLᵀ of the assembled storage; returns how many pivots were
-    /// replaced by [`pivot`].
+    /// In-place LDLᵀ of the assembled storage, leaving D⁻¹ on the diagonals
+    /// and L below; returns how many pivots were replaced by [`pivot`].
     pub factor: fn(&mut [T], &Pivot<T>) -> u32,
-    /// Solves L D Lᵀ y = r in place, `y` in pivot order (length n + m).
+    /// Solves L D Lᵀ y = r in place from the factored storage, `y` in pivot
+    /// order (length n + m).
     pub solve: fn(&[T], &mut [T]),
 }
 

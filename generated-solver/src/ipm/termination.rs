@@ -1,7 +1,6 @@
 //! Objective values, relative residuals and the termination tests
 //! (clarabel `DefaultInfo::{update, check_termination, check_convergence}`).
 
-use super::linalg::norm_scaled;
 use super::workspace::{Residuals, Workspace};
 use super::{Float, Info, Settings, Status};
 
@@ -55,20 +54,19 @@ impl<T: Float> Progress<T> {
         info.cost_primal = (r.dot_qx * tinv + xpx_half) * cinv;
         info.cost_dual = (-r.dot_bz * tinv - xpx_half) * cinv;
 
-        let mut normx = norm_scaled(&ws.x, &eq.d);
-        let mut normz = norm_scaled(&ws.z, &eq.e) * cinv;
-        let mut norms = norm_scaled(&ws.s, &eq.einv);
+        let mut normx = r.norm_x;
+        let mut normz = r.norm_z * cinv;
+        let mut norms = r.norm_s;
 
-        info.res_primal_inf = (norm_scaled(&r.rx_inf, &eq.dinv) * cinv) / T::ONE.fmax(normz);
-        info.res_dual_inf = (norm_scaled(&r.px, &eq.dinv) / T::ONE.fmax(normx))
-            .fmax(norm_scaled(&r.rz_inf, &eq.einv) / T::ONE.fmax(normx + norms));
+        info.res_primal_inf = (r.norm_rx_inf * cinv) / T::ONE.fmax(normz);
+        info.res_dual_inf = (r.norm_px / T::ONE.fmax(normx)).fmax(r.norm_rz_inf / T::ONE.fmax(normx + norms));
 
         normx *= tinv;
         normz *= tinv;
         norms *= tinv;
 
-        info.res_primal = norm_scaled(&r.rz, &eq.einv) * tinv / T::ONE.fmax(normb + normx + norms);
-        info.res_dual = norm_scaled(&r.rx, &eq.dinv) * tinv * cinv / T::ONE.fmax(normq + normx + normz);
+        info.res_primal = r.norm_rz * tinv / T::ONE.fmax(normb + normx + norms);
+        info.res_dual = r.norm_rx * tinv * cinv / T::ONE.fmax(normq + normx + normz);
 
         info.gap_abs = (info.cost_primal - info.cost_dual).abs();
         info.gap_rel = info.gap_abs / T::ONE.fmax(info.cost_primal.abs().fmin(info.cost_dual.abs()));

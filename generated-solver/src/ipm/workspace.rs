@@ -1,5 +1,13 @@
-//! Fixed-size storage of one solver: iterates, directions, residuals,
+//! Fixed-size storage of one solver: iterates, direction, residuals,
 //! scalings and the KKT factor.
+//!
+//! Every array is zero in [`Workspace::new`] (so a `static` solver lands in
+//! `.bss`); a solve sets whatever it needs before reading it. Nothing is
+//! kept that a solve can recompute cheaply: the previous iterate is
+//! restored by undoing the last step, the Newton right-hand sides are formed
+//! on the fly from the residuals, the inverse equilibration scalings are
+//! reciprocals taken where needed, and one linear solve with refinement
+//! lives in two vectors of length n + m.
 
 use super::Float;
 
@@ -18,18 +26,15 @@ pub struct Workspace<T, const N: usize, const M: usize, const D: usize, const F:
     pub s: [T; M],
     /// Duals (unscaled).
     pub z: [T; M],
-    /// KKT factor storage.
+    /// KKT factor storage: the generated factorisation leaves L below the
+    /// diagonals and D⁻¹ (the inverse pivots) on them.
     pub factor: [T; F],
     /// τ of the homogeneous embedding (1 after a successful solve's unscaling).
     pub(super) tau: T,
     /// κ of the homogeneous embedding.
     pub(super) kappa: T,
     /// Search direction (clarabel's `step_lhs`).
-    pub(super) step: Dir<T, N, M>,
-    /// Right-hand side of the Newton system (clarabel's `step_rhs`).
-    pub(super) rhs: Dir<T, N, M>,
-    /// Previous iterate, restored on insufficient progress.
-    pub(super) prev: Dir<T, N, M>,
+    pub(super) step: Step<T, M, D>,
     /// Residuals of the current iterate.
     pub(super) res: Residuals<T, N, M>,
     /// Ruiz equilibration.
@@ -37,22 +42,20 @@ pub struct Workspace<T, const N: usize, const M: usize, const D: usize, const F:
     /// Nesterov–Todd scalings of the cones.
     pub(super) scaling: Scaling<T, M>,
     /// Vectors of the KKT solves.
-    pub(super) kkt: KktWork<T, N, M, D>,
+    pub(super) kkt: KktWork<T, D>,
 }
 
 impl<T: Float, const N: usize, const M: usize, const D: usize, const F: usize> Workspace<T, N, M, D, F> {
-    /// Zeroed storage.
+    /// All-zero storage.
     pub const fn new() -> Self {
         Self {
             x: [T::ZERO; N],
             s: [T::ZERO; M],
             z: [T::ZERO; M],
             factor: [T::ZERO; F],
-            tau: T::ONE,
-            kappa: T::ONE,
-            step: Dir::new(),
-            rhs: Dir::new(),
-            prev: Dir::new(),
+            tau: T::ZERO,
+            kappa: T::ZERO,
+            step: Step::new(),
             res: Residuals::new(),
             equil: Equilibration::new(),
             scaling: Scaling::new(),
@@ -67,21 +70,22 @@ impl<T: Float, const N: usize, const M: usize, const D: usize, const F: usize> D
     }
 }
 
-/// A point or direction (x, s, z, τ, κ) of the embedding.
-pub(super) struct Dir<T, const N: usize, const M: usize> {
-    pub(super) x: [T; N],
+/// A direction (Δx, Δz, Δs, Δτ, Δκ) of the embedding; Δx and Δz are kept
+/// together in KKT order, as the linear solve produces them.
+pub(super) struct Step<T, const M: usize, const D: usize> {
+    /// [Δx; Δz].
+    pub(super) xz: [T; D],
+    /// Δs; before a step solve, the conic offset of its right-hand side.
     pub(super) s: [T; M],
-    pub(super) z: [T; M],
     pub(super) tau: T,
     pub(super) kappa: T,
 }
 
-impl<T: Float, const N: usize, const M: usize> Dir<T, N, M> {
+impl<T: Float, const M: usize, const D: usize> Step<T, M, D> {
     const fn new() -> Self {
         Self {
-            x: [T::ZERO; N],
+            xz: [T::ZERO; D],
             s: [T::ZERO; M],
-            z: [T::ZERO; M],
             tau: T::ZERO,
             kappa: T::ZERO,
         }
@@ -89,7 +93,8 @@ impl<T: Float, const N: usize, const M: usize> Dir<T, N, M> {
 }
 
 /// Residuals and inner products of the current iterate (clarabel's
-/// `DefaultResiduals`), in the equilibrated problem.
+/// `DefaultResiduals`), in the equilibrated problem, with the norms the
+/// termination tests need (taken in the caller's units).
 pub(super) struct Residuals<T, const N: usize, const M: usize> {
     /// −Px − Aᵀz − qτ.
     pub(super) rx: [T; N],
@@ -97,16 +102,26 @@ pub(super) struct Residuals<T, const N: usize, const M: usize> {
     pub(super) rz: [T; M],
     /// qᵀx + bᵀz + κ + xᵀPx/τ.
     pub(super) rtau: T,
-    /// −Aᵀz.
-    pub(super) rx_inf: [T; N],
-    /// Ax + s.
-    pub(super) rz_inf: [T; M],
-    /// Px.
-    pub(super) px: [T; N],
     pub(super) dot_qx: T,
     pub(super) dot_bz: T,
     pub(super) dot_sz: T,
     pub(super) dot_xpx: T,
+    /// ‖D⁻¹Aᵀz‖ (clarabel's `rx_inf`, unscaled).
+    pub(super) norm_rx_inf: T,
+    /// ‖D⁻¹Px‖.
+    pub(super) norm_px: T,
+    /// ‖E⁻¹(Ax + s)‖ (clarabel's `rz_inf`, unscaled).
+    pub(super) norm_rz_inf: T,
+    /// ‖D⁻¹rx‖.
+    pub(super) norm_rx: T,
+    /// ‖E⁻¹rz‖.
+    pub(super) norm_rz: T,
+    /// ‖Dx‖.
+    pub(super) norm_x: T,
+    /// ‖Ez‖.
+    pub(super) norm_z: T,
+    /// ‖E⁻¹s‖.
+    pub(super) norm_s: T,
 }
 
 impl<T: Float, const N: usize, const M: usize> Residuals<T, N, M> {
@@ -114,14 +129,19 @@ impl<T: Float, const N: usize, const M: usize> Residuals<T, N, M> {
         Self {
             rx: [T::ZERO; N],
             rz: [T::ZERO; M],
-            rtau: T::ONE,
-            rx_inf: [T::ZERO; N],
-            rz_inf: [T::ZERO; M],
-            px: [T::ZERO; N],
+            rtau: T::ZERO,
             dot_qx: T::ZERO,
             dot_bz: T::ZERO,
             dot_sz: T::ZERO,
             dot_xpx: T::ZERO,
+            norm_rx_inf: T::ZERO,
+            norm_px: T::ZERO,
+            norm_rz_inf: T::ZERO,
+            norm_rx: T::ZERO,
+            norm_rz: T::ZERO,
+            norm_x: T::ZERO,
+            norm_z: T::ZERO,
+            norm_s: T::ZERO,
         }
     }
 }
@@ -129,94 +149,59 @@ impl<T: Float, const N: usize, const M: usize> Residuals<T, N, M> {
 /// Ruiz scalings: the solver works on (c·DPD, c·Dq, EAD, Eb).
 pub(super) struct Equilibration<T, const N: usize, const M: usize> {
     pub(super) d: [T; N],
-    pub(super) dinv: [T; N],
     pub(super) e: [T; M],
-    pub(super) einv: [T; M],
     pub(super) c: T,
 }
 
 impl<T: Float, const N: usize, const M: usize> Equilibration<T, N, M> {
     const fn new() -> Self {
         Self {
-            d: [T::ONE; N],
-            dinv: [T::ONE; N],
-            e: [T::ONE; M],
-            einv: [T::ONE; M],
-            c: T::ONE,
+            d: [T::ZERO; N],
+            e: [T::ZERO; M],
+            c: T::ZERO,
         }
     }
 }
 
 /// Nesterov–Todd scaling of every cone, stored by row: `w` (nonnegative:
-/// √(s/z); second-order: the normalised scaling point w̄), `lambda` = Wz, and
-/// `eta` (second-order only, at the cone's first row).
+/// √(s/z); second-order: η, then w̄₁ of the normalised scaling point w̄,
+/// whose w̄₀ = √(1 + ‖w̄₁‖²) is recomputed) and `lambda` = Wz.
 pub(super) struct Scaling<T, const M: usize> {
     pub(super) w: [T; M],
     pub(super) lambda: [T; M],
-    pub(super) eta: [T; M],
 }
 
 impl<T: Float, const M: usize> Scaling<T, M> {
     const fn new() -> Self {
         Self {
-            w: [T::ONE; M],
+            w: [T::ZERO; M],
             lambda: [T::ZERO; M],
-            eta: [T::ONE; M],
         }
     }
 }
 
-/// Vectors of the reduced KKT solves (clarabel's `DefaultKKTSystem` and
-/// `DirectLDLKKTSolver` work vectors).
-pub(super) struct KktWork<T, const N: usize, const M: usize, const D: usize> {
-    pub(super) x1: [T; N],
-    pub(super) z1: [T; M],
-    pub(super) x2: [T; N],
-    pub(super) z2: [T; M],
-    pub(super) workx: [T; N],
-    pub(super) workz: [T; M],
-    pub(super) work_conic: [T; M],
-    pub(super) lin: LinWork<T, D>,
-}
-
-impl<T: Float, const N: usize, const M: usize, const D: usize> KktWork<T, N, M, D> {
-    const fn new() -> Self {
-        Self {
-            x1: [T::ZERO; N],
-            z1: [T::ZERO; M],
-            x2: [T::ZERO; N],
-            z2: [T::ZERO; M],
-            workx: [T::ZERO; N],
-            workz: [T::ZERO; M],
-            work_conic: [T::ZERO; M],
-            lin: LinWork::new(),
-        }
-    }
-}
-
-/// Full-length (n + m) vectors of one linear solve with refinement, in KKT
-/// order except `y`, which is in pivot order.
-pub(super) struct LinWork<T, const D: usize> {
-    /// Right-hand side.
-    pub(super) b: [T; D],
-    /// Solution.
-    pub(super) x: [T; D],
-    /// Refinement residual.
+/// Vectors of the KKT solves (clarabel's `DefaultKKTSystem` and
+/// `DirectLDLKKTSolver` work vectors, cut to what one refined solve needs).
+pub(super) struct KktWork<T, const D: usize> {
+    /// Solution [x₂; z₂] of K[x₂; z₂] = [−q; b] at the current scaling.
+    pub(super) xz2: [T; D],
+    /// Right-hand side, then refinement residual, in KKT order; scratch
+    /// outside the solves.
     pub(super) e: [T; D],
-    /// Refinement candidate.
-    pub(super) dx: [T; D],
-    /// Permuted vector handed to the generated solve.
+    /// Vector handed to the generated solve, in pivot order; scratch
+    /// outside the solves.
     pub(super) y: [T; D],
+    /// Whether the step solves of this factorisation refine.
+    pub(super) refine_steps: bool,
 }
 
-impl<T: Float, const D: usize> LinWork<T, D> {
+impl<T: Float, const D: usize> KktWork<T, D> {
     const fn new() -> Self {
         Self {
-            b: [T::ZERO; D],
-            x: [T::ZERO; D],
+            xz2: [T::ZERO; D],
             e: [T::ZERO; D],
-            dx: [T::ZERO; D],
             y: [T::ZERO; D],
+            refine_steps: false,
         }
     }
 }

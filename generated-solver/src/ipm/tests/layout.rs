@@ -44,8 +44,9 @@ fn kkt_of_pivot(d: usize, i: usize, rev: bool) -> usize {
     if rev { d - 1 - i } else { i }
 }
 
-/// In-place dense LDLᵀ of the pivot-ordered lower storage; pivots of KKT
-/// indices below `NV` are kept positive, the others negative.
+/// In-place dense LDLᵀ of the pivot-ordered lower storage, leaving D⁻¹ on
+/// the diagonal as the generated factorisations do; pivots of KKT indices
+/// below `NV` are kept positive, the others negative.
 pub(super) fn dense_factor<T: Float, const NV: usize, const REV: bool>(f: &mut [T], piv: &Pivot<T>) -> u32 {
     let d = dim_of(f.len());
     let mut count = 0;
@@ -53,14 +54,14 @@ pub(super) fn dense_factor<T: Float, const NV: usize, const REV: bool>(f: &mut [
         let mut dj = f[lower_pos(d, j, j)];
         for k in 0..j {
             let ljk = f[lower_pos(d, j, k)];
-            dj -= ljk * ljk * f[lower_pos(d, k, k)];
+            dj -= ljk * ljk / f[lower_pos(d, k, k)];
         }
         let dj = pivot(dj, kkt_of_pivot(d, j, REV) < NV, piv, &mut count);
-        f[lower_pos(d, j, j)] = dj;
+        f[lower_pos(d, j, j)] = dj.recip();
         for i in j + 1..d {
             let mut v = f[lower_pos(d, i, j)];
             for k in 0..j {
-                v -= f[lower_pos(d, i, k)] * f[lower_pos(d, j, k)] * f[lower_pos(d, k, k)];
+                v -= f[lower_pos(d, i, k)] * f[lower_pos(d, j, k)] / f[lower_pos(d, k, k)];
             }
             f[lower_pos(d, i, j)] = v / dj;
         }
@@ -79,7 +80,7 @@ pub(super) fn dense_solve<T: Float>(f: &[T], y: &mut [T]) {
         y[i] = v;
     }
     for i in 0..d {
-        y[i] /= f[lower_pos(d, i, i)];
+        y[i] *= f[lower_pos(d, i, i)];
     }
     for i in (0..d).rev() {
         let mut v = y[i];

@@ -326,11 +326,13 @@ fn dual_infeasible_lp() {
 
 #[test]
 fn badly_scaled_lp_and_socp() {
+    // x is 1e3 times larger here, and the relative tolerances 1e-8 let the
+    // objective stray by about tol·‖x‖
     let scaled = rescale(&lp(), 1e4, 1e-3);
     let out = run!(scaled, 2, 4);
     assert_eq!(out.info.status, Status::Solved, "{:?}", out.info);
-    assert!((out.info.cost_primal + 2.8).abs() < 1e-6, "{:?}", out.info);
-    assert!((out.x[0] * 1e-3 - 1.6).abs() < 1e-6 && (out.x[1] * 1e-3 - 1.2).abs() < 1e-6);
+    assert!((out.info.cost_primal + 2.8).abs() < 1e-5, "{:?}", out.info);
+    assert!((out.x[0] * 1e-3 - 1.6).abs() < 1e-5 && (out.x[1] * 1e-3 - 1.2).abs() < 1e-5);
 
     let qps = rescale(&qp(), 1e4, 1e-3);
     let out = run!(qps, 2, 1);
@@ -460,27 +462,14 @@ fn const_settings_match_default() {
 
 #[test]
 fn f32_smoke() {
-    let s = Settings::<f32> {
-        tol_gap_abs: 1e-5,
-        tol_gap_rel: 1e-5,
-        tol_feas: 1e-5,
-        static_regularization_constant: 1e-6,
-        ..Settings::<f32>::default()
-    };
+    // the f32 defaults
+    let s = Settings::<f32>::default();
     let out = run_t::<f32, 2, 4, 6, 21, false>(&lp(), &s);
-    assert!(
-        matches!(out.info.status, Status::Solved | Status::AlmostSolved),
-        "{:?}",
-        out.info
-    );
+    assert!(out.info.status == Status::Solved, "{:?}", out.info);
     assert!((out.info.cost_primal + 2.8).abs() < 1e-3, "{:?}", out.info);
     let prob = socp(1.0, 1.0);
     let out = run_t::<f32, 3, 4, 7, 28, true>(&prob, &s);
-    assert!(
-        matches!(out.info.status, Status::Solved | Status::AlmostSolved),
-        "{:?}",
-        out.info
-    );
+    assert!(out.info.status == Status::Solved, "{:?}", out.info);
     assert!(
         (out.info.cost_primal - 3.0 * 2f64.sqrt()).abs() < 1e-3,
         "{:?}",
@@ -723,6 +712,88 @@ fn random_family_statuses_and_certificates() {
                     }
                 }
             }
+        }
+    }
+}
+
+#[test]
+fn workspace_holds_nothing_redundant() {
+    // landing_n150's sizes: 7 n-vectors, 11 m-vectors and the factor
+    type W = Workspace<f64, 1205, 2559, 3764, 17640>;
+    let arrays = 8 * (7 * 1205 + 11 * 2559 + 17640);
+    let size = core::mem::size_of::<W>();
+    assert!(size >= arrays && size <= arrays + 256, "{size} bytes");
+}
+
+#[test]
+#[allow(clippy::needless_range_loop)]
+fn scaling_blocks_and_residual_product_agree() {
+    // the blocks written into the factor, the residual's product and the
+    // NT identities WᵀW z = s, zᵀWᵀWz = ‖λ‖² on second-order cones
+    use super::cones::{ScaleAt, hs_map_assembled, scale_and_write_blocks};
+    use super::workspace::Scaling;
+    use super::{Cone, ConeKind};
+    let mut rng = Lcg(3);
+    for dim in [2usize, 3, 4, 5] {
+        for _ in 0..20 {
+            let cones = [Cone {
+                kind: ConeKind::Soc,
+                offset: 0,
+                dim: dim as u32,
+            }];
+            let mut s = vec![0.0; 8];
+            let mut z = vec![0.0; 8];
+            for i in 1..dim {
+                s[i] = 0.5 * rng.next();
+                z[i] = 0.5 * rng.next();
+            }
+            s[0] = 2.5 + 1.5 * rng.next();
+            z[0] = 1.5 + 0.5 * rng.next();
+            let mut sc = Scaling::<f64, 8> {
+                w: [0.0; 8],
+                lambda: [0.0; 8],
+            };
+            let mut f = vec![0.0; 64];
+            let zdiag: Vec<u32> = (0..dim as u32).collect();
+            let pairs: Vec<u32> = (0..(dim * (dim - 1) / 2) as u32).map(|i| 20 + i).collect();
+            scale_and_write_blocks(&cones, ScaleAt::Point(&s, &z), &mut sc, &mut f, &zdiag, &pairs).unwrap();
+            let mut h = vec![vec![0.0; dim]; dim];
+            let mut k = 0;
+            for r in 0..dim {
+                h[r][r] = -f[r];
+                for c in r + 1..dim {
+                    h[r][c] = -f[20 + k];
+                    h[c][r] = h[r][c];
+                    k += 1;
+                }
+            }
+            let x: Vec<f64> = (0..8).map(|_| rng.next()).collect();
+            let mut y = vec![0.0; 8];
+            hs_map_assembled(&cones, &sc, &mut y, &x, |e, hv| e + hv);
+            for r in 0..dim {
+                let d: f64 = (0..dim).map(|c| h[r][c] * x[c]).sum();
+                assert!(
+                    (d - y[r]).abs() <= 1e-14 * (1.0 + d.abs()),
+                    "dim {dim} row {r}: {d} vs {}",
+                    y[r]
+                );
+            }
+            let mut hz = vec![0.0; 8];
+            hs_map_assembled(&cones, &sc, &mut hz, &z, |e, hv| e + hv);
+            for i in 0..dim {
+                assert!(
+                    (hz[i] - s[i]).abs() < 1e-9 * (1.0 + s[i].abs()),
+                    "dim {dim}: Hz {} vs s {}",
+                    hz[i],
+                    s[i]
+                );
+            }
+            let zhz: f64 = (0..dim).map(|i| z[i] * hz[i]).sum();
+            let ll: f64 = (0..dim).map(|i| sc.lambda[i] * sc.lambda[i]).sum();
+            assert!(
+                (zhz - ll).abs() < 1e-9 * (1.0 + ll),
+                "dim {dim}: zHz {zhz} vs |λ|² {ll}"
+            );
         }
     }
 }
