@@ -171,6 +171,11 @@ fn fly_phase<P: Planner, L: FlightLog>(
         let mut segments = 0;
         while t < tick_end - EPS_T && segments < 100_000 {
             segments += 1;
+            // Holding and the last plan just ended: the phase ends here, not
+            // at the tick (a launch would coast on past its target).
+            if !mpc.replanning() && mpc.plan().is_none_or(|p| t >= p.t_end() - EPS_T) {
+                return (Moment { t, state }, Stop::PlanFlown);
+            }
             let switch = mpc.plan().and_then(|p| p.next_switch(t + EPS_T));
             let seg_end = switch.map_or(tick_end, |s| s.min(tick_end));
             let a = mpc.accel(t + EPS_T);

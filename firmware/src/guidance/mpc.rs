@@ -367,7 +367,9 @@ impl Mpc {
                     };
                 }
             }
-            if self.search(planner, t, est).is_some() {
+            // A new search only pays far from the target: close to it the
+            // last plan is as good as any.
+            if horizon > 5.0 * self.config.period && self.search(planner, t, est).is_some() {
                 let h = self.arrival - t;
                 let retry = self.solve_at(planner, t, est, h);
                 if retry.usable() {
