@@ -6,6 +6,7 @@
 mod backend;
 mod cases;
 pub mod mc;
+mod min_principle;
 mod plot;
 mod record;
 mod report;
@@ -30,7 +31,9 @@ pub struct Args {
     /// Earth), e (launch and landing, Dummy Rocket, Mars); tpuf-study (table
     /// 5.16: the Dummy Rocket landing on Earth with TPUF 0.1 … 1.0 and the
     /// time-to-go horizon).
-    #[arg(value_parser = ["a", "b", "c", "d", "e", "tpuf-study"])]
+    /// min-principle-1d and min-principle-2d: the thesis's unconstrained
+    /// Minimum Principle baselines (§3.3.1, §5.1), which go underground.
+    #[arg(value_parser = ["a", "b", "c", "d", "e", "tpuf-study", "min-principle-1d", "min-principle-2d"])]
     case: String,
     /// Solver back end of the guidance.
     #[arg(long, value_enum, default_value = "generated")]
@@ -241,6 +244,9 @@ pub fn run_case(case: &Case, solver: SolverChoice, guidance: Guidance, aero: boo
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
+    if matches!(args.case.as_str(), "min-principle-1d" | "min-principle-2d") {
+        return min_principle::run(&args.case, args.out.as_deref());
+    }
     if args.case == "tpuf-study" {
         let dir = args
             .out
