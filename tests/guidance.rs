@@ -110,6 +110,13 @@ fn time_to_go_lands_on_the_pad_gently() {
     assert!(d <= 0.5 && v <= 0.5, "touchdown {d} m from the pad at {v} m/s");
     assert!(o.stats.failures == 0 || log.replanned > 0);
     assert!(log.samples > 100);
+    // The plan ends just off the ground (drag is not in the guidance model)
+    // and the terminal descent sets the vehicle down at its sink rate.
+    let handover = o
+        .terminal_descent
+        .unwrap_or_else(|| panic!("no terminal descent: {o:?}"));
+    assert!(handover.state.z <= flight::TERMINAL_HEIGHT, "{handover:?}");
+    assert!(v <= flight::TERMINAL_RATE + 0.05, "touchdown at {v} m/s");
 }
 
 #[test]

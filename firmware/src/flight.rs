@@ -71,6 +71,9 @@ pub struct Outcome {
     pub apogee: Option<Moment>,
     /// Start of the landing phase, if flown.
     pub landing_start: Option<Moment>,
+    /// Start of the terminal descent, if the last landing plan ended just
+    /// above the ground (see [`TERMINAL_HEIGHT`]).
+    pub terminal_descent: Option<Moment>,
     /// Solver counters over the flight.
     pub stats: Stats,
 }
@@ -90,6 +93,11 @@ pub trait FlightLog {
     fn phase(&mut self, t: f64, phase: Phase, state: &State2, search: Option<&Search>) {
         let _ = (t, phase, state, search);
     }
+    /// The last landing plan ended at `state`, just above the ground: the
+    /// terminal descent takes over.
+    fn terminal_descent(&mut self, t: f64, state: &State2) {
+        let _ = (t, state);
+    }
 }
 
 /// A log that keeps nothing.
@@ -107,6 +115,21 @@ fn estimate(s: &State2) -> Estimate {
 
 /// Longest engines-off fall after the landing plan is flown, s.
 const POST_PLAN_FALL: f64 = 60.0;
+
+/// A landing plan that ends at most this high (m), and slower than
+/// [`TERMINAL_SPEED`], hands over to the terminal descent: a plan ends at
+/// rest on the pad in the guidance model, so the plant (with drag the model
+/// lacks) ends a few centimetres off it, and cutting the engines there
+/// would drop the vehicle (2 cm of free fall on Earth is 0.63 m/s).
+pub const TERMINAL_HEIGHT: f64 = 2.0;
+/// Largest speed (m/s) at the end of the plan for the terminal descent.
+pub const TERMINAL_SPEED: f64 = 2.0;
+/// Sink rate the terminal descent holds, m/s.
+pub const TERMINAL_RATE: f64 = 0.25;
+/// Velocity-loop gain of the terminal descent, 1/s.
+const TERMINAL_GAIN: f64 = 5.0;
+/// Longest terminal descent, s (then engines off).
+const TERMINAL_TIME: f64 = 20.0;
 
 /// Shortest segment the loop integrates: below it, times are equal.
 const EPS_T: f64 = 1e-9;
@@ -225,6 +248,32 @@ fn engines_off<L: FlightLog>(
     (Moment { t: p.t, state: p.state }, p.event)
 }
 
+/// The terminal descent from `start`: thrust `m (g e_z + k (v_ref − v))`,
+/// clipped by the engine, sinking at [`TERMINAL_RATE`] with no horizontal
+/// speed, until the ground or [`TERMINAL_TIME`].
+fn terminal_descent<L: FlightLog>(scenario: &Scenario, log: &mut L, g: f64, start: Moment) -> (Moment, Option<Event>) {
+    log.terminal_descent(start.t, &start.state);
+    let events = Events {
+        touchdown: true,
+        apogee: false,
+        burnout: false,
+    };
+    let p = scenario.plant.propagate(
+        start.t,
+        start.state,
+        TERMINAL_TIME,
+        scenario.max_step,
+        events,
+        |_, s| {
+            let ax = -TERMINAL_GAIN * s.vx;
+            let az = g + TERMINAL_GAIN * (-TERMINAL_RATE - s.vz);
+            [ax * s.m, az.max(0.0) * s.m]
+        },
+        |ts, s, thrust| log.sample(ts, Phase::Landing, s, thrust),
+    );
+    (Moment { t: p.t, state: p.state }, p.event)
+}
+
 /// Engines off from `start` until the apogee (or the ground).
 fn coast<L: FlightLog>(scenario: &Scenario, log: &mut L, start: Moment, max_time: f64) -> (Moment, Option<Event>) {
     log.phase(start.t, Phase::Coast, &start.state, None);
@@ -247,6 +296,7 @@ pub fn fly<P: Planner, L: FlightLog>(scenario: &Scenario, mpc: &mut Mpc, planner
         launch_end: None,
         apogee: None,
         landing_start: None,
+        terminal_descent: None,
         stats: Stats::default(),
     };
     if let Some(leg) = &scenario.launch {
@@ -280,9 +330,15 @@ pub fn fly<P: Planner, L: FlightLog>(scenario: &Scenario, mpc: &mut Mpc, planner
             Stop::Ground => End::Touchdown,
             Stop::WindowOver => End::Timeout,
             Stop::PlanFlown => {
-                // The last plan is flown: engines off to the ground (a plan ends
-                // at rest on the pad, so this is the last few centimetres).
-                let (m, event) = engines_off(scenario, log, Phase::Landing, now, POST_PLAN_FALL, false);
+                // The last plan is flown: just above the ground and slow, the
+                // terminal descent sets the vehicle down; else engines off.
+                let s = now.state;
+                let (m, event) = if s.z <= TERMINAL_HEIGHT && s.vx.hypot(s.vz) <= TERMINAL_SPEED {
+                    out.terminal_descent = Some(now);
+                    terminal_descent(scenario, log, leg.mission.model.g, now)
+                } else {
+                    engines_off(scenario, log, Phase::Landing, now, POST_PLAN_FALL, false)
+                };
                 now = m;
                 if event == Some(Event::Touchdown) {
                     End::Touchdown

@@ -353,9 +353,12 @@ impl Mpc {
         if self.config.policy == Horizon::TimeToGo {
             // The arrival time became infeasible: the plant is not the model
             // (drag slows the fall, and the thrust cannot pull down). Arrive
-            // later: 1, 2, 4, … 32 s, then search again from here.
-            for delay in [1.0, 2.0, 4.0, 8.0, 16.0, 32.0] {
-                let later = horizon + delay;
+            // later: by a step of 5 % of the horizon (at most 1 s, so a
+            // retime near the pad does not stretch the final descent) doubled
+            // up to 32 times, then search again from here.
+            let step = (0.05 * horizon).min(1.0);
+            for factor in [1.0, 2.0, 4.0, 8.0, 16.0, 32.0] {
+                let later = horizon + factor * step;
                 let retry = self.solve_at(planner, t, est, later);
                 if retry.usable() {
                     self.arrival = t + later;

@@ -110,4 +110,15 @@ impl FlightLog for Recorder {
         }
         self.notes.push(Note { t, text });
     }
+
+    fn terminal_descent(&mut self, t: f64, state: &State2) {
+        let text = format!(
+            "last plan flown, {:.3} m above the ground at v ({:.3}, {:.3}) m/s: terminal descent at {} m/s",
+            state.z,
+            state.vx,
+            state.vz,
+            firmware::flight::TERMINAL_RATE
+        );
+        self.notes.push(Note { t, text });
+    }
 }
