@@ -89,7 +89,18 @@ pub fn ensure_toolchain() -> Result<Toolchain, Failure> {
     if !missing.is_empty() {
         apt_install(&missing)?;
     }
-    let version = check_debian()?;
+    let version = match check_debian() {
+        Ok(v) => v,
+        // Installed but too old (an install from a stale package index takes
+        // bookworm's 1.85 rather than bookworm-security's newer rustc-web):
+        // upgrade from a fresh index once, then check again.
+        Err(Failure::Failed(first)) if dpkg_installed(DEBIAN_PACKAGES[0]) => {
+            eprintln!("    {first}; upgrading");
+            apt_install(&DEBIAN_PACKAGES)?;
+            check_debian()?
+        }
+        Err(e) => return Err(e),
+    };
     eprintln!("    cross toolchain: {} ({version})", Toolchain::Debian.describe());
     Ok(Toolchain::Debian)
 }
@@ -120,11 +131,12 @@ fn apt_install(packages: &[&str]) -> Result<(), Failure> {
     };
     let mut install = vec!["install", "-y"];
     install.extend_from_slice(packages);
-    if apt(&install) {
-        return Ok(());
+    // A fresh index first: without it apt takes bookworm's rustc-web 1.85,
+    // too old for the workspace, instead of bookworm-security's.
+    if !apt(&["update"]) {
+        eprintln!("    apt-get update failed: installing from the package index as it is");
     }
-    eprintln!("    apt-get install failed: running apt-get update, then installing again");
-    if apt(&["update"]) && apt(&install) {
+    if apt(&install) {
         return Ok(());
     }
     Err(Failure::Failed(format!(
