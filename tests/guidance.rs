@@ -39,6 +39,7 @@ fn scenario(policy: Horizon) -> Scenario {
                     g: p.g,
                     isp: v.isp,
                     t_max: 0.95 * v.t_max(),
+                    t_reserve: 0.05 * v.t_max(),
                     t_min: v.t_min(),
                     m_dry: v.dry_mass,
                     drag: None,

@@ -117,6 +117,9 @@ pub struct Search {
     pub propellant: f64,
     /// Solves spent.
     pub solves: u32,
+    /// True if only the thrust reserve made a plan possible: the phase
+    /// plans with [`Model::t_reserve`] released from then on.
+    pub reserve: bool,
 }
 
 /// Counters over a flight.
@@ -229,11 +232,32 @@ impl Mpc {
         let before = self.stats.solves;
         let (lo, hi) = (self.config.search_min, self.config.horizon.max(self.config.search_min));
         let mut scratch = Plan::EMPTY;
-        let found = minimise(lo, hi, self.config.search_grid, self.config.search_tol, |tf| {
-            self.solve_fresh(planner, t, est, tf, &mut scratch)
-                .ok()
-                .map(|_| est.m - scratch.mass[STAGES])
-        });
+        let mut search = |mpc: &mut Self| {
+            minimise(lo, hi, mpc.config.search_grid, mpc.config.search_tol, |tf| {
+                mpc.solve_fresh(planner, t, est, tf, &mut scratch)
+                    .ok()
+                    .map(|_| est.m - scratch.mass[STAGES])
+            })
+        };
+        let mut found = search(self);
+        let mut reserve = false;
+        let mission = self.mission;
+        if found.is_none() && mission.model.t_reserve > 0.0 {
+            // No plan within the margin: release the reserve for the rest
+            // of the phase (the engine has it; the margin was for tracking).
+            self.mission.model.t_max = mission.model.t_max + mission.model.t_reserve;
+            self.mission.model.t_reserve = 0.0;
+            found = search(self);
+            reserve = found.is_some();
+        }
+        if found.is_none() && mission.limits.glide_slope_share > 0.0 {
+            // Nor within the elevation cone: without it (z ≥ 0 only).
+            self.mission.limits.glide_slope_share = 0.0;
+            found = search(self);
+        }
+        if found.is_none() {
+            self.mission = mission;
+        }
         let solves = self.stats.solves - before;
         let (horizon, propellant) = found?;
         self.arrival = t + horizon;
@@ -241,6 +265,7 @@ impl Mpc {
             horizon,
             propellant,
             solves,
+            reserve,
         })
     }
 

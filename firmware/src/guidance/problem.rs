@@ -41,8 +41,13 @@ pub struct Model {
     pub g: f64,
     /// Specific impulse, s.
     pub isp: f64,
-    /// Maximum thrust, N.
+    /// Maximum thrust the guidance plans with, N (below the engine's, for
+    /// a margin).
     pub t_max: f64,
+    /// Thrust above `t_max` held in reserve, N: the arrival-time search
+    /// plans with `t_max + t_reserve` only when no plan exists at `t_max`
+    /// (0: never).
+    pub t_reserve: f64,
     /// Minimum thrust while the engine burns, N.
     pub t_min: f64,
     /// Dry mass, kg.
@@ -68,6 +73,12 @@ pub struct Target {
 pub struct Limits {
     /// Landing: minimum elevation of the vehicle seen from the pad, rad.
     pub glide_slope: f64,
+    /// Landing without a fixed cone (`glide_slope` 0): each solve uses a
+    /// cone of this share of the vehicle's current elevation seen from the
+    /// pad (at most [`Limits::DEFAULT`]'s 5°), so a start anywhere above
+    /// the ground stays inside it and no plan skims the ground far from the
+    /// pad; 0 for none (then only z ≥ 0 at the plan's nodes).
+    pub glide_slope_share: f64,
     /// Launch: maximum turn rate of the thrust direction, rad/s.
     pub rate_max: f64,
 }
@@ -76,8 +87,24 @@ impl Limits {
     /// The specs' defaults: 5° glide slope, 0.1 rad/s turn rate.
     pub const DEFAULT: Limits = Limits {
         glide_slope: 0.087_266_462_6,
+        glide_slope_share: 0.0,
         rate_max: 0.1,
     };
+
+    /// The cone a landing solve from `r` to the pad `rf` uses, rad.
+    pub fn glide_slope_from(&self, r: [f64; 2], rf: [f64; 2]) -> f64 {
+        if self.glide_slope > 0.0 || self.glide_slope_share <= 0.0 {
+            return self.glide_slope;
+        }
+        let elevation = libm::atan2(r[1] - rf[1], libm::fabs(r[0] - rf[0]));
+        let cone = self.glide_slope_share * elevation;
+        // NaN (a broken estimate) falls to 0, the solver rejects the rest.
+        if cone > 0.0 {
+            cone.min(Self::DEFAULT.glide_slope)
+        } else {
+            0.0
+        }
+    }
 }
 
 /// One guidance problem: fly `phase` from `r0, v0, m0` to `target` in
@@ -129,7 +156,7 @@ impl Problem {
         p.v0 = self.v0;
         p.rf = self.target.r;
         p.vf = self.target.v;
-        p.glide_slope = self.limits.glide_slope;
+        p.glide_slope = self.limits.glide_slope_from(self.r0, self.target.r);
         for (d, m) in p.m_ref.iter_mut().zip(&self.m_ref) {
             *d = [*m];
         }
@@ -179,11 +206,13 @@ mod tests {
                 g: 3.7,
                 isp: 300.0,
                 t_max: 1.0e5,
+                t_reserve: 0.0,
                 t_min: 1.0e4,
                 m_dry: 1.0e3,
                 drag: None,
             },
             limits: Limits {
+                glide_slope_share: 0.0,
                 glide_slope: 0.2,
                 rate_max: 0.3,
             },
@@ -215,5 +244,30 @@ mod tests {
         assert!(p.m_ref.iter().all(|m| m[0] == 4.0e3));
         assert!(p.a_ext.iter().all(|a| *a == [0.5, -0.25]));
         assert_eq!(p.check(), Ok(()));
+    }
+
+    #[test]
+    fn the_elevation_cone_is_a_share_of_the_elevation_up_to_five_degrees() {
+        let share = Limits {
+            glide_slope: 0.0,
+            glide_slope_share: 0.5,
+            rate_max: 0.1,
+        };
+        let five = Limits::DEFAULT.glide_slope;
+        // 45° up: half is 22.5°, capped at 5°.
+        assert_eq!(share.glide_slope_from([1000.0, 1000.0], [0.0; 2]), five);
+        // 10 m up at 1 km (0.573°): half of it.
+        let low = share.glide_slope_from([-1000.0, 10.0], [0.0; 2]);
+        assert!((low - 0.5 * (10.0f64 / 1000.0).atan()).abs() < 1e-15, "{low}");
+        // On or below the ground, or a NaN estimate: no cone.
+        assert_eq!(share.glide_slope_from([1000.0, -1.0], [0.0; 2]), 0.0);
+        assert_eq!(share.glide_slope_from([f64::NAN, 10.0], [0.0; 2]), 0.0);
+        // A fixed cone wins; no share, no cone.
+        assert_eq!(Limits::DEFAULT.glide_slope_from([1000.0, 10.0], [0.0; 2]), five);
+        let none = Limits {
+            glide_slope_share: 0.0,
+            ..share
+        };
+        assert_eq!(none.glide_slope_from([1000.0, 1000.0], [0.0; 2]), 0.0);
     }
 }

@@ -229,6 +229,7 @@ pub fn model(vehicle: &Vehicle, planet: &Planet) -> Model {
         g: planet.g,
         isp: vehicle.isp,
         t_max: vehicle.t_max(),
+        t_reserve: 0.0,
         t_min: vehicle.t_min(),
         m_dry: vehicle.dry_mass,
         drag: None,
@@ -275,6 +276,8 @@ impl Case {
     /// plant when `aero`.
     pub fn scenario(&self, guidance: &Guidance, aero: bool) -> Scenario {
         let mut model = model(&self.vehicle, &self.planet);
+        // The margin is a reserve: released when no plan exists without it.
+        model.t_reserve = model.t_max * (1.0 - guidance.throttle).max(0.0);
         model.t_max *= guidance.throttle;
         let mut plant = PointMass2::new(self.vehicle, self.planet);
         plant.aero = aero;

@@ -40,6 +40,10 @@ pub struct Args {
     /// for task 3 of a 16-task job array; combine with `mc merge`.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
+    /// Fly only these runs of the campaign (comma-separated indices, e.g.
+    /// `--only 19,109` to replay the misses a summary lists).
+    #[arg(long, value_delimiter = ',', value_name = "I,J,…")]
+    only: Vec<usize>,
     /// Horizon policy (see `cargo xtask sim --help`).
     #[arg(long, value_enum, default_value = "ttg")]
     horizon: super::HorizonChoice,
@@ -129,12 +133,19 @@ impl RunResult {
 
 /// The thesis's Monte Carlo had no glide-slope cone, and its box holds
 /// starts below any: 4 % of the runs start lower than 5° above the pad.
-fn without_glide_slope(mut s: Scenario) -> Scenario {
+/// The closed loop flies with a cone through `share` of the vehicle's
+/// elevation instead (see `firmware::guidance::Limits::glide_slope_share`); the landable
+/// classification with none.
+fn without_glide_slope(mut s: Scenario, share: f64) -> Scenario {
     if let Some(leg) = s.landing.as_mut() {
         leg.mission.limits.glide_slope = 0.0;
+        leg.mission.limits.glide_slope_share = share;
     }
     s
 }
+
+/// The share of the current elevation the closed loop's cone takes.
+const GLIDE_SLOPE_SHARE: f64 = 0.5;
 
 fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut GeneratedOwned) -> RunResult {
     let start = initial(c, seed, i);
@@ -165,7 +176,7 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
         },
         false,
     );
-    let open = without_glide_slope(open);
+    let open = without_glide_slope(open, 0.0);
     let landable = open.landing.is_some_and(|leg| {
         let mut mpc = Mpc::new(leg.config, leg.mission);
         let est = Estimate {
@@ -185,7 +196,7 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
         },
         true,
     );
-    let scenario = without_glide_slope(scenario);
+    let scenario = without_glide_slope(scenario, GLIDE_SLOPE_SHARE);
     let clock = Instant::now();
     let Some(leg) = scenario.landing else {
         unreachable!("a landing case has a landing leg")
@@ -505,7 +516,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         Some(s) => parse_shard(s)?,
         None => (0, 1),
     };
-    let todo: Vec<usize> = (0..total).filter(|i| i % shards == shard).collect();
+    let todo: Vec<usize> = (0..total)
+        .filter(|i| i % shards == shard && (args.only.is_empty() || args.only.contains(i)))
+        .collect();
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))

@@ -106,6 +106,9 @@ impl FlightLog for Recorder {
                 "; optimal time to go {:.2} s ({:.0} kg of propellant, {} solves)",
                 s.horizon, s.propellant, s.solves
             ));
+            if s.reserve {
+                text.push_str("; infeasible within the thrust margin: planning with the engine's full thrust");
+            }
             self.searches.push((phase, *s));
         }
         self.notes.push(Note { t, text });
