@@ -172,7 +172,12 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
     let mut nan = false;
     let mut see = |v: T| {
         nan |= v.is_nan();
-        maxdiag = maxdiag.fmax(v.abs());
+        // a NaN is flagged above; a plain comparison keeps the chain of
+        // dependent maxima one instruction per row
+        let a = v.abs();
+        if a > maxdiag {
+            maxdiag = a;
+        }
     };
     let mut put = |p: u32, v: T| {
         if let Some(f) = factor.get_mut(p as usize) {
@@ -368,10 +373,11 @@ fn soc_hs_map_assembled<T: Float>(y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T,
     }
 }
 
-/// y_i ← f(y_i, (WᵀW x)_i) on every row with the blocks rounded as they are
-/// assembled into the factor storage (the refinement residual's product;
-/// the zero cone's block is 0).
-pub(super) fn hs_map_assembled<T: Float, const M: usize>(
+/// y_i ← f(y_i, (WᵀW x)_i) on every row (the zero cone's block is 0): with
+/// the blocks rounded as they are assembled into the factor storage if
+/// `ASSEMBLED` (the refinement residual's product), else by the cheaper
+/// rank-one form (good to rounding, enough to decide whether to refine).
+pub(super) fn hs_map<T: Float, const M: usize, const ASSEMBLED: bool>(
     cones: &[Cone],
     sc: &Scaling<T, M>,
     y: &mut [T],
@@ -393,7 +399,11 @@ pub(super) fn hs_map_assembled<T: Float, const M: usize>(
             Kind::Soc => {
                 soc_fixed!(b.dim; mut [y]; [x, w]; {
                     let (eta, w0, w1) = soc_w(w);
-                    soc_hs_map_assembled(y, x, w0, w1, eta, &f)
+                    if ASSEMBLED {
+                        soc_hs_map_assembled(y, x, w0, w1, eta, &f);
+                    } else {
+                        soc_hs_map(y, x, w0, w1, eta, &f);
+                    }
                 });
             }
         }

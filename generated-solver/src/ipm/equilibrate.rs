@@ -133,38 +133,30 @@ pub(super) fn equilibrate<T: Float, const N: usize, const M: usize>(
 }
 
 /// Folds the ∞-norms of A's columns into `dnorm` and of its rows into
-/// `enorm`, after scaling A by (ew, dw) if given. Runs of one row or one
-/// column are reduced in a register.
+/// `enorm`, after scaling A by (ew, dw) if given. Every entry goes straight
+/// into its row's and column's maxima, with no branch on the storage order
+/// (a maximum does not depend on the order in which it is taken).
 fn a_norms<T: Float>(st: &Structure<T>, a: &mut [T], dnorm: &mut [T], enorm: &mut [T], scale: Option<(&[T], &[T])>) {
     let upd = |v: &mut [T], i: usize, a: T| {
         if let Some(x) = v.get_mut(i) {
             *x = x.fmax(a);
         }
     };
-    let (mut cur_r, mut max_r, mut er) = (usize::MAX, T::ZERO, T::ONE);
-    let (mut cur_c, mut max_c) = (usize::MAX, T::ZERO);
-    for ((&r, &c), v) in st.a_row.iter().zip(st.a_col).zip(a.iter_mut()) {
-        let (r, c) = (r as usize, c as usize);
-        if r != cur_r {
-            upd(enorm, cur_r, max_r);
-            cur_r = r;
-            max_r = T::ZERO;
-            if let Some((_, ew)) = scale {
-                er = ew.get(r).copied().unwrap_or(T::ONE);
-            }
+    let entries = st.a_row.iter().zip(st.a_col).zip(a.iter_mut());
+    if let Some((dw, ew)) = scale {
+        let at = |v: &[T], i: usize| v.get(i).copied().unwrap_or(T::ONE);
+        for ((&r, &c), v) in entries {
+            let (r, c) = (r as usize, c as usize);
+            *v *= at(ew, r) * at(dw, c);
+            let x = v.abs();
+            upd(enorm, r, x);
+            upd(dnorm, c, x);
         }
-        if c != cur_c {
-            upd(dnorm, cur_c, max_c);
-            cur_c = c;
-            max_c = T::ZERO;
+    } else {
+        for ((&r, &c), v) in entries {
+            let x = v.abs();
+            upd(enorm, r as usize, x);
+            upd(dnorm, c as usize, x);
         }
-        if let Some((dw, _)) = scale {
-            *v *= er * dw.get(c).copied().unwrap_or(T::ONE);
-        }
-        let x = v.abs();
-        max_r = max_r.fmax(x);
-        max_c = max_c.fmax(x);
     }
-    upd(enorm, cur_r, max_r);
-    upd(dnorm, cur_c, max_c);
 }

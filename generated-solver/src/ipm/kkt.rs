@@ -9,7 +9,7 @@
 //! Right-hand sides are not stored: [`Rhs`] forms them from the data and
 //! the residuals whenever the refinement needs them.
 
-use super::cones::{ScaleAt, hs_map_assembled, scale_and_write_blocks};
+use super::cones::{ScaleAt, hs_map, scale_and_write_blocks};
 use super::linalg::{copy, dot, fill, norm_inf};
 use super::problem::Problem;
 use super::workspace::{KktWork, Scaling, Step, Workspace};
@@ -146,11 +146,13 @@ pub(super) fn factorise<T: Float>(prob: &Problem<'_, T>, factor: &mut [T], setti
 }
 
 /// e ← b − K ξ with K the unregularised KKT matrix [P, Aᵀ; A, −WᵀW] and b
-/// from `rhs`; returns ‖e‖∞ (NaN if e has a NaN).
-fn residual<T: Float, const M: usize, const D: usize>(
+/// from `rhs` (`None`: `e` holds b already); returns ‖e‖∞ (NaN if e has a
+/// NaN). WᵀW is rounded as it is assembled if `ASSEMBLED` (for refinement),
+/// else by its rank-one form (for the check of an unrefined solve).
+fn residual<T: Float, const M: usize, const D: usize, const ASSEMBLED: bool>(
     prob: &Problem<'_, T>,
     sc: &Scaling<T, M>,
-    rhs: &Rhs<'_, T>,
+    rhs: Option<&Rhs<'_, T>>,
     e: &mut [T; D],
     xi: &[T; D],
 ) -> T {
@@ -158,11 +160,13 @@ fn residual<T: Float, const M: usize, const D: usize>(
     let (Some((ex, ez)), Some((xx, xz))) = (e.split_at_mut_checked(n), xi.split_at_checked(n)) else {
         return T::NAN;
     };
-    rhs.fill(prob, ex, ez);
+    if let Some(rhs) = rhs {
+        rhs.fill(prob, ex, ez);
+    }
     if !prob.p.is_empty() {
         prob.p.symv::<true>(ex, xx);
     }
-    hs_map_assembled(prob.cones(), sc, ez, xz, |e, h| e + h);
+    hs_map::<T, M, ASSEMBLED>(prob.cones(), sc, ez, xz, |e, h| e + h);
     prob.a.both::<true>(ex, xz, ez, xx);
     norm_inf(e)
 }
@@ -179,9 +183,10 @@ fn gather<T: Float>(y: &mut [T], v: &[T], perm: &[u32]) {
 /// true if every y is finite.
 #[inline]
 fn scatter<T: Float, const SET: bool, const SUB: bool>(v: &mut [T], y: &[T], perm: &[u32]) -> bool {
-    let mut zero = T::ZERO;
+    // a flag, not a floating-point sum: no chain of dependent additions
+    let mut finite = true;
     for (&yi, &p) in y.iter().zip(perm) {
-        zero += yi * T::ZERO;
+        finite &= yi.is_finite();
         if let Some(vi) = v.get_mut(p as usize) {
             *vi = if SET {
                 yi
@@ -192,7 +197,7 @@ fn scatter<T: Float, const SET: bool, const SUB: bool>(v: &mut [T], y: &[T], per
             };
         }
     }
-    zero == T::ZERO
+    finite
 }
 
 /// How a solve uses iterative refinement.
@@ -234,14 +239,23 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
     if !settings.iterative_refinement_enable {
         return (finite, false);
     }
-    let norme = residual(prob, sc, &rhs, e, xz);
+    // e still holds b (the gather only read it)
+    let mut b_in_e = true;
+    if let Refine::Check(rel) = mode {
+        // the check needs the residual's size only: the cheaper product
+        let norme = residual::<T, M, D, false>(prob, sc, None, e, xz);
+        if !norme.is_finite() {
+            return (false, false);
+        }
+        if norme <= settings.iterative_refinement_abstol + rel * normb {
+            return (true, false);
+        }
+        b_in_e = false;
+    }
+    let again = if b_in_e { None } else { Some(&rhs) };
+    let norme = residual::<T, M, D, true>(prob, sc, again, e, xz);
     if !norme.is_finite() {
         return (false, false);
-    }
-    if let Refine::Check(rel) = mode
-        && norme <= settings.iterative_refinement_abstol + rel * normb
-    {
-        return (true, false);
     }
     (refine(prob, sc, factor, e, y, &rhs, xz, norme, normb, settings), true)
 }
@@ -273,7 +287,7 @@ fn refine<T: Float, const M: usize, const D: usize>(
         gather(y, e, k.perm);
         (k.solve)(factor, y);
         let _ = scatter::<T, false, false>(xz, y, k.perm);
-        norme = residual(prob, sc, rhs, e, xz);
+        norme = residual::<T, M, D, true>(prob, sc, Some(rhs), e, xz);
         if !norme.is_finite() {
             return false;
         }
@@ -323,11 +337,24 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
         e,
         y,
         refine_steps,
+        dots2,
     } = kkt;
     let check = Refine::Check(trigger(settings));
     let (ok, refined) = solve(prob, scaling, factor, e, y, Rhs::QB, xz2, check, settings);
     *refine_steps = refined;
+    *dots2 = x2_dots(prob, xz2);
     ok
+}
+
+/// (qᵀx₂, bᵀz₂, x₂ᵀPx₂) of `xz2` = [x₂; z₂].
+fn x2_dots<T: Float>(prob: &Problem<'_, T>, xz2: &[T]) -> [T; 3] {
+    let (x2, z2) = halves(xz2, prob.st.n);
+    let xpx = if prob.p.is_empty() {
+        T::ZERO
+    } else {
+        prob.p.quad_form(x2, x2)
+    };
+    [dot(prob.q, x2), dot(prob.b, z2), xpx]
 }
 
 /// Initial (x, s, z) from a factorisation at identity scaling
@@ -424,6 +451,7 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         e,
         y,
         refine_steps,
+        dots2,
     } = kkt;
     let mode = if *refine_steps {
         Refine::Full
@@ -457,19 +485,21 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
             rhs2.fill(prob, bx, bz);
         }
         let normb = norm_inf(e);
-        let norme = residual(prob, scaling, &rhs2, e, xz2);
+        let norme = residual::<T, M, D, true>(prob, scaling, None, e, xz2);
         if !norme.is_finite() || !refine(prob, scaling, factor, e, y, &rhs2, xz2, norme, normb, settings) {
             return false;
         }
+        *dots2 = x2_dots(prob, xz2);
     }
+    let [qx2, bz2, x2px2] = *dots2;
     let n = N;
     let (x1, z1) = halves(xz, n);
-    let (x2, z2) = halves(xz2, n);
+    let x2 = halves(xz2, n).0;
 
     // Δτ
     let two = T::from_f64(2.0);
     let mut tau_num = rhs_tau - rhs_kappa / tau + dot(prob.q, x1) + dot(prob.b, z1);
-    let mut tau_den = kappa / tau - dot(prob.q, x2) - dot(prob.b, z2);
+    let mut tau_den = kappa / tau - qx2 - bz2;
     if !prob.p.is_empty() {
         // y is scratch after the solve
         let w = y.get_mut(..n).unwrap_or(&mut []);
@@ -481,7 +511,7 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         for (wi, &v) in w.iter_mut().zip(x2) {
             *wi = -v + *wi;
         }
-        tau_den += prob.p.quad_form(w, w) - prob.p.quad_form(x2, x2);
+        tau_den += prob.p.quad_form(w, w) - x2px2;
     }
     let dtau = tau_num / tau_den;
     *dtau_out = dtau;

@@ -193,6 +193,9 @@ pub(super) struct KktWork<T, const D: usize> {
     pub(super) y: [T; D],
     /// Whether the step solves of this factorisation refine.
     pub(super) refine_steps: bool,
+    /// (qᵀx₂, bᵀz₂, x₂ᵀPx₂) of the current [x₂; z₂], shared by the
+    /// iteration's two step solves.
+    pub(super) dots2: [T; 3],
 }
 
 impl<T: Float, const D: usize> KktWork<T, D> {
@@ -202,6 +205,7 @@ impl<T: Float, const D: usize> KktWork<T, D> {
             e: [T::ZERO; D],
             y: [T::ZERO; D],
             refine_steps: false,
+            dots2: [T::ZERO; 3],
         }
     }
 }

@@ -730,7 +730,7 @@ fn workspace_holds_nothing_redundant() {
 fn scaling_blocks_and_residual_product_agree() {
     // the blocks written into the factor, the residual's product and the
     // NT identities WᵀW z = s, zᵀWᵀWz = ‖λ‖² on second-order cones
-    use super::cones::{ScaleAt, hs_map_assembled, scale_and_write_blocks};
+    use super::cones::{ScaleAt, hs_map, scale_and_write_blocks};
     use super::workspace::Scaling;
     use super::{Cone, ConeKind};
     let mut rng = Lcg(3);
@@ -769,7 +769,10 @@ fn scaling_blocks_and_residual_product_agree() {
             }
             let x: Vec<f64> = (0..8).map(|_| rng.next()).collect();
             let mut y = vec![0.0; 8];
-            hs_map_assembled(&cones, &sc, &mut y, &x, |e, hv| e + hv);
+            hs_map::<_, 8, true>(&cones, &sc, &mut y, &x, |e, hv| e + hv);
+            // the rank-one form (the refinement check's) agrees to rounding
+            let mut y1 = vec![0.0; 8];
+            hs_map::<_, 8, false>(&cones, &sc, &mut y1, &x, |e, hv| e + hv);
             for r in 0..dim {
                 let d: f64 = (0..dim).map(|c| h[r][c] * x[c]).sum();
                 assert!(
@@ -777,9 +780,14 @@ fn scaling_blocks_and_residual_product_agree() {
                     "dim {dim} row {r}: {d} vs {}",
                     y[r]
                 );
+                assert!(
+                    (d - y1[r]).abs() <= 1e-12 * (1.0 + d.abs()),
+                    "dim {dim} row {r}: {d} vs rank-one {}",
+                    y1[r]
+                );
             }
             let mut hz = vec![0.0; 8];
-            hs_map_assembled(&cones, &sc, &mut hz, &z, |e, hv| e + hv);
+            hs_map::<_, 8, true>(&cones, &sc, &mut hz, &z, |e, hv| e + hv);
             for i in 0..dim {
                 assert!(
                     (hz[i] - s[i]).abs() < 1e-9 * (1.0 + s[i].abs()),
