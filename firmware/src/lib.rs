@@ -6,6 +6,8 @@
 
 #![no_std]
 
+pub mod attitude;
 pub mod flight;
 pub mod guidance;
 pub mod plant;
+pub mod rigid_flight;

@@ -39,6 +39,10 @@ pub struct Config {
     pub search_grid: usize,
     /// Time to go: tolerance of the golden-section refinement, s.
     pub search_tol: f64,
+    /// Time to go: when the arrival time becomes infeasible, the first
+    /// delay tried is this share of the horizon (at most 1 s), then
+    /// doubled up to 32 times.
+    pub retime_share: f64,
 }
 
 impl Config {
@@ -54,6 +58,7 @@ impl Config {
             search_min: 5.0,
             search_grid: 12,
             search_tol: 0.05,
+            retime_share: 0.05,
         }
     }
 }
@@ -378,10 +383,10 @@ impl Mpc {
         if self.config.policy == Horizon::TimeToGo {
             // The arrival time became infeasible: the plant is not the model
             // (drag slows the fall, and the thrust cannot pull down). Arrive
-            // later: by a step of 5 % of the horizon (at most 1 s, so a
+            // later: by a step of a share of the horizon (at most 1 s, so a
             // retime near the pad does not stretch the final descent) doubled
             // up to 32 times, then search again from here.
-            let step = (0.05 * horizon).min(1.0);
+            let step = (self.config.retime_share * horizon).min(1.0);
             for factor in [1.0, 2.0, 4.0, 8.0, 16.0, 32.0] {
                 let later = horizon + factor * step;
                 let retry = self.solve_at(planner, t, est, later);

@@ -3,7 +3,7 @@
 //! host (`xtask`, the reference).
 
 use generated_solver::ipm::{Settings, Status};
-use generated_solver::{landing_n150, launch_n150};
+use generated_solver::{landing_limits_n150, landing_n150, launch_n150};
 
 use super::plan::Plan;
 use super::problem::{Phase, Problem, STAGES};
@@ -104,6 +104,54 @@ impl Planner for Generated<'_> {
                 Phase::Landing => fill_plan!(&*self.landing, plan),
                 _ => fill_plan!(&*self.launch, plan),
             }
+        }
+        report
+    }
+}
+
+/// The generated solver of `spec/landing_limits_n150.toml`, borrowed: a
+/// landing whose thrust direction turns at most [`Limits::rate_max`]
+/// (which also keeps the engine lit and its throttle smooth) and stays
+/// within [`Limits::tilt_max`] of the vertical, at most [`Limits::v_max`]
+/// fast. A plan a rigid body can follow: its attitude turns with the
+/// thrust ([`rigid_flight`](crate::rigid_flight)). Landing only (it rejects
+/// launches), in vacuum (it ignores `a_ext`).
+///
+/// [`Limits::rate_max`]: super::Limits::rate_max
+/// [`Limits::tilt_max`]: super::Limits::tilt_max
+/// [`Limits::v_max`]: super::Limits::v_max
+pub struct GeneratedLimits<'a> {
+    landing: &'a mut landing_limits_n150::Solver,
+    /// Solver settings (clarabel's defaults: tolerances 1e-8).
+    pub settings: Settings<f64>,
+}
+
+impl<'a> GeneratedLimits<'a> {
+    /// Back end over `landing`, with default settings.
+    pub fn new(landing: &'a mut landing_limits_n150::Solver) -> Self {
+        Self {
+            landing,
+            settings: Settings::default(),
+        }
+    }
+}
+
+impl Planner for GeneratedLimits<'_> {
+    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+        if problem.phase != Phase::Landing {
+            return Report::rejected(Status::InvalidParameters);
+        }
+        let info = self.landing.solve(&problem.landing_limits_params(), &self.settings);
+        let report = Report {
+            status: info.status,
+            iterations: info.iterations,
+            cost: info.cost_primal,
+        };
+        if report.usable() {
+            plan.phase = problem.phase;
+            plan.t0 = t0;
+            plan.dt = problem.dt();
+            fill_plan!(&*self.landing, plan);
         }
         report
     }

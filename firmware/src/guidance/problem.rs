@@ -2,7 +2,7 @@
 //! from the current state, and its translation into the parameters of the
 //! generated solvers (`spec/landing_n150.toml`, `spec/launch_n150.toml`).
 
-use generated_solver::{landing_n150, launch_n150};
+use generated_solver::{landing_limits_n150, landing_n150, launch_n150};
 
 use crate::plant::PointMass2;
 
@@ -79,16 +79,27 @@ pub struct Limits {
     /// the ground stays inside it and no plan skims the ground far from the
     /// pad; 0 for none (then only z ≥ 0 at the plan's nodes).
     pub glide_slope_share: f64,
-    /// Launch: maximum turn rate of the thrust direction, rad/s.
+    /// Launch, and landing with the direction limits
+    /// ([`Problem::landing_limits_params`]): maximum turn rate of the thrust
+    /// direction, rad/s.
     pub rate_max: f64,
+    /// Landing with the direction limits: largest angle between the thrust
+    /// and the vertical, rad.
+    pub tilt_max: f64,
+    /// Landing with the direction limits: largest speed, m/s.
+    pub v_max: f64,
 }
 
 impl Limits {
-    /// The specs' defaults: 5° glide slope, 0.1 rad/s turn rate.
+    /// The specs' defaults: 5° glide slope, 0.1 rad/s turn rate, tilt up to
+    /// 40° (`aoa_max` of `spec/landing_limits_n150.toml` about the vertical),
+    /// 350 m/s.
     pub const DEFAULT: Limits = Limits {
         glide_slope: 0.087_266_462_6,
         glide_slope_share: 0.0,
         rate_max: 0.1,
+        tilt_max: 0.698_131_700_8,
+        v_max: 350.0,
     };
 
     /// The cone a landing solve from `r` to the pad `rf` uses, rad.
@@ -164,6 +175,36 @@ impl Problem {
         p
     }
 
+    /// Parameters of the generated landing solver with the thrust-direction
+    /// limits (`spec/landing_limits_n150.toml`): this landing's parameters,
+    /// the turn rate [`Limits::rate_max`], the thrust kept within
+    /// [`Limits::tilt_max`] of the vertical (the pointing cone about
+    /// `axis = [0, 1]` at every stage) and the speed below [`Limits::v_max`].
+    /// That spec has no `a_ext`: it plans in vacuum.
+    pub fn landing_limits_params(&self) -> landing_limits_n150::Params {
+        let mut p = landing_limits_n150::Params::DEFAULT;
+        p.dt = self.dt();
+        p.g = self.model.g;
+        p.isp = self.model.isp;
+        p.Tmax = self.model.t_max;
+        p.Tmin = self.model.t_min;
+        p.m0 = self.m0;
+        p.m_dry = self.model.m_dry;
+        p.r0 = self.r0;
+        p.v0 = self.v0;
+        p.rf = self.target.r;
+        p.vf = self.target.v;
+        p.glide_slope = self.limits.glide_slope;
+        p.rate_max = self.limits.rate_max;
+        p.aoa_max = self.limits.tilt_max;
+        p.axis = [[0.0, 1.0]; STAGES];
+        p.v_max = self.limits.v_max;
+        for (d, m) in p.m_ref.iter_mut().zip(&self.m_ref) {
+            *d = [*m];
+        }
+        p
+    }
+
     /// Parameters of the generated launch solver.
     pub fn launch_params(&self) -> launch_n150::Params {
         let mut p = launch_n150::Params::DEFAULT;
@@ -215,6 +256,8 @@ mod tests {
                 glide_slope_share: 0.0,
                 glide_slope: 0.2,
                 rate_max: 0.3,
+                tilt_max: 0.5,
+                v_max: 300.0,
             },
             m_ref: [4.0e3; STAGES],
             a_ext: [[0.5, -0.25]; STAGES],
@@ -237,6 +280,22 @@ mod tests {
     }
 
     #[test]
+    fn limited_landing_parameters_carry_every_field() {
+        let p = problem(Phase::Landing).landing_limits_params();
+        assert_eq!(p.dt, 30.0 / 150.0);
+        assert_eq!((p.g, p.isp, p.Tmax, p.Tmin, p.m_dry), (3.7, 300.0, 1.0e5, 1.0e4, 1.0e3));
+        assert_eq!(
+            (p.r0, p.v0, p.rf, p.vf),
+            ([1.0, 2.0], [3.0, 4.0], [6.0, 7.0], [8.0, 9.0])
+        );
+        assert_eq!((p.m0, p.glide_slope, p.rate_max), (5.0e3, 0.2, 0.3));
+        assert_eq!((p.aoa_max, p.v_max), (0.5, 300.0));
+        assert!(p.axis.iter().all(|a| *a == [0.0, 1.0]));
+        assert!(p.m_ref.iter().all(|m| m[0] == 4.0e3));
+        assert_eq!(p.check(), Ok(()));
+    }
+
+    #[test]
     fn launch_parameters_carry_every_field() {
         let p = problem(Phase::Launch).launch_params();
         assert_eq!(p.dt, 0.2);
@@ -251,7 +310,7 @@ mod tests {
         let share = Limits {
             glide_slope: 0.0,
             glide_slope_share: 0.5,
-            rate_max: 0.1,
+            ..Limits::DEFAULT
         };
         let five = Limits::DEFAULT.glide_slope;
         // 45° up: half is 22.5°, capped at 5°.

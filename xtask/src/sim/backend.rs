@@ -10,7 +10,7 @@ use codegen::params::ParamValues;
 use codegen::template::ProblemTemplate;
 use firmware::guidance::{Phase, Plan, Planner, Problem, Report, STAGES};
 use generated_solver::ipm::Status;
-use generated_solver::{landing_n150, launch_n150};
+use generated_solver::{landing_limits_n150, landing_n150, launch_n150};
 
 use crate::Failure;
 
@@ -84,35 +84,102 @@ impl Planner for Clarabel {
             }
             Phase::Coast => return Report::rejected(Status::InvalidParameters),
         };
-        let Ok(prob) = t.instantiate(&pv) else {
-            return Report::rejected(Status::InvalidParameters);
+        solve_template(t, &pv, &self.settings, problem, t0, plan)
+    }
+}
+
+/// clarabel on `t` with the values `pv` of `problem`; a usable answer
+/// fills `plan`.
+fn solve_template(
+    t: &ProblemTemplate,
+    pv: &ParamValues,
+    settings: &OracleSettings,
+    problem: &Problem,
+    t0: f64,
+    plan: &mut Plan,
+) -> Report {
+    let Ok(prob) = t.instantiate(pv) else {
+        return Report::rejected(Status::InvalidParameters);
+    };
+    let res = oracle::solve(&prob, settings);
+    let report = Report {
+        status: status(res.status),
+        iterations: res.iterations,
+        cost: res.objective,
+    };
+    if report.usable() {
+        let col = |name: &str, k: usize, c: usize| {
+            t.var_index(name)
+                .and_then(|v| t.layout.col(&t.vars, v, k as i64, c))
+                .and_then(|j| res.x.get(j).copied())
+                .unwrap_or(f64::NAN)
         };
-        let res = oracle::solve(&prob, &self.settings);
-        let report = Report {
-            status: status(res.status),
-            iterations: res.iterations,
-            cost: res.objective,
-        };
-        if report.usable() {
-            let col = |name: &str, k: usize, c: usize| {
-                t.var_index(name)
-                    .and_then(|v| t.layout.col(&t.vars, v, k as i64, c))
-                    .and_then(|j| res.x.get(j).copied())
-                    .unwrap_or(f64::NAN)
-            };
-            plan.phase = problem.phase;
-            plan.t0 = t0;
-            plan.dt = problem.dt();
-            for k in 0..=STAGES {
-                plan.r[k] = [col("r", k, 0), col("r", k, 1)];
-                plan.v[k] = [col("v", k, 0), col("v", k, 1)];
-                plan.mass[k] = col("eta", k, 0).exp();
-                if k < STAGES {
-                    plan.accel[k] = [col("u", k, 0), col("u", k, 1)];
-                }
+        plan.phase = problem.phase;
+        plan.t0 = t0;
+        plan.dt = problem.dt();
+        for k in 0..=STAGES {
+            plan.r[k] = [col("r", k, 0), col("r", k, 1)];
+            plan.v[k] = [col("v", k, 0), col("v", k, 1)];
+            plan.mass[k] = col("eta", k, 0).exp();
+            if k < STAGES {
+                plan.accel[k] = [col("u", k, 0), col("u", k, 1)];
             }
         }
-        report
+    }
+    report
+}
+
+/// clarabel on the template of `spec/landing_limits_n150.toml` (landings
+/// only), given the parameters the generated solver gets
+/// ([`Problem::landing_limits_params`]): the reference of
+/// [`firmware::guidance::GeneratedLimits`].
+pub struct ClarabelLimits {
+    landing: ProblemTemplate,
+    settings: OracleSettings,
+}
+
+impl ClarabelLimits {
+    /// Loads the spec from `spec/` under `root`.
+    pub fn load(root: &Path) -> Result<Self, Failure> {
+        Ok(Self {
+            landing: codegen::spec::load(&root.join("spec/landing_limits_n150.toml"))?,
+            settings: OracleSettings::default(),
+        })
+    }
+}
+
+impl Planner for ClarabelLimits {
+    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+        if problem.phase != Phase::Landing {
+            return Report::rejected(Status::InvalidParameters);
+        }
+        let p = problem.landing_limits_params();
+        if p.check().is_err() {
+            return Report::rejected(Status::InvalidParameters);
+        }
+        let pv = values(&self.landing, |i| p.values(i).map(<[f64]>::to_vec));
+        solve_template(&self.landing, &pv, &self.settings, problem, t0, plan)
+    }
+}
+
+/// The generated `landing_limits_n150` solver, owned (boxed: about half a
+/// megabyte).
+pub struct GeneratedLimitsOwned {
+    landing: Box<landing_limits_n150::Solver>,
+}
+
+impl GeneratedLimitsOwned {
+    /// A fresh solver.
+    pub fn new() -> Self {
+        Self {
+            landing: Box::new(landing_limits_n150::Solver::new()),
+        }
+    }
+}
+
+impl Planner for GeneratedLimitsOwned {
+    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+        firmware::guidance::GeneratedLimits::new(&mut self.landing).solve(problem, t0, plan)
     }
 }
 

@@ -10,6 +10,7 @@ mod min_principle;
 mod plot;
 mod record;
 mod report;
+mod rigid;
 mod study;
 
 use std::path::PathBuf;
@@ -33,7 +34,9 @@ pub struct Args {
     /// time-to-go horizon).
     /// min-principle-1d and min-principle-2d: the thesis's unconstrained
     /// Minimum Principle baselines (§3.3.1, §5.1), which go underground.
-    #[arg(value_parser = ["a", "b", "c", "d", "e", "tpuf-study", "min-principle-1d", "min-principle-2d"])]
+    /// b-rigid: case B flown by the 2-D rigid body (attitude control with the
+    /// side thrusters; searches the smallest side-thrust limit that lands).
+    #[arg(value_parser = ["a", "b", "c", "d", "e", "tpuf-study", "min-principle-1d", "min-principle-2d", "b-rigid"])]
     case: String,
     /// Solver back end of the guidance.
     #[arg(long, value_enum, default_value = "generated")]
@@ -61,6 +64,10 @@ pub struct Args {
     /// Fly without drag and lift in the plant.
     #[arg(long)]
     no_aero: bool,
+    /// b-rigid only: fly this side-thrust limit (kN per thruster) instead
+    /// of searching for the smallest that lands.
+    #[arg(long, value_name = "KN")]
+    side_thrust: Option<f64>,
     /// Output directory (default `target/sim/<case>-<solver>-<horizon>`).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -244,6 +251,9 @@ pub fn run_case(case: &Case, solver: SolverChoice, guidance: Guidance, aero: boo
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
+    if args.case == "b-rigid" {
+        return rigid::run(args);
+    }
     if matches!(args.case.as_str(), "min-principle-1d" | "min-principle-2d") {
         return min_principle::run(&args.case, args.out.as_deref());
     }
