@@ -333,7 +333,7 @@ pub fn fly<P: Planner, L: FlightLog>(scenario: &Scenario, mpc: &mut Mpc, planner
                 // The last plan is flown: just above the ground and slow, the
                 // terminal descent sets the vehicle down; else engines off.
                 let s = now.state;
-                let (m, event) = if s.z <= TERMINAL_HEIGHT && s.vx.hypot(s.vz) <= TERMINAL_SPEED {
+                let (m, event) = if s.z <= TERMINAL_HEIGHT && libm::hypot(s.vx, s.vz) <= TERMINAL_SPEED {
                     out.terminal_descent = Some(now);
                     terminal_descent(scenario, log, leg.mission.model.g, now)
                 } else {
