@@ -255,9 +255,13 @@ impl Mpc {
             found = search(self);
             reserve = found.is_some();
         }
-        if found.is_none() && mission.limits.glide_slope_share > 0.0 {
-            // Nor within the elevation cone: without it (z ≥ 0 only).
-            self.mission.limits.glide_slope_share = 0.0;
+        // Nor within the elevation cone: a fifth of it, a 25th, then without it
+        // (z ≥ 0 at the nodes only).
+        for shrink in [0.2, 0.04, 0.0] {
+            if found.is_some() || mission.limits.glide_slope_share <= 0.0 {
+                break;
+            }
+            self.mission.limits.glide_slope_share = shrink * mission.limits.glide_slope_share;
             found = search(self);
         }
         if found.is_none() {
