@@ -37,9 +37,7 @@
 
 use crate::attitude::{Attitude, AttitudeGains, Design, wrap};
 use crate::flight::{End, Leg};
-use crate::guidance::{
-    Config, Decision, Estimate, Limits, Mission, Mpc, Phase, Plan, Planner, STAGES, Search, Stats, Target,
-};
+use crate::guidance::{Config, Decision, Estimate, Limits, Mission, Mpc, Phase, Plan, Planner, Search, Stats, Target};
 use crate::plant::{Events, RigidBody2, RigidCmd, RigidState2};
 use core::f64::consts::FRAC_PI_2;
 
@@ -210,20 +208,20 @@ pub fn plan_burn(mpc: &Mpc, t: f64, window: f64, min_accel: f64) -> Option<[f64;
     if window > 0.0 {
         let t1 = t + window;
         let mut sum = [0.0; 2];
-        for k in k0..STAGES {
+        for (k, a) in plan.accel.iter().enumerate().skip(k0) {
             let (s0, s1) = (plan.t0 + plan.dt * k as f64, plan.t0 + plan.dt * (k + 1) as f64);
             if s0 >= t1 {
                 break;
             }
             let w = (s1.min(t1) - s0.max(t)).max(0.0) / window;
-            sum[0] += w * plan.accel[k][0];
-            sum[1] += w * plan.accel[k][1];
+            sum[0] += w * a[0];
+            sum[1] += w * a[1];
         }
         if strong(&sum) {
             return Some(sum);
         }
     }
-    (k0..STAGES).map(|k| plan.accel[k]).find(strong)
+    plan.accel.iter().skip(k0).copied().find(strong)
 }
 
 /// The velocity feedback `k (v_plan(t) − v)` that keeps the vehicle on the
@@ -480,7 +478,7 @@ pub fn fly<P: Planner, L: RigidLog>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::{Horizon, Model, Problem, Report};
+    use crate::guidance::{Horizon, Model, Problem, Report, STAGES};
     use generated_solver::ipm::Status;
 
     /// Plans a constant thrust acceleration, coasting over the first
