@@ -466,6 +466,7 @@ fn write_outputs(dir: &Path, name: &str, thesis: &str, runs: &[RunResult], wall:
         "\nwrote {}/{{runs.csv,summary.md,summary.json,scatter.svg}}",
         dir.display()
     );
+    crate::sim::png::beside_svgs(dir);
     Ok(())
 }
 

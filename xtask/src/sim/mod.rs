@@ -8,6 +8,7 @@ mod cases;
 pub mod mc;
 mod min_principle;
 mod plot;
+mod png;
 mod record;
 mod report;
 mod rigid;

@@ -291,5 +291,6 @@ pub fn write(run: &Run, dir: &Path) -> Result<(), Failure> {
         "\nwrote {}/{{trajectory.csv,solves.csv,summary.json,summary.md,path.svg,states.svg}}",
         dir.display()
     );
+    crate::sim::png::beside_svgs(dir);
     Ok(())
 }

@@ -868,6 +868,7 @@ fn write(
         "\nwrote {}/{{trajectory.csv,scan.csv,summary.json,summary.md,path.svg,states.svg}}",
         dir.display()
     );
+    crate::sim::png::beside_svgs(dir);
     Ok(())
 }
 

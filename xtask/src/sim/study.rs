@@ -126,6 +126,7 @@ pub fn run(solver: SolverChoice, period: f64, dir: &Path) -> Result<(), Failure>
     paths(&runs, &dir.join("paths.svg"))?;
     print!("{md}");
     println!("\nwrote {}/{{summary.md,study.csv,paths.svg}}", dir.display());
+    crate::sim::png::beside_svgs(dir);
     Ok(())
 }
 

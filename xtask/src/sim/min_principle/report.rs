@@ -447,5 +447,6 @@ pub fn write(setup: &Setup, flights: &[Flight], dir: &Path) -> Result<(), Failur
         "\nwrote {}/{{trajectory.csv,solves.csv,summary.json,summary.md,path.svg,states.svg}}",
         dir.display()
     );
+    crate::sim::png::beside_svgs(dir);
     Ok(())
 }
