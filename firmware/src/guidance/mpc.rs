@@ -245,7 +245,6 @@ impl Mpc {
             })
         };
         let mut found = search(self);
-        let mut reserve = false;
         let mission = self.mission;
         if found.is_none() && mission.model.t_reserve > 0.0 {
             // No plan within the margin: release the reserve for the rest
@@ -253,7 +252,6 @@ impl Mpc {
             self.mission.model.t_max = mission.model.t_max + mission.model.t_reserve;
             self.mission.model.t_reserve = 0.0;
             found = search(self);
-            reserve = found.is_some();
         }
         // Nor within the elevation cone: a fifth of it, a 25th, then without it
         // (z ≥ 0 at the nodes only).
@@ -267,6 +265,7 @@ impl Mpc {
         if found.is_none() {
             self.mission = mission;
         }
+        let reserve = self.mission.model.t_max > mission.model.t_max;
         let solves = self.stats.solves - before;
         let (horizon, propellant) = found?;
         self.arrival = t + horizon;
