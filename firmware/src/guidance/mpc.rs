@@ -447,3 +447,109 @@ impl Mpc {
         report
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use generated_solver::ipm::Status;
+
+    /// Feasible only with at least `t_max` of thrust and a cone of at most
+    /// `cone` rad; the propellant is smallest at a 40 s horizon.
+    struct Needs {
+        t_max: f64,
+        cone: f64,
+    }
+
+    impl Planner for Needs {
+        fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+            let cone = problem.limits.glide_slope_from(problem.r0, problem.target.r);
+            if problem.model.t_max < self.t_max || cone > self.cone {
+                return Report::rejected(Status::PrimalInfeasible);
+            }
+            plan.t0 = t0;
+            plan.dt = problem.dt();
+            plan.accel = [[0.0; 2]; STAGES];
+            let used = 100.0 + (problem.horizon - 40.0).powi(2);
+            plan.mass = [problem.m0; STAGES + 1];
+            plan.mass[STAGES] = problem.m0 - used;
+            Report {
+                status: Status::Solved,
+                iterations: 1,
+                cost: used,
+            }
+        }
+    }
+
+    fn begin(planner: &mut Needs, t_reserve: f64, share: f64) -> (Mpc, Option<Search>) {
+        let mut config = Config::thesis(100.0, 100.0);
+        config.policy = Horizon::TimeToGo;
+        let mission = Mission {
+            target: Target {
+                r: [0.0; 2],
+                v: [0.0; 2],
+            },
+            model: Model {
+                g: 9.81,
+                isp: 300.0,
+                t_max: 95.0,
+                t_reserve,
+                t_min: 0.0,
+                m_dry: 1.0e3,
+                drag: None,
+            },
+            limits: Limits {
+                glide_slope: 0.0,
+                glide_slope_share: share,
+                ..Limits::DEFAULT
+            },
+        };
+        let est = Estimate {
+            r: [1000.0, 1000.0],
+            v: [0.0; 2],
+            m: 2.0e3,
+        };
+        let mut mpc = Mpc::new(config, mission);
+        let search = mpc.begin(planner, Phase::Landing, config, mission, 0.0, &est);
+        (mpc, search)
+    }
+
+    #[test]
+    fn the_reserve_is_released_only_when_no_plan_exists_without_it() {
+        let mut within = Needs { t_max: 90.0, cone: 1.0 };
+        let (_, s) = begin(&mut within, 5.0, 0.0);
+        let s = s.unwrap_or_else(|| panic!("feasible within the margin"));
+        assert!(!s.reserve);
+        assert!((s.horizon - 40.0).abs() < 0.1, "{s:?}");
+
+        let mut beyond = Needs {
+            t_max: 100.0,
+            cone: 1.0,
+        };
+        let (mpc, s) = begin(&mut beyond, 5.0, 0.0);
+        assert!(s.is_some_and(|s| s.reserve), "{s:?}");
+        assert_eq!(mpc.mission.model.t_max, 100.0);
+
+        let (mpc, s) = begin(&mut beyond, 0.0, 0.0);
+        assert!(s.is_none(), "no reserve, no plan");
+        assert_eq!(mpc.mission.model.t_max, 95.0);
+    }
+
+    #[test]
+    fn the_elevation_cone_shrinks_before_the_search_gives_up() {
+        // 45° up: a share of 0.5 asks for 5° (the cap), a fifth of it for
+        // 4.5°, a 25th for 0.9°.
+        let mut some = Needs { t_max: 0.0, cone: 0.08 };
+        let (mpc, s) = begin(&mut some, 0.0, 0.5);
+        assert!(s.is_some());
+        assert!((mpc.mission.limits.glide_slope_share - 0.1).abs() < 1e-15);
+        let mut small = Needs { t_max: 0.0, cone: 0.02 };
+        let (mpc, s) = begin(&mut small, 0.0, 0.5);
+        assert!(s.is_some());
+        assert!((mpc.mission.limits.glide_slope_share - 0.02).abs() < 1e-15);
+        // Only without any cone.
+        let mut none = Needs { t_max: 0.0, cone: 0.0 };
+        let (mpc, s) = begin(&mut none, 0.0, 0.5);
+        assert!(s.is_some());
+        assert_eq!(mpc.mission.limits.glide_slope_share, 0.0);
+    }
+}
