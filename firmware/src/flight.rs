@@ -114,7 +114,7 @@ fn estimate(s: &State2) -> Estimate {
 }
 
 /// Longest engines-off fall after the landing plan is flown, s.
-const POST_PLAN_FALL: f64 = 60.0;
+pub(crate) const POST_PLAN_FALL: f64 = 60.0;
 
 /// A landing plan that ends at most this high (m), and slower than
 /// [`TERMINAL_SPEED`], hands over to the terminal descent: a plan ends at
@@ -132,7 +132,7 @@ const TERMINAL_GAIN: f64 = 5.0;
 const TERMINAL_TIME: f64 = 20.0;
 
 /// Shortest segment the loop integrates: below it, times are equal.
-const EPS_T: f64 = 1e-9;
+pub(crate) const EPS_T: f64 = 1e-9;
 
 /// Why a powered phase stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -36,7 +36,7 @@
 //!   `b` whatever the error.
 
 use crate::attitude::{Attitude, AttitudeGains, Design, wrap};
-use crate::flight::{End, Leg};
+use crate::flight::{EPS_T, End, Leg, POST_PLAN_FALL};
 use crate::guidance::{Config, Decision, Estimate, Limits, Mission, Mpc, Phase, Plan, Planner, Search, Stats, Target};
 use crate::plant::{Events, RigidBody2, RigidCmd, RigidState2};
 use core::f64::consts::FRAC_PI_2;
@@ -187,12 +187,6 @@ fn estimate(s: &RigidState2) -> Estimate {
         m: s.m,
     }
 }
-
-/// Longest engines-off fall after the landing plan is flown, s.
-const POST_PLAN_FALL: f64 = 60.0;
-
-/// Shortest segment the loop integrates: below it, times are equal.
-const EPS_T: f64 = 1e-9;
 
 /// The plan's mean thrust acceleration over `[t, t + window]` (the
 /// plan's at `t` when `window` is 0); when the plan coasts through the

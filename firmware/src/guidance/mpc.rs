@@ -517,9 +517,8 @@ mod tests {
     fn the_reserve_is_released_only_when_no_plan_exists_without_it() {
         let mut within = Needs { t_max: 90.0, cone: 1.0 };
         let (_, s) = begin(&mut within, 5.0, 0.0);
-        let s = s.unwrap_or_else(|| panic!("feasible within the margin"));
-        assert!(!s.reserve);
-        assert!((s.horizon - 40.0).abs() < 0.1, "{s:?}");
+        // Feasible within the margin, at the best horizon.
+        assert!(s.is_some_and(|s| !s.reserve && (s.horizon - 40.0).abs() < 0.1), "{s:?}");
 
         let mut beyond = Needs {
             t_max: 100.0,

@@ -147,6 +147,29 @@ pub struct Problem {
     pub a_ext: [[f64; 2]; STAGES],
 }
 
+/// Sets the parameters every generated guidance spec shares (step,
+/// vehicle, planet, boundary conditions, tangent masses) in `$p` from the
+/// problem `$s`: the specs' `Params` are distinct types with these fields
+/// in common.
+macro_rules! common_params {
+    ($s:ident, $p:ident) => {
+        $p.dt = $s.dt();
+        $p.g = $s.model.g;
+        $p.isp = $s.model.isp;
+        $p.Tmax = $s.model.t_max;
+        $p.Tmin = $s.model.t_min;
+        $p.m0 = $s.m0;
+        $p.m_dry = $s.model.m_dry;
+        $p.r0 = $s.r0;
+        $p.v0 = $s.v0;
+        $p.rf = $s.target.r;
+        $p.vf = $s.target.v;
+        for (d, m) in $p.m_ref.iter_mut().zip(&$s.m_ref) {
+            *d = [*m];
+        }
+    };
+}
+
 impl Problem {
     /// The step of the plan, s.
     pub fn dt(&self) -> f64 {
@@ -156,21 +179,8 @@ impl Problem {
     /// Parameters of the generated landing solver.
     pub fn landing_params(&self) -> landing_n150::Params {
         let mut p = landing_n150::Params::DEFAULT;
-        p.dt = self.dt();
-        p.g = self.model.g;
-        p.isp = self.model.isp;
-        p.Tmax = self.model.t_max;
-        p.Tmin = self.model.t_min;
-        p.m0 = self.m0;
-        p.m_dry = self.model.m_dry;
-        p.r0 = self.r0;
-        p.v0 = self.v0;
-        p.rf = self.target.r;
-        p.vf = self.target.v;
+        common_params!(self, p);
         p.glide_slope = self.limits.glide_slope_from(self.r0, self.target.r);
-        for (d, m) in p.m_ref.iter_mut().zip(&self.m_ref) {
-            *d = [*m];
-        }
         p.a_ext = self.a_ext;
         p
     }
@@ -183,46 +193,20 @@ impl Problem {
     /// That spec has no `a_ext`: it plans in vacuum.
     pub fn landing_limits_params(&self) -> landing_limits_n150::Params {
         let mut p = landing_limits_n150::Params::DEFAULT;
-        p.dt = self.dt();
-        p.g = self.model.g;
-        p.isp = self.model.isp;
-        p.Tmax = self.model.t_max;
-        p.Tmin = self.model.t_min;
-        p.m0 = self.m0;
-        p.m_dry = self.model.m_dry;
-        p.r0 = self.r0;
-        p.v0 = self.v0;
-        p.rf = self.target.r;
-        p.vf = self.target.v;
-        p.glide_slope = self.limits.glide_slope;
+        common_params!(self, p);
+        p.glide_slope = self.limits.glide_slope_from(self.r0, self.target.r);
         p.rate_max = self.limits.rate_max;
         p.aoa_max = self.limits.tilt_max;
         p.axis = [[0.0, 1.0]; STAGES];
         p.v_max = self.limits.v_max;
-        for (d, m) in p.m_ref.iter_mut().zip(&self.m_ref) {
-            *d = [*m];
-        }
         p
     }
 
     /// Parameters of the generated launch solver.
     pub fn launch_params(&self) -> launch_n150::Params {
         let mut p = launch_n150::Params::DEFAULT;
-        p.dt = self.dt();
-        p.g = self.model.g;
-        p.isp = self.model.isp;
-        p.Tmax = self.model.t_max;
-        p.Tmin = self.model.t_min;
-        p.m0 = self.m0;
-        p.m_dry = self.model.m_dry;
-        p.r0 = self.r0;
-        p.v0 = self.v0;
-        p.rf = self.target.r;
-        p.vf = self.target.v;
+        common_params!(self, p);
         p.rate_max = self.limits.rate_max;
-        for (d, m) in p.m_ref.iter_mut().zip(&self.m_ref) {
-            *d = [*m];
-        }
         p.a_ext = self.a_ext;
         p
     }
