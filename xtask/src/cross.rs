@@ -75,7 +75,8 @@ pub fn workspace_root() -> PathBuf {
     xtask.parent().unwrap_or(xtask).to_path_buf()
 }
 
-fn cross_dir() -> PathBuf {
+/// `target/cross`: every cross build goes there.
+pub fn cross_dir() -> PathBuf {
     workspace_root().join("target").join("cross")
 }
 
@@ -87,7 +88,7 @@ pub fn ensure_toolchain() -> Result<Toolchain, Failure> {
     }
     let missing: Vec<&str> = DEBIAN_PACKAGES.into_iter().filter(|p| !dpkg_installed(p)).collect();
     if !missing.is_empty() {
-        apt_install(&missing)?;
+        apt_install(&missing, &format!("the {TARGET} build")).map_err(|_| toolchain_install_failed(&missing))?;
     }
     let version = match check_debian() {
         Ok(v) => v,
@@ -96,7 +97,8 @@ pub fn ensure_toolchain() -> Result<Toolchain, Failure> {
         // upgrade from a fresh index once, then check again.
         Err(Failure::Failed(first)) if dpkg_installed(DEBIAN_PACKAGES[0]) => {
             eprintln!("    {first}; upgrading");
-            apt_install(&DEBIAN_PACKAGES)?;
+            apt_install(&DEBIAN_PACKAGES, &format!("the {TARGET} build"))
+                .map_err(|_| toolchain_install_failed(&DEBIAN_PACKAGES))?;
             check_debian()?
         }
         Err(e) => return Err(e),
@@ -112,16 +114,20 @@ fn rustup_has_target() -> bool {
         .is_ok_and(|o| o.status.success() && String::from_utf8_lossy(&o.stdout).lines().any(|l| l.trim() == TARGET))
 }
 
-fn dpkg_installed(package: &str) -> bool {
+/// Whether the Debian package `package` is installed (`dpkg-query`).
+pub fn dpkg_installed(package: &str) -> bool {
     Command::new("dpkg-query")
         .args(["-W", "-f=${db:Status-Abbrev}", package])
         .output()
         .is_ok_and(|o| o.status.success() && o.stdout.starts_with(b"ii"))
 }
 
-fn apt_install(packages: &[&str]) -> Result<(), Failure> {
+/// Installs Debian `packages` with apt-get (after `apt-get update`, so a
+/// stale index does not pick old versions); `purpose` says what for, in the
+/// progress line. The error names the command to run by hand.
+pub fn apt_install(packages: &[&str], purpose: &str) -> Result<(), Failure> {
     let list = packages.join(" ");
-    eprintln!("    installing Debian packages for the {TARGET} build: {list}");
+    eprintln!("    installing Debian packages for {purpose}: {list}");
     let apt = |args: &[&str]| {
         Command::new("apt-get")
             .args(args)
@@ -140,9 +146,16 @@ fn apt_install(packages: &[&str]) -> Result<(), Failure> {
         return Ok(());
     }
     Err(Failure::Failed(format!(
-        "cannot install the {TARGET} toolchain: `apt-get install -y {list}` failed (as root, with the Debian \
-         archive reachable, it installs them); or use rustup: `rustup target add {TARGET}`"
+        "cannot install {purpose}: `apt-get install -y {list}` failed (it needs root and the Debian archive)"
     )))
+}
+
+fn toolchain_install_failed(packages: &[&str]) -> Failure {
+    Failure::Failed(format!(
+        "cannot install the {TARGET} toolchain: `apt-get install -y {}` failed (as root, with the Debian \
+         archive reachable, it installs them); or use rustup: `rustup target add {TARGET}`",
+        packages.join(" ")
+    ))
 }
 
 /// Checks that Debian's toolchain is complete and new enough; returns rustc's version line.
@@ -257,7 +270,8 @@ pub fn output(what: &str, cmd: &mut Command) -> Result<Output, Failure> {
         .map_err(|e| Failure::Failed(format!("{what}: cannot start `{}`: {e}", cmd.get_program().display())))
 }
 
-fn failed(what: &str, out: &Output) -> Failure {
+/// The failure of the command `what` that produced `out`, with its output.
+pub fn failed(what: &str, out: &Output) -> Failure {
     Failure::Failed(format!(
         "{what} failed ({}):\n{}{}",
         out.status,
@@ -447,11 +461,22 @@ pub struct ProbeElf {
     pub params_size_of: u32,
 }
 
-/// Reads section sizes and the probe's `PROBE_SIZES` from an ELF.
-pub fn measure(elf: &Path) -> Result<ProbeElf, Failure> {
-    let bad = |e: String| Failure::Failed(format!("cannot read {}: {e}", elf.display()));
-    let bytes = std::fs::read(elf).map_err(|e| bad(e.to_string()))?;
-    let file = object::File::parse(&*bytes).map_err(|e| bad(e.to_string()))?;
+/// Allocated bytes of an ELF by kind of section.
+pub fn sections(elf: &Path) -> Result<Sizes, Failure> {
+    let bytes = read_elf(elf)?;
+    let file = parse_elf(elf, &bytes)?;
+    Ok(section_sizes(&file))
+}
+
+fn read_elf(elf: &Path) -> Result<Vec<u8>, Failure> {
+    std::fs::read(elf).map_err(|e| Failure::Failed(format!("cannot read {}: {e}", elf.display())))
+}
+
+fn parse_elf<'a>(elf: &Path, bytes: &'a [u8]) -> Result<object::File<'a>, Failure> {
+    object::File::parse(bytes).map_err(|e| Failure::Failed(format!("cannot read {}: {e}", elf.display())))
+}
+
+fn section_sizes(file: &object::File<'_>) -> Sizes {
     let mut sizes = Sizes::default();
     for section in file.sections() {
         let alloc = match section.flags() {
@@ -469,20 +494,42 @@ pub fn measure(elf: &Path) -> Result<ProbeElf, Failure> {
         };
         *slot += section.size();
     }
-    let symbol = file
+    sizes
+}
+
+/// The first `n` little-endian `u32` words of the static `symbol` of an ELF.
+pub fn symbol_words(elf: &Path, symbol: &str, n: usize) -> Result<Vec<u32>, Failure> {
+    let bytes = read_elf(elf)?;
+    let file = parse_elf(elf, &bytes)?;
+    words_of(elf, &file, symbol, n)
+}
+
+fn words_of(elf: &Path, file: &object::File<'_>, symbol: &str, n: usize) -> Result<Vec<u32>, Failure> {
+    let bad = |e: String| Failure::Failed(format!("cannot read {}: {e}", elf.display()));
+    let sym = file
         .symbols()
-        .find(|s| s.name() == Ok("PROBE_SIZES"))
-        .ok_or_else(|| bad("no PROBE_SIZES symbol".into()))?;
-    let words = symbol
+        .find(|s| s.name() == Ok(symbol))
+        .ok_or_else(|| bad(format!("no {symbol} symbol")))?;
+    let words = sym
         .section_index()
         .and_then(|i| file.section_by_index(i).ok())
-        .and_then(|s| s.data_range(symbol.address(), 8).ok().flatten())
-        .ok_or_else(|| bad("PROBE_SIZES has no data".into()))?;
-    let word = |i: usize| u32::from_le_bytes([words[i], words[i + 1], words[i + 2], words[i + 3]]);
+        .and_then(|s| s.data_range(sym.address(), 4 * n as u64).ok().flatten())
+        .ok_or_else(|| bad(format!("{symbol} has no data")))?;
+    Ok(words
+        .chunks_exact(4)
+        .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+        .collect())
+}
+
+/// Reads section sizes and the probe's `PROBE_SIZES` from an ELF.
+pub fn measure(elf: &Path) -> Result<ProbeElf, Failure> {
+    let bytes = read_elf(elf)?;
+    let file = parse_elf(elf, &bytes)?;
+    let words = words_of(elf, &file, "PROBE_SIZES", 2)?;
     Ok(ProbeElf {
-        sizes,
-        solver_size_of: word(0),
-        params_size_of: word(4),
+        sizes: section_sizes(&file),
+        solver_size_of: words.first().copied().unwrap_or(0),
+        params_size_of: words.get(1).copied().unwrap_or(0),
     })
 }
 

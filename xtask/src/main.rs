@@ -8,7 +8,10 @@
 #[cfg(feature = "solvers")]
 mod bench;
 mod cross;
+mod firmware;
 mod generate;
+#[cfg(feature = "solvers")]
+mod pil;
 mod report;
 #[cfg(feature = "solvers")]
 mod sim;
@@ -82,6 +85,25 @@ enum Command {
     /// coloured by outcome).
     #[cfg(feature = "solvers")]
     Mc(sim::mc::Args),
+    /// Build the board images for the Cortex-M7 (release, LTO,
+    /// `-C target-cpu=cortex-m7`): ELF and Intel HEX in
+    /// `target/cross/firmware/`, with each image's flash and RAM use.
+    ///
+    /// Images: `qemu-controller`, the emulated controller for QEMU's
+    /// mps2-an500 that `cargo xtask pil` runs.
+    Firmware(firmware::Args),
+    /// Processor in the loop, phase 1: the guidance's solves of a host
+    /// flight re-run on the emulated Cortex-M7 (QEMU mps2-an500,
+    /// `-icount shift=0`), installing qemu-system-arm when missing.
+    ///
+    /// Prints per solve the executed instruction count and the time it
+    /// means at 600 MHz (an estimate, CPI 1), the min / median / worst
+    /// case, the emulated wall time, and whether each answer matches the
+    /// host's solve of the same problem bit for bit. Exit status 1 when an
+    /// answer is not bit-identical or the worst estimate is over
+    /// `--budget-ms`.
+    #[cfg(feature = "solvers")]
+    Pil(pil::Args),
     /// Run every check CI runs: rustfmt, clippy (warnings are errors), the
     /// Cortex-M7 cross build and all tests.
     Test(test::Args),
@@ -128,6 +150,9 @@ fn dispatch(cli: Cli) -> ExitCode {
         Command::Mc(args) => sim::mc::run(&args),
         Command::Report(args) => report::run(&args),
         Command::Test(args) => test::run(&args),
+        Command::Firmware(args) => firmware::run(&args),
+        #[cfg(feature = "solvers")]
+        Command::Pil(args) => pil::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

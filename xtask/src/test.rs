@@ -10,9 +10,18 @@ pub struct Args {
     /// Skip rustfmt and clippy; run only the tests.
     #[arg(long)]
     no_lint: bool,
-    /// Skip the thumbv7em-none-eabihf (Cortex-M7) cross build.
+    /// Skip the thumbv7em-none-eabihf (Cortex-M7) cross build, the board
+    /// images and the processor-in-the-loop run.
     #[arg(long)]
     no_cross: bool,
+}
+
+/// This xtask again, for a subcommand run as a step.
+fn xtask(args: &[&str]) -> Result<Command, Failure> {
+    let exe = std::env::current_exe().map_err(|e| Failure::Failed(format!("cannot find this xtask binary: {e}")))?;
+    let mut cmd = Command::new(exe);
+    cmd.args(args);
+    Ok(cmd)
 }
 
 fn cargo() -> Command {
@@ -78,6 +87,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     crate::generate::run(&crate::generate::Args::check_all())?;
     if !args.no_cross {
         crate::cross::check()?;
+        step("cargo xtask firmware (every board image)", xtask(&["firmware"])?)?;
+        // A dozen of case B's solves on the emulated Cortex-M7, each checked
+        // bit for bit against the host's (about 30 s).
+        step("cargo xtask pil landing_n150 (QEMU)", xtask(&["pil", "landing_n150"])?)?;
     }
     let mut test = cargo();
     test.args(["test", "--workspace", "--quiet"]);

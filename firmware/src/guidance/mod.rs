@@ -16,5 +16,5 @@ mod problem;
 pub use horizon::{Horizon, TpufSchedule, minimise};
 pub use mpc::{Config, Decision, Estimate, Mission, Mpc, Search, Stats};
 pub use plan::Plan;
-pub use planner::{Generated, GeneratedLimits, Planner, Report};
+pub use planner::{Generated, GeneratedLanding, GeneratedLimits, Planner, Report};
 pub use problem::{Limits, Model, Phase, Problem, STAGES, Target};

@@ -156,3 +156,43 @@ impl Planner for GeneratedLimits<'_> {
         report
     }
 }
+
+/// The generated back end for landings only: what a board whose RAM holds
+/// one solver flies (the launch solver is not even linked). A launch
+/// problem is rejected as `InvalidParameters`.
+pub struct GeneratedLanding<'a> {
+    landing: &'a mut landing_n150::Solver,
+    /// Solver settings (clarabel's defaults: tolerances 1e-8).
+    pub settings: Settings<f64>,
+}
+
+impl<'a> GeneratedLanding<'a> {
+    /// Back end over the landing solver, with default settings.
+    pub fn new(landing: &'a mut landing_n150::Solver) -> Self {
+        Self {
+            landing,
+            settings: Settings::default(),
+        }
+    }
+}
+
+impl Planner for GeneratedLanding<'_> {
+    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+        if problem.phase != Phase::Landing {
+            return Report::rejected(Status::InvalidParameters);
+        }
+        let info = self.landing.solve(&problem.landing_params(), &self.settings);
+        let report = Report {
+            status: info.status,
+            iterations: info.iterations,
+            cost: info.cost_primal,
+        };
+        if report.usable() {
+            plan.phase = problem.phase;
+            plan.t0 = t0;
+            plan.dt = problem.dt();
+            fill_plan!(&*self.landing, plan);
+        }
+        report
+    }
+}

@@ -99,7 +99,7 @@ impl Float for f64 {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        libm::sqrt(self)
+        super::sqrt::sqrt(self)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -139,7 +139,7 @@ impl Float for f32 {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        libm::sqrtf(self)
+        super::sqrt::sqrtf(self)
     }
     #[inline(always)]
     fn abs(self) -> Self {

@@ -20,6 +20,7 @@ mod problem;
 mod residuals;
 mod settings;
 mod solver;
+mod sqrt;
 mod step;
 mod structure;
 mod termination;

@@ -21,7 +21,8 @@ use firmware::flight::{self, Outcome};
 use firmware::guidance::{Config, Horizon, Mpc, Phase, Planner, STAGES};
 
 use crate::Failure;
-use backend::{Clarabel, GeneratedOwned, Timed};
+pub(crate) use backend::GeneratedOwned;
+use backend::{Clarabel, Timed};
 use cases::{Case, Guidance};
 use record::Recorder;
 
@@ -298,4 +299,52 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     });
     report::write(&run, &out)?;
     Ok(())
+}
+
+/// Records every problem a planner is asked, then solves it with the
+/// planner it wraps.
+struct Recording<P> {
+    inner: P,
+    problems: Vec<(f64, firmware::guidance::Problem)>,
+}
+
+impl<P: Planner> Planner for Recording<P> {
+    fn solve(
+        &mut self,
+        problem: &firmware::guidance::Problem,
+        t0: f64,
+        plan: &mut firmware::guidance::Plan,
+    ) -> firmware::guidance::Report {
+        self.problems.push((t0, *problem));
+        self.inner.solve(problem, t0, plan)
+    }
+}
+
+/// Flies case `id` as `cargo xtask sim ID` does by default (generated
+/// solvers, time-to-go horizon, period 1 s, throttle 0.95, drag and lift in
+/// the plant, guidance in vacuum) and returns every problem its guidance
+/// handed the solvers, in order, with the flight time of each: the inputs
+/// of `cargo xtask pil`.
+pub fn recorded_problems(id: &str) -> Result<Vec<(f64, firmware::guidance::Problem)>, Failure> {
+    let Some(case) = cases::find(id) else {
+        return Err(Failure::Failed(format!("no case `{id}`")));
+    };
+    let guidance = Guidance {
+        policy: Horizon::TimeToGo,
+        period: 1.0,
+        throttle: 0.95,
+        drag: false,
+    };
+    let scenario = case.scenario(&guidance, true);
+    let Some(first) = scenario.launch.or(scenario.landing) else {
+        return Err(Failure::Failed(format!("case `{id}` has no powered phase")));
+    };
+    let mut mpc = Mpc::new(first.config, first.mission);
+    let mut planner = Recording {
+        inner: GeneratedOwned::new(),
+        problems: Vec::new(),
+    };
+    let mut log = Recorder::default();
+    let _ = flight::fly(&scenario, &mut mpc, &mut planner, &mut log);
+    Ok(planner.problems)
 }

@@ -1,0 +1,96 @@
+//! Time on the emulated core: SysTick on the core clock, and the DWT cycle
+//! counter for comparison.
+//!
+//! Under QEMU's `-icount shift=0` every instruction advances virtual time by
+//! 1 ns and SysTick's core clock (25 MHz on mps2-an500) ticks once per 40 ns,
+//! so ticks × 40 counts instructions with 40-instruction resolution
+//! (DESIGN.md, "Toolchain facts"). That is an instruction count, not board
+//! time: a real Cortex-M7 runs at a CPI that depends on the caches and the
+//! dual-issue pairing.
+
+use core::ptr::{read_volatile, write_volatile};
+use core::sync::atomic::Ordering;
+
+use crate::rt::SYSTICK_WRAPS;
+
+const SYST_CSR: usize = 0xE000_E010;
+const SYST_RVR: usize = 0xE000_E014;
+const SYST_CVR: usize = 0xE000_E018;
+const DEMCR: usize = 0xE000_EDFC;
+const DWT_CTRL: usize = 0xE000_1000;
+const DWT_CYCCNT: usize = 0xE000_1004;
+
+fn read(addr: usize) -> u32 {
+    // SAFETY: `addr` is one of the System Control Space registers named
+    // above (always present on a Cortex-M7, QEMU models SysTick and reads
+    // the DWT as zero); MMIO, so volatile.
+    unsafe { read_volatile(addr as *const u32) }
+}
+
+fn write(addr: usize, value: u32) {
+    // SAFETY: as in `read`; one core, and only this module writes them.
+    unsafe { write_volatile(addr as *mut u32, value) }
+}
+
+/// Starts SysTick counting down from 2²⁴ − 1 on the core clock, with its
+/// interrupt counting wraps, and tries to start the DWT cycle counter.
+pub fn start() {
+    write(SYST_CSR, 0);
+    write(SYST_RVR, 0x00FF_FFFF);
+    write(SYST_CVR, 0);
+    // ENABLE | TICKINT | CLKSOURCE (core clock).
+    write(SYST_CSR, 0b111);
+    // TRCENA, then CYCCNTENA.
+    write(DEMCR, read(DEMCR) | (1 << 24));
+    write(DWT_CYCCNT, 0);
+    write(DWT_CTRL, read(DWT_CTRL) | 1);
+}
+
+/// SysTick ticks since [`start`] (wraps included).
+pub fn ticks() -> u64 {
+    loop {
+        let before = SYSTICK_WRAPS.load(Ordering::Relaxed);
+        let cvr = read(SYST_CVR) & 0x00FF_FFFF;
+        let after = SYSTICK_WRAPS.load(Ordering::Relaxed);
+        if before == after {
+            return (u64::from(before) << 24) + u64::from(0x00FF_FFFF - cvr);
+        }
+    }
+}
+
+/// The DWT cycle counter (QEMU: 0, it does not model the DWT).
+pub fn cycles() -> u32 {
+    read(DWT_CYCCNT)
+}
+
+/// Runs exactly `2 × n + 1` instructions (`n` ≥ 1): a `subs`/`bne` loop,
+/// then the `mov` that loads `n`. The calibration of [`ticks`].
+pub fn spin(n: u32) {
+    // SAFETY: register-only loop on a scratch register; no memory, no stack.
+    unsafe {
+        core::arch::asm!(
+            "mov {r}, {n}",
+            "2:",
+            "subs {r}, {r}, #1",
+            "bne 2b",
+            n = in(reg) n.max(1),
+            r = out(reg) _,
+            options(nomem, nostack),
+        );
+    }
+}
+
+/// Ends QEMU with `code` through semihosting (`SYS_EXIT_EXTENDED`), which
+/// `cargo xtask pil` enables (`-semihosting-config enable=on`).
+pub fn exit(code: u32) -> ! {
+    // ADP_Stopped_ApplicationExit and the exit code.
+    let block = [0x2_0026_u32, code];
+    // SAFETY: `bkpt 0xab` is the semihosting call; QEMU reads the two words
+    // of `block`, which outlives the call, and ends the emulation.
+    unsafe {
+        core::arch::asm!("bkpt 0xab", in("r0") 0x20_u32, in("r1") block.as_ptr(), options(nostack));
+    }
+    loop {
+        core::hint::spin_loop();
+    }
+}

@@ -1,0 +1,184 @@
+//! `cargo xtask firmware`: the board images, built for the Cortex-M7
+//! (release, fat LTO, `-C target-cpu=cortex-m7`), written as ELF and Intel
+//! HEX to `target/cross/firmware/`, with their flash and RAM use.
+//!
+//! Images: `qemu-controller` (`firmware/qemu-controller`), the emulated
+//! controller for QEMU's `mps2-an500` that `cargo xtask pil` runs, and
+//! `teensy-controller` (`firmware/teensy-controller`), the Teensy 4.1
+//! controller board, measured against issue 5's budget (≤ 512 KiB flash,
+//! ≤ 384 KiB RAM, no heap).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use crate::Failure;
+use crate::cross::{self, Sizes, Toolchain};
+
+/// Arguments of `cargo xtask firmware`.
+#[derive(clap::Args)]
+pub struct Args {}
+
+/// The crate directory of the QEMU controller, under `firmware/`.
+const QEMU_CONTROLLER: &str = "qemu-controller";
+const OBJCOPY: &str = "arm-none-eabi-objcopy";
+/// RAM the QEMU controller's link script gives `.data`, `.bss` and the
+/// stack (mps2-an500's SSRAM2/3; `firmware/qemu-controller/memory.x`).
+const QEMU_RAM: u64 = 4 << 20;
+/// The crate directory of the Teensy 4.1 controller, under `firmware/`.
+const TEENSY_CONTROLLER: &str = "teensy-controller";
+/// The Teensy controller's stack (`firmware/teensy-controller/build.rs`).
+const TEENSY_STACK: u64 = 64 << 10;
+/// Issue 5's budget for the controller image: flash and RAM, bytes.
+const BUDGET_FLASH: u64 = 512 << 10;
+/// See [`BUDGET_FLASH`].
+const BUDGET_RAM: u64 = 384 << 10;
+
+/// A built image.
+pub struct Image {
+    /// Its name (the crate's).
+    pub name: &'static str,
+    /// The ELF (what QEMU's `-kernel` loads).
+    pub elf: PathBuf,
+    /// The Intel HEX of the same image.
+    pub hex: PathBuf,
+    /// Section sizes.
+    pub sizes: Sizes,
+    /// `size_of` the landing and the launch solver on the target.
+    pub solvers: [u32; 2],
+    /// Bytes of RAM the image leaves to (or reserves for) the stack.
+    pub stack: u64,
+    /// Whether [`stack`](Self::stack) is a reserved section counted in the
+    /// RAM use (a real board), rather than what the RAM leaves over.
+    pub stack_reserved: bool,
+}
+
+impl Image {
+    /// The size lines `cargo xtask firmware` prints.
+    pub fn describe(&self) -> Vec<String> {
+        let s = self.sizes;
+        let root = cross::workspace_root();
+        let rel = |p: &Path| p.strip_prefix(&root).unwrap_or(p).display().to_string();
+        let solvers = match self.solvers {
+            [landing, 0] => format!("solver landing_n150 {landing}"),
+            [landing, launch] => format!("solvers landing_n150 {landing} + launch_n150 {launch}"),
+        };
+        let mut lines = vec![format!(
+            "image {}: flash {} bytes (.text {}, .rodata {}, .data {}); static RAM {} bytes (.data {}, .bss {}; \
+             {solvers}); stack {} bytes{}",
+            self.name,
+            s.flash(),
+            s.text,
+            s.rodata,
+            s.data,
+            self.ram(),
+            s.data,
+            s.bss,
+            self.stack,
+            if self.stack_reserved {
+                " (counted in the RAM)"
+            } else {
+                " left"
+            },
+        )];
+        if self.stack_reserved {
+            let verdict = |ok: bool| if ok { "met" } else { "MISSED" };
+            lines.push(format!(
+                "  budget: flash {:.1} KiB of 512 KiB ({}), RAM {:.1} KiB of 384 KiB ({}), no heap",
+                s.flash() as f64 / 1024.0,
+                verdict(s.flash() <= BUDGET_FLASH),
+                self.ram() as f64 / 1024.0,
+                verdict(self.ram() <= BUDGET_RAM),
+            ));
+        }
+        lines.push(format!("  ELF {}", rel(&self.elf)));
+        lines.push(format!("  HEX {}", rel(&self.hex)));
+        lines
+    }
+
+    /// RAM used: `.data + .bss`, and the stack when it is reserved.
+    pub fn ram(&self) -> u64 {
+        self.sizes.ram() + if self.stack_reserved { self.stack } else { 0 }
+    }
+}
+
+/// Builds the QEMU controller image (`firmware/qemu-controller`) with
+/// toolchain `tc`, and writes its ELF and HEX to `target/cross/firmware/`.
+pub fn build_qemu_controller(tc: Toolchain) -> Result<Image, Failure> {
+    let mut image = build_image(tc, QEMU_CONTROLLER)?;
+    image.stack = QEMU_RAM.saturating_sub(image.sizes.ram());
+    Ok(image)
+}
+
+/// Builds the Teensy 4.1 controller image (`firmware/teensy-controller`).
+pub fn build_teensy_controller(tc: Toolchain) -> Result<Image, Failure> {
+    let mut image = build_image(tc, TEENSY_CONTROLLER)?;
+    image.stack = TEENSY_STACK;
+    image.stack_reserved = true;
+    Ok(image)
+}
+
+/// Builds the image of the board crate `firmware/<name>` and writes its
+/// ELF and HEX to `target/cross/firmware/`.
+fn build_image(tc: Toolchain, name: &'static str) -> Result<Image, Failure> {
+    let what = format!("build of firmware/{name} for {}", cross::TARGET);
+    let manifest = cross::workspace_root().join("firmware").join(name).join("Cargo.toml");
+    let mut cmd = cross::cargo_build(tc, "release");
+    cmd.arg("--manifest-path").arg(&manifest);
+    let out = cross::output(&what, &mut cmd)?;
+    if !out.status.success() {
+        return Err(cross::failed(&what, &out));
+    }
+    let built = cross::cross_dir().join(cross::TARGET).join("release").join(name);
+    let dir = cross::cross_dir().join("firmware");
+    let elf = dir.join(format!("{name}.elf"));
+    let hex = dir.join(format!("{name}.hex"));
+    std::fs::create_dir_all(&dir)
+        .and_then(|()| std::fs::copy(&built, &elf))
+        .map_err(|e| Failure::Failed(format!("cannot copy {} to {}: {e}", built.display(), elf.display())))?;
+    ensure_objcopy()?;
+    let what = format!("{OBJCOPY} -O ihex {}", elf.display());
+    let out = cross::output(&what, Command::new(OBJCOPY).args(["-O", "ihex"]).arg(&elf).arg(&hex))?;
+    if !out.status.success() {
+        return Err(cross::failed(&what, &out));
+    }
+    let sizes = cross::sections(&elf)?;
+    let words = cross::symbol_words(&elf, "CONTROLLER_SIZES", 2)?;
+    let solvers = [words.first().copied().unwrap_or(0), words.get(1).copied().unwrap_or(0)];
+    Ok(Image {
+        name,
+        elf,
+        hex,
+        sizes,
+        solvers,
+        stack: 0,
+        stack_reserved: false,
+    })
+}
+
+/// Installs binutils-arm-none-eabi when `arm-none-eabi-objcopy` is missing
+/// (the rustup path of [`cross::ensure_toolchain`] does not install it).
+fn ensure_objcopy() -> Result<(), Failure> {
+    if Command::new(OBJCOPY)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+    {
+        return Ok(());
+    }
+    cross::apt_install(&["binutils-arm-none-eabi"], &format!("{OBJCOPY} (Intel HEX images)"))
+}
+
+/// Runs the command.
+pub fn run(_args: &Args) -> Result<(), Failure> {
+    eprintln!("==> firmware images for {} ({})", cross::TARGET, cross::CPU);
+    let start = Instant::now();
+    let tc = cross::ensure_toolchain()?;
+    for image in [build_qemu_controller(tc)?, build_teensy_controller(tc)?] {
+        for line in image.describe() {
+            println!("{line}");
+        }
+    }
+    eprintln!("    built in {:.1} s", start.elapsed().as_secs_f64());
+    Ok(())
+}
