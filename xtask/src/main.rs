@@ -9,6 +9,7 @@
 mod bench;
 mod cross;
 mod firmware;
+mod flash;
 mod generate;
 #[cfg(feature = "solvers")]
 mod pil;
@@ -90,8 +91,17 @@ enum Command {
     /// `target/cross/firmware/`, with each image's flash and RAM use.
     ///
     /// Images: `qemu-controller`, the emulated controller for QEMU's
-    /// mps2-an500 that `cargo xtask pil` runs.
+    /// mps2-an500 that `cargo xtask pil` runs, and `teensy-controller`, the
+    /// Teensy 4.1 controller board, against its budget (512 KiB flash,
+    /// 384 KiB RAM).
     Firmware(firmware::Args),
+    /// Build a Teensy 4.1 image and load it with `teensy_loader_cli
+    /// --mcu=imxrt1062 -w -v`.
+    ///
+    /// With `--dry-run`, or without the loader or a board on the USB bus,
+    /// it prints the command it would run and how to install the loader
+    /// (`apt-get install teensy-loader-cli`).
+    Flash(flash::Args),
     /// Processor in the loop, phase 1: the guidance's solves of a host
     /// flight re-run on the emulated Cortex-M7 (QEMU mps2-an500,
     /// `-icount shift=0`), installing qemu-system-arm when missing.
@@ -151,6 +161,7 @@ fn dispatch(cli: Cli) -> ExitCode {
         Command::Report(args) => report::run(&args),
         Command::Test(args) => test::run(&args),
         Command::Firmware(args) => firmware::run(&args),
+        Command::Flash(args) => flash::run(&args),
         #[cfg(feature = "solvers")]
         Command::Pil(args) => pil::run(&args),
     };

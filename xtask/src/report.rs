@@ -9,6 +9,9 @@
 //!   (`PROBE_SPEC=none`) so the solver's share is the difference; the
 //!   target's `size_of` of its `Solver` and `Params`; and the panic link
 //!   check.
+//! - For landing_n150, the solver the guidance flies: the board images
+//!   (`cargo xtask firmware`), their flash and RAM against the controller's
+//!   budget.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -111,6 +114,9 @@ fn share(s: &Sizes, b: &Sizes) -> [i64; 6] {
     std::array::from_fn(|i| diff(s[i], b[i]))
 }
 
+/// The spec whose solver the guidance and the board images fly.
+const GUIDANCE_SPEC: &str = "landing_n150";
+
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let template = codegen::spec::load(&args.spec)?;
@@ -151,6 +157,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         });
     }
     let panics = cross::panic_report(tc, &name, &rows[0].elf)?;
+    // The board images fly the guidance's landing solver: built and
+    // measured with its report.
+    let images = if name == GUIDANCE_SPEC {
+        eprintln!("    board images (cargo xtask firmware)");
+        vec![
+            crate::firmware::build_qemu_controller(tc)?,
+            crate::firmware::build_teensy_controller(tc)?,
+        ]
+    } else {
+        Vec::new()
+    };
 
     println!();
     println!("report: {spec_path} (module generated_solver::{name})");
@@ -210,9 +227,26 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     for line in panics.lines(&name) {
         println!("  {line}");
     }
+    if !images.is_empty() {
+        println!();
+        println!("board images with {name} (cargo xtask firmware):");
+        for line in images.iter().flat_map(crate::firmware::Image::describe) {
+            println!("  {line}");
+        }
+    }
 
     if let Some(path) = &args.json {
-        write_json(path, &spec_path, &name, tc, compile_s, &generation, &rows, &panics)?;
+        write_json(
+            path,
+            &spec_path,
+            &name,
+            tc,
+            compile_s,
+            &generation,
+            &rows,
+            &panics,
+            &images,
+        )?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
@@ -238,6 +272,7 @@ fn write_json(
     generation: &Generation,
     rows: &[Row],
     panics: &cross::PanicReport,
+    images: &[crate::firmware::Image],
 ) -> Result<(), Failure> {
     let mut probes = serde_json::Map::new();
     for row in rows {
@@ -261,7 +296,21 @@ fn write_json(
         "sites": panics.sites,
         "symbols": panics.symbols,
     });
+    let images: Vec<_> = images
+        .iter()
+        .map(|i| {
+            json!({
+                "name": i.name,
+                "flash": i.sizes.flash(),
+                "ram": i.ram(),
+                "stack": i.stack,
+                "stack_counted_in_ram": i.stack_reserved,
+                "solvers_size_of": i.solvers,
+            })
+        })
+        .collect();
     let doc = json!({
+        "images": images,
         "spec": spec_path,
         "module": name,
         "generation": {
