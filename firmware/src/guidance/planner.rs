@@ -136,26 +136,35 @@ impl<'a> GeneratedLimits<'a> {
     }
 }
 
-impl Planner for GeneratedLimits<'_> {
-    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
-        if problem.phase != Phase::Landing {
-            return Report::rejected(Status::InvalidParameters);
+/// `Planner` for a back end with one landing solver in `landing` and its
+/// `settings`, whose parameters come from `Problem::$params`: launches are
+/// rejected as `InvalidParameters`.
+macro_rules! landing_only_planner {
+    ($ty:ident, $params:ident) => {
+        impl Planner for $ty<'_> {
+            fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+                if problem.phase != Phase::Landing {
+                    return Report::rejected(Status::InvalidParameters);
+                }
+                let info = self.landing.solve(&problem.$params(), &self.settings);
+                let report = Report {
+                    status: info.status,
+                    iterations: info.iterations,
+                    cost: info.cost_primal,
+                };
+                if report.usable() {
+                    plan.phase = problem.phase;
+                    plan.t0 = t0;
+                    plan.dt = problem.dt();
+                    fill_plan!(&*self.landing, plan);
+                }
+                report
+            }
         }
-        let info = self.landing.solve(&problem.landing_limits_params(), &self.settings);
-        let report = Report {
-            status: info.status,
-            iterations: info.iterations,
-            cost: info.cost_primal,
-        };
-        if report.usable() {
-            plan.phase = problem.phase;
-            plan.t0 = t0;
-            plan.dt = problem.dt();
-            fill_plan!(&*self.landing, plan);
-        }
-        report
-    }
+    };
 }
+
+landing_only_planner!(GeneratedLimits, landing_limits_params);
 
 /// The generated back end for landings only: what a board whose RAM holds
 /// one solver flies (the launch solver is not even linked). A launch
@@ -176,23 +185,4 @@ impl<'a> GeneratedLanding<'a> {
     }
 }
 
-impl Planner for GeneratedLanding<'_> {
-    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
-        if problem.phase != Phase::Landing {
-            return Report::rejected(Status::InvalidParameters);
-        }
-        let info = self.landing.solve(&problem.landing_params(), &self.settings);
-        let report = Report {
-            status: info.status,
-            iterations: info.iterations,
-            cost: info.cost_primal,
-        };
-        if report.usable() {
-            plan.phase = problem.phase;
-            plan.t0 = t0;
-            plan.dt = problem.dt();
-            fill_plan!(&*self.landing, plan);
-        }
-        report
-    }
-}
+landing_only_planner!(GeneratedLanding, landing_params);
