@@ -2,54 +2,11 @@
 //! flown by the MPC over the generated landing solver, for each horizon
 //! policy, plus the fallback to the last feasible plan and determinism.
 
-use firmware::flight::{self, End, FlightLog, Leg, Outcome, Scenario};
-use firmware::guidance::{
-    Config, Decision, Generated, Horizon, Limits, Mission, Model, Mpc, Phase, Plan, Planner, Problem, Report, Target,
-};
-use firmware::plant::{self, PointMass2, State2};
+use firmware::flight::{self, End, FlightLog, Outcome, Scenario};
+use firmware::guidance::{Decision, Generated, Horizon, Mpc, Phase, Plan, Planner, Problem, Report};
+use firmware::plant::State2;
 use generated_solver::{landing_n150, launch_n150};
-
-/// The Dummy Rocket on Earth, 1.5 km up and 400 m out, falling at 30 m/s.
-fn scenario(policy: Horizon) -> Scenario {
-    let v = plant::DUMMY;
-    let p = plant::EARTH;
-    let mut config = Config::thesis(40.0, 60.0);
-    config.policy = policy;
-    if policy == Horizon::TimeToGo {
-        config.horizon = 60.0;
-    }
-    Scenario {
-        plant: PointMass2::new(v, p),
-        initial: State2 {
-            x: 400.0,
-            z: 1500.0,
-            vx: -10.0,
-            vz: -30.0,
-            m: 18_000.0,
-        },
-        launch: None,
-        landing: Some(Leg {
-            config,
-            mission: Mission {
-                target: Target {
-                    r: [0.0; 2],
-                    v: [0.0; 2],
-                },
-                model: Model {
-                    g: p.g,
-                    isp: v.isp,
-                    t_max: 0.95 * v.t_max(),
-                    t_reserve: 0.05 * v.t_max(),
-                    t_min: v.t_min(),
-                    m_dry: v.dry_mass,
-                    drag: None,
-                },
-                limits: Limits::DEFAULT,
-            },
-        }),
-        max_step: 0.05,
-    }
-}
+use integration_tests::dummy_landing;
 
 /// Counts decisions.
 #[derive(Default)]
@@ -63,7 +20,7 @@ impl FlightLog for Count {
     fn sample(&mut self, _t: f64, _p: Phase, _s: &State2, _thrust: [f64; 2]) {
         self.samples += 1;
     }
-    fn decision(&mut self, _t: f64, _p: Phase, d: &Decision, _m: &Mpc) {
+    fn decision(&mut self, _t: f64, _p: Phase, d: &Decision) {
         match d {
             Decision::KeptLastPlan { .. } => self.kept += 1,
             Decision::Replanned { .. } | Decision::Retimed { .. } => self.replanned += 1,
@@ -103,7 +60,7 @@ fn touchdown(o: &Outcome) -> (f64, f64) {
 fn time_to_go_lands_on_the_pad_gently() {
     let (o, log) = big_stack(|| {
         let mut log = Count::default();
-        let o = with_generated(|g| fly(&scenario(Horizon::TimeToGo), g, &mut log));
+        let o = with_generated(|g| fly(&dummy_landing(Horizon::TimeToGo), g, &mut log));
         (o, log)
     });
     let (d, v) = touchdown(&o);
@@ -122,7 +79,7 @@ fn time_to_go_lands_on_the_pad_gently() {
 
 #[test]
 fn decreasing_horizon_lands_within_the_thesis_margins() {
-    let o = big_stack(|| with_generated(|g| fly(&scenario(Horizon::Tpuf(0.2)), g, &mut Count::default())));
+    let o = big_stack(|| with_generated(|g| fly(&dummy_landing(Horizon::Tpuf(0.2)), g, &mut Count::default())));
     let (d, v) = touchdown(&o);
     assert_eq!(o.end, End::Touchdown, "{o:?}");
     // The thesis's success margin (2 m, 2 m/s).
@@ -133,7 +90,7 @@ fn decreasing_horizon_lands_within_the_thesis_margins() {
 fn receding_horizon_never_lands() {
     let (o, log) = big_stack(|| {
         let mut log = Count::default();
-        let o = with_generated(|g| fly(&scenario(Horizon::Receding), g, &mut log));
+        let o = with_generated(|g| fly(&dummy_landing(Horizon::Receding), g, &mut log));
         (o, log)
     });
     // The target recedes with the vehicle: the window runs out in the air.
@@ -163,7 +120,7 @@ fn failed_solves_fly_the_last_feasible_plan() {
         let mut log = Count::default();
         let o = with_generated(|g| {
             let mut flaky = Flaky { inner: g };
-            fly(&scenario(Horizon::TimeToGo), &mut flaky, &mut log)
+            fly(&dummy_landing(Horizon::TimeToGo), &mut flaky, &mut log)
         });
         (o, log)
     });
@@ -176,8 +133,8 @@ fn failed_solves_fly_the_last_feasible_plan() {
 #[test]
 fn flights_are_deterministic() {
     let (a, b) = big_stack(|| {
-        let a = with_generated(|g| fly(&scenario(Horizon::TimeToGo), g, &mut Count::default()));
-        let b = with_generated(|g| fly(&scenario(Horizon::TimeToGo), g, &mut Count::default()));
+        let a = with_generated(|g| fly(&dummy_landing(Horizon::TimeToGo), g, &mut Count::default()));
+        let b = with_generated(|g| fly(&dummy_landing(Horizon::TimeToGo), g, &mut Count::default()));
         (a, b)
     });
     assert_eq!(a.last.t.to_bits(), b.last.t.to_bits());

@@ -60,8 +60,8 @@ fn random_message(rng: &mut Rng) -> Message {
         }),
         4..=8 => {
             let n = rng.below(PLAN_MAX + 1);
-            let thrust: Vec<[f64; 2]> = (0..n).map(|_| [rng.f64(-1e5, 1e5), rng.f64(0.0, 8e6)]).collect();
-            let mut p = Plan::new(rng.f64(0.0, 100.0), rng.f64(0.01, 1.0), &thrust).expect("valid plan");
+            let accel: Vec<[f64; 2]> = (0..n).map(|_| [rng.f64(-5.0, 5.0), rng.f64(0.0, 30.0)]).collect();
+            let mut p = Plan::new(rng.f64(0.0, 100.0), rng.f64(0.01, 1.0), &accel).expect("valid plan");
             p.state_seq = rng.next() as u32;
             p.cycles = rng.next();
             p.iterations = rng.below(60) as u16;
@@ -511,8 +511,8 @@ fn plant_keeps_flying_the_last_valid_plan() {
         let t = now_us as f64 * 1e-6;
         let outage = (1_000_000..2_000_000).contains(&now_us);
         if step % 10 == 0 {
-            let thrust: Vec<[f64; 2]> = (0..5).map(|k| [step as f64, k as f64]).collect();
-            let plan = Plan::new(t, 0.06, &thrust).expect("plan");
+            let accel: Vec<[f64; 2]> = (0..5).map(|k| [step as f64, k as f64]).collect();
+            let plan = Plan::new(t, 0.06, &accel).expect("plan");
             let seq = tx.next_seq();
             let n = tx.encode(&Message::Plan(plan), &mut wire).expect("encode");
             sent.insert(seq, plan);
@@ -541,7 +541,7 @@ fn plant_keeps_flying_the_last_valid_plan() {
         if step >= 10 {
             // Always a sample of an intact plan that was sent.
             let plan = keeper.plan().expect("a plan by now");
-            assert!(plan.thrust().contains(&cmd.thrust));
+            assert!(plan.accel().contains(&cmd.accel));
             assert!(sent.values().any(|p| p == plan));
             commands += 1;
             past_end += usize::from(cmd.hold == Hold::PastEnd);

@@ -1,21 +1,32 @@
 //! The controller board's guidance loop without its hardware: a plant
-//! [`State`] in, the MPC step of the host simulations ([`Mpc::update`]),
-//! a [`link::Plan`] of the next thrust commands out. The Teensy 4.1
-//! controller (`firmware/teensy-controller`) wraps it with LPUART6 and the
-//! DWT cycle counter; the QEMU controller and the host tests with their
-//! own byte streams.
+//! [`State`] in, the MPC step of the host simulations ([`Mpc::begin`],
+//! [`Mpc::update`]), an [`Answer`] and the plan's remaining stages (thrust
+//! accelerations, in [`link::Plan`] frames) out. [`Server`] is the whole
+//! board loop over a byte stream: the Teensy 4.1 controller
+//! (`firmware/teensy-controller`) runs it on LPUART6 with the DWT cycle
+//! counter, the QEMU controller (`firmware/qemu-controller`) on the CMSDK
+//! UART with SysTick, the host tests on a buffer; the plant's side is
+//! [`crate::remote::RemoteGuide`].
 //!
-//! The first state starts the phase (for the time-to-go horizon: the
-//! arrival-time search); every state after it is one guidance step. A
-//! state whose phase is not the controller's, or that is not finite, is
-//! answered with a plan of no samples and status `InvalidParameters`: the
-//! plant keeps flying its last valid plan.
+//! A state with [`state_flags::BEGIN`] starts the phase (for the time-to-go
+//! horizon: the arrival-time search) with the mission its upper nibble
+//! names; every other state is one guidance step (the first one starts the
+//! phase with mission 0 when no BEGIN came). A state whose phase is not the
+//! controller's, or that is not finite, is [`decision_code::REFUSED`] with
+//! status `InvalidParameters`: the plant keeps flying its last valid plan.
+//!
+//! Per received `State` the server writes, in this order: a [`Heartbeat`]
+//! acknowledging it (`last_rx_seq` = the state's sequence number, sent
+//! before the guidance step starts), the plan frames, then the [`Answer`].
+//! A state equal bit for bit to the last one stepped is a retransmission:
+//! it gets the same answer again (under its own sequence number) without a
+//! second guidance step, so a lost answer never changes the flight.
 
 use generated_solver::ipm::Status;
 
 use crate::flight::Leg;
-use crate::guidance::{Decision, Estimate, Mpc, Phase, Planner, Report, STAGES};
-use crate::link::{self, PLAN_MAX, State};
+use crate::guidance::{Decision, Estimate, Mpc, Phase, Plan, Planner, Problem, Report, STAGES, Search};
+use crate::link::{self, Answer, Heartbeat, LinkStats, MAX_ENCODED, Message, PLAN_MAX, Receiver, Sender, State};
 
 /// Phase codes of [`State::phase`], as the boards agree on them.
 pub mod phase_code {
@@ -42,34 +53,85 @@ pub fn status_code(status: Status) -> u8 {
     status as u8
 }
 
+/// The solver status of a link code ([`status_code`]).
+pub fn status_from_code(code: u8) -> Option<Status> {
+    const ALL: [Status; 11] = [
+        Status::Unsolved,
+        Status::Solved,
+        Status::AlmostSolved,
+        Status::PrimalInfeasible,
+        Status::AlmostPrimalInfeasible,
+        Status::DualInfeasible,
+        Status::AlmostDualInfeasible,
+        Status::MaxIterations,
+        Status::NumericalError,
+        Status::InsufficientProgress,
+        Status::InvalidParameters,
+    ];
+    ALL.get(usize::from(code)).copied()
+}
+
+/// Bits of [`State::flags`] the controller reads.
+pub mod state_flags {
+    /// Begin the phase (the time-to-go search) instead of a guidance step.
+    pub const BEGIN: u8 = 1;
+    /// The mission (index into the board's list of legs) of a BEGIN state
+    /// is `flags >> MISSION_SHIFT`.
+    pub const MISSION_SHIFT: u8 = 4;
+}
+
+/// Codes of [`Answer::decision`].
+pub mod decision_code {
+    /// `Decision::Holding`: no solve, the last plan is flown out.
+    pub const HOLDING: u8 = 0;
+    /// `Decision::Replanned`.
+    pub const REPLANNED: u8 = 1;
+    /// `Decision::KeptLastPlan`.
+    pub const KEPT_LAST_PLAN: u8 = 2;
+    /// `Decision::NoPlan`.
+    pub const NO_PLAN: u8 = 3;
+    /// `Decision::Retimed`.
+    pub const RETIMED: u8 = 4;
+    /// The phase began (search fields filled when the search found a time).
+    pub const BEGUN: u8 = 5;
+    /// The state was refused (another phase, not finite, unknown mission).
+    pub const REFUSED: u8 = 6;
+}
+
+/// Most missions (legs) a controller can be given.
+pub const MISSIONS: usize = 4;
+
 /// One powered phase flown from received states.
 pub struct Controller {
     mpc: Mpc,
+    legs: [Option<Leg>; MISSIONS],
     leg: Leg,
     phase: Phase,
     started: bool,
 }
 
-/// What one [`Controller::step`] did, for the board's log and link.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Step {
-    /// The plan to send (its `cycles` and `state_seq` are the board's to set).
-    pub plan: link::Plan,
-    /// The solve of this step, if there was one.
-    pub report: Option<Report>,
-    /// Whether the controller still solves (else it flies its last plan out).
-    pub replanning: bool,
-}
-
 impl Controller {
-    /// A controller for `phase` flown with `leg`.
+    /// A controller for `phase` flown with `leg` (mission 0).
     pub fn new(phase: Phase, leg: Leg) -> Self {
+        let mut legs = [None; MISSIONS];
+        legs[0] = Some(leg);
         Self {
             mpc: Mpc::new(leg.config, leg.mission),
+            legs,
             leg,
             phase,
             started: false,
         }
+    }
+
+    /// A controller for `phase` that flies whichever of `legs` (at most
+    /// [`MISSIONS`]) a BEGIN state names; `None` without a leg.
+    pub fn with_missions(phase: Phase, legs: &[Leg]) -> Option<Self> {
+        let mut c = Self::new(phase, *legs.first()?);
+        for (slot, leg) in c.legs.iter_mut().zip(legs) {
+            *slot = Some(*leg);
+        }
+        Some(c)
     }
 
     /// The MPC (statistics, the current plan).
@@ -77,87 +139,368 @@ impl Controller {
         &self.mpc
     }
 
-    /// One guidance step from `state`: starts the phase on the first call,
-    /// then solves as [`Mpc::update`] does and answers with the plan's next
-    /// [`PLAN_MAX`] stages (thrust = planned acceleration × planned mass).
-    pub fn step<P: Planner>(&mut self, planner: &mut P, state: &State) -> Step {
+    /// One guidance step from `state` (see the module docs); the answer's
+    /// `state_seq` and cycle counts are the board's to set.
+    pub fn step<P: Planner>(&mut self, planner: &mut P, state: &State) -> Answer {
         let finite = [state.t, state.x, state.z, state.vx, state.vz, state.mass]
             .iter()
             .all(|v| v.is_finite());
         if !finite || state.phase != code_of(self.phase) || state.mass <= 0.0 {
-            return Step {
-                plan: empty_plan(state.t, Status::InvalidParameters, 0),
-                report: None,
-                replanning: self.mpc.replanning(),
-            };
+            return self.refused();
         }
         let est = Estimate {
             r: [state.x, state.z],
             v: [state.vx, state.vz],
             m: state.mass,
         };
-        if !self.started {
+        let begin = state.flags & state_flags::BEGIN != 0;
+        let mut search = None;
+        if begin || !self.started {
+            let mission = if begin {
+                usize::from(state.flags >> state_flags::MISSION_SHIFT)
+            } else {
+                0
+            };
+            let Some(leg) = self.legs.get(mission).copied().flatten() else {
+                return self.refused();
+            };
+            self.leg = leg;
             self.started = true;
-            let _ = self
+            search = self
                 .mpc
-                .begin(planner, self.phase, self.leg.config, self.leg.mission, state.t, &est);
+                .begin(planner, self.phase, leg.config, leg.mission, state.t, &est);
         }
-        let report = match self.mpc.update(planner, state.t, &est) {
-            Decision::Replanned { report, .. }
-            | Decision::KeptLastPlan { report, .. }
-            | Decision::NoPlan { report, .. }
-            | Decision::Retimed { report, .. } => Some(report),
-            Decision::Holding => None,
+        let mut a = if begin {
+            Answer {
+                decision: decision_code::BEGUN,
+                ..Answer::default()
+            }
+        } else {
+            answer_of(&self.mpc.update(planner, state.t, &est))
         };
-        let (status, iterations) = report.map_or((Status::Solved, 0), |r| (r.status, r.iterations));
-        Step {
-            plan: self.window(state.t, status, iterations),
-            report,
-            replanning: self.mpc.replanning(),
+        if let Some(s) = search {
+            a.flags |= Answer::FLAG_SEARCH;
+            if s.reserve {
+                a.flags |= Answer::FLAG_RESERVE;
+            }
+            a.search_horizon = s.horizon;
+            a.search_propellant = s.propellant;
+            a.search_solves = s.solves;
         }
+        self.finish(a, state.t)
     }
 
-    /// The current plan's stages from the one flown at `t`, at most
-    /// [`PLAN_MAX`]; none without a plan.
-    fn window(&self, t: f64, status: Status, iterations: u32) -> link::Plan {
-        let iterations = u16::try_from(iterations).unwrap_or(u16::MAX);
-        let Some(plan) = self.mpc.plan() else {
-            return empty_plan(t, status, iterations);
+    /// The refusal: nothing changes.
+    fn refused(&self) -> Answer {
+        let a = Answer {
+            decision: decision_code::REFUSED,
+            status: status_code(Status::InvalidParameters),
+            ..Answer::default()
         };
-        let first = plan.stage_at(t).unwrap_or(STAGES);
-        let mut thrust = [[0.0; 2]; PLAN_MAX];
-        let mut len = 0;
-        for (k, slot) in (first..STAGES).zip(thrust.iter_mut()) {
-            let (Some(a), Some(&m)) = (plan.accel.get(k), plan.mass.get(k)) else {
-                break;
-            };
-            *slot = [a[0] * m, a[1] * m];
-            len += 1;
+        // No stages: the plant keeps its plan.
+        let mut a = self.finish(a, f64::NAN);
+        a.first = 0;
+        a.stages = 0;
+        a
+    }
+
+    /// Adds the plan, the replanning flag and the counters to `a`; the plan
+    /// frames carry its stages from the one flown at `t`.
+    fn finish(&self, mut a: Answer, t: f64) -> Answer {
+        if self.mpc.replanning() {
+            a.flags |= Answer::FLAG_REPLANNING;
         }
-        let t0 = plan.t0 + first as f64 * plan.dt;
-        let samples = thrust.get(..len).unwrap_or(&[]);
-        match link::Plan::new(t0, plan.dt, samples) {
-            Ok(mut p) => {
-                p.status = status_code(status);
-                p.iterations = iterations;
-                p
-            }
-            Err(_) => empty_plan(t, Status::NumericalError, iterations),
+        if let Some(plan) = self
+            .mpc
+            .plan()
+            .filter(|p| p.dt.is_finite() && p.dt > 0.0 && p.t0.is_finite())
+        {
+            a.flags |= Answer::FLAG_PLAN;
+            a.t0 = plan.t0;
+            a.dt = plan.dt;
+            let first = plan.stage_at(t).unwrap_or(if t < plan.t0 { 0 } else { STAGES });
+            a.first = first as u16;
+            a.stages = (STAGES - first) as u16;
         }
+        let s = self.mpc.stats;
+        a.total_solves = s.solves;
+        a.total_failures = s.failures;
+        a.max_iterations = s.max_iterations;
+        a.total_iterations = s.iterations;
+        a
+    }
+
+    /// Plan frame `chunk` of `answer` (its stages `first + 32 chunk ..`,
+    /// thrust accelerations, m/s²), or `None` past the last.
+    pub fn plan_frame(&self, answer: &Answer, chunk: u32) -> Option<link::Plan> {
+        let plan = self.mpc.plan()?;
+        let k0 = usize::from(answer.first) + PLAN_MAX * usize::try_from(chunk).ok()?;
+        let end = usize::from(answer.first) + usize::from(answer.stages);
+        let samples = plan.accel.get(k0..end.min(k0 + PLAN_MAX)).filter(|s| !s.is_empty())?;
+        let mut p = link::Plan::new(chunk_t0(plan.t0, plan.dt, k0), plan.dt, samples).ok()?;
+        p.state_seq = answer.state_seq;
+        p.cycles = answer.cycles;
+        p.iterations = u16::try_from(answer.iterations).unwrap_or(u16::MAX);
+        p.status = answer.status;
+        Some(p)
     }
 }
 
-/// A plan without samples: the plant keeps its last valid one.
-fn empty_plan(t: f64, status: Status, iterations: u16) -> link::Plan {
-    let t0 = if t.is_finite() { t } else { 0.0 };
-    match link::Plan::new(t0, 1.0, &[]) {
-        Ok(mut p) => {
-            p.status = status_code(status);
-            p.iterations = iterations;
-            p
+/// Start time of stage `k` of a plan from `t0` with step `dt`, as both ends
+/// compute it (the same expression as `guidance::Plan::next_switch`).
+pub fn chunk_t0(t0: f64, dt: f64, k: usize) -> f64 {
+    t0 + dt * k as f64
+}
+
+fn report_fields(a: &mut Answer, horizon: f64, r: &Report) {
+    a.horizon = horizon;
+    a.status = status_code(r.status);
+    a.iterations = r.iterations;
+    a.cost = r.cost;
+}
+
+/// The answer fields of a guidance decision.
+fn answer_of(d: &Decision) -> Answer {
+    let mut a = Answer::default();
+    match d {
+        Decision::Holding => a.decision = decision_code::HOLDING,
+        Decision::Replanned { horizon, report } => {
+            a.decision = decision_code::REPLANNED;
+            report_fields(&mut a, *horizon, report);
         }
-        // unreachable with a finite t0 and dt = 1
-        Err(_) => link::Plan::EMPTY,
+        Decision::KeptLastPlan { horizon, report } => {
+            a.decision = decision_code::KEPT_LAST_PLAN;
+            report_fields(&mut a, *horizon, report);
+        }
+        Decision::NoPlan { horizon, report } => {
+            a.decision = decision_code::NO_PLAN;
+            report_fields(&mut a, *horizon, report);
+        }
+        Decision::Retimed {
+            horizon,
+            report,
+            failed,
+        } => {
+            a.decision = decision_code::RETIMED;
+            report_fields(&mut a, *horizon, report);
+            a.failed_status = status_code(failed.status);
+            a.failed_iterations = failed.iterations;
+            a.failed_cost = failed.cost;
+        }
+    }
+    if !a.horizon.is_finite() {
+        a.horizon = 0.0;
+    }
+    a
+}
+
+/// The guidance decision an answer carries (`None` for BEGUN and REFUSED,
+/// or an unknown code).
+pub fn decision_of(a: &Answer) -> Option<Decision> {
+    let report = |status: u8, iterations: u32, cost: f64| -> Option<Report> {
+        Some(Report {
+            status: status_from_code(status)?,
+            iterations,
+            cost,
+        })
+    };
+    let main = || report(a.status, a.iterations, a.cost);
+    let horizon = a.horizon;
+    Some(match a.decision {
+        decision_code::HOLDING => Decision::Holding,
+        decision_code::REPLANNED => Decision::Replanned {
+            horizon,
+            report: main()?,
+        },
+        decision_code::KEPT_LAST_PLAN => Decision::KeptLastPlan {
+            horizon,
+            report: main()?,
+        },
+        decision_code::NO_PLAN => Decision::NoPlan {
+            horizon,
+            report: main()?,
+        },
+        decision_code::RETIMED => Decision::Retimed {
+            horizon,
+            report: main()?,
+            failed: report(a.failed_status, a.failed_iterations, a.failed_cost)?,
+        },
+        _ => return None,
+    })
+}
+
+/// The search an answer carries, if any.
+pub fn search_of(a: &Answer) -> Option<Search> {
+    (a.flags & Answer::FLAG_SEARCH != 0).then_some(Search {
+        horizon: a.search_horizon,
+        propellant: a.search_propellant,
+        solves: a.search_solves,
+        reserve: a.flags & Answer::FLAG_RESERVE != 0,
+    })
+}
+
+/// A planner timed solve by solve on a caller's cycle counter.
+struct Timed<'a, P, C> {
+    inner: &'a mut P,
+    clock: &'a mut C,
+    solves: u32,
+    min: u64,
+    max: u64,
+    total: u64,
+}
+
+impl<P: Planner, C: FnMut() -> u64> Planner for Timed<'_, P, C> {
+    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+        let start = (self.clock)();
+        let report = self.inner.solve(problem, t0, plan);
+        let spent = (self.clock)().saturating_sub(start);
+        self.solves = self.solves.saturating_add(1);
+        self.min = self.min.min(spent);
+        self.max = self.max.max(spent);
+        self.total = self.total.saturating_add(spent);
+        report
+    }
+}
+
+/// The controller board's loop over a byte stream: decodes states, runs
+/// the guidance step (timed on the board's cycle counter), answers (see
+/// the module docs for the order of the frames).
+pub struct Server {
+    controller: Controller,
+    rx: Receiver,
+    tx: Sender,
+    last: Option<(State, Answer)>,
+    wire: [u8; MAX_ENCODED],
+    steps: u32,
+    repeats: u32,
+}
+
+/// The bits of a state, for telling a retransmission from a new state.
+fn state_bits(s: &State) -> [u64; 7] {
+    [
+        s.t.to_bits(),
+        s.x.to_bits(),
+        s.z.to_bits(),
+        s.vx.to_bits(),
+        s.vz.to_bits(),
+        s.mass.to_bits(),
+        u64::from(s.phase) << 8 | u64::from(s.flags),
+    ]
+}
+
+impl Server {
+    /// A server for `controller` whose receiver times out after
+    /// `timeout_us` of silence.
+    pub fn new(controller: Controller, timeout_us: u64) -> Self {
+        Self {
+            controller,
+            rx: Receiver::new(timeout_us),
+            tx: Sender::new(0),
+            last: None,
+            wire: [0; MAX_ENCODED],
+            steps: 0,
+            repeats: 0,
+        }
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// Counters of the receiving direction (plant → controller).
+    pub fn rx_stats(&self) -> &LinkStats {
+        self.rx.stats()
+    }
+
+    /// Guidance steps run, and retransmitted states answered again.
+    pub fn steps(&self) -> (u32, u32) {
+        (self.steps, self.repeats)
+    }
+
+    /// The link state at `now_us` (counts a timeout once per silence).
+    pub fn poll(&mut self, now_us: u64) -> link::LinkState {
+        self.rx.poll(now_us)
+    }
+
+    /// A heartbeat with this end's counters at `uptime_us`.
+    pub fn heartbeat(&self, uptime_us: u64) -> Heartbeat {
+        let s = self.rx.stats();
+        Heartbeat {
+            uptime_us,
+            rx_ok: s.accepted,
+            rx_rejected: s.rejected(),
+            rx_missing: s.missing,
+            rx_timeouts: s.timeouts,
+            last_rx_seq: self.rx.last_seq().unwrap_or(0),
+        }
+    }
+
+    /// Frames `message` and hands its bytes to `write` (a message of the
+    /// link's own types always frames; one that does not is dropped).
+    pub fn send<W: FnMut(&[u8])>(&mut self, message: &Message, write: &mut W) {
+        if let Ok(n) = self.tx.encode(message, &mut self.wire) {
+            write(self.wire.get(..n).unwrap_or(&[]));
+        }
+    }
+
+    /// Feeds one received byte at `now_us`. When it completes a state,
+    /// runs the guidance step with `planner`, timed by `cycles` (a
+    /// monotonic cycle counter), writes the acknowledgement, the plan
+    /// frames and the answer through `write`, and returns the answer (as
+    /// `Message::Answer`); any other accepted message is returned as it
+    /// came, for the board to act on.
+    pub fn push<P: Planner, C: FnMut() -> u64, W: FnMut(&[u8])>(
+        &mut self,
+        byte: u8,
+        now_us: u64,
+        planner: &mut P,
+        cycles: &mut C,
+        write: &mut W,
+    ) -> Option<Message> {
+        let accepted = self.rx.push(byte, now_us)?;
+        let Message::State(state) = accepted.message else {
+            return Some(accepted.message);
+        };
+        let ack = self.heartbeat(now_us);
+        self.send(&Message::Heartbeat(ack), write);
+        let mut answer = match self.last {
+            Some((s, a)) if state_bits(&s) == state_bits(&state) => {
+                self.repeats = self.repeats.saturating_add(1);
+                a
+            }
+            _ => {
+                let mut timed = Timed {
+                    inner: planner,
+                    clock: cycles,
+                    solves: 0,
+                    min: u64::MAX,
+                    max: 0,
+                    total: 0,
+                };
+                let start = (timed.clock)();
+                let mut a = self.controller.step(&mut timed, &state);
+                a.cycles = (timed.clock)().saturating_sub(start);
+                a.solves = timed.solves;
+                a.solve_min = if timed.solves == 0 { 0 } else { timed.min };
+                a.solve_max = timed.max;
+                a.solve_total = timed.total;
+                self.steps = self.steps.saturating_add(1);
+                self.last = Some((state, a));
+                a
+            }
+        };
+        answer.state_seq = accepted.seq;
+        for chunk in 0..answer.chunks() {
+            // Consecutive sequence numbers: the plant finds each chunk by
+            // its number relative to the answer's.
+            match self.controller.plan_frame(&answer, chunk) {
+                Some(p) => self.send(&Message::Plan(p), write),
+                None => self.send(&Message::Heartbeat(ack), write),
+            }
+        }
+        self.send(&Message::Answer(answer), write);
+        Some(Message::Answer(answer))
     }
 }
 
@@ -211,18 +554,48 @@ mod tests {
     }
 
     #[test]
-    fn a_state_gets_the_plans_next_stages_as_thrust() {
+    fn a_state_gets_the_plans_remaining_stages_as_accelerations() {
         let leg = case_b_leg();
         assert!(leg.is_some(), "case b has a landing");
         let Some(leg) = leg else { return };
         let mut c = Controller::new(Phase::Landing, leg);
         let state = state(phase_code::LANDING);
-        let step = c.step(&mut Coast, &state);
-        assert_eq!(step.report.map(|r| r.iterations), Some(7));
-        assert_eq!(step.plan.thrust().len(), PLAN_MAX);
-        assert_eq!(step.plan.thrust().first(), Some(&[0.0, 30_000.0]));
-        assert_eq!(step.plan.iterations, 7);
-        assert_eq!(step.plan.status, status_code(Status::Solved));
+        let a = c.step(&mut Coast, &state);
+        assert_eq!(a.decision, decision_code::REPLANNED);
+        assert_eq!(a.iterations, 7);
+        assert_eq!(a.status, status_code(Status::Solved));
+        assert_eq!((a.first, a.stages), (0, STAGES as u16));
+        assert_eq!(a.chunks(), 5);
+        assert!(a.flags & Answer::FLAG_REPLANNING != 0 && a.flags & Answer::FLAG_PLAN != 0);
+        let p = c.plan_frame(&a, 0);
+        assert!(p.is_some());
+        let Some(p) = p else { return };
+        assert_eq!(p.accel().len(), PLAN_MAX);
+        assert_eq!(p.accel().first(), Some(&[0.0, 1.0]));
+        let last = c.plan_frame(&a, 4);
+        assert_eq!(last.map(|p| p.accel().len()), Some(STAGES - 4 * PLAN_MAX));
+        assert!(c.plan_frame(&a, 5).is_none());
+        assert!(matches!(decision_of(&a), Some(Decision::Replanned { report, .. }) if report.iterations == 7));
+    }
+
+    #[test]
+    fn a_begin_state_runs_the_search_and_names_the_mission() {
+        let leg = case_b_leg();
+        assert!(leg.is_some(), "case b has a landing");
+        let Some(leg) = leg else { return };
+        let mut c = Controller::new(Phase::Landing, leg);
+        let mut s = state(phase_code::LANDING);
+        s.flags = state_flags::BEGIN | (1 << state_flags::MISSION_SHIFT);
+        assert_eq!(c.step(&mut Coast, &s).decision, decision_code::REFUSED);
+        s.flags = state_flags::BEGIN;
+        let a = c.step(&mut Coast, &s);
+        assert_eq!(a.decision, decision_code::BEGUN);
+        assert_eq!(a.flags & Answer::FLAG_PLAN, 0);
+        assert!(decision_of(&a).is_none());
+        for code in 0..=10 {
+            assert_eq!(status_from_code(code).map(status_code), Some(code));
+        }
+        assert!(status_from_code(11).is_none());
     }
 
     #[test]
@@ -232,14 +605,14 @@ mod tests {
         let Some(leg) = leg else { return };
         let mut c = Controller::new(Phase::Landing, leg);
         let mut state = state(phase_code::LAUNCH);
-        let step = c.step(&mut Coast, &state);
-        assert!(step.report.is_none());
-        assert!(step.plan.thrust().is_empty());
-        assert_eq!(step.plan.status, status_code(Status::InvalidParameters));
+        let a = c.step(&mut Coast, &state);
+        assert_eq!(a.decision, decision_code::REFUSED);
+        assert_eq!(a.stages, 0);
+        assert_eq!(a.status, status_code(Status::InvalidParameters));
         state.phase = phase_code::LANDING;
         state.vz = f64::NAN;
-        let step = c.step(&mut Coast, &state);
-        assert!(step.plan.thrust().is_empty());
+        let a = c.step(&mut Coast, &state);
+        assert_eq!(a.decision, decision_code::REFUSED);
         assert_eq!(c.mpc().stats.solves, 0);
     }
 }

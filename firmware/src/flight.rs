@@ -1,7 +1,10 @@
 //! A closed-loop flight: the plant ([`PointMass2`], with aerodynamics)
-//! flown by the guidance ([`Mpc`]) through the phases launch → coast to
-//! apogee → landing, or any part of them. The same code runs in host
-//! simulations, Monte Carlo campaigns and, later, on the boards.
+//! flown by the guidance through the phases launch → coast to apogee →
+//! landing, or any part of them. The same code runs in host simulations,
+//! Monte Carlo campaigns and processor-in-the-loop runs: the guidance is a
+//! [`Guide`] — the local [`Mpc`] with its [`Planner`] ([`LocalGuide`],
+//! what [`fly`] flies), or a controller at the other end of the board link
+//! ([`crate::remote::RemoteGuide`]).
 //!
 //! Timing model: the guidance solves at each tick of its period from the
 //! exact plant state and the new plan applies at once (as in the thesis);
@@ -9,7 +12,7 @@
 //! each plan step, times its own current mass (throttle tracking the
 //! commanded acceleration), clipped by the engine.
 
-use crate::guidance::{Config, Decision, Estimate, Horizon, Mission, Mpc, Phase, Planner, Search, Stats};
+use crate::guidance::{Config, Decision, Estimate, Horizon, Mission, Mpc, Phase, Plan, Planner, Search, Stats};
 use crate::plant::{Event, Events, PointMass2, State2};
 
 /// One powered phase of a flight.
@@ -86,8 +89,8 @@ pub trait FlightLog {
         let _ = (t, phase, state, thrust);
     }
     /// A guidance step.
-    fn decision(&mut self, t: f64, phase: Phase, decision: &Decision, mpc: &Mpc) {
-        let _ = (t, phase, decision, mpc);
+    fn decision(&mut self, t: f64, phase: Phase, decision: &Decision) {
+        let _ = (t, phase, decision);
     }
     /// A phase begins (after its time-to-go search, if any).
     fn phase(&mut self, t: f64, phase: Phase, state: &State2, search: Option<&Search>) {
@@ -105,7 +108,70 @@ pub struct NoLog;
 
 impl FlightLog for NoLog {}
 
-fn estimate(s: &State2) -> Estimate {
+/// The guidance as the plant loop sees it: exactly what [`fly_with`] asks
+/// of it. The plant flies [`accel`](Self::accel) times its own current
+/// mass between guidance steps.
+pub trait Guide {
+    /// Starts `phase` at `t` from `est`, flown with `leg` (forgets the last
+    /// plan); the time-to-go search's result, if one ran and found a time.
+    fn begin(&mut self, phase: Phase, leg: &Leg, t: f64, est: &Estimate) -> Option<Search>;
+    /// One guidance step at `t` from `est` (as [`Mpc::update`]).
+    fn update(&mut self, t: f64, est: &Estimate) -> Decision;
+    /// Whether the guidance still solves (not yet holding its last plan).
+    fn replanning(&self) -> bool;
+    /// Stops solving: the last plan is flown to its end.
+    fn hold(&mut self);
+    /// The plan in force, if any. Its `t0`, `dt` and `accel` are what the
+    /// loop flies ([`Plan::t_end`], [`Plan::next_switch`]); a remote guide
+    /// fills nothing else.
+    fn plan(&self) -> Option<&Plan>;
+    /// Commanded thrust acceleration at `t`, m/s² (zero without a plan).
+    fn accel(&self, t: f64) -> [f64; 2];
+    /// Solver counters so far.
+    fn stats(&self) -> Stats;
+}
+
+/// The guidance on this processor: an [`Mpc`] and the [`Planner`] it
+/// solves with.
+pub struct LocalGuide<'a, P> {
+    /// The controller.
+    pub mpc: &'a mut Mpc,
+    /// Its solver back end.
+    pub planner: &'a mut P,
+}
+
+impl<P: Planner> Guide for LocalGuide<'_, P> {
+    fn begin(&mut self, phase: Phase, leg: &Leg, t: f64, est: &Estimate) -> Option<Search> {
+        self.mpc.begin(self.planner, phase, leg.config, leg.mission, t, est)
+    }
+
+    fn update(&mut self, t: f64, est: &Estimate) -> Decision {
+        self.mpc.update(self.planner, t, est)
+    }
+
+    fn replanning(&self) -> bool {
+        self.mpc.replanning()
+    }
+
+    fn hold(&mut self) {
+        self.mpc.hold();
+    }
+
+    fn plan(&self) -> Option<&Plan> {
+        self.mpc.plan()
+    }
+
+    fn accel(&self, t: f64) -> [f64; 2] {
+        self.mpc.accel(t)
+    }
+
+    fn stats(&self) -> Stats {
+        self.mpc.stats
+    }
+}
+
+/// The guidance's view of a plant state.
+pub fn estimate(s: &State2) -> Estimate {
     Estimate {
         r: [s.x, s.z],
         v: [s.vx, s.vz],
@@ -147,17 +213,16 @@ enum Stop {
 
 /// Flies one powered phase from `start`; returns the end moment and why it
 /// stopped.
-fn fly_phase<P: Planner, L: FlightLog>(
+fn fly_phase<G: Guide, L: FlightLog>(
     scenario: &Scenario,
-    mpc: &mut Mpc,
-    planner: &mut P,
+    guide: &mut G,
     log: &mut L,
     phase: Phase,
     leg: &Leg,
     start: Moment,
 ) -> (Moment, Stop) {
     let est = estimate(&start.state);
-    let search = mpc.begin(planner, phase, leg.config, leg.mission, start.t, &est);
+    let search = guide.begin(phase, leg, start.t, &est);
     log.phase(start.t, phase, &start.state, search.as_ref());
     let period = leg.config.period.max(1e-3);
     let mut t_stop = start.t + leg.config.max_time;
@@ -173,21 +238,21 @@ fn fly_phase<P: Planner, L: FlightLog>(
         if t >= t_stop - EPS_T {
             // The decreasing horizon ends its window by flying the last plan
             // to its end (thesis §3.4.2); a receding one never ends.
-            let rest = mpc.plan().map_or(t, |p| p.t_end());
-            if matches!(leg.config.policy, Horizon::Tpuf(_)) && mpc.replanning() && rest > t + EPS_T {
-                mpc.hold();
+            let rest = guide.plan().map_or(t, |p| p.t_end());
+            if matches!(leg.config.policy, Horizon::Tpuf(_)) && guide.replanning() && rest > t + EPS_T {
+                guide.hold();
                 t_stop = rest;
-            } else if !mpc.replanning() {
+            } else if !guide.replanning() {
                 return (Moment { t, state }, Stop::PlanFlown);
             } else {
                 break;
             }
         }
-        let decision = mpc.update(planner, t, &estimate(&state));
-        log.decision(t, phase, &decision, mpc);
+        let decision = guide.update(t, &estimate(&state));
+        log.decision(t, phase, &decision);
         let holding = matches!(decision, Decision::Holding);
         // Once the last plan is flown, the phase is over.
-        if holding && mpc.plan().is_none_or(|p| t >= p.t_end() - EPS_T) {
+        if holding && guide.plan().is_none_or(|p| t >= p.t_end() - EPS_T) {
             return (Moment { t, state }, Stop::PlanFlown);
         }
         let tick_end = (t + period).min(t_stop);
@@ -196,12 +261,12 @@ fn fly_phase<P: Planner, L: FlightLog>(
             segments += 1;
             // Holding and the last plan just ended: the phase ends here, not
             // at the tick (a launch would coast on past its target).
-            if !mpc.replanning() && mpc.plan().is_none_or(|p| t >= p.t_end() - EPS_T) {
+            if !guide.replanning() && guide.plan().is_none_or(|p| t >= p.t_end() - EPS_T) {
                 return (Moment { t, state }, Stop::PlanFlown);
             }
-            let switch = mpc.plan().and_then(|p| p.next_switch(t + EPS_T));
+            let switch = guide.plan().and_then(|p| p.next_switch(t + EPS_T));
             let seg_end = switch.map_or(tick_end, |s| s.min(tick_end));
-            let a = mpc.accel(t + EPS_T);
+            let a = guide.accel(t + EPS_T);
             let p = scenario.plant.propagate(
                 t,
                 state,
@@ -286,6 +351,12 @@ fn coast<L: FlightLog>(scenario: &Scenario, log: &mut L, start: Moment, max_time
 /// Flies `scenario` in closed loop with `planner`; `mpc` carries the
 /// configuration of the first leg and is reconfigured per leg.
 pub fn fly<P: Planner, L: FlightLog>(scenario: &Scenario, mpc: &mut Mpc, planner: &mut P, log: &mut L) -> Outcome {
+    fly_with(scenario, &mut LocalGuide { mpc, planner }, log)
+}
+
+/// Flies `scenario` in closed loop with the guidance `guide` (local or
+/// remote), begun anew for each leg.
+pub fn fly_with<G: Guide, L: FlightLog>(scenario: &Scenario, guide: &mut G, log: &mut L) -> Outcome {
     let mut now = Moment {
         t: 0.0,
         state: scenario.initial,
@@ -300,13 +371,13 @@ pub fn fly<P: Planner, L: FlightLog>(scenario: &Scenario, mpc: &mut Mpc, planner
         stats: Stats::default(),
     };
     if let Some(leg) = &scenario.launch {
-        let (m, stop) = fly_phase(scenario, mpc, planner, log, Phase::Launch, leg, now);
+        let (m, stop) = fly_phase(scenario, guide, log, Phase::Launch, leg, now);
         now = m;
         out.launch_end = Some(m);
         if stop == Stop::Ground {
             out.end = End::Crash;
             out.last = now;
-            out.stats = mpc.stats;
+            out.stats = guide.stats();
             return out;
         }
         out.end = End::LaunchComplete;
@@ -318,13 +389,13 @@ pub fn fly<P: Planner, L: FlightLog>(scenario: &Scenario, mpc: &mut Mpc, planner
             if event == Some(Event::Touchdown) {
                 out.end = End::Crash;
                 out.last = now;
-                out.stats = mpc.stats;
+                out.stats = guide.stats();
                 return out;
             }
             out.apogee = Some(m);
         }
         out.landing_start = Some(now);
-        let (m, stop) = fly_phase(scenario, mpc, planner, log, Phase::Landing, leg, now);
+        let (m, stop) = fly_phase(scenario, guide, log, Phase::Landing, leg, now);
         now = m;
         out.end = match stop {
             Stop::Ground => End::Touchdown,
@@ -349,6 +420,6 @@ pub fn fly<P: Planner, L: FlightLog>(scenario: &Scenario, mpc: &mut Mpc, planner
         };
     }
     out.last = now;
-    out.stats = mpc.stats;
+    out.stats = guide.stats();
     out
 }

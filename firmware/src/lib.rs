@@ -5,8 +5,8 @@
 //! solver), [`cases`] (the thesis's cases A–E, flown by the simulations and
 //! the boards), [`link`] (the framed, checksummed board link),
 //! [`controller`] (the controller board's guidance loop over the link) and
-//! [`pil`] (the processor-in-the-loop encoding). This crate is `no_std`
-//! without `alloc`.
+//! [`remote`] (the plant's side of it: the guidance on a remote controller,
+//! for processor-in-the-loop runs). This crate is `no_std` without `alloc`.
 
 #![no_std]
 
@@ -16,6 +16,6 @@ pub mod controller;
 pub mod flight;
 pub mod guidance;
 pub mod link;
-pub mod pil;
 pub mod plant;
+pub mod remote;
 pub mod rigid_flight;

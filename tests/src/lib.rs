@@ -7,6 +7,9 @@ use codegen::oracle::{self, OracleResult, OracleSettings};
 use codegen::params::ParamValues;
 use codegen::problem::ConicProblem;
 use codegen::template::ProblemTemplate;
+use firmware::flight::{Leg, Scenario};
+use firmware::guidance::{Config, Horizon, Limits, Mission, Model, Target};
+use firmware::plant::{self, PointMass2, State2};
 
 /// The repository root.
 pub fn root() -> PathBuf {
@@ -126,5 +129,48 @@ pub fn assert_lossless(s: &Solved) {
                 norm(&u)
             );
         }
+    }
+}
+
+/// The short closed-loop landing of the guidance tests: the Dummy Rocket
+/// on Earth, 1.5 km up and 400 m out, falling at 30 m/s.
+pub fn dummy_landing(policy: Horizon) -> Scenario {
+    let v = plant::DUMMY;
+    let p = plant::EARTH;
+    let mut config = Config::thesis(40.0, 60.0);
+    config.policy = policy;
+    if policy == Horizon::TimeToGo {
+        config.horizon = 60.0;
+    }
+    Scenario {
+        plant: PointMass2::new(v, p),
+        initial: State2 {
+            x: 400.0,
+            z: 1500.0,
+            vx: -10.0,
+            vz: -30.0,
+            m: 18_000.0,
+        },
+        launch: None,
+        landing: Some(Leg {
+            config,
+            mission: Mission {
+                target: Target {
+                    r: [0.0; 2],
+                    v: [0.0; 2],
+                },
+                model: Model {
+                    g: p.g,
+                    isp: v.isp,
+                    t_max: 0.95 * v.t_max(),
+                    t_reserve: 0.05 * v.t_max(),
+                    t_min: v.t_min(),
+                    m_dry: v.dry_mass,
+                    drag: None,
+                },
+                limits: Limits::DEFAULT,
+            },
+        }),
+        max_step: 0.05,
     }
 }

@@ -497,6 +497,13 @@ fn section_sizes(file: &object::File<'_>) -> Sizes {
     sizes
 }
 
+/// The size of the allocated section `name` of an ELF (0 if it has none).
+pub fn section_size(elf: &Path, name: &str) -> Result<u64, Failure> {
+    let bytes = read_elf(elf)?;
+    let file = parse_elf(elf, &bytes)?;
+    Ok(file.section_by_name(name).map_or(0, |s| s.size()))
+}
+
 /// The first `n` little-endian `u32` words of the static `symbol` of an ELF.
 pub fn symbol_words(elf: &Path, symbol: &str, n: usize) -> Result<Vec<u32>, Failure> {
     let bytes = read_elf(elf)?;

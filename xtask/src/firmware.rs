@@ -6,7 +6,8 @@
 //! controller for QEMU's `mps2-an500` that `cargo xtask pil` runs, and
 //! `teensy-controller` (`firmware/teensy-controller`), the Teensy 4.1
 //! controller board, measured against issue 5's budget (≤ 512 KiB flash,
-//! ≤ 384 KiB RAM, no heap).
+//! ≤ 384 KiB RAM, no heap), and `teensy-simulator`
+//! (`firmware/teensy-simulator`), the simulation board.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -27,8 +28,8 @@ const OBJCOPY: &str = "arm-none-eabi-objcopy";
 const QEMU_RAM: u64 = 4 << 20;
 /// The crate directory of the Teensy 4.1 controller, under `firmware/`.
 const TEENSY_CONTROLLER: &str = "teensy-controller";
-/// The Teensy controller's stack (`firmware/teensy-controller/build.rs`).
-const TEENSY_STACK: u64 = 64 << 10;
+/// The crate directory of the Teensy 4.1 simulation board, under `firmware/`.
+const TEENSY_SIMULATOR: &str = "teensy-simulator";
 /// Issue 5's budget for the controller image: flash and RAM, bytes.
 const BUDGET_FLASH: u64 = 512 << 10;
 /// See [`BUDGET_FLASH`].
@@ -51,6 +52,8 @@ pub struct Image {
     /// Whether [`stack`](Self::stack) is a reserved section counted in the
     /// RAM use (a real board), rather than what the RAM leaves over.
     pub stack_reserved: bool,
+    /// Whether the image is measured against the controller's budget.
+    pub budgeted: bool,
 }
 
 impl Image {
@@ -60,6 +63,7 @@ impl Image {
         let root = cross::workspace_root();
         let rel = |p: &Path| p.strip_prefix(&root).unwrap_or(p).display().to_string();
         let solvers = match self.solvers {
+            [0, 0] => "no solver".to_owned(),
             [landing, 0] => format!("solver landing_n150 {landing}"),
             [landing, launch] => format!("solvers landing_n150 {landing} + launch_n150 {launch}"),
         };
@@ -81,7 +85,7 @@ impl Image {
                 " left"
             },
         )];
-        if self.stack_reserved {
+        if self.budgeted {
             let verdict = |ok: bool| if ok { "met" } else { "MISSED" };
             lines.push(format!(
                 "  budget: flash {:.1} KiB of 512 KiB ({}), RAM {:.1} KiB of 384 KiB ({}), no heap",
@@ -113,9 +117,26 @@ pub fn build_qemu_controller(tc: Toolchain) -> Result<Image, Failure> {
 /// Builds the Teensy 4.1 controller image (`firmware/teensy-controller`).
 pub fn build_teensy_controller(tc: Toolchain) -> Result<Image, Failure> {
     let mut image = build_image(tc, TEENSY_CONTROLLER)?;
-    image.stack = TEENSY_STACK;
-    image.stack_reserved = true;
+    reserve_stack(&mut image)?;
+    image.budgeted = true;
     Ok(image)
+}
+
+/// Builds the Teensy 4.1 simulation board's image (`firmware/teensy-simulator`).
+pub fn build_teensy_simulator(tc: Toolchain) -> Result<Image, Failure> {
+    let mut image = build_image(tc, TEENSY_SIMULATOR)?;
+    reserve_stack(&mut image)?;
+    Ok(image)
+}
+
+/// A Teensy image's stack is its own section (`.stack`, uninitialised, so
+/// in the `.bss` sum): counted apart, and in the RAM once.
+fn reserve_stack(image: &mut Image) -> Result<(), Failure> {
+    let stack = cross::section_size(&image.elf, ".stack")?;
+    image.sizes.bss = image.sizes.bss.saturating_sub(stack);
+    image.stack = stack;
+    image.stack_reserved = true;
+    Ok(())
 }
 
 /// Builds the image of the board crate `firmware/<name>` and writes its
@@ -143,7 +164,9 @@ fn build_image(tc: Toolchain, name: &'static str) -> Result<Image, Failure> {
         return Err(cross::failed(&what, &out));
     }
     let sizes = cross::sections(&elf)?;
-    let words = cross::symbol_words(&elf, "CONTROLLER_SIZES", 2)?;
+    // The controllers say how big their solvers are; the simulation board
+    // has none (and no such symbol).
+    let words = cross::symbol_words(&elf, "CONTROLLER_SIZES", 2).unwrap_or_default();
     let solvers = [words.first().copied().unwrap_or(0), words.get(1).copied().unwrap_or(0)];
     Ok(Image {
         name,
@@ -153,6 +176,7 @@ fn build_image(tc: Toolchain, name: &'static str) -> Result<Image, Failure> {
         solvers,
         stack: 0,
         stack_reserved: false,
+        budgeted: false,
     })
 }
 
@@ -174,7 +198,12 @@ pub fn run(_args: &Args) -> Result<(), Failure> {
     eprintln!("==> firmware images for {} ({})", cross::TARGET, cross::CPU);
     let start = Instant::now();
     let tc = cross::ensure_toolchain()?;
-    for image in [build_qemu_controller(tc)?, build_teensy_controller(tc)?] {
+    let images = [
+        build_qemu_controller(tc)?,
+        build_teensy_controller(tc)?,
+        build_teensy_simulator(tc)?,
+    ];
+    for image in images {
         for line in image.describe() {
             println!("{line}");
         }

@@ -71,14 +71,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let tc = cross::ensure_toolchain()?;
     let image = match args.board {
         Board::Controller => firmware::build_teensy_controller(tc)?,
-        Board::Simulator => {
-            return Err(Failure::Failed(
-                "the simulation board's image (firmware/teensy-simulator) is not built yet: only \
-                 `cargo xtask flash controller` works today; the plant runs on the host in \
-                 `cargo xtask pil` meanwhile"
-                    .into(),
-            ));
-        }
+        Board::Simulator => firmware::build_teensy_simulator(tc)?,
     };
     for line in image.describe() {
         println!("{line}");

@@ -91,9 +91,9 @@ enum Command {
     /// `target/cross/firmware/`, with each image's flash and RAM use.
     ///
     /// Images: `qemu-controller`, the emulated controller for QEMU's
-    /// mps2-an500 that `cargo xtask pil` runs, and `teensy-controller`, the
+    /// mps2-an500 that `cargo xtask pil` runs; `teensy-controller`, the
     /// Teensy 4.1 controller board, against its budget (512 KiB flash,
-    /// 384 KiB RAM).
+    /// 384 KiB RAM); `teensy-simulator`, the simulation board.
     Firmware(firmware::Args),
     /// Build a Teensy 4.1 image and load it with `teensy_loader_cli
     /// --mcu=imxrt1062 -w -v`.

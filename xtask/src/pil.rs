@@ -1,28 +1,35 @@
-//! `cargo xtask pil SPEC [--case b] [--solves K]`: processor in the loop,
-//! phase 1 — the guidance's solves on the emulated Cortex-M7.
+//! `cargo xtask pil SPEC [--case b|c] [--corrupt P] [--seed S]`: processor
+//! in the loop, phase 2 — the closed loop with the guidance on the emulated
+//! controller.
 //!
-//! The host flies the case (as `cargo xtask sim` does) and records every
-//! problem its guidance hands the generated solvers; `K` of them, evenly
-//! spread over the flight, go over QEMU's serial port to the controller
-//! image (`firmware/qemu-controller`, built by `cargo xtask firmware`) on
-//! `qemu-system-arm -machine mps2-an500 -cpu cortex-m7 -icount shift=0`. The
-//! image solves each with the same `firmware::guidance::Generated` planner
-//! and returns status, iterations, SysTick ticks (× 40 = instructions under
-//! `-icount shift=0`) and a hash of its plan, which is compared with the
-//! host's own solve of the same problem, bit for bit.
+//! The controller image (`firmware/qemu-controller`, built as `cargo xtask
+//! firmware` builds it) runs `firmware::controller::Server` — the MPC with
+//! the generated landing solver — on `qemu-system-arm -machine mps2-an500
+//! -cpu cortex-m7 -icount shift=0`. The plant runs here and talks to it over
+//! QEMU's serial port (a binary-clean stdio chardev) with the board link:
+//! `firmware::flight::fly_with` flies the case with a
+//! `firmware::remote::RemoteGuide` as its guidance. Then the same case is
+//! flown host-only (`firmware::flight::fly`, the generated solver on this
+//! machine) and the two touchdowns are compared bit for bit.
 //!
-//! Times are instruction counts. The figure at 600 MHz (the Teensy 4.1's
-//! clock) assumes one instruction per cycle and is labelled an estimate:
-//! a real Cortex-M7 dual-issues some pairs and stalls on others.
+//! Times are instruction counts (SysTick × 40 under `-icount shift=0`). The
+//! figure at 600 MHz (the Teensy 4.1's clock) assumes one instruction per
+//! cycle and is labelled an estimate: a real Cortex-M7 dual-issues some
+//! pairs and stalls on others. Phase 1 (solves replayed one by one over a
+//! text protocol) is superseded: a bit-identical closed loop implies every
+//! solve was bit-identical, and the answers carry each step's solve timings.
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::{Read, Write};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 use codegen::diag::Diagnostic;
-use firmware::guidance::{Phase, Plan, Planner, Problem};
-use firmware::pil::{phase_code, plan_hash, problem_to_words};
+use firmware::cases::{self, Guidance};
+use firmware::flight::{self, Guide, Leg, NoLog, Outcome};
+use firmware::guidance::{Decision, Estimate, Horizon, Mpc, Phase, Plan, Search, Stats};
+use firmware::link::{self, Answer, Message};
+use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
 
 use crate::Failure;
 use crate::cross;
@@ -35,20 +42,24 @@ pub struct Args {
     /// (`landing_n150`, the guidance's landing solver).
     #[arg(value_parser = ["landing_n150"])]
     spec: String,
-    /// The thesis's case whose host flight supplies the problems: b
-    /// (landing, Falcon 9, Earth) or c (landing, Falcon 9, Mars).
+    /// The thesis's case to fly: b (landing, Falcon 9, Earth) or c
+    /// (landing, Falcon 9, Mars).
     #[arg(long, default_value = "b", value_parser = ["b", "c"])]
     case: String,
-    /// How many of the flight's solves to run on the emulated controller,
-    /// evenly spread from the first to the last (0: all of them).
-    #[arg(long, value_name = "K", default_value_t = 12)]
-    solves: usize,
+    /// Flip one bit in this fraction of the frames of each direction
+    /// (seeded, deterministic), e.g. 0.01; the landing must still be within
+    /// 0.5 m and 0.5 m/s.
+    #[arg(long, value_name = "P", default_value_t = 0.0)]
+    corrupt: f64,
+    /// Seed of the bit flips.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
     /// Fail when the worst estimated solve time (CPI 1, 600 MHz) exceeds
     /// this, ms. Without it the worst case is only compared with the
     /// issue's target, 20 ms.
     #[arg(long, value_name = "MS")]
     budget_ms: Option<f64>,
-    /// Give up when one reply of the emulator takes longer than this, s.
+    /// Give up when one guidance step gets no answer for this long, s.
     #[arg(long, value_name = "S", default_value_t = 600)]
     timeout: u64,
     /// One more argument for qemu-system-arm, after the others (repeat it
@@ -56,21 +67,22 @@ pub struct Args {
     /// --qemu-arg=-D --qemu-arg=FILE` to trace what the solver executes.
     #[arg(long, value_name = "ARG", allow_hyphen_values = true)]
     qemu_arg: Vec<String>,
+    /// Also write the figures (touchdowns, bit-identity, instruction counts,
+    /// estimates, the real-time budget, link counters) to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    json: Option<std::path::PathBuf>,
 }
 
 /// The emulator.
 const QEMU: &str = "qemu-system-arm";
 /// Debian's package of it.
 const QEMU_PACKAGE: &str = "qemu-system-arm";
-/// Instructions per SysTick tick under `-icount shift=0` (1 ns per
-/// instruction, SysTick on mps2-an500's 25 MHz core clock).
-const INSTRUCTIONS_PER_TICK: u64 = 40;
 /// The Teensy 4.1's core clock, Hz.
 const CLOCK_HZ: f64 = 600.0e6;
 /// The issue's target for the worst landing_n150 solve, ms (CPI 1, 600 MHz).
 const TARGET_MS: f64 = 20.0;
-/// Iterations of the calibration loops (2 instructions each).
-const CALIB: [u32; 2] = [1_000_000, 2_000_000];
+/// The landing target: distance, m, and speed, m/s.
+const LANDED: (f64, f64) = (0.5, 0.5);
 
 /// Installs `qemu-system-arm` with apt-get when it is missing; returns its
 /// version line.
@@ -101,108 +113,73 @@ pub fn ensure_qemu() -> Result<String, Failure> {
     })
 }
 
-/// The emulator running an image, its serial port on stdin/stdout.
+/// The emulator running the controller image, its UART0 on a binary-clean
+/// stdio chardev (no `-nographic`: its mux would eat `0x01`, the escape).
 struct Emulator {
     child: Child,
     input: ChildStdin,
-    lines: Receiver<String>,
-    timeout: Duration,
+    bytes: Receiver<Vec<u8>>,
+    pending: Vec<u8>,
+    start: Instant,
+    closed: Option<String>,
 }
 
 impl Emulator {
-    fn start(elf: &std::path::Path, extra: &[String], timeout: Duration) -> Result<Self, Failure> {
+    fn start(elf: &std::path::Path, extra: &[String]) -> Result<Self, Failure> {
         let mut cmd = Command::new(QEMU);
-        cmd.args([
-            "-machine",
-            "mps2-an500",
-            "-cpu",
-            "cortex-m7",
-            "-nographic",
-            "-monitor",
-            "none",
-        ])
-        .args(["-serial", "stdio", "-icount", "shift=0"])
-        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
-        .arg(elf)
-        .args(extra)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit());
+        cmd.args(["-machine", "mps2-an500", "-cpu", "cortex-m7", "-display", "none"])
+            .args(["-monitor", "none", "-chardev", "stdio,id=link,signal=off"])
+            .args(["-serial", "chardev:link", "-icount", "shift=0"])
+            .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+            .arg(elf)
+            .args(extra)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit());
         let mut child = cmd
             .spawn()
             .map_err(|e| Failure::Failed(format!("cannot start {QEMU}: {e}")))?;
-        let (Some(input), Some(output)) = (child.stdin.take(), child.stdout.take()) else {
+        let (Some(input), Some(mut output)) = (child.stdin.take(), child.stdout.take()) else {
             let _ = child.kill();
             return Err(Failure::Failed(format!("{QEMU} started without its pipes")));
         };
-        let (tx, lines) = mpsc::channel();
+        let (tx, bytes) = mpsc::channel();
         std::thread::spawn(move || {
-            for line in BufReader::new(output).lines() {
-                let Ok(line) = line else { break };
-                if tx.send(line).is_err() {
-                    break;
+            let mut buf = [0u8; 4096];
+            loop {
+                match output.read(&mut buf) {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => {
+                        if tx.send(buf[..n].to_vec()).is_err() {
+                            break;
+                        }
+                    }
                 }
             }
         });
         Ok(Self {
             child,
             input,
-            lines,
-            timeout,
+            bytes,
+            pending: Vec::new(),
+            start: Instant::now(),
+            closed: None,
         })
-    }
-
-    fn send(&mut self, line: &str) -> Result<(), Failure> {
-        self.input
-            .write_all(line.as_bytes())
-            .and_then(|()| self.input.write_all(b"\n"))
-            .and_then(|()| self.input.flush())
-            .map_err(|e| Failure::Failed(format!("cannot write to {QEMU}'s serial port: {e}")))
-    }
-
-    /// The next reply line starting with `word` (other lines are printed).
-    fn expect(&mut self, word: &str) -> Result<Vec<String>, Failure> {
-        loop {
-            let line = match self.lines.recv_timeout(self.timeout) {
-                Ok(l) => l,
-                Err(RecvTimeoutError::Timeout) => {
-                    return Err(Failure::Failed(format!(
-                        "no `{word}` line from the emulated controller within {} s (raise --timeout, or run \
-                         the image by hand: see firmware/qemu-controller/.cargo/config.toml)",
-                        self.timeout.as_secs()
-                    )));
-                }
-                Err(RecvTimeoutError::Disconnected) => {
-                    return Err(Failure::Failed(format!(
-                        "{QEMU} closed its serial port before the `{word}` line (it exited: {:?})",
-                        self.child.try_wait().ok().flatten()
-                    )));
-                }
-            };
-            let fields: Vec<String> = line.split_whitespace().map(str::to_owned).collect();
-            match fields.first().map(String::as_str) {
-                Some(w) if w == word => return Ok(fields),
-                Some("error") => {
-                    return Err(Failure::Failed(format!("the controller rejected a command: {line}")));
-                }
-                Some("fault") => return Err(Failure::Failed(format!("the controller stopped: {line}"))),
-                _ => eprintln!("    (qemu) {line}"),
-            }
-        }
     }
 
     /// Waits for QEMU to exit (the image ends it through semihosting), or
     /// stops it.
-    fn finish(mut self) {
+    fn finish(&mut self) -> Option<std::process::ExitStatus> {
         let deadline = Instant::now() + Duration::from_secs(10);
         while Instant::now() < deadline {
-            if let Ok(Some(_)) = self.child.try_wait() {
-                return;
+            if let Ok(Some(status)) = self.child.try_wait() {
+                return Some(status);
             }
-            std::thread::sleep(Duration::from_millis(50));
+            std::thread::sleep(Duration::from_millis(20));
         }
         let _ = self.child.kill();
         let _ = self.child.wait();
+        None
     }
 }
 
@@ -215,59 +192,159 @@ impl Drop for Emulator {
     }
 }
 
-/// One solve's answer, as the host or the image gives it.
-#[derive(Clone, Debug, PartialEq, Eq)]
-struct Answer {
-    status: String,
-    iterations: u32,
-    cost_bits: u64,
-    plan_hash: u64,
-    accel0: [u64; 2],
-}
+impl Transport for Emulator {
+    fn send(&mut self, bytes: &[u8]) -> Result<(), TransportError> {
+        self.input
+            .write_all(bytes)
+            .and_then(|()| self.input.flush())
+            .map_err(|e| {
+                self.closed = Some(format!("cannot write to {QEMU}'s serial port: {e}"));
+                TransportError("cannot write to the emulator's serial port")
+            })
+    }
 
-fn host_answer(planner: &mut impl Planner, problem: &Problem) -> Answer {
-    let mut plan = Plan::EMPTY;
-    let report = planner.solve(problem, 0.0, &mut plan);
-    Answer {
-        status: format!("{:?}", report.status),
-        iterations: report.iterations,
-        cost_bits: report.cost.to_bits(),
-        plan_hash: plan_hash(&plan),
-        accel0: [plan.accel[0][0].to_bits(), plan.accel[0][1].to_bits()],
+    fn recv(&mut self, buf: &mut [u8], timeout_us: u64) -> Result<usize, TransportError> {
+        if self.pending.is_empty() {
+            match self.bytes.recv_timeout(Duration::from_micros(timeout_us)) {
+                Ok(b) => self.pending = b,
+                Err(RecvTimeoutError::Timeout) => return Ok(0),
+                Err(RecvTimeoutError::Disconnected) => {
+                    self.closed = Some(format!(
+                        "{QEMU} closed its serial port (it exited: {:?})",
+                        self.child.try_wait().ok().flatten()
+                    ));
+                    return Err(TransportError("the emulator closed its serial port"));
+                }
+            }
+        }
+        let n = self.pending.len().min(buf.len());
+        buf[..n].copy_from_slice(&self.pending[..n]);
+        self.pending.drain(..n);
+        Ok(n)
+    }
+
+    fn now_us(&mut self) -> u64 {
+        self.start.elapsed().as_micros() as u64
     }
 }
 
-fn malformed(line: &[String]) -> Failure {
-    Failure::Failed(format!("malformed reply from the controller: `{}`", line.join(" ")))
+/// One guidance step of the controller, as its answer reported it.
+struct StepRecord {
+    t: f64,
+    answer: Answer,
 }
 
-fn num<T: std::str::FromStr>(line: &[String], i: usize) -> Result<T, Failure> {
-    line.get(i).and_then(|s| s.parse().ok()).ok_or_else(|| malformed(line))
+/// A guide that keeps every answer of the remote one.
+struct Recorded<T> {
+    inner: RemoteGuide<T>,
+    steps: Vec<StepRecord>,
+    seen: u32,
 }
 
-fn hex(line: &[String], i: usize) -> Result<u64, Failure> {
-    line.get(i)
-        .and_then(|s| u64::from_str_radix(s, 16).ok())
-        .ok_or_else(|| malformed(line))
-}
-
-/// `count` indices spread evenly over `0..n`, first and last included.
-fn spread(n: usize, count: usize) -> Vec<usize> {
-    if count == 0 || count >= n {
-        return (0..n).collect();
+impl<T: Transport> Recorded<T> {
+    fn note(&mut self, t: f64) {
+        let n = self.inner.exchanges().steps;
+        if n != self.seen {
+            self.seen = n;
+            if let Some(a) = self.inner.last_answer() {
+                self.steps.push(StepRecord { t, answer: *a });
+            }
+        }
     }
-    if count == 1 {
-        return vec![0];
+}
+
+impl<T: Transport> Guide for Recorded<T> {
+    fn begin(&mut self, phase: Phase, leg: &Leg, t: f64, est: &Estimate) -> Option<Search> {
+        let s = self.inner.begin(phase, leg, t, est);
+        self.note(t);
+        s
     }
-    let mut v: Vec<usize> = (0..count)
-        .map(|i| (i * (n - 1) + (count - 1) / 2) / (count - 1))
-        .collect();
-    v.dedup();
-    v
+
+    fn update(&mut self, t: f64, est: &Estimate) -> Decision {
+        let d = self.inner.update(t, est);
+        self.note(t);
+        d
+    }
+
+    fn replanning(&self) -> bool {
+        self.inner.replanning()
+    }
+
+    fn hold(&mut self) {
+        self.inner.hold();
+    }
+
+    fn plan(&self) -> Option<&Plan> {
+        self.inner.plan()
+    }
+
+    fn accel(&self, t: f64) -> [f64; 2] {
+        self.inner.accel(t)
+    }
+
+    fn stats(&self) -> Stats {
+        self.inner.stats()
+    }
 }
 
 fn ms(instructions: u64) -> f64 {
     instructions as f64 / CLOCK_HZ * 1e3
+}
+
+fn median(v: &mut [u64]) -> u64 {
+    v.sort_unstable();
+    v.get(v.len() / 2).copied().unwrap_or(0)
+}
+
+/// The touchdown figures compared: t, x, z, vx, vz, m.
+fn figures(o: &Outcome) -> [f64; 6] {
+    let s = o.last.state;
+    [o.last.t, s.x, s.z, s.vx, s.vz, s.m]
+}
+
+fn distance_speed(o: &Outcome) -> (f64, f64) {
+    let s = o.last.state;
+    (s.x.hypot(s.z.max(0.0)), s.vx.hypot(s.vz))
+}
+
+fn bit_identical(a: &Outcome, b: &Outcome) -> bool {
+    a.end == b.end
+        && figures(a)
+            .iter()
+            .zip(figures(b))
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+        && a.stats == b.stats
+}
+
+/// Prints the two touchdowns side by side.
+fn print_touchdowns(labels: [&str; 2], a: &Outcome, b: &Outcome) {
+    println!("{:>10} {:>24} {:>24}  bits", "", labels[0], labels[1]);
+    let names = ["t (s)", "x (m)", "z (m)", "vx (m/s)", "vz (m/s)", "m (kg)"];
+    for ((name, x), y) in names.iter().zip(figures(a)).zip(figures(b)) {
+        let same = if x.to_bits() == y.to_bits() { "=" } else { "DIFFER" };
+        println!("{name:>10} {x:>24.15e} {y:>24.15e}  {same}");
+    }
+    let (da, sa) = distance_speed(a);
+    let (db, sb) = distance_speed(b);
+    println!("{:>10} {da:>24.6} {db:>24.6}", "distance");
+    println!("{:>10} {sa:>24.6} {sb:>24.6}", "speed");
+    println!(
+        "{:>10} {:>24} {:>24}",
+        "end",
+        format!("{:?}", a.end),
+        format!("{:?}", b.end)
+    );
+    println!(
+        "{:>10} {:>24} {:>24}",
+        "solves",
+        format!("{} ({} failed)", a.stats.solves, a.stats.failures),
+        format!("{} ({} failed)", b.stats.solves, b.stats.failures)
+    );
+}
+
+fn landed(o: &Outcome) -> bool {
+    let (d, s) = distance_speed(o);
+    o.end == flight::End::Touchdown && d <= LANDED.0 && s <= LANDED.1
 }
 
 /// Runs the command.
@@ -278,25 +355,28 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 .with_help("the issue's target is 20 ms per landing_n150 solve"),
         ));
     }
-    let start = Instant::now();
-    eprintln!("==> pil {} (case {}): host flight", args.spec, args.case);
-    let recorded: Vec<(f64, Problem)> = crate::sim::recorded_problems(&args.case)?
-        .into_iter()
-        .filter(|(_, p)| p.phase == Phase::Landing)
-        .collect();
-    if recorded.is_empty() {
-        return Err(Failure::Failed(format!("case {} asked no landing solves", args.case)));
+    if !(0.0..=1.0).contains(&args.corrupt) {
+        return Err(Failure::Input(
+            Diagnostic::new(format!("--corrupt {} is not a fraction in [0, 1]", args.corrupt))
+                .with_help("e.g. --corrupt 0.01 flips a bit in 1 % of the frames each way"),
+        ));
     }
-    let picked = spread(recorded.len(), args.solves);
-    eprintln!(
-        "    {} landing solves in the flight; running {} on the emulated controller",
-        recorded.len(),
-        picked.len()
-    );
-    let mut host = crate::sim::GeneratedOwned::new();
-    let host_start = Instant::now();
-    let expected: Vec<Answer> = picked.iter().map(|&i| host_answer(&mut host, &recorded[i].1)).collect();
-    let host_ms = host_start.elapsed().as_secs_f64() * 1e3 / picked.len().max(1) as f64;
+    let start = Instant::now();
+    let Some(case) = cases::find(&args.case) else {
+        return Err(Failure::Failed(format!("no case `{}`", args.case)));
+    };
+    // The image's missions: 0 case B, 1 case C (firmware/qemu-controller).
+    let mission = if args.case == "c" { 1 } else { 0 };
+    let guidance = Guidance {
+        policy: Horizon::TimeToGo,
+        period: 1.0,
+        throttle: 0.95,
+        drag: false,
+    };
+    let scenario = case.scenario(&guidance, true);
+    let Some(leg) = scenario.landing else {
+        return Err(Failure::Failed(format!("case {} has no landing", args.case)));
+    };
 
     eprintln!("==> controller image");
     let tc = cross::ensure_toolchain()?;
@@ -307,144 +387,247 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let qemu = ensure_qemu()?;
     eprintln!("    emulator: {qemu}");
 
-    eprintln!("==> mps2-an500 under {QEMU} -icount shift=0");
+    eprintln!(
+        "==> case {}: plant here, guidance on mps2-an500 under {QEMU} -icount shift=0{}",
+        args.case,
+        if args.corrupt > 0.0 {
+            format!(
+                ", {} of the frames corrupted each way (seed {})",
+                args.corrupt, args.seed
+            )
+        } else {
+            String::new()
+        }
+    );
+    let mut emu = Emulator::start(&image.elf, &args.qemu_arg)?;
+    // The boot heartbeat says the image runs.
     let boot = Instant::now();
-    let mut emu = Emulator::start(&image.elf, &args.qemu_arg, Duration::from_secs(args.timeout))?;
-    let ready = emu.expect("ready")?;
-    let words: usize = num(&ready, 2)?;
-    if words != firmware::pil::PROBLEM_WORDS {
-        return Err(Failure::Failed(format!(
-            "the image reads {words} words per problem, xtask writes {}: rebuild it (`cargo xtask firmware`)",
-            firmware::pil::PROBLEM_WORDS
-        )));
+    let mut rx = link::Receiver::new(u64::MAX);
+    let mut buf = [0u8; 512];
+    loop {
+        let n = emu.recv(&mut buf, 100_000).map_err(|e| {
+            Failure::Failed(format!(
+                "the controller image did not boot: {} ({})",
+                emu.closed.clone().unwrap_or_default(),
+                e.0
+            ))
+        })?;
+        let (_, got) = rx.feed(&buf[..n], 0);
+        if matches!(got.map(|a| a.message), Some(Message::Heartbeat(_))) {
+            break;
+        }
+        if boot.elapsed() > Duration::from_secs(args.timeout) {
+            return Err(Failure::Failed(format!(
+                "no boot heartbeat from the controller image within {} s",
+                args.timeout
+            )));
+        }
     }
     eprintln!("    booted in {:.2} s", boot.elapsed().as_secs_f64());
 
-    // Calibration: two loops of known length; their difference cancels
-    // the call and timer-read overhead.
-    let mut calib = Vec::new();
-    for n in CALIB {
-        emu.send(&format!("calib {n}"))?;
-        let line = emu.expect("calib")?;
-        let ticks: u64 = num(&line, 2)?;
-        let cyccnt: u64 = num(&line, 3)?;
-        calib.push((n, ticks, cyccnt));
+    let timing = Timing {
+        give_up_us: args.timeout * 1_000_000,
+        ..Timing::DEFAULT
+    };
+    let transport = Faulty::new(emu, args.corrupt, args.seed);
+    let mut guide = Recorded {
+        inner: RemoteGuide::new(transport, mission, timing),
+        steps: Vec::new(),
+        seen: 0,
+    };
+    let pil_start = Instant::now();
+    let pil = flight::fly_with(&scenario, &mut guide, &mut NoLog);
+    let pil_wall = pil_start.elapsed().as_secs_f64();
+    let error = guide.inner.error();
+    let uptime = guide.inner.transport_mut().now_us();
+    let farewell = guide.inner.finish(uptime);
+    let up = guide.inner.transport().up;
+    let down = guide.inner.transport().down;
+    let exit = guide.inner.transport_mut().inner.finish();
+    if let Some(e) = error {
+        let detail = guide.inner.transport().inner.closed.clone().unwrap_or_default();
+        return Err(Failure::Failed(format!(
+            "the PIL flight lost its controller: {e:?} {detail} (raise --timeout, or run the image by hand: \
+             see firmware/qemu-controller/.cargo/config.toml)"
+        )));
     }
-    let extra = u64::from(CALIB[1] - CALIB[0]) * 2;
-    let dticks = calib[1].1.saturating_sub(calib[0].1);
+
+    eprintln!("==> the same case host-only");
+    let host_start = Instant::now();
+    let mut mpc = Mpc::new(leg.config, leg.mission);
+    let mut planner = crate::sim::GeneratedOwned::new();
+    let host = flight::fly(&scenario, &mut mpc, &mut planner, &mut NoLog);
+    let host_wall = host_start.elapsed().as_secs_f64();
+
+    let same = bit_identical(&pil, &host);
     println!(
-        "calibration: spin {} and {} iterations (2 instructions each): {} and {} SysTick ticks; \
-         Δ {} ticks × {INSTRUCTIONS_PER_TICK} = {} instructions for {extra} executed ({:+.4} %); DWT CYCCNT read {} and {}",
-        calib[0].0,
-        calib[1].0,
-        calib[0].1,
-        calib[1].1,
-        dticks,
-        dticks * INSTRUCTIONS_PER_TICK,
-        (dticks * INSTRUCTIONS_PER_TICK) as f64 / extra as f64 * 100.0 - 100.0,
-        calib[0].2,
-        calib[1].2
+        "touchdown, case {} (plant with drag and lift, guidance time-to-go):",
+        args.case
+    );
+    print_touchdowns(["PIL (QEMU controller)", "host only"], &pil, &host);
+    println!(
+        "bit-identical (end, t, x, z, vx, vz, m as f64 bits, and the solver counters): {}",
+        if same { "yes" } else { "NO" }
     );
 
+    // Instruction counts.
+    let steps = &guide.steps;
+    let solves: u32 = steps.iter().map(|s| s.answer.solves).sum();
+    let min = steps
+        .iter()
+        .filter(|s| s.answer.solves > 0)
+        .map(|s| s.answer.solve_min)
+        .min()
+        .unwrap_or(0);
+    let max = steps.iter().map(|s| s.answer.solve_max).max().unwrap_or(0);
+    let total: u64 = steps.iter().map(|s| s.answer.solve_total).sum();
+    let mut single: Vec<u64> = steps
+        .iter()
+        .filter(|s| s.answer.solves == 1)
+        .map(|s| s.answer.solve_total)
+        .collect();
+    let n_single = single.len();
+    let med_single = median(&mut single);
+    let mean = if solves > 0 { total / u64::from(solves) } else { 0 };
+    let mut guidance_steps: Vec<u64> = steps.iter().skip(1).map(|s| s.answer.cycles).collect();
+    let begin_step = steps.first().map(|s| s.answer.cycles).unwrap_or(0);
+    let step_max = guidance_steps.iter().copied().max().unwrap_or(0);
+    let step_med = median(&mut guidance_steps);
     println!(
-        "{:>4} {:>7} {:>8} {:>15} {:>5} {:>13} {:>16} {:>7}  host",
-        "#", "t (s)", "horizon", "status", "iters", "instructions", "est. ms @600MHz", "wall s"
+        "controller: {} guidance steps after the phase began, {solves} solves (the search at t = {:.2} s: {} solves, {begin_step} instructions, \
+         estimate {:.1} ms)",
+        steps.len().saturating_sub(1),
+        steps.first().map(|s| s.t).unwrap_or(0.0),
+        steps.first().map(|s| s.answer.solves).unwrap_or(0),
+        ms(begin_step)
     );
-    let mut instructions = Vec::new();
-    let mut walls = Vec::new();
-    let (mut bit_equal, mut same_outcome) = (0usize, 0usize);
-    for (j, (&i, want)) in picked.iter().zip(&expected).enumerate() {
-        let (t, problem) = &recorded[i];
-        let mut line = format!("solve {j} {}", phase_code(problem.phase));
-        for w in problem_to_words(problem) {
-            line.push_str(&format!(" {:016x}", w.to_bits()));
-        }
-        let sent = Instant::now();
-        emu.send(&line)?;
-        let reply = emu.expect("solve")?;
-        let wall = sent.elapsed().as_secs_f64();
-        let ticks: u64 = num(&reply, 4)?;
-        let got = Answer {
-            status: reply.get(2).cloned().ok_or_else(|| malformed(&reply))?,
-            iterations: num(&reply, 3)?,
-            cost_bits: hex(&reply, 5)?,
-            plan_hash: hex(&reply, 6)?,
-            accel0: [hex(&reply, 7)?, hex(&reply, 8)?],
-        };
-        let n = ticks * INSTRUCTIONS_PER_TICK;
-        instructions.push(n);
-        walls.push(wall);
-        let verdict = if got == *want {
-            bit_equal += 1;
-            same_outcome += 1;
-            "bit-identical".to_owned()
-        } else if got.status == want.status && got.iterations == want.iterations {
-            same_outcome += 1;
-            format!(
-                "same status/iterations, bits differ (cost {:e} vs {:e})",
-                f64::from_bits(got.cost_bits),
-                f64::from_bits(want.cost_bits)
-            )
-        } else {
-            format!("DIFFERS: host {} in {} iterations", want.status, want.iterations)
-        };
-        println!(
-            "{j:>4} {t:>7.2} {:>8.3} {:>15} {:>5} {n:>13} {:>16.3} {wall:>7.2}  {verdict}",
-            problem.horizon,
-            got.status,
-            got.iterations,
-            ms(n)
-        );
-    }
-    emu.send("exit")?;
-    let summary = emu.expect("summary")?;
-    emu.finish();
-    let image_solves: usize = num(&summary, 1)?;
-
-    let mut sorted = instructions.clone();
-    sorted.sort_unstable();
-    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0);
-    let (min, max) = (
-        sorted.first().copied().unwrap_or(0),
-        sorted.last().copied().unwrap_or(0),
-    );
-    let mut wall_sorted = walls.clone();
-    wall_sorted.sort_by(f64::total_cmp);
-    let wall_median = wall_sorted.get(wall_sorted.len() / 2).copied().unwrap_or(0.0);
-    let wall_max = wall_sorted.last().copied().unwrap_or(0.0);
-    let k = picked.len();
     println!(
-        "instructions per solve (SysTick × {INSTRUCTIONS_PER_TICK}, -icount shift=0): min {min}, median {median}, max {max} ({image_solves} solves)"
+        "instructions per solve (SysTick × 40, -icount shift=0): min {min}, median {med_single} (the {n_single} steps of one solve), \
+         mean {mean}, max {max}"
     );
     let target = args.budget_ms.unwrap_or(TARGET_MS);
     println!(
-        "estimate, CPI 1, 600 MHz: min {:.3} ms, median {:.3} ms, worst {:.3} ms; {} ms target {} ({:.1}x)",
+        "estimate, CPI 1, 600 MHz: per solve min {:.3} ms, median {:.3} ms, worst {:.3} ms ({} ms target {}); \
+         per guidance step median {:.3} ms, worst {:.3} ms",
         ms(min),
-        ms(median),
+        ms(med_single),
         ms(max),
         target,
         if ms(max) <= target { "met" } else { "MISSED" },
-        ms(max) / target
+        ms(step_med),
+        ms(step_max)
     );
+    // The real-time budget: a guidance step must be answered within the
+    // guidance period (the plant flies the last plan meanwhile).
+    let period = leg.config.period;
+    let share = ms(step_max) / (period * 1e3);
     println!(
-        "emulated wall time per solve: median {wall_median:.2} s, max {wall_max:.2} s; whole run {:.1} s",
+        "real-time budget (estimate, CPI 1, 600 MHz): worst guidance step {:.1} ms of the {:.0} ms guidance period          ({:.0} %: {}); the arrival-time search at the start {:.1} ms",
+        ms(step_max),
+        period * 1e3,
+        share * 100.0,
+        if share <= 1.0 { "fits" } else { "DOES NOT FIT" },
+        ms(begin_step)
+    );
+    let ex = guide.inner.exchanges();
+    let rs = guide.inner.rx_stats();
+    println!(
+        "link, plant side: {} steps sent, {} resent, {} answers incomplete, {} stale answers ignored, {} given up; \
+         received {} frames accepted, {} rejected ({} CRC), {} missing, {} duplicates",
+        ex.steps,
+        ex.resends,
+        ex.incomplete,
+        ex.stale,
+        ex.given_up,
+        rs.accepted,
+        rs.rejected(),
+        rs.checksum,
+        rs.missing,
+        rs.duplicates
+    );
+    match &farewell {
+        Ok(h) => println!(
+            "link, controller side (its final heartbeat): {} frames accepted, {} rejected, {} missing, {} timeouts; \
+             QEMU exit {:?}",
+            h.rx_ok,
+            h.rx_rejected,
+            h.rx_missing,
+            h.rx_timeouts,
+            exit.and_then(|s| s.code())
+        ),
+        Err(e) => println!("link, controller side: no final heartbeat ({e:?})"),
+    }
+    if args.corrupt > 0.0 {
+        println!(
+            "faults injected (seed {}): plant → controller {} of {} frames, controller → plant {} of {} frames",
+            args.seed, up.corrupted, up.frames, down.corrupted, down.frames
+        );
+    }
+    println!(
+        "wall time: PIL flight {pil_wall:.1} s, host-only flight {host_wall:.2} s, whole run {:.1} s",
         start.elapsed().as_secs_f64()
     );
-    println!("host (x86-64) solve of the same problems: {host_ms:.2} ms each on average");
-    println!("bit-identical to the host solve (status, iterations, cost, whole plan): {bit_equal}/{k}");
-    if same_outcome < k {
-        return Err(Failure::Failed(format!(
-            "{} of {k} solves ended differently (status or iterations) on the emulated Cortex-M7 than on the host",
-            k - same_outcome
-        )));
+    if args.corrupt > 0.0 {
+        let (d, s) = distance_speed(&pil);
+        println!(
+            "with faults: {} ({d:.3} m, {s:.3} m/s; target ≤ {} m, ≤ {} m/s); {} the fault-free (host-only) flight",
+            if landed(&pil) { "landed" } else { "NOT landed" },
+            LANDED.0,
+            LANDED.1,
+            if same { "bit-identical to" } else { "differs from" }
+        );
+        if !landed(&pil) {
+            return Err(Failure::Failed(format!(
+                "with {} of the frames corrupted the PIL flight did not land within {} m and {} m/s",
+                args.corrupt, LANDED.0, LANDED.1
+            )));
+        }
+    } else if !same {
+        return Err(Failure::Failed(
+            "the PIL landing is not bit-identical to the host-only one: both are IEEE-754 f64 without FMA \
+             contraction and the same libm, so look for a target-specific code path (asm, `mul_add`, a libm \
+             arch override) or a field the link does not carry"
+                .into(),
+        ));
     }
-    if bit_equal < k {
-        return Err(Failure::Failed(format!(
-            "{} of {k} solves differ from the host's in the last bits: both are IEEE-754 f64 without FMA \
-             contraction and the same libm, so look for a target-specific code path (asm, `mul_add`, \
-             a libm arch override)",
-            k - bit_equal
-        )));
+    if let Some(path) = &args.json {
+        let touchdown = |o: &Outcome| {
+            let [t, x, z, vx, vz, m] = figures(o);
+            let (d, v) = distance_speed(o);
+            serde_json::json!({
+                "end": format!("{:?}", o.end), "t": t, "x": x, "z": z, "vx": vx, "vz": vz, "m": m,
+                "distance": d, "speed": v, "solves": o.stats.solves, "failures": o.stats.failures,
+            })
+        };
+        let doc = serde_json::json!({
+            "spec": args.spec,
+            "case": args.case,
+            "corrupt": args.corrupt,
+            "seed": args.seed,
+            "pil": touchdown(&pil),
+            "host": touchdown(&host),
+            "bit_identical": same,
+            "instructions_per_solve": { "min": min, "median_single": med_single, "mean": mean, "max": max, "solves": solves },
+            "estimate_ms_cpi1_600mhz": {
+                "solve_min": ms(min), "solve_median": ms(med_single), "solve_max": ms(max),
+                "step_median": ms(step_med), "step_max": ms(step_max), "search": ms(begin_step),
+            },
+            "target_ms": target,
+            "guidance_period_s": period,
+            "step_share_of_period": share,
+            "link": {
+                "steps": ex.steps, "resends": ex.resends, "incomplete": ex.incomplete, "given_up": ex.given_up,
+                "plant_accepted": rs.accepted, "plant_rejected": rs.rejected(),
+                "controller": farewell.as_ref().ok().map(|h| serde_json::json!({
+                    "accepted": h.rx_ok, "rejected": h.rx_rejected, "missing": h.rx_missing, "timeouts": h.rx_timeouts,
+                })),
+            },
+            "wall_s": { "pil": pil_wall, "host": host_wall },
+        });
+        let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
+        std::fs::write(path, text + "\n")
+            .map_err(|e| Failure::Failed(format!("cannot write {}: {e}", path.display())))?;
+        eprintln!("wrote {}", path.display());
     }
     if let Some(budget) = args.budget_ms.filter(|b| ms(max) > *b) {
         return Err(Failure::Failed(format!(
@@ -453,18 +636,4 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         )));
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::spread;
-
-    #[test]
-    fn spread_keeps_both_ends() {
-        assert_eq!(spread(10, 0), (0..10).collect::<Vec<_>>());
-        assert_eq!(spread(10, 3), vec![0, 5, 9]);
-        assert_eq!(spread(10, 2), vec![0, 9]);
-        assert_eq!(spread(3, 5), vec![0, 1, 2]);
-        assert_eq!(spread(7, 1), vec![0]);
-    }
 }

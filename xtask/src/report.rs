@@ -11,7 +11,10 @@
 //!   check.
 //! - For landing_n150, the solver the guidance flies: the board images
 //!   (`cargo xtask firmware`), their flash and RAM against the controller's
-//!   budget.
+//!   budget, and the real-time budget: case B in closed loop on the
+//!   emulated Cortex-M7 (`cargo xtask pil landing_n150`), the estimated
+//!   solve and guidance-step times against the 20 ms target and the
+//!   guidance period.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -168,6 +171,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     } else {
         Vec::new()
     };
+    let budget = if name == GUIDANCE_SPEC {
+        Some(real_time_budget()?)
+    } else {
+        None
+    };
 
     println!();
     println!("report: {spec_path} (module generated_solver::{name})");
@@ -234,6 +242,33 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             println!("  {line}");
         }
     }
+    if let Some(b) = &budget {
+        let e = &b["estimate_ms_cpi1_600mhz"];
+        let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+        println!();
+        println!("real-time budget, case B flown in closed loop on the emulated Cortex-M7 (cargo xtask pil {name}):");
+        println!(
+            "  estimate (instruction count, CPI 1, 600 MHz): solve median {:.1} ms, worst {:.1} ms (target {:.0} ms: {})",
+            f(&e["solve_median"]),
+            f(&e["solve_max"]),
+            f(&b["target_ms"]),
+            if f(&e["solve_max"]) <= f(&b["target_ms"]) {
+                "met"
+            } else {
+                "MISSED"
+            }
+        );
+        println!(
+            "  guidance step median {:.1} ms, worst {:.1} ms of the {:.0} ms guidance period ({:.0} %); \
+             the arrival-time search {:.1} ms; touchdown bit-identical to the host: {}",
+            f(&e["step_median"]),
+            f(&e["step_max"]),
+            f(&b["guidance_period_s"]) * 1e3,
+            f(&b["step_share_of_period"]) * 100.0,
+            f(&e["search"]),
+            b["bit_identical"].as_bool().unwrap_or(false)
+        );
+    }
 
     if let Some(path) = &args.json {
         write_json(
@@ -246,10 +281,36 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             &rows,
             &panics,
             &images,
+            budget.as_ref(),
         )?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// The real-time budget of the guidance's solver: `cargo xtask pil
+/// landing_n150 --json` (case B in closed loop on the emulated Cortex-M7),
+/// its figures as JSON.
+fn real_time_budget() -> Result<serde_json::Value, Failure> {
+    eprintln!("    real-time budget: cargo xtask pil {GUIDANCE_SPEC} (case B on QEMU, about 40 s)");
+    let exe = std::env::current_exe().map_err(|e| Failure::Failed(format!("cannot find this xtask binary: {e}")))?;
+    let path = cross::workspace_root().join("target").join("pil-report.json");
+    let out = Command::new(exe)
+        .args(["pil", GUIDANCE_SPEC, "--json"])
+        .arg(&path)
+        .output()
+        .map_err(|e| Failure::Failed(format!("cannot run cargo xtask pil: {e}")))?;
+    if !out.status.success() {
+        return Err(Failure::Failed(format!(
+            "cargo xtask pil {GUIDANCE_SPEC} failed ({}):\n{}{}",
+            out.status,
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        )));
+    }
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| Failure::Failed(format!("cannot read {}: {e}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| Failure::Failed(format!("cannot parse {}: {e}", path.display())))
 }
 
 /// Figures of the generation itself.
@@ -273,6 +334,7 @@ fn write_json(
     rows: &[Row],
     panics: &cross::PanicReport,
     images: &[crate::firmware::Image],
+    budget: Option<&serde_json::Value>,
 ) -> Result<(), Failure> {
     let mut probes = serde_json::Map::new();
     for row in rows {
@@ -311,6 +373,7 @@ fn write_json(
         .collect();
     let doc = json!({
         "images": images,
+        "real_time_budget": budget,
         "spec": spec_path,
         "module": name,
         "generation": {

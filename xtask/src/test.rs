@@ -88,9 +88,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if !args.no_cross {
         crate::cross::check()?;
         step("cargo xtask firmware (every board image)", xtask(&["firmware"])?)?;
-        // A dozen of case B's solves on the emulated Cortex-M7, each checked
-        // bit for bit against the host's (about 30 s).
-        step("cargo xtask pil landing_n150 (QEMU)", xtask(&["pil", "landing_n150"])?)?;
+        // Case B's whole landing with the guidance on the emulated
+        // Cortex-M7 and the plant here, over the board link, checked bit for
+        // bit against the host-only landing (about 40 s; the corrupted-link
+        // path is covered in-process by tests/remote.rs).
+        step(
+            "cargo xtask pil landing_n150 (closed loop, QEMU)",
+            xtask(&["pil", "landing_n150"])?,
+        )?;
     }
     let mut test = cargo();
     test.args(["test", "--workspace", "--quiet"]);

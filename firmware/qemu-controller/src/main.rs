@@ -1,53 +1,51 @@
 //! Emulated controller for QEMU's `mps2-an500` (Cortex-M7 with FPU, 25 MHz,
-//! CMSDK UART0): the guidance's generated solvers — the very
-//! [`firmware::guidance::Generated`] planner the host simulations fly —
-//! behind a serial port, each solve timed in SysTick ticks, which under
-//! `-icount shift=0` are instruction counts (× 40).
+//! CMSDK UART0): the controller board's guidance loop
+//! ([`firmware::controller::Server`]: the MPC of the host simulations with
+//! the generated landing solver, [`firmware::guidance::GeneratedLanding`])
+//! behind the framed board link on the serial port. Every guidance step and
+//! every solve is timed in SysTick ticks, which under `-icount shift=0` are
+//! instruction counts (× 40), and the counts travel in the step's `Answer`.
 //!
-//! Phase 1 of processor-in-the-loop: `cargo xtask pil` records the problems
-//! of a host flight, sends them (protocol in [`proto`]) and compares the
-//! answers with its own solves. Phase 2 flies the closed loop over the
-//! board link.
+//! Processor in the loop, phase 2: `cargo xtask pil` runs the plant on the
+//! host and flies the case through this image. Missions (the upper nibble of
+//! a BEGIN state's flags): 0 case B, 1 case C (landings, time-to-go, 1 s
+//! period, 95 % throttle, vacuum guidance — `cargo xtask sim`'s defaults).
+//! At boot the image sends a heartbeat; a heartbeat from the host makes it
+//! answer with its final heartbeat and end QEMU (semihosting).
 #![no_std]
 #![no_main]
 
-mod proto;
 mod rt;
 mod timer;
 mod uart;
 
-use core::hint::black_box;
-use core::mem::size_of;
+use core::cell::RefCell;
 
-use firmware::guidance::{Generated, Plan, Planner};
-use firmware::pil::{PROBLEM_WORDS, phase_from_code, plan_hash, problem_from_words};
-use generated_solver::{landing_n150, launch_n150};
-
-use proto::{Command, Port};
+use firmware::cases;
+use firmware::controller::{Controller, Server};
+use firmware::guidance::{GeneratedLanding, Horizon, Phase};
+use firmware::link::Message;
+use generated_solver::landing_n150;
 
 /// The landing solver's storage (~0.5 MB: a static, in `.bss`).
 static mut LANDING: landing_n150::Solver = landing_n150::Solver::new();
-/// The launch solver's storage.
-static mut LAUNCH: launch_n150::Solver = launch_n150::Solver::new();
 
-/// `size_of` of the landing and launch solvers and of a plan on this
-/// target, read back from the ELF by `cargo xtask firmware`.
+/// `size_of` of the landing solver (and 0: no launch solver), read back
+/// from the ELF by `cargo xtask firmware`.
 #[unsafe(no_mangle)]
-pub static CONTROLLER_SIZES: [u32; 3] = [
-    size_of::<landing_n150::Solver>() as u32,
-    size_of::<launch_n150::Solver>() as u32,
-    size_of::<Plan>() as u32,
-];
+#[used]
+pub static CONTROLLER_SIZES: [u32; 2] = [size_of::<landing_n150::Solver>() as u32, 0];
 
 /// Serial speed: QEMU ignores it, a real CMSDK UART would not.
 const BAUD: u32 = 115_200;
+/// Instructions per SysTick tick under `-icount shift=0`.
+const INSTRUCTIONS_PER_TICK: u64 = 40;
+/// Link silence counted as a timeout, µs (of instruction time).
+const TIMEOUT_US: u64 = 10_000_000;
 
-/// Solve timings so far.
-struct Tally {
-    solves: u32,
-    min: u64,
-    max: u64,
-    total: u64,
+/// Instructions since boot (SysTick × 40).
+fn instructions() -> u64 {
+    timer::ticks() * INSTRUCTIONS_PER_TICK
 }
 
 /// Called by the reset handler once RAM and the FPU are ready.
@@ -57,66 +55,44 @@ pub extern "C" fn controller_main() -> ! {
     let mut uart = unsafe { uart::Uart::new(uart::UART0) };
     uart.init(BAUD);
     timer::start();
-    let mut port = Port::new(uart);
     // SAFETY: `controller_main` runs once and never returns; no interrupt
-    // handler touches the solvers; these are their only borrows.
-    let (landing, launch) = unsafe { (&mut *&raw mut LANDING, &mut *&raw mut LAUNCH) };
-    let mut planner = Generated::new(landing, launch);
-    let sizes = black_box(&CONTROLLER_SIZES);
-    port.reply(format_args!(
-        "ready qemu-controller {PROBLEM_WORDS} {} {}",
-        sizes[0], sizes[1]
-    ));
-    let mut words = [0.0; PROBLEM_WORDS];
-    let mut tally = Tally {
-        solves: 0,
-        min: u64::MAX,
-        max: 0,
-        total: 0,
+    // handler touches the solver; this is its only borrow.
+    let landing = unsafe { &mut *&raw mut LANDING };
+    let mut planner = GeneratedLanding::new(landing);
+    let guidance = cases::Guidance {
+        policy: Horizon::TimeToGo,
+        period: 1.0,
+        throttle: 0.95,
+        drag: false,
     };
+    let leg = |id: &str| cases::find(id).and_then(|c| c.scenario(&guidance, true).landing);
+    let (Some(b), Some(c)) = (leg("b"), leg("c")) else {
+        // the cases are compiled in: B and C always have a landing
+        timer::exit(2)
+    };
+    let Some(controller) = Controller::with_missions(Phase::Landing, &[b, c]) else {
+        timer::exit(2)
+    };
+    let mut server = Server::new(controller, TIMEOUT_US);
+    // Read here, written by `push`: never at the same time.
+    let uart = RefCell::new(uart);
+    let mut write = |bytes: &[u8]| {
+        if let Ok(mut u) = uart.try_borrow_mut() {
+            bytes.iter().for_each(|&b| u.write_byte(b));
+        }
+    };
+    let boot = server.heartbeat(0);
+    server.send(&Message::Heartbeat(boot), &mut write);
     loop {
-        match port.command(&mut words) {
-            Ok(Command::Calib(n)) => {
-                let (t0, c0) = (timer::ticks(), timer::cycles());
-                timer::spin(n);
-                let (t1, c1) = (timer::ticks(), timer::cycles());
-                port.reply(format_args!("calib {n} {} {}", t1 - t0, c1.wrapping_sub(c0)));
-            }
-            Ok(Command::Solve { k, phase }) => {
-                let Some(phase) = phase_from_code(phase) else {
-                    port.reply(format_args!("error {k} unknown phase code"));
-                    continue;
-                };
-                let problem = problem_from_words(phase, &words);
-                let mut plan = Plan::EMPTY;
-                let t0 = timer::ticks();
-                let report = planner.solve(&problem, 0.0, &mut plan);
-                let ticks = timer::ticks() - t0;
-                tally.solves += 1;
-                tally.min = tally.min.min(ticks);
-                tally.max = tally.max.max(ticks);
-                tally.total += ticks;
-                port.reply(format_args!(
-                    "solve {k} {:?} {} {ticks} {:016x} {:016x} {:016x} {:016x}",
-                    report.status,
-                    report.iterations,
-                    report.cost.to_bits(),
-                    plan_hash(&plan),
-                    plan.accel[0][0].to_bits(),
-                    plan.accel[0][1].to_bits(),
-                ));
-            }
-            Ok(Command::Exit) => {
-                port.reply(format_args!(
-                    "summary {} {} {} {}",
-                    tally.solves,
-                    if tally.solves == 0 { 0 } else { tally.min },
-                    tally.max,
-                    tally.total
-                ));
-                timer::exit(0);
-            }
-            Err(what) => port.reply(format_args!("error - {what}")),
+        let Ok(byte) = uart.try_borrow_mut().map(|mut u| u.read_byte()) else {
+            continue;
+        };
+        let now_us = instructions() / 1000;
+        let got = server.push(byte, now_us, &mut planner, &mut instructions, &mut write);
+        if let Some(Message::Heartbeat(_)) = got {
+            let last = server.heartbeat(now_us);
+            server.send(&Message::Heartbeat(last), &mut write);
+            timer::exit(0);
         }
     }
 }

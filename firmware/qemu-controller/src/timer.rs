@@ -1,5 +1,5 @@
-//! Time on the emulated core: SysTick on the core clock, and the DWT cycle
-//! counter for comparison.
+//! Time on the emulated core: SysTick on the core clock (the DWT cycle
+//! counter is started too, but QEMU reads it as zero).
 //!
 //! Under QEMU's `-icount shift=0` every instruction advances virtual time by
 //! 1 ns and SysTick's core clock (25 MHz on mps2-an500) ticks once per 40 ns,
@@ -55,28 +55,6 @@ pub fn ticks() -> u64 {
         if before == after {
             return (u64::from(before) << 24) + u64::from(0x00FF_FFFF - cvr);
         }
-    }
-}
-
-/// The DWT cycle counter (QEMU: 0, it does not model the DWT).
-pub fn cycles() -> u32 {
-    read(DWT_CYCCNT)
-}
-
-/// Runs exactly `2 × n + 1` instructions (`n` ≥ 1): a `subs`/`bne` loop,
-/// then the `mov` that loads `n`. The calibration of [`ticks`].
-pub fn spin(n: u32) {
-    // SAFETY: register-only loop on a scratch register; no memory, no stack.
-    unsafe {
-        core::arch::asm!(
-            "mov {r}, {n}",
-            "2:",
-            "subs {r}, {r}, #1",
-            "bne 2b",
-            n = in(reg) n.max(1),
-            r = out(reg) _,
-            options(nomem, nostack),
-        );
     }
 }
 

@@ -28,8 +28,9 @@ use super::error::LinkError;
 use super::message;
 
 /// The protocol version this firmware speaks. Bump on any change to the frame
-/// or to a message layout.
-pub const VERSION: u8 = 1;
+/// or to a message layout. Version 2: plan samples are thrust accelerations
+/// (m/s²), not thrusts (N), and the [`Kind::Answer`] message is new.
+pub const VERSION: u8 = 2;
 
 /// Header bytes before the payload.
 pub const HEADER_LEN: usize = 8;
@@ -64,15 +65,17 @@ pub const fn encoded_len_max(payload_len: usize) -> usize {
 pub enum Kind {
     /// Simulation board → controller: the plant state and time.
     State = 1,
-    /// Controller → simulation board: the thrust plan and solver report.
+    /// Controller → simulation board: thrust accelerations of a plan.
     Plan = 2,
     /// Either way: liveness, uptime and the sender's link counters.
     Heartbeat = 3,
+    /// Controller → simulation board: what a guidance step decided.
+    Answer = 4,
 }
 
 impl Kind {
     /// Every kind, in code order.
-    pub const ALL: [Kind; 3] = [Kind::State, Kind::Plan, Kind::Heartbeat];
+    pub const ALL: [Kind; 4] = [Kind::State, Kind::Plan, Kind::Heartbeat, Kind::Answer];
 
     /// The kind with wire code `code`, if there is one.
     pub const fn from_code(code: u8) -> Option<Kind> {
@@ -80,6 +83,7 @@ impl Kind {
             1 => Some(Kind::State),
             2 => Some(Kind::Plan),
             3 => Some(Kind::Heartbeat),
+            4 => Some(Kind::Answer),
             _ => None,
         }
     }
@@ -95,6 +99,7 @@ impl Kind {
             Kind::State => "state",
             Kind::Plan => "plan",
             Kind::Heartbeat => "heartbeat",
+            Kind::Answer => "answer",
         }
     }
 }
@@ -482,11 +487,11 @@ mod tests {
 
     #[test]
     fn known_wire_bytes() {
-        // Empty heartbeat, seq 1: header 01 03 01000000 0000, then its CRC-32
-        // 0x533c16cf (python: zlib.crc32(bytes([1,3,1,0,0,0,0,0]))).
+        // Empty heartbeat, seq 1: header 02 03 01000000 0000, then its CRC-32
+        // 0xddb3112c (python: zlib.crc32(bytes([2,3,1,0,0,0,0,0]))).
         let (out, n) = encode(Kind::Heartbeat, 1, &[]);
         let expect = [
-            0x00, 0x04, 0x01, 0x03, 0x01, 0x01, 0x01, 0x01, 0x01, 0x05, 0xcf, 0x16, 0x3c, 0x53, 0x00,
+            0x00, 0x04, 0x02, 0x03, 0x01, 0x01, 0x01, 0x01, 0x01, 0x05, 0x2c, 0x11, 0xb3, 0xdd, 0x00,
         ];
         assert_eq!(out.get(..n), Some(&expect[..]));
     }
@@ -682,6 +687,6 @@ mod tests {
             assert_eq!(Kind::from_code(k.code()), Some(k));
         }
         assert_eq!(Kind::from_code(0), None);
-        assert_eq!(Kind::from_code(4), None);
+        assert_eq!(Kind::from_code(5), None);
     }
 }

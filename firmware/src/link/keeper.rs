@@ -8,7 +8,7 @@
 
 use super::message::Plan;
 
-/// Where a commanded thrust came from.
+/// Where a commanded thrust acceleration came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Hold {
     /// A sample of the plan covering the time asked for.
@@ -21,11 +21,11 @@ pub enum Hold {
     NoPlan,
 }
 
-/// A thrust command with its provenance.
+/// A thrust-acceleration command with its provenance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Command {
-    /// Thrust (x, z), N.
-    pub thrust: [f64; 2],
+    /// Thrust acceleration (x, z), m/s²: the plant multiplies it by its mass.
+    pub accel: [f64; 2],
     /// Where it came from.
     pub hold: Hold,
 }
@@ -77,35 +77,35 @@ impl PlanKeeper {
         self.age_us(now_us).is_none_or(|age| age > self.max_age_us)
     }
 
-    /// The thrust to fly at simulation time `t`.
+    /// The thrust acceleration to fly at simulation time `t`.
     pub fn command(&self, t: f64) -> Command {
         let Some(plan) = self.plan.as_ref() else {
             return Command {
-                thrust: [0.0; 2],
+                accel: [0.0; 2],
                 hold: Hold::NoPlan,
             };
         };
-        let samples = plan.thrust();
+        let samples = plan.accel();
         let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
             return Command {
-                thrust: [0.0; 2],
+                accel: [0.0; 2],
                 hold: Hold::NoPlan,
             };
         };
-        if let Some(thrust) = plan.thrust_at(t) {
+        if let Some(accel) = plan.accel_at(t) {
             Command {
-                thrust,
+                accel,
                 hold: Hold::InPlan,
             }
         } else if t < plan.t0 {
             Command {
-                thrust: *first,
+                accel: *first,
                 hold: Hold::BeforeStart,
             }
         } else {
             // Past the end, or a NaN time: hold the last sample.
             Command {
-                thrust: *last,
+                accel: *last,
                 hold: Hold::PastEnd,
             }
         }
@@ -126,7 +126,7 @@ mod tests {
         assert_eq!(
             k.command(0.0),
             Command {
-                thrust: [0.0; 2],
+                accel: [0.0; 2],
                 hold: Hold::NoPlan
             }
         );
@@ -139,28 +139,28 @@ mod tests {
         assert_eq!(
             k.command(10.2),
             Command {
-                thrust: [1.0, 2.0],
+                accel: [1.0, 2.0],
                 hold: Hold::InPlan
             }
         );
         assert_eq!(
             k.command(10.5),
             Command {
-                thrust: [3.0, 4.0],
+                accel: [3.0, 4.0],
                 hold: Hold::InPlan
             }
         );
         assert_eq!(
             k.command(9.0),
             Command {
-                thrust: [1.0, 2.0],
+                accel: [1.0, 2.0],
                 hold: Hold::BeforeStart
             }
         );
         assert_eq!(
             k.command(11.0),
             Command {
-                thrust: [3.0, 4.0],
+                accel: [3.0, 4.0],
                 hold: Hold::PastEnd
             }
         );

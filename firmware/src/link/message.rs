@@ -8,15 +8,16 @@
 //! | [`State`] | [`STATE_LEN`] = 50 |
 //! | [`Plan`] | [`PLAN_HEAD_LEN`] + 16 × samples = 32 .. [`MAX_PAYLOAD`] (544) |
 //! | [`Heartbeat`] | [`HEARTBEAT_LEN`] = 28 |
+//! | [`Answer`] | [`ANSWER_LEN`] = 136 |
 
 use super::error::LinkError;
 use super::frame::{Frame, Kind, encode_frame};
 
-/// Most thrust samples one plan frame carries.
+/// Most thrust-acceleration samples one plan frame carries.
 ///
-/// The controller sends only the window the plant flies before the next
-/// plan can arrive (a few solve periods, not the whole horizon): at
-/// 115 200 baud a 32-sample frame (~560 bytes) takes ~49 ms on the line.
+/// A guidance step's plan travels as consecutive plan frames of at most
+/// this many samples each, after its [`Answer`] (at 1 Mbit/s a 32-sample
+/// frame, ~560 bytes, takes ~5.6 ms on the line).
 pub const PLAN_MAX: usize = 32;
 
 /// Payload bytes of a [`State`].
@@ -25,11 +26,14 @@ pub const STATE_LEN: usize = 50;
 /// Payload bytes of a [`Plan`] before its samples.
 pub const PLAN_HEAD_LEN: usize = 32;
 
-/// Payload bytes per plan sample (Tx, Tz as f64).
+/// Payload bytes per plan sample (ax, az as f64).
 pub const PLAN_SAMPLE_LEN: usize = 16;
 
 /// Payload bytes of a [`Heartbeat`].
 pub const HEARTBEAT_LEN: usize = 28;
+
+/// Payload bytes of an [`Answer`].
+pub const ANSWER_LEN: usize = 136;
 
 /// Longest payload: a full plan.
 pub const MAX_PAYLOAD: usize = PLAN_HEAD_LEN + PLAN_SAMPLE_LEN * PLAN_MAX;
@@ -59,11 +63,13 @@ pub struct State {
     pub flags: u8,
 }
 
-/// Controller → simulation board: a thrust plan and the solve that made it.
+/// Controller → simulation board: commanded thrust accelerations (thrust
+/// over mass, m/s²: the plant multiplies them by its own current mass) held
+/// from `t0`, and the solve that made them.
 ///
 /// Layout: `t0` @0, `dt` @8 (f64), `state_seq` @16 (u32), `cycles` @20 (u64),
 /// `iterations` @28 (u16), `status` @30 (u8), sample count @31 (u8), then
-/// the samples `(Tx, Tz)` as f64 pairs from @32.
+/// the samples `(ax, az)` as f64 pairs from @32.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plan {
     /// Simulation time of the first sample, s.
@@ -81,7 +87,7 @@ pub struct Plan {
     /// solver's status discriminant).
     pub status: u8,
     len: u8,
-    thrust: [[f64; 2]; PLAN_MAX],
+    accel: [[f64; 2]; PLAN_MAX],
 }
 
 /// Either way: liveness and the sender's view of the link.
@@ -104,6 +110,179 @@ pub struct Heartbeat {
     pub last_rx_seq: u32,
 }
 
+/// Controller → simulation board: what one guidance step did, sent after
+/// the plan frames that carry its plan's stages `first ..` (the frame
+/// sequence numbers of those frames are the answer's minus
+/// [`chunks`](Self::chunks) .. minus 1, in stage order).
+///
+/// Layout: `state_seq` @0 (u32); `decision` @4, `flags` @5, `status` @6,
+/// `failed_status` @7 (u8); `iterations` @8, `failed_iterations` @12
+/// (u32); `horizon` @16, `cost` @24, `failed_cost` @32, `t0` @40, `dt` @48
+/// (f64); `first` @56, `stages` @58 (u16); `cycles` @60 (u64); `solves`
+/// @68 (u32); `solve_min` @72, `solve_max` @80, `solve_total` @88 (u64);
+/// `total_solves` @96, `total_failures` @100, `max_iterations` @104 (u32);
+/// `total_iterations` @108 (u64); `search_horizon` @116,
+/// `search_propellant` @124 (f64); `search_solves` @132 (u32).
+///
+/// `cost` and `failed_cost` travel as raw bits (a failed solve's cost is
+/// NaN); every other float must be finite, and `dt` positive when
+/// [`FLAG_PLAN`](Answer::FLAG_PLAN) is set.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Answer {
+    /// Sequence number of the [`State`] frame this answers.
+    pub state_seq: u32,
+    /// What the step decided (codes agreed by the boards:
+    /// `firmware::controller::decision_code`).
+    pub decision: u8,
+    /// [`FLAG_REPLANNING`](Self::FLAG_REPLANNING) | [`FLAG_PLAN`](Self::FLAG_PLAN)
+    /// | [`FLAG_SEARCH`](Self::FLAG_SEARCH) | [`FLAG_RESERVE`](Self::FLAG_RESERVE).
+    pub flags: u8,
+    /// Solver status code of the step's solve (opaque to the link).
+    pub status: u8,
+    /// Status code of the solve that failed before a retime.
+    pub failed_status: u8,
+    /// Interior-point iterations of the step's solve.
+    pub iterations: u32,
+    /// Iterations of the failed solve before a retime.
+    pub failed_iterations: u32,
+    /// Horizon of the step's solve, s (0 without one).
+    pub horizon: f64,
+    /// Objective of the step's solve (raw bits).
+    pub cost: f64,
+    /// Objective of the failed solve before a retime (raw bits).
+    pub failed_cost: f64,
+    /// The plan's stage-0 time, s (exactly the controller's).
+    pub t0: f64,
+    /// The plan's step, s.
+    pub dt: f64,
+    /// First stage the plan frames carry.
+    pub first: u16,
+    /// Stages the plan frames carry (`first .. first + stages`).
+    pub stages: u16,
+    /// Cycles of the whole step (on QEMU: instructions).
+    pub cycles: u64,
+    /// Solves in the step.
+    pub solves: u32,
+    /// Cycles of the step's shortest solve.
+    pub solve_min: u64,
+    /// Cycles of the step's longest solve.
+    pub solve_max: u64,
+    /// Cycles of all the step's solves.
+    pub solve_total: u64,
+    /// The controller's solves so far (searches included).
+    pub total_solves: u32,
+    /// Of them, solves without a usable plan.
+    pub total_failures: u32,
+    /// Most iterations of one solve so far.
+    pub max_iterations: u32,
+    /// Iterations of all solves so far.
+    pub total_iterations: u64,
+    /// Time-to-go search: the optimal time to the target, s.
+    pub search_horizon: f64,
+    /// Time-to-go search: propellant of that plan, kg.
+    pub search_propellant: f64,
+    /// Time-to-go search: solves spent.
+    pub search_solves: u32,
+}
+
+impl Answer {
+    /// The controller still solves.
+    pub const FLAG_REPLANNING: u8 = 1;
+    /// The controller has a plan (`t0`, `dt`, and stages in plan frames).
+    pub const FLAG_PLAN: u8 = 2;
+    /// This step began the phase and its search found a time (`search_*`).
+    pub const FLAG_SEARCH: u8 = 4;
+    /// The search needed the released thrust reserve.
+    pub const FLAG_RESERVE: u8 = 8;
+
+    /// Plan frames that precede this answer.
+    pub const fn chunks(&self) -> u32 {
+        (self.stages as u32).div_ceil(PLAN_MAX as u32)
+    }
+
+    /// Checks the fields a receiver checks.
+    pub fn validate(&self) -> Result<(), LinkError> {
+        finite(self.horizon, "horizon")?;
+        finite(self.t0, "t0")?;
+        finite(self.dt, "dt")?;
+        finite(self.search_horizon, "search horizon")?;
+        finite(self.search_propellant, "search propellant")?;
+        if self.flags & Self::FLAG_PLAN != 0 && !dt_positive(self.dt) {
+            return Err(LinkError::OutOfRange { field: "dt" });
+        }
+        if usize::from(self.first) + usize::from(self.stages) > u16::MAX as usize {
+            return Err(LinkError::OutOfRange { field: "stages" });
+        }
+        Ok(())
+    }
+
+    /// Writes the payload into `out`; returns [`ANSWER_LEN`].
+    pub fn encode(&self, out: &mut [u8]) -> Result<usize, LinkError> {
+        self.validate()?;
+        let mut w = Writer { out, pos: 0 };
+        w.bytes(&self.state_seq.to_le_bytes())?;
+        w.bytes(&[self.decision, self.flags, self.status, self.failed_status])?;
+        w.bytes(&self.iterations.to_le_bytes())?;
+        w.bytes(&self.failed_iterations.to_le_bytes())?;
+        w.f64(self.horizon)?;
+        w.bytes(&self.cost.to_bits().to_le_bytes())?;
+        w.bytes(&self.failed_cost.to_bits().to_le_bytes())?;
+        w.f64(self.t0)?;
+        w.f64(self.dt)?;
+        w.bytes(&self.first.to_le_bytes())?;
+        w.bytes(&self.stages.to_le_bytes())?;
+        w.bytes(&self.cycles.to_le_bytes())?;
+        w.bytes(&self.solves.to_le_bytes())?;
+        for v in [self.solve_min, self.solve_max, self.solve_total] {
+            w.bytes(&v.to_le_bytes())?;
+        }
+        for v in [self.total_solves, self.total_failures, self.max_iterations] {
+            w.bytes(&v.to_le_bytes())?;
+        }
+        w.bytes(&self.total_iterations.to_le_bytes())?;
+        w.f64(self.search_horizon)?;
+        w.f64(self.search_propellant)?;
+        w.bytes(&self.search_solves.to_le_bytes())?;
+        Ok(w.pos)
+    }
+
+    /// Reads and checks a payload.
+    pub fn decode(payload: &[u8]) -> Result<Answer, LinkError> {
+        expect_len(Kind::Answer, payload.len(), ANSWER_LEN)?;
+        let mut r = Reader { bytes: payload };
+        let a = Answer {
+            state_seq: r.u32(),
+            decision: r.u8(),
+            flags: r.u8(),
+            status: r.u8(),
+            failed_status: r.u8(),
+            iterations: r.u32(),
+            failed_iterations: r.u32(),
+            horizon: r.f64("horizon")?,
+            cost: f64::from_bits(r.u64()),
+            failed_cost: f64::from_bits(r.u64()),
+            t0: r.f64("t0")?,
+            dt: r.f64("dt")?,
+            first: r.u16(),
+            stages: r.u16(),
+            cycles: r.u64(),
+            solves: r.u32(),
+            solve_min: r.u64(),
+            solve_max: r.u64(),
+            solve_total: r.u64(),
+            total_solves: r.u32(),
+            total_failures: r.u32(),
+            max_iterations: r.u32(),
+            total_iterations: r.u64(),
+            search_horizon: r.f64("search horizon")?,
+            search_propellant: r.f64("search propellant")?,
+            search_solves: r.u32(),
+        };
+        a.validate()?;
+        Ok(a)
+    }
+}
+
 /// Any message.
 ///
 /// As large as a full [`Plan`] (~560 bytes): without `alloc` there is no box
@@ -117,6 +296,8 @@ pub enum Message {
     Plan(Plan),
     /// A heartbeat.
     Heartbeat(Heartbeat),
+    /// A guidance step's answer.
+    Answer(Answer),
 }
 
 /// Checked little-endian writer over a caller's buffer.
@@ -262,19 +443,19 @@ impl Plan {
         iterations: 0,
         status: 0,
         len: 0,
-        thrust: [[0.0; 2]; PLAN_MAX],
+        accel: [[0.0; 2]; PLAN_MAX],
     };
 
-    /// A plan of the samples `thrust` (N, x and z) held `dt` each from `t0`.
-    /// Errors if there are more than [`PLAN_MAX`] samples or a number is not
-    /// finite or `dt` is not positive.
-    pub fn new(t0: f64, dt: f64, thrust: &[[f64; 2]]) -> Result<Plan, LinkError> {
-        let count = thrust.len();
+    /// A plan of the thrust-acceleration samples `accel` (m/s², x and z)
+    /// held `dt` each from `t0`. Errors if there are more than [`PLAN_MAX`]
+    /// samples or a number is not finite or `dt` is not positive.
+    pub fn new(t0: f64, dt: f64, accel: &[[f64; 2]]) -> Result<Plan, LinkError> {
+        let count = accel.len();
         let len = u8::try_from(count).ok().filter(|&n| usize::from(n) <= PLAN_MAX);
         let len = len.ok_or(LinkError::TooManySamples { count, max: PLAN_MAX })?;
         let mut samples = [[0.0; 2]; PLAN_MAX];
-        for (s, t) in samples.iter_mut().zip(thrust) {
-            *s = *t;
+        for (s, a) in samples.iter_mut().zip(accel) {
+            *s = *a;
         }
         let plan = Plan {
             t0,
@@ -284,15 +465,15 @@ impl Plan {
             iterations: 0,
             status: 0,
             len,
-            thrust: samples,
+            accel: samples,
         };
         plan.validate()?;
         Ok(plan)
     }
 
-    /// The thrust samples (Tx, Tz), N.
-    pub fn thrust(&self) -> &[[f64; 2]] {
-        self.thrust.get(..usize::from(self.len)).unwrap_or(&[])
+    /// The thrust-acceleration samples (ax, az), m/s².
+    pub fn accel(&self) -> &[[f64; 2]] {
+        self.accel.get(..usize::from(self.len)).unwrap_or(&[])
     }
 
     /// Simulation time at the end of the last sample, s.
@@ -302,14 +483,14 @@ impl Plan {
 
     /// The sample held at time `t` (zero-order hold); `None` before `t0` or
     /// at or after [`t_end`](Self::t_end).
-    pub fn thrust_at(&self, t: f64) -> Option<[f64; 2]> {
+    pub fn accel_at(&self, t: f64) -> Option<[f64; 2]> {
         let started = t.partial_cmp(&self.t0).is_some_and(|o| o.is_ge());
         if !started || !dt_positive(self.dt) {
             return None;
         }
         let k = libm::floor((t - self.t0) / self.dt);
         if k < f64::from(self.len) {
-            self.thrust.get(k as usize).copied()
+            self.accel.get(k as usize).copied()
         } else {
             None
         }
@@ -326,9 +507,9 @@ impl Plan {
         if !dt_positive(self.dt) {
             return Err(LinkError::OutOfRange { field: "dt" });
         }
-        for [tx, tz] in self.thrust() {
-            finite(*tx, "thrust x")?;
-            finite(*tz, "thrust z")?;
+        for [ax, az] in self.accel() {
+            finite(*ax, "accel x")?;
+            finite(*az, "accel z")?;
         }
         Ok(())
     }
@@ -348,9 +529,9 @@ impl Plan {
         w.bytes(&self.cycles.to_le_bytes())?;
         w.bytes(&self.iterations.to_le_bytes())?;
         w.bytes(&[self.status, self.len])?;
-        for [tx, tz] in self.thrust() {
-            w.f64(*tx)?;
-            w.f64(*tz)?;
+        for [ax, az] in self.accel() {
+            w.f64(*ax)?;
+            w.f64(*az)?;
         }
         Ok(w.pos)
     }
@@ -377,9 +558,9 @@ impl Plan {
             return Err(LinkError::TooManySamples { count, max: PLAN_MAX });
         }
         expect_len(Kind::Plan, payload.len(), PLAN_HEAD_LEN + PLAN_SAMPLE_LEN * count)?;
-        let mut thrust = [[0.0; 2]; PLAN_MAX];
-        for s in thrust.iter_mut().take(count) {
-            *s = [r.f64("thrust x")?, r.f64("thrust z")?];
+        let mut accel = [[0.0; 2]; PLAN_MAX];
+        for s in accel.iter_mut().take(count) {
+            *s = [r.f64("accel x")?, r.f64("accel z")?];
         }
         let plan = Plan {
             t0,
@@ -389,7 +570,7 @@ impl Plan {
             iterations,
             status,
             len,
-            thrust,
+            accel,
         };
         plan.validate()?;
         Ok(plan)
@@ -435,6 +616,7 @@ impl Message {
             Message::State(_) => Kind::State,
             Message::Plan(_) => Kind::Plan,
             Message::Heartbeat(_) => Kind::Heartbeat,
+            Message::Answer(_) => Kind::Answer,
         }
     }
 
@@ -444,6 +626,7 @@ impl Message {
             Message::State(s) => s.encode(out),
             Message::Plan(p) => p.encode(out),
             Message::Heartbeat(h) => h.encode(out),
+            Message::Answer(a) => a.encode(out),
         }
     }
 
@@ -461,6 +644,7 @@ impl Message {
             Kind::State => State::decode(frame.payload).map(Message::State),
             Kind::Plan => Plan::decode(frame.payload).map(Message::Plan),
             Kind::Heartbeat => Heartbeat::decode(frame.payload).map(Message::Heartbeat),
+            Kind::Answer => Answer::decode(frame.payload).map(Message::Answer),
         }
     }
 }
@@ -572,7 +756,7 @@ mod tests {
         bad[PLAN_HEAD_LEN + 24..PLAN_HEAD_LEN + 32].copy_from_slice(&f64::NAN.to_le_bytes());
         assert_eq!(
             Plan::decode(bad.get(..PLAN_HEAD_LEN + 48).unwrap_or(&[])),
-            Err(LinkError::NotFinite { field: "thrust z" })
+            Err(LinkError::NotFinite { field: "accel z" })
         );
         let mut bad = good;
         bad[8..16].copy_from_slice(&0.0f64.to_le_bytes());
@@ -593,11 +777,64 @@ mod tests {
     #[test]
     fn plan_zero_order_hold() {
         let p = plan(4);
-        assert_eq!(p.thrust_at(12.4), None);
-        assert_eq!(p.thrust_at(12.5), Some([-50.0, 4.0e5]));
-        assert_eq!(p.thrust_at(12.75), Some([-30.0, 4.0e5 + 2.0]));
-        assert_eq!(p.thrust_at(p.t_end()), None);
-        assert_eq!(p.thrust_at(f64::NAN), None);
+        assert_eq!(p.accel_at(12.4), None);
+        assert_eq!(p.accel_at(12.5), Some([-50.0, 4.0e5]));
+        assert_eq!(p.accel_at(12.75), Some([-30.0, 4.0e5 + 2.0]));
+        assert_eq!(p.accel_at(p.t_end()), None);
+        assert_eq!(p.accel_at(f64::NAN), None);
+    }
+
+    fn answer() -> Answer {
+        Answer {
+            state_seq: 41,
+            decision: 4,
+            flags: Answer::FLAG_REPLANNING | Answer::FLAG_PLAN,
+            status: 1,
+            failed_status: 3,
+            iterations: 22,
+            failed_iterations: 14,
+            horizon: 52.74,
+            cost: 1.5e5,
+            failed_cost: f64::from_bits(0x7FF8_0000_0000_0001),
+            t0: 37.0,
+            dt: 52.74 / 150.0,
+            first: 0,
+            stages: 150,
+            cycles: 1 << 33,
+            solves: 2,
+            solve_min: 1000,
+            solve_max: 2000,
+            solve_total: 3000,
+            total_solves: 90,
+            total_failures: 7,
+            max_iterations: 46,
+            total_iterations: 2100,
+            search_horizon: 0.0,
+            search_propellant: 0.0,
+            search_solves: 0,
+        }
+    }
+
+    #[test]
+    fn answer_round_trip_keeps_nan_bits_and_checks_dt() {
+        let mut out = [0u8; MAX_PAYLOAD];
+        let a = answer();
+        assert_eq!(a.encode(&mut out), Ok(ANSWER_LEN));
+        let back = Answer::decode(out.get(..ANSWER_LEN).unwrap_or(&[]));
+        assert!(matches!(back, Ok(b) if b.failed_cost.to_bits() == a.failed_cost.to_bits() && b.t0 == 37.0));
+        assert_eq!(a.chunks(), 5);
+        let mut bad = out;
+        bad[48..56].copy_from_slice(&0.0f64.to_le_bytes());
+        assert_eq!(
+            Answer::decode(bad.get(..ANSWER_LEN).unwrap_or(&[])),
+            Err(LinkError::OutOfRange { field: "dt" })
+        );
+        let mut bad = out;
+        bad[16..24].copy_from_slice(&f64::INFINITY.to_le_bytes());
+        assert_eq!(
+            Answer::decode(bad.get(..ANSWER_LEN).unwrap_or(&[])),
+            Err(LinkError::NotFinite { field: "horizon" })
+        );
     }
 
     #[test]
@@ -628,6 +865,7 @@ mod tests {
             Message::State(state()),
             Message::Plan(plan(PLAN_MAX)),
             Message::Heartbeat(Heartbeat::default()),
+            Message::Answer(answer()),
         ] {
             let r = m.encode_frame(77, &mut wire);
             assert!(r.is_ok(), "encode {m:?}: {r:?}");
@@ -638,7 +876,14 @@ mod tests {
             assert!(matches!(ev, Some(Ok(_))), "decode {m:?}: {ev:?}");
             let Some(Ok(f)) = ev else { return };
             assert_eq!(f.seq, 77);
-            assert_eq!(Message::decode(&f), Ok(m));
+            // NaN != NaN: compare the re-encoded payloads.
+            let (mut a, mut b) = ([0u8; MAX_PAYLOAD], [0u8; MAX_PAYLOAD]);
+            let back = Message::decode(&f);
+            assert!(back.is_ok(), "decode {m:?}: {back:?}");
+            let Ok(back) = back else { return };
+            assert_eq!(back.kind(), m.kind());
+            assert_eq!(m.encode_payload(&mut a), back.encode_payload(&mut b));
+            assert_eq!(a, b);
         }
     }
 }

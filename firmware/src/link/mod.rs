@@ -6,8 +6,8 @@
 //! - [`frame`] — the frame (version, kind, sequence, length, payload, CRC),
 //!   COBS between `0x00` delimiters, [`encode_frame`] and the streaming
 //!   [`Decoder`];
-//! - [`message`] — [`State`] (out), [`Plan`] (back), [`Heartbeat`]
-//!   (both ways), little-endian and checked;
+//! - [`message`] — [`State`] (out), [`Plan`] and [`Answer`] (back),
+//!   [`Heartbeat`] (both ways), little-endian and checked;
 //! - [`seq`] — serial-number order with wrap-around and the duplicate window;
 //! - [`stats`] — [`LinkStats`], what was accepted and what rejected;
 //! - [`session`] — [`Sender`] and [`Receiver`] (sequence, statistics,
@@ -45,6 +45,6 @@ pub mod stats;
 pub use error::LinkError;
 pub use frame::{Decoder, Frame, Kind, MAX_ENCODED, MAX_FRAME, VERSION, encode_frame};
 pub use keeper::{Command, Hold, PlanKeeper};
-pub use message::{Heartbeat, MAX_PAYLOAD, Message, PLAN_MAX, Plan, State};
+pub use message::{ANSWER_LEN, Answer, Heartbeat, MAX_PAYLOAD, Message, PLAN_MAX, Plan, State};
 pub use session::{Accepted, LinkState, Receiver, Sender};
 pub use stats::LinkStats;

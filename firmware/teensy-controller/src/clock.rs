@@ -1,4 +1,5 @@
-//! Time on the controller: the DWT cycle counter at the core clock
+//! Time on the Teensy boards (the controller's, shared with the simulation
+//! board): the DWT cycle counter at the core clock
 //! (`board::ARM_FREQUENCY`, 600 MHz), extended to 64 bits.
 
 use cortex_m::peripheral::DWT;
@@ -23,6 +24,18 @@ impl Clock {
         Self {
             last: DWT::cycle_count(),
             high: 0,
+        }
+    }
+
+    /// A second reader of the same running counter (no hardware access):
+    /// each reader extends the 32-bit counter on its own, so each must be
+    /// read at least every 7 s. The simulation board's link and its pacer
+    /// each keep one.
+    #[allow(dead_code)]
+    pub fn fork(&self) -> Self {
+        Self {
+            last: self.last,
+            high: self.high,
         }
     }
 

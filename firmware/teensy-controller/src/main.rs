@@ -4,9 +4,11 @@
 //!
 //! Pins 1 (TX) and 0 (RX) are LPUART6, the link to the simulation board
 //! (`firmware::link` frames at [`BAUD`]): each accepted `State` is one
-//! guidance step ([`firmware::controller::Controller`]), answered with a
-//! `Plan` carrying the solve's status, iterations and DWT cycle count; a
-//! heartbeat goes out every [`HEARTBEAT_US`]. The LED (pin 13) is lit while
+//! guidance step ([`firmware::controller::Server`]), acknowledged at once
+//! and answered with the plan's remaining thrust accelerations (`Plan`
+//! frames) and an `Answer` carrying the decision, the solve's status,
+//! iterations and DWT cycle counts; a heartbeat goes out every
+//! [`HEARTBEAT_US`]. The LED (pin 13) is lit while
 //! the guidance runs. Built by `cargo xtask firmware`, flashed by `cargo
 //! xtask flash controller`.
 #![no_std]
@@ -18,9 +20,9 @@ use bsp::board;
 use bsp::rt::entry;
 use embedded_hal::serial::{Read, Write};
 use firmware::cases;
-use firmware::controller::Controller;
+use firmware::controller::{Controller, Server};
 use firmware::guidance::{GeneratedLanding, Horizon, Phase};
-use firmware::link::{Heartbeat, MAX_ENCODED, Message, Receiver, Sender};
+use firmware::link::Message;
 
 mod clock;
 mod storage;
@@ -62,53 +64,30 @@ fn main() -> ! {
         // the cases are compiled in: case B always has a landing
         halt()
     };
-    let mut controller = Controller::new(Phase::Landing, leg);
-    let mut rx = Receiver::new(TIMEOUT_US);
-    let mut tx = Sender::new(0);
-    let mut wire = [0u8; MAX_ENCODED];
+    let mut server = Server::new(Controller::new(Phase::Landing, leg), TIMEOUT_US);
     let mut next_heartbeat = 0u64;
-    let mut last_seq = 0u32;
     loop {
         let now = clock.now_us();
         if now >= next_heartbeat {
             next_heartbeat = now + HEARTBEAT_US;
-            let s = rx.stats();
-            let beat = Heartbeat {
-                uptime_us: now,
-                rx_ok: s.accepted,
-                rx_rejected: s.rejected(),
-                rx_missing: s.missing,
-                rx_timeouts: s.timeouts,
-                last_rx_seq: last_seq,
-            };
-            send(&mut uart, &mut tx, &Message::Heartbeat(beat), &mut wire);
+            let beat = server.heartbeat(now);
+            server.send(&Message::Heartbeat(beat), &mut |bytes| write_all(&mut uart, bytes));
         }
-        let _ = rx.poll(now);
+        let _ = server.poll(now);
         let Ok(byte) = uart.read() else { continue };
-        let Some(accepted) = rx.push(byte, clock.now_us()) else {
-            continue;
-        };
-        last_seq = accepted.seq;
-        let Message::State(state) = accepted.message else {
-            continue;
-        };
+        let now = clock.now_us();
+        let mut cycles = || clock.cycles();
         led.set();
-        let start = clock.cycles();
-        let step = controller.step(&mut planner, &state);
-        let spent = clock.cycles().wrapping_sub(start);
+        let _ = server.push(byte, now, &mut planner, &mut cycles, &mut |bytes| {
+            write_all(&mut uart, bytes)
+        });
         led.clear();
-        let mut plan = step.plan;
-        plan.cycles = spent;
-        plan.state_seq = accepted.seq;
-        send(&mut uart, &mut tx, &Message::Plan(plan), &mut wire);
     }
 }
 
-/// Frames `message` and writes it out, blocking; a message that cannot be
-/// framed (never for the link's own types) is dropped.
-fn send<U: Write<u8>>(uart: &mut U, tx: &mut Sender, message: &Message, wire: &mut [u8; MAX_ENCODED]) {
-    let Ok(n) = tx.encode(message, wire) else { return };
-    for &b in wire.iter().take(n) {
+/// Writes `bytes` out, blocking.
+fn write_all<U: Write<u8>>(uart: &mut U, bytes: &[u8]) {
+    for &b in bytes {
         let _ = nb::block!(uart.write(b));
     }
 }

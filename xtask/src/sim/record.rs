@@ -1,7 +1,7 @@
 //! A flight log that keeps everything, for CSV files, summaries and plots.
 
 use firmware::flight::FlightLog;
-use firmware::guidance::{Decision, Mpc, Phase, Search};
+use firmware::guidance::{Decision, Phase, Search};
 use firmware::plant::State2;
 
 /// One plant step.
@@ -48,7 +48,7 @@ impl FlightLog for Recorder {
         });
     }
 
-    fn decision(&mut self, t: f64, phase: Phase, decision: &Decision, _mpc: &Mpc) {
+    fn decision(&mut self, t: f64, phase: Phase, decision: &Decision) {
         let text = match decision {
             Decision::Replanned { .. } => {
                 self.holding_noted = false;

@@ -1,0 +1,163 @@
+//! The guidance on a remote controller: `firmware::remote::RemoteGuide`
+//! over an in-memory byte stream to `firmware::controller::Server` (the
+//! board loop the Teensy and QEMU images run) with the generated landing
+//! solver, against the local MPC on the same landing — bit for bit, with
+//! and without corrupted frames.
+
+use std::collections::VecDeque;
+
+use firmware::controller::{Controller, Server};
+use firmware::flight::{self, FlightLog, NoLog, Outcome, Scenario};
+use firmware::guidance::{GeneratedLanding, Horizon, Mpc, Phase};
+use firmware::plant::State2;
+use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
+use generated_solver::landing_n150;
+use integration_tests::dummy_landing;
+
+/// The controller board in this process: every byte sent is fed to the
+/// server at once, its answer queued for `recv`. The clock moves only when
+/// `recv` waits for nothing.
+struct Loopback {
+    server: Server,
+    solver: Box<landing_n150::Solver>,
+    out: VecDeque<u8>,
+    clock_us: u64,
+    cycles: u64,
+}
+
+impl Transport for Loopback {
+    fn send(&mut self, bytes: &[u8]) -> Result<(), TransportError> {
+        let mut planner = GeneratedLanding::new(&mut self.solver);
+        for &b in bytes {
+            let out = &mut self.out;
+            let cycles = &mut self.cycles;
+            let mut clock = || {
+                *cycles += 1;
+                *cycles
+            };
+            let _ = self
+                .server
+                .push(b, self.clock_us, &mut planner, &mut clock, &mut |w| out.extend(w));
+        }
+        Ok(())
+    }
+
+    fn recv(&mut self, buf: &mut [u8], timeout_us: u64) -> Result<usize, TransportError> {
+        if self.out.is_empty() {
+            self.clock_us += timeout_us;
+            return Ok(0);
+        }
+        let n = buf.len().min(self.out.len());
+        for (d, s) in buf.iter_mut().zip(self.out.drain(..n)) {
+            *d = s;
+        }
+        Ok(n)
+    }
+
+    fn now_us(&mut self) -> u64 {
+        self.clock_us
+    }
+}
+
+fn loopback(s: &Scenario) -> Loopback {
+    let leg = s.landing.unwrap_or_else(|| unreachable!("the scenario lands"));
+    Loopback {
+        server: Server::new(Controller::new(Phase::Landing, leg), 10_000_000),
+        solver: Box::new(landing_n150::Solver::new()),
+        out: VecDeque::new(),
+        clock_us: 0,
+        cycles: 0,
+    }
+}
+
+/// Every plant step as bits.
+#[derive(Default, PartialEq, Debug)]
+struct Trace(Vec<[u64; 8]>);
+
+impl FlightLog for Trace {
+    fn sample(&mut self, t: f64, _p: Phase, s: &State2, thrust: [f64; 2]) {
+        let v = [t, s.x, s.z, s.vx, s.vz, s.m, thrust[0], thrust[1]];
+        self.0.push(v.map(f64::to_bits));
+    }
+}
+
+fn local(s: &Scenario) -> (Outcome, Trace) {
+    let leg = s.landing.unwrap_or_else(|| unreachable!("the scenario lands"));
+    let mut mpc = Mpc::new(leg.config, leg.mission);
+    let mut solver = Box::new(landing_n150::Solver::new());
+    let mut planner = GeneratedLanding::new(&mut solver);
+    let mut trace = Trace::default();
+    let o = flight::fly(s, &mut mpc, &mut planner, &mut trace);
+    (o, trace)
+}
+
+fn bits(o: &Outcome) -> [u64; 6] {
+    let s = o.last.state;
+    [o.last.t, s.x, s.z, s.vx, s.vz, s.m].map(f64::to_bits)
+}
+
+/// Runs `f` on a thread with room for the solvers and plans.
+fn big_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    std::thread::Builder::new()
+        .stack_size(64 << 20)
+        .spawn(f)
+        .and_then(|h| h.join().map_err(|_| std::io::Error::other("test thread panicked")))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn the_remote_guide_flies_the_local_landing_bit_for_bit() {
+    big_stack(|| {
+        let s = dummy_landing(Horizon::TimeToGo);
+        let (want, want_trace) = local(&s);
+        assert_eq!(want.end, flight::End::Touchdown);
+        let mut guide = RemoteGuide::new(loopback(&s), 0, Timing::DEFAULT);
+        let mut trace = Trace::default();
+        let got = flight::fly_with(&s, &mut guide, &mut trace);
+        assert_eq!(guide.error(), None);
+        assert_eq!(bits(&got), bits(&want));
+        assert_eq!(got.stats, want.stats);
+        assert_eq!(got.end, want.end);
+        assert!(trace == want_trace, "the trajectories differ");
+        let ex = guide.exchanges();
+        assert_eq!((ex.resends, ex.given_up, ex.incomplete), (0, 0, 0));
+        assert_eq!(guide.rx_stats().rejected(), 0);
+        println!(
+            "{} guidance steps, {} solves, {} frames from the controller",
+            ex.steps,
+            got.stats.solves,
+            guide.rx_stats().accepted
+        );
+    });
+}
+
+#[test]
+fn corrupted_frames_are_sent_again_and_the_landing_does_not_change() {
+    big_stack(|| {
+        let s = dummy_landing(Horizon::TimeToGo);
+        let (want, _) = local(&s);
+        let link = Faulty::new(loopback(&s), 0.05, 7);
+        let mut guide = RemoteGuide::new(link, 0, Timing::DEFAULT);
+        let got = flight::fly_with(&s, &mut guide, &mut NoLog);
+        assert_eq!(guide.error(), None);
+        let (up, down) = (guide.transport().up, guide.transport().down);
+        assert!(
+            up.corrupted > 0 && down.corrupted > 0,
+            "no faults injected: {up:?} {down:?}"
+        );
+        let ex = *guide.exchanges();
+        assert!(ex.resends > 0, "{ex:?}");
+        assert_eq!(ex.given_up, 0);
+        assert!(guide.rx_stats().checksum > 0);
+        // A resent state is answered from the controller's last step: the
+        // flight is the fault-free one.
+        assert_eq!(bits(&got), bits(&want));
+        assert_eq!(got.stats, want.stats);
+        let (steps, repeats) = guide.transport().inner.server.steps();
+        assert_eq!(steps, ex.steps, "each step solved once");
+        println!(
+            "faults: {} of {} frames up, {} of {} down; {} resends, {} repeated answers, {} incomplete",
+            up.corrupted, up.frames, down.corrupted, down.frames, ex.resends, repeats, ex.incomplete
+        );
+    });
+}
