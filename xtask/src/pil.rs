@@ -522,7 +522,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let period = leg.config.period;
     let share = ms(step_max) / (period * 1e3);
     println!(
-        "real-time budget (estimate, CPI 1, 600 MHz): worst guidance step {:.1} ms of the {:.0} ms guidance period          ({:.0} %: {}); the arrival-time search at the start {:.1} ms",
+        "real-time budget (estimate, CPI 1, 600 MHz): worst guidance step {:.1} ms of the {:.0} ms guidance period ({:.0} %: {}); the arrival-time search at the start {:.1} ms",
         ms(step_max),
         period * 1e3,
         share * 100.0,

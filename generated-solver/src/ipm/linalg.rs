@@ -166,8 +166,16 @@ pub(super) fn copy<T: Float>(y: &mut [T], x: &[T]) {
 }
 
 /// y ← c.
+///
+/// `c` passes through [`black_box`](core::hint::black_box), so the loop
+/// stays a loop of stores instead of becoming a `memset` call: on the
+/// Cortex-M7, compiler-builtins' `__aeabi_memclr8` stores one 32-bit word
+/// per four instructions, where this loop stores a double per
+/// instruction or two (zeroing the KKT factor every iteration was 5 % of
+/// an emulated landing_n150 solve).
 #[inline]
 pub(super) fn fill<T: Float>(y: &mut [T], c: T) {
+    let c = core::hint::black_box(c);
     for yi in y.iter_mut() {
         *yi = c;
     }
