@@ -156,13 +156,30 @@ pub(super) fn scale<T: Float>(y: &mut [T], c: T) {
 }
 
 /// y ← x.
+///
+/// In blocks of eight, each copied as a fixed-size array whose source
+/// passes through [`black_box`](core::hint::black_box), so the copy is
+/// inline loads and stores rather than a `memcpy` call: on the Cortex-M7,
+/// compiler-builtins' `memcpy` moves one 32-bit word per five instructions.
 #[inline]
 pub(super) fn copy<T: Float>(y: &mut [T], x: &[T]) {
     let (y, x) = {
         let n = y.len().min(x.len());
         (y.get_mut(..n).unwrap_or(&mut []), x.get(..n).unwrap_or(&[]))
     };
-    y.copy_from_slice(x);
+    let mut yc = y.chunks_exact_mut(8);
+    let mut xc = x.chunks_exact(8);
+    for (a, b) in (&mut yc).zip(&mut xc) {
+        if let (Ok(a), Ok(b)) = (
+            <&mut [T; 8]>::try_from(a),
+            <&[T; 8]>::try_from(core::hint::black_box(b)),
+        ) {
+            *a = *b;
+        }
+    }
+    for (a, &b) in yc.into_remainder().iter_mut().zip(xc.remainder()) {
+        *a = b;
+    }
 }
 
 /// y ← c.
