@@ -67,6 +67,10 @@ enum Command {
     /// What a spec's generated solver costs: host compile time, and on the
     /// Cortex-M7 the flash and RAM of a probe binary linking it (against a
     /// baseline without a solver) and whether any panic path survives.
+    ///
+    /// For landing_n150, the guidance's solver, also the board images
+    /// against the controller's budget and the real-time budget from a
+    /// processor-in-the-loop flight of case B (`cargo xtask pil`).
     Report(report::Args),
     /// Fly one of the thesis's cases in closed loop: the plant (point mass,
     /// drag and lift) guided by MPC over the generated solver or clarabel.
@@ -102,20 +106,24 @@ enum Command {
     /// it prints the command it would run and how to install the loader
     /// (`apt-get install teensy-loader-cli`).
     Flash(flash::Args),
-    /// Processor in the loop, phase 1: the guidance's solves of a host
-    /// flight re-run on the emulated Cortex-M7 (QEMU mps2-an500,
-    /// `-icount shift=0`), installing qemu-system-arm when missing.
+    /// Processor in the loop: the case flown to touchdown with its
+    /// guidance on the emulated Cortex-M7 (QEMU mps2-an500, `-icount
+    /// shift=0`) and the plant here, over the board link on QEMU's serial
+    /// port; installs qemu-system-arm when missing.
     ///
-    /// Prints per solve the executed instruction count and the time it
-    /// means at 600 MHz (an estimate, CPI 1), the min / median / worst
-    /// case, the emulated wall time, and whether each answer matches the
-    /// host's solve of the same problem bit for bit. Exit status 1 when an
-    /// answer is not bit-identical or the worst estimate is over
-    /// `--budget-ms`.
+    /// Then flies the same case host-only and prints both touchdowns side
+    /// by side, whether they agree bit for bit, the instructions of every
+    /// solve and guidance step with the time they mean at 600 MHz (an
+    /// estimate, CPI 1), the real-time budget against the guidance period
+    /// and both ends' link counters. `--corrupt P` flips bits in a fraction
+    /// P of the frames each way. Exit status 1 when the fault-free landing
+    /// is not bit-identical (with `--corrupt`: when it does not land within
+    /// 0.5 m, 0.5 m/s) or the worst solve is over `--budget-ms`.
     #[cfg(feature = "solvers")]
     Pil(pil::Args),
     /// Run every check CI runs: rustfmt, clippy (warnings are errors), the
-    /// Cortex-M7 cross build and all tests.
+    /// Cortex-M7 cross build, every board image, a processor-in-the-loop
+    /// landing on QEMU and all tests.
     Test(test::Args),
 }
 
