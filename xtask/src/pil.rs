@@ -234,6 +234,55 @@ struct StepRecord {
     answer: Answer,
 }
 
+/// The name of a decision code of the controller's answers.
+fn decision_name(code: u8) -> &'static str {
+    use firmware::controller::decision_code as d;
+    match code {
+        d::HOLDING => "holding",
+        d::REPLANNED => "replanned",
+        d::KEPT_LAST_PLAN => "kept plan",
+        d::NO_PLAN => "no plan",
+        d::RETIMED => "retimed",
+        d::BEGUN => "began",
+        d::REFUSED => "refused",
+        _ => "?",
+    }
+}
+
+/// The name of a solver status code (`-` for a step without a solve).
+fn status_name(code: u8) -> String {
+    firmware::controller::status_from_code(code).map_or_else(|| "-".to_owned(), |s| format!("{s:?}"))
+}
+
+/// Writes every guidance step to `target/pil/<case>-steps.csv`; returns the
+/// path, relative to the workspace.
+fn write_steps(case: &str, steps: &[StepRecord]) -> Result<String, Failure> {
+    let dir = cross::workspace_root().join("target").join("pil");
+    let path = dir.join(format!("{case}-steps.csv"));
+    let mut text =
+        String::from("step,t,decision,status,iterations,solves,instructions,estimate_ms,solve_min,solve_max\n");
+    for (k, s) in steps.iter().enumerate() {
+        let a = &s.answer;
+        text.push_str(&format!(
+            "{k},{},{},{},{},{},{},{},{},{}\n",
+            s.t,
+            decision_name(a.decision),
+            status_name(a.status),
+            a.iterations,
+            a.solves,
+            a.cycles,
+            ms(a.cycles),
+            a.solve_min,
+            a.solve_max
+        ));
+    }
+    std::fs::create_dir_all(&dir)
+        .and_then(|()| std::fs::write(&path, text))
+        .map_err(|e| Failure::Failed(format!("cannot write {}: {e}", path.display())))?;
+    let root = cross::workspace_root();
+    Ok(path.strip_prefix(&root).unwrap_or(&path).display().to_string())
+}
+
 /// A guide that keeps every answer of the remote one.
 struct Recorded<T> {
     inner: RemoteGuide<T>,
@@ -517,6 +566,26 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         ms(step_med),
         ms(step_max)
     );
+    // Every guidance step: printed, and written to target/pil/ as CSV.
+    let steps_csv = write_steps(&args.case, steps)?;
+    println!("per guidance step (instructions, SysTick × 40; estimate at 600 MHz, CPI 1; all of them in {steps_csv}):");
+    println!(
+        "  {:>4} {:>8} {:>10} {:>16} {:>5} {:>6} {:>13} {:>10}",
+        "step", "t (s)", "decision", "status", "iters", "solves", "instructions", "est. ms"
+    );
+    for (k, s) in steps.iter().enumerate() {
+        let a = &s.answer;
+        println!(
+            "  {k:>4} {:>8.2} {:>10} {:>16} {:>5} {:>6} {:>13} {:>10.3}",
+            s.t,
+            decision_name(a.decision),
+            status_name(a.status),
+            a.iterations,
+            a.solves,
+            a.cycles,
+            ms(a.cycles)
+        );
+    }
     // The real-time budget: a guidance step must be answered within the
     // guidance period (the plant flies the last plan meanwhile).
     let period = leg.config.period;
