@@ -208,6 +208,9 @@ pub(super) enum Refine<T> {
     Check(T),
     /// Refine to the settings' tolerance.
     Full,
+    /// Accept the unrefined solution unchecked: the factorisation's first
+    /// solve passed its check (see [`update`]).
+    Skip,
 }
 
 /// xz ← K⁻¹ b, b from `rhs`, with iterative refinement as `mode` says
@@ -236,7 +239,7 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
     gather(y, e, k.perm);
     (k.solve)(factor, y);
     let finite = scatter::<T, true, false>(xz, y, k.perm);
-    if !settings.iterative_refinement_enable {
+    if !settings.iterative_refinement_enable || mode == Refine::Skip {
         return (finite, false);
     }
     // e still holds b (the gather only read it)
@@ -316,11 +319,18 @@ fn trigger<T: Float>(settings: &Settings<T>) -> T {
 /// See [`trigger`].
 const TRIGGER_PER_TOL_FEAS: f64 = 100.0;
 
-/// Factorises the assembled matrix and solves K[x₂; z₂] = [−q; b]. Every
-/// solve of one factorisation is checked ([`Refine::Check`]); once one
-/// needs refinement, all of the iteration's solves are refined (those
-/// before it retroactively), so that one Newton system never mixes
-/// solutions of K and of its regularised factorisation.
+/// Factorises the assembled matrix and solves K[x₂; z₂] = [−q; b]. That
+/// first solve of the factorisation judges it ([`Refine::Check`]): when it
+/// needs refinement, the iteration's step solves are refined too
+/// ([`Refine::Full`]), so that one Newton system never mixes solutions of
+/// K and of its regularised factorisation; when it does not, they take the
+/// factorisation's solution unchecked ([`Refine::Skip`]). Clarabel checks
+/// every solve; the check's residual was a quarter of the instructions of
+/// an emulated Cortex-M7 solve (`cargo xtask pil`), and dropping it for the
+/// step solves changed no status and no iteration count on `cargo xtask
+/// verify`'s 200 draws of landing_n150 (all of them the same to the bit),
+/// landing_limits_n150, landing3d_n100, tiny_n3 and 20 of landing_n1000,
+/// and one of launch_n150's (2 iterations fewer).
 pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F>,
@@ -453,11 +463,7 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         refine_steps,
         dots2,
     } = kkt;
-    let mode = if *refine_steps {
-        Refine::Full
-    } else {
-        Refine::Check(trigger(settings))
-    };
+    let mode = if *refine_steps { Refine::Full } else { Refine::Skip };
     let Step {
         xz,
         s: ds,
@@ -471,25 +477,9 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         rz: &res.rz,
         wc: ds,
     };
-    let (ok, refined) = solve(prob, scaling, factor, e, y, rhs, xz, mode, settings);
+    let (ok, _) = solve(prob, scaling, factor, e, y, rhs, xz, mode, settings);
     if !ok {
         return false;
-    }
-    if refined && !*refine_steps {
-        // this solve needed refinement: refine [x₂; z₂] too (the solve's
-        // own residual vectors are free now)
-        *refine_steps = true;
-        let rhs2 = Rhs::QB;
-        {
-            let (bx, bz) = halves_mut(e, N);
-            rhs2.fill(prob, bx, bz);
-        }
-        let normb = norm_inf(e);
-        let norme = residual::<T, M, D, true>(prob, scaling, None, e, xz2);
-        if !norme.is_finite() || !refine(prob, scaling, factor, e, y, &rhs2, xz2, norme, normb, settings) {
-            return false;
-        }
-        *dots2 = x2_dots(prob, xz2);
     }
     let [qx2, bz2, x2px2] = *dots2;
     let n = N;
