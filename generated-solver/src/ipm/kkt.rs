@@ -235,7 +235,6 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
         let (bx, bz) = halves_mut(e, n);
         rhs.fill(prob, bx, bz);
     }
-    let normb = norm_inf(e);
     gather(y, e, k.perm);
     (k.solve)(factor, y);
     let finite = scatter::<T, true, false>(xz, y, k.perm);
@@ -243,6 +242,7 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
         return (finite, false);
     }
     // e still holds b (the gather only read it)
+    let normb = norm_inf(e);
     let mut b_in_e = true;
     if let Refine::Check(rel) = mode {
         // the check needs the residual's size only: the cheaper product
