@@ -90,11 +90,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         step("cargo xtask firmware (every board image)", xtask(&["firmware"])?)?;
         // Case B's whole landing with the guidance on the emulated
         // Cortex-M7 and the plant here, over the board link, checked bit for
-        // bit against the host-only landing (about 40 s; the corrupted-link
-        // path is covered in-process by tests/remote.rs).
+        // bit against the host-only landing (about 35 s), then again with a
+        // bit flipped in 1 % of the frames each way, which must still land
+        // within 0.5 m and 0.5 m/s (about 40 s; tests/remote.rs covers the
+        // same path in-process).
         step(
             "cargo xtask pil landing_n150 (closed loop, QEMU)",
             xtask(&["pil", "landing_n150"])?,
+        )?;
+        step(
+            "cargo xtask pil landing_n150 --corrupt 0.01 (1 % of the frames hit)",
+            xtask(&["pil", "landing_n150", "--corrupt", "0.01", "--seed", "1"])?,
         )?;
     }
     let mut test = cargo();
