@@ -425,15 +425,7 @@ impl Server {
 
     /// A heartbeat with this end's counters at `uptime_us`.
     pub fn heartbeat(&self, uptime_us: u64) -> Heartbeat {
-        let s = self.rx.stats();
-        Heartbeat {
-            uptime_us,
-            rx_ok: s.accepted,
-            rx_rejected: s.rejected(),
-            rx_missing: s.missing,
-            rx_timeouts: s.timeouts,
-            last_rx_seq: self.rx.last_seq().unwrap_or(0),
-        }
+        self.rx.heartbeat(uptime_us)
     }
 
     /// Frames `message` and hands its bytes to `write` (a message of the

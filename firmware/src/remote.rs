@@ -197,15 +197,7 @@ impl<T: Transport> RemoteGuide<T> {
     /// (at most [`Timing::attempts`] times, [`Timing::ack_us`] each);
     /// returns the controller's, with its final view of the link.
     pub fn finish(&mut self, uptime_us: u64) -> Result<Heartbeat, RemoteError> {
-        let s = *self.rx.stats();
-        let mine = Heartbeat {
-            uptime_us,
-            rx_ok: s.accepted,
-            rx_rejected: s.rejected(),
-            rx_missing: s.missing,
-            rx_timeouts: s.timeouts,
-            last_rx_seq: self.rx.last_seq().unwrap_or(0),
-        };
+        let mine = self.rx.heartbeat(uptime_us);
         let mut wire = [0u8; MAX_ENCODED];
         let mut buf = [0u8; 512];
         let attempts = self.timing.attempts.max(1);

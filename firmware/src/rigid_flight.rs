@@ -510,11 +510,9 @@ mod tests {
         }
     }
 
-    /// An MPC holding one plan of `planner` from t = 0 over 30 s.
-    fn mpc_with(planner: &mut Constant) -> Mpc {
-        let mut config = Config::thesis(30.0, 60.0);
-        config.policy = Horizon::Receding;
-        let mission = Mission {
+    /// A 200 t vehicle landing on the pad, Earth-like, no limits.
+    fn mission() -> Mission {
+        Mission {
             target: Target {
                 r: [0.0; 2],
                 v: [0.0; 2],
@@ -529,7 +527,14 @@ mod tests {
                 drag: None,
             },
             limits: Limits::DEFAULT,
-        };
+        }
+    }
+
+    /// An MPC holding one plan of `planner` from t = 0 over 30 s.
+    fn mpc_with(planner: &mut Constant) -> Mpc {
+        let mut config = Config::thesis(30.0, 60.0);
+        config.policy = Horizon::Receding;
+        let mission = mission();
         let mut mpc = Mpc::new(config, mission);
         let s = state(FRAC_PI_2);
         let _ = mpc.begin(planner, Phase::Landing, config, mission, 0.0, &estimate(&s));
@@ -580,25 +585,7 @@ mod tests {
         assert!(late > 0.0 && late < tilt, "{late}");
         assert_eq!(reference(&steer, &mpc, &d, 30.0, &s), FRAC_PI_2);
         // Without a plan: upright.
-        let none = Mpc::new(
-            mpc.config,
-            Mission {
-                target: Target {
-                    r: [0.0; 2],
-                    v: [0.0; 2],
-                },
-                model: Model {
-                    g: 9.81,
-                    isp: 300.0,
-                    t_max: 7e6,
-                    t_reserve: 0.0,
-                    t_min: 0.0,
-                    m_dry: 2e4,
-                    drag: None,
-                },
-                limits: Limits::DEFAULT,
-            },
-        );
+        let none = Mpc::new(mpc.config, mission());
         assert_eq!(reference(&steer, &none, &d, 1.0, &s), FRAC_PI_2);
     }
 

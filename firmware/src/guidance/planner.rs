@@ -2,7 +2,7 @@
 //! generated solvers here (`no_std`, what the boards fly), clarabel on the
 //! host (`xtask`, the reference).
 
-use generated_solver::ipm::{Settings, Status};
+use generated_solver::ipm::{Info, Settings, Status};
 use generated_solver::{landing_limits_n150, landing_n150, launch_n150};
 
 use super::plan::Plan;
@@ -24,6 +24,15 @@ impl Report {
     /// tolerances.
     pub fn usable(&self) -> bool {
         matches!(self.status, Status::Solved | Status::AlmostSolved)
+    }
+
+    /// The report of a generated solver's `Info`.
+    pub fn of(info: &Info<f64>) -> Report {
+        Report {
+            status: info.status,
+            iterations: info.iterations,
+            cost: info.cost_primal,
+        }
     }
 
     /// A report for a problem that was never handed to a solver.
@@ -65,12 +74,16 @@ impl<'a> Generated<'a> {
     }
 }
 
-/// Copies a generated solver's solution into `plan` (the accessors of both
-/// specs have the same names and shapes).
+/// Copies a generated solver's solution of `problem`, started at `t0`, into
+/// `plan` (the accessors of every landing and launch spec have the same
+/// names and shapes).
 macro_rules! fill_plan {
-    ($solver:expr, $plan:expr) => {{
+    ($solver:expr, $problem:expr, $t0:expr, $plan:expr) => {{
         let s = $solver;
         let plan: &mut Plan = $plan;
+        plan.phase = $problem.phase;
+        plan.t0 = $t0;
+        plan.dt = $problem.dt();
         for k in 0..=STAGES {
             if let (Some(r), Some(v), Some(eta)) = (s.r(k), s.v(k), s.eta(k)) {
                 plan.r[k] = r;
@@ -91,18 +104,11 @@ impl Planner for Generated<'_> {
             Phase::Launch => self.launch.solve(&problem.launch_params(), &self.settings),
             Phase::Coast => return Report::rejected(Status::InvalidParameters),
         };
-        let report = Report {
-            status: info.status,
-            iterations: info.iterations,
-            cost: info.cost_primal,
-        };
+        let report = Report::of(&info);
         if report.usable() {
-            plan.phase = problem.phase;
-            plan.t0 = t0;
-            plan.dt = problem.dt();
             match problem.phase {
-                Phase::Landing => fill_plan!(&*self.landing, plan),
-                _ => fill_plan!(&*self.launch, plan),
+                Phase::Landing => fill_plan!(&*self.landing, problem, t0, plan),
+                _ => fill_plan!(&*self.launch, problem, t0, plan),
             }
         }
         report
@@ -147,16 +153,9 @@ macro_rules! landing_only_planner {
                     return Report::rejected(Status::InvalidParameters);
                 }
                 let info = self.landing.solve(&problem.$params(), &self.settings);
-                let report = Report {
-                    status: info.status,
-                    iterations: info.iterations,
-                    cost: info.cost_primal,
-                };
+                let report = Report::of(&info);
                 if report.usable() {
-                    plan.phase = problem.phase;
-                    plan.t0 = t0;
-                    plan.dt = problem.dt();
-                    fill_plan!(&*self.landing, plan);
+                    fill_plan!(&*self.landing, problem, t0, plan);
                 }
                 report
             }

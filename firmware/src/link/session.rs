@@ -9,7 +9,7 @@
 
 use super::error::LinkError;
 use super::frame::Decoder;
-use super::message::Message;
+use super::message::{Heartbeat, Message};
 use super::seq::{SeqWindow, Verdict};
 use super::stats::LinkStats;
 
@@ -100,6 +100,19 @@ impl Receiver {
     /// Newest accepted sequence number.
     pub const fn last_seq(&self) -> Option<u32> {
         self.window.last()
+    }
+
+    /// This end's view of the link as a [`Heartbeat`] at `uptime_us`.
+    pub fn heartbeat(&self, uptime_us: u64) -> Heartbeat {
+        let s = &self.stats;
+        Heartbeat {
+            uptime_us,
+            rx_ok: s.accepted,
+            rx_rejected: s.rejected(),
+            rx_missing: s.missing,
+            rx_timeouts: s.timeouts,
+            last_rx_seq: self.last_seq().unwrap_or(0),
+        }
     }
 
     /// Time of the last accepted frame.

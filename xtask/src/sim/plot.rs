@@ -10,7 +10,8 @@ use super::Run;
 use super::record::Sample;
 use crate::Failure;
 
-fn fail(what: &Path, e: impl std::fmt::Display) -> Failure {
+/// A drawing error, naming the file.
+pub(super) fn fail(what: &Path, e: impl std::fmt::Display) -> Failure {
     Failure::Failed(format!("cannot draw `{}`: {e}", what.display()))
 }
 
@@ -22,7 +23,9 @@ fn phase_color(p: Phase) -> RGBColor {
     }
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+/// The finite values' range with 5 % margins (a unit range around a
+/// constant, [0, 1] without finite values).
+pub(super) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values.filter(|v| v.is_finite()) {
         lo = lo.min(v);
@@ -129,6 +132,20 @@ fn path(run: &Run, file: &Path) -> Result<(), Failure> {
         .map_err(|e| fail(file, e))?
         .label("thrust")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red));
+    pad_legend_present(&mut chart, &root, file)
+}
+
+/// The end of a path plot: the pad (a black dot at the origin), the legend
+/// in the upper right, and the file written.
+pub(super) fn pad_legend_present<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    file: &Path,
+) -> Result<(), Failure> {
     chart
         .draw_series([Circle::new((0.0, 0.0), 6, BLACK.filled())])
         .map_err(|e| fail(file, e))?

@@ -41,6 +41,7 @@ use serde_json::json;
 
 use super::backend::{Clarabel, ClarabelLimits, GeneratedLimitsOwned, GeneratedOwned, SolveRecord, Timed};
 use super::cases::{self, Case, Guidance};
+use super::plot::{fail, pad_legend_present, range};
 use super::{Args, SolverChoice};
 use crate::Failure;
 
@@ -872,26 +873,6 @@ fn write(
     Ok(())
 }
 
-fn fail(what: &Path, e: impl std::fmt::Display) -> Failure {
-    Failure::Failed(format!("cannot draw `{}`: {e}", what.display()))
-}
-
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    if hi - lo < 1e-9 {
-        return (lo - 1.0, hi + 1.0);
-    }
-    let pad = 0.05 * (hi - lo);
-    (lo - pad, hi + pad)
-}
-
 /// `path.svg`: z against x with the body axis (black) and the thrust (red)
 /// drawn about every 2 % of the flight, and in the last 10 s.
 fn path_svg(flight: &Flight, file: &Path) -> Result<(), Failure> {
@@ -964,19 +945,7 @@ fn path_svg(flight: &Flight, file: &Path) -> Result<(), Failure> {
         .map_err(|e| fail(file, e))?
         .label("body axis")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
-    chart
-        .draw_series([Circle::new((0.0, 0.0), 6, BLACK.filled())])
-        .map_err(|e| fail(file, e))?
-        .label("pad")
-        .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| fail(file, e))?;
-    root.present().map_err(|e| fail(file, e))
+    pad_legend_present(&mut chart, &root, file)
 }
 
 /// `states.svg`: position, velocity, θ (with its reference), ω, mass, main

@@ -10,10 +10,7 @@ use plotters::prelude::*;
 
 use super::{Dims, Flight, Policy, Sample, Setup, excursion};
 use crate::Failure;
-
-fn fail(what: &Path, e: impl std::fmt::Display) -> Failure {
-    Failure::Failed(format!("cannot draw `{}`: {e}", what.display()))
-}
+use crate::sim::plot::{fail, range};
 
 const GROUND: RGBColor = RGBColor(140, 86, 75);
 
@@ -31,22 +28,6 @@ fn label(p: Policy) -> &'static str {
         Policy::OpenLoop => "open loop",
         Policy::TimeToGo => "time-to-go MPC",
     }
-}
-
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    if hi - lo < 1e-9 {
-        return (lo - 1.0, hi + 1.0);
-    }
-    let pad = 0.05 * (hi - lo);
-    (lo - pad, hi + pad)
 }
 
 type Point = (f64, f64);
