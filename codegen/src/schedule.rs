@@ -29,6 +29,18 @@ pub struct Column {
     pub updates: Vec<(usize, usize, usize)>,
 }
 
+/// Where the solve keeps one pivot's entry: the solves work on the vector
+/// in KKT order, the permutation folded into their indices, so each pivot
+/// of a group's window is an entry of the variables' half (x) or of the
+/// rows' half (z), relative to the group's base in that half.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Slot {
+    /// Variable `x_base + i`.
+    X(usize),
+    /// Row `z_base + i`.
+    Z(usize),
+}
+
 /// The operations of one group of pivots, relative to its bases.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Shape {
@@ -38,6 +50,12 @@ pub struct Shape {
     pub f_window: usize,
     /// Pivot positions touched: `0..y_window`.
     pub y_window: usize,
+    /// Slot of each pivot position `0..y_window`.
+    pub slots: Vec<Slot>,
+    /// Variables touched: `x_base..x_base + x_window`.
+    pub x_window: usize,
+    /// Rows touched: `z_base..z_base + z_window`.
+    pub z_window: usize,
 }
 
 /// A run of consecutive groups with the same shape.
@@ -49,10 +67,18 @@ pub struct Run {
     pub f_base: usize,
     /// Pivot base of the first group.
     pub y_base: usize,
+    /// First variable of the first group's window.
+    pub x_base: usize,
+    /// First row of the first group's window.
+    pub z_base: usize,
     /// Storage stride between groups.
     pub f_stride: usize,
     /// Pivot stride between groups.
     pub y_stride: usize,
+    /// Variable stride between groups.
+    pub x_stride: usize,
+    /// Row stride between groups.
+    pub z_stride: usize,
     /// Number of groups.
     pub count: usize,
 }
@@ -68,6 +94,8 @@ pub struct Schedule {
     pub factor_len: usize,
     /// KKT dimension.
     pub dim: usize,
+    /// Variables: the solve vector's x half is `0..n`, its z half `n..dim`.
+    pub n: usize,
 }
 
 impl Schedule {
@@ -86,7 +114,7 @@ impl Schedule {
         let mut runs: Vec<Run> = Vec::new();
         for g in groups {
             let f_base = sym.col_ptr[g.start];
-            let shape = shape_of(kkt, sym, g.clone(), f_base);
+            let (shape, x_base, z_base) = shape_of(kkt, sym, g.clone(), f_base);
             let id = match shapes.iter().position(|s| *s == shape) {
                 Some(i) => i,
                 None => {
@@ -98,22 +126,42 @@ impl Schedule {
                 && last.shape == id
                 && loops
             {
-                let (fs, ys) = (f_base - last.f_base, g.start - last.y_base);
-                if last.count == 1 || (fs == last.f_stride * last.count && ys == last.y_stride * last.count) {
-                    if last.count == 1 {
-                        last.f_stride = fs;
-                        last.y_stride = ys;
+                // bases only grow along a run: a group whose x or z base is
+                // below the run's cannot continue it
+                let strides = (
+                    f_base - last.f_base,
+                    g.start - last.y_base,
+                    x_base.checked_sub(last.x_base),
+                    z_base.checked_sub(last.z_base),
+                );
+                if let (fs, ys, Some(xs), Some(zs)) = strides {
+                    let c = last.count;
+                    let same = (fs, ys, xs, zs)
+                        == (
+                            last.f_stride * c,
+                            last.y_stride * c,
+                            last.x_stride * c,
+                            last.z_stride * c,
+                        );
+                    if c == 1 || same {
+                        if c == 1 {
+                            (last.f_stride, last.y_stride, last.x_stride, last.z_stride) = (fs, ys, xs, zs);
+                        }
+                        last.count += 1;
+                        continue;
                     }
-                    last.count += 1;
-                    continue;
                 }
             }
             runs.push(Run {
                 shape: id,
                 f_base,
                 y_base: g.start,
+                x_base,
+                z_base,
                 f_stride: 0,
                 y_stride: 0,
+                x_stride: 0,
+                z_stride: 0,
                 count: 1,
             });
         }
@@ -122,6 +170,7 @@ impl Schedule {
             runs,
             factor_len: sym.row_idx.len(),
             dim,
+            n: kkt.n,
         }
     }
 
@@ -140,7 +189,8 @@ impl Schedule {
     }
 }
 
-fn shape_of(kkt: &Kkt, sym: &Symbolic, g: Range<usize>, f_base: usize) -> Shape {
+/// The shape of group `g` and its bases in the x and z halves.
+fn shape_of(kkt: &Kkt, sym: &Symbolic, g: Range<usize>, f_base: usize) -> (Shape, usize, usize) {
     let mut columns = Vec::with_capacity(g.len());
     let mut f_max = 0;
     let mut y_max = 0;
@@ -182,9 +232,26 @@ fn shape_of(kkt: &Kkt, sym: &Symbolic, g: Range<usize>, f_base: usize) -> Shape 
             updates,
         });
     }
-    Shape {
+    let y_window = y_max + 1;
+    let kkt_of = |j: usize| sym.perm[g.start + j];
+    let (xs, zs): (Vec<usize>, Vec<usize>) = (0..y_window).map(kkt_of).partition(|&k| k < kkt.n);
+    let x_base = xs.iter().copied().min().unwrap_or(0);
+    let z_base = zs.iter().map(|&k| k - kkt.n).min().unwrap_or(0);
+    let x_window = xs.iter().map(|&k| k - x_base + 1).max().unwrap_or(0);
+    let z_window = zs.iter().map(|&k| k - kkt.n - z_base + 1).max().unwrap_or(0);
+    let slots = (0..y_window)
+        .map(|j| match kkt_of(j) {
+            k if k < kkt.n => Slot::X(k - x_base),
+            k => Slot::Z(k - kkt.n - z_base),
+        })
+        .collect();
+    let shape = Shape {
         columns,
         f_window: f_max + 1,
-        y_window: y_max + 1,
-    }
+        y_window,
+        slots,
+        x_window,
+        z_window,
+    };
+    (shape, x_base, z_base)
 }

@@ -4,7 +4,21 @@ use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
 use super::expr::idx;
-use crate::schedule::{Schedule, Shape};
+use crate::schedule::{Schedule, Shape, Slot};
+
+/// The place of pivot position `j` of `shape` in the solve's windows.
+fn at(shape: &Shape, j: usize) -> TokenStream {
+    match shape.slots[j] {
+        Slot::X(i) => {
+            let i = idx(i);
+            quote!(x[#i])
+        }
+        Slot::Z(i) => {
+            let i = idx(i);
+            quote!(z[#i])
+        }
+    }
+}
 
 fn factor_body(shape: &Shape) -> TokenStream {
     let mut out = TokenStream::new();
@@ -42,17 +56,17 @@ fn factor_body(shape: &Shape) -> TokenStream {
 fn forward_body(shape: &Shape) -> TokenStream {
     let mut out = TokenStream::new();
     for col in &shape.columns {
-        let j = idx(col.pivot);
+        let j = at(shape, col.pivot);
         let d = idx(col.diag);
         let ups = col.entries.iter().map(|&(r, p)| {
-            let (r, p) = (idx(r), idx(p));
-            quote!(y[#r] -= w[#p] * yj;)
+            let (r, p) = (at(shape, r), idx(p));
+            quote!(#r -= w[#p] * yj;)
         });
         out.extend(quote! {
             {
-                let yj = y[#j];
+                let yj = #j;
                 #(#ups)*
-                y[#j] = yj * w[#d];
+                #j = yj * w[#d];
             }
         });
     }
@@ -65,20 +79,20 @@ fn backward_body(shape: &Shape) -> TokenStream {
         if col.entries.is_empty() {
             continue;
         }
-        let j = idx(col.pivot);
+        let j = at(shape, col.pivot);
         if let [(r, p)] = col.entries[..] {
-            let (r, p) = (idx(r), idx(p));
+            let (r, p) = (at(shape, r), idx(p));
             out.extend(quote! {
-                y[#j] -= w[#p] * y[#r];
+                #j -= w[#p] * #r;
             });
             continue;
         }
         let terms = col.entries.iter().map(|&(r, p)| {
-            let (r, p) = (idx(r), idx(p));
-            quote!(- w[#p] * y[#r])
+            let (r, p) = (at(shape, r), idx(p));
+            quote!(- w[#p] * #r)
         });
         out.extend(quote! {
-            y[#j] = y[#j] #(#terms)*;
+            #j = #j #(#terms)*;
         });
     }
     out
@@ -89,7 +103,7 @@ pub fn emit(s: &Schedule) -> TokenStream {
     let mut shapes = TokenStream::new();
     for (i, shape) in s.shapes.iter().enumerate() {
         let fw = idx(shape.f_window);
-        let yw = idx(shape.y_window);
+        let (xw, zw) = (idx(shape.x_window), idx(shape.z_window));
         let (fname, fwd, bwd) = (
             format_ident!("factor_{}", i),
             format_ident!("forward_{}", i),
@@ -102,11 +116,11 @@ pub fn emit(s: &Schedule) -> TokenStream {
                 #fb
             }
             #[inline(always)]
-            fn #fwd(w: &[R; #fw], y: &mut [R; #yw]) {
+            fn #fwd(w: &[R; #fw], x: &mut [R; #xw], z: &mut [R; #zw]) {
                 #fwb
             }
             #[inline(always)]
-            fn #bwd(w: &[R; #fw], y: &mut [R; #yw]) {
+            fn #bwd(w: &[R; #fw], x: &mut [R; #xw], z: &mut [R; #zw]) {
                 #bwb
             }
         });
@@ -116,13 +130,13 @@ pub fn emit(s: &Schedule) -> TokenStream {
     let mut backward_calls: Vec<TokenStream> = Vec::new();
     for run in &s.runs {
         let shape = &s.shapes[run.shape];
-        let (fw, yw) = (idx(shape.f_window), idx(shape.y_window));
+        let (fw, xw, zw) = (idx(shape.f_window), idx(shape.x_window), idx(shape.z_window));
         let (fname, fwd, bwd) = (
             format_ident!("factor_{}", run.shape),
             format_ident!("forward_{}", run.shape),
             format_ident!("backward_{}", run.shape),
         );
-        let (fb, yb) = (idx(run.f_base), idx(run.y_base));
+        let (fb, xb, zb) = (idx(run.f_base), idx(run.x_base), idx(run.z_base));
         if run.count == 1 {
             factor_calls.extend(quote! {
                 match window_mut::<#fw>(f, #fb) {
@@ -131,17 +145,17 @@ pub fn emit(s: &Schedule) -> TokenStream {
                 }
             });
             forward_calls.extend(quote! {
-                if let (Some(w), Some(y)) = (window::<#fw>(f, #fb), window_mut::<#yw>(y, #yb)) {
-                    #fwd(w, y);
+                if let (Some(w), Some(x), Some(z)) = (window::<#fw>(f, #fb), window_mut::<#xw>(x, #xb), window_mut::<#zw>(z, #zb)) {
+                    #fwd(w, x, z);
                 }
             });
             backward_calls.push(quote! {
-                if let (Some(w), Some(y)) = (window::<#fw>(f, #fb), window_mut::<#yw>(y, #yb)) {
-                    #bwd(w, y);
+                if let (Some(w), Some(x), Some(z)) = (window::<#fw>(f, #fb), window_mut::<#xw>(x, #xb), window_mut::<#zw>(z, #zb)) {
+                    #bwd(w, x, z);
                 }
             });
         } else {
-            let (fs, ys, n) = (idx(run.f_stride), idx(run.y_stride), idx(run.count));
+            let (fs, xs, zs, n) = (idx(run.f_stride), idx(run.x_stride), idx(run.z_stride), idx(run.count));
             factor_calls.extend(quote! {
                 for i in 0..#n {
                     match window_mut::<#fw>(f, #fb + i * #fs) {
@@ -152,20 +166,29 @@ pub fn emit(s: &Schedule) -> TokenStream {
             });
             forward_calls.extend(quote! {
                 for i in 0..#n {
-                    if let (Some(w), Some(y)) = (window::<#fw>(f, #fb + i * #fs), window_mut::<#yw>(y, #yb + i * #ys)) {
-                        #fwd(w, y);
+                    if let (Some(w), Some(x), Some(z)) = (
+                        window::<#fw>(f, #fb + i * #fs),
+                        window_mut::<#xw>(x, #xb + i * #xs),
+                        window_mut::<#zw>(z, #zb + i * #zs),
+                    ) {
+                        #fwd(w, x, z);
                     }
                 }
             });
             backward_calls.push(quote! {
                 for i in (0..#n).rev() {
-                    if let (Some(w), Some(y)) = (window::<#fw>(f, #fb + i * #fs), window_mut::<#yw>(y, #yb + i * #ys)) {
-                        #bwd(w, y);
+                    if let (Some(w), Some(x), Some(z)) = (
+                        window::<#fw>(f, #fb + i * #fs),
+                        window_mut::<#xw>(x, #xb + i * #xs),
+                        window_mut::<#zw>(z, #zb + i * #zs),
+                    ) {
+                        #bwd(w, x, z);
                     }
                 }
             });
         }
     }
+    let n_vars = idx(s.n);
     // Backward substitution visits the runs last to first.
     let backward_rev: TokenStream = backward_calls.into_iter().rev().collect();
     quote! {
@@ -192,8 +215,12 @@ pub fn emit(s: &Schedule) -> TokenStream {
             count
         }
 
-        /// Solves L D Lᵀ y = r in place, `y` in pivot order.
+        /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
+        /// rows): the pivot order is folded into the indices.
         pub(super) fn solve(f: &[R], y: &mut [R]) {
+            let Some((x, z)) = y.split_at_mut_checked(#n_vars) else {
+                return;
+            };
             #forward_calls
             #backward_rev
         }

@@ -415,7 +415,6 @@ impl<'a> Module<'a> {
         let p_col = u32s(prog.p_entries.iter().map(|e| e.1));
         let a_row = u32s(prog.a_entries.iter().map(|e| e.0));
         let a_col = u32s(prog.a_entries.iter().map(|e| e.1));
-        let perm = u32s(sym.perm.iter().copied());
         let diag = u32s((0..self.kkt.dim()).map(|j| pos(j, j)));
         let p_pos = u32s(prog.p_entries.iter().map(|&(r, c)| pos(r, c)));
         let a_pos = u32s(prog.a_entries.iter().map(|&(r, c)| pos(n + r, c)));
@@ -439,7 +438,6 @@ impl<'a> Module<'a> {
             static P_COL: [u32; NP] = [#(#p_col),*];
             static A_ROW: [u32; NA] = [#(#a_row),*];
             static A_COL: [u32; NA] = [#(#a_col),*];
-            static PERM: [u32; D] = [#(#perm),*];
             static DIAG: [u32; D] = [#(#diag),*];
             static P_POS: [u32; NP] = [#(#p_pos),*];
             static A_POS: [u32; NA] = [#(#a_pos),*];
@@ -455,7 +453,6 @@ impl<'a> Module<'a> {
                 a_row: &A_ROW,
                 a_col: &A_COL,
                 kkt: KktLayout {
-                    perm: &PERM,
                     diag: &DIAG,
                     p_pos: &P_POS,
                     a_pos: &A_POS,

@@ -4,9 +4,9 @@
 //! the reduced Newton solve of the homogeneous embedding (clarabel's
 //! `DirectLDLKKTSolver` and `DefaultKKTSystem`).
 //!
-//! Vectors of the solves are in KKT order (variables, then rows) except the
-//! one handed to the generated triangular solves, which is in pivot order.
-//! Right-hand sides are not stored: [`Rhs`] forms them from the data and
+//! Vectors of the solves are in KKT order (variables, then rows), the
+//! generated triangular solves included: they fold the pivot order into
+//! their indices, so no vector is permuted. Right-hand sides are not stored: [`Rhs`] forms them from the data and
 //! the residuals whenever the refinement needs them.
 
 use super::cones::{ScaleAt, hs_map, scale_and_write_blocks};
@@ -171,33 +171,19 @@ fn residual<T: Float, const M: usize, const D: usize, const ASSEMBLED: bool>(
     norm_inf(e)
 }
 
-/// y ← v in pivot order.
+/// v ← v + y, or v ← v − y if `SUB`.
 #[inline]
-fn gather<T: Float>(y: &mut [T], v: &[T], perm: &[u32]) {
-    for (yi, &p) in y.iter_mut().zip(perm) {
-        *yi = v.get(p as usize).copied().unwrap_or(T::ZERO);
+fn add<T: Float, const SUB: bool>(v: &mut [T], y: &[T]) {
+    for (vi, &yi) in v.iter_mut().zip(y) {
+        *vi = if SUB { *vi - yi } else { *vi + yi };
     }
 }
 
-/// v ← v + σy (σ = +1, or −1 if `SUB`; `v ← y` if `SET`) from pivot order;
-/// true if every y is finite.
+/// Whether every entry is finite: a flag, not a floating-point sum, so no
+/// chain of dependent additions.
 #[inline]
-fn scatter<T: Float, const SET: bool, const SUB: bool>(v: &mut [T], y: &[T], perm: &[u32]) -> bool {
-    // a flag, not a floating-point sum: no chain of dependent additions
-    let mut finite = true;
-    for (&yi, &p) in y.iter().zip(perm) {
-        finite &= yi.is_finite();
-        if let Some(vi) = v.get_mut(p as usize) {
-            *vi = if SET {
-                yi
-            } else if SUB {
-                *vi - yi
-            } else {
-                *vi + yi
-            };
-        }
-    }
-    finite
+fn all_finite<T: Float>(v: &[T]) -> bool {
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
 }
 
 /// How a solve uses iterative refinement.
@@ -216,7 +202,8 @@ pub(super) enum Refine<T> {
 /// xz ← K⁻¹ b, b from `rhs`, with iterative refinement as `mode` says
 /// (clarabel's `DirectLDLKKTSolver::solve`, refining in place). Returns
 /// (finite, refined): false if the result is not finite, and whether
-/// refinement ran. `e` and `y` are the refinement's vectors.
+/// refinement ran. `e` and `y` are the refinement's vectors. The generated
+/// solve works in place in KKT order, so an unrefined solve needs neither.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn solve<T: Float, const M: usize, const D: usize>(
     prob: &Problem<'_, T>,
@@ -231,17 +218,19 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
 ) -> (bool, bool) {
     let n = prob.st.n;
     let k = &prob.st.kkt;
+    if !settings.iterative_refinement_enable || mode == Refine::Skip {
+        let (bx, bz) = halves_mut(xz, n);
+        rhs.fill(prob, bx, bz);
+        (k.solve)(factor, xz);
+        return (all_finite(xz), false);
+    }
     {
         let (bx, bz) = halves_mut(e, n);
         rhs.fill(prob, bx, bz);
     }
-    gather(y, e, k.perm);
-    (k.solve)(factor, y);
-    let finite = scatter::<T, true, false>(xz, y, k.perm);
-    if !settings.iterative_refinement_enable || mode == Refine::Skip {
-        return (finite, false);
-    }
-    // e still holds b (the gather only read it)
+    copy(xz, e);
+    (k.solve)(factor, xz);
+    // e still holds b
     let normb = norm_inf(e);
     let mut b_in_e = true;
     if let Refine::Check(rel) = mode {
@@ -264,7 +253,9 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
 }
 
 /// Refines xz towards K⁻¹ b from its residual `norme` (in `e`) to
-/// abstol + reltol·`normb`; false if the result is not finite.
+/// abstol + reltol·`normb`; false if the result is not finite. Each round
+/// solves for the correction in place and takes the new residual into the
+/// other vector, so the correction is still there to be taken back.
 #[allow(clippy::too_many_arguments)]
 fn refine<T: Float, const M: usize, const D: usize>(
     prob: &Problem<'_, T>,
@@ -282,15 +273,17 @@ fn refine<T: Float, const M: usize, const D: usize>(
     let tol = settings.iterative_refinement_abstol + settings.iterative_refinement_reltol * normb;
     let stopratio = settings.iterative_refinement_stop_ratio;
     let mut norme = norme;
+    // (residual, scratch); the roles swap every round
+    let (mut e, mut y) = (e, y);
     for _ in 0..settings.iterative_refinement_max_iter {
         if norme <= tol {
             break;
         }
         let lastnorme = norme;
-        gather(y, e, k.perm);
-        (k.solve)(factor, y);
-        let _ = scatter::<T, false, false>(xz, y, k.perm);
-        norme = residual::<T, M, D, true>(prob, sc, Some(rhs), e, xz);
+        // e becomes the correction
+        (k.solve)(factor, e);
+        add::<T, false>(xz, e);
+        norme = residual::<T, M, D, true>(prob, sc, Some(rhs), y, xz);
         if !norme.is_finite() {
             return false;
         }
@@ -298,10 +291,11 @@ fn refine<T: Float, const M: usize, const D: usize>(
         if ratio < stopratio {
             // too little progress: keep the better of the last two
             if ratio <= T::ONE {
-                let _ = scatter::<T, false, true>(xz, y, k.perm);
+                add::<T, true>(xz, e);
             }
             break;
         }
+        core::mem::swap(&mut e, &mut y);
     }
     true
 }

@@ -52,7 +52,7 @@ pub fn solve<T: Float, const N: usize, const M: usize, const D: usize, const F: 
     ws: &mut Workspace<T, N, M, D, F>,
     settings: &Settings<T>,
 ) -> Info<T> {
-    if !validate::structure::<T, N, M, D, F>(st, &data, &mut ws.kkt.y) || !validate::finite(&data) {
+    if !validate::structure::<T, N, M, D, F>(st, &data) || !validate::finite(&data) {
         return Info::new(Status::NumericalError);
     }
     let normq = linalg::norm_inf(data.q);

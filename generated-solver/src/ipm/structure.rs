@@ -59,8 +59,6 @@ pub fn pivot<T: Float>(d: T, positive: bool, p: &Pivot<T>, count: &mut u32) -> T
 /// on the diagonals) and L (below). Positions below are indices into that
 /// storage.
 pub struct KktLayout<T: 'static> {
-    /// `perm[i]` is the KKT index placed at position `i` of the pivot order.
-    pub perm: &'static [u32],
     /// Position of the diagonal of each KKT index (original order), `n + m`.
     pub diag: &'static [u32],
     /// Position of each entry of P (same order as [`Structure::p_row`]);
@@ -74,8 +72,9 @@ pub struct KktLayout<T: 'static> {
     /// In-place LDLᵀ of the assembled storage, leaving D⁻¹ on the diagonals
     /// and L below; returns how many pivots were replaced by [`pivot`].
     pub factor: fn(&mut [T], &Pivot<T>) -> u32,
-    /// Solves L D Lᵀ y = r in place from the factored storage, `y` in pivot
-    /// order (length n + m).
+    /// Solves L D Lᵀ y = r in place from the factored storage, `y` in KKT
+    /// order (length n + m): the generated solves fold the pivot order into
+    /// their indices.
     pub solve: fn(&[T], &mut [T]),
 }
 

@@ -5,17 +5,14 @@
 use super::cones::{Kind, blocks};
 use super::{Data, Float, Structure};
 
-/// True if `st` and `data` fit a workspace of sizes `N`, `M`, `D`, `F`;
-/// `marks` (length `D`) is scratch for the permutation check.
+/// True if `st` and `data` fit a workspace of sizes `N`, `M`, `D`, `F`.
 pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     st: &Structure<T>,
     data: &Data<'_, T>,
-    marks: &mut [T; D],
 ) -> bool {
     let k = &st.kkt;
     let dims = st.n == N && st.m == M && N.checked_add(M) == Some(D);
-    let lens = k.perm.len() == D
-        && k.diag.len() == D
+    let lens = k.diag.len() == D
         && st.p_row.len() == st.p_col.len()
         && st.p_row.len() == k.p_pos.len()
         && st.p_row.len() == data.p.len()
@@ -38,17 +35,6 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
         k.diag.iter().all(in_f) && k.p_pos.iter().all(in_f) && k.a_pos.iter().all(in_f) && k.soc_pos.iter().all(in_f);
     if !(p_ok && a_ok && pos_ok) {
         return false;
-    }
-
-    // perm is a permutation of 0..D
-    for m in marks.iter_mut() {
-        *m = T::ZERO;
-    }
-    for &p in k.perm {
-        match marks.get_mut(p as usize) {
-            Some(m) if *m == T::ZERO => *m = T::ONE,
-            _ => return false,
-        }
     }
 
     // cones tile the rows 0..M in order

@@ -188,8 +188,8 @@ pub(super) struct KktWork<T, const D: usize> {
     /// Right-hand side, then refinement residual, in KKT order; scratch
     /// outside the solves.
     pub(super) e: [T; D],
-    /// Vector handed to the generated solve, in pivot order; scratch
-    /// outside the solves.
+    /// The refinement's second vector (residual and correction alternate
+    /// between `e` and `y`); scratch outside the solves.
     pub(super) y: [T; D],
     /// Whether the step solves of this factorisation refine.
     pub(super) refine_steps: bool,

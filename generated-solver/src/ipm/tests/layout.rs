@@ -69,25 +69,29 @@ pub(super) fn dense_factor<T: Float, const NV: usize, const REV: bool>(f: &mut [
     count
 }
 
-/// Solves L D Lᵀ y = r in place.
-pub(super) fn dense_solve<T: Float>(f: &[T], y: &mut [T]) {
+/// Solves L D Lᵀ y = r in place, `y` in KKT order.
+pub(super) fn dense_solve<T: Float, const REV: bool>(f: &[T], y: &mut [T]) {
     let d = y.len();
+    let mut p: Vec<T> = (0..d).map(|i| y[kkt_of_pivot(d, i, REV)]).collect();
     for i in 0..d {
-        let mut v = y[i];
+        let mut v = p[i];
         for k in 0..i {
-            v -= f[lower_pos(d, i, k)] * y[k];
+            v -= f[lower_pos(d, i, k)] * p[k];
         }
-        y[i] = v;
+        p[i] = v;
     }
     for i in 0..d {
-        y[i] *= f[lower_pos(d, i, i)];
+        p[i] *= f[lower_pos(d, i, i)];
     }
     for i in (0..d).rev() {
-        let mut v = y[i];
+        let mut v = p[i];
         for k in i + 1..d {
-            v -= f[lower_pos(d, k, i)] * y[k];
+            v -= f[lower_pos(d, k, i)] * p[k];
         }
-        y[i] = v;
+        p[i] = v;
+    }
+    for (i, v) in p.into_iter().enumerate() {
+        y[kkt_of_pivot(d, i, REV)] = v;
     }
 }
 
@@ -96,10 +100,10 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
     assert_eq!(NV, prob.n);
     let (n, m) = (prob.n, prob.m);
     let d = n + m;
-    let perm: Vec<u32> = (0..d).map(|i| kkt_of_pivot(d, i, REV) as u32).collect();
+    let perm: Vec<usize> = (0..d).map(|i| kkt_of_pivot(d, i, REV)).collect();
     let mut iperm = std::vec![0usize; d];
     for (i, &p) in perm.iter().enumerate() {
-        iperm[p as usize] = i;
+        iperm[p] = i;
     }
     let pos = |a: usize, b: usize| {
         let (pa, pb) = (iperm[a], iperm[b]);
@@ -129,13 +133,12 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
         a_row: leak(prob.a.iter().map(|e| e.0).collect()),
         a_col: leak(prob.a.iter().map(|e| e.1).collect()),
         kkt: KktLayout {
-            perm: leak(perm),
             diag: leak((0..d).map(|k| pos(k, k)).collect()),
             p_pos: leak(prob.p.iter().map(|e| pos(e.0 as usize, e.1 as usize)).collect()),
             a_pos: leak(prob.a.iter().map(|e| pos(n + e.0 as usize, e.1 as usize)).collect()),
             soc_pos: leak(soc_pos),
             factor: dense_factor::<T, NV, REV>,
-            solve: dense_solve::<T>,
+            solve: dense_solve::<T, REV>,
         },
     }
 }
