@@ -26,6 +26,7 @@ pub mod kkt;
 pub mod oracle;
 pub mod params;
 pub mod problem;
+pub mod products;
 pub mod schedule;
 pub mod solution;
 pub mod spec;

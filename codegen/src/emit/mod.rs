@@ -10,6 +10,7 @@
 mod expr;
 mod factor;
 mod module;
+mod products;
 
 use proc_macro2::TokenStream;
 
@@ -103,6 +104,10 @@ pub fn generate(t: &ProblemTemplate, command: &str) -> Result<Generated, Diagnos
         GeneratedFile {
             name: "kkt.rs",
             text: format(&header, factor::emit(&schedule))?,
+        },
+        GeneratedFile {
+            name: "products.rs",
+            text: format(&header, products::emit(&crate::products::Products::new(&program)))?,
         },
     ];
     Ok(Generated {

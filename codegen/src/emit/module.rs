@@ -452,6 +452,7 @@ impl<'a> Module<'a> {
                 p_col: &P_COL,
                 a_row: &A_ROW,
                 a_col: &A_COL,
+                a_both: Some([super::products::a_both::<false>, super::products::a_both::<true>]),
                 kkt: KktLayout {
                     diag: &DIAG,
                     p_pos: &P_POS,
@@ -568,10 +569,11 @@ impl<'a> Module<'a> {
         let docs = inner_doc(&text);
         quote! {
             #docs
-            #![allow(non_snake_case, unused_parens, unused_variables, clippy::unnecessary_cast, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::identity_op, clippy::erasing_op, clippy::double_parens, clippy::needless_question_mark, clippy::manual_range_contains, clippy::assign_op_pattern)]
+            #![allow(non_snake_case, unused_parens, unused_variables, clippy::unnecessary_cast, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::identity_op, clippy::erasing_op, clippy::double_parens, clippy::needless_question_mark, clippy::manual_range_contains, clippy::assign_op_pattern, clippy::too_many_arguments)]
 
             mod eval;
             mod kkt;
+            mod products;
             mod params;
             mod structure;
 

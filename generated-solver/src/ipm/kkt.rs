@@ -167,7 +167,7 @@ fn residual<T: Float, const M: usize, const D: usize, const ASSEMBLED: bool>(
         prob.p.symv::<true>(ex, xx);
     }
     hs_map::<T, M, ASSEMBLED>(prob.cones(), sc, ez, xz, |e, h| e + h);
-    prob.a.both::<true>(ex, xz, ez, xx);
+    prob.a_both::<true>(ex, xz, ez, xx);
     norm_inf(e)
 }
 

@@ -33,6 +33,17 @@ impl<'a, T: Float> Problem<'a, T> {
         }
     }
 
+    /// Both products with A in one pass: `yc ← yc − Aᵀ xr` and
+    /// `yr ← yr ± A xc` (− if `SUB_ROWS`), by the spec's generated kernel
+    /// when it has one.
+    #[inline]
+    pub(super) fn a_both<const SUB_ROWS: bool>(&self, yc: &mut [T], xr: &[T], yr: &mut [T], xc: &[T]) {
+        match self.st.a_both {
+            Some([add, sub]) => (if SUB_ROWS { sub } else { add })(self.a.val, yc, xr, yr, xc),
+            None => self.a.both::<SUB_ROWS>(yc, xr, yr, xc),
+        }
+    }
+
     /// Cones of K.
     #[inline]
     pub(super) fn cones(&self) -> &'a [Cone] {

@@ -59,7 +59,7 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
     // rx ← −Aᵀz (clarabel's rx_inf), rz ← Ax + s (rz_inf)
     fill(rx, T::ZERO);
     copy(rz, s);
-    prob.a.both::<false>(rx, z, rz, x);
+    prob.a_both::<false>(rx, z, rz, x);
 
     // rx = rx_inf − Px − τq, rz = rz_inf − τb, the squared norms (plain
     // sums of squares; see `norm_of` for the rare overflow) and the inner

@@ -78,6 +78,12 @@ pub struct KktLayout<T: 'static> {
     pub solve: fn(&[T], &mut [T]),
 }
 
+/// Both products with A in one pass over its values `a` (order of
+/// [`Structure::a_row`]): `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (the `add`
+/// kernel) or `yr ← yr − A xc` (`sub`). Entries whose vectors are too short
+/// are skipped.
+pub type AProducts<T> = fn(a: &[T], yc: &mut [T], xr: &[T], yr: &mut [T], xc: &[T]);
+
 /// Everything a spec fixes about its problem family.
 pub struct Structure<T: 'static> {
     /// Number of variables.
@@ -94,6 +100,9 @@ pub struct Structure<T: 'static> {
     pub a_row: &'static [u32],
     /// Column of each stored entry of A.
     pub a_col: &'static [u32],
+    /// Generated kernels of both products with A in one pass, `[add, sub]`
+    /// (see [`AProducts`]); `None` takes them from the triplets.
+    pub a_both: Option<[AProducts<T>; 2]>,
     /// KKT layout and the generated factorisation.
     pub kkt: KktLayout<T>,
 }

@@ -19,10 +19,12 @@
     clippy::double_parens,
     clippy::needless_question_mark,
     clippy::manual_range_contains,
-    clippy::assign_op_pattern
+    clippy::assign_op_pattern,
+    clippy::too_many_arguments
 )]
 mod eval;
 mod kkt;
+mod products;
 mod params;
 mod structure;
 pub use params::{NAMES, Params};

@@ -6952,6 +6952,7 @@ pub(super) static STRUCTURE: Structure<R> = Structure {
     p_col: &P_COL,
     a_row: &A_ROW,
     a_col: &A_COL,
+    a_both: Some([super::products::a_both::<false>, super::products::a_both::<true>]),
     kkt: KktLayout {
         diag: &DIAG,
         p_pos: &P_POS,

@@ -1,0 +1,174 @@
+//! The unrolled products with A (`products.rs` of a spec module).
+
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+use super::expr::idx;
+use crate::products::{Products, Segment};
+
+/// One segment's products, in storage order: a run of consecutive entries
+/// in one row (or one column) sums in a register, starting from its first
+/// term, before it reaches `yr` (or `yc`), as the runtime's triplet kernel
+/// does. `a0`, `a1`, … are the segment's blocks of values.
+fn body(seg: &Segment) -> TokenStream {
+    let e = &seg.entries;
+    // whether entry k starts a run of its row (of its column), and the
+    // run's length
+    let runs = |key: fn(&(usize, usize, usize, usize)) -> usize| {
+        let mut len = vec![0; e.len()];
+        let mut k = 0;
+        while k < e.len() {
+            let mut j = k + 1;
+            while j < e.len() && key(&e[j]) == key(&e[k]) {
+                j += 1;
+            }
+            len[k] = j - k;
+            k = j;
+        }
+        len
+    };
+    let (row_runs, col_runs) = (runs(|x| x.2), runs(|x| x.3));
+    let mut out = TokenStream::new();
+    let (mut left_r, mut left_c) = (0usize, 0usize);
+    let (mut cur_r, mut cur_c) = (0usize, 0usize);
+    for (k, &(b, o, r, c)) in e.iter().enumerate() {
+        let v = {
+            let (blk, o) = (format_ident!("a{}", b), idx(o));
+            quote!(#blk[#o])
+        };
+        let (ri, ci) = (idx(r), idx(c));
+        if left_r == 0 {
+            (left_r, cur_r) = (row_runs[k], r);
+            out.extend(quote!(let x_r = xr[#ri];));
+        }
+        if left_c == 0 {
+            (left_c, cur_c) = (col_runs[k], c);
+            out.extend(quote!(let x_c = xc[#ci];));
+        }
+        // a run's first term starts its sum
+        let term = |acc: &proc_macro2::Ident, x: &proc_macro2::Ident, first: bool, single: bool| match (first, single) {
+            (true, true) => quote!(let #acc = #v * #x;),
+            (true, false) => quote!(let mut #acc = #v * #x;),
+            _ => quote!(#acc += #v * #x;),
+        };
+        let (acc_r, acc_c) = (format_ident!("acc_r"), format_ident!("acc_c"));
+        let (x_r, x_c) = (format_ident!("x_r"), format_ident!("x_c"));
+        out.extend(term(&acc_r, &x_c, is_start(&row_runs, k), row_runs[k] == 1));
+        out.extend(term(&acc_c, &x_r, is_start(&col_runs, k), col_runs[k] == 1));
+        left_r -= 1;
+        left_c -= 1;
+        if left_r == 0 {
+            let ri = idx(cur_r);
+            out.extend(quote! {
+                if SUB {
+                    yr[#ri] -= acc_r;
+                } else {
+                    yr[#ri] += acc_r;
+                }
+            });
+        }
+        if left_c == 0 {
+            let ci = idx(cur_c);
+            out.extend(quote!(yc[#ci] -= acc_c;));
+        }
+    }
+    out
+}
+
+/// Whether entry `k` starts a run (`runs[k]` is its length there, 0 inside).
+fn is_start(runs: &[usize], k: usize) -> bool {
+    runs[k] > 0
+}
+
+/// The `products.rs` file: `a_both` for [`crate::ipm`]'s `Structure`.
+pub fn emit(p: &Products) -> TokenStream {
+    let mut bodies = TokenStream::new();
+    for (i, seg) in p.segments.iter().enumerate() {
+        let name = format_ident!("segment_{}", i);
+        let (nc, nr) = (idx(seg.cols), idx(seg.rows));
+        let blocks = seg.blocks.iter().enumerate().map(|(b, &len)| {
+            let (a, len) = (format_ident!("a{}", b), idx(len));
+            quote!(#a: &[R; #len],)
+        });
+        let b = body(seg);
+        bodies.extend(quote! {
+            #[inline(always)]
+            fn #name<const SUB: bool>(
+                #(#blocks)*
+                yc: &mut [R; #nc],
+                xr: &[R; #nr],
+                yr: &mut [R; #nr],
+                xc: &[R; #nc],
+            ) {
+                #b
+            }
+        });
+    }
+    let mut calls = TokenStream::new();
+    for run in &p.runs {
+        let seg = &p.segments[run.segment];
+        let name = format_ident!("segment_{}", run.segment);
+        let (nc, nr) = (idx(seg.cols), idx(seg.rows));
+        let [cb, rb] = run.base.map(idx);
+        let [cs, rs] = run.stride.map(idx);
+        let n = idx(run.count);
+        let names: Vec<_> = (0..seg.blocks.len()).map(|b| format_ident!("a{}", b)).collect();
+        let lets = seg.blocks.iter().enumerate().map(|(b, &len)| {
+            let (a, len) = (&names[b], idx(len));
+            let (base, stride) = (idx(run.block_base[b]), idx(run.block_stride[b]));
+            quote! {
+                let Some(#a) = window::<#len>(a, #base + i * #stride) else {
+                    return;
+                };
+            }
+        });
+        let call = quote! {
+            #(#lets)*
+            if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
+                window_mut::<#nc>(yc, #cb + i * #cs),
+                window::<#nr>(xr, #rb + i * #rs),
+                window_mut::<#nr>(yr, #rb + i * #rs),
+                window::<#nc>(xc, #cb + i * #cs),
+            ) {
+                #name::<SUB>(#(#names,)* yc, xr, yr, xc);
+            }
+        };
+        calls.extend(if run.count == 1 {
+            quote! {
+                {
+                    let i = 0;
+                    #call
+                }
+            }
+        } else {
+            quote! {
+                for i in 0..#n {
+                    #call
+                }
+            }
+        });
+    }
+    quote! {
+        //! The products with A, unrolled stage by stage.
+        use super::R;
+
+        fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
+            f.get(base..base.checked_add(W)?)?.try_into().ok()
+        }
+
+        fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
+            f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
+        }
+
+        #bodies
+
+        /// Both products with A in one pass over its values `a`:
+        /// `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (`yr ← yr − A xc` if
+        /// `SUB`). Returns at the first block of values that `a` is too
+        /// short for; rows or columns the vectors are too short for are
+        /// skipped.
+        pub(super) fn a_both<const SUB: bool>(a: &[R], yc: &mut [R], xr: &[R], yr: &mut [R], xc: &[R]) {
+            #calls
+        }
+    }
+}
