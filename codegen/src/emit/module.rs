@@ -431,7 +431,7 @@ impl<'a> Module<'a> {
         quote! {
             //! The fixed structure: pattern of P and A, cones, KKT layout.
             use super::{D, M, N, NA, NP, R};
-            use crate::ipm::{Cone, ConeKind, KktLayout, Structure};
+            use crate::ipm::{AKernels, Cone, ConeKind, KktLayout, Structure};
 
             static CONES: [Cone; #nc] = [#(#cones),*];
             static P_ROW: [u32; NP] = [#(#p_row),*];
@@ -452,7 +452,10 @@ impl<'a> Module<'a> {
                 p_col: &P_COL,
                 a_row: &A_ROW,
                 a_col: &A_COL,
-                a_both: Some([super::products::a_both::<false>, super::products::a_both::<true>]),
+                a_products: Some(AKernels {
+                    both: [super::products::a_both::<false>, super::products::a_both::<true>],
+                    scale_norms: [super::products::a_scale_norms::<false>, super::products::a_scale_norms::<true>],
+                }),
                 kkt: KktLayout {
                     diag: &DIAG,
                     p_pos: &P_POS,

@@ -75,12 +75,40 @@ fn body(seg: &Segment) -> TokenStream {
     out
 }
 
+/// One segment's scaling and norms, block by block: each value becomes
+/// `v·ew[r]·dw[c]` (if `SCALE`), and |v| goes into the maxima `enorm[r]`
+/// and `dnorm[c]`.
+fn scale_body(seg: &Segment) -> TokenStream {
+    let mut out = TokenStream::new();
+    for (b, &len) in seg.blocks.iter().enumerate() {
+        let (bi, len_i) = (idx(b), idx(len));
+        let entries = seg.entries.iter().filter(|e| e.0 == b).map(|&(_, o, r, c)| {
+            let (o, r, c) = (idx(o), idx(r), idx(c));
+            quote! {
+                if SCALE {
+                    blk[#o] *= ew[#r] * dw[#c];
+                }
+                let x = blk[#o].abs();
+                enorm[#r] = enorm[#r].max(x);
+                dnorm[#c] = dnorm[#c].max(x);
+            }
+        });
+        out.extend(quote! {
+            if let Some(blk) = window_mut::<#len_i>(a, at[#bi]) {
+                #(#entries)*
+            }
+        });
+    }
+    out
+}
+
 /// Whether entry `k` starts a run (`runs[k]` is its length there, 0 inside).
 fn is_start(runs: &[usize], k: usize) -> bool {
     runs[k] > 0
 }
 
-/// The `products.rs` file: `a_both` for [`crate::ipm`]'s `Structure`.
+/// The `products.rs` file: `a_both` and `a_scale_norms` for
+/// [`crate::ipm`]'s `Structure`.
 pub fn emit(p: &Products) -> TokenStream {
     let mut bodies = TokenStream::new();
     for (i, seg) in p.segments.iter().enumerate() {
@@ -101,6 +129,62 @@ pub fn emit(p: &Products) -> TokenStream {
                 xc: &[R; #nc],
             ) {
                 #b
+            }
+        });
+    }
+    for (i, seg) in p.segments.iter().enumerate() {
+        let name = format_ident!("scale_segment_{}", i);
+        let (nb, nc, nr) = (idx(seg.blocks.len()), idx(seg.cols), idx(seg.rows));
+        let b = scale_body(seg);
+        bodies.extend(quote! {
+            #[inline(always)]
+            fn #name<const SCALE: bool>(
+                a: &mut [R],
+                at: &[usize; #nb],
+                dw: &[R; #nc],
+                ew: &[R; #nr],
+                dnorm: &mut [R; #nc],
+                enorm: &mut [R; #nr],
+            ) {
+                #b
+            }
+        });
+    }
+    let mut scale_calls = TokenStream::new();
+    for run in &p.runs {
+        let seg = &p.segments[run.segment];
+        let name = format_ident!("scale_segment_{}", run.segment);
+        let (nc, nr) = (idx(seg.cols), idx(seg.rows));
+        let [cb, rb] = run.base.map(idx);
+        let [cs, rs] = run.stride.map(idx);
+        let at = run.block_base.iter().zip(&run.block_stride).map(|(&b, &s)| {
+            let (b, s) = (idx(b), idx(s));
+            quote!(#b + i * #s)
+        });
+        let call = quote! {
+            if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+                // the norms alone read no scalings
+                if SCALE { window::<#nc>(dw, #cb + i * #cs) } else { Some(&[1.0; #nc]) },
+                if SCALE { window::<#nr>(ew, #rb + i * #rs) } else { Some(&[1.0; #nr]) },
+                window_mut::<#nc>(dnorm, #cb + i * #cs),
+                window_mut::<#nr>(enorm, #rb + i * #rs),
+            ) {
+                #name::<SCALE>(a, &[#(#at),*], dw, ew, dnorm, enorm);
+            }
+        };
+        let n = idx(run.count);
+        scale_calls.extend(if run.count == 1 {
+            quote! {
+                {
+                    let i = 0;
+                    #call
+                }
+            }
+        } else {
+            quote! {
+                for i in 0..#n {
+                    #call
+                }
             }
         });
     }
@@ -169,6 +253,21 @@ pub fn emit(p: &Products) -> TokenStream {
         /// skipped.
         pub(super) fn a_both<const SUB: bool>(a: &[R], yc: &mut [R], xr: &[R], yr: &mut [R], xc: &[R]) {
             #calls
+        }
+
+        /// One pass of equilibration over A's values `a`: each value v of
+        /// row r and column c becomes v·ew[r]·dw[c] (if `SCALE`), and |v|
+        /// goes into the maxima `enorm[r]` and `dnorm[c]`. Without `SCALE`,
+        /// `dw` and `ew` are not read. Blocks, rows or columns the slices
+        /// are too short for are skipped.
+        pub(super) fn a_scale_norms<const SCALE: bool>(
+            a: &mut [R],
+            dw: &[R],
+            ew: &[R],
+            dnorm: &mut [R],
+            enorm: &mut [R],
+        ) {
+            #scale_calls
         }
     }
 }

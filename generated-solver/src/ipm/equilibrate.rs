@@ -135,8 +135,17 @@ pub(super) fn equilibrate<T: Float, const N: usize, const M: usize>(
 /// Folds the ∞-norms of A's columns into `dnorm` and of its rows into
 /// `enorm`, after scaling A by (ew, dw) if given. Every entry goes straight
 /// into its row's and column's maxima, with no branch on the storage order
-/// (a maximum does not depend on the order in which it is taken).
+/// (a maximum does not depend on the order in which it is taken); by the
+/// spec's generated kernel when it has one.
 fn a_norms<T: Float>(st: &Structure<T>, a: &mut [T], dnorm: &mut [T], enorm: &mut [T], scale: Option<(&[T], &[T])>) {
+    if let Some(k) = st.a_products {
+        let [norms, scaled] = k.scale_norms;
+        match scale {
+            Some((dw, ew)) => scaled(a, dw, ew, dnorm, enorm),
+            None => norms(a, &[], &[], dnorm, enorm),
+        }
+        return;
+    }
     let upd = |v: &mut [T], i: usize, a: T| {
         if let Some(x) = v.get_mut(i) {
             *x = x.fmax(a);

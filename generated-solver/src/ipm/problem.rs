@@ -1,7 +1,7 @@
 //! A read-only view of the (equilibrated) problem data during the iterations.
 
 use super::linalg::Triplets;
-use super::{Cone, Data, Float, Structure};
+use super::{AKernels, Cone, Data, Float, Structure};
 
 /// Pattern and values of one problem instance.
 pub(super) struct Problem<'a, T: 'static> {
@@ -38,8 +38,8 @@ impl<'a, T: Float> Problem<'a, T> {
     /// when it has one.
     #[inline]
     pub(super) fn a_both<const SUB_ROWS: bool>(&self, yc: &mut [T], xr: &[T], yr: &mut [T], xc: &[T]) {
-        match self.st.a_both {
-            Some([add, sub]) => (if SUB_ROWS { sub } else { add })(self.a.val, yc, xr, yr, xc),
+        match self.st.a_products {
+            Some(AKernels { both: [add, sub], .. }) => (if SUB_ROWS { sub } else { add })(self.a.val, yc, xr, yr, xc),
             None => self.a.both::<SUB_ROWS>(yc, xr, yr, xc),
         }
     }

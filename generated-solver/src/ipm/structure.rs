@@ -84,6 +84,21 @@ pub struct KktLayout<T: 'static> {
 /// are skipped.
 pub type AProducts<T> = fn(a: &[T], yc: &mut [T], xr: &[T], yr: &mut [T], xc: &[T]);
 
+/// One pass of equilibration over A's values `a`: each value v of row r and
+/// column c becomes v·ew[r]·dw[c] (in the `scale` kernel; the `norms`
+/// kernel leaves it), and |v| goes into the maxima `enorm[r]` and
+/// `dnorm[c]`. Arguments: `(a, dw, ew, dnorm, enorm)`.
+pub type AScaleNorms<T> = fn(a: &mut [T], dw: &[T], ew: &[T], dnorm: &mut [T], enorm: &mut [T]);
+
+/// A spec's generated kernels over A, its triplets unrolled stage by stage.
+#[derive(Clone, Copy)]
+pub struct AKernels<T: 'static> {
+    /// Both products, `[add, sub]`.
+    pub both: [AProducts<T>; 2],
+    /// Equilibration passes, `[norms, scale]`.
+    pub scale_norms: [AScaleNorms<T>; 2],
+}
+
 /// Everything a spec fixes about its problem family.
 pub struct Structure<T: 'static> {
     /// Number of variables.
@@ -100,9 +115,9 @@ pub struct Structure<T: 'static> {
     pub a_row: &'static [u32],
     /// Column of each stored entry of A.
     pub a_col: &'static [u32],
-    /// Generated kernels of both products with A in one pass, `[add, sub]`
-    /// (see [`AProducts`]); `None` takes them from the triplets.
-    pub a_both: Option<[AProducts<T>; 2]>,
+    /// Generated kernels over A's values; `None` takes them from the
+    /// triplets.
+    pub a_products: Option<AKernels<T>>,
     /// KKT layout and the generated factorisation.
     pub kkt: KktLayout<T>,
 }

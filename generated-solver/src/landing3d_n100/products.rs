@@ -908,6 +908,746 @@ fn segment_2<const SUB: bool>(
     }
     yc[5] -= acc_c;
 }
+#[inline(always)]
+fn scale_segment_0<const SCALE: bool>(
+    a: &mut [R],
+    at: &[usize; 9],
+    dw: &[R; 18],
+    ew: &[R; 30],
+    dnorm: &mut [R; 18],
+    enorm: &mut [R; 30],
+) {
+    if let Some(blk) = window_mut::<12>(a, at[0]) {
+        if SCALE {
+            blk[0] *= ew[0] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[0] * dw[11];
+        }
+        let x = blk[1].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[11] = dnorm[11].max(x);
+        if SCALE {
+            blk[2] *= ew[0] * dw[3];
+        }
+        let x = blk[2].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[3] *= ew[0] * dw[7];
+        }
+        let x = blk[3].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[4] *= ew[1] * dw[1];
+        }
+        let x = blk[4].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[5] *= ew[1] * dw[12];
+        }
+        let x = blk[5].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[12] = dnorm[12].max(x);
+        if SCALE {
+            blk[6] *= ew[1] * dw[4];
+        }
+        let x = blk[6].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[7] *= ew[1] * dw[8];
+        }
+        let x = blk[7].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[8] *= ew[2] * dw[2];
+        }
+        let x = blk[8].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[9] *= ew[2] * dw[13];
+        }
+        let x = blk[9].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[13] = dnorm[13].max(x);
+        if SCALE {
+            blk[10] *= ew[2] * dw[5];
+        }
+        let x = blk[10].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[11] *= ew[2] * dw[9];
+        }
+        let x = blk[11].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[9] = dnorm[9].max(x);
+    }
+    if let Some(blk) = window_mut::<9>(a, at[1]) {
+        if SCALE {
+            blk[0] *= ew[3] * dw[3];
+        }
+        let x = blk[0].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[1] *= ew[3] * dw[14];
+        }
+        let x = blk[1].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[14] = dnorm[14].max(x);
+        if SCALE {
+            blk[2] *= ew[3] * dw[7];
+        }
+        let x = blk[2].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[3] *= ew[4] * dw[4];
+        }
+        let x = blk[3].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[4] *= ew[4] * dw[15];
+        }
+        let x = blk[4].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[15] = dnorm[15].max(x);
+        if SCALE {
+            blk[5] *= ew[4] * dw[8];
+        }
+        let x = blk[5].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[6] *= ew[5] * dw[5];
+        }
+        let x = blk[6].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[7] *= ew[5] * dw[16];
+        }
+        let x = blk[7].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[16] = dnorm[16].max(x);
+        if SCALE {
+            blk[8] *= ew[5] * dw[9];
+        }
+        let x = blk[8].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[9] = dnorm[9].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[2]) {
+        if SCALE {
+            blk[0] *= ew[6] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[1] *= ew[6] * dw[17];
+        }
+        let x = blk[1].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[17] = dnorm[17].max(x);
+        if SCALE {
+            blk[2] *= ew[6] * dw[10];
+        }
+        let x = blk[2].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[10] = dnorm[10].max(x);
+    }
+    if let Some(blk) = window_mut::<7>(a, at[3]) {
+        if SCALE {
+            blk[0] *= ew[7] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[7] = enorm[7].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[8] * dw[1];
+        }
+        let x = blk[1].abs();
+        enorm[8] = enorm[8].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[2] *= ew[9] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[9] = enorm[9].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[10] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[10] = enorm[10].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[4] *= ew[11] * dw[4];
+        }
+        let x = blk[4].abs();
+        enorm[11] = enorm[11].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[5] *= ew[12] * dw[5];
+        }
+        let x = blk[5].abs();
+        enorm[12] = enorm[12].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[6] *= ew[13] * dw[6];
+        }
+        let x = blk[6].abs();
+        enorm[13] = enorm[13].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<4>(a, at[4]) {
+        if SCALE {
+            blk[0] *= ew[14] * dw[10];
+        }
+        let x = blk[0].abs();
+        enorm[14] = enorm[14].max(x);
+        dnorm[10] = dnorm[10].max(x);
+        if SCALE {
+            blk[1] *= ew[15] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[15] = enorm[15].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[2] *= ew[16] * dw[8];
+        }
+        let x = blk[2].abs();
+        enorm[16] = enorm[16].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[3] *= ew[17] * dw[9];
+        }
+        let x = blk[3].abs();
+        enorm[17] = enorm[17].max(x);
+        dnorm[9] = dnorm[9].max(x);
+    }
+    if let Some(blk) = window_mut::<2>(a, at[5]) {
+        if SCALE {
+            blk[0] *= ew[18] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[18] = enorm[18].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[1] *= ew[18] * dw[10];
+        }
+        let x = blk[1].abs();
+        enorm[18] = enorm[18].max(x);
+        dnorm[10] = dnorm[10].max(x);
+    }
+    if let Some(blk) = window_mut::<5>(a, at[6]) {
+        if SCALE {
+            blk[0] *= ew[19] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[19] = enorm[19].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[1] *= ew[19] * dw[10];
+        }
+        let x = blk[1].abs();
+        enorm[19] = enorm[19].max(x);
+        dnorm[10] = dnorm[10].max(x);
+        if SCALE {
+            blk[2] *= ew[20] * dw[6];
+        }
+        let x = blk[2].abs();
+        enorm[20] = enorm[20].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[3] *= ew[21] * dw[6];
+        }
+        let x = blk[3].abs();
+        enorm[21] = enorm[21].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[4] *= ew[21] * dw[10];
+        }
+        let x = blk[4].abs();
+        enorm[21] = enorm[21].max(x);
+        dnorm[10] = dnorm[10].max(x);
+    }
+    if let Some(blk) = window_mut::<4>(a, at[7]) {
+        if SCALE {
+            blk[0] *= ew[22] * dw[9];
+        }
+        let x = blk[0].abs();
+        enorm[22] = enorm[22].max(x);
+        dnorm[9] = dnorm[9].max(x);
+        if SCALE {
+            blk[1] *= ew[23] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[23] = enorm[23].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[2] *= ew[24] * dw[8];
+        }
+        let x = blk[2].abs();
+        enorm[24] = enorm[24].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[3] *= ew[25] * dw[9];
+        }
+        let x = blk[3].abs();
+        enorm[25] = enorm[25].max(x);
+        dnorm[9] = dnorm[9].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[8]) {
+        if SCALE {
+            blk[0] *= ew[27] * dw[3];
+        }
+        let x = blk[0].abs();
+        enorm[27] = enorm[27].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[1] *= ew[28] * dw[4];
+        }
+        let x = blk[1].abs();
+        enorm[28] = enorm[28].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[2] *= ew[29] * dw[5];
+        }
+        let x = blk[2].abs();
+        enorm[29] = enorm[29].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+}
+#[inline(always)]
+fn scale_segment_1<const SCALE: bool>(
+    a: &mut [R],
+    at: &[usize; 11],
+    dw: &[R; 18],
+    ew: &[R; 28],
+    dnorm: &mut [R; 18],
+    enorm: &mut [R; 28],
+) {
+    if let Some(blk) = window_mut::<12>(a, at[0]) {
+        if SCALE {
+            blk[0] *= ew[0] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[0] * dw[11];
+        }
+        let x = blk[1].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[11] = dnorm[11].max(x);
+        if SCALE {
+            blk[2] *= ew[0] * dw[3];
+        }
+        let x = blk[2].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[3] *= ew[0] * dw[7];
+        }
+        let x = blk[3].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[4] *= ew[1] * dw[1];
+        }
+        let x = blk[4].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[5] *= ew[1] * dw[12];
+        }
+        let x = blk[5].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[12] = dnorm[12].max(x);
+        if SCALE {
+            blk[6] *= ew[1] * dw[4];
+        }
+        let x = blk[6].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[7] *= ew[1] * dw[8];
+        }
+        let x = blk[7].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[8] *= ew[2] * dw[2];
+        }
+        let x = blk[8].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[9] *= ew[2] * dw[13];
+        }
+        let x = blk[9].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[13] = dnorm[13].max(x);
+        if SCALE {
+            blk[10] *= ew[2] * dw[5];
+        }
+        let x = blk[10].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[11] *= ew[2] * dw[9];
+        }
+        let x = blk[11].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[9] = dnorm[9].max(x);
+    }
+    if let Some(blk) = window_mut::<9>(a, at[1]) {
+        if SCALE {
+            blk[0] *= ew[3] * dw[3];
+        }
+        let x = blk[0].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[1] *= ew[3] * dw[14];
+        }
+        let x = blk[1].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[14] = dnorm[14].max(x);
+        if SCALE {
+            blk[2] *= ew[3] * dw[7];
+        }
+        let x = blk[2].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[3] *= ew[4] * dw[4];
+        }
+        let x = blk[3].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[4] *= ew[4] * dw[15];
+        }
+        let x = blk[4].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[15] = dnorm[15].max(x);
+        if SCALE {
+            blk[5] *= ew[4] * dw[8];
+        }
+        let x = blk[5].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[6] *= ew[5] * dw[5];
+        }
+        let x = blk[6].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[7] *= ew[5] * dw[16];
+        }
+        let x = blk[7].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[16] = dnorm[16].max(x);
+        if SCALE {
+            blk[8] *= ew[5] * dw[9];
+        }
+        let x = blk[8].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[9] = dnorm[9].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[2]) {
+        if SCALE {
+            blk[0] *= ew[6] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[1] *= ew[6] * dw[17];
+        }
+        let x = blk[1].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[17] = dnorm[17].max(x);
+        if SCALE {
+            blk[2] *= ew[6] * dw[10];
+        }
+        let x = blk[2].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[10] = dnorm[10].max(x);
+    }
+    if let Some(blk) = window_mut::<4>(a, at[3]) {
+        if SCALE {
+            blk[0] *= ew[7] * dw[10];
+        }
+        let x = blk[0].abs();
+        enorm[7] = enorm[7].max(x);
+        dnorm[10] = dnorm[10].max(x);
+        if SCALE {
+            blk[1] *= ew[8] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[8] = enorm[8].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[2] *= ew[9] * dw[8];
+        }
+        let x = blk[2].abs();
+        enorm[9] = enorm[9].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[3] *= ew[10] * dw[9];
+        }
+        let x = blk[3].abs();
+        enorm[10] = enorm[10].max(x);
+        dnorm[9] = dnorm[9].max(x);
+    }
+    if let Some(blk) = window_mut::<2>(a, at[4]) {
+        if SCALE {
+            blk[0] *= ew[11] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[11] = enorm[11].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[1] *= ew[11] * dw[10];
+        }
+        let x = blk[1].abs();
+        enorm[11] = enorm[11].max(x);
+        dnorm[10] = dnorm[10].max(x);
+    }
+    if let Some(blk) = window_mut::<5>(a, at[5]) {
+        if SCALE {
+            blk[0] *= ew[12] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[12] = enorm[12].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[1] *= ew[12] * dw[10];
+        }
+        let x = blk[1].abs();
+        enorm[12] = enorm[12].max(x);
+        dnorm[10] = dnorm[10].max(x);
+        if SCALE {
+            blk[2] *= ew[13] * dw[6];
+        }
+        let x = blk[2].abs();
+        enorm[13] = enorm[13].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[3] *= ew[14] * dw[6];
+        }
+        let x = blk[3].abs();
+        enorm[14] = enorm[14].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[4] *= ew[14] * dw[10];
+        }
+        let x = blk[4].abs();
+        enorm[14] = enorm[14].max(x);
+        dnorm[10] = dnorm[10].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[6]) {
+        if SCALE {
+            blk[0] *= ew[15] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[15] = enorm[15].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[7]) {
+        if SCALE {
+            blk[0] *= ew[16] * dw[2];
+        }
+        let x = blk[0].abs();
+        enorm[16] = enorm[16].max(x);
+        dnorm[2] = dnorm[2].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[8]) {
+        if SCALE {
+            blk[0] *= ew[17] * dw[2];
+        }
+        let x = blk[0].abs();
+        enorm[17] = enorm[17].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[1] *= ew[18] * dw[0];
+        }
+        let x = blk[1].abs();
+        enorm[18] = enorm[18].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[2] *= ew[19] * dw[1];
+        }
+        let x = blk[2].abs();
+        enorm[19] = enorm[19].max(x);
+        dnorm[1] = dnorm[1].max(x);
+    }
+    if let Some(blk) = window_mut::<4>(a, at[9]) {
+        if SCALE {
+            blk[0] *= ew[20] * dw[9];
+        }
+        let x = blk[0].abs();
+        enorm[20] = enorm[20].max(x);
+        dnorm[9] = dnorm[9].max(x);
+        if SCALE {
+            blk[1] *= ew[21] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[21] = enorm[21].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[2] *= ew[22] * dw[8];
+        }
+        let x = blk[2].abs();
+        enorm[22] = enorm[22].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[3] *= ew[23] * dw[9];
+        }
+        let x = blk[3].abs();
+        enorm[23] = enorm[23].max(x);
+        dnorm[9] = dnorm[9].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[10]) {
+        if SCALE {
+            blk[0] *= ew[25] * dw[3];
+        }
+        let x = blk[0].abs();
+        enorm[25] = enorm[25].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[1] *= ew[26] * dw[4];
+        }
+        let x = blk[1].abs();
+        enorm[26] = enorm[26].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[2] *= ew[27] * dw[5];
+        }
+        let x = blk[2].abs();
+        enorm[27] = enorm[27].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+}
+#[inline(always)]
+fn scale_segment_2<const SCALE: bool>(
+    a: &mut [R],
+    at: &[usize; 5],
+    dw: &[R; 7],
+    ew: &[R; 15],
+    dnorm: &mut [R; 7],
+    enorm: &mut [R; 15],
+) {
+    if let Some(blk) = window_mut::<6>(a, at[0]) {
+        if SCALE {
+            blk[0] *= ew[0] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[1] * dw[1];
+        }
+        let x = blk[1].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[2] *= ew[2] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[3] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[4] *= ew[4] * dw[4];
+        }
+        let x = blk[4].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[5] *= ew[5] * dw[5];
+        }
+        let x = blk[5].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[1]) {
+        if SCALE {
+            blk[0] *= ew[6] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[2]) {
+        if SCALE {
+            blk[0] *= ew[7] * dw[2];
+        }
+        let x = blk[0].abs();
+        enorm[7] = enorm[7].max(x);
+        dnorm[2] = dnorm[2].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[3]) {
+        if SCALE {
+            blk[0] *= ew[8] * dw[2];
+        }
+        let x = blk[0].abs();
+        enorm[8] = enorm[8].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[1] *= ew[9] * dw[0];
+        }
+        let x = blk[1].abs();
+        enorm[9] = enorm[9].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[2] *= ew[10] * dw[1];
+        }
+        let x = blk[2].abs();
+        enorm[10] = enorm[10].max(x);
+        dnorm[1] = dnorm[1].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[4]) {
+        if SCALE {
+            blk[0] *= ew[12] * dw[3];
+        }
+        let x = blk[0].abs();
+        enorm[12] = enorm[12].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[1] *= ew[13] * dw[4];
+        }
+        let x = blk[1].abs();
+        enorm[13] = enorm[13].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[2] *= ew[14] * dw[5];
+        }
+        let x = blk[2].abs();
+        enorm[14] = enorm[14].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+}
 /// Both products with A in one pass over its values `a`:
 /// `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (`yr ← yr − A xc` if
 /// `SUB`). Returns at the first block of values that `a` is too
@@ -1027,6 +1767,100 @@ pub(super) fn a_both<const SUB: bool>(
             window::<7>(xc, 1100 + i * 0),
         ) {
             segment_2::<SUB>(a0, a1, a2, a3, a4, yc, xr, yr, xc);
+        }
+    }
+}
+/// One pass of equilibration over A's values `a`: each value v of
+/// row r and column c becomes v·ew[r]·dw[c] (if `SCALE`), and |v|
+/// goes into the maxima `enorm[r]` and `dnorm[c]`. Without `SCALE`,
+/// `dw` and `ew` are not read. Blocks, rows or columns the slices
+/// are too short for are skipped.
+pub(super) fn a_scale_norms<const SCALE: bool>(
+    a: &mut [R],
+    dw: &[R],
+    ew: &[R],
+    dnorm: &mut [R],
+    enorm: &mut [R],
+) {
+    {
+        let i = 0;
+        if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+            if SCALE { window::<18>(dw, 0 + i * 0) } else { Some(&[1.0; 18]) },
+            if SCALE { window::<30>(ew, 0 + i * 0) } else { Some(&[1.0; 30]) },
+            window_mut::<18>(dnorm, 0 + i * 0),
+            window_mut::<30>(enorm, 0 + i * 0),
+        ) {
+            scale_segment_0::<
+                SCALE,
+            >(
+                a,
+                &[
+                    0 + i * 0,
+                    1200 + i * 0,
+                    2100 + i * 0,
+                    2400 + i * 0,
+                    2413 + i * 0,
+                    2813 + i * 0,
+                    3013 + i * 0,
+                    4013 + i * 0,
+                    4413 + i * 0,
+                ],
+                dw,
+                ew,
+                dnorm,
+                enorm,
+            );
+        }
+    }
+    for i in 0..99 {
+        if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+            if SCALE { window::<18>(dw, 11 + i * 11) } else { Some(&[1.0; 18]) },
+            if SCALE { window::<28>(ew, 30 + i * 28) } else { Some(&[1.0; 28]) },
+            window_mut::<18>(dnorm, 11 + i * 11),
+            window_mut::<28>(enorm, 30 + i * 28),
+        ) {
+            scale_segment_1::<
+                SCALE,
+            >(
+                a,
+                &[
+                    12 + i * 12,
+                    1209 + i * 9,
+                    2103 + i * 3,
+                    2417 + i * 4,
+                    2815 + i * 2,
+                    3018 + i * 5,
+                    3513 + i * 1,
+                    3613 + i * 1,
+                    3713 + i * 3,
+                    4017 + i * 4,
+                    4416 + i * 3,
+                ],
+                dw,
+                ew,
+                dnorm,
+                enorm,
+            );
+        }
+    }
+    {
+        let i = 0;
+        if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+            if SCALE { window::<7>(dw, 1100 + i * 0) } else { Some(&[1.0; 7]) },
+            if SCALE { window::<15>(ew, 2802 + i * 0) } else { Some(&[1.0; 15]) },
+            window_mut::<7>(dnorm, 1100 + i * 0),
+            window_mut::<15>(enorm, 2802 + i * 0),
+        ) {
+            scale_segment_2::<
+                SCALE,
+            >(
+                a,
+                &[2407 + i * 0, 3612 + i * 0, 3712 + i * 0, 4010 + i * 0, 4713 + i * 0],
+                dw,
+                ew,
+                dnorm,
+                enorm,
+            );
         }
     }
 }

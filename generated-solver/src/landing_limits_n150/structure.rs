@@ -3,7 +3,7 @@
 
 //! The fixed structure: pattern of P and A, cones, KKT layout.
 use super::{D, M, N, NA, NP, R};
-use crate::ipm::{Cone, ConeKind, KktLayout, Structure};
+use crate::ipm::{AKernels, Cone, ConeKind, KktLayout, Structure};
 static CONES: [Cone; 1352] = [
     Cone {
         kind: ConeKind::Zero,
@@ -8753,7 +8753,13 @@ pub(super) static STRUCTURE: Structure<R> = Structure {
     p_col: &P_COL,
     a_row: &A_ROW,
     a_col: &A_COL,
-    a_both: Some([super::products::a_both::<false>, super::products::a_both::<true>]),
+    a_products: Some(AKernels {
+        both: [super::products::a_both::<false>, super::products::a_both::<true>],
+        scale_norms: [
+            super::products::a_scale_norms::<false>,
+            super::products::a_scale_norms::<true>,
+        ],
+    }),
     kkt: KktLayout {
         diag: &DIAG,
         p_pos: &P_POS,

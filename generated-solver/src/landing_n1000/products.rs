@@ -597,6 +597,518 @@ fn segment_2<const SUB: bool>(
     }
     yc[0] -= acc_c;
 }
+#[inline(always)]
+fn scale_segment_0<const SCALE: bool>(
+    a: &mut [R],
+    at: &[usize; 8],
+    dw: &[R; 13],
+    ew: &[R; 18],
+    dnorm: &mut [R; 13],
+    enorm: &mut [R; 18],
+) {
+    if let Some(blk) = window_mut::<8>(a, at[0]) {
+        if SCALE {
+            blk[0] *= ew[0] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[0] * dw[8];
+        }
+        let x = blk[1].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[2] *= ew[0] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[0] * dw[5];
+        }
+        let x = blk[3].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[4] *= ew[1] * dw[1];
+        }
+        let x = blk[4].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[5] *= ew[1] * dw[9];
+        }
+        let x = blk[5].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[9] = dnorm[9].max(x);
+        if SCALE {
+            blk[6] *= ew[1] * dw[3];
+        }
+        let x = blk[6].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[7] *= ew[1] * dw[6];
+        }
+        let x = blk[7].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<6>(a, at[1]) {
+        if SCALE {
+            blk[0] *= ew[2] * dw[2];
+        }
+        let x = blk[0].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[1] *= ew[2] * dw[10];
+        }
+        let x = blk[1].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[10] = dnorm[10].max(x);
+        if SCALE {
+            blk[2] *= ew[2] * dw[5];
+        }
+        let x = blk[2].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[3] *= ew[3] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[4] *= ew[3] * dw[11];
+        }
+        let x = blk[4].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[11] = dnorm[11].max(x);
+        if SCALE {
+            blk[5] *= ew[3] * dw[6];
+        }
+        let x = blk[5].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[2]) {
+        if SCALE {
+            blk[0] *= ew[4] * dw[4];
+        }
+        let x = blk[0].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[1] *= ew[4] * dw[12];
+        }
+        let x = blk[1].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[12] = dnorm[12].max(x);
+        if SCALE {
+            blk[2] *= ew[4] * dw[7];
+        }
+        let x = blk[2].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[7] = dnorm[7].max(x);
+    }
+    if let Some(blk) = window_mut::<5>(a, at[3]) {
+        if SCALE {
+            blk[0] *= ew[5] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[6] * dw[1];
+        }
+        let x = blk[1].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[2] *= ew[7] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[7] = enorm[7].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[8] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[8] = enorm[8].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[4] *= ew[9] * dw[4];
+        }
+        let x = blk[4].abs();
+        enorm[9] = enorm[9].max(x);
+        dnorm[4] = dnorm[4].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[4]) {
+        if SCALE {
+            blk[0] *= ew[10] * dw[7];
+        }
+        let x = blk[0].abs();
+        enorm[10] = enorm[10].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[1] *= ew[11] * dw[5];
+        }
+        let x = blk[1].abs();
+        enorm[11] = enorm[11].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[2] *= ew[12] * dw[6];
+        }
+        let x = blk[2].abs();
+        enorm[12] = enorm[12].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<2>(a, at[5]) {
+        if SCALE {
+            blk[0] *= ew[13] * dw[4];
+        }
+        let x = blk[0].abs();
+        enorm[13] = enorm[13].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[1] *= ew[13] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[13] = enorm[13].max(x);
+        dnorm[7] = dnorm[7].max(x);
+    }
+    if let Some(blk) = window_mut::<5>(a, at[6]) {
+        if SCALE {
+            blk[0] *= ew[14] * dw[4];
+        }
+        let x = blk[0].abs();
+        enorm[14] = enorm[14].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[1] *= ew[14] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[14] = enorm[14].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[2] *= ew[15] * dw[4];
+        }
+        let x = blk[2].abs();
+        enorm[15] = enorm[15].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[3] *= ew[16] * dw[4];
+        }
+        let x = blk[3].abs();
+        enorm[16] = enorm[16].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[4] *= ew[16] * dw[7];
+        }
+        let x = blk[4].abs();
+        enorm[16] = enorm[16].max(x);
+        dnorm[7] = dnorm[7].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[7]) {
+        if SCALE {
+            blk[0] *= ew[17] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[17] = enorm[17].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+}
+#[inline(always)]
+fn scale_segment_1<const SCALE: bool>(
+    a: &mut [R],
+    at: &[usize; 10],
+    dw: &[R; 13],
+    ew: &[R; 17],
+    dnorm: &mut [R; 13],
+    enorm: &mut [R; 17],
+) {
+    if let Some(blk) = window_mut::<8>(a, at[0]) {
+        if SCALE {
+            blk[0] *= ew[0] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[0] * dw[8];
+        }
+        let x = blk[1].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[2] *= ew[0] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[0] * dw[5];
+        }
+        let x = blk[3].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[4] *= ew[1] * dw[1];
+        }
+        let x = blk[4].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[5] *= ew[1] * dw[9];
+        }
+        let x = blk[5].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[9] = dnorm[9].max(x);
+        if SCALE {
+            blk[6] *= ew[1] * dw[3];
+        }
+        let x = blk[6].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[7] *= ew[1] * dw[6];
+        }
+        let x = blk[7].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<6>(a, at[1]) {
+        if SCALE {
+            blk[0] *= ew[2] * dw[2];
+        }
+        let x = blk[0].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[1] *= ew[2] * dw[10];
+        }
+        let x = blk[1].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[10] = dnorm[10].max(x);
+        if SCALE {
+            blk[2] *= ew[2] * dw[5];
+        }
+        let x = blk[2].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[3] *= ew[3] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[4] *= ew[3] * dw[11];
+        }
+        let x = blk[4].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[11] = dnorm[11].max(x);
+        if SCALE {
+            blk[5] *= ew[3] * dw[6];
+        }
+        let x = blk[5].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[2]) {
+        if SCALE {
+            blk[0] *= ew[4] * dw[4];
+        }
+        let x = blk[0].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[1] *= ew[4] * dw[12];
+        }
+        let x = blk[1].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[12] = dnorm[12].max(x);
+        if SCALE {
+            blk[2] *= ew[4] * dw[7];
+        }
+        let x = blk[2].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[7] = dnorm[7].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[3]) {
+        if SCALE {
+            blk[0] *= ew[5] * dw[7];
+        }
+        let x = blk[0].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[1] *= ew[6] * dw[5];
+        }
+        let x = blk[1].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[5] = dnorm[5].max(x);
+        if SCALE {
+            blk[2] *= ew[7] * dw[6];
+        }
+        let x = blk[2].abs();
+        enorm[7] = enorm[7].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<2>(a, at[4]) {
+        if SCALE {
+            blk[0] *= ew[8] * dw[4];
+        }
+        let x = blk[0].abs();
+        enorm[8] = enorm[8].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[1] *= ew[8] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[8] = enorm[8].max(x);
+        dnorm[7] = dnorm[7].max(x);
+    }
+    if let Some(blk) = window_mut::<5>(a, at[5]) {
+        if SCALE {
+            blk[0] *= ew[9] * dw[4];
+        }
+        let x = blk[0].abs();
+        enorm[9] = enorm[9].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[1] *= ew[9] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[9] = enorm[9].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[2] *= ew[10] * dw[4];
+        }
+        let x = blk[2].abs();
+        enorm[10] = enorm[10].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[3] *= ew[11] * dw[4];
+        }
+        let x = blk[3].abs();
+        enorm[11] = enorm[11].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[4] *= ew[11] * dw[7];
+        }
+        let x = blk[4].abs();
+        enorm[11] = enorm[11].max(x);
+        dnorm[7] = dnorm[7].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[6]) {
+        if SCALE {
+            blk[0] *= ew[12] * dw[4];
+        }
+        let x = blk[0].abs();
+        enorm[12] = enorm[12].max(x);
+        dnorm[4] = dnorm[4].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[7]) {
+        if SCALE {
+            blk[0] *= ew[13] * dw[1];
+        }
+        let x = blk[0].abs();
+        enorm[13] = enorm[13].max(x);
+        dnorm[1] = dnorm[1].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[8]) {
+        if SCALE {
+            blk[0] *= ew[14] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[14] = enorm[14].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<2>(a, at[9]) {
+        if SCALE {
+            blk[0] *= ew[15] * dw[1];
+        }
+        let x = blk[0].abs();
+        enorm[15] = enorm[15].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[1] *= ew[16] * dw[0];
+        }
+        let x = blk[1].abs();
+        enorm[16] = enorm[16].max(x);
+        dnorm[0] = dnorm[0].max(x);
+    }
+}
+#[inline(always)]
+fn scale_segment_2<const SCALE: bool>(
+    a: &mut [R],
+    at: &[usize; 4],
+    dw: &[R; 5],
+    ew: &[R; 8],
+    dnorm: &mut [R; 5],
+    enorm: &mut [R; 8],
+) {
+    if let Some(blk) = window_mut::<4>(a, at[0]) {
+        if SCALE {
+            blk[0] *= ew[0] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[1] * dw[1];
+        }
+        let x = blk[1].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[2] *= ew[2] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[3] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[3] = dnorm[3].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[1]) {
+        if SCALE {
+            blk[0] *= ew[4] * dw[4];
+        }
+        let x = blk[0].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[4] = dnorm[4].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[2]) {
+        if SCALE {
+            blk[0] *= ew[5] * dw[1];
+        }
+        let x = blk[0].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[1] = dnorm[1].max(x);
+    }
+    if let Some(blk) = window_mut::<2>(a, at[3]) {
+        if SCALE {
+            blk[0] *= ew[6] * dw[1];
+        }
+        let x = blk[0].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[1] *= ew[7] * dw[0];
+        }
+        let x = blk[1].abs();
+        enorm[7] = enorm[7].max(x);
+        dnorm[0] = dnorm[0].max(x);
+    }
+}
 /// Both products with A in one pass over its values `a`:
 /// `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (`yr ← yr − A xc` if
 /// `SUB`). Returns at the first block of values that `a` is too
@@ -705,6 +1217,98 @@ pub(super) fn a_both<const SUB: bool>(
             window::<5>(xc, 8000 + i * 0),
         ) {
             segment_2::<SUB>(a0, a1, a2, a3, yc, xr, yr, xc);
+        }
+    }
+}
+/// One pass of equilibration over A's values `a`: each value v of
+/// row r and column c becomes v·ew[r]·dw[c] (if `SCALE`), and |v|
+/// goes into the maxima `enorm[r]` and `dnorm[c]`. Without `SCALE`,
+/// `dw` and `ew` are not read. Blocks, rows or columns the slices
+/// are too short for are skipped.
+pub(super) fn a_scale_norms<const SCALE: bool>(
+    a: &mut [R],
+    dw: &[R],
+    ew: &[R],
+    dnorm: &mut [R],
+    enorm: &mut [R],
+) {
+    {
+        let i = 0;
+        if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+            if SCALE { window::<13>(dw, 0 + i * 0) } else { Some(&[1.0; 13]) },
+            if SCALE { window::<18>(ew, 0 + i * 0) } else { Some(&[1.0; 18]) },
+            window_mut::<13>(dnorm, 0 + i * 0),
+            window_mut::<18>(enorm, 0 + i * 0),
+        ) {
+            scale_segment_0::<
+                SCALE,
+            >(
+                a,
+                &[
+                    0 + i * 0,
+                    8000 + i * 0,
+                    14000 + i * 0,
+                    17000 + i * 0,
+                    17009 + i * 0,
+                    20009 + i * 0,
+                    22009 + i * 0,
+                    29009 + i * 0,
+                ],
+                dw,
+                ew,
+                dnorm,
+                enorm,
+            );
+        }
+    }
+    for i in 0..999 {
+        if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+            if SCALE { window::<13>(dw, 8 + i * 8) } else { Some(&[1.0; 13]) },
+            if SCALE { window::<17>(ew, 18 + i * 17) } else { Some(&[1.0; 17]) },
+            window_mut::<13>(dnorm, 8 + i * 8),
+            window_mut::<17>(enorm, 18 + i * 17),
+        ) {
+            scale_segment_1::<
+                SCALE,
+            >(
+                a,
+                &[
+                    8 + i * 8,
+                    8006 + i * 6,
+                    14003 + i * 3,
+                    17012 + i * 3,
+                    20011 + i * 2,
+                    22014 + i * 5,
+                    27009 + i * 1,
+                    28009 + i * 1,
+                    29010 + i * 1,
+                    30009 + i * 2,
+                ],
+                dw,
+                ew,
+                dnorm,
+                enorm,
+            );
+        }
+    }
+    {
+        let i = 0;
+        if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+            if SCALE { window::<5>(dw, 8000 + i * 0) } else { Some(&[1.0; 5]) },
+            if SCALE { window::<8>(ew, 17001 + i * 0) } else { Some(&[1.0; 8]) },
+            window_mut::<5>(dnorm, 8000 + i * 0),
+            window_mut::<8>(enorm, 17001 + i * 0),
+        ) {
+            scale_segment_2::<
+                SCALE,
+            >(
+                a,
+                &[17005 + i * 0, 28008 + i * 0, 29008 + i * 0, 32007 + i * 0],
+                dw,
+                ew,
+                dnorm,
+                enorm,
+            );
         }
     }
 }

@@ -374,6 +374,328 @@ fn segment_2<const SUB: bool>(
     }
     yc[3] -= acc_c;
 }
+#[inline(always)]
+fn scale_segment_0<const SCALE: bool>(
+    a: &mut [R],
+    at: &[usize; 5],
+    dw: &[R; 11],
+    ew: &[R; 12],
+    dnorm: &mut [R; 11],
+    enorm: &mut [R; 12],
+) {
+    if let Some(blk) = window_mut::<8>(a, at[0]) {
+        if SCALE {
+            blk[0] *= ew[0] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[0] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[2] *= ew[0] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[0] * dw[4];
+        }
+        let x = blk[3].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[4] *= ew[1] * dw[1];
+        }
+        let x = blk[4].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[5] *= ew[1] * dw[8];
+        }
+        let x = blk[5].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[6] *= ew[1] * dw[3];
+        }
+        let x = blk[6].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[7] *= ew[1] * dw[5];
+        }
+        let x = blk[7].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+    if let Some(blk) = window_mut::<6>(a, at[1]) {
+        if SCALE {
+            blk[0] *= ew[2] * dw[2];
+        }
+        let x = blk[0].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[1] *= ew[2] * dw[9];
+        }
+        let x = blk[1].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[9] = dnorm[9].max(x);
+        if SCALE {
+            blk[2] *= ew[2] * dw[4];
+        }
+        let x = blk[2].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[3] *= ew[3] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[4] *= ew[3] * dw[10];
+        }
+        let x = blk[4].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[10] = dnorm[10].max(x);
+        if SCALE {
+            blk[5] *= ew[3] * dw[5];
+        }
+        let x = blk[5].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+    if let Some(blk) = window_mut::<4>(a, at[2]) {
+        if SCALE {
+            blk[0] *= ew[4] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[5] * dw[1];
+        }
+        let x = blk[1].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[2] *= ew[6] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[7] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[7] = enorm[7].max(x);
+        dnorm[3] = dnorm[3].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[3]) {
+        if SCALE {
+            blk[0] *= ew[8] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[8] = enorm[8].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[1] *= ew[9] * dw[4];
+        }
+        let x = blk[1].abs();
+        enorm[9] = enorm[9].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[2] *= ew[10] * dw[5];
+        }
+        let x = blk[2].abs();
+        enorm[10] = enorm[10].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[4]) {
+        if SCALE {
+            blk[0] *= ew[11] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[11] = enorm[11].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+}
+#[inline(always)]
+fn scale_segment_1<const SCALE: bool>(
+    a: &mut [R],
+    at: &[usize; 5],
+    dw: &[R; 11],
+    ew: &[R; 9],
+    dnorm: &mut [R; 11],
+    enorm: &mut [R; 9],
+) {
+    if let Some(blk) = window_mut::<8>(a, at[0]) {
+        if SCALE {
+            blk[0] *= ew[0] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[0] * dw[7];
+        }
+        let x = blk[1].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[7] = dnorm[7].max(x);
+        if SCALE {
+            blk[2] *= ew[0] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[0] * dw[4];
+        }
+        let x = blk[3].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[4] *= ew[1] * dw[1];
+        }
+        let x = blk[4].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[5] *= ew[1] * dw[8];
+        }
+        let x = blk[5].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[8] = dnorm[8].max(x);
+        if SCALE {
+            blk[6] *= ew[1] * dw[3];
+        }
+        let x = blk[6].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[7] *= ew[1] * dw[5];
+        }
+        let x = blk[7].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+    if let Some(blk) = window_mut::<6>(a, at[1]) {
+        if SCALE {
+            blk[0] *= ew[2] * dw[2];
+        }
+        let x = blk[0].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[1] *= ew[2] * dw[9];
+        }
+        let x = blk[1].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[9] = dnorm[9].max(x);
+        if SCALE {
+            blk[2] *= ew[2] * dw[4];
+        }
+        let x = blk[2].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[3] *= ew[3] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[3] = dnorm[3].max(x);
+        if SCALE {
+            blk[4] *= ew[3] * dw[10];
+        }
+        let x = blk[4].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[10] = dnorm[10].max(x);
+        if SCALE {
+            blk[5] *= ew[3] * dw[5];
+        }
+        let x = blk[5].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+    if let Some(blk) = window_mut::<3>(a, at[2]) {
+        if SCALE {
+            blk[0] *= ew[4] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[4] = enorm[4].max(x);
+        dnorm[6] = dnorm[6].max(x);
+        if SCALE {
+            blk[1] *= ew[5] * dw[4];
+        }
+        let x = blk[1].abs();
+        enorm[5] = enorm[5].max(x);
+        dnorm[4] = dnorm[4].max(x);
+        if SCALE {
+            blk[2] *= ew[6] * dw[5];
+        }
+        let x = blk[2].abs();
+        enorm[6] = enorm[6].max(x);
+        dnorm[5] = dnorm[5].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[3]) {
+        if SCALE {
+            blk[0] *= ew[7] * dw[6];
+        }
+        let x = blk[0].abs();
+        enorm[7] = enorm[7].max(x);
+        dnorm[6] = dnorm[6].max(x);
+    }
+    if let Some(blk) = window_mut::<1>(a, at[4]) {
+        if SCALE {
+            blk[0] *= ew[8] * dw[1];
+        }
+        let x = blk[0].abs();
+        enorm[8] = enorm[8].max(x);
+        dnorm[1] = dnorm[1].max(x);
+    }
+}
+#[inline(always)]
+fn scale_segment_2<const SCALE: bool>(
+    a: &mut [R],
+    at: &[usize; 1],
+    dw: &[R; 4],
+    ew: &[R; 4],
+    dnorm: &mut [R; 4],
+    enorm: &mut [R; 4],
+) {
+    if let Some(blk) = window_mut::<4>(a, at[0]) {
+        if SCALE {
+            blk[0] *= ew[0] * dw[0];
+        }
+        let x = blk[0].abs();
+        enorm[0] = enorm[0].max(x);
+        dnorm[0] = dnorm[0].max(x);
+        if SCALE {
+            blk[1] *= ew[1] * dw[1];
+        }
+        let x = blk[1].abs();
+        enorm[1] = enorm[1].max(x);
+        dnorm[1] = dnorm[1].max(x);
+        if SCALE {
+            blk[2] *= ew[2] * dw[2];
+        }
+        let x = blk[2].abs();
+        enorm[2] = enorm[2].max(x);
+        dnorm[2] = dnorm[2].max(x);
+        if SCALE {
+            blk[3] *= ew[3] * dw[3];
+        }
+        let x = blk[3].abs();
+        enorm[3] = enorm[3].max(x);
+        dnorm[3] = dnorm[3].max(x);
+    }
+}
 /// Both products with A in one pass over its values `a`:
 /// `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (`yr ← yr − A xc` if
 /// `SUB`). Returns at the first block of values that `a` is too
@@ -449,6 +771,69 @@ pub(super) fn a_both<const SUB: bool>(
             window::<4>(xc, 21 + i * 0),
         ) {
             segment_2::<SUB>(a0, yc, xr, yr, xc);
+        }
+    }
+}
+/// One pass of equilibration over A's values `a`: each value v of
+/// row r and column c becomes v·ew[r]·dw[c] (if `SCALE`), and |v|
+/// goes into the maxima `enorm[r]` and `dnorm[c]`. Without `SCALE`,
+/// `dw` and `ew` are not read. Blocks, rows or columns the slices
+/// are too short for are skipped.
+pub(super) fn a_scale_norms<const SCALE: bool>(
+    a: &mut [R],
+    dw: &[R],
+    ew: &[R],
+    dnorm: &mut [R],
+    enorm: &mut [R],
+) {
+    {
+        let i = 0;
+        if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+            if SCALE { window::<11>(dw, 0 + i * 0) } else { Some(&[1.0; 11]) },
+            if SCALE { window::<12>(ew, 0 + i * 0) } else { Some(&[1.0; 12]) },
+            window_mut::<11>(dnorm, 0 + i * 0),
+            window_mut::<12>(enorm, 0 + i * 0),
+        ) {
+            scale_segment_0::<
+                SCALE,
+            >(
+                a,
+                &[0 + i * 0, 24 + i * 0, 42 + i * 0, 50 + i * 0, 59 + i * 0],
+                dw,
+                ew,
+                dnorm,
+                enorm,
+            );
+        }
+    }
+    for i in 0..2 {
+        if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+            if SCALE { window::<11>(dw, 7 + i * 7) } else { Some(&[1.0; 11]) },
+            if SCALE { window::<9>(ew, 12 + i * 9) } else { Some(&[1.0; 9]) },
+            window_mut::<11>(dnorm, 7 + i * 7),
+            window_mut::<9>(enorm, 12 + i * 9),
+        ) {
+            scale_segment_1::<
+                SCALE,
+            >(
+                a,
+                &[8 + i * 8, 30 + i * 6, 53 + i * 3, 60 + i * 1, 62 + i * 1],
+                dw,
+                ew,
+                dnorm,
+                enorm,
+            );
+        }
+    }
+    {
+        let i = 0;
+        if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
+            if SCALE { window::<4>(dw, 21 + i * 0) } else { Some(&[1.0; 4]) },
+            if SCALE { window::<4>(ew, 30 + i * 0) } else { Some(&[1.0; 4]) },
+            window_mut::<4>(dnorm, 21 + i * 0),
+            window_mut::<4>(enorm, 30 + i * 0),
+        ) {
+            scale_segment_2::<SCALE>(a, &[46 + i * 0], dw, ew, dnorm, enorm);
         }
     }
 }

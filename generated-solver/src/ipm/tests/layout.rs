@@ -132,7 +132,7 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
         p_col: leak(prob.p.iter().map(|e| e.1).collect()),
         a_row: leak(prob.a.iter().map(|e| e.0).collect()),
         a_col: leak(prob.a.iter().map(|e| e.1).collect()),
-        a_both: None,
+        a_products: None,
         kkt: KktLayout {
             diag: leak((0..d).map(|k| pos(k, k)).collect()),
             p_pos: leak(prob.p.iter().map(|e| pos(e.0 as usize, e.1 as usize)).collect()),
