@@ -134,11 +134,18 @@ impl<T: Float> Norm2<T> {
     }
 }
 
-/// ‖x‖₂ of a short vector (one cone).
+/// ‖x‖₂ of a short vector (one cone): √(xᵀx) when the plain sum of
+/// squares is safely inside the normal range (2^-485 … 2^972 in f64), which
+/// is then what Blue's algorithm computes too, bit for bit, unless some
+/// entry is below 2^-511; otherwise Blue's algorithm ([`Norm2`]).
 #[inline(always)]
 pub(super) fn norm<T: Float>(x: &[T]) -> T {
     if let [v] = x {
         return v.abs();
+    }
+    let s = dot_seq(x, x);
+    if s >= T::NORM_SMALL * T::NORM_SMALL * T::NORM_SMALL_SCALE && s <= T::NORM_BIG * T::NORM_BIG {
+        return s.sqrt();
     }
     let mut n = Norm2::new();
     for &v in x {
