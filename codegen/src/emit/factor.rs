@@ -27,7 +27,9 @@ fn factor_body(shape: &Shape) -> TokenStream {
         let positive = col.positive;
         if col.entries.is_empty() {
             out.extend(quote! {
-                w[#d] = 1.0 / pivot(w[#d], #positive, reg, count);
+                let pv = pivot(w[#d], #positive, reg, count);
+                *fin += pv * 0.0;
+                w[#d] = 1.0 / pv;
             });
             continue;
         }
@@ -41,7 +43,9 @@ fn factor_body(shape: &Shape) -> TokenStream {
         });
         out.extend(quote! {
             {
-                let dinv = 1.0 / pivot(w[#d], #positive, reg, count);
+                let pv = pivot(w[#d], #positive, reg, count);
+                *fin += pv * 0.0;
+                let dinv = 1.0 / pv;
                 w[#d] = dinv;
                 #(let #t = w[#pos];)*
                 #(let #l = #t * dinv;)*
@@ -112,7 +116,7 @@ pub fn emit(s: &Schedule) -> TokenStream {
         let (fb, fwb, bwb) = (factor_body(shape), forward_body(shape), backward_body(shape));
         shapes.extend(quote! {
             #[inline(always)]
-            fn #fname(w: &mut [R; #fw], reg: &Pivot<R>, count: &mut u32) {
+            fn #fname(w: &mut [R; #fw], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
                 #fb
             }
             #[inline(always)]
@@ -140,7 +144,7 @@ pub fn emit(s: &Schedule) -> TokenStream {
         if run.count == 1 {
             factor_calls.extend(quote! {
                 match window_mut::<#fw>(f, #fb) {
-                    Some(w) => #fname(w, reg, &mut count),
+                    Some(w) => #fname(w, reg, &mut count, &mut fin),
                     None => return u32::MAX,
                 }
             });
@@ -159,7 +163,7 @@ pub fn emit(s: &Schedule) -> TokenStream {
             factor_calls.extend(quote! {
                 for i in 0..#n {
                     match window_mut::<#fw>(f, #fb + i * #fs) {
-                        Some(w) => #fname(w, reg, &mut count),
+                        Some(w) => #fname(w, reg, &mut count, &mut fin),
                         None => return u32::MAX,
                     }
                 }
@@ -208,11 +212,13 @@ pub fn emit(s: &Schedule) -> TokenStream {
 
         /// Factorises the assembled KKT storage in place: D⁻¹ on the
         /// diagonals, L below. Returns the number of pivots replaced by the
-        /// guard, or `u32::MAX` if the storage has the wrong length.
+        /// guard, or `u32::MAX` if the storage has the wrong length or a
+        /// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
         pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
             let mut count = 0u32;
+            let mut fin: R = 0.0;
             #factor_calls
-            count
+            if fin == 0.0 { count } else { u32::MAX }
         }
 
         /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then

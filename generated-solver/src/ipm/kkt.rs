@@ -130,19 +130,16 @@ pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize,
     true
 }
 
-/// Factorises the assembled storage; false if an inverse pivot came out
-/// zero (an infinite pivot) or non-finite.
+/// Factorises the assembled storage; false if a pivot came out infinite or
+/// NaN (the generated factorisation checks them as it goes and says so by
+/// returning `u32::MAX`).
 pub(super) fn factorise<T: Float>(prob: &Problem<'_, T>, factor: &mut [T], settings: &Settings<T>) -> bool {
     let k = &prob.st.kkt;
     let pivot = Pivot {
         eps: settings.dynamic_regularization_eps,
         delta: settings.dynamic_regularization_delta,
     };
-    let _replaced = (k.factor)(factor, &pivot);
-    // the diagonals now hold D⁻¹
-    k.diag
-        .iter()
-        .all(|&p| factor.get(p as usize).is_some_and(|&d| d.is_finite() && d != T::ZERO))
+    (k.factor)(factor, &pivot) != u32::MAX
 }
 
 /// e ← b − K ξ with K the unregularised KKT matrix [P, Aᵀ; A, −WᵀW] and b
@@ -179,11 +176,22 @@ fn add<T: Float, const SUB: bool>(v: &mut [T], y: &[T]) {
     }
 }
 
-/// Whether every entry is finite: a flag, not a floating-point sum, so no
-/// chain of dependent additions.
+/// Whether every entry is finite: x·0 is ±0 for a finite x and NaN
+/// otherwise, so four partial sums of them stay zero exactly when all are
+/// (two floating-point instructions an entry, where the flag of
+/// `is_finite` took eight integer ones on the Cortex-M7).
 #[inline]
 fn all_finite<T: Float>(v: &[T]) -> bool {
-    v.iter().fold(true, |ok, x| ok & x.is_finite())
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder().iter().fold(T::ZERO, |acc, &x| acc + x * T::ZERO);
+    let mut acc = [T::ZERO; 4];
+    for c in chunks {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a += x * T::ZERO;
+        }
+    }
+    let [a, b, c, d] = acc;
+    ((a + b) + (c + d)) + tail == T::ZERO
 }
 
 /// How a solve uses iterative refinement.

@@ -70,7 +70,8 @@ pub struct KktLayout<T: 'static> {
     /// strictly upper pairs (0,1), (0,2), …, (0,d−1), (1,2), …, (d−2,d−1).
     pub soc_pos: &'static [u32],
     /// In-place LDLᵀ of the assembled storage, leaving D⁻¹ on the diagonals
-    /// and L below; returns how many pivots were replaced by [`pivot`].
+    /// and L below; returns how many pivots were replaced by [`pivot`], or
+    /// `u32::MAX` if a pivot (after the guard) is not finite.
     pub factor: fn(&mut [T], &Pivot<T>) -> u32,
     /// Solves L D Lᵀ y = r in place from the factored storage, `y` in KKT
     /// order (length n + m): the generated solves fold the pivot order into

@@ -11,9 +11,11 @@ fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
     f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
 }
 #[inline(always)]
-fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
+fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -39,7 +41,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[4] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[5], false, reg, count);
+        let pv = pivot(w[5], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[5] = dinv;
         let t0 = w[6];
         let t1 = w[7];
@@ -65,7 +69,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[9] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[10], false, reg, count);
+        let pv = pivot(w[10], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[10] = dinv;
         let t0 = w[11];
         let t1 = w[12];
@@ -91,7 +97,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -117,7 +125,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -130,7 +140,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[22] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[23], false, reg, count);
+        let pv = pivot(w[23], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[23] = dinv;
         let t0 = w[24];
         let t1 = w[25];
@@ -156,7 +168,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[27] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[28], false, reg, count);
+        let pv = pivot(w[28], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[28] = dinv;
         let t0 = w[29];
         let t1 = w[30];
@@ -175,7 +189,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[31] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[32], false, reg, count);
+        let pv = pivot(w[32], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[32] = dinv;
         let t0 = w[33];
         let t1 = w[34];
@@ -188,7 +204,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[34] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[35], false, reg, count);
+        let pv = pivot(w[35], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[35] = dinv;
         let t0 = w[36];
         let t1 = w[37];
@@ -214,7 +232,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[39] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[40], false, reg, count);
+        let pv = pivot(w[40], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[40] = dinv;
         let t0 = w[41];
         let t1 = w[42];
@@ -240,7 +260,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[44] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[45], false, reg, count);
+        let pv = pivot(w[45], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[45] = dinv;
         let t0 = w[46];
         let t1 = w[47];
@@ -266,7 +288,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[49] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[50], false, reg, count);
+        let pv = pivot(w[50], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[50] = dinv;
         let t0 = w[51];
         let t1 = w[52];
@@ -285,7 +309,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[53] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[54], false, reg, count);
+        let pv = pivot(w[54], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[54] = dinv;
         let t0 = w[55];
         let t1 = w[56];
@@ -304,7 +330,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[57] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[58], false, reg, count);
+        let pv = pivot(w[58], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[58] = dinv;
         let t0 = w[59];
         let t1 = w[60];
@@ -323,7 +351,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[61] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[62], false, reg, count);
+        let pv = pivot(w[62], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[62] = dinv;
         let t0 = w[63];
         let t1 = w[64];
@@ -342,7 +372,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[65] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[66], false, reg, count);
+        let pv = pivot(w[66], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[66] = dinv;
         let t0 = w[67];
         let t1 = w[68];
@@ -361,7 +393,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[69] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[70], false, reg, count);
+        let pv = pivot(w[70], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[70] = dinv;
         let t0 = w[71];
         let t1 = w[72];
@@ -380,7 +414,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[73] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[74], false, reg, count);
+        let pv = pivot(w[74], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[74] = dinv;
         let t0 = w[75];
         let t1 = w[76];
@@ -399,7 +435,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[77] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[78], false, reg, count);
+        let pv = pivot(w[78], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[78] = dinv;
         let t0 = w[79];
         let t1 = w[80];
@@ -418,7 +456,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[81] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[82], false, reg, count);
+        let pv = pivot(w[82], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[82] = dinv;
         let t0 = w[83];
         let t1 = w[84];
@@ -437,7 +477,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[85] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[86], false, reg, count);
+        let pv = pivot(w[86], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[86] = dinv;
         let t0 = w[87];
         let t1 = w[88];
@@ -456,7 +498,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[89] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[90], false, reg, count);
+        let pv = pivot(w[90], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[90] = dinv;
         let t0 = w[91];
         let t1 = w[92];
@@ -475,7 +519,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[93] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[94], false, reg, count);
+        let pv = pivot(w[94], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[94] = dinv;
         let t0 = w[95];
         let t1 = w[96];
@@ -494,7 +540,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[97] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[98], false, reg, count);
+        let pv = pivot(w[98], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[98] = dinv;
         let t0 = w[99];
         let t1 = w[100];
@@ -513,7 +561,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[101] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[102], false, reg, count);
+        let pv = pivot(w[102], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[102] = dinv;
         let t0 = w[103];
         let t1 = w[104];
@@ -532,7 +582,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[105] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[106], false, reg, count);
+        let pv = pivot(w[106], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[106] = dinv;
         let t0 = w[107];
         let t1 = w[108];
@@ -551,7 +603,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[109] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[110], false, reg, count);
+        let pv = pivot(w[110], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[110] = dinv;
         let t0 = w[111];
         let t1 = w[112];
@@ -570,7 +624,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[113] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[114], false, reg, count);
+        let pv = pivot(w[114], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[114] = dinv;
         let t0 = w[115];
         let t1 = w[116];
@@ -589,7 +645,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[117] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[118], false, reg, count);
+        let pv = pivot(w[118], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[118] = dinv;
         let t0 = w[119];
         let t1 = w[120];
@@ -608,7 +666,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[121] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[122], false, reg, count);
+        let pv = pivot(w[122], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[122] = dinv;
         let t0 = w[123];
         let t1 = w[124];
@@ -627,7 +687,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[125] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[126], false, reg, count);
+        let pv = pivot(w[126], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[126] = dinv;
         let t0 = w[127];
         let t1 = w[128];
@@ -646,7 +708,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[129] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[130], false, reg, count);
+        let pv = pivot(w[130], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[130] = dinv;
         let t0 = w[131];
         let t1 = w[132];
@@ -665,7 +729,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[133] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[134], false, reg, count);
+        let pv = pivot(w[134], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[134] = dinv;
         let t0 = w[135];
         let t1 = w[136];
@@ -684,7 +750,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[137] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[138], false, reg, count);
+        let pv = pivot(w[138], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[138] = dinv;
         let t0 = w[139];
         let t1 = w[140];
@@ -703,7 +771,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[141] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[142], false, reg, count);
+        let pv = pivot(w[142], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[142] = dinv;
         let t0 = w[143];
         let t1 = w[144];
@@ -722,7 +792,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[145] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[146], false, reg, count);
+        let pv = pivot(w[146], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[146] = dinv;
         let t0 = w[147];
         let t1 = w[148];
@@ -741,7 +813,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[149] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[150], false, reg, count);
+        let pv = pivot(w[150], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[150] = dinv;
         let t0 = w[151];
         let t1 = w[152];
@@ -760,7 +834,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[153] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[154], false, reg, count);
+        let pv = pivot(w[154], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[154] = dinv;
         let t0 = w[155];
         let t1 = w[156];
@@ -779,7 +855,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[157] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[158], false, reg, count);
+        let pv = pivot(w[158], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[158] = dinv;
         let t0 = w[159];
         let t1 = w[160];
@@ -798,7 +876,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[161] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[162], false, reg, count);
+        let pv = pivot(w[162], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[162] = dinv;
         let t0 = w[163];
         let t1 = w[164];
@@ -817,7 +897,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[165] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[166], false, reg, count);
+        let pv = pivot(w[166], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[166] = dinv;
         let t0 = w[167];
         let t1 = w[168];
@@ -836,7 +918,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[169] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[170], false, reg, count);
+        let pv = pivot(w[170], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[170] = dinv;
         let t0 = w[171];
         let t1 = w[172];
@@ -855,7 +939,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[173] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[174], false, reg, count);
+        let pv = pivot(w[174], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[174] = dinv;
         let t0 = w[175];
         let t1 = w[176];
@@ -874,7 +960,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[177] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[178], false, reg, count);
+        let pv = pivot(w[178], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[178] = dinv;
         let t0 = w[179];
         let t1 = w[180];
@@ -893,7 +981,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[181] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[182], false, reg, count);
+        let pv = pivot(w[182], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[182] = dinv;
         let t0 = w[183];
         let t1 = w[184];
@@ -912,7 +1002,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[185] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[186], false, reg, count);
+        let pv = pivot(w[186], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[186] = dinv;
         let t0 = w[187];
         let t1 = w[188];
@@ -931,7 +1023,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[189] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[190], false, reg, count);
+        let pv = pivot(w[190], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[190] = dinv;
         let t0 = w[191];
         let t1 = w[192];
@@ -950,7 +1044,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[193] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[194], false, reg, count);
+        let pv = pivot(w[194], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[194] = dinv;
         let t0 = w[195];
         let t1 = w[196];
@@ -969,7 +1065,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[197] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[198], false, reg, count);
+        let pv = pivot(w[198], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[198] = dinv;
         let t0 = w[199];
         let t1 = w[200];
@@ -988,7 +1086,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[201] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[202], false, reg, count);
+        let pv = pivot(w[202], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[202] = dinv;
         let t0 = w[203];
         let t1 = w[204];
@@ -1007,7 +1107,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[205] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[206], false, reg, count);
+        let pv = pivot(w[206], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[206] = dinv;
         let t0 = w[207];
         let t1 = w[208];
@@ -1026,7 +1128,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[209] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[210], false, reg, count);
+        let pv = pivot(w[210], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[210] = dinv;
         let t0 = w[211];
         let t1 = w[212];
@@ -1045,7 +1149,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[213] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[214], false, reg, count);
+        let pv = pivot(w[214], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[214] = dinv;
         let t0 = w[215];
         let t1 = w[216];
@@ -1064,7 +1170,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[217] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[218], false, reg, count);
+        let pv = pivot(w[218], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[218] = dinv;
         let t0 = w[219];
         let t1 = w[220];
@@ -1083,7 +1191,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[221] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[222], false, reg, count);
+        let pv = pivot(w[222], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[222] = dinv;
         let t0 = w[223];
         let t1 = w[224];
@@ -1102,7 +1212,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[225] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[226], false, reg, count);
+        let pv = pivot(w[226], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[226] = dinv;
         let t0 = w[227];
         let t1 = w[228];
@@ -1121,7 +1233,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[229] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[230], false, reg, count);
+        let pv = pivot(w[230], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[230] = dinv;
         let t0 = w[231];
         let t1 = w[232];
@@ -1140,7 +1254,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[233] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[234], false, reg, count);
+        let pv = pivot(w[234], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[234] = dinv;
         let t0 = w[235];
         let t1 = w[236];
@@ -1159,7 +1275,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[237] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[238], false, reg, count);
+        let pv = pivot(w[238], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[238] = dinv;
         let t0 = w[239];
         let t1 = w[240];
@@ -1178,7 +1296,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[241] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[242], false, reg, count);
+        let pv = pivot(w[242], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[242] = dinv;
         let t0 = w[243];
         let t1 = w[244];
@@ -1197,7 +1317,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[245] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[246], false, reg, count);
+        let pv = pivot(w[246], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[246] = dinv;
         let t0 = w[247];
         let t1 = w[248];
@@ -1216,7 +1338,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[249] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[250], false, reg, count);
+        let pv = pivot(w[250], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[250] = dinv;
         let t0 = w[251];
         let t1 = w[252];
@@ -1235,7 +1359,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[253] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[254], false, reg, count);
+        let pv = pivot(w[254], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[254] = dinv;
         let t0 = w[255];
         let t1 = w[256];
@@ -1254,7 +1380,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[257] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[258], false, reg, count);
+        let pv = pivot(w[258], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[258] = dinv;
         let t0 = w[259];
         let t1 = w[260];
@@ -1273,7 +1401,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[261] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[262], false, reg, count);
+        let pv = pivot(w[262], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[262] = dinv;
         let t0 = w[263];
         let t1 = w[264];
@@ -1292,7 +1422,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[265] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[266], false, reg, count);
+        let pv = pivot(w[266], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[266] = dinv;
         let t0 = w[267];
         let t1 = w[268];
@@ -1311,7 +1443,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[269] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[270], false, reg, count);
+        let pv = pivot(w[270], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[270] = dinv;
         let t0 = w[271];
         let t1 = w[272];
@@ -1330,7 +1464,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[273] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[274], false, reg, count);
+        let pv = pivot(w[274], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[274] = dinv;
         let t0 = w[275];
         let t1 = w[276];
@@ -1349,7 +1485,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[277] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[278], false, reg, count);
+        let pv = pivot(w[278], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[278] = dinv;
         let t0 = w[279];
         let t1 = w[280];
@@ -1368,7 +1506,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[281] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[282], false, reg, count);
+        let pv = pivot(w[282], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[282] = dinv;
         let t0 = w[283];
         let t1 = w[284];
@@ -1387,7 +1527,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[285] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[286], false, reg, count);
+        let pv = pivot(w[286], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[286] = dinv;
         let t0 = w[287];
         let t1 = w[288];
@@ -1406,7 +1548,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[289] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[290], false, reg, count);
+        let pv = pivot(w[290], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[290] = dinv;
         let t0 = w[291];
         let t1 = w[292];
@@ -1425,7 +1569,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[293] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[294], false, reg, count);
+        let pv = pivot(w[294], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[294] = dinv;
         let t0 = w[295];
         let t1 = w[296];
@@ -1444,7 +1590,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[297] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[298], false, reg, count);
+        let pv = pivot(w[298], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[298] = dinv;
         let t0 = w[299];
         let t1 = w[300];
@@ -1463,7 +1611,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[301] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[302], false, reg, count);
+        let pv = pivot(w[302], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[302] = dinv;
         let t0 = w[303];
         let t1 = w[304];
@@ -1482,7 +1632,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[305] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[306], false, reg, count);
+        let pv = pivot(w[306], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[306] = dinv;
         let t0 = w[307];
         let t1 = w[308];
@@ -1501,7 +1653,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[309] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[310], false, reg, count);
+        let pv = pivot(w[310], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[310] = dinv;
         let t0 = w[311];
         let t1 = w[312];
@@ -1520,7 +1674,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[313] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[314], false, reg, count);
+        let pv = pivot(w[314], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[314] = dinv;
         let t0 = w[315];
         let t1 = w[316];
@@ -1539,7 +1695,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[317] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[318], false, reg, count);
+        let pv = pivot(w[318], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[318] = dinv;
         let t0 = w[319];
         let t1 = w[320];
@@ -1558,7 +1716,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[321] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[322], false, reg, count);
+        let pv = pivot(w[322], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[322] = dinv;
         let t0 = w[323];
         let t1 = w[324];
@@ -1577,7 +1737,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[325] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[326], false, reg, count);
+        let pv = pivot(w[326], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[326] = dinv;
         let t0 = w[327];
         let t1 = w[328];
@@ -1596,7 +1758,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[329] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[330], false, reg, count);
+        let pv = pivot(w[330], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[330] = dinv;
         let t0 = w[331];
         let t1 = w[332];
@@ -1615,7 +1779,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[333] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[334], false, reg, count);
+        let pv = pivot(w[334], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[334] = dinv;
         let t0 = w[335];
         let t1 = w[336];
@@ -1634,7 +1800,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[337] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[338], false, reg, count);
+        let pv = pivot(w[338], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[338] = dinv;
         let t0 = w[339];
         let t1 = w[340];
@@ -1653,7 +1821,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[341] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[342], false, reg, count);
+        let pv = pivot(w[342], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[342] = dinv;
         let t0 = w[343];
         let t1 = w[344];
@@ -1672,7 +1842,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[345] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[346], false, reg, count);
+        let pv = pivot(w[346], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[346] = dinv;
         let t0 = w[347];
         let t1 = w[348];
@@ -1691,7 +1863,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[349] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[350], false, reg, count);
+        let pv = pivot(w[350], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[350] = dinv;
         let t0 = w[351];
         let t1 = w[352];
@@ -1710,7 +1884,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[353] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[354], false, reg, count);
+        let pv = pivot(w[354], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[354] = dinv;
         let t0 = w[355];
         let t1 = w[356];
@@ -1729,7 +1905,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[357] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[358], false, reg, count);
+        let pv = pivot(w[358], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[358] = dinv;
         let t0 = w[359];
         let t1 = w[360];
@@ -1748,7 +1926,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[361] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[362], false, reg, count);
+        let pv = pivot(w[362], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[362] = dinv;
         let t0 = w[363];
         let t1 = w[364];
@@ -1767,7 +1947,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[365] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[366], false, reg, count);
+        let pv = pivot(w[366], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[366] = dinv;
         let t0 = w[367];
         let t1 = w[368];
@@ -1786,7 +1968,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[369] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[370], false, reg, count);
+        let pv = pivot(w[370], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[370] = dinv;
         let t0 = w[371];
         let t1 = w[372];
@@ -1805,7 +1989,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[373] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[374], false, reg, count);
+        let pv = pivot(w[374], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[374] = dinv;
         let t0 = w[375];
         let t1 = w[376];
@@ -1824,7 +2010,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[377] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[378], false, reg, count);
+        let pv = pivot(w[378], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[378] = dinv;
         let t0 = w[379];
         let t1 = w[380];
@@ -1843,7 +2031,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[381] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[382], false, reg, count);
+        let pv = pivot(w[382], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[382] = dinv;
         let t0 = w[383];
         let t1 = w[384];
@@ -1862,7 +2052,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[385] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[386], false, reg, count);
+        let pv = pivot(w[386], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[386] = dinv;
         let t0 = w[387];
         let t1 = w[388];
@@ -1881,7 +2073,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[389] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[390], false, reg, count);
+        let pv = pivot(w[390], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[390] = dinv;
         let t0 = w[391];
         let t1 = w[392];
@@ -1900,7 +2094,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[393] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[394], false, reg, count);
+        let pv = pivot(w[394], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[394] = dinv;
         let t0 = w[395];
         let t1 = w[396];
@@ -1919,7 +2115,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[397] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[398], false, reg, count);
+        let pv = pivot(w[398], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[398] = dinv;
         let t0 = w[399];
         let t1 = w[400];
@@ -1938,7 +2136,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[401] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[402], false, reg, count);
+        let pv = pivot(w[402], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[402] = dinv;
         let t0 = w[403];
         let t1 = w[404];
@@ -1957,7 +2157,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[405] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[406], false, reg, count);
+        let pv = pivot(w[406], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[406] = dinv;
         let t0 = w[407];
         let t1 = w[408];
@@ -1976,7 +2178,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[409] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[410], false, reg, count);
+        let pv = pivot(w[410], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[410] = dinv;
         let t0 = w[411];
         let t1 = w[412];
@@ -1995,7 +2199,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[413] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[414], false, reg, count);
+        let pv = pivot(w[414], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[414] = dinv;
         let t0 = w[415];
         let t1 = w[416];
@@ -2014,7 +2220,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[417] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[418], false, reg, count);
+        let pv = pivot(w[418], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[418] = dinv;
         let t0 = w[419];
         let t1 = w[420];
@@ -2033,7 +2241,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[421] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[422], false, reg, count);
+        let pv = pivot(w[422], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[422] = dinv;
         let t0 = w[423];
         let t1 = w[424];
@@ -2052,7 +2262,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[425] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[426], false, reg, count);
+        let pv = pivot(w[426], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[426] = dinv;
         let t0 = w[427];
         let t1 = w[428];
@@ -2071,7 +2283,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[429] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[430], false, reg, count);
+        let pv = pivot(w[430], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[430] = dinv;
         let t0 = w[431];
         let t1 = w[432];
@@ -2090,7 +2304,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[433] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[434], false, reg, count);
+        let pv = pivot(w[434], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[434] = dinv;
         let t0 = w[435];
         let t1 = w[436];
@@ -2109,7 +2325,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[437] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[438], false, reg, count);
+        let pv = pivot(w[438], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[438] = dinv;
         let t0 = w[439];
         let t1 = w[440];
@@ -2128,7 +2346,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[441] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[442], false, reg, count);
+        let pv = pivot(w[442], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[442] = dinv;
         let t0 = w[443];
         let t1 = w[444];
@@ -2147,7 +2367,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[445] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[446], false, reg, count);
+        let pv = pivot(w[446], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[446] = dinv;
         let t0 = w[447];
         let t1 = w[448];
@@ -2166,7 +2388,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[449] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[450], false, reg, count);
+        let pv = pivot(w[450], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[450] = dinv;
         let t0 = w[451];
         let t1 = w[452];
@@ -2185,7 +2409,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[453] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[454], false, reg, count);
+        let pv = pivot(w[454], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[454] = dinv;
         let t0 = w[455];
         let t1 = w[456];
@@ -2204,7 +2430,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[457] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[458], false, reg, count);
+        let pv = pivot(w[458], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[458] = dinv;
         let t0 = w[459];
         let t1 = w[460];
@@ -2223,7 +2451,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[461] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[462], false, reg, count);
+        let pv = pivot(w[462], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[462] = dinv;
         let t0 = w[463];
         let t1 = w[464];
@@ -2242,7 +2472,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[465] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[466], false, reg, count);
+        let pv = pivot(w[466], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[466] = dinv;
         let t0 = w[467];
         let t1 = w[468];
@@ -2261,7 +2493,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[469] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[470], true, reg, count);
+        let pv = pivot(w[470], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[470] = dinv;
         let t0 = w[471];
         let t1 = w[472];
@@ -2274,7 +2508,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[472] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[473], true, reg, count);
+        let pv = pivot(w[473], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[473] = dinv;
         let t0 = w[474];
         let t1 = w[475];
@@ -2287,7 +2523,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[475] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[476], true, reg, count);
+        let pv = pivot(w[476], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[476] = dinv;
         let t0 = w[477];
         let t1 = w[478];
@@ -2300,7 +2538,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[478] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[479], true, reg, count);
+        let pv = pivot(w[479], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[479] = dinv;
         let t0 = w[480];
         let t1 = w[481];
@@ -2334,7 +2574,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[484] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[485], true, reg, count);
+        let pv = pivot(w[485], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[485] = dinv;
         let t0 = w[486];
         let t1 = w[487];
@@ -2387,7 +2629,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[492] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[493], true, reg, count);
+        let pv = pivot(w[493], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[493] = dinv;
         let t0 = w[494];
         let t1 = w[495];
@@ -2463,7 +2707,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[502] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[503], true, reg, count);
+        let pv = pivot(w[503], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[503] = dinv;
         let t0 = w[504];
         let t1 = w[505];
@@ -2482,7 +2728,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[506] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[507], true, reg, count);
+        let pv = pivot(w[507], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[507] = dinv;
         let t0 = w[508];
         let t1 = w[509];
@@ -2516,7 +2764,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[512] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[513], true, reg, count);
+        let pv = pivot(w[513], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[513] = dinv;
         let t0 = w[514];
         let t1 = w[515];
@@ -2559,7 +2809,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[519] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[520], true, reg, count);
+        let pv = pivot(w[520], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[520] = dinv;
         let t0 = w[521];
         let t1 = w[522];
@@ -2612,7 +2864,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[527] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[528], true, reg, count);
+        let pv = pivot(w[528], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[528] = dinv;
         let t0 = w[529];
         let t1 = w[530];
@@ -2676,7 +2930,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[536] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[537], false, reg, count);
+        let pv = pivot(w[537], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[537] = dinv;
         let t0 = w[538];
         let t1 = w[539];
@@ -2794,7 +3050,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[549] = l11;
     }
     {
-        let dinv = 1.0 / pivot(w[550], false, reg, count);
+        let pv = pivot(w[550], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[550] = dinv;
         let t0 = w[551];
         let t1 = w[552];
@@ -2928,7 +3186,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[563] = l12;
     }
     {
-        let dinv = 1.0 / pivot(w[564], false, reg, count);
+        let pv = pivot(w[564], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[564] = dinv;
         let t0 = w[565];
         let t1 = w[566];
@@ -3079,7 +3339,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[578] = l13;
     }
     {
-        let dinv = 1.0 / pivot(w[579], false, reg, count);
+        let pv = pivot(w[579], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[579] = dinv;
         let t0 = w[580];
         let t1 = w[581];
@@ -3230,7 +3492,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[593] = l13;
     }
     {
-        let dinv = 1.0 / pivot(w[594], false, reg, count);
+        let pv = pivot(w[594], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[594] = dinv;
         let t0 = w[595];
         let t1 = w[596];
@@ -3381,7 +3645,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[608] = l13;
     }
     {
-        let dinv = 1.0 / pivot(w[609], false, reg, count);
+        let pv = pivot(w[609], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[609] = dinv;
         let t0 = w[610];
         let t1 = w[611];
@@ -3532,7 +3798,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[623] = l13;
     }
     {
-        let dinv = 1.0 / pivot(w[624], false, reg, count);
+        let pv = pivot(w[624], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[624] = dinv;
         let t0 = w[625];
         let t1 = w[626];
@@ -3683,7 +3951,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[638] = l13;
     }
     {
-        let dinv = 1.0 / pivot(w[639], false, reg, count);
+        let pv = pivot(w[639], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[639] = dinv;
         let t0 = w[640];
         let t1 = w[641];
@@ -3817,7 +4087,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[652] = l12;
     }
     {
-        let dinv = 1.0 / pivot(w[653], false, reg, count);
+        let pv = pivot(w[653], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[653] = dinv;
         let t0 = w[654];
         let t1 = w[655];
@@ -3935,7 +4207,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[665] = l11;
     }
     {
-        let dinv = 1.0 / pivot(w[666], false, reg, count);
+        let pv = pivot(w[666], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[666] = dinv;
         let t0 = w[667];
         let t1 = w[668];
@@ -4038,7 +4312,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[677] = l10;
     }
     {
-        let dinv = 1.0 / pivot(w[678], false, reg, count);
+        let pv = pivot(w[678], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[678] = dinv;
         let t0 = w[679];
         let t1 = w[680];
@@ -4127,7 +4403,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[688] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[689], false, reg, count);
+        let pv = pivot(w[689], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[689] = dinv;
         let t0 = w[690];
         let t1 = w[691];
@@ -4203,7 +4481,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[698] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[699], false, reg, count);
+        let pv = pivot(w[699], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[699] = dinv;
         let t0 = w[700];
         let t1 = w[701];
@@ -4267,7 +4547,9 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32) {
         w[707] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[708], false, reg, count);
+        let pv = pivot(w[708], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[708] = dinv;
         let t0 = w[709];
         let t1 = w[710];
@@ -5647,9 +5929,11 @@ fn backward_0(w: &[R; 22917], x: &mut [R; 1100], z: &mut [R; 2817]) {
     z[14] = z[14] - w[1] * z[15] - w[2] * z[16] - w[3] * z[17] - w[4] * x[10];
 }
 #[inline(always)]
-fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
+fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -5675,7 +5959,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[4] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[5], false, reg, count);
+        let pv = pivot(w[5], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[5] = dinv;
         let t0 = w[6];
         let t1 = w[7];
@@ -5701,7 +5987,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[9] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[10], false, reg, count);
+        let pv = pivot(w[10], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[10] = dinv;
         let t0 = w[11];
         let t1 = w[12];
@@ -5727,7 +6015,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -5753,7 +6043,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -5766,7 +6058,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[22] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[23], false, reg, count);
+        let pv = pivot(w[23], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[23] = dinv;
         let t0 = w[24];
         let t1 = w[25];
@@ -5792,7 +6086,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[27] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[28], false, reg, count);
+        let pv = pivot(w[28], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[28] = dinv;
         let t0 = w[29];
         let t1 = w[30];
@@ -5811,7 +6107,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[31] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[32], false, reg, count);
+        let pv = pivot(w[32], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[32] = dinv;
         let t0 = w[33];
         let t1 = w[34];
@@ -5824,7 +6122,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[34] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[35], false, reg, count);
+        let pv = pivot(w[35], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[35] = dinv;
         let t0 = w[36];
         let l0 = t0 * dinv;
@@ -5832,7 +6132,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[36] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[37], false, reg, count);
+        let pv = pivot(w[37], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[37] = dinv;
         let t0 = w[38];
         let l0 = t0 * dinv;
@@ -5840,7 +6142,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[39], false, reg, count);
+        let pv = pivot(w[39], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -5859,7 +6163,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[42] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[43], false, reg, count);
+        let pv = pivot(w[43], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[43] = dinv;
         let t0 = w[44];
         let t1 = w[45];
@@ -5878,7 +6184,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[46] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[47], false, reg, count);
+        let pv = pivot(w[47], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[47] = dinv;
         let t0 = w[48];
         let t1 = w[49];
@@ -5897,7 +6205,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[50] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[51], false, reg, count);
+        let pv = pivot(w[51], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[51] = dinv;
         let t0 = w[52];
         let t1 = w[53];
@@ -5923,7 +6233,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[55] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[56], false, reg, count);
+        let pv = pivot(w[56], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[56] = dinv;
         let t0 = w[57];
         let t1 = w[58];
@@ -5949,7 +6261,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[60] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[61], false, reg, count);
+        let pv = pivot(w[61], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[61] = dinv;
         let t0 = w[62];
         let t1 = w[63];
@@ -5975,7 +6289,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[65] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[66], false, reg, count);
+        let pv = pivot(w[66], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[66] = dinv;
         let t0 = w[67];
         let t1 = w[68];
@@ -5994,7 +6310,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[69] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[70], false, reg, count);
+        let pv = pivot(w[70], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[70] = dinv;
         let t0 = w[71];
         let t1 = w[72];
@@ -6013,7 +6331,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[73] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[74], false, reg, count);
+        let pv = pivot(w[74], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[74] = dinv;
         let t0 = w[75];
         let t1 = w[76];
@@ -6032,7 +6352,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[77] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[78], false, reg, count);
+        let pv = pivot(w[78], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[78] = dinv;
         let t0 = w[79];
         let t1 = w[80];
@@ -6051,7 +6373,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[81] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[82], true, reg, count);
+        let pv = pivot(w[82], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[82] = dinv;
         let t0 = w[83];
         let t1 = w[84];
@@ -6104,7 +6428,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[89] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[90], true, reg, count);
+        let pv = pivot(w[90], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[90] = dinv;
         let t0 = w[91];
         let t1 = w[92];
@@ -6157,7 +6483,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[97] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[98], true, reg, count);
+        let pv = pivot(w[98], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[98] = dinv;
         let t0 = w[99];
         let t1 = w[100];
@@ -6210,7 +6538,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[105] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[106], true, reg, count);
+        let pv = pivot(w[106], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[106] = dinv;
         let t0 = w[107];
         let t1 = w[108];
@@ -6263,7 +6593,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[113] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[114], true, reg, count);
+        let pv = pivot(w[114], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[114] = dinv;
         let t0 = w[115];
         let t1 = w[116];
@@ -6316,7 +6648,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[121] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[122], true, reg, count);
+        let pv = pivot(w[122], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[122] = dinv;
         let t0 = w[123];
         let t1 = w[124];
@@ -6369,7 +6703,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[129] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[130], true, reg, count);
+        let pv = pivot(w[130], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[130] = dinv;
         let t0 = w[131];
         let t1 = w[132];
@@ -6433,7 +6769,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[138] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[139], true, reg, count);
+        let pv = pivot(w[139], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[139] = dinv;
         let t0 = w[140];
         let t1 = w[141];
@@ -6467,7 +6805,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[144] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[145], true, reg, count);
+        let pv = pivot(w[145], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[145] = dinv;
         let t0 = w[146];
         let t1 = w[147];
@@ -6510,7 +6850,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[151] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[152], true, reg, count);
+        let pv = pivot(w[152], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[152] = dinv;
         let t0 = w[153];
         let t1 = w[154];
@@ -6563,7 +6905,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[159] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[160], true, reg, count);
+        let pv = pivot(w[160], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[160] = dinv;
         let t0 = w[161];
         let t1 = w[162];
@@ -6616,7 +6960,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[167] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[168], false, reg, count);
+        let pv = pivot(w[168], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[168] = dinv;
         let t0 = w[169];
         let t1 = w[170];
@@ -6669,7 +7015,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[175] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[176], false, reg, count);
+        let pv = pivot(w[176], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[176] = dinv;
         let t0 = w[177];
         let t1 = w[178];
@@ -6722,7 +7070,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[183] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[184], false, reg, count);
+        let pv = pivot(w[184], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[184] = dinv;
         let t0 = w[185];
         let t1 = w[186];
@@ -6775,7 +7125,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[191] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[192], false, reg, count);
+        let pv = pivot(w[192], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[192] = dinv;
         let t0 = w[193];
         let t1 = w[194];
@@ -6828,7 +7180,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[199] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[200], false, reg, count);
+        let pv = pivot(w[200], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[200] = dinv;
         let t0 = w[201];
         let t1 = w[202];
@@ -6881,7 +7235,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[207] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[208], false, reg, count);
+        let pv = pivot(w[208], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[208] = dinv;
         let t0 = w[209];
         let t1 = w[210];
@@ -6934,7 +7290,9 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32) {
         w[215] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[216], false, reg, count);
+        let pv = pivot(w[216], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[216] = dinv;
         let t0 = w[217];
         let t1 = w[218];
@@ -7388,9 +7746,11 @@ fn backward_1(w: &[R; 355], x: &mut [R; 18], z: &mut [R; 56]) {
     z[7] = z[7] - w[1] * z[8] - w[2] * z[9] - w[3] * z[10] - w[4] * x[10];
 }
 #[inline(always)]
-fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
+fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -7416,7 +7776,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[4] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[5], false, reg, count);
+        let pv = pivot(w[5], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[5] = dinv;
         let t0 = w[6];
         let t1 = w[7];
@@ -7442,7 +7804,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[9] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[10], false, reg, count);
+        let pv = pivot(w[10], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[10] = dinv;
         let t0 = w[11];
         let t1 = w[12];
@@ -7468,7 +7832,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -7494,7 +7860,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -7507,7 +7875,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[22] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[23], false, reg, count);
+        let pv = pivot(w[23], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[23] = dinv;
         let t0 = w[24];
         let t1 = w[25];
@@ -7533,7 +7903,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[27] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[28], false, reg, count);
+        let pv = pivot(w[28], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[28] = dinv;
         let t0 = w[29];
         let t1 = w[30];
@@ -7552,7 +7924,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[31] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[32], false, reg, count);
+        let pv = pivot(w[32], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[32] = dinv;
         let t0 = w[33];
         let t1 = w[34];
@@ -7565,7 +7939,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[34] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[35], false, reg, count);
+        let pv = pivot(w[35], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[35] = dinv;
         let t0 = w[36];
         let l0 = t0 * dinv;
@@ -7573,7 +7949,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[36] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[37], false, reg, count);
+        let pv = pivot(w[37], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[37] = dinv;
         let t0 = w[38];
         let l0 = t0 * dinv;
@@ -7581,7 +7959,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[39], false, reg, count);
+        let pv = pivot(w[39], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -7600,7 +7980,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[42] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[43], false, reg, count);
+        let pv = pivot(w[43], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[43] = dinv;
         let t0 = w[44];
         let t1 = w[45];
@@ -7619,7 +8001,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[46] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[47], false, reg, count);
+        let pv = pivot(w[47], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[47] = dinv;
         let t0 = w[48];
         let t1 = w[49];
@@ -7638,7 +8022,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[50] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[51], false, reg, count);
+        let pv = pivot(w[51], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[51] = dinv;
         let t0 = w[52];
         let t1 = w[53];
@@ -7664,7 +8050,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[55] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[56], false, reg, count);
+        let pv = pivot(w[56], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[56] = dinv;
         let t0 = w[57];
         let t1 = w[58];
@@ -7690,7 +8078,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[60] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[61], false, reg, count);
+        let pv = pivot(w[61], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[61] = dinv;
         let t0 = w[62];
         let t1 = w[63];
@@ -7716,7 +8106,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[65] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[66], false, reg, count);
+        let pv = pivot(w[66], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[66] = dinv;
         let t0 = w[67];
         let t1 = w[68];
@@ -7735,7 +8127,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[69] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[70], false, reg, count);
+        let pv = pivot(w[70], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[70] = dinv;
         let t0 = w[71];
         let t1 = w[72];
@@ -7754,7 +8148,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[73] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[74], false, reg, count);
+        let pv = pivot(w[74], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[74] = dinv;
         let t0 = w[75];
         let t1 = w[76];
@@ -7773,7 +8169,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[77] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[78], false, reg, count);
+        let pv = pivot(w[78], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[78] = dinv;
         let t0 = w[79];
         let t1 = w[80];
@@ -7792,7 +8190,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[81] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[82], true, reg, count);
+        let pv = pivot(w[82], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[82] = dinv;
         let t0 = w[83];
         let t1 = w[84];
@@ -7845,7 +8245,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[89] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[90], true, reg, count);
+        let pv = pivot(w[90], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[90] = dinv;
         let t0 = w[91];
         let t1 = w[92];
@@ -7898,7 +8300,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[97] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[98], true, reg, count);
+        let pv = pivot(w[98], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[98] = dinv;
         let t0 = w[99];
         let t1 = w[100];
@@ -7951,7 +8355,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[105] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[106], true, reg, count);
+        let pv = pivot(w[106], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[106] = dinv;
         let t0 = w[107];
         let t1 = w[108];
@@ -8004,7 +8410,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[113] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[114], true, reg, count);
+        let pv = pivot(w[114], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[114] = dinv;
         let t0 = w[115];
         let t1 = w[116];
@@ -8057,7 +8465,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[121] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[122], true, reg, count);
+        let pv = pivot(w[122], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[122] = dinv;
         let t0 = w[123];
         let t1 = w[124];
@@ -8110,7 +8520,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[129] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[130], true, reg, count);
+        let pv = pivot(w[130], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[130] = dinv;
         let t0 = w[131];
         let t1 = w[132];
@@ -8174,7 +8586,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[138] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[139], true, reg, count);
+        let pv = pivot(w[139], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[139] = dinv;
         let t0 = w[140];
         let t1 = w[141];
@@ -8208,7 +8622,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[144] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[145], true, reg, count);
+        let pv = pivot(w[145], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[145] = dinv;
         let t0 = w[146];
         let t1 = w[147];
@@ -8251,7 +8667,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[151] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[152], true, reg, count);
+        let pv = pivot(w[152], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[152] = dinv;
         let t0 = w[153];
         let t1 = w[154];
@@ -8304,7 +8722,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[159] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[160], true, reg, count);
+        let pv = pivot(w[160], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[160] = dinv;
         let t0 = w[161];
         let t1 = w[162];
@@ -8357,7 +8777,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[167] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[168], false, reg, count);
+        let pv = pivot(w[168], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[168] = dinv;
         let t0 = w[169];
         let t1 = w[170];
@@ -8410,7 +8832,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[175] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[176], false, reg, count);
+        let pv = pivot(w[176], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[176] = dinv;
         let t0 = w[177];
         let t1 = w[178];
@@ -8463,7 +8887,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[183] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[184], false, reg, count);
+        let pv = pivot(w[184], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[184] = dinv;
         let t0 = w[185];
         let t1 = w[186];
@@ -8516,7 +8942,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[191] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[192], false, reg, count);
+        let pv = pivot(w[192], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[192] = dinv;
         let t0 = w[193];
         let t1 = w[194];
@@ -8569,7 +8997,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[199] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[200], false, reg, count);
+        let pv = pivot(w[200], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[200] = dinv;
         let t0 = w[201];
         let t1 = w[202];
@@ -8622,7 +9052,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[207] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[208], false, reg, count);
+        let pv = pivot(w[208], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[208] = dinv;
         let t0 = w[209];
         let t1 = w[210];
@@ -8675,7 +9107,9 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32) {
         w[215] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[216], false, reg, count);
+        let pv = pivot(w[216], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[216] = dinv;
         let t0 = w[217];
         let t1 = w[218];
@@ -9129,9 +9563,11 @@ fn backward_2(w: &[R; 301], x: &mut [R; 18], z: &mut [R; 43]) {
     z[7] = z[7] - w[1] * z[8] - w[2] * z[9] - w[3] * z[10] - w[4] * x[10];
 }
 #[inline(always)]
-fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
+fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let l0 = t0 * dinv;
@@ -9139,7 +9575,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[1] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[2], false, reg, count);
+        let pv = pivot(w[2], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[2] = dinv;
         let t0 = w[3];
         let l0 = t0 * dinv;
@@ -9147,7 +9585,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -9166,7 +9606,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -9185,7 +9627,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -9204,7 +9648,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[15] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[16], false, reg, count);
+        let pv = pivot(w[16], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[16] = dinv;
         let t0 = w[17];
         let t1 = w[18];
@@ -9223,7 +9669,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -9242,7 +9690,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -9261,7 +9711,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[27] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[28], true, reg, count);
+        let pv = pivot(w[28], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[28] = dinv;
         let t0 = w[29];
         let t1 = w[30];
@@ -9314,7 +9766,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[35] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[36], true, reg, count);
+        let pv = pivot(w[36], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[36] = dinv;
         let t0 = w[37];
         let t1 = w[38];
@@ -9367,7 +9821,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[43] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[44], true, reg, count);
+        let pv = pivot(w[44], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[44] = dinv;
         let t0 = w[45];
         let t1 = w[46];
@@ -9420,7 +9876,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[51] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[52], true, reg, count);
+        let pv = pivot(w[52], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[52] = dinv;
         let t0 = w[53];
         let t1 = w[54];
@@ -9473,7 +9931,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[59] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[60], true, reg, count);
+        let pv = pivot(w[60], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[60] = dinv;
         let t0 = w[61];
         let t1 = w[62];
@@ -9526,7 +9986,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[67] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[68], true, reg, count);
+        let pv = pivot(w[68], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[68] = dinv;
         let t0 = w[69];
         let t1 = w[70];
@@ -9579,7 +10041,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[75] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[76], true, reg, count);
+        let pv = pivot(w[76], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[76] = dinv;
         let t0 = w[77];
         let t1 = w[78];
@@ -9622,7 +10086,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[82] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[83], false, reg, count);
+        let pv = pivot(w[83], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[83] = dinv;
         let t0 = w[84];
         let t1 = w[85];
@@ -9656,7 +10122,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[88] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[89], false, reg, count);
+        let pv = pivot(w[89], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[89] = dinv;
         let t0 = w[90];
         let t1 = w[91];
@@ -9682,7 +10150,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[93] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[94], false, reg, count);
+        let pv = pivot(w[94], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[94] = dinv;
         let t0 = w[95];
         let t1 = w[96];
@@ -9701,7 +10171,9 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[97] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[98], false, reg, count);
+        let pv = pivot(w[98], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[98] = dinv;
         let t0 = w[99];
         let t1 = w[100];
@@ -9714,14 +10186,18 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32) {
         w[100] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[101], false, reg, count);
+        let pv = pivot(w[101], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[101] = dinv;
         let t0 = w[102];
         let l0 = t0 * dinv;
         w[103] -= l0 * t0;
         w[102] = l0;
     }
-    w[103] = 1.0 / pivot(w[103], false, reg, count);
+    let pv = pivot(w[103], false, reg, count);
+    *fin += pv * 0.0;
+    w[103] = 1.0 / pv;
 }
 #[inline(always)]
 fn forward_3(w: &[R; 104], x: &mut [R; 7], z: &mut [R; 15]) {
@@ -9926,28 +10402,30 @@ fn backward_3(w: &[R; 104], x: &mut [R; 7], z: &mut [R; 15]) {
 }
 /// Factorises the assembled KKT storage in place: D⁻¹ on the
 /// diagonals, L below. Returns the number of pivots replaced by the
-/// guard, or `u32::MAX` if the storage has the wrong length.
+/// guard, or `u32::MAX` if the storage has the wrong length or a
+/// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
+    let mut fin: R = 0.0;
     match window_mut::<22917>(f, 0) {
-        Some(w) => factor_0(w, reg, &mut count),
+        Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..98 {
         match window_mut::<355>(f, 716 + i * 224) {
-            Some(w) => factor_1(w, reg, &mut count),
+            Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
     match window_mut::<301>(f, 22668) {
-        Some(w) => factor_2(w, reg, &mut count),
+        Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     match window_mut::<104>(f, 22892) {
-        Some(w) => factor_3(w, reg, &mut count),
+        Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    count
+    if fin == 0.0 { count } else { u32::MAX }
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.

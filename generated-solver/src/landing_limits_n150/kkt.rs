@@ -11,9 +11,11 @@ fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
     f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
 }
 #[inline(always)]
-fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
+fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -32,7 +34,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -51,7 +55,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -70,7 +76,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -83,7 +91,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -109,7 +119,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -128,7 +140,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -141,7 +155,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -149,7 +165,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let t1 = w[31];
@@ -175,7 +193,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[33] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[34], false, reg, count);
+        let pv = pivot(w[34], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[34] = dinv;
         let t0 = w[35];
         let t1 = w[36];
@@ -209,7 +229,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[39] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[40], false, reg, count);
+        let pv = pivot(w[40], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[40] = dinv;
         let t0 = w[41];
         let t1 = w[42];
@@ -252,7 +274,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[46] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[47], false, reg, count);
+        let pv = pivot(w[47], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[47] = dinv;
         let t0 = w[48];
         let t1 = w[49];
@@ -278,7 +302,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[51] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[52], false, reg, count);
+        let pv = pivot(w[52], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[52] = dinv;
         let t0 = w[53];
         let t1 = w[54];
@@ -297,7 +323,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[55] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[56], false, reg, count);
+        let pv = pivot(w[56], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[56] = dinv;
         let t0 = w[57];
         let t1 = w[58];
@@ -310,7 +338,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[58] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[59], false, reg, count);
+        let pv = pivot(w[59], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[59] = dinv;
         let t0 = w[60];
         let t1 = w[61];
@@ -323,7 +353,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[61] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[62], false, reg, count);
+        let pv = pivot(w[62], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[62] = dinv;
         let t0 = w[63];
         let t1 = w[64];
@@ -336,7 +368,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[64] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[65], false, reg, count);
+        let pv = pivot(w[65], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[65] = dinv;
         let t0 = w[66];
         let t1 = w[67];
@@ -349,7 +383,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[67] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[68], false, reg, count);
+        let pv = pivot(w[68], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[68] = dinv;
         let t0 = w[69];
         let t1 = w[70];
@@ -362,7 +398,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[70] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[71], false, reg, count);
+        let pv = pivot(w[71], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[71] = dinv;
         let t0 = w[72];
         let t1 = w[73];
@@ -375,7 +413,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[73] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[74], false, reg, count);
+        let pv = pivot(w[74], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[74] = dinv;
         let t0 = w[75];
         let t1 = w[76];
@@ -388,7 +428,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[76] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[77], false, reg, count);
+        let pv = pivot(w[77], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[77] = dinv;
         let t0 = w[78];
         let t1 = w[79];
@@ -401,7 +443,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[79] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[80], false, reg, count);
+        let pv = pivot(w[80], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[80] = dinv;
         let t0 = w[81];
         let t1 = w[82];
@@ -414,7 +458,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[82] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[83], false, reg, count);
+        let pv = pivot(w[83], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[83] = dinv;
         let t0 = w[84];
         let t1 = w[85];
@@ -427,7 +473,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[85] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[86], false, reg, count);
+        let pv = pivot(w[86], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[86] = dinv;
         let t0 = w[87];
         let t1 = w[88];
@@ -440,7 +488,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[88] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[89], false, reg, count);
+        let pv = pivot(w[89], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[89] = dinv;
         let t0 = w[90];
         let t1 = w[91];
@@ -453,7 +503,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[91] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[92], false, reg, count);
+        let pv = pivot(w[92], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[92] = dinv;
         let t0 = w[93];
         let t1 = w[94];
@@ -466,7 +518,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[94] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[95], false, reg, count);
+        let pv = pivot(w[95], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[95] = dinv;
         let t0 = w[96];
         let t1 = w[97];
@@ -479,7 +533,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[97] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[98], false, reg, count);
+        let pv = pivot(w[98], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[98] = dinv;
         let t0 = w[99];
         let t1 = w[100];
@@ -492,7 +548,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[100] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[101], false, reg, count);
+        let pv = pivot(w[101], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[101] = dinv;
         let t0 = w[102];
         let t1 = w[103];
@@ -505,7 +563,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[103] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[104], false, reg, count);
+        let pv = pivot(w[104], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[104] = dinv;
         let t0 = w[105];
         let t1 = w[106];
@@ -518,7 +578,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[106] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[107], false, reg, count);
+        let pv = pivot(w[107], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[107] = dinv;
         let t0 = w[108];
         let t1 = w[109];
@@ -531,7 +593,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[109] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[110], false, reg, count);
+        let pv = pivot(w[110], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[110] = dinv;
         let t0 = w[111];
         let t1 = w[112];
@@ -544,7 +608,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[112] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[113], false, reg, count);
+        let pv = pivot(w[113], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[113] = dinv;
         let t0 = w[114];
         let t1 = w[115];
@@ -557,7 +623,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[115] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[116], false, reg, count);
+        let pv = pivot(w[116], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[116] = dinv;
         let t0 = w[117];
         let t1 = w[118];
@@ -570,7 +638,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[118] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[119], false, reg, count);
+        let pv = pivot(w[119], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[119] = dinv;
         let t0 = w[120];
         let t1 = w[121];
@@ -583,7 +653,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[121] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[122], false, reg, count);
+        let pv = pivot(w[122], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[122] = dinv;
         let t0 = w[123];
         let t1 = w[124];
@@ -596,7 +668,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[124] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[125], false, reg, count);
+        let pv = pivot(w[125], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[125] = dinv;
         let t0 = w[126];
         let t1 = w[127];
@@ -609,7 +683,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[127] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[128], false, reg, count);
+        let pv = pivot(w[128], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[128] = dinv;
         let t0 = w[129];
         let t1 = w[130];
@@ -622,7 +698,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[130] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[131], false, reg, count);
+        let pv = pivot(w[131], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[131] = dinv;
         let t0 = w[132];
         let t1 = w[133];
@@ -635,7 +713,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[133] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[134], false, reg, count);
+        let pv = pivot(w[134], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[134] = dinv;
         let t0 = w[135];
         let t1 = w[136];
@@ -648,7 +728,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[136] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[137], false, reg, count);
+        let pv = pivot(w[137], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[137] = dinv;
         let t0 = w[138];
         let t1 = w[139];
@@ -661,7 +743,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[139] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[140], false, reg, count);
+        let pv = pivot(w[140], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[140] = dinv;
         let t0 = w[141];
         let t1 = w[142];
@@ -674,7 +758,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[142] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[143], false, reg, count);
+        let pv = pivot(w[143], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[143] = dinv;
         let t0 = w[144];
         let t1 = w[145];
@@ -687,7 +773,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[145] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[146], false, reg, count);
+        let pv = pivot(w[146], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[146] = dinv;
         let t0 = w[147];
         let t1 = w[148];
@@ -700,7 +788,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[148] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[149], false, reg, count);
+        let pv = pivot(w[149], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[149] = dinv;
         let t0 = w[150];
         let t1 = w[151];
@@ -713,7 +803,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[151] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[152], false, reg, count);
+        let pv = pivot(w[152], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[152] = dinv;
         let t0 = w[153];
         let t1 = w[154];
@@ -726,7 +818,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[154] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[155], false, reg, count);
+        let pv = pivot(w[155], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[155] = dinv;
         let t0 = w[156];
         let t1 = w[157];
@@ -739,7 +833,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[157] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[158], false, reg, count);
+        let pv = pivot(w[158], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[158] = dinv;
         let t0 = w[159];
         let t1 = w[160];
@@ -752,7 +848,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[160] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[161], false, reg, count);
+        let pv = pivot(w[161], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[161] = dinv;
         let t0 = w[162];
         let t1 = w[163];
@@ -765,7 +863,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[163] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[164], false, reg, count);
+        let pv = pivot(w[164], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[164] = dinv;
         let t0 = w[165];
         let t1 = w[166];
@@ -778,7 +878,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[166] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[167], false, reg, count);
+        let pv = pivot(w[167], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[167] = dinv;
         let t0 = w[168];
         let t1 = w[169];
@@ -791,7 +893,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[169] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[170], false, reg, count);
+        let pv = pivot(w[170], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[170] = dinv;
         let t0 = w[171];
         let t1 = w[172];
@@ -804,7 +908,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[172] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[173], false, reg, count);
+        let pv = pivot(w[173], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[173] = dinv;
         let t0 = w[174];
         let t1 = w[175];
@@ -817,7 +923,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[175] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[176], false, reg, count);
+        let pv = pivot(w[176], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[176] = dinv;
         let t0 = w[177];
         let t1 = w[178];
@@ -830,7 +938,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[178] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[179], false, reg, count);
+        let pv = pivot(w[179], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[179] = dinv;
         let t0 = w[180];
         let t1 = w[181];
@@ -843,7 +953,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[181] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[182], false, reg, count);
+        let pv = pivot(w[182], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[182] = dinv;
         let t0 = w[183];
         let t1 = w[184];
@@ -856,7 +968,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[184] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[185], false, reg, count);
+        let pv = pivot(w[185], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[185] = dinv;
         let t0 = w[186];
         let t1 = w[187];
@@ -869,7 +983,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[187] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[188], false, reg, count);
+        let pv = pivot(w[188], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[188] = dinv;
         let t0 = w[189];
         let t1 = w[190];
@@ -882,7 +998,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[190] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[191], false, reg, count);
+        let pv = pivot(w[191], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[191] = dinv;
         let t0 = w[192];
         let t1 = w[193];
@@ -895,7 +1013,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[193] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[194], false, reg, count);
+        let pv = pivot(w[194], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[194] = dinv;
         let t0 = w[195];
         let t1 = w[196];
@@ -908,7 +1028,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[196] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[197], false, reg, count);
+        let pv = pivot(w[197], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[197] = dinv;
         let t0 = w[198];
         let t1 = w[199];
@@ -921,7 +1043,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[199] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[200], false, reg, count);
+        let pv = pivot(w[200], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[200] = dinv;
         let t0 = w[201];
         let t1 = w[202];
@@ -934,7 +1058,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[202] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[203], false, reg, count);
+        let pv = pivot(w[203], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[203] = dinv;
         let t0 = w[204];
         let t1 = w[205];
@@ -947,7 +1073,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[205] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[206], false, reg, count);
+        let pv = pivot(w[206], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[206] = dinv;
         let t0 = w[207];
         let t1 = w[208];
@@ -960,7 +1088,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[208] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[209], false, reg, count);
+        let pv = pivot(w[209], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[209] = dinv;
         let t0 = w[210];
         let t1 = w[211];
@@ -973,7 +1103,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[211] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[212], false, reg, count);
+        let pv = pivot(w[212], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[212] = dinv;
         let t0 = w[213];
         let t1 = w[214];
@@ -986,7 +1118,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[214] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[215], false, reg, count);
+        let pv = pivot(w[215], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[215] = dinv;
         let t0 = w[216];
         let t1 = w[217];
@@ -999,7 +1133,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[217] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[218], false, reg, count);
+        let pv = pivot(w[218], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[218] = dinv;
         let t0 = w[219];
         let t1 = w[220];
@@ -1012,7 +1148,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[220] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[221], false, reg, count);
+        let pv = pivot(w[221], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[221] = dinv;
         let t0 = w[222];
         let t1 = w[223];
@@ -1025,7 +1163,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[223] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[224], false, reg, count);
+        let pv = pivot(w[224], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[224] = dinv;
         let t0 = w[225];
         let t1 = w[226];
@@ -1038,7 +1178,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[226] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[227], false, reg, count);
+        let pv = pivot(w[227], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[227] = dinv;
         let t0 = w[228];
         let t1 = w[229];
@@ -1051,7 +1193,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[229] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[230], false, reg, count);
+        let pv = pivot(w[230], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[230] = dinv;
         let t0 = w[231];
         let t1 = w[232];
@@ -1064,7 +1208,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[232] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[233], false, reg, count);
+        let pv = pivot(w[233], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[233] = dinv;
         let t0 = w[234];
         let t1 = w[235];
@@ -1077,7 +1223,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[235] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[236], false, reg, count);
+        let pv = pivot(w[236], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[236] = dinv;
         let t0 = w[237];
         let t1 = w[238];
@@ -1090,7 +1238,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[238] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[239], false, reg, count);
+        let pv = pivot(w[239], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[239] = dinv;
         let t0 = w[240];
         let t1 = w[241];
@@ -1103,7 +1253,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[241] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[242], false, reg, count);
+        let pv = pivot(w[242], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[242] = dinv;
         let t0 = w[243];
         let t1 = w[244];
@@ -1116,7 +1268,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[244] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[245], false, reg, count);
+        let pv = pivot(w[245], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[245] = dinv;
         let t0 = w[246];
         let t1 = w[247];
@@ -1129,7 +1283,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[247] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[248], false, reg, count);
+        let pv = pivot(w[248], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[248] = dinv;
         let t0 = w[249];
         let t1 = w[250];
@@ -1142,7 +1298,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[250] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[251], false, reg, count);
+        let pv = pivot(w[251], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[251] = dinv;
         let t0 = w[252];
         let t1 = w[253];
@@ -1155,7 +1313,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[253] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[254], false, reg, count);
+        let pv = pivot(w[254], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[254] = dinv;
         let t0 = w[255];
         let t1 = w[256];
@@ -1168,7 +1328,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[256] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[257], false, reg, count);
+        let pv = pivot(w[257], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[257] = dinv;
         let t0 = w[258];
         let t1 = w[259];
@@ -1181,7 +1343,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[259] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[260], false, reg, count);
+        let pv = pivot(w[260], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[260] = dinv;
         let t0 = w[261];
         let t1 = w[262];
@@ -1194,7 +1358,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[262] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[263], false, reg, count);
+        let pv = pivot(w[263], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[263] = dinv;
         let t0 = w[264];
         let t1 = w[265];
@@ -1207,7 +1373,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[265] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[266], false, reg, count);
+        let pv = pivot(w[266], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[266] = dinv;
         let t0 = w[267];
         let t1 = w[268];
@@ -1220,7 +1388,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[268] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[269], false, reg, count);
+        let pv = pivot(w[269], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[269] = dinv;
         let t0 = w[270];
         let t1 = w[271];
@@ -1233,7 +1403,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[271] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[272], false, reg, count);
+        let pv = pivot(w[272], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[272] = dinv;
         let t0 = w[273];
         let t1 = w[274];
@@ -1246,7 +1418,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[274] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[275], false, reg, count);
+        let pv = pivot(w[275], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[275] = dinv;
         let t0 = w[276];
         let t1 = w[277];
@@ -1259,7 +1433,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[277] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[278], false, reg, count);
+        let pv = pivot(w[278], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[278] = dinv;
         let t0 = w[279];
         let t1 = w[280];
@@ -1272,7 +1448,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[280] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[281], false, reg, count);
+        let pv = pivot(w[281], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[281] = dinv;
         let t0 = w[282];
         let t1 = w[283];
@@ -1285,7 +1463,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[283] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[284], false, reg, count);
+        let pv = pivot(w[284], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[284] = dinv;
         let t0 = w[285];
         let t1 = w[286];
@@ -1298,7 +1478,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[286] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[287], false, reg, count);
+        let pv = pivot(w[287], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[287] = dinv;
         let t0 = w[288];
         let t1 = w[289];
@@ -1311,7 +1493,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[289] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[290], false, reg, count);
+        let pv = pivot(w[290], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[290] = dinv;
         let t0 = w[291];
         let t1 = w[292];
@@ -1324,7 +1508,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[292] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[293], false, reg, count);
+        let pv = pivot(w[293], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[293] = dinv;
         let t0 = w[294];
         let t1 = w[295];
@@ -1337,7 +1523,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[295] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[296], false, reg, count);
+        let pv = pivot(w[296], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[296] = dinv;
         let t0 = w[297];
         let t1 = w[298];
@@ -1350,7 +1538,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[298] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[299], false, reg, count);
+        let pv = pivot(w[299], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[299] = dinv;
         let t0 = w[300];
         let t1 = w[301];
@@ -1363,7 +1553,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[301] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[302], false, reg, count);
+        let pv = pivot(w[302], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[302] = dinv;
         let t0 = w[303];
         let t1 = w[304];
@@ -1376,7 +1568,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[304] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[305], false, reg, count);
+        let pv = pivot(w[305], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[305] = dinv;
         let t0 = w[306];
         let t1 = w[307];
@@ -1389,7 +1583,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[307] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[308], false, reg, count);
+        let pv = pivot(w[308], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[308] = dinv;
         let t0 = w[309];
         let t1 = w[310];
@@ -1402,7 +1598,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[310] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[311], false, reg, count);
+        let pv = pivot(w[311], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[311] = dinv;
         let t0 = w[312];
         let t1 = w[313];
@@ -1415,7 +1613,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[313] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[314], false, reg, count);
+        let pv = pivot(w[314], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[314] = dinv;
         let t0 = w[315];
         let t1 = w[316];
@@ -1428,7 +1628,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[316] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[317], false, reg, count);
+        let pv = pivot(w[317], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[317] = dinv;
         let t0 = w[318];
         let t1 = w[319];
@@ -1441,7 +1643,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[319] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[320], false, reg, count);
+        let pv = pivot(w[320], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[320] = dinv;
         let t0 = w[321];
         let t1 = w[322];
@@ -1454,7 +1658,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[322] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[323], false, reg, count);
+        let pv = pivot(w[323], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[323] = dinv;
         let t0 = w[324];
         let t1 = w[325];
@@ -1467,7 +1673,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[325] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[326], false, reg, count);
+        let pv = pivot(w[326], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[326] = dinv;
         let t0 = w[327];
         let t1 = w[328];
@@ -1480,7 +1688,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[328] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[329], false, reg, count);
+        let pv = pivot(w[329], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[329] = dinv;
         let t0 = w[330];
         let t1 = w[331];
@@ -1493,7 +1703,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[331] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[332], false, reg, count);
+        let pv = pivot(w[332], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[332] = dinv;
         let t0 = w[333];
         let t1 = w[334];
@@ -1506,7 +1718,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[334] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[335], false, reg, count);
+        let pv = pivot(w[335], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[335] = dinv;
         let t0 = w[336];
         let t1 = w[337];
@@ -1519,7 +1733,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[337] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[338], false, reg, count);
+        let pv = pivot(w[338], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[338] = dinv;
         let t0 = w[339];
         let t1 = w[340];
@@ -1532,7 +1748,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[340] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[341], false, reg, count);
+        let pv = pivot(w[341], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[341] = dinv;
         let t0 = w[342];
         let t1 = w[343];
@@ -1545,7 +1763,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[343] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[344], false, reg, count);
+        let pv = pivot(w[344], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[344] = dinv;
         let t0 = w[345];
         let t1 = w[346];
@@ -1558,7 +1778,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[346] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[347], false, reg, count);
+        let pv = pivot(w[347], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[347] = dinv;
         let t0 = w[348];
         let t1 = w[349];
@@ -1571,7 +1793,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[349] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[350], false, reg, count);
+        let pv = pivot(w[350], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[350] = dinv;
         let t0 = w[351];
         let t1 = w[352];
@@ -1584,7 +1808,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[352] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[353], false, reg, count);
+        let pv = pivot(w[353], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[353] = dinv;
         let t0 = w[354];
         let t1 = w[355];
@@ -1597,7 +1823,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[355] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[356], false, reg, count);
+        let pv = pivot(w[356], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[356] = dinv;
         let t0 = w[357];
         let t1 = w[358];
@@ -1610,7 +1838,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[358] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[359], false, reg, count);
+        let pv = pivot(w[359], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[359] = dinv;
         let t0 = w[360];
         let t1 = w[361];
@@ -1623,7 +1853,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[361] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[362], false, reg, count);
+        let pv = pivot(w[362], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[362] = dinv;
         let t0 = w[363];
         let t1 = w[364];
@@ -1636,7 +1868,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[364] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[365], false, reg, count);
+        let pv = pivot(w[365], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[365] = dinv;
         let t0 = w[366];
         let t1 = w[367];
@@ -1649,7 +1883,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[367] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[368], false, reg, count);
+        let pv = pivot(w[368], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[368] = dinv;
         let t0 = w[369];
         let t1 = w[370];
@@ -1662,7 +1898,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[370] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[371], false, reg, count);
+        let pv = pivot(w[371], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[371] = dinv;
         let t0 = w[372];
         let t1 = w[373];
@@ -1675,7 +1913,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[373] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[374], false, reg, count);
+        let pv = pivot(w[374], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[374] = dinv;
         let t0 = w[375];
         let t1 = w[376];
@@ -1688,7 +1928,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[376] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[377], false, reg, count);
+        let pv = pivot(w[377], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[377] = dinv;
         let t0 = w[378];
         let t1 = w[379];
@@ -1701,7 +1943,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[379] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[380], false, reg, count);
+        let pv = pivot(w[380], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[380] = dinv;
         let t0 = w[381];
         let t1 = w[382];
@@ -1714,7 +1958,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[382] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[383], false, reg, count);
+        let pv = pivot(w[383], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[383] = dinv;
         let t0 = w[384];
         let t1 = w[385];
@@ -1727,7 +1973,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[385] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[386], false, reg, count);
+        let pv = pivot(w[386], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[386] = dinv;
         let t0 = w[387];
         let t1 = w[388];
@@ -1740,7 +1988,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[388] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[389], false, reg, count);
+        let pv = pivot(w[389], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[389] = dinv;
         let t0 = w[390];
         let t1 = w[391];
@@ -1753,7 +2003,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[391] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[392], false, reg, count);
+        let pv = pivot(w[392], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[392] = dinv;
         let t0 = w[393];
         let t1 = w[394];
@@ -1766,7 +2018,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[394] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[395], false, reg, count);
+        let pv = pivot(w[395], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[395] = dinv;
         let t0 = w[396];
         let t1 = w[397];
@@ -1779,7 +2033,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[397] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[398], false, reg, count);
+        let pv = pivot(w[398], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[398] = dinv;
         let t0 = w[399];
         let t1 = w[400];
@@ -1792,7 +2048,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[400] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[401], false, reg, count);
+        let pv = pivot(w[401], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[401] = dinv;
         let t0 = w[402];
         let t1 = w[403];
@@ -1805,7 +2063,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[403] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[404], false, reg, count);
+        let pv = pivot(w[404], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[404] = dinv;
         let t0 = w[405];
         let t1 = w[406];
@@ -1818,7 +2078,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[406] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[407], false, reg, count);
+        let pv = pivot(w[407], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[407] = dinv;
         let t0 = w[408];
         let t1 = w[409];
@@ -1831,7 +2093,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[409] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[410], false, reg, count);
+        let pv = pivot(w[410], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[410] = dinv;
         let t0 = w[411];
         let t1 = w[412];
@@ -1844,7 +2108,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[412] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[413], false, reg, count);
+        let pv = pivot(w[413], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[413] = dinv;
         let t0 = w[414];
         let t1 = w[415];
@@ -1857,7 +2123,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[415] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[416], false, reg, count);
+        let pv = pivot(w[416], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[416] = dinv;
         let t0 = w[417];
         let t1 = w[418];
@@ -1870,7 +2138,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[418] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[419], false, reg, count);
+        let pv = pivot(w[419], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[419] = dinv;
         let t0 = w[420];
         let t1 = w[421];
@@ -1883,7 +2153,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[421] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[422], false, reg, count);
+        let pv = pivot(w[422], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[422] = dinv;
         let t0 = w[423];
         let t1 = w[424];
@@ -1896,7 +2168,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[424] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[425], false, reg, count);
+        let pv = pivot(w[425], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[425] = dinv;
         let t0 = w[426];
         let t1 = w[427];
@@ -1909,7 +2183,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[427] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[428], false, reg, count);
+        let pv = pivot(w[428], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[428] = dinv;
         let t0 = w[429];
         let t1 = w[430];
@@ -1922,7 +2198,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[430] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[431], false, reg, count);
+        let pv = pivot(w[431], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[431] = dinv;
         let t0 = w[432];
         let t1 = w[433];
@@ -1935,7 +2213,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[433] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[434], false, reg, count);
+        let pv = pivot(w[434], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[434] = dinv;
         let t0 = w[435];
         let t1 = w[436];
@@ -1948,7 +2228,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[436] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[437], false, reg, count);
+        let pv = pivot(w[437], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[437] = dinv;
         let t0 = w[438];
         let t1 = w[439];
@@ -1961,7 +2243,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[439] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[440], false, reg, count);
+        let pv = pivot(w[440], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[440] = dinv;
         let t0 = w[441];
         let t1 = w[442];
@@ -1974,7 +2258,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[442] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[443], false, reg, count);
+        let pv = pivot(w[443], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[443] = dinv;
         let t0 = w[444];
         let t1 = w[445];
@@ -1987,7 +2273,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[445] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[446], false, reg, count);
+        let pv = pivot(w[446], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[446] = dinv;
         let t0 = w[447];
         let t1 = w[448];
@@ -2000,7 +2288,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[448] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[449], false, reg, count);
+        let pv = pivot(w[449], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[449] = dinv;
         let t0 = w[450];
         let t1 = w[451];
@@ -2013,7 +2303,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[451] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[452], false, reg, count);
+        let pv = pivot(w[452], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[452] = dinv;
         let t0 = w[453];
         let t1 = w[454];
@@ -2026,7 +2318,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[454] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[455], false, reg, count);
+        let pv = pivot(w[455], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[455] = dinv;
         let t0 = w[456];
         let t1 = w[457];
@@ -2039,7 +2333,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[457] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[458], false, reg, count);
+        let pv = pivot(w[458], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[458] = dinv;
         let t0 = w[459];
         let t1 = w[460];
@@ -2052,7 +2348,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[460] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[461], false, reg, count);
+        let pv = pivot(w[461], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[461] = dinv;
         let t0 = w[462];
         let t1 = w[463];
@@ -2065,7 +2363,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[463] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[464], false, reg, count);
+        let pv = pivot(w[464], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[464] = dinv;
         let t0 = w[465];
         let t1 = w[466];
@@ -2078,7 +2378,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[466] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[467], false, reg, count);
+        let pv = pivot(w[467], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[467] = dinv;
         let t0 = w[468];
         let t1 = w[469];
@@ -2091,7 +2393,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[469] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[470], false, reg, count);
+        let pv = pivot(w[470], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[470] = dinv;
         let t0 = w[471];
         let t1 = w[472];
@@ -2104,7 +2408,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[472] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[473], false, reg, count);
+        let pv = pivot(w[473], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[473] = dinv;
         let t0 = w[474];
         let t1 = w[475];
@@ -2117,7 +2423,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[475] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[476], false, reg, count);
+        let pv = pivot(w[476], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[476] = dinv;
         let t0 = w[477];
         let t1 = w[478];
@@ -2130,7 +2438,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[478] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[479], false, reg, count);
+        let pv = pivot(w[479], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[479] = dinv;
         let t0 = w[480];
         let t1 = w[481];
@@ -2143,7 +2453,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[481] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[482], false, reg, count);
+        let pv = pivot(w[482], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[482] = dinv;
         let t0 = w[483];
         let t1 = w[484];
@@ -2156,7 +2468,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[484] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[485], false, reg, count);
+        let pv = pivot(w[485], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[485] = dinv;
         let t0 = w[486];
         let t1 = w[487];
@@ -2169,7 +2483,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[487] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[488], false, reg, count);
+        let pv = pivot(w[488], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[488] = dinv;
         let t0 = w[489];
         let t1 = w[490];
@@ -2182,7 +2498,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[490] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[491], false, reg, count);
+        let pv = pivot(w[491], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[491] = dinv;
         let t0 = w[492];
         let t1 = w[493];
@@ -2195,7 +2513,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[493] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[494], false, reg, count);
+        let pv = pivot(w[494], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[494] = dinv;
         let t0 = w[495];
         let t1 = w[496];
@@ -2208,7 +2528,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[496] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[497], false, reg, count);
+        let pv = pivot(w[497], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[497] = dinv;
         let t0 = w[498];
         let t1 = w[499];
@@ -2221,7 +2543,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[499] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[500], false, reg, count);
+        let pv = pivot(w[500], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[500] = dinv;
         let t0 = w[501];
         let t1 = w[502];
@@ -2234,7 +2558,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[502] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[503], false, reg, count);
+        let pv = pivot(w[503], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[503] = dinv;
         let t0 = w[504];
         let t1 = w[505];
@@ -2247,7 +2573,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[505] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[506], false, reg, count);
+        let pv = pivot(w[506], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[506] = dinv;
         let t0 = w[507];
         let t1 = w[508];
@@ -2260,7 +2588,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[508] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[509], false, reg, count);
+        let pv = pivot(w[509], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[509] = dinv;
         let t0 = w[510];
         let t1 = w[511];
@@ -2273,7 +2603,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[511] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[512], false, reg, count);
+        let pv = pivot(w[512], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[512] = dinv;
         let t0 = w[513];
         let t1 = w[514];
@@ -2286,7 +2618,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[514] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[515], false, reg, count);
+        let pv = pivot(w[515], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[515] = dinv;
         let t0 = w[516];
         let t1 = w[517];
@@ -2299,7 +2633,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[517] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[518], true, reg, count);
+        let pv = pivot(w[518], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[518] = dinv;
         let t0 = w[519];
         let t1 = w[520];
@@ -2312,7 +2648,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[520] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[521], true, reg, count);
+        let pv = pivot(w[521], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[521] = dinv;
         let t0 = w[522];
         let t1 = w[523];
@@ -2325,7 +2663,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[523] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[524], true, reg, count);
+        let pv = pivot(w[524], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[524] = dinv;
         let t0 = w[525];
         let t1 = w[526];
@@ -2351,7 +2691,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[528] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[529], true, reg, count);
+        let pv = pivot(w[529], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[529] = dinv;
         let t0 = w[530];
         let t1 = w[531];
@@ -2394,7 +2736,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[535] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[536], true, reg, count);
+        let pv = pivot(w[536], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[536] = dinv;
         let t0 = w[537];
         let t1 = w[538];
@@ -2413,7 +2757,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[539] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[540], true, reg, count);
+        let pv = pivot(w[540], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[540] = dinv;
         let t0 = w[541];
         let t1 = w[542];
@@ -2466,7 +2812,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[547] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[548], true, reg, count);
+        let pv = pivot(w[548], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[548] = dinv;
         let t0 = w[549];
         let t1 = w[550];
@@ -2530,7 +2878,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[556] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[557], true, reg, count);
+        let pv = pivot(w[557], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[557] = dinv;
         let t0 = w[558];
         let t1 = w[559];
@@ -2606,7 +2956,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[566] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[567], false, reg, count);
+        let pv = pivot(w[567], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[567] = dinv;
         let t0 = w[568];
         let t1 = w[569];
@@ -2724,7 +3076,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[579] = l11;
     }
     {
-        let dinv = 1.0 / pivot(w[580], false, reg, count);
+        let pv = pivot(w[580], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[580] = dinv;
         let t0 = w[581];
         let t1 = w[582];
@@ -2858,7 +3212,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[593] = l12;
     }
     {
-        let dinv = 1.0 / pivot(w[594], false, reg, count);
+        let pv = pivot(w[594], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[594] = dinv;
         let t0 = w[595];
         let t1 = w[596];
@@ -2992,7 +3348,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[607] = l12;
     }
     {
-        let dinv = 1.0 / pivot(w[608], false, reg, count);
+        let pv = pivot(w[608], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[608] = dinv;
         let t0 = w[609];
         let t1 = w[610];
@@ -3126,7 +3484,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[621] = l12;
     }
     {
-        let dinv = 1.0 / pivot(w[622], false, reg, count);
+        let pv = pivot(w[622], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[622] = dinv;
         let t0 = w[623];
         let t1 = w[624];
@@ -3260,7 +3620,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[635] = l12;
     }
     {
-        let dinv = 1.0 / pivot(w[636], false, reg, count);
+        let pv = pivot(w[636], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[636] = dinv;
         let t0 = w[637];
         let t1 = w[638];
@@ -3378,7 +3740,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[648] = l11;
     }
     {
-        let dinv = 1.0 / pivot(w[649], false, reg, count);
+        let pv = pivot(w[649], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[649] = dinv;
         let t0 = w[650];
         let t1 = w[651];
@@ -3481,7 +3845,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[660] = l10;
     }
     {
-        let dinv = 1.0 / pivot(w[661], false, reg, count);
+        let pv = pivot(w[661], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[661] = dinv;
         let t0 = w[662];
         let t1 = w[663];
@@ -3570,7 +3936,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[671] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[672], false, reg, count);
+        let pv = pivot(w[672], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[672] = dinv;
         let t0 = w[673];
         let t1 = w[674];
@@ -3646,7 +4014,9 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32) {
         w[681] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[682], false, reg, count);
+        let pv = pivot(w[682], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[682] = dinv;
         let t0 = w[683];
         let t1 = w[684];
@@ -5174,9 +5544,11 @@ fn backward_0(w: &[R; 29718], x: &mut [R; 1200], z: &mut [R; 3909]) {
     z[10] = z[10] - w[1] * z[11] - w[2] * z[12] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
+fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -5195,7 +5567,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -5214,7 +5588,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -5233,7 +5609,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -5246,7 +5624,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -5272,7 +5652,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -5291,7 +5673,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -5304,7 +5688,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -5312,7 +5698,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let l0 = t0 * dinv;
@@ -5320,7 +5708,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[30] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[31], false, reg, count);
+        let pv = pivot(w[31], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[31] = dinv;
         let t0 = w[32];
         let l0 = t0 * dinv;
@@ -5328,7 +5718,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[32] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[33], false, reg, count);
+        let pv = pivot(w[33], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[33] = dinv;
         let t0 = w[34];
         let t1 = w[35];
@@ -5341,7 +5733,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[35] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[36], false, reg, count);
+        let pv = pivot(w[36], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[36] = dinv;
         let t0 = w[37];
         let t1 = w[38];
@@ -5354,7 +5748,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[39], false, reg, count);
+        let pv = pivot(w[39], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -5380,7 +5776,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[43] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[44], false, reg, count);
+        let pv = pivot(w[44], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[44] = dinv;
         let t0 = w[45];
         let t1 = w[46];
@@ -5414,7 +5812,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[49] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[50], false, reg, count);
+        let pv = pivot(w[50], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[50] = dinv;
         let t0 = w[51];
         let t1 = w[52];
@@ -5457,7 +5857,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[56] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[57], false, reg, count);
+        let pv = pivot(w[57], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[57] = dinv;
         let t0 = w[58];
         let t1 = w[59];
@@ -5483,7 +5885,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[61] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[62], false, reg, count);
+        let pv = pivot(w[62], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[62] = dinv;
         let t0 = w[63];
         let t1 = w[64];
@@ -5502,7 +5906,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[65] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[66], false, reg, count);
+        let pv = pivot(w[66], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[66] = dinv;
         let t0 = w[67];
         let t1 = w[68];
@@ -5515,7 +5921,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[68] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[69], false, reg, count);
+        let pv = pivot(w[69], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[69] = dinv;
         let t0 = w[70];
         let t1 = w[71];
@@ -5528,7 +5936,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[71] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[72], false, reg, count);
+        let pv = pivot(w[72], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[72] = dinv;
         let t0 = w[73];
         let t1 = w[74];
@@ -5541,7 +5951,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[74] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[75], true, reg, count);
+        let pv = pivot(w[75], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[75] = dinv;
         let t0 = w[76];
         let t1 = w[77];
@@ -5605,7 +6017,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[83] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[84], true, reg, count);
+        let pv = pivot(w[84], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[84] = dinv;
         let t0 = w[85];
         let t1 = w[86];
@@ -5669,7 +6083,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[92] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[93], true, reg, count);
+        let pv = pivot(w[93], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[93] = dinv;
         let t0 = w[94];
         let t1 = w[95];
@@ -5733,7 +6149,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[101] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[102], true, reg, count);
+        let pv = pivot(w[102], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[102] = dinv;
         let t0 = w[103];
         let t1 = w[104];
@@ -5797,7 +6215,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[110] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[111], true, reg, count);
+        let pv = pivot(w[111], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[111] = dinv;
         let t0 = w[112];
         let t1 = w[113];
@@ -5861,7 +6281,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[119] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[120], true, reg, count);
+        let pv = pivot(w[120], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[120] = dinv;
         let t0 = w[121];
         let t1 = w[122];
@@ -5950,7 +6372,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[130] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[131], true, reg, count);
+        let pv = pivot(w[131], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[131] = dinv;
         let t0 = w[132];
         let t1 = w[133];
@@ -6026,7 +6450,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[140] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[141], true, reg, count);
+        let pv = pivot(w[141], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[141] = dinv;
         let t0 = w[142];
         let t1 = w[143];
@@ -6090,7 +6516,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[149] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[150], false, reg, count);
+        let pv = pivot(w[150], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[150] = dinv;
         let t0 = w[151];
         let t1 = w[152];
@@ -6154,7 +6582,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[158] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[159], false, reg, count);
+        let pv = pivot(w[159], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[159] = dinv;
         let t0 = w[160];
         let t1 = w[161];
@@ -6218,7 +6648,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[167] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[168], false, reg, count);
+        let pv = pivot(w[168], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[168] = dinv;
         let t0 = w[169];
         let t1 = w[170];
@@ -6282,7 +6714,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[176] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[177], false, reg, count);
+        let pv = pivot(w[177], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[177] = dinv;
         let t0 = w[178];
         let t1 = w[179];
@@ -6346,7 +6780,9 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32) {
         w[185] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[186], false, reg, count);
+        let pv = pivot(w[186], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[186] = dinv;
         let t0 = w[187];
         let t1 = w[188];
@@ -6761,9 +7197,11 @@ fn backward_1(w: &[R; 337], x: &mut [R; 16], z: &mut [R; 52]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
+fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -6782,7 +7220,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -6801,7 +7241,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -6820,7 +7262,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -6833,7 +7277,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -6859,7 +7305,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -6878,7 +7326,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -6891,7 +7341,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -6899,7 +7351,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let l0 = t0 * dinv;
@@ -6907,7 +7361,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[30] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[31], false, reg, count);
+        let pv = pivot(w[31], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[31] = dinv;
         let t0 = w[32];
         let l0 = t0 * dinv;
@@ -6915,7 +7371,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[32] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[33], false, reg, count);
+        let pv = pivot(w[33], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[33] = dinv;
         let t0 = w[34];
         let t1 = w[35];
@@ -6928,7 +7386,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[35] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[36], false, reg, count);
+        let pv = pivot(w[36], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[36] = dinv;
         let t0 = w[37];
         let t1 = w[38];
@@ -6941,7 +7401,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[39], false, reg, count);
+        let pv = pivot(w[39], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -6967,7 +7429,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[43] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[44], false, reg, count);
+        let pv = pivot(w[44], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[44] = dinv;
         let t0 = w[45];
         let t1 = w[46];
@@ -7001,7 +7465,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[49] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[50], false, reg, count);
+        let pv = pivot(w[50], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[50] = dinv;
         let t0 = w[51];
         let t1 = w[52];
@@ -7044,7 +7510,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[56] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[57], false, reg, count);
+        let pv = pivot(w[57], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[57] = dinv;
         let t0 = w[58];
         let t1 = w[59];
@@ -7070,7 +7538,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[61] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[62], false, reg, count);
+        let pv = pivot(w[62], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[62] = dinv;
         let t0 = w[63];
         let t1 = w[64];
@@ -7089,7 +7559,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[65] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[66], false, reg, count);
+        let pv = pivot(w[66], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[66] = dinv;
         let t0 = w[67];
         let t1 = w[68];
@@ -7102,7 +7574,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[68] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[69], false, reg, count);
+        let pv = pivot(w[69], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[69] = dinv;
         let t0 = w[70];
         let t1 = w[71];
@@ -7115,7 +7589,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[71] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[72], false, reg, count);
+        let pv = pivot(w[72], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[72] = dinv;
         let t0 = w[73];
         let t1 = w[74];
@@ -7128,7 +7604,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[74] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[75], true, reg, count);
+        let pv = pivot(w[75], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[75] = dinv;
         let t0 = w[76];
         let t1 = w[77];
@@ -7192,7 +7670,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[83] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[84], true, reg, count);
+        let pv = pivot(w[84], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[84] = dinv;
         let t0 = w[85];
         let t1 = w[86];
@@ -7256,7 +7736,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[92] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[93], true, reg, count);
+        let pv = pivot(w[93], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[93] = dinv;
         let t0 = w[94];
         let t1 = w[95];
@@ -7320,7 +7802,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[101] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[102], true, reg, count);
+        let pv = pivot(w[102], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[102] = dinv;
         let t0 = w[103];
         let t1 = w[104];
@@ -7384,7 +7868,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[110] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[111], true, reg, count);
+        let pv = pivot(w[111], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[111] = dinv;
         let t0 = w[112];
         let t1 = w[113];
@@ -7448,7 +7934,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[119] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[120], true, reg, count);
+        let pv = pivot(w[120], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[120] = dinv;
         let t0 = w[121];
         let t1 = w[122];
@@ -7537,7 +8025,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[130] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[131], true, reg, count);
+        let pv = pivot(w[131], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[131] = dinv;
         let t0 = w[132];
         let t1 = w[133];
@@ -7613,7 +8103,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[140] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[141], true, reg, count);
+        let pv = pivot(w[141], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[141] = dinv;
         let t0 = w[142];
         let t1 = w[143];
@@ -7677,7 +8169,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[149] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[150], false, reg, count);
+        let pv = pivot(w[150], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[150] = dinv;
         let t0 = w[151];
         let t1 = w[152];
@@ -7741,7 +8235,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[158] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[159], false, reg, count);
+        let pv = pivot(w[159], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[159] = dinv;
         let t0 = w[160];
         let t1 = w[161];
@@ -7805,7 +8301,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[167] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[168], false, reg, count);
+        let pv = pivot(w[168], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[168] = dinv;
         let t0 = w[169];
         let t1 = w[170];
@@ -7869,7 +8367,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[176] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[177], false, reg, count);
+        let pv = pivot(w[177], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[177] = dinv;
         let t0 = w[178];
         let t1 = w[179];
@@ -7933,7 +8433,9 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32) {
         w[185] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[186], false, reg, count);
+        let pv = pivot(w[186], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[186] = dinv;
         let t0 = w[187];
         let t1 = w[188];
@@ -8348,9 +8850,11 @@ fn backward_2(w: &[R; 313], x: &mut [R; 16], z: &mut [R; 49]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
+fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -8369,7 +8873,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -8388,7 +8894,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -8407,7 +8915,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -8420,7 +8930,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -8446,7 +8958,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -8465,7 +8979,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -8478,7 +8994,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -8486,7 +9004,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let l0 = t0 * dinv;
@@ -8494,7 +9014,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[30] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[31], false, reg, count);
+        let pv = pivot(w[31], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[31] = dinv;
         let t0 = w[32];
         let l0 = t0 * dinv;
@@ -8502,7 +9024,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[32] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[33], false, reg, count);
+        let pv = pivot(w[33], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[33] = dinv;
         let t0 = w[34];
         let t1 = w[35];
@@ -8515,7 +9039,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[35] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[36], false, reg, count);
+        let pv = pivot(w[36], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[36] = dinv;
         let t0 = w[37];
         let t1 = w[38];
@@ -8528,7 +9054,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[39], false, reg, count);
+        let pv = pivot(w[39], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -8554,7 +9082,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[43] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[44], false, reg, count);
+        let pv = pivot(w[44], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[44] = dinv;
         let t0 = w[45];
         let t1 = w[46];
@@ -8573,7 +9103,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[47] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[48], false, reg, count);
+        let pv = pivot(w[48], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[48] = dinv;
         let t0 = w[49];
         let t1 = w[50];
@@ -8586,7 +9118,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[50] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[51], false, reg, count);
+        let pv = pivot(w[51], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[51] = dinv;
         let t0 = w[52];
         let t1 = w[53];
@@ -8599,7 +9133,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[53] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[54], false, reg, count);
+        let pv = pivot(w[54], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[54] = dinv;
         let t0 = w[55];
         let t1 = w[56];
@@ -8612,7 +9148,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[56] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[57], true, reg, count);
+        let pv = pivot(w[57], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[57] = dinv;
         let t0 = w[58];
         let t1 = w[59];
@@ -8676,7 +9214,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[65] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[66], true, reg, count);
+        let pv = pivot(w[66], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[66] = dinv;
         let t0 = w[67];
         let t1 = w[68];
@@ -8740,7 +9280,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[74] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[75], true, reg, count);
+        let pv = pivot(w[75], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[75] = dinv;
         let t0 = w[76];
         let t1 = w[77];
@@ -8804,7 +9346,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[83] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[84], true, reg, count);
+        let pv = pivot(w[84], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[84] = dinv;
         let t0 = w[85];
         let t1 = w[86];
@@ -8868,7 +9412,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[92] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[93], true, reg, count);
+        let pv = pivot(w[93], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[93] = dinv;
         let t0 = w[94];
         let t1 = w[95];
@@ -8932,7 +9478,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[101] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[102], true, reg, count);
+        let pv = pivot(w[102], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[102] = dinv;
         let t0 = w[103];
         let t1 = w[104];
@@ -8985,7 +9533,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[109] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[110], true, reg, count);
+        let pv = pivot(w[110], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[110] = dinv;
         let t0 = w[111];
         let t1 = w[112];
@@ -9028,7 +9578,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[116] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[117], true, reg, count);
+        let pv = pivot(w[117], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[117] = dinv;
         let t0 = w[118];
         let t1 = w[119];
@@ -9062,7 +9614,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[122] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[123], false, reg, count);
+        let pv = pivot(w[123], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[123] = dinv;
         let t0 = w[124];
         let t1 = w[125];
@@ -9096,7 +9650,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[128] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[129], false, reg, count);
+        let pv = pivot(w[129], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[129] = dinv;
         let t0 = w[130];
         let t1 = w[131];
@@ -9130,7 +9686,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[134] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[135], false, reg, count);
+        let pv = pivot(w[135], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[135] = dinv;
         let t0 = w[136];
         let t1 = w[137];
@@ -9164,7 +9722,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[140] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[141], false, reg, count);
+        let pv = pivot(w[141], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[141] = dinv;
         let t0 = w[142];
         let t1 = w[143];
@@ -9198,7 +9758,9 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32) {
         w[146] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[147], false, reg, count);
+        let pv = pivot(w[147], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[147] = dinv;
         let t0 = w[148];
         let t1 = w[149];
@@ -9525,9 +10087,11 @@ fn backward_3(w: &[R; 194], x: &mut [R; 13], z: &mut [R; 34]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
+fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let l0 = t0 * dinv;
@@ -9535,7 +10099,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[1] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[2], false, reg, count);
+        let pv = pivot(w[2], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[2] = dinv;
         let t0 = w[3];
         let l0 = t0 * dinv;
@@ -9543,7 +10109,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -9556,7 +10124,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[6] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[7], false, reg, count);
+        let pv = pivot(w[7], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[7] = dinv;
         let t0 = w[8];
         let t1 = w[9];
@@ -9569,7 +10139,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[9] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[10], false, reg, count);
+        let pv = pivot(w[10], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[10] = dinv;
         let t0 = w[11];
         let t1 = w[12];
@@ -9582,7 +10154,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[12] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[13], false, reg, count);
+        let pv = pivot(w[13], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[13] = dinv;
         let t0 = w[14];
         let t1 = w[15];
@@ -9595,7 +10169,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[15] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[16], true, reg, count);
+        let pv = pivot(w[16], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[16] = dinv;
         let t0 = w[17];
         let t1 = w[18];
@@ -9629,7 +10205,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[21] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[22], true, reg, count);
+        let pv = pivot(w[22], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[22] = dinv;
         let t0 = w[23];
         let t1 = w[24];
@@ -9663,7 +10241,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[27] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[28], true, reg, count);
+        let pv = pivot(w[28], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[28] = dinv;
         let t0 = w[29];
         let t1 = w[30];
@@ -9697,7 +10277,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[33] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[34], true, reg, count);
+        let pv = pivot(w[34], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[34] = dinv;
         let t0 = w[35];
         let t1 = w[36];
@@ -9731,7 +10313,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[39] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[40], true, reg, count);
+        let pv = pivot(w[40], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[40] = dinv;
         let t0 = w[41];
         let t1 = w[42];
@@ -9757,7 +10341,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[44] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[45], false, reg, count);
+        let pv = pivot(w[45], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[45] = dinv;
         let t0 = w[46];
         let t1 = w[47];
@@ -9776,7 +10362,9 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[48] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[49], false, reg, count);
+        let pv = pivot(w[49], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[49] = dinv;
         let t0 = w[50];
         let t1 = w[51];
@@ -9789,14 +10377,18 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32) {
         w[51] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[52], false, reg, count);
+        let pv = pivot(w[52], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[52] = dinv;
         let t0 = w[53];
         let l0 = t0 * dinv;
         w[54] -= l0 * t0;
         w[53] = l0;
     }
-    w[54] = 1.0 / pivot(w[54], false, reg, count);
+    let pv = pivot(w[54], false, reg, count);
+    *fin += pv * 0.0;
+    w[54] = 1.0 / pv;
 }
 #[inline(always)]
 fn forward_4(w: &[R; 55], x: &mut [R; 5], z: &mut [R; 11]) {
@@ -9924,32 +10516,34 @@ fn backward_4(w: &[R; 55], x: &mut [R; 5], z: &mut [R; 11]) {
 }
 /// Factorises the assembled KKT storage in place: D⁻¹ on the
 /// diagonals, L below. Returns the number of pivots replaced by the
-/// guard, or `u32::MAX` if the storage has the wrong length.
+/// guard, or `u32::MAX` if the storage has the wrong length or a
+/// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
+    let mut fin: R = 0.0;
     match window_mut::<29718>(f, 0) {
-        Some(w) => factor_0(w, reg, &mut count),
+        Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..147 {
         match window_mut::<337>(f, 691 + i * 195) {
-            Some(w) => factor_1(w, reg, &mut count),
+            Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
     match window_mut::<313>(f, 29356) {
-        Some(w) => factor_2(w, reg, &mut count),
+        Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     match window_mut::<194>(f, 29551) {
-        Some(w) => factor_3(w, reg, &mut count),
+        Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     match window_mut::<55>(f, 29704) {
-        Some(w) => factor_4(w, reg, &mut count),
+        Some(w) => factor_4(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    count
+    if fin == 0.0 { count } else { u32::MAX }
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.

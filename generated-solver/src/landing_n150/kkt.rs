@@ -11,9 +11,11 @@ fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
     f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
 }
 #[inline(always)]
-fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
+fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -32,7 +34,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -51,7 +55,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -70,7 +76,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -83,7 +91,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -109,7 +119,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -128,7 +140,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -141,7 +155,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -149,7 +165,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], true, reg, count);
+        let pv = pivot(w[29], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let t1 = w[31];
@@ -162,7 +180,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[31] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[32], true, reg, count);
+        let pv = pivot(w[32], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[32] = dinv;
         let t0 = w[33];
         let t1 = w[34];
@@ -175,7 +195,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[34] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[35], true, reg, count);
+        let pv = pivot(w[35], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[35] = dinv;
         let t0 = w[36];
         let t1 = w[37];
@@ -194,7 +216,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[39], true, reg, count);
+        let pv = pivot(w[39], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -213,7 +237,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[42] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[43], true, reg, count);
+        let pv = pivot(w[43], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[43] = dinv;
         let t0 = w[44];
         let t1 = w[45];
@@ -232,7 +258,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[46] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[47], true, reg, count);
+        let pv = pivot(w[47], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[47] = dinv;
         let t0 = w[48];
         let t1 = w[49];
@@ -258,7 +286,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[51] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[52], true, reg, count);
+        let pv = pivot(w[52], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[52] = dinv;
         let t0 = w[53];
         let t1 = w[54];
@@ -292,7 +322,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[57] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[58], true, reg, count);
+        let pv = pivot(w[58], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[58] = dinv;
         let t0 = w[59];
         let t1 = w[60];
@@ -335,7 +367,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[64] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[65], false, reg, count);
+        let pv = pivot(w[65], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[65] = dinv;
         let t0 = w[66];
         let t1 = w[67];
@@ -399,7 +433,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[73] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[74], false, reg, count);
+        let pv = pivot(w[74], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[74] = dinv;
         let t0 = w[75];
         let t1 = w[76];
@@ -488,7 +524,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[84] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[85], false, reg, count);
+        let pv = pivot(w[85], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[85] = dinv;
         let t0 = w[86];
         let t1 = w[87];
@@ -577,7 +615,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[95] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[96], false, reg, count);
+        let pv = pivot(w[96], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[96] = dinv;
         let t0 = w[97];
         let t1 = w[98];
@@ -666,7 +706,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[106] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[107], false, reg, count);
+        let pv = pivot(w[107], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[107] = dinv;
         let t0 = w[108];
         let t1 = w[109];
@@ -755,7 +797,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[117] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[118], false, reg, count);
+        let pv = pivot(w[118], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[118] = dinv;
         let t0 = w[119];
         let t1 = w[120];
@@ -831,7 +875,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[127] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[128], false, reg, count);
+        let pv = pivot(w[128], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[128] = dinv;
         let t0 = w[129];
         let t1 = w[130];
@@ -895,7 +941,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[136] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[137], false, reg, count);
+        let pv = pivot(w[137], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[137] = dinv;
         let t0 = w[138];
         let t1 = w[139];
@@ -948,7 +996,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[144] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[145], false, reg, count);
+        let pv = pivot(w[145], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[145] = dinv;
         let t0 = w[146];
         let t1 = w[147];
@@ -991,7 +1041,9 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32) {
         w[151] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[152], false, reg, count);
+        let pv = pivot(w[152], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[152] = dinv;
         let t0 = w[153];
         let t1 = w[154];
@@ -1311,9 +1363,11 @@ fn backward_0(w: &[R; 222], x: &mut [R; 13], z: &mut [R; 35]) {
     z[10] = z[10] - w[1] * z[11] - w[2] * z[12] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
+fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -1332,7 +1386,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -1351,7 +1407,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -1370,7 +1428,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -1383,7 +1443,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -1409,7 +1471,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -1428,7 +1492,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -1441,7 +1507,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -1449,7 +1517,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let l0 = t0 * dinv;
@@ -1457,7 +1527,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[30] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[31], false, reg, count);
+        let pv = pivot(w[31], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[31] = dinv;
         let t0 = w[32];
         let l0 = t0 * dinv;
@@ -1465,7 +1537,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[32] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[33], false, reg, count);
+        let pv = pivot(w[33], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[33] = dinv;
         let t0 = w[34];
         let t1 = w[35];
@@ -1478,7 +1552,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[35] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[36], false, reg, count);
+        let pv = pivot(w[36], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[36] = dinv;
         let t0 = w[37];
         let t1 = w[38];
@@ -1491,7 +1567,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[39], true, reg, count);
+        let pv = pivot(w[39], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -1525,7 +1603,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[44] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[45], true, reg, count);
+        let pv = pivot(w[45], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[45] = dinv;
         let t0 = w[46];
         let t1 = w[47];
@@ -1559,7 +1639,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[50] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[51], true, reg, count);
+        let pv = pivot(w[51], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[51] = dinv;
         let t0 = w[52];
         let t1 = w[53];
@@ -1593,7 +1675,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[56] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[57], true, reg, count);
+        let pv = pivot(w[57], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[57] = dinv;
         let t0 = w[58];
         let t1 = w[59];
@@ -1627,7 +1711,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[62] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[63], true, reg, count);
+        let pv = pivot(w[63], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[63] = dinv;
         let t0 = w[64];
         let t1 = w[65];
@@ -1670,7 +1756,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[69] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[70], true, reg, count);
+        let pv = pivot(w[70], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[70] = dinv;
         let t0 = w[71];
         let t1 = w[72];
@@ -1696,7 +1784,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[74] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[75], true, reg, count);
+        let pv = pivot(w[75], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[75] = dinv;
         let t0 = w[76];
         let t1 = w[77];
@@ -1730,7 +1820,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[80] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[81], true, reg, count);
+        let pv = pivot(w[81], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[81] = dinv;
         let t0 = w[82];
         let t1 = w[83];
@@ -1764,7 +1856,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[86] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[87], false, reg, count);
+        let pv = pivot(w[87], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[87] = dinv;
         let t0 = w[88];
         let t1 = w[89];
@@ -1798,7 +1892,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[92] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[93], false, reg, count);
+        let pv = pivot(w[93], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[93] = dinv;
         let t0 = w[94];
         let t1 = w[95];
@@ -1832,7 +1928,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[98] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[99], false, reg, count);
+        let pv = pivot(w[99], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[99] = dinv;
         let t0 = w[100];
         let t1 = w[101];
@@ -1866,7 +1964,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[104] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[105], false, reg, count);
+        let pv = pivot(w[105], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[105] = dinv;
         let t0 = w[106];
         let t1 = w[107];
@@ -1900,7 +2000,9 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[110] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[111], false, reg, count);
+        let pv = pivot(w[111], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[111] = dinv;
         let t0 = w[112];
         let t1 = w[113];
@@ -2170,9 +2272,11 @@ fn backward_1(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 34]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
+fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -2191,7 +2295,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -2210,7 +2316,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -2229,7 +2337,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -2242,7 +2352,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -2268,7 +2380,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -2287,7 +2401,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -2300,7 +2416,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -2308,7 +2426,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let l0 = t0 * dinv;
@@ -2316,7 +2436,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[30] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[31], false, reg, count);
+        let pv = pivot(w[31], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[31] = dinv;
         let t0 = w[32];
         let l0 = t0 * dinv;
@@ -2324,7 +2446,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[32] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[33], false, reg, count);
+        let pv = pivot(w[33], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[33] = dinv;
         let t0 = w[34];
         let t1 = w[35];
@@ -2337,7 +2461,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[35] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[36], false, reg, count);
+        let pv = pivot(w[36], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[36] = dinv;
         let t0 = w[37];
         let t1 = w[38];
@@ -2350,7 +2476,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[39], true, reg, count);
+        let pv = pivot(w[39], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -2384,7 +2512,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[44] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[45], true, reg, count);
+        let pv = pivot(w[45], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[45] = dinv;
         let t0 = w[46];
         let t1 = w[47];
@@ -2418,7 +2548,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[50] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[51], true, reg, count);
+        let pv = pivot(w[51], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[51] = dinv;
         let t0 = w[52];
         let t1 = w[53];
@@ -2452,7 +2584,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[56] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[57], true, reg, count);
+        let pv = pivot(w[57], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[57] = dinv;
         let t0 = w[58];
         let t1 = w[59];
@@ -2486,7 +2620,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[62] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[63], true, reg, count);
+        let pv = pivot(w[63], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[63] = dinv;
         let t0 = w[64];
         let t1 = w[65];
@@ -2529,7 +2665,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[69] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[70], true, reg, count);
+        let pv = pivot(w[70], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[70] = dinv;
         let t0 = w[71];
         let t1 = w[72];
@@ -2555,7 +2693,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[74] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[75], true, reg, count);
+        let pv = pivot(w[75], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[75] = dinv;
         let t0 = w[76];
         let t1 = w[77];
@@ -2589,7 +2729,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[80] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[81], true, reg, count);
+        let pv = pivot(w[81], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[81] = dinv;
         let t0 = w[82];
         let t1 = w[83];
@@ -2623,7 +2765,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[86] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[87], false, reg, count);
+        let pv = pivot(w[87], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[87] = dinv;
         let t0 = w[88];
         let t1 = w[89];
@@ -2657,7 +2801,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[92] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[93], false, reg, count);
+        let pv = pivot(w[93], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[93] = dinv;
         let t0 = w[94];
         let t1 = w[95];
@@ -2691,7 +2837,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[98] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[99], false, reg, count);
+        let pv = pivot(w[99], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[99] = dinv;
         let t0 = w[100];
         let t1 = w[101];
@@ -2725,7 +2873,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[104] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[105], false, reg, count);
+        let pv = pivot(w[105], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[105] = dinv;
         let t0 = w[106];
         let t1 = w[107];
@@ -2759,7 +2909,9 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32) {
         w[110] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[111], false, reg, count);
+        let pv = pivot(w[111], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[111] = dinv;
         let t0 = w[112];
         let t1 = w[113];
@@ -3029,9 +3181,11 @@ fn backward_2(w: &[R; 152], x: &mut [R; 13], z: &mut [R; 25]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
+fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let l0 = t0 * dinv;
@@ -3039,7 +3193,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[1] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[2], false, reg, count);
+        let pv = pivot(w[2], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[2] = dinv;
         let t0 = w[3];
         let l0 = t0 * dinv;
@@ -3047,7 +3203,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -3060,7 +3218,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[6] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[7], false, reg, count);
+        let pv = pivot(w[7], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[7] = dinv;
         let t0 = w[8];
         let t1 = w[9];
@@ -3073,7 +3233,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[9] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[10], true, reg, count);
+        let pv = pivot(w[10], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[10] = dinv;
         let t0 = w[11];
         let t1 = w[12];
@@ -3107,7 +3269,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[15] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[16], true, reg, count);
+        let pv = pivot(w[16], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[16] = dinv;
         let t0 = w[17];
         let t1 = w[18];
@@ -3141,7 +3305,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[21] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[22], true, reg, count);
+        let pv = pivot(w[22], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[22] = dinv;
         let t0 = w[23];
         let t1 = w[24];
@@ -3175,7 +3341,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[27] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[28], true, reg, count);
+        let pv = pivot(w[28], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[28] = dinv;
         let t0 = w[29];
         let t1 = w[30];
@@ -3209,7 +3377,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[33] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[34], true, reg, count);
+        let pv = pivot(w[34], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[34] = dinv;
         let t0 = w[35];
         let t1 = w[36];
@@ -3235,7 +3405,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[39], false, reg, count);
+        let pv = pivot(w[39], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -3254,7 +3426,9 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[42] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[43], false, reg, count);
+        let pv = pivot(w[43], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[43] = dinv;
         let t0 = w[44];
         let t1 = w[45];
@@ -3267,14 +3441,18 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32) {
         w[45] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[46], false, reg, count);
+        let pv = pivot(w[46], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[46] = dinv;
         let t0 = w[47];
         let l0 = t0 * dinv;
         w[48] -= l0 * t0;
         w[47] = l0;
     }
-    w[48] = 1.0 / pivot(w[48], false, reg, count);
+    let pv = pivot(w[48], false, reg, count);
+    *fin += pv * 0.0;
+    w[48] = 1.0 / pv;
 }
 #[inline(always)]
 fn forward_3(w: &[R; 49], x: &mut [R; 5], z: &mut [R; 8]) {
@@ -3388,28 +3566,30 @@ fn backward_3(w: &[R; 49], x: &mut [R; 5], z: &mut [R; 8]) {
 }
 /// Factorises the assembled KKT storage in place: D⁻¹ on the
 /// diagonals, L below. Returns the number of pivots replaced by the
-/// guard, or `u32::MAX` if the storage has the wrong length.
+/// guard, or `u32::MAX` if the storage has the wrong length or a
+/// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
+    let mut fin: R = 0.0;
     match window_mut::<222>(f, 0) {
-        Some(w) => factor_0(w, reg, &mut count),
+        Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..148 {
         match window_mut::<181>(f, 158 + i * 117) {
-            Some(w) => factor_1(w, reg, &mut count),
+            Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
     match window_mut::<152>(f, 17474) {
-        Some(w) => factor_2(w, reg, &mut count),
+        Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     match window_mut::<49>(f, 17591) {
-        Some(w) => factor_3(w, reg, &mut count),
+        Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    count
+    if fin == 0.0 { count } else { u32::MAX }
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.

@@ -11,9 +11,11 @@ fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
     f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
 }
 #[inline(always)]
-fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
+fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -32,7 +34,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -51,7 +55,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -70,7 +76,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -83,7 +91,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -109,7 +119,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -128,7 +140,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -141,7 +155,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -149,7 +165,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let t1 = w[31];
@@ -175,7 +193,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[33] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[34], false, reg, count);
+        let pv = pivot(w[34], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[34] = dinv;
         let t0 = w[35];
         let t1 = w[36];
@@ -209,7 +229,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[39] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[40], false, reg, count);
+        let pv = pivot(w[40], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[40] = dinv;
         let t0 = w[41];
         let t1 = w[42];
@@ -252,7 +274,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[46] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[47], false, reg, count);
+        let pv = pivot(w[47], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[47] = dinv;
         let t0 = w[48];
         let t1 = w[49];
@@ -265,7 +289,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[49] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[50], false, reg, count);
+        let pv = pivot(w[50], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[50] = dinv;
         let t0 = w[51];
         let t1 = w[52];
@@ -278,7 +304,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[52] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[53], true, reg, count);
+        let pv = pivot(w[53], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[53] = dinv;
         let t0 = w[54];
         let t1 = w[55];
@@ -291,7 +319,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[55] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[56], true, reg, count);
+        let pv = pivot(w[56], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[56] = dinv;
         let t0 = w[57];
         let t1 = w[58];
@@ -310,7 +340,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[59] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[60], true, reg, count);
+        let pv = pivot(w[60], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[60] = dinv;
         let t0 = w[61];
         let t1 = w[62];
@@ -329,7 +361,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[63] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[64], true, reg, count);
+        let pv = pivot(w[64], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[64] = dinv;
         let t0 = w[65];
         let t1 = w[66];
@@ -355,7 +389,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[68] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[69], true, reg, count);
+        let pv = pivot(w[69], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[69] = dinv;
         let t0 = w[70];
         let t1 = w[71];
@@ -374,7 +410,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[72] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[73], true, reg, count);
+        let pv = pivot(w[73], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[73] = dinv;
         let t0 = w[74];
         let t1 = w[75];
@@ -427,7 +465,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[80] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[81], true, reg, count);
+        let pv = pivot(w[81], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[81] = dinv;
         let t0 = w[82];
         let t1 = w[83];
@@ -491,7 +531,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[89] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[90], true, reg, count);
+        let pv = pivot(w[90], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[90] = dinv;
         let t0 = w[91];
         let t1 = w[92];
@@ -567,7 +609,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[99] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[100], false, reg, count);
+        let pv = pivot(w[100], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[100] = dinv;
         let t0 = w[101];
         let t1 = w[102];
@@ -670,7 +714,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[111] = l10;
     }
     {
-        let dinv = 1.0 / pivot(w[112], false, reg, count);
+        let pv = pivot(w[112], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[112] = dinv;
         let t0 = w[113];
         let t1 = w[114];
@@ -821,7 +867,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[126] = l13;
     }
     {
-        let dinv = 1.0 / pivot(w[127], false, reg, count);
+        let pv = pivot(w[127], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[127] = dinv;
         let t0 = w[128];
         let t1 = w[129];
@@ -972,7 +1020,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[141] = l13;
     }
     {
-        let dinv = 1.0 / pivot(w[142], false, reg, count);
+        let pv = pivot(w[142], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[142] = dinv;
         let t0 = w[143];
         let t1 = w[144];
@@ -1106,7 +1156,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[155] = l12;
     }
     {
-        let dinv = 1.0 / pivot(w[156], false, reg, count);
+        let pv = pivot(w[156], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[156] = dinv;
         let t0 = w[157];
         let t1 = w[158];
@@ -1240,7 +1292,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[169] = l12;
     }
     {
-        let dinv = 1.0 / pivot(w[170], false, reg, count);
+        let pv = pivot(w[170], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[170] = dinv;
         let t0 = w[171];
         let t1 = w[172];
@@ -1358,7 +1412,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[182] = l11;
     }
     {
-        let dinv = 1.0 / pivot(w[183], false, reg, count);
+        let pv = pivot(w[183], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[183] = dinv;
         let t0 = w[184];
         let t1 = w[185];
@@ -1461,7 +1517,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[194] = l10;
     }
     {
-        let dinv = 1.0 / pivot(w[195], false, reg, count);
+        let pv = pivot(w[195], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[195] = dinv;
         let t0 = w[196];
         let t1 = w[197];
@@ -1550,7 +1608,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[205] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[206], false, reg, count);
+        let pv = pivot(w[206], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[206] = dinv;
         let t0 = w[207];
         let t1 = w[208];
@@ -1626,7 +1686,9 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32) {
         w[215] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[216], false, reg, count);
+        let pv = pivot(w[216], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[216] = dinv;
         let t0 = w[217];
         let t1 = w[218];
@@ -2072,9 +2134,11 @@ fn backward_0(w: &[R; 359], x: &mut [R; 16], z: &mut [R; 43]) {
     z[10] = z[10] - w[1] * z[11] - w[2] * z[12] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
+fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -2093,7 +2157,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -2112,7 +2178,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -2131,7 +2199,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -2144,7 +2214,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -2170,7 +2242,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -2189,7 +2263,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -2202,7 +2278,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -2210,7 +2288,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let l0 = t0 * dinv;
@@ -2218,7 +2298,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[30] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[31], false, reg, count);
+        let pv = pivot(w[31], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[31] = dinv;
         let t0 = w[32];
         let l0 = t0 * dinv;
@@ -2226,7 +2308,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[32] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[33], false, reg, count);
+        let pv = pivot(w[33], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[33] = dinv;
         let t0 = w[34];
         let t1 = w[35];
@@ -2252,7 +2336,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[37] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[38], false, reg, count);
+        let pv = pivot(w[38], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[38] = dinv;
         let t0 = w[39];
         let t1 = w[40];
@@ -2286,7 +2372,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[43] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[44], false, reg, count);
+        let pv = pivot(w[44], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[44] = dinv;
         let t0 = w[45];
         let t1 = w[46];
@@ -2329,7 +2417,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[50] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[51], false, reg, count);
+        let pv = pivot(w[51], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[51] = dinv;
         let t0 = w[52];
         let t1 = w[53];
@@ -2342,7 +2432,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[53] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[54], false, reg, count);
+        let pv = pivot(w[54], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[54] = dinv;
         let t0 = w[55];
         let t1 = w[56];
@@ -2355,7 +2447,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[56] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[57], true, reg, count);
+        let pv = pivot(w[57], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[57] = dinv;
         let t0 = w[58];
         let t1 = w[59];
@@ -2419,7 +2513,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[65] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[66], true, reg, count);
+        let pv = pivot(w[66], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[66] = dinv;
         let t0 = w[67];
         let t1 = w[68];
@@ -2495,7 +2591,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[75] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[76], true, reg, count);
+        let pv = pivot(w[76], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[76] = dinv;
         let t0 = w[77];
         let t1 = w[78];
@@ -2571,7 +2669,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[85] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[86], true, reg, count);
+        let pv = pivot(w[86], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[86] = dinv;
         let t0 = w[87];
         let t1 = w[88];
@@ -2660,7 +2760,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[96] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[97], true, reg, count);
+        let pv = pivot(w[97], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[97] = dinv;
         let t0 = w[98];
         let t1 = w[99];
@@ -2749,7 +2851,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[107] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[108], true, reg, count);
+        let pv = pivot(w[108], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[108] = dinv;
         let t0 = w[109];
         let t1 = w[110];
@@ -2867,7 +2971,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[120] = l11;
     }
     {
-        let dinv = 1.0 / pivot(w[121], true, reg, count);
+        let pv = pivot(w[121], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[121] = dinv;
         let t0 = w[122];
         let t1 = w[123];
@@ -2970,7 +3076,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[132] = l10;
     }
     {
-        let dinv = 1.0 / pivot(w[133], true, reg, count);
+        let pv = pivot(w[133], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[133] = dinv;
         let t0 = w[134];
         let t1 = w[135];
@@ -3059,7 +3167,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[143] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[144], false, reg, count);
+        let pv = pivot(w[144], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[144] = dinv;
         let t0 = w[145];
         let t1 = w[146];
@@ -3148,7 +3258,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[154] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[155], false, reg, count);
+        let pv = pivot(w[155], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[155] = dinv;
         let t0 = w[156];
         let t1 = w[157];
@@ -3224,7 +3336,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[164] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[165], false, reg, count);
+        let pv = pivot(w[165], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[165] = dinv;
         let t0 = w[166];
         let t1 = w[167];
@@ -3300,7 +3414,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[174] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[175], false, reg, count);
+        let pv = pivot(w[175], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[175] = dinv;
         let t0 = w[176];
         let t1 = w[177];
@@ -3364,7 +3480,9 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32) {
         w[183] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[184], false, reg, count);
+        let pv = pivot(w[184], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[184] = dinv;
         let t0 = w[185];
         let t1 = w[186];
@@ -3763,9 +3881,11 @@ fn backward_1(w: &[R; 327], x: &mut [R; 16], z: &mut [R; 40]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
+fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -3784,7 +3904,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -3803,7 +3925,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -3822,7 +3946,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -3835,7 +3961,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -3861,7 +3989,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -3880,7 +4010,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -3893,7 +4025,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -3901,7 +4035,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let l0 = t0 * dinv;
@@ -3909,7 +4045,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[30] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[31], false, reg, count);
+        let pv = pivot(w[31], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[31] = dinv;
         let t0 = w[32];
         let l0 = t0 * dinv;
@@ -3917,7 +4055,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[32] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[33], false, reg, count);
+        let pv = pivot(w[33], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[33] = dinv;
         let t0 = w[34];
         let t1 = w[35];
@@ -3943,7 +4083,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[37] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[38], false, reg, count);
+        let pv = pivot(w[38], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[38] = dinv;
         let t0 = w[39];
         let t1 = w[40];
@@ -3977,7 +4119,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[43] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[44], false, reg, count);
+        let pv = pivot(w[44], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[44] = dinv;
         let t0 = w[45];
         let t1 = w[46];
@@ -4020,7 +4164,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[50] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[51], false, reg, count);
+        let pv = pivot(w[51], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[51] = dinv;
         let t0 = w[52];
         let t1 = w[53];
@@ -4033,7 +4179,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[53] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[54], false, reg, count);
+        let pv = pivot(w[54], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[54] = dinv;
         let t0 = w[55];
         let t1 = w[56];
@@ -4046,7 +4194,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[56] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[57], true, reg, count);
+        let pv = pivot(w[57], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[57] = dinv;
         let t0 = w[58];
         let t1 = w[59];
@@ -4110,7 +4260,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[65] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[66], true, reg, count);
+        let pv = pivot(w[66], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[66] = dinv;
         let t0 = w[67];
         let t1 = w[68];
@@ -4186,7 +4338,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[75] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[76], true, reg, count);
+        let pv = pivot(w[76], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[76] = dinv;
         let t0 = w[77];
         let t1 = w[78];
@@ -4262,7 +4416,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[85] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[86], true, reg, count);
+        let pv = pivot(w[86], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[86] = dinv;
         let t0 = w[87];
         let t1 = w[88];
@@ -4351,7 +4507,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[96] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[97], true, reg, count);
+        let pv = pivot(w[97], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[97] = dinv;
         let t0 = w[98];
         let t1 = w[99];
@@ -4440,7 +4598,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[107] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[108], true, reg, count);
+        let pv = pivot(w[108], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[108] = dinv;
         let t0 = w[109];
         let t1 = w[110];
@@ -4558,7 +4718,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[120] = l11;
     }
     {
-        let dinv = 1.0 / pivot(w[121], true, reg, count);
+        let pv = pivot(w[121], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[121] = dinv;
         let t0 = w[122];
         let t1 = w[123];
@@ -4661,7 +4823,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[132] = l10;
     }
     {
-        let dinv = 1.0 / pivot(w[133], true, reg, count);
+        let pv = pivot(w[133], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[133] = dinv;
         let t0 = w[134];
         let t1 = w[135];
@@ -4750,7 +4914,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[143] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[144], false, reg, count);
+        let pv = pivot(w[144], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[144] = dinv;
         let t0 = w[145];
         let t1 = w[146];
@@ -4839,7 +5005,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[154] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[155], false, reg, count);
+        let pv = pivot(w[155], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[155] = dinv;
         let t0 = w[156];
         let t1 = w[157];
@@ -4915,7 +5083,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[164] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[165], false, reg, count);
+        let pv = pivot(w[165], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[165] = dinv;
         let t0 = w[166];
         let t1 = w[167];
@@ -4991,7 +5161,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[174] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[175], false, reg, count);
+        let pv = pivot(w[175], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[175] = dinv;
         let t0 = w[176];
         let t1 = w[177];
@@ -5055,7 +5227,9 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32) {
         w[183] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[184], false, reg, count);
+        let pv = pivot(w[184], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[184] = dinv;
         let t0 = w[185];
         let t1 = w[186];
@@ -5454,9 +5628,11 @@ fn backward_2(w: &[R; 303], x: &mut [R; 16], z: &mut [R; 37]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
+fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let t1 = w[2];
@@ -5475,7 +5651,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let t1 = w[6];
@@ -5494,7 +5672,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[8], false, reg, count);
+        let pv = pivot(w[8], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -5513,7 +5693,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[11] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[12], false, reg, count);
+        let pv = pivot(w[12], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[12] = dinv;
         let t0 = w[13];
         let t1 = w[14];
@@ -5526,7 +5708,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[14] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[15], false, reg, count);
+        let pv = pivot(w[15], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[15] = dinv;
         let t0 = w[16];
         let t1 = w[17];
@@ -5552,7 +5736,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[20], false, reg, count);
+        let pv = pivot(w[20], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -5571,7 +5757,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[23] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[24], false, reg, count);
+        let pv = pivot(w[24], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[24] = dinv;
         let t0 = w[25];
         let t1 = w[26];
@@ -5584,7 +5772,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[26] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[27], false, reg, count);
+        let pv = pivot(w[27], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[27] = dinv;
         let t0 = w[28];
         let l0 = t0 * dinv;
@@ -5592,7 +5782,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[29], false, reg, count);
+        let pv = pivot(w[29], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let l0 = t0 * dinv;
@@ -5600,7 +5792,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[30] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[31], false, reg, count);
+        let pv = pivot(w[31], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[31] = dinv;
         let t0 = w[32];
         let l0 = t0 * dinv;
@@ -5608,7 +5802,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[32] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[33], false, reg, count);
+        let pv = pivot(w[33], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[33] = dinv;
         let t0 = w[34];
         let t1 = w[35];
@@ -5621,7 +5817,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[35] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[36], false, reg, count);
+        let pv = pivot(w[36], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[36] = dinv;
         let t0 = w[37];
         let t1 = w[38];
@@ -5634,7 +5832,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[39], true, reg, count);
+        let pv = pivot(w[39], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let t1 = w[41];
@@ -5698,7 +5898,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[47] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[48], true, reg, count);
+        let pv = pivot(w[48], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[48] = dinv;
         let t0 = w[49];
         let t1 = w[50];
@@ -5774,7 +5976,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[57] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[58], true, reg, count);
+        let pv = pivot(w[58], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[58] = dinv;
         let t0 = w[59];
         let t1 = w[60];
@@ -5850,7 +6054,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[67] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[68], true, reg, count);
+        let pv = pivot(w[68], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[68] = dinv;
         let t0 = w[69];
         let t1 = w[70];
@@ -5939,7 +6145,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[78] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[79], true, reg, count);
+        let pv = pivot(w[79], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[79] = dinv;
         let t0 = w[80];
         let t1 = w[81];
@@ -6028,7 +6236,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[89] = l9;
     }
     {
-        let dinv = 1.0 / pivot(w[90], true, reg, count);
+        let pv = pivot(w[90], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[90] = dinv;
         let t0 = w[91];
         let t1 = w[92];
@@ -6104,7 +6314,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[99] = l8;
     }
     {
-        let dinv = 1.0 / pivot(w[100], true, reg, count);
+        let pv = pivot(w[100], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[100] = dinv;
         let t0 = w[101];
         let t1 = w[102];
@@ -6168,7 +6380,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[108] = l7;
     }
     {
-        let dinv = 1.0 / pivot(w[109], true, reg, count);
+        let pv = pivot(w[109], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[109] = dinv;
         let t0 = w[110];
         let t1 = w[111];
@@ -6221,7 +6435,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[116] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[117], false, reg, count);
+        let pv = pivot(w[117], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[117] = dinv;
         let t0 = w[118];
         let t1 = w[119];
@@ -6274,7 +6490,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[124] = l6;
     }
     {
-        let dinv = 1.0 / pivot(w[125], false, reg, count);
+        let pv = pivot(w[125], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[125] = dinv;
         let t0 = w[126];
         let t1 = w[127];
@@ -6317,7 +6535,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[131] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[132], false, reg, count);
+        let pv = pivot(w[132], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[132] = dinv;
         let t0 = w[133];
         let t1 = w[134];
@@ -6360,7 +6580,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[138] = l5;
     }
     {
-        let dinv = 1.0 / pivot(w[139], false, reg, count);
+        let pv = pivot(w[139], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[139] = dinv;
         let t0 = w[140];
         let t1 = w[141];
@@ -6394,7 +6616,9 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32) {
         w[144] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[145], false, reg, count);
+        let pv = pivot(w[145], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[145] = dinv;
         let t0 = w[146];
         let t1 = w[147];
@@ -6701,9 +6925,11 @@ fn backward_3(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 23]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
+fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let l0 = t0 * dinv;
@@ -6711,7 +6937,9 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
         w[1] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[2], false, reg, count);
+        let pv = pivot(w[2], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[2] = dinv;
         let t0 = w[3];
         let l0 = t0 * dinv;
@@ -6719,7 +6947,9 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let l0 = t0 * dinv;
@@ -6727,7 +6957,9 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
         w[5] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[6], false, reg, count);
+        let pv = pivot(w[6], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[6] = dinv;
         let t0 = w[7];
         let l0 = t0 * dinv;
@@ -6735,7 +6967,9 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
         w[7] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[8], true, reg, count);
+        let pv = pivot(w[8], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[8] = dinv;
         let t0 = w[9];
         let t1 = w[10];
@@ -6769,7 +7003,9 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
         w[13] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[14], true, reg, count);
+        let pv = pivot(w[14], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[14] = dinv;
         let t0 = w[15];
         let t1 = w[16];
@@ -6803,7 +7039,9 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
         w[19] = l4;
     }
     {
-        let dinv = 1.0 / pivot(w[20], true, reg, count);
+        let pv = pivot(w[20], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[20] = dinv;
         let t0 = w[21];
         let t1 = w[22];
@@ -6829,7 +7067,9 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
         w[24] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[25], true, reg, count);
+        let pv = pivot(w[25], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[25] = dinv;
         let t0 = w[26];
         let t1 = w[27];
@@ -6848,7 +7088,9 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
         w[28] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[29], true, reg, count);
+        let pv = pivot(w[29], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[29] = dinv;
         let t0 = w[30];
         let t1 = w[31];
@@ -6861,14 +7103,18 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32) {
         w[31] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[32], false, reg, count);
+        let pv = pivot(w[32], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[32] = dinv;
         let t0 = w[33];
         let l0 = t0 * dinv;
         w[34] -= l0 * t0;
         w[33] = l0;
     }
-    w[34] = 1.0 / pivot(w[34], false, reg, count);
+    let pv = pivot(w[34], false, reg, count);
+    *fin += pv * 0.0;
+    w[34] = 1.0 / pv;
 }
 #[inline(always)]
 fn forward_4(w: &[R; 35], x: &mut [R; 5], z: &mut [R; 6]) {
@@ -6958,32 +7204,34 @@ fn backward_4(w: &[R; 35], x: &mut [R; 5], z: &mut [R; 6]) {
 }
 /// Factorises the assembled KKT storage in place: D⁻¹ on the
 /// diagonals, L below. Returns the number of pivots replaced by the
-/// guard, or `u32::MAX` if the storage has the wrong length.
+/// guard, or `u32::MAX` if the storage has the wrong length or a
+/// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
+    let mut fin: R = 0.0;
     match window_mut::<359>(f, 0) {
-        Some(w) => factor_0(w, reg, &mut count),
+        Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..147 {
         match window_mut::<327>(f, 225 + i * 193) {
-            Some(w) => factor_1(w, reg, &mut count),
+            Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
     match window_mut::<303>(f, 28596) {
-        Some(w) => factor_2(w, reg, &mut count),
+        Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     match window_mut::<181>(f, 28789) {
-        Some(w) => factor_3(w, reg, &mut count),
+        Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     match window_mut::<35>(f, 28940) {
-        Some(w) => factor_4(w, reg, &mut count),
+        Some(w) => factor_4(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    count
+    if fin == 0.0 { count } else { u32::MAX }
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.

@@ -11,9 +11,11 @@ fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
     f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
 }
 #[inline(always)]
-fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
+fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
-        let dinv = 1.0 / pivot(w[0], false, reg, count);
+        let pv = pivot(w[0], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[0] = dinv;
         let t0 = w[1];
         let l0 = t0 * dinv;
@@ -21,7 +23,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[1] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[2], true, reg, count);
+        let pv = pivot(w[2], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[2] = dinv;
         let t0 = w[3];
         let l0 = t0 * dinv;
@@ -29,7 +33,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[3] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[4], false, reg, count);
+        let pv = pivot(w[4], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[4] = dinv;
         let t0 = w[5];
         let l0 = t0 * dinv;
@@ -37,7 +43,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[5] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[6], true, reg, count);
+        let pv = pivot(w[6], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[6] = dinv;
         let t0 = w[7];
         let t1 = w[8];
@@ -50,7 +58,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[8] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[9], false, reg, count);
+        let pv = pivot(w[9], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[9] = dinv;
         let t0 = w[10];
         let l0 = t0 * dinv;
@@ -58,7 +68,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[10] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[11], true, reg, count);
+        let pv = pivot(w[11], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[11] = dinv;
         let t0 = w[12];
         let t1 = w[13];
@@ -71,7 +83,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[13] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[14], false, reg, count);
+        let pv = pivot(w[14], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[14] = dinv;
         let t0 = w[15];
         let t1 = w[16];
@@ -90,7 +104,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[17] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[18], false, reg, count);
+        let pv = pivot(w[18], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[18] = dinv;
         let t0 = w[19];
         let t1 = w[20];
@@ -109,7 +125,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[21] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[22], true, reg, count);
+        let pv = pivot(w[22], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[22] = dinv;
         let t0 = w[23];
         let t1 = w[24];
@@ -128,7 +146,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[25] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[26], false, reg, count);
+        let pv = pivot(w[26], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[26] = dinv;
         let t0 = w[27];
         let l0 = t0 * dinv;
@@ -136,7 +156,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[27] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[28], true, reg, count);
+        let pv = pivot(w[28], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[28] = dinv;
         let t0 = w[29];
         let l0 = t0 * dinv;
@@ -144,7 +166,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[29] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[30], false, reg, count);
+        let pv = pivot(w[30], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[30] = dinv;
         let t0 = w[31];
         let t1 = w[32];
@@ -157,7 +181,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[32] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[33], false, reg, count);
+        let pv = pivot(w[33], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[33] = dinv;
         let t0 = w[34];
         let t1 = w[35];
@@ -170,7 +196,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[35] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[36], false, reg, count);
+        let pv = pivot(w[36], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[36] = dinv;
         let t0 = w[37];
         let t1 = w[38];
@@ -183,7 +211,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[38] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[39], false, reg, count);
+        let pv = pivot(w[39], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[39] = dinv;
         let t0 = w[40];
         let l0 = t0 * dinv;
@@ -191,7 +221,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[40] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[41], true, reg, count);
+        let pv = pivot(w[41], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[41] = dinv;
         let t0 = w[42];
         let l0 = t0 * dinv;
@@ -199,7 +231,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[42] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[43], false, reg, count);
+        let pv = pivot(w[43], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[43] = dinv;
         let t0 = w[44];
         let t1 = w[45];
@@ -212,7 +246,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[45] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[46], false, reg, count);
+        let pv = pivot(w[46], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[46] = dinv;
         let t0 = w[47];
         let t1 = w[48];
@@ -225,7 +261,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[48] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[49], false, reg, count);
+        let pv = pivot(w[49], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[49] = dinv;
         let t0 = w[50];
         let t1 = w[51];
@@ -238,7 +276,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[51] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[52], false, reg, count);
+        let pv = pivot(w[52], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[52] = dinv;
         let t0 = w[53];
         let l0 = t0 * dinv;
@@ -246,7 +286,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[53] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[54], true, reg, count);
+        let pv = pivot(w[54], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[54] = dinv;
         let t0 = w[55];
         let l0 = t0 * dinv;
@@ -254,7 +296,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[55] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[56], false, reg, count);
+        let pv = pivot(w[56], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[56] = dinv;
         let t0 = w[57];
         let t1 = w[58];
@@ -267,7 +311,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[58] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[59], false, reg, count);
+        let pv = pivot(w[59], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[59] = dinv;
         let t0 = w[60];
         let t1 = w[61];
@@ -280,7 +326,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[61] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[62], false, reg, count);
+        let pv = pivot(w[62], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[62] = dinv;
         let t0 = w[63];
         let t1 = w[64];
@@ -293,7 +341,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[64] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[65], false, reg, count);
+        let pv = pivot(w[65], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[65] = dinv;
         let t0 = w[66];
         let l0 = t0 * dinv;
@@ -301,7 +351,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[66] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[67], true, reg, count);
+        let pv = pivot(w[67], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[67] = dinv;
         let t0 = w[68];
         let l0 = t0 * dinv;
@@ -309,7 +361,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[68] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[69], false, reg, count);
+        let pv = pivot(w[69], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[69] = dinv;
         let t0 = w[70];
         let l0 = t0 * dinv;
@@ -317,7 +371,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[70] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[71], true, reg, count);
+        let pv = pivot(w[71], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[71] = dinv;
         let t0 = w[72];
         let t1 = w[73];
@@ -330,7 +386,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[73] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[74], true, reg, count);
+        let pv = pivot(w[74], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[74] = dinv;
         let t0 = w[75];
         let t1 = w[76];
@@ -343,7 +401,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[76] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[77], false, reg, count);
+        let pv = pivot(w[77], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[77] = dinv;
         let t0 = w[78];
         let t1 = w[79];
@@ -362,7 +422,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[80] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[81], true, reg, count);
+        let pv = pivot(w[81], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[81] = dinv;
         let t0 = w[82];
         let t1 = w[83];
@@ -381,7 +443,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[84] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[85], false, reg, count);
+        let pv = pivot(w[85], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[85] = dinv;
         let t0 = w[86];
         let t1 = w[87];
@@ -400,7 +464,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[88] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[89], true, reg, count);
+        let pv = pivot(w[89], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[89] = dinv;
         let t0 = w[90];
         let t1 = w[91];
@@ -419,7 +485,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[92] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[93], false, reg, count);
+        let pv = pivot(w[93], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[93] = dinv;
         let t0 = w[94];
         let l0 = t0 * dinv;
@@ -427,7 +495,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[94] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[95], true, reg, count);
+        let pv = pivot(w[95], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[95] = dinv;
         let t0 = w[96];
         let l0 = t0 * dinv;
@@ -435,7 +505,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[96] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[97], true, reg, count);
+        let pv = pivot(w[97], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[97] = dinv;
         let t0 = w[98];
         let t1 = w[99];
@@ -448,7 +520,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[99] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[100], false, reg, count);
+        let pv = pivot(w[100], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[100] = dinv;
         let t0 = w[101];
         let l0 = t0 * dinv;
@@ -456,7 +530,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[101] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[102], true, reg, count);
+        let pv = pivot(w[102], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[102] = dinv;
         let t0 = w[103];
         let l0 = t0 * dinv;
@@ -464,7 +540,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[103] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[104], false, reg, count);
+        let pv = pivot(w[104], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[104] = dinv;
         let t0 = w[105];
         let t1 = w[106];
@@ -477,7 +555,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[106] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[107], false, reg, count);
+        let pv = pivot(w[107], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[107] = dinv;
         let t0 = w[108];
         let t1 = w[109];
@@ -496,7 +576,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[110] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[111], true, reg, count);
+        let pv = pivot(w[111], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[111] = dinv;
         let t0 = w[112];
         let t1 = w[113];
@@ -515,7 +597,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[114] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[115], false, reg, count);
+        let pv = pivot(w[115], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[115] = dinv;
         let t0 = w[116];
         let t1 = w[117];
@@ -541,7 +625,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[119] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[120], false, reg, count);
+        let pv = pivot(w[120], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[120] = dinv;
         let t0 = w[121];
         let t1 = w[122];
@@ -560,7 +646,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[123] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[124], true, reg, count);
+        let pv = pivot(w[124], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[124] = dinv;
         let t0 = w[125];
         let t1 = w[126];
@@ -579,7 +667,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[127] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[128], true, reg, count);
+        let pv = pivot(w[128], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[128] = dinv;
         let t0 = w[129];
         let t1 = w[130];
@@ -598,7 +688,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[131] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[132], false, reg, count);
+        let pv = pivot(w[132], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[132] = dinv;
         let t0 = w[133];
         let l0 = t0 * dinv;
@@ -606,7 +698,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[133] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[134], true, reg, count);
+        let pv = pivot(w[134], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[134] = dinv;
         let t0 = w[135];
         let l0 = t0 * dinv;
@@ -614,7 +708,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[135] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[136], false, reg, count);
+        let pv = pivot(w[136], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[136] = dinv;
         let t0 = w[137];
         let l0 = t0 * dinv;
@@ -622,7 +718,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[137] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[138], true, reg, count);
+        let pv = pivot(w[138], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[138] = dinv;
         let t0 = w[139];
         let t1 = w[140];
@@ -635,7 +733,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[140] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[141], false, reg, count);
+        let pv = pivot(w[141], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[141] = dinv;
         let t0 = w[142];
         let l0 = t0 * dinv;
@@ -643,7 +743,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[142] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[143], true, reg, count);
+        let pv = pivot(w[143], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[143] = dinv;
         let t0 = w[144];
         let l0 = t0 * dinv;
@@ -651,7 +753,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[144] = l0;
     }
     {
-        let dinv = 1.0 / pivot(w[145], false, reg, count);
+        let pv = pivot(w[145], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[145] = dinv;
         let t0 = w[146];
         let t1 = w[147];
@@ -664,7 +768,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[147] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[148], true, reg, count);
+        let pv = pivot(w[148], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[148] = dinv;
         let t0 = w[149];
         let t1 = w[150];
@@ -683,7 +789,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[151] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[152], false, reg, count);
+        let pv = pivot(w[152], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[152] = dinv;
         let t0 = w[153];
         let t1 = w[154];
@@ -702,7 +810,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[155] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[156], true, reg, count);
+        let pv = pivot(w[156], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[156] = dinv;
         let t0 = w[157];
         let t1 = w[158];
@@ -728,7 +838,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[160] = l3;
     }
     {
-        let dinv = 1.0 / pivot(w[161], true, reg, count);
+        let pv = pivot(w[161], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[161] = dinv;
         let t0 = w[162];
         let t1 = w[163];
@@ -747,7 +859,9 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[164] = l2;
     }
     {
-        let dinv = 1.0 / pivot(w[165], true, reg, count);
+        let pv = pivot(w[165], true, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[165] = dinv;
         let t0 = w[166];
         let t1 = w[167];
@@ -760,14 +874,18 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32) {
         w[167] = l1;
     }
     {
-        let dinv = 1.0 / pivot(w[168], false, reg, count);
+        let pv = pivot(w[168], false, reg, count);
+        *fin += pv * 0.0;
+        let dinv = 1.0 / pv;
         w[168] = dinv;
         let t0 = w[169];
         let l0 = t0 * dinv;
         w[170] -= l0 * t0;
         w[169] = l0;
     }
-    w[170] = 1.0 / pivot(w[170], false, reg, count);
+    let pv = pivot(w[170], false, reg, count);
+    *fin += pv * 0.0;
+    w[170] = 1.0 / pv;
 }
 #[inline(always)]
 fn forward_0(w: &[R; 171], x: &mut [R; 25], z: &mut [R; 34]) {
@@ -1183,14 +1301,16 @@ fn backward_0(w: &[R; 171], x: &mut [R; 25], z: &mut [R; 34]) {
 }
 /// Factorises the assembled KKT storage in place: D⁻¹ on the
 /// diagonals, L below. Returns the number of pivots replaced by the
-/// guard, or `u32::MAX` if the storage has the wrong length.
+/// guard, or `u32::MAX` if the storage has the wrong length or a
+/// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
+    let mut fin: R = 0.0;
     match window_mut::<171>(f, 0) {
-        Some(w) => factor_0(w, reg, &mut count),
+        Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    count
+    if fin == 0.0 { count } else { u32::MAX }
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.

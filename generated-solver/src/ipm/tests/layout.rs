@@ -50,6 +50,7 @@ fn kkt_of_pivot(d: usize, i: usize, rev: bool) -> usize {
 pub(super) fn dense_factor<T: Float, const NV: usize, const REV: bool>(f: &mut [T], piv: &Pivot<T>) -> u32 {
     let d = dim_of(f.len());
     let mut count = 0;
+    let mut finite = true;
     for j in 0..d {
         let mut dj = f[lower_pos(d, j, j)];
         for k in 0..j {
@@ -57,6 +58,7 @@ pub(super) fn dense_factor<T: Float, const NV: usize, const REV: bool>(f: &mut [
             dj -= ljk * ljk / f[lower_pos(d, k, k)];
         }
         let dj = pivot(dj, kkt_of_pivot(d, j, REV) < NV, piv, &mut count);
+        finite &= dj.is_finite();
         f[lower_pos(d, j, j)] = dj.recip();
         for i in j + 1..d {
             let mut v = f[lower_pos(d, i, j)];
@@ -66,7 +68,7 @@ pub(super) fn dense_factor<T: Float, const NV: usize, const REV: bool>(f: &mut [
             f[lower_pos(d, i, j)] = v / dj;
         }
     }
-    count
+    if finite { count } else { u32::MAX }
 }
 
 /// Solves L D Lᵀ y = r in place, `y` in KKT order.
