@@ -89,8 +89,10 @@ fn scale_body(seg: &Segment) -> TokenStream {
                     blk[#o] *= ew[#r] * dw[#c];
                 }
                 let x = blk[#o].abs();
-                enorm[#r] = enorm[#r].max(x);
-                dnorm[#c] = dnorm[#c].max(x);
+                // a compare and a select (NaN is never the larger), where
+                // `max` costs seven instructions on the Cortex-M7
+                enorm[#r] = if x > enorm[#r] { x } else { enorm[#r] };
+                dnorm[#c] = if x > dnorm[#c] { x } else { dnorm[#c] };
             }
         });
         out.extend(quote! {

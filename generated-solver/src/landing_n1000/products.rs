@@ -611,214 +611,214 @@ fn scale_segment_0<const SCALE: bool>(
             blk[0] *= ew[0] * dw[0];
         }
         let x = blk[0].abs();
-        enorm[0] = enorm[0].max(x);
-        dnorm[0] = dnorm[0].max(x);
+        enorm[0] = if x > enorm[0] { x } else { enorm[0] };
+        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
         if SCALE {
             blk[1] *= ew[0] * dw[8];
         }
         let x = blk[1].abs();
-        enorm[0] = enorm[0].max(x);
-        dnorm[8] = dnorm[8].max(x);
+        enorm[0] = if x > enorm[0] { x } else { enorm[0] };
+        dnorm[8] = if x > dnorm[8] { x } else { dnorm[8] };
         if SCALE {
             blk[2] *= ew[0] * dw[2];
         }
         let x = blk[2].abs();
-        enorm[0] = enorm[0].max(x);
-        dnorm[2] = dnorm[2].max(x);
+        enorm[0] = if x > enorm[0] { x } else { enorm[0] };
+        dnorm[2] = if x > dnorm[2] { x } else { dnorm[2] };
         if SCALE {
             blk[3] *= ew[0] * dw[5];
         }
         let x = blk[3].abs();
-        enorm[0] = enorm[0].max(x);
-        dnorm[5] = dnorm[5].max(x);
+        enorm[0] = if x > enorm[0] { x } else { enorm[0] };
+        dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
         if SCALE {
             blk[4] *= ew[1] * dw[1];
         }
         let x = blk[4].abs();
-        enorm[1] = enorm[1].max(x);
-        dnorm[1] = dnorm[1].max(x);
+        enorm[1] = if x > enorm[1] { x } else { enorm[1] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
         if SCALE {
             blk[5] *= ew[1] * dw[9];
         }
         let x = blk[5].abs();
-        enorm[1] = enorm[1].max(x);
-        dnorm[9] = dnorm[9].max(x);
+        enorm[1] = if x > enorm[1] { x } else { enorm[1] };
+        dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
         if SCALE {
             blk[6] *= ew[1] * dw[3];
         }
         let x = blk[6].abs();
-        enorm[1] = enorm[1].max(x);
-        dnorm[3] = dnorm[3].max(x);
+        enorm[1] = if x > enorm[1] { x } else { enorm[1] };
+        dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
         if SCALE {
             blk[7] *= ew[1] * dw[6];
         }
         let x = blk[7].abs();
-        enorm[1] = enorm[1].max(x);
-        dnorm[6] = dnorm[6].max(x);
+        enorm[1] = if x > enorm[1] { x } else { enorm[1] };
+        dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
     if let Some(blk) = window_mut::<6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
         let x = blk[0].abs();
-        enorm[2] = enorm[2].max(x);
-        dnorm[2] = dnorm[2].max(x);
+        enorm[2] = if x > enorm[2] { x } else { enorm[2] };
+        dnorm[2] = if x > dnorm[2] { x } else { dnorm[2] };
         if SCALE {
             blk[1] *= ew[2] * dw[10];
         }
         let x = blk[1].abs();
-        enorm[2] = enorm[2].max(x);
-        dnorm[10] = dnorm[10].max(x);
+        enorm[2] = if x > enorm[2] { x } else { enorm[2] };
+        dnorm[10] = if x > dnorm[10] { x } else { dnorm[10] };
         if SCALE {
             blk[2] *= ew[2] * dw[5];
         }
         let x = blk[2].abs();
-        enorm[2] = enorm[2].max(x);
-        dnorm[5] = dnorm[5].max(x);
+        enorm[2] = if x > enorm[2] { x } else { enorm[2] };
+        dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
         if SCALE {
             blk[3] *= ew[3] * dw[3];
         }
         let x = blk[3].abs();
-        enorm[3] = enorm[3].max(x);
-        dnorm[3] = dnorm[3].max(x);
+        enorm[3] = if x > enorm[3] { x } else { enorm[3] };
+        dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
         if SCALE {
             blk[4] *= ew[3] * dw[11];
         }
         let x = blk[4].abs();
-        enorm[3] = enorm[3].max(x);
-        dnorm[11] = dnorm[11].max(x);
+        enorm[3] = if x > enorm[3] { x } else { enorm[3] };
+        dnorm[11] = if x > dnorm[11] { x } else { dnorm[11] };
         if SCALE {
             blk[5] *= ew[3] * dw[6];
         }
         let x = blk[5].abs();
-        enorm[3] = enorm[3].max(x);
-        dnorm[6] = dnorm[6].max(x);
+        enorm[3] = if x > enorm[3] { x } else { enorm[3] };
+        dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
     if let Some(blk) = window_mut::<3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
         let x = blk[0].abs();
-        enorm[4] = enorm[4].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[4] = if x > enorm[4] { x } else { enorm[4] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[1] *= ew[4] * dw[12];
         }
         let x = blk[1].abs();
-        enorm[4] = enorm[4].max(x);
-        dnorm[12] = dnorm[12].max(x);
+        enorm[4] = if x > enorm[4] { x } else { enorm[4] };
+        dnorm[12] = if x > dnorm[12] { x } else { dnorm[12] };
         if SCALE {
             blk[2] *= ew[4] * dw[7];
         }
         let x = blk[2].abs();
-        enorm[4] = enorm[4].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[4] = if x > enorm[4] { x } else { enorm[4] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
     if let Some(blk) = window_mut::<5>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[0];
         }
         let x = blk[0].abs();
-        enorm[5] = enorm[5].max(x);
-        dnorm[0] = dnorm[0].max(x);
+        enorm[5] = if x > enorm[5] { x } else { enorm[5] };
+        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
         if SCALE {
             blk[1] *= ew[6] * dw[1];
         }
         let x = blk[1].abs();
-        enorm[6] = enorm[6].max(x);
-        dnorm[1] = dnorm[1].max(x);
+        enorm[6] = if x > enorm[6] { x } else { enorm[6] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
         if SCALE {
             blk[2] *= ew[7] * dw[2];
         }
         let x = blk[2].abs();
-        enorm[7] = enorm[7].max(x);
-        dnorm[2] = dnorm[2].max(x);
+        enorm[7] = if x > enorm[7] { x } else { enorm[7] };
+        dnorm[2] = if x > dnorm[2] { x } else { dnorm[2] };
         if SCALE {
             blk[3] *= ew[8] * dw[3];
         }
         let x = blk[3].abs();
-        enorm[8] = enorm[8].max(x);
-        dnorm[3] = dnorm[3].max(x);
+        enorm[8] = if x > enorm[8] { x } else { enorm[8] };
+        dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
         if SCALE {
             blk[4] *= ew[9] * dw[4];
         }
         let x = blk[4].abs();
-        enorm[9] = enorm[9].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[9] = if x > enorm[9] { x } else { enorm[9] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
     if let Some(blk) = window_mut::<3>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[10] * dw[7];
         }
         let x = blk[0].abs();
-        enorm[10] = enorm[10].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[10] = if x > enorm[10] { x } else { enorm[10] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
         if SCALE {
             blk[1] *= ew[11] * dw[5];
         }
         let x = blk[1].abs();
-        enorm[11] = enorm[11].max(x);
-        dnorm[5] = dnorm[5].max(x);
+        enorm[11] = if x > enorm[11] { x } else { enorm[11] };
+        dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
         if SCALE {
             blk[2] *= ew[12] * dw[6];
         }
         let x = blk[2].abs();
-        enorm[12] = enorm[12].max(x);
-        dnorm[6] = dnorm[6].max(x);
+        enorm[12] = if x > enorm[12] { x } else { enorm[12] };
+        dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
     if let Some(blk) = window_mut::<2>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[13] * dw[4];
         }
         let x = blk[0].abs();
-        enorm[13] = enorm[13].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[13] = if x > enorm[13] { x } else { enorm[13] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[1] *= ew[13] * dw[7];
         }
         let x = blk[1].abs();
-        enorm[13] = enorm[13].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[13] = if x > enorm[13] { x } else { enorm[13] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
     if let Some(blk) = window_mut::<5>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[14] * dw[4];
         }
         let x = blk[0].abs();
-        enorm[14] = enorm[14].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[14] = if x > enorm[14] { x } else { enorm[14] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[1] *= ew[14] * dw[7];
         }
         let x = blk[1].abs();
-        enorm[14] = enorm[14].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[14] = if x > enorm[14] { x } else { enorm[14] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
         if SCALE {
             blk[2] *= ew[15] * dw[4];
         }
         let x = blk[2].abs();
-        enorm[15] = enorm[15].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[15] = if x > enorm[15] { x } else { enorm[15] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[3] *= ew[16] * dw[4];
         }
         let x = blk[3].abs();
-        enorm[16] = enorm[16].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[16] = if x > enorm[16] { x } else { enorm[16] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[4] *= ew[16] * dw[7];
         }
         let x = blk[4].abs();
-        enorm[16] = enorm[16].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[16] = if x > enorm[16] { x } else { enorm[16] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
     if let Some(blk) = window_mut::<1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[17] * dw[6];
         }
         let x = blk[0].abs();
-        enorm[17] = enorm[17].max(x);
-        dnorm[6] = dnorm[6].max(x);
+        enorm[17] = if x > enorm[17] { x } else { enorm[17] };
+        dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
 }
 #[inline(always)]
@@ -835,212 +835,212 @@ fn scale_segment_1<const SCALE: bool>(
             blk[0] *= ew[0] * dw[0];
         }
         let x = blk[0].abs();
-        enorm[0] = enorm[0].max(x);
-        dnorm[0] = dnorm[0].max(x);
+        enorm[0] = if x > enorm[0] { x } else { enorm[0] };
+        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
         if SCALE {
             blk[1] *= ew[0] * dw[8];
         }
         let x = blk[1].abs();
-        enorm[0] = enorm[0].max(x);
-        dnorm[8] = dnorm[8].max(x);
+        enorm[0] = if x > enorm[0] { x } else { enorm[0] };
+        dnorm[8] = if x > dnorm[8] { x } else { dnorm[8] };
         if SCALE {
             blk[2] *= ew[0] * dw[2];
         }
         let x = blk[2].abs();
-        enorm[0] = enorm[0].max(x);
-        dnorm[2] = dnorm[2].max(x);
+        enorm[0] = if x > enorm[0] { x } else { enorm[0] };
+        dnorm[2] = if x > dnorm[2] { x } else { dnorm[2] };
         if SCALE {
             blk[3] *= ew[0] * dw[5];
         }
         let x = blk[3].abs();
-        enorm[0] = enorm[0].max(x);
-        dnorm[5] = dnorm[5].max(x);
+        enorm[0] = if x > enorm[0] { x } else { enorm[0] };
+        dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
         if SCALE {
             blk[4] *= ew[1] * dw[1];
         }
         let x = blk[4].abs();
-        enorm[1] = enorm[1].max(x);
-        dnorm[1] = dnorm[1].max(x);
+        enorm[1] = if x > enorm[1] { x } else { enorm[1] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
         if SCALE {
             blk[5] *= ew[1] * dw[9];
         }
         let x = blk[5].abs();
-        enorm[1] = enorm[1].max(x);
-        dnorm[9] = dnorm[9].max(x);
+        enorm[1] = if x > enorm[1] { x } else { enorm[1] };
+        dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
         if SCALE {
             blk[6] *= ew[1] * dw[3];
         }
         let x = blk[6].abs();
-        enorm[1] = enorm[1].max(x);
-        dnorm[3] = dnorm[3].max(x);
+        enorm[1] = if x > enorm[1] { x } else { enorm[1] };
+        dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
         if SCALE {
             blk[7] *= ew[1] * dw[6];
         }
         let x = blk[7].abs();
-        enorm[1] = enorm[1].max(x);
-        dnorm[6] = dnorm[6].max(x);
+        enorm[1] = if x > enorm[1] { x } else { enorm[1] };
+        dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
     if let Some(blk) = window_mut::<6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
         let x = blk[0].abs();
-        enorm[2] = enorm[2].max(x);
-        dnorm[2] = dnorm[2].max(x);
+        enorm[2] = if x > enorm[2] { x } else { enorm[2] };
+        dnorm[2] = if x > dnorm[2] { x } else { dnorm[2] };
         if SCALE {
             blk[1] *= ew[2] * dw[10];
         }
         let x = blk[1].abs();
-        enorm[2] = enorm[2].max(x);
-        dnorm[10] = dnorm[10].max(x);
+        enorm[2] = if x > enorm[2] { x } else { enorm[2] };
+        dnorm[10] = if x > dnorm[10] { x } else { dnorm[10] };
         if SCALE {
             blk[2] *= ew[2] * dw[5];
         }
         let x = blk[2].abs();
-        enorm[2] = enorm[2].max(x);
-        dnorm[5] = dnorm[5].max(x);
+        enorm[2] = if x > enorm[2] { x } else { enorm[2] };
+        dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
         if SCALE {
             blk[3] *= ew[3] * dw[3];
         }
         let x = blk[3].abs();
-        enorm[3] = enorm[3].max(x);
-        dnorm[3] = dnorm[3].max(x);
+        enorm[3] = if x > enorm[3] { x } else { enorm[3] };
+        dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
         if SCALE {
             blk[4] *= ew[3] * dw[11];
         }
         let x = blk[4].abs();
-        enorm[3] = enorm[3].max(x);
-        dnorm[11] = dnorm[11].max(x);
+        enorm[3] = if x > enorm[3] { x } else { enorm[3] };
+        dnorm[11] = if x > dnorm[11] { x } else { dnorm[11] };
         if SCALE {
             blk[5] *= ew[3] * dw[6];
         }
         let x = blk[5].abs();
-        enorm[3] = enorm[3].max(x);
-        dnorm[6] = dnorm[6].max(x);
+        enorm[3] = if x > enorm[3] { x } else { enorm[3] };
+        dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
     if let Some(blk) = window_mut::<3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
         let x = blk[0].abs();
-        enorm[4] = enorm[4].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[4] = if x > enorm[4] { x } else { enorm[4] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[1] *= ew[4] * dw[12];
         }
         let x = blk[1].abs();
-        enorm[4] = enorm[4].max(x);
-        dnorm[12] = dnorm[12].max(x);
+        enorm[4] = if x > enorm[4] { x } else { enorm[4] };
+        dnorm[12] = if x > dnorm[12] { x } else { dnorm[12] };
         if SCALE {
             blk[2] *= ew[4] * dw[7];
         }
         let x = blk[2].abs();
-        enorm[4] = enorm[4].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[4] = if x > enorm[4] { x } else { enorm[4] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
     if let Some(blk) = window_mut::<3>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[7];
         }
         let x = blk[0].abs();
-        enorm[5] = enorm[5].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[5] = if x > enorm[5] { x } else { enorm[5] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
         if SCALE {
             blk[1] *= ew[6] * dw[5];
         }
         let x = blk[1].abs();
-        enorm[6] = enorm[6].max(x);
-        dnorm[5] = dnorm[5].max(x);
+        enorm[6] = if x > enorm[6] { x } else { enorm[6] };
+        dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
         if SCALE {
             blk[2] *= ew[7] * dw[6];
         }
         let x = blk[2].abs();
-        enorm[7] = enorm[7].max(x);
-        dnorm[6] = dnorm[6].max(x);
+        enorm[7] = if x > enorm[7] { x } else { enorm[7] };
+        dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
     if let Some(blk) = window_mut::<2>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[8] * dw[4];
         }
         let x = blk[0].abs();
-        enorm[8] = enorm[8].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[8] = if x > enorm[8] { x } else { enorm[8] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[1] *= ew[8] * dw[7];
         }
         let x = blk[1].abs();
-        enorm[8] = enorm[8].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[8] = if x > enorm[8] { x } else { enorm[8] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
     if let Some(blk) = window_mut::<5>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[9] * dw[4];
         }
         let x = blk[0].abs();
-        enorm[9] = enorm[9].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[9] = if x > enorm[9] { x } else { enorm[9] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[1] *= ew[9] * dw[7];
         }
         let x = blk[1].abs();
-        enorm[9] = enorm[9].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[9] = if x > enorm[9] { x } else { enorm[9] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
         if SCALE {
             blk[2] *= ew[10] * dw[4];
         }
         let x = blk[2].abs();
-        enorm[10] = enorm[10].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[10] = if x > enorm[10] { x } else { enorm[10] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[3] *= ew[11] * dw[4];
         }
         let x = blk[3].abs();
-        enorm[11] = enorm[11].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[11] = if x > enorm[11] { x } else { enorm[11] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
         if SCALE {
             blk[4] *= ew[11] * dw[7];
         }
         let x = blk[4].abs();
-        enorm[11] = enorm[11].max(x);
-        dnorm[7] = dnorm[7].max(x);
+        enorm[11] = if x > enorm[11] { x } else { enorm[11] };
+        dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
     if let Some(blk) = window_mut::<1>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[12] * dw[4];
         }
         let x = blk[0].abs();
-        enorm[12] = enorm[12].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[12] = if x > enorm[12] { x } else { enorm[12] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
     if let Some(blk) = window_mut::<1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[13] * dw[1];
         }
         let x = blk[0].abs();
-        enorm[13] = enorm[13].max(x);
-        dnorm[1] = dnorm[1].max(x);
+        enorm[13] = if x > enorm[13] { x } else { enorm[13] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
     if let Some(blk) = window_mut::<1>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[14] * dw[6];
         }
         let x = blk[0].abs();
-        enorm[14] = enorm[14].max(x);
-        dnorm[6] = dnorm[6].max(x);
+        enorm[14] = if x > enorm[14] { x } else { enorm[14] };
+        dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
     if let Some(blk) = window_mut::<2>(a, at[9]) {
         if SCALE {
             blk[0] *= ew[15] * dw[1];
         }
         let x = blk[0].abs();
-        enorm[15] = enorm[15].max(x);
-        dnorm[1] = dnorm[1].max(x);
+        enorm[15] = if x > enorm[15] { x } else { enorm[15] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
         if SCALE {
             blk[1] *= ew[16] * dw[0];
         }
         let x = blk[1].abs();
-        enorm[16] = enorm[16].max(x);
-        dnorm[0] = dnorm[0].max(x);
+        enorm[16] = if x > enorm[16] { x } else { enorm[16] };
+        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
     }
 }
 #[inline(always)]
@@ -1057,56 +1057,56 @@ fn scale_segment_2<const SCALE: bool>(
             blk[0] *= ew[0] * dw[0];
         }
         let x = blk[0].abs();
-        enorm[0] = enorm[0].max(x);
-        dnorm[0] = dnorm[0].max(x);
+        enorm[0] = if x > enorm[0] { x } else { enorm[0] };
+        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
         if SCALE {
             blk[1] *= ew[1] * dw[1];
         }
         let x = blk[1].abs();
-        enorm[1] = enorm[1].max(x);
-        dnorm[1] = dnorm[1].max(x);
+        enorm[1] = if x > enorm[1] { x } else { enorm[1] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
         if SCALE {
             blk[2] *= ew[2] * dw[2];
         }
         let x = blk[2].abs();
-        enorm[2] = enorm[2].max(x);
-        dnorm[2] = dnorm[2].max(x);
+        enorm[2] = if x > enorm[2] { x } else { enorm[2] };
+        dnorm[2] = if x > dnorm[2] { x } else { dnorm[2] };
         if SCALE {
             blk[3] *= ew[3] * dw[3];
         }
         let x = blk[3].abs();
-        enorm[3] = enorm[3].max(x);
-        dnorm[3] = dnorm[3].max(x);
+        enorm[3] = if x > enorm[3] { x } else { enorm[3] };
+        dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
     }
     if let Some(blk) = window_mut::<1>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
         let x = blk[0].abs();
-        enorm[4] = enorm[4].max(x);
-        dnorm[4] = dnorm[4].max(x);
+        enorm[4] = if x > enorm[4] { x } else { enorm[4] };
+        dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
     if let Some(blk) = window_mut::<1>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[5] * dw[1];
         }
         let x = blk[0].abs();
-        enorm[5] = enorm[5].max(x);
-        dnorm[1] = dnorm[1].max(x);
+        enorm[5] = if x > enorm[5] { x } else { enorm[5] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
     if let Some(blk) = window_mut::<2>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[6] * dw[1];
         }
         let x = blk[0].abs();
-        enorm[6] = enorm[6].max(x);
-        dnorm[1] = dnorm[1].max(x);
+        enorm[6] = if x > enorm[6] { x } else { enorm[6] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
         if SCALE {
             blk[1] *= ew[7] * dw[0];
         }
         let x = blk[1].abs();
-        enorm[7] = enorm[7].max(x);
-        dnorm[0] = dnorm[0].max(x);
+        enorm[7] = if x > enorm[7] { x } else { enorm[7] };
+        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
     }
 }
 /// Both products with A in one pass over its values `a`:
