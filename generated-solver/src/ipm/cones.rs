@@ -253,9 +253,19 @@ fn soc_write_block<T: Float>(w0: T, w1: &[T], eta: T, pos: &[u32], pairs: &[u32]
     let s2 = T::from_f64(core::f64::consts::SQRT_2);
     let mut maxd = T::ZERO;
     let mut nan = false;
-    let mut pairs = pairs.iter();
-    let w = || core::iter::once(w0).chain(w1.iter().copied());
-    for (r, (wr, &p)) in w().zip(pos).enumerate() {
+    // by index, not by a chain of iterators: with the dimension fixed
+    // ([`soc_fixed`]) the loops unroll and `w` folds away
+    let d = pos.len().min(w1.len() + 1);
+    let w = |i: usize| {
+        if i == 0 {
+            w0
+        } else {
+            w1.get(i - 1).copied().unwrap_or(T::ZERO)
+        }
+    };
+    let mut k = 0;
+    for (r, &p) in pos.iter().enumerate().take(d) {
+        let wr = w(r);
         let h = if r == 0 {
             ((s2 * wr - T::ONE) * (s2 * wr + T::ONE)) * e2
         } else {
@@ -264,10 +274,11 @@ fn soc_write_block<T: Float>(w0: T, w1: &[T], eta: T, pos: &[u32], pairs: &[u32]
         nan |= h.is_nan();
         maxd = maxd.fmax(h.abs());
         put(p, -h);
-        for wc in w().skip(r + 1) {
-            if let Some(&q) = pairs.next() {
-                put(q, -((two * wr * wc) * e2));
+        for c in r + 1..d {
+            if let Some(&q) = pairs.get(k) {
+                put(q, -((two * wr * w(c)) * e2));
             }
+            k += 1;
         }
     }
     if nan { T::NAN } else { maxd }
@@ -352,10 +363,20 @@ fn soc_hs_map_assembled<T: Float>(y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T,
     let e2 = eta * eta;
     let two = T::from_f64(2.0);
     let s2 = T::from_f64(core::f64::consts::SQRT_2);
-    let w = || core::iter::once(w0).chain(w1.iter().copied());
-    for (r, (yr, wr)) in y.iter_mut().zip(w()).enumerate() {
+    // by index, as in `soc_write_block`
+    let d = w1.len() + 1;
+    let w = |i: usize| {
+        if i == 0 {
+            w0
+        } else {
+            w1.get(i - 1).copied().unwrap_or(T::ZERO)
+        }
+    };
+    for (r, yr) in y.iter_mut().enumerate().take(d) {
+        let wr = w(r);
         let mut acc = T::ZERO;
-        for (c, (&xc, wc)) in x.iter().zip(w()).enumerate() {
+        for (c, &xc) in x.iter().enumerate().take(d) {
+            let wc = w(c);
             let h = if r == c {
                 if r == 0 {
                     ((s2 * wr - T::ONE) * (s2 * wr + T::ONE)) * e2
