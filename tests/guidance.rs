@@ -77,13 +77,35 @@ fn time_to_go_lands_on_the_pad_gently() {
     assert!(v <= flight::TERMINAL_RATE + 0.05, "touchdown at {v} m/s");
 }
 
+/// The decreasing horizon (TPUF, thesis §3.4.2) lands the Dummy Rocket from
+/// the nominal start and from eight starts around it. The factor is 0.15:
+/// with 0.2 this landing hangs on rounding (with A's products summed in
+/// storage order it landed; summed stage by stage, as the generated kernels
+/// do, a solve near the edge of feasibility at t = 45 s comes out
+/// infeasible, every later one too, and the vehicle hits the ground 141 m
+/// out), and 0.18, 0.22, 0.25 miss with either order; 0.1 and 0.15 land
+/// from every start of this grid with either order.
 #[test]
 fn decreasing_horizon_lands_within_the_thesis_margins() {
-    let o = big_stack(|| with_generated(|g| fly(&dummy_landing(Horizon::Tpuf(0.2)), g, &mut Count::default())));
-    let (d, v) = touchdown(&o);
-    assert_eq!(o.end, End::Touchdown, "{o:?}");
-    // The thesis's success margin (2 m, 2 m/s).
-    assert!(d <= 2.0 && v <= 2.0, "touchdown {d} m from the pad at {v} m/s");
+    for dx in [-20.0, 0.0, 20.0] {
+        for dvz in [-2.0, 0.0, 2.0] {
+            let o = big_stack(move || {
+                with_generated(|g| {
+                    let mut s = dummy_landing(Horizon::Tpuf(0.15));
+                    s.initial.x += dx;
+                    s.initial.vz += dvz;
+                    fly(&s, g, &mut Count::default())
+                })
+            });
+            let (d, v) = touchdown(&o);
+            assert_eq!(o.end, End::Touchdown, "start x + {dx} m, vz + {dvz} m/s: {o:?}");
+            // The margin, inside the thesis's (2 m, 2 m/s).
+            assert!(
+                d <= 0.5 && v <= 0.5,
+                "start x + {dx} m, vz + {dvz} m/s: touchdown {d} m from the pad at {v} m/s"
+            );
+        }
+    }
 }
 
 #[test]
