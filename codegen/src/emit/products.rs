@@ -12,53 +12,40 @@ use crate::products::{Products, Segment};
 /// does. `a0`, `a1`, … are the segment's blocks of values.
 fn body(seg: &Segment) -> TokenStream {
     let e = &seg.entries;
-    // whether entry k starts a run of its row (of its column), and the
-    // run's length
-    let runs = |key: fn(&(usize, usize, usize, usize)) -> usize| {
-        let mut len = vec![0; e.len()];
-        let mut k = 0;
-        while k < e.len() {
-            let mut j = k + 1;
-            while j < e.len() && key(&e[j]) == key(&e[k]) {
-                j += 1;
-            }
-            len[k] = j - k;
-            k = j;
-        }
-        len
+    type Key = fn(&(usize, usize, usize, usize)) -> usize;
+    // whether entry k starts (ends) a run of equal keys
+    let starts = |key: Key| -> Vec<bool> { (0..e.len()).map(|k| k == 0 || key(&e[k]) != key(&e[k - 1])).collect() };
+    let ends = |key: Key| -> Vec<bool> {
+        (0..e.len())
+            .map(|k| k + 1 == e.len() || key(&e[k]) != key(&e[k + 1]))
+            .collect()
     };
-    let (row_runs, col_runs) = (runs(|x| x.2), runs(|x| x.3));
+    let (row, col): (Key, Key) = (|x| x.2, |x| x.3);
+    let (row_start, row_end, col_start, col_end) = (starts(row), ends(row), starts(col), ends(col));
+    let (acc_r, acc_c) = (format_ident!("acc_r"), format_ident!("acc_c"));
+    let (x_r, x_c) = (format_ident!("x_r"), format_ident!("x_c"));
     let mut out = TokenStream::new();
-    let (mut left_r, mut left_c) = (0usize, 0usize);
-    let (mut cur_r, mut cur_c) = (0usize, 0usize);
     for (k, &(b, o, r, c)) in e.iter().enumerate() {
         let v = {
             let (blk, o) = (format_ident!("a{}", b), idx(o));
             quote!(#blk[#o])
         };
         let (ri, ci) = (idx(r), idx(c));
-        if left_r == 0 {
-            (left_r, cur_r) = (row_runs[k], r);
+        if row_start[k] {
             out.extend(quote!(let x_r = xr[#ri];));
         }
-        if left_c == 0 {
-            (left_c, cur_c) = (col_runs[k], c);
+        if col_start[k] {
             out.extend(quote!(let x_c = xc[#ci];));
         }
         // a run's first term starts its sum
-        let term = |acc: &proc_macro2::Ident, x: &proc_macro2::Ident, first: bool, single: bool| match (first, single) {
+        let term = |acc: &proc_macro2::Ident, x: &proc_macro2::Ident, first: bool, last: bool| match (first, last) {
             (true, true) => quote!(let #acc = #v * #x;),
             (true, false) => quote!(let mut #acc = #v * #x;),
             _ => quote!(#acc += #v * #x;),
         };
-        let (acc_r, acc_c) = (format_ident!("acc_r"), format_ident!("acc_c"));
-        let (x_r, x_c) = (format_ident!("x_r"), format_ident!("x_c"));
-        out.extend(term(&acc_r, &x_c, is_start(&row_runs, k), row_runs[k] == 1));
-        out.extend(term(&acc_c, &x_r, is_start(&col_runs, k), col_runs[k] == 1));
-        left_r -= 1;
-        left_c -= 1;
-        if left_r == 0 {
-            let ri = idx(cur_r);
+        out.extend(term(&acc_r, &x_c, row_start[k], row_end[k]));
+        out.extend(term(&acc_c, &x_r, col_start[k], col_end[k]));
+        if row_end[k] {
             out.extend(quote! {
                 if SUB {
                     yr[#ri] -= acc_r;
@@ -67,8 +54,7 @@ fn body(seg: &Segment) -> TokenStream {
                 }
             });
         }
-        if left_c == 0 {
-            let ci = idx(cur_c);
+        if col_end[k] {
             out.extend(quote!(yc[#ci] -= acc_c;));
         }
     }
@@ -102,11 +88,6 @@ fn scale_body(seg: &Segment) -> TokenStream {
         });
     }
     out
-}
-
-/// Whether entry `k` starts a run (`runs[k]` is its length there, 0 inside).
-fn is_start(runs: &[usize], k: usize) -> bool {
-    runs[k] > 0
 }
 
 /// The `products.rs` file: `a_both` and `a_scale_norms` for

@@ -6,8 +6,9 @@
 //!
 //! Vectors of the solves are in KKT order (variables, then rows), the
 //! generated triangular solves included: they fold the pivot order into
-//! their indices, so no vector is permuted. Right-hand sides are not stored: [`Rhs`] forms them from the data and
-//! the residuals whenever the refinement needs them.
+//! their indices, so no vector is permuted. Right-hand sides are not
+//! stored: [`Rhs`] forms them from the data and the residuals whenever the
+//! refinement needs them.
 
 use super::cones::{ScaleAt, hs_map, scale_and_write_blocks};
 use super::linalg::{copy, dot, fill, norm_inf};
