@@ -44,10 +44,11 @@ impl Block {
     }
 }
 
-/// The nonempty cones of `cones`, in order.
+/// The cones of `cones`, in order; every one is nonempty (checked once per
+/// solve by `validate::structure`, so no pass filters them).
 #[inline]
 pub(super) fn blocks(cones: &[Cone]) -> impl Iterator<Item = Block> + '_ {
-    cones.iter().filter(|c| c.dim > 0).map(|c| {
+    cones.iter().map(|c| {
         let dim = c.dim as usize;
         let kind = match c.kind {
             ConeKind::Zero => Kind::Zero,

@@ -43,9 +43,9 @@ pub use workspace::Workspace;
 /// self-dual embedding, Nesterov–Todd scaling, Mehrotra predictor-corrector,
 /// Ruiz equilibration (which scales `data` in place), static and dynamic
 /// regularisation with iterative refinement, and clarabel's termination
-/// tests and statuses. A `st` that does not fit the workspace sizes, or a
-/// coefficient that is NaN or infinite, gives [`Status::NumericalError`]
-/// without iterating.
+/// tests and statuses. A `st` that does not fit the workspace sizes or has
+/// an empty cone, or a coefficient that is NaN or infinite, gives
+/// [`Status::NumericalError`] without iterating.
 pub fn solve<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     st: &Structure<T>,
     mut data: Data<'_, T>,

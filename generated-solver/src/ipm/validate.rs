@@ -37,10 +37,11 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
         return false;
     }
 
-    // cones tile the rows 0..M in order
+    // nonempty cones tile the rows 0..M in order (the cone passes take
+    // every cone as nonempty, so an empty one is refused here)
     let mut next: usize = 0;
     for c in st.cones {
-        if c.offset as usize != next {
+        if c.offset as usize != next || c.dim == 0 {
             return false;
         }
         match next.checked_add(c.dim as usize) {

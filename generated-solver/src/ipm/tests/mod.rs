@@ -374,6 +374,12 @@ fn mismatched_structure_is_a_numerical_error() {
     // factor storage too small for the layout's positions
     let out = run_t::<f64, 2, 4, 6, 20, false>(&lp(), &s);
     assert_eq!(out.info.status, Status::NumericalError);
+    // an empty cone (the cone passes take every cone as nonempty)
+    let mut prob = lp_eq();
+    prob.cones = vec![(Zero, 1), (Soc, 0), (Nonneg, 3)];
+    assert_eq!(run!(prob, 3, 4).info.status, Status::NumericalError);
+    prob.cones = vec![(Zero, 1), (Nonneg, 3)];
+    assert_eq!(run!(prob, 3, 4).info.status, Status::Solved);
 }
 
 #[test]
