@@ -36,8 +36,42 @@ pub(super) fn dot_seq<T: Float>(x: &[T], y: &[T]) -> T {
 }
 
 /// ‖x‖∞ in four partial maxima; NaN if any entry is NaN.
+///
+/// The maxima are taken by compare and select beside four sums of v·0,
+/// which stay zero exactly when every entry is finite; only otherwise (an
+/// infinity or a NaN) does [`norm_inf_exact`] look again, with a NaN flag
+/// per entry.
 #[inline]
 pub(super) fn norm_inf<T: Float>(x: &[T]) -> T {
+    let chunks = x.chunks_exact(4);
+    let mut out = [T::ZERO; 4];
+    let mut chk = [T::ZERO; 4];
+    let mut tail = T::ZERO;
+    let mut tail_chk = T::ZERO;
+    for &v in chunks.remainder() {
+        let a = v.abs();
+        tail = if a > tail { a } else { tail };
+        tail_chk += v * T::ZERO;
+    }
+    for c in chunks {
+        for ((o, k), &v) in out.iter_mut().zip(chk.iter_mut()).zip(c) {
+            let a = v.abs();
+            *o = if a > *o { a } else { *o };
+            *k += v * T::ZERO;
+        }
+    }
+    let [k0, k1, k2, k3] = chk;
+    if ((k0 + k1) + (k2 + k3)) + tail_chk != T::ZERO {
+        return norm_inf_exact(x);
+    }
+    let [a, b, c, d] = out;
+    a.fmax(b).fmax(c.fmax(d)).fmax(tail)
+}
+
+/// [`norm_inf`] with a NaN flag per entry, for vectors with an infinity or
+/// a NaN.
+#[inline(never)]
+fn norm_inf_exact<T: Float>(x: &[T]) -> T {
     let chunks = x.chunks_exact(4);
     let mut out = [T::ZERO; 4];
     let mut nan = false;
@@ -329,5 +363,28 @@ impl<'a, T: Float> Triplets<'a, T> {
             out += t1 * at(y, cc) + t2 * at(x, cc);
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::norm_inf;
+
+    #[test]
+    fn norm_inf_takes_the_largest_magnitude_and_propagates_nan() {
+        assert_eq!(norm_inf::<f64>(&[]), 0.0);
+        // seven entries: one chunk of four and a tail of three
+        let v = [1.0, -7.5, 3.0, 2.0, -0.5, 6.0, 7.0];
+        assert_eq!(norm_inf(&v), 7.5);
+        for i in 0..v.len() {
+            let mut w = v;
+            w[i] = f64::NEG_INFINITY;
+            assert_eq!(norm_inf(&w), f64::INFINITY, "infinity at {i}");
+            w[(i + 3) % v.len()] = f64::NAN;
+            assert!(norm_inf(&w).is_nan(), "NaN beside an infinity at {i}");
+            let mut n = v;
+            n[i] = f64::NAN;
+            assert!(norm_inf(&n).is_nan(), "NaN at {i}");
+        }
     }
 }
