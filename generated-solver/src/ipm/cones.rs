@@ -250,39 +250,56 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
 #[inline(always)]
 fn soc_write_block<T: Float>(w0: T, w1: &[T], eta: T, pos: &[u32], pairs: &[u32], put: &mut impl FnMut(u32, T)) -> T {
     let e2 = eta * eta;
-    let two = T::from_f64(2.0);
-    let s2 = T::from_f64(core::f64::consts::SQRT_2);
     let mut maxd = T::ZERO;
     let mut nan = false;
-    // by index, not by a chain of iterators: with the dimension fixed
-    // ([`soc_fixed`]) the loops unroll and `w` folds away
     let d = pos.len().min(w1.len() + 1);
-    let w = |i: usize| {
-        if i == 0 {
-            w0
-        } else {
-            w1.get(i - 1).copied().unwrap_or(T::ZERO)
-        }
-    };
     let mut k = 0;
     for (r, &p) in pos.iter().enumerate().take(d) {
-        let wr = w(r);
-        let h = if r == 0 {
-            ((s2 * wr - T::ONE) * (s2 * wr + T::ONE)) * e2
-        } else {
-            (two * wr * wr + T::ONE) * e2
-        };
+        let wr = soc_w_at(w0, w1, r);
+        let h = soc_diag_entry(wr, r == 0, e2);
         nan |= h.is_nan();
         maxd = maxd.fmax(h.abs());
         put(p, -h);
         for c in r + 1..d {
             if let Some(&q) = pairs.get(k) {
-                put(q, -((two * wr * w(c)) * e2));
+                put(q, -soc_offdiag_entry(wr, soc_w_at(w0, w1, c), e2));
             }
             k += 1;
         }
     }
     if nan { T::NAN } else { maxd }
+}
+
+/// w̄ᵢ of a second-order cone's scaling point (w̄₀, w̄₁), by index: with
+/// the dimension fixed ([`soc_fixed`]) the callers' loops unroll and the
+/// lookup folds away, where a chain of iterators did not.
+#[inline(always)]
+fn soc_w_at<T: Float>(w0: T, w1: &[T], i: usize) -> T {
+    if i == 0 {
+        w0
+    } else {
+        w1.get(i - 1).copied().unwrap_or(T::ZERO)
+    }
+}
+
+/// Diagonal entry r of WᵀW (scaling point entry `wr`, η² = `e2`), rounded
+/// as clarabel's dense `get_Hs`: the one definition [`soc_write_block`] and
+/// [`soc_hs_map_assembled`] share, so the product rounds as the assembly.
+#[inline(always)]
+fn soc_diag_entry<T: Float>(wr: T, first: bool, e2: T) -> T {
+    if first {
+        let s2 = T::from_f64(core::f64::consts::SQRT_2);
+        ((s2 * wr - T::ONE) * (s2 * wr + T::ONE)) * e2
+    } else {
+        (T::from_f64(2.0) * wr * wr + T::ONE) * e2
+    }
+}
+
+/// Off-diagonal entry of WᵀW from scaling point entries `a`, `b` (row
+/// first for the upper triangle), as [`soc_diag_entry`].
+#[inline(always)]
+fn soc_offdiag_entry<T: Float>(a: T, b: T, e2: T) -> T {
+    (T::from_f64(2.0) * a * b) * e2
 }
 
 /// Second-order NT scaling (clarabel `SecondOrderCone::update_scaling`):
@@ -362,32 +379,18 @@ fn soc_hs_map<T: Float>(y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T, f: &impl 
 #[inline(always)]
 fn soc_hs_map_assembled<T: Float>(y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T, f: &impl Fn(T, T) -> T) {
     let e2 = eta * eta;
-    let two = T::from_f64(2.0);
-    let s2 = T::from_f64(core::f64::consts::SQRT_2);
-    // by index, as in `soc_write_block`
     let d = w1.len() + 1;
-    let w = |i: usize| {
-        if i == 0 {
-            w0
-        } else {
-            w1.get(i - 1).copied().unwrap_or(T::ZERO)
-        }
-    };
     for (r, yr) in y.iter_mut().enumerate().take(d) {
-        let wr = w(r);
+        let wr = soc_w_at(w0, w1, r);
         let mut acc = T::ZERO;
         for (c, &xc) in x.iter().enumerate().take(d) {
-            let wc = w(c);
+            let wc = soc_w_at(w0, w1, c);
             let h = if r == c {
-                if r == 0 {
-                    ((s2 * wr - T::ONE) * (s2 * wr + T::ONE)) * e2
-                } else {
-                    (two * wr * wr + T::ONE) * e2
-                }
+                soc_diag_entry(wr, r == 0, e2)
             } else if r < c {
-                (two * wr * wc) * e2
+                soc_offdiag_entry(wr, wc, e2)
             } else {
-                (two * wc * wr) * e2
+                soc_offdiag_entry(wc, wr, e2)
             };
             acc += h * xc;
         }
