@@ -11,7 +11,7 @@
 //! refinement needs them.
 
 use super::cones::{ScaleAt, hs_map, scale_and_write_blocks};
-use super::linalg::{copy, dot, fill, norm_inf};
+use super::linalg::{all_finite, copy, dot, fill, norm_inf};
 use super::problem::Problem;
 use super::workspace::{KktWork, Scaling, Step, Workspace};
 use super::{Float, Pivot, Settings};
@@ -175,24 +175,6 @@ fn add<T: Float, const SUB: bool>(v: &mut [T], y: &[T]) {
     for (vi, &yi) in v.iter_mut().zip(y) {
         *vi = if SUB { *vi - yi } else { *vi + yi };
     }
-}
-
-/// Whether every entry is finite: x·0 is ±0 for a finite x and NaN
-/// otherwise, so four partial sums of them stay zero exactly when all are
-/// (two floating-point instructions an entry, where the flag of
-/// `is_finite` took eight integer ones on the Cortex-M7).
-#[inline]
-fn all_finite<T: Float>(v: &[T]) -> bool {
-    let chunks = v.chunks_exact(4);
-    let tail = chunks.remainder().iter().fold(T::ZERO, |acc, &x| acc + x * T::ZERO);
-    let mut acc = [T::ZERO; 4];
-    for c in chunks {
-        for (a, &x) in acc.iter_mut().zip(c) {
-            *a += x * T::ZERO;
-        }
-    }
-    let [a, b, c, d] = acc;
-    ((a + b) + (c + d)) + tail == T::ZERO
 }
 
 /// How a solve uses iterative refinement.

@@ -93,6 +93,24 @@ fn norm_inf_exact<T: Float>(x: &[T]) -> T {
     if nan { T::NAN } else { m }
 }
 
+/// Whether every entry is finite: x·0 is ±0 for a finite x and NaN
+/// otherwise, so four partial sums of them stay zero exactly when all are
+/// (two floating-point instructions an entry, where the flag of
+/// `is_finite` took eight integer ones on the Cortex-M7).
+#[inline]
+pub(super) fn all_finite<T: Float>(v: &[T]) -> bool {
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder().iter().fold(T::ZERO, |acc, &x| acc + x * T::ZERO);
+    let mut acc = [T::ZERO; 4];
+    for c in chunks {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a += x * T::ZERO;
+        }
+    }
+    let [a, b, c, d] = acc;
+    ((a + b) + (c + d)) + tail == T::ZERO
+}
+
 /// An overflow- and underflow-safe 2-norm accumulator (Blue's algorithm,
 /// as LAPACK's `dnrm2`): squares of mid-range values are summed directly,
 /// tiny and huge ones after an exact power-of-two scaling. NaN propagates.
