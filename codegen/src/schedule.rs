@@ -48,9 +48,7 @@ pub struct Shape {
     pub columns: Vec<Column>,
     /// Storage positions touched: `0..f_window`.
     pub f_window: usize,
-    /// Pivot positions touched: `0..y_window`.
-    pub y_window: usize,
-    /// Slot of each pivot position `0..y_window`.
+    /// Slot of each pivot position the group touches (from its first).
     pub slots: Vec<Slot>,
     /// Variables touched: `x_base..x_base + x_window`.
     pub x_window: usize,
@@ -65,16 +63,12 @@ pub struct Run {
     pub shape: usize,
     /// Storage base of the first group.
     pub f_base: usize,
-    /// Pivot base of the first group.
-    pub y_base: usize,
     /// First variable of the first group's window.
     pub x_base: usize,
     /// First row of the first group's window.
     pub z_base: usize,
     /// Storage stride between groups.
     pub f_stride: usize,
-    /// Pivot stride between groups.
-    pub y_stride: usize,
     /// Variable stride between groups.
     pub x_stride: usize,
     /// Row stride between groups.
@@ -126,26 +120,21 @@ impl Schedule {
                 && last.shape == id
                 && loops
             {
-                // bases only grow along a run: a group whose x or z base is
-                // below the run's cannot continue it
+                // consecutive groups of one shape are a shape's length
+                // apart in pivots; their storage, x and z bases must move
+                // by constant strides (bases only grow along a run: a group
+                // whose x or z base is below the run's cannot continue it)
                 let strides = (
                     f_base - last.f_base,
-                    g.start - last.y_base,
                     x_base.checked_sub(last.x_base),
                     z_base.checked_sub(last.z_base),
                 );
-                if let (fs, ys, Some(xs), Some(zs)) = strides {
+                if let (fs, Some(xs), Some(zs)) = strides {
                     let c = last.count;
-                    let same = (fs, ys, xs, zs)
-                        == (
-                            last.f_stride * c,
-                            last.y_stride * c,
-                            last.x_stride * c,
-                            last.z_stride * c,
-                        );
+                    let same = (fs, xs, zs) == (last.f_stride * c, last.x_stride * c, last.z_stride * c);
                     if c == 1 || same {
                         if c == 1 {
-                            (last.f_stride, last.y_stride, last.x_stride, last.z_stride) = (fs, ys, xs, zs);
+                            (last.f_stride, last.x_stride, last.z_stride) = (fs, xs, zs);
                         }
                         last.count += 1;
                         continue;
@@ -155,11 +144,9 @@ impl Schedule {
             runs.push(Run {
                 shape: id,
                 f_base,
-                y_base: g.start,
                 x_base,
                 z_base,
                 f_stride: 0,
-                y_stride: 0,
                 x_stride: 0,
                 z_stride: 0,
                 count: 1,
@@ -248,7 +235,6 @@ fn shape_of(kkt: &Kkt, sym: &Symbolic, g: Range<usize>, f_base: usize) -> (Shape
     let shape = Shape {
         columns,
         f_window: f_max + 1,
-        y_window,
         slots,
         x_window,
         z_window,
