@@ -143,18 +143,18 @@ pub fn emit(s: &Schedule) -> TokenStream {
         let (fb, xb, zb) = (idx(run.f_base), idx(run.x_base), idx(run.z_base));
         if run.count == 1 {
             factor_calls.extend(quote! {
-                match window_mut::<#fw>(f, #fb) {
+                match window_mut::<R, #fw>(f, #fb) {
                     Some(w) => #fname(w, reg, &mut count, &mut fin),
                     None => return u32::MAX,
                 }
             });
             forward_calls.extend(quote! {
-                if let (Some(w), Some(x), Some(z)) = (window::<#fw>(f, #fb), window_mut::<#xw>(x, #xb), window_mut::<#zw>(z, #zb)) {
+                if let (Some(w), Some(x), Some(z)) = (window::<R, #fw>(f, #fb), window_mut::<R, #xw>(x, #xb), window_mut::<R, #zw>(z, #zb)) {
                     #fwd(w, x, z);
                 }
             });
             backward_calls.push(quote! {
-                if let (Some(w), Some(x), Some(z)) = (window::<#fw>(f, #fb), window_mut::<#xw>(x, #xb), window_mut::<#zw>(z, #zb)) {
+                if let (Some(w), Some(x), Some(z)) = (window::<R, #fw>(f, #fb), window_mut::<R, #xw>(x, #xb), window_mut::<R, #zw>(z, #zb)) {
                     #bwd(w, x, z);
                 }
             });
@@ -162,7 +162,7 @@ pub fn emit(s: &Schedule) -> TokenStream {
             let (fs, xs, zs, n) = (idx(run.f_stride), idx(run.x_stride), idx(run.z_stride), idx(run.count));
             factor_calls.extend(quote! {
                 for i in 0..#n {
-                    match window_mut::<#fw>(f, #fb + i * #fs) {
+                    match window_mut::<R, #fw>(f, #fb + i * #fs) {
                         Some(w) => #fname(w, reg, &mut count, &mut fin),
                         None => return u32::MAX,
                     }
@@ -171,9 +171,9 @@ pub fn emit(s: &Schedule) -> TokenStream {
             forward_calls.extend(quote! {
                 for i in 0..#n {
                     if let (Some(w), Some(x), Some(z)) = (
-                        window::<#fw>(f, #fb + i * #fs),
-                        window_mut::<#xw>(x, #xb + i * #xs),
-                        window_mut::<#zw>(z, #zb + i * #zs),
+                        window::<R, #fw>(f, #fb + i * #fs),
+                        window_mut::<R, #xw>(x, #xb + i * #xs),
+                        window_mut::<R, #zw>(z, #zb + i * #zs),
                     ) {
                         #fwd(w, x, z);
                     }
@@ -182,9 +182,9 @@ pub fn emit(s: &Schedule) -> TokenStream {
             backward_calls.push(quote! {
                 for i in (0..#n).rev() {
                     if let (Some(w), Some(x), Some(z)) = (
-                        window::<#fw>(f, #fb + i * #fs),
-                        window_mut::<#xw>(x, #xb + i * #xs),
-                        window_mut::<#zw>(z, #zb + i * #zs),
+                        window::<R, #fw>(f, #fb + i * #fs),
+                        window_mut::<R, #xw>(x, #xb + i * #xs),
+                        window_mut::<R, #zw>(z, #zb + i * #zs),
                     ) {
                         #bwd(w, x, z);
                     }
@@ -198,15 +198,7 @@ pub fn emit(s: &Schedule) -> TokenStream {
     quote! {
         //! LDLᵀ factorisation and solves of this spec's KKT matrix.
         use super::R;
-        use crate::ipm::{Pivot, pivot};
-
-        fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-            f.get(base..base.checked_add(W)?)?.try_into().ok()
-        }
-
-        fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-            f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-        }
+        use crate::ipm::{Pivot, pivot, window, window_mut};
 
         #shapes
 

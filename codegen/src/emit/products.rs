@@ -82,12 +82,32 @@ fn scale_body(seg: &Segment) -> TokenStream {
             }
         });
         out.extend(quote! {
-            if let Some(blk) = window_mut::<#len_i>(a, at[#bi]) {
+            if let Some(blk) = window_mut::<R, #len_i>(a, at[#bi]) {
                 #(#entries)*
             }
         });
     }
     out
+}
+
+/// `call` for the segments `i` of a run: a block with `i = 0` for one, a
+/// loop for more.
+fn repeat(count: usize, call: TokenStream) -> TokenStream {
+    if count == 1 {
+        quote! {
+            {
+                let i = 0;
+                #call
+            }
+        }
+    } else {
+        let n = idx(count);
+        quote! {
+            for i in 0..#n {
+                #call
+            }
+        }
+    }
 }
 
 /// The `products.rs` file: `a_both` and `a_scale_norms` for
@@ -147,29 +167,15 @@ pub fn emit(p: &Products) -> TokenStream {
         let call = quote! {
             if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
                 // the norms alone read no scalings
-                if SCALE { window::<#nc>(dw, #cb + i * #cs) } else { Some(&[1.0; #nc]) },
-                if SCALE { window::<#nr>(ew, #rb + i * #rs) } else { Some(&[1.0; #nr]) },
-                window_mut::<#nc>(dnorm, #cb + i * #cs),
-                window_mut::<#nr>(enorm, #rb + i * #rs),
+                if SCALE { window::<R, #nc>(dw, #cb + i * #cs) } else { Some(&[1.0; #nc]) },
+                if SCALE { window::<R, #nr>(ew, #rb + i * #rs) } else { Some(&[1.0; #nr]) },
+                window_mut::<R, #nc>(dnorm, #cb + i * #cs),
+                window_mut::<R, #nr>(enorm, #rb + i * #rs),
             ) {
                 #name::<SCALE>(a, &[#(#at),*], dw, ew, dnorm, enorm);
             }
         };
-        let n = idx(run.count);
-        scale_calls.extend(if run.count == 1 {
-            quote! {
-                {
-                    let i = 0;
-                    #call
-                }
-            }
-        } else {
-            quote! {
-                for i in 0..#n {
-                    #call
-                }
-            }
-        });
+        scale_calls.extend(repeat(run.count, call));
     }
     let mut calls = TokenStream::new();
     for run in &p.runs {
@@ -178,13 +184,12 @@ pub fn emit(p: &Products) -> TokenStream {
         let (nc, nr) = (idx(seg.cols), idx(seg.rows));
         let [cb, rb] = run.base.map(idx);
         let [cs, rs] = run.stride.map(idx);
-        let n = idx(run.count);
         let names: Vec<_> = (0..seg.blocks.len()).map(|b| format_ident!("a{}", b)).collect();
         let lets = seg.blocks.iter().enumerate().map(|(b, &len)| {
             let (a, len) = (&names[b], idx(len));
             let (base, stride) = (idx(run.block_base[b]), idx(run.block_stride[b]));
             quote! {
-                let Some(#a) = window::<#len>(a, #base + i * #stride) else {
+                let Some(#a) = window::<R, #len>(a, #base + i * #stride) else {
                     return;
                 };
             }
@@ -192,40 +197,20 @@ pub fn emit(p: &Products) -> TokenStream {
         let call = quote! {
             #(#lets)*
             if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-                window_mut::<#nc>(yc, #cb + i * #cs),
-                window::<#nr>(xr, #rb + i * #rs),
-                window_mut::<#nr>(yr, #rb + i * #rs),
-                window::<#nc>(xc, #cb + i * #cs),
+                window_mut::<R, #nc>(yc, #cb + i * #cs),
+                window::<R, #nr>(xr, #rb + i * #rs),
+                window_mut::<R, #nr>(yr, #rb + i * #rs),
+                window::<R, #nc>(xc, #cb + i * #cs),
             ) {
                 #name::<SUB>(#(#names,)* yc, xr, yr, xc);
             }
         };
-        calls.extend(if run.count == 1 {
-            quote! {
-                {
-                    let i = 0;
-                    #call
-                }
-            }
-        } else {
-            quote! {
-                for i in 0..#n {
-                    #call
-                }
-            }
-        });
+        calls.extend(repeat(run.count, call));
     }
     quote! {
         //! The products with A, unrolled stage by stage.
         use super::R;
-
-        fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-            f.get(base..base.checked_add(W)?)?.try_into().ok()
-        }
-
-        fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-            f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-        }
+        use crate::ipm::{window, window_mut};
 
         #bodies
 

@@ -33,7 +33,9 @@ mod tests;
 pub use float::Float;
 pub use info::{Info, Status};
 pub use settings::Settings;
-pub use structure::{AKernels, AProducts, AScaleNorms, Cone, ConeKind, Data, KktLayout, Pivot, Structure, pivot};
+pub use structure::{
+    AKernels, AProducts, AScaleNorms, Cone, ConeKind, Data, KktLayout, Pivot, Structure, pivot, window, window_mut,
+};
 pub use workspace::Workspace;
 
 /// Solves the problem `data` of shape `st`, using `ws` for every intermediate

@@ -49,6 +49,20 @@ pub fn pivot<T: Float>(d: T, positive: bool, p: &Pivot<T>, count: &mut u32) -> T
     }
 }
 
+/// The `W` values of `f` from `base`, as an array, or `None` if `f` is too
+/// short: how generated code takes one stage's window of a vector or of the
+/// factor storage, so that its constant indices need no bounds checks.
+#[inline]
+pub fn window<T, const W: usize>(f: &[T], base: usize) -> Option<&[T; W]> {
+    f.get(base..base.checked_add(W)?)?.try_into().ok()
+}
+
+/// Mutable [`window`].
+#[inline]
+pub fn window_mut<T, const W: usize>(f: &mut [T], base: usize) -> Option<&mut [T; W]> {
+    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
+}
+
 /// The quasi-definite KKT matrix [P + δI, Aᵀ; A, −(WᵀW + δI)] of one spec,
 /// factorised by generated code.
 ///

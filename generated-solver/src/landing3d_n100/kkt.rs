@@ -3,13 +3,7 @@
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
 use super::R;
-use crate::ipm::{Pivot, pivot};
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
 fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
@@ -10407,21 +10401,21 @@ fn backward_3(w: &[R; 104], x: &mut [R; 7], z: &mut [R; 15]) {
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
     let mut fin: R = 0.0;
-    match window_mut::<22917>(f, 0) {
+    match window_mut::<R, 22917>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..98 {
-        match window_mut::<355>(f, 716 + i * 224) {
+        match window_mut::<R, 355>(f, 716 + i * 224) {
             Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
-    match window_mut::<301>(f, 22668) {
+    match window_mut::<R, 301>(f, 22668) {
         Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<104>(f, 22892) {
+    match window_mut::<R, 104>(f, 22892) {
         Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
@@ -10434,62 +10428,62 @@ pub(super) fn solve(f: &[R], y: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<22917>(f, 0),
-        window_mut::<1100>(x, 0),
-        window_mut::<2817>(z, 0),
+        window::<R, 22917>(f, 0),
+        window_mut::<R, 1100>(x, 0),
+        window_mut::<R, 2817>(z, 0),
     ) {
         forward_0(w, x, z);
     }
     for i in 0..98 {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<355>(f, 716 + i * 224),
-            window_mut::<18>(x, 11 + i * 11),
-            window_mut::<56>(z, 30 + i * 28),
+            window::<R, 355>(f, 716 + i * 224),
+            window_mut::<R, 18>(x, 11 + i * 11),
+            window_mut::<R, 56>(z, 30 + i * 28),
         ) {
             forward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<301>(f, 22668),
-        window_mut::<18>(x, 1089),
-        window_mut::<43>(z, 2774),
+        window::<R, 301>(f, 22668),
+        window_mut::<R, 18>(x, 1089),
+        window_mut::<R, 43>(z, 2774),
     ) {
         forward_2(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<104>(f, 22892),
-        window_mut::<7>(x, 1100),
-        window_mut::<15>(z, 2802),
+        window::<R, 104>(f, 22892),
+        window_mut::<R, 7>(x, 1100),
+        window_mut::<R, 15>(z, 2802),
     ) {
         forward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<104>(f, 22892),
-        window_mut::<7>(x, 1100),
-        window_mut::<15>(z, 2802),
+        window::<R, 104>(f, 22892),
+        window_mut::<R, 7>(x, 1100),
+        window_mut::<R, 15>(z, 2802),
     ) {
         backward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<301>(f, 22668),
-        window_mut::<18>(x, 1089),
-        window_mut::<43>(z, 2774),
+        window::<R, 301>(f, 22668),
+        window_mut::<R, 18>(x, 1089),
+        window_mut::<R, 43>(z, 2774),
     ) {
         backward_2(w, x, z);
     }
     for i in (0..98).rev() {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<355>(f, 716 + i * 224),
-            window_mut::<18>(x, 11 + i * 11),
-            window_mut::<56>(z, 30 + i * 28),
+            window::<R, 355>(f, 716 + i * 224),
+            window_mut::<R, 18>(x, 11 + i * 11),
+            window_mut::<R, 56>(z, 30 + i * 28),
         ) {
             backward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<22917>(f, 0),
-        window_mut::<1100>(x, 0),
-        window_mut::<2817>(z, 0),
+        window::<R, 22917>(f, 0),
+        window_mut::<R, 1100>(x, 0),
+        window_mut::<R, 2817>(z, 0),
     ) {
         backward_0(w, x, z);
     }

@@ -3,12 +3,7 @@
 
 //! The products with A, unrolled stage by stage.
 use super::R;
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
     a0: &[R; 12],
@@ -917,7 +912,7 @@ fn scale_segment_0<const SCALE: bool>(
     dnorm: &mut [R; 18],
     enorm: &mut [R; 30],
 ) {
-    if let Some(blk) = window_mut::<12>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 12>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -991,7 +986,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[2] = if x > enorm[2] { x } else { enorm[2] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<9>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 9>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[3] * dw[3];
         }
@@ -1047,7 +1042,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[5] = if x > enorm[5] { x } else { enorm[5] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[6] * dw[6];
         }
@@ -1067,7 +1062,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[6] = if x > enorm[6] { x } else { enorm[6] };
         dnorm[10] = if x > dnorm[10] { x } else { dnorm[10] };
     }
-    if let Some(blk) = window_mut::<7>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 7>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[7] * dw[0];
         }
@@ -1111,7 +1106,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[13] = if x > enorm[13] { x } else { enorm[13] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<4>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[14] * dw[10];
         }
@@ -1137,7 +1132,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[17] = if x > enorm[17] { x } else { enorm[17] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[18] * dw[6];
         }
@@ -1151,7 +1146,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[18] = if x > enorm[18] { x } else { enorm[18] };
         dnorm[10] = if x > dnorm[10] { x } else { dnorm[10] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[19] * dw[6];
         }
@@ -1183,7 +1178,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[21] = if x > enorm[21] { x } else { enorm[21] };
         dnorm[10] = if x > dnorm[10] { x } else { dnorm[10] };
     }
-    if let Some(blk) = window_mut::<4>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[22] * dw[9];
         }
@@ -1209,7 +1204,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[25] = if x > enorm[25] { x } else { enorm[25] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[8]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[27] * dw[3];
         }
@@ -1239,7 +1234,7 @@ fn scale_segment_1<const SCALE: bool>(
     dnorm: &mut [R; 18],
     enorm: &mut [R; 28],
 ) {
-    if let Some(blk) = window_mut::<12>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 12>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1313,7 +1308,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[2] = if x > enorm[2] { x } else { enorm[2] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<9>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 9>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[3] * dw[3];
         }
@@ -1369,7 +1364,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[5] = if x > enorm[5] { x } else { enorm[5] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[6] * dw[6];
         }
@@ -1389,7 +1384,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[6] = if x > enorm[6] { x } else { enorm[6] };
         dnorm[10] = if x > dnorm[10] { x } else { dnorm[10] };
     }
-    if let Some(blk) = window_mut::<4>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[7] * dw[10];
         }
@@ -1415,7 +1410,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[10] = if x > enorm[10] { x } else { enorm[10] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[11] * dw[6];
         }
@@ -1429,7 +1424,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[11] = if x > enorm[11] { x } else { enorm[11] };
         dnorm[10] = if x > dnorm[10] { x } else { dnorm[10] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[12] * dw[6];
         }
@@ -1461,7 +1456,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[14] = if x > enorm[14] { x } else { enorm[14] };
         dnorm[10] = if x > dnorm[10] { x } else { dnorm[10] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[15] * dw[6];
         }
@@ -1469,7 +1464,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[15] = if x > enorm[15] { x } else { enorm[15] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[16] * dw[2];
         }
@@ -1477,7 +1472,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[16] = if x > enorm[16] { x } else { enorm[16] };
         dnorm[2] = if x > dnorm[2] { x } else { dnorm[2] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[8]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[17] * dw[2];
         }
@@ -1497,7 +1492,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[19] = if x > enorm[19] { x } else { enorm[19] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<4>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
         if SCALE {
             blk[0] *= ew[20] * dw[9];
         }
@@ -1523,7 +1518,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[23] = if x > enorm[23] { x } else { enorm[23] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[10]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[10]) {
         if SCALE {
             blk[0] *= ew[25] * dw[3];
         }
@@ -1553,7 +1548,7 @@ fn scale_segment_2<const SCALE: bool>(
     dnorm: &mut [R; 7],
     enorm: &mut [R; 15],
 ) {
-    if let Some(blk) = window_mut::<6>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1591,7 +1586,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[5] = if x > enorm[5] { x } else { enorm[5] };
         dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[6] * dw[6];
         }
@@ -1599,7 +1594,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[6] = if x > enorm[6] { x } else { enorm[6] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[7] * dw[2];
         }
@@ -1607,7 +1602,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[2] = if x > dnorm[2] { x } else { dnorm[2] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[8] * dw[2];
         }
@@ -1627,7 +1622,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[10] = if x > enorm[10] { x } else { enorm[10] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[12] * dw[3];
         }
@@ -1662,81 +1657,81 @@ pub(super) fn a_both<const SUB: bool>(
 ) {
     {
         let i = 0;
-        let Some(a0) = window::<12>(a, 0 + i * 0) else {
+        let Some(a0) = window::<R, 12>(a, 0 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<9>(a, 1200 + i * 0) else {
+        let Some(a1) = window::<R, 9>(a, 1200 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2100 + i * 0) else {
+        let Some(a2) = window::<R, 3>(a, 2100 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<7>(a, 2400 + i * 0) else {
+        let Some(a3) = window::<R, 7>(a, 2400 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<4>(a, 2413 + i * 0) else {
+        let Some(a4) = window::<R, 4>(a, 2413 + i * 0) else {
             return;
         };
-        let Some(a5) = window::<2>(a, 2813 + i * 0) else {
+        let Some(a5) = window::<R, 2>(a, 2813 + i * 0) else {
             return;
         };
-        let Some(a6) = window::<5>(a, 3013 + i * 0) else {
+        let Some(a6) = window::<R, 5>(a, 3013 + i * 0) else {
             return;
         };
-        let Some(a7) = window::<4>(a, 4013 + i * 0) else {
+        let Some(a7) = window::<R, 4>(a, 4013 + i * 0) else {
             return;
         };
-        let Some(a8) = window::<3>(a, 4413 + i * 0) else {
+        let Some(a8) = window::<R, 3>(a, 4413 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<18>(yc, 0 + i * 0),
-            window::<30>(xr, 0 + i * 0),
-            window_mut::<30>(yr, 0 + i * 0),
-            window::<18>(xc, 0 + i * 0),
+            window_mut::<R, 18>(yc, 0 + i * 0),
+            window::<R, 30>(xr, 0 + i * 0),
+            window_mut::<R, 30>(yr, 0 + i * 0),
+            window::<R, 18>(xc, 0 + i * 0),
         ) {
             segment_0::<SUB>(a0, a1, a2, a3, a4, a5, a6, a7, a8, yc, xr, yr, xc);
         }
     }
     for i in 0..99 {
-        let Some(a0) = window::<12>(a, 12 + i * 12) else {
+        let Some(a0) = window::<R, 12>(a, 12 + i * 12) else {
             return;
         };
-        let Some(a1) = window::<9>(a, 1209 + i * 9) else {
+        let Some(a1) = window::<R, 9>(a, 1209 + i * 9) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2103 + i * 3) else {
+        let Some(a2) = window::<R, 3>(a, 2103 + i * 3) else {
             return;
         };
-        let Some(a3) = window::<4>(a, 2417 + i * 4) else {
+        let Some(a3) = window::<R, 4>(a, 2417 + i * 4) else {
             return;
         };
-        let Some(a4) = window::<2>(a, 2815 + i * 2) else {
+        let Some(a4) = window::<R, 2>(a, 2815 + i * 2) else {
             return;
         };
-        let Some(a5) = window::<5>(a, 3018 + i * 5) else {
+        let Some(a5) = window::<R, 5>(a, 3018 + i * 5) else {
             return;
         };
-        let Some(a6) = window::<1>(a, 3513 + i * 1) else {
+        let Some(a6) = window::<R, 1>(a, 3513 + i * 1) else {
             return;
         };
-        let Some(a7) = window::<1>(a, 3613 + i * 1) else {
+        let Some(a7) = window::<R, 1>(a, 3613 + i * 1) else {
             return;
         };
-        let Some(a8) = window::<3>(a, 3713 + i * 3) else {
+        let Some(a8) = window::<R, 3>(a, 3713 + i * 3) else {
             return;
         };
-        let Some(a9) = window::<4>(a, 4017 + i * 4) else {
+        let Some(a9) = window::<R, 4>(a, 4017 + i * 4) else {
             return;
         };
-        let Some(a10) = window::<3>(a, 4416 + i * 3) else {
+        let Some(a10) = window::<R, 3>(a, 4416 + i * 3) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<18>(yc, 11 + i * 11),
-            window::<28>(xr, 30 + i * 28),
-            window_mut::<28>(yr, 30 + i * 28),
-            window::<18>(xc, 11 + i * 11),
+            window_mut::<R, 18>(yc, 11 + i * 11),
+            window::<R, 28>(xr, 30 + i * 28),
+            window_mut::<R, 28>(yr, 30 + i * 28),
+            window::<R, 18>(xc, 11 + i * 11),
         ) {
             segment_1::<
                 SUB,
@@ -1745,26 +1740,26 @@ pub(super) fn a_both<const SUB: bool>(
     }
     {
         let i = 0;
-        let Some(a0) = window::<6>(a, 2407 + i * 0) else {
+        let Some(a0) = window::<R, 6>(a, 2407 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<1>(a, 3612 + i * 0) else {
+        let Some(a1) = window::<R, 1>(a, 3612 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<1>(a, 3712 + i * 0) else {
+        let Some(a2) = window::<R, 1>(a, 3712 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<3>(a, 4010 + i * 0) else {
+        let Some(a3) = window::<R, 3>(a, 4010 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<3>(a, 4713 + i * 0) else {
+        let Some(a4) = window::<R, 3>(a, 4713 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<7>(yc, 1100 + i * 0),
-            window::<15>(xr, 2802 + i * 0),
-            window_mut::<15>(yr, 2802 + i * 0),
-            window::<7>(xc, 1100 + i * 0),
+            window_mut::<R, 7>(yc, 1100 + i * 0),
+            window::<R, 15>(xr, 2802 + i * 0),
+            window_mut::<R, 15>(yr, 2802 + i * 0),
+            window::<R, 7>(xc, 1100 + i * 0),
         ) {
             segment_2::<SUB>(a0, a1, a2, a3, a4, yc, xr, yr, xc);
         }
@@ -1785,10 +1780,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<18>(dw, 0 + i * 0) } else { Some(&[1.0; 18]) },
-            if SCALE { window::<30>(ew, 0 + i * 0) } else { Some(&[1.0; 30]) },
-            window_mut::<18>(dnorm, 0 + i * 0),
-            window_mut::<30>(enorm, 0 + i * 0),
+            if SCALE { window::<R, 18>(dw, 0 + i * 0) } else { Some(&[1.0; 18]) },
+            if SCALE { window::<R, 30>(ew, 0 + i * 0) } else { Some(&[1.0; 30]) },
+            window_mut::<R, 18>(dnorm, 0 + i * 0),
+            window_mut::<R, 30>(enorm, 0 + i * 0),
         ) {
             scale_segment_0::<
                 SCALE,
@@ -1814,10 +1809,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     }
     for i in 0..99 {
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<18>(dw, 11 + i * 11) } else { Some(&[1.0; 18]) },
-            if SCALE { window::<28>(ew, 30 + i * 28) } else { Some(&[1.0; 28]) },
-            window_mut::<18>(dnorm, 11 + i * 11),
-            window_mut::<28>(enorm, 30 + i * 28),
+            if SCALE { window::<R, 18>(dw, 11 + i * 11) } else { Some(&[1.0; 18]) },
+            if SCALE { window::<R, 28>(ew, 30 + i * 28) } else { Some(&[1.0; 28]) },
+            window_mut::<R, 18>(dnorm, 11 + i * 11),
+            window_mut::<R, 28>(enorm, 30 + i * 28),
         ) {
             scale_segment_1::<
                 SCALE,
@@ -1846,10 +1841,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<7>(dw, 1100 + i * 0) } else { Some(&[1.0; 7]) },
-            if SCALE { window::<15>(ew, 2802 + i * 0) } else { Some(&[1.0; 15]) },
-            window_mut::<7>(dnorm, 1100 + i * 0),
-            window_mut::<15>(enorm, 2802 + i * 0),
+            if SCALE { window::<R, 7>(dw, 1100 + i * 0) } else { Some(&[1.0; 7]) },
+            if SCALE { window::<R, 15>(ew, 2802 + i * 0) } else { Some(&[1.0; 15]) },
+            window_mut::<R, 7>(dnorm, 1100 + i * 0),
+            window_mut::<R, 15>(enorm, 2802 + i * 0),
         ) {
             scale_segment_2::<
                 SCALE,

@@ -3,13 +3,7 @@
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
 use super::R;
-use crate::ipm::{Pivot, pivot};
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
 fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
@@ -10521,25 +10515,25 @@ fn backward_4(w: &[R; 55], x: &mut [R; 5], z: &mut [R; 11]) {
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
     let mut fin: R = 0.0;
-    match window_mut::<29718>(f, 0) {
+    match window_mut::<R, 29718>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..147 {
-        match window_mut::<337>(f, 691 + i * 195) {
+        match window_mut::<R, 337>(f, 691 + i * 195) {
             Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
-    match window_mut::<313>(f, 29356) {
+    match window_mut::<R, 313>(f, 29356) {
         Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<194>(f, 29551) {
+    match window_mut::<R, 194>(f, 29551) {
         Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<55>(f, 29704) {
+    match window_mut::<R, 55>(f, 29704) {
         Some(w) => factor_4(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
@@ -10552,76 +10546,76 @@ pub(super) fn solve(f: &[R], y: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<29718>(f, 0),
-        window_mut::<1200>(x, 0),
-        window_mut::<3909>(z, 0),
+        window::<R, 29718>(f, 0),
+        window_mut::<R, 1200>(x, 0),
+        window_mut::<R, 3909>(z, 0),
     ) {
         forward_0(w, x, z);
     }
     for i in 0..147 {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<337>(f, 691 + i * 195),
-            window_mut::<16>(x, 8 + i * 8),
-            window_mut::<52>(z, 27 + i * 26),
+            window::<R, 337>(f, 691 + i * 195),
+            window_mut::<R, 16>(x, 8 + i * 8),
+            window_mut::<R, 52>(z, 27 + i * 26),
         ) {
             forward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<313>(f, 29356),
-        window_mut::<16>(x, 1184),
-        window_mut::<49>(z, 3849),
+        window::<R, 313>(f, 29356),
+        window_mut::<R, 16>(x, 1184),
+        window_mut::<R, 49>(z, 3849),
     ) {
         forward_2(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<194>(f, 29551),
-        window_mut::<13>(x, 1192),
-        window_mut::<34>(z, 3875),
+        window::<R, 194>(f, 29551),
+        window_mut::<R, 13>(x, 1192),
+        window_mut::<R, 34>(z, 3875),
     ) {
         forward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<55>(f, 29704),
-        window_mut::<5>(x, 1200),
-        window_mut::<11>(z, 3898),
+        window::<R, 55>(f, 29704),
+        window_mut::<R, 5>(x, 1200),
+        window_mut::<R, 11>(z, 3898),
     ) {
         forward_4(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<55>(f, 29704),
-        window_mut::<5>(x, 1200),
-        window_mut::<11>(z, 3898),
+        window::<R, 55>(f, 29704),
+        window_mut::<R, 5>(x, 1200),
+        window_mut::<R, 11>(z, 3898),
     ) {
         backward_4(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<194>(f, 29551),
-        window_mut::<13>(x, 1192),
-        window_mut::<34>(z, 3875),
+        window::<R, 194>(f, 29551),
+        window_mut::<R, 13>(x, 1192),
+        window_mut::<R, 34>(z, 3875),
     ) {
         backward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<313>(f, 29356),
-        window_mut::<16>(x, 1184),
-        window_mut::<49>(z, 3849),
+        window::<R, 313>(f, 29356),
+        window_mut::<R, 16>(x, 1184),
+        window_mut::<R, 49>(z, 3849),
     ) {
         backward_2(w, x, z);
     }
     for i in (0..147).rev() {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<337>(f, 691 + i * 195),
-            window_mut::<16>(x, 8 + i * 8),
-            window_mut::<52>(z, 27 + i * 26),
+            window::<R, 337>(f, 691 + i * 195),
+            window_mut::<R, 16>(x, 8 + i * 8),
+            window_mut::<R, 52>(z, 27 + i * 26),
         ) {
             backward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<29718>(f, 0),
-        window_mut::<1200>(x, 0),
-        window_mut::<3909>(z, 0),
+        window::<R, 29718>(f, 0),
+        window_mut::<R, 1200>(x, 0),
+        window_mut::<R, 3909>(z, 0),
     ) {
         backward_0(w, x, z);
     }

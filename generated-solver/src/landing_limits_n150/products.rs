@@ -3,12 +3,7 @@
 
 //! The products with A, unrolled stage by stage.
 use super::R;
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
     a0: &[R; 8],
@@ -1125,7 +1120,7 @@ fn scale_segment_0<const SCALE: bool>(
     dnorm: &mut [R; 16],
     enorm: &mut [R; 27],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1175,7 +1170,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -1213,7 +1208,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -1233,7 +1228,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[0];
         }
@@ -1265,7 +1260,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[9] = if x > enorm[9] { x } else { enorm[9] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[10] * dw[7];
         }
@@ -1285,7 +1280,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[12] = if x > enorm[12] { x } else { enorm[12] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[13] * dw[4];
         }
@@ -1299,7 +1294,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[13] = if x > enorm[13] { x } else { enorm[13] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[14] * dw[4];
         }
@@ -1331,7 +1326,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[16] = if x > enorm[16] { x } else { enorm[16] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[17] * dw[6];
         }
@@ -1339,7 +1334,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[17] = if x > enorm[17] { x } else { enorm[17] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[8]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[18] * dw[7];
         }
@@ -1377,7 +1372,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[20] = if x > enorm[20] { x } else { enorm[20] };
         dnorm[14] = if x > dnorm[14] { x } else { dnorm[14] };
     }
-    if let Some(blk) = window_mut::<4>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
         if SCALE {
             blk[0] *= ew[21] * dw[5];
         }
@@ -1403,7 +1398,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[23] = if x > enorm[23] { x } else { enorm[23] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[10]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[10]) {
         if SCALE {
             blk[0] *= ew[25] * dw[2];
         }
@@ -1427,7 +1422,7 @@ fn scale_segment_1<const SCALE: bool>(
     dnorm: &mut [R; 16],
     enorm: &mut [R; 26],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1477,7 +1472,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -1515,7 +1510,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -1535,7 +1530,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[7];
         }
@@ -1555,7 +1550,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[8] * dw[4];
         }
@@ -1569,7 +1564,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[8] = if x > enorm[8] { x } else { enorm[8] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[9] * dw[4];
         }
@@ -1601,7 +1596,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[11] = if x > enorm[11] { x } else { enorm[11] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[12] * dw[4];
         }
@@ -1609,7 +1604,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[12] = if x > enorm[12] { x } else { enorm[12] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[13] * dw[1];
         }
@@ -1617,7 +1612,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[13] = if x > enorm[13] { x } else { enorm[13] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[8]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[14] * dw[6];
         }
@@ -1625,7 +1620,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[14] = if x > enorm[14] { x } else { enorm[14] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
         if SCALE {
             blk[0] *= ew[15] * dw[1];
         }
@@ -1639,7 +1634,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[16] = if x > enorm[16] { x } else { enorm[16] };
         dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[10]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[10]) {
         if SCALE {
             blk[0] *= ew[17] * dw[7];
         }
@@ -1677,7 +1672,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[19] = if x > enorm[19] { x } else { enorm[19] };
         dnorm[14] = if x > dnorm[14] { x } else { dnorm[14] };
     }
-    if let Some(blk) = window_mut::<4>(a, at[11]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[11]) {
         if SCALE {
             blk[0] *= ew[20] * dw[5];
         }
@@ -1703,7 +1698,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[22] = if x > enorm[22] { x } else { enorm[22] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[12]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[12]) {
         if SCALE {
             blk[0] *= ew[24] * dw[2];
         }
@@ -1727,7 +1722,7 @@ fn scale_segment_2<const SCALE: bool>(
     dnorm: &mut [R; 13],
     enorm: &mut [R; 23],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1777,7 +1772,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -1815,7 +1810,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -1835,7 +1830,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[7];
         }
@@ -1855,7 +1850,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[8] * dw[4];
         }
@@ -1869,7 +1864,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[8] = if x > enorm[8] { x } else { enorm[8] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[9] * dw[4];
         }
@@ -1901,7 +1896,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[11] = if x > enorm[11] { x } else { enorm[11] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[12] * dw[4];
         }
@@ -1909,7 +1904,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[12] = if x > enorm[12] { x } else { enorm[12] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[13] * dw[1];
         }
@@ -1917,7 +1912,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[13] = if x > enorm[13] { x } else { enorm[13] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[8]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[14] * dw[6];
         }
@@ -1925,7 +1920,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[14] = if x > enorm[14] { x } else { enorm[14] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
         if SCALE {
             blk[0] *= ew[15] * dw[1];
         }
@@ -1939,7 +1934,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[16] = if x > enorm[16] { x } else { enorm[16] };
         dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
     }
-    if let Some(blk) = window_mut::<4>(a, at[10]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[10]) {
         if SCALE {
             blk[0] *= ew[17] * dw[5];
         }
@@ -1965,7 +1960,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[19] = if x > enorm[19] { x } else { enorm[19] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[11]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[11]) {
         if SCALE {
             blk[0] *= ew[21] * dw[2];
         }
@@ -1989,7 +1984,7 @@ fn scale_segment_3<const SCALE: bool>(
     dnorm: &mut [R; 5],
     enorm: &mut [R; 11],
 ) {
-    if let Some(blk) = window_mut::<4>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -2015,7 +2010,7 @@ fn scale_segment_3<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -2023,7 +2018,7 @@ fn scale_segment_3<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[5] * dw[1];
         }
@@ -2031,7 +2026,7 @@ fn scale_segment_3<const SCALE: bool>(
         enorm[5] = if x > enorm[5] { x } else { enorm[5] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[6] * dw[1];
         }
@@ -2045,7 +2040,7 @@ fn scale_segment_3<const SCALE: bool>(
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[9] * dw[2];
         }
@@ -2074,44 +2069,44 @@ pub(super) fn a_both<const SUB: bool>(
 ) {
     {
         let i = 0;
-        let Some(a0) = window::<8>(a, 0 + i * 0) else {
+        let Some(a0) = window::<R, 8>(a, 0 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 1200 + i * 0) else {
+        let Some(a1) = window::<R, 6>(a, 1200 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2100 + i * 0) else {
+        let Some(a2) = window::<R, 3>(a, 2100 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<5>(a, 2550 + i * 0) else {
+        let Some(a3) = window::<R, 5>(a, 2550 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<3>(a, 2559 + i * 0) else {
+        let Some(a4) = window::<R, 3>(a, 2559 + i * 0) else {
             return;
         };
-        let Some(a5) = window::<2>(a, 3009 + i * 0) else {
+        let Some(a5) = window::<R, 2>(a, 3009 + i * 0) else {
             return;
         };
-        let Some(a6) = window::<5>(a, 3309 + i * 0) else {
+        let Some(a6) = window::<R, 5>(a, 3309 + i * 0) else {
             return;
         };
-        let Some(a7) = window::<1>(a, 4359 + i * 0) else {
+        let Some(a7) = window::<R, 1>(a, 4359 + i * 0) else {
             return;
         };
-        let Some(a8) = window::<6>(a, 4809 + i * 0) else {
+        let Some(a8) = window::<R, 6>(a, 4809 + i * 0) else {
             return;
         };
-        let Some(a9) = window::<4>(a, 5703 + i * 0) else {
+        let Some(a9) = window::<R, 4>(a, 5703 + i * 0) else {
             return;
         };
-        let Some(a10) = window::<2>(a, 6303 + i * 0) else {
+        let Some(a10) = window::<R, 2>(a, 6303 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<16>(yc, 0 + i * 0),
-            window::<27>(xr, 0 + i * 0),
-            window_mut::<27>(yr, 0 + i * 0),
-            window::<16>(xc, 0 + i * 0),
+            window_mut::<R, 16>(yc, 0 + i * 0),
+            window::<R, 27>(xr, 0 + i * 0),
+            window_mut::<R, 27>(yr, 0 + i * 0),
+            window::<R, 16>(xc, 0 + i * 0),
         ) {
             segment_0::<
                 SUB,
@@ -2119,50 +2114,50 @@ pub(super) fn a_both<const SUB: bool>(
         }
     }
     for i in 0..148 {
-        let Some(a0) = window::<8>(a, 8 + i * 8) else {
+        let Some(a0) = window::<R, 8>(a, 8 + i * 8) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 1206 + i * 6) else {
+        let Some(a1) = window::<R, 6>(a, 1206 + i * 6) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2103 + i * 3) else {
+        let Some(a2) = window::<R, 3>(a, 2103 + i * 3) else {
             return;
         };
-        let Some(a3) = window::<3>(a, 2562 + i * 3) else {
+        let Some(a3) = window::<R, 3>(a, 2562 + i * 3) else {
             return;
         };
-        let Some(a4) = window::<2>(a, 3011 + i * 2) else {
+        let Some(a4) = window::<R, 2>(a, 3011 + i * 2) else {
             return;
         };
-        let Some(a5) = window::<5>(a, 3314 + i * 5) else {
+        let Some(a5) = window::<R, 5>(a, 3314 + i * 5) else {
             return;
         };
-        let Some(a6) = window::<1>(a, 4059 + i * 1) else {
+        let Some(a6) = window::<R, 1>(a, 4059 + i * 1) else {
             return;
         };
-        let Some(a7) = window::<1>(a, 4209 + i * 1) else {
+        let Some(a7) = window::<R, 1>(a, 4209 + i * 1) else {
             return;
         };
-        let Some(a8) = window::<1>(a, 4360 + i * 1) else {
+        let Some(a8) = window::<R, 1>(a, 4360 + i * 1) else {
             return;
         };
-        let Some(a9) = window::<2>(a, 4509 + i * 2) else {
+        let Some(a9) = window::<R, 2>(a, 4509 + i * 2) else {
             return;
         };
-        let Some(a10) = window::<6>(a, 4815 + i * 6) else {
+        let Some(a10) = window::<R, 6>(a, 4815 + i * 6) else {
             return;
         };
-        let Some(a11) = window::<4>(a, 5707 + i * 4) else {
+        let Some(a11) = window::<R, 4>(a, 5707 + i * 4) else {
             return;
         };
-        let Some(a12) = window::<2>(a, 6305 + i * 2) else {
+        let Some(a12) = window::<R, 2>(a, 6305 + i * 2) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<16>(yc, 8 + i * 8),
-            window::<26>(xr, 27 + i * 26),
-            window_mut::<26>(yr, 27 + i * 26),
-            window::<16>(xc, 8 + i * 8),
+            window_mut::<R, 16>(yc, 8 + i * 8),
+            window::<R, 26>(xr, 27 + i * 26),
+            window_mut::<R, 26>(yr, 27 + i * 26),
+            window::<R, 16>(xc, 8 + i * 8),
         ) {
             segment_1::<
                 SUB,
@@ -2171,47 +2166,47 @@ pub(super) fn a_both<const SUB: bool>(
     }
     {
         let i = 0;
-        let Some(a0) = window::<8>(a, 1192 + i * 0) else {
+        let Some(a0) = window::<R, 8>(a, 1192 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 2094 + i * 0) else {
+        let Some(a1) = window::<R, 6>(a, 2094 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2547 + i * 0) else {
+        let Some(a2) = window::<R, 3>(a, 2547 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<3>(a, 3006 + i * 0) else {
+        let Some(a3) = window::<R, 3>(a, 3006 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<2>(a, 3307 + i * 0) else {
+        let Some(a4) = window::<R, 2>(a, 3307 + i * 0) else {
             return;
         };
-        let Some(a5) = window::<5>(a, 4054 + i * 0) else {
+        let Some(a5) = window::<R, 5>(a, 4054 + i * 0) else {
             return;
         };
-        let Some(a6) = window::<1>(a, 4207 + i * 0) else {
+        let Some(a6) = window::<R, 1>(a, 4207 + i * 0) else {
             return;
         };
-        let Some(a7) = window::<1>(a, 4357 + i * 0) else {
+        let Some(a7) = window::<R, 1>(a, 4357 + i * 0) else {
             return;
         };
-        let Some(a8) = window::<1>(a, 4508 + i * 0) else {
+        let Some(a8) = window::<R, 1>(a, 4508 + i * 0) else {
             return;
         };
-        let Some(a9) = window::<2>(a, 4805 + i * 0) else {
+        let Some(a9) = window::<R, 2>(a, 4805 + i * 0) else {
             return;
         };
-        let Some(a10) = window::<4>(a, 6299 + i * 0) else {
+        let Some(a10) = window::<R, 4>(a, 6299 + i * 0) else {
             return;
         };
-        let Some(a11) = window::<2>(a, 6601 + i * 0) else {
+        let Some(a11) = window::<R, 2>(a, 6601 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<13>(yc, 1192 + i * 0),
-            window::<23>(xr, 3875 + i * 0),
-            window_mut::<23>(yr, 3875 + i * 0),
-            window::<13>(xc, 1192 + i * 0),
+            window_mut::<R, 13>(yc, 1192 + i * 0),
+            window::<R, 23>(xr, 3875 + i * 0),
+            window_mut::<R, 23>(yr, 3875 + i * 0),
+            window::<R, 13>(xc, 1192 + i * 0),
         ) {
             segment_2::<
                 SUB,
@@ -2220,26 +2215,26 @@ pub(super) fn a_both<const SUB: bool>(
     }
     {
         let i = 0;
-        let Some(a0) = window::<4>(a, 2555 + i * 0) else {
+        let Some(a0) = window::<R, 4>(a, 2555 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<1>(a, 4208 + i * 0) else {
+        let Some(a1) = window::<R, 1>(a, 4208 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<1>(a, 4358 + i * 0) else {
+        let Some(a2) = window::<R, 1>(a, 4358 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<2>(a, 4807 + i * 0) else {
+        let Some(a3) = window::<R, 2>(a, 4807 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<2>(a, 6603 + i * 0) else {
+        let Some(a4) = window::<R, 2>(a, 6603 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<5>(yc, 1200 + i * 0),
-            window::<11>(xr, 3898 + i * 0),
-            window_mut::<11>(yr, 3898 + i * 0),
-            window::<5>(xc, 1200 + i * 0),
+            window_mut::<R, 5>(yc, 1200 + i * 0),
+            window::<R, 11>(xr, 3898 + i * 0),
+            window_mut::<R, 11>(yr, 3898 + i * 0),
+            window::<R, 5>(xc, 1200 + i * 0),
         ) {
             segment_3::<SUB>(a0, a1, a2, a3, a4, yc, xr, yr, xc);
         }
@@ -2260,10 +2255,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<16>(dw, 0 + i * 0) } else { Some(&[1.0; 16]) },
-            if SCALE { window::<27>(ew, 0 + i * 0) } else { Some(&[1.0; 27]) },
-            window_mut::<16>(dnorm, 0 + i * 0),
-            window_mut::<27>(enorm, 0 + i * 0),
+            if SCALE { window::<R, 16>(dw, 0 + i * 0) } else { Some(&[1.0; 16]) },
+            if SCALE { window::<R, 27>(ew, 0 + i * 0) } else { Some(&[1.0; 27]) },
+            window_mut::<R, 16>(dnorm, 0 + i * 0),
+            window_mut::<R, 27>(enorm, 0 + i * 0),
         ) {
             scale_segment_0::<
                 SCALE,
@@ -2291,10 +2286,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     }
     for i in 0..148 {
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<16>(dw, 8 + i * 8) } else { Some(&[1.0; 16]) },
-            if SCALE { window::<26>(ew, 27 + i * 26) } else { Some(&[1.0; 26]) },
-            window_mut::<16>(dnorm, 8 + i * 8),
-            window_mut::<26>(enorm, 27 + i * 26),
+            if SCALE { window::<R, 16>(dw, 8 + i * 8) } else { Some(&[1.0; 16]) },
+            if SCALE { window::<R, 26>(ew, 27 + i * 26) } else { Some(&[1.0; 26]) },
+            window_mut::<R, 16>(dnorm, 8 + i * 8),
+            window_mut::<R, 26>(enorm, 27 + i * 26),
         ) {
             scale_segment_1::<
                 SCALE,
@@ -2325,10 +2320,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<13>(dw, 1192 + i * 0) } else { Some(&[1.0; 13]) },
-            if SCALE { window::<23>(ew, 3875 + i * 0) } else { Some(&[1.0; 23]) },
-            window_mut::<13>(dnorm, 1192 + i * 0),
-            window_mut::<23>(enorm, 3875 + i * 0),
+            if SCALE { window::<R, 13>(dw, 1192 + i * 0) } else { Some(&[1.0; 13]) },
+            if SCALE { window::<R, 23>(ew, 3875 + i * 0) } else { Some(&[1.0; 23]) },
+            window_mut::<R, 13>(dnorm, 1192 + i * 0),
+            window_mut::<R, 23>(enorm, 3875 + i * 0),
         ) {
             scale_segment_2::<
                 SCALE,
@@ -2358,10 +2353,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<5>(dw, 1200 + i * 0) } else { Some(&[1.0; 5]) },
-            if SCALE { window::<11>(ew, 3898 + i * 0) } else { Some(&[1.0; 11]) },
-            window_mut::<5>(dnorm, 1200 + i * 0),
-            window_mut::<11>(enorm, 3898 + i * 0),
+            if SCALE { window::<R, 5>(dw, 1200 + i * 0) } else { Some(&[1.0; 5]) },
+            if SCALE { window::<R, 11>(ew, 3898 + i * 0) } else { Some(&[1.0; 11]) },
+            window_mut::<R, 5>(dnorm, 1200 + i * 0),
+            window_mut::<R, 11>(enorm, 3898 + i * 0),
         ) {
             scale_segment_3::<
                 SCALE,

@@ -3,13 +3,7 @@
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
 use super::R;
-use crate::ipm::{Pivot, pivot};
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
 fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
@@ -3571,21 +3565,21 @@ fn backward_3(w: &[R; 49], x: &mut [R; 5], z: &mut [R; 8]) {
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
     let mut fin: R = 0.0;
-    match window_mut::<222>(f, 0) {
+    match window_mut::<R, 222>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..998 {
-        match window_mut::<181>(f, 158 + i * 117) {
+        match window_mut::<R, 181>(f, 158 + i * 117) {
             Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
-    match window_mut::<152>(f, 116924) {
+    match window_mut::<R, 152>(f, 116924) {
         Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<49>(f, 117041) {
+    match window_mut::<R, 49>(f, 117041) {
         Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
@@ -3598,62 +3592,62 @@ pub(super) fn solve(f: &[R], y: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<222>(f, 0),
-        window_mut::<13>(x, 0),
-        window_mut::<35>(z, 0),
+        window::<R, 222>(f, 0),
+        window_mut::<R, 13>(x, 0),
+        window_mut::<R, 35>(z, 0),
     ) {
         forward_0(w, x, z);
     }
     for i in 0..998 {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<181>(f, 158 + i * 117),
-            window_mut::<13>(x, 8 + i * 8),
-            window_mut::<34>(z, 18 + i * 17),
+            window::<R, 181>(f, 158 + i * 117),
+            window_mut::<R, 13>(x, 8 + i * 8),
+            window_mut::<R, 34>(z, 18 + i * 17),
         ) {
             forward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<152>(f, 116924),
-        window_mut::<13>(x, 7992),
-        window_mut::<25>(z, 16984),
+        window::<R, 152>(f, 116924),
+        window_mut::<R, 13>(x, 7992),
+        window_mut::<R, 25>(z, 16984),
     ) {
         forward_2(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<49>(f, 117041),
-        window_mut::<5>(x, 8000),
-        window_mut::<8>(z, 17001),
+        window::<R, 49>(f, 117041),
+        window_mut::<R, 5>(x, 8000),
+        window_mut::<R, 8>(z, 17001),
     ) {
         forward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<49>(f, 117041),
-        window_mut::<5>(x, 8000),
-        window_mut::<8>(z, 17001),
+        window::<R, 49>(f, 117041),
+        window_mut::<R, 5>(x, 8000),
+        window_mut::<R, 8>(z, 17001),
     ) {
         backward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<152>(f, 116924),
-        window_mut::<13>(x, 7992),
-        window_mut::<25>(z, 16984),
+        window::<R, 152>(f, 116924),
+        window_mut::<R, 13>(x, 7992),
+        window_mut::<R, 25>(z, 16984),
     ) {
         backward_2(w, x, z);
     }
     for i in (0..998).rev() {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<181>(f, 158 + i * 117),
-            window_mut::<13>(x, 8 + i * 8),
-            window_mut::<34>(z, 18 + i * 17),
+            window::<R, 181>(f, 158 + i * 117),
+            window_mut::<R, 13>(x, 8 + i * 8),
+            window_mut::<R, 34>(z, 18 + i * 17),
         ) {
             backward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<222>(f, 0),
-        window_mut::<13>(x, 0),
-        window_mut::<35>(z, 0),
+        window::<R, 222>(f, 0),
+        window_mut::<R, 13>(x, 0),
+        window_mut::<R, 35>(z, 0),
     ) {
         backward_0(w, x, z);
     }

@@ -3,12 +3,7 @@
 
 //! The products with A, unrolled stage by stage.
 use super::R;
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
     a0: &[R; 8],
@@ -606,7 +601,7 @@ fn scale_segment_0<const SCALE: bool>(
     dnorm: &mut [R; 13],
     enorm: &mut [R; 18],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -656,7 +651,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -694,7 +689,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -714,7 +709,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[0];
         }
@@ -746,7 +741,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[9] = if x > enorm[9] { x } else { enorm[9] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[10] * dw[7];
         }
@@ -766,7 +761,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[12] = if x > enorm[12] { x } else { enorm[12] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[13] * dw[4];
         }
@@ -780,7 +775,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[13] = if x > enorm[13] { x } else { enorm[13] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[14] * dw[4];
         }
@@ -812,7 +807,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[16] = if x > enorm[16] { x } else { enorm[16] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[17] * dw[6];
         }
@@ -830,7 +825,7 @@ fn scale_segment_1<const SCALE: bool>(
     dnorm: &mut [R; 13],
     enorm: &mut [R; 17],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -880,7 +875,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -918,7 +913,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -938,7 +933,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[7];
         }
@@ -958,7 +953,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[8] * dw[4];
         }
@@ -972,7 +967,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[8] = if x > enorm[8] { x } else { enorm[8] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[9] * dw[4];
         }
@@ -1004,7 +999,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[11] = if x > enorm[11] { x } else { enorm[11] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[12] * dw[4];
         }
@@ -1012,7 +1007,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[12] = if x > enorm[12] { x } else { enorm[12] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[13] * dw[1];
         }
@@ -1020,7 +1015,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[13] = if x > enorm[13] { x } else { enorm[13] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[8]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[14] * dw[6];
         }
@@ -1028,7 +1023,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[14] = if x > enorm[14] { x } else { enorm[14] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
         if SCALE {
             blk[0] *= ew[15] * dw[1];
         }
@@ -1052,7 +1047,7 @@ fn scale_segment_2<const SCALE: bool>(
     dnorm: &mut [R; 5],
     enorm: &mut [R; 8],
 ) {
-    if let Some(blk) = window_mut::<4>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1078,7 +1073,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -1086,7 +1081,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[5] * dw[1];
         }
@@ -1094,7 +1089,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[5] = if x > enorm[5] { x } else { enorm[5] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[6] * dw[1];
         }
@@ -1123,98 +1118,98 @@ pub(super) fn a_both<const SUB: bool>(
 ) {
     {
         let i = 0;
-        let Some(a0) = window::<8>(a, 0 + i * 0) else {
+        let Some(a0) = window::<R, 8>(a, 0 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 1200 + i * 0) else {
+        let Some(a1) = window::<R, 6>(a, 1200 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2100 + i * 0) else {
+        let Some(a2) = window::<R, 3>(a, 2100 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<5>(a, 2550 + i * 0) else {
+        let Some(a3) = window::<R, 5>(a, 2550 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<3>(a, 2559 + i * 0) else {
+        let Some(a4) = window::<R, 3>(a, 2559 + i * 0) else {
             return;
         };
-        let Some(a5) = window::<2>(a, 3009 + i * 0) else {
+        let Some(a5) = window::<R, 2>(a, 3009 + i * 0) else {
             return;
         };
-        let Some(a6) = window::<5>(a, 3309 + i * 0) else {
+        let Some(a6) = window::<R, 5>(a, 3309 + i * 0) else {
             return;
         };
-        let Some(a7) = window::<1>(a, 4359 + i * 0) else {
+        let Some(a7) = window::<R, 1>(a, 4359 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<13>(yc, 0 + i * 0),
-            window::<18>(xr, 0 + i * 0),
-            window_mut::<18>(yr, 0 + i * 0),
-            window::<13>(xc, 0 + i * 0),
+            window_mut::<R, 13>(yc, 0 + i * 0),
+            window::<R, 18>(xr, 0 + i * 0),
+            window_mut::<R, 18>(yr, 0 + i * 0),
+            window::<R, 13>(xc, 0 + i * 0),
         ) {
             segment_0::<SUB>(a0, a1, a2, a3, a4, a5, a6, a7, yc, xr, yr, xc);
         }
     }
     for i in 0..149 {
-        let Some(a0) = window::<8>(a, 8 + i * 8) else {
+        let Some(a0) = window::<R, 8>(a, 8 + i * 8) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 1206 + i * 6) else {
+        let Some(a1) = window::<R, 6>(a, 1206 + i * 6) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2103 + i * 3) else {
+        let Some(a2) = window::<R, 3>(a, 2103 + i * 3) else {
             return;
         };
-        let Some(a3) = window::<3>(a, 2562 + i * 3) else {
+        let Some(a3) = window::<R, 3>(a, 2562 + i * 3) else {
             return;
         };
-        let Some(a4) = window::<2>(a, 3011 + i * 2) else {
+        let Some(a4) = window::<R, 2>(a, 3011 + i * 2) else {
             return;
         };
-        let Some(a5) = window::<5>(a, 3314 + i * 5) else {
+        let Some(a5) = window::<R, 5>(a, 3314 + i * 5) else {
             return;
         };
-        let Some(a6) = window::<1>(a, 4059 + i * 1) else {
+        let Some(a6) = window::<R, 1>(a, 4059 + i * 1) else {
             return;
         };
-        let Some(a7) = window::<1>(a, 4209 + i * 1) else {
+        let Some(a7) = window::<R, 1>(a, 4209 + i * 1) else {
             return;
         };
-        let Some(a8) = window::<1>(a, 4360 + i * 1) else {
+        let Some(a8) = window::<R, 1>(a, 4360 + i * 1) else {
             return;
         };
-        let Some(a9) = window::<2>(a, 4509 + i * 2) else {
+        let Some(a9) = window::<R, 2>(a, 4509 + i * 2) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<13>(yc, 8 + i * 8),
-            window::<17>(xr, 18 + i * 17),
-            window_mut::<17>(yr, 18 + i * 17),
-            window::<13>(xc, 8 + i * 8),
+            window_mut::<R, 13>(yc, 8 + i * 8),
+            window::<R, 17>(xr, 18 + i * 17),
+            window_mut::<R, 17>(yr, 18 + i * 17),
+            window::<R, 13>(xc, 8 + i * 8),
         ) {
             segment_1::<SUB>(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, yc, xr, yr, xc);
         }
     }
     {
         let i = 0;
-        let Some(a0) = window::<4>(a, 2555 + i * 0) else {
+        let Some(a0) = window::<R, 4>(a, 2555 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<1>(a, 4208 + i * 0) else {
+        let Some(a1) = window::<R, 1>(a, 4208 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<1>(a, 4358 + i * 0) else {
+        let Some(a2) = window::<R, 1>(a, 4358 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<2>(a, 4807 + i * 0) else {
+        let Some(a3) = window::<R, 2>(a, 4807 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<5>(yc, 1200 + i * 0),
-            window::<8>(xr, 2551 + i * 0),
-            window_mut::<8>(yr, 2551 + i * 0),
-            window::<5>(xc, 1200 + i * 0),
+            window_mut::<R, 5>(yc, 1200 + i * 0),
+            window::<R, 8>(xr, 2551 + i * 0),
+            window_mut::<R, 8>(yr, 2551 + i * 0),
+            window::<R, 5>(xc, 1200 + i * 0),
         ) {
             segment_2::<SUB>(a0, a1, a2, a3, yc, xr, yr, xc);
         }
@@ -1235,10 +1230,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<13>(dw, 0 + i * 0) } else { Some(&[1.0; 13]) },
-            if SCALE { window::<18>(ew, 0 + i * 0) } else { Some(&[1.0; 18]) },
-            window_mut::<13>(dnorm, 0 + i * 0),
-            window_mut::<18>(enorm, 0 + i * 0),
+            if SCALE { window::<R, 13>(dw, 0 + i * 0) } else { Some(&[1.0; 13]) },
+            if SCALE { window::<R, 18>(ew, 0 + i * 0) } else { Some(&[1.0; 18]) },
+            window_mut::<R, 13>(dnorm, 0 + i * 0),
+            window_mut::<R, 18>(enorm, 0 + i * 0),
         ) {
             scale_segment_0::<
                 SCALE,
@@ -1263,10 +1258,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     }
     for i in 0..149 {
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<13>(dw, 8 + i * 8) } else { Some(&[1.0; 13]) },
-            if SCALE { window::<17>(ew, 18 + i * 17) } else { Some(&[1.0; 17]) },
-            window_mut::<13>(dnorm, 8 + i * 8),
-            window_mut::<17>(enorm, 18 + i * 17),
+            if SCALE { window::<R, 13>(dw, 8 + i * 8) } else { Some(&[1.0; 13]) },
+            if SCALE { window::<R, 17>(ew, 18 + i * 17) } else { Some(&[1.0; 17]) },
+            window_mut::<R, 13>(dnorm, 8 + i * 8),
+            window_mut::<R, 17>(enorm, 18 + i * 17),
         ) {
             scale_segment_1::<
                 SCALE,
@@ -1294,10 +1289,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<5>(dw, 1200 + i * 0) } else { Some(&[1.0; 5]) },
-            if SCALE { window::<8>(ew, 2551 + i * 0) } else { Some(&[1.0; 8]) },
-            window_mut::<5>(dnorm, 1200 + i * 0),
-            window_mut::<8>(enorm, 2551 + i * 0),
+            if SCALE { window::<R, 5>(dw, 1200 + i * 0) } else { Some(&[1.0; 5]) },
+            if SCALE { window::<R, 8>(ew, 2551 + i * 0) } else { Some(&[1.0; 8]) },
+            window_mut::<R, 5>(dnorm, 1200 + i * 0),
+            window_mut::<R, 8>(enorm, 2551 + i * 0),
         ) {
             scale_segment_2::<
                 SCALE,

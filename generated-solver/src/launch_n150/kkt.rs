@@ -3,13 +3,7 @@
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
 use super::R;
-use crate::ipm::{Pivot, pivot};
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
 fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
@@ -7209,25 +7203,25 @@ fn backward_4(w: &[R; 35], x: &mut [R; 5], z: &mut [R; 6]) {
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
     let mut fin: R = 0.0;
-    match window_mut::<359>(f, 0) {
+    match window_mut::<R, 359>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..147 {
-        match window_mut::<327>(f, 225 + i * 193) {
+        match window_mut::<R, 327>(f, 225 + i * 193) {
             Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
-    match window_mut::<303>(f, 28596) {
+    match window_mut::<R, 303>(f, 28596) {
         Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<181>(f, 28789) {
+    match window_mut::<R, 181>(f, 28789) {
         Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<35>(f, 28940) {
+    match window_mut::<R, 35>(f, 28940) {
         Some(w) => factor_4(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
@@ -7240,76 +7234,76 @@ pub(super) fn solve(f: &[R], y: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<359>(f, 0),
-        window_mut::<16>(x, 0),
-        window_mut::<43>(z, 0),
+        window::<R, 359>(f, 0),
+        window_mut::<R, 16>(x, 0),
+        window_mut::<R, 43>(z, 0),
     ) {
         forward_0(w, x, z);
     }
     for i in 0..147 {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<327>(f, 225 + i * 193),
-            window_mut::<16>(x, 8 + i * 8),
-            window_mut::<40>(z, 23 + i * 20),
+            window::<R, 327>(f, 225 + i * 193),
+            window_mut::<R, 16>(x, 8 + i * 8),
+            window_mut::<R, 40>(z, 23 + i * 20),
         ) {
             forward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<303>(f, 28596),
-        window_mut::<16>(x, 1184),
-        window_mut::<37>(z, 2963),
+        window::<R, 303>(f, 28596),
+        window_mut::<R, 16>(x, 1184),
+        window_mut::<R, 37>(z, 2963),
     ) {
         forward_2(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<181>(f, 28789),
-        window_mut::<13>(x, 1192),
-        window_mut::<23>(z, 2983),
+        window::<R, 181>(f, 28789),
+        window_mut::<R, 13>(x, 1192),
+        window_mut::<R, 23>(z, 2983),
     ) {
         forward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<35>(f, 28940),
-        window_mut::<5>(x, 1200),
-        window_mut::<6>(z, 3000),
+        window::<R, 35>(f, 28940),
+        window_mut::<R, 5>(x, 1200),
+        window_mut::<R, 6>(z, 3000),
     ) {
         forward_4(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<35>(f, 28940),
-        window_mut::<5>(x, 1200),
-        window_mut::<6>(z, 3000),
+        window::<R, 35>(f, 28940),
+        window_mut::<R, 5>(x, 1200),
+        window_mut::<R, 6>(z, 3000),
     ) {
         backward_4(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<181>(f, 28789),
-        window_mut::<13>(x, 1192),
-        window_mut::<23>(z, 2983),
+        window::<R, 181>(f, 28789),
+        window_mut::<R, 13>(x, 1192),
+        window_mut::<R, 23>(z, 2983),
     ) {
         backward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<303>(f, 28596),
-        window_mut::<16>(x, 1184),
-        window_mut::<37>(z, 2963),
+        window::<R, 303>(f, 28596),
+        window_mut::<R, 16>(x, 1184),
+        window_mut::<R, 37>(z, 2963),
     ) {
         backward_2(w, x, z);
     }
     for i in (0..147).rev() {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<327>(f, 225 + i * 193),
-            window_mut::<16>(x, 8 + i * 8),
-            window_mut::<40>(z, 23 + i * 20),
+            window::<R, 327>(f, 225 + i * 193),
+            window_mut::<R, 16>(x, 8 + i * 8),
+            window_mut::<R, 40>(z, 23 + i * 20),
         ) {
             backward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<359>(f, 0),
-        window_mut::<16>(x, 0),
-        window_mut::<43>(z, 0),
+        window::<R, 359>(f, 0),
+        window_mut::<R, 16>(x, 0),
+        window_mut::<R, 43>(z, 0),
     ) {
         backward_0(w, x, z);
     }

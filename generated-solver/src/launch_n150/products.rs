@@ -3,12 +3,7 @@
 
 //! The products with A, unrolled stage by stage.
 use super::R;
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
     a0: &[R; 8],
@@ -965,7 +960,7 @@ fn scale_segment_0<const SCALE: bool>(
     dnorm: &mut [R; 16],
     enorm: &mut [R; 23],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1015,7 +1010,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -1053,7 +1048,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -1073,7 +1068,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[0];
         }
@@ -1105,7 +1100,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[9] = if x > enorm[9] { x } else { enorm[9] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[10] * dw[7];
         }
@@ -1125,7 +1120,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[12] = if x > enorm[12] { x } else { enorm[12] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[13] * dw[4];
         }
@@ -1139,7 +1134,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[13] = if x > enorm[13] { x } else { enorm[13] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[14] * dw[4];
         }
@@ -1171,7 +1166,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[16] = if x > enorm[16] { x } else { enorm[16] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[17] * dw[6];
         }
@@ -1179,7 +1174,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[17] = if x > enorm[17] { x } else { enorm[17] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[8]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[18] * dw[7];
         }
@@ -1217,7 +1212,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[20] = if x > enorm[20] { x } else { enorm[20] };
         dnorm[14] = if x > dnorm[14] { x } else { dnorm[14] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
         if SCALE {
             blk[0] *= ew[21] * dw[1];
         }
@@ -1231,7 +1226,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[21] = if x > enorm[21] { x } else { enorm[21] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[10]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[10]) {
         if SCALE {
             blk[0] *= ew[22] * dw[3];
         }
@@ -1255,7 +1250,7 @@ fn scale_segment_1<const SCALE: bool>(
     dnorm: &mut [R; 16],
     enorm: &mut [R; 20],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1305,7 +1300,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -1343,7 +1338,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -1363,7 +1358,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[7];
         }
@@ -1383,7 +1378,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[8] * dw[4];
         }
@@ -1397,7 +1392,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[8] = if x > enorm[8] { x } else { enorm[8] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[9] * dw[4];
         }
@@ -1429,7 +1424,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[11] = if x > enorm[11] { x } else { enorm[11] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[12] * dw[4];
         }
@@ -1437,7 +1432,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[12] = if x > enorm[12] { x } else { enorm[12] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[13] * dw[1];
         }
@@ -1445,7 +1440,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[13] = if x > enorm[13] { x } else { enorm[13] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[8]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[14] * dw[6];
         }
@@ -1453,7 +1448,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[14] = if x > enorm[14] { x } else { enorm[14] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[9]) {
         if SCALE {
             blk[0] *= ew[15] * dw[7];
         }
@@ -1491,7 +1486,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[17] = if x > enorm[17] { x } else { enorm[17] };
         dnorm[14] = if x > dnorm[14] { x } else { dnorm[14] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[10]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[10]) {
         if SCALE {
             blk[0] *= ew[18] * dw[1];
         }
@@ -1505,7 +1500,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[18] = if x > enorm[18] { x } else { enorm[18] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[11]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[11]) {
         if SCALE {
             blk[0] *= ew[19] * dw[3];
         }
@@ -1529,7 +1524,7 @@ fn scale_segment_2<const SCALE: bool>(
     dnorm: &mut [R; 13],
     enorm: &mut [R; 17],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1579,7 +1574,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -1617,7 +1612,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -1637,7 +1632,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[5] * dw[7];
         }
@@ -1657,7 +1652,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[8] * dw[4];
         }
@@ -1671,7 +1666,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[8] = if x > enorm[8] { x } else { enorm[8] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<5>(a, at[5]) {
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
         if SCALE {
             blk[0] *= ew[9] * dw[4];
         }
@@ -1703,7 +1698,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[11] = if x > enorm[11] { x } else { enorm[11] };
         dnorm[7] = if x > dnorm[7] { x } else { dnorm[7] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[6]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
         if SCALE {
             blk[0] *= ew[12] * dw[4];
         }
@@ -1711,7 +1706,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[12] = if x > enorm[12] { x } else { enorm[12] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[7]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
         if SCALE {
             blk[0] *= ew[13] * dw[1];
         }
@@ -1719,7 +1714,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[13] = if x > enorm[13] { x } else { enorm[13] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[8]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
         if SCALE {
             blk[0] *= ew[14] * dw[6];
         }
@@ -1727,7 +1722,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[14] = if x > enorm[14] { x } else { enorm[14] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
         if SCALE {
             blk[0] *= ew[15] * dw[1];
         }
@@ -1741,7 +1736,7 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[15] = if x > enorm[15] { x } else { enorm[15] };
         dnorm[9] = if x > dnorm[9] { x } else { dnorm[9] };
     }
-    if let Some(blk) = window_mut::<2>(a, at[10]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[10]) {
         if SCALE {
             blk[0] *= ew[16] * dw[3];
         }
@@ -1765,7 +1760,7 @@ fn scale_segment_3<const SCALE: bool>(
     dnorm: &mut [R; 5],
     enorm: &mut [R; 6],
 ) {
-    if let Some(blk) = window_mut::<4>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -1791,7 +1786,7 @@ fn scale_segment_3<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[4] * dw[4];
         }
@@ -1799,7 +1794,7 @@ fn scale_segment_3<const SCALE: bool>(
         enorm[4] = if x > enorm[4] { x } else { enorm[4] };
         dnorm[4] = if x > dnorm[4] { x } else { dnorm[4] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[5] * dw[1];
         }
@@ -1822,44 +1817,44 @@ pub(super) fn a_both<const SUB: bool>(
 ) {
     {
         let i = 0;
-        let Some(a0) = window::<8>(a, 0 + i * 0) else {
+        let Some(a0) = window::<R, 8>(a, 0 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 1200 + i * 0) else {
+        let Some(a1) = window::<R, 6>(a, 1200 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2100 + i * 0) else {
+        let Some(a2) = window::<R, 3>(a, 2100 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<5>(a, 2550 + i * 0) else {
+        let Some(a3) = window::<R, 5>(a, 2550 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<3>(a, 2559 + i * 0) else {
+        let Some(a4) = window::<R, 3>(a, 2559 + i * 0) else {
             return;
         };
-        let Some(a5) = window::<2>(a, 3009 + i * 0) else {
+        let Some(a5) = window::<R, 2>(a, 3009 + i * 0) else {
             return;
         };
-        let Some(a6) = window::<5>(a, 3309 + i * 0) else {
+        let Some(a6) = window::<R, 5>(a, 3309 + i * 0) else {
             return;
         };
-        let Some(a7) = window::<1>(a, 4359 + i * 0) else {
+        let Some(a7) = window::<R, 1>(a, 4359 + i * 0) else {
             return;
         };
-        let Some(a8) = window::<6>(a, 4509 + i * 0) else {
+        let Some(a8) = window::<R, 6>(a, 4509 + i * 0) else {
             return;
         };
-        let Some(a9) = window::<2>(a, 5403 + i * 0) else {
+        let Some(a9) = window::<R, 2>(a, 5403 + i * 0) else {
             return;
         };
-        let Some(a10) = window::<2>(a, 5703 + i * 0) else {
+        let Some(a10) = window::<R, 2>(a, 5703 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<16>(yc, 0 + i * 0),
-            window::<23>(xr, 0 + i * 0),
-            window_mut::<23>(yr, 0 + i * 0),
-            window::<16>(xc, 0 + i * 0),
+            window_mut::<R, 16>(yc, 0 + i * 0),
+            window::<R, 23>(xr, 0 + i * 0),
+            window_mut::<R, 23>(yr, 0 + i * 0),
+            window::<R, 16>(xc, 0 + i * 0),
         ) {
             segment_0::<
                 SUB,
@@ -1867,47 +1862,47 @@ pub(super) fn a_both<const SUB: bool>(
         }
     }
     for i in 0..148 {
-        let Some(a0) = window::<8>(a, 8 + i * 8) else {
+        let Some(a0) = window::<R, 8>(a, 8 + i * 8) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 1206 + i * 6) else {
+        let Some(a1) = window::<R, 6>(a, 1206 + i * 6) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2103 + i * 3) else {
+        let Some(a2) = window::<R, 3>(a, 2103 + i * 3) else {
             return;
         };
-        let Some(a3) = window::<3>(a, 2562 + i * 3) else {
+        let Some(a3) = window::<R, 3>(a, 2562 + i * 3) else {
             return;
         };
-        let Some(a4) = window::<2>(a, 3011 + i * 2) else {
+        let Some(a4) = window::<R, 2>(a, 3011 + i * 2) else {
             return;
         };
-        let Some(a5) = window::<5>(a, 3314 + i * 5) else {
+        let Some(a5) = window::<R, 5>(a, 3314 + i * 5) else {
             return;
         };
-        let Some(a6) = window::<1>(a, 4059 + i * 1) else {
+        let Some(a6) = window::<R, 1>(a, 4059 + i * 1) else {
             return;
         };
-        let Some(a7) = window::<1>(a, 4209 + i * 1) else {
+        let Some(a7) = window::<R, 1>(a, 4209 + i * 1) else {
             return;
         };
-        let Some(a8) = window::<1>(a, 4360 + i * 1) else {
+        let Some(a8) = window::<R, 1>(a, 4360 + i * 1) else {
             return;
         };
-        let Some(a9) = window::<6>(a, 4515 + i * 6) else {
+        let Some(a9) = window::<R, 6>(a, 4515 + i * 6) else {
             return;
         };
-        let Some(a10) = window::<2>(a, 5405 + i * 2) else {
+        let Some(a10) = window::<R, 2>(a, 5405 + i * 2) else {
             return;
         };
-        let Some(a11) = window::<2>(a, 5705 + i * 2) else {
+        let Some(a11) = window::<R, 2>(a, 5705 + i * 2) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<16>(yc, 8 + i * 8),
-            window::<20>(xr, 23 + i * 20),
-            window_mut::<20>(yr, 23 + i * 20),
-            window::<16>(xc, 8 + i * 8),
+            window_mut::<R, 16>(yc, 8 + i * 8),
+            window::<R, 20>(xr, 23 + i * 20),
+            window_mut::<R, 20>(yr, 23 + i * 20),
+            window::<R, 16>(xc, 8 + i * 8),
         ) {
             segment_1::<
                 SUB,
@@ -1916,44 +1911,44 @@ pub(super) fn a_both<const SUB: bool>(
     }
     {
         let i = 0;
-        let Some(a0) = window::<8>(a, 1192 + i * 0) else {
+        let Some(a0) = window::<R, 8>(a, 1192 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 2094 + i * 0) else {
+        let Some(a1) = window::<R, 6>(a, 2094 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 2547 + i * 0) else {
+        let Some(a2) = window::<R, 3>(a, 2547 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<3>(a, 3006 + i * 0) else {
+        let Some(a3) = window::<R, 3>(a, 3006 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<2>(a, 3307 + i * 0) else {
+        let Some(a4) = window::<R, 2>(a, 3307 + i * 0) else {
             return;
         };
-        let Some(a5) = window::<5>(a, 4054 + i * 0) else {
+        let Some(a5) = window::<R, 5>(a, 4054 + i * 0) else {
             return;
         };
-        let Some(a6) = window::<1>(a, 4207 + i * 0) else {
+        let Some(a6) = window::<R, 1>(a, 4207 + i * 0) else {
             return;
         };
-        let Some(a7) = window::<1>(a, 4357 + i * 0) else {
+        let Some(a7) = window::<R, 1>(a, 4357 + i * 0) else {
             return;
         };
-        let Some(a8) = window::<1>(a, 4508 + i * 0) else {
+        let Some(a8) = window::<R, 1>(a, 4508 + i * 0) else {
             return;
         };
-        let Some(a9) = window::<2>(a, 5701 + i * 0) else {
+        let Some(a9) = window::<R, 2>(a, 5701 + i * 0) else {
             return;
         };
-        let Some(a10) = window::<2>(a, 6001 + i * 0) else {
+        let Some(a10) = window::<R, 2>(a, 6001 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<13>(yc, 1192 + i * 0),
-            window::<17>(xr, 2983 + i * 0),
-            window_mut::<17>(yr, 2983 + i * 0),
-            window::<13>(xc, 1192 + i * 0),
+            window_mut::<R, 13>(yc, 1192 + i * 0),
+            window::<R, 17>(xr, 2983 + i * 0),
+            window_mut::<R, 17>(yr, 2983 + i * 0),
+            window::<R, 13>(xc, 1192 + i * 0),
         ) {
             segment_2::<
                 SUB,
@@ -1962,20 +1957,20 @@ pub(super) fn a_both<const SUB: bool>(
     }
     {
         let i = 0;
-        let Some(a0) = window::<4>(a, 2555 + i * 0) else {
+        let Some(a0) = window::<R, 4>(a, 2555 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<1>(a, 4208 + i * 0) else {
+        let Some(a1) = window::<R, 1>(a, 4208 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<1>(a, 4358 + i * 0) else {
+        let Some(a2) = window::<R, 1>(a, 4358 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<5>(yc, 1200 + i * 0),
-            window::<6>(xr, 3000 + i * 0),
-            window_mut::<6>(yr, 3000 + i * 0),
-            window::<5>(xc, 1200 + i * 0),
+            window_mut::<R, 5>(yc, 1200 + i * 0),
+            window::<R, 6>(xr, 3000 + i * 0),
+            window_mut::<R, 6>(yr, 3000 + i * 0),
+            window::<R, 5>(xc, 1200 + i * 0),
         ) {
             segment_3::<SUB>(a0, a1, a2, yc, xr, yr, xc);
         }
@@ -1996,10 +1991,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<16>(dw, 0 + i * 0) } else { Some(&[1.0; 16]) },
-            if SCALE { window::<23>(ew, 0 + i * 0) } else { Some(&[1.0; 23]) },
-            window_mut::<16>(dnorm, 0 + i * 0),
-            window_mut::<23>(enorm, 0 + i * 0),
+            if SCALE { window::<R, 16>(dw, 0 + i * 0) } else { Some(&[1.0; 16]) },
+            if SCALE { window::<R, 23>(ew, 0 + i * 0) } else { Some(&[1.0; 23]) },
+            window_mut::<R, 16>(dnorm, 0 + i * 0),
+            window_mut::<R, 23>(enorm, 0 + i * 0),
         ) {
             scale_segment_0::<
                 SCALE,
@@ -2027,10 +2022,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     }
     for i in 0..148 {
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<16>(dw, 8 + i * 8) } else { Some(&[1.0; 16]) },
-            if SCALE { window::<20>(ew, 23 + i * 20) } else { Some(&[1.0; 20]) },
-            window_mut::<16>(dnorm, 8 + i * 8),
-            window_mut::<20>(enorm, 23 + i * 20),
+            if SCALE { window::<R, 16>(dw, 8 + i * 8) } else { Some(&[1.0; 16]) },
+            if SCALE { window::<R, 20>(ew, 23 + i * 20) } else { Some(&[1.0; 20]) },
+            window_mut::<R, 16>(dnorm, 8 + i * 8),
+            window_mut::<R, 20>(enorm, 23 + i * 20),
         ) {
             scale_segment_1::<
                 SCALE,
@@ -2060,10 +2055,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<13>(dw, 1192 + i * 0) } else { Some(&[1.0; 13]) },
-            if SCALE { window::<17>(ew, 2983 + i * 0) } else { Some(&[1.0; 17]) },
-            window_mut::<13>(dnorm, 1192 + i * 0),
-            window_mut::<17>(enorm, 2983 + i * 0),
+            if SCALE { window::<R, 13>(dw, 1192 + i * 0) } else { Some(&[1.0; 13]) },
+            if SCALE { window::<R, 17>(ew, 2983 + i * 0) } else { Some(&[1.0; 17]) },
+            window_mut::<R, 13>(dnorm, 1192 + i * 0),
+            window_mut::<R, 17>(enorm, 2983 + i * 0),
         ) {
             scale_segment_2::<
                 SCALE,
@@ -2092,10 +2087,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<5>(dw, 1200 + i * 0) } else { Some(&[1.0; 5]) },
-            if SCALE { window::<6>(ew, 3000 + i * 0) } else { Some(&[1.0; 6]) },
-            window_mut::<5>(dnorm, 1200 + i * 0),
-            window_mut::<6>(enorm, 3000 + i * 0),
+            if SCALE { window::<R, 5>(dw, 1200 + i * 0) } else { Some(&[1.0; 5]) },
+            if SCALE { window::<R, 6>(ew, 3000 + i * 0) } else { Some(&[1.0; 6]) },
+            window_mut::<R, 5>(dnorm, 1200 + i * 0),
+            window_mut::<R, 6>(enorm, 3000 + i * 0),
         ) {
             scale_segment_3::<
                 SCALE,

@@ -3,13 +3,7 @@
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
 use super::R;
-use crate::ipm::{Pivot, pivot};
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
 fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     {
@@ -1306,7 +1300,7 @@ fn backward_0(w: &[R; 171], x: &mut [R; 25], z: &mut [R; 34]) {
 pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
     let mut count = 0u32;
     let mut fin: R = 0.0;
-    match window_mut::<171>(f, 0) {
+    match window_mut::<R, 171>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
@@ -1319,16 +1313,16 @@ pub(super) fn solve(f: &[R], y: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<171>(f, 0),
-        window_mut::<25>(x, 0),
-        window_mut::<34>(z, 0),
+        window::<R, 171>(f, 0),
+        window_mut::<R, 25>(x, 0),
+        window_mut::<R, 34>(z, 0),
     ) {
         forward_0(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<171>(f, 0),
-        window_mut::<25>(x, 0),
-        window_mut::<34>(z, 0),
+        window::<R, 171>(f, 0),
+        window_mut::<R, 25>(x, 0),
+        window_mut::<R, 34>(z, 0),
     ) {
         backward_0(w, x, z);
     }

@@ -3,12 +3,7 @@
 
 //! The products with A, unrolled stage by stage.
 use super::R;
-fn window<const W: usize>(f: &[R], base: usize) -> Option<&[R; W]> {
-    f.get(base..base.checked_add(W)?)?.try_into().ok()
-}
-fn window_mut<const W: usize>(f: &mut [R], base: usize) -> Option<&mut [R; W]> {
-    f.get_mut(base..base.checked_add(W)?)?.try_into().ok()
-}
+use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
     a0: &[R; 8],
@@ -383,7 +378,7 @@ fn scale_segment_0<const SCALE: bool>(
     dnorm: &mut [R; 11],
     enorm: &mut [R; 12],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -433,7 +428,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -471,7 +466,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
     }
-    if let Some(blk) = window_mut::<4>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[0];
         }
@@ -497,7 +492,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[8] * dw[6];
         }
@@ -517,7 +512,7 @@ fn scale_segment_0<const SCALE: bool>(
         enorm[10] = if x > enorm[10] { x } else { enorm[10] };
         dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[11] * dw[6];
         }
@@ -535,7 +530,7 @@ fn scale_segment_1<const SCALE: bool>(
     dnorm: &mut [R; 11],
     enorm: &mut [R; 9],
 ) {
-    if let Some(blk) = window_mut::<8>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -585,7 +580,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[1] = if x > enorm[1] { x } else { enorm[1] };
         dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
     }
-    if let Some(blk) = window_mut::<6>(a, at[1]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
         if SCALE {
             blk[0] *= ew[2] * dw[2];
         }
@@ -623,7 +618,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[3] = if x > enorm[3] { x } else { enorm[3] };
         dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
     }
-    if let Some(blk) = window_mut::<3>(a, at[2]) {
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
         if SCALE {
             blk[0] *= ew[4] * dw[6];
         }
@@ -643,7 +638,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[6] = if x > enorm[6] { x } else { enorm[6] };
         dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[3]) {
         if SCALE {
             blk[0] *= ew[7] * dw[6];
         }
@@ -651,7 +646,7 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<1>(a, at[4]) {
+    if let Some(blk) = window_mut::<R, 1>(a, at[4]) {
         if SCALE {
             blk[0] *= ew[8] * dw[1];
         }
@@ -669,7 +664,7 @@ fn scale_segment_2<const SCALE: bool>(
     dnorm: &mut [R; 4],
     enorm: &mut [R; 4],
 ) {
-    if let Some(blk) = window_mut::<4>(a, at[0]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[0]) {
         if SCALE {
             blk[0] *= ew[0] * dw[0];
         }
@@ -710,65 +705,65 @@ pub(super) fn a_both<const SUB: bool>(
 ) {
     {
         let i = 0;
-        let Some(a0) = window::<8>(a, 0 + i * 0) else {
+        let Some(a0) = window::<R, 8>(a, 0 + i * 0) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 24 + i * 0) else {
+        let Some(a1) = window::<R, 6>(a, 24 + i * 0) else {
             return;
         };
-        let Some(a2) = window::<4>(a, 42 + i * 0) else {
+        let Some(a2) = window::<R, 4>(a, 42 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<3>(a, 50 + i * 0) else {
+        let Some(a3) = window::<R, 3>(a, 50 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<1>(a, 59 + i * 0) else {
+        let Some(a4) = window::<R, 1>(a, 59 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<11>(yc, 0 + i * 0),
-            window::<12>(xr, 0 + i * 0),
-            window_mut::<12>(yr, 0 + i * 0),
-            window::<11>(xc, 0 + i * 0),
+            window_mut::<R, 11>(yc, 0 + i * 0),
+            window::<R, 12>(xr, 0 + i * 0),
+            window_mut::<R, 12>(yr, 0 + i * 0),
+            window::<R, 11>(xc, 0 + i * 0),
         ) {
             segment_0::<SUB>(a0, a1, a2, a3, a4, yc, xr, yr, xc);
         }
     }
     for i in 0..2 {
-        let Some(a0) = window::<8>(a, 8 + i * 8) else {
+        let Some(a0) = window::<R, 8>(a, 8 + i * 8) else {
             return;
         };
-        let Some(a1) = window::<6>(a, 30 + i * 6) else {
+        let Some(a1) = window::<R, 6>(a, 30 + i * 6) else {
             return;
         };
-        let Some(a2) = window::<3>(a, 53 + i * 3) else {
+        let Some(a2) = window::<R, 3>(a, 53 + i * 3) else {
             return;
         };
-        let Some(a3) = window::<1>(a, 60 + i * 1) else {
+        let Some(a3) = window::<R, 1>(a, 60 + i * 1) else {
             return;
         };
-        let Some(a4) = window::<1>(a, 62 + i * 1) else {
+        let Some(a4) = window::<R, 1>(a, 62 + i * 1) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<11>(yc, 7 + i * 7),
-            window::<9>(xr, 12 + i * 9),
-            window_mut::<9>(yr, 12 + i * 9),
-            window::<11>(xc, 7 + i * 7),
+            window_mut::<R, 11>(yc, 7 + i * 7),
+            window::<R, 9>(xr, 12 + i * 9),
+            window_mut::<R, 9>(yr, 12 + i * 9),
+            window::<R, 11>(xc, 7 + i * 7),
         ) {
             segment_1::<SUB>(a0, a1, a2, a3, a4, yc, xr, yr, xc);
         }
     }
     {
         let i = 0;
-        let Some(a0) = window::<4>(a, 46 + i * 0) else {
+        let Some(a0) = window::<R, 4>(a, 46 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
-            window_mut::<4>(yc, 21 + i * 0),
-            window::<4>(xr, 30 + i * 0),
-            window_mut::<4>(yr, 30 + i * 0),
-            window::<4>(xc, 21 + i * 0),
+            window_mut::<R, 4>(yc, 21 + i * 0),
+            window::<R, 4>(xr, 30 + i * 0),
+            window_mut::<R, 4>(yr, 30 + i * 0),
+            window::<R, 4>(xc, 21 + i * 0),
         ) {
             segment_2::<SUB>(a0, yc, xr, yr, xc);
         }
@@ -789,10 +784,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<11>(dw, 0 + i * 0) } else { Some(&[1.0; 11]) },
-            if SCALE { window::<12>(ew, 0 + i * 0) } else { Some(&[1.0; 12]) },
-            window_mut::<11>(dnorm, 0 + i * 0),
-            window_mut::<12>(enorm, 0 + i * 0),
+            if SCALE { window::<R, 11>(dw, 0 + i * 0) } else { Some(&[1.0; 11]) },
+            if SCALE { window::<R, 12>(ew, 0 + i * 0) } else { Some(&[1.0; 12]) },
+            window_mut::<R, 11>(dnorm, 0 + i * 0),
+            window_mut::<R, 12>(enorm, 0 + i * 0),
         ) {
             scale_segment_0::<
                 SCALE,
@@ -808,10 +803,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     }
     for i in 0..2 {
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<11>(dw, 7 + i * 7) } else { Some(&[1.0; 11]) },
-            if SCALE { window::<9>(ew, 12 + i * 9) } else { Some(&[1.0; 9]) },
-            window_mut::<11>(dnorm, 7 + i * 7),
-            window_mut::<9>(enorm, 12 + i * 9),
+            if SCALE { window::<R, 11>(dw, 7 + i * 7) } else { Some(&[1.0; 11]) },
+            if SCALE { window::<R, 9>(ew, 12 + i * 9) } else { Some(&[1.0; 9]) },
+            window_mut::<R, 11>(dnorm, 7 + i * 7),
+            window_mut::<R, 9>(enorm, 12 + i * 9),
         ) {
             scale_segment_1::<
                 SCALE,
@@ -828,10 +823,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
     {
         let i = 0;
         if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
-            if SCALE { window::<4>(dw, 21 + i * 0) } else { Some(&[1.0; 4]) },
-            if SCALE { window::<4>(ew, 30 + i * 0) } else { Some(&[1.0; 4]) },
-            window_mut::<4>(dnorm, 21 + i * 0),
-            window_mut::<4>(enorm, 30 + i * 0),
+            if SCALE { window::<R, 4>(dw, 21 + i * 0) } else { Some(&[1.0; 4]) },
+            if SCALE { window::<R, 4>(ew, 30 + i * 0) } else { Some(&[1.0; 4]) },
+            window_mut::<R, 4>(dnorm, 21 + i * 0),
+            window_mut::<R, 4>(enorm, 30 + i * 0),
         ) {
             scale_segment_2::<SCALE>(a, &[46 + i * 0], dw, ew, dnorm, enorm);
         }
