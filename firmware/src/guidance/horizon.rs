@@ -73,50 +73,115 @@ impl TpufSchedule {
 }
 
 /// Minimises `f` over `[lo, hi]` for a function that is `None` where the
-/// problem is infeasible: a coarse grid of `grid` points finds the best
-/// feasible one, then golden-section search refines between its neighbours
-/// to `tol`. Returns the argument and value, or `None` if no grid point is
-/// feasible.
+/// problem is infeasible, as Blackmore et al. search the free final time:
+/// a coarse scan of `grid` evenly spaced points finds the best feasible
+/// one, then Brent's method (parabolic interpolation, with golden-section
+/// steps where a parabola is not trusted) refines between its neighbours
+/// until the bracket is at most `tol` wide. Returns the argument and value,
+/// or `None` if no scanned point is feasible.
+///
+/// Both stages take `f` as unimodal over its feasible interval, so the
+/// scan stops at the first feasible point whose value exceeds its feasible
+/// predecessor's: that predecessor brackets the minimum with its
+/// neighbours.
 pub fn minimise(lo: f64, hi: f64, grid: usize, tol: f64, mut f: impl FnMut(f64) -> Option<f64>) -> Option<(f64, f64)> {
     let grid = grid.max(3);
     let step = (hi - lo) / (grid - 1) as f64;
     let mut best: Option<(usize, f64)> = None;
+    let mut last: Option<f64> = None;
     for i in 0..grid {
-        if let Some(v) = f(lo + step * i as f64)
-            && best.is_none_or(|(_, b)| v < b)
-        {
+        let Some(v) = f(lo + step * i as f64) else {
+            continue;
+        };
+        if best.is_none_or(|(_, b)| v < b) {
             best = Some((i, v));
         }
-    }
-    let (i, v) = best?;
-    let x_best = lo + step * i as f64;
-    let mut a = lo + step * i.saturating_sub(1) as f64;
-    let mut b = (lo + step * (i + 1) as f64).min(hi);
-    let value = |f: &mut dyn FnMut(f64) -> Option<f64>, x: f64| f(x).unwrap_or(f64::INFINITY);
-    let ratio = 0.618_033_988_749_894_9;
-    let mut c = b - ratio * (b - a);
-    let mut d = a + ratio * (b - a);
-    let (mut fc, mut fd) = (value(&mut f, c), value(&mut f, d));
-    for _ in 0..100 {
-        if b - a <= tol {
+        if last.is_some_and(|l| v > l) {
             break;
         }
-        if fc <= fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - ratio * (b - a);
-            fc = value(&mut f, c);
+        last = Some(v);
+    }
+    let (i, v) = best?;
+    let a = lo + step * i.saturating_sub(1) as f64;
+    let b = (lo + step * (i + 1) as f64).min(hi);
+    let value = |x: f64| f(x).unwrap_or(f64::INFINITY);
+    Some(brent(a, b, lo + step * i as f64, v, tol, value))
+}
+
+/// Brent's minimisation (Numerical Recipes §10.3) of `f` in `[a, b]`,
+/// starting from the interior point `x` where `f(x) = fx`, to a bracket of
+/// width `tol`. Infinite values (infeasible points) are allowed: no
+/// parabola is fitted through them.
+fn brent(mut a: f64, mut b: f64, x: f64, fx: f64, tol: f64, mut f: impl FnMut(f64) -> f64) -> (f64, f64) {
+    const GOLD: f64 = 0.381_966_011_250_105_1; // (3 − √5) / 2
+    // Half of the bracket's final half-width: the loop stops when the
+    // bracket is at most 4 · tol1 = tol wide around x.
+    let tol1 = 0.25 * tol.max(0.0) + 1e-12;
+    let (mut x, mut w, mut v) = (x, x, x);
+    let (mut fx, mut fw, mut fv) = (fx, fx, fx);
+    // The step before last (e) and the last step (d).
+    let (mut d, mut e) = (0.0_f64, 0.0_f64);
+    for _ in 0..100 {
+        let xm = 0.5 * (a + b);
+        if (x - xm).abs() <= 2.0 * tol1 - 0.5 * (b - a) {
+            break;
+        }
+        let mut parabolic = None;
+        if e.abs() > tol1 && fx.is_finite() && fw.is_finite() && fv.is_finite() {
+            let r = (x - w) * (fx - fv);
+            let q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            let mut q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            // Accept the parabola's minimum only inside the bracket and
+            // moving less than half the step before last.
+            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                let step = p / q;
+                let u = x + step;
+                let step = if u - a < 2.0 * tol1 || b - u < 2.0 * tol1 {
+                    tol1.copysign(xm - x)
+                } else {
+                    step
+                };
+                parabolic = Some(step);
+            }
+        }
+        if let Some(step) = parabolic {
+            e = d;
+            d = step;
         } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + ratio * (b - a);
-            fd = value(&mut f, d);
+            e = if x >= xm { a - x } else { b - x };
+            d = GOLD * e;
+        }
+        let u = if d.abs() >= tol1 { x + d } else { x + tol1.copysign(d) };
+        let fu = f(u);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv) = (w, fw);
+            (w, fw) = (x, fx);
+            (x, fx) = (u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv) = (w, fw);
+                (w, fw) = (u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
         }
     }
-    let (x, fx) = if fc <= fd { (c, fc) } else { (d, fd) };
-    if fx < v { Some((x, fx)) } else { Some((x_best, v)) }
+    (x, fx)
 }
 
 #[cfg(test)]
@@ -155,5 +220,25 @@ mod tests {
         let (x, _) = minimise(0.0, 100.0, 11, 1e-3, g).unwrap_or((f64::NAN, f64::NAN));
         assert!((31.0..31.01).contains(&x), "{x}");
         assert_eq!(minimise(0.0, 1.0, 5, 1e-3, |_| None), None);
+    }
+
+    #[test]
+    fn search_stops_scanning_past_the_minimum_and_refines_by_parabolas() {
+        let mut calls = 0;
+        let f = |x: f64| {
+            calls += 1;
+            Some((x - 47.3) * (x - 47.3) + 1.0)
+        };
+        let (x, _) = minimise(0.0, 100.0, 11, 1e-3, f).unwrap_or((f64::NAN, f64::NAN));
+        assert!((x - 47.3).abs() < 1e-3, "{x}");
+        // The scan stops at 60 (7 points); golden sections alone would need
+        // 21 more evaluations to shrink [40, 60] to 1e-3.
+        assert!(calls <= 7 + 8, "{calls} evaluations");
+        // A minimum at the scan's first point.
+        let (x, _) = minimise(0.0, 100.0, 11, 1e-3, |x| Some(x + 1.0)).unwrap_or((f64::NAN, f64::NAN));
+        assert!(x < 1e-3, "{x}");
+        // and at its last.
+        let (x, _) = minimise(0.0, 100.0, 11, 1e-3, |x| Some(-x)).unwrap_or((f64::NAN, f64::NAN));
+        assert!(x > 100.0 - 1e-3, "{x}");
     }
 }
