@@ -13,6 +13,7 @@ use integration_tests::dummy_landing;
 struct Count {
     kept: usize,
     replanned: usize,
+    retimed: usize,
     samples: usize,
 }
 
@@ -23,7 +24,11 @@ impl FlightLog for Count {
     fn decision(&mut self, _t: f64, _p: Phase, d: &Decision) {
         match d {
             Decision::KeptLastPlan { .. } => self.kept += 1,
-            Decision::Replanned { .. } | Decision::Retimed { .. } => self.replanned += 1,
+            Decision::Replanned { .. } => self.replanned += 1,
+            Decision::Retimed { .. } => {
+                self.replanned += 1;
+                self.retimed += 1;
+            }
             _ => {}
         }
     }
@@ -77,33 +82,38 @@ fn time_to_go_lands_on_the_pad_gently() {
     assert!(v <= flight::TERMINAL_RATE + 0.05, "touchdown at {v} m/s");
 }
 
-/// The decreasing horizon (TPUF, thesis §3.4.2) lands the Dummy Rocket from
-/// the nominal start and from eight starts around it. The factor is 0.15:
-/// with 0.2 this landing hangs on rounding (with A's products summed in
-/// storage order it landed; summed stage by stage, as the generated kernels
-/// do, a solve near the edge of feasibility at t = 45 s comes out
-/// infeasible, every later one too, and the vehicle hits the ground 141 m
-/// out), and 0.18, 0.22, 0.25 miss with either order; 0.1 and 0.15 land
-/// from every start of this grid with either order.
+/// The decreasing horizon (TPUF, thesis §3.4.2) lands the Dummy Rocket
+/// for factors from 0.1 to 0.5, each from the nominal start and two around
+/// it. Flown to the letter, the schedule shrinks the horizon below what the
+/// vehicle can still fly at most of these factors (with 0.2 a solve at
+/// t = 12 s comes out infeasible, every later one too, and the vehicle hits
+/// the ground 141 m out at 161 m/s); the controller falls back to time to
+/// go after two failed solves in a row (`Config::tpuf_fallback`), so a
+/// fallback shows as a retime. At 0.1 the schedule flies without one.
 #[test]
 fn decreasing_horizon_lands_within_the_thesis_margins() {
-    for dx in [-20.0, 0.0, 20.0] {
-        for dvz in [-2.0, 0.0, 2.0] {
-            let o = big_stack(move || {
-                with_generated(|g| {
-                    let mut s = dummy_landing(Horizon::Tpuf(0.15));
+    for factor in [0.1, 0.2, 0.3, 0.5] {
+        for (dx, dvz) in [(0.0, 0.0), (20.0, 0.0), (-20.0, 2.0)] {
+            let (o, log) = big_stack(move || {
+                let mut log = Count::default();
+                let o = with_generated(|g| {
+                    let mut s = dummy_landing(Horizon::Tpuf(factor));
                     s.initial.x += dx;
                     s.initial.vz += dvz;
-                    fly(&s, g, &mut Count::default())
-                })
+                    fly(&s, g, &mut log)
+                });
+                (o, log)
             });
             let (d, v) = touchdown(&o);
-            assert_eq!(o.end, End::Touchdown, "start x + {dx} m, vz + {dvz} m/s: {o:?}");
+            let at = format!("TPUF {factor}, start x + {dx} m, vz + {dvz} m/s");
+            assert_eq!(o.end, End::Touchdown, "{at}: {o:?}");
             // The margin, inside the thesis's (2 m, 2 m/s).
-            assert!(
-                d <= 0.5 && v <= 0.5,
-                "start x + {dx} m, vz + {dvz} m/s: touchdown {d} m from the pad at {v} m/s"
-            );
+            assert!(d <= 0.5 && v <= 0.5, "{at}: touchdown {d} m from the pad at {v} m/s");
+            if factor == 0.1 {
+                assert_eq!(log.retimed, 0, "{at}: fell back to time to go");
+            } else {
+                assert!(log.retimed > 0, "{at}: no fallback to time to go");
+            }
         }
     }
 }

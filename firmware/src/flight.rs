@@ -232,6 +232,9 @@ fn fly_phase<G: Guide, L: FlightLog>(
         burnout: false,
     };
     let (mut t, mut state) = (start.t, start.state);
+    // The decreasing horizon's window ends the phase, unless the controller
+    // fell back to time to go (a retime, which only time to go makes).
+    let mut windowed = matches!(leg.config.policy, Horizon::Tpuf(_));
     // A bounded loop: each pass advances by at least EPS_T or stops.
     let max_ticks = (2.0 * leg.config.max_time / period) as usize + 4;
     for _ in 0..max_ticks {
@@ -239,7 +242,7 @@ fn fly_phase<G: Guide, L: FlightLog>(
             // The decreasing horizon ends its window by flying the last plan
             // to its end (thesis §3.4.2); a receding one never ends.
             let rest = guide.plan().map_or(t, |p| p.t_end());
-            if matches!(leg.config.policy, Horizon::Tpuf(_)) && guide.replanning() && rest > t + EPS_T {
+            if windowed && guide.replanning() && rest > t + EPS_T {
                 guide.hold();
                 t_stop = rest;
             } else if !guide.replanning() {
@@ -250,6 +253,11 @@ fn fly_phase<G: Guide, L: FlightLog>(
         }
         let decision = guide.update(t, &estimate(&state));
         log.decision(t, phase, &decision);
+        if matches!(decision, Decision::Retimed { .. }) && windowed {
+            windowed = false;
+            // Time to go plans to its arrival, which may lie past the window.
+            t_stop = f64::INFINITY;
+        }
         let holding = matches!(decision, Decision::Holding);
         // Once the last plan is flown, the phase is over.
         if holding && guide.plan().is_none_or(|p| t >= p.t_end() - EPS_T) {

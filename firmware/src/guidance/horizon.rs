@@ -4,7 +4,9 @@
 //!   with the vehicle, which therefore never arrives (it hovers).
 //! - **Decreasing with TPUF** (thesis §3.4.2): fly `t_h` for `TPUF x
 //!   t_sim_max`, then multiply both by `1 - TPUF`, and so on; when `t_h`
-//!   falls below the guidance period, fly the last plan to its end.
+//!   falls below the guidance period, fly the last plan to its end. When
+//!   the schedule's horizon turns infeasible (two failed solves in a row),
+//!   the controller falls back to time to go for the rest of the phase.
 //! - **Time to go** (the thesis's further-work item 2): the arrival time is
 //!   fixed once, at the optimal free final time found by a search over the
 //!   horizon (as Blackmore et al.), and every later solve plans exactly to

@@ -43,6 +43,12 @@ pub struct Config {
     /// delay tried is this share of the horizon (at most 1 s), then
     /// doubled up to 32 times.
     pub retime_share: f64,
+    /// TPUF: after this many failed solves in a row the controller falls
+    /// back to time to go for the rest of the phase (0: never). The
+    /// schedule can shrink the horizon below what the vehicle can still
+    /// fly, or keep it above what it can hover, and then the last plan
+    /// grows stale while every later solve fails too.
+    pub tpuf_fallback: u32,
 }
 
 impl Config {
@@ -59,6 +65,7 @@ impl Config {
             search_grid: 12,
             search_tol: 0.05,
             retime_share: 0.05,
+            tpuf_fallback: 2,
         }
     }
 }
@@ -99,7 +106,8 @@ pub enum Decision {
         report: Report,
     },
     /// Time to go: the arrival time was infeasible and was moved; the new
-    /// plan is flown.
+    /// plan is flown. Also the decreasing horizon's fallback to time to go
+    /// (after [`Config::tpuf_fallback`] failed solves in a row).
     Retimed {
         /// The new horizon, s.
         horizon: f64,
@@ -383,7 +391,30 @@ impl Mpc {
             return Decision::Replanned { horizon, report };
         }
         self.failures_in_row += 1;
-        if self.config.policy == Horizon::TimeToGo {
+        let mut retime = self.config.policy == Horizon::TimeToGo;
+        if let Horizon::Tpuf(_) = self.config.policy
+            && self.config.tpuf_fallback > 0
+            && self.failures_in_row >= self.config.tpuf_fallback
+            && horizon > 5.0 * self.config.period
+            && let Some(found) = self.search(planner, t, est)
+        {
+            // The shrinking horizon has become infeasible and flying the
+            // last plan has not mended it: fall back to time to go for the
+            // rest of the phase, from the optimal arrival time found here.
+            self.config.policy = Horizon::TimeToGo;
+            let retry = self.solve_at(planner, t, est, found.horizon);
+            if retry.usable() {
+                self.failures_in_row = 0;
+                return Decision::Retimed {
+                    horizon: found.horizon,
+                    report: retry,
+                    failed: report,
+                };
+            }
+            // Time to go retimes from the next step on.
+            retime = false;
+        }
+        if retime {
             // The arrival time became infeasible: the plant is not the model
             // (drag slows the fall, and the thrust cannot pull down). Arrive
             // later: by a step of a share of the horizon (at most 1 s, so a

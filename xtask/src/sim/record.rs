@@ -59,7 +59,7 @@ impl FlightLog for Recorder {
                 report,
                 failed,
             } => format!(
-                "{}: the arrival time became infeasible ({:?}): arriving later, horizon {horizon:.2} s ({} it)",
+                "{}: the arrival time became infeasible ({:?}): new arrival time, horizon {horizon:.2} s ({} it)",
                 phase.name(),
                 failed.status,
                 report.iterations
