@@ -67,6 +67,14 @@ pub struct Args {
     /// --qemu-arg=-D --qemu-arg=FILE` to trace what the solver executes.
     #[arg(long, value_name = "ARG", allow_hyphen_values = true)]
     qemu_arg: Vec<String>,
+    /// Also profile the controller: its SysTick interrupt samples the
+    /// program counter every 9973 ticks (398 920 instructions) onto a second
+    /// serial port, and the samples are attributed to the image's functions
+    /// (printed, and written to `target/pil/<case>-profile.csv`). The
+    /// sampling adds about 0.01 % to the instruction counts; the flight is
+    /// the same.
+    #[arg(long)]
+    profile: bool,
     /// Also write the figures (touchdowns, bit-identity, instruction counts,
     /// estimates, the real-time budget, link counters) to this JSON file.
     #[arg(long, value_name = "FILE")]
@@ -125,12 +133,22 @@ struct Emulator {
 }
 
 impl Emulator {
-    fn start(elf: &std::path::Path, extra: &[String]) -> Result<Self, Failure> {
+    /// Starts QEMU on `elf` with `extra` arguments; with `samples`, the
+    /// image profiles itself onto UART1, which QEMU writes to that file.
+    fn start(elf: &std::path::Path, extra: &[String], samples: Option<&std::path::Path>) -> Result<Self, Failure> {
         let mut cmd = Command::new(QEMU);
+        let mut semihosting = String::from("enable=on,target=native");
         cmd.args(["-machine", "mps2-an500", "-cpu", "cortex-m7", "-display", "none"])
             .args(["-monitor", "none", "-chardev", "stdio,id=link,signal=off"])
-            .args(["-serial", "chardev:link", "-icount", "shift=0"])
-            .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+            .args(["-serial", "chardev:link"]);
+        if let Some(path) = samples {
+            cmd.arg("-serial").arg(format!("file:{}", path.display()));
+            semihosting.push_str(",arg=");
+            semihosting.push_str(&crate::profile::semihosting_arg());
+        }
+        cmd.args(["-icount", "shift=0", "-semihosting-config"])
+            .arg(semihosting)
+            .arg("-kernel")
             .arg(elf)
             .args(extra)
             .stdin(Stdio::piped())
@@ -448,7 +466,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             String::new()
         }
     );
-    let mut emu = Emulator::start(&image.elf, &args.qemu_arg)?;
+    let samples = args.profile.then(|| crate::profile::samples_path(&args.case));
+    if let Some(path) = &samples {
+        let made = path.parent().map_or(Ok(()), std::fs::create_dir_all);
+        made.map_err(|e| Failure::Failed(format!("cannot create the directory of {}: {e}", path.display())))?;
+    }
+    let mut emu = Emulator::start(&image.elf, &args.qemu_arg, samples.as_deref())?;
     // The boot heartbeat says the image runs.
     let boot = Instant::now();
     let mut rx = link::Receiver::new(u64::MAX);
@@ -631,6 +654,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "faults injected (seed {}): plant → controller {} of {} frames, controller → plant {} of {} frames",
             args.seed, up.corrupted, up.frames, down.corrupted, down.frames
         );
+    }
+    if let Some(path) = &samples {
+        crate::profile::report(&image.elf, path, &args.case)?;
     }
     println!(
         "wall time: PIL flight {pil_wall:.1} s, host-only flight {host_wall:.2} s, whole run {:.1} s",

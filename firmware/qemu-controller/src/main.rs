@@ -11,7 +11,9 @@
 //! a BEGIN state's flags): 0 case B, 1 case C (landings, time-to-go, 1 s
 //! period, 95 % throttle, vacuum guidance — `cargo xtask sim`'s defaults).
 //! At boot the image sends a heartbeat; a heartbeat from the host makes it
-//! answer with its final heartbeat and end QEMU (semihosting).
+//! answer with its final heartbeat and end QEMU (semihosting). With
+//! `profile=TICKS` on the semihosting command line (`cargo xtask pil
+//! --profile`) SysTick also samples the program counter onto UART1.
 #![no_std]
 #![no_main]
 
@@ -48,13 +50,37 @@ fn instructions() -> u64 {
     timer::ticks() * INSTRUCTIONS_PER_TICK
 }
 
+/// With `profile=TICKS` on the semihosting command line (`cargo xtask pil
+/// --profile`): UART1 initialised, sampling on, and the SysTick reload that
+/// samples every TICKS ticks (40 instructions each). Otherwise the full
+/// 24-bit range and no sampling.
+fn profile_period() -> u32 {
+    let mut buf = [0u8; 64];
+    let n = timer::command_line(&mut buf);
+    let line = buf.get(..n).and_then(|b| core::str::from_utf8(b).ok()).unwrap_or("");
+    let ticks = line
+        .split_ascii_whitespace()
+        .find_map(|w| w.strip_prefix("profile="))
+        .and_then(|v| v.parse::<u32>().ok())
+        .filter(|&t| t >= 64);
+    let Some(ticks) = ticks else {
+        return timer::WRAP_RELOAD;
+    };
+    // SAFETY: UART1 of mps2-an500; from here on only the SysTick handler
+    // drives it.
+    let mut samples = unsafe { uart::Uart::new(uart::UART1) };
+    samples.init(BAUD);
+    rt::SAMPLING.store(true, core::sync::atomic::Ordering::Relaxed);
+    ticks.saturating_sub(1)
+}
+
 /// Called by the reset handler once RAM and the FPU are ready.
 #[unsafe(no_mangle)]
 pub extern "C" fn controller_main() -> ! {
     // SAFETY: UART0 of mps2-an500; this is the only driver of it.
     let mut uart = unsafe { uart::Uart::new(uart::UART0) };
     uart.init(BAUD);
-    timer::start();
+    timer::start(profile_period());
     // SAFETY: `controller_main` runs once and never returns; no interrupt
     // handler touches the solver; this is its only borrow.
     let landing = unsafe { &mut *&raw mut LANDING };

@@ -3,20 +3,23 @@
 //! exception handlers. Hand-rolled like `cortex-m-rt`'s, without its
 //! dependencies, so the Debian toolchain builds it with `-Zbuild-std=core`.
 
-use core::sync::atomic::{AtomicU32, Ordering};
+use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
 /// One entry of the vector table after the initial stack pointer.
 #[derive(Clone, Copy)]
 #[repr(C)]
 pub union Vector {
     handler: unsafe extern "C" fn() -> !,
-    tick: extern "C" fn(),
+    tick: unsafe extern "C" fn(),
     reserved: u32,
 }
 
 unsafe extern "C" {
     /// The reset handler, in the assembly below.
     fn reset() -> !;
+    /// SysTick's entry, in the assembly below: hands [`sys_tick`] the
+    /// exception frame.
+    fn sys_tick_entry();
 }
 
 /// Exceptions 1–15 (the stack pointer, entry 0, is the link script's
@@ -39,7 +42,7 @@ pub static VECTORS: [Vector; 15] = [
     Vector { handler: fault }, // DebugMonitor
     Vector { reserved: 0 },
     Vector { handler: fault }, // PendSV
-    Vector { tick: sys_tick },
+    Vector { tick: sys_tick_entry },
 ];
 
 // Reset: runs before any Rust code, so it may not touch the FPU until
@@ -81,6 +84,21 @@ core::arch::global_asm!(
     ".size reset, . - reset",
 );
 
+// SysTick: on entry sp points at the frame the core stacked (r0–r3, r12,
+// lr, pc, xPSR, then the FP registers if they were live), since nothing has
+// been pushed yet; pass it on.
+core::arch::global_asm!(
+    ".section .text.sys_tick_entry, \"ax\", %progbits",
+    ".global sys_tick_entry",
+    ".type sys_tick_entry, %function",
+    ".thumb_func",
+    "sys_tick_entry:",
+    "    mov r0, sp",
+    "    b {handler}",
+    ".size sys_tick_entry, . - sys_tick_entry",
+    handler = sym sys_tick,
+);
+
 /// NMI, faults and unexpected exceptions: park the core (QEMU then runs
 /// until the host's timeout stops it).
 unsafe extern "C" fn fault() -> ! {
@@ -89,10 +107,25 @@ unsafe extern "C" fn fault() -> ! {
     }
 }
 
-/// SysTick wraps since [`crate::timer::start`] (one per 2²⁴ ticks).
+/// SysTick wraps since [`crate::timer::start`] (one per reload + 1 ticks).
 pub static SYSTICK_WRAPS: AtomicU32 = AtomicU32::new(0);
 
-/// SysTick exception: counts a wrap of the 24-bit counter.
-extern "C" fn sys_tick() {
+/// Whether each SysTick wrap sends the interrupted program counter on UART1
+/// (`cargo xtask pil --profile`).
+pub static SAMPLING: AtomicBool = AtomicBool::new(false);
+
+/// SysTick exception: counts a wrap, and when [`SAMPLING`] sends the
+/// program counter the core stacked in `frame` (its 7th word) on UART1,
+/// little-endian: a statistical profile in instruction time.
+extern "C" fn sys_tick(frame: *const u32) {
     SYSTICK_WRAPS.fetch_add(1, Ordering::Relaxed);
+    if SAMPLING.load(Ordering::Relaxed) {
+        // SAFETY: `frame` is the exception frame on the main stack
+        // (`sys_tick_entry`), at least 8 words, word-aligned.
+        let pc = unsafe { frame.add(6).read_volatile() };
+        // SAFETY: UART1 is driven only here once sampling is on (main.rs
+        // initialises it before setting SAMPLING and never touches it again).
+        let mut uart = unsafe { crate::uart::Uart::new(crate::uart::UART1) };
+        pc.to_le_bytes().iter().for_each(|&b| uart.write_byte(b));
+    }
 }

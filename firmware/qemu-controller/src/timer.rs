@@ -9,9 +9,14 @@
 //! dual-issue pairing.
 
 use core::ptr::{read_volatile, write_volatile};
-use core::sync::atomic::Ordering;
+use core::sync::atomic::{AtomicU32, Ordering};
 
 use crate::rt::SYSTICK_WRAPS;
+
+/// SysTick's reload value: ticks per wrap minus one.
+static RELOAD: AtomicU32 = AtomicU32::new(WRAP_RELOAD);
+/// The reload when nothing is sampled: the 24-bit counter's full range.
+pub const WRAP_RELOAD: u32 = 0x00FF_FFFF;
 
 const SYST_CSR: usize = 0xE000_E010;
 const SYST_RVR: usize = 0xE000_E014;
@@ -32,11 +37,15 @@ fn write(addr: usize, value: u32) {
     unsafe { write_volatile(addr as *mut u32, value) }
 }
 
-/// Starts SysTick counting down from 2²⁴ − 1 on the core clock, with its
-/// interrupt counting wraps, and tries to start the DWT cycle counter.
-pub fn start() {
+/// Starts SysTick counting down from `reload` (at most 2²⁴ − 1, the
+/// default [`WRAP_RELOAD`]; a smaller one makes its interrupt a sampling
+/// clock) on the core clock, with its interrupt counting wraps, and tries to
+/// start the DWT cycle counter.
+pub fn start(reload: u32) {
+    let reload = reload.clamp(1, WRAP_RELOAD);
+    RELOAD.store(reload, Ordering::Relaxed);
     write(SYST_CSR, 0);
-    write(SYST_RVR, 0x00FF_FFFF);
+    write(SYST_RVR, reload);
     write(SYST_CVR, 0);
     // ENABLE | TICKINT | CLKSOURCE (core clock).
     write(SYST_CSR, 0b111);
@@ -49,12 +58,31 @@ pub fn start() {
 /// SysTick ticks since [`start`] (wraps included).
 pub fn ticks() -> u64 {
     loop {
+        let reload = RELOAD.load(Ordering::Relaxed);
         let before = SYSTICK_WRAPS.load(Ordering::Relaxed);
-        let cvr = read(SYST_CVR) & 0x00FF_FFFF;
+        let cvr = read(SYST_CVR) & WRAP_RELOAD;
         let after = SYSTICK_WRAPS.load(Ordering::Relaxed);
         if before == after {
-            return (u64::from(before) << 24) + u64::from(0x00FF_FFFF - cvr);
+            return u64::from(before) * (u64::from(reload) + 1) + u64::from(reload.saturating_sub(cvr));
         }
+    }
+}
+
+/// The semihosting command line (`SYS_GET_CMDLINE`: QEMU's
+/// `-semihosting-config arg=…`) in `buf`; its length, 0 without one.
+pub fn command_line(buf: &mut [u8]) -> usize {
+    let mut block = [buf.as_mut_ptr() as u32, buf.len().saturating_sub(1) as u32];
+    let status: i32;
+    // SAFETY: `bkpt 0xab` with r0 = SYS_GET_CMDLINE (0x15): QEMU writes at
+    // most block[1] bytes and a NUL into `buf` (one byte is kept for the
+    // NUL) and the length into block[1]; both outlive the call.
+    unsafe {
+        core::arch::asm!("bkpt 0xab", inout("r0") 0x15_u32 => status, in("r1") block.as_mut_ptr(), options(nostack));
+    }
+    if status == 0 {
+        (block[1] as usize).min(buf.len())
+    } else {
+        0
     }
 }
 

@@ -1,6 +1,7 @@
 //! Driver of the CMSDK APB UART (ARM DDI 0479, "Cortex-M System Design Kit"):
 //! polled transmit and receive, no interrupts. On mps2-an500 UART0 is at
-//! `0x4000_4000` and QEMU connects it to its first `-serial` chardev.
+//! `0x4000_4000` and UART1 at `0x4000_5000`; QEMU connects them to its first
+//! and second `-serial` chardevs.
 
 use core::ptr::{read_volatile, write_volatile};
 
@@ -17,8 +18,10 @@ const RX_FULL: u32 = 1 << 1;
 const TX_EN: u32 = 1 << 0;
 const RX_EN: u32 = 1 << 1;
 
-/// mps2-an500's UART0.
+/// mps2-an500's UART0 (the board link: QEMU's first `-serial`).
 pub const UART0: usize = 0x4000_4000;
+/// mps2-an500's UART1 (the profile's samples: QEMU's second `-serial`).
+pub const UART1: usize = 0x4000_5000;
 /// The peripheral clock of mps2-an500, Hz.
 pub const PCLK_HZ: u32 = 25_000_000;
 
