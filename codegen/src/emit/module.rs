@@ -25,6 +25,41 @@ fn u32s(v: impl IntoIterator<Item = usize>) -> Vec<Literal> {
         .collect()
 }
 
+/// `static CONE_GROUPS`: the cones by shape, as the runtime's
+/// `ConeGroups` (a one-row second-order cone is nonnegative, as the solver
+/// treats it).
+fn cone_groups(cones: &[crate::eval::ConeBlock]) -> TokenStream {
+    let pair = |v: &[usize]| {
+        let v = u32s(v.iter().copied());
+        quote!([#(#v),*])
+    };
+    let (mut zero, mut nonneg, mut soc, mut other) = (Vec::new(), Vec::new(), [vec![], vec![], vec![]], Vec::new());
+    let mut pairs = 0usize;
+    for c in cones {
+        match c.kind {
+            ConeKind::Zero => zero.push(pair(&[c.offset, c.dim])),
+            ConeKind::Nonneg => nonneg.push(pair(&[c.offset, c.dim])),
+            ConeKind::Soc if c.dim == 1 => nonneg.push(pair(&[c.offset, c.dim])),
+            ConeKind::Soc => {
+                match soc.get_mut(c.dim.saturating_sub(2)) {
+                    Some(list) => list.push(pair(&[c.offset, pairs])),
+                    None => other.push(pair(&[c.offset, c.dim, pairs])),
+                }
+                pairs += c.dim * (c.dim - 1) / 2;
+            }
+        }
+    }
+    let [s2, s3, s4] = soc;
+    quote! {
+        static CONE_GROUPS: ConeGroups = ConeGroups {
+            zero: &[#(#zero),*],
+            nonneg: &[#(#nonneg),*],
+            soc: [&[#(#s2),*], &[#(#s3),*], &[#(#s4),*]],
+            soc_other: &[#(#other),*],
+        };
+    }
+}
+
 fn doc(text: &str) -> TokenStream {
     let lines = text.lines().map(|l| format!(" {l}"));
     quote!(#(#[doc = #lines])*)
@@ -428,10 +463,11 @@ impl<'a> Module<'a> {
         }
         let ns = idx(soc.len());
         let soc_pos = u32s(soc);
+        let groups = cone_groups(&prog.cones);
         quote! {
             //! The fixed structure: pattern of P and A, cones, KKT layout.
             use super::{D, M, N, NA, NP, R};
-            use crate::ipm::{AKernels, Cone, ConeKind, KktLayout, Structure};
+            use crate::ipm::{AKernels, Cone, ConeGroups, ConeKind, KktLayout, Structure};
 
             static CONES: [Cone; #nc] = [#(#cones),*];
             static P_ROW: [u32; NP] = [#(#p_row),*];
@@ -442,6 +478,7 @@ impl<'a> Module<'a> {
             static P_POS: [u32; NP] = [#(#p_pos),*];
             static A_POS: [u32; NA] = [#(#a_pos),*];
             static SOC_POS: [u32; #ns] = [#(#soc_pos),*];
+            #groups
 
             /// Everything the spec fixes.
             pub(super) static STRUCTURE: Structure<R> = Structure {
@@ -456,6 +493,7 @@ impl<'a> Module<'a> {
                     both: [super::products::a_both::<false>, super::products::a_both::<true>],
                     scale_norms: [super::products::a_scale_norms::<false>, super::products::a_scale_norms::<true>],
                 }),
+                cone_groups: CONE_GROUPS,
                 kkt: KktLayout {
                     diag: &DIAG,
                     p_pos: &P_POS,

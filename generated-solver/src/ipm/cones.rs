@@ -3,10 +3,11 @@
 //! clarabel's `solver/core/cones/{zerocone, nonnegativecone, socone,
 //! symmetric_common, compositecone}.rs`.
 //!
-//! Every per-iteration operation is one pass over the cones. Second-order
+//! Every per-iteration operation is one pass over the cones, by shape
+//! ([`ConeGroups`]: one loop per shape, no dispatch per cone). Second-order
 //! kernels are written once over slices and instantiated for dimensions 2,
-//! 3 and 4 (where everything stays in registers) besides the general one
-//! ([`soc_fixed`]). A second-order cone's scaling is stored in its rows of
+//! 3 and 4 (fixed-size windows, where everything stays in registers) besides
+//! the general one. A second-order cone's scaling is stored in its rows of
 //! [`Scaling::w`] as (η, w̄₁): w̄₀ = √(1 + ‖w̄₁‖²) is recomputed where needed,
 //! as clarabel computes it.
 
@@ -14,7 +15,7 @@ use core::ops::Range;
 
 use super::linalg::{dot_seq as dot, fill, norm};
 use super::workspace::Scaling;
-use super::{Cone, ConeKind, Float};
+use super::{Cone, ConeGroups, ConeKind, Float, window, window_mut};
 
 /// Kind of a cone as the solver treats it: clarabel folds a one-row
 /// second-order cone into the nonnegative orthant.
@@ -62,44 +63,6 @@ pub(super) fn blocks(cones: &[Cone]) -> impl Iterator<Item = Block> + '_ {
             dim,
         }
     })
-}
-
-/// Runs `$call` with the slices `$m` (mutable) and `$s` shadowed by
-/// fixed-length views when `$dim` is 2, 3 or 4, so that an inlined
-/// slice kernel is unrolled; `$t` name scratch vectors of length `$dim`,
-/// local arrays in the fixed cases and prefixes of the given slices
-/// otherwise (a unit `$call` is skipped if they are too short).
-macro_rules! soc_fixed {
-    ($dim:expr; mut [$($m:ident),*]; [$($s:ident),*]; scratch [$($t:ident),+]; $call:expr) => {
-        match $dim {
-            2 => soc_fixed!(@k 2; [$($m),*]; [$($s),*]; [$($t),+]; $call),
-            3 => soc_fixed!(@k 3; [$($m),*]; [$($s),*]; [$($t),+]; $call),
-            4 => soc_fixed!(@k 4; [$($m),*]; [$($s),*]; [$($t),+]; $call),
-            d => {
-                if let ($(Some($t),)+) = ($($t.get_mut(..d),)+) {
-                    $call
-                }
-            }
-        }
-    };
-    ($dim:expr; mut [$($m:ident),*]; [$($s:ident),*]; $call:expr) => {
-        match $dim {
-            2 => soc_fixed!(@k 2; [$($m),*]; [$($s),*]; []; $call),
-            3 => soc_fixed!(@k 3; [$($m),*]; [$($s),*]; []; $call),
-            4 => soc_fixed!(@k 4; [$($m),*]; [$($s),*]; []; $call),
-            _ => $call,
-        }
-    };
-    (@k $k:literal; [$($m:ident),*]; [$($s:ident),*]; [$($t:ident),*]; $call:expr) => {
-        if let ($(Some($m),)* $(Some($s),)*) = ($($m.first_chunk_mut::<$k>(),)* $($s.first_chunk::<$k>(),)*) {
-            $(let $m: &mut [_] = $m;)*
-            $(let $s: &[_] = $s;)*
-            $(let mut $t = [T::ZERO; $k]; let $t: &mut [T] = &mut $t;)*
-            $call
-        } else {
-            $call
-        }
-    };
 }
 
 /// Degree ν of K: rows of nonnegative cones plus one per second-order cone.
@@ -162,85 +125,139 @@ pub(super) enum ScaleAt<'a, T> {
 /// ∞-norm of the blocks' diagonals (NaN if one is NaN), or `None` if some
 /// second-order (s, z) or scaling point is not interior.
 pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
-    cones: &[Cone],
+    g: &ConeGroups,
     at: ScaleAt<'_, T>,
     sc: &mut Scaling<T, M>,
     factor: &mut [T],
     zdiag: &[u32],
     soc_pos: &[u32],
 ) -> Option<T> {
-    let mut maxdiag = T::ZERO;
-    let mut nan = false;
-    let mut see = |v: T| {
-        nan |= v.is_nan();
-        // a NaN is flagged above; a plain comparison keeps the chain of
-        // dependent maxima one instruction per row
-        let a = v.abs();
-        if a > maxdiag {
-            maxdiag = a;
-        }
+    let mut diag = DiagNorm {
+        max: T::ZERO,
+        nan: false,
     };
-    let mut put = |p: u32, v: T| {
-        if let Some(f) = factor.get_mut(p as usize) {
-            *f = v;
-        }
-    };
-    // the diagonal's ∞-norm, NaN-propagating
-    let mut soc_pos = soc_pos;
     let Scaling { w, lambda } = sc;
-    for b in blocks(cones) {
-        let r = b.range();
+    for &[off, dim] in g.nonneg {
+        let r = span(off, dim);
         let (Some(w), Some(lam), Some(pos)) = (w.get_mut(r.clone()), lambda.get_mut(r.clone()), zdiag.get(r.clone()))
         else {
             return None;
         };
-        match b.kind {
-            Kind::Zero => {}
-            Kind::Nonneg => {
-                match at {
-                    ScaleAt::Identity => fill(w, T::ONE),
-                    ScaleAt::Point(s, z) => {
-                        let (Some(s), Some(z)) = (s.get(r.clone()), z.get(r)) else {
-                            return None;
-                        };
-                        for (((l, w), &s), &z) in lam.iter_mut().zip(w.iter_mut()).zip(s).zip(z) {
-                            *l = (s * z).sqrt();
-                            *w = *l / z;
-                        }
-                    }
-                }
-                for (&wi, &p) in w.iter().zip(pos) {
-                    let h = wi * wi;
-                    see(h);
-                    put(p, -h);
-                }
-            }
-            Kind::Soc => {
-                let (eta, w0) = match at {
-                    ScaleAt::Identity => {
-                        fill(w, T::ZERO);
-                        if let Some(w0) = w.first_mut() {
-                            *w0 = T::ONE;
-                        }
-                        (T::ONE, T::ONE)
-                    }
-                    ScaleAt::Point(s, z) => {
-                        let (Some(s), Some(z)) = (s.get(r.clone()), z.get(r)) else {
-                            return None;
-                        };
-                        soc_fixed!(b.dim; mut [w, lam]; [s, z]; soc_update_scaling(s, z, w, lam))?
-                    }
+        match at {
+            ScaleAt::Identity => fill(w, T::ONE),
+            ScaleAt::Point(s, z) => {
+                let (Some(s), Some(z)) = (s.get(r.clone()), z.get(r)) else {
+                    return None;
                 };
-                let npairs = b.dim.saturating_mul(b.dim.saturating_sub(1)) / 2;
-                let (pairs, rest) = soc_pos.split_at_checked(npairs)?;
-                soc_pos = rest;
-                let w1 = w.get(1..).unwrap_or(&[]);
-                let d = soc_fixed!(b.dim; mut []; [pos]; soc_write_block(w0, w1, eta, pos, pairs, &mut put));
-                see(d);
+                for (((l, w), &s), &z) in lam.iter_mut().zip(w.iter_mut()).zip(s).zip(z) {
+                    *l = (s * z).sqrt();
+                    *w = *l / z;
+                }
             }
         }
+        for (&wi, &p) in w.iter().zip(pos) {
+            let h = wi * wi;
+            diag.see(h);
+            put(factor, p, -h);
+        }
     }
-    Some(if nan { T::NAN } else { maxdiag })
+    macro_rules! fixed {
+        ($k:literal, $list:expr) => {
+            for &[off, first] in $list {
+                let o = off as usize;
+                let (Some(w), Some(lam), Some(pos), Some(pairs)) = (
+                    window_mut::<T, $k>(w, o),
+                    window_mut::<T, $k>(lambda, o),
+                    window::<u32, $k>(zdiag, o),
+                    window::<u32, { $k * ($k - 1) / 2 }>(soc_pos, first as usize),
+                ) else {
+                    return None;
+                };
+                soc_scale_and_write(at, o, w, lam, pos, pairs, factor, &mut diag)?;
+            }
+        };
+    }
+    fixed!(2, g.soc[0]);
+    fixed!(3, g.soc[1]);
+    fixed!(4, g.soc[2]);
+    for &[off, dim, first] in g.soc_other {
+        let r = span(off, dim);
+        let npairs = (dim as usize).saturating_mul((dim as usize).saturating_sub(1)) / 2;
+        let pr = (first as usize)..(first as usize).saturating_add(npairs);
+        let (Some(w), Some(lam), Some(pos), Some(pairs)) = (
+            w.get_mut(r.clone()),
+            lambda.get_mut(r.clone()),
+            zdiag.get(r.clone()),
+            soc_pos.get(pr),
+        ) else {
+            return None;
+        };
+        soc_scale_and_write(at, off as usize, w, lam, pos, pairs, factor, &mut diag)?;
+    }
+    Some(if diag.nan { T::NAN } else { diag.max })
+}
+
+/// The ∞-norm of the blocks' diagonals as they are written, NaN flagged.
+struct DiagNorm<T> {
+    max: T,
+    nan: bool,
+}
+
+impl<T: Float> DiagNorm<T> {
+    #[inline(always)]
+    fn see(&mut self, v: T) {
+        self.nan |= v.is_nan();
+        // a NaN is flagged above; a plain comparison keeps the chain of
+        // dependent maxima one instruction per row
+        let a = v.abs();
+        if a > self.max {
+            self.max = a;
+        }
+    }
+}
+
+/// Writes `v` at position `p` of the factor storage (if it is there).
+#[inline(always)]
+fn put<T>(factor: &mut [T], p: u32, v: T) {
+    if let Some(f) = factor.get_mut(p as usize) {
+        *f = v;
+    }
+}
+
+/// [`scale_and_write_blocks`] on the second-order cone at row `off`: its
+/// scaling (`w`, `lam`), then its block at `pos` and `pairs`; `None` if
+/// (s, z) is not interior.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn soc_scale_and_write<T: Float>(
+    at: ScaleAt<'_, T>,
+    off: usize,
+    w: &mut [T],
+    lam: &mut [T],
+    pos: &[u32],
+    pairs: &[u32],
+    factor: &mut [T],
+    diag: &mut DiagNorm<T>,
+) -> Option<()> {
+    let (eta, w0) = match at {
+        ScaleAt::Identity => {
+            fill(w, T::ZERO);
+            if let Some(w0) = w.first_mut() {
+                *w0 = T::ONE;
+            }
+            (T::ONE, T::ONE)
+        }
+        ScaleAt::Point(s, z) => {
+            let r = off..off.saturating_add(w.len());
+            let (Some(s), Some(z)) = (s.get(r.clone()), z.get(r)) else {
+                return None;
+            };
+            soc_update_scaling(s, z, w, lam)?
+        }
+    };
+    let w1 = w.get(1..).unwrap_or(&[]);
+    diag.see(soc_write_block(w0, w1, eta, pos, pairs, &mut |p, v| put(factor, p, v)));
+    Some(())
 }
 
 /// Writes −WᵀW of one second-order cone with scaling (η, w̄₀, w̄₁) (entries
@@ -403,34 +420,50 @@ fn soc_hs_map_assembled<T: Float>(y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T,
 /// `ASSEMBLED` (the refinement residual's product), else by the cheaper
 /// rank-one form (good to rounding, enough to decide whether to refine).
 pub(super) fn hs_map<T: Float, const M: usize, const ASSEMBLED: bool>(
-    cones: &[Cone],
+    g: &ConeGroups,
     sc: &Scaling<T, M>,
     y: &mut [T],
     x: &[T],
     f: impl Fn(T, T) -> T,
 ) {
-    for b in blocks(cones) {
-        let r = b.range();
+    for &[off, dim] in g.nonneg {
+        let r = span(off, dim);
         let (Some(y), Some(x), Some(w)) = (y.get_mut(r.clone()), x.get(r.clone()), sc.w.get(r)) else {
             continue;
         };
-        match b.kind {
-            Kind::Zero => {}
-            Kind::Nonneg => {
-                for ((yi, &wi), &xi) in y.iter_mut().zip(w).zip(x) {
-                    *yi = f(*yi, (wi * wi) * xi);
+        for ((yi, &wi), &xi) in y.iter_mut().zip(w).zip(x) {
+            *yi = f(*yi, (wi * wi) * xi);
+        }
+    }
+    let soc = |y: &mut [T], x: &[T], w: &[T]| {
+        let (eta, w0, w1) = soc_w(w);
+        if ASSEMBLED {
+            soc_hs_map_assembled(y, x, w0, w1, eta, &f);
+        } else {
+            soc_hs_map(y, x, w0, w1, eta, &f);
+        }
+    };
+    macro_rules! fixed {
+        ($k:literal, $list:expr) => {
+            for &[off, _] in $list {
+                let o = off as usize;
+                if let (Some(y), Some(x), Some(w)) = (
+                    window_mut::<T, $k>(y, o),
+                    window::<T, $k>(x, o),
+                    window::<T, $k>(&sc.w, o),
+                ) {
+                    soc(y, x, w);
                 }
             }
-            Kind::Soc => {
-                soc_fixed!(b.dim; mut [y]; [x, w]; {
-                    let (eta, w0, w1) = soc_w(w);
-                    if ASSEMBLED {
-                        soc_hs_map_assembled(y, x, w0, w1, eta, &f);
-                    } else {
-                        soc_hs_map(y, x, w0, w1, eta, &f);
-                    }
-                });
-            }
+        };
+    }
+    fixed!(2, g.soc[0]);
+    fixed!(3, g.soc[1]);
+    fixed!(4, g.soc[2]);
+    for &[off, dim, _] in g.soc_other {
+        let r = span(off, dim);
+        if let (Some(y), Some(x), Some(w)) = (y.get_mut(r.clone()), x.get(r.clone()), sc.w.get(r)) {
+            soc(y, x, w);
         }
     }
 }
@@ -533,7 +566,7 @@ fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w1: &[T], l
 /// `dz`, Δs in `ds`); `dz`, `t1` and `t2` are overwritten (scratch).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn combined_offset<T: Float, const M: usize>(
-    cones: &[Cone],
+    g: &ConeGroups,
     sc: &Scaling<T, M>,
     z: &[T],
     dz: &mut [T],
@@ -542,32 +575,62 @@ pub(super) fn combined_offset<T: Float, const M: usize>(
     t2: &mut [T],
     sigma_mu: T,
 ) {
-    for b in blocks(cones) {
-        let r = b.range();
-        let Some(ds) = ds.get_mut(r.clone()) else {
-            continue;
-        };
-        if b.kind == Kind::Zero {
+    for &[off, dim] in g.zero {
+        if let Some(ds) = ds.get_mut(span(off, dim)) {
             fill(ds, T::ZERO);
-            continue;
         }
-        let (Some(dz), Some(z), Some(lam)) = (dz.get_mut(r.clone()), z.get(r.clone()), sc.lambda.get(r.clone())) else {
+    }
+    for &[off, dim] in g.nonneg {
+        let r = span(off, dim);
+        let (Some(ds), Some(dz), Some(z), Some(lam)) = (
+            ds.get_mut(r.clone()),
+            dz.get(r.clone()),
+            z.get(r.clone()),
+            sc.lambda.get(r),
+        ) else {
             continue;
         };
-        if b.kind == Kind::Nonneg {
-            // (W⁻¹Δs)(WΔz) = ΔsΔz on ℝ₊
-            for (((dsi, &dzi), &zi), &li) in ds.iter_mut().zip(dz.iter()).zip(z).zip(lam) {
-                let shift = *dsi * dzi + (-sigma_mu);
-                *dsi = (shift + li * li) / zi;
+        // (W⁻¹Δs)(WΔz) = ΔsΔz on ℝ₊
+        for (((dsi, &dzi), &zi), &li) in ds.iter_mut().zip(dz.iter()).zip(z).zip(lam) {
+            let shift = *dsi * dzi + (-sigma_mu);
+            *dsi = (shift + li * li) / zi;
+        }
+    }
+    macro_rules! fixed {
+        ($k:literal, $list:expr) => {
+            for &[off, _] in $list {
+                let o = off as usize;
+                let (Some(ds), Some(dz), Some(z), Some(w), Some(lam)) = (
+                    window_mut::<T, $k>(ds, o),
+                    window_mut::<T, $k>(dz, o),
+                    window::<T, $k>(z, o),
+                    window::<T, $k>(&sc.w, o),
+                    window::<T, $k>(&sc.lambda, o),
+                ) else {
+                    continue;
+                };
+                let (mut t1, mut t2) = ([T::ZERO; $k], [T::ZERO; $k]);
+                soc_combined_offset(ds, dz, z, w, lam, &mut t1, &mut t2, sigma_mu);
             }
-            continue;
-        }
-        let Some(w) = sc.w.get(r) else {
+        };
+    }
+    fixed!(2, g.soc[0]);
+    fixed!(3, g.soc[1]);
+    fixed!(4, g.soc[2]);
+    for &[off, dim, _] in g.soc_other {
+        let r = span(off, dim);
+        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam), Some(t1), Some(t2)) = (
+            ds.get_mut(r.clone()),
+            dz.get_mut(r.clone()),
+            z.get(r.clone()),
+            sc.w.get(r.clone()),
+            sc.lambda.get(r),
+            t1.get_mut(..dim as usize),
+            t2.get_mut(..dim as usize),
+        ) else {
             continue;
         };
-        let (t1, t2) = (&mut *t1, &mut *t2);
-        soc_fixed!(b.dim; mut [ds, dz]; [z, w, lam]; scratch [t1, t2];
-            soc_combined_offset(ds, dz, z, w, lam, t1, t2, sigma_mu));
+        soc_combined_offset(ds, dz, z, w, lam, t1, t2, sigma_mu);
     }
 }
 
@@ -642,9 +705,10 @@ fn nonneg_step_length<T: Float>(v: &[T], dv: &[T], alpha: T) -> T {
 /// holding the conic offset), then the largest α ≤ `amax` keeping
 /// z + αΔz and s + αΔs in K (the cones are visited in order, each starting
 /// from the running minimum).
+/// Visits the cones by shape ([`ConeGroups`]).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn finish_step<T: Float, const M: usize>(
-    cones: &[Cone],
+    g: &ConeGroups,
     sc: &Scaling<T, M>,
     dz: &[T],
     ds: &mut [T],
@@ -654,44 +718,103 @@ pub(super) fn finish_step<T: Float, const M: usize>(
 ) -> T {
     let mut alpha = amax;
     let neg = |off: T, h: T| -off - h;
-    for b in blocks(cones) {
-        let r = b.range();
-        let (Some(dz), Some(ds), Some(z), Some(s), Some(w)) = (
-            dz.get(r.clone()),
-            ds.get_mut(r.clone()),
-            z.get(r.clone()),
-            s.get(r.clone()),
-            sc.w.get(r),
-        ) else {
-            continue;
-        };
-        match b.kind {
-            Kind::Zero => {
-                for d in ds.iter_mut() {
-                    *d = neg(*d, T::ZERO);
-                }
-            }
-            Kind::Nonneg => {
-                for ((di, &wi), &xi) in ds.iter_mut().zip(w).zip(dz) {
-                    *di = neg(*di, wi * (wi * xi));
-                }
-                let az = nonneg_step_length(z, dz, alpha);
-                let as_ = nonneg_step_length(s, ds, alpha);
-                alpha = alpha.fmin(az.fmin(as_));
-            }
-            Kind::Soc => {
-                let ds: &mut [T] = ds;
-                soc_fixed!(b.dim; mut [ds]; [dz, w, z, s]; {
-                    let (eta, w0, w1) = soc_w(w);
-                    soc_hs_map(ds, dz, w0, w1, eta, &neg);
-                    let az = soc_step_length(z, dz, alpha);
-                    let as_ = soc_step_length(s, ds, alpha);
-                    alpha = alpha.fmin(az.fmin(as_));
-                });
+    for &[off, dim] in g.zero {
+        let r = span(off, dim);
+        if let Some(ds) = ds.get_mut(r) {
+            for d in ds.iter_mut() {
+                *d = neg(*d, T::ZERO);
             }
         }
     }
+    for &[off, dim] in g.nonneg {
+        let Some((dz, ds, z, s, w)) = step_rows(span(off, dim), dz, ds, z, s, &sc.w) else {
+            continue;
+        };
+        for ((di, &wi), &xi) in ds.iter_mut().zip(w).zip(dz) {
+            *di = neg(*di, wi * (wi * xi));
+        }
+        let az = nonneg_step_length(z, dz, alpha);
+        let as_ = nonneg_step_length(s, ds, alpha);
+        alpha = alpha.fmin(az.fmin(as_));
+    }
+    let [soc2, soc3, soc4] = g.soc;
+    alpha = soc_finish_fixed::<T, M, 2>(soc2, sc, dz, ds, z, s, alpha);
+    alpha = soc_finish_fixed::<T, M, 3>(soc3, sc, dz, ds, z, s, alpha);
+    alpha = soc_finish_fixed::<T, M, 4>(soc4, sc, dz, ds, z, s, alpha);
+    for &[off, dim, _] in g.soc_other {
+        let Some((dz, ds, z, s, w)) = step_rows(span(off, dim), dz, ds, z, s, &sc.w) else {
+            continue;
+        };
+        alpha = soc_finish_one(dz, ds, z, s, w, alpha);
+    }
     alpha
+}
+
+/// [`finish_step`] on the second-order cones of dimension `K` at
+/// the offsets `cones`, from the running minimum `alpha`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn soc_finish_fixed<T: Float, const M: usize, const K: usize>(
+    cones: &[[u32; 2]],
+    sc: &Scaling<T, M>,
+    dz: &[T],
+    ds: &mut [T],
+    z: &[T],
+    s: &[T],
+    mut alpha: T,
+) -> T {
+    for &[off, _] in cones {
+        let o = off as usize;
+        let (Some(dz), Some(ds), Some(z), Some(s), Some(w)) = (
+            window::<T, K>(dz, o),
+            window_mut::<T, K>(ds, o),
+            window::<T, K>(z, o),
+            window::<T, K>(s, o),
+            window::<T, K>(&sc.w, o),
+        ) else {
+            continue;
+        };
+        alpha = soc_finish_one(dz, ds, z, s, w, alpha);
+    }
+    alpha
+}
+
+/// The rows `r` of [`finish_step`]'s vectors.
+#[inline(always)]
+fn step_rows<'a, T>(
+    r: Range<usize>,
+    dz: &'a [T],
+    ds: &'a mut [T],
+    z: &'a [T],
+    s: &'a [T],
+    w: &'a [T],
+) -> Option<(&'a [T], &'a mut [T], &'a [T], &'a [T], &'a [T])> {
+    Some((
+        dz.get(r.clone())?,
+        ds.get_mut(r.clone())?,
+        z.get(r.clone())?,
+        s.get(r.clone())?,
+        w.get(r)?,
+    ))
+}
+
+/// One second-order cone of [`finish_step`]: Δs ← −(`ds` + WᵀWΔz), then
+/// α lowered to keep z + αΔz and s + αΔs in the cone.
+#[inline(always)]
+fn soc_finish_one<T: Float>(dz: &[T], ds: &mut [T], z: &[T], s: &[T], w: &[T], alpha: T) -> T {
+    let neg = |off: T, h: T| -off - h;
+    let (eta, w0, w1) = soc_w(w);
+    soc_hs_map(ds, dz, w0, w1, eta, &neg);
+    let az = soc_step_length(z, dz, alpha);
+    let as_ = soc_step_length(s, ds, alpha);
+    alpha.fmin(az.fmin(as_))
+}
+
+/// Rows `off..off + dim`.
+#[inline(always)]
+fn span(off: u32, dim: u32) -> Range<usize> {
+    let off = off as usize;
+    off..off.saturating_add(dim as usize)
 }
 
 /// (smallest margin, sum of positive margins) of `v` w.r.t. K.

@@ -95,7 +95,7 @@ pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize,
     } else {
         ScaleAt::Point(s, z)
     };
-    let Some(mut maxdiag) = scale_and_write_blocks(prob.cones(), at, scaling, factor, zdiag, k.soc_pos) else {
+    let Some(mut maxdiag) = scale_and_write_blocks(&prob.st.cone_groups, at, scaling, factor, zdiag, k.soc_pos) else {
         return false;
     };
     // P, and the ∞-norm of the unregularised diagonal (NaN-propagating, as
@@ -164,7 +164,7 @@ fn residual<T: Float, const M: usize, const D: usize, const ASSEMBLED: bool>(
     if !prob.p.is_empty() {
         prob.p.symv::<true>(ex, xx);
     }
-    hs_map::<T, M, ASSEMBLED>(prob.cones(), sc, ez, xz, |e, h| e + h);
+    hs_map::<T, M, ASSEMBLED>(&prob.st.cone_groups, sc, ez, xz, |e, h| e + h);
     prob.a_both::<true>(ex, xz, ez, xx);
     norm_inf(e)
 }

@@ -47,7 +47,16 @@ pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize,
         if m != T::ONE {
             scale(dz, m);
         }
-        combined_offset(prob.cones(), scaling, z, dz, ds, halves_mut(e, N).1, y, sigma_mu);
+        combined_offset(
+            &prob.st.cone_groups,
+            scaling,
+            z,
+            dz,
+            ds,
+            halves_mut(e, N).1,
+            y,
+            sigma_mu,
+        );
     }
     kkt::solve_step(prob, ws, one_minus, rhs_tau, rhs_kappa, settings)
 }
@@ -70,7 +79,7 @@ pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usi
     };
     let alpha = [at, ak, T::ONE].iter().fold(T::INFINITY, |r, &v| r.fmin(v));
     let dz = halves(&st.xz, N).1;
-    let alpha = finish_step(prob.cones(), &ws.scaling, dz, &mut st.s, &ws.z, &ws.s, alpha);
+    let alpha = finish_step(&prob.st.cone_groups, &ws.scaling, dz, &mut st.s, &ws.z, &ws.s, alpha);
     if combined {
         alpha * settings.max_step_fraction
     } else {

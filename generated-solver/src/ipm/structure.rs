@@ -114,6 +114,24 @@ pub struct AKernels<T: 'static> {
     pub scale_norms: [AScaleNorms<T>; 2],
 }
 
+/// The cones of a spec sorted by shape: a pass whose result does not
+/// depend on the order of the cones runs one loop per shape, the dimension
+/// a constant, instead of dispatching on every cone. Each list keeps row
+/// order. `cargo xtask gen` emits it beside [`Structure::cones`].
+#[derive(Clone, Copy, Debug)]
+pub struct ConeGroups {
+    /// (offset, dimension) of each zero cone.
+    pub zero: &'static [[u32; 2]],
+    /// (offset, dimension) of each nonnegative cone (one-row second-order
+    /// cones included, as the solver treats them).
+    pub nonneg: &'static [[u32; 2]],
+    /// (offset, index of the cone's first pair in [`KktLayout::soc_pos`])
+    /// of each second-order cone of dimension 2, 3 and 4.
+    pub soc: [&'static [[u32; 2]]; 3],
+    /// (offset, dimension, first pair) of each larger second-order cone.
+    pub soc_other: &'static [[u32; 3]],
+}
+
 /// Everything a spec fixes about its problem family.
 pub struct Structure<T: 'static> {
     /// Number of variables.
@@ -133,6 +151,8 @@ pub struct Structure<T: 'static> {
     /// Generated kernels over A's values; `None` takes them from the
     /// triplets.
     pub a_products: Option<AKernels<T>>,
+    /// [`Structure::cones`] by shape.
+    pub cone_groups: ConeGroups,
     /// KKT layout and the generated factorisation.
     pub kkt: KktLayout<T>,
 }

@@ -3,7 +3,7 @@
 //! range (they would skip it rather than panic, but silently).
 
 use super::cones::{Kind, blocks};
-use super::{Data, Float, Structure};
+use super::{Cone, ConeGroups, Data, Float, Structure};
 
 /// True if `st` and `data` fit a workspace of sizes `N`, `M`, `D`, `F`.
 pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
@@ -66,7 +66,53 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
             }
         }
     }
-    pairs == k.soc_pos.len()
+    pairs == k.soc_pos.len() && groups_match(st.cones, &st.cone_groups)
+}
+
+/// True if `g` lists exactly the cones of `cones`, each in the group of its
+/// shape, in row order, with the right first pair.
+fn groups_match(cones: &[Cone], g: &ConeGroups) -> bool {
+    let (mut zero, mut nonneg, mut soc, mut other) = (0usize, 0usize, [0usize; 3], 0usize);
+    let mut pairs: u32 = 0;
+    for b in blocks(cones) {
+        let (Ok(off), Ok(dim)) = (u32::try_from(b.off), u32::try_from(b.dim)) else {
+            return false;
+        };
+        let ok = match b.kind {
+            Kind::Zero => {
+                zero += 1;
+                g.zero.get(zero - 1) == Some(&[off, dim])
+            }
+            Kind::Nonneg => {
+                nonneg += 1;
+                g.nonneg.get(nonneg - 1) == Some(&[off, dim])
+            }
+            Kind::Soc => {
+                let ok = match (b.dim.checked_sub(2), soc.get_mut(b.dim.saturating_sub(2))) {
+                    (Some(k), Some(i)) => {
+                        *i += 1;
+                        g.soc.get(k).and_then(|l| l.get(*i - 1)) == Some(&[off, pairs])
+                    }
+                    _ => {
+                        other += 1;
+                        g.soc_other.get(other - 1) == Some(&[off, dim, pairs])
+                    }
+                };
+                match dim.checked_mul(dim - 1).and_then(|p| pairs.checked_add(p / 2)) {
+                    Some(p) => pairs = p,
+                    None => return false,
+                }
+                ok
+            }
+        };
+        if !ok {
+            return false;
+        }
+    }
+    zero == g.zero.len()
+        && nonneg == g.nonneg.len()
+        && soc.iter().zip(&g.soc).all(|(&n, l)| n == l.len())
+        && other == g.soc_other.len()
 }
 
 /// True if every coefficient is finite.

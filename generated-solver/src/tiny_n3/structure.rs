@@ -3,7 +3,7 @@
 
 //! The fixed structure: pattern of P and A, cones, KKT layout.
 use super::{D, M, N, NA, NP, R};
-use crate::ipm::{AKernels, Cone, ConeKind, KktLayout, Structure};
+use crate::ipm::{AKernels, Cone, ConeGroups, ConeKind, KktLayout, Structure};
 static CONES: [Cone; 10] = [
     Cone {
         kind: ConeKind::Zero,
@@ -81,6 +81,12 @@ static A_POS: [u32; NA] = [
     53, 40, 27, 10, 137,
 ];
 static SOC_POS: [u32; 9] = [57, 58, 60, 44, 45, 47, 31, 32, 34];
+static CONE_GROUPS: ConeGroups = ConeGroups {
+    zero: &[[0, 8], [12, 4], [21, 4], [30, 4]],
+    nonneg: &[[11, 1], [19, 2], [28, 2]],
+    soc: [&[], &[[8, 0], [16, 3], [25, 6]], &[]],
+    soc_other: &[],
+};
 /// Everything the spec fixes.
 pub(super) static STRUCTURE: Structure<R> = Structure {
     n: N,
@@ -97,6 +103,7 @@ pub(super) static STRUCTURE: Structure<R> = Structure {
             super::products::a_scale_norms::<true>,
         ],
     }),
+    cone_groups: CONE_GROUPS,
     kkt: KktLayout {
         diag: &DIAG,
         p_pos: &P_POS,

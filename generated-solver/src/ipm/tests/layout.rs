@@ -6,7 +6,8 @@ extern crate std;
 use std::boxed::Box;
 use std::vec::Vec;
 
-use crate::ipm::{Cone, ConeKind, Float, KktLayout, Pivot, Structure, pivot};
+use crate::ipm::{Cone, ConeGroups, ConeKind, Float, KktLayout, Pivot, Structure, pivot};
+use std::vec;
 
 /// A problem in clarabel's form, values in f64.
 #[derive(Clone)]
@@ -126,6 +127,7 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
         off += dim;
     }
     assert_eq!(off as usize, m);
+    let cone_groups = cone_groups(&cones);
     Structure {
         n,
         m,
@@ -135,6 +137,7 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
         a_row: leak(prob.a.iter().map(|e| e.0).collect()),
         a_col: leak(prob.a.iter().map(|e| e.1).collect()),
         a_products: None,
+        cone_groups,
         kkt: KktLayout {
             diag: leak((0..d).map(|k| pos(k, k)).collect()),
             p_pos: leak(prob.p.iter().map(|e| pos(e.0 as usize, e.1 as usize)).collect()),
@@ -143,6 +146,33 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
             factor: dense_factor::<T, NV, REV>,
             solve: dense_solve::<T, REV>,
         },
+    }
+}
+
+/// `cones` by shape, as `cargo xtask gen` groups them.
+pub(super) fn cone_groups(cones: &[Cone]) -> ConeGroups {
+    let (mut zero, mut nonneg, mut soc, mut other) = (Vec::new(), Vec::new(), [vec![], vec![], vec![]], Vec::new());
+    let mut pairs = 0u32;
+    for c in cones {
+        match c.kind {
+            ConeKind::Zero => zero.push([c.offset, c.dim]),
+            ConeKind::Nonneg => nonneg.push([c.offset, c.dim]),
+            ConeKind::Soc if c.dim == 1 => nonneg.push([c.offset, c.dim]),
+            ConeKind::Soc => {
+                match soc.get_mut(c.dim as usize - 2) {
+                    Some(list) => list.push([c.offset, pairs]),
+                    None => other.push([c.offset, c.dim, pairs]),
+                }
+                pairs += c.dim * (c.dim - 1) / 2;
+            }
+        }
+    }
+    let [s2, s3, s4] = soc;
+    ConeGroups {
+        zero: leak(zero),
+        nonneg: leak(nonneg),
+        soc: [leak(s2), leak(s3), leak(s4)],
+        soc_other: leak(other),
     }
 }
 

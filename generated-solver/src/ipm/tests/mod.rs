@@ -380,6 +380,48 @@ fn mismatched_structure_is_a_numerical_error() {
     assert_eq!(run!(prob, 3, 4).info.status, Status::NumericalError);
     prob.cones = vec![(Zero, 1), (Nonneg, 3)];
     assert_eq!(run!(prob, 3, 4).info.status, Status::Solved);
+    // cone groups that do not list the cones as they are
+    let prob = socp(1.0, 1.0);
+    let good = structure::<f64, 3, false>(&prob);
+    let solve_with = |st: &super::Structure<f64>| {
+        let mut q: Vec<f64> = prob.q.clone();
+        let mut a: Vec<f64> = prob.a.iter().map(|e| e.2).collect();
+        let mut b: Vec<f64> = prob.b.clone();
+        let mut ws = Box::new(Workspace::<f64, 3, 4, 7, 28>::new());
+        let data = Data {
+            p: &mut [],
+            q: &mut q,
+            a: &mut a,
+            b: &mut b,
+        };
+        solve(st, data, &mut ws, &s).status
+    };
+    assert_eq!(solve_with(&good), Status::Solved);
+    let g = good.cone_groups;
+    let soc3 = g.soc[1].first().copied().unwrap_or_default();
+    let as_other: &'static [[u32; 3]] = Box::leak(Box::new([[soc3[0], 3, soc3[1]]]));
+    for bad in [
+        super::ConeGroups { nonneg: &[], ..g },
+        super::ConeGroups {
+            soc: [g.soc[0], &[], g.soc[2]],
+            ..g
+        },
+        super::ConeGroups {
+            soc: [&[], g.soc[1], g.soc[1]],
+            ..g
+        },
+        super::ConeGroups {
+            soc_other: as_other,
+            soc: [g.soc[0], &[], g.soc[2]],
+            ..g
+        },
+    ] {
+        let st = super::Structure {
+            cone_groups: bad,
+            ..structure::<f64, 3, false>(&prob)
+        };
+        assert_eq!(solve_with(&st), Status::NumericalError, "{bad:?}");
+    }
 }
 
 #[test]
@@ -742,11 +784,11 @@ fn scaling_blocks_and_residual_product_agree() {
     let mut rng = Lcg(3);
     for dim in [2usize, 3, 4, 5] {
         for _ in 0..20 {
-            let cones = [Cone {
+            let cones = layout::cone_groups(&[Cone {
                 kind: ConeKind::Soc,
                 offset: 0,
                 dim: dim as u32,
-            }];
+            }]);
             let mut s = vec![0.0; 8];
             let mut z = vec![0.0; 8];
             for i in 1..dim {
