@@ -779,6 +779,9 @@ fn soc_finish_fixed<T: Float, const M: usize, const K: usize>(
     alpha
 }
 
+/// [`finish_step`]'s vectors on some rows: Δz, Δs, z, s, w.
+type StepRows<'a, T> = (&'a [T], &'a mut [T], &'a [T], &'a [T], &'a [T]);
+
 /// The rows `r` of [`finish_step`]'s vectors.
 #[inline(always)]
 fn step_rows<'a, T>(
@@ -788,7 +791,7 @@ fn step_rows<'a, T>(
     z: &'a [T],
     s: &'a [T],
     w: &'a [T],
-) -> Option<(&'a [T], &'a mut [T], &'a [T], &'a [T], &'a [T])> {
+) -> Option<StepRows<'a, T>> {
     Some((
         dz.get(r.clone())?,
         ds.get_mut(r.clone())?,
