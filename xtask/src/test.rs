@@ -93,14 +93,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         // bit against the host-only landing (about 35 s), then again with a
         // bit flipped in 1 % of the frames each way, which must still land
         // within 0.5 m and 0.5 m/s (about 40 s; tests/remote.rs covers the
-        // same path in-process).
+        // same path in-process), profiled on the way (the profile fails the
+        // step if no sample arrives).
         step(
             "cargo xtask pil landing_n150 (closed loop, QEMU)",
             xtask(&["pil", "landing_n150"])?,
         )?;
         step(
-            "cargo xtask pil landing_n150 --corrupt 0.01 (1 % of the frames hit)",
-            xtask(&["pil", "landing_n150", "--corrupt", "0.01", "--seed", "1"])?,
+            "cargo xtask pil landing_n150 --corrupt 0.01 --profile (1 % of the frames hit)",
+            xtask(&["pil", "landing_n150", "--corrupt", "0.01", "--seed", "1", "--profile"])?,
         )?;
     }
     let mut test = cargo();
