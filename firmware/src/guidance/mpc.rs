@@ -391,8 +391,7 @@ impl Mpc {
             return Decision::Replanned { horizon, report };
         }
         self.failures_in_row += 1;
-        let mut retime = self.config.policy == Horizon::TimeToGo;
-        if let Horizon::Tpuf(_) = self.config.policy
+        if let policy @ Horizon::Tpuf(_) = self.config.policy
             && self.config.tpuf_fallback > 0
             && self.failures_in_row >= self.config.tpuf_fallback
             && horizon > 5.0 * self.config.period
@@ -411,10 +410,11 @@ impl Mpc {
                     failed: report,
                 };
             }
-            // Time to go retimes from the next step on.
-            retime = false;
+            // No fallback after all (the flight learns of one from the
+            // retime): the next failure tries again.
+            self.config.policy = policy;
         }
-        if retime {
+        if self.config.policy == Horizon::TimeToGo {
             // The arrival time became infeasible: the plant is not the model
             // (drag slows the fall, and the thrust cannot pull down). Arrive
             // later: by a step of a share of the horizon (at most 1 s, so a
