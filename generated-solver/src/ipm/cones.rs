@@ -121,7 +121,8 @@ pub(super) enum ScaleAt<'a, T> {
 
 /// Sets the scaling of every cone and writes the blocks −WᵀW into the
 /// factor storage: the diagonal of row i at `zdiag[i]`, the strictly upper
-/// pairs of each second-order cone at `soc_pos` (in order). Returns the
+/// pairs of each second-order cone at `soc_pos` (from the first pair its
+/// [`ConeGroups`] entry names), by shape. Returns the
 /// ∞-norm of the blocks' diagonals (NaN if one is NaN), or `None` if some
 /// second-order (s, z) or scaling point is not interior.
 pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
@@ -561,7 +562,7 @@ fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w1: &[T], l
     }
 }
 
-/// The conic offset of the combined step, cone by cone:
+/// The conic offset of the combined step, cone by cone (by shape):
 /// `ds` ← Wᵀ(λ \ (λ∘λ + W⁻¹Δs ∘ WΔz − σμe)) from the affine step (Δz in
 /// `dz`, Δs in `ds`); `dz`, `t1` and `t2` are overwritten (scratch).
 #[allow(clippy::too_many_arguments)]
@@ -703,9 +704,10 @@ fn nonneg_step_length<T: Float>(v: &[T], dv: &[T], alpha: T) -> T {
 
 /// Finishes a step direction and measures it: Δs ← −(`ds` + WᵀWΔz) (`ds`
 /// holding the conic offset), then the largest α ≤ `amax` keeping
-/// z + αΔz and s + αΔs in K (the cones are visited in order, each starting
-/// from the running minimum).
-/// Visits the cones by shape ([`ConeGroups`]).
+/// z + αΔz and s + αΔs in K. The cones are visited by shape
+/// ([`ConeGroups`]), each from the running minimum; the minimum does not
+/// depend on the order, except through the rounding of a cone's roots when
+/// its step is cut short (`soc_step_length`).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn finish_step<T: Float, const M: usize>(
     g: &ConeGroups,
