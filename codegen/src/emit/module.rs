@@ -27,7 +27,8 @@ fn u32s(v: impl IntoIterator<Item = usize>) -> Vec<Literal> {
 
 /// `static CONE_GROUPS`: the cones by shape, as the runtime's
 /// `ConeGroups` (a one-row second-order cone is nonnegative, as the solver
-/// treats it).
+/// treats it). The runtime checks this table against its own statement of
+/// the rule (`ipm::cones::grouped`) once per solve.
 fn cone_groups(cones: &[crate::eval::ConeBlock]) -> TokenStream {
     let pair = |v: &[usize]| {
         let v = u32s(v.iter().copied());

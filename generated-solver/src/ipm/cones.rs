@@ -65,6 +65,55 @@ pub(super) fn blocks(cones: &[Cone]) -> impl Iterator<Item = Block> + '_ {
     })
 }
 
+/// The list of [`ConeGroups`] a cone belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Group {
+    /// `zero`.
+    Zero,
+    /// `nonneg` (one-row second-order cones too).
+    Nonneg,
+    /// `soc[k]`: second-order, dimension k + 2.
+    Soc(usize),
+    /// `soc_other`.
+    SocOther,
+}
+
+/// One cone as [`ConeGroups`] lists it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Grouped {
+    pub(super) group: Group,
+    pub(super) off: u32,
+    pub(super) dim: u32,
+    /// Index of its first strictly upper pair in `soc_pos` (second-order
+    /// cones; the count so far otherwise).
+    pub(super) pair: u32,
+}
+
+/// The cones of `cones` in row order, each with the group it belongs to
+/// and its first pair: the one rule `ConeGroups` is built by (`None` once
+/// the pair count overflows).
+pub(super) fn grouped(cones: &[Cone]) -> impl Iterator<Item = Option<Grouped>> + '_ {
+    cones.iter().scan(Some(0u32), |pairs, c| {
+        let pair = (*pairs)?;
+        let group = match c.kind {
+            ConeKind::Zero => Group::Zero,
+            ConeKind::Nonneg => Group::Nonneg,
+            ConeKind::Soc if c.dim <= 1 => Group::Nonneg,
+            ConeKind::Soc if c.dim <= 4 => Group::Soc(c.dim as usize - 2),
+            ConeKind::Soc => Group::SocOther,
+        };
+        if matches!(group, Group::Soc(_) | Group::SocOther) {
+            *pairs = c.dim.checked_mul(c.dim - 1).and_then(|p| pair.checked_add(p / 2));
+        }
+        Some(Some(Grouped {
+            group,
+            off: c.offset,
+            dim: c.dim,
+            pair,
+        }))
+    })
+}
+
 /// Degree ν of K: rows of nonnegative cones plus one per second-order cone.
 pub(super) fn degree(cones: &[Cone]) -> usize {
     blocks(cones).fold(0usize, |acc, b| {

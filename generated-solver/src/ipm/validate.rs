@@ -2,7 +2,7 @@
 //! checked once per solve so that the iterations never meet an index out of
 //! range (they would skip it rather than panic, but silently).
 
-use super::cones::{Kind, blocks};
+use super::cones::{Group, Grouped, Kind, blocks, grouped};
 use super::{Cone, ConeGroups, Data, Float, Structure};
 
 /// True if `st` and `data` fit a workspace of sizes `N`, `M`, `D`, `F`.
@@ -73,37 +73,22 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
 /// shape, in row order, with the right first pair.
 fn groups_match(cones: &[Cone], g: &ConeGroups) -> bool {
     let (mut zero, mut nonneg, mut soc, mut other) = (0usize, 0usize, [0usize; 3], 0usize);
-    let mut pairs: u32 = 0;
-    for b in blocks(cones) {
-        let (Ok(off), Ok(dim)) = (u32::try_from(b.off), u32::try_from(b.dim)) else {
+    for c in grouped(cones) {
+        let Some(Grouped { group, off, dim, pair }) = c else {
             return false;
         };
-        let ok = match b.kind {
-            Kind::Zero => {
-                zero += 1;
-                g.zero.get(zero - 1) == Some(&[off, dim])
-            }
-            Kind::Nonneg => {
-                nonneg += 1;
-                g.nonneg.get(nonneg - 1) == Some(&[off, dim])
-            }
-            Kind::Soc => {
-                let ok = match (b.dim.checked_sub(2), soc.get_mut(b.dim.saturating_sub(2))) {
-                    (Some(k), Some(i)) => {
-                        *i += 1;
-                        g.soc.get(k).and_then(|l| l.get(*i - 1)) == Some(&[off, pairs])
-                    }
-                    _ => {
-                        other += 1;
-                        g.soc_other.get(other - 1) == Some(&[off, dim, pairs])
-                    }
-                };
-                match dim.checked_mul(dim - 1).and_then(|p| pairs.checked_add(p / 2)) {
-                    Some(p) => pairs = p,
-                    None => return false,
-                }
-                ok
-            }
+        let next = |i: &mut usize| {
+            *i += 1;
+            *i - 1
+        };
+        let ok = match group {
+            Group::Zero => g.zero.get(next(&mut zero)) == Some(&[off, dim]),
+            Group::Nonneg => g.nonneg.get(next(&mut nonneg)) == Some(&[off, dim]),
+            Group::Soc(k) => match (g.soc.get(k), soc.get_mut(k)) {
+                (Some(list), Some(i)) => list.get(next(i)) == Some(&[off, pair]),
+                _ => false,
+            },
+            Group::SocOther => g.soc_other.get(next(&mut other)) == Some(&[off, dim, pair]),
         };
         if !ok {
             return false;

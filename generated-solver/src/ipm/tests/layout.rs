@@ -6,6 +6,7 @@ extern crate std;
 use std::boxed::Box;
 use std::vec::Vec;
 
+use crate::ipm::cones::{Group, grouped};
 use crate::ipm::{Cone, ConeGroups, ConeKind, Float, KktLayout, Pivot, Structure, pivot};
 use std::vec;
 
@@ -152,19 +153,12 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
 /// `cones` by shape, as `cargo xtask gen` groups them.
 pub(super) fn cone_groups(cones: &[Cone]) -> ConeGroups {
     let (mut zero, mut nonneg, mut soc, mut other) = (Vec::new(), Vec::new(), [vec![], vec![], vec![]], Vec::new());
-    let mut pairs = 0u32;
-    for c in cones {
-        match c.kind {
-            ConeKind::Zero => zero.push([c.offset, c.dim]),
-            ConeKind::Nonneg => nonneg.push([c.offset, c.dim]),
-            ConeKind::Soc if c.dim == 1 => nonneg.push([c.offset, c.dim]),
-            ConeKind::Soc => {
-                match soc.get_mut(c.dim as usize - 2) {
-                    Some(list) => list.push([c.offset, pairs]),
-                    None => other.push([c.offset, c.dim, pairs]),
-                }
-                pairs += c.dim * (c.dim - 1) / 2;
-            }
+    for c in grouped(cones).map(|c| c.unwrap_or_else(|| unreachable!("test cones are small"))) {
+        match c.group {
+            Group::Zero => zero.push([c.off, c.dim]),
+            Group::Nonneg => nonneg.push([c.off, c.dim]),
+            Group::Soc(k) => soc[k].push([c.off, c.pair]),
+            Group::SocOther => other.push([c.off, c.dim, c.pair]),
         }
     }
     let [s2, s3, s4] = soc;
