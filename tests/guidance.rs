@@ -3,7 +3,7 @@
 //! policy, plus the fallback to the last feasible plan and determinism.
 
 use firmware::flight::{self, End, FlightLog, Outcome, Scenario};
-use firmware::guidance::{Decision, Generated, Horizon, Mpc, Phase, Plan, Planner, Problem, Report};
+use firmware::guidance::{Burn, Decision, Generated, Horizon, Mpc, Phase, Plan, Planner, Problem, Report};
 use firmware::plant::State2;
 use generated_solver::{landing_n150, launch_n150};
 use integration_tests::dummy_landing;
@@ -34,7 +34,7 @@ impl FlightLog for Count {
     }
 }
 
-fn fly<P: Planner>(s: &Scenario, planner: &mut P, log: &mut Count) -> Outcome {
+fn fly<P: Planner, L: FlightLog>(s: &Scenario, planner: &mut P, log: &mut L) -> Outcome {
     let leg = s.landing.unwrap_or_else(|| unreachable!());
     let mut mpc = Mpc::new(leg.config, leg.mission);
     flight::fly(s, &mut mpc, planner, log)
@@ -59,6 +59,53 @@ fn big_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
 fn touchdown(o: &Outcome) -> (f64, f64) {
     let s = o.last.state;
     (s.x.hypot(s.z), s.vx.hypot(s.vz))
+}
+
+/// The burn of every plan flown, measured over the guidance period it was
+/// flown for.
+struct Burns {
+    isp: f64,
+    period: f64,
+    replans: usize,
+    flown: Vec<Burn>,
+}
+
+impl FlightLog for Burns {
+    fn decision(&mut self, _t: f64, _p: Phase, d: &Decision) {
+        if matches!(d, Decision::Replanned { .. } | Decision::Retimed { .. }) {
+            self.replans += 1;
+        }
+    }
+    fn plan(&mut self, t: f64, _p: Phase, plan: &Plan) {
+        self.flown.push(plan.burn(self.isp, t + self.period));
+    }
+}
+
+#[test]
+fn in_vacuum_the_flown_plans_burn_only_for_thrust() {
+    let (o, log) = big_stack(|| {
+        let mut s = dummy_landing(Horizon::TimeToGo);
+        s.plant.aero = false;
+        let leg = s.landing.unwrap_or_else(|| unreachable!());
+        let mut log = Burns {
+            isp: s.plant.vehicle.isp,
+            period: leg.config.period,
+            replans: 0,
+            flown: Vec::new(),
+        };
+        let o = with_generated(|g| fly(&s, g, &mut log));
+        (o, log)
+    });
+    assert_eq!(o.end, End::Touchdown, "{o:?}");
+    assert_eq!(log.flown.len(), log.replans, "every plan flown is logged once");
+    let burned: f64 = log.flown.iter().map(|b| b.burned).sum();
+    let beyond: f64 = log.flown.iter().map(|b| b.unthrusted).sum();
+    // lossless convexification: the slack is tight wherever the plans burn
+    assert!(burned > 100.0, "the plans burn {burned} kg");
+    assert!(
+        beyond <= 1e-3 * burned,
+        "{beyond} of {burned} kg burned beyond the thrust"
+    );
 }
 
 #[test]

@@ -92,6 +92,11 @@ pub trait FlightLog {
     fn decision(&mut self, t: f64, phase: Phase, decision: &Decision) {
         let _ = (t, phase, decision);
     }
+    /// The plan a guidance step made, flown from `t` (after
+    /// [`decision`](Self::decision) when the step replanned or retimed).
+    fn plan(&mut self, t: f64, phase: Phase, plan: &Plan) {
+        let _ = (t, phase, plan);
+    }
     /// A phase begins (after its time-to-go search, if any).
     fn phase(&mut self, t: f64, phase: Phase, state: &State2, search: Option<&Search>) {
         let _ = (t, phase, state, search);
@@ -253,6 +258,11 @@ fn fly_phase<G: Guide, L: FlightLog>(
         }
         let decision = guide.update(t, &estimate(&state));
         log.decision(t, phase, &decision);
+        if matches!(decision, Decision::Replanned { .. } | Decision::Retimed { .. })
+            && let Some(plan) = guide.plan()
+        {
+            log.plan(t, phase, plan);
+        }
         if matches!(decision, Decision::Retimed { .. }) && windowed {
             windowed = false;
             // Time to go plans to its arrival, which may lie past the window.

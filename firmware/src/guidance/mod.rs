@@ -15,6 +15,6 @@ mod problem;
 
 pub use horizon::{Horizon, TpufSchedule, minimise};
 pub use mpc::{Config, Decision, Estimate, Mission, Mpc, Search, Stats};
-pub use plan::Plan;
+pub use plan::{Burn, Plan};
 pub use planner::{Generated, GeneratedLanding, GeneratedLimits, Planner, Report};
 pub use problem::{Limits, Model, Phase, Problem, STAGES, Target};

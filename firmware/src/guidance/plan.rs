@@ -3,7 +3,21 @@
 //! states and masses.
 
 use super::problem::{Phase, STAGES};
-use crate::plant::{PointMass2, State2};
+use crate::plant::{G0, PointMass2, State2};
+
+/// Propellant a plan burns, and how much of it its thrust does not account
+/// for.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Burn {
+    /// Propellant burned, kg.
+    pub burned: f64,
+    /// Of it, the part burned beyond the thrust, kg: where the slack σ of
+    /// the convexification exceeds the thrust acceleration |u|, the planned
+    /// mass falls faster than the planned thrust makes it fall (the
+    /// relaxation is not lossless there; a plant that burns propellant only
+    /// for thrust ends up heavier than planned).
+    pub unthrusted: f64,
+}
 
 /// A thrust plan over [`STAGES`] equal steps starting at `t0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -135,6 +149,33 @@ impl Plan {
         m
     }
 
+    /// The propellant of the steps starting before `until` and how much of
+    /// it the thrust accounts for, with specific impulse `isp`. Each step's
+    /// σ is read back from its masses (the specs' mass dynamics
+    /// η₊ = η − dt·σ/(Isp·g₀) hold exactly in a solved plan).
+    pub fn burn(&self, isp: f64, until: f64) -> Burn {
+        let mut b = Burn::default();
+        let rate = isp * G0;
+        if !(self.dt > 0.0 && rate > 0.0) {
+            return b;
+        }
+        for (k, (a, m)) in self.accel.iter().zip(self.mass.windows(2)).enumerate() {
+            if self.t0 + self.dt * k as f64 >= until {
+                break;
+            }
+            let [m0, m1] = [m[0], m[1]];
+            if !(m0 > m1 && m1 > 0.0) {
+                continue;
+            }
+            let sigma = libm::log(m0 / m1) * rate / self.dt;
+            let u = libm::hypot(a[0], a[1]);
+            let dm = m0 - m1;
+            b.burned += dm;
+            b.unthrusted += dm * (1.0 - (u / sigma).min(1.0));
+        }
+        b
+    }
+
     /// Thrust magnitude at stage `k` for the predicted mass, N.
     pub fn thrust(&self, k: usize) -> f64 {
         match (self.accel.get(k), self.mass.get(k)) {
@@ -184,5 +225,26 @@ mod tests {
         let m = p.reference_masses(11.0, 1.0);
         assert_eq!((m[0], m[1]), (998.0, 996.0));
         assert_eq!(m[STAGES - 1], 1000.0 - STAGES as f64);
+    }
+
+    #[test]
+    fn the_burn_beyond_the_thrust_is_what_sigma_burns_past_u() {
+        let (isp, dt) = (300.0, 0.5);
+        let mut p = Plan::EMPTY;
+        p.t0 = 2.0;
+        p.dt = dt;
+        p.mass[0] = 1000.0;
+        // stage k: σ = 10 m/s², thrust |u| = 10 on even stages, 4 on odd ones
+        for k in 0..STAGES {
+            p.accel[k] = if k % 2 == 0 { [6.0, 8.0] } else { [0.0, 4.0] };
+            p.mass[k + 1] = p.mass[k] * (-dt * 10.0 / (isp * G0)).exp();
+        }
+        let b = p.burn(isp, p.t0 + 2.0 * dt);
+        let (d0, d1) = (p.mass[0] - p.mass[1], p.mass[1] - p.mass[2]);
+        assert!((b.burned - (d0 + d1)).abs() < 1e-9, "{b:?}");
+        assert!((b.unthrusted - 0.6 * d1).abs() < 1e-9, "{b:?}");
+        let all = p.burn(isp, f64::INFINITY);
+        assert!((all.burned - (p.mass[0] - p.mass[STAGES])).abs() < 1e-9);
+        assert_eq!(Plan::EMPTY.burn(isp, f64::INFINITY), Burn::default());
     }
 }

@@ -173,7 +173,7 @@ fn fly_with<P: Planner>(
     };
     let mut mpc = Mpc::new(config, mission);
     let mut timed = Timed::new(planner);
-    let mut log = Recorder::default();
+    let mut log = Recorder::new(case.vehicle.isp, guidance.period);
     let start = Instant::now();
     let outcome = flight::fly(&scenario, &mut mpc, &mut timed, &mut log);
     let wall = start.elapsed().as_secs_f64();

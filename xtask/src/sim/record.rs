@@ -1,7 +1,7 @@
 //! A flight log that keeps everything, for CSV files, summaries and plots.
 
 use firmware::flight::FlightLog;
-use firmware::guidance::{Decision, Phase, Search};
+use firmware::guidance::{Burn, Decision, Phase, Plan, Search};
 use firmware::plant::State2;
 
 /// One plant step.
@@ -26,9 +26,28 @@ pub struct Note {
     pub text: String,
 }
 
+/// A plan the guidance flew, measured by [`Plan::burn`].
+#[derive(Clone, Copy, Debug)]
+pub struct PlanBurn {
+    /// Flight time the plan was made at, s.
+    pub t: f64,
+    /// Phase.
+    pub phase: Phase,
+    /// Over the guidance period it was flown for (until the next step).
+    pub flown: Burn,
+    /// Over the whole plan.
+    pub whole: Burn,
+}
+
 /// Everything a flight logged.
 #[derive(Default)]
 pub struct Recorder {
+    /// Specific impulse the plans are measured with, s.
+    pub isp: f64,
+    /// Guidance period, s.
+    pub period: f64,
+    /// The plans flown.
+    pub plans: Vec<PlanBurn>,
     /// Plant steps.
     pub samples: Vec<Sample>,
     /// Failed solves and phase changes, in words.
@@ -36,6 +55,18 @@ pub struct Recorder {
     /// Time-to-go searches, by phase.
     pub searches: Vec<(Phase, Search)>,
     holding_noted: bool,
+}
+
+impl Recorder {
+    /// An empty log measuring plans with specific impulse `isp` (s), flown
+    /// for one guidance `period` (s) each.
+    pub fn new(isp: f64, period: f64) -> Self {
+        Self {
+            isp,
+            period,
+            ..Self::default()
+        }
+    }
 }
 
 impl FlightLog for Recorder {
@@ -88,6 +119,15 @@ impl FlightLog for Recorder {
             }
         };
         self.notes.push(Note { t, text });
+    }
+
+    fn plan(&mut self, t: f64, phase: Phase, plan: &Plan) {
+        self.plans.push(PlanBurn {
+            t,
+            phase,
+            flown: plan.burn(self.isp, t + self.period),
+            whole: plan.burn(self.isp, f64::INFINITY),
+        });
     }
 
     fn phase(&mut self, t: f64, phase: Phase, state: &State2, search: Option<&Search>) {

@@ -63,6 +63,49 @@ pub struct Figures {
     pub iterations: (f64, f64),
     /// Flight time over wall-clock time.
     pub realtime: f64,
+    /// How lossless the landing plans' convexification was.
+    pub relaxation: Relaxation,
+}
+
+/// Propellant the landing plans burn beyond their thrust (σ > |u|): the
+/// relaxation of the thrust bounds was not lossless there. The plant burns
+/// propellant for thrust only (clipped to the engine's range), so where a
+/// flown plan does this the vehicle ends up heavier than planned.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Relaxation {
+    /// Landing plans flown.
+    pub plans: usize,
+    /// Of them, plans burning more than [`LOSSY_SHARE`] of their propellant
+    /// beyond their thrust.
+    pub lossy: usize,
+    /// Over the periods the plans were flown for: propellant burned, kg.
+    pub flown_burned: f64,
+    /// And of it beyond the thrust, kg.
+    pub flown_unthrusted: f64,
+    /// The plan with the most propellant burned beyond its thrust: its time
+    /// and [`Burn`](firmware::guidance::Burn).
+    pub worst: Option<(f64, firmware::guidance::Burn)>,
+}
+
+/// A plan is counted lossy above this share of its propellant burned
+/// beyond its thrust.
+pub const LOSSY_SHARE: f64 = 0.01;
+
+/// The landing plans' [`Relaxation`] figures.
+fn relaxation(run: &Run) -> Relaxation {
+    let mut r = Relaxation::default();
+    for p in run.log.plans.iter().filter(|p| p.phase == Phase::Landing) {
+        r.plans += 1;
+        if p.whole.unthrusted > LOSSY_SHARE * p.whole.burned {
+            r.lossy += 1;
+        }
+        r.flown_burned += p.flown.burned;
+        r.flown_unthrusted += p.flown.unthrusted;
+        if r.worst.is_none_or(|(_, w)| p.whole.unthrusted > w.unthrusted) {
+            r.worst = Some((p.t, p.whole));
+        }
+    }
+    r
 }
 
 /// The figures of `run`.
@@ -87,6 +130,7 @@ pub fn figures(run: &Run) -> Figures {
         } else {
             f64::INFINITY
         },
+        relaxation: relaxation(run),
     }
 }
 
@@ -179,6 +223,25 @@ pub fn markdown(run: &Run) -> String {
                 md,
                 "Time below 50 m: {:.2} s closed loop vs {ol_below:.2} s in the open-loop optimum.",
                 f.below_50m
+            );
+        }
+        let r = &f.relaxation;
+        if let Some((t, w)) = r.worst {
+            let _ = writeln!(
+                md,
+                "Convexification: {} of {} landing plans burn over {:.0} % of their propellant beyond their thrust (σ > |u|: the relaxation is not lossless there); over the periods flown the plans burned {:.0} kg, {:.0} kg of it ({:.1} %) beyond the thrust; the worst plan (t = {t:.0} s) {:.0} of its {:.0} kg.",
+                r.lossy,
+                r.plans,
+                100.0 * LOSSY_SHARE,
+                r.flown_burned,
+                r.flown_unthrusted,
+                if r.flown_burned > 0.0 {
+                    100.0 * r.flown_unthrusted / r.flown_burned
+                } else {
+                    0.0
+                },
+                w.unthrusted,
+                w.burned
             );
         }
     }
@@ -278,6 +341,11 @@ pub fn write(run: &Run, dir: &Path) -> Result<(), Failure> {
         "solve_ms_max": 1e3 * f.solve_time.1,
         "wall_s": run.wall,
         "realtime_factor": f.realtime,
+        "landing_plans": f.relaxation.plans,
+        "lossy_landing_plans": f.relaxation.lossy,
+        "flown_burned_kg": f.relaxation.flown_burned,
+        "flown_unthrusted_kg": f.relaxation.flown_unthrusted,
+        "worst_plan_unthrusted": f.relaxation.worst.map(|(t, w)| json!({"t": t, "burned_kg": w.burned, "unthrusted_kg": w.unthrusted})),
         "thesis": run.case.thesis.iter().map(|p| json!({"phase": p.phase, "x": p.state[0], "z": p.state[1], "vx": p.state[2], "vz": p.state[3], "m": p.mass})).collect::<Vec<_>>(),
         "notes": run.log.notes.iter().map(|n| json!({"t": n.t, "text": n.text})).collect::<Vec<_>>(),
     });
