@@ -33,7 +33,7 @@ use std::time::Instant;
 
 use firmware::attitude::{AttitudeGains, Design};
 use firmware::flight::End;
-use firmware::guidance::{Decision, Horizon, Limits, Mpc, Planner, Search};
+use firmware::guidance::{Burn, Decision, Horizon, Limits, Mpc, Planner, Search};
 use firmware::plant::{RigidBody2, RigidCmd, RigidState2};
 use firmware::rigid_flight::{self, Gate, RigidLog, RigidOutcome, RigidScenario, Steering};
 use plotters::prelude::*;
@@ -69,6 +69,12 @@ struct Sample {
 /// Everything a rigid-body flight logged.
 #[derive(Default)]
 struct Recorder {
+    /// Specific impulse and guidance period the flown plans are measured
+    /// with ([`Plan::burn`](firmware::guidance::Plan::burn)).
+    isp: f64,
+    period: f64,
+    /// Each flown plan's burn over its period, and over the whole plan.
+    plans: Vec<(f64, Burn, Burn)>,
     samples: Vec<Sample>,
     notes: Vec<(f64, String)>,
     search: Option<Search>,
@@ -85,7 +91,13 @@ impl RigidLog for Recorder {
         });
     }
 
-    fn decision(&mut self, t: f64, decision: &Decision, _: &Mpc) {
+    fn decision(&mut self, t: f64, decision: &Decision, mpc: &Mpc) {
+        if matches!(decision, Decision::Replanned { .. } | Decision::Retimed { .. })
+            && let Some(p) = mpc.plan()
+        {
+            let flown = p.burn(self.isp, t + self.period);
+            self.plans.push((t, flown, p.burn(self.isp, f64::INFINITY)));
+        }
         let text = match decision {
             Decision::Replanned { .. } => {
                 self.holding_noted = false;
@@ -300,7 +312,11 @@ fn fly_with<P: Planner>(scenario: &RigidScenario, planner: P) -> Flight {
     let leg = scenario.landing;
     let mut mpc = Mpc::new(leg.config, leg.mission);
     let mut timed = Timed::new(planner);
-    let mut log = Recorder::default();
+    let mut log = Recorder {
+        isp: scenario.plant.vehicle.isp,
+        period: leg.config.period,
+        ..Recorder::default()
+    };
     let start = Instant::now();
     let outcome = rigid_flight::fly(scenario, &mut mpc, &mut timed, &mut log);
     Flight {
@@ -854,6 +870,21 @@ fn write(
         md,
         "Solves: {} ({} failed), solve time median {:.2} ms, max {:.2} ms; {:.2} s of wall-clock time for {:.1} s of flight.",
         flight.outcome.stats.solves, flight.outcome.stats.failures, solve_median, solve_max, flight.wall, last.t
+    );
+    let plans = &flight.log.plans;
+    let lossy = plans
+        .iter()
+        .filter(|(_, _, w)| w.unthrusted > super::report::LOSSY_SHARE * w.burned)
+        .count();
+    let (burned, beyond) = plans
+        .iter()
+        .fold((0.0, 0.0), |(b, u), (_, f, _)| (b + f.burned, u + f.unthrusted));
+    let _ = writeln!(
+        md,
+        "Convexification: {lossy} of {} plans burn over {:.0} % of their propellant beyond their thrust (σ > |u|: the relaxation is not lossless there); over the periods flown the plans burned {burned:.0} kg, {beyond:.0} kg of it ({:.1} %) beyond the thrust.",
+        plans.len(),
+        100.0 * super::report::LOSSY_SHARE,
+        if burned > 0.0 { 100.0 * beyond / burned } else { 0.0 }
     );
     if !flight.log.notes.is_empty() {
         md.push_str("\nGuidance log:\n\n");
