@@ -10,14 +10,15 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use codegen::draws::Rng;
-use firmware::flight::{self, End, NoLog, Scenario};
-use firmware::guidance::{Estimate, Horizon, Mpc, Phase};
+use firmware::flight::{self, End, Scenario};
+use firmware::guidance::{Burn, Estimate, Horizon, Mpc, Phase};
 use firmware::plant::{self, Planet, State2, Vehicle};
 use plotters::prelude::*;
 use serde_json::json;
 
 use super::backend::GeneratedOwned;
 use super::cases::{Case, Guidance, LegSpec, PAD};
+use super::record::BurnTally;
 use crate::Failure;
 
 /// Arguments of `cargo xtask mc`.
@@ -117,6 +118,9 @@ struct RunResult {
     solves: u32,
     failures: u32,
     wall: f64,
+    /// Propellant the flown landing plans burned over their periods, kg,
+    /// and of it beyond their thrust (σ > |u|), kg ([`BurnTally`]).
+    burn: Burn,
 }
 
 impl RunResult {
@@ -202,7 +206,12 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
         unreachable!("a landing case has a landing leg")
     };
     let mut mpc = Mpc::new(leg.config, leg.mission);
-    let o = flight::fly(&scenario, &mut mpc, planner, &mut NoLog);
+    let mut tally = BurnTally {
+        isp: c.vehicle.isp,
+        period: leg.config.period,
+        flown: Burn::default(),
+    };
+    let o = flight::fly(&scenario, &mut mpc, planner, &mut tally);
     RunResult {
         i,
         start,
@@ -218,6 +227,7 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
         solves: o.stats.solves,
         failures: o.stats.failures,
         wall: clock.elapsed().as_secs_f64(),
+        burn: tally.flown,
     }
 }
 
@@ -239,12 +249,12 @@ fn parse_shard(s: &str) -> Result<(usize, usize), Failure> {
     Ok((i, n))
 }
 
-const HEADER: &str = "run,x0,z0,vx0,vz0,m0,landable,end,t,x,z,vx,vz,m,distance,speed,solves,failed_solves,wall_s";
+const HEADER: &str = "run,x0,z0,vx0,vz0,m0,landable,end,t,x,z,vx,vz,m,distance,speed,solves,failed_solves,wall_s,burned_kg,unthrusted_kg";
 
 fn csv_line(r: &RunResult) -> String {
     let (s, l) = (&r.start, &r.last);
     format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{},{}",
         r.i,
         s.x,
         s.z,
@@ -263,7 +273,9 @@ fn csv_line(r: &RunResult) -> String {
         r.speed(),
         r.solves,
         r.failures,
-        r.wall
+        r.wall,
+        r.burn.burned,
+        r.burn.unthrusted
     )
 }
 
@@ -298,6 +310,11 @@ fn parse_line(line: &str) -> Option<RunResult> {
         solves: n(16)? as u32,
         failures: n(17)? as u32,
         wall: n(18)?,
+        // shards written before these columns existed: unknown
+        burn: Burn {
+            burned: n(19).unwrap_or(f64::NAN),
+            unthrusted: n(20).unwrap_or(f64::NAN),
+        },
     })
 }
 
@@ -350,6 +367,23 @@ fn summary(name: &str, thesis: &str, runs: &[RunResult], wall: Option<f64>) -> S
     let solves: u32 = runs.iter().map(|r| r.solves).sum();
     let failed: u32 = runs.iter().map(|r| r.failures).sum();
     let _ = writeln!(md, "| solves (failed) | {solves} ({failed}) | |");
+    let known: Vec<&RunResult> = runs
+        .iter()
+        .filter(|r| r.burn.burned.is_finite() && r.burn.unthrusted.is_finite())
+        .collect();
+    let burned: f64 = known.iter().map(|r| r.burn.burned).sum();
+    let beyond: f64 = known.iter().map(|r| r.burn.unthrusted).sum();
+    let lossy = known
+        .iter()
+        .filter(|r| r.burn.unthrusted > super::report::LOSSY_SHARE * r.burn.burned)
+        .count();
+    let _ = writeln!(
+        md,
+        "| flown landing plans: propellant burned beyond the thrust (σ > ‖u‖) | {beyond:.0} of {burned:.0} kg ({:.1} %); over {:.0} % in {lossy}/{} runs | not measured |",
+        if burned > 0.0 { 100.0 * beyond / burned } else { 0.0 },
+        100.0 * super::report::LOSSY_SHARE,
+        known.len()
+    );
     if let Some(w) = wall {
         let _ = writeln!(md, "| wall-clock time | {w:.1} s | |");
     }
@@ -452,6 +486,8 @@ fn write_outputs(dir: &Path, name: &str, thesis: &str, runs: &[RunResult], wall:
         "landable": landable,
         "landed_0_5_of_landable": runs.iter().filter(|r| r.landable && r.landed(0.5, 0.5)).count(),
         "wall_s": wall,
+        "flown_burned_kg": runs.iter().map(|r| r.burn.burned).sum::<f64>(),
+        "flown_unthrusted_kg": runs.iter().map(|r| r.burn.unthrusted).sum::<f64>(),
         "thesis": thesis,
     });
     let p = dir.join("summary.json");
@@ -591,6 +627,8 @@ mod tests {
         // the CSV row carries the run exactly
         let back = parse_line(&csv_line(&a)).unwrap_or_else(|| unreachable!());
         assert_eq!((back.i, back.start, back.last, back.end), (a.i, a.start, a.last, a.end));
+        assert_eq!(back.burn, a.burn);
+        assert!(a.burn.burned > 0.0 && a.burn.unthrusted >= 0.0, "{:?}", a.burn);
     }
 
     #[test]

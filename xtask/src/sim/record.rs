@@ -39,6 +39,28 @@ pub struct PlanBurn {
     pub whole: Burn,
 }
 
+/// A log that keeps only the landing plans' [`Burn`] over the periods they
+/// were flown for (what a campaign records of each run).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BurnTally {
+    /// Specific impulse the plans are measured with, s.
+    pub isp: f64,
+    /// Guidance period, s.
+    pub period: f64,
+    /// Sum over the flown landing plans.
+    pub flown: Burn,
+}
+
+impl FlightLog for BurnTally {
+    fn plan(&mut self, t: f64, phase: Phase, plan: &Plan) {
+        if phase == Phase::Landing {
+            let b = plan.burn(self.isp, t + self.period);
+            self.flown.burned += b.burned;
+            self.flown.unthrusted += b.unthrusted;
+        }
+    }
+}
+
 /// Everything a flight logged.
 #[derive(Default)]
 pub struct Recorder {
