@@ -18,7 +18,7 @@ use serde_json::json;
 
 use super::backend::GeneratedOwned;
 use super::cases::{Case, Guidance, LegSpec, PAD};
-use super::record::BurnTally;
+use super::record::{BurnTally, LOSSY_SHARE};
 use crate::Failure;
 
 /// Arguments of `cargo xtask mc`.
@@ -206,11 +206,7 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
         unreachable!("a landing case has a landing leg")
     };
     let mut mpc = Mpc::new(leg.config, leg.mission);
-    let mut tally = BurnTally {
-        isp: c.vehicle.isp,
-        period: leg.config.period,
-        flown: Burn::default(),
-    };
+    let mut tally = BurnTally::new(c.vehicle.isp, leg.config.period);
     let o = flight::fly(&scenario, &mut mpc, planner, &mut tally);
     RunResult {
         i,
@@ -227,7 +223,7 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
         solves: o.stats.solves,
         failures: o.stats.failures,
         wall: clock.elapsed().as_secs_f64(),
-        burn: tally.flown,
+        burn: tally.relaxation.flown,
     }
 }
 
@@ -326,6 +322,23 @@ fn stats(v: &mut [f64]) -> String {
     format!("{:.3} / {:.3} / {:.3}", v[0], v[v.len() / 2], v[v.len() - 1])
 }
 
+/// The runs' flown landing burn summed (runs whose CSV rows predate the
+/// columns left out), how many runs burned over [`LOSSY_SHARE`] of it
+/// beyond the thrust, and how many runs were counted.
+fn flown_burn(runs: &[RunResult]) -> (Burn, usize, usize) {
+    let known = runs
+        .iter()
+        .filter(|r| r.burn.burned.is_finite() && r.burn.unthrusted.is_finite());
+    known.fold((Burn::default(), 0, 0), |(b, lossy, n), r| {
+        let sum = Burn {
+            burned: b.burned + r.burn.burned,
+            unthrusted: b.unthrusted + r.burn.unthrusted,
+        };
+        let lossy = lossy + usize::from(r.burn.unthrusted > LOSSY_SHARE * r.burn.burned);
+        (sum, lossy, n + 1)
+    })
+}
+
 /// The markdown summary of a campaign's runs.
 fn summary(name: &str, thesis: &str, runs: &[RunResult], wall: Option<f64>) -> String {
     let n = runs.len();
@@ -367,22 +380,18 @@ fn summary(name: &str, thesis: &str, runs: &[RunResult], wall: Option<f64>) -> S
     let solves: u32 = runs.iter().map(|r| r.solves).sum();
     let failed: u32 = runs.iter().map(|r| r.failures).sum();
     let _ = writeln!(md, "| solves (failed) | {solves} ({failed}) | |");
-    let known: Vec<&RunResult> = runs
-        .iter()
-        .filter(|r| r.burn.burned.is_finite() && r.burn.unthrusted.is_finite())
-        .collect();
-    let burned: f64 = known.iter().map(|r| r.burn.burned).sum();
-    let beyond: f64 = known.iter().map(|r| r.burn.unthrusted).sum();
-    let lossy = known
-        .iter()
-        .filter(|r| r.burn.unthrusted > super::report::LOSSY_SHARE * r.burn.burned)
-        .count();
+    let (flown, lossy, known) = flown_burn(runs);
     let _ = writeln!(
         md,
-        "| flown landing plans: propellant burned beyond the thrust (σ > ‖u‖) | {beyond:.0} of {burned:.0} kg ({:.1} %); over {:.0} % in {lossy}/{} runs | not measured |",
-        if burned > 0.0 { 100.0 * beyond / burned } else { 0.0 },
-        100.0 * super::report::LOSSY_SHARE,
-        known.len()
+        "| flown landing plans: propellant burned beyond the thrust (σ > ‖u‖) | {:.0} of {:.0} kg ({:.1} %); over {:.0} % in {lossy}/{known} runs | not measured |",
+        flown.unthrusted,
+        flown.burned,
+        if flown.burned > 0.0 {
+            100.0 * flown.unthrusted / flown.burned
+        } else {
+            0.0
+        },
+        100.0 * LOSSY_SHARE,
     );
     if let Some(w) = wall {
         let _ = writeln!(md, "| wall-clock time | {w:.1} s | |");
@@ -478,6 +487,7 @@ fn write_outputs(dir: &Path, name: &str, thesis: &str, runs: &[RunResult], wall:
     let p = dir.join("summary.md");
     std::fs::write(&p, &md).map_err(|e| io(&p, e))?;
     let landable = runs.iter().filter(|r| r.landable).count();
+    let (flown, _, _) = flown_burn(runs);
     let json = json!({
         "campaign": name,
         "runs": runs.len(),
@@ -486,8 +496,8 @@ fn write_outputs(dir: &Path, name: &str, thesis: &str, runs: &[RunResult], wall:
         "landable": landable,
         "landed_0_5_of_landable": runs.iter().filter(|r| r.landable && r.landed(0.5, 0.5)).count(),
         "wall_s": wall,
-        "flown_burned_kg": runs.iter().map(|r| r.burn.burned).sum::<f64>(),
-        "flown_unthrusted_kg": runs.iter().map(|r| r.burn.unthrusted).sum::<f64>(),
+        "flown_burned_kg": flown.burned,
+        "flown_unthrusted_kg": flown.unthrusted,
         "thesis": thesis,
     });
     let p = dir.join("summary.json");

@@ -26,37 +26,105 @@ pub struct Note {
     pub text: String,
 }
 
-/// A plan the guidance flew, measured by [`Plan::burn`].
-#[derive(Clone, Copy, Debug)]
-pub struct PlanBurn {
-    /// Flight time the plan was made at, s.
-    pub t: f64,
-    /// Phase.
-    pub phase: Phase,
-    /// Over the guidance period it was flown for (until the next step).
+/// A plan is counted lossy above this share of its propellant burned
+/// beyond its thrust.
+pub const LOSSY_SHARE: f64 = 0.01;
+
+/// How lossless the convexification of the flown landing plans was: the
+/// propellant they burn beyond their thrust (σ > |u|, [`Plan::burn`]). The
+/// plant burns propellant for thrust only, so where a flown plan does this
+/// the vehicle ends up heavier than planned.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Relaxation {
+    /// Plans flown.
+    pub plans: usize,
+    /// Of them, plans burning more than [`LOSSY_SHARE`] of their propellant
+    /// beyond their thrust.
+    pub lossy: usize,
+    /// Over the periods the plans were flown for (until the next step).
     pub flown: Burn,
-    /// Over the whole plan.
-    pub whole: Burn,
+    /// The plan with the most propellant burned beyond its thrust: its time
+    /// and its whole [`Burn`].
+    pub worst: Option<(f64, Burn)>,
 }
 
-/// A log that keeps only the landing plans' [`Burn`] over the periods they
-/// were flown for (what a campaign records of each run).
+impl Relaxation {
+    /// Counts `plan`, made at `t` and flown for one guidance `period` (s),
+    /// measured with specific impulse `isp` (s).
+    pub fn add(&mut self, t: f64, plan: &Plan, isp: f64, period: f64) {
+        let flown = plan.burn(isp, t + period);
+        let whole = plan.burn(isp, f64::INFINITY);
+        self.plans += 1;
+        if whole.unthrusted > LOSSY_SHARE * whole.burned {
+            self.lossy += 1;
+        }
+        self.flown.burned += flown.burned;
+        self.flown.unthrusted += flown.unthrusted;
+        if self.worst.is_none_or(|(_, w)| whole.unthrusted > w.unthrusted) {
+            self.worst = Some((t, whole));
+        }
+    }
+
+    /// The summary's `Convexification:` line.
+    pub fn line(&self) -> String {
+        let f = self.flown;
+        let share = if f.burned > 0.0 {
+            100.0 * f.unthrusted / f.burned
+        } else {
+            0.0
+        };
+        let mut s = format!(
+            "Convexification: {} of {} landing plans burn over {:.0} % of their propellant beyond their thrust (σ > |u|: the relaxation is not lossless there); over the periods flown the plans burned {:.0} kg, {:.0} kg of it ({share:.1} %) beyond the thrust",
+            self.lossy,
+            self.plans,
+            100.0 * LOSSY_SHARE,
+            f.burned,
+            f.unthrusted,
+        );
+        if let Some((t, w)) = self.worst {
+            s.push_str(&format!(
+                "; the worst plan (t = {t:.0} s) {:.0} of its {:.0} kg",
+                w.unthrusted, w.burned
+            ));
+        }
+        s.push('.');
+        s
+    }
+}
+
+/// A log that keeps only the landing plans' [`Relaxation`] (what a campaign
+/// records of each run, and part of the [`Recorder`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BurnTally {
     /// Specific impulse the plans are measured with, s.
     pub isp: f64,
     /// Guidance period, s.
     pub period: f64,
-    /// Sum over the flown landing plans.
-    pub flown: Burn,
+    /// The landing plans flown.
+    pub relaxation: Relaxation,
+}
+
+impl BurnTally {
+    /// An empty tally for plans measured with specific impulse `isp` (s),
+    /// flown for one guidance `period` (s) each.
+    pub fn new(isp: f64, period: f64) -> Self {
+        Self {
+            isp,
+            period,
+            relaxation: Relaxation::default(),
+        }
+    }
+
+    /// Counts a landing plan made at `t`.
+    pub fn add(&mut self, t: f64, plan: &Plan) {
+        self.relaxation.add(t, plan, self.isp, self.period);
+    }
 }
 
 impl FlightLog for BurnTally {
     fn plan(&mut self, t: f64, phase: Phase, plan: &Plan) {
         if phase == Phase::Landing {
-            let b = plan.burn(self.isp, t + self.period);
-            self.flown.burned += b.burned;
-            self.flown.unthrusted += b.unthrusted;
+            self.add(t, plan);
         }
     }
 }
@@ -64,12 +132,8 @@ impl FlightLog for BurnTally {
 /// Everything a flight logged.
 #[derive(Default)]
 pub struct Recorder {
-    /// Specific impulse the plans are measured with, s.
-    pub isp: f64,
-    /// Guidance period, s.
-    pub period: f64,
-    /// The plans flown.
-    pub plans: Vec<PlanBurn>,
+    /// The landing plans flown.
+    pub tally: BurnTally,
     /// Plant steps.
     pub samples: Vec<Sample>,
     /// Failed solves and phase changes, in words.
@@ -84,8 +148,7 @@ impl Recorder {
     /// for one guidance `period` (s) each.
     pub fn new(isp: f64, period: f64) -> Self {
         Self {
-            isp,
-            period,
+            tally: BurnTally::new(isp, period),
             ..Self::default()
         }
     }
@@ -144,12 +207,7 @@ impl FlightLog for Recorder {
     }
 
     fn plan(&mut self, t: f64, phase: Phase, plan: &Plan) {
-        self.plans.push(PlanBurn {
-            t,
-            phase,
-            flown: plan.burn(self.isp, t + self.period),
-            whole: plan.burn(self.isp, f64::INFINITY),
-        });
+        self.tally.plan(t, phase, plan);
     }
 
     fn phase(&mut self, t: f64, phase: Phase, state: &State2, search: Option<&Search>) {

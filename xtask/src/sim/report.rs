@@ -9,6 +9,7 @@ use firmware::guidance::Phase;
 use serde_json::json;
 
 use super::Run;
+use super::record::Relaxation;
 use crate::Failure;
 
 fn io(path: &Path, e: std::io::Error) -> Failure {
@@ -67,47 +68,6 @@ pub struct Figures {
     pub relaxation: Relaxation,
 }
 
-/// Propellant the landing plans burn beyond their thrust (σ > |u|): the
-/// relaxation of the thrust bounds was not lossless there. The plant burns
-/// propellant for thrust only (clipped to the engine's range), so where a
-/// flown plan does this the vehicle ends up heavier than planned.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Relaxation {
-    /// Landing plans flown.
-    pub plans: usize,
-    /// Of them, plans burning more than [`LOSSY_SHARE`] of their propellant
-    /// beyond their thrust.
-    pub lossy: usize,
-    /// Over the periods the plans were flown for: propellant burned, kg.
-    pub flown_burned: f64,
-    /// And of it beyond the thrust, kg.
-    pub flown_unthrusted: f64,
-    /// The plan with the most propellant burned beyond its thrust: its time
-    /// and [`Burn`](firmware::guidance::Burn).
-    pub worst: Option<(f64, firmware::guidance::Burn)>,
-}
-
-/// A plan is counted lossy above this share of its propellant burned
-/// beyond its thrust.
-pub const LOSSY_SHARE: f64 = 0.01;
-
-/// The landing plans' [`Relaxation`] figures.
-fn relaxation(run: &Run) -> Relaxation {
-    let mut r = Relaxation::default();
-    for p in run.log.plans.iter().filter(|p| p.phase == Phase::Landing) {
-        r.plans += 1;
-        if p.whole.unthrusted > LOSSY_SHARE * p.whole.burned {
-            r.lossy += 1;
-        }
-        r.flown_burned += p.flown.burned;
-        r.flown_unthrusted += p.flown.unthrusted;
-        if r.worst.is_none_or(|(_, w)| p.whole.unthrusted > w.unthrusted) {
-            r.worst = Some((p.t, p.whole));
-        }
-    }
-    r
-}
-
 /// The figures of `run`.
 pub fn figures(run: &Run) -> Figures {
     let last = run.outcome.last;
@@ -130,7 +90,7 @@ pub fn figures(run: &Run) -> Figures {
         } else {
             f64::INFINITY
         },
-        relaxation: relaxation(run),
+        relaxation: run.log.tally.relaxation,
     }
 }
 
@@ -225,24 +185,8 @@ pub fn markdown(run: &Run) -> String {
                 f.below_50m
             );
         }
-        let r = &f.relaxation;
-        if let Some((t, w)) = r.worst {
-            let _ = writeln!(
-                md,
-                "Convexification: {} of {} landing plans burn over {:.0} % of their propellant beyond their thrust (σ > |u|: the relaxation is not lossless there); over the periods flown the plans burned {:.0} kg, {:.0} kg of it ({:.1} %) beyond the thrust; the worst plan (t = {t:.0} s) {:.0} of its {:.0} kg.",
-                r.lossy,
-                r.plans,
-                100.0 * LOSSY_SHARE,
-                r.flown_burned,
-                r.flown_unthrusted,
-                if r.flown_burned > 0.0 {
-                    100.0 * r.flown_unthrusted / r.flown_burned
-                } else {
-                    0.0
-                },
-                w.unthrusted,
-                w.burned
-            );
+        if f.relaxation.plans > 0 {
+            let _ = writeln!(md, "{}", f.relaxation.line());
         }
     }
     if let (Some(m), Some(leg)) = (o.launch_end, run.case.launch) {
@@ -343,8 +287,8 @@ pub fn write(run: &Run, dir: &Path) -> Result<(), Failure> {
         "realtime_factor": f.realtime,
         "landing_plans": f.relaxation.plans,
         "lossy_landing_plans": f.relaxation.lossy,
-        "flown_burned_kg": f.relaxation.flown_burned,
-        "flown_unthrusted_kg": f.relaxation.flown_unthrusted,
+        "flown_burned_kg": f.relaxation.flown.burned,
+        "flown_unthrusted_kg": f.relaxation.flown.unthrusted,
         "worst_plan_unthrusted": f.relaxation.worst.map(|(t, w)| json!({"t": t, "burned_kg": w.burned, "unthrusted_kg": w.unthrusted})),
         "thesis": run.case.thesis.iter().map(|p| json!({"phase": p.phase, "x": p.state[0], "z": p.state[1], "vx": p.state[2], "vz": p.state[3], "m": p.mass})).collect::<Vec<_>>(),
         "notes": run.log.notes.iter().map(|n| json!({"t": n.t, "text": n.text})).collect::<Vec<_>>(),

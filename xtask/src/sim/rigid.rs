@@ -33,7 +33,7 @@ use std::time::Instant;
 
 use firmware::attitude::{AttitudeGains, Design};
 use firmware::flight::End;
-use firmware::guidance::{Burn, Decision, Horizon, Limits, Mpc, Planner, Search};
+use firmware::guidance::{Decision, Horizon, Limits, Mpc, Planner, Search};
 use firmware::plant::{RigidBody2, RigidCmd, RigidState2};
 use firmware::rigid_flight::{self, Gate, RigidLog, RigidOutcome, RigidScenario, Steering};
 use plotters::prelude::*;
@@ -42,6 +42,7 @@ use serde_json::json;
 use super::backend::{Clarabel, ClarabelLimits, GeneratedLimitsOwned, GeneratedOwned, SolveRecord, Timed};
 use super::cases::{self, Case, Guidance};
 use super::plot::{fail, pad_legend_present, range};
+use super::record::BurnTally;
 use super::{Args, SolverChoice};
 use crate::Failure;
 
@@ -69,12 +70,9 @@ struct Sample {
 /// Everything a rigid-body flight logged.
 #[derive(Default)]
 struct Recorder {
-    /// Specific impulse and guidance period the flown plans are measured
-    /// with ([`Plan::burn`](firmware::guidance::Plan::burn)).
-    isp: f64,
-    period: f64,
-    /// Each flown plan's burn over its period, and over the whole plan.
-    plans: Vec<(f64, Burn, Burn)>,
+    /// The flown plans, measured with the vehicle's specific impulse for
+    /// one guidance period each.
+    tally: BurnTally,
     samples: Vec<Sample>,
     notes: Vec<(f64, String)>,
     search: Option<Search>,
@@ -95,8 +93,7 @@ impl RigidLog for Recorder {
         if matches!(decision, Decision::Replanned { .. } | Decision::Retimed { .. })
             && let Some(p) = mpc.plan()
         {
-            let flown = p.burn(self.isp, t + self.period);
-            self.plans.push((t, flown, p.burn(self.isp, f64::INFINITY)));
+            self.tally.add(t, p);
         }
         let text = match decision {
             Decision::Replanned { .. } => {
@@ -313,8 +310,7 @@ fn fly_with<P: Planner>(scenario: &RigidScenario, planner: P) -> Flight {
     let mut mpc = Mpc::new(leg.config, leg.mission);
     let mut timed = Timed::new(planner);
     let mut log = Recorder {
-        isp: scenario.plant.vehicle.isp,
-        period: leg.config.period,
+        tally: BurnTally::new(scenario.plant.vehicle.isp, leg.config.period),
         ..Recorder::default()
     };
     let start = Instant::now();
@@ -871,21 +867,7 @@ fn write(
         "Solves: {} ({} failed), solve time median {:.2} ms, max {:.2} ms; {:.2} s of wall-clock time for {:.1} s of flight.",
         flight.outcome.stats.solves, flight.outcome.stats.failures, solve_median, solve_max, flight.wall, last.t
     );
-    let plans = &flight.log.plans;
-    let lossy = plans
-        .iter()
-        .filter(|(_, _, w)| w.unthrusted > super::report::LOSSY_SHARE * w.burned)
-        .count();
-    let (burned, beyond) = plans
-        .iter()
-        .fold((0.0, 0.0), |(b, u), (_, f, _)| (b + f.burned, u + f.unthrusted));
-    let _ = writeln!(
-        md,
-        "Convexification: {lossy} of {} plans burn over {:.0} % of their propellant beyond their thrust (σ > |u|: the relaxation is not lossless there); over the periods flown the plans burned {burned:.0} kg, {beyond:.0} kg of it ({:.1} %) beyond the thrust.",
-        plans.len(),
-        100.0 * super::report::LOSSY_SHARE,
-        if burned > 0.0 { 100.0 * beyond / burned } else { 0.0 }
-    );
+    let _ = writeln!(md, "{}", flight.log.tally.relaxation.line());
     if !flight.log.notes.is_empty() {
         md.push_str("\nGuidance log:\n\n");
         for (t, n) in &flight.log.notes {
