@@ -48,3 +48,21 @@ pub fn boxed(name: &str) -> Option<std::boxed::Box<dyn dynamic::DynSolver>> {
         _ => return None,
     })
 }
+
+#[cfg(test)]
+#[macro_use]
+mod two_rhs;
+
+/// Each spec's two-right-hand-side solve against two single solves.
+#[cfg(test)]
+mod same_bits_with_one_rhs {
+    extern crate std;
+    same_bits_with_one_rhs!(
+        landing3d_n100,
+        landing_limits_n150,
+        landing_n1000,
+        landing_n150,
+        launch_n150,
+        tiny_n3
+    );
+}

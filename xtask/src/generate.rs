@@ -100,6 +100,18 @@ fn lib_rs(names: &[String]) -> String {
         s.push_str(&format!("        \"{n}\" => Box::new({n}::Solver::new()),\n"));
     }
     s.push_str("        _ => return None,\n    })\n}\n");
+    s.push_str(
+        "\n#[cfg(test)]\n\
+         #[macro_use]\n\
+         mod two_rhs;\n\n\
+         /// Each spec's two-right-hand-side solve against two single solves.\n\
+         #[cfg(test)]\n\
+         mod same_bits_with_one_rhs {\n    \
+         extern crate std;\n    \
+         same_bits_with_one_rhs!(",
+    );
+    s.push_str(&names.join(", "));
+    s.push_str(");\n}\n");
     s
 }
 

@@ -6,18 +6,23 @@ use quote::{format_ident, quote};
 use super::expr::idx;
 use crate::schedule::{Schedule, Shape, Slot};
 
-/// The place of pivot position `j` of `shape` in the solve's windows.
-fn at(shape: &Shape, j: usize) -> TokenStream {
-    match shape.slots[j] {
-        Slot::X(i) => {
-            let i = idx(i);
-            quote!(x[#i])
-        }
-        Slot::Z(i) => {
-            let i = idx(i);
-            quote!(z[#i])
-        }
-    }
+/// The names of one right-hand side's windows: (variables, rows).
+type Rhs = (&'static str, &'static str);
+
+/// The windows of the single solve.
+const ONE: [Rhs; 1] = [("x", "z")];
+
+/// The windows of the two-right-hand-side solve.
+const TWO: [Rhs; 2] = [("x", "z"), ("u", "v")];
+
+/// The place of pivot position `j` of `shape` in the windows `rhs`.
+fn at(shape: &Shape, j: usize, rhs: Rhs) -> TokenStream {
+    let (name, i) = match shape.slots[j] {
+        Slot::X(i) => (rhs.0, i),
+        Slot::Z(i) => (rhs.1, i),
+    };
+    let (name, i) = (format_ident!("{}", name), idx(i));
+    quote!(#name[#i])
 }
 
 fn factor_body(shape: &Shape) -> TokenStream {
@@ -57,49 +62,209 @@ fn factor_body(shape: &Shape) -> TokenStream {
     out
 }
 
-fn forward_body(shape: &Shape) -> TokenStream {
+/// Forward substitution with the diagonal, for each right-hand side of
+/// `rhs` in turn at every step: each one sees exactly the operations of
+/// the single solve, so the results are the same to the bit.
+fn forward_body(shape: &Shape, rhs: &[Rhs]) -> TokenStream {
     let mut out = TokenStream::new();
     for col in &shape.columns {
-        let j = at(shape, col.pivot);
         let d = idx(col.diag);
-        let ups = col.entries.iter().map(|&(r, p)| {
-            let (r, p) = (at(shape, r), idx(p));
-            quote!(#r -= w[#p] * yj;)
+        let y: Vec<_> = (0..rhs.len()).map(|k| format_ident!("y{}", k)).collect();
+        let j: Vec<_> = rhs.iter().map(|&r| at(shape, col.pivot, r)).collect();
+        let ups = col.entries.iter().flat_map(|&(r, p)| {
+            let p = idx(p);
+            rhs.iter().zip(&y).map(move |(&v, yk)| {
+                let r = at(shape, r, v);
+                quote!(#r -= w[#p] * #yk;)
+            })
         });
         out.extend(quote! {
             {
-                let yj = #j;
+                #(let #y = #j;)*
                 #(#ups)*
-                #j = yj * w[#d];
+                #(#j = #y * w[#d];)*
             }
         });
     }
     out
 }
 
-fn backward_body(shape: &Shape) -> TokenStream {
+/// Backward substitution, each right-hand side of `rhs` in turn at every
+/// step (see [`forward_body`]).
+fn backward_body(shape: &Shape, rhs: &[Rhs]) -> TokenStream {
     let mut out = TokenStream::new();
     for col in shape.columns.iter().rev() {
         if col.entries.is_empty() {
             continue;
         }
-        let j = at(shape, col.pivot);
-        if let [(r, p)] = col.entries[..] {
-            let (r, p) = (at(shape, r), idx(p));
-            out.extend(quote! {
-                #j -= w[#p] * #r;
+        for &v in rhs {
+            let j = at(shape, col.pivot, v);
+            if let [(r, p)] = col.entries[..] {
+                let (r, p) = (at(shape, r, v), idx(p));
+                out.extend(quote! {
+                    #j -= w[#p] * #r;
+                });
+                continue;
+            }
+            let terms = col.entries.iter().map(|&(r, p)| {
+                let (r, p) = (at(shape, r, v), idx(p));
+                quote!(- w[#p] * #r)
             });
-            continue;
+            out.extend(quote! {
+                #j = #j #(#terms)*;
+            });
         }
-        let terms = col.entries.iter().map(|&(r, p)| {
-            let (r, p) = (at(shape, r), idx(p));
-            quote!(- w[#p] * #r)
-        });
-        out.extend(quote! {
-            #j = #j #(#terms)*;
-        });
     }
     out
+}
+
+/// The windows' parameters of a shape's solve functions, `rhs` in order.
+fn window_params(xw: &TokenStream, zw: &TokenStream, rhs: &[Rhs]) -> TokenStream {
+    let ps = rhs.iter().map(|&(x, z)| {
+        let (x, z) = (format_ident!("{}", x), format_ident!("{}", z));
+        quote!(#x: &mut [R; #xw], #z: &mut [R; #zw])
+    });
+    quote!(#(#ps),*)
+}
+
+/// One call of a shape's forward or backward function `fun` at
+/// (f, x, z) offsets `fb`, `xb`, `zb`, windows of `rhs` cut from the
+/// slices named by the window names with an `s` (`xs`, `zs`, `us`, `vs`).
+fn window_call(fun: &proc_macro2::Ident, sizes: [&TokenStream; 3], base: [TokenStream; 3], rhs: &[Rhs]) -> TokenStream {
+    let [fw, xw, zw] = sizes;
+    let [fb, xb, zb] = base;
+    let names: Vec<_> = rhs
+        .iter()
+        .flat_map(|&(x, z)| [format_ident!("{}", x), format_ident!("{}", z)])
+        .collect();
+    let slices: Vec<_> = rhs
+        .iter()
+        .flat_map(|&(x, z)| [format_ident!("{}s", x), format_ident!("{}s", z)])
+        .collect();
+    let wins = rhs.iter().flat_map(|_| [(xw, &xb), (zw, &zb)]);
+    let cuts = slices
+        .iter()
+        .zip(wins)
+        .map(|(s, (size, base))| quote!(window_mut::<R, #size>(#s, #base)));
+    quote! {
+        if let (Some(w), #(Some(#names)),*) = (window::<R, #fw>(f, #fb), #(#cuts),*) {
+            #fun(w, #(#names),*);
+        }
+    }
+}
+
+/// The shape functions, loops and entry point of a solve with the
+/// right-hand sides `rhs`, named `name` (`solve`, `solve2`).
+fn emit_solve(s: &Schedule, rhs: &[Rhs], name: &str) -> TokenStream {
+    let sfx = if rhs.len() == 1 {
+        String::new()
+    } else {
+        rhs.len().to_string()
+    };
+    let mut shapes = TokenStream::new();
+    for (i, shape) in s.shapes.iter().enumerate() {
+        let fw = idx(shape.f_window);
+        let (xw, zw) = {
+            let (a, b) = (idx(shape.x_window), idx(shape.z_window));
+            (quote!(#a), quote!(#b))
+        };
+        let (fwd, bwd) = (
+            format_ident!("forward{}_{}", sfx, i),
+            format_ident!("backward{}_{}", sfx, i),
+        );
+        let (fwb, bwb) = (forward_body(shape, rhs), backward_body(shape, rhs));
+        let params = window_params(&xw, &zw, rhs);
+        shapes.extend(quote! {
+            #[inline(always)]
+            fn #fwd(w: &[R; #fw], #params) {
+                #fwb
+            }
+            #[inline(always)]
+            fn #bwd(w: &[R; #fw], #params) {
+                #bwb
+            }
+        });
+    }
+    let mut forward_calls = TokenStream::new();
+    let mut backward_calls: Vec<TokenStream> = Vec::new();
+    for run in &s.runs {
+        let shape = &s.shapes[run.shape];
+        let (fw, xw, zw) = {
+            let (a, b, c) = (idx(shape.f_window), idx(shape.x_window), idx(shape.z_window));
+            (quote!(#a), quote!(#b), quote!(#c))
+        };
+        let (fwd, bwd) = (
+            format_ident!("forward{}_{}", sfx, run.shape),
+            format_ident!("backward{}_{}", sfx, run.shape),
+        );
+        let (fb, xb, zb) = (idx(run.f_base), idx(run.x_base), idx(run.z_base));
+        if run.count == 1 {
+            let base = || [quote!(#fb), quote!(#xb), quote!(#zb)];
+            forward_calls.extend(window_call(&fwd, [&fw, &xw, &zw], base(), rhs));
+            backward_calls.push(window_call(&bwd, [&fw, &xw, &zw], base(), rhs));
+        } else {
+            let (fs, xs, zs, n) = (idx(run.f_stride), idx(run.x_stride), idx(run.z_stride), idx(run.count));
+            let base = || [quote!(#fb + i * #fs), quote!(#xb + i * #xs), quote!(#zb + i * #zs)];
+            let (f_call, b_call) = (
+                window_call(&fwd, [&fw, &xw, &zw], base(), rhs),
+                window_call(&bwd, [&fw, &xw, &zw], base(), rhs),
+            );
+            forward_calls.extend(quote! {
+                for i in 0..#n {
+                    #f_call
+                }
+            });
+            backward_calls.push(quote! {
+                for i in (0..#n).rev() {
+                    #b_call
+                }
+            });
+        }
+    }
+    let n_vars = idx(s.n);
+    // Backward substitution visits the runs last to first.
+    let backward_rev: TokenStream = backward_calls.into_iter().rev().collect();
+    let name = format_ident!("{}", name);
+    let (args, splits) = if rhs.len() == 1 {
+        (
+            quote!(y: &mut [R]),
+            quote! {
+                let Some((xs, zs)) = y.split_at_mut_checked(#n_vars) else {
+                    return;
+                };
+            },
+        )
+    } else {
+        (
+            quote!(y: &mut [R], y2: &mut [R]),
+            quote! {
+                let (Some((xs, zs)), Some((us, vs))) = (y.split_at_mut_checked(#n_vars), y2.split_at_mut_checked(#n_vars)) else {
+                    return;
+                };
+            },
+        )
+    };
+    let doc = if rhs.len() == 1 {
+        quote! {
+            /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
+            /// rows): the pivot order is folded into the indices.
+        }
+    } else {
+        quote! {
+            /// [`solve`] for two right-hand sides at once, `y` and `y2`, in one
+            /// pass over the factor; each result is the single solve's to the bit.
+        }
+    };
+    quote! {
+        #shapes
+
+        #doc
+        pub(super) fn #name(f: &[R], #args) {
+            #splits
+            #forward_calls
+            #backward_rev
+        }
+    }
 }
 
 /// The `kkt.rs` file: `factor` and `solve` for [`crate::ipm`]'s KKT layout.
@@ -107,40 +272,21 @@ pub fn emit(s: &Schedule) -> TokenStream {
     let mut shapes = TokenStream::new();
     for (i, shape) in s.shapes.iter().enumerate() {
         let fw = idx(shape.f_window);
-        let (xw, zw) = (idx(shape.x_window), idx(shape.z_window));
-        let (fname, fwd, bwd) = (
-            format_ident!("factor_{}", i),
-            format_ident!("forward_{}", i),
-            format_ident!("backward_{}", i),
-        );
-        let (fb, fwb, bwb) = (factor_body(shape), forward_body(shape), backward_body(shape));
+        let fname = format_ident!("factor_{}", i);
+        let fb = factor_body(shape);
         shapes.extend(quote! {
             #[inline(always)]
             fn #fname(w: &mut [R; #fw], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
                 #fb
             }
-            #[inline(always)]
-            fn #fwd(w: &[R; #fw], x: &mut [R; #xw], z: &mut [R; #zw]) {
-                #fwb
-            }
-            #[inline(always)]
-            fn #bwd(w: &[R; #fw], x: &mut [R; #xw], z: &mut [R; #zw]) {
-                #bwb
-            }
         });
     }
     let mut factor_calls = TokenStream::new();
-    let mut forward_calls = TokenStream::new();
-    let mut backward_calls: Vec<TokenStream> = Vec::new();
     for run in &s.runs {
         let shape = &s.shapes[run.shape];
-        let (fw, xw, zw) = (idx(shape.f_window), idx(shape.x_window), idx(shape.z_window));
-        let (fname, fwd, bwd) = (
-            format_ident!("factor_{}", run.shape),
-            format_ident!("forward_{}", run.shape),
-            format_ident!("backward_{}", run.shape),
-        );
-        let (fb, xb, zb) = (idx(run.f_base), idx(run.x_base), idx(run.z_base));
+        let fw = idx(shape.f_window);
+        let fname = format_ident!("factor_{}", run.shape);
+        let fb = idx(run.f_base);
         if run.count == 1 {
             factor_calls.extend(quote! {
                 match window_mut::<R, #fw>(f, #fb) {
@@ -148,18 +294,8 @@ pub fn emit(s: &Schedule) -> TokenStream {
                     None => return u32::MAX,
                 }
             });
-            forward_calls.extend(quote! {
-                if let (Some(w), Some(x), Some(z)) = (window::<R, #fw>(f, #fb), window_mut::<R, #xw>(x, #xb), window_mut::<R, #zw>(z, #zb)) {
-                    #fwd(w, x, z);
-                }
-            });
-            backward_calls.push(quote! {
-                if let (Some(w), Some(x), Some(z)) = (window::<R, #fw>(f, #fb), window_mut::<R, #xw>(x, #xb), window_mut::<R, #zw>(z, #zb)) {
-                    #bwd(w, x, z);
-                }
-            });
         } else {
-            let (fs, xs, zs, n) = (idx(run.f_stride), idx(run.x_stride), idx(run.z_stride), idx(run.count));
+            let (fs, n) = (idx(run.f_stride), idx(run.count));
             factor_calls.extend(quote! {
                 for i in 0..#n {
                     match window_mut::<R, #fw>(f, #fb + i * #fs) {
@@ -168,33 +304,9 @@ pub fn emit(s: &Schedule) -> TokenStream {
                     }
                 }
             });
-            forward_calls.extend(quote! {
-                for i in 0..#n {
-                    if let (Some(w), Some(x), Some(z)) = (
-                        window::<R, #fw>(f, #fb + i * #fs),
-                        window_mut::<R, #xw>(x, #xb + i * #xs),
-                        window_mut::<R, #zw>(z, #zb + i * #zs),
-                    ) {
-                        #fwd(w, x, z);
-                    }
-                }
-            });
-            backward_calls.push(quote! {
-                for i in (0..#n).rev() {
-                    if let (Some(w), Some(x), Some(z)) = (
-                        window::<R, #fw>(f, #fb + i * #fs),
-                        window_mut::<R, #xw>(x, #xb + i * #xs),
-                        window_mut::<R, #zw>(z, #zb + i * #zs),
-                    ) {
-                        #bwd(w, x, z);
-                    }
-                }
-            });
         }
     }
-    let n_vars = idx(s.n);
-    // Backward substitution visits the runs last to first.
-    let backward_rev: TokenStream = backward_calls.into_iter().rev().collect();
+    let (solve, solve2) = (emit_solve(s, &ONE, "solve"), emit_solve(s, &TWO, "solve2"));
     quote! {
         //! LDLᵀ factorisation and solves of this spec's KKT matrix.
         use super::R;
@@ -213,14 +325,8 @@ pub fn emit(s: &Schedule) -> TokenStream {
             if fin == 0.0 { count } else { u32::MAX }
         }
 
-        /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
-        /// rows): the pivot order is folded into the indices.
-        pub(super) fn solve(f: &[R], y: &mut [R]) {
-            let Some((x, z)) = y.split_at_mut_checked(#n_vars) else {
-                return;
-            };
-            #forward_calls
-            #backward_rev
-        }
+        #solve
+
+        #solve2
     }
 }

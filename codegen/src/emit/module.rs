@@ -482,7 +482,7 @@ impl<'a> Module<'a> {
             #groups
 
             /// Everything the spec fixes.
-            pub(super) static STRUCTURE: Structure<R> = Structure {
+            pub(crate) static STRUCTURE: Structure<R> = Structure {
                 n: N,
                 m: M,
                 cones: &CONES,
@@ -502,6 +502,7 @@ impl<'a> Module<'a> {
                     soc_pos: &SOC_POS,
                     factor: super::kkt::factor,
                     solve: super::kkt::solve,
+                    solve2: Some(super::kkt::solve2),
                 },
             };
         }
@@ -617,7 +618,7 @@ impl<'a> Module<'a> {
             mod kkt;
             mod products;
             mod params;
-            mod structure;
+            pub(crate) mod structure;
 
             pub use params::{NAMES, Params};
 
@@ -702,6 +703,12 @@ impl<'a> Module<'a> {
                 /// infinite or outside its declared range, or a coefficient that
                 /// evaluates to NaN or infinity, gives `InvalidParameters`.
                 pub fn solve(&mut self, params: &Params, settings: &Settings<R>) -> Info<R> {
+                    self.solve_with(&structure::STRUCTURE, params, settings)
+                }
+
+                /// [`Solver::solve`] on the structure `st`, which must be this
+                /// spec's up to its kernels (the crate's tests swap them).
+                pub(crate) fn solve_with(&mut self, st: &ipm::Structure<R>, params: &Params, settings: &Settings<R>) -> Info<R> {
                     self.params = *params;
                     if params.check().is_err() {
                         return Info::new(Status::InvalidParameters);
@@ -717,7 +724,7 @@ impl<'a> Module<'a> {
                         a: &mut self.a,
                         b: &mut self.b,
                     };
-                    ipm::solve(&structure::STRUCTURE, data, &mut self.ws, settings)
+                    ipm::solve(st, data, &mut self.ws, settings)
                 }
 
                 /// The primal solution x of the last solve, in column order.

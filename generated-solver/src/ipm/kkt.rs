@@ -221,7 +221,27 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
     }
     copy(xz, e);
     (k.solve)(factor, xz);
-    // e still holds b
+    settle(prob, sc, factor, e, y, &rhs, xz, mode, settings)
+}
+
+/// The refinement of [`solve`] after its unrefined solve: `xz` holds the
+/// factorisation's solution of K xz = b and `e` holds b (from `rhs`).
+/// Returns (finite, refined).
+#[allow(clippy::too_many_arguments)]
+fn settle<T: Float, const M: usize, const D: usize>(
+    prob: &Problem<'_, T>,
+    sc: &Scaling<T, M>,
+    factor: &[T],
+    e: &mut [T; D],
+    y: &mut [T; D],
+    rhs: &Rhs<'_, T>,
+    xz: &mut [T; D],
+    mode: Refine<T>,
+    settings: &Settings<T>,
+) -> (bool, bool) {
+    if !settings.iterative_refinement_enable || mode == Refine::Skip {
+        return (all_finite(xz), false);
+    }
     let normb = norm_inf(e);
     let mut b_in_e = true;
     if let Refine::Check(rel) = mode {
@@ -235,12 +255,12 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
         }
         b_in_e = false;
     }
-    let again = if b_in_e { None } else { Some(&rhs) };
+    let again = if b_in_e { None } else { Some(rhs) };
     let norme = residual::<T, M, D, true>(prob, sc, again, e, xz);
     if !norme.is_finite() {
         return (false, false);
     }
-    (refine(prob, sc, factor, e, y, &rhs, xz, norme, normb, settings), true)
+    (refine(prob, sc, factor, e, y, rhs, xz, norme, normb, settings), true)
 }
 
 /// Refines xz towards K⁻¹ b from its residual `norme` (in `e`) to
@@ -304,9 +324,12 @@ fn trigger<T: Float>(settings: &Settings<T>) -> T {
 /// See [`trigger`].
 const TRIGGER_PER_TOL_FEAS: f64 = 100.0;
 
-/// Factorises the assembled matrix and solves K[x₂; z₂] = [−q; b]. That
-/// first solve of the factorisation judges it ([`Refine::Check`]): when it
-/// needs refinement, the iteration's step solves are refined too
+/// Factorises the assembled matrix and solves K[x₂; z₂] = [−q; b] and the
+/// affine Newton system (right-hand side [rx; Δs − rz], the conic offset
+/// already in `ws.step.s`) for [Δx₁; Δz₁] in `ws.step.xz`, in one pass over
+/// the factor when the spec has a two-right-hand-side solve. The first
+/// solve judges the factorisation ([`Refine::Check`]): when it needs
+/// refinement, the iteration's step solves are refined too
 /// ([`Refine::Full`]), so that one Newton system never mixes solutions of
 /// K and of its regularised factorisation; when it does not, they take the
 /// factorisation's solution unchecked ([`Refine::Skip`]). Clarabel checks
@@ -316,13 +339,23 @@ const TRIGGER_PER_TOL_FEAS: f64 = 100.0;
 /// verify`'s 200 draws of landing_n150 (all of them the same to the bit),
 /// landing_limits_n150, landing3d_n100, tiny_n3 and 20 of landing_n1000,
 /// and one of launch_n150's (2 iterations fewer).
+///
+/// The two-right-hand-side solve does each right-hand side's arithmetic
+/// exactly as the single solve does, so the iterates are the same to the
+/// bit either way; it only shares the loads of the factor (and its loop)
+/// between the two.
 pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F>,
     settings: &Settings<T>,
 ) -> bool {
     let Workspace {
-        factor, scaling, kkt, ..
+        factor,
+        scaling,
+        kkt,
+        step,
+        res,
+        ..
     } = ws;
     if !factorise(prob, factor, settings) {
         return false;
@@ -334,9 +367,44 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
         refine_steps,
         dots2,
     } = kkt;
+    let Step { xz, s: offset, .. } = step;
+    let affine = Rhs::Step {
+        c: T::ONE,
+        rx: &res.rx,
+        rz: &res.rz,
+        wc: offset,
+    };
     let check = Refine::Check(trigger(settings));
-    let (ok, refined) = solve(prob, scaling, factor, e, y, Rhs::QB, xz2, check, settings);
-    *refine_steps = refined;
+    let n = prob.st.n;
+    let ok = if let Some(solve2) = prob.st.kkt.solve2 {
+        {
+            let (bx, bz) = halves_mut(e, n);
+            Rhs::QB.fill(prob, bx, bz);
+        }
+        copy(xz2, e);
+        {
+            let (bx, bz) = halves_mut(xz, n);
+            affine.fill(prob, bx, bz);
+        }
+        solve2(factor, xz2, xz);
+        let (ok, refined) = settle(prob, scaling, factor, e, y, &Rhs::QB, xz2, check, settings);
+        *refine_steps = refined;
+        ok && if refined {
+            // as `solve` in `Refine::Full`: e holds the right-hand side
+            {
+                let (bx, bz) = halves_mut(e, n);
+                affine.fill(prob, bx, bz);
+            }
+            settle(prob, scaling, factor, e, y, &affine, xz, Refine::Full, settings).0
+        } else {
+            all_finite(xz)
+        }
+    } else {
+        let (ok, refined) = solve(prob, scaling, factor, e, y, Rhs::QB, xz2, check, settings);
+        *refine_steps = refined;
+        let mode = if refined { Refine::Full } else { Refine::Skip };
+        ok && solve(prob, scaling, factor, e, y, affine, xz, mode, settings).0
+    };
     *dots2 = x2_dots(prob, xz2);
     ok
 }
@@ -431,9 +499,6 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
     settings: &Settings<T>,
 ) -> bool {
     let Workspace {
-        x,
-        tau,
-        kappa,
         factor,
         step,
         res,
@@ -441,21 +506,9 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         kkt,
         ..
     } = ws;
-    let KktWork {
-        xz2,
-        e,
-        y,
-        refine_steps,
-        dots2,
-    } = kkt;
+    let KktWork { e, y, refine_steps, .. } = kkt;
     let mode = if *refine_steps { Refine::Full } else { Refine::Skip };
-    let Step {
-        xz,
-        s: ds,
-        tau: dtau_out,
-        kappa: dkappa_out,
-    } = step;
-    let (tau, kappa) = (*tau, *kappa);
+    let Step { xz, s: ds, .. } = step;
     let rhs = Rhs::Step {
         c,
         rx: &res.rx,
@@ -463,9 +516,35 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         wc: ds,
     };
     let (ok, _) = solve(prob, scaling, factor, e, y, rhs, xz, mode, settings);
-    if !ok {
-        return false;
-    }
+    ok && embed_step(prob, ws, rhs_tau, rhs_kappa)
+}
+
+/// Completes the direction in `ws.step` from the solution [Δx₁; Δz₁] of
+/// its Newton system in `ws.step.xz`: Δτ from the embedding's τ row with
+/// τ and κ parts `rhs_tau`, `rhs_kappa`, then (Δx, Δz) = (Δx₁, Δz₁) +
+/// Δτ (x₂, z₂) and Δκ. Always true (the caller's `&&` chain reads it).
+pub(super) fn embed_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+    prob: &Problem<'_, T>,
+    ws: &mut Workspace<T, N, M, D, F>,
+    rhs_tau: T,
+    rhs_kappa: T,
+) -> bool {
+    let Workspace {
+        x,
+        tau,
+        kappa,
+        step,
+        kkt,
+        ..
+    } = ws;
+    let KktWork { xz2, y, dots2, .. } = kkt;
+    let Step {
+        xz,
+        tau: dtau_out,
+        kappa: dkappa_out,
+        ..
+    } = step;
+    let (tau, kappa) = (*tau, *kappa);
     let [qx2, bz2, x2px2] = *dots2;
     let n = N;
     let (x1, z1) = halves(xz, n);

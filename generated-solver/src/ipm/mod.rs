@@ -34,8 +34,8 @@ pub use float::Float;
 pub use info::{Info, Status};
 pub use settings::Settings;
 pub use structure::{
-    AKernels, AProducts, AScaleNorms, Cone, ConeGroups, ConeKind, Data, KktLayout, Pivot, Structure, pivot, window,
-    window_mut,
+    AKernels, AProducts, AScaleNorms, Cone, ConeGroups, ConeKind, Data, KktLayout, Pivot, Solve2, Structure, pivot,
+    window, window_mut,
 };
 pub use workspace::Workspace;
 

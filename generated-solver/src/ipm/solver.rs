@@ -52,7 +52,7 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         }
         iter = iter.saturating_add(1);
 
-        let mut ok = kkt::update(prob, ws, settings) && step::affine(prob, ws, settings);
+        let mut ok = step::affine(prob, ws, settings);
         if ok {
             alpha = step::step_length(prob, ws, false, settings);
             let t = T::ONE - alpha;

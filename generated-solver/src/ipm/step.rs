@@ -9,8 +9,10 @@ use super::problem::Problem;
 use super::workspace::{KktWork, Step, Workspace};
 use super::{Float, Settings};
 
-/// Affine step: right-hand side (rx, λ∘λ, rz, rτ, τκ), whose conic offset
-/// Wᵀ(λ \ λ∘λ) is s.
+/// Factorises the KKT matrix at the current scaling and takes the affine
+/// step: right-hand side (rx, λ∘λ, rz, rτ, τκ), whose conic offset
+/// Wᵀ(λ \ λ∘λ) is s. [`kkt::update`] solves it together with the
+/// embedding's constant system.
 pub(super) fn affine<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F>,
@@ -19,7 +21,7 @@ pub(super) fn affine<T: Float, const N: usize, const M: usize, const D: usize, c
     copy(&mut ws.step.s, &ws.s);
     let rhs_tau = ws.res.rtau;
     let rhs_kappa = ws.tau * ws.kappa;
-    kkt::solve_step(prob, ws, T::ONE, rhs_tau, rhs_kappa, settings)
+    kkt::update(prob, ws, settings) && kkt::embed_step(prob, ws, rhs_tau, rhs_kappa)
 }
 
 /// Combined step from the affine one in `ws.step`: right-hand side

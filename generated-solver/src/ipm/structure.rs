@@ -72,6 +72,7 @@ pub fn window_mut<T, const W: usize>(f: &mut [T], base: usize) -> Option<&mut [T
 /// generated `factor` overwrites it in place with D⁻¹ (the inverse pivots,
 /// on the diagonals) and L (below). Positions below are indices into that
 /// storage.
+#[derive(Clone, Copy)]
 pub struct KktLayout<T: 'static> {
     /// Position of the diagonal of each KKT index (original order), `n + m`.
     pub diag: &'static [u32],
@@ -91,7 +92,14 @@ pub struct KktLayout<T: 'static> {
     /// order (length n + m): the generated solves fold the pivot order into
     /// their indices.
     pub solve: fn(&[T], &mut [T]),
+    /// `solve` for two right-hand sides in one pass over the factor, each
+    /// result the same to the bit as `solve`'s; `None`: two calls of `solve`.
+    pub solve2: Option<Solve2<T>>,
 }
+
+/// [`KktLayout::solve2`]: `(factor, y, y2)`, each of `y` and `y2` solved in
+/// place.
+pub type Solve2<T> = fn(&[T], &mut [T], &mut [T]);
 
 /// Both products with A in one pass over its values `a` (order of
 /// [`Structure::a_row`]): `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (the `add`
@@ -133,6 +141,7 @@ pub struct ConeGroups {
 }
 
 /// Everything a spec fixes about its problem family.
+#[derive(Clone, Copy)]
 pub struct Structure<T: 'static> {
     /// Number of variables.
     pub n: usize,

@@ -26,7 +26,7 @@ mod eval;
 mod kkt;
 mod products;
 mod params;
-mod structure;
+pub(crate) mod structure;
 pub use params::{NAMES, Params};
 use crate::ipm::{self, Data, Info, Settings, Status, Workspace};
 /// The scalar type of this solver.
@@ -166,6 +166,16 @@ impl Solver {
     /// infinite or outside its declared range, or a coefficient that
     /// evaluates to NaN or infinity, gives `InvalidParameters`.
     pub fn solve(&mut self, params: &Params, settings: &Settings<R>) -> Info<R> {
+        self.solve_with(&structure::STRUCTURE, params, settings)
+    }
+    /// [`Solver::solve`] on the structure `st`, which must be this
+    /// spec's up to its kernels (the crate's tests swap them).
+    pub(crate) fn solve_with(
+        &mut self,
+        st: &ipm::Structure<R>,
+        params: &Params,
+        settings: &Settings<R>,
+    ) -> Info<R> {
         self.params = *params;
         if params.check().is_err() {
             return Info::new(Status::InvalidParameters);
@@ -187,7 +197,7 @@ impl Solver {
             a: &mut self.a,
             b: &mut self.b,
         };
-        ipm::solve(&structure::STRUCTURE, data, &mut self.ws, settings)
+        ipm::solve(st, data, &mut self.ws, settings)
     }
     /// The primal solution x of the last solve, in column order.
     pub fn primal(&self) -> &[R; N] {

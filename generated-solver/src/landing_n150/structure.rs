@@ -6785,7 +6785,7 @@ static CONE_GROUPS: ConeGroups = ConeGroups {
     soc_other: &[],
 };
 /// Everything the spec fixes.
-pub(super) static STRUCTURE: Structure<R> = Structure {
+pub(crate) static STRUCTURE: Structure<R> = Structure {
     n: N,
     m: M,
     cones: &CONES,
@@ -6808,5 +6808,6 @@ pub(super) static STRUCTURE: Structure<R> = Structure {
         soc_pos: &SOC_POS,
         factor: super::kkt::factor,
         solve: super::kkt::solve,
+        solve2: Some(super::kkt::solve2),
     },
 };

@@ -146,6 +146,7 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
             soc_pos: leak(soc_pos),
             factor: dense_factor::<T, NV, REV>,
             solve: dense_solve::<T, REV>,
+            solve2: None,
         },
     }
 }
