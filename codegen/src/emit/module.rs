@@ -514,6 +514,13 @@ impl<'a> Module<'a> {
         let r = self.scalar();
         let (n, m, d) = (idx(self.prog.n), idx(self.prog.m), idx(self.kkt.dim()));
         let f = idx(self.schedule.factor_len);
+        // as `cone_groups` counts them: a one-row cone is nonnegative
+        let socs = idx(self
+            .prog
+            .cones
+            .iter()
+            .filter(|c| c.kind == ConeKind::Soc && c.dim > 1)
+            .count());
         let na = idx(self.prog.a_entries.len());
         let np = idx(self.prog.p_entries.len());
         let mut accessors = TokenStream::new();
@@ -634,6 +641,8 @@ impl<'a> Module<'a> {
             pub const D: usize = #d;
             /// Factor storage.
             pub const F: usize = #f;
+            /// Second-order cones.
+            pub const S: usize = #socs;
             /// Stored entries of A.
             pub const NA: usize = #na;
             /// Stored entries of P.
@@ -672,7 +681,7 @@ impl<'a> Module<'a> {
             /// A fixed-size solver: all storage inside, no heap. `new` is
             /// `const`, so a solver can live in a `static`.
             pub struct Solver {
-                ws: Workspace<R, N, M, D, F>,
+                ws: Workspace<R, N, M, D, F, S>,
                 pm: [R; NP],
                 q: [R; N],
                 a: [R; NA],

@@ -14,7 +14,7 @@
 use core::ops::Range;
 
 use super::linalg::{dot_seq as dot, fill, norm};
-use super::workspace::Scaling;
+use super::workspace::{Scaling, SocAux};
 use super::{Cone, ConeGroups, ConeKind, Float, window, window_mut};
 
 /// Kind of a cone as the solver treats it: clarabel folds a one-row
@@ -150,12 +150,13 @@ fn sqrt_soc_residual<T: Float>(z: &[T]) -> T {
     if r > T::ZERO { r.sqrt() } else { T::ZERO }
 }
 
-/// (η, w̄₀, w̄₁) of a second-order cone from its rows of [`Scaling::w`].
+/// (η, w̄₁) of a second-order cone from its rows of [`Scaling::w`]
+/// (w̄₀ is in its [`SocAux`]).
 #[inline(always)]
-fn soc_w<T: Float>(w: &[T]) -> (T, T, &[T]) {
+fn soc_w<T: Float>(w: &[T]) -> (T, &[T]) {
     match w.split_first() {
-        Some((&eta, w1)) => (eta, (T::ONE + dot(w1, w1)).sqrt(), w1),
-        None => (T::ONE, T::ONE, &[]),
+        Some((&eta, w1)) => (eta, w1),
+        None => (T::ONE, &[]),
     }
 }
 
@@ -174,10 +175,10 @@ pub(super) enum ScaleAt<'a, T> {
 /// [`ConeGroups`] entry names), by shape. Returns the
 /// ∞-norm of the blocks' diagonals (NaN if one is NaN), or `None` if some
 /// second-order (s, z) or scaling point is not interior.
-pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
+pub(super) fn scale_and_write_blocks<T: Float, const M: usize, const S: usize>(
     g: &ConeGroups,
     at: ScaleAt<'_, T>,
-    sc: &mut Scaling<T, M>,
+    sc: &mut Scaling<T, M, S>,
     factor: &mut [T],
     zdiag: &[u32],
     soc_pos: &[u32],
@@ -186,7 +187,8 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
         max: T::ZERO,
         nan: false,
     };
-    let Scaling { w, lambda } = sc;
+    let Scaling { w, lambda, soc } = sc;
+    let mut aux = soc.iter_mut();
     for &[off, dim] in g.nonneg {
         let r = span(off, dim);
         let (Some(w), Some(lam), Some(pos)) = (w.get_mut(r.clone()), lambda.get_mut(r.clone()), zdiag.get(r.clone()))
@@ -215,15 +217,16 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
         ($k:literal, $list:expr) => {
             for &[off, first] in $list {
                 let o = off as usize;
-                let (Some(w), Some(lam), Some(pos), Some(pairs)) = (
+                let (Some(w), Some(lam), Some(pos), Some(pairs), Some(a)) = (
                     window_mut::<T, $k>(w, o),
                     window_mut::<T, $k>(lambda, o),
                     window::<u32, $k>(zdiag, o),
                     window::<u32, { $k * ($k - 1) / 2 }>(soc_pos, first as usize),
+                    aux.next(),
                 ) else {
                     return None;
                 };
-                soc_scale_and_write(at, o, w, lam, pos, pairs, factor, &mut diag)?;
+                soc_scale_and_write(at, o, w, lam, a, pos, pairs, factor, &mut diag)?;
             }
         };
     }
@@ -234,15 +237,16 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize>(
         let r = span(off, dim);
         let npairs = (dim as usize).saturating_mul((dim as usize).saturating_sub(1)) / 2;
         let pr = (first as usize)..(first as usize).saturating_add(npairs);
-        let (Some(w), Some(lam), Some(pos), Some(pairs)) = (
+        let (Some(w), Some(lam), Some(pos), Some(pairs), Some(a)) = (
             w.get_mut(r.clone()),
             lambda.get_mut(r.clone()),
             zdiag.get(r.clone()),
             soc_pos.get(pr),
+            aux.next(),
         ) else {
             return None;
         };
-        soc_scale_and_write(at, off as usize, w, lam, pos, pairs, factor, &mut diag)?;
+        soc_scale_and_write(at, off as usize, w, lam, a, pos, pairs, factor, &mut diag)?;
     }
     Some(if diag.nan { T::NAN } else { diag.max })
 }
@@ -275,8 +279,8 @@ fn put<T>(factor: &mut [T], p: u32, v: T) {
 }
 
 /// [`scale_and_write_blocks`] on the second-order cone at row `off`: its
-/// scaling (`w`, `lam`), then its block at `pos` and `pairs`; `None` if
-/// (s, z) is not interior.
+/// scaling (`w`, `lam`, `aux`), then its block at `pos` and `pairs`;
+/// `None` if (s, z) is not interior.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn soc_scale_and_write<T: Float>(
@@ -284,6 +288,7 @@ fn soc_scale_and_write<T: Float>(
     off: usize,
     w: &mut [T],
     lam: &mut [T],
+    aux: &mut SocAux<T>,
     pos: &[u32],
     pairs: &[u32],
     factor: &mut [T],
@@ -295,6 +300,14 @@ fn soc_scale_and_write<T: Float>(
             if let Some(w0) = w.first_mut() {
                 *w0 = T::ONE;
             }
+            // λ and z are not used at the identity (only products with W)
+            *aux = SocAux {
+                w0: T::ONE,
+                c1: (T::ONE + T::ONE).recip(),
+                ie: T::ONE,
+                il0: T::ONE,
+                resz: T::ONE,
+            };
             (T::ONE, T::ONE)
         }
         ScaleAt::Point(s, z) => {
@@ -302,7 +315,15 @@ fn soc_scale_and_write<T: Float>(
             let (Some(s), Some(z)) = (s.get(r.clone()), z.get(r)) else {
                 return None;
             };
-            soc_update_scaling(s, z, w, lam)?
+            let (eta, w0) = soc_update_scaling(s, z, w, lam)?;
+            *aux = SocAux {
+                w0,
+                c1: (T::ONE + w0).recip(),
+                ie: eta.recip(),
+                il0: lam.first().copied().unwrap_or(T::ONE).recip(),
+                resz: soc_residual(z),
+            };
+            (eta, w0)
         }
     };
     let w1 = w.get(1..).unwrap_or(&[]);
@@ -469,9 +490,9 @@ fn soc_hs_map_assembled<T: Float>(y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T,
 /// the blocks rounded as they are assembled into the factor storage if
 /// `ASSEMBLED` (the refinement residual's product), else by the cheaper
 /// rank-one form (good to rounding, enough to decide whether to refine).
-pub(super) fn hs_map<T: Float, const M: usize, const ASSEMBLED: bool>(
+pub(super) fn hs_map<T: Float, const M: usize, const S: usize, const ASSEMBLED: bool>(
     g: &ConeGroups,
-    sc: &Scaling<T, M>,
+    sc: &Scaling<T, M, S>,
     y: &mut [T],
     x: &[T],
     f: impl Fn(T, T) -> T,
@@ -485,8 +506,13 @@ pub(super) fn hs_map<T: Float, const M: usize, const ASSEMBLED: bool>(
             *yi = f(*yi, (wi * wi) * xi);
         }
     }
-    let soc = |y: &mut [T], x: &[T], w: &[T]| {
-        let (eta, w0, w1) = soc_w(w);
+    let mut aux = sc.soc.iter();
+    let mut soc = |y: &mut [T], x: &[T], w: &[T]| {
+        let Some(a) = aux.next() else {
+            return;
+        };
+        let (eta, w1) = soc_w(w);
+        let w0 = a.w0;
         if ASSEMBLED {
             soc_hs_map_assembled(y, x, w0, w1, eta, &f);
         } else {
@@ -497,12 +523,14 @@ pub(super) fn hs_map<T: Float, const M: usize, const ASSEMBLED: bool>(
         ($k:literal, $list:expr) => {
             for &[off, _] in $list {
                 let o = off as usize;
-                if let (Some(y), Some(x), Some(w)) = (
+                match (
                     window_mut::<T, $k>(y, o),
                     window::<T, $k>(x, o),
                     window::<T, $k>(&sc.w, o),
                 ) {
-                    soc(y, x, w);
+                    (Some(y), Some(x), Some(w)) => soc(y, x, w),
+                    // keep the cones and their SocAux in step
+                    _ => soc(&mut [], &[], &[]),
                 }
             }
         };
@@ -512,23 +540,24 @@ pub(super) fn hs_map<T: Float, const M: usize, const ASSEMBLED: bool>(
     fixed!(4, g.soc[2]);
     for &[off, dim, _] in g.soc_other {
         let r = span(off, dim);
-        if let (Some(y), Some(x), Some(w)) = (y.get_mut(r.clone()), x.get(r.clone()), sc.w.get(r)) {
-            soc(y, x, w);
+        match (y.get_mut(r.clone()), x.get(r.clone()), sc.w.get(r)) {
+            (Some(y), Some(x), Some(w)) => soc(y, x, w),
+            _ => soc(&mut [], &[], &[]),
         }
     }
 }
 
 /// y ← W x (`inverse`: W⁻¹ x) on one second-order cone with scaling
-/// (η, w̄₀, w̄₁); `c1` = 1/(1 + w̄₀).
+/// (η, w̄₀, w̄₁); `c1` = 1/(1 + w̄₀), `ie` = 1/η.
 #[inline(always)]
-fn soc_mul_w<T: Float>(inverse: bool, y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T, c1: T) {
+#[allow(clippy::too_many_arguments)]
+fn soc_mul_w<T: Float>(inverse: bool, y: &mut [T], x: &[T], w0: T, w1: &[T], eta: T, c1: T, ie: T) {
     let (Some((y0, y1)), Some((&x0, x1))) = (y.split_first_mut(), head(x)) else {
         return;
     };
     let zeta = dot(w1, x1);
     if inverse {
         let c = -x0 + zeta * c1;
-        let ie = eta.recip();
         *y0 = ie * (w0 * x0 - zeta);
         for ((yi, &wi), &xi) in y1.iter_mut().zip(w1).zip(x1) {
             let t = (ie * c) * wi;
@@ -568,14 +597,15 @@ fn soc_combined_offset<T: Float>(
     z: &[T],
     w: &[T],
     lam: &[T],
+    a: &SocAux<T>,
     t1: &mut [T],
     t2: &mut [T],
     sigma_mu: T,
 ) {
-    let (eta, w0, w1) = soc_w(w);
-    let c1 = (T::ONE + w0).recip();
-    soc_mul_w(false, t1, dz, w0, w1, eta, c1);
-    soc_mul_w(true, t2, ds, w0, w1, eta, c1);
+    let (eta, w1) = soc_w(w);
+    let (w0, c1) = (a.w0, a.c1);
+    soc_mul_w(false, t1, dz, w0, w1, eta, c1, a.ie);
+    soc_mul_w(true, t2, ds, w0, w1, eta, c1, a.ie);
     // dz ← W⁻¹Δs ∘ WΔz − σμe + λ∘λ
     soc_circ(dz, t2, t1);
     soc_circ(t1, lam, lam);
@@ -587,14 +617,16 @@ fn soc_combined_offset<T: Float>(
         }
         *d += l;
     }
-    soc_ds_from_dz_offset(ds, dz, z, w1, lam, eta, c1);
+    soc_ds_from_dz_offset(ds, dz, z, w1, lam, eta, a);
 }
 
 /// out ← Wᵀ(λ \ ds) on one second-order cone (clarabel
-/// `SecondOrderCone::Δs_from_Δz_offset`).
+/// `SecondOrderCone::Δs_from_Δz_offset`), with c₁, 1/λ₀ and the residual
+/// of z from `a`.
 #[inline(always)]
-fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w1: &[T], lam: &[T], eta: T, c1: T) {
-    let resz = soc_residual(z);
+#[allow(clippy::too_many_arguments)]
+fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w1: &[T], lam: &[T], eta: T, a: &SocAux<T>) {
+    let (resz, c1, il0) = (a.resz, a.c1, a.il0);
     let (Some((&ds0, ds1)), Some((&z0, z1)), Some((&l0, l1)), Some((o0, o1))) =
         (head(ds), head(z), head(lam), out.split_first_mut())
     else {
@@ -602,7 +634,6 @@ fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w1: &[T], l
     };
     let l1ds1 = dot(l1, ds1);
     let w1ds1 = dot(w1, ds1);
-    let il0 = l0.recip();
     let f = (l0 * ds0 - l1ds1) / resz;
     *o0 = (z0 * f + eta * w1ds1) * il0;
     let g = w1ds1 * c1;
@@ -615,9 +646,9 @@ fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w1: &[T], l
 /// `ds` ← Wᵀ(λ \ (λ∘λ + W⁻¹Δs ∘ WΔz − σμe)) from the affine step (Δz in
 /// `dz`, Δs in `ds`); `dz`, `t1` and `t2` are overwritten (scratch).
 #[allow(clippy::too_many_arguments)]
-pub(super) fn combined_offset<T: Float, const M: usize>(
+pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
     g: &ConeGroups,
-    sc: &Scaling<T, M>,
+    sc: &Scaling<T, M, S>,
     z: &[T],
     dz: &mut [T],
     ds: &mut [T],
@@ -630,6 +661,7 @@ pub(super) fn combined_offset<T: Float, const M: usize>(
             fill(ds, T::ZERO);
         }
     }
+    let mut aux = sc.soc.iter();
     for &[off, dim] in g.nonneg {
         let r = span(off, dim);
         let (Some(ds), Some(dz), Some(z), Some(lam)) = (
@@ -650,17 +682,19 @@ pub(super) fn combined_offset<T: Float, const M: usize>(
         ($k:literal, $list:expr) => {
             for &[off, _] in $list {
                 let o = off as usize;
-                let (Some(ds), Some(dz), Some(z), Some(w), Some(lam)) = (
+                let a = aux.next();
+                let (Some(ds), Some(dz), Some(z), Some(w), Some(lam), Some(a)) = (
                     window_mut::<T, $k>(ds, o),
                     window_mut::<T, $k>(dz, o),
                     window::<T, $k>(z, o),
                     window::<T, $k>(&sc.w, o),
                     window::<T, $k>(&sc.lambda, o),
+                    a,
                 ) else {
                     continue;
                 };
                 let (mut t1, mut t2) = ([T::ZERO; $k], [T::ZERO; $k]);
-                soc_combined_offset(ds, dz, z, w, lam, &mut t1, &mut t2, sigma_mu);
+                soc_combined_offset(ds, dz, z, w, lam, a, &mut t1, &mut t2, sigma_mu);
             }
         };
     }
@@ -669,7 +703,8 @@ pub(super) fn combined_offset<T: Float, const M: usize>(
     fixed!(4, g.soc[2]);
     for &[off, dim, _] in g.soc_other {
         let r = span(off, dim);
-        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam), Some(t1), Some(t2)) = (
+        let a = aux.next();
+        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam), Some(t1), Some(t2), Some(a)) = (
             ds.get_mut(r.clone()),
             dz.get_mut(r.clone()),
             z.get(r.clone()),
@@ -677,10 +712,11 @@ pub(super) fn combined_offset<T: Float, const M: usize>(
             sc.lambda.get(r),
             t1.get_mut(..dim as usize),
             t2.get_mut(..dim as usize),
+            a,
         ) else {
             continue;
         };
-        soc_combined_offset(ds, dz, z, w, lam, t1, t2, sigma_mu);
+        soc_combined_offset(ds, dz, z, w, lam, a, t1, t2, sigma_mu);
     }
 }
 
@@ -758,9 +794,9 @@ fn nonneg_step_length<T: Float>(v: &[T], dv: &[T], alpha: T) -> T {
 /// depend on the order, except through the rounding of a cone's roots when
 /// its step is cut short (`soc_step_length`).
 #[allow(clippy::too_many_arguments)]
-pub(super) fn finish_step<T: Float, const M: usize>(
+pub(super) fn finish_step<T: Float, const M: usize, const S: usize>(
     g: &ConeGroups,
-    sc: &Scaling<T, M>,
+    sc: &Scaling<T, M, S>,
     dz: &[T],
     ds: &mut [T],
     z: &[T],
@@ -789,14 +825,16 @@ pub(super) fn finish_step<T: Float, const M: usize>(
         alpha = alpha.fmin(az.fmin(as_));
     }
     let [soc2, soc3, soc4] = g.soc;
-    alpha = soc_finish_fixed::<T, M, 2>(soc2, sc, dz, ds, z, s, alpha);
-    alpha = soc_finish_fixed::<T, M, 3>(soc3, sc, dz, ds, z, s, alpha);
-    alpha = soc_finish_fixed::<T, M, 4>(soc4, sc, dz, ds, z, s, alpha);
+    let mut aux = sc.soc.iter();
+    alpha = soc_finish_fixed::<T, M, 2>(soc2, &sc.w, &mut aux, dz, ds, z, s, alpha);
+    alpha = soc_finish_fixed::<T, M, 3>(soc3, &sc.w, &mut aux, dz, ds, z, s, alpha);
+    alpha = soc_finish_fixed::<T, M, 4>(soc4, &sc.w, &mut aux, dz, ds, z, s, alpha);
     for &[off, dim, _] in g.soc_other {
-        let Some((dz, ds, z, s, w)) = step_rows(span(off, dim), dz, ds, z, s, &sc.w) else {
+        let a = aux.next();
+        let (Some((dz, ds, z, s, w)), Some(a)) = (step_rows(span(off, dim), dz, ds, z, s, &sc.w), a) else {
             continue;
         };
-        alpha = soc_finish_one(dz, ds, z, s, w, alpha);
+        alpha = soc_finish_one(dz, ds, z, s, w, a.w0, alpha);
     }
     alpha
 }
@@ -805,9 +843,10 @@ pub(super) fn finish_step<T: Float, const M: usize>(
 /// the offsets `cones`, from the running minimum `alpha`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn soc_finish_fixed<T: Float, const M: usize, const K: usize>(
+fn soc_finish_fixed<'a, T: Float + 'a, const M: usize, const K: usize>(
     cones: &[[u32; 2]],
-    sc: &Scaling<T, M>,
+    w: &[T; M],
+    aux: &mut impl Iterator<Item = &'a SocAux<T>>,
     dz: &[T],
     ds: &mut [T],
     z: &[T],
@@ -816,16 +855,18 @@ fn soc_finish_fixed<T: Float, const M: usize, const K: usize>(
 ) -> T {
     for &[off, _] in cones {
         let o = off as usize;
-        let (Some(dz), Some(ds), Some(z), Some(s), Some(w)) = (
+        let a = aux.next();
+        let (Some(dz), Some(ds), Some(z), Some(s), Some(w), Some(a)) = (
             window::<T, K>(dz, o),
             window_mut::<T, K>(ds, o),
             window::<T, K>(z, o),
             window::<T, K>(s, o),
-            window::<T, K>(&sc.w, o),
+            window::<T, K>(w, o),
+            a,
         ) else {
             continue;
         };
-        alpha = soc_finish_one(dz, ds, z, s, w, alpha);
+        alpha = soc_finish_one(dz, ds, z, s, w, a.w0, alpha);
     }
     alpha
 }
@@ -855,9 +896,9 @@ fn step_rows<'a, T>(
 /// One second-order cone of [`finish_step`]: Δs ← −(`ds` + WᵀWΔz), then
 /// α lowered to keep z + αΔz and s + αΔs in the cone.
 #[inline(always)]
-fn soc_finish_one<T: Float>(dz: &[T], ds: &mut [T], z: &[T], s: &[T], w: &[T], alpha: T) -> T {
+fn soc_finish_one<T: Float>(dz: &[T], ds: &mut [T], z: &[T], s: &[T], w: &[T], w0: T, alpha: T) -> T {
     let neg = |off: T, h: T| -off - h;
-    let (eta, w0, w1) = soc_w(w);
+    let (eta, w1) = soc_w(w);
     soc_hs_map(ds, dz, w0, w1, eta, &neg);
     let az = soc_step_length(z, dz, alpha);
     let as_ = soc_step_length(s, ds, alpha);

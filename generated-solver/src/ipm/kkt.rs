@@ -76,9 +76,9 @@ impl<T: Float> Rhs<'_, T> {
 /// Writes the regularised KKT matrix into `factor`, setting the scaling
 /// (at the identity or at ws.s, ws.z) on the way; false if some
 /// second-order (s, z) or scaling point is not interior.
-pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     identity: bool,
     settings: &Settings<T>,
 ) -> bool {
@@ -147,9 +147,9 @@ pub(super) fn factorise<T: Float>(prob: &Problem<'_, T>, factor: &mut [T], setti
 /// from `rhs` (`None`: `e` holds b already); returns ‖e‖∞ (NaN if e has a
 /// NaN). WᵀW is rounded as it is assembled if `ASSEMBLED` (for refinement),
 /// else by its rank-one form (for the check of an unrefined solve).
-fn residual<T: Float, const M: usize, const D: usize, const ASSEMBLED: bool>(
+fn residual<T: Float, const M: usize, const S: usize, const D: usize, const ASSEMBLED: bool>(
     prob: &Problem<'_, T>,
-    sc: &Scaling<T, M>,
+    sc: &Scaling<T, M, S>,
     rhs: Option<&Rhs<'_, T>>,
     e: &mut [T; D],
     xi: &[T; D],
@@ -164,7 +164,7 @@ fn residual<T: Float, const M: usize, const D: usize, const ASSEMBLED: bool>(
     if !prob.p.is_empty() {
         prob.p.symv::<true>(ex, xx);
     }
-    hs_map::<T, M, ASSEMBLED>(&prob.st.cone_groups, sc, ez, xz, |e, h| e + h);
+    hs_map::<T, M, S, ASSEMBLED>(&prob.st.cone_groups, sc, ez, xz, |e, h| e + h);
     prob.a_both::<true>(ex, xz, ez, xx);
     norm_inf(e)
 }
@@ -196,9 +196,9 @@ pub(super) enum Refine<T> {
 /// refinement ran. `e` and `y` are the refinement's vectors. The generated
 /// solve works in place in KKT order, so an unrefined solve needs neither.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn solve<T: Float, const M: usize, const D: usize>(
+pub(super) fn solve<T: Float, const M: usize, const S: usize, const D: usize>(
     prob: &Problem<'_, T>,
-    sc: &Scaling<T, M>,
+    sc: &Scaling<T, M, S>,
     factor: &[T],
     e: &mut [T; D],
     y: &mut [T; D],
@@ -228,9 +228,9 @@ pub(super) fn solve<T: Float, const M: usize, const D: usize>(
 /// factorisation's solution of K xz = b and `e` holds b (from `rhs`).
 /// Returns (finite, refined).
 #[allow(clippy::too_many_arguments)]
-fn settle<T: Float, const M: usize, const D: usize>(
+fn settle<T: Float, const M: usize, const S: usize, const D: usize>(
     prob: &Problem<'_, T>,
-    sc: &Scaling<T, M>,
+    sc: &Scaling<T, M, S>,
     factor: &[T],
     e: &mut [T; D],
     y: &mut [T; D],
@@ -246,7 +246,7 @@ fn settle<T: Float, const M: usize, const D: usize>(
     let mut b_in_e = true;
     if let Refine::Check(rel) = mode {
         // the check needs the residual's size only: the cheaper product
-        let norme = residual::<T, M, D, false>(prob, sc, None, e, xz);
+        let norme = residual::<T, M, S, D, false>(prob, sc, None, e, xz);
         if !norme.is_finite() {
             return (false, false);
         }
@@ -256,7 +256,7 @@ fn settle<T: Float, const M: usize, const D: usize>(
         b_in_e = false;
     }
     let again = if b_in_e { None } else { Some(rhs) };
-    let norme = residual::<T, M, D, true>(prob, sc, again, e, xz);
+    let norme = residual::<T, M, S, D, true>(prob, sc, again, e, xz);
     if !norme.is_finite() {
         return (false, false);
     }
@@ -268,9 +268,9 @@ fn settle<T: Float, const M: usize, const D: usize>(
 /// solves for the correction in place and takes the new residual into the
 /// other vector, so the correction is still there to be taken back.
 #[allow(clippy::too_many_arguments)]
-fn refine<T: Float, const M: usize, const D: usize>(
+fn refine<T: Float, const M: usize, const S: usize, const D: usize>(
     prob: &Problem<'_, T>,
-    sc: &Scaling<T, M>,
+    sc: &Scaling<T, M, S>,
     factor: &[T],
     e: &mut [T; D],
     y: &mut [T; D],
@@ -294,7 +294,7 @@ fn refine<T: Float, const M: usize, const D: usize>(
         // e becomes the correction
         (k.solve)(factor, e);
         add::<T, false>(xz, e);
-        norme = residual::<T, M, D, true>(prob, sc, Some(rhs), y, xz);
+        norme = residual::<T, M, S, D, true>(prob, sc, Some(rhs), y, xz);
         if !norme.is_finite() {
             return false;
         }
@@ -344,9 +344,9 @@ const TRIGGER_PER_TOL_FEAS: f64 = 100.0;
 /// exactly as the single solve does, so the iterates are the same to the
 /// bit either way; it only shares the loads of the factor (and its loop)
 /// between the two.
-pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     settings: &Settings<T>,
 ) -> bool {
     let Workspace {
@@ -422,9 +422,16 @@ fn x2_dots<T: Float>(prob: &Problem<'_, T>, xz2: &[T]) -> [T; 3] {
 
 /// Initial (x, s, z) from a factorisation at identity scaling
 /// (clarabel `solve_initial_point`); the caller shifts (s, z) into K.
-pub(super) fn solve_initial_point<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn solve_initial_point<
+    T: Float,
+    const N: usize,
+    const M: usize,
+    const D: usize,
+    const F: usize,
+    const S: usize,
+>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     settings: &Settings<T>,
 ) -> bool {
     let Workspace {
@@ -490,9 +497,9 @@ pub(super) fn halves_mut<T>(v: &mut [T], n: usize) -> (&mut [T], &mut [T]) {
 /// `ws.step.s` (clarabel `DefaultKKTSystem::solve`): the right-hand side is
 /// [c·rx; offset − c·rz] with τ and κ parts `rhs_tau`, `rhs_kappa`. Δs is
 /// left to the step length ([`finish_step`](super::cones::finish_step)).
-pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     c: T,
     rhs_tau: T,
     rhs_kappa: T,
@@ -523,9 +530,9 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
 /// its Newton system in `ws.step.xz`: Δτ from the embedding's τ row with
 /// τ and κ parts `rhs_tau`, `rhs_kappa`, then (Δx, Δz) = (Δx₁, Δz₁) +
 /// Δτ (x₂, z₂) and Δκ. Always true (the caller's `&&` chain reads it).
-pub(super) fn embed_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn embed_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     rhs_tau: T,
     rhs_kappa: T,
 ) -> bool {

@@ -49,13 +49,13 @@ pub use workspace::Workspace;
 /// tests and statuses. A `st` that does not fit the workspace sizes or has
 /// an empty cone, or a coefficient that is NaN or infinite, gives
 /// [`Status::NumericalError`] without iterating.
-pub fn solve<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub fn solve<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     st: &Structure<T>,
     mut data: Data<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     settings: &Settings<T>,
 ) -> Info<T> {
-    if !validate::structure::<T, N, M, D, F>(st, &data) || !validate::finite(&data) {
+    if !validate::structure::<T, N, M, D, F, S>(st, &data) || !validate::finite(&data) {
         return Info::new(Status::NumericalError);
     }
     let normq = linalg::norm_inf(data.q);

@@ -10,9 +10,9 @@ use super::problem::Problem;
 use super::workspace::{Equilibration, KktWork, Residuals, Workspace};
 
 /// Recomputes `ws.res` at the current iterate.
-pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
 ) {
     let Workspace {
         x,

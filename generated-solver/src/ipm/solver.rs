@@ -14,9 +14,9 @@ const MIN_TERMINATE_STEP_LENGTH: f64 = 1e-4;
 
 /// Runs the interior-point method on the equilibrated problem `prob`, then
 /// unscales the solution in `ws`.
-pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     settings: &Settings<T>,
     normq: T,
     normb: T,
@@ -91,9 +91,9 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
 }
 
 /// Initial point: factor at identity scaling, solve, shift into K.
-fn default_start<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+fn default_start<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     settings: &Settings<T>,
 ) {
     let cones = prob.cones();
@@ -113,8 +113,8 @@ fn default_start<T: Float, const N: usize, const M: usize, const D: usize, const
 
 /// Back to the caller's units: x = D x̂/τ, z = E ẑ/(cτ), s = E⁻¹ ŝ/τ, with κ
 /// in place of τ for an infeasibility certificate.
-fn unscale<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
-    ws: &mut Workspace<T, N, M, D, F>,
+fn unscale<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    ws: &mut Workspace<T, N, M, D, F, S>,
     status: Status,
 ) {
     let infeasible = matches!(

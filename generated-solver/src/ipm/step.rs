@@ -13,9 +13,9 @@ use super::{Float, Settings};
 /// step: right-hand side (rx, λ∘λ, rz, rτ, τκ), whose conic offset
 /// Wᵀ(λ \ λ∘λ) is s. [`kkt::update`] solves it together with the
 /// embedding's constant system.
-pub(super) fn affine<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn affine<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     settings: &Settings<T>,
 ) -> bool {
     copy(&mut ws.step.s, &ws.s);
@@ -27,9 +27,9 @@ pub(super) fn affine<T: Float, const N: usize, const M: usize, const D: usize, c
 /// Combined step from the affine one in `ws.step`: right-hand side
 /// ((1−σ)rx, λ∘λ + W⁻¹Δs∘WΔz − σμe, (1−σ)rz, (1−σ)rτ, τκ + mΔτΔκ − σμ);
 /// `m` damps the Mehrotra correction.
-pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     sigma: T,
     mu: T,
     m: T,
@@ -66,9 +66,9 @@ pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize,
 /// Completes `ws.step` with Δs and returns the largest step along it
 /// keeping the iterate in the cone (times the step fraction for the
 /// combined step).
-pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
-    ws: &mut Workspace<T, N, M, D, F>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
     combined: bool,
     settings: &Settings<T>,
 ) -> T {
@@ -90,8 +90,8 @@ pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usi
 }
 
 /// (x, s, z, τ, κ) += α·step.
-pub(super) fn add_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
-    ws: &mut Workspace<T, N, M, D, F>,
+pub(super) fn add_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    ws: &mut Workspace<T, N, M, D, F, S>,
     alpha: T,
 ) {
     let Workspace {
@@ -119,8 +119,8 @@ pub(super) fn add_step<T: Float, const N: usize, const M: usize, const D: usize,
 
 /// Undoes [`add_step`] with the same α (restoring the previous iterate up to
 /// rounding).
-pub(super) fn undo_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
-    ws: &mut Workspace<T, N, M, D, F>,
+pub(super) fn undo_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    ws: &mut Workspace<T, N, M, D, F, S>,
     alpha: T,
 ) {
     add_step(ws, -alpha);

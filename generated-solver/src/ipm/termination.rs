@@ -38,9 +38,9 @@ impl<T: Float> Progress<T> {
 
     /// Costs, residuals, gaps and κ/τ of the current iterate, in the
     /// caller's units; `normq`, `normb` are ‖q‖∞, ‖b‖∞ of the unscaled data.
-    pub(super) fn update<const N: usize, const M: usize, const D: usize, const F: usize>(
+    pub(super) fn update<const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
         &mut self,
-        ws: &Workspace<T, N, M, D, F>,
+        ws: &Workspace<T, N, M, D, F, S>,
         normq: T,
         normb: T,
     ) {

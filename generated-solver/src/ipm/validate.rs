@@ -5,8 +5,9 @@
 use super::cones::{Group, Grouped, Kind, blocks, grouped};
 use super::{Cone, ConeGroups, Data, Float, Structure};
 
-/// True if `st` and `data` fit a workspace of sizes `N`, `M`, `D`, `F`.
-pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize, const F: usize>(
+/// True if `st` and `data` fit a workspace of sizes `N`, `M`, `D`, `F`
+/// and room for `S` second-order cones.
+pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     st: &Structure<T>,
     data: &Data<'_, T>,
 ) -> bool {
@@ -66,7 +67,9 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
             }
         }
     }
-    pairs == k.soc_pos.len() && groups_match(st.cones, &st.cone_groups)
+    let g = &st.cone_groups;
+    let socs = g.soc.iter().map(|l| l.len()).sum::<usize>() + g.soc_other.len();
+    pairs == k.soc_pos.len() && socs <= S && groups_match(st.cones, g)
 }
 
 /// True if `g` lists exactly the cones of `cones`, each in the group of its

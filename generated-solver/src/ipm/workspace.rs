@@ -12,14 +12,14 @@
 use super::Float;
 
 /// Storage for a problem with `N` variables, `M` rows, KKT dimension
-/// `D = N + M` and `F` factor entries. Const-constructible, so a solver can
-/// live in a `static`.
+/// `D = N + M`, `F` factor entries and at most `S` second-order cones.
+/// Const-constructible, so a solver can live in a `static`.
 ///
 /// During a solve `x`, `s`, `z` hold the equilibrated iterate of the
 /// homogeneous embedding; when [`solve`](super::solve) returns they hold the
 /// solution in the caller's units (or the infeasibility certificate,
 /// normalised by κ, as clarabel does).
-pub struct Workspace<T, const N: usize, const M: usize, const D: usize, const F: usize> {
+pub struct Workspace<T, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize> {
     /// Primal solution (unscaled).
     pub x: [T; N],
     /// Slacks (unscaled).
@@ -40,12 +40,14 @@ pub struct Workspace<T, const N: usize, const M: usize, const D: usize, const F:
     /// Ruiz equilibration.
     pub(super) equil: Equilibration<T, N, M>,
     /// Nesterov–Todd scalings of the cones.
-    pub(super) scaling: Scaling<T, M>,
+    pub(super) scaling: Scaling<T, M, S>,
     /// Vectors of the KKT solves.
     pub(super) kkt: KktWork<T, D>,
 }
 
-impl<T: Float, const N: usize, const M: usize, const D: usize, const F: usize> Workspace<T, N, M, D, F> {
+impl<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>
+    Workspace<T, N, M, D, F, S>
+{
     /// All-zero storage.
     pub const fn new() -> Self {
         Self {
@@ -64,7 +66,9 @@ impl<T: Float, const N: usize, const M: usize, const D: usize, const F: usize> W
     }
 }
 
-impl<T: Float, const N: usize, const M: usize, const D: usize, const F: usize> Default for Workspace<T, N, M, D, F> {
+impl<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize> Default
+    for Workspace<T, N, M, D, F, S>
+{
     fn default() -> Self {
         Self::new()
     }
@@ -164,20 +168,54 @@ impl<T: Float, const N: usize, const M: usize> Equilibration<T, N, M> {
 }
 
 /// Nesterov–Todd scaling of every cone, stored by row: `w` (nonnegative:
-/// √(s/z); second-order: η, then w̄₁ of the normalised scaling point w̄,
-/// whose w̄₀ = √(1 + ‖w̄₁‖²) is recomputed) and `lambda` = Wz.
-pub(super) struct Scaling<T, const M: usize> {
+/// √(s/z); second-order: η, then w̄₁ of the normalised scaling point w̄)
+/// and `lambda` = Wz; and for each second-order cone, in the order of
+/// [`ConeGroups`](super::ConeGroups) (by shape, then row), the values of
+/// its scaling that the passes over the cones share ([`SocAux`]). `S` is
+/// at least the number of second-order cones.
+pub(super) struct Scaling<T, const M: usize, const S: usize> {
     pub(super) w: [T; M],
     pub(super) lambda: [T; M],
+    pub(super) soc: [SocAux<T>; S],
 }
 
-impl<T: Float, const M: usize> Scaling<T, M> {
+impl<T: Float, const M: usize, const S: usize> Scaling<T, M, S> {
     const fn new() -> Self {
         Self {
             w: [T::ZERO; M],
             lambda: [T::ZERO; M],
+            soc: [SocAux::ZERO; S],
         }
     }
+}
+
+/// What every pass over one second-order cone needs of its scaling and
+/// of the iterate it was set at, computed once when the scaling is set
+/// (each by the expression its users evaluated before: the same bits),
+/// instead of a square root or a division per cone in each pass.
+#[derive(Clone, Copy)]
+pub(super) struct SocAux<T> {
+    /// w̄₀ = √(1 + ‖w̄₁‖²).
+    pub(super) w0: T,
+    /// 1/(1 + w̄₀).
+    pub(super) c1: T,
+    /// 1/η.
+    pub(super) ie: T,
+    /// 1/λ₀.
+    pub(super) il0: T,
+    /// (z₀ − ‖z₁‖)(z₀ + ‖z₁‖) of the z the scaling was set at.
+    pub(super) resz: T,
+}
+
+impl<T: Float> SocAux<T> {
+    /// All zero (a solver's storage before its first solve).
+    pub(super) const ZERO: Self = Self {
+        w0: T::ZERO,
+        c1: T::ZERO,
+        ie: T::ZERO,
+        il0: T::ZERO,
+        resz: T::ZERO,
+    };
 }
 
 /// Vectors of the KKT solves (clarabel's `DefaultKKTSystem` and

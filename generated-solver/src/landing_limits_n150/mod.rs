@@ -39,6 +39,8 @@ pub const M: usize = 3909;
 pub const D: usize = 5114;
 /// Factor storage.
 pub const F: usize = 29759;
+/// Second-order cones.
+pub const S: usize = 900;
 /// Stored entries of A.
 pub const NA: usize = 6605;
 /// Stored entries of P.
@@ -138,7 +140,7 @@ fn sq(v: R) -> R {
 /// A fixed-size solver: all storage inside, no heap. `new` is
 /// `const`, so a solver can live in a `static`.
 pub struct Solver {
-    ws: Workspace<R, N, M, D, F>,
+    ws: Workspace<R, N, M, D, F, S>,
     pm: [R; NP],
     q: [R; N],
     a: [R; NA],

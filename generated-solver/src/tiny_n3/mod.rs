@@ -39,6 +39,8 @@ pub const M: usize = 34;
 pub const D: usize = 59;
 /// Factor storage.
 pub const F: usize = 171;
+/// Second-order cones.
+pub const S: usize = 3;
 /// Stored entries of A.
 pub const NA: usize = 64;
 /// Stored entries of P.
@@ -83,7 +85,7 @@ fn sq(v: R) -> R {
 /// A fixed-size solver: all storage inside, no heap. `new` is
 /// `const`, so a solver can live in a `static`.
 pub struct Solver {
-    ws: Workspace<R, N, M, D, F>,
+    ws: Workspace<R, N, M, D, F, S>,
     pm: [R; NP],
     q: [R; N],
     a: [R; NA],

@@ -34,7 +34,8 @@ fn run_t<T: Float, const N: usize, const M: usize, const D: usize, const F: usiz
     let mut q: Vec<T> = prob.q.iter().map(|&v| T::from_f64(v)).collect();
     let mut a: Vec<T> = prob.a.iter().map(|e| T::from_f64(e.2)).collect();
     let mut b: Vec<T> = prob.b.iter().map(|&v| T::from_f64(v)).collect();
-    let mut ws = Box::new(Workspace::<T, N, M, D, F>::new());
+    // at most one second-order cone per row
+    let mut ws = Box::new(Workspace::<T, N, M, D, F, M>::new());
     let info = solve(
         &st,
         Data {
@@ -387,7 +388,7 @@ fn mismatched_structure_is_a_numerical_error() {
         let mut q: Vec<f64> = prob.q.clone();
         let mut a: Vec<f64> = prob.a.iter().map(|e| e.2).collect();
         let mut b: Vec<f64> = prob.b.clone();
-        let mut ws = Box::new(Workspace::<f64, 3, 4, 7, 28>::new());
+        let mut ws = Box::new(Workspace::<f64, 3, 4, 7, 28, 4>::new());
         let data = Data {
             p: &mut [],
             q: &mut q,
@@ -467,7 +468,7 @@ fn deterministic_and_workspace_reusable() {
     let prob = socp(1.0, 1.0);
     let st = structure::<f64, 3, false>(&prob);
     let s = Settings::<f64>::default();
-    let mut ws = Box::new(Workspace::<f64, 3, 4, 7, 28>::new());
+    let mut ws = Box::new(Workspace::<f64, 3, 4, 7, 28, 4>::new());
     let mut bits = Vec::new();
     for _ in 0..3 {
         let mut p: Vec<f64> = vec![];
@@ -504,7 +505,7 @@ fn const_settings_match_default() {
     assert_eq!(S.reduced_tol_infeas_abs, d.reduced_tol_infeas_abs);
     let f = Settings::<f32>::new();
     assert_eq!(f.static_regularization_proportional, f32::EPSILON * f32::EPSILON);
-    const W: Workspace<f64, 2, 4, 6, 21> = Workspace::new();
+    const W: Workspace<f64, 2, 4, 6, 21, 4> = Workspace::new();
     assert_eq!(W.x, [0.0; 2]);
 }
 
@@ -766,9 +767,10 @@ fn random_family_statuses_and_certificates() {
 
 #[test]
 fn workspace_holds_nothing_redundant() {
-    // landing_n150's sizes: 7 n-vectors, 11 m-vectors and the factor
-    type W = Workspace<f64, 1205, 2559, 3764, 17640>;
-    let arrays = 8 * (7 * 1205 + 11 * 2559 + 17640);
+    // landing_n150's sizes: 7 n-vectors, 11 m-vectors, the factor and
+    // five values for each of its 450 second-order cones
+    type W = Workspace<f64, 1205, 2559, 3764, 17640, 450>;
+    let arrays = 8 * (7 * 1205 + 11 * 2559 + 17640 + 5 * 450);
     let size = core::mem::size_of::<W>();
     assert!(size >= arrays && size <= arrays + 256, "{size} bytes");
 }
@@ -779,7 +781,7 @@ fn scaling_blocks_and_residual_product_agree() {
     // the blocks written into the factor, the residual's product and the
     // NT identities WᵀW z = s, zᵀWᵀWz = ‖λ‖² on second-order cones
     use super::cones::{ScaleAt, hs_map, scale_and_write_blocks};
-    use super::workspace::Scaling;
+    use super::workspace::{Scaling, SocAux};
     use super::{Cone, ConeKind};
     let mut rng = Lcg(3);
     for dim in [2usize, 3, 4, 5] {
@@ -797,9 +799,10 @@ fn scaling_blocks_and_residual_product_agree() {
             }
             s[0] = 2.5 + 1.5 * rng.next();
             z[0] = 1.5 + 0.5 * rng.next();
-            let mut sc = Scaling::<f64, 8> {
+            let mut sc = Scaling::<f64, 8, 1> {
                 w: [0.0; 8],
                 lambda: [0.0; 8],
+                soc: [SocAux::ZERO; 1],
             };
             let mut f = vec![0.0; 64];
             let zdiag: Vec<u32> = (0..dim as u32).collect();
@@ -817,10 +820,10 @@ fn scaling_blocks_and_residual_product_agree() {
             }
             let x: Vec<f64> = (0..8).map(|_| rng.next()).collect();
             let mut y = vec![0.0; 8];
-            hs_map::<_, 8, true>(&cones, &sc, &mut y, &x, |e, hv| e + hv);
+            hs_map::<_, 8, 1, true>(&cones, &sc, &mut y, &x, |e, hv| e + hv);
             // the rank-one form (the refinement check's) agrees to rounding
             let mut y1 = vec![0.0; 8];
-            hs_map::<_, 8, false>(&cones, &sc, &mut y1, &x, |e, hv| e + hv);
+            hs_map::<_, 8, 1, false>(&cones, &sc, &mut y1, &x, |e, hv| e + hv);
             for r in 0..dim {
                 let d: f64 = (0..dim).map(|c| h[r][c] * x[c]).sum();
                 assert!(
@@ -835,7 +838,7 @@ fn scaling_blocks_and_residual_product_agree() {
                 );
             }
             let mut hz = vec![0.0; 8];
-            hs_map::<_, 8, true>(&cones, &sc, &mut hz, &z, |e, hv| e + hv);
+            hs_map::<_, 8, 1, true>(&cones, &sc, &mut hz, &z, |e, hv| e + hv);
             for i in 0..dim {
                 assert!(
                     (hz[i] - s[i]).abs() < 1e-9 * (1.0 + s[i].abs()),
