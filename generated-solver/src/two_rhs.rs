@@ -43,3 +43,4 @@ macro_rules! same_bits_with_one_rhs {
         }
     )*};
 }
+

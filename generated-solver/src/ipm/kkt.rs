@@ -123,11 +123,9 @@ pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize,
             *f -= delta;
         }
     }
-    // each entry of A has a position of its own (no other block lands
-    // there): set, as 0 + v, without reading the zero back
     for (&pos, &v) in k.a_pos.iter().zip(prob.a.val) {
         if let Some(f) = factor.get_mut(pos as usize) {
-            *f = v + T::ZERO;
+            *f += v;
         }
     }
     true

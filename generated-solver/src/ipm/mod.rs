@@ -46,9 +46,8 @@ pub use workspace::Workspace;
 /// self-dual embedding, Nesterov–Todd scaling, Mehrotra predictor-corrector,
 /// Ruiz equilibration (which scales `data` in place), static and dynamic
 /// regularisation with iterative refinement, and clarabel's termination
-/// tests and statuses. A `st` that does not fit the workspace sizes, has
-/// an empty cone or gives two entries of A one factor position, or a
-/// coefficient that is NaN or infinite, gives
+/// tests and statuses. A `st` that does not fit the workspace sizes or has
+/// an empty cone, or a coefficient that is NaN or infinite, gives
 /// [`Status::NumericalError`] without iterating.
 pub fn solve<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     st: &Structure<T>,
@@ -56,10 +55,7 @@ pub fn solve<T: Float, const N: usize, const M: usize, const D: usize, const F: 
     ws: &mut Workspace<T, N, M, D, F, S>,
     settings: &Settings<T>,
 ) -> Info<T> {
-    if !validate::structure::<T, N, M, D, F, S>(st, &data)
-        || !validate::a_positions_own(st, &mut ws.factor)
-        || !validate::finite(&data)
-    {
+    if !validate::structure::<T, N, M, D, F, S>(st, &data) || !validate::finite(&data) {
         return Info::new(Status::NumericalError);
     }
     let normq = linalg::norm_inf(data.q);

@@ -79,8 +79,7 @@ pub struct KktLayout<T: 'static> {
     /// Position of each entry of P (same order as [`Structure::p_row`]);
     /// diagonal entries of P map to the diagonal's position.
     pub p_pos: &'static [u32],
-    /// Position of each entry of A (same order as [`Structure::a_row`]):
-    /// each its own, apart from every other position here.
+    /// Position of each entry of A (same order as [`Structure::a_row`]).
     pub a_pos: &'static [u32],
     /// For each second-order cone in order, the positions of its block's
     /// strictly upper pairs (0,1), (0,2), …, (0,d−1), (1,2), …, (d−2,d−1).

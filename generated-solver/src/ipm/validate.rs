@@ -3,7 +3,6 @@
 //! range (they would skip it rather than panic, but silently).
 
 use super::cones::{Group, Grouped, Kind, blocks, grouped};
-use super::linalg::fill;
 use super::{Cone, ConeGroups, Data, Float, Structure};
 
 /// True if `st` and `data` fit a workspace of sizes `N`, `M`, `D`, `F`
@@ -102,28 +101,6 @@ fn groups_match(cones: &[Cone], g: &ConeGroups) -> bool {
         && nonneg == g.nonneg.len()
         && soc.iter().zip(&g.soc).all(|(&n, l)| n == l.len())
         && other == g.soc_other.len()
-}
-
-/// True if every entry of A has a factor position of its own, apart from
-/// the diagonal, P's entries, the second-order blocks and the other
-/// entries of A (assembly sets A's positions rather than adding to
-/// them). `scratch` (the factor storage, positions already checked to be
-/// in range) is overwritten.
-pub(super) fn a_positions_own<T: Float>(st: &Structure<T>, scratch: &mut [T]) -> bool {
-    let k = &st.kkt;
-    fill(scratch, T::ZERO);
-    for &p in k.diag.iter().chain(k.p_pos).chain(k.soc_pos) {
-        if let Some(v) = scratch.get_mut(p as usize) {
-            *v = T::ONE;
-        }
-    }
-    for &p in k.a_pos {
-        match scratch.get_mut(p as usize) {
-            Some(v) if *v == T::ZERO => *v = T::ONE,
-            _ => return false,
-        }
-    }
-    true
 }
 
 /// True if every coefficient is finite.

@@ -423,22 +423,6 @@ fn mismatched_structure_is_a_numerical_error() {
         };
         assert_eq!(solve_with(&st), Status::NumericalError, "{bad:?}");
     }
-    // an entry of A whose factor position is another's (assembly sets A's
-    // positions), or a diagonal's
-    let kkt = good.kkt;
-    let mut a_pos = kkt.a_pos.to_vec();
-    for (i, j) in [(1, 0), (0, usize::MAX)] {
-        a_pos.copy_from_slice(kkt.a_pos);
-        a_pos[i] = if j == usize::MAX { kkt.diag[0] } else { kkt.a_pos[j] };
-        let st = super::Structure {
-            kkt: super::KktLayout {
-                a_pos: Box::leak(a_pos.clone().into_boxed_slice()),
-                ..kkt
-            },
-            ..good
-        };
-        assert_eq!(solve_with(&st), Status::NumericalError, "entry {i}");
-    }
 }
 
 #[test]
