@@ -43,4 +43,3 @@ macro_rules! same_bits_with_one_rhs {
         }
     )*};
 }
-
