@@ -160,6 +160,29 @@ fn soc_w<T: Float>(w: &[T]) -> (T, &[T]) {
     }
 }
 
+/// `aux` cut into the [`SocAux`] of each group of second-order cones of
+/// `g`, in order: `g.soc[0..3]`, then `g.soc_other` (a group's slice is
+/// shorter than the group only if `aux` is, which validation excludes).
+#[inline(always)]
+fn aux_groups<'a, A>(g: &ConeGroups, mut aux: &'a [A]) -> [&'a [A]; 4] {
+    [g.soc[0].len(), g.soc[1].len(), g.soc[2].len(), g.soc_other.len()].map(|n| {
+        let (head, tail) = aux.split_at(n.min(aux.len()));
+        aux = tail;
+        head
+    })
+}
+
+/// Mutable [`aux_groups`].
+#[inline(always)]
+fn aux_groups_mut<'a, A>(g: &ConeGroups, mut aux: &'a mut [A]) -> [&'a mut [A]; 4] {
+    [g.soc[0].len(), g.soc[1].len(), g.soc[2].len(), g.soc_other.len()].map(|n| {
+        let rest = core::mem::take(&mut aux);
+        let (head, tail) = rest.split_at_mut(n.min(rest.len()));
+        aux = tail;
+        head
+    })
+}
+
 /// How [`scale_and_write_blocks`] sets the scaling.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub(super) enum ScaleAt<'a, T> {
@@ -188,7 +211,7 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize, const S: usize>(
         nan: false,
     };
     let Scaling { w, lambda, soc } = sc;
-    let mut aux = soc.iter_mut();
+    let [aux2, aux3, aux4, aux_other] = aux_groups_mut(g, soc);
     for &[off, dim] in g.nonneg {
         let r = span(off, dim);
         let (Some(w), Some(lam), Some(pos)) = (w.get_mut(r.clone()), lambda.get_mut(r.clone()), zdiag.get(r.clone()))
@@ -214,15 +237,14 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize, const S: usize>(
         }
     }
     macro_rules! fixed {
-        ($k:literal, $list:expr) => {
-            for &[off, first] in $list {
+        ($k:literal, $list:expr, $aux:expr) => {
+            for (&[off, first], a) in $list.iter().zip($aux.iter_mut()) {
                 let o = off as usize;
-                let (Some(w), Some(lam), Some(pos), Some(pairs), Some(a)) = (
+                let (Some(w), Some(lam), Some(pos), Some(pairs)) = (
                     window_mut::<T, $k>(w, o),
                     window_mut::<T, $k>(lambda, o),
                     window::<u32, $k>(zdiag, o),
                     window::<u32, { $k * ($k - 1) / 2 }>(soc_pos, first as usize),
-                    aux.next(),
                 ) else {
                     return None;
                 };
@@ -230,19 +252,18 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize, const S: usize>(
             }
         };
     }
-    fixed!(2, g.soc[0]);
-    fixed!(3, g.soc[1]);
-    fixed!(4, g.soc[2]);
-    for &[off, dim, first] in g.soc_other {
+    fixed!(2, g.soc[0], aux2);
+    fixed!(3, g.soc[1], aux3);
+    fixed!(4, g.soc[2], aux4);
+    for (&[off, dim, first], a) in g.soc_other.iter().zip(aux_other.iter_mut()) {
         let r = span(off, dim);
         let npairs = (dim as usize).saturating_mul((dim as usize).saturating_sub(1)) / 2;
         let pr = (first as usize)..(first as usize).saturating_add(npairs);
-        let (Some(w), Some(lam), Some(pos), Some(pairs), Some(a)) = (
+        let (Some(w), Some(lam), Some(pos), Some(pairs)) = (
             w.get_mut(r.clone()),
             lambda.get_mut(r.clone()),
             zdiag.get(r.clone()),
             soc_pos.get(pr),
-            aux.next(),
         ) else {
             return None;
         };
@@ -506,11 +527,8 @@ pub(super) fn hs_map<T: Float, const M: usize, const S: usize, const ASSEMBLED: 
             *yi = f(*yi, (wi * wi) * xi);
         }
     }
-    let mut aux = sc.soc.iter();
-    let mut soc = |y: &mut [T], x: &[T], w: &[T]| {
-        let Some(a) = aux.next() else {
-            return;
-        };
+    let [aux2, aux3, aux4, aux_other] = aux_groups(g, &sc.soc);
+    let soc = |y: &mut [T], x: &[T], w: &[T], a: &SocAux<T>| {
         let (eta, w1) = soc_w(w);
         let w0 = a.w0;
         if ASSEMBLED {
@@ -520,29 +538,26 @@ pub(super) fn hs_map<T: Float, const M: usize, const S: usize, const ASSEMBLED: 
         }
     };
     macro_rules! fixed {
-        ($k:literal, $list:expr) => {
-            for &[off, _] in $list {
+        ($k:literal, $list:expr, $aux:expr) => {
+            for (&[off, _], a) in $list.iter().zip($aux) {
                 let o = off as usize;
-                match (
+                if let (Some(y), Some(x), Some(w)) = (
                     window_mut::<T, $k>(y, o),
                     window::<T, $k>(x, o),
                     window::<T, $k>(&sc.w, o),
                 ) {
-                    (Some(y), Some(x), Some(w)) => soc(y, x, w),
-                    // keep the cones and their SocAux in step
-                    _ => soc(&mut [], &[], &[]),
+                    soc(y, x, w, a);
                 }
             }
         };
     }
-    fixed!(2, g.soc[0]);
-    fixed!(3, g.soc[1]);
-    fixed!(4, g.soc[2]);
-    for &[off, dim, _] in g.soc_other {
+    fixed!(2, g.soc[0], aux2);
+    fixed!(3, g.soc[1], aux3);
+    fixed!(4, g.soc[2], aux4);
+    for (&[off, dim, _], a) in g.soc_other.iter().zip(aux_other) {
         let r = span(off, dim);
-        match (y.get_mut(r.clone()), x.get(r.clone()), sc.w.get(r)) {
-            (Some(y), Some(x), Some(w)) => soc(y, x, w),
-            _ => soc(&mut [], &[], &[]),
+        if let (Some(y), Some(x), Some(w)) = (y.get_mut(r.clone()), x.get(r.clone()), sc.w.get(r)) {
+            soc(y, x, w, a);
         }
     }
 }
@@ -661,7 +676,7 @@ pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
             fill(ds, T::ZERO);
         }
     }
-    let mut aux = sc.soc.iter();
+    let [aux2, aux3, aux4, aux_other] = aux_groups(g, &sc.soc);
     for &[off, dim] in g.nonneg {
         let r = span(off, dim);
         let (Some(ds), Some(dz), Some(z), Some(lam)) = (
@@ -679,17 +694,15 @@ pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
         }
     }
     macro_rules! fixed {
-        ($k:literal, $list:expr) => {
-            for &[off, _] in $list {
+        ($k:literal, $list:expr, $aux:expr) => {
+            for (&[off, _], a) in $list.iter().zip($aux) {
                 let o = off as usize;
-                let a = aux.next();
-                let (Some(ds), Some(dz), Some(z), Some(w), Some(lam), Some(a)) = (
+                let (Some(ds), Some(dz), Some(z), Some(w), Some(lam)) = (
                     window_mut::<T, $k>(ds, o),
                     window_mut::<T, $k>(dz, o),
                     window::<T, $k>(z, o),
                     window::<T, $k>(&sc.w, o),
                     window::<T, $k>(&sc.lambda, o),
-                    a,
                 ) else {
                     continue;
                 };
@@ -698,13 +711,12 @@ pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
             }
         };
     }
-    fixed!(2, g.soc[0]);
-    fixed!(3, g.soc[1]);
-    fixed!(4, g.soc[2]);
-    for &[off, dim, _] in g.soc_other {
+    fixed!(2, g.soc[0], aux2);
+    fixed!(3, g.soc[1], aux3);
+    fixed!(4, g.soc[2], aux4);
+    for (&[off, dim, _], a) in g.soc_other.iter().zip(aux_other) {
         let r = span(off, dim);
-        let a = aux.next();
-        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam), Some(t1), Some(t2), Some(a)) = (
+        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam), Some(t1), Some(t2)) = (
             ds.get_mut(r.clone()),
             dz.get_mut(r.clone()),
             z.get(r.clone()),
@@ -712,7 +724,6 @@ pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
             sc.lambda.get(r),
             t1.get_mut(..dim as usize),
             t2.get_mut(..dim as usize),
-            a,
         ) else {
             continue;
         };
@@ -825,13 +836,12 @@ pub(super) fn finish_step<T: Float, const M: usize, const S: usize>(
         alpha = alpha.fmin(az.fmin(as_));
     }
     let [soc2, soc3, soc4] = g.soc;
-    let mut aux = sc.soc.iter();
-    alpha = soc_finish_fixed::<T, M, 2>(soc2, &sc.w, &mut aux, dz, ds, z, s, alpha);
-    alpha = soc_finish_fixed::<T, M, 3>(soc3, &sc.w, &mut aux, dz, ds, z, s, alpha);
-    alpha = soc_finish_fixed::<T, M, 4>(soc4, &sc.w, &mut aux, dz, ds, z, s, alpha);
-    for &[off, dim, _] in g.soc_other {
-        let a = aux.next();
-        let (Some((dz, ds, z, s, w)), Some(a)) = (step_rows(span(off, dim), dz, ds, z, s, &sc.w), a) else {
+    let [aux2, aux3, aux4, aux_other] = aux_groups(g, &sc.soc);
+    alpha = soc_finish_fixed::<T, M, 2>(soc2, &sc.w, aux2, dz, ds, z, s, alpha);
+    alpha = soc_finish_fixed::<T, M, 3>(soc3, &sc.w, aux3, dz, ds, z, s, alpha);
+    alpha = soc_finish_fixed::<T, M, 4>(soc4, &sc.w, aux4, dz, ds, z, s, alpha);
+    for (&[off, dim, _], a) in g.soc_other.iter().zip(aux_other) {
+        let Some((dz, ds, z, s, w)) = step_rows(span(off, dim), dz, ds, z, s, &sc.w) else {
             continue;
         };
         alpha = soc_finish_one(dz, ds, z, s, w, a.w0, alpha);
@@ -843,26 +853,24 @@ pub(super) fn finish_step<T: Float, const M: usize, const S: usize>(
 /// the offsets `cones`, from the running minimum `alpha`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn soc_finish_fixed<'a, T: Float + 'a, const M: usize, const K: usize>(
+fn soc_finish_fixed<T: Float, const M: usize, const K: usize>(
     cones: &[[u32; 2]],
     w: &[T; M],
-    aux: &mut impl Iterator<Item = &'a SocAux<T>>,
+    aux: &[SocAux<T>],
     dz: &[T],
     ds: &mut [T],
     z: &[T],
     s: &[T],
     mut alpha: T,
 ) -> T {
-    for &[off, _] in cones {
+    for (&[off, _], a) in cones.iter().zip(aux) {
         let o = off as usize;
-        let a = aux.next();
-        let (Some(dz), Some(ds), Some(z), Some(s), Some(w), Some(a)) = (
+        let (Some(dz), Some(ds), Some(z), Some(s), Some(w)) = (
             window::<T, K>(dz, o),
             window_mut::<T, K>(ds, o),
             window::<T, K>(z, o),
             window::<T, K>(s, o),
             window::<T, K>(w, o),
-            a,
         ) else {
             continue;
         };
