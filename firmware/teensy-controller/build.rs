@@ -1,7 +1,7 @@
 //! The link script for the controller (`t4controller.x`), made by imxrt-rt
 //! for the Teensy 4.1's i.MX RT1062 with the memory placed for one large
 //! solver: code and constants execute from the 8 MiB flash (through the
-//! caches), the solver's storage (`.bss`, about 506 KiB for landing_n150)
+//! caches), the solver's storage (`.bss`, about 512 KiB for landing_n150)
 //! goes to OCRAM, which is the chip's 512 KiB OCRAM2 plus four FlexRAM
 //! banks (128 KiB) given to OCRAM; the stack, vectors and `.data` live in
 //! DTCM (the other twelve banks: 384 KiB). The BSP's own `t4link.x` puts
