@@ -160,6 +160,10 @@ pub struct Mpc {
     plan: Plan,
     scratch: Plan,
     have_plan: bool,
+    /// The arrival-time search's best solve at the start of a phase, its
+    /// plan kept in `plan` (not yet flown): (t, horizon, report), for the
+    /// phase's first `update`, which would solve that same problem again.
+    searched: Option<(f64, f64, Report)>,
     replanning: bool,
     failures_in_row: u32,
     /// Counters.
@@ -178,6 +182,7 @@ impl Mpc {
             plan: Plan::EMPTY,
             scratch: Plan::EMPTY,
             have_plan: false,
+            searched: None,
             replanning: false,
             failures_in_row: 0,
             stats: Stats::default(),
@@ -226,6 +231,7 @@ impl Mpc {
         self.phase = phase;
         self.mission = mission;
         self.have_plan = false;
+        self.searched = None;
         self.replanning = phase != Phase::Coast;
         self.failures_in_row = 0;
         let factor = match config.policy {
@@ -241,25 +247,45 @@ impl Mpc {
     }
 
     /// The time-to-go search from `est` at `t`: sets the arrival time.
+    /// Without a plan (at the start of a phase) it also keeps its best
+    /// solve's plan and report for the first [`update`](Self::update).
     fn search<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate) -> Option<Search> {
         let before = self.stats.solves;
         let (lo, hi) = (self.config.search_min, self.config.horizon.max(self.config.search_min));
+        let keep = !self.have_plan;
         let mut scratch = Plan::EMPTY;
-        let mut search = |mpc: &mut Self| {
-            minimise(lo, hi, mpc.config.search_grid, mpc.config.search_tol, |tf| {
-                mpc.solve_fresh(planner, t, est, tf, &mut scratch)
-                    .ok()
-                    .map(|_| est.m - scratch.mass[STAGES])
-            })
+        // (horizon, propellant, report) of the best solve so far, its plan
+        // in `plan`
+        let mut best: Option<(f64, f64, Report)> = None;
+        let mut search = |mpc: &mut Self, best: &mut Option<(f64, f64, Report)>| {
+            *best = None;
+            let found = minimise(lo, hi, mpc.config.search_grid, mpc.config.search_tol, |tf| {
+                let report = mpc.solve_fresh(planner, t, est, tf, &mut scratch).ok()?;
+                let used = est.m - scratch.mass[STAGES];
+                if keep && best.is_none_or(|(_, b, _)| used < b) {
+                    mpc.plan = scratch;
+                    *best = Some((tf, used, report));
+                }
+                Some(used)
+            });
+            // the plan kept is the search's answer only if it is the point
+            // the search returns
+            if best
+                .zip(found)
+                .is_some_and(|((tf, used, _), (h, p))| (tf, used) != (h, p))
+            {
+                *best = None;
+            }
+            found
         };
-        let mut found = search(self);
+        let mut found = search(self, &mut best);
         let mission = self.mission;
         if found.is_none() && mission.model.t_reserve > 0.0 {
             // No plan within the margin: release the reserve for the rest
             // of the phase (the engine has it; the margin was for tracking).
             self.mission.model.t_max = mission.model.t_max + mission.model.t_reserve;
             self.mission.model.t_reserve = 0.0;
-            found = search(self);
+            found = search(self, &mut best);
         }
         // Nor within the elevation cone: a fifth of it, a 25th, then without it
         // (z ≥ 0 at the nodes only).
@@ -268,7 +294,7 @@ impl Mpc {
                 break;
             }
             self.mission.limits.glide_slope_share = shrink * mission.limits.glide_slope_share;
-            found = search(self);
+            found = search(self, &mut best);
         }
         if found.is_none() {
             self.mission = mission;
@@ -277,6 +303,9 @@ impl Mpc {
         let solves = self.stats.solves - before;
         let (horizon, propellant) = found?;
         self.arrival = t + horizon;
+        if keep {
+            self.searched = best.map(|(h, _, report)| (t, h, report));
+        }
         Some(Search {
             horizon,
             propellant,
@@ -384,6 +413,16 @@ impl Mpc {
         if horizon.is_nan() || horizon < self.config.min_horizon {
             self.replanning = false;
             return Decision::Holding;
+        }
+        // the phase's first step solves what the search solved last at its
+        // best horizon: fly that plan (the same bits, two solves fewer)
+        if let Some((ts, hs, report)) = self.searched.take()
+            && !self.have_plan
+            && (ts, hs) == (t, horizon)
+        {
+            self.have_plan = true;
+            self.failures_in_row = 0;
+            return Decision::Replanned { horizon, report };
         }
         let report = self.solve_at(planner, t, est, horizon);
         if report.usable() {
@@ -562,6 +601,36 @@ mod tests {
         let (mpc, s) = begin(&mut beyond, 0.0, 0.0);
         assert!(s.is_none(), "no reserve, no plan");
         assert_eq!(mpc.mission.model.t_max, 95.0);
+    }
+
+    #[test]
+    fn the_first_step_flies_the_searchs_best_plan_without_solving_it_again() {
+        let mut planner = Needs { t_max: 0.0, cone: 1.0 };
+        let (mut mpc, s) = begin(&mut planner, 0.0, 0.0);
+        let s = s.expect("a horizon");
+        let est = Estimate {
+            r: [1000.0, 1000.0],
+            v: [0.0; 2],
+            m: 2.0e3,
+        };
+        let solves = mpc.stats.solves;
+        let d = mpc.update(&mut planner, 0.0, &est);
+        assert!(
+            matches!(d, Decision::Replanned { horizon, .. } if horizon == s.horizon),
+            "{d:?}"
+        );
+        assert_eq!(mpc.stats.solves, solves, "no solve for the first step");
+        // the plan is the search's answer: its horizon and its propellant
+        let plan = *mpc.plan().expect("a plan");
+        assert_eq!(plan.dt, s.horizon / STAGES as f64);
+        assert_eq!(est.m - plan.mass[STAGES], s.propellant);
+        // later steps solve again, and so does a first step at another time
+        let _ = mpc.update(&mut planner, 1.0, &est);
+        assert!(mpc.stats.solves > solves);
+        let (mut late, _) = begin(&mut planner, 0.0, 0.0);
+        let solves = late.stats.solves;
+        let _ = late.update(&mut planner, 0.5, &est);
+        assert!(late.stats.solves > solves, "a step at another time solves");
     }
 
     #[test]
