@@ -66,6 +66,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             statuses.push((format!("{:?}", info.status), format!("{:?}", r.status)));
         }
     }
+    // time per iteration of each solve, paired before the sorts below
+    let per_it = |t: &[f64], it: &[f64]| -> Vec<f64> { t.iter().zip(it).map(|(t, i)| t / i.max(1.0)).collect() };
+    let (mut pg, mut pc) = (per_it(&tg, &ig), per_it(&tc, &ic));
+    let (pgm, _, _) = spread(&mut pg);
+    let (pcm, _, _) = spread(&mut pc);
     let (gm, g10, g90) = spread(&mut tg);
     let (cm, c10, c90) = spread(&mut tc);
     let (igm, _, ig90) = spread(&mut ig);
@@ -92,6 +97,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .iter()
         .filter(|(a, b)| codegen::verify::class(a) == codegen::verify::class(b))
         .count();
+    println!(
+        "  per iteration (median over the solves): generated {:.1} µs, clarabel {:.1} µs",
+        pgm * 1e6,
+        pcm * 1e6
+    );
     println!("  statuses agree on {same}/{n} solves");
     let speedup = cm / gm;
     if let Some(path) = &args.json {
@@ -101,6 +111,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "generated_ms": {"median": gm * 1e3, "p10": g10 * 1e3, "p90": g90 * 1e3},
             "clarabel_ms": {"median": cm * 1e3, "p10": c10 * 1e3, "p90": c90 * 1e3},
             "iterations": {"generated_median": igm, "clarabel_median": icm},
+            "per_iteration_us": {"generated_median": pgm * 1e6, "clarabel_median": pcm * 1e6},
             "speedup": speedup,
         });
         std::fs::write(path, serde_json::to_string_pretty(&doc).unwrap_or_default())

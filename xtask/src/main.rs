@@ -47,7 +47,9 @@ enum Command {
     /// process, on the same draws, at the same tolerance (1e-8).
     ///
     /// Prints the median and the 10th–90th percentile of each solver's solve
-    /// time and iterations, and as its last line `speedup vs clarabel: X.Xx`.
+    /// time and iterations, the median time per iteration (which compares
+    /// specs of different N apart from their iteration counts), and as its
+    /// last line `speedup vs clarabel: X.Xx`.
     #[cfg(feature = "solvers")]
     Bench(bench::Args),
     /// Check a generated solver against clarabel on seeded parameter draws.
