@@ -39,7 +39,7 @@ macro_rules! same_bits_with_one_rhs {
             };
             // the solvers are built on the stack before they are boxed
             let t = std::thread::Builder::new().stack_size(256 << 20).spawn(run);
-            assert!(t.expect("test thread").join().is_ok(), "{} differs", stringify!($spec));
+            assert!(t.is_ok_and(|h| h.join().is_ok()), "{} differs", stringify!($spec));
         }
     )*};
 }

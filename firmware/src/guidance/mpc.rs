@@ -607,7 +607,8 @@ mod tests {
     fn the_first_step_flies_the_searchs_best_plan_without_solving_it_again() {
         let mut planner = Needs { t_max: 0.0, cone: 1.0 };
         let (mut mpc, s) = begin(&mut planner, 0.0, 0.0);
-        let s = s.expect("a horizon");
+        assert!(s.is_some(), "a horizon");
+        let (h, p) = s.map_or((f64::NAN, f64::NAN), |s| (s.horizon, s.propellant));
         let est = Estimate {
             r: [1000.0, 1000.0],
             v: [0.0; 2],
@@ -616,14 +617,14 @@ mod tests {
         let solves = mpc.stats.solves;
         let d = mpc.update(&mut planner, 0.0, &est);
         assert!(
-            matches!(d, Decision::Replanned { horizon, .. } if horizon == s.horizon),
+            matches!(d, Decision::Replanned { horizon, .. } if horizon == h),
             "{d:?}"
         );
         assert_eq!(mpc.stats.solves, solves, "no solve for the first step");
         // the plan is the search's answer: its horizon and its propellant
-        let plan = *mpc.plan().expect("a plan");
-        assert_eq!(plan.dt, s.horizon / STAGES as f64);
-        assert_eq!(est.m - plan.mass[STAGES], s.propellant);
+        let plan = mpc.plan();
+        assert!(plan.is_some_and(|q| q.dt == h / STAGES as f64), "horizon");
+        assert!(plan.is_some_and(|q| est.m - q.mass[STAGES] == p), "propellant");
         // later steps solve again, and so does a first step at another time
         let _ = mpc.update(&mut planner, 1.0, &est);
         assert!(mpc.stats.solves > solves);

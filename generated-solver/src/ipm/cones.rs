@@ -160,12 +160,19 @@ fn soc_w<T: Float>(w: &[T]) -> (T, &[T]) {
     }
 }
 
+/// The number of second-order cones in each group of `g`, in the order
+/// every pass visits them: `g.soc[0..3]`, then `g.soc_other`.
+#[inline(always)]
+pub(super) fn soc_group_lens(g: &ConeGroups) -> [usize; 4] {
+    [g.soc[0].len(), g.soc[1].len(), g.soc[2].len(), g.soc_other.len()]
+}
+
 /// `aux` cut into the [`SocAux`] of each group of second-order cones of
-/// `g`, in order: `g.soc[0..3]`, then `g.soc_other` (a group's slice is
-/// shorter than the group only if `aux` is, which validation excludes).
+/// `g` ([`soc_group_lens`]; a group's slice is shorter than the group only
+/// if `aux` is, which validation excludes).
 #[inline(always)]
 fn aux_groups<'a, A>(g: &ConeGroups, mut aux: &'a [A]) -> [&'a [A]; 4] {
-    [g.soc[0].len(), g.soc[1].len(), g.soc[2].len(), g.soc_other.len()].map(|n| {
+    soc_group_lens(g).map(|n| {
         let (head, tail) = aux.split_at(n.min(aux.len()));
         aux = tail;
         head
@@ -175,7 +182,7 @@ fn aux_groups<'a, A>(g: &ConeGroups, mut aux: &'a [A]) -> [&'a [A]; 4] {
 /// Mutable [`aux_groups`].
 #[inline(always)]
 fn aux_groups_mut<'a, A>(g: &ConeGroups, mut aux: &'a mut [A]) -> [&'a mut [A]; 4] {
-    [g.soc[0].len(), g.soc[1].len(), g.soc[2].len(), g.soc_other.len()].map(|n| {
+    soc_group_lens(g).map(|n| {
         let rest = core::mem::take(&mut aux);
         let (head, tail) = rest.split_at_mut(n.min(rest.len()));
         aux = tail;

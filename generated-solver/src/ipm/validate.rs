@@ -2,7 +2,7 @@
 //! checked once per solve so that the iterations never meet an index out of
 //! range (they would skip it rather than panic, but silently).
 
-use super::cones::{Group, Grouped, Kind, blocks, grouped};
+use super::cones::{Group, Grouped, Kind, blocks, grouped, soc_group_lens};
 use super::{Cone, ConeGroups, Data, Float, Structure};
 
 /// True if `st` and `data` fit a workspace of sizes `N`, `M`, `D`, `F`
@@ -68,7 +68,7 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
         }
     }
     let g = &st.cone_groups;
-    let socs = g.soc.iter().map(|l| l.len()).sum::<usize>() + g.soc_other.len();
+    let socs: usize = soc_group_lens(g).iter().sum();
     pairs == k.soc_pos.len() && socs <= S && groups_match(st.cones, g)
 }
 
