@@ -3,8 +3,8 @@
 //! policy, plus the fallback to the last feasible plan and determinism.
 
 use firmware::flight::{self, End, FlightLog, Outcome, Scenario};
-use firmware::guidance::{Burn, Decision, Generated, Horizon, Mpc, Phase, Plan, Planner, Problem, Report};
-use firmware::plant::State2;
+use firmware::guidance::{Burn, Decision, Generated, Horizon, Ignition, Mpc, Phase, Plan, Planner, Problem, Report};
+use firmware::plant::{self, State2};
 use generated_solver::{landing_n150, launch_n150};
 use integration_tests::dummy_landing;
 
@@ -219,4 +219,76 @@ fn flights_are_deterministic() {
     assert_eq!(a.last.t.to_bits(), b.last.t.to_bits());
     assert_eq!(a.last.state, b.last.state);
     assert_eq!(a.stats, b.stats);
+}
+
+/// The Dummy Rocket falling on Mars from 5 km with a throttle floor of 30 %:
+/// lit, its engine pushes at least 4.7 times its weight, so it cannot hover,
+/// and every second it burns before the final braking is wasted.
+fn floored_mars_landing(ignition: Ignition) -> Scenario {
+    let mut s = dummy_landing(Horizon::TimeToGo);
+    s.plant.vehicle.min_throttle = 0.3;
+    s.plant.planet = plant::MARS;
+    s.initial = State2 {
+        x: 600.0,
+        z: 5000.0,
+        vx: -20.0,
+        vz: 0.0,
+        m: 14_500.0,
+    };
+    if let Some(leg) = s.landing.as_mut() {
+        leg.mission.model.g = plant::MARS.g;
+        leg.mission.model.t_min = s.plant.vehicle.t_min();
+        leg.config.ignition = ignition;
+    }
+    s
+}
+
+/// When the engine first produced thrust.
+#[derive(Default)]
+struct FirstBurn(Option<f64>);
+
+impl FlightLog for FirstBurn {
+    fn sample(&mut self, t: f64, _p: Phase, _s: &State2, thrust: [f64; 2]) {
+        if self.0.is_none() && thrust != [0.0; 2] {
+            self.0 = Some(t);
+        }
+    }
+}
+
+#[test]
+fn free_ignition_lands_a_vehicle_that_cannot_hover() {
+    let [(now, _, _), (free, ignition, burn)] = big_stack(|| {
+        [Ignition::Now, Ignition::Free].map(|i| {
+            let s = floored_mars_landing(i);
+            let leg = s.landing.unwrap_or_else(|| unreachable!());
+            let mut mpc = Mpc::new(leg.config, leg.mission);
+            let mut log = FirstBurn::default();
+            let o = with_generated(|g| flight::fly(&s, &mut mpc, g, &mut log));
+            (o, mpc.ignition(), log.0)
+        })
+    });
+    // both land; lit at once the floor burns four times the propellant
+    let burnt = |o: &Outcome| o.landing_start.map_or(f64::NAN, |m| m.state.m) - o.last.state.m;
+    for o in [&now, &free] {
+        let (d, v) = touchdown(o);
+        assert_eq!(o.end, End::Touchdown, "{o:?}");
+        // the engine cannot hover, so the terminal descent cuts it and the
+        // vehicle drops its last centimetres (1.1 m/s from 17 cm on Mars)
+        assert!(d <= 0.5 && v <= 1.5, "touchdown {d} m from the pad at {v} m/s");
+    }
+    assert!(
+        burnt(&free) < 0.25 * burnt(&now),
+        "{} kg vs {} kg",
+        burnt(&free),
+        burnt(&now)
+    );
+    // lit 45 s into the 5 km fall, the engine off until then: the first
+    // thrust is in the plant step after the ignition
+    let t = ignition.unwrap_or(f64::NAN);
+    assert!(t > 10.0, "lit at {t} s");
+    let first = burn.unwrap_or(f64::NAN);
+    assert!(
+        first > t && first <= t + 0.05 + 1e-9,
+        "first thrust at {first} s, ignition at {t} s"
+    );
 }

@@ -3,7 +3,7 @@
 //! simulations (`cargo xtask sim`, `mc`) and the boards, which fly them too.
 
 use crate::flight::{Leg, Scenario};
-use crate::guidance::{Config, Horizon, Limits, Mission, Model, Target};
+use crate::guidance::{Config, Horizon, Ignition, Limits, Mission, Model, Target};
 use crate::plant::{self, Planet, PointMass2, State2, Vehicle};
 
 /// One powered phase as the thesis configured it.
@@ -251,6 +251,10 @@ pub struct Guidance {
     /// Whether the guidance predicts the aerodynamics along its previous
     /// plan and plans with them (else it plans in vacuum).
     pub drag: bool,
+    /// When the landing burn lights: at the start of the landing phase, or
+    /// at the propellant-optimal instant found by the ignition search (time
+    /// to go only).
+    pub ignition: Ignition,
 }
 
 fn leg(spec: &LegSpec, g: &Guidance, model: Model) -> Leg {
@@ -258,6 +262,7 @@ fn leg(spec: &LegSpec, g: &Guidance, model: Model) -> Leg {
     config.policy = g.policy;
     config.period = g.period;
     config.min_horizon = g.period;
+    config.ignition = g.ignition;
     if g.policy == Horizon::TimeToGo {
         // The arrival-time search spans the whole window.
         config.horizon = spec.max_time;

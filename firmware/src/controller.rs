@@ -336,6 +336,9 @@ pub fn search_of(a: &Answer) -> Option<Search> {
         propellant: a.search_propellant,
         solves: a.search_solves,
         reserve: a.flags & Answer::FLAG_RESERVE != 0,
+        // the boards' legs come from `cases::Guidance`, which lights the
+        // engine at once: no coast to carry
+        coast: 0.0,
     })
 }
 
@@ -527,6 +530,7 @@ mod tests {
             period: 1.0,
             throttle: 0.95,
             drag: false,
+            ignition: crate::guidance::Ignition::Now,
         };
         cases::find("b").and_then(|c| c.scenario(&guidance, true).landing)
     }

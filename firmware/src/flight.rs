@@ -333,9 +333,13 @@ fn engines_off<L: FlightLog>(
 
 /// The terminal descent from `start`: thrust `m (g e_z + k (v_ref − v))`,
 /// clipped by the engine, sinking at [`TERMINAL_RATE`] with no horizontal
-/// speed, until the ground or [`TERMINAL_TIME`].
+/// speed, until the ground or [`TERMINAL_TIME`]. Once that thrust falls
+/// below the engine's throttle floor the engine shuts down for the rest of
+/// the descent.
 fn terminal_descent<L: FlightLog>(scenario: &Scenario, log: &mut L, g: f64, start: Moment) -> (Moment, Option<Event>) {
     log.terminal_descent(start.t, &start.state);
+    let t_min = scenario.plant.vehicle.t_min();
+    let mut cut = false;
     let events = Events {
         touchdown: true,
         apogee: false,
@@ -350,7 +354,12 @@ fn terminal_descent<L: FlightLog>(scenario: &Scenario, log: &mut L, g: f64, star
         |_, s| {
             let ax = -TERMINAL_GAIN * s.vx;
             let az = g + TERMINAL_GAIN * (-TERMINAL_RATE - s.vz);
-            [ax * s.m, az.max(0.0) * s.m]
+            let f = [ax * s.m, az.max(0.0) * s.m];
+            // An engine with a throttle floor above what the descent needs
+            // would climb: it shuts down for good, and the vehicle drops
+            // the last centimetres (never with the thesis's zero floor).
+            cut = cut || libm::hypot(f[0], f[1]) < t_min;
+            if cut { [0.0; 2] } else { f }
         },
         |ts, s, thrust| log.sample(ts, Phase::Landing, s, thrust),
     );

@@ -439,6 +439,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         period: 1.0,
         throttle: 0.95,
         drag: false,
+        ignition: firmware::guidance::Ignition::Now,
     };
     let scenario = case.scenario(&guidance, true);
     let Some(leg) = scenario.landing else {

@@ -90,6 +90,7 @@ pub extern "C" fn controller_main() -> ! {
         period: 1.0,
         throttle: 0.95,
         drag: false,
+        ignition: firmware::guidance::Ignition::Now,
     };
     let leg = |id: &str| cases::find(id).and_then(|c| c.scenario(&guidance, true).landing);
     let (Some(b), Some(c)) = (leg("b"), leg("c")) else {

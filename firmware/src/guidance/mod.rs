@@ -8,12 +8,14 @@
 //! fails it keeps the last feasible plan and says so ([`Decision`]).
 
 mod horizon;
+mod ignition;
 mod mpc;
 mod plan;
 mod planner;
 mod problem;
 
 pub use horizon::{Horizon, TpufSchedule, minimise};
+pub use ignition::{Ignition, coasted, fall_time};
 pub use mpc::{Config, Decision, Estimate, Mission, Mpc, Search, Stats};
 pub use plan::{Burn, Plan};
 pub use planner::{Generated, GeneratedLanding, GeneratedLimits, Planner, Report};

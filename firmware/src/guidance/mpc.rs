@@ -3,9 +3,14 @@
 //! feasible plan when a solve fails.
 
 use super::horizon::{Horizon, TpufSchedule, minimise};
+use super::ignition::{Ignition, coasted, fall_time};
 use super::plan::Plan;
 use super::planner::{Planner, Report};
 use super::problem::{Limits, Model, Phase, Problem, STAGES, Target};
+
+/// Free ignition: a guidance step this close before the ignition instant
+/// (s) lights the engine now instead of planning a coast to it.
+const IGNITION_SLACK: f64 = 1e-6;
 
 /// The state the guidance sees.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,6 +54,10 @@ pub struct Config {
     /// fly, or keep it above what it can hover, and then the last plan
     /// grows stale while every later solve fails too.
     pub tpuf_fallback: u32,
+    /// Landing with time to go: light the engine at the start of the phase,
+    /// or search the propellant-optimal ignition instant and coast until
+    /// then ([`Ignition`]).
+    pub ignition: Ignition,
 }
 
 impl Config {
@@ -66,6 +75,7 @@ impl Config {
             search_tol: 0.05,
             retime_share: 0.05,
             tpuf_fallback: 2,
+            ignition: Ignition::Now,
         }
     }
 }
@@ -133,6 +143,9 @@ pub struct Search {
     /// True if only the thrust reserve made a plan possible: the phase
     /// plans with [`Model::t_reserve`] released from then on.
     pub reserve: bool,
+    /// Free ignition: the engines-off coast before the engine lights, s
+    /// (included in `horizon`; 0 when it lights at once).
+    pub coast: f64,
 }
 
 /// Counters over a flight.
@@ -166,6 +179,9 @@ pub struct Mpc {
     searched: Option<(f64, f64, Report)>,
     replanning: bool,
     failures_in_row: u32,
+    /// Free ignition: the instant the engine lights, when the ignition
+    /// search delayed it past the start of the phase.
+    ignition: Option<f64>,
     /// Counters.
     pub stats: Stats,
 }
@@ -185,6 +201,7 @@ impl Mpc {
             searched: None,
             replanning: false,
             failures_in_row: 0,
+            ignition: None,
             stats: Stats::default(),
         }
     }
@@ -202,6 +219,12 @@ impl Mpc {
     /// Time-to-go policy: the arrival time, s.
     pub fn arrival(&self) -> Option<f64> {
         matches!(self.config.policy, Horizon::TimeToGo).then_some(self.arrival)
+    }
+
+    /// Free ignition: the instant the engine lights, when the search put it
+    /// after the start of the phase (before it the plan is engines off).
+    pub fn ignition(&self) -> Option<f64> {
+        self.ignition
     }
 
     /// Commanded thrust acceleration at `t` (zero without a plan, or past
@@ -234,6 +257,7 @@ impl Mpc {
         self.searched = None;
         self.replanning = phase != Phase::Coast;
         self.failures_in_row = 0;
+        self.ignition = None;
         let factor = match config.policy {
             Horizon::Tpuf(f) => f,
             _ => 1.0,
@@ -243,13 +267,60 @@ impl Mpc {
         if phase == Phase::Coast || config.policy != Horizon::TimeToGo {
             return None;
         }
-        self.search(planner, t, est)
+        if phase == Phase::Landing && config.ignition == Ignition::Free {
+            return self.ignition_search(planner, t, est);
+        }
+        self.search(planner, t, est, true)
+    }
+
+    /// Free ignition: minimises the propellant over the engines-off coast
+    /// `c` before the engine lights, each `c` scored by the arrival-time
+    /// search from the predicted coasted state, without the fallbacks that
+    /// spend the planning margins (a delay that needs them is infeasible).
+    /// Then searches again at the best delay, which sets the arrival time
+    /// and keeps the first plan. No feasible delay: the engine lights now.
+    fn ignition_search<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate) -> Option<Search> {
+        let before = self.stats.solves;
+        let model = self.mission.model;
+        let longest = fall_time(model.g, est, self.mission.target.r[1]).min(self.config.horizon);
+        let (grid, tol) = (self.config.search_grid, self.config.search_tol);
+        let found = if longest > tol {
+            minimise(0.0, longest, grid, tol, |c| {
+                let s = self.search(planner, t + c, &coasted(&model, est, c), false)?;
+                Some(s.propellant)
+            })
+        } else {
+            None
+        };
+        let coast = match found {
+            Some((c, _)) if c > 0.0 => c,
+            _ => 0.0,
+        };
+        let search = match self.search(planner, t + coast, &coasted(&model, est, coast), true) {
+            Some(s) if coast > 0.0 => {
+                self.ignition = Some(t + coast);
+                Some(Search {
+                    horizon: coast + s.horizon,
+                    coast,
+                    ..s
+                })
+            }
+            // lights now: the search from the start of the phase
+            None if coast > 0.0 => self.search(planner, t, est, true),
+            s => s,
+        };
+        search.map(|s| Search {
+            solves: self.stats.solves - before,
+            ..s
+        })
     }
 
     /// The time-to-go search from `est` at `t`: sets the arrival time.
     /// Without a plan (at the start of a phase) it also keeps its best
     /// solve's plan and report for the first [`update`](Self::update).
-    fn search<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate) -> Option<Search> {
+    /// With `fallbacks`, when no horizon is feasible it releases the thrust
+    /// reserve, then shrinks the elevation cone, for the rest of the phase.
+    fn search<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate, fallbacks: bool) -> Option<Search> {
         let before = self.stats.solves;
         let (lo, hi) = (self.config.search_min, self.config.horizon.max(self.config.search_min));
         let keep = !self.have_plan;
@@ -280,7 +351,7 @@ impl Mpc {
         };
         let mut found = search(self, &mut best);
         let mission = self.mission;
-        if found.is_none() && mission.model.t_reserve > 0.0 {
+        if found.is_none() && fallbacks && mission.model.t_reserve > 0.0 {
             // No plan within the margin: release the reserve for the rest
             // of the phase (the engine has it; the margin was for tracking).
             self.mission.model.t_max = mission.model.t_max + mission.model.t_reserve;
@@ -290,7 +361,7 @@ impl Mpc {
         // Nor within the elevation cone: a fifth of it, a 25th, then without it
         // (z ≥ 0 at the nodes only).
         for shrink in [0.2, 0.04, 0.0] {
-            if found.is_some() || mission.limits.glide_slope_share <= 0.0 {
+            if found.is_some() || !fallbacks || mission.limits.glide_slope_share <= 0.0 {
                 break;
             }
             self.mission.limits.glide_slope_share = shrink * mission.limits.glide_slope_share;
@@ -311,6 +382,7 @@ impl Mpc {
             propellant,
             solves,
             reserve,
+            coast: 0.0,
         })
     }
 
@@ -414,6 +486,33 @@ impl Mpc {
             self.replanning = false;
             return Decision::Holding;
         }
+        // Free ignition still ahead: plan the burn from the coast predicted
+        // to the ignition instant (engines off until then).
+        if let Some(ti) = self.ignition.filter(|&ti| t < ti - IGNITION_SLACK) {
+            // the first step flies the search's plan from the ignition (the
+            // arrival it set, whatever the rounding of `arrival - ti`)
+            if let Some((ts, hs, report)) = self.searched.take()
+                && !self.have_plan
+                && ts == ti
+                && ts + hs == self.arrival
+            {
+                self.have_plan = true;
+                self.failures_in_row = 0;
+                return Decision::Replanned { horizon: hs, report };
+            }
+            let h = self.arrival - ti;
+            let report = self.solve_at(planner, ti, &coasted(&self.mission.model, est, ti - t), h);
+            if report.usable() {
+                self.failures_in_row = 0;
+                return Decision::Replanned { horizon: h, report };
+            }
+            self.failures_in_row += 1;
+            if self.have_plan {
+                return Decision::KeptLastPlan { horizon: h, report };
+            }
+            // nothing to coast on: light now, and plan as without a delay
+            self.ignition = Some(t);
+        }
         // the phase's first step solves what the search solved last at its
         // best horizon: fly that plan (the same bits, two solves fewer)
         if let Some((ts, hs, report)) = self.searched.take()
@@ -434,7 +533,7 @@ impl Mpc {
             && self.config.tpuf_fallback > 0
             && self.failures_in_row >= self.config.tpuf_fallback
             && horizon > 5.0 * self.config.period
-            && let Some(found) = self.search(planner, t, est)
+            && let Some(found) = self.search(planner, t, est, true)
         {
             // The shrinking horizon has become infeasible and flying the
             // last plan has not mended it: fall back to time to go for the
@@ -475,7 +574,7 @@ impl Mpc {
             }
             // A new search only pays far from the target: close to it the
             // last plan is as good as any.
-            if horizon > 5.0 * self.config.period && self.search(planner, t, est).is_some() {
+            if horizon > 5.0 * self.config.period && self.search(planner, t, est, true).is_some() {
                 let h = self.arrival - t;
                 let retry = self.solve_at(planner, t, est, h);
                 if retry.usable() {
@@ -550,10 +649,11 @@ mod tests {
         }
     }
 
-    fn begin(planner: &mut Needs, t_reserve: f64, share: f64) -> (Mpc, Option<Search>) {
-        let mut config = Config::thesis(100.0, 100.0);
-        config.policy = Horizon::TimeToGo;
-        let mission = Mission {
+    /// A landing to the origin, planned with 95 N of thrust (and
+    /// `t_reserve` held back), a floor of `t_min` and an elevation cone of
+    /// `share` of the start's.
+    fn mission(t_reserve: f64, t_min: f64, share: f64) -> Mission {
+        Mission {
             target: Target {
                 r: [0.0; 2],
                 v: [0.0; 2],
@@ -563,7 +663,7 @@ mod tests {
                 isp: 300.0,
                 t_max: 95.0,
                 t_reserve,
-                t_min: 0.0,
+                t_min,
                 m_dry: 1.0e3,
                 drag: None,
             },
@@ -572,7 +672,13 @@ mod tests {
                 glide_slope_share: share,
                 ..Limits::DEFAULT
             },
-        };
+        }
+    }
+
+    fn begin(planner: &mut Needs, t_reserve: f64, share: f64) -> (Mpc, Option<Search>) {
+        let mut config = Config::thesis(100.0, 100.0);
+        config.policy = Horizon::TimeToGo;
+        let mission = mission(t_reserve, 0.0, share);
         let est = Estimate {
             r: [1000.0, 1000.0],
             v: [0.0; 2],
@@ -632,6 +738,105 @@ mod tests {
         let solves = late.stats.solves;
         let _ = late.update(&mut planner, 0.5, &est);
         assert!(late.stats.solves > solves, "a step at another time solves");
+    }
+
+    /// A hoverslam: from `r0` the propellant falls with the height the
+    /// burn starts at, and the burn is feasible only up to a sink rate of
+    /// 60 m/s at the planned thrust (80 m/s with the reserve released).
+    struct Slam;
+
+    impl Planner for Slam {
+        fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+            let limit = if problem.model.t_reserve > 0.0 { 60.0 } else { 80.0 };
+            if -problem.v0[1] > limit {
+                return Report::rejected(Status::PrimalInfeasible);
+            }
+            plan.t0 = t0;
+            plan.dt = problem.dt();
+            plan.accel = [[0.0, 12.0]; STAGES];
+            let used = 100.0 + 0.1 * problem.r0[1] + (problem.horizon - 40.0).powi(2);
+            plan.mass = [problem.m0; STAGES + 1];
+            plan.mass[STAGES] = problem.m0 - used;
+            Report {
+                status: Status::Solved,
+                iterations: 1,
+                cost: used,
+            }
+        }
+    }
+
+    fn slam(ignition: Ignition) -> (Mpc, Option<Search>, Estimate) {
+        let mut config = Config::thesis(100.0, 100.0);
+        config.policy = Horizon::TimeToGo;
+        config.search_tol = 1e-3;
+        config.ignition = ignition;
+        let mission = mission(5.0, 50.0, 0.0);
+        let est = Estimate {
+            r: [0.0, 1000.0],
+            v: [0.0; 2],
+            m: 2.0e3,
+        };
+        let mut mpc = Mpc::new(config, mission);
+        let search = mpc.begin(&mut Slam, Phase::Landing, config, mission, 0.0, &est);
+        (mpc, search, est)
+    }
+
+    #[test]
+    fn free_ignition_coasts_to_the_latest_burn_the_margins_allow() {
+        // 60 m/s of sink after 60 / 9.81 s of free fall; the reserve would
+        // allow 80 m/s, but a delay that needs it counts as infeasible
+        let latest = 60.0 / 9.81;
+        let (mut mpc, s, est) = slam(Ignition::Free);
+        let ti = mpc.ignition().unwrap_or(f64::NAN);
+        assert!(ti <= latest && ti > latest - 2e-3, "ignition at {ti}");
+        assert!(
+            s.is_some_and(|s| s.coast == ti && (s.horizon - ti - 40.0).abs() < 1e-2 && !s.reserve),
+            "{s:?}"
+        );
+        assert_eq!(mpc.mission.model.t_reserve, 5.0, "the reserve stays held");
+        // the first step flies the search's plan: engines off until the
+        // ignition, its first step after it
+        let solves = mpc.stats.solves;
+        let d = mpc.update(&mut Slam, 0.0, &est);
+        assert!(matches!(d, Decision::Replanned { .. }), "{d:?}");
+        assert_eq!(mpc.stats.solves, solves);
+        assert!(mpc.plan().is_some_and(|p| p.t0 == ti));
+        assert_eq!(mpc.accel(0.5 * ti), [0.0; 2]);
+        assert_eq!(mpc.accel(ti + 1e-9), [0.0, 12.0]);
+        assert_eq!(mpc.plan().and_then(|p| p.next_switch(0.0)), Some(ti));
+        // a later step before the ignition plans from the predicted coast,
+        // still lighting at the same instant
+        let at_1s = coasted(&mpc.mission.model, &est, 1.0);
+        let d = mpc.update(&mut Slam, 1.0, &at_1s);
+        assert!(matches!(d, Decision::Replanned { .. }), "{d:?}");
+        assert_eq!(mpc.stats.solves, solves + 1);
+        assert!(mpc.plan().is_some_and(|p| p.t0 == ti));
+        // after it, the steps plan from the state itself
+        let d = mpc.update(&mut Slam, ti + 0.5, &coasted(&mpc.mission.model, &est, ti));
+        assert!(matches!(d, Decision::Replanned { .. }), "{d:?}");
+        assert!(mpc.plan().is_some_and(|p| p.t0 == ti + 0.5));
+    }
+
+    #[test]
+    fn without_free_ignition_the_burn_starts_at_once() {
+        let (mpc, s, _) = slam(Ignition::Now);
+        assert_eq!(mpc.ignition(), None);
+        assert!(
+            s.is_some_and(|s| s.coast == 0.0 && (s.horizon - 40.0).abs() < 1e-2),
+            "{s:?}"
+        );
+        // nor with it when the burn cannot wait: already sinking at the limit
+        let mut config = mpc.config;
+        config.ignition = Ignition::Free;
+        let mut late = Mpc::new(config, mpc.mission);
+        let est = Estimate {
+            r: [0.0, 1000.0],
+            v: [0.0, -60.0],
+            m: 2.0e3,
+        };
+        let s = late.begin(&mut Slam, Phase::Landing, config, mpc.mission, 0.0, &est);
+        assert_eq!(late.ignition(), None);
+        assert!(s.is_some_and(|s| s.coast == 0.0), "{s:?}");
     }
 
     #[test]

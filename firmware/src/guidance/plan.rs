@@ -66,8 +66,12 @@ impl Plan {
     }
 
     /// Start time of the step after the one holding `t` (the next instant the
-    /// command changes); `None` outside the plan.
+    /// command changes): the plan's start before it (a plan that begins
+    /// after an engines-off coast); `None` past its end.
     pub fn next_switch(&self, t: f64) -> Option<f64> {
+        if t < self.t0 && self.dt > 0.0 {
+            return Some(self.t0);
+        }
         let k = self.stage_at(t)?;
         Some(self.t0 + self.dt * (k + 1) as f64)
     }

@@ -58,6 +58,7 @@ fn main() -> ! {
         period: 1.0,
         throttle: 0.95,
         drag: false,
+        ignition: firmware::guidance::Ignition::Now,
     };
     let leg = cases::find("b").and_then(|c| c.scenario(&guidance, true).landing);
     let Some(leg) = leg else {

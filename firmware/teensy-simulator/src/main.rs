@@ -176,6 +176,7 @@ fn main() -> ! {
         period: 1.0,
         throttle: 0.95,
         drag: false,
+        ignition: firmware::guidance::Ignition::Now,
     };
     let Some(case) = cases::find("b") else {
         // the cases are compiled in

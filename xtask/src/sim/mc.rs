@@ -177,6 +177,7 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
             period: 1.0,
             throttle: 1.0,
             drag: false,
+            ignition: firmware::guidance::Ignition::Now,
         },
         false,
     );
@@ -197,6 +198,7 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
             period: 1.0,
             throttle: 0.95,
             drag: false,
+            ignition: firmware::guidance::Ignition::Now,
         },
         true,
     );

@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use firmware::flight::{self, Outcome};
-use firmware::guidance::{Config, Horizon, Mpc, Phase, Planner, STAGES};
+use firmware::guidance::{Config, Horizon, Ignition, Mpc, Phase, Planner, STAGES};
 
 use crate::Failure;
 pub(crate) use backend::GeneratedOwned;
@@ -66,6 +66,20 @@ pub struct Args {
     /// Fly without drag and lift in the plant.
     #[arg(long)]
     no_aero: bool,
+    /// When the landing burn lights: `now` at the start of the landing phase
+    /// (the thesis), or `free` at the propellant-optimal instant, coasting
+    /// with the engine off until then (the thesis's further-work item 1;
+    /// `--horizon ttg` only). It pays with a throttle floor
+    /// (`--min-throttle`): without one a plan can coast inside itself.
+    #[arg(long, value_enum, default_value = "now")]
+    ignition: IgnitionChoice,
+    /// Lowest throttle of the lit engine, as a fraction of the vehicle's
+    /// maximum thrust, in [0, 1) (default: the vehicle's, 0 for both thesis
+    /// vehicles). The plant cannot burn below it, and the guidance plans
+    /// with the exact lower-bound cone of `spec/landing_n150.toml`. E.g.
+    /// 0.04 is one Falcon 9 engine of nine at 40 %.
+    #[arg(long, value_name = "FRACTION")]
+    min_throttle: Option<f64>,
     /// b-rigid only: fly this side-thrust limit (kN per thruster) instead
     /// of searching for the smallest that lands.
     #[arg(long, value_name = "KN")]
@@ -105,6 +119,24 @@ pub enum HorizonChoice {
     Receding,
 }
 
+/// When the landing burn lights.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum IgnitionChoice {
+    /// At the start of the landing phase.
+    Now,
+    /// At the propellant-optimal instant (engines off until then).
+    Free,
+}
+
+impl From<IgnitionChoice> for Ignition {
+    fn from(c: IgnitionChoice) -> Self {
+        match c {
+            IgnitionChoice::Now => Ignition::Now,
+            IgnitionChoice::Free => Ignition::Free,
+        }
+    }
+}
+
 /// One closed-loop flight and everything measured about it.
 pub struct Run {
     /// The case.
@@ -119,6 +151,11 @@ pub struct Run {
     pub throttle: f64,
     /// Aerodynamics in the plant.
     pub aero: bool,
+    /// When the landing burn was to light.
+    pub ignition: Ignition,
+    /// Free ignition: the instant the engine lit, when the search delayed
+    /// it past the start of the landing phase.
+    pub ignited: Option<f64>,
     /// The outcome.
     pub outcome: Outcome,
     /// The log.
@@ -154,7 +191,7 @@ fn fly_with<P: Planner>(
     guidance: &Guidance,
     aero: bool,
     planner: P,
-) -> (Outcome, Recorder, Vec<backend::SolveRecord>, f64) {
+) -> (Outcome, Recorder, Vec<backend::SolveRecord>, f64, Option<f64>) {
     let scenario = case.scenario(guidance, aero);
     let first = scenario.launch.or(scenario.landing);
     let (config, mission) = match first {
@@ -177,7 +214,7 @@ fn fly_with<P: Planner>(
     let start = Instant::now();
     let outcome = flight::fly(&scenario, &mut mpc, &mut timed, &mut log);
     let wall = start.elapsed().as_secs_f64();
-    (outcome, log, timed.solves, wall)
+    (outcome, log, timed.solves, wall, mpc.ignition())
 }
 
 /// The open-loop free-final-time optimum of the landing from `outcome`'s
@@ -191,6 +228,7 @@ fn open_loop<P: Planner>(case: &Case, guidance: &Guidance, outcome: &Outcome, pl
             period: guidance.period,
             throttle: 1.0,
             drag: false,
+            ignition: guidance.ignition,
         },
         false,
     );
@@ -221,19 +259,17 @@ fn open_loop<P: Planner>(case: &Case, guidance: &Guidance, outcome: &Outcome, pl
 /// Flies one case as the arguments say.
 pub fn run_case(case: &Case, solver: SolverChoice, guidance: Guidance, aero: bool) -> Result<Run, Failure> {
     let (policy, period) = (guidance.policy, guidance.period);
-    let (outcome, log, solves, wall, open) = match solver {
+    let ((outcome, log, solves, wall, ignited), open) = match solver {
         SolverChoice::Generated => {
-            let (o, l, s, w) = fly_with(case, &guidance, aero, GeneratedOwned::new());
-            let mut p = GeneratedOwned::new();
-            let open = open_loop(case, &guidance, &o, &mut p);
-            (o, l, s, w, open)
+            let flown = fly_with(case, &guidance, aero, GeneratedOwned::new());
+            let open = open_loop(case, &guidance, &flown.0, &mut GeneratedOwned::new());
+            (flown, open)
         }
         SolverChoice::Clarabel => {
             let root = crate::cross::workspace_root();
-            let (o, l, s, w) = fly_with(case, &guidance, aero, Clarabel::load(&root)?);
-            let mut p = Clarabel::load(&root)?;
-            let open = open_loop(case, &guidance, &o, &mut p);
-            (o, l, s, w, open)
+            let flown = fly_with(case, &guidance, aero, Clarabel::load(&root)?);
+            let open = open_loop(case, &guidance, &flown.0, &mut Clarabel::load(&root)?);
+            (flown, open)
         }
     };
     Ok(Run {
@@ -243,6 +279,8 @@ pub fn run_case(case: &Case, solver: SolverChoice, guidance: Guidance, aero: boo
         period,
         throttle: guidance.throttle,
         aero,
+        ignition: guidance.ignition,
+        ignited,
         outcome,
         log,
         solves,
@@ -266,9 +304,19 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .unwrap_or_else(|| crate::cross::workspace_root().join("target/sim/tpuf-study"));
         return study::run(args.solver, args.period, &dir);
     }
-    let Some(case) = cases::find(&args.case) else {
+    let Some(mut case) = cases::find(&args.case) else {
         return Err(Failure::Failed(format!("no case `{}`", args.case)));
     };
+    if let Some(f) = args.min_throttle {
+        if !(0.0..1.0).contains(&f) {
+            return Err(Failure::Input(
+                codegen::diag::Diagnostic::new(format!("--min-throttle {f} is outside [0, 1)")).with_help(
+                    "a fraction of the vehicle's maximum thrust, e.g. 0.04 for one Falcon 9 engine of nine at 40 %",
+                ),
+            ));
+        }
+        case.vehicle.min_throttle = f;
+    }
     if !(args.period > 0.0 && args.period <= 10.0) {
         return Err(Failure::Input(
             codegen::diag::Diagnostic::new(format!("--period {} is outside (0, 10] s", args.period))
@@ -282,20 +330,31 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 .with_help("e.g. 0.95: plan with 95 % of the maximum thrust, keep 5 % for the feedback"),
         ));
     }
+    if args.ignition == IgnitionChoice::Free && policy != Horizon::TimeToGo {
+        return Err(Failure::Input(
+            codegen::diag::Diagnostic::new(format!("--ignition free needs --horizon ttg, not {}", policy.name()))
+                .with_help(
+                    "the ignition search scores each delay by the arrival-time search of the time-to-go horizon",
+                ),
+        ));
+    }
     let guidance = Guidance {
         policy,
         period: args.period,
         throttle: args.throttle,
         drag: args.drag_guidance,
+        ignition: args.ignition.into(),
     };
     let run = run_case(&case, args.solver, guidance, !args.no_aero)?;
     let out = args.out.clone().unwrap_or_else(|| {
-        crate::cross::workspace_root().join(format!(
-            "target/sim/{}-{}-{}",
-            case.id,
-            args.solver.name(),
-            policy.name()
-        ))
+        let mut name = format!("{}-{}-{}", case.id, args.solver.name(), policy.name());
+        if let Some(f) = args.min_throttle {
+            name.push_str(&format!("-floor{f}"));
+        }
+        if args.ignition == IgnitionChoice::Free {
+            name.push_str("-ignition-free");
+        }
+        crate::cross::workspace_root().join("target/sim").join(name)
     });
     report::write(&run, &out)?;
     Ok(())

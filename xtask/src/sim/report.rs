@@ -143,6 +143,29 @@ pub fn markdown(run: &Run) -> String {
             ", no aerodynamics"
         }
     );
+    if run.case.vehicle.min_throttle > 0.0 {
+        let _ = writeln!(
+            md,
+            "Throttle floor: the lit engine burns at least {:.1} % of the maximum thrust ({:.0} kN).\n",
+            100.0 * run.case.vehicle.min_throttle,
+            1e-3 * run.case.vehicle.t_min()
+        );
+    }
+    if run.ignition == firmware::guidance::Ignition::Free
+        && let Some(start) = o.landing_start
+    {
+        let _ = match run.ignited {
+            Some(t) => writeln!(
+                md,
+                "Ignition: free; the engine stayed off for {:.2} s of the landing phase and lit at t = {t:.2} s.\n",
+                t - start.t
+            ),
+            None => writeln!(
+                md,
+                "Ignition: free; the search found no delay better than lighting at the start of the landing phase.\n"
+            ),
+        };
+    }
     md.push_str("| | t [s] | x [m] | z [m] | vx [m/s] | vz [m/s] | mass [kg] |\n|---|---|---|---|---|---|---|\n");
     let state = |m: &Moment| [m.state.x, m.state.z, m.state.vx, m.state.vz];
     for p in run.case.thesis {
@@ -256,6 +279,12 @@ pub fn write(run: &Run, dir: &Path) -> Result<(), Failure> {
     write_file(&dir.join("solves.csv"), &solves)?;
     let f = figures(run);
     let o = &run.outcome;
+    let ignition = json!({
+        "mode": run.ignition.name(),
+        "t": run.ignited,
+        "min_throttle": run.case.vehicle.min_throttle,
+    });
+    let thesis: Vec<_> = run.case.thesis.iter().map(|p| json!({"phase": p.phase, "x": p.state[0], "z": p.state[1], "vx": p.state[2], "vz": p.state[3], "m": p.mass})).collect();
     let summary = json!({
         "case": run.case.id,
         "title": run.case.title,
@@ -265,6 +294,7 @@ pub fn write(run: &Run, dir: &Path) -> Result<(), Failure> {
         "period_s": run.period,
         "throttle": run.throttle,
         "aero": run.aero,
+        "ignition": ignition,
         "end": end_name(o.end),
         "last": moment_json(&Some(o.last)),
         "launch_end": moment_json(&o.launch_end),
@@ -290,7 +320,7 @@ pub fn write(run: &Run, dir: &Path) -> Result<(), Failure> {
         "flown_burned_kg": f.relaxation.flown.burned,
         "flown_unthrusted_kg": f.relaxation.flown.unthrusted,
         "worst_plan_unthrusted": f.relaxation.worst.map(|(t, w)| json!({"t": t, "burned_kg": w.burned, "unthrusted_kg": w.unthrusted})),
-        "thesis": run.case.thesis.iter().map(|p| json!({"phase": p.phase, "x": p.state[0], "z": p.state[1], "vx": p.state[2], "vz": p.state[3], "m": p.mass})).collect::<Vec<_>>(),
+        "thesis": thesis,
         "notes": run.log.notes.iter().map(|n| json!({"t": n.t, "text": n.text})).collect::<Vec<_>>(),
     });
     let text = serde_json::to_string_pretty(&summary).map_err(|e| Failure::Failed(e.to_string()))?;

@@ -460,6 +460,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         period: args.period,
         throttle: args.throttle,
         drag: args.drag_guidance,
+        ignition: firmware::guidance::Ignition::Now,
     };
     let aero = !args.no_aero;
     let out = args

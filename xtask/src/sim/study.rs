@@ -71,6 +71,7 @@ pub fn run(solver: SolverChoice, period: f64, dir: &Path) -> Result<(), Failure>
             period,
             throttle: 0.95,
             drag: false,
+            ignition: firmware::guidance::Ignition::Now,
         };
         runs.push(run_case(&case, solver, g, true)?);
     }
