@@ -269,6 +269,14 @@ fn free_ignition_lands_a_vehicle_that_cannot_hover() {
     });
     // both land; lit at once the floor burns four times the propellant
     let burnt = |o: &Outcome| o.landing_start.map_or(f64::NAN, |m| m.state.m) - o.last.state.m;
+    for (name, o) in [("now", &now), ("free", &free)] {
+        let (d, v) = touchdown(o);
+        let h = o.terminal_descent.map_or(f64::NAN, |m| m.state.z);
+        eprintln!(
+            "ignition {name}: {d:.3} m from the pad at {v:.3} m/s, {:.0} kg burnt, terminal descent from {h:.3} m",
+            burnt(o)
+        );
+    }
     for o in [&now, &free] {
         let (d, v) = touchdown(o);
         assert_eq!(o.end, End::Touchdown, "{o:?}");
@@ -285,6 +293,7 @@ fn free_ignition_lands_a_vehicle_that_cannot_hover() {
     // lit 45 s into the 5 km fall, the engine off until then: the first
     // thrust is in the plant step after the ignition
     let t = ignition.unwrap_or(f64::NAN);
+    eprintln!("ignition free: lit at {t:.2} s");
     assert!(t > 10.0, "lit at {t} s");
     let first = burn.unwrap_or(f64::NAN);
     assert!(

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use codegen::draws::Rng;
 use firmware::flight::{self, End, Scenario};
-use firmware::guidance::{Burn, Estimate, Horizon, Mpc, Phase};
+use firmware::guidance::{Burn, Estimate, Horizon, Ignition, Mpc, Phase};
 use firmware::plant::{self, Planet, State2, Vehicle};
 use plotters::prelude::*;
 use serde_json::json;
@@ -48,6 +48,14 @@ pub struct Args {
     /// Horizon policy (see `cargo xtask sim --help`).
     #[arg(long, value_enum, default_value = "ttg")]
     horizon: super::HorizonChoice,
+    /// When the landing burn lights (see `cargo xtask sim --help`).
+    #[arg(long, value_enum, default_value = "now")]
+    ignition: super::IgnitionChoice,
+    /// Throttle floor of the vehicle, a fraction of its maximum thrust in
+    /// [0, 1) (default: the vehicle's, 0). With a floor, *landable* is
+    /// judged with free ignition: the physics lets the vehicle coast.
+    #[arg(long, value_name = "FRACTION")]
+    min_throttle: Option<f64>,
     /// Worker threads (default: the machine's cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -151,7 +159,14 @@ fn without_glide_slope(mut s: Scenario, share: f64) -> Scenario {
 /// The share of the current elevation the closed loop's cone takes.
 const GLIDE_SLOPE_SHARE: f64 = 0.5;
 
-fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut GeneratedOwned) -> RunResult {
+fn fly_one(
+    c: &Campaign,
+    policy: Horizon,
+    ignition: Ignition,
+    seed: u64,
+    i: usize,
+    planner: &mut GeneratedOwned,
+) -> RunResult {
     let start = initial(c, seed, i);
     let horizon = MAX_HORIZON * (start.x.hypot(start.z) / (BOX * 2f64.sqrt())).clamp(0.05, 1.0);
     let case = Case {
@@ -170,14 +185,19 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
     };
     // Landable: the open-loop free-final-time optimum exists (full thrust,
     // in vacuum: drag only brakes a falling vehicle, so this errs on the
-    // side of calling a run landable).
+    // side of calling a run landable; with a throttle floor, after the best
+    // engines-off coast).
     let open = case.scenario(
         &Guidance {
             policy: Horizon::TimeToGo,
             period: 1.0,
             throttle: 1.0,
             drag: false,
-            ignition: firmware::guidance::Ignition::Now,
+            ignition: if c.vehicle.min_throttle > 0.0 {
+                Ignition::Free
+            } else {
+                Ignition::Now
+            },
         },
         false,
     );
@@ -198,7 +218,7 @@ fn fly_one(c: &Campaign, policy: Horizon, seed: u64, i: usize, planner: &mut Gen
             period: 1.0,
             throttle: 0.95,
             drag: false,
-            ignition: firmware::guidance::Ignition::Now,
+            ignition,
         },
         true,
     );
@@ -342,7 +362,7 @@ fn flown_burn(runs: &[RunResult]) -> (Burn, usize, usize) {
 }
 
 /// The markdown summary of a campaign's runs.
-fn summary(name: &str, thesis: &str, runs: &[RunResult], wall: Option<f64>) -> String {
+fn summary(name: &str, variant: &str, thesis: &str, runs: &[RunResult], wall: Option<f64>) -> String {
     let n = runs.len();
     let landable: Vec<&RunResult> = runs.iter().filter(|r| r.landable).collect();
     let ok = |d: f64, v: f64, set: &[&RunResult]| set.iter().filter(|r| r.landed(d, v)).count();
@@ -350,6 +370,9 @@ fn summary(name: &str, thesis: &str, runs: &[RunResult], wall: Option<f64>) -> S
     let landed: Vec<&RunResult> = runs.iter().filter(|r| r.landed(0.5, 0.5)).collect();
     let mut md = String::new();
     let _ = writeln!(md, "# Monte Carlo {}\n", name.to_uppercase());
+    if !variant.is_empty() {
+        let _ = writeln!(md, "{variant}\n");
+    }
     let _ = writeln!(md, "| figure | this campaign | thesis |\n|---|---|---|");
     let _ = writeln!(
         md,
@@ -475,7 +498,16 @@ fn scatter(runs: &[RunResult], file: &Path, title: &str) -> Result<(), Failure> 
     root.present().map_err(|e| fail(&e))
 }
 
-fn write_outputs(dir: &Path, name: &str, thesis: &str, runs: &[RunResult], wall: Option<f64>) -> Result<(), Failure> {
+/// Writes a campaign's outputs; `variant` says how it differs from the
+/// thesis's configuration (empty when it does not).
+fn write_outputs(
+    dir: &Path,
+    name: &str,
+    variant: &str,
+    thesis: &str,
+    runs: &[RunResult],
+    wall: Option<f64>,
+) -> Result<(), Failure> {
     let io = |p: &Path, e: std::io::Error| Failure::Failed(format!("cannot write `{}`: {e}", p.display()));
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     let mut csv = format!("{HEADER}\n");
@@ -485,13 +517,14 @@ fn write_outputs(dir: &Path, name: &str, thesis: &str, runs: &[RunResult], wall:
     }
     let p = dir.join("runs.csv");
     std::fs::write(&p, csv).map_err(|e| io(&p, e))?;
-    let md = summary(name, thesis, runs, wall);
+    let md = summary(name, variant, thesis, runs, wall);
     let p = dir.join("summary.md");
     std::fs::write(&p, &md).map_err(|e| io(&p, e))?;
     let landable = runs.iter().filter(|r| r.landable).count();
     let (flown, _, _) = flown_burn(runs);
     let json = json!({
         "campaign": name,
+        "variant": variant,
         "runs": runs.len(),
         "landed_0_5": runs.iter().filter(|r| r.landed(0.5, 0.5)).count(),
         "landed_2": runs.iter().filter(|r| r.landed(2.0, 2.0)).count(),
@@ -544,7 +577,7 @@ fn merge(args: &Args) -> Result<(), Failure> {
         .out
         .clone()
         .unwrap_or_else(|| crate::cross::workspace_root().join("target/mc/merged"));
-    write_outputs(&out, &name, thesis, &runs, None)
+    write_outputs(&out, &name, "", thesis, &runs, None)
 }
 
 /// Runs the command.
@@ -552,9 +585,31 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if args.test == "merge" {
         return merge(args);
     }
-    let Some(c) = campaign(&args.test) else {
+    let Some(mut c) = campaign(&args.test) else {
         return Err(Failure::Failed(format!("no campaign `{}`", args.test)));
     };
+    let mut variant = String::new();
+    if let Some(f) = args.min_throttle {
+        if !(0.0..1.0).contains(&f) {
+            return Err(Failure::Input(
+                codegen::diag::Diagnostic::new(format!("--min-throttle {f} is outside [0, 1)"))
+                    .with_help("a fraction of the vehicle's maximum thrust, e.g. 0.3"),
+            ));
+        }
+        c.vehicle.min_throttle = f;
+        variant.push_str(&format!("-floor{f}"));
+    }
+    let ignition = Ignition::from(args.ignition);
+    if ignition == Ignition::Free {
+        if args.horizon != super::HorizonChoice::Ttg {
+            return Err(Failure::Input(
+                codegen::diag::Diagnostic::new("--ignition free needs --horizon ttg").with_help(
+                    "the ignition search scores each delay by the arrival-time search of the time-to-go horizon",
+                ),
+            ));
+        }
+        variant.push_str("-ignition-free");
+    }
     let policy = match args.horizon {
         super::HorizonChoice::Ttg => Horizon::TimeToGo,
         super::HorizonChoice::Tpuf => Horizon::Tpuf(0.2),
@@ -583,7 +638,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&i) = todo.get(k) else { break };
-                    let r = fly_one(&c, policy, seed, i, &mut planner);
+                    let r = fly_one(&c, policy, ignition, seed, i, &mut planner);
                     let mut all = results.lock().unwrap_or_else(|e| e.into_inner());
                     all.push(r);
                     let done = all.len();
@@ -608,9 +663,18 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .shard
             .as_ref()
             .map_or(String::new(), |_| format!("-shard{shard}of{shards}"));
-        crate::cross::workspace_root().join(format!("target/mc/{}{suffix}", c.name))
+        crate::cross::workspace_root().join(format!("target/mc/{}{variant}{suffix}", c.name))
     });
-    write_outputs(&dir, c.name, c.thesis, &runs, Some(wall))
+    let described = if variant.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "Not the thesis's configuration: throttle floor {} % of the maximum thrust, ignition {} (landable: judged with free ignition when there is a floor).",
+            100.0 * c.vehicle.min_throttle,
+            ignition.name()
+        )
+    };
+    write_outputs(&dir, c.name, &described, c.thesis, &runs, Some(wall))
 }
 
 #[cfg(test)]
@@ -624,8 +688,8 @@ mod tests {
             .stack_size(256 << 20)
             .spawn(move || {
                 let mut p = GeneratedOwned::new();
-                let a = fly_one(&c, Horizon::TimeToGo, 7, 3, &mut p);
-                let b = fly_one(&c, Horizon::TimeToGo, 7, 3, &mut GeneratedOwned::new());
+                let a = fly_one(&c, Horizon::TimeToGo, Ignition::Now, 7, 3, &mut p);
+                let b = fly_one(&c, Horizon::TimeToGo, Ignition::Now, 7, 3, &mut GeneratedOwned::new());
                 (a, b)
             })
             .and_then(|h| h.join().map_err(|_| std::io::Error::other("panicked")))

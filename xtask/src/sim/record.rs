@@ -226,6 +226,12 @@ impl FlightLog for Recorder {
                 "; optimal time to go {:.2} s ({:.0} kg of propellant, {} solves)",
                 s.horizon, s.propellant, s.solves
             ));
+            if s.coast > 0.0 {
+                text.push_str(&format!(
+                    "; free ignition: engines off for the first {:.2} s of it",
+                    s.coast
+                ));
+            }
             if s.reserve {
                 text.push_str("; infeasible within the thrust margin: planning with the engine's full thrust");
             }
