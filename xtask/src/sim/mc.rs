@@ -48,6 +48,9 @@ pub struct Args {
     /// Horizon policy (see `cargo xtask sim --help`).
     #[arg(long, value_enum, default_value = "ttg")]
     horizon: super::HorizonChoice,
+    /// Guidance period (one solve per period), s.
+    #[arg(long, default_value_t = 1.0)]
+    period: f64,
     /// When the landing burn lights (see `cargo xtask sim --help`).
     #[arg(long, value_enum, default_value = "now")]
     ignition: super::IgnitionChoice,
@@ -162,6 +165,7 @@ const GLIDE_SLOPE_SHARE: f64 = 0.5;
 fn fly_one(
     c: &Campaign,
     policy: Horizon,
+    period: f64,
     ignition: Ignition,
     seed: u64,
     i: usize,
@@ -215,7 +219,7 @@ fn fly_one(
     let scenario = case.scenario(
         &Guidance {
             policy,
-            period: 1.0,
+            period,
             throttle: 0.95,
             drag: false,
             ignition,
@@ -599,6 +603,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         c.vehicle.min_throttle = f;
         variant.push_str(&format!("-floor{f}"));
     }
+    if !(args.period > 0.0 && args.period <= 10.0) {
+        return Err(Failure::Input(
+            codegen::diag::Diagnostic::new(format!("--period {} is outside (0, 10] s", args.period))
+                .with_help("the thesis re-plans once per second (table 5.6: sim Δt 1 s)"),
+        ));
+    }
+    if args.period != 1.0 {
+        variant.push_str(&format!("-period{}", args.period));
+    }
     let ignition = Ignition::from(args.ignition);
     if ignition == Ignition::Free {
         if args.horizon != super::HorizonChoice::Ttg {
@@ -638,7 +651,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&i) = todo.get(k) else { break };
-                    let r = fly_one(&c, policy, ignition, seed, i, &mut planner);
+                    let r = fly_one(&c, policy, args.period, ignition, seed, i, &mut planner);
                     let mut all = results.lock().unwrap_or_else(|e| e.into_inner());
                     all.push(r);
                     let done = all.len();
@@ -669,9 +682,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         String::new()
     } else {
         format!(
-            "Not the thesis's configuration: throttle floor {} % of the maximum thrust, ignition {} (landable: judged with free ignition when there is a floor).",
+            "Not the thesis's configuration: throttle floor {} % of the maximum thrust, ignition {}, guidance period {} s (landable: judged with free ignition when there is a floor).",
             100.0 * c.vehicle.min_throttle,
-            ignition.name()
+            ignition.name(),
+            args.period
         )
     };
     write_outputs(&dir, c.name, &described, c.thesis, &runs, Some(wall))
@@ -688,8 +702,16 @@ mod tests {
             .stack_size(256 << 20)
             .spawn(move || {
                 let mut p = GeneratedOwned::new();
-                let a = fly_one(&c, Horizon::TimeToGo, Ignition::Now, 7, 3, &mut p);
-                let b = fly_one(&c, Horizon::TimeToGo, Ignition::Now, 7, 3, &mut GeneratedOwned::new());
+                let a = fly_one(&c, Horizon::TimeToGo, 1.0, Ignition::Now, 7, 3, &mut p);
+                let b = fly_one(
+                    &c,
+                    Horizon::TimeToGo,
+                    1.0,
+                    Ignition::Now,
+                    7,
+                    3,
+                    &mut GeneratedOwned::new(),
+                );
                 (a, b)
             })
             .and_then(|h| h.join().map_err(|_| std::io::Error::other("panicked")))
