@@ -622,6 +622,21 @@ mod tests {
     use super::*;
     use generated_solver::ipm::Status;
 
+    /// A mock planner's answer: `accel` at every stage from `t0`, `used` kg
+    /// of propellant burnt by the last stage.
+    fn solved(problem: &Problem, t0: f64, accel: [f64; 2], used: f64, plan: &mut Plan) -> Report {
+        plan.t0 = t0;
+        plan.dt = problem.dt();
+        plan.accel = [accel; STAGES];
+        plan.mass = [problem.m0; STAGES + 1];
+        plan.mass[STAGES] = problem.m0 - used;
+        Report {
+            status: Status::Solved,
+            iterations: 1,
+            cost: used,
+        }
+    }
+
     /// Feasible only with at least `t_max` of thrust and a cone of at most
     /// `cone` rad; the propellant is smallest at a 40 s horizon.
     struct Needs {
@@ -635,17 +650,7 @@ mod tests {
             if problem.model.t_max < self.t_max || cone > self.cone {
                 return Report::rejected(Status::PrimalInfeasible);
             }
-            plan.t0 = t0;
-            plan.dt = problem.dt();
-            plan.accel = [[0.0; 2]; STAGES];
-            let used = 100.0 + (problem.horizon - 40.0).powi(2);
-            plan.mass = [problem.m0; STAGES + 1];
-            plan.mass[STAGES] = problem.m0 - used;
-            Report {
-                status: Status::Solved,
-                iterations: 1,
-                cost: used,
-            }
+            solved(problem, t0, [0.0; 2], 100.0 + (problem.horizon - 40.0).powi(2), plan)
         }
     }
 
@@ -751,17 +756,8 @@ mod tests {
             if -problem.v0[1] > limit {
                 return Report::rejected(Status::PrimalInfeasible);
             }
-            plan.t0 = t0;
-            plan.dt = problem.dt();
-            plan.accel = [[0.0, 12.0]; STAGES];
             let used = 100.0 + 0.1 * problem.r0[1] + (problem.horizon - 40.0).powi(2);
-            plan.mass = [problem.m0; STAGES + 1];
-            plan.mass[STAGES] = problem.m0 - used;
-            Report {
-                status: Status::Solved,
-                iterations: 1,
-                cost: used,
-            }
+            solved(problem, t0, [0.0, 12.0], used, plan)
         }
     }
 

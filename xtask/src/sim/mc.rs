@@ -592,42 +592,22 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let Some(mut c) = campaign(&args.test) else {
         return Err(Failure::Failed(format!("no campaign `{}`", args.test)));
     };
-    let mut variant = String::new();
-    if let Some(f) = args.min_throttle {
-        if !(0.0..1.0).contains(&f) {
-            return Err(Failure::Input(
-                codegen::diag::Diagnostic::new(format!("--min-throttle {f} is outside [0, 1)"))
-                    .with_help("a fraction of the vehicle's maximum thrust, e.g. 0.3"),
-            ));
-        }
-        c.vehicle.min_throttle = f;
-        variant.push_str(&format!("-floor{f}"));
-    }
-    if !(args.period > 0.0 && args.period <= 10.0) {
-        return Err(Failure::Input(
-            codegen::diag::Diagnostic::new(format!("--period {} is outside (0, 10] s", args.period))
-                .with_help("the thesis re-plans once per second (table 5.6: sim Δt 1 s)"),
-        ));
-    }
-    if args.period != 1.0 {
-        variant.push_str(&format!("-period{}", args.period));
-    }
-    let ignition = Ignition::from(args.ignition);
-    if ignition == Ignition::Free {
-        if args.horizon != super::HorizonChoice::Ttg {
-            return Err(Failure::Input(
-                codegen::diag::Diagnostic::new("--ignition free needs --horizon ttg").with_help(
-                    "the ignition search scores each delay by the arrival-time search of the time-to-go horizon",
-                ),
-            ));
-        }
-        variant.push_str("-ignition-free");
-    }
     let policy = match args.horizon {
         super::HorizonChoice::Ttg => Horizon::TimeToGo,
         super::HorizonChoice::Tpuf => Horizon::Tpuf(0.2),
         super::HorizonChoice::Receding => Horizon::Receding,
     };
+    super::check_min_throttle(args.min_throttle)?;
+    super::check_period(args.period)?;
+    super::check_ignition(args.ignition, policy)?;
+    if let Some(f) = args.min_throttle {
+        c.vehicle.min_throttle = f;
+    }
+    let mut variant = super::variant_suffix(args.min_throttle, args.ignition);
+    if args.period != 1.0 {
+        variant.push_str(&format!("-period{}", args.period));
+    }
+    let ignition = Ignition::from(args.ignition);
     let total = args.runs.unwrap_or(c.runs);
     let (shard, shards) = match &args.shard {
         Some(s) => parse_shard(s)?,

@@ -185,6 +185,52 @@ fn policy(args: &Args) -> Result<Horizon, Failure> {
     })
 }
 
+/// `--period`: a guidance period in (0, 10] s.
+pub(crate) fn check_period(period: f64) -> Result<(), Failure> {
+    if period > 0.0 && period <= 10.0 {
+        return Ok(());
+    }
+    Err(Failure::Input(
+        codegen::diag::Diagnostic::new(format!("--period {period} is outside (0, 10] s"))
+            .with_help("the thesis re-plans once per second (table 5.6: sim Δt 1 s)"),
+    ))
+}
+
+/// `--min-throttle`: a throttle floor in [0, 1) of the maximum thrust.
+pub(crate) fn check_min_throttle(floor: Option<f64>) -> Result<(), Failure> {
+    match floor {
+        Some(f) if !(0.0..1.0).contains(&f) => Err(Failure::Input(
+            codegen::diag::Diagnostic::new(format!("--min-throttle {f} is outside [0, 1)")).with_help(
+                "a fraction of the vehicle's maximum thrust, e.g. 0.04 for one Falcon 9 engine of nine at 40 %",
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// `--ignition free` needs the time-to-go horizon.
+pub(crate) fn check_ignition(ignition: IgnitionChoice, policy: Horizon) -> Result<(), Failure> {
+    if ignition == IgnitionChoice::Free && policy != Horizon::TimeToGo {
+        return Err(Failure::Input(
+            codegen::diag::Diagnostic::new(format!("--ignition free needs --horizon ttg, not {}", policy.name()))
+                .with_help(
+                    "the ignition search scores each delay by the arrival-time search of the time-to-go horizon",
+                ),
+        ));
+    }
+    Ok(())
+}
+
+/// The output directory's suffix for a throttle floor and free ignition
+/// (empty for the thesis's configuration).
+pub(crate) fn variant_suffix(floor: Option<f64>, ignition: IgnitionChoice) -> String {
+    let mut name = floor.map_or(String::new(), |f| format!("-floor{f}"));
+    if ignition == IgnitionChoice::Free {
+        name.push_str("-ignition-free");
+    }
+    name
+}
+
 /// Flies `case` with `planner`.
 fn fly_with<P: Planner>(
     case: &Case,
@@ -307,22 +353,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let Some(mut case) = cases::find(&args.case) else {
         return Err(Failure::Failed(format!("no case `{}`", args.case)));
     };
+    check_min_throttle(args.min_throttle)?;
     if let Some(f) = args.min_throttle {
-        if !(0.0..1.0).contains(&f) {
-            return Err(Failure::Input(
-                codegen::diag::Diagnostic::new(format!("--min-throttle {f} is outside [0, 1)")).with_help(
-                    "a fraction of the vehicle's maximum thrust, e.g. 0.04 for one Falcon 9 engine of nine at 40 %",
-                ),
-            ));
-        }
         case.vehicle.min_throttle = f;
     }
-    if !(args.period > 0.0 && args.period <= 10.0) {
-        return Err(Failure::Input(
-            codegen::diag::Diagnostic::new(format!("--period {} is outside (0, 10] s", args.period))
-                .with_help("the thesis re-plans once per second (table 5.6: sim Δt 1 s)"),
-        ));
-    }
+    check_period(args.period)?;
     let policy = policy(args)?;
     if !(args.throttle > 0.0 && args.throttle <= 1.0) {
         return Err(Failure::Input(
@@ -330,14 +365,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 .with_help("e.g. 0.95: plan with 95 % of the maximum thrust, keep 5 % for the feedback"),
         ));
     }
-    if args.ignition == IgnitionChoice::Free && policy != Horizon::TimeToGo {
-        return Err(Failure::Input(
-            codegen::diag::Diagnostic::new(format!("--ignition free needs --horizon ttg, not {}", policy.name()))
-                .with_help(
-                    "the ignition search scores each delay by the arrival-time search of the time-to-go horizon",
-                ),
-        ));
-    }
+    check_ignition(args.ignition, policy)?;
     let guidance = Guidance {
         policy,
         period: args.period,
@@ -347,13 +375,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     };
     let run = run_case(&case, args.solver, guidance, !args.no_aero)?;
     let out = args.out.clone().unwrap_or_else(|| {
-        let mut name = format!("{}-{}-{}", case.id, args.solver.name(), policy.name());
-        if let Some(f) = args.min_throttle {
-            name.push_str(&format!("-floor{f}"));
-        }
-        if args.ignition == IgnitionChoice::Free {
-            name.push_str("-ignition-free");
-        }
+        let name = format!(
+            "{}-{}-{}{}",
+            case.id,
+            args.solver.name(),
+            policy.name(),
+            variant_suffix(args.min_throttle, args.ignition)
+        );
         crate::cross::workspace_root().join("target/sim").join(name)
     });
     report::write(&run, &out)?;
