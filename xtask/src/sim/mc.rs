@@ -603,10 +603,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if let Some(f) = args.min_throttle {
         c.vehicle.min_throttle = f;
     }
-    let mut variant = super::variant_suffix(args.min_throttle, args.ignition);
-    if args.period != 1.0 {
-        variant.push_str(&format!("-period{}", args.period));
-    }
+    let variant = super::variant_suffix(args.min_throttle, args.ignition, args.period);
     let ignition = Ignition::from(args.ignition);
     let total = args.runs.unwrap_or(c.runs);
     let (shard, shards) = match &args.shard {

@@ -84,7 +84,9 @@ pub struct Args {
     /// of searching for the smallest that lands.
     #[arg(long, value_name = "KN")]
     side_thrust: Option<f64>,
-    /// Output directory (default `target/sim/<case>-<solver>-<horizon>`).
+    /// Output directory (default `target/sim/<case>-<solver>-<horizon>`,
+    /// with a suffix per option that changes the flight, e.g.
+    /// `b-generated-ttg-no-aero`).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
 }
@@ -221,12 +223,36 @@ pub(crate) fn check_ignition(ignition: IgnitionChoice, policy: Horizon) -> Resul
     Ok(())
 }
 
-/// The output directory's suffix for a throttle floor and free ignition
-/// (empty for the thesis's configuration).
-pub(crate) fn variant_suffix(floor: Option<f64>, ignition: IgnitionChoice) -> String {
+/// The output directory's suffix for a throttle floor, free ignition and a
+/// guidance period other than the thesis's 1 s (empty for the thesis's
+/// configuration), so a variant never overwrites the thesis's flight.
+pub(crate) fn variant_suffix(floor: Option<f64>, ignition: IgnitionChoice, period: f64) -> String {
     let mut name = floor.map_or(String::new(), |f| format!("-floor{f}"));
     if ignition == IgnitionChoice::Free {
         name.push_str("-ignition-free");
+    }
+    if period != 1.0 {
+        name.push_str(&format!("-period{period}"));
+    }
+    name
+}
+
+/// `sim`'s default output directory name: case, back end, horizon (with
+/// its fraction for TPUF) and a suffix per option that changes the flight.
+fn default_out_name(case: &str, args: &Args, policy: Horizon) -> String {
+    let mut name = format!("{case}-{}-{}", args.solver.name(), policy.name());
+    if let Horizon::Tpuf(f) = policy {
+        name.push_str(&format!("{f}"));
+    }
+    name.push_str(&variant_suffix(args.min_throttle, args.ignition, args.period));
+    if args.throttle != 0.95 {
+        name.push_str(&format!("-throttle{}", args.throttle));
+    }
+    if args.drag_guidance {
+        name.push_str("-drag-guidance");
+    }
+    if args.no_aero {
+        name.push_str("-no-aero");
     }
     name
 }
@@ -375,15 +401,57 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     };
     let run = run_case(&case, args.solver, guidance, !args.no_aero)?;
     let out = args.out.clone().unwrap_or_else(|| {
-        let name = format!(
-            "{}-{}-{}{}",
-            case.id,
-            args.solver.name(),
-            policy.name(),
-            variant_suffix(args.min_throttle, args.ignition)
-        );
-        crate::cross::workspace_root().join("target/sim").join(name)
+        crate::cross::workspace_root()
+            .join("target/sim")
+            .join(default_out_name(case.id, args, policy))
     });
     report::write(&run, &out)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    fn out_name(argv: &[&str]) -> String {
+        let cli = Cli::try_parse_from(argv).unwrap_or_else(|e| panic!("{e}"));
+        let Ok(policy) = policy(&cli.args) else {
+            panic!("{argv:?}: no horizon")
+        };
+        default_out_name(&cli.args.case, &cli.args, policy)
+    }
+
+    #[test]
+    fn each_option_that_changes_the_flight_names_its_own_directory() {
+        assert_eq!(out_name(&["sim", "b"]), "b-generated-ttg");
+        assert_eq!(out_name(&["sim", "b", "--no-aero"]), "b-generated-ttg-no-aero");
+        assert_eq!(
+            out_name(&[
+                "sim",
+                "e",
+                "--min-throttle",
+                "0.3",
+                "--ignition",
+                "free",
+                "--period",
+                "0.25"
+            ]),
+            "e-generated-ttg-floor0.3-ignition-free-period0.25"
+        );
+        assert_eq!(
+            out_name(&["sim", "c", "--solver", "clarabel", "--horizon", "tpuf", "--tpuf", "0.5"]),
+            "c-clarabel-tpuf0.5"
+        );
+        assert_eq!(
+            out_name(&["sim", "d", "--drag-guidance", "--throttle", "0.9"]),
+            "d-generated-ttg-throttle0.9-drag-guidance"
+        );
+    }
 }
