@@ -35,12 +35,33 @@ use crate::Failure;
 use crate::cross;
 use crate::firmware as images;
 
+/// The specs whose solver a controller image can fly.
+const PIL_SPECS: [&str; 1] = ["landing_n150"];
+
+/// `SPEC` of `cargo xtask pil`: a module name of [`PIL_SPECS`], or the path
+/// of its spec file.
+fn pil_spec(arg: &str) -> Result<String, String> {
+    let stem = std::path::Path::new(arg)
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let name = if arg.ends_with(".toml") { stem.as_str() } else { arg };
+    if PIL_SPECS.contains(&name) {
+        Ok(name.to_owned())
+    } else {
+        Err(format!(
+            "the controller image flies {} (name or spec file, e.g. `spec/landing_n150.toml`)",
+            PIL_SPECS.join(", ")
+        ))
+    }
+}
+
 /// Arguments of `cargo xtask pil`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The solver the image runs: the module name of a generated spec
-    /// (`landing_n150`, the guidance's landing solver).
-    #[arg(value_parser = ["landing_n150"])]
+    /// The solver the image runs: a generated spec, by module name or spec
+    /// file (`landing_n150` or `spec/landing_n150.toml`, the guidance's
+    /// landing solver).
+    #[arg(value_parser = pil_spec)]
     spec: String,
     /// The thesis's case to fly: b (landing, Falcon 9, Earth) or c
     /// (landing, Falcon 9, Mars).
@@ -732,4 +753,18 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spec_by_name_or_file() {
+        assert_eq!(pil_spec("landing_n150").as_deref(), Ok("landing_n150"));
+        assert_eq!(pil_spec("spec/landing_n150.toml").as_deref(), Ok("landing_n150"));
+        let e = pil_spec("spec/tiny_n3.toml").err().unwrap_or_default();
+        assert!(e.contains("landing_n150"), "{e}");
+        assert!(pil_spec("landing_n150.txt").is_err());
+    }
 }

@@ -9,7 +9,10 @@
 //! the image whose address range holds it (symbols and sizes from
 //! `arm-none-eabi-nm -C -S`), so a function's share of the samples
 //! estimates its share of the executed instructions, inlined callees
-//! included.
+//! included. The image carries line tables (not loaded, so its HEX is the
+//! same without them), so each sample is also attributed to the source line
+//! it executes (`arm-none-eabi-addr2line`, innermost inlined frame in the
+//! workspace): the hottest files and lines of an inlined solver loop.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -26,6 +29,10 @@ const INSTRUCTIONS_PER_TICK: u64 = 40;
 /// The binutils symbol lister (from `binutils-arm-none-eabi`, which the
 /// image build installs for `objcopy`).
 const NM: &str = "arm-none-eabi-nm";
+/// Its address-to-line translator, from the same package.
+const ADDR2LINE: &str = "arm-none-eabi-addr2line";
+/// Lines in the printed table of hottest source lines.
+const HOT_LINES: usize = 25;
 
 /// The semihosting argument that turns sampling on.
 pub fn semihosting_arg() -> String {
@@ -134,10 +141,12 @@ pub fn report(elf: &Path, samples: &Path, case: &str) -> Result<(), Failure> {
         std::fs::read(samples).map_err(|e| Failure::Failed(format!("cannot read {}: {e}", samples.display())))?;
     let syms = functions(elf)?;
     let mut by_fn: BTreeMap<String, u64> = BTreeMap::new();
+    let mut by_pc: BTreeMap<u32, u64> = BTreeMap::new();
     let mut total = 0u64;
     for word in bytes.chunks_exact(4) {
         let pc = u32::from_le_bytes([word[0], word[1], word[2], word[3]]) & !1;
         total += 1;
+        *by_pc.entry(pc).or_default() += 1;
         let i = syms.partition_point(|s| s.start <= pc);
         let name = match i.checked_sub(1).and_then(|k| syms.get(k)) {
             Some(s) if pc < s.end => s.name.clone(),
@@ -208,7 +217,125 @@ pub fn report(elf: &Path, samples: &Path, case: &str) -> Result<(), Failure> {
     let path = samples.with_file_name(format!("{case}-profile.csv"));
     std::fs::write(&path, csv).map_err(|e| Failure::Failed(format!("cannot write {}: {e}", path.display())))?;
     println!("  every function: {}", path.display());
+    match source_lines(elf, &by_pc) {
+        Ok(lines) => print_lines(&lines, total, &samples.with_file_name(format!("{case}-lines.csv")))?,
+        Err(why) => println!("  (no source lines: {why})"),
+    }
     Ok(())
+}
+
+/// Samples per source line (`file:line`, relative to the workspace root).
+fn source_lines(elf: &Path, by_pc: &BTreeMap<u32, u64>) -> Result<BTreeMap<String, u64>, String> {
+    use std::io::Write as _;
+    let mut child = Command::new(ADDR2LINE)
+        .args(["-a", "-i", "-e"])
+        .arg(elf)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("cannot run {ADDR2LINE} (apt-get install binutils-arm-none-eabi): {e}"))?;
+    let input: String = by_pc.keys().map(|pc| format!("{pc:#x}\n")).collect();
+    // addr2line answers each address as it reads it: write from a thread so
+    // a full output pipe cannot stall the input.
+    let mut stdin = child.stdin.take().ok_or("no stdin")?;
+    let writer = std::thread::spawn(move || stdin.write_all(input.as_bytes()));
+    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    let _ = writer.join();
+    if !out.status.success() {
+        return Err(format!("{ADDR2LINE} failed ({})", out.status));
+    }
+    let root = crate::cross::workspace_root();
+    let frames = parse_addr2line(&String::from_utf8_lossy(&out.stdout));
+    let mut by_line: BTreeMap<String, u64> = BTreeMap::new();
+    for (pc, count) in by_pc {
+        let chain = frames.get(pc).map_or(&[][..], Vec::as_slice);
+        *by_line.entry(innermost_in(chain, &root)).or_default() += count;
+    }
+    if by_line.keys().all(|l| l.starts_with("??")) {
+        return Err("the image has no line tables".into());
+    }
+    Ok(by_line)
+}
+
+/// addr2line's `-a -i` answer: for each address, its frames, innermost
+/// (the inlined callee) first, as `file:line`.
+fn parse_addr2line(text: &str) -> BTreeMap<u32, Vec<String>> {
+    let mut frames: BTreeMap<u32, Vec<String>> = BTreeMap::new();
+    let mut current = None;
+    for line in text.lines() {
+        let line = line.trim();
+        if let Some(hex) = line.strip_prefix("0x") {
+            current = u32::from_str_radix(hex, 16).ok();
+            if let Some(pc) = current {
+                frames.entry(pc).or_default();
+            }
+        } else if let (Some(pc), false) = (current, line.is_empty()) {
+            let loc = line.split(" (discriminator").next().unwrap_or(line);
+            frames.entry(pc).or_default().push(loc.to_string());
+        }
+    }
+    frames
+}
+
+/// The innermost frame of `chain` in a file under `root` (relative to it),
+/// else the innermost frame (core, compiler-builtins), else `??:?`.
+fn innermost_in(chain: &[String], root: &Path) -> String {
+    let root = format!("{}/", root.display());
+    chain
+        .iter()
+        .find_map(|f| f.strip_prefix(root.as_str()).map(str::to_string))
+        .or_else(|| chain.first().cloned())
+        .unwrap_or_else(|| "??:?".into())
+}
+
+/// Prints the hottest source files and lines and writes every line's count
+/// to `csv`.
+fn print_lines(by_line: &BTreeMap<String, u64>, total: u64, csv: &Path) -> Result<(), Failure> {
+    let share = |n: u64| 100.0 * n as f64 / total as f64;
+    let mut by_file: BTreeMap<&str, u64> = BTreeMap::new();
+    for (loc, &n) in by_line {
+        let file = loc.rsplit_once(':').map_or(loc.as_str(), |(f, _)| f);
+        *by_file.entry(file).or_default() += n;
+    }
+    let mut files: Vec<(&str, u64)> = by_file.into_iter().collect();
+    files.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    println!("  by source file (innermost inlined frame in the workspace):");
+    for (file, n) in files.iter().take(12) {
+        println!("  {:>6.1}% {:>9}           {file}", share(*n), n);
+    }
+    let mut lines: Vec<(&String, u64)> = by_line.iter().map(|(l, &n)| (l, n)).collect();
+    lines.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    println!("  hottest source lines:");
+    let root = crate::cross::workspace_root();
+    for (loc, n) in lines.iter().take(HOT_LINES) {
+        println!("  {:>6.2}% {:>9}  {loc}  {}", share(*n), n, source_text(&root, loc));
+    }
+    let mut out = String::from("line,samples,share\n");
+    for (loc, n) in &lines {
+        let _ = writeln!(out, "\"{}\",{n},{:.6}", loc.replace('"', "'"), *n as f64 / total as f64);
+    }
+    std::fs::write(csv, out).map_err(|e| Failure::Failed(format!("cannot write {}: {e}", csv.display())))?;
+    println!("  every line: {}", csv.display());
+    Ok(())
+}
+
+/// The text of source line `file:line` under `root`, trimmed (empty if it
+/// cannot be read).
+fn source_text(root: &Path, loc: &str) -> String {
+    let Some((file, line)) = loc.rsplit_once(':') else {
+        return String::new();
+    };
+    let Ok(n) = line.parse::<usize>() else {
+        return String::new();
+    };
+    std::fs::read_to_string(root.join(file))
+        .ok()
+        .and_then(|text| {
+            text.lines()
+                .nth(n.saturating_sub(1))
+                .map(|l| l.trim().chars().take(90).collect())
+        })
+        .unwrap_or_default()
 }
 
 #[cfg(test)]
@@ -239,5 +366,24 @@ mod tests {
             "firmware::guidance::planner"
         );
         assert_eq!(module_of("memcpy"), "(top level)");
+    }
+
+    #[test]
+    fn samples_go_to_the_innermost_frame_in_the_workspace() {
+        let text = "0x00001000\n\
+            /rustlib/src/core/slice/iter.rs:100\n\
+            /ws/generated-solver/src/ipm/linalg.rs:25 (discriminator 3)\n\
+            /ws/generated-solver/src/ipm/kkt.rs:90\n\
+            0x00001004\n\
+            ??:0\n\
+            0x00001008\n\
+            /rustlib/compiler-builtins/src/arm.rs:107\n";
+        let frames = parse_addr2line(text);
+        let root = Path::new("/ws");
+        let at = |pc: u32| innermost_in(frames.get(&pc).map_or(&[][..], Vec::as_slice), root);
+        assert_eq!(at(0x1000), "generated-solver/src/ipm/linalg.rs:25");
+        assert_eq!(at(0x1004), "??:0");
+        assert_eq!(at(0x1008), "/rustlib/compiler-builtins/src/arm.rs:107");
+        assert_eq!(at(0x2000), "??:?");
     }
 }
