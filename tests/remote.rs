@@ -1,17 +1,19 @@
 //! The guidance on a remote controller: `firmware::remote::RemoteGuide`
 //! over an in-memory byte stream to `firmware::controller::Server` (the
 //! board loop the Teensy and QEMU images run) with the generated landing
-//! solver, against the local MPC on the same landing — bit for bit, with
-//! and without corrupted frames.
+//! and launch solvers, against the local MPC on the same flight — bit for
+//! bit, with and without corrupted frames, for a landing and for a whole
+//! launch, coast and landing.
 
 use std::collections::VecDeque;
 
-use firmware::controller::{Controller, Server};
+use firmware::cases::{self, Guidance};
+use firmware::controller::{Controller, Flight, Server};
 use firmware::flight::{self, FlightLog, NoLog, Outcome, Scenario};
-use firmware::guidance::{GeneratedLanding, Horizon, Mpc, Phase};
+use firmware::guidance::{Generated, Horizon, Ignition, Mpc, Phase};
 use firmware::plant::State2;
 use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
-use generated_solver::landing_n150;
+use generated_solver::{landing_n150, launch_n150};
 use integration_tests::dummy_landing;
 
 /// The controller board in this process: every byte sent is fed to the
@@ -19,7 +21,8 @@ use integration_tests::dummy_landing;
 /// `recv` waits for nothing.
 struct Loopback {
     server: Server,
-    solver: Box<landing_n150::Solver>,
+    landing: Box<landing_n150::Solver>,
+    launch: Box<launch_n150::Solver>,
     out: VecDeque<u8>,
     clock_us: u64,
     cycles: u64,
@@ -27,7 +30,7 @@ struct Loopback {
 
 impl Transport for Loopback {
     fn send(&mut self, bytes: &[u8]) -> Result<(), TransportError> {
-        let mut planner = GeneratedLanding::new(&mut self.solver);
+        let mut planner = Generated::new(&mut self.landing, &mut self.launch);
         for &b in bytes {
             let out = &mut self.out;
             let cycles = &mut self.cycles;
@@ -60,32 +63,47 @@ impl Transport for Loopback {
 }
 
 fn loopback(s: &Scenario) -> Loopback {
-    let leg = s.landing.unwrap_or_else(|| unreachable!("the scenario lands"));
+    let flight = Flight {
+        launch: s.launch,
+        landing: s.landing,
+    };
+    let controller = Controller::with_flights(&[flight]).unwrap_or_else(|| unreachable!("the scenario flies"));
     Loopback {
-        server: Server::new(Controller::new(Phase::Landing, leg), 10_000_000),
-        solver: Box::new(landing_n150::Solver::new()),
+        server: Server::new(controller, 10_000_000),
+        landing: Box::new(landing_n150::Solver::new()),
+        launch: Box::new(launch_n150::Solver::new()),
         out: VecDeque::new(),
         clock_us: 0,
         cycles: 0,
     }
 }
 
-/// Every plant step as bits.
+/// Every plant step as bits, and the phases flown in order.
 #[derive(Default, PartialEq, Debug)]
-struct Trace(Vec<[u64; 8]>);
+struct Trace {
+    steps: Vec<[u64; 8]>,
+    phases: Vec<Phase>,
+}
 
 impl FlightLog for Trace {
-    fn sample(&mut self, t: f64, _p: Phase, s: &State2, thrust: [f64; 2]) {
+    fn sample(&mut self, t: f64, p: Phase, s: &State2, thrust: [f64; 2]) {
         let v = [t, s.x, s.z, s.vx, s.vz, s.m, thrust[0], thrust[1]];
-        self.0.push(v.map(f64::to_bits));
+        self.steps.push(v.map(f64::to_bits));
+        if self.phases.last() != Some(&p) {
+            self.phases.push(p);
+        }
     }
 }
 
 fn local(s: &Scenario) -> (Outcome, Trace) {
-    let leg = s.landing.unwrap_or_else(|| unreachable!("the scenario lands"));
+    let leg = s
+        .launch
+        .or(s.landing)
+        .unwrap_or_else(|| unreachable!("the scenario flies"));
     let mut mpc = Mpc::new(leg.config, leg.mission);
-    let mut solver = Box::new(landing_n150::Solver::new());
-    let mut planner = GeneratedLanding::new(&mut solver);
+    let mut landing = Box::new(landing_n150::Solver::new());
+    let mut launch = Box::new(launch_n150::Solver::new());
+    let mut planner = Generated::new(&mut landing, &mut launch);
     let mut trace = Trace::default();
     let o = flight::fly(s, &mut mpc, &mut planner, &mut trace);
     (o, trace)
@@ -127,6 +145,42 @@ fn the_remote_guide_flies_the_local_landing_bit_for_bit() {
             ex.steps,
             got.stats.solves,
             guide.rx_stats().accepted
+        );
+    });
+}
+
+#[test]
+fn the_remote_guide_flies_a_whole_launch_and_landing_bit_for_bit() {
+    big_stack(|| {
+        let guidance = Guidance {
+            policy: Horizon::TimeToGo,
+            period: 1.0,
+            throttle: 0.95,
+            drag: false,
+            ignition: Ignition::Now,
+        };
+        // case E: the Dummy Rocket launches on Mars, coasts and lands
+        let s = cases::find("e")
+            .map(|c| c.scenario(&guidance, true))
+            .unwrap_or_else(|| unreachable!("case e is compiled in"));
+        assert!(s.launch.is_some() && s.landing.is_some());
+        let (want, want_trace) = local(&s);
+        assert_eq!(want.end, flight::End::Touchdown);
+        let mut guide = RemoteGuide::new(loopback(&s), 0, Timing::DEFAULT);
+        let mut trace = Trace::default();
+        let got = flight::fly_with(&s, &mut guide, &mut trace);
+        assert_eq!(guide.error(), None);
+        assert_eq!(bits(&got), bits(&want));
+        assert_eq!(got.stats, want.stats);
+        assert_eq!(got.end, want.end);
+        assert!(trace == want_trace, "the trajectories differ");
+        assert_eq!(guide.rx_stats().rejected(), 0);
+        assert_eq!(want_trace.phases, [Phase::Launch, Phase::Coast, Phase::Landing]);
+        println!(
+            "case e remote: {} guidance steps, {} solves, touchdown at {:.2} s",
+            guide.exchanges().steps,
+            got.stats.solves,
+            got.last.t
         );
     });
 }

@@ -8,12 +8,16 @@
 //! UART with SysTick, the host tests on a buffer; the plant's side is
 //! [`crate::remote::RemoteGuide`].
 //!
-//! A state with [`state_flags::BEGIN`] starts the phase (for the time-to-go
-//! horizon: the arrival-time search) with the mission its upper nibble
-//! names; every other state is one guidance step (the first one starts the
-//! phase with mission 0 when no BEGIN came). A state whose phase is not the
-//! controller's, or that is not finite, is [`decision_code::REFUSED`] with
-//! status `InvalidParameters`: the plant keeps flying its last valid plan.
+//! A state with [`state_flags::BEGIN`] starts its phase (for the time-to-go
+//! horizon: the arrival-time search) with the leg of that phase of the
+//! mission its upper nibble names, so one controller flies a launch, the
+//! coast (the plant's alone) and the landing of a whole flight; every other
+//! state is one guidance step of the current phase (the first one starts
+//! the controller's first phase with mission 0 when no BEGIN came). A state
+//! whose phase is not the current one (without BEGIN), or names a phase
+//! the mission has no leg for, or is not finite, is
+//! [`decision_code::REFUSED`] with status `InvalidParameters`: the plant
+//! keeps flying its last valid plan.
 //!
 //! Per received `State` the server writes, in this order: a [`Heartbeat`]
 //! acknowledging it (`last_rx_seq` = the state's sequence number, sent
@@ -36,6 +40,16 @@ pub mod phase_code {
     pub const COAST: u8 = 1;
     /// Landing.
     pub const LANDING: u8 = 2;
+}
+
+/// The phase of a link code ([`code_of`]).
+pub fn phase_of(code: u8) -> Option<Phase> {
+    match code {
+        phase_code::LAUNCH => Some(Phase::Launch),
+        phase_code::COAST => Some(Phase::Coast),
+        phase_code::LANDING => Some(Phase::Landing),
+        _ => None,
+    }
 }
 
 /// The link code of a phase.
@@ -98,13 +112,54 @@ pub mod decision_code {
     pub const REFUSED: u8 = 6;
 }
 
-/// Most missions (legs) a controller can be given.
+/// Most missions a controller can be given.
 pub const MISSIONS: usize = 4;
 
-/// One powered phase flown from received states.
+/// The thesis's cases by mission number, as the emulated controller
+/// (`firmware/qemu-controller`) and `cargo xtask pil` agree on them.
+pub const CASE_MISSIONS: [&str; MISSIONS] = ["b", "c", "d", "e"];
+
+/// The mission number of a case of [`CASE_MISSIONS`].
+pub fn mission_of(case: &str) -> Option<u8> {
+    CASE_MISSIONS
+        .iter()
+        .position(|&c| c == case)
+        .and_then(|i| u8::try_from(i).ok())
+}
+
+/// The powered legs of one mission (a whole flight: launch, then the
+/// plant's coast, then landing; either may be missing).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Flight {
+    /// The launch leg.
+    pub launch: Option<Leg>,
+    /// The landing leg.
+    pub landing: Option<Leg>,
+}
+
+impl Flight {
+    /// The leg of `phase` (none for the coast).
+    pub fn leg(&self, phase: Phase) -> Option<Leg> {
+        match phase {
+            Phase::Launch => self.launch,
+            Phase::Landing => self.landing,
+            Phase::Coast => None,
+        }
+    }
+
+    /// The first powered phase and its leg.
+    fn first(&self) -> Option<(Phase, Leg)> {
+        self.launch
+            .map(|l| (Phase::Launch, l))
+            .or_else(|| self.landing.map(|l| (Phase::Landing, l)))
+    }
+}
+
+/// The powered phases of the flights it is given, flown from received
+/// states.
 pub struct Controller {
     mpc: Mpc,
-    legs: [Option<Leg>; MISSIONS],
+    flights: [Flight; MISSIONS],
     leg: Leg,
     phase: Phase,
     started: bool,
@@ -113,11 +168,16 @@ pub struct Controller {
 impl Controller {
     /// A controller for `phase` flown with `leg` (mission 0).
     pub fn new(phase: Phase, leg: Leg) -> Self {
-        let mut legs = [None; MISSIONS];
-        legs[0] = Some(leg);
+        let mut flight = Flight::default();
+        match phase {
+            Phase::Launch => flight.launch = Some(leg),
+            _ => flight.landing = Some(leg),
+        }
+        let mut flights = [Flight::default(); MISSIONS];
+        flights[0] = flight;
         Self {
             mpc: Mpc::new(leg.config, leg.mission),
-            legs,
+            flights,
             leg,
             phase,
             started: false,
@@ -128,10 +188,28 @@ impl Controller {
     /// [`MISSIONS`]) a BEGIN state names; `None` without a leg.
     pub fn with_missions(phase: Phase, legs: &[Leg]) -> Option<Self> {
         let mut c = Self::new(phase, *legs.first()?);
-        for (slot, leg) in c.legs.iter_mut().zip(legs) {
-            *slot = Some(*leg);
+        for (slot, leg) in c.flights.iter_mut().zip(legs) {
+            *slot = Self::new(phase, *leg).flights[0];
         }
         Some(c)
+    }
+
+    /// A controller for whole flights: mission `k` of a BEGIN state is
+    /// `flights[k]` (at most [`MISSIONS`]), its phase the state's. Before
+    /// the first BEGIN it flies mission 0's first powered phase. `None`
+    /// when mission 0 has no powered leg.
+    pub fn with_flights(flights: &[Flight]) -> Option<Self> {
+        let (phase, leg) = flights.first()?.first()?;
+        let mut c = Self::new(phase, leg);
+        for (slot, f) in c.flights.iter_mut().zip(flights) {
+            *slot = *f;
+        }
+        Some(c)
+    }
+
+    /// The phase being flown (the last BEGIN state's).
+    pub fn phase(&self) -> Phase {
+        self.phase
     }
 
     /// The MPC (statistics, the current plan).
@@ -145,7 +223,14 @@ impl Controller {
         let finite = [state.t, state.x, state.z, state.vx, state.vz, state.mass]
             .iter()
             .all(|v| v.is_finite());
-        if !finite || state.phase != code_of(self.phase) || state.mass <= 0.0 {
+        let begin = state.flags & state_flags::BEGIN != 0;
+        // A BEGIN state may start another phase; any other state steps the
+        // current one.
+        let phase = match phase_of(state.phase) {
+            Some(p) if begin || p == self.phase => p,
+            _ => return self.refused(),
+        };
+        if !finite || state.mass <= 0.0 {
             return self.refused();
         }
         let est = Estimate {
@@ -153,7 +238,6 @@ impl Controller {
             v: [state.vx, state.vz],
             m: state.mass,
         };
-        let begin = state.flags & state_flags::BEGIN != 0;
         let mut search = None;
         if begin || !self.started {
             let mission = if begin {
@@ -161,10 +245,11 @@ impl Controller {
             } else {
                 0
             };
-            let Some(leg) = self.legs.get(mission).copied().flatten() else {
+            let Some(leg) = self.flights.get(mission).and_then(|f| f.leg(phase)) else {
                 return self.refused();
             };
             self.leg = leg;
+            self.phase = phase;
             self.started = true;
             search = self
                 .mpc
@@ -592,6 +677,87 @@ mod tests {
             assert_eq!(status_from_code(code).map(status_code), Some(code));
         }
         assert!(status_from_code(11).is_none());
+    }
+
+    #[test]
+    fn one_controller_flies_the_launch_then_the_landing_of_a_flight() {
+        let guidance = cases::Guidance {
+            policy: Horizon::Receding,
+            period: 1.0,
+            throttle: 0.95,
+            drag: false,
+            ignition: crate::guidance::Ignition::Now,
+        };
+        let scenario = cases::find("e").map(|c| c.scenario(&guidance, true));
+        let flight = Flight {
+            launch: scenario.and_then(|s| s.launch),
+            landing: scenario.and_then(|s| s.landing),
+        };
+        assert!(
+            flight.launch.is_some() && flight.landing.is_some(),
+            "case e launches and lands"
+        );
+        let landing_only = Flight {
+            launch: None,
+            landing: flight.landing,
+        };
+        let c = Controller::with_flights(&[flight, landing_only]);
+        assert!(c.is_some());
+        let Some(mut c) = c else { return };
+        assert_eq!(c.phase(), Phase::Launch);
+        let begin = |phase: u8, mission: u8| State {
+            flags: state_flags::BEGIN | (mission << state_flags::MISSION_SHIFT),
+            ..state(phase)
+        };
+        assert_eq!(
+            c.step(&mut Coast, &begin(phase_code::LAUNCH, 0)).decision,
+            decision_code::BEGUN
+        );
+        assert_eq!(
+            c.step(&mut Coast, &state(phase_code::LAUNCH)).decision,
+            decision_code::REPLANNED
+        );
+        // a landing state before the landing began is refused
+        assert_eq!(
+            c.step(&mut Coast, &state(phase_code::LANDING)).decision,
+            decision_code::REFUSED
+        );
+        assert_eq!(
+            c.step(&mut Coast, &begin(phase_code::LANDING, 0)).decision,
+            decision_code::BEGUN
+        );
+        assert_eq!(c.phase(), Phase::Landing);
+        assert_eq!(
+            c.step(&mut Coast, &state(phase_code::LANDING)).decision,
+            decision_code::REPLANNED
+        );
+        assert_eq!(
+            c.step(&mut Coast, &state(phase_code::LAUNCH)).decision,
+            decision_code::REFUSED
+        );
+        // no coast leg, no launch in mission 1, no mission 2
+        assert_eq!(
+            c.step(&mut Coast, &begin(phase_code::COAST, 0)).decision,
+            decision_code::REFUSED
+        );
+        assert_eq!(
+            c.step(&mut Coast, &begin(phase_code::LAUNCH, 1)).decision,
+            decision_code::REFUSED
+        );
+        assert_eq!(
+            c.step(&mut Coast, &begin(phase_code::LANDING, 2)).decision,
+            decision_code::REFUSED
+        );
+        assert_eq!(c.step(&mut Coast, &begin(9, 0)).decision, decision_code::REFUSED);
+        assert_eq!(c.phase(), Phase::Landing);
+        assert!(Controller::with_flights(&[]).is_none());
+        assert!(Controller::with_flights(&[Flight::default()]).is_none());
+        for code in 0..=2 {
+            assert_eq!(phase_of(code).map(code_of), Some(code));
+        }
+        assert_eq!(mission_of("b"), Some(0));
+        assert_eq!(mission_of("e"), Some(3));
+        assert_eq!(mission_of("a"), None);
     }
 
     #[test]

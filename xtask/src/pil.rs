@@ -63,9 +63,11 @@ pub struct Args {
     /// landing solver).
     #[arg(value_parser = pil_spec)]
     spec: String,
-    /// The thesis's case to fly: b (landing, Falcon 9, Earth) or c
-    /// (landing, Falcon 9, Mars).
-    #[arg(long, default_value = "b", value_parser = ["b", "c"])]
+    /// The thesis's case to fly: b (landing, Falcon 9, Earth), c (landing,
+    /// Falcon 9, Mars), or a whole flight, launch, coast and landing, with
+    /// both generated solvers on the controller: d (Falcon 9, Earth) or e
+    /// (Dummy Rocket, Mars).
+    #[arg(long, default_value = "b", value_parser = ["b", "c", "d", "e"])]
     case: String,
     /// Flip one bit in this fraction of the frames of each direction
     /// (seeded, deterministic), e.g. 0.01; the landing must still be within
@@ -453,8 +455,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let Some(case) = cases::find(&args.case) else {
         return Err(Failure::Failed(format!("no case `{}`", args.case)));
     };
-    // The image's missions: 0 case B, 1 case C (firmware/qemu-controller).
-    let mission = if args.case == "c" { 1 } else { 0 };
+    // The image's missions (firmware/qemu-controller).
+    let Some(mission) = firmware::controller::mission_of(&args.case) else {
+        return Err(Failure::Failed(format!(
+            "the controller image has no mission for case `{}`",
+            args.case
+        )));
+    };
     let guidance = Guidance {
         policy: Horizon::TimeToGo,
         period: 1.0,
@@ -548,7 +555,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
 
     eprintln!("==> the same case host-only");
     let host_start = Instant::now();
-    let mut mpc = Mpc::new(leg.config, leg.mission);
+    // as the controller: the MPC made for the flight's first powered leg
+    let first = scenario.launch.unwrap_or(leg);
+    let mut mpc = Mpc::new(first.config, first.mission);
     let mut planner = crate::sim::GeneratedOwned::new();
     let host = flight::fly(&scenario, &mut mpc, &mut planner, &mut NoLog);
     let host_wall = host_start.elapsed().as_secs_f64();
@@ -583,17 +592,32 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let n_single = single.len();
     let med_single = median(&mut single);
     let mean = if solves > 0 { total / u64::from(solves) } else { 0 };
-    let mut guidance_steps: Vec<u64> = steps.iter().skip(1).map(|s| s.answer.cycles).collect();
-    let begin_step = steps.first().map(|s| s.answer.cycles).unwrap_or(0);
+    // The steps that began a phase ran its arrival-time search; the rest
+    // are the guidance steps the real-time budget is about.
+    let (searches, guided): (Vec<&StepRecord>, Vec<&StepRecord>) = steps
+        .iter()
+        .partition(|s| s.answer.decision == firmware::controller::decision_code::BEGUN);
+    let mut guidance_steps: Vec<u64> = guided.iter().map(|s| s.answer.cycles).collect();
+    let begin_step = searches.iter().map(|s| s.answer.cycles).max().unwrap_or(0);
     let step_max = guidance_steps.iter().copied().max().unwrap_or(0);
     let step_med = median(&mut guidance_steps);
+    let described: Vec<String> = searches
+        .iter()
+        .map(|s| {
+            format!(
+                "at t = {:.2} s: {} solves, {} instructions, estimate {:.1} ms",
+                s.t,
+                s.answer.solves,
+                s.answer.cycles,
+                ms(s.answer.cycles)
+            )
+        })
+        .collect();
     println!(
-        "controller: {} guidance steps after the phase began, {solves} solves (the search at t = {:.2} s: {} solves, {begin_step} instructions, \
-         estimate {:.1} ms)",
-        steps.len().saturating_sub(1),
-        steps.first().map(|s| s.t).unwrap_or(0.0),
-        steps.first().map(|s| s.answer.solves).unwrap_or(0),
-        ms(begin_step)
+        "controller: {} guidance steps after the phases began, {solves} solves (the search{} {})",
+        guided.len(),
+        if searches.len() == 1 { "" } else { "es" },
+        described.join("; ")
     );
     println!(
         "instructions per solve (SysTick × 40, -icount shift=0): min {min}, median {med_single} (the {n_single} steps of one solve), \
@@ -636,7 +660,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let period = leg.config.period;
     let share = ms(step_max) / (period * 1e3);
     println!(
-        "real-time budget (estimate, CPI 1, 600 MHz): worst guidance step {:.1} ms of the {:.0} ms guidance period ({:.0} %: {}); the arrival-time search at the start {:.1} ms",
+        "real-time budget (estimate, CPI 1, 600 MHz): worst guidance step {:.1} ms of the {:.0} ms guidance period ({:.0} %: {}); the longest arrival-time search (a phase's start) {:.1} ms",
         ms(step_max),
         period * 1e3,
         share * 100.0,

@@ -1,15 +1,17 @@
 //! Emulated controller for QEMU's `mps2-an500` (Cortex-M7 with FPU, 25 MHz,
 //! CMSDK UART0): the controller board's guidance loop
 //! ([`firmware::controller::Server`]: the MPC of the host simulations with
-//! the generated landing solver, [`firmware::guidance::GeneratedLanding`])
+//! the generated landing and launch solvers, [`firmware::guidance::Generated`])
 //! behind the framed board link on the serial port. Every guidance step and
 //! every solve is timed in SysTick ticks, which under `-icount shift=0` are
 //! instruction counts (× 40), and the counts travel in the step's `Answer`.
 //!
 //! Processor in the loop, phase 2: `cargo xtask pil` runs the plant on the
 //! host and flies the case through this image. Missions (the upper nibble of
-//! a BEGIN state's flags): 0 case B, 1 case C (landings, time-to-go, 1 s
-//! period, 95 % throttle, vacuum guidance — `cargo xtask sim`'s defaults).
+//! a BEGIN state's flags): 0 case B, 1 case C (landings), 2 case D, 3 case E
+//! (launch, coast and landing; the BEGIN state's phase picks the leg), all
+//! time-to-go, 1 s period, 95 % throttle, vacuum guidance — `cargo xtask
+//! sim`'s defaults.
 //! At boot the image sends a heartbeat; a heartbeat from the host makes it
 //! answer with its final heartbeat and end QEMU (semihosting). With
 //! `profile=TICKS` on the semihosting command line (`cargo xtask pil
@@ -24,19 +26,25 @@ mod uart;
 use core::cell::RefCell;
 
 use firmware::cases;
-use firmware::controller::{Controller, Server};
-use firmware::guidance::{GeneratedLanding, Horizon, Phase};
+use firmware::controller::{CASE_MISSIONS, Controller, Flight, Server};
+use firmware::guidance::{Generated, Horizon};
 use firmware::link::Message;
-use generated_solver::landing_n150;
+use generated_solver::{landing_n150, launch_n150};
 
 /// The landing solver's storage (~0.5 MB: a static, in `.bss`).
 static mut LANDING: landing_n150::Solver = landing_n150::Solver::new();
+/// The launch solver's storage (~0.65 MB; the emulated board's 4 MB of
+/// RAM hold both).
+static mut LAUNCH: launch_n150::Solver = launch_n150::Solver::new();
 
-/// `size_of` of the landing solver (and 0: no launch solver), read back
-/// from the ELF by `cargo xtask firmware`.
+/// `size_of` of the landing and the launch solver, read back from the ELF
+/// by `cargo xtask firmware`.
 #[unsafe(no_mangle)]
 #[used]
-pub static CONTROLLER_SIZES: [u32; 2] = [size_of::<landing_n150::Solver>() as u32, 0];
+pub static CONTROLLER_SIZES: [u32; 2] = [
+    size_of::<landing_n150::Solver>() as u32,
+    size_of::<launch_n150::Solver>() as u32,
+];
 
 /// Serial speed: QEMU ignores it, a real CMSDK UART would not.
 const BAUD: u32 = 115_200;
@@ -82,9 +90,9 @@ pub extern "C" fn controller_main() -> ! {
     uart.init(BAUD);
     timer::start(profile_period());
     // SAFETY: `controller_main` runs once and never returns; no interrupt
-    // handler touches the solver; this is its only borrow.
-    let landing = unsafe { &mut *&raw mut LANDING };
-    let mut planner = GeneratedLanding::new(landing);
+    // handler touches the solvers; these are their only borrows.
+    let (landing, launch) = unsafe { (&mut *&raw mut LANDING, &mut *&raw mut LAUNCH) };
+    let mut planner = Generated::new(landing, launch);
     let guidance = cases::Guidance {
         policy: Horizon::TimeToGo,
         period: 1.0,
@@ -92,12 +100,19 @@ pub extern "C" fn controller_main() -> ! {
         drag: false,
         ignition: firmware::guidance::Ignition::Now,
     };
-    let leg = |id: &str| cases::find(id).and_then(|c| c.scenario(&guidance, true).landing);
-    let (Some(b), Some(c)) = (leg("b"), leg("c")) else {
-        // the cases are compiled in: B and C always have a landing
-        timer::exit(2)
+    let flight = |id: &str| {
+        cases::find(id).map(|c| c.scenario(&guidance, true)).map(|s| Flight {
+            launch: s.launch,
+            landing: s.landing,
+        })
     };
-    let Some(controller) = Controller::with_missions(Phase::Landing, &[b, c]) else {
+    let mut flights = [Flight::default(); CASE_MISSIONS.len()];
+    for (f, id) in flights.iter_mut().zip(CASE_MISSIONS) {
+        // the cases are compiled in: each of them exists
+        let Some(found) = flight(id) else { timer::exit(2) };
+        *f = found;
+    }
+    let Some(controller) = Controller::with_flights(&flights) else {
         timer::exit(2)
     };
     let mut server = Server::new(controller, TIMEOUT_US);
