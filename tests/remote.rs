@@ -123,20 +123,28 @@ fn big_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Flies `s` through the loopback controller and checks it against the
+/// local flight bit for bit (end, state, counters, every plant step);
+/// returns the remote flight, its guide and its trace.
+fn remote_as_local(s: &Scenario) -> (Outcome, RemoteGuide<Loopback>, Trace) {
+    let (want, want_trace) = local(s);
+    assert_eq!(want.end, flight::End::Touchdown);
+    let mut guide = RemoteGuide::new(loopback(s), 0, Timing::DEFAULT);
+    let mut trace = Trace::default();
+    let got = flight::fly_with(s, &mut guide, &mut trace);
+    assert_eq!(guide.error(), None);
+    assert_eq!(bits(&got), bits(&want));
+    assert_eq!(got.stats, want.stats);
+    assert_eq!(got.end, want.end);
+    assert!(trace == want_trace, "the trajectories differ");
+    (got, guide, trace)
+}
+
 #[test]
 fn the_remote_guide_flies_the_local_landing_bit_for_bit() {
     big_stack(|| {
         let s = dummy_landing(Horizon::TimeToGo);
-        let (want, want_trace) = local(&s);
-        assert_eq!(want.end, flight::End::Touchdown);
-        let mut guide = RemoteGuide::new(loopback(&s), 0, Timing::DEFAULT);
-        let mut trace = Trace::default();
-        let got = flight::fly_with(&s, &mut guide, &mut trace);
-        assert_eq!(guide.error(), None);
-        assert_eq!(bits(&got), bits(&want));
-        assert_eq!(got.stats, want.stats);
-        assert_eq!(got.end, want.end);
-        assert!(trace == want_trace, "the trajectories differ");
+        let (got, guide, _) = remote_as_local(&s);
         let ex = guide.exchanges();
         assert_eq!((ex.resends, ex.given_up, ex.incomplete), (0, 0, 0));
         assert_eq!(guide.rx_stats().rejected(), 0);
@@ -164,18 +172,9 @@ fn the_remote_guide_flies_a_whole_launch_and_landing_bit_for_bit() {
             .map(|c| c.scenario(&guidance, true))
             .unwrap_or_else(|| unreachable!("case e is compiled in"));
         assert!(s.launch.is_some() && s.landing.is_some());
-        let (want, want_trace) = local(&s);
-        assert_eq!(want.end, flight::End::Touchdown);
-        let mut guide = RemoteGuide::new(loopback(&s), 0, Timing::DEFAULT);
-        let mut trace = Trace::default();
-        let got = flight::fly_with(&s, &mut guide, &mut trace);
-        assert_eq!(guide.error(), None);
-        assert_eq!(bits(&got), bits(&want));
-        assert_eq!(got.stats, want.stats);
-        assert_eq!(got.end, want.end);
-        assert!(trace == want_trace, "the trajectories differ");
+        let (got, guide, trace) = remote_as_local(&s);
         assert_eq!(guide.rx_stats().rejected(), 0);
-        assert_eq!(want_trace.phases, [Phase::Launch, Phase::Coast, Phase::Landing]);
+        assert_eq!(trace.phases, [Phase::Launch, Phase::Coast, Phase::Landing]);
         println!(
             "case e remote: {} guidance steps, {} solves, touchdown at {:.2} s",
             guide.exchanges().steps,

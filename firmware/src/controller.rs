@@ -709,46 +709,27 @@ mod tests {
             flags: state_flags::BEGIN | (mission << state_flags::MISSION_SHIFT),
             ..state(phase)
         };
-        assert_eq!(
-            c.step(&mut Coast, &begin(phase_code::LAUNCH, 0)).decision,
-            decision_code::BEGUN
-        );
-        assert_eq!(
-            c.step(&mut Coast, &state(phase_code::LAUNCH)).decision,
-            decision_code::REPLANNED
-        );
-        // a landing state before the landing began is refused
-        assert_eq!(
-            c.step(&mut Coast, &state(phase_code::LANDING)).decision,
-            decision_code::REFUSED
-        );
-        assert_eq!(
-            c.step(&mut Coast, &begin(phase_code::LANDING, 0)).decision,
-            decision_code::BEGUN
-        );
-        assert_eq!(c.phase(), Phase::Landing);
-        assert_eq!(
-            c.step(&mut Coast, &state(phase_code::LANDING)).decision,
-            decision_code::REPLANNED
-        );
-        assert_eq!(
-            c.step(&mut Coast, &state(phase_code::LAUNCH)).decision,
-            decision_code::REFUSED
-        );
-        // no coast leg, no launch in mission 1, no mission 2
-        assert_eq!(
-            c.step(&mut Coast, &begin(phase_code::COAST, 0)).decision,
-            decision_code::REFUSED
-        );
-        assert_eq!(
-            c.step(&mut Coast, &begin(phase_code::LAUNCH, 1)).decision,
-            decision_code::REFUSED
-        );
-        assert_eq!(
-            c.step(&mut Coast, &begin(phase_code::LANDING, 2)).decision,
-            decision_code::REFUSED
-        );
-        assert_eq!(c.step(&mut Coast, &begin(9, 0)).decision, decision_code::REFUSED);
+        use decision_code::{BEGUN, REFUSED, REPLANNED};
+        use phase_code::{COAST, LANDING, LAUNCH};
+        // (state, the decision it gets, the phase flown after it)
+        let script = [
+            (begin(LAUNCH, 0), BEGUN, Phase::Launch),
+            (state(LAUNCH), REPLANNED, Phase::Launch),
+            // a landing state before the landing began
+            (state(LANDING), REFUSED, Phase::Launch),
+            (begin(LANDING, 0), BEGUN, Phase::Landing),
+            (state(LANDING), REPLANNED, Phase::Landing),
+            (state(LAUNCH), REFUSED, Phase::Landing),
+            // no coast leg, no launch in mission 1, no mission 2, no phase 9
+            (begin(COAST, 0), REFUSED, Phase::Landing),
+            (begin(LAUNCH, 1), REFUSED, Phase::Landing),
+            (begin(LANDING, 2), REFUSED, Phase::Landing),
+            (begin(9, 0), REFUSED, Phase::Landing),
+        ];
+        for (k, (s, decision, phase)) in script.iter().enumerate() {
+            assert_eq!(c.step(&mut Coast, s).decision, *decision, "step {k}");
+            assert_eq!(c.phase(), *phase, "step {k}");
+        }
         assert_eq!(c.phase(), Phase::Landing);
         assert!(Controller::with_flights(&[]).is_none());
         assert!(Controller::with_flights(&[Flight::default()]).is_none());
