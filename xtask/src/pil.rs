@@ -1,16 +1,17 @@
-//! `cargo xtask pil SPEC [--case b|c] [--corrupt P] [--seed S]`: processor
+//! `cargo xtask pil SPEC [--case b|c|d|e] [--corrupt P] [--seed S]`: processor
 //! in the loop, phase 2 — the closed loop with the guidance on the emulated
 //! controller.
 //!
 //! The controller image (`firmware/qemu-controller`, built as `cargo xtask
 //! firmware` builds it) runs `firmware::controller::Server` — the MPC with
-//! the generated landing solver — on `qemu-system-arm -machine mps2-an500
+//! the generated landing and launch solvers — on `qemu-system-arm -machine mps2-an500
 //! -cpu cortex-m7 -icount shift=0`. The plant runs here and talks to it over
 //! QEMU's serial port (a binary-clean stdio chardev) with the board link:
 //! `firmware::flight::fly_with` flies the case with a
-//! `firmware::remote::RemoteGuide` as its guidance. Then the same case is
-//! flown host-only (`firmware::flight::fly`, the generated solver on this
-//! machine) and the two touchdowns are compared bit for bit.
+//! `firmware::remote::RemoteGuide` as its guidance: a landing (cases B, C)
+//! or a whole flight, launch, coast and landing (D, E). Then the same case
+//! is flown host-only (`firmware::flight::fly`, the generated solvers on
+//! this machine) and the two touchdowns are compared bit for bit.
 //!
 //! Times are instruction counts (SysTick × 40 under `-icount shift=0`). The
 //! figure at 600 MHz (the Teensy 4.1's clock) assumes one instruction per
