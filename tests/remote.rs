@@ -10,7 +10,9 @@ use std::collections::VecDeque;
 use firmware::cases::{self, Guidance};
 use firmware::controller::{Controller, Flight, Server};
 use firmware::flight::{self, FlightLog, NoLog, Outcome, Scenario};
-use firmware::guidance::{Generated, Horizon, Ignition, Mpc, Phase};
+use firmware::guidance::{
+    Generated, GeneratedLanding, GeneratedLaunch, Horizon, Ignition, Mpc, Phase, Plan, Planner, Problem, Report,
+};
 use firmware::plant::State2;
 use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
 use generated_solver::{landing_n150, launch_n150};
@@ -160,17 +162,7 @@ fn the_remote_guide_flies_the_local_landing_bit_for_bit() {
 #[test]
 fn the_remote_guide_flies_a_whole_launch_and_landing_bit_for_bit() {
     big_stack(|| {
-        let guidance = Guidance {
-            policy: Horizon::TimeToGo,
-            period: 1.0,
-            throttle: 0.95,
-            drag: false,
-            ignition: Ignition::Now,
-        };
-        // case E: the Dummy Rocket launches on Mars, coasts and lands
-        let s = cases::find("e")
-            .map(|c| c.scenario(&guidance, true))
-            .unwrap_or_else(|| unreachable!("case e is compiled in"));
+        let s = case_e();
         assert!(s.launch.is_some() && s.landing.is_some());
         let (got, guide, trace) = remote_as_local(&s);
         assert_eq!(guide.rx_stats().rejected(), 0);
@@ -182,6 +174,56 @@ fn the_remote_guide_flies_a_whole_launch_and_landing_bit_for_bit() {
             got.last.t
         );
     });
+}
+
+/// The whole-flight Teensy controller's planner without its shared region:
+/// the one-phase back ends, picked by the problem's phase.
+struct ByPhase {
+    landing: Box<landing_n150::Solver>,
+    launch: Box<launch_n150::Solver>,
+}
+
+impl Planner for ByPhase {
+    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+        match problem.phase {
+            Phase::Landing => GeneratedLanding::new(&mut self.landing).solve(problem, t0, plan),
+            _ => GeneratedLaunch::new(&mut self.launch).solve(problem, t0, plan),
+        }
+    }
+}
+
+#[test]
+fn the_one_phase_back_ends_fly_a_whole_flight_as_the_two_solver_one() {
+    big_stack(|| {
+        let s = case_e();
+        let (want, want_trace) = local(&s);
+        let leg = s.launch.unwrap_or_else(|| unreachable!("case e launches"));
+        let mut mpc = Mpc::new(leg.config, leg.mission);
+        let mut planner = ByPhase {
+            landing: Box::new(landing_n150::Solver::new()),
+            launch: Box::new(launch_n150::Solver::new()),
+        };
+        let mut trace = Trace::default();
+        let got = flight::fly(&s, &mut mpc, &mut planner, &mut trace);
+        assert_eq!(bits(&got), bits(&want));
+        assert_eq!(got.stats, want.stats);
+        assert!(trace == want_trace, "the trajectories differ");
+    });
+}
+
+/// Case E with the thesis's guidance: the Dummy Rocket launches on Mars,
+/// coasts and lands.
+fn case_e() -> Scenario {
+    let guidance = Guidance {
+        policy: Horizon::TimeToGo,
+        period: 1.0,
+        throttle: 0.95,
+        drag: false,
+        ignition: Ignition::Now,
+    };
+    cases::find("e")
+        .map(|c| c.scenario(&guidance, true))
+        .unwrap_or_else(|| unreachable!("case e is compiled in"))
 }
 
 #[test]

@@ -257,6 +257,19 @@ pub struct Guidance {
     pub ignition: Ignition,
 }
 
+impl Guidance {
+    /// What the boards and `cargo xtask pil` fly (`cargo xtask sim`'s
+    /// defaults): the time-to-go horizon, a 1 s period, 95 % throttle,
+    /// vacuum guidance, the landing burn lit at once.
+    pub const BOARDS: Guidance = Guidance {
+        policy: Horizon::TimeToGo,
+        period: 1.0,
+        throttle: 0.95,
+        drag: false,
+        ignition: Ignition::Now,
+    };
+}
+
 fn leg(spec: &LegSpec, g: &Guidance, model: Model) -> Leg {
     let mut config = Config::thesis(spec.horizon, spec.max_time);
     config.policy = g.policy;

@@ -119,6 +119,20 @@ pub const MISSIONS: usize = 4;
 /// (`firmware/qemu-controller`) and `cargo xtask pil` agree on them.
 pub const CASE_MISSIONS: [&str; MISSIONS] = ["b", "c", "d", "e"];
 
+/// The flights of [`CASE_MISSIONS`] with `guidance`, the plant with
+/// aerodynamics (`None` if a case is missing: the cases are compiled in).
+pub fn case_flights(guidance: &crate::cases::Guidance) -> Option<[Flight; MISSIONS]> {
+    let mut flights = [Flight::default(); MISSIONS];
+    for (f, id) in flights.iter_mut().zip(CASE_MISSIONS) {
+        let s = crate::cases::find(id)?.scenario(guidance, true);
+        *f = Flight {
+            launch: s.launch,
+            landing: s.landing,
+        };
+    }
+    Some(flights)
+}
+
 /// The mission number of a case of [`CASE_MISSIONS`].
 pub fn mission_of(case: &str) -> Option<u8> {
     CASE_MISSIONS
@@ -739,6 +753,12 @@ mod tests {
         assert_eq!(mission_of("b"), Some(0));
         assert_eq!(mission_of("e"), Some(3));
         assert_eq!(mission_of("a"), None);
+        let flights = case_flights(&cases::Guidance::BOARDS);
+        assert!(
+            flights.is_some_and(|f| f.iter().all(|f| f.landing.is_some())
+                && f[2].launch.is_some()
+                && f[0].launch.is_none())
+        );
     }
 
     #[test]

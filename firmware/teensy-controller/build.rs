@@ -1,36 +1,44 @@
-//! The link script for the controller (`t4controller.x`), made by imxrt-rt
-//! for the Teensy 4.1's i.MX RT1062 with the memory placed for one large
+//! The link scripts of the controller's two images, made by imxrt-rt for
+//! the Teensy 4.1's i.MX RT1062 with the memory placed for one large
 //! solver: code and constants execute from the 8 MiB flash (through the
-//! caches), the solver's storage (`.bss`, about 512 KiB for landing_n150)
-//! goes to OCRAM, which is the chip's 512 KiB OCRAM2 plus four FlexRAM
-//! banks (128 KiB) given to OCRAM; the stack, vectors and `.data` live in
-//! DTCM (the other twelve banks: 384 KiB). The BSP's own `t4link.x` puts
-//! `.bss` in a 320 KiB DTCM, too small for the solver.
+//! caches), the solver's storage (`.bss`) goes to OCRAM, which is the
+//! chip's 512 KiB OCRAM2 plus FlexRAM banks given to OCRAM; the stack,
+//! vectors and `.data` live in DTCM (the other banks). `t4controller.x`
+//! (the landing controller, about 512 KiB of solver): four banks (128 KiB)
+//! to OCRAM, twelve (384 KiB) to DTCM. `t4flight.x` (whole flights, the
+//! two solvers in one region of about 652 KiB): five (160 KiB) to OCRAM,
+//! eleven (352 KiB) to DTCM. The BSP's own `t4link.x` puts `.bss` in a
+//! 320 KiB DTCM, too small for either.
 
 use imxrt_rt::{Family, FlexRamBanks, Memory, RuntimeBuilder};
 
 fn main() {
-    let built = RuntimeBuilder::from_flexspi(Family::Imxrt1060, 7936 * 1024)
-        .flexram_banks(FlexRamBanks {
-            ocram: 4,
-            itcm: 0,
-            dtcm: 12,
-        })
-        .stack(Memory::Dtcm)
-        .stack_size(64 * 1024)
-        .vectors(Memory::Dtcm)
-        .text(Memory::Flash)
-        .rodata(Memory::Flash)
-        .data(Memory::Dtcm)
-        .bss(Memory::Ocram)
-        .uninit(Memory::Ocram)
-        .heap_size(0)
-        .linker_script_name("t4controller.x")
-        .build();
-    if let Err(e) = built {
-        eprintln!("cannot write the controller's link script: {e}");
-        std::process::exit(1);
+    // (script, FlexRAM banks for OCRAM, for DTCM, the binary it links)
+    let images = [
+        ("t4controller.x", 4, 12, "teensy-controller"),
+        // Whole flights: OCRAM 512 + 160 KiB for the launch solver, which
+        // shares its region with the landing solver (`src/slot.rs`).
+        ("t4flight.x", 5, 11, "teensy-flight"),
+    ];
+    for (script, ocram, dtcm, bin) in images {
+        let built = RuntimeBuilder::from_flexspi(Family::Imxrt1060, 7936 * 1024)
+            .flexram_banks(FlexRamBanks { ocram, itcm: 0, dtcm })
+            .stack(Memory::Dtcm)
+            .stack_size(64 * 1024)
+            .vectors(Memory::Dtcm)
+            .text(Memory::Flash)
+            .rodata(Memory::Flash)
+            .data(Memory::Dtcm)
+            .bss(Memory::Ocram)
+            .uninit(Memory::Ocram)
+            .heap_size(0)
+            .linker_script_name(script)
+            .build();
+        if let Err(e) = built {
+            eprintln!("cannot write the link script {script}: {e}");
+            std::process::exit(1);
+        }
+        println!("cargo::rustc-link-arg-bin={bin}=-T{script}");
     }
-    println!("cargo::rustc-link-arg-bins=-Tt4controller.x");
     println!("cargo::rerun-if-changed=build.rs");
 }

@@ -5,9 +5,11 @@
 //! Images: `qemu-controller` (`firmware/qemu-controller`), the emulated
 //! controller for QEMU's `mps2-an500` that `cargo xtask pil` runs, and
 //! `teensy-controller` (`firmware/teensy-controller`), the Teensy 4.1
-//! controller board, measured against issue 5's budget (≤ 512 KiB flash,
-//! ≤ 384 KiB RAM, no heap), and `teensy-simulator`
-//! (`firmware/teensy-simulator`), the simulation board.
+//! controller board for landings, and `teensy-flight` (the same crate's
+//! second binary), the controller for whole flights with the landing and
+//! launch solvers in one shared region, both measured against issue 5's
+//! budget (≤ 512 KiB flash, ≤ 384 KiB RAM, no heap), and
+//! `teensy-simulator` (`firmware/teensy-simulator`), the simulation board.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -28,6 +30,8 @@ const OBJCOPY: &str = "arm-none-eabi-objcopy";
 const QEMU_RAM: u64 = 4 << 20;
 /// The crate directory of the Teensy 4.1 controller, under `firmware/`.
 const TEENSY_CONTROLLER: &str = "teensy-controller";
+/// The whole-flight binary of [`TEENSY_CONTROLLER`].
+const TEENSY_FLIGHT: &str = "teensy-flight";
 /// The crate directory of the Teensy 4.1 simulation board, under `firmware/`.
 const TEENSY_SIMULATOR: &str = "teensy-simulator";
 /// Issue 5's budget for the controller image: flash and RAM, bytes.
@@ -47,6 +51,8 @@ pub struct Image {
     pub sizes: Sizes,
     /// `size_of` the landing and the launch solver on the target.
     pub solvers: [u32; 2],
+    /// Whether the two solvers share one region (the larger one's size).
+    pub shared: bool,
     /// Bytes of RAM the image leaves to (or reserves for) the stack.
     pub stack: u64,
     /// Whether [`stack`](Self::stack) is a reserved section counted in the
@@ -65,6 +71,12 @@ impl Image {
         let solvers = match self.solvers {
             [0, 0] => "no solver".to_owned(),
             [landing, 0] => format!("solver landing_n150 {landing}"),
+            [landing, launch] if self.shared => {
+                format!(
+                    "solvers landing_n150 {landing} and launch_n150 {launch} in one shared region of {}",
+                    landing.max(launch)
+                )
+            }
             [landing, launch] => format!("solvers landing_n150 {landing} + launch_n150 {launch}"),
         };
         let mut lines = vec![format!(
@@ -122,6 +134,17 @@ pub fn build_teensy_controller(tc: Toolchain) -> Result<Image, Failure> {
     Ok(image)
 }
 
+/// Builds the Teensy 4.1 whole-flight controller image (`teensy-flight`,
+/// the second binary of `firmware/teensy-controller`).
+pub fn build_teensy_flight(tc: Toolchain) -> Result<Image, Failure> {
+    cargo_build(tc, TEENSY_CONTROLLER)?;
+    let mut image = package(TEENSY_FLIGHT)?;
+    reserve_stack(&mut image)?;
+    image.budgeted = true;
+    image.shared = true;
+    Ok(image)
+}
+
 /// Builds the Teensy 4.1 simulation board's image (`firmware/teensy-simulator`).
 pub fn build_teensy_simulator(tc: Toolchain) -> Result<Image, Failure> {
     let mut image = build_image(tc, TEENSY_SIMULATOR)?;
@@ -142,6 +165,12 @@ fn reserve_stack(image: &mut Image) -> Result<(), Failure> {
 /// Builds the image of the board crate `firmware/<name>` and writes its
 /// ELF and HEX to `target/cross/firmware/`.
 fn build_image(tc: Toolchain, name: &'static str) -> Result<Image, Failure> {
+    cargo_build(tc, name)?;
+    package(name)
+}
+
+/// Builds the board crate `firmware/<name>` (all its binaries).
+fn cargo_build(tc: Toolchain, name: &str) -> Result<(), Failure> {
     let what = format!("build of firmware/{name} for {}", cross::TARGET);
     let manifest = cross::workspace_root().join("firmware").join(name).join("Cargo.toml");
     let mut cmd = cross::cargo_build(tc, "release");
@@ -150,6 +179,12 @@ fn build_image(tc: Toolchain, name: &'static str) -> Result<Image, Failure> {
     if !out.status.success() {
         return Err(cross::failed(&what, &out));
     }
+    Ok(())
+}
+
+/// Writes the built binary `name`'s ELF and HEX to `target/cross/firmware/`
+/// and reads its sizes.
+fn package(name: &'static str) -> Result<Image, Failure> {
     let built = cross::cross_dir().join(cross::TARGET).join("release").join(name);
     let dir = cross::cross_dir().join("firmware");
     let elf = dir.join(format!("{name}.elf"));
@@ -174,6 +209,7 @@ fn build_image(tc: Toolchain, name: &'static str) -> Result<Image, Failure> {
         hex,
         sizes,
         solvers,
+        shared: false,
         stack: 0,
         stack_reserved: false,
         budgeted: false,
@@ -201,6 +237,7 @@ pub fn run(_args: &Args) -> Result<(), Failure> {
     let images = [
         build_qemu_controller(tc)?,
         build_teensy_controller(tc)?,
+        build_teensy_flight(tc)?,
         build_teensy_simulator(tc)?,
     ];
     for image in images {

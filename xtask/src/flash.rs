@@ -1,4 +1,4 @@
-//! `cargo xtask flash controller|simulator [--dry-run]`: builds a Teensy
+//! `cargo xtask flash controller|flight|simulator [--dry-run]`: builds a Teensy
 //! 4.1 image (as `cargo xtask firmware` does) and loads its Intel HEX with
 //! PJRC's `teensy_loader_cli --mcu=imxrt1062 -w -v` (Debian package
 //! `teensy-loader-cli`).
@@ -30,6 +30,9 @@ pub struct Args {
 enum Board {
     /// The controller: MPC guidance over the generated landing solver.
     Controller,
+    /// The controller for whole flights: launch and landing, both
+    /// generated solvers sharing one region of RAM (`teensy-flight`).
+    Flight,
     /// The simulation board: the plant in real time.
     Simulator,
 }
@@ -71,6 +74,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let tc = cross::ensure_toolchain()?;
     let image = match args.board {
         Board::Controller => firmware::build_teensy_controller(tc)?,
+        Board::Flight => firmware::build_teensy_flight(tc)?,
         Board::Simulator => firmware::build_teensy_simulator(tc)?,
     };
     for line in image.describe() {

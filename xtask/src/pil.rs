@@ -28,7 +28,7 @@ use std::time::{Duration, Instant};
 use codegen::diag::Diagnostic;
 use firmware::cases::{self, Guidance};
 use firmware::flight::{self, Guide, Leg, NoLog, Outcome};
-use firmware::guidance::{Decision, Estimate, Horizon, Mpc, Phase, Plan, Search, Stats};
+use firmware::guidance::{Decision, Estimate, Mpc, Phase, Plan, Search, Stats};
 use firmware::link::{self, Answer, Message};
 use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
 
@@ -463,13 +463,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.case
         )));
     };
-    let guidance = Guidance {
-        policy: Horizon::TimeToGo,
-        period: 1.0,
-        throttle: 0.95,
-        drag: false,
-        ignition: firmware::guidance::Ignition::Now,
-    };
+    let guidance = Guidance::BOARDS;
     let scenario = case.scenario(&guidance, true);
     let Some(leg) = scenario.landing else {
         return Err(Failure::Failed(format!("case {} has no landing", args.case)));

@@ -167,6 +167,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         vec![
             crate::firmware::build_qemu_controller(tc)?,
             crate::firmware::build_teensy_controller(tc)?,
+            crate::firmware::build_teensy_flight(tc)?,
         ]
     } else {
         Vec::new()

@@ -26,8 +26,8 @@ mod uart;
 use core::cell::RefCell;
 
 use firmware::cases;
-use firmware::controller::{CASE_MISSIONS, Controller, Flight, Server};
-use firmware::guidance::{Generated, Horizon};
+use firmware::controller::{self, Controller, Server};
+use firmware::guidance::Generated;
 use firmware::link::Message;
 use generated_solver::{landing_n150, launch_n150};
 
@@ -93,25 +93,10 @@ pub extern "C" fn controller_main() -> ! {
     // handler touches the solvers; these are their only borrows.
     let (landing, launch) = unsafe { (&mut *&raw mut LANDING, &mut *&raw mut LAUNCH) };
     let mut planner = Generated::new(landing, launch);
-    let guidance = cases::Guidance {
-        policy: Horizon::TimeToGo,
-        period: 1.0,
-        throttle: 0.95,
-        drag: false,
-        ignition: firmware::guidance::Ignition::Now,
+    // the cases are compiled in: each of them exists
+    let Some(flights) = controller::case_flights(&cases::Guidance::BOARDS) else {
+        timer::exit(2)
     };
-    let flight = |id: &str| {
-        cases::find(id).map(|c| c.scenario(&guidance, true)).map(|s| Flight {
-            launch: s.launch,
-            landing: s.landing,
-        })
-    };
-    let mut flights = [Flight::default(); CASE_MISSIONS.len()];
-    for (f, id) in flights.iter_mut().zip(CASE_MISSIONS) {
-        // the cases are compiled in: each of them exists
-        let Some(found) = flight(id) else { timer::exit(2) };
-        *f = found;
-    }
     let Some(controller) = Controller::with_flights(&flights) else {
         timer::exit(2)
     };

@@ -142,20 +142,21 @@ impl<'a> GeneratedLimits<'a> {
     }
 }
 
-/// `Planner` for a back end with one landing solver in `landing` and its
-/// `settings`, whose parameters come from `Problem::$params`: launches are
-/// rejected as `InvalidParameters`.
-macro_rules! landing_only_planner {
-    ($ty:ident, $params:ident) => {
+/// `Planner` for a back end with one solver in field `$solver` and its
+/// `settings`, for problems of phase `$phase` only, whose parameters come
+/// from `Problem::$params`: any other phase is rejected as
+/// `InvalidParameters`.
+macro_rules! one_phase_planner {
+    ($ty:ident, $solver:ident, $phase:expr, $params:ident) => {
         impl Planner for $ty<'_> {
             fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
-                if problem.phase != Phase::Landing {
+                if problem.phase != $phase {
                     return Report::rejected(Status::InvalidParameters);
                 }
-                let info = self.landing.solve(&problem.$params(), &self.settings);
+                let info = self.$solver.solve(&problem.$params(), &self.settings);
                 let report = Report::of(&info);
                 if report.usable() {
-                    fill_plan!(&*self.landing, problem, t0, plan);
+                    fill_plan!(&*self.$solver, problem, t0, plan);
                 }
                 report
             }
@@ -163,7 +164,7 @@ macro_rules! landing_only_planner {
     };
 }
 
-landing_only_planner!(GeneratedLimits, landing_limits_params);
+one_phase_planner!(GeneratedLimits, landing, Phase::Landing, landing_limits_params);
 
 /// The generated back end for landings only: what a board whose RAM holds
 /// one solver flies (the launch solver is not even linked). A launch
@@ -184,4 +185,25 @@ impl<'a> GeneratedLanding<'a> {
     }
 }
 
-landing_only_planner!(GeneratedLanding, landing_params);
+one_phase_planner!(GeneratedLanding, landing, Phase::Landing, landing_params);
+
+/// The generated back end for launches only: with [`GeneratedLanding`],
+/// what a board flies whose two solvers share one region of RAM (one at a
+/// time). A landing problem is rejected as `InvalidParameters`.
+pub struct GeneratedLaunch<'a> {
+    launch: &'a mut launch_n150::Solver,
+    /// Solver settings (clarabel's defaults: tolerances 1e-8).
+    pub settings: Settings<f64>,
+}
+
+impl<'a> GeneratedLaunch<'a> {
+    /// Back end over the launch solver, with default settings.
+    pub fn new(launch: &'a mut launch_n150::Solver) -> Self {
+        Self {
+            launch,
+            settings: Settings::default(),
+        }
+    }
+}
+
+one_phase_planner!(GeneratedLaunch, launch, Phase::Launch, launch_params);

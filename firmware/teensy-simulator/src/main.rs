@@ -1,6 +1,6 @@
 //! Teensy 4.1 simulation board (thesis §4.2): the plant of the host
-//! simulations — case B's Falcon 9 first stage, point mass with drag and
-//! lift, RK4 — flown in real time ([`flight::fly_with`]), its guidance on
+//! simulations — case [`CASE`], by default B's Falcon 9 first stage, point
+//! mass with drag and lift, RK4 — flown in real time ([`flight::fly_with`]), its guidance on
 //! the controller board at the other end of LPUART6 ([`RemoteGuide`]).
 //!
 //! Pins 1 (TX) and 0 (RX) are LPUART6: cross them with the controller's
@@ -14,6 +14,10 @@
 //! serial port as text (`log` over imxrt-log's USB CDC). The LED is lit
 //! while the vehicle flies. Built by `cargo xtask firmware`, flashed by
 //! `cargo xtask flash simulator`.
+//!
+//! Whole flights (case D or E: launch, coast and landing) need the
+//! whole-flight controller image on the other board (`cargo xtask flash
+//! flight`) and [`CASE`] set to the case.
 #![no_std]
 #![no_main]
 
@@ -23,11 +27,16 @@ use bsp::board;
 use bsp::rt::entry;
 use embedded_hal::serial::{Read, Write};
 use firmware::cases;
+use firmware::controller;
 use firmware::flight::{self, FlightLog};
-use firmware::guidance::{Decision, Horizon, Phase};
+use firmware::guidance::{Decision, Phase};
 use firmware::plant::State2;
 use firmware::remote::{RemoteGuide, Timing, Transport, TransportError};
 
+/// The thesis's case this board flies: "b" (the landing controller's case)
+/// or, with the whole-flight controller on the other board, any of
+/// [`controller::CASE_MISSIONS`] ("b", "c", "d", "e").
+const CASE: &str = "b";
 #[path = "../../teensy-controller/src/clock.rs"]
 mod clock;
 
@@ -171,15 +180,9 @@ fn main() -> ! {
     // Time for the USB host to open the port before the flight starts.
     pacer.idle(3_000_000);
 
-    let guidance = cases::Guidance {
-        policy: Horizon::TimeToGo,
-        period: 1.0,
-        throttle: 0.95,
-        drag: false,
-        ignition: firmware::guidance::Ignition::Now,
-    };
-    let Some(case) = cases::find("b") else {
-        // the cases are compiled in
+    let guidance = cases::Guidance::BOARDS;
+    let (Some(case), Some(mission)) = (cases::find(CASE), controller::mission_of(CASE)) else {
+        // the cases are compiled in, each with its controller mission
         halt()
     };
     let scenario = case.scenario(&guidance, true);
@@ -187,9 +190,8 @@ fn main() -> ! {
         uart,
         clock: link_clock,
     };
-    // Mission 0 of the controller: case B's landing.
-    let mut guide = RemoteGuide::new(transport, 0, Timing::DEFAULT);
-    log::info!("case B: landing from (10 km, 20 km), guidance on the controller board");
+    let mut guide = RemoteGuide::new(transport, mission, Timing::DEFAULT);
+    log::info!("case {CASE}: {}, guidance on the controller board", case.title);
     led.set();
     let out = flight::fly_with(&scenario, &mut guide, &mut pacer);
     led.clear();
