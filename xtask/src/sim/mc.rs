@@ -436,6 +436,9 @@ fn summary(name: &str, variant: &str, thesis: &str, runs: &[RunResult], wall: Op
     md
 }
 
+/// Share of a scatter panel's range added above the samples for the legend.
+const LEGEND_ROOM: f64 = 0.22;
+
 /// `scatter.svg`: initial positions and velocities coloured by outcome.
 fn scatter(runs: &[RunResult], file: &Path, title: &str) -> Result<(), Failure> {
     let fail = |e: &dyn std::fmt::Display| Failure::Failed(format!("cannot draw `{}`: {e}", file.display()));
@@ -472,7 +475,8 @@ fn scatter(runs: &[RunResult], file: &Path, title: &str) -> Result<(), Failure> 
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(lo..hi, lo..hi)
+            // headroom above the samples for the legend, so it hides none
+            .build_cartesian_2d(lo..hi, lo..hi + LEGEND_ROOM * (hi - lo))
             .map_err(|e| fail(&e))?;
         chart
             .configure_mesh()
@@ -494,6 +498,7 @@ fn scatter(runs: &[RunResult], file: &Path, title: &str) -> Result<(), Failure> 
         }
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()
