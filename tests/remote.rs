@@ -11,7 +11,7 @@ use firmware::cases::{self, Guidance};
 use firmware::controller::{Controller, Flight, Server};
 use firmware::flight::{self, FlightLog, NoLog, Outcome, Scenario};
 use firmware::guidance::{
-    Generated, GeneratedLanding, GeneratedLaunch, Horizon, Ignition, Mpc, Phase, Plan, Planner, Problem, Report,
+    Generated, GeneratedLanding, GeneratedLaunch, Horizon, Mpc, Phase, Plan, Planner, Problem, Report,
 };
 use firmware::plant::State2;
 use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
@@ -65,11 +65,7 @@ impl Transport for Loopback {
 }
 
 fn loopback(s: &Scenario) -> Loopback {
-    let flight = Flight {
-        launch: s.launch,
-        landing: s.landing,
-    };
-    let controller = Controller::with_flights(&[flight]).unwrap_or_else(|| unreachable!("the scenario flies"));
+    let controller = Controller::with_flights(&[Flight::of(s)]).unwrap_or_else(|| unreachable!("the scenario flies"));
     Loopback {
         server: Server::new(controller, 10_000_000),
         landing: Box::new(landing_n150::Solver::new()),
@@ -214,15 +210,8 @@ fn the_one_phase_back_ends_fly_a_whole_flight_as_the_two_solver_one() {
 /// Case E with the thesis's guidance: the Dummy Rocket launches on Mars,
 /// coasts and lands.
 fn case_e() -> Scenario {
-    let guidance = Guidance {
-        policy: Horizon::TimeToGo,
-        period: 1.0,
-        throttle: 0.95,
-        drag: false,
-        ignition: Ignition::Now,
-    };
     cases::find("e")
-        .map(|c| c.scenario(&guidance, true))
+        .map(|c| c.scenario(&Guidance::DEFAULT, true))
         .unwrap_or_else(|| unreachable!("case e is compiled in"))
 }
 

@@ -258,10 +258,10 @@ pub struct Guidance {
 }
 
 impl Guidance {
-    /// What the boards and `cargo xtask pil` fly (`cargo xtask sim`'s
-    /// defaults): the time-to-go horizon, a 1 s period, 95 % throttle,
-    /// vacuum guidance, the landing burn lit at once.
-    pub const BOARDS: Guidance = Guidance {
+    /// `cargo xtask sim`'s defaults, which the boards and `cargo xtask pil`
+    /// fly and the campaigns start from: the time-to-go horizon, a 1 s
+    /// period, 95 % throttle, vacuum guidance, the landing burn lit at once.
+    pub const DEFAULT: Guidance = Guidance {
         policy: Horizon::TimeToGo,
         period: 1.0,
         throttle: 0.95,

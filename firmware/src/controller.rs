@@ -124,11 +124,7 @@ pub const CASE_MISSIONS: [&str; MISSIONS] = ["b", "c", "d", "e"];
 pub fn case_flights(guidance: &crate::cases::Guidance) -> Option<[Flight; MISSIONS]> {
     let mut flights = [Flight::default(); MISSIONS];
     for (f, id) in flights.iter_mut().zip(CASE_MISSIONS) {
-        let s = crate::cases::find(id)?.scenario(guidance, true);
-        *f = Flight {
-            launch: s.launch,
-            landing: s.landing,
-        };
+        *f = Flight::of(&crate::cases::find(id)?.scenario(guidance, true));
     }
     Some(flights)
 }
@@ -152,6 +148,29 @@ pub struct Flight {
 }
 
 impl Flight {
+    /// The powered legs of `scenario`.
+    pub fn of(scenario: &crate::flight::Scenario) -> Self {
+        Self {
+            launch: scenario.launch,
+            landing: scenario.landing,
+        }
+    }
+
+    /// A flight of one leg, flown in `phase` (a landing unless `phase` is
+    /// the launch).
+    pub fn only(phase: Phase, leg: Leg) -> Self {
+        match phase {
+            Phase::Launch => Self {
+                launch: Some(leg),
+                landing: None,
+            },
+            _ => Self {
+                launch: None,
+                landing: Some(leg),
+            },
+        }
+    }
+
     /// The leg of `phase` (none for the coast).
     pub fn leg(&self, phase: Phase) -> Option<Leg> {
         match phase {
@@ -174,7 +193,6 @@ impl Flight {
 pub struct Controller {
     mpc: Mpc,
     flights: [Flight; MISSIONS],
-    leg: Leg,
     phase: Phase,
     started: bool,
 }
@@ -182,17 +200,11 @@ pub struct Controller {
 impl Controller {
     /// A controller for `phase` flown with `leg` (mission 0).
     pub fn new(phase: Phase, leg: Leg) -> Self {
-        let mut flight = Flight::default();
-        match phase {
-            Phase::Launch => flight.launch = Some(leg),
-            _ => flight.landing = Some(leg),
-        }
         let mut flights = [Flight::default(); MISSIONS];
-        flights[0] = flight;
+        flights[0] = Flight::only(phase, leg);
         Self {
             mpc: Mpc::new(leg.config, leg.mission),
             flights,
-            leg,
             phase,
             started: false,
         }
@@ -203,7 +215,7 @@ impl Controller {
     pub fn with_missions(phase: Phase, legs: &[Leg]) -> Option<Self> {
         let mut c = Self::new(phase, *legs.first()?);
         for (slot, leg) in c.flights.iter_mut().zip(legs) {
-            *slot = Self::new(phase, *leg).flights[0];
+            *slot = Flight::only(phase, *leg);
         }
         Some(c)
     }
@@ -262,7 +274,6 @@ impl Controller {
             let Some(leg) = self.flights.get(mission).and_then(|f| f.leg(phase)) else {
                 return self.refused();
             };
-            self.leg = leg;
             self.phase = phase;
             self.started = true;
             search = self
@@ -623,15 +634,15 @@ mod tests {
         }
     }
 
+    /// The boards' guidance with the receding horizon (no arrival-time
+    /// search for the mock planner to answer).
+    const RECEDING: cases::Guidance = cases::Guidance {
+        policy: Horizon::Receding,
+        ..cases::Guidance::DEFAULT
+    };
+
     fn case_b_leg() -> Option<Leg> {
-        let guidance = cases::Guidance {
-            policy: Horizon::Receding,
-            period: 1.0,
-            throttle: 0.95,
-            drag: false,
-            ignition: crate::guidance::Ignition::Now,
-        };
-        cases::find("b").and_then(|c| c.scenario(&guidance, true).landing)
+        cases::find("b").and_then(|c| c.scenario(&RECEDING, true).landing)
     }
 
     /// 2 km up, sinking at 10 m/s, 30 t, in phase `phase`.
@@ -695,18 +706,7 @@ mod tests {
 
     #[test]
     fn one_controller_flies_the_launch_then_the_landing_of_a_flight() {
-        let guidance = cases::Guidance {
-            policy: Horizon::Receding,
-            period: 1.0,
-            throttle: 0.95,
-            drag: false,
-            ignition: crate::guidance::Ignition::Now,
-        };
-        let scenario = cases::find("e").map(|c| c.scenario(&guidance, true));
-        let flight = Flight {
-            launch: scenario.and_then(|s| s.launch),
-            landing: scenario.and_then(|s| s.landing),
-        };
+        let flight = case_flights(&RECEDING).map_or_else(Flight::default, |f| f[3]);
         assert!(
             flight.launch.is_some() && flight.landing.is_some(),
             "case e launches and lands"
@@ -753,7 +753,7 @@ mod tests {
         assert_eq!(mission_of("b"), Some(0));
         assert_eq!(mission_of("e"), Some(3));
         assert_eq!(mission_of("a"), None);
-        let flights = case_flights(&cases::Guidance::BOARDS);
+        let flights = case_flights(&cases::Guidance::DEFAULT);
         assert!(
             flights.is_some_and(|f| f.iter().all(|f| f.landing.is_some())
                 && f[2].launch.is_some()

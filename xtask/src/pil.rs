@@ -463,7 +463,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.case
         )));
     };
-    let guidance = Guidance::BOARDS;
+    let guidance = Guidance::DEFAULT;
     let scenario = case.scenario(&guidance, true);
     let Some(leg) = scenario.landing else {
         return Err(Failure::Failed(format!("case {} has no landing", args.case)));

@@ -94,7 +94,7 @@ pub extern "C" fn controller_main() -> ! {
     let (landing, launch) = unsafe { (&mut *&raw mut LANDING, &mut *&raw mut LAUNCH) };
     let mut planner = Generated::new(landing, launch);
     // the cases are compiled in: each of them exists
-    let Some(flights) = controller::case_flights(&cases::Guidance::BOARDS) else {
+    let Some(flights) = controller::case_flights(&cases::Guidance::DEFAULT) else {
         timer::exit(2)
     };
     let Some(controller) = Controller::with_flights(&flights) else {

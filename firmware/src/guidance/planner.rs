@@ -115,48 +115,38 @@ impl Planner for Generated<'_> {
     }
 }
 
-/// The generated solver of `spec/landing_limits_n150.toml`, borrowed: a
-/// landing whose thrust direction turns at most [`Limits::rate_max`]
-/// (which also keeps the engine lit and its throttle smooth) and stays
-/// within [`Limits::tilt_max`] of the vertical, at most [`Limits::v_max`]
-/// fast. A plan a rigid body can follow: its attitude turns with the
-/// thrust ([`rigid_flight`](crate::rigid_flight)). Landing only (it rejects
-/// launches), in vacuum (it ignores `a_ext`).
-///
-/// [`Limits::rate_max`]: super::Limits::rate_max
-/// [`Limits::tilt_max`]: super::Limits::tilt_max
-/// [`Limits::v_max`]: super::Limits::v_max
-pub struct GeneratedLimits<'a> {
-    landing: &'a mut landing_limits_n150::Solver,
-    /// Solver settings (clarabel's defaults: tolerances 1e-8).
-    pub settings: Settings<f64>,
-}
-
-impl<'a> GeneratedLimits<'a> {
-    /// Back end over `landing`, with default settings.
-    pub fn new(landing: &'a mut landing_limits_n150::Solver) -> Self {
-        Self {
-            landing,
-            settings: Settings::default(),
-        }
-    }
-}
-
-/// `Planner` for a back end with one solver in field `$solver` and its
+/// A back end over one borrowed generated solver (type `$solver`) and its
 /// `settings`, for problems of phase `$phase` only, whose parameters come
 /// from `Problem::$params`: any other phase is rejected as
-/// `InvalidParameters`.
+/// `InvalidParameters`. The attributes (the type's doc) come first.
 macro_rules! one_phase_planner {
-    ($ty:ident, $solver:ident, $phase:expr, $params:ident) => {
+    ($(#[$doc:meta])* $ty:ident, $solver:ty, $phase:expr, $params:ident) => {
+        $(#[$doc])*
+        pub struct $ty<'a> {
+            solver: &'a mut $solver,
+            /// Solver settings (clarabel's defaults: tolerances 1e-8).
+            pub settings: Settings<f64>,
+        }
+
+        impl<'a> $ty<'a> {
+            /// Back end over `solver`, with default settings.
+            pub fn new(solver: &'a mut $solver) -> Self {
+                Self {
+                    solver,
+                    settings: Settings::default(),
+                }
+            }
+        }
+
         impl Planner for $ty<'_> {
             fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
                 if problem.phase != $phase {
                     return Report::rejected(Status::InvalidParameters);
                 }
-                let info = self.$solver.solve(&problem.$params(), &self.settings);
+                let info = self.solver.solve(&problem.$params(), &self.settings);
                 let report = Report::of(&info);
                 if report.usable() {
-                    fill_plan!(&*self.$solver, problem, t0, plan);
+                    fill_plan!(&*self.solver, problem, t0, plan);
                 }
                 report
             }
@@ -164,46 +154,40 @@ macro_rules! one_phase_planner {
     };
 }
 
-one_phase_planner!(GeneratedLimits, landing, Phase::Landing, landing_limits_params);
+one_phase_planner!(
+    /// The generated solver of `spec/landing_limits_n150.toml`, borrowed: a
+    /// landing whose thrust direction turns at most [`Limits::rate_max`]
+    /// (which also keeps the engine lit and its throttle smooth) and stays
+    /// within [`Limits::tilt_max`] of the vertical, at most [`Limits::v_max`]
+    /// fast. A plan a rigid body can follow: its attitude turns with the
+    /// thrust ([`rigid_flight`](crate::rigid_flight)). Landing only (it rejects
+    /// launches), in vacuum (it ignores `a_ext`).
+    ///
+    /// [`Limits::rate_max`]: super::Limits::rate_max
+    /// [`Limits::tilt_max`]: super::Limits::tilt_max
+    /// [`Limits::v_max`]: super::Limits::v_max
+    GeneratedLimits,
+    landing_limits_n150::Solver,
+    Phase::Landing,
+    landing_limits_params
+);
 
-/// The generated back end for landings only: what a board whose RAM holds
-/// one solver flies (the launch solver is not even linked). A launch
-/// problem is rejected as `InvalidParameters`.
-pub struct GeneratedLanding<'a> {
-    landing: &'a mut landing_n150::Solver,
-    /// Solver settings (clarabel's defaults: tolerances 1e-8).
-    pub settings: Settings<f64>,
-}
+one_phase_planner!(
+    /// The generated back end for landings only: what a board whose RAM holds
+    /// one solver flies (the launch solver is not even linked). A launch
+    /// problem is rejected as `InvalidParameters`.
+    GeneratedLanding,
+    landing_n150::Solver,
+    Phase::Landing,
+    landing_params
+);
 
-impl<'a> GeneratedLanding<'a> {
-    /// Back end over the landing solver, with default settings.
-    pub fn new(landing: &'a mut landing_n150::Solver) -> Self {
-        Self {
-            landing,
-            settings: Settings::default(),
-        }
-    }
-}
-
-one_phase_planner!(GeneratedLanding, landing, Phase::Landing, landing_params);
-
-/// The generated back end for launches only: with [`GeneratedLanding`],
-/// what a board flies whose two solvers share one region of RAM (one at a
-/// time). A landing problem is rejected as `InvalidParameters`.
-pub struct GeneratedLaunch<'a> {
-    launch: &'a mut launch_n150::Solver,
-    /// Solver settings (clarabel's defaults: tolerances 1e-8).
-    pub settings: Settings<f64>,
-}
-
-impl<'a> GeneratedLaunch<'a> {
-    /// Back end over the launch solver, with default settings.
-    pub fn new(launch: &'a mut launch_n150::Solver) -> Self {
-        Self {
-            launch,
-            settings: Settings::default(),
-        }
-    }
-}
-
-one_phase_planner!(GeneratedLaunch, launch, Phase::Launch, launch_params);
+one_phase_planner!(
+    /// The generated back end for launches only: with [`GeneratedLanding`],
+    /// what a board flies whose two solvers share one region of RAM (one at a
+    /// time). A landing problem is rejected as `InvalidParameters`.
+    GeneratedLaunch,
+    launch_n150::Solver,
+    Phase::Launch,
+    launch_params
+);

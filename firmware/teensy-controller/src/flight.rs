@@ -5,7 +5,7 @@
 //! controller's ([`firmware::controller::CASE_MISSIONS`]: 0 case B, 1 C,
 //! 2 D, 3 E; a BEGIN state's phase picks the leg), the board loop as the
 //! landing controller's (`main.rs`, [`board::serve`]). Its memory map
-//! gives OCRAM a fifth FlexRAM bank (672 KiB) for the launch solver.
+//! gives OCRAM a fifth FlexRAM bank (32 KiB) for the launch solver.
 //! Built by `cargo xtask firmware`, flashed by `cargo xtask flash flight`.
 #![no_std]
 #![no_main]
@@ -35,7 +35,7 @@ pub static CONTROLLER_SIZES: [u32; 2] = [
 fn main() -> ! {
     let planner = slot::Shared::take();
     // the cases are compiled in: each of them exists
-    let Some(flights) = controller::case_flights(&cases::Guidance::BOARDS) else {
+    let Some(flights) = controller::case_flights(&cases::Guidance::DEFAULT) else {
         board::halt()
     };
     let Some(controller) = Controller::with_flights(&flights) else {

@@ -34,7 +34,7 @@ pub static CONTROLLER_SIZES: [u32; 2] = [size_of::<generated_solver::landing_n15
 #[entry]
 fn main() -> ! {
     let planner = GeneratedLanding::new(storage::landing());
-    let guidance = cases::Guidance::BOARDS;
+    let guidance = cases::Guidance::DEFAULT;
     let leg = cases::find("b").and_then(|c| c.scenario(&guidance, true).landing);
     let Some(leg) = leg else {
         // the cases are compiled in: case B always has a landing

@@ -1,5 +1,5 @@
-//! The board's large state, in statics (the stack is 64 KiB; one solver is
-//! about 506 KiB), handed out once as `&'static mut`.
+//! The board's large state, in statics (the stack is 64 KiB; the landing
+//! solver is 512 KiB), handed out once as `&'static mut`.
 
 use core::sync::atomic::{AtomicBool, Ordering};
 

@@ -180,7 +180,7 @@ fn main() -> ! {
     // Time for the USB host to open the port before the flight starts.
     pacer.idle(3_000_000);
 
-    let guidance = cases::Guidance::BOARDS;
+    let guidance = cases::Guidance::DEFAULT;
     let (Some(case), Some(mission)) = (cases::find(CASE), controller::mission_of(CASE)) else {
         // the cases are compiled in, each with its controller mission
         halt()

@@ -162,15 +162,8 @@ fn without_glide_slope(mut s: Scenario, share: f64) -> Scenario {
 /// The share of the current elevation the closed loop's cone takes.
 const GLIDE_SLOPE_SHARE: f64 = 0.5;
 
-fn fly_one(
-    c: &Campaign,
-    policy: Horizon,
-    period: f64,
-    ignition: Ignition,
-    seed: u64,
-    i: usize,
-    planner: &mut GeneratedOwned,
-) -> RunResult {
+/// Flies run `i` of campaign `c` with `guidance`, and judges it landable.
+fn fly_one(c: &Campaign, guidance: &Guidance, seed: u64, i: usize, planner: &mut GeneratedOwned) -> RunResult {
     let start = initial(c, seed, i);
     let horizon = MAX_HORIZON * (start.x.hypot(start.z) / (BOX * 2f64.sqrt())).clamp(0.05, 1.0);
     let case = Case {
@@ -193,15 +186,13 @@ fn fly_one(
     // engines-off coast).
     let open = case.scenario(
         &Guidance {
-            policy: Horizon::TimeToGo,
-            period: 1.0,
             throttle: 1.0,
-            drag: false,
             ignition: if c.vehicle.min_throttle > 0.0 {
                 Ignition::Free
             } else {
                 Ignition::Now
             },
+            ..Guidance::DEFAULT
         },
         false,
     );
@@ -216,16 +207,7 @@ fn fly_one(
         mpc.begin(planner, Phase::Landing, leg.config, leg.mission, 0.0, &est)
             .is_some()
     });
-    let scenario = case.scenario(
-        &Guidance {
-            policy,
-            period,
-            throttle: 0.95,
-            drag: false,
-            ignition,
-        },
-        true,
-    );
+    let scenario = case.scenario(guidance, true);
     let scenario = without_glide_slope(scenario, GLIDE_SLOPE_SHARE);
     let clock = Instant::now();
     let Some(leg) = scenario.landing else {
@@ -609,7 +591,12 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         c.vehicle.min_throttle = f;
     }
     let variant = super::variant_suffix(args.min_throttle, args.ignition, args.period);
-    let ignition = Ignition::from(args.ignition);
+    let guidance = Guidance {
+        policy,
+        period: args.period,
+        ignition: args.ignition.into(),
+        ..Guidance::DEFAULT
+    };
     let total = args.runs.unwrap_or(c.runs);
     let (shard, shards) = match &args.shard {
         Some(s) => parse_shard(s)?,
@@ -633,7 +620,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&i) = todo.get(k) else { break };
-                    let r = fly_one(&c, policy, args.period, ignition, seed, i, &mut planner);
+                    let r = fly_one(&c, &guidance, seed, i, &mut planner);
                     let mut all = results.lock().unwrap_or_else(|e| e.into_inner());
                     all.push(r);
                     let done = all.len();
@@ -666,7 +653,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         format!(
             "Not the thesis's configuration: throttle floor {} % of the maximum thrust, ignition {}, guidance period {} s (landable: judged with free ignition when there is a floor).",
             100.0 * c.vehicle.min_throttle,
-            ignition.name(),
+            guidance.ignition.name(),
             args.period
         )
     };
@@ -684,16 +671,8 @@ mod tests {
             .stack_size(256 << 20)
             .spawn(move || {
                 let mut p = GeneratedOwned::new();
-                let a = fly_one(&c, Horizon::TimeToGo, 1.0, Ignition::Now, 7, 3, &mut p);
-                let b = fly_one(
-                    &c,
-                    Horizon::TimeToGo,
-                    1.0,
-                    Ignition::Now,
-                    7,
-                    3,
-                    &mut GeneratedOwned::new(),
-                );
+                let a = fly_one(&c, &Guidance::DEFAULT, 7, 3, &mut p);
+                let b = fly_one(&c, &Guidance::DEFAULT, 7, 3, &mut GeneratedOwned::new());
                 (a, b)
             })
             .and_then(|h| h.join().map_err(|_| std::io::Error::other("panicked")))

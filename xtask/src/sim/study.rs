@@ -69,9 +69,7 @@ pub fn run(solver: SolverChoice, period: f64, dir: &Path) -> Result<(), Failure>
         let g = Guidance {
             policy: *p,
             period,
-            throttle: 0.95,
-            drag: false,
-            ignition: firmware::guidance::Ignition::Now,
+            ..Guidance::DEFAULT
         };
         runs.push(run_case(&case, solver, g, true)?);
     }
