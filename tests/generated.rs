@@ -24,18 +24,29 @@ fn objective_tol(name: &str) -> f64 {
     }
 }
 
+/// Draws of a spec on which the generated solver with centrality correctors
+/// may take more iterations than clarabel (`cargo xtask verify SPEC
+/// --correctors 1` measured 4 of 200 on landing_n150, 2 on landing3d_n100;
+/// without correctors 25 and 12).
+const MORE_ITERATIONS_WITH_CORRECTORS: usize = 10;
+
 fn agree(name: &'static str, draws: usize) {
+    agree_with(name, draws, 0);
+}
+
+/// [`agree`] with `correctors` centrality correctors per iteration.
+fn agree_with(name: &'static str, draws: usize, correctors: u32) {
     // The solvers are fixed-size structs of up to a few MB, built on the
     // stack before they are boxed: give them room.
     std::thread::Builder::new()
         .stack_size(256 << 20)
-        .spawn(move || agree_on_this_thread(name, draws))
+        .spawn(move || agree_on_this_thread(name, draws, correctors))
         .unwrap()
         .join()
         .unwrap_or_else(|e| std::panic::resume_unwind(e));
 }
 
-fn agree_on_this_thread(name: &str, draws: usize) {
+fn agree_on_this_thread(name: &str, draws: usize, correctors: u32) {
     let t = spec(name);
     let mut solver = generated_solver::boxed(&t.name)
         .unwrap_or_else(|| panic!("no generated module for {name}: run `cargo xtask gen spec/{name}.toml`"));
@@ -48,6 +59,7 @@ fn agree_on_this_thread(name: &str, draws: usize) {
                 tol_gap_abs: tol,
                 tol_gap_rel: tol,
                 tol_feas: tol,
+                max_centrality_correctors: correctors,
                 ..Settings::default()
             };
             let info = solver.solve_dyn(p, &settings);
@@ -79,6 +91,13 @@ fn agree_on_this_thread(name: &str, draws: usize) {
     assert!(summary.solved > 0, "{name}: no draw solved, the comparison is empty");
     // Draws one of the solvers cannot take to 1e-10 must stay rare.
     assert!(summary.hard * 10 <= draws, "{name}: {}", summary.coverage());
+    if correctors > 0 {
+        assert!(
+            summary.more_iterations <= MORE_ITERATIONS_WITH_CORRECTORS,
+            "{name} with {correctors} corrector(s): more iterations than clarabel on {} of {draws} draws",
+            summary.more_iterations
+        );
+    }
 }
 
 #[test]
@@ -101,6 +120,16 @@ fn tiny_n3() {
 #[test]
 fn landing_n150() {
     agree("landing_n150", DRAWS);
+}
+
+#[test]
+fn landing_n150_with_correctors() {
+    agree_with("landing_n150", DRAWS, 1);
+}
+
+#[test]
+fn landing3d_n100_with_correctors() {
+    agree_with("landing3d_n100", DRAWS, 1);
 }
 
 #[test]

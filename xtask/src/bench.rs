@@ -29,6 +29,10 @@ pub struct Args {
     /// Also write the figures to this JSON file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
+    /// Centrality correctors per iteration of the generated solver (0: the
+    /// Mehrotra direction alone, as clarabel takes it).
+    #[arg(long, default_value_t = Settings::<f64>::new().max_centrality_correctors)]
+    correctors: u32,
 }
 
 /// Median and the 10th and 90th percentiles of `v` (sorted in place).
@@ -46,7 +50,10 @@ fn spread(v: &mut [f64]) -> (f64, f64, f64) {
 pub fn run(args: &Args) -> Result<(), Failure> {
     let t = codegen::spec::load(&args.spec)?;
     let mut solver = solver_for(&t.name)?;
-    let settings = Settings::<f64>::default();
+    let settings = Settings::<f64> {
+        max_centrality_correctors: args.correctors,
+        ..Settings::default()
+    };
     let cl = OracleSettings::default();
     let (mut tg, mut tc) = (Vec::new(), Vec::new());
     let (mut ig, mut ic) = (Vec::new(), Vec::new());
@@ -77,8 +84,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let (icm, _, ic90) = spread(&mut ic);
     let n = tg.len();
     println!(
-        "{}: {} draws x {} solves each, tolerance 1e-8, one process, alternating",
-        t.name, args.draws, args.repeats
+        "{}: {} draws x {} solves each, tolerance 1e-8, one process, alternating; generated with {} centrality corrector(s) per iteration",
+        t.name, args.draws, args.repeats, args.correctors
     );
     println!("  solver      median      p10 .. p90            iterations (median, p90)");
     println!(
@@ -108,6 +115,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let doc = json!({
             "spec": t.name,
             "solves": n,
+            "centrality_correctors": args.correctors,
             "generated_ms": {"median": gm * 1e3, "p10": g10 * 1e3, "p90": g90 * 1e3},
             "clarabel_ms": {"median": cm * 1e3, "p10": c10 * 1e3, "p90": c90 * 1e3},
             "iterations": {"generated_median": igm, "clarabel_median": icm},

@@ -29,6 +29,10 @@ pub struct Args {
     /// Also write every draw's comparison to this JSON file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
+    /// Centrality correctors per iteration of the generated solver (0: the
+    /// Mehrotra direction alone, as clarabel takes it).
+    #[arg(long, default_value_t = Settings::<f64>::new().max_centrality_correctors)]
+    correctors: u32,
 }
 
 /// The generated solver for a spec, or a message saying how to make it.
@@ -40,12 +44,14 @@ pub fn solver_for(name: &str) -> Result<Box<dyn DynSolver>, Failure> {
     })
 }
 
-/// Solves with the generated solver, as [`check`] wants it.
-pub fn generated(solver: &mut dyn DynSolver, params: &[&[f64]], tol: f64) -> GenOutcome {
+/// Solves with the generated solver, as [`check`] wants it, with
+/// `correctors` centrality correctors per iteration.
+pub fn generated(solver: &mut dyn DynSolver, params: &[&[f64]], tol: f64, correctors: u32) -> GenOutcome {
     let settings = Settings::<f64> {
         tol_gap_abs: tol,
         tol_gap_rel: tol,
         tol_feas: tol,
+        max_centrality_correctors: correctors,
         ..Settings::default()
     };
     let info = solver.solve_dyn(params, &settings);
@@ -66,7 +72,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let (mut gen_iters, mut cl_iters) = (Vec::new(), Vec::new());
     for i in 0..args.draws {
         let values = draw(&t.params, args.seed, i);
-        let c = check(&t, &values, &mut |p, tol| generated(solver.as_mut(), p, tol))?;
+        let c = check(&t, &values, &mut |p, tol| {
+            generated(solver.as_mut(), p, tol, args.correctors)
+        })?;
         summary.add(&c);
         *classes
             .entry(class(&format!("{:?}", c.clarabel)).to_string())
@@ -87,7 +95,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             );
             let ours = {
                 let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
-                let g = generated(solver.as_mut(), &slices, 1e-10);
+                let g = generated(solver.as_mut(), &slices, 1e-10, args.correctors);
                 codegen::solution::objective(&prob, &g.x)
             };
             let reference = codegen::oracle::solve(&prob, &codegen::oracle::OracleSettings::reference()).objective;

@@ -738,6 +738,180 @@ pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
     }
 }
 
+/// Bounds of a centrality corrector's target (Gondzio): each eigenvalue of
+/// the trial complementarity is moved into [`lo`, `hi`], by at most `hi`
+/// downwards.
+#[derive(Clone, Copy)]
+pub(super) struct Target<T> {
+    /// Least eigenvalue wanted (β_min σμ).
+    pub(super) lo: T,
+    /// Greatest eigenvalue wanted (β_max σμ).
+    pub(super) hi: T,
+}
+
+impl<T: Float> Target<T> {
+    /// The change that moves eigenvalue `v` into the target.
+    #[inline(always)]
+    pub(super) fn shift(&self, v: T) -> T {
+        if v < self.lo {
+            self.lo - v
+        } else if v > self.hi {
+            (self.hi - v).fmax(-self.hi)
+        } else {
+            T::ZERO
+        }
+    }
+}
+
+/// The largest second-order cone [`corrector_offset`] corrects.
+const CORRECTED_DIM: usize = 16;
+
+/// One second-order cone of [`corrector_offset`]; `t1`, `t2` and `r` are
+/// scratch of the cone's dimension.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn soc_corrector_offset<T: Float>(
+    ds: &mut [T],
+    dz: &[T],
+    z: &[T],
+    w: &[T],
+    lam: &[T],
+    a: &SocAux<T>,
+    alpha: T,
+    target: &Target<T>,
+    t1: &mut [T],
+    t2: &mut [T],
+    r: &mut [T],
+) {
+    let (eta, w1) = soc_w(w);
+    let (w0, c1) = (a.w0, a.c1);
+    let half = T::from_f64(0.5);
+    // WΔz (t1) and W⁻¹Δs (t2); r the product of the trial scaled iterates
+    // λ + αW⁻¹Δs and λ + αWΔz
+    soc_mul_w(false, t1, dz, w0, w1, eta, c1, a.ie);
+    soc_mul_w(true, t2, ds, w0, w1, eta, c1, a.ie);
+    if let (Some((r0, r1)), Some((&l0, l1)), Some((&u0, u1)), Some((&v0, v1))) =
+        (r.split_first_mut(), head(lam), head(t1), head(t2))
+    {
+        let (p0, q0) = (l0 + alpha * v0, l0 + alpha * u0);
+        let mut d = p0 * q0;
+        for (((ri, &li), &ui), &vi) in r1.iter_mut().zip(l1).zip(u1).zip(v1) {
+            let (pi, qi) = (li + alpha * vi, li + alpha * ui);
+            d += pi * qi;
+            *ri = p0 * qi + q0 * pi;
+        }
+        *r0 = d;
+    }
+    // r ← its change to the target, eigenvalue by eigenvalue
+    if let Some((r0, r1)) = r.split_first_mut() {
+        let n1 = norm(r1);
+        let up = target.shift(*r0 + n1);
+        let down = target.shift(*r0 - n1);
+        *r0 = half * (up + down);
+        let f = if n1 > T::ZERO { half * (up - down) / n1 } else { T::ZERO };
+        for ri in r1.iter_mut() {
+            *ri *= f;
+        }
+    }
+    // ds ← −Δs − WᵀWΔz − Wᵀ(λ \ r): the offset of the corrected direction
+    soc_mul_w(false, t2, t1, w0, w1, eta, c1, a.ie);
+    soc_ds_from_dz_offset(t1, r, z, w1, lam, eta, a);
+    for ((d, &h), &c) in ds.iter_mut().zip(t2.iter()).zip(t1.iter()) {
+        *d = -*d - h - c;
+    }
+}
+
+/// The conic offset of a centrality-corrected direction (Gondzio's
+/// corrector, on the Jordan algebra of each cone): from a finished
+/// direction (Δz in `dz`, Δs in `ds`), the product of the NT-scaled trial
+/// iterates λ + αWΔz and λ + αW⁻¹Δs has its eigenvalues moved into
+/// `target`, and `ds` becomes the conic offset whose direction also makes
+/// that change: Wᵀ(λ \ (d − r)) for the direction's own complementarity
+/// right-hand side d and the change r. Since the direction satisfies its
+/// linearised complementarity exactly, Wᵀ(λ \ d) = −Δs − WᵀWΔz, and no
+/// earlier vector is needed.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn corrector_offset<T: Float, const M: usize, const S: usize>(
+    g: &ConeGroups,
+    sc: &Scaling<T, M, S>,
+    z: &[T],
+    dz: &[T],
+    ds: &mut [T],
+    alpha: T,
+    target: &Target<T>,
+) {
+    for &[off, dim] in g.zero {
+        if let Some(ds) = ds.get_mut(span(off, dim)) {
+            fill(ds, T::ZERO);
+        }
+    }
+    let [aux2, aux3, aux4, aux_other] = aux_groups(g, &sc.soc);
+    for &[off, dim] in g.nonneg {
+        let r = span(off, dim);
+        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam)) = (
+            ds.get_mut(r.clone()),
+            dz.get(r.clone()),
+            z.get(r.clone()),
+            sc.w.get(r.clone()),
+            sc.lambda.get(r),
+        ) else {
+            continue;
+        };
+        for ((((dsi, &dzi), &zi), &wi), &li) in ds.iter_mut().zip(dz).zip(z).zip(w).zip(lam) {
+            let v = (li + alpha * (wi * dzi)) * (li + alpha * (*dsi / wi));
+            let shift = target.shift(v);
+            *dsi = -*dsi - wi * (wi * dzi) - shift / zi;
+        }
+    }
+    macro_rules! fixed {
+        ($k:literal, $list:expr, $aux:expr) => {
+            for (&[off, _], a) in $list.iter().zip($aux) {
+                let o = off as usize;
+                let (Some(ds), Some(dz), Some(z), Some(w), Some(lam)) = (
+                    window_mut::<T, $k>(ds, o),
+                    window::<T, $k>(dz, o),
+                    window::<T, $k>(z, o),
+                    window::<T, $k>(&sc.w, o),
+                    window::<T, $k>(&sc.lambda, o),
+                ) else {
+                    continue;
+                };
+                let (mut t1, mut t2, mut r) = ([T::ZERO; $k], [T::ZERO; $k], [T::ZERO; $k]);
+                soc_corrector_offset(ds, dz, z, w, lam, a, alpha, target, &mut t1, &mut t2, &mut r);
+            }
+        };
+    }
+    fixed!(2, g.soc[0], aux2);
+    fixed!(3, g.soc[1], aux3);
+    fixed!(4, g.soc[2], aux4);
+    for (&[off, dim, _], a) in g.soc_other.iter().zip(aux_other) {
+        let r = span(off, dim);
+        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam)) = (
+            ds.get_mut(r.clone()),
+            dz.get(r.clone()),
+            z.get(r.clone()),
+            sc.w.get(r.clone()),
+            sc.lambda.get(r),
+        ) else {
+            continue;
+        };
+        // cones up to CORRECTED_DIM rows are corrected in scratch on the
+        // stack; larger ones keep their direction's offset
+        let d = dim as usize;
+        let (mut t1, mut t2, mut rr) = (
+            [T::ZERO; CORRECTED_DIM],
+            [T::ZERO; CORRECTED_DIM],
+            [T::ZERO; CORRECTED_DIM],
+        );
+        if let (Some(t1), Some(t2), Some(rr)) = (t1.get_mut(..d), t2.get_mut(..d), rr.get_mut(..d)) {
+            soc_corrector_offset(ds, dz, z, w, lam, a, alpha, target, t1, t2, rr);
+        } else {
+            let (eta, w1) = soc_w(w);
+            soc_hs_map(ds, dz, a.w0, w1, eta, &|d, h| -d - h);
+        }
+    }
+}
+
 /// Largest α ≤ `amax` keeping x + αy in the second-order cone
 /// (clarabel `_step_length_soc_component`). When x + `amax`·y is clearly
 /// interior the segment is (the cone is convex and x interior), and the

@@ -366,6 +366,7 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
         y,
         refine_steps,
         dots2,
+        ..
     } = kkt;
     let Step { xz, s: offset, .. } = step;
     let affine = Rhs::Step {

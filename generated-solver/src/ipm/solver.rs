@@ -1,12 +1,13 @@
 //! The predictor-corrector loop (clarabel `solver/core/solver.rs`), for
-//! symmetric cones with primal-dual scaling only.
+//! symmetric cones with primal-dual scaling only, with optional centrality
+//! correctors on the combined step ([`corrector`]).
 
 use super::cones::{degree, shift_to_interior};
 use super::linalg::fill;
 use super::problem::Problem;
 use super::termination::Progress;
 use super::workspace::Workspace;
-use super::{Float, Info, Settings, Status, kkt, residuals, step};
+use super::{Float, Info, Settings, Status, corrector, kkt, residuals, step};
 
 /// clarabel's `min_terminate_step_length`: a combined step this short ends
 /// the solve with [`Status::InsufficientProgress`].
@@ -52,21 +53,22 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         }
         iter = iter.saturating_add(1);
 
-        let mut ok = step::affine(prob, ws, settings);
-        if ok {
-            alpha = step::step_length(prob, ws, false, settings);
+        let mut sys = None;
+        if step::affine(prob, ws, settings) {
+            alpha = step::step_length(prob, ws);
             let t = T::ONE - alpha;
             let sigma = t * t * t;
             let m = if iter > 1 { T::ONE } else { alpha };
-            ok = step::combined(prob, ws, sigma, mu, m, settings);
+            sys = step::combined(prob, ws, sigma, mu, m, settings);
         }
-        if !ok {
+        let Some(sys) = sys else {
             pr.info.status = Status::NumericalError;
             alpha = T::ZERO;
             break;
-        }
+        };
 
-        alpha = step::step_length(prob, ws, true, settings);
+        alpha = step::step_length(prob, ws);
+        alpha = corrector::correct(prob, ws, &sys, alpha, settings) * settings.max_step_fraction;
         if alpha <= T::ZERO.fmax(T::from_f64(MIN_TERMINATE_STEP_LENGTH)) {
             pr.info.status = Status::InsufficientProgress;
             alpha = T::ZERO;

@@ -3,6 +3,7 @@
 //! `DefaultSolver::solve`).
 
 use super::cones::{combined_offset, finish_step};
+use super::corrector::Combined;
 use super::kkt::{self, halves, halves_mut};
 use super::linalg::{copy, scale};
 use super::problem::Problem;
@@ -26,7 +27,8 @@ pub(super) fn affine<T: Float, const N: usize, const M: usize, const D: usize, c
 
 /// Combined step from the affine one in `ws.step`: right-hand side
 /// ((1−σ)rx, λ∘λ + W⁻¹Δs∘WΔz − σμe, (1−σ)rz, (1−σ)rτ, τκ + mΔτΔκ − σμ);
-/// `m` damps the Mehrotra correction.
+/// `m` damps the Mehrotra correction. Returns the system solved (for the
+/// centrality correctors), or `None` if the solve failed.
 pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F, S>,
@@ -34,7 +36,7 @@ pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize,
     mu: T,
     m: T,
     settings: &Settings<T>,
-) -> bool {
+) -> Option<Combined<T>> {
     let sigma_mu = sigma * mu;
     let one_minus = T::ONE - sigma;
     let rhs_tau = one_minus * ws.res.rtau;
@@ -60,17 +62,19 @@ pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize,
             sigma_mu,
         );
     }
-    kkt::solve_step(prob, ws, one_minus, rhs_tau, rhs_kappa, settings)
+    kkt::solve_step(prob, ws, one_minus, rhs_tau, rhs_kappa, settings).then_some(Combined {
+        one_minus,
+        sigma_mu,
+        rhs_tau,
+        rhs_kappa,
+    })
 }
 
 /// Completes `ws.step` with Δs and returns the largest step along it
-/// keeping the iterate in the cone (times the step fraction for the
-/// combined step).
+/// keeping the iterate in the cone (before the step fraction).
 pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F, S>,
-    combined: bool,
-    settings: &Settings<T>,
 ) -> T {
     let st = &mut ws.step;
     let at = if st.tau < T::ZERO { -ws.tau / st.tau } else { T::MAX };
@@ -81,12 +85,7 @@ pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usi
     };
     let alpha = [at, ak, T::ONE].iter().fold(T::INFINITY, |r, &v| r.fmin(v));
     let dz = halves(&st.xz, N).1;
-    let alpha = finish_step(&prob.st.cone_groups, &ws.scaling, dz, &mut st.s, &ws.z, &ws.s, alpha);
-    if combined {
-        alpha * settings.max_step_fraction
-    } else {
-        alpha
-    }
+    finish_step(&prob.st.cone_groups, &ws.scaling, dz, &mut st.s, &ws.z, &ws.s, alpha)
 }
 
 /// (x, s, z, τ, κ) += α·step.

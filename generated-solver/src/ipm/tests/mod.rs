@@ -451,6 +451,26 @@ fn iteration_counts() {
 }
 
 #[test]
+fn centrality_correctors_keep_the_optimum() {
+    // none (clarabel's direction), the default and more: the same optimum,
+    // and no more iterations than the direction alone on these problems
+    let prob = socp(1.0, 1.0);
+    let mut iterations = Vec::new();
+    for k in [0, 1, 3] {
+        let s = Settings {
+            max_centrality_correctors: k,
+            ..Settings::<f64>::default()
+        };
+        assert_optimal(&lp(), &run!(lp(), 2, 4, false, &s), -2.8, 1e-8);
+        assert_optimal(&qp(), &run!(qp(), 2, 1, false, &s), -2.25, 1e-8);
+        let out = run!(prob, 3, 4, false, &s);
+        assert_optimal(&prob, &out, 3.0 * 2f64.sqrt(), 1e-8);
+        iterations.push(out.info.iterations);
+    }
+    assert!(iterations.iter().all(|&i| i <= iterations[0]), "{iterations:?}");
+}
+
+#[test]
 fn without_equilibration_or_refinement() {
     let s = Settings {
         equilibrate_enable: false,

@@ -1,0 +1,126 @@
+//! Gondzio's centrality correctors on the Mehrotra direction, for
+//! symmetric cones (in the Jordan algebra of each cone, at the NT scaling).
+//!
+//! Clarabel takes the Mehrotra direction as it is; on the landing problems
+//! its steps are 0.4–0.7 of the way to the boundary through most of a
+//! solve, a sign that a few cones far from the central path block it. A
+//! corrector asks for a longer trial step α̃ = α + δ, measures the
+//! complementarity of the NT-scaled iterates λ + α̃WΔz and λ + α̃W⁻¹Δs at
+//! it, moves its eigenvalues into [β_min σμ, β_max σμ] and adds the
+//! direction that makes that change (one more solve with the same factor).
+//! It is kept only if it lengthens the step by γδ or more; else the
+//! direction before it is restored. Iterations whose step solves need
+//! iterative refinement take no corrector (the saved direction lives in
+//! the refinement's vectors).
+//!
+//! Off by default ([`Settings::max_centrality_correctors`] 0). On
+//! landing_n150 one corrector per iteration takes the median iterations
+//! from 24 to 21 and the draws needing more than clarabel from 25 of 200 to
+//! 4 (`cargo xtask verify spec/landing_n150.toml --correctors 1`), but an
+//! attempt costs about a quarter of an iteration, so the solve is about
+//! 11 % slower (`cargo xtask bench … --correctors 1`).
+
+use super::cones::{Target, corrector_offset};
+use super::kkt::{self, halves, halves_mut};
+use super::linalg::copy;
+use super::problem::Problem;
+use super::workspace::Workspace;
+use super::{Float, Settings, step};
+
+/// Lower bound of the target, times σμ.
+const BETA_MIN: f64 = 0.1;
+/// Upper bound of the target, times σμ.
+const BETA_MAX: f64 = 10.0;
+/// Lengthening of the trial step over the direction's.
+const DELTA_ALPHA: f64 = 0.1;
+/// Share of [`DELTA_ALPHA`] a corrector must gain to be kept.
+const GAMMA: f64 = 0.1;
+
+/// The Newton system of the combined step: what the correctors re-solve.
+#[derive(Clone, Copy)]
+pub(super) struct Combined<T> {
+    /// Factor of the residuals (1 − σ).
+    pub(super) one_minus: T,
+    /// σμ.
+    pub(super) sigma_mu: T,
+    /// τ part of the right-hand side.
+    pub(super) rhs_tau: T,
+    /// κ part of the right-hand side.
+    pub(super) rhs_kappa: T,
+}
+
+/// Applies up to `settings.max_centrality_correctors` correctors to the
+/// finished direction in `ws.step`, whose step length (before the step
+/// fraction) is `alpha`; returns the step length of the direction left in
+/// `ws.step`. A failed solve restores the direction before it.
+pub(super) fn correct<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    prob: &Problem<'_, T>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
+    sys: &Combined<T>,
+    alpha: T,
+    settings: &Settings<T>,
+) -> T {
+    let target = Target {
+        lo: T::from_f64(BETA_MIN) * sys.sigma_mu,
+        hi: T::from_f64(BETA_MAX) * sys.sigma_mu,
+    };
+    let delta = T::from_f64(DELTA_ALPHA);
+    let need = T::from_f64(GAMMA * DELTA_ALPHA);
+    let mut alpha = alpha;
+    let mut rhs_kappa = sys.rhs_kappa;
+    // a refined iteration's step solves need the refinement's vectors
+    let rounds = if ws.kkt.refine_steps {
+        0
+    } else {
+        settings.max_centrality_correctors
+    };
+    for _ in 0..rounds {
+        if alpha >= T::ONE {
+            break;
+        }
+        let trial = (alpha + delta).fmin(T::ONE);
+        let tk = save(ws);
+        let st = &ws.step;
+        let v = (ws.tau + trial * st.tau) * (ws.kappa + trial * st.kappa);
+        let kappa_rhs = rhs_kappa - target.shift(v);
+        {
+            let Workspace { z, step, scaling, .. } = &mut *ws;
+            let dz = halves(&step.xz, N).1;
+            corrector_offset(&prob.st.cone_groups, scaling, z, dz, &mut step.s, trial, &target);
+        }
+        let ok = kkt::solve_step(prob, ws, sys.one_minus, sys.rhs_tau, kappa_rhs, settings);
+        let longer = if ok { step::step_length(prob, ws) } else { T::ZERO };
+        if longer >= alpha + need {
+            alpha = longer;
+            rhs_kappa = kappa_rhs;
+        } else {
+            restore(ws, tk);
+            break;
+        }
+    }
+    alpha
+}
+
+/// Keeps the direction in `ws.step` for [`restore`], in the refinement's
+/// vectors, which a step solve without refinement leaves alone (but for
+/// the first N entries of `y`, [`kkt::embed_step`]'s scratch); returns its
+/// (Δτ, Δκ).
+fn save<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    ws: &mut Workspace<T, N, M, D, F, S>,
+) -> [T; 2] {
+    let Workspace { step, kkt, .. } = ws;
+    copy(&mut kkt.e, &step.xz);
+    copy(halves_mut(&mut kkt.y, N).1, &step.s);
+    [step.tau, step.kappa]
+}
+
+/// The direction [`save`] kept, with its (Δτ, Δκ) `tk`.
+fn restore<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    ws: &mut Workspace<T, N, M, D, F, S>,
+    tk: [T; 2],
+) {
+    let Workspace { step, kkt, .. } = ws;
+    copy(&mut step.xz, &kkt.e);
+    copy(&mut step.s, halves(&kkt.y, N).1);
+    [step.tau, step.kappa] = tk;
+}
