@@ -26,7 +26,7 @@ fn objective_tol(name: &str) -> f64 {
 
 /// Draws of a spec on which the generated solver with centrality correctors
 /// may take more iterations than clarabel (`cargo xtask verify SPEC
-/// --correctors 1` measured 4 of 200 on landing_n150, 2 on landing3d_n100;
+/// --correctors 1` measured 4 of 200 on landing_n150, 3 on landing3d_n100;
 /// without correctors 25 and 12).
 const MORE_ITERATIONS_WITH_CORRECTORS: usize = 10;
 
