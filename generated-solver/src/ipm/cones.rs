@@ -738,6 +738,7 @@ pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
     }
 }
 
+#[cfg(feature = "centrality-correctors")]
 /// Bounds of a centrality corrector's target (Gondzio): each eigenvalue of
 /// the trial complementarity is moved into [`lo`, `hi`], by at most `hi`
 /// downwards.
@@ -749,6 +750,7 @@ pub(super) struct Target<T> {
     pub(super) hi: T,
 }
 
+#[cfg(feature = "centrality-correctors")]
 impl<T: Float> Target<T> {
     /// The change that moves eigenvalue `v` into the target.
     #[inline(always)]
@@ -763,9 +765,11 @@ impl<T: Float> Target<T> {
     }
 }
 
+#[cfg(feature = "centrality-correctors")]
 /// The largest second-order cone [`corrector_offset`] corrects.
 const CORRECTED_DIM: usize = 16;
 
+#[cfg(feature = "centrality-correctors")]
 /// One second-order cone of [`corrector_offset`]; `t1`, `t2` and `r` are
 /// scratch of the cone's dimension.
 #[allow(clippy::too_many_arguments)]
@@ -821,6 +825,7 @@ fn soc_corrector_offset<T: Float>(
     }
 }
 
+#[cfg(feature = "centrality-correctors")]
 /// The conic offset of a centrality-corrected direction (Gondzio's
 /// corrector, on the Jordan algebra of each cone): from a finished
 /// direction (Δz in `dz`, Δs in `ds`), the product of the NT-scaled trial

@@ -13,7 +13,8 @@
 //! iterative refinement take no corrector (the saved direction lives in
 //! the refinement's vectors).
 //!
-//! Off by default ([`Settings::max_centrality_correctors`] 0). On
+//! Compiled only with the crate's `centrality-correctors` feature, and off
+//! by default there ([`Settings::max_centrality_correctors`] 0). On
 //! landing_n150 one corrector per iteration takes the median iterations
 //! from 24 to 21 and the draws needing more than clarabel from 25 of 200 to
 //! 4 (`cargo xtask verify spec/landing_n150.toml --correctors 1`), but an
@@ -24,8 +25,9 @@ use super::cones::{Target, corrector_offset};
 use super::kkt::{self, halves, halves_mut};
 use super::linalg::copy;
 use super::problem::Problem;
+use super::step::{self, Combined};
 use super::workspace::Workspace;
-use super::{Float, Settings, step};
+use super::{Float, Settings};
 
 /// Lower bound of the target, times σμ.
 const BETA_MIN: f64 = 0.1;
@@ -35,19 +37,6 @@ const BETA_MAX: f64 = 10.0;
 const DELTA_ALPHA: f64 = 0.1;
 /// Share of [`DELTA_ALPHA`] a corrector must gain to be kept.
 const GAMMA: f64 = 0.1;
-
-/// The Newton system of the combined step: what the correctors re-solve.
-#[derive(Clone, Copy)]
-pub(super) struct Combined<T> {
-    /// Factor of the residuals (1 − σ).
-    pub(super) one_minus: T,
-    /// σμ.
-    pub(super) sigma_mu: T,
-    /// τ part of the right-hand side.
-    pub(super) rhs_tau: T,
-    /// κ part of the right-hand side.
-    pub(super) rhs_kappa: T,
-}
 
 /// Applies up to `settings.max_centrality_correctors` correctors to the
 /// finished direction in `ws.step`, whose step length (before the step

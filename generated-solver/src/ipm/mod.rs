@@ -11,6 +11,7 @@
 //! Ax + s = b, s ∈ K, K a product of zero, nonnegative and second-order cones.
 
 mod cones;
+#[cfg(feature = "centrality-correctors")]
 mod corrector;
 mod equilibrate;
 mod float;

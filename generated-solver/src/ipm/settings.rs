@@ -13,7 +13,9 @@ pub struct Settings<T> {
     /// Centrality correctors (Gondzio) tried on each Mehrotra direction; 0
     /// (the default) takes the direction as clarabel does. One cuts the
     /// iterations by about an eighth on the landing specs but costs more
-    /// time than it saves (`cargo xtask bench SPEC --correctors 1`).
+    /// time than it saves (`cargo xtask bench SPEC --correctors 1`). Only
+    /// with the crate's `centrality-correctors` feature.
+    #[cfg(feature = "centrality-correctors")]
     pub max_centrality_correctors: u32,
     /// Absolute duality-gap tolerance.
     pub tol_gap_abs: T,
@@ -85,6 +87,7 @@ impl Settings<f64> {
         Self {
             max_iter: 200,
             max_step_fraction: 0.99,
+            #[cfg(feature = "centrality-correctors")]
             max_centrality_correctors: 0,
             tol_gap_abs: 1e-8,
             tol_gap_rel: 1e-8,
@@ -127,6 +130,7 @@ impl Settings<f32> {
         Self {
             max_iter: 200,
             max_step_fraction: 0.99,
+            #[cfg(feature = "centrality-correctors")]
             max_centrality_correctors: 0,
             tol_gap_abs: 1e-5,
             tol_gap_rel: 1e-5,
@@ -175,6 +179,7 @@ impl<T: Float> Settings<T> {
         Self {
             max_iter: s.max_iter,
             max_step_fraction: c(s.max_step_fraction, d64.max_step_fraction, d.max_step_fraction),
+            #[cfg(feature = "centrality-correctors")]
             max_centrality_correctors: s.max_centrality_correctors,
             tol_gap_abs: c(s.tol_gap_abs, d64.tol_gap_abs, d.tol_gap_abs),
             tol_gap_rel: c(s.tol_gap_rel, d64.tol_gap_rel, d.tol_gap_rel),

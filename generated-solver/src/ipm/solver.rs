@@ -3,11 +3,13 @@
 //! correctors on the combined step ([`corrector`]).
 
 use super::cones::{degree, shift_to_interior};
+#[cfg(feature = "centrality-correctors")]
+use super::corrector;
 use super::linalg::fill;
 use super::problem::Problem;
 use super::termination::Progress;
 use super::workspace::Workspace;
-use super::{Float, Info, Settings, Status, corrector, kkt, residuals, step};
+use super::{Float, Info, Settings, Status, kkt, residuals, step};
 
 /// clarabel's `min_terminate_step_length`: a combined step this short ends
 /// the solve with [`Status::InsufficientProgress`].
@@ -68,7 +70,13 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         };
 
         alpha = step::step_length(prob, ws);
-        alpha = corrector::correct(prob, ws, &sys, alpha, settings) * settings.max_step_fraction;
+        #[cfg(feature = "centrality-correctors")]
+        {
+            alpha = corrector::correct(prob, ws, &sys, alpha, settings);
+        }
+        #[cfg(not(feature = "centrality-correctors"))]
+        let _ = sys;
+        alpha *= settings.max_step_fraction;
         if alpha <= T::ZERO.fmax(T::from_f64(MIN_TERMINATE_STEP_LENGTH)) {
             pr.info.status = Status::InsufficientProgress;
             alpha = T::ZERO;

@@ -3,7 +3,6 @@
 //! `DefaultSolver::solve`).
 
 use super::cones::{combined_offset, finish_step};
-use super::corrector::Combined;
 use super::kkt::{self, halves, halves_mut};
 use super::linalg::{copy, scale};
 use super::problem::Problem;
@@ -123,4 +122,18 @@ pub(super) fn undo_step<T: Float, const N: usize, const M: usize, const D: usize
     alpha: T,
 ) {
     add_step(ws, -alpha);
+}
+
+/// The Newton system of the combined step: what the correctors re-solve.
+#[derive(Clone, Copy)]
+#[cfg_attr(not(feature = "centrality-correctors"), allow(dead_code))]
+pub(super) struct Combined<T> {
+    /// Factor of the residuals (1 − σ).
+    pub(super) one_minus: T,
+    /// σμ.
+    pub(super) sigma_mu: T,
+    /// τ part of the right-hand side.
+    pub(super) rhs_tau: T,
+    /// κ part of the right-hand side.
+    pub(super) rhs_kappa: T,
 }

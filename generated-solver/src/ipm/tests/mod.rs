@@ -451,6 +451,7 @@ fn iteration_counts() {
 }
 
 #[test]
+#[cfg(feature = "centrality-correctors")]
 fn centrality_correctors_keep_the_optimum() {
     // none (clarabel's direction), the default and more: the same optimum,
     // and no more iterations than the direction alone on these problems
