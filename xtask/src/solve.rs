@@ -26,6 +26,13 @@ pub struct Args {
     /// (repeatable; later files win).
     #[arg(long = "params", value_name = "FILE.toml")]
     params: Vec<PathBuf>,
+    /// Solve `cargo xtask verify`'s draw I (with `--seed`) instead of the
+    /// defaults: the draw a verify line names, to look at it again.
+    #[arg(long, value_name = "I", conflicts_with_all = ["param", "params"])]
+    draw: Option<usize>,
+    /// Seed of `--draw`, as `verify --seed`.
+    #[arg(long, default_value_t = 1, requires = "draw")]
+    seed: u64,
     /// Also write status, objective, outputs and every variable by stage
     /// to this JSON file.
     #[arg(long, value_name = "FILE")]
@@ -100,8 +107,14 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
                 tol_feas: args.tol,
                 max_iter: args.max_iter,
                 max_centrality_correctors: args.correctors,
+                on_iteration: args.verbose.then_some(print_iteration as fn(&_)),
                 ..Default::default()
             };
+            if args.verbose {
+                println!(
+                    "iter    pcost           dcost           gap       pres      dres      k/t       mu        step"
+                );
+            }
             let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
             let start = std::time::Instant::now();
             let info = solver.solve_dyn(&slices, &settings);
@@ -120,6 +133,28 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
             })
         }
     }
+}
+
+/// One row of the generated solver's iteration log (`--verbose`), in the
+/// columns of clarabel's.
+#[cfg(feature = "solvers")]
+fn print_iteration(i: &generated_solver::ipm::Info<f64>) {
+    println!(
+        "{:>4}  {:+.8e}  {:+.8e}  {:.2e}  {:.2e}  {:.2e}  {:.2e}  {:.2e}  {}",
+        i.iterations,
+        i.cost_primal,
+        i.cost_dual,
+        i.gap_abs.min(i.gap_rel),
+        i.res_primal,
+        i.res_dual,
+        i.ktratio,
+        i.mu,
+        if i.iterations == 0 {
+            "------".to_string()
+        } else {
+            format!("{:.2e}", i.step_length)
+        }
+    );
 }
 
 /// Loads a spec and a parameter set from command-line arguments.
@@ -163,7 +198,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.tol
         ))));
     }
-    let (t, values) = load(&args.spec, &args.params, &args.param)?;
+    let (t, mut values) = load(&args.spec, &args.params, &args.param)?;
+    if let Some(i) = args.draw {
+        values = codegen::draws::draw(&t.params, args.seed, i);
+    }
     let prob = t.instantiate(&values)?;
     let res = solve_with(args, &t, &values, &prob)?;
 

@@ -62,6 +62,25 @@ pub struct Info<T> {
 }
 
 impl<T: Float> Info<T> {
+    /// The same figures in f64 (what [`Settings::on_iteration`](super::Settings::on_iteration) sees).
+    pub fn to_f64(&self) -> Info<f64> {
+        Info {
+            status: self.status,
+            iterations: self.iterations,
+            cost_primal: self.cost_primal.to_f64(),
+            cost_dual: self.cost_dual.to_f64(),
+            res_primal: self.res_primal.to_f64(),
+            res_dual: self.res_dual.to_f64(),
+            res_primal_inf: self.res_primal_inf.to_f64(),
+            res_dual_inf: self.res_dual_inf.to_f64(),
+            gap_abs: self.gap_abs.to_f64(),
+            gap_rel: self.gap_rel.to_f64(),
+            ktratio: self.ktratio.to_f64(),
+            step_length: self.step_length.to_f64(),
+            mu: self.mu.to_f64(),
+        }
+    }
+
     /// An `Info` with `status` and every figure zero.
     pub fn new(status: Status) -> Self {
         Self {

@@ -1,6 +1,6 @@
 //! Runtime settings, named like clarabel's `DefaultSettings`.
 
-use super::Float;
+use super::{Float, Info};
 
 /// Settings of a solve, named like clarabel's. [`Settings::default`] is
 /// [`Settings::<f64>::new`] or [`Settings::<f32>::new`] by scalar type.
@@ -77,6 +77,11 @@ pub struct Settings<T> {
     pub iterative_refinement_max_iter: u32,
     /// Stop refining when the residual falls by less than this ratio.
     pub iterative_refinement_stop_ratio: T,
+    /// Called with the solve's figures at every iteration, after the
+    /// residuals and before the termination test (the rows of clarabel's
+    /// `verbose` log; the solver has no I/O, so the caller prints them).
+    /// `None`, the default, costs nothing.
+    pub on_iteration: Option<fn(&Info<f64>)>,
 }
 
 impl Settings<f64> {
@@ -114,6 +119,7 @@ impl Settings<f64> {
             iterative_refinement_abstol: 1e-12,
             iterative_refinement_max_iter: 10,
             iterative_refinement_stop_ratio: 5.0,
+            on_iteration: None,
         }
     }
 }
@@ -157,6 +163,7 @@ impl Settings<f32> {
             iterative_refinement_abstol: 1e-6,
             iterative_refinement_max_iter: 10,
             iterative_refinement_stop_ratio: 5.0,
+            on_iteration: None,
         }
     }
 }
@@ -250,6 +257,7 @@ impl<T: Float> Settings<T> {
                 d64.iterative_refinement_stop_ratio,
                 d.iterative_refinement_stop_ratio,
             ),
+            on_iteration: s.on_iteration,
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The predictor-corrector loop (clarabel `solver/core/solver.rs`), for
 //! symmetric cones with primal-dual scaling only, with optional centrality
-//! correctors on the combined step ([`corrector`]).
+//! correctors on the combined step (`corrector.rs`, behind the
+//! `centrality-correctors` feature).
 
 use super::cones::{degree, shift_to_interior};
 #[cfg(feature = "centrality-correctors")]
@@ -38,6 +39,9 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         mu = (ws.res.dot_sz + ws.tau * ws.kappa) / central;
         pr.save_scalars(mu, alpha, iter);
         pr.update(ws, normq, normb);
+        if let Some(log) = settings.on_iteration {
+            log(&pr.info.to_f64());
+        }
 
         if pr.check_termination(&ws.res, settings, iter) {
             if pr.info.status == Status::InsufficientProgress {

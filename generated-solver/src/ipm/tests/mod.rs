@@ -472,6 +472,27 @@ fn centrality_correctors_keep_the_optimum() {
 }
 
 #[test]
+fn iteration_log_sees_every_iteration() {
+    use core::sync::atomic::{AtomicU32, Ordering};
+    static CALLS: AtomicU32 = AtomicU32::new(0);
+    static LAST: AtomicU32 = AtomicU32::new(u32::MAX);
+    fn log(i: &Info<f64>) {
+        // iterations are numbered 0 (the start) upwards, one call each
+        assert_eq!(i.iterations, CALLS.fetch_add(1, Ordering::Relaxed));
+        LAST.store(i.iterations, Ordering::Relaxed);
+    }
+    let s = Settings {
+        on_iteration: Some(log),
+        ..Settings::<f64>::default()
+    };
+    let prob = socp(1.0, 1.0);
+    let out = run!(prob, 3, 4, false, &s);
+    assert_optimal(&prob, &out, 3.0 * 2f64.sqrt(), 1e-8);
+    assert_eq!(LAST.load(Ordering::Relaxed), out.info.iterations);
+    assert_eq!(CALLS.load(Ordering::Relaxed), out.info.iterations + 1);
+}
+
+#[test]
 fn without_equilibration_or_refinement() {
     let s = Settings {
         equilibrate_enable: false,
