@@ -29,10 +29,8 @@ pub struct Args {
     /// Also write the figures to this JSON file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
-    /// Centrality correctors per iteration of the generated solver (0: the
-    /// Mehrotra direction alone, as clarabel takes it).
-    #[arg(long, default_value_t = Settings::<f64>::new().max_centrality_correctors)]
-    correctors: u32,
+    #[command(flatten)]
+    correctors: crate::verify::Correctors,
 }
 
 /// Median and the 10th and 90th percentiles of `v` (sorted in place).
@@ -51,7 +49,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let t = codegen::spec::load(&args.spec)?;
     let mut solver = solver_for(&t.name)?;
     let settings = Settings::<f64> {
-        max_centrality_correctors: args.correctors,
+        max_centrality_correctors: args.correctors.per_iteration,
         ..Settings::default()
     };
     let cl = OracleSettings::default();
@@ -85,7 +83,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let n = tg.len();
     println!(
         "{}: {} draws x {} solves each, tolerance 1e-8, one process, alternating; generated with {} centrality corrector(s) per iteration",
-        t.name, args.draws, args.repeats, args.correctors
+        t.name, args.draws, args.repeats, args.correctors.per_iteration
     );
     println!("  solver      median      p10 .. p90            iterations (median, p90)");
     println!(
@@ -115,7 +113,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let doc = json!({
             "spec": t.name,
             "solves": n,
-            "centrality_correctors": args.correctors,
+            "centrality_correctors": args.correctors.per_iteration,
             "generated_ms": {"median": gm * 1e3, "p10": g10 * 1e3, "p90": g90 * 1e3},
             "clarabel_ms": {"median": cm * 1e3, "p10": c10 * 1e3, "p90": c90 * 1e3},
             "iterations": {"generated_median": igm, "clarabel_median": icm},

@@ -50,10 +50,9 @@ pub struct Args {
     /// Print the solver's iteration log.
     #[arg(long)]
     verbose: bool,
-    /// Centrality correctors per iteration of the generated solver (0:
-    /// the Mehrotra direction alone, as clarabel takes it).
-    #[arg(long, default_value_t = generated_solver::ipm::Settings::<f64>::new().max_centrality_correctors)]
-    correctors: u32,
+    #[cfg(feature = "solvers")]
+    #[command(flatten)]
+    correctors: crate::verify::Correctors,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -106,7 +105,7 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
                 tol_gap_rel: args.tol,
                 tol_feas: args.tol,
                 max_iter: args.max_iter,
-                max_centrality_correctors: args.correctors,
+                max_centrality_correctors: args.correctors.per_iteration,
                 on_iteration: args.verbose.then_some(print_iteration as fn(&_)),
                 ..Default::default()
             };

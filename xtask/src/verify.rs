@@ -29,10 +29,17 @@ pub struct Args {
     /// Also write every draw's comparison to this JSON file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
+    #[command(flatten)]
+    correctors: Correctors,
+}
+
+/// `--correctors N` of `solve`, `verify` and `bench`.
+#[derive(clap::Args, Clone, Copy)]
+pub struct Correctors {
     /// Centrality correctors per iteration of the generated solver (0: the
     /// Mehrotra direction alone, as clarabel takes it).
-    #[arg(long, default_value_t = Settings::<f64>::new().max_centrality_correctors)]
-    correctors: u32,
+    #[arg(long = "correctors", value_name = "N", default_value_t = Settings::<f64>::new().max_centrality_correctors)]
+    pub per_iteration: u32,
 }
 
 /// The generated solver for a spec, or a message saying how to make it.
@@ -73,7 +80,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     for i in 0..args.draws {
         let values = draw(&t.params, args.seed, i);
         let c = check(&t, &values, &mut |p, tol| {
-            generated(solver.as_mut(), p, tol, args.correctors)
+            generated(solver.as_mut(), p, tol, args.correctors.per_iteration)
         })?;
         summary.add(&c);
         *classes
@@ -95,7 +102,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             );
             let ours = {
                 let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
-                let g = generated(solver.as_mut(), &slices, 1e-10, args.correctors);
+                let g = generated(solver.as_mut(), &slices, 1e-10, args.correctors.per_iteration);
                 codegen::solution::objective(&prob, &g.x)
             };
             let reference = codegen::oracle::solve(&prob, &codegen::oracle::OracleSettings::reference()).objective;
