@@ -6,7 +6,7 @@
 
 use codegen::draws::draw;
 use codegen::verify::{Summary, check};
-use generated_solver::ipm::Settings;
+use generated_solver::ipm::{Settings, Status};
 use integration_tests::{root, spec};
 
 const DRAWS: usize = 200;
@@ -24,11 +24,17 @@ fn objective_tol(name: &str) -> f64 {
     }
 }
 
-/// Draws of a spec on which the generated solver with centrality correctors
-/// may take more iterations than clarabel (`cargo xtask verify SPEC
-/// --correctors 1` measured 4 of 200 on landing_n150, 3 on landing3d_n100;
-/// without correctors 25 and 12).
-const MORE_ITERATIONS_WITH_CORRECTORS: usize = 10;
+/// Draws of a spec on which the generated solver with one centrality
+/// corrector per iteration may take more iterations than clarabel: none on
+/// landing_n150 (the budget); elsewhere the figure measured, as a
+/// regression guard (`cargo xtask verify SPEC --correctors 1`: 0 of 200 on
+/// landing_n150, 4 on landing3d_n100; without correctors 25 and 12).
+fn more_iterations_with_correctors(name: &str) -> usize {
+    match name {
+        "landing_n150" => 0,
+        _ => 4,
+    }
+}
 
 fn agree(name: &'static str, draws: usize) {
     agree_with(name, draws, 0);
@@ -93,7 +99,7 @@ fn agree_on_this_thread(name: &str, draws: usize, correctors: u32) {
     assert!(summary.hard * 10 <= draws, "{name}: {}", summary.coverage());
     if correctors > 0 {
         assert!(
-            summary.more_iterations <= MORE_ITERATIONS_WITH_CORRECTORS,
+            summary.more_iterations <= more_iterations_with_correctors(name),
             "{name} with {correctors} corrector(s): more iterations than clarabel on {} of {draws} draws",
             summary.more_iterations
         );
@@ -150,4 +156,42 @@ fn launch_n150() {
 #[test]
 fn landing3d_n100() {
     agree("landing3d_n100", DRAWS);
+}
+
+/// landing_n150's draw 94 at 1e-10 with one corrector per iteration: its
+/// fourth factorisation loses pivots to cancellation (22 replaced, factor
+/// entries of 1e111) and the solve ended `NumericalError` there until the
+/// solver retried it with more regularisation (`solver::affine_or_retry`).
+#[test]
+fn a_factorisation_lost_to_cancellation_is_retried() {
+    std::thread::Builder::new()
+        .stack_size(256 << 20)
+        .spawn(|| {
+            let t = spec("landing_n150");
+            let mut solver = generated_solver::boxed(&t.name).unwrap();
+            let values = draw(&t.params, 1, 94);
+            let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
+            let settings = Settings::<f64> {
+                tol_gap_abs: 1e-10,
+                tol_gap_rel: 1e-10,
+                tol_feas: 1e-10,
+                max_centrality_correctors: 1,
+                ..Settings::default()
+            };
+            let info = solver.solve_dyn(&slices, &settings);
+            assert!(
+                matches!(info.status, Status::Solved | Status::AlmostSolved),
+                "draw 94: {:?} after {} iterations",
+                info.status,
+                info.iterations
+            );
+            assert!(
+                info.res_primal < 1e-7,
+                "draw 94: primal residual {:.1e}",
+                info.res_primal
+            );
+        })
+        .unwrap()
+        .join()
+        .unwrap_or_else(|e| std::panic::resume_unwind(e));
 }

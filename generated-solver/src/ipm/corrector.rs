@@ -11,15 +11,19 @@
 //! It is kept only if it lengthens the step by γδ or more; else the
 //! direction before it is restored. Iterations whose step solves need
 //! iterative refinement take no corrector (the saved direction lives in
-//! the refinement's vectors).
+//! the refinement's vectors). The homogeneous pair τκ is left as the
+//! Mehrotra direction has it: centring it too let τ and κ fall to zero
+//! together on tight solves (the gap stalls at 1e-8 while μ falls to
+//! 1e-23).
 //!
 //! Compiled only with the crate's `centrality-correctors` feature, and off
 //! by default there ([`Settings::max_centrality_correctors`] 0). On
 //! landing_n150 one corrector per iteration takes the median iterations
-//! from 24 to 21 and the draws needing more than clarabel from 25 of 200 to
-//! 4 (`cargo xtask verify spec/landing_n150.toml --correctors 1`), but an
-//! attempt costs about a quarter of an iteration, so the solve is about
-//! 11 % slower (`cargo xtask bench … --correctors 1`).
+//! from 24 to 20 and the draws needing more than clarabel from 25 of 200 to
+//! none (`cargo xtask verify spec/landing_n150.toml --correctors 1`), but
+//! an attempt costs about a quarter of an iteration, so the solve is about
+//! 5 % slower (`cargo xtask bench … --correctors 1`: 6.5x clarabel
+//! against 6.8x).
 
 use super::cones::{Target, corrector_offset};
 use super::kkt::{self, halves, halves_mut};
@@ -33,8 +37,10 @@ use super::{Float, Settings};
 const BETA_MIN: f64 = 0.1;
 /// Upper bound of the target, times σμ.
 const BETA_MAX: f64 = 10.0;
-/// Lengthening of the trial step over the direction's.
-const DELTA_ALPHA: f64 = 0.1;
+/// Lengthening of the trial step over the direction's. 0.1 (session 12)
+/// left 4 of landing_n150's 200 draws over clarabel's iterations, 0.3
+/// none (`cargo xtask verify spec/landing_n150.toml --correctors 1`).
+const DELTA_ALPHA: f64 = 0.3;
 /// Share of [`DELTA_ALPHA`] a corrector must gain to be kept.
 const GAMMA: f64 = 0.1;
 
@@ -56,7 +62,6 @@ pub(super) fn correct<T: Float, const N: usize, const M: usize, const D: usize, 
     let delta = T::from_f64(DELTA_ALPHA);
     let need = T::from_f64(GAMMA * DELTA_ALPHA);
     let mut alpha = alpha;
-    let mut rhs_kappa = sys.rhs_kappa;
     // a refined iteration's step solves need the refinement's vectors
     let rounds = if ws.kkt.refine_steps {
         0
@@ -69,19 +74,15 @@ pub(super) fn correct<T: Float, const N: usize, const M: usize, const D: usize, 
         }
         let trial = (alpha + delta).fmin(T::ONE);
         let tk = save(ws);
-        let st = &ws.step;
-        let v = (ws.tau + trial * st.tau) * (ws.kappa + trial * st.kappa);
-        let kappa_rhs = rhs_kappa - target.shift(v);
         {
             let Workspace { z, step, scaling, .. } = &mut *ws;
             let dz = halves(&step.xz, N).1;
             corrector_offset(&prob.st.cone_groups, scaling, z, dz, &mut step.s, trial, &target);
         }
-        let ok = kkt::solve_step(prob, ws, sys.one_minus, sys.rhs_tau, kappa_rhs, settings);
+        let ok = kkt::solve_step(prob, ws, sys.one_minus, sys.rhs_tau, sys.rhs_kappa, settings);
         let longer = if ok { step::step_length(prob, ws) } else { T::ZERO };
         if longer >= alpha + need {
             alpha = longer;
-            rhs_kappa = kappa_rhs;
         } else {
             restore(ws, tk);
             break;

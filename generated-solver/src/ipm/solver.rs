@@ -16,6 +16,10 @@ use super::{Float, Info, Settings, Status, kkt, residuals, step};
 /// the solve with [`Status::InsufficientProgress`].
 const MIN_TERMINATE_STEP_LENGTH: f64 = 1e-4;
 
+/// How much more static regularisation [`affine_or_retry`] takes for its
+/// second factorisation.
+const RETRY_REGULARIZATION: f64 = 100.0;
+
 /// Runs the interior-point method on the equilibrated problem `prob`, then
 /// unscales the solution in `ws`.
 pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
@@ -60,7 +64,7 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         iter = iter.saturating_add(1);
 
         let mut sys = None;
-        if step::affine(prob, ws, settings) {
+        if affine_or_retry(prob, ws, settings) {
             alpha = step::step_length(prob, ws);
             let t = T::ONE - alpha;
             let sigma = t * t * t;
@@ -102,6 +106,39 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
     }
     unscale(ws, pr.info.status);
     pr.info
+}
+
+/// [`step::affine`], and if its solves come back non-finite once more with
+/// [`RETRY_REGULARIZATION`] times the static regularisation (the matrix
+/// reassembled). The stage-wise order eliminates the equality rows first,
+/// whose pivots are the regularisation δ alone, so a variable's Schur
+/// complement cancels terms of size |A|²/δ down to δ; an iterate whose
+/// scaling makes that cancellation lose the sign of a pivot leaves the
+/// dynamic regularisation replacing it and the factor growing without
+/// bound (seen on landing_n150's draw 94 at 1e-10 with one centrality
+/// corrector: 22 pivots replaced, entries of 1e111, at iteration 4). The
+/// retried factorisation is of a farther matrix; the step solves refine
+/// against the unregularised one. Solves whose first factorisation
+/// succeeds are unchanged to the bit.
+fn affine_or_retry<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    prob: &Problem<'_, T>,
+    ws: &mut Workspace<T, N, M, D, F, S>,
+    settings: &Settings<T>,
+) -> bool {
+    // one loop, not two copies of the (inlined) factorisation and solves
+    let mut reg = *settings;
+    for retry in [false, true] {
+        if retry {
+            reg.static_regularization_constant *= T::from_f64(RETRY_REGULARIZATION);
+            if !kkt::assemble(prob, ws, false, &reg) {
+                return false;
+            }
+        }
+        if step::affine(prob, ws, &reg) {
+            return true;
+        }
+    }
+    false
 }
 
 /// Initial point: factor at identity scaling, solve, shift into K.
