@@ -13,6 +13,7 @@ mod flash;
 mod generate;
 #[cfg(feature = "solvers")]
 mod pil;
+#[cfg(feature = "solvers")]
 mod profile;
 mod report;
 #[cfg(feature = "solvers")]

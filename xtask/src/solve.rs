@@ -74,6 +74,8 @@ struct Outcome {
     x: Vec<f64>,
 }
 
+// the bootstrap build (no `solvers`) solves with clarabel only
+#[cfg_attr(not(feature = "solvers"), allow(unused_variables))]
 fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &ConicProblem) -> Result<Outcome, Failure> {
     match args.solver {
         SolverChoice::Clarabel => {

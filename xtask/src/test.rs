@@ -82,6 +82,21 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "warnings",
         ]);
         step("clippy -D warnings", clippy)?;
+        // the bootstrap build, without the generated solvers: what
+        // `cargo run -p xtask --no-default-features -- gen` compiles when a
+        // runtime change has broken the committed modules
+        let mut bootstrap = cargo();
+        bootstrap.args([
+            "clippy",
+            "--package",
+            "xtask",
+            "--no-default-features",
+            "--quiet",
+            "--",
+            "-D",
+            "warnings",
+        ]);
+        step("clippy -p xtask --no-default-features (bootstrap)", bootstrap)?;
     }
     eprintln!("==> cargo xtask gen --check");
     crate::generate::run(&crate::generate::Args::check_all())?;
