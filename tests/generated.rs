@@ -42,11 +42,15 @@ fn agree(name: &'static str, draws: usize) {
 
 /// [`agree`] with `correctors` centrality correctors per iteration.
 fn agree_with(name: &'static str, draws: usize, correctors: u32) {
-    // The solvers are fixed-size structs of up to a few MB, built on the
-    // stack before they are boxed: give them room.
+    on_a_big_stack(move || agree_on_this_thread(name, draws, correctors));
+}
+
+/// Runs `f` on a thread with room for a solver: they are fixed-size structs
+/// of up to a few MB, built on the stack before they are boxed.
+fn on_a_big_stack(f: impl FnOnce() + Send + 'static) {
     std::thread::Builder::new()
         .stack_size(256 << 20)
-        .spawn(move || agree_on_this_thread(name, draws, correctors))
+        .spawn(f)
         .unwrap()
         .join()
         .unwrap_or_else(|e| std::panic::resume_unwind(e));
@@ -164,34 +168,29 @@ fn landing3d_n100() {
 /// solver retried it with more regularisation (`solver::affine_or_retry`).
 #[test]
 fn a_factorisation_lost_to_cancellation_is_retried() {
-    std::thread::Builder::new()
-        .stack_size(256 << 20)
-        .spawn(|| {
-            let t = spec("landing_n150");
-            let mut solver = generated_solver::boxed(&t.name).unwrap();
-            let values = draw(&t.params, 1, 94);
-            let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
-            let settings = Settings::<f64> {
-                tol_gap_abs: 1e-10,
-                tol_gap_rel: 1e-10,
-                tol_feas: 1e-10,
-                max_centrality_correctors: 1,
-                ..Settings::default()
-            };
-            let info = solver.solve_dyn(&slices, &settings);
-            assert!(
-                matches!(info.status, Status::Solved | Status::AlmostSolved),
-                "draw 94: {:?} after {} iterations",
-                info.status,
-                info.iterations
-            );
-            assert!(
-                info.res_primal < 1e-7,
-                "draw 94: primal residual {:.1e}",
-                info.res_primal
-            );
-        })
-        .unwrap()
-        .join()
-        .unwrap_or_else(|e| std::panic::resume_unwind(e));
+    on_a_big_stack(|| {
+        let t = spec("landing_n150");
+        let mut solver = generated_solver::boxed(&t.name).unwrap();
+        let values = draw(&t.params, 1, 94);
+        let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
+        let settings = Settings::<f64> {
+            tol_gap_abs: 1e-10,
+            tol_gap_rel: 1e-10,
+            tol_feas: 1e-10,
+            max_centrality_correctors: 1,
+            ..Settings::default()
+        };
+        let info = solver.solve_dyn(&slices, &settings);
+        assert!(
+            matches!(info.status, Status::Solved | Status::AlmostSolved),
+            "draw 94: {:?} after {} iterations",
+            info.status,
+            info.iterations
+        );
+        assert!(
+            info.res_primal < 1e-7,
+            "draw 94: primal residual {:.1e}",
+            info.res_primal
+        );
+    });
 }

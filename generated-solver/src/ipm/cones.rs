@@ -826,6 +826,29 @@ fn soc_corrector_offset<T: Float>(
 }
 
 #[cfg(feature = "centrality-correctors")]
+/// [`corrector_offset`]'s vectors on some rows: Δs, Δz, z, w, λ.
+type CorrectorRows<'a, T> = (&'a mut [T], &'a [T], &'a [T], &'a [T], &'a [T]);
+
+#[cfg(feature = "centrality-correctors")]
+/// The rows `r` of [`corrector_offset`]'s vectors.
+#[inline(always)]
+fn corrector_rows<'a, T, const M: usize, const S: usize>(
+    r: Range<usize>,
+    ds: &'a mut [T],
+    dz: &'a [T],
+    z: &'a [T],
+    sc: &'a Scaling<T, M, S>,
+) -> Option<CorrectorRows<'a, T>> {
+    Some((
+        ds.get_mut(r.clone())?,
+        dz.get(r.clone())?,
+        z.get(r.clone())?,
+        sc.w.get(r.clone())?,
+        sc.lambda.get(r)?,
+    ))
+}
+
+#[cfg(feature = "centrality-correctors")]
 /// The conic offset of a centrality-corrected direction (Gondzio's
 /// corrector, on the Jordan algebra of each cone): from a finished
 /// direction (Δz in `dz`, Δs in `ds`), the product of the NT-scaled trial
@@ -852,14 +875,7 @@ pub(super) fn corrector_offset<T: Float, const M: usize, const S: usize>(
     }
     let [aux2, aux3, aux4, aux_other] = aux_groups(g, &sc.soc);
     for &[off, dim] in g.nonneg {
-        let r = span(off, dim);
-        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam)) = (
-            ds.get_mut(r.clone()),
-            dz.get(r.clone()),
-            z.get(r.clone()),
-            sc.w.get(r.clone()),
-            sc.lambda.get(r),
-        ) else {
+        let Some((ds, dz, z, w, lam)) = corrector_rows(span(off, dim), ds, dz, z, sc) else {
             continue;
         };
         for ((((dsi, &dzi), &zi), &wi), &li) in ds.iter_mut().zip(dz).zip(z).zip(w).zip(lam) {
@@ -890,14 +906,7 @@ pub(super) fn corrector_offset<T: Float, const M: usize, const S: usize>(
     fixed!(3, g.soc[1], aux3);
     fixed!(4, g.soc[2], aux4);
     for (&[off, dim, _], a) in g.soc_other.iter().zip(aux_other) {
-        let r = span(off, dim);
-        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam)) = (
-            ds.get_mut(r.clone()),
-            dz.get(r.clone()),
-            z.get(r.clone()),
-            sc.w.get(r.clone()),
-            sc.lambda.get(r),
-        ) else {
+        let Some((ds, dz, z, w, lam)) = corrector_rows(span(off, dim), ds, dz, z, sc) else {
             continue;
         };
         // cones up to CORRECTED_DIM rows are corrected in scratch on the

@@ -11,10 +11,11 @@ pub struct Settings<T> {
     /// Largest fraction of the step to the cone boundary.
     pub max_step_fraction: T,
     /// Centrality correctors (Gondzio) tried on each Mehrotra direction; 0
-    /// (the default) takes the direction as clarabel does. One cuts the
-    /// iterations by about an eighth on the landing specs but costs more
-    /// time than it saves (`cargo xtask bench SPEC --correctors 1`). Only
-    /// with the crate's `centrality-correctors` feature.
+    /// (the default) takes the direction as clarabel does. One cuts
+    /// landing_n150's median iterations from 24 to 20 (`cargo xtask verify
+    /// SPEC --correctors 1`) but costs more time than it saves (`cargo
+    /// xtask bench SPEC --correctors 1`). Only with the crate's
+    /// `centrality-correctors` feature.
     #[cfg(feature = "centrality-correctors")]
     pub max_centrality_correctors: u32,
     /// Absolute duality-gap tolerance.
