@@ -128,35 +128,209 @@ impl Products {
     }
 }
 
+/// The values of A written into the KKT factor storage (each entry's
+/// position in it fixed by the symbolic analysis): the segments of
+/// [`Products`] again, each with the positions of its entries relative to
+/// the first, so that segments whose positions repeat at a constant stride
+/// are emitted as one loop body. In triplet form each entry costs a load of
+/// its position and a bounds check; here both are constants of the body.
+#[derive(Clone, Debug)]
+pub struct Scatter {
+    /// Distinct shapes: a segment's blocks and relative positions.
+    pub shapes: Vec<ScatterShape>,
+    /// Runs, in stage order; each base is the first value of each block,
+    /// then the first position of the factor window.
+    pub runs: Vec<Run>,
+}
+
+/// The entries of one scattered segment.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScatterShape {
+    /// Length of each block of consecutively stored values.
+    pub blocks: Vec<usize>,
+    /// (block, position in the block, position in the factor window) of
+    /// each entry.
+    pub entries: Vec<(usize, usize, usize)>,
+    /// Length of the factor window: `0..span`.
+    pub span: usize,
+}
+
+/// The diagonal of the KKT matrix in the factor storage, stage by stage
+/// (the static regularisation: +δ on the variables', −δ on the rows'),
+/// as [`Scatter`] plans A's values.
+#[derive(Clone, Debug)]
+pub struct Diagonal {
+    /// Distinct shapes.
+    pub shapes: Vec<DiagonalShape>,
+    /// Runs, in stage order; the base is the first position of the window.
+    pub runs: Vec<Run>,
+}
+
+/// The diagonal entries of one stage.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DiagonalShape {
+    /// (position in the window, whether it is a row's) of each entry.
+    pub entries: Vec<(usize, bool)>,
+    /// Length of the window: `0..span`.
+    pub span: usize,
+}
+
+/// A run of consecutive items of one shape whose bases advance by constant
+/// strides.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Run {
+    /// Index of the shape.
+    pub shape: usize,
+    /// Bases of the first item.
+    pub base: Vec<usize>,
+    /// Stride of each base between items.
+    pub stride: Vec<usize>,
+    /// Number of items.
+    pub count: usize,
+}
+
+/// The distinct shapes of `items` (shape, bases) and their runs.
+fn runs<S: PartialEq>(items: impl IntoIterator<Item = (S, Vec<usize>)>) -> (Vec<S>, Vec<Run>) {
+    let mut shapes: Vec<S> = Vec::new();
+    let mut runs: Vec<Run> = Vec::new();
+    for (shape, base) in items {
+        let id = match shapes.iter().position(|s| *s == shape) {
+            Some(k) => k,
+            None => {
+                shapes.push(shape);
+                shapes.len() - 1
+            }
+        };
+        if let Some(last) = runs.last_mut()
+            && last.shape == id
+            && let Some(stride) = continued(&last.base, &last.stride, last.count, &base)
+        {
+            last.stride = stride;
+            last.count += 1;
+            continue;
+        }
+        runs.push(Run {
+            shape: id,
+            stride: vec![0; base.len()],
+            base,
+            count: 1,
+        });
+    }
+    (shapes, runs)
+}
+
+/// `positions` relative to their least, and that least (0 for none).
+fn relative(positions: &[usize]) -> (Vec<usize>, usize) {
+    let base = positions.iter().copied().min().unwrap_or(0);
+    (positions.iter().map(|&q| q - base).collect(), base)
+}
+
+impl Scatter {
+    /// Plans the scatter of `p`'s entries to the factor positions `pos`
+    /// (by stored entry); `None` if an entry has no position.
+    pub fn new(p: &Products, pos: impl Fn(usize) -> Option<usize>) -> Option<Self> {
+        let mut items = Vec::new();
+        for run in &p.runs {
+            let seg = &p.segments[run.segment];
+            for i in 0..run.count {
+                let mut bases: Vec<usize> = run
+                    .block_base
+                    .iter()
+                    .zip(&run.block_stride)
+                    .map(|(&b, &s)| b + i * s)
+                    .collect();
+                let at = seg
+                    .entries
+                    .iter()
+                    .map(|&(b, o, _, _)| pos(bases[b] + o))
+                    .collect::<Option<Vec<usize>>>()?;
+                let (rel, base) = relative(&at);
+                let shape = ScatterShape {
+                    blocks: seg.blocks.clone(),
+                    entries: seg
+                        .entries
+                        .iter()
+                        .zip(&rel)
+                        .map(|(&(b, o, _, _), &q)| (b, o, q))
+                        .collect(),
+                    span: rel.iter().map(|&q| q + 1).max().unwrap_or(0),
+                };
+                bases.push(base);
+                items.push((shape, bases));
+            }
+        }
+        let (shapes, runs) = runs(items);
+        Some(Self { shapes, runs })
+    }
+}
+
+impl Diagonal {
+    /// Plans the diagonal of `prog`'s KKT matrix at the factor positions
+    /// `pos` (by KKT index: variables, then rows), one item per stage (a
+    /// variable's stage and a row's as `prog` has them); `None` if an
+    /// index has no position.
+    pub fn new(prog: &EvalProgram, pos: impl Fn(usize) -> Option<usize>) -> Option<Self> {
+        let mut by_stage: BTreeMap<i64, Vec<(usize, bool)>> = BTreeMap::new();
+        for j in 0..prog.n {
+            let stage = prog.col_stage.get(j).copied().unwrap_or(0);
+            by_stage.entry(stage).or_default().push((pos(j)?, false));
+        }
+        for i in 0..prog.m {
+            let stage = prog.row_stage.get(i).copied().unwrap_or(0);
+            by_stage.entry(stage).or_default().push((pos(prog.n + i)?, true));
+        }
+        let items = by_stage.into_values().map(|es| {
+            let at: Vec<usize> = es.iter().map(|e| e.0).collect();
+            let (rel, base) = relative(&at);
+            let shape = DiagonalShape {
+                span: rel.iter().map(|&q| q + 1).max().unwrap_or(0),
+                entries: rel.into_iter().zip(es.iter().map(|e| e.1)).collect(),
+            };
+            (shape, vec![base])
+        });
+        let (shapes, runs) = runs(items);
+        Some(Self { shapes, runs })
+    }
+}
+
 impl SegmentRun {
     /// Appends a segment of the same shape at these bases if they continue
     /// the run's strides (any strides, if the run has one segment).
     fn extend(&mut self, block_base: &[usize], base: [usize; 2]) -> bool {
-        let c = self.count;
-        let d = |new: usize, old: usize| new.checked_sub(old);
-        let Some(bs) = block_base
-            .iter()
-            .zip(&self.block_base)
-            .map(|(&n, &o)| d(n, o))
-            .collect::<Option<Vec<usize>>>()
-        else {
+        let first: Vec<usize> = self.block_base.iter().chain(&self.base).copied().collect();
+        let stride: Vec<usize> = self.block_stride.iter().chain(&self.stride).copied().collect();
+        let new: Vec<usize> = block_base.iter().chain(&base).copied().collect();
+        let Some(s) = continued(&first, &stride, self.count, &new) else {
             return false;
         };
-        let (Some(dc), Some(dr)) = (d(base[0], self.base[0]), d(base[1], self.base[1])) else {
+        let (blocks, rest) = s.split_at(self.block_base.len());
+        let &[c, r] = rest else {
             return false;
         };
-        if c == 1 {
-            self.block_stride = bs;
-            self.stride = [dc, dr];
-        } else {
-            let same_blocks = bs.iter().zip(&self.block_stride).all(|(&b, &s)| b == s * c);
-            if !same_blocks || [dc, dr] != self.stride.map(|s| s * c) {
-                return false;
-            }
-        }
+        self.block_stride = blocks.to_vec();
+        self.stride = [c, r];
         self.count += 1;
         true
     }
+}
+
+/// The strides of a run of `count` segments whose bases start at `first`
+/// with strides `stride`, once a segment with bases `new` is appended:
+/// `new`'s offsets from `first` if the run has one segment, else `stride`
+/// if `new` continues it; `None` if it does not.
+fn continued(first: &[usize], stride: &[usize], count: usize, new: &[usize]) -> Option<Vec<usize>> {
+    let d = new
+        .iter()
+        .zip(first)
+        .map(|(&n, &o)| n.checked_sub(o))
+        .collect::<Option<Vec<usize>>>()?;
+    if count == 1 {
+        return Some(d);
+    }
+    d.iter()
+        .zip(stride)
+        .all(|(&d, &s)| d == s * count)
+        .then(|| stride.to_vec())
 }
 
 #[cfg(test)]
@@ -201,6 +375,66 @@ mod tests {
                     "{name}: {} of {} entries emitted",
                     plan.emitted(),
                     plan.nnz
+                );
+            }
+        }
+    }
+
+    /// The scatter stores every entry of A once, at its factor position,
+    /// and the diagonal plan visits every KKT index once, rows negated;
+    /// both repeat their stage bodies.
+    #[test]
+    fn scatter_and_diagonal_cover_their_positions_once() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        for name in ["tiny_n3", "landing_n150"] {
+            let path = root.join("spec").join(format!("{name}.toml"));
+            let t = spec::load(&path).expect("spec loads");
+            let prog = EvalProgram::new(&t).expect("program");
+            let kkt = crate::kkt::Kkt::analyse(&prog).expect("kkt");
+            let at = |i: usize, j: usize| kkt.symbolic.position(i, j);
+            let plan = Products::new(&prog);
+            let sc = Scatter::new(&plan, |e| at(kkt.n + prog.a_entries[e].0, prog.a_entries[e].1)).expect("scatter");
+            let mut seen = Vec::new();
+            for run in &sc.runs {
+                let shape = &sc.shapes[run.shape];
+                let nb = shape.blocks.len();
+                for i in 0..run.count {
+                    let base = |k: usize| run.base[k] + i * run.stride[k];
+                    for &(b, o, q) in &shape.entries {
+                        seen.push((base(b) + o, base(nb) + q));
+                    }
+                }
+            }
+            seen.sort_unstable();
+            let want: Vec<_> = prog
+                .a_entries
+                .iter()
+                .enumerate()
+                .map(|(e, &(r, c))| (e, at(kkt.n + r, c).expect("position")))
+                .collect();
+            assert_eq!(seen, want, "{name}");
+
+            let diag = Diagonal::new(&prog, |j| at(j, j)).expect("diagonal");
+            let mut seen = Vec::new();
+            for run in &diag.runs {
+                for i in 0..run.count {
+                    for &(q, row) in &diag.shapes[run.shape].entries {
+                        seen.push((run.base[0] + i * run.stride[0] + q, row));
+                    }
+                }
+            }
+            seen.sort_unstable();
+            let mut want: Vec<_> = (0..kkt.dim())
+                .map(|j| (at(j, j).expect("position"), j >= kkt.n))
+                .collect();
+            want.sort_unstable();
+            assert_eq!(seen, want, "{name}");
+            if name == "landing_n150" {
+                assert!(
+                    sc.runs.len() <= 4 && diag.runs.len() <= 4,
+                    "{name}: {} and {} runs",
+                    sc.runs.len(),
+                    diag.runs.len()
                 );
             }
         }

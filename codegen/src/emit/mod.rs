@@ -17,6 +17,7 @@ use proc_macro2::TokenStream;
 use crate::diag::Diagnostic;
 use crate::eval::EvalProgram;
 use crate::kkt::Kkt;
+use crate::products::{Diagonal, Products, Scatter};
 use crate::schedule::Schedule;
 use crate::template::{ProblemTemplate, Strategy};
 
@@ -84,6 +85,14 @@ pub fn generate(t: &ProblemTemplate, command: &str) -> Result<Generated, Diagnos
         strategy_name(strategy)
     );
     let m = module::Module::new(t, &program, &kkt, &schedule);
+    let plan = Products::new(&program);
+    let scatter = Scatter::new(&plan, |e| {
+        let &(r, c) = program.a_entries.get(e)?;
+        kkt.symbolic.position(kkt.n + r, c)
+    })
+    .ok_or_else(|| Diagnostic::new("internal error: an entry of A has no position in the KKT factor"))?;
+    let diagonal = Diagonal::new(&program, |j| kkt.symbolic.position(j, j))
+        .ok_or_else(|| Diagnostic::new("internal error: a KKT diagonal has no position in the factor"))?;
     let files = vec![
         GeneratedFile {
             name: "mod.rs",
@@ -107,7 +116,7 @@ pub fn generate(t: &ProblemTemplate, command: &str) -> Result<Generated, Diagnos
         },
         GeneratedFile {
             name: "products.rs",
-            text: format(&header, products::emit(&crate::products::Products::new(&program)))?,
+            text: format(&header, products::emit(&plan, &scatter, &diagonal))?,
         },
     ];
     Ok(Generated {

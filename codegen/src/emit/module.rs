@@ -453,7 +453,6 @@ impl<'a> Module<'a> {
         let a_col = u32s(prog.a_entries.iter().map(|e| e.1));
         let diag = u32s((0..self.kkt.dim()).map(|j| pos(j, j)));
         let p_pos = u32s(prog.p_entries.iter().map(|&(r, c)| pos(r, c)));
-        let a_pos = u32s(prog.a_entries.iter().map(|&(r, c)| pos(n + r, c)));
         let mut soc = Vec::new();
         for c in prog.cones.iter().filter(|c| c.kind == ConeKind::Soc) {
             for i in 0..c.dim {
@@ -477,7 +476,6 @@ impl<'a> Module<'a> {
             static A_COL: [u32; NA] = [#(#a_col),*];
             static DIAG: [u32; D] = [#(#diag),*];
             static P_POS: [u32; NP] = [#(#p_pos),*];
-            static A_POS: [u32; NA] = [#(#a_pos),*];
             static SOC_POS: [u32; #ns] = [#(#soc_pos),*];
             #groups
 
@@ -493,16 +491,19 @@ impl<'a> Module<'a> {
                 a_products: Some(AKernels {
                     both: [super::products::a_both::<false>, super::products::a_both::<true>],
                     scale_norms: [super::products::a_scale_norms::<false>, super::products::a_scale_norms::<true>],
+                    scatter: super::products::a_scatter,
                 }),
                 cone_groups: CONE_GROUPS,
                 kkt: KktLayout {
                     diag: &DIAG,
                     p_pos: &P_POS,
-                    a_pos: &A_POS,
+                    // `a_products.scatter` stores A
+                    a_pos: &[],
                     soc_pos: &SOC_POS,
                     factor: super::kkt::factor,
                     solve: super::kkt::solve,
                     solve2: Some(super::kkt::solve2),
+                    regularize: Some(super::products::regularize),
                 },
             };
         }

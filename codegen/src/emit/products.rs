@@ -4,7 +4,7 @@ use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
 use super::expr::idx;
-use crate::products::{Products, Segment};
+use crate::products::{Diagonal, Products, Scatter, Segment};
 
 /// One segment's products, in storage order: a run of consecutive entries
 /// in one row (or one column) sums in a register, starting from its first
@@ -110,9 +110,9 @@ fn repeat(count: usize, call: TokenStream) -> TokenStream {
     }
 }
 
-/// The `products.rs` file: `a_both` and `a_scale_norms` for
-/// [`crate::ipm`]'s `Structure`.
-pub fn emit(p: &Products) -> TokenStream {
+/// The `products.rs` file: `a_both`, `a_scale_norms`, `a_scatter` and
+/// `regularize` for [`crate::ipm`]'s `Structure`.
+pub fn emit(p: &Products, sc: &Scatter, diag: &Diagonal) -> TokenStream {
     let mut bodies = TokenStream::new();
     for (i, seg) in p.segments.iter().enumerate() {
         let name = format_ident!("segment_{}", i);
@@ -207,8 +207,12 @@ pub fn emit(p: &Products) -> TokenStream {
         };
         calls.extend(repeat(run.count, call));
     }
+    let scatter = emit_scatter(sc);
+    let regularize = emit_regularize(diag);
     quote! {
-        //! The products with A, unrolled stage by stage.
+        //! The kernels over A (its products, equilibration and assembly
+        //! into the KKT factor storage) and over the KKT diagonal, unrolled
+        //! stage by stage.
         use super::R;
         use crate::ipm::{window, window_mut};
 
@@ -236,6 +240,117 @@ pub fn emit(p: &Products) -> TokenStream {
             enorm: &mut [R],
         ) {
             #scale_calls
+        }
+
+        #scatter
+
+        #regularize
+    }
+}
+
+/// `a_scatter`: A's values into their positions in the factor storage,
+/// one body per scatter shape.
+fn emit_scatter(sc: &Scatter) -> TokenStream {
+    let mut out = TokenStream::new();
+    for (i, shape) in sc.shapes.iter().enumerate() {
+        let name = format_ident!("scatter_{}", i);
+        let blocks = shape.blocks.iter().enumerate().map(|(b, &len)| {
+            let (a, len) = (format_ident!("a{}", b), idx(len));
+            quote!(#a: &[R; #len],)
+        });
+        let span = idx(shape.span);
+        let stores = shape.entries.iter().map(|&(b, o, q)| {
+            let (a, o, q) = (format_ident!("a{}", b), idx(o), idx(q));
+            quote!(f[#q] = #a[#o];)
+        });
+        out.extend(quote! {
+            #[inline(always)]
+            fn #name(#(#blocks)* f: &mut [R; #span]) {
+                #(#stores)*
+            }
+        });
+    }
+    let mut calls = TokenStream::new();
+    for run in &sc.runs {
+        let shape = &sc.shapes[run.shape];
+        let name = format_ident!("scatter_{}", run.shape);
+        let nb = shape.blocks.len();
+        let names: Vec<_> = (0..nb).map(|b| format_ident!("a{}", b)).collect();
+        let lets = shape.blocks.iter().enumerate().map(|(b, &len)| {
+            let (a, len) = (&names[b], idx(len));
+            let (base, stride) = (idx(run.base[b]), idx(run.stride[b]));
+            quote! {
+                let Some(#a) = window::<R, #len>(a, #base + i * #stride) else {
+                    return;
+                };
+            }
+        });
+        let (span, base, stride) = (idx(shape.span), idx(run.base[nb]), idx(run.stride[nb]));
+        let call = quote! {
+            #(#lets)*
+            if let Some(w) = window_mut::<R, #span>(f, #base + i * #stride) {
+                #name(#(#names,)* w);
+            }
+        };
+        calls.extend(repeat(run.count, call));
+    }
+    quote! {
+        #out
+
+        /// Writes A's values `a` into their positions in the factor
+        /// storage `f` (stores: nothing else is assembled there). Returns
+        /// at the first block of values that `a` is too short for; windows
+        /// `f` is too short for are skipped.
+        pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
+            #calls
+        }
+    }
+}
+
+/// `regularize`: the static regularisation on the KKT diagonal in the
+/// factor storage, one body per stage shape.
+fn emit_regularize(diag: &Diagonal) -> TokenStream {
+    let mut out = TokenStream::new();
+    for (i, shape) in diag.shapes.iter().enumerate() {
+        let name = format_ident!("regularize_{}", i);
+        let span = idx(shape.span);
+        let ops = shape.entries.iter().map(|&(q, row)| {
+            let q = idx(q);
+            if row {
+                quote!(f[#q] -= delta;)
+            } else {
+                quote!(f[#q] += delta;)
+            }
+        });
+        out.extend(quote! {
+            #[inline(always)]
+            fn #name(f: &mut [R; #span], delta: R) {
+                #(#ops)*
+            }
+        });
+    }
+    let mut calls = TokenStream::new();
+    for run in &diag.runs {
+        let shape = &diag.shapes[run.shape];
+        let name = format_ident!("regularize_{}", run.shape);
+        let (span, base, stride) = (idx(shape.span), idx(run.base[0]), idx(run.stride[0]));
+        calls.extend(repeat(
+            run.count,
+            quote! {
+                if let Some(w) = window_mut::<R, #span>(f, #base + i * #stride) {
+                    #name(w, delta);
+                }
+            },
+        ));
+    }
+    quote! {
+        #out
+
+        /// Adds `delta` to the variables' diagonals and subtracts it from
+        /// the rows' in the factor storage `f`. Windows `f` is too short
+        /// for are skipped.
+        pub(super) fn regularize(f: &mut [R], delta: R) {
+            #calls
         }
     }
 }

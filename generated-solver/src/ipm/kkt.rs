@@ -113,19 +113,30 @@ pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize,
         }
     }
     let delta = settings.static_regularization_constant + settings.static_regularization_proportional * maxdiag;
-    for &p in xdiag {
-        if let Some(f) = factor.get_mut(p as usize) {
-            *f += delta;
+    if let Some(regularize) = k.regularize {
+        regularize(factor, delta);
+    } else {
+        for &p in xdiag {
+            if let Some(f) = factor.get_mut(p as usize) {
+                *f += delta;
+            }
+        }
+        for &p in zdiag {
+            if let Some(f) = factor.get_mut(p as usize) {
+                *f -= delta;
+            }
         }
     }
-    for &p in zdiag {
-        if let Some(f) = factor.get_mut(p as usize) {
-            *f -= delta;
-        }
-    }
-    for (&pos, &v) in k.a_pos.iter().zip(prob.a.val) {
-        if let Some(f) = factor.get_mut(pos as usize) {
-            *f += v;
+    // A's positions hold nothing else: its values are stored, not added
+    // (the same values but for the sign of a zero)
+    match prob.st.a_products {
+        Some(kernels) => (kernels.scatter)(prob.a.val, factor),
+        None => {
+            for (&pos, &v) in k.a_pos.iter().zip(prob.a.val) {
+                if let Some(f) = factor.get_mut(pos as usize) {
+                    *f = v;
+                }
+            }
         }
     }
     true

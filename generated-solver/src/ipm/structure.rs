@@ -79,7 +79,9 @@ pub struct KktLayout<T: 'static> {
     /// Position of each entry of P (same order as [`Structure::p_row`]);
     /// diagonal entries of P map to the diagonal's position.
     pub p_pos: &'static [u32],
-    /// Position of each entry of A (same order as [`Structure::a_row`]).
+    /// Position of each entry of A (same order as [`Structure::a_row`]);
+    /// empty when [`Structure::a_products`] stores A
+    /// ([`AKernels::scatter`]).
     pub a_pos: &'static [u32],
     /// For each second-order cone in order, the positions of its block's
     /// strictly upper pairs (0,1), (0,2), …, (0,d−1), (1,2), …, (d−2,d−1).
@@ -95,7 +97,14 @@ pub struct KktLayout<T: 'static> {
     /// `solve` for two right-hand sides in one pass over the factor, each
     /// result the same to the bit as `solve`'s; `None`: two calls of `solve`.
     pub solve2: Option<Solve2<T>>,
+    /// Adds δ to the variables' diagonals and subtracts it from the rows'
+    /// in the factor storage, by generated code; `None`: through
+    /// [`KktLayout::diag`].
+    pub regularize: Option<Regularize<T>>,
 }
+
+/// [`KktLayout::regularize`]: `(factor, δ)`.
+pub type Regularize<T> = fn(&mut [T], T);
 
 /// [`KktLayout::solve2`]: `(factor, y, y2)`, each of `y` and `y2` solved in
 /// place.
@@ -113,6 +122,11 @@ pub type AProducts<T> = fn(a: &[T], yc: &mut [T], xr: &[T], yr: &mut [T], xc: &[
 /// `dnorm[c]`. Arguments: `(a, dw, ew, dnorm, enorm)`.
 pub type AScaleNorms<T> = fn(a: &mut [T], dw: &[T], ew: &[T], dnorm: &mut [T], enorm: &mut [T]);
 
+/// A's values `a` (order of [`Structure::a_row`]) stored at their
+/// positions ([`KktLayout::a_pos`]) in the factor storage `factor`.
+/// Arguments: `(a, factor)`.
+pub type AScatter<T> = fn(a: &[T], factor: &mut [T]);
+
 /// A spec's generated kernels over A, its triplets unrolled stage by stage.
 #[derive(Clone, Copy)]
 pub struct AKernels<T: 'static> {
@@ -120,6 +134,8 @@ pub struct AKernels<T: 'static> {
     pub both: [AProducts<T>; 2],
     /// Equilibration passes, `[norms, scale]`.
     pub scale_norms: [AScaleNorms<T>; 2],
+    /// A into the KKT factor storage, every iteration's assembly.
+    pub scatter: AScatter<T>,
 }
 
 /// The cones of a spec sorted by shape: a pass whose result does not

@@ -18,7 +18,8 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
         && st.p_row.len() == k.p_pos.len()
         && st.p_row.len() == data.p.len()
         && st.a_row.len() == st.a_col.len()
-        && st.a_row.len() == k.a_pos.len()
+        // no positions when the generated kernel stores A
+        && (st.a_row.len() == k.a_pos.len() || (k.a_pos.is_empty() && st.a_products.is_some()))
         && st.a_row.len() == data.a.len()
         && data.q.len() == N
         && data.b.len() == M;

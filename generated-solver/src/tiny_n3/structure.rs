@@ -74,12 +74,6 @@ static DIAG: [u32; D] = [
     170, 43, 46, 49, 39, 9, 107, 152, 104, 145, 30, 33, 36, 26, 136, 93, 132, 100, 141,
 ];
 static P_POS: [u32; NP] = [81, 124, 128, 156, 161, 165];
-static A_POS: [u32; NA] = [
-    68, 75, 72, 78, 3, 12, 7, 16, 76, 99, 90, 117, 13, 140, 24, 163, 98, 96, 108, 110,
-    139, 135, 149, 153, 73, 86, 82, 8, 19, 20, 91, 113, 121, 25, 151, 164, 105, 103, 106,
-    146, 144, 147, 66, 1, 70, 5, 94, 133, 101, 142, 55, 61, 64, 42, 48, 51, 29, 35, 38,
-    53, 40, 27, 10, 137,
-];
 static SOC_POS: [u32; 9] = [57, 58, 60, 44, 45, 47, 31, 32, 34];
 static CONE_GROUPS: ConeGroups = ConeGroups {
     zero: &[[0, 8], [12, 4], [21, 4], [30, 4]],
@@ -102,15 +96,17 @@ pub(crate) static STRUCTURE: Structure<R> = Structure {
             super::products::a_scale_norms::<false>,
             super::products::a_scale_norms::<true>,
         ],
+        scatter: super::products::a_scatter,
     }),
     cone_groups: CONE_GROUPS,
     kkt: KktLayout {
         diag: &DIAG,
         p_pos: &P_POS,
-        a_pos: &A_POS,
+        a_pos: &[],
         soc_pos: &SOC_POS,
         factor: super::kkt::factor,
         solve: super::kkt::solve,
         solve2: Some(super::kkt::solve2),
+        regularize: Some(super::products::regularize),
     },
 };

@@ -147,6 +147,7 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
             factor: dense_factor::<T, NV, REV>,
             solve: dense_solve::<T, REV>,
             solve2: None,
+            regularize: None,
         },
     }
 }
