@@ -232,11 +232,12 @@ pub(super) fn solve<T: Float, const M: usize, const S: usize, const D: usize>(
     }
     copy(xz, e);
     (k.solve)(factor, xz);
-    settle(prob, sc, factor, e, y, &rhs, xz, mode, settings)
+    settle(prob, sc, factor, e, y, &rhs, None, xz, mode, settings)
 }
 
 /// The refinement of [`solve`] after its unrefined solve: `xz` holds the
-/// factorisation's solution of K xz = b and `e` holds b (from `rhs`).
+/// factorisation's solution of K xz = b and `e` holds b (from `rhs`);
+/// `normb` is ‖b‖∞ if the caller knows it (else it is taken from `e`).
 /// Returns (finite, refined).
 #[allow(clippy::too_many_arguments)]
 fn settle<T: Float, const M: usize, const S: usize, const D: usize>(
@@ -246,6 +247,7 @@ fn settle<T: Float, const M: usize, const S: usize, const D: usize>(
     e: &mut [T; D],
     y: &mut [T; D],
     rhs: &Rhs<'_, T>,
+    normb: Option<T>,
     xz: &mut [T; D],
     mode: Refine<T>,
     settings: &Settings<T>,
@@ -253,7 +255,7 @@ fn settle<T: Float, const M: usize, const S: usize, const D: usize>(
     if !settings.iterative_refinement_enable || mode == Refine::Skip {
         return (all_finite(xz), false);
     }
-    let normb = norm_inf(e);
+    let normb = normb.unwrap_or_else(|| norm_inf(e));
     let mut b_in_e = true;
     if let Refine::Check(rel) = mode {
         // the check needs the residual's size only: the cheaper product
@@ -377,7 +379,7 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
         y,
         refine_steps,
         dots2,
-        ..
+        norm_qb,
     } = kkt;
     let Step { xz, s: offset, .. } = step;
     let affine = Rhs::Step {
@@ -399,7 +401,18 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
             affine.fill(prob, bx, bz);
         }
         solve2(factor, xz2, xz);
-        let (ok, refined) = settle(prob, scaling, factor, e, y, &Rhs::QB, xz2, check, settings);
+        let (ok, refined) = settle(
+            prob,
+            scaling,
+            factor,
+            e,
+            y,
+            &Rhs::QB,
+            Some(*norm_qb),
+            xz2,
+            check,
+            settings,
+        );
         *refine_steps = refined;
         ok && if refined {
             // as `solve` in `Refine::Full`: e holds the right-hand side
@@ -407,7 +420,7 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
                 let (bx, bz) = halves_mut(e, n);
                 affine.fill(prob, bx, bz);
             }
-            settle(prob, scaling, factor, e, y, &affine, xz, Refine::Full, settings).0
+            settle(prob, scaling, factor, e, y, &affine, None, xz, Refine::Full, settings).0
         } else {
             all_finite(xz)
         }
@@ -535,14 +548,24 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         wc: ds,
     };
     let (ok, _) = solve(prob, scaling, factor, e, y, rhs, xz, mode, settings);
-    ok && embed_step(prob, ws, rhs_tau, rhs_kappa)
+    ok && embed_step::<T, N, M, D, F, S, true>(prob, ws, rhs_tau, rhs_kappa)
 }
 
 /// Completes the direction in `ws.step` from the solution [Δx₁; Δz₁] of
 /// its Newton system in `ws.step.xz`: Δτ from the embedding's τ row with
 /// τ and κ parts `rhs_tau`, `rhs_kappa`, then (Δx, Δz) = (Δx₁, Δz₁) +
-/// Δτ (x₂, z₂) and Δκ. Always true (the caller's `&&` chain reads it).
-pub(super) fn embed_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+/// Δτ (x₂, z₂) and Δκ; without `WITH_X`, Δx is left as Δx₁ (the affine
+/// step, whose Δx nothing reads). Always true (the caller's `&&` chain
+/// reads it).
+pub(super) fn embed_step<
+    T: Float,
+    const N: usize,
+    const M: usize,
+    const D: usize,
+    const F: usize,
+    const S: usize,
+    const WITH_X: bool,
+>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F, S>,
     rhs_tau: T,
@@ -590,7 +613,9 @@ pub(super) fn embed_step<T: Float, const N: usize, const M: usize, const D: usiz
     *dtau_out = dtau;
 
     // (Δx, Δz) = (x₁, z₁) + Δτ (x₂, z₂)
-    for (d, &b) in xz.iter_mut().zip(xz2.iter()) {
+    let from = if WITH_X { 0 } else { n };
+    let (d, b) = (xz.get_mut(from..).unwrap_or(&mut []), xz2.get(from..).unwrap_or(&[]));
+    for (d, &b) in d.iter_mut().zip(b) {
         *d += dtau * b;
     }
 

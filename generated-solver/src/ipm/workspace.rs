@@ -234,6 +234,9 @@ pub(super) struct KktWork<T, const D: usize> {
     /// (qᵀx₂, bᵀz₂, x₂ᵀPx₂) of the current [x₂; z₂], shared by the
     /// iteration's two step solves.
     pub(super) dots2: [T; 3],
+    /// ‖[−q; b]‖∞ of the equilibrated data: the size of the right-hand
+    /// side of every iteration's [x₂; z₂] solve, taken once per solve.
+    pub(super) norm_qb: T,
 }
 
 impl<T: Float, const D: usize> KktWork<T, D> {
@@ -244,6 +247,7 @@ impl<T: Float, const D: usize> KktWork<T, D> {
             y: [T::ZERO; D],
             refine_steps: false,
             dots2: [T::ZERO; 3],
+            norm_qb: T::ZERO,
         }
     }
 }
