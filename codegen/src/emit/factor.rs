@@ -38,13 +38,28 @@ fn factor_body(shape: &Shape) -> TokenStream {
             });
             continue;
         }
-        let t: Vec<_> = (0..col.entries.len()).map(|a| format_ident!("t{}", a)).collect();
-        let l: Vec<_> = (0..col.entries.len()).map(|a| format_ident!("l{}", a)).collect();
         let pos: Vec<_> = col.entries.iter().map(|&(_, p)| idx(p)).collect();
-        let updates = col.updates.iter().map(|&(target, a, b)| {
-            let target = idx(target);
-            let (ta, lb) = (&t[a], &l[b]);
-            quote!(w[#target] -= #lb * #ta;)
+        // entry b's updates (target −= l_b·t_a, a ≤ b) with l_b alone
+        // live, b from the last: t_a is still in w[pos_a] (l_a is stored
+        // only once its own updates are done), and each target takes one
+        // update per column, so the order is free
+        let mut by_b = vec![Vec::new(); col.entries.len()];
+        for &(target, a, b) in &col.updates {
+            by_b[b].push((target, a));
+        }
+        let per_b = by_b.iter().enumerate().rev().map(|(b, ups)| {
+            let pb = &pos[b];
+            let ups = ups.iter().map(|&(target, a)| {
+                let (target, pa) = (idx(target), &pos[a]);
+                quote!(w[#target] -= l * w[#pa];)
+            });
+            quote! {
+                {
+                    let l = w[#pb] * dinv;
+                    #(#ups)*
+                    w[#pb] = l;
+                }
+            }
         });
         out.extend(quote! {
             {
@@ -52,10 +67,7 @@ fn factor_body(shape: &Shape) -> TokenStream {
                 *fin += pv * 0.0;
                 let dinv = 1.0 / pv;
                 w[#d] = dinv;
-                #(let #t = w[#pos];)*
-                #(let #l = #t * dinv;)*
-                #(#updates)*
-                #(w[#pos] = #l;)*
+                #(#per_b)*
             }
         });
     }

@@ -11,4589 +11,5164 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let t1 = w[2];
-        let t2 = w[3];
-        let t3 = w[4];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[5] -= l0 * t0;
-        w[6] -= l1 * t0;
-        w[7] -= l2 * t0;
-        w[9] -= l3 * t0;
-        w[10] -= l1 * t1;
-        w[11] -= l2 * t1;
-        w[14] -= l3 * t1;
-        w[15] -= l2 * t2;
-        w[19] -= l3 * t2;
-        w[528] -= l3 * t3;
-        w[1] = l0;
-        w[2] = l1;
-        w[3] = l2;
-        w[4] = l3;
+        {
+            let l = w[4] * dinv;
+            w[9] -= l * w[1];
+            w[14] -= l * w[2];
+            w[19] -= l * w[3];
+            w[528] -= l * w[4];
+            w[4] = l;
+        }
+        {
+            let l = w[3] * dinv;
+            w[7] -= l * w[1];
+            w[11] -= l * w[2];
+            w[15] -= l * w[3];
+            w[3] = l;
+        }
+        {
+            let l = w[2] * dinv;
+            w[6] -= l * w[1];
+            w[10] -= l * w[2];
+            w[2] = l;
+        }
+        {
+            let l = w[1] * dinv;
+            w[5] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[5], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[5] = dinv;
-        let t0 = w[6];
-        let t1 = w[7];
-        let t2 = w[8];
-        let t3 = w[9];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[10] -= l0 * t0;
-        w[11] -= l1 * t0;
-        w[12] -= l2 * t0;
-        w[14] -= l3 * t0;
-        w[15] -= l1 * t1;
-        w[16] -= l2 * t1;
-        w[19] -= l3 * t1;
-        w[507] -= l2 * t2;
-        w[510] -= l3 * t2;
-        w[528] -= l3 * t3;
-        w[6] = l0;
-        w[7] = l1;
-        w[8] = l2;
-        w[9] = l3;
+        {
+            let l = w[9] * dinv;
+            w[14] -= l * w[6];
+            w[19] -= l * w[7];
+            w[510] -= l * w[8];
+            w[528] -= l * w[9];
+            w[9] = l;
+        }
+        {
+            let l = w[8] * dinv;
+            w[12] -= l * w[6];
+            w[16] -= l * w[7];
+            w[507] -= l * w[8];
+            w[8] = l;
+        }
+        {
+            let l = w[7] * dinv;
+            w[11] -= l * w[6];
+            w[15] -= l * w[7];
+            w[7] = l;
+        }
+        {
+            let l = w[6] * dinv;
+            w[10] -= l * w[6];
+            w[6] = l;
+        }
     }
     {
         let pv = pivot(w[10], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[10] = dinv;
-        let t0 = w[11];
-        let t1 = w[12];
-        let t2 = w[13];
-        let t3 = w[14];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[15] -= l0 * t0;
-        w[16] -= l1 * t0;
-        w[17] -= l2 * t0;
-        w[19] -= l3 * t0;
-        w[507] -= l1 * t1;
-        w[508] -= l2 * t1;
-        w[510] -= l3 * t1;
-        w[513] -= l2 * t2;
-        w[515] -= l3 * t2;
-        w[528] -= l3 * t3;
-        w[11] = l0;
-        w[12] = l1;
-        w[13] = l2;
-        w[14] = l3;
+        {
+            let l = w[14] * dinv;
+            w[19] -= l * w[11];
+            w[510] -= l * w[12];
+            w[515] -= l * w[13];
+            w[528] -= l * w[14];
+            w[14] = l;
+        }
+        {
+            let l = w[13] * dinv;
+            w[17] -= l * w[11];
+            w[508] -= l * w[12];
+            w[513] -= l * w[13];
+            w[13] = l;
+        }
+        {
+            let l = w[12] * dinv;
+            w[16] -= l * w[11];
+            w[507] -= l * w[12];
+            w[12] = l;
+        }
+        {
+            let l = w[11] * dinv;
+            w[15] -= l * w[11];
+            w[11] = l;
+        }
     }
     {
         let pv = pivot(w[15], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[15] = dinv;
-        let t0 = w[16];
-        let t1 = w[17];
-        let t2 = w[18];
-        let t3 = w[19];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[507] -= l0 * t0;
-        w[508] -= l1 * t0;
-        w[509] -= l2 * t0;
-        w[510] -= l3 * t0;
-        w[513] -= l1 * t1;
-        w[514] -= l2 * t1;
-        w[515] -= l3 * t1;
-        w[520] -= l2 * t2;
-        w[521] -= l3 * t2;
-        w[528] -= l3 * t3;
-        w[16] = l0;
-        w[17] = l1;
-        w[18] = l2;
-        w[19] = l3;
+        {
+            let l = w[19] * dinv;
+            w[510] -= l * w[16];
+            w[515] -= l * w[17];
+            w[521] -= l * w[18];
+            w[528] -= l * w[19];
+            w[19] = l;
+        }
+        {
+            let l = w[18] * dinv;
+            w[509] -= l * w[16];
+            w[514] -= l * w[17];
+            w[520] -= l * w[18];
+            w[18] = l;
+        }
+        {
+            let l = w[17] * dinv;
+            w[508] -= l * w[16];
+            w[513] -= l * w[17];
+            w[17] = l;
+        }
+        {
+            let l = w[16] * dinv;
+            w[507] -= l * w[16];
+            w[16] = l;
+        }
     }
     {
         let pv = pivot(w[20], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[20] = dinv;
-        let t0 = w[21];
-        let t1 = w[22];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[503] -= l0 * t0;
-        w[504] -= l1 * t0;
-        w[528] -= l1 * t1;
-        w[21] = l0;
-        w[22] = l1;
+        {
+            let l = w[22] * dinv;
+            w[504] -= l * w[21];
+            w[528] -= l * w[22];
+            w[22] = l;
+        }
+        {
+            let l = w[21] * dinv;
+            w[503] -= l * w[21];
+            w[21] = l;
+        }
     }
     {
         let pv = pivot(w[23], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[23] = dinv;
-        let t0 = w[24];
-        let t1 = w[25];
-        let t2 = w[26];
-        let t3 = w[27];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[28] -= l0 * t0;
-        w[29] -= l1 * t0;
-        w[30] -= l2 * t0;
-        w[31] -= l3 * t0;
-        w[32] -= l1 * t1;
-        w[33] -= l2 * t1;
-        w[34] -= l3 * t1;
-        w[503] -= l2 * t2;
-        w[504] -= l3 * t2;
-        w[528] -= l3 * t3;
-        w[24] = l0;
-        w[25] = l1;
-        w[26] = l2;
-        w[27] = l3;
+        {
+            let l = w[27] * dinv;
+            w[31] -= l * w[24];
+            w[34] -= l * w[25];
+            w[504] -= l * w[26];
+            w[528] -= l * w[27];
+            w[27] = l;
+        }
+        {
+            let l = w[26] * dinv;
+            w[30] -= l * w[24];
+            w[33] -= l * w[25];
+            w[503] -= l * w[26];
+            w[26] = l;
+        }
+        {
+            let l = w[25] * dinv;
+            w[29] -= l * w[24];
+            w[32] -= l * w[25];
+            w[25] = l;
+        }
+        {
+            let l = w[24] * dinv;
+            w[28] -= l * w[24];
+            w[24] = l;
+        }
     }
     {
         let pv = pivot(w[28], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[28] = dinv;
-        let t0 = w[29];
-        let t1 = w[30];
-        let t2 = w[31];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[32] -= l0 * t0;
-        w[33] -= l1 * t0;
-        w[34] -= l2 * t0;
-        w[503] -= l1 * t1;
-        w[504] -= l2 * t1;
-        w[528] -= l2 * t2;
-        w[29] = l0;
-        w[30] = l1;
-        w[31] = l2;
+        {
+            let l = w[31] * dinv;
+            w[34] -= l * w[29];
+            w[504] -= l * w[30];
+            w[528] -= l * w[31];
+            w[31] = l;
+        }
+        {
+            let l = w[30] * dinv;
+            w[33] -= l * w[29];
+            w[503] -= l * w[30];
+            w[30] = l;
+        }
+        {
+            let l = w[29] * dinv;
+            w[32] -= l * w[29];
+            w[29] = l;
+        }
     }
     {
         let pv = pivot(w[32], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[32] = dinv;
-        let t0 = w[33];
-        let t1 = w[34];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[503] -= l0 * t0;
-        w[504] -= l1 * t0;
-        w[528] -= l1 * t1;
-        w[33] = l0;
-        w[34] = l1;
+        {
+            let l = w[34] * dinv;
+            w[504] -= l * w[33];
+            w[528] -= l * w[34];
+            w[34] = l;
+        }
+        {
+            let l = w[33] * dinv;
+            w[503] -= l * w[33];
+            w[33] = l;
+        }
     }
     {
         let pv = pivot(w[35], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[35] = dinv;
-        let t0 = w[36];
-        let t1 = w[37];
-        let t2 = w[38];
-        let t3 = w[39];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[40] -= l0 * t0;
-        w[41] -= l1 * t0;
-        w[42] -= l2 * t0;
-        w[44] -= l3 * t0;
-        w[45] -= l1 * t1;
-        w[46] -= l2 * t1;
-        w[49] -= l3 * t1;
-        w[50] -= l2 * t2;
-        w[53] -= l3 * t2;
-        w[520] -= l3 * t3;
-        w[36] = l0;
-        w[37] = l1;
-        w[38] = l2;
-        w[39] = l3;
+        {
+            let l = w[39] * dinv;
+            w[44] -= l * w[36];
+            w[49] -= l * w[37];
+            w[53] -= l * w[38];
+            w[520] -= l * w[39];
+            w[39] = l;
+        }
+        {
+            let l = w[38] * dinv;
+            w[42] -= l * w[36];
+            w[46] -= l * w[37];
+            w[50] -= l * w[38];
+            w[38] = l;
+        }
+        {
+            let l = w[37] * dinv;
+            w[41] -= l * w[36];
+            w[45] -= l * w[37];
+            w[37] = l;
+        }
+        {
+            let l = w[36] * dinv;
+            w[40] -= l * w[36];
+            w[36] = l;
+        }
     }
     {
         let pv = pivot(w[40], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[40] = dinv;
-        let t0 = w[41];
-        let t1 = w[42];
-        let t2 = w[43];
-        let t3 = w[44];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[45] -= l0 * t0;
-        w[46] -= l1 * t0;
-        w[47] -= l2 * t0;
-        w[49] -= l3 * t0;
-        w[50] -= l1 * t1;
-        w[51] -= l2 * t1;
-        w[53] -= l3 * t1;
-        w[507] -= l2 * t2;
-        w[509] -= l3 * t2;
-        w[520] -= l3 * t3;
-        w[41] = l0;
-        w[42] = l1;
-        w[43] = l2;
-        w[44] = l3;
+        {
+            let l = w[44] * dinv;
+            w[49] -= l * w[41];
+            w[53] -= l * w[42];
+            w[509] -= l * w[43];
+            w[520] -= l * w[44];
+            w[44] = l;
+        }
+        {
+            let l = w[43] * dinv;
+            w[47] -= l * w[41];
+            w[51] -= l * w[42];
+            w[507] -= l * w[43];
+            w[43] = l;
+        }
+        {
+            let l = w[42] * dinv;
+            w[46] -= l * w[41];
+            w[50] -= l * w[42];
+            w[42] = l;
+        }
+        {
+            let l = w[41] * dinv;
+            w[45] -= l * w[41];
+            w[41] = l;
+        }
     }
     {
         let pv = pivot(w[45], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[45] = dinv;
-        let t0 = w[46];
-        let t1 = w[47];
-        let t2 = w[48];
-        let t3 = w[49];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[50] -= l0 * t0;
-        w[51] -= l1 * t0;
-        w[52] -= l2 * t0;
-        w[53] -= l3 * t0;
-        w[507] -= l1 * t1;
-        w[508] -= l2 * t1;
-        w[509] -= l3 * t1;
-        w[513] -= l2 * t2;
-        w[514] -= l3 * t2;
-        w[520] -= l3 * t3;
-        w[46] = l0;
-        w[47] = l1;
-        w[48] = l2;
-        w[49] = l3;
+        {
+            let l = w[49] * dinv;
+            w[53] -= l * w[46];
+            w[509] -= l * w[47];
+            w[514] -= l * w[48];
+            w[520] -= l * w[49];
+            w[49] = l;
+        }
+        {
+            let l = w[48] * dinv;
+            w[52] -= l * w[46];
+            w[508] -= l * w[47];
+            w[513] -= l * w[48];
+            w[48] = l;
+        }
+        {
+            let l = w[47] * dinv;
+            w[51] -= l * w[46];
+            w[507] -= l * w[47];
+            w[47] = l;
+        }
+        {
+            let l = w[46] * dinv;
+            w[50] -= l * w[46];
+            w[46] = l;
+        }
     }
     {
         let pv = pivot(w[50], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[50] = dinv;
-        let t0 = w[51];
-        let t1 = w[52];
-        let t2 = w[53];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[507] -= l0 * t0;
-        w[508] -= l1 * t0;
-        w[509] -= l2 * t0;
-        w[513] -= l1 * t1;
-        w[514] -= l2 * t1;
-        w[520] -= l2 * t2;
-        w[51] = l0;
-        w[52] = l1;
-        w[53] = l2;
+        {
+            let l = w[53] * dinv;
+            w[509] -= l * w[51];
+            w[514] -= l * w[52];
+            w[520] -= l * w[53];
+            w[53] = l;
+        }
+        {
+            let l = w[52] * dinv;
+            w[508] -= l * w[51];
+            w[513] -= l * w[52];
+            w[52] = l;
+        }
+        {
+            let l = w[51] * dinv;
+            w[507] -= l * w[51];
+            w[51] = l;
+        }
     }
     {
         let pv = pivot(w[54], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[54] = dinv;
-        let t0 = w[55];
-        let t1 = w[56];
-        let t2 = w[57];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[58] -= l0 * t0;
-        w[59] -= l1 * t0;
-        w[60] -= l2 * t0;
-        w[62] -= l1 * t1;
-        w[63] -= l2 * t1;
-        w[66] -= l2 * t2;
-        w[55] = l0;
-        w[56] = l1;
-        w[57] = l2;
+        {
+            let l = w[57] * dinv;
+            w[60] -= l * w[55];
+            w[63] -= l * w[56];
+            w[66] -= l * w[57];
+            w[57] = l;
+        }
+        {
+            let l = w[56] * dinv;
+            w[59] -= l * w[55];
+            w[62] -= l * w[56];
+            w[56] = l;
+        }
+        {
+            let l = w[55] * dinv;
+            w[58] -= l * w[55];
+            w[55] = l;
+        }
     }
     {
         let pv = pivot(w[58], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[58] = dinv;
-        let t0 = w[59];
-        let t1 = w[60];
-        let t2 = w[61];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[62] -= l0 * t0;
-        w[63] -= l1 * t0;
-        w[64] -= l2 * t0;
-        w[66] -= l1 * t1;
-        w[67] -= l2 * t1;
-        w[479] -= l2 * t2;
-        w[59] = l0;
-        w[60] = l1;
-        w[61] = l2;
+        {
+            let l = w[61] * dinv;
+            w[64] -= l * w[59];
+            w[67] -= l * w[60];
+            w[479] -= l * w[61];
+            w[61] = l;
+        }
+        {
+            let l = w[60] * dinv;
+            w[63] -= l * w[59];
+            w[66] -= l * w[60];
+            w[60] = l;
+        }
+        {
+            let l = w[59] * dinv;
+            w[62] -= l * w[59];
+            w[59] = l;
+        }
     }
     {
         let pv = pivot(w[62], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[62] = dinv;
-        let t0 = w[63];
-        let t1 = w[64];
-        let t2 = w[65];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[66] -= l0 * t0;
-        w[67] -= l1 * t0;
-        w[68] -= l2 * t0;
-        w[479] -= l1 * t1;
-        w[480] -= l2 * t1;
-        w[485] -= l2 * t2;
-        w[63] = l0;
-        w[64] = l1;
-        w[65] = l2;
+        {
+            let l = w[65] * dinv;
+            w[68] -= l * w[63];
+            w[480] -= l * w[64];
+            w[485] -= l * w[65];
+            w[65] = l;
+        }
+        {
+            let l = w[64] * dinv;
+            w[67] -= l * w[63];
+            w[479] -= l * w[64];
+            w[64] = l;
+        }
+        {
+            let l = w[63] * dinv;
+            w[66] -= l * w[63];
+            w[63] = l;
+        }
     }
     {
         let pv = pivot(w[66], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[66] = dinv;
-        let t0 = w[67];
-        let t1 = w[68];
-        let t2 = w[69];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[479] -= l0 * t0;
-        w[480] -= l1 * t0;
-        w[481] -= l2 * t0;
-        w[485] -= l1 * t1;
-        w[486] -= l2 * t1;
-        w[493] -= l2 * t2;
-        w[67] = l0;
-        w[68] = l1;
-        w[69] = l2;
+        {
+            let l = w[69] * dinv;
+            w[481] -= l * w[67];
+            w[486] -= l * w[68];
+            w[493] -= l * w[69];
+            w[69] = l;
+        }
+        {
+            let l = w[68] * dinv;
+            w[480] -= l * w[67];
+            w[485] -= l * w[68];
+            w[68] = l;
+        }
+        {
+            let l = w[67] * dinv;
+            w[479] -= l * w[67];
+            w[67] = l;
+        }
     }
     {
         let pv = pivot(w[70], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[70] = dinv;
-        let t0 = w[71];
-        let t1 = w[72];
-        let t2 = w[73];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[786] -= l0 * t0;
-        w[787] -= l1 * t0;
-        w[788] -= l2 * t0;
-        w[790] -= l1 * t1;
-        w[791] -= l2 * t1;
-        w[794] -= l2 * t2;
-        w[71] = l0;
-        w[72] = l1;
-        w[73] = l2;
+        {
+            let l = w[73] * dinv;
+            w[788] -= l * w[71];
+            w[791] -= l * w[72];
+            w[794] -= l * w[73];
+            w[73] = l;
+        }
+        {
+            let l = w[72] * dinv;
+            w[787] -= l * w[71];
+            w[790] -= l * w[72];
+            w[72] = l;
+        }
+        {
+            let l = w[71] * dinv;
+            w[786] -= l * w[71];
+            w[71] = l;
+        }
     }
     {
         let pv = pivot(w[74], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[74] = dinv;
-        let t0 = w[75];
-        let t1 = w[76];
-        let t2 = w[77];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[1010] -= l0 * t0;
-        w[1011] -= l1 * t0;
-        w[1012] -= l2 * t0;
-        w[1014] -= l1 * t1;
-        w[1015] -= l2 * t1;
-        w[1018] -= l2 * t2;
-        w[75] = l0;
-        w[76] = l1;
-        w[77] = l2;
+        {
+            let l = w[77] * dinv;
+            w[1012] -= l * w[75];
+            w[1015] -= l * w[76];
+            w[1018] -= l * w[77];
+            w[77] = l;
+        }
+        {
+            let l = w[76] * dinv;
+            w[1011] -= l * w[75];
+            w[1014] -= l * w[76];
+            w[76] = l;
+        }
+        {
+            let l = w[75] * dinv;
+            w[1010] -= l * w[75];
+            w[75] = l;
+        }
     }
     {
         let pv = pivot(w[78], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[78] = dinv;
-        let t0 = w[79];
-        let t1 = w[80];
-        let t2 = w[81];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[1234] -= l0 * t0;
-        w[1235] -= l1 * t0;
-        w[1236] -= l2 * t0;
-        w[1238] -= l1 * t1;
-        w[1239] -= l2 * t1;
-        w[1242] -= l2 * t2;
-        w[79] = l0;
-        w[80] = l1;
-        w[81] = l2;
+        {
+            let l = w[81] * dinv;
+            w[1236] -= l * w[79];
+            w[1239] -= l * w[80];
+            w[1242] -= l * w[81];
+            w[81] = l;
+        }
+        {
+            let l = w[80] * dinv;
+            w[1235] -= l * w[79];
+            w[1238] -= l * w[80];
+            w[80] = l;
+        }
+        {
+            let l = w[79] * dinv;
+            w[1234] -= l * w[79];
+            w[79] = l;
+        }
     }
     {
         let pv = pivot(w[82], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[82] = dinv;
-        let t0 = w[83];
-        let t1 = w[84];
-        let t2 = w[85];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[1458] -= l0 * t0;
-        w[1459] -= l1 * t0;
-        w[1460] -= l2 * t0;
-        w[1462] -= l1 * t1;
-        w[1463] -= l2 * t1;
-        w[1466] -= l2 * t2;
-        w[83] = l0;
-        w[84] = l1;
-        w[85] = l2;
+        {
+            let l = w[85] * dinv;
+            w[1460] -= l * w[83];
+            w[1463] -= l * w[84];
+            w[1466] -= l * w[85];
+            w[85] = l;
+        }
+        {
+            let l = w[84] * dinv;
+            w[1459] -= l * w[83];
+            w[1462] -= l * w[84];
+            w[84] = l;
+        }
+        {
+            let l = w[83] * dinv;
+            w[1458] -= l * w[83];
+            w[83] = l;
+        }
     }
     {
         let pv = pivot(w[86], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[86] = dinv;
-        let t0 = w[87];
-        let t1 = w[88];
-        let t2 = w[89];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[1682] -= l0 * t0;
-        w[1683] -= l1 * t0;
-        w[1684] -= l2 * t0;
-        w[1686] -= l1 * t1;
-        w[1687] -= l2 * t1;
-        w[1690] -= l2 * t2;
-        w[87] = l0;
-        w[88] = l1;
-        w[89] = l2;
+        {
+            let l = w[89] * dinv;
+            w[1684] -= l * w[87];
+            w[1687] -= l * w[88];
+            w[1690] -= l * w[89];
+            w[89] = l;
+        }
+        {
+            let l = w[88] * dinv;
+            w[1683] -= l * w[87];
+            w[1686] -= l * w[88];
+            w[88] = l;
+        }
+        {
+            let l = w[87] * dinv;
+            w[1682] -= l * w[87];
+            w[87] = l;
+        }
     }
     {
         let pv = pivot(w[90], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[90] = dinv;
-        let t0 = w[91];
-        let t1 = w[92];
-        let t2 = w[93];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[1906] -= l0 * t0;
-        w[1907] -= l1 * t0;
-        w[1908] -= l2 * t0;
-        w[1910] -= l1 * t1;
-        w[1911] -= l2 * t1;
-        w[1914] -= l2 * t2;
-        w[91] = l0;
-        w[92] = l1;
-        w[93] = l2;
+        {
+            let l = w[93] * dinv;
+            w[1908] -= l * w[91];
+            w[1911] -= l * w[92];
+            w[1914] -= l * w[93];
+            w[93] = l;
+        }
+        {
+            let l = w[92] * dinv;
+            w[1907] -= l * w[91];
+            w[1910] -= l * w[92];
+            w[92] = l;
+        }
+        {
+            let l = w[91] * dinv;
+            w[1906] -= l * w[91];
+            w[91] = l;
+        }
     }
     {
         let pv = pivot(w[94], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[94] = dinv;
-        let t0 = w[95];
-        let t1 = w[96];
-        let t2 = w[97];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[2130] -= l0 * t0;
-        w[2131] -= l1 * t0;
-        w[2132] -= l2 * t0;
-        w[2134] -= l1 * t1;
-        w[2135] -= l2 * t1;
-        w[2138] -= l2 * t2;
-        w[95] = l0;
-        w[96] = l1;
-        w[97] = l2;
+        {
+            let l = w[97] * dinv;
+            w[2132] -= l * w[95];
+            w[2135] -= l * w[96];
+            w[2138] -= l * w[97];
+            w[97] = l;
+        }
+        {
+            let l = w[96] * dinv;
+            w[2131] -= l * w[95];
+            w[2134] -= l * w[96];
+            w[96] = l;
+        }
+        {
+            let l = w[95] * dinv;
+            w[2130] -= l * w[95];
+            w[95] = l;
+        }
     }
     {
         let pv = pivot(w[98], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[98] = dinv;
-        let t0 = w[99];
-        let t1 = w[100];
-        let t2 = w[101];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[2354] -= l0 * t0;
-        w[2355] -= l1 * t0;
-        w[2356] -= l2 * t0;
-        w[2358] -= l1 * t1;
-        w[2359] -= l2 * t1;
-        w[2362] -= l2 * t2;
-        w[99] = l0;
-        w[100] = l1;
-        w[101] = l2;
+        {
+            let l = w[101] * dinv;
+            w[2356] -= l * w[99];
+            w[2359] -= l * w[100];
+            w[2362] -= l * w[101];
+            w[101] = l;
+        }
+        {
+            let l = w[100] * dinv;
+            w[2355] -= l * w[99];
+            w[2358] -= l * w[100];
+            w[100] = l;
+        }
+        {
+            let l = w[99] * dinv;
+            w[2354] -= l * w[99];
+            w[99] = l;
+        }
     }
     {
         let pv = pivot(w[102], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[102] = dinv;
-        let t0 = w[103];
-        let t1 = w[104];
-        let t2 = w[105];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[2578] -= l0 * t0;
-        w[2579] -= l1 * t0;
-        w[2580] -= l2 * t0;
-        w[2582] -= l1 * t1;
-        w[2583] -= l2 * t1;
-        w[2586] -= l2 * t2;
-        w[103] = l0;
-        w[104] = l1;
-        w[105] = l2;
+        {
+            let l = w[105] * dinv;
+            w[2580] -= l * w[103];
+            w[2583] -= l * w[104];
+            w[2586] -= l * w[105];
+            w[105] = l;
+        }
+        {
+            let l = w[104] * dinv;
+            w[2579] -= l * w[103];
+            w[2582] -= l * w[104];
+            w[104] = l;
+        }
+        {
+            let l = w[103] * dinv;
+            w[2578] -= l * w[103];
+            w[103] = l;
+        }
     }
     {
         let pv = pivot(w[106], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[106] = dinv;
-        let t0 = w[107];
-        let t1 = w[108];
-        let t2 = w[109];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[2802] -= l0 * t0;
-        w[2803] -= l1 * t0;
-        w[2804] -= l2 * t0;
-        w[2806] -= l1 * t1;
-        w[2807] -= l2 * t1;
-        w[2810] -= l2 * t2;
-        w[107] = l0;
-        w[108] = l1;
-        w[109] = l2;
+        {
+            let l = w[109] * dinv;
+            w[2804] -= l * w[107];
+            w[2807] -= l * w[108];
+            w[2810] -= l * w[109];
+            w[109] = l;
+        }
+        {
+            let l = w[108] * dinv;
+            w[2803] -= l * w[107];
+            w[2806] -= l * w[108];
+            w[108] = l;
+        }
+        {
+            let l = w[107] * dinv;
+            w[2802] -= l * w[107];
+            w[107] = l;
+        }
     }
     {
         let pv = pivot(w[110], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[110] = dinv;
-        let t0 = w[111];
-        let t1 = w[112];
-        let t2 = w[113];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[3026] -= l0 * t0;
-        w[3027] -= l1 * t0;
-        w[3028] -= l2 * t0;
-        w[3030] -= l1 * t1;
-        w[3031] -= l2 * t1;
-        w[3034] -= l2 * t2;
-        w[111] = l0;
-        w[112] = l1;
-        w[113] = l2;
+        {
+            let l = w[113] * dinv;
+            w[3028] -= l * w[111];
+            w[3031] -= l * w[112];
+            w[3034] -= l * w[113];
+            w[113] = l;
+        }
+        {
+            let l = w[112] * dinv;
+            w[3027] -= l * w[111];
+            w[3030] -= l * w[112];
+            w[112] = l;
+        }
+        {
+            let l = w[111] * dinv;
+            w[3026] -= l * w[111];
+            w[111] = l;
+        }
     }
     {
         let pv = pivot(w[114], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[114] = dinv;
-        let t0 = w[115];
-        let t1 = w[116];
-        let t2 = w[117];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[3250] -= l0 * t0;
-        w[3251] -= l1 * t0;
-        w[3252] -= l2 * t0;
-        w[3254] -= l1 * t1;
-        w[3255] -= l2 * t1;
-        w[3258] -= l2 * t2;
-        w[115] = l0;
-        w[116] = l1;
-        w[117] = l2;
+        {
+            let l = w[117] * dinv;
+            w[3252] -= l * w[115];
+            w[3255] -= l * w[116];
+            w[3258] -= l * w[117];
+            w[117] = l;
+        }
+        {
+            let l = w[116] * dinv;
+            w[3251] -= l * w[115];
+            w[3254] -= l * w[116];
+            w[116] = l;
+        }
+        {
+            let l = w[115] * dinv;
+            w[3250] -= l * w[115];
+            w[115] = l;
+        }
     }
     {
         let pv = pivot(w[118], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[118] = dinv;
-        let t0 = w[119];
-        let t1 = w[120];
-        let t2 = w[121];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[3474] -= l0 * t0;
-        w[3475] -= l1 * t0;
-        w[3476] -= l2 * t0;
-        w[3478] -= l1 * t1;
-        w[3479] -= l2 * t1;
-        w[3482] -= l2 * t2;
-        w[119] = l0;
-        w[120] = l1;
-        w[121] = l2;
+        {
+            let l = w[121] * dinv;
+            w[3476] -= l * w[119];
+            w[3479] -= l * w[120];
+            w[3482] -= l * w[121];
+            w[121] = l;
+        }
+        {
+            let l = w[120] * dinv;
+            w[3475] -= l * w[119];
+            w[3478] -= l * w[120];
+            w[120] = l;
+        }
+        {
+            let l = w[119] * dinv;
+            w[3474] -= l * w[119];
+            w[119] = l;
+        }
     }
     {
         let pv = pivot(w[122], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[122] = dinv;
-        let t0 = w[123];
-        let t1 = w[124];
-        let t2 = w[125];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[3698] -= l0 * t0;
-        w[3699] -= l1 * t0;
-        w[3700] -= l2 * t0;
-        w[3702] -= l1 * t1;
-        w[3703] -= l2 * t1;
-        w[3706] -= l2 * t2;
-        w[123] = l0;
-        w[124] = l1;
-        w[125] = l2;
+        {
+            let l = w[125] * dinv;
+            w[3700] -= l * w[123];
+            w[3703] -= l * w[124];
+            w[3706] -= l * w[125];
+            w[125] = l;
+        }
+        {
+            let l = w[124] * dinv;
+            w[3699] -= l * w[123];
+            w[3702] -= l * w[124];
+            w[124] = l;
+        }
+        {
+            let l = w[123] * dinv;
+            w[3698] -= l * w[123];
+            w[123] = l;
+        }
     }
     {
         let pv = pivot(w[126], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[126] = dinv;
-        let t0 = w[127];
-        let t1 = w[128];
-        let t2 = w[129];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[3922] -= l0 * t0;
-        w[3923] -= l1 * t0;
-        w[3924] -= l2 * t0;
-        w[3926] -= l1 * t1;
-        w[3927] -= l2 * t1;
-        w[3930] -= l2 * t2;
-        w[127] = l0;
-        w[128] = l1;
-        w[129] = l2;
+        {
+            let l = w[129] * dinv;
+            w[3924] -= l * w[127];
+            w[3927] -= l * w[128];
+            w[3930] -= l * w[129];
+            w[129] = l;
+        }
+        {
+            let l = w[128] * dinv;
+            w[3923] -= l * w[127];
+            w[3926] -= l * w[128];
+            w[128] = l;
+        }
+        {
+            let l = w[127] * dinv;
+            w[3922] -= l * w[127];
+            w[127] = l;
+        }
     }
     {
         let pv = pivot(w[130], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[130] = dinv;
-        let t0 = w[131];
-        let t1 = w[132];
-        let t2 = w[133];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[4146] -= l0 * t0;
-        w[4147] -= l1 * t0;
-        w[4148] -= l2 * t0;
-        w[4150] -= l1 * t1;
-        w[4151] -= l2 * t1;
-        w[4154] -= l2 * t2;
-        w[131] = l0;
-        w[132] = l1;
-        w[133] = l2;
+        {
+            let l = w[133] * dinv;
+            w[4148] -= l * w[131];
+            w[4151] -= l * w[132];
+            w[4154] -= l * w[133];
+            w[133] = l;
+        }
+        {
+            let l = w[132] * dinv;
+            w[4147] -= l * w[131];
+            w[4150] -= l * w[132];
+            w[132] = l;
+        }
+        {
+            let l = w[131] * dinv;
+            w[4146] -= l * w[131];
+            w[131] = l;
+        }
     }
     {
         let pv = pivot(w[134], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[134] = dinv;
-        let t0 = w[135];
-        let t1 = w[136];
-        let t2 = w[137];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[4370] -= l0 * t0;
-        w[4371] -= l1 * t0;
-        w[4372] -= l2 * t0;
-        w[4374] -= l1 * t1;
-        w[4375] -= l2 * t1;
-        w[4378] -= l2 * t2;
-        w[135] = l0;
-        w[136] = l1;
-        w[137] = l2;
+        {
+            let l = w[137] * dinv;
+            w[4372] -= l * w[135];
+            w[4375] -= l * w[136];
+            w[4378] -= l * w[137];
+            w[137] = l;
+        }
+        {
+            let l = w[136] * dinv;
+            w[4371] -= l * w[135];
+            w[4374] -= l * w[136];
+            w[136] = l;
+        }
+        {
+            let l = w[135] * dinv;
+            w[4370] -= l * w[135];
+            w[135] = l;
+        }
     }
     {
         let pv = pivot(w[138], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[138] = dinv;
-        let t0 = w[139];
-        let t1 = w[140];
-        let t2 = w[141];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[4594] -= l0 * t0;
-        w[4595] -= l1 * t0;
-        w[4596] -= l2 * t0;
-        w[4598] -= l1 * t1;
-        w[4599] -= l2 * t1;
-        w[4602] -= l2 * t2;
-        w[139] = l0;
-        w[140] = l1;
-        w[141] = l2;
+        {
+            let l = w[141] * dinv;
+            w[4596] -= l * w[139];
+            w[4599] -= l * w[140];
+            w[4602] -= l * w[141];
+            w[141] = l;
+        }
+        {
+            let l = w[140] * dinv;
+            w[4595] -= l * w[139];
+            w[4598] -= l * w[140];
+            w[140] = l;
+        }
+        {
+            let l = w[139] * dinv;
+            w[4594] -= l * w[139];
+            w[139] = l;
+        }
     }
     {
         let pv = pivot(w[142], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[142] = dinv;
-        let t0 = w[143];
-        let t1 = w[144];
-        let t2 = w[145];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[4818] -= l0 * t0;
-        w[4819] -= l1 * t0;
-        w[4820] -= l2 * t0;
-        w[4822] -= l1 * t1;
-        w[4823] -= l2 * t1;
-        w[4826] -= l2 * t2;
-        w[143] = l0;
-        w[144] = l1;
-        w[145] = l2;
+        {
+            let l = w[145] * dinv;
+            w[4820] -= l * w[143];
+            w[4823] -= l * w[144];
+            w[4826] -= l * w[145];
+            w[145] = l;
+        }
+        {
+            let l = w[144] * dinv;
+            w[4819] -= l * w[143];
+            w[4822] -= l * w[144];
+            w[144] = l;
+        }
+        {
+            let l = w[143] * dinv;
+            w[4818] -= l * w[143];
+            w[143] = l;
+        }
     }
     {
         let pv = pivot(w[146], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[146] = dinv;
-        let t0 = w[147];
-        let t1 = w[148];
-        let t2 = w[149];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[5042] -= l0 * t0;
-        w[5043] -= l1 * t0;
-        w[5044] -= l2 * t0;
-        w[5046] -= l1 * t1;
-        w[5047] -= l2 * t1;
-        w[5050] -= l2 * t2;
-        w[147] = l0;
-        w[148] = l1;
-        w[149] = l2;
+        {
+            let l = w[149] * dinv;
+            w[5044] -= l * w[147];
+            w[5047] -= l * w[148];
+            w[5050] -= l * w[149];
+            w[149] = l;
+        }
+        {
+            let l = w[148] * dinv;
+            w[5043] -= l * w[147];
+            w[5046] -= l * w[148];
+            w[148] = l;
+        }
+        {
+            let l = w[147] * dinv;
+            w[5042] -= l * w[147];
+            w[147] = l;
+        }
     }
     {
         let pv = pivot(w[150], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[150] = dinv;
-        let t0 = w[151];
-        let t1 = w[152];
-        let t2 = w[153];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[5266] -= l0 * t0;
-        w[5267] -= l1 * t0;
-        w[5268] -= l2 * t0;
-        w[5270] -= l1 * t1;
-        w[5271] -= l2 * t1;
-        w[5274] -= l2 * t2;
-        w[151] = l0;
-        w[152] = l1;
-        w[153] = l2;
+        {
+            let l = w[153] * dinv;
+            w[5268] -= l * w[151];
+            w[5271] -= l * w[152];
+            w[5274] -= l * w[153];
+            w[153] = l;
+        }
+        {
+            let l = w[152] * dinv;
+            w[5267] -= l * w[151];
+            w[5270] -= l * w[152];
+            w[152] = l;
+        }
+        {
+            let l = w[151] * dinv;
+            w[5266] -= l * w[151];
+            w[151] = l;
+        }
     }
     {
         let pv = pivot(w[154], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[154] = dinv;
-        let t0 = w[155];
-        let t1 = w[156];
-        let t2 = w[157];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[5490] -= l0 * t0;
-        w[5491] -= l1 * t0;
-        w[5492] -= l2 * t0;
-        w[5494] -= l1 * t1;
-        w[5495] -= l2 * t1;
-        w[5498] -= l2 * t2;
-        w[155] = l0;
-        w[156] = l1;
-        w[157] = l2;
+        {
+            let l = w[157] * dinv;
+            w[5492] -= l * w[155];
+            w[5495] -= l * w[156];
+            w[5498] -= l * w[157];
+            w[157] = l;
+        }
+        {
+            let l = w[156] * dinv;
+            w[5491] -= l * w[155];
+            w[5494] -= l * w[156];
+            w[156] = l;
+        }
+        {
+            let l = w[155] * dinv;
+            w[5490] -= l * w[155];
+            w[155] = l;
+        }
     }
     {
         let pv = pivot(w[158], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[158] = dinv;
-        let t0 = w[159];
-        let t1 = w[160];
-        let t2 = w[161];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[5714] -= l0 * t0;
-        w[5715] -= l1 * t0;
-        w[5716] -= l2 * t0;
-        w[5718] -= l1 * t1;
-        w[5719] -= l2 * t1;
-        w[5722] -= l2 * t2;
-        w[159] = l0;
-        w[160] = l1;
-        w[161] = l2;
+        {
+            let l = w[161] * dinv;
+            w[5716] -= l * w[159];
+            w[5719] -= l * w[160];
+            w[5722] -= l * w[161];
+            w[161] = l;
+        }
+        {
+            let l = w[160] * dinv;
+            w[5715] -= l * w[159];
+            w[5718] -= l * w[160];
+            w[160] = l;
+        }
+        {
+            let l = w[159] * dinv;
+            w[5714] -= l * w[159];
+            w[159] = l;
+        }
     }
     {
         let pv = pivot(w[162], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[162] = dinv;
-        let t0 = w[163];
-        let t1 = w[164];
-        let t2 = w[165];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[5938] -= l0 * t0;
-        w[5939] -= l1 * t0;
-        w[5940] -= l2 * t0;
-        w[5942] -= l1 * t1;
-        w[5943] -= l2 * t1;
-        w[5946] -= l2 * t2;
-        w[163] = l0;
-        w[164] = l1;
-        w[165] = l2;
+        {
+            let l = w[165] * dinv;
+            w[5940] -= l * w[163];
+            w[5943] -= l * w[164];
+            w[5946] -= l * w[165];
+            w[165] = l;
+        }
+        {
+            let l = w[164] * dinv;
+            w[5939] -= l * w[163];
+            w[5942] -= l * w[164];
+            w[164] = l;
+        }
+        {
+            let l = w[163] * dinv;
+            w[5938] -= l * w[163];
+            w[163] = l;
+        }
     }
     {
         let pv = pivot(w[166], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[166] = dinv;
-        let t0 = w[167];
-        let t1 = w[168];
-        let t2 = w[169];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[6162] -= l0 * t0;
-        w[6163] -= l1 * t0;
-        w[6164] -= l2 * t0;
-        w[6166] -= l1 * t1;
-        w[6167] -= l2 * t1;
-        w[6170] -= l2 * t2;
-        w[167] = l0;
-        w[168] = l1;
-        w[169] = l2;
+        {
+            let l = w[169] * dinv;
+            w[6164] -= l * w[167];
+            w[6167] -= l * w[168];
+            w[6170] -= l * w[169];
+            w[169] = l;
+        }
+        {
+            let l = w[168] * dinv;
+            w[6163] -= l * w[167];
+            w[6166] -= l * w[168];
+            w[168] = l;
+        }
+        {
+            let l = w[167] * dinv;
+            w[6162] -= l * w[167];
+            w[167] = l;
+        }
     }
     {
         let pv = pivot(w[170], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[170] = dinv;
-        let t0 = w[171];
-        let t1 = w[172];
-        let t2 = w[173];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[6386] -= l0 * t0;
-        w[6387] -= l1 * t0;
-        w[6388] -= l2 * t0;
-        w[6390] -= l1 * t1;
-        w[6391] -= l2 * t1;
-        w[6394] -= l2 * t2;
-        w[171] = l0;
-        w[172] = l1;
-        w[173] = l2;
+        {
+            let l = w[173] * dinv;
+            w[6388] -= l * w[171];
+            w[6391] -= l * w[172];
+            w[6394] -= l * w[173];
+            w[173] = l;
+        }
+        {
+            let l = w[172] * dinv;
+            w[6387] -= l * w[171];
+            w[6390] -= l * w[172];
+            w[172] = l;
+        }
+        {
+            let l = w[171] * dinv;
+            w[6386] -= l * w[171];
+            w[171] = l;
+        }
     }
     {
         let pv = pivot(w[174], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[174] = dinv;
-        let t0 = w[175];
-        let t1 = w[176];
-        let t2 = w[177];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[6610] -= l0 * t0;
-        w[6611] -= l1 * t0;
-        w[6612] -= l2 * t0;
-        w[6614] -= l1 * t1;
-        w[6615] -= l2 * t1;
-        w[6618] -= l2 * t2;
-        w[175] = l0;
-        w[176] = l1;
-        w[177] = l2;
+        {
+            let l = w[177] * dinv;
+            w[6612] -= l * w[175];
+            w[6615] -= l * w[176];
+            w[6618] -= l * w[177];
+            w[177] = l;
+        }
+        {
+            let l = w[176] * dinv;
+            w[6611] -= l * w[175];
+            w[6614] -= l * w[176];
+            w[176] = l;
+        }
+        {
+            let l = w[175] * dinv;
+            w[6610] -= l * w[175];
+            w[175] = l;
+        }
     }
     {
         let pv = pivot(w[178], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[178] = dinv;
-        let t0 = w[179];
-        let t1 = w[180];
-        let t2 = w[181];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[6834] -= l0 * t0;
-        w[6835] -= l1 * t0;
-        w[6836] -= l2 * t0;
-        w[6838] -= l1 * t1;
-        w[6839] -= l2 * t1;
-        w[6842] -= l2 * t2;
-        w[179] = l0;
-        w[180] = l1;
-        w[181] = l2;
+        {
+            let l = w[181] * dinv;
+            w[6836] -= l * w[179];
+            w[6839] -= l * w[180];
+            w[6842] -= l * w[181];
+            w[181] = l;
+        }
+        {
+            let l = w[180] * dinv;
+            w[6835] -= l * w[179];
+            w[6838] -= l * w[180];
+            w[180] = l;
+        }
+        {
+            let l = w[179] * dinv;
+            w[6834] -= l * w[179];
+            w[179] = l;
+        }
     }
     {
         let pv = pivot(w[182], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[182] = dinv;
-        let t0 = w[183];
-        let t1 = w[184];
-        let t2 = w[185];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[7058] -= l0 * t0;
-        w[7059] -= l1 * t0;
-        w[7060] -= l2 * t0;
-        w[7062] -= l1 * t1;
-        w[7063] -= l2 * t1;
-        w[7066] -= l2 * t2;
-        w[183] = l0;
-        w[184] = l1;
-        w[185] = l2;
+        {
+            let l = w[185] * dinv;
+            w[7060] -= l * w[183];
+            w[7063] -= l * w[184];
+            w[7066] -= l * w[185];
+            w[185] = l;
+        }
+        {
+            let l = w[184] * dinv;
+            w[7059] -= l * w[183];
+            w[7062] -= l * w[184];
+            w[184] = l;
+        }
+        {
+            let l = w[183] * dinv;
+            w[7058] -= l * w[183];
+            w[183] = l;
+        }
     }
     {
         let pv = pivot(w[186], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[186] = dinv;
-        let t0 = w[187];
-        let t1 = w[188];
-        let t2 = w[189];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[7282] -= l0 * t0;
-        w[7283] -= l1 * t0;
-        w[7284] -= l2 * t0;
-        w[7286] -= l1 * t1;
-        w[7287] -= l2 * t1;
-        w[7290] -= l2 * t2;
-        w[187] = l0;
-        w[188] = l1;
-        w[189] = l2;
+        {
+            let l = w[189] * dinv;
+            w[7284] -= l * w[187];
+            w[7287] -= l * w[188];
+            w[7290] -= l * w[189];
+            w[189] = l;
+        }
+        {
+            let l = w[188] * dinv;
+            w[7283] -= l * w[187];
+            w[7286] -= l * w[188];
+            w[188] = l;
+        }
+        {
+            let l = w[187] * dinv;
+            w[7282] -= l * w[187];
+            w[187] = l;
+        }
     }
     {
         let pv = pivot(w[190], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[190] = dinv;
-        let t0 = w[191];
-        let t1 = w[192];
-        let t2 = w[193];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[7506] -= l0 * t0;
-        w[7507] -= l1 * t0;
-        w[7508] -= l2 * t0;
-        w[7510] -= l1 * t1;
-        w[7511] -= l2 * t1;
-        w[7514] -= l2 * t2;
-        w[191] = l0;
-        w[192] = l1;
-        w[193] = l2;
+        {
+            let l = w[193] * dinv;
+            w[7508] -= l * w[191];
+            w[7511] -= l * w[192];
+            w[7514] -= l * w[193];
+            w[193] = l;
+        }
+        {
+            let l = w[192] * dinv;
+            w[7507] -= l * w[191];
+            w[7510] -= l * w[192];
+            w[192] = l;
+        }
+        {
+            let l = w[191] * dinv;
+            w[7506] -= l * w[191];
+            w[191] = l;
+        }
     }
     {
         let pv = pivot(w[194], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[194] = dinv;
-        let t0 = w[195];
-        let t1 = w[196];
-        let t2 = w[197];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[7730] -= l0 * t0;
-        w[7731] -= l1 * t0;
-        w[7732] -= l2 * t0;
-        w[7734] -= l1 * t1;
-        w[7735] -= l2 * t1;
-        w[7738] -= l2 * t2;
-        w[195] = l0;
-        w[196] = l1;
-        w[197] = l2;
+        {
+            let l = w[197] * dinv;
+            w[7732] -= l * w[195];
+            w[7735] -= l * w[196];
+            w[7738] -= l * w[197];
+            w[197] = l;
+        }
+        {
+            let l = w[196] * dinv;
+            w[7731] -= l * w[195];
+            w[7734] -= l * w[196];
+            w[196] = l;
+        }
+        {
+            let l = w[195] * dinv;
+            w[7730] -= l * w[195];
+            w[195] = l;
+        }
     }
     {
         let pv = pivot(w[198], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[198] = dinv;
-        let t0 = w[199];
-        let t1 = w[200];
-        let t2 = w[201];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[7954] -= l0 * t0;
-        w[7955] -= l1 * t0;
-        w[7956] -= l2 * t0;
-        w[7958] -= l1 * t1;
-        w[7959] -= l2 * t1;
-        w[7962] -= l2 * t2;
-        w[199] = l0;
-        w[200] = l1;
-        w[201] = l2;
+        {
+            let l = w[201] * dinv;
+            w[7956] -= l * w[199];
+            w[7959] -= l * w[200];
+            w[7962] -= l * w[201];
+            w[201] = l;
+        }
+        {
+            let l = w[200] * dinv;
+            w[7955] -= l * w[199];
+            w[7958] -= l * w[200];
+            w[200] = l;
+        }
+        {
+            let l = w[199] * dinv;
+            w[7954] -= l * w[199];
+            w[199] = l;
+        }
     }
     {
         let pv = pivot(w[202], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[202] = dinv;
-        let t0 = w[203];
-        let t1 = w[204];
-        let t2 = w[205];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[8178] -= l0 * t0;
-        w[8179] -= l1 * t0;
-        w[8180] -= l2 * t0;
-        w[8182] -= l1 * t1;
-        w[8183] -= l2 * t1;
-        w[8186] -= l2 * t2;
-        w[203] = l0;
-        w[204] = l1;
-        w[205] = l2;
+        {
+            let l = w[205] * dinv;
+            w[8180] -= l * w[203];
+            w[8183] -= l * w[204];
+            w[8186] -= l * w[205];
+            w[205] = l;
+        }
+        {
+            let l = w[204] * dinv;
+            w[8179] -= l * w[203];
+            w[8182] -= l * w[204];
+            w[204] = l;
+        }
+        {
+            let l = w[203] * dinv;
+            w[8178] -= l * w[203];
+            w[203] = l;
+        }
     }
     {
         let pv = pivot(w[206], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[206] = dinv;
-        let t0 = w[207];
-        let t1 = w[208];
-        let t2 = w[209];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[8402] -= l0 * t0;
-        w[8403] -= l1 * t0;
-        w[8404] -= l2 * t0;
-        w[8406] -= l1 * t1;
-        w[8407] -= l2 * t1;
-        w[8410] -= l2 * t2;
-        w[207] = l0;
-        w[208] = l1;
-        w[209] = l2;
+        {
+            let l = w[209] * dinv;
+            w[8404] -= l * w[207];
+            w[8407] -= l * w[208];
+            w[8410] -= l * w[209];
+            w[209] = l;
+        }
+        {
+            let l = w[208] * dinv;
+            w[8403] -= l * w[207];
+            w[8406] -= l * w[208];
+            w[208] = l;
+        }
+        {
+            let l = w[207] * dinv;
+            w[8402] -= l * w[207];
+            w[207] = l;
+        }
     }
     {
         let pv = pivot(w[210], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[210] = dinv;
-        let t0 = w[211];
-        let t1 = w[212];
-        let t2 = w[213];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[8626] -= l0 * t0;
-        w[8627] -= l1 * t0;
-        w[8628] -= l2 * t0;
-        w[8630] -= l1 * t1;
-        w[8631] -= l2 * t1;
-        w[8634] -= l2 * t2;
-        w[211] = l0;
-        w[212] = l1;
-        w[213] = l2;
+        {
+            let l = w[213] * dinv;
+            w[8628] -= l * w[211];
+            w[8631] -= l * w[212];
+            w[8634] -= l * w[213];
+            w[213] = l;
+        }
+        {
+            let l = w[212] * dinv;
+            w[8627] -= l * w[211];
+            w[8630] -= l * w[212];
+            w[212] = l;
+        }
+        {
+            let l = w[211] * dinv;
+            w[8626] -= l * w[211];
+            w[211] = l;
+        }
     }
     {
         let pv = pivot(w[214], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[214] = dinv;
-        let t0 = w[215];
-        let t1 = w[216];
-        let t2 = w[217];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[8850] -= l0 * t0;
-        w[8851] -= l1 * t0;
-        w[8852] -= l2 * t0;
-        w[8854] -= l1 * t1;
-        w[8855] -= l2 * t1;
-        w[8858] -= l2 * t2;
-        w[215] = l0;
-        w[216] = l1;
-        w[217] = l2;
+        {
+            let l = w[217] * dinv;
+            w[8852] -= l * w[215];
+            w[8855] -= l * w[216];
+            w[8858] -= l * w[217];
+            w[217] = l;
+        }
+        {
+            let l = w[216] * dinv;
+            w[8851] -= l * w[215];
+            w[8854] -= l * w[216];
+            w[216] = l;
+        }
+        {
+            let l = w[215] * dinv;
+            w[8850] -= l * w[215];
+            w[215] = l;
+        }
     }
     {
         let pv = pivot(w[218], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[218] = dinv;
-        let t0 = w[219];
-        let t1 = w[220];
-        let t2 = w[221];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[9074] -= l0 * t0;
-        w[9075] -= l1 * t0;
-        w[9076] -= l2 * t0;
-        w[9078] -= l1 * t1;
-        w[9079] -= l2 * t1;
-        w[9082] -= l2 * t2;
-        w[219] = l0;
-        w[220] = l1;
-        w[221] = l2;
+        {
+            let l = w[221] * dinv;
+            w[9076] -= l * w[219];
+            w[9079] -= l * w[220];
+            w[9082] -= l * w[221];
+            w[221] = l;
+        }
+        {
+            let l = w[220] * dinv;
+            w[9075] -= l * w[219];
+            w[9078] -= l * w[220];
+            w[220] = l;
+        }
+        {
+            let l = w[219] * dinv;
+            w[9074] -= l * w[219];
+            w[219] = l;
+        }
     }
     {
         let pv = pivot(w[222], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[222] = dinv;
-        let t0 = w[223];
-        let t1 = w[224];
-        let t2 = w[225];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[9298] -= l0 * t0;
-        w[9299] -= l1 * t0;
-        w[9300] -= l2 * t0;
-        w[9302] -= l1 * t1;
-        w[9303] -= l2 * t1;
-        w[9306] -= l2 * t2;
-        w[223] = l0;
-        w[224] = l1;
-        w[225] = l2;
+        {
+            let l = w[225] * dinv;
+            w[9300] -= l * w[223];
+            w[9303] -= l * w[224];
+            w[9306] -= l * w[225];
+            w[225] = l;
+        }
+        {
+            let l = w[224] * dinv;
+            w[9299] -= l * w[223];
+            w[9302] -= l * w[224];
+            w[224] = l;
+        }
+        {
+            let l = w[223] * dinv;
+            w[9298] -= l * w[223];
+            w[223] = l;
+        }
     }
     {
         let pv = pivot(w[226], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[226] = dinv;
-        let t0 = w[227];
-        let t1 = w[228];
-        let t2 = w[229];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[9522] -= l0 * t0;
-        w[9523] -= l1 * t0;
-        w[9524] -= l2 * t0;
-        w[9526] -= l1 * t1;
-        w[9527] -= l2 * t1;
-        w[9530] -= l2 * t2;
-        w[227] = l0;
-        w[228] = l1;
-        w[229] = l2;
+        {
+            let l = w[229] * dinv;
+            w[9524] -= l * w[227];
+            w[9527] -= l * w[228];
+            w[9530] -= l * w[229];
+            w[229] = l;
+        }
+        {
+            let l = w[228] * dinv;
+            w[9523] -= l * w[227];
+            w[9526] -= l * w[228];
+            w[228] = l;
+        }
+        {
+            let l = w[227] * dinv;
+            w[9522] -= l * w[227];
+            w[227] = l;
+        }
     }
     {
         let pv = pivot(w[230], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[230] = dinv;
-        let t0 = w[231];
-        let t1 = w[232];
-        let t2 = w[233];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[9746] -= l0 * t0;
-        w[9747] -= l1 * t0;
-        w[9748] -= l2 * t0;
-        w[9750] -= l1 * t1;
-        w[9751] -= l2 * t1;
-        w[9754] -= l2 * t2;
-        w[231] = l0;
-        w[232] = l1;
-        w[233] = l2;
+        {
+            let l = w[233] * dinv;
+            w[9748] -= l * w[231];
+            w[9751] -= l * w[232];
+            w[9754] -= l * w[233];
+            w[233] = l;
+        }
+        {
+            let l = w[232] * dinv;
+            w[9747] -= l * w[231];
+            w[9750] -= l * w[232];
+            w[232] = l;
+        }
+        {
+            let l = w[231] * dinv;
+            w[9746] -= l * w[231];
+            w[231] = l;
+        }
     }
     {
         let pv = pivot(w[234], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[234] = dinv;
-        let t0 = w[235];
-        let t1 = w[236];
-        let t2 = w[237];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[9970] -= l0 * t0;
-        w[9971] -= l1 * t0;
-        w[9972] -= l2 * t0;
-        w[9974] -= l1 * t1;
-        w[9975] -= l2 * t1;
-        w[9978] -= l2 * t2;
-        w[235] = l0;
-        w[236] = l1;
-        w[237] = l2;
+        {
+            let l = w[237] * dinv;
+            w[9972] -= l * w[235];
+            w[9975] -= l * w[236];
+            w[9978] -= l * w[237];
+            w[237] = l;
+        }
+        {
+            let l = w[236] * dinv;
+            w[9971] -= l * w[235];
+            w[9974] -= l * w[236];
+            w[236] = l;
+        }
+        {
+            let l = w[235] * dinv;
+            w[9970] -= l * w[235];
+            w[235] = l;
+        }
     }
     {
         let pv = pivot(w[238], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[238] = dinv;
-        let t0 = w[239];
-        let t1 = w[240];
-        let t2 = w[241];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[10194] -= l0 * t0;
-        w[10195] -= l1 * t0;
-        w[10196] -= l2 * t0;
-        w[10198] -= l1 * t1;
-        w[10199] -= l2 * t1;
-        w[10202] -= l2 * t2;
-        w[239] = l0;
-        w[240] = l1;
-        w[241] = l2;
+        {
+            let l = w[241] * dinv;
+            w[10196] -= l * w[239];
+            w[10199] -= l * w[240];
+            w[10202] -= l * w[241];
+            w[241] = l;
+        }
+        {
+            let l = w[240] * dinv;
+            w[10195] -= l * w[239];
+            w[10198] -= l * w[240];
+            w[240] = l;
+        }
+        {
+            let l = w[239] * dinv;
+            w[10194] -= l * w[239];
+            w[239] = l;
+        }
     }
     {
         let pv = pivot(w[242], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[242] = dinv;
-        let t0 = w[243];
-        let t1 = w[244];
-        let t2 = w[245];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[10418] -= l0 * t0;
-        w[10419] -= l1 * t0;
-        w[10420] -= l2 * t0;
-        w[10422] -= l1 * t1;
-        w[10423] -= l2 * t1;
-        w[10426] -= l2 * t2;
-        w[243] = l0;
-        w[244] = l1;
-        w[245] = l2;
+        {
+            let l = w[245] * dinv;
+            w[10420] -= l * w[243];
+            w[10423] -= l * w[244];
+            w[10426] -= l * w[245];
+            w[245] = l;
+        }
+        {
+            let l = w[244] * dinv;
+            w[10419] -= l * w[243];
+            w[10422] -= l * w[244];
+            w[244] = l;
+        }
+        {
+            let l = w[243] * dinv;
+            w[10418] -= l * w[243];
+            w[243] = l;
+        }
     }
     {
         let pv = pivot(w[246], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[246] = dinv;
-        let t0 = w[247];
-        let t1 = w[248];
-        let t2 = w[249];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[10642] -= l0 * t0;
-        w[10643] -= l1 * t0;
-        w[10644] -= l2 * t0;
-        w[10646] -= l1 * t1;
-        w[10647] -= l2 * t1;
-        w[10650] -= l2 * t2;
-        w[247] = l0;
-        w[248] = l1;
-        w[249] = l2;
+        {
+            let l = w[249] * dinv;
+            w[10644] -= l * w[247];
+            w[10647] -= l * w[248];
+            w[10650] -= l * w[249];
+            w[249] = l;
+        }
+        {
+            let l = w[248] * dinv;
+            w[10643] -= l * w[247];
+            w[10646] -= l * w[248];
+            w[248] = l;
+        }
+        {
+            let l = w[247] * dinv;
+            w[10642] -= l * w[247];
+            w[247] = l;
+        }
     }
     {
         let pv = pivot(w[250], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[250] = dinv;
-        let t0 = w[251];
-        let t1 = w[252];
-        let t2 = w[253];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[10866] -= l0 * t0;
-        w[10867] -= l1 * t0;
-        w[10868] -= l2 * t0;
-        w[10870] -= l1 * t1;
-        w[10871] -= l2 * t1;
-        w[10874] -= l2 * t2;
-        w[251] = l0;
-        w[252] = l1;
-        w[253] = l2;
+        {
+            let l = w[253] * dinv;
+            w[10868] -= l * w[251];
+            w[10871] -= l * w[252];
+            w[10874] -= l * w[253];
+            w[253] = l;
+        }
+        {
+            let l = w[252] * dinv;
+            w[10867] -= l * w[251];
+            w[10870] -= l * w[252];
+            w[252] = l;
+        }
+        {
+            let l = w[251] * dinv;
+            w[10866] -= l * w[251];
+            w[251] = l;
+        }
     }
     {
         let pv = pivot(w[254], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[254] = dinv;
-        let t0 = w[255];
-        let t1 = w[256];
-        let t2 = w[257];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[11090] -= l0 * t0;
-        w[11091] -= l1 * t0;
-        w[11092] -= l2 * t0;
-        w[11094] -= l1 * t1;
-        w[11095] -= l2 * t1;
-        w[11098] -= l2 * t2;
-        w[255] = l0;
-        w[256] = l1;
-        w[257] = l2;
+        {
+            let l = w[257] * dinv;
+            w[11092] -= l * w[255];
+            w[11095] -= l * w[256];
+            w[11098] -= l * w[257];
+            w[257] = l;
+        }
+        {
+            let l = w[256] * dinv;
+            w[11091] -= l * w[255];
+            w[11094] -= l * w[256];
+            w[256] = l;
+        }
+        {
+            let l = w[255] * dinv;
+            w[11090] -= l * w[255];
+            w[255] = l;
+        }
     }
     {
         let pv = pivot(w[258], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[258] = dinv;
-        let t0 = w[259];
-        let t1 = w[260];
-        let t2 = w[261];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[11314] -= l0 * t0;
-        w[11315] -= l1 * t0;
-        w[11316] -= l2 * t0;
-        w[11318] -= l1 * t1;
-        w[11319] -= l2 * t1;
-        w[11322] -= l2 * t2;
-        w[259] = l0;
-        w[260] = l1;
-        w[261] = l2;
+        {
+            let l = w[261] * dinv;
+            w[11316] -= l * w[259];
+            w[11319] -= l * w[260];
+            w[11322] -= l * w[261];
+            w[261] = l;
+        }
+        {
+            let l = w[260] * dinv;
+            w[11315] -= l * w[259];
+            w[11318] -= l * w[260];
+            w[260] = l;
+        }
+        {
+            let l = w[259] * dinv;
+            w[11314] -= l * w[259];
+            w[259] = l;
+        }
     }
     {
         let pv = pivot(w[262], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[262] = dinv;
-        let t0 = w[263];
-        let t1 = w[264];
-        let t2 = w[265];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[11538] -= l0 * t0;
-        w[11539] -= l1 * t0;
-        w[11540] -= l2 * t0;
-        w[11542] -= l1 * t1;
-        w[11543] -= l2 * t1;
-        w[11546] -= l2 * t2;
-        w[263] = l0;
-        w[264] = l1;
-        w[265] = l2;
+        {
+            let l = w[265] * dinv;
+            w[11540] -= l * w[263];
+            w[11543] -= l * w[264];
+            w[11546] -= l * w[265];
+            w[265] = l;
+        }
+        {
+            let l = w[264] * dinv;
+            w[11539] -= l * w[263];
+            w[11542] -= l * w[264];
+            w[264] = l;
+        }
+        {
+            let l = w[263] * dinv;
+            w[11538] -= l * w[263];
+            w[263] = l;
+        }
     }
     {
         let pv = pivot(w[266], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[266] = dinv;
-        let t0 = w[267];
-        let t1 = w[268];
-        let t2 = w[269];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[11762] -= l0 * t0;
-        w[11763] -= l1 * t0;
-        w[11764] -= l2 * t0;
-        w[11766] -= l1 * t1;
-        w[11767] -= l2 * t1;
-        w[11770] -= l2 * t2;
-        w[267] = l0;
-        w[268] = l1;
-        w[269] = l2;
+        {
+            let l = w[269] * dinv;
+            w[11764] -= l * w[267];
+            w[11767] -= l * w[268];
+            w[11770] -= l * w[269];
+            w[269] = l;
+        }
+        {
+            let l = w[268] * dinv;
+            w[11763] -= l * w[267];
+            w[11766] -= l * w[268];
+            w[268] = l;
+        }
+        {
+            let l = w[267] * dinv;
+            w[11762] -= l * w[267];
+            w[267] = l;
+        }
     }
     {
         let pv = pivot(w[270], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[270] = dinv;
-        let t0 = w[271];
-        let t1 = w[272];
-        let t2 = w[273];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[11986] -= l0 * t0;
-        w[11987] -= l1 * t0;
-        w[11988] -= l2 * t0;
-        w[11990] -= l1 * t1;
-        w[11991] -= l2 * t1;
-        w[11994] -= l2 * t2;
-        w[271] = l0;
-        w[272] = l1;
-        w[273] = l2;
+        {
+            let l = w[273] * dinv;
+            w[11988] -= l * w[271];
+            w[11991] -= l * w[272];
+            w[11994] -= l * w[273];
+            w[273] = l;
+        }
+        {
+            let l = w[272] * dinv;
+            w[11987] -= l * w[271];
+            w[11990] -= l * w[272];
+            w[272] = l;
+        }
+        {
+            let l = w[271] * dinv;
+            w[11986] -= l * w[271];
+            w[271] = l;
+        }
     }
     {
         let pv = pivot(w[274], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[274] = dinv;
-        let t0 = w[275];
-        let t1 = w[276];
-        let t2 = w[277];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[12210] -= l0 * t0;
-        w[12211] -= l1 * t0;
-        w[12212] -= l2 * t0;
-        w[12214] -= l1 * t1;
-        w[12215] -= l2 * t1;
-        w[12218] -= l2 * t2;
-        w[275] = l0;
-        w[276] = l1;
-        w[277] = l2;
+        {
+            let l = w[277] * dinv;
+            w[12212] -= l * w[275];
+            w[12215] -= l * w[276];
+            w[12218] -= l * w[277];
+            w[277] = l;
+        }
+        {
+            let l = w[276] * dinv;
+            w[12211] -= l * w[275];
+            w[12214] -= l * w[276];
+            w[276] = l;
+        }
+        {
+            let l = w[275] * dinv;
+            w[12210] -= l * w[275];
+            w[275] = l;
+        }
     }
     {
         let pv = pivot(w[278], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[278] = dinv;
-        let t0 = w[279];
-        let t1 = w[280];
-        let t2 = w[281];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[12434] -= l0 * t0;
-        w[12435] -= l1 * t0;
-        w[12436] -= l2 * t0;
-        w[12438] -= l1 * t1;
-        w[12439] -= l2 * t1;
-        w[12442] -= l2 * t2;
-        w[279] = l0;
-        w[280] = l1;
-        w[281] = l2;
+        {
+            let l = w[281] * dinv;
+            w[12436] -= l * w[279];
+            w[12439] -= l * w[280];
+            w[12442] -= l * w[281];
+            w[281] = l;
+        }
+        {
+            let l = w[280] * dinv;
+            w[12435] -= l * w[279];
+            w[12438] -= l * w[280];
+            w[280] = l;
+        }
+        {
+            let l = w[279] * dinv;
+            w[12434] -= l * w[279];
+            w[279] = l;
+        }
     }
     {
         let pv = pivot(w[282], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[282] = dinv;
-        let t0 = w[283];
-        let t1 = w[284];
-        let t2 = w[285];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[12658] -= l0 * t0;
-        w[12659] -= l1 * t0;
-        w[12660] -= l2 * t0;
-        w[12662] -= l1 * t1;
-        w[12663] -= l2 * t1;
-        w[12666] -= l2 * t2;
-        w[283] = l0;
-        w[284] = l1;
-        w[285] = l2;
+        {
+            let l = w[285] * dinv;
+            w[12660] -= l * w[283];
+            w[12663] -= l * w[284];
+            w[12666] -= l * w[285];
+            w[285] = l;
+        }
+        {
+            let l = w[284] * dinv;
+            w[12659] -= l * w[283];
+            w[12662] -= l * w[284];
+            w[284] = l;
+        }
+        {
+            let l = w[283] * dinv;
+            w[12658] -= l * w[283];
+            w[283] = l;
+        }
     }
     {
         let pv = pivot(w[286], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[286] = dinv;
-        let t0 = w[287];
-        let t1 = w[288];
-        let t2 = w[289];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[12882] -= l0 * t0;
-        w[12883] -= l1 * t0;
-        w[12884] -= l2 * t0;
-        w[12886] -= l1 * t1;
-        w[12887] -= l2 * t1;
-        w[12890] -= l2 * t2;
-        w[287] = l0;
-        w[288] = l1;
-        w[289] = l2;
+        {
+            let l = w[289] * dinv;
+            w[12884] -= l * w[287];
+            w[12887] -= l * w[288];
+            w[12890] -= l * w[289];
+            w[289] = l;
+        }
+        {
+            let l = w[288] * dinv;
+            w[12883] -= l * w[287];
+            w[12886] -= l * w[288];
+            w[288] = l;
+        }
+        {
+            let l = w[287] * dinv;
+            w[12882] -= l * w[287];
+            w[287] = l;
+        }
     }
     {
         let pv = pivot(w[290], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[290] = dinv;
-        let t0 = w[291];
-        let t1 = w[292];
-        let t2 = w[293];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[13106] -= l0 * t0;
-        w[13107] -= l1 * t0;
-        w[13108] -= l2 * t0;
-        w[13110] -= l1 * t1;
-        w[13111] -= l2 * t1;
-        w[13114] -= l2 * t2;
-        w[291] = l0;
-        w[292] = l1;
-        w[293] = l2;
+        {
+            let l = w[293] * dinv;
+            w[13108] -= l * w[291];
+            w[13111] -= l * w[292];
+            w[13114] -= l * w[293];
+            w[293] = l;
+        }
+        {
+            let l = w[292] * dinv;
+            w[13107] -= l * w[291];
+            w[13110] -= l * w[292];
+            w[292] = l;
+        }
+        {
+            let l = w[291] * dinv;
+            w[13106] -= l * w[291];
+            w[291] = l;
+        }
     }
     {
         let pv = pivot(w[294], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[294] = dinv;
-        let t0 = w[295];
-        let t1 = w[296];
-        let t2 = w[297];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[13330] -= l0 * t0;
-        w[13331] -= l1 * t0;
-        w[13332] -= l2 * t0;
-        w[13334] -= l1 * t1;
-        w[13335] -= l2 * t1;
-        w[13338] -= l2 * t2;
-        w[295] = l0;
-        w[296] = l1;
-        w[297] = l2;
+        {
+            let l = w[297] * dinv;
+            w[13332] -= l * w[295];
+            w[13335] -= l * w[296];
+            w[13338] -= l * w[297];
+            w[297] = l;
+        }
+        {
+            let l = w[296] * dinv;
+            w[13331] -= l * w[295];
+            w[13334] -= l * w[296];
+            w[296] = l;
+        }
+        {
+            let l = w[295] * dinv;
+            w[13330] -= l * w[295];
+            w[295] = l;
+        }
     }
     {
         let pv = pivot(w[298], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[298] = dinv;
-        let t0 = w[299];
-        let t1 = w[300];
-        let t2 = w[301];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[13554] -= l0 * t0;
-        w[13555] -= l1 * t0;
-        w[13556] -= l2 * t0;
-        w[13558] -= l1 * t1;
-        w[13559] -= l2 * t1;
-        w[13562] -= l2 * t2;
-        w[299] = l0;
-        w[300] = l1;
-        w[301] = l2;
+        {
+            let l = w[301] * dinv;
+            w[13556] -= l * w[299];
+            w[13559] -= l * w[300];
+            w[13562] -= l * w[301];
+            w[301] = l;
+        }
+        {
+            let l = w[300] * dinv;
+            w[13555] -= l * w[299];
+            w[13558] -= l * w[300];
+            w[300] = l;
+        }
+        {
+            let l = w[299] * dinv;
+            w[13554] -= l * w[299];
+            w[299] = l;
+        }
     }
     {
         let pv = pivot(w[302], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[302] = dinv;
-        let t0 = w[303];
-        let t1 = w[304];
-        let t2 = w[305];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[13778] -= l0 * t0;
-        w[13779] -= l1 * t0;
-        w[13780] -= l2 * t0;
-        w[13782] -= l1 * t1;
-        w[13783] -= l2 * t1;
-        w[13786] -= l2 * t2;
-        w[303] = l0;
-        w[304] = l1;
-        w[305] = l2;
+        {
+            let l = w[305] * dinv;
+            w[13780] -= l * w[303];
+            w[13783] -= l * w[304];
+            w[13786] -= l * w[305];
+            w[305] = l;
+        }
+        {
+            let l = w[304] * dinv;
+            w[13779] -= l * w[303];
+            w[13782] -= l * w[304];
+            w[304] = l;
+        }
+        {
+            let l = w[303] * dinv;
+            w[13778] -= l * w[303];
+            w[303] = l;
+        }
     }
     {
         let pv = pivot(w[306], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[306] = dinv;
-        let t0 = w[307];
-        let t1 = w[308];
-        let t2 = w[309];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[14002] -= l0 * t0;
-        w[14003] -= l1 * t0;
-        w[14004] -= l2 * t0;
-        w[14006] -= l1 * t1;
-        w[14007] -= l2 * t1;
-        w[14010] -= l2 * t2;
-        w[307] = l0;
-        w[308] = l1;
-        w[309] = l2;
+        {
+            let l = w[309] * dinv;
+            w[14004] -= l * w[307];
+            w[14007] -= l * w[308];
+            w[14010] -= l * w[309];
+            w[309] = l;
+        }
+        {
+            let l = w[308] * dinv;
+            w[14003] -= l * w[307];
+            w[14006] -= l * w[308];
+            w[308] = l;
+        }
+        {
+            let l = w[307] * dinv;
+            w[14002] -= l * w[307];
+            w[307] = l;
+        }
     }
     {
         let pv = pivot(w[310], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[310] = dinv;
-        let t0 = w[311];
-        let t1 = w[312];
-        let t2 = w[313];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[14226] -= l0 * t0;
-        w[14227] -= l1 * t0;
-        w[14228] -= l2 * t0;
-        w[14230] -= l1 * t1;
-        w[14231] -= l2 * t1;
-        w[14234] -= l2 * t2;
-        w[311] = l0;
-        w[312] = l1;
-        w[313] = l2;
+        {
+            let l = w[313] * dinv;
+            w[14228] -= l * w[311];
+            w[14231] -= l * w[312];
+            w[14234] -= l * w[313];
+            w[313] = l;
+        }
+        {
+            let l = w[312] * dinv;
+            w[14227] -= l * w[311];
+            w[14230] -= l * w[312];
+            w[312] = l;
+        }
+        {
+            let l = w[311] * dinv;
+            w[14226] -= l * w[311];
+            w[311] = l;
+        }
     }
     {
         let pv = pivot(w[314], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[314] = dinv;
-        let t0 = w[315];
-        let t1 = w[316];
-        let t2 = w[317];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[14450] -= l0 * t0;
-        w[14451] -= l1 * t0;
-        w[14452] -= l2 * t0;
-        w[14454] -= l1 * t1;
-        w[14455] -= l2 * t1;
-        w[14458] -= l2 * t2;
-        w[315] = l0;
-        w[316] = l1;
-        w[317] = l2;
+        {
+            let l = w[317] * dinv;
+            w[14452] -= l * w[315];
+            w[14455] -= l * w[316];
+            w[14458] -= l * w[317];
+            w[317] = l;
+        }
+        {
+            let l = w[316] * dinv;
+            w[14451] -= l * w[315];
+            w[14454] -= l * w[316];
+            w[316] = l;
+        }
+        {
+            let l = w[315] * dinv;
+            w[14450] -= l * w[315];
+            w[315] = l;
+        }
     }
     {
         let pv = pivot(w[318], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[318] = dinv;
-        let t0 = w[319];
-        let t1 = w[320];
-        let t2 = w[321];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[14674] -= l0 * t0;
-        w[14675] -= l1 * t0;
-        w[14676] -= l2 * t0;
-        w[14678] -= l1 * t1;
-        w[14679] -= l2 * t1;
-        w[14682] -= l2 * t2;
-        w[319] = l0;
-        w[320] = l1;
-        w[321] = l2;
+        {
+            let l = w[321] * dinv;
+            w[14676] -= l * w[319];
+            w[14679] -= l * w[320];
+            w[14682] -= l * w[321];
+            w[321] = l;
+        }
+        {
+            let l = w[320] * dinv;
+            w[14675] -= l * w[319];
+            w[14678] -= l * w[320];
+            w[320] = l;
+        }
+        {
+            let l = w[319] * dinv;
+            w[14674] -= l * w[319];
+            w[319] = l;
+        }
     }
     {
         let pv = pivot(w[322], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[322] = dinv;
-        let t0 = w[323];
-        let t1 = w[324];
-        let t2 = w[325];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[14898] -= l0 * t0;
-        w[14899] -= l1 * t0;
-        w[14900] -= l2 * t0;
-        w[14902] -= l1 * t1;
-        w[14903] -= l2 * t1;
-        w[14906] -= l2 * t2;
-        w[323] = l0;
-        w[324] = l1;
-        w[325] = l2;
+        {
+            let l = w[325] * dinv;
+            w[14900] -= l * w[323];
+            w[14903] -= l * w[324];
+            w[14906] -= l * w[325];
+            w[325] = l;
+        }
+        {
+            let l = w[324] * dinv;
+            w[14899] -= l * w[323];
+            w[14902] -= l * w[324];
+            w[324] = l;
+        }
+        {
+            let l = w[323] * dinv;
+            w[14898] -= l * w[323];
+            w[323] = l;
+        }
     }
     {
         let pv = pivot(w[326], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[326] = dinv;
-        let t0 = w[327];
-        let t1 = w[328];
-        let t2 = w[329];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[15122] -= l0 * t0;
-        w[15123] -= l1 * t0;
-        w[15124] -= l2 * t0;
-        w[15126] -= l1 * t1;
-        w[15127] -= l2 * t1;
-        w[15130] -= l2 * t2;
-        w[327] = l0;
-        w[328] = l1;
-        w[329] = l2;
+        {
+            let l = w[329] * dinv;
+            w[15124] -= l * w[327];
+            w[15127] -= l * w[328];
+            w[15130] -= l * w[329];
+            w[329] = l;
+        }
+        {
+            let l = w[328] * dinv;
+            w[15123] -= l * w[327];
+            w[15126] -= l * w[328];
+            w[328] = l;
+        }
+        {
+            let l = w[327] * dinv;
+            w[15122] -= l * w[327];
+            w[327] = l;
+        }
     }
     {
         let pv = pivot(w[330], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[330] = dinv;
-        let t0 = w[331];
-        let t1 = w[332];
-        let t2 = w[333];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[15346] -= l0 * t0;
-        w[15347] -= l1 * t0;
-        w[15348] -= l2 * t0;
-        w[15350] -= l1 * t1;
-        w[15351] -= l2 * t1;
-        w[15354] -= l2 * t2;
-        w[331] = l0;
-        w[332] = l1;
-        w[333] = l2;
+        {
+            let l = w[333] * dinv;
+            w[15348] -= l * w[331];
+            w[15351] -= l * w[332];
+            w[15354] -= l * w[333];
+            w[333] = l;
+        }
+        {
+            let l = w[332] * dinv;
+            w[15347] -= l * w[331];
+            w[15350] -= l * w[332];
+            w[332] = l;
+        }
+        {
+            let l = w[331] * dinv;
+            w[15346] -= l * w[331];
+            w[331] = l;
+        }
     }
     {
         let pv = pivot(w[334], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[334] = dinv;
-        let t0 = w[335];
-        let t1 = w[336];
-        let t2 = w[337];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[15570] -= l0 * t0;
-        w[15571] -= l1 * t0;
-        w[15572] -= l2 * t0;
-        w[15574] -= l1 * t1;
-        w[15575] -= l2 * t1;
-        w[15578] -= l2 * t2;
-        w[335] = l0;
-        w[336] = l1;
-        w[337] = l2;
+        {
+            let l = w[337] * dinv;
+            w[15572] -= l * w[335];
+            w[15575] -= l * w[336];
+            w[15578] -= l * w[337];
+            w[337] = l;
+        }
+        {
+            let l = w[336] * dinv;
+            w[15571] -= l * w[335];
+            w[15574] -= l * w[336];
+            w[336] = l;
+        }
+        {
+            let l = w[335] * dinv;
+            w[15570] -= l * w[335];
+            w[335] = l;
+        }
     }
     {
         let pv = pivot(w[338], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[338] = dinv;
-        let t0 = w[339];
-        let t1 = w[340];
-        let t2 = w[341];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[15794] -= l0 * t0;
-        w[15795] -= l1 * t0;
-        w[15796] -= l2 * t0;
-        w[15798] -= l1 * t1;
-        w[15799] -= l2 * t1;
-        w[15802] -= l2 * t2;
-        w[339] = l0;
-        w[340] = l1;
-        w[341] = l2;
+        {
+            let l = w[341] * dinv;
+            w[15796] -= l * w[339];
+            w[15799] -= l * w[340];
+            w[15802] -= l * w[341];
+            w[341] = l;
+        }
+        {
+            let l = w[340] * dinv;
+            w[15795] -= l * w[339];
+            w[15798] -= l * w[340];
+            w[340] = l;
+        }
+        {
+            let l = w[339] * dinv;
+            w[15794] -= l * w[339];
+            w[339] = l;
+        }
     }
     {
         let pv = pivot(w[342], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[342] = dinv;
-        let t0 = w[343];
-        let t1 = w[344];
-        let t2 = w[345];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[16018] -= l0 * t0;
-        w[16019] -= l1 * t0;
-        w[16020] -= l2 * t0;
-        w[16022] -= l1 * t1;
-        w[16023] -= l2 * t1;
-        w[16026] -= l2 * t2;
-        w[343] = l0;
-        w[344] = l1;
-        w[345] = l2;
+        {
+            let l = w[345] * dinv;
+            w[16020] -= l * w[343];
+            w[16023] -= l * w[344];
+            w[16026] -= l * w[345];
+            w[345] = l;
+        }
+        {
+            let l = w[344] * dinv;
+            w[16019] -= l * w[343];
+            w[16022] -= l * w[344];
+            w[344] = l;
+        }
+        {
+            let l = w[343] * dinv;
+            w[16018] -= l * w[343];
+            w[343] = l;
+        }
     }
     {
         let pv = pivot(w[346], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[346] = dinv;
-        let t0 = w[347];
-        let t1 = w[348];
-        let t2 = w[349];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[16242] -= l0 * t0;
-        w[16243] -= l1 * t0;
-        w[16244] -= l2 * t0;
-        w[16246] -= l1 * t1;
-        w[16247] -= l2 * t1;
-        w[16250] -= l2 * t2;
-        w[347] = l0;
-        w[348] = l1;
-        w[349] = l2;
+        {
+            let l = w[349] * dinv;
+            w[16244] -= l * w[347];
+            w[16247] -= l * w[348];
+            w[16250] -= l * w[349];
+            w[349] = l;
+        }
+        {
+            let l = w[348] * dinv;
+            w[16243] -= l * w[347];
+            w[16246] -= l * w[348];
+            w[348] = l;
+        }
+        {
+            let l = w[347] * dinv;
+            w[16242] -= l * w[347];
+            w[347] = l;
+        }
     }
     {
         let pv = pivot(w[350], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[350] = dinv;
-        let t0 = w[351];
-        let t1 = w[352];
-        let t2 = w[353];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[16466] -= l0 * t0;
-        w[16467] -= l1 * t0;
-        w[16468] -= l2 * t0;
-        w[16470] -= l1 * t1;
-        w[16471] -= l2 * t1;
-        w[16474] -= l2 * t2;
-        w[351] = l0;
-        w[352] = l1;
-        w[353] = l2;
+        {
+            let l = w[353] * dinv;
+            w[16468] -= l * w[351];
+            w[16471] -= l * w[352];
+            w[16474] -= l * w[353];
+            w[353] = l;
+        }
+        {
+            let l = w[352] * dinv;
+            w[16467] -= l * w[351];
+            w[16470] -= l * w[352];
+            w[352] = l;
+        }
+        {
+            let l = w[351] * dinv;
+            w[16466] -= l * w[351];
+            w[351] = l;
+        }
     }
     {
         let pv = pivot(w[354], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[354] = dinv;
-        let t0 = w[355];
-        let t1 = w[356];
-        let t2 = w[357];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[16690] -= l0 * t0;
-        w[16691] -= l1 * t0;
-        w[16692] -= l2 * t0;
-        w[16694] -= l1 * t1;
-        w[16695] -= l2 * t1;
-        w[16698] -= l2 * t2;
-        w[355] = l0;
-        w[356] = l1;
-        w[357] = l2;
+        {
+            let l = w[357] * dinv;
+            w[16692] -= l * w[355];
+            w[16695] -= l * w[356];
+            w[16698] -= l * w[357];
+            w[357] = l;
+        }
+        {
+            let l = w[356] * dinv;
+            w[16691] -= l * w[355];
+            w[16694] -= l * w[356];
+            w[356] = l;
+        }
+        {
+            let l = w[355] * dinv;
+            w[16690] -= l * w[355];
+            w[355] = l;
+        }
     }
     {
         let pv = pivot(w[358], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[358] = dinv;
-        let t0 = w[359];
-        let t1 = w[360];
-        let t2 = w[361];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[16914] -= l0 * t0;
-        w[16915] -= l1 * t0;
-        w[16916] -= l2 * t0;
-        w[16918] -= l1 * t1;
-        w[16919] -= l2 * t1;
-        w[16922] -= l2 * t2;
-        w[359] = l0;
-        w[360] = l1;
-        w[361] = l2;
+        {
+            let l = w[361] * dinv;
+            w[16916] -= l * w[359];
+            w[16919] -= l * w[360];
+            w[16922] -= l * w[361];
+            w[361] = l;
+        }
+        {
+            let l = w[360] * dinv;
+            w[16915] -= l * w[359];
+            w[16918] -= l * w[360];
+            w[360] = l;
+        }
+        {
+            let l = w[359] * dinv;
+            w[16914] -= l * w[359];
+            w[359] = l;
+        }
     }
     {
         let pv = pivot(w[362], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[362] = dinv;
-        let t0 = w[363];
-        let t1 = w[364];
-        let t2 = w[365];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[17138] -= l0 * t0;
-        w[17139] -= l1 * t0;
-        w[17140] -= l2 * t0;
-        w[17142] -= l1 * t1;
-        w[17143] -= l2 * t1;
-        w[17146] -= l2 * t2;
-        w[363] = l0;
-        w[364] = l1;
-        w[365] = l2;
+        {
+            let l = w[365] * dinv;
+            w[17140] -= l * w[363];
+            w[17143] -= l * w[364];
+            w[17146] -= l * w[365];
+            w[365] = l;
+        }
+        {
+            let l = w[364] * dinv;
+            w[17139] -= l * w[363];
+            w[17142] -= l * w[364];
+            w[364] = l;
+        }
+        {
+            let l = w[363] * dinv;
+            w[17138] -= l * w[363];
+            w[363] = l;
+        }
     }
     {
         let pv = pivot(w[366], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[366] = dinv;
-        let t0 = w[367];
-        let t1 = w[368];
-        let t2 = w[369];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[17362] -= l0 * t0;
-        w[17363] -= l1 * t0;
-        w[17364] -= l2 * t0;
-        w[17366] -= l1 * t1;
-        w[17367] -= l2 * t1;
-        w[17370] -= l2 * t2;
-        w[367] = l0;
-        w[368] = l1;
-        w[369] = l2;
+        {
+            let l = w[369] * dinv;
+            w[17364] -= l * w[367];
+            w[17367] -= l * w[368];
+            w[17370] -= l * w[369];
+            w[369] = l;
+        }
+        {
+            let l = w[368] * dinv;
+            w[17363] -= l * w[367];
+            w[17366] -= l * w[368];
+            w[368] = l;
+        }
+        {
+            let l = w[367] * dinv;
+            w[17362] -= l * w[367];
+            w[367] = l;
+        }
     }
     {
         let pv = pivot(w[370], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[370] = dinv;
-        let t0 = w[371];
-        let t1 = w[372];
-        let t2 = w[373];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[17586] -= l0 * t0;
-        w[17587] -= l1 * t0;
-        w[17588] -= l2 * t0;
-        w[17590] -= l1 * t1;
-        w[17591] -= l2 * t1;
-        w[17594] -= l2 * t2;
-        w[371] = l0;
-        w[372] = l1;
-        w[373] = l2;
+        {
+            let l = w[373] * dinv;
+            w[17588] -= l * w[371];
+            w[17591] -= l * w[372];
+            w[17594] -= l * w[373];
+            w[373] = l;
+        }
+        {
+            let l = w[372] * dinv;
+            w[17587] -= l * w[371];
+            w[17590] -= l * w[372];
+            w[372] = l;
+        }
+        {
+            let l = w[371] * dinv;
+            w[17586] -= l * w[371];
+            w[371] = l;
+        }
     }
     {
         let pv = pivot(w[374], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[374] = dinv;
-        let t0 = w[375];
-        let t1 = w[376];
-        let t2 = w[377];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[17810] -= l0 * t0;
-        w[17811] -= l1 * t0;
-        w[17812] -= l2 * t0;
-        w[17814] -= l1 * t1;
-        w[17815] -= l2 * t1;
-        w[17818] -= l2 * t2;
-        w[375] = l0;
-        w[376] = l1;
-        w[377] = l2;
+        {
+            let l = w[377] * dinv;
+            w[17812] -= l * w[375];
+            w[17815] -= l * w[376];
+            w[17818] -= l * w[377];
+            w[377] = l;
+        }
+        {
+            let l = w[376] * dinv;
+            w[17811] -= l * w[375];
+            w[17814] -= l * w[376];
+            w[376] = l;
+        }
+        {
+            let l = w[375] * dinv;
+            w[17810] -= l * w[375];
+            w[375] = l;
+        }
     }
     {
         let pv = pivot(w[378], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[378] = dinv;
-        let t0 = w[379];
-        let t1 = w[380];
-        let t2 = w[381];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[18034] -= l0 * t0;
-        w[18035] -= l1 * t0;
-        w[18036] -= l2 * t0;
-        w[18038] -= l1 * t1;
-        w[18039] -= l2 * t1;
-        w[18042] -= l2 * t2;
-        w[379] = l0;
-        w[380] = l1;
-        w[381] = l2;
+        {
+            let l = w[381] * dinv;
+            w[18036] -= l * w[379];
+            w[18039] -= l * w[380];
+            w[18042] -= l * w[381];
+            w[381] = l;
+        }
+        {
+            let l = w[380] * dinv;
+            w[18035] -= l * w[379];
+            w[18038] -= l * w[380];
+            w[380] = l;
+        }
+        {
+            let l = w[379] * dinv;
+            w[18034] -= l * w[379];
+            w[379] = l;
+        }
     }
     {
         let pv = pivot(w[382], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[382] = dinv;
-        let t0 = w[383];
-        let t1 = w[384];
-        let t2 = w[385];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[18258] -= l0 * t0;
-        w[18259] -= l1 * t0;
-        w[18260] -= l2 * t0;
-        w[18262] -= l1 * t1;
-        w[18263] -= l2 * t1;
-        w[18266] -= l2 * t2;
-        w[383] = l0;
-        w[384] = l1;
-        w[385] = l2;
+        {
+            let l = w[385] * dinv;
+            w[18260] -= l * w[383];
+            w[18263] -= l * w[384];
+            w[18266] -= l * w[385];
+            w[385] = l;
+        }
+        {
+            let l = w[384] * dinv;
+            w[18259] -= l * w[383];
+            w[18262] -= l * w[384];
+            w[384] = l;
+        }
+        {
+            let l = w[383] * dinv;
+            w[18258] -= l * w[383];
+            w[383] = l;
+        }
     }
     {
         let pv = pivot(w[386], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[386] = dinv;
-        let t0 = w[387];
-        let t1 = w[388];
-        let t2 = w[389];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[18482] -= l0 * t0;
-        w[18483] -= l1 * t0;
-        w[18484] -= l2 * t0;
-        w[18486] -= l1 * t1;
-        w[18487] -= l2 * t1;
-        w[18490] -= l2 * t2;
-        w[387] = l0;
-        w[388] = l1;
-        w[389] = l2;
+        {
+            let l = w[389] * dinv;
+            w[18484] -= l * w[387];
+            w[18487] -= l * w[388];
+            w[18490] -= l * w[389];
+            w[389] = l;
+        }
+        {
+            let l = w[388] * dinv;
+            w[18483] -= l * w[387];
+            w[18486] -= l * w[388];
+            w[388] = l;
+        }
+        {
+            let l = w[387] * dinv;
+            w[18482] -= l * w[387];
+            w[387] = l;
+        }
     }
     {
         let pv = pivot(w[390], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[390] = dinv;
-        let t0 = w[391];
-        let t1 = w[392];
-        let t2 = w[393];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[18706] -= l0 * t0;
-        w[18707] -= l1 * t0;
-        w[18708] -= l2 * t0;
-        w[18710] -= l1 * t1;
-        w[18711] -= l2 * t1;
-        w[18714] -= l2 * t2;
-        w[391] = l0;
-        w[392] = l1;
-        w[393] = l2;
+        {
+            let l = w[393] * dinv;
+            w[18708] -= l * w[391];
+            w[18711] -= l * w[392];
+            w[18714] -= l * w[393];
+            w[393] = l;
+        }
+        {
+            let l = w[392] * dinv;
+            w[18707] -= l * w[391];
+            w[18710] -= l * w[392];
+            w[392] = l;
+        }
+        {
+            let l = w[391] * dinv;
+            w[18706] -= l * w[391];
+            w[391] = l;
+        }
     }
     {
         let pv = pivot(w[394], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[394] = dinv;
-        let t0 = w[395];
-        let t1 = w[396];
-        let t2 = w[397];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[18930] -= l0 * t0;
-        w[18931] -= l1 * t0;
-        w[18932] -= l2 * t0;
-        w[18934] -= l1 * t1;
-        w[18935] -= l2 * t1;
-        w[18938] -= l2 * t2;
-        w[395] = l0;
-        w[396] = l1;
-        w[397] = l2;
+        {
+            let l = w[397] * dinv;
+            w[18932] -= l * w[395];
+            w[18935] -= l * w[396];
+            w[18938] -= l * w[397];
+            w[397] = l;
+        }
+        {
+            let l = w[396] * dinv;
+            w[18931] -= l * w[395];
+            w[18934] -= l * w[396];
+            w[396] = l;
+        }
+        {
+            let l = w[395] * dinv;
+            w[18930] -= l * w[395];
+            w[395] = l;
+        }
     }
     {
         let pv = pivot(w[398], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[398] = dinv;
-        let t0 = w[399];
-        let t1 = w[400];
-        let t2 = w[401];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[19154] -= l0 * t0;
-        w[19155] -= l1 * t0;
-        w[19156] -= l2 * t0;
-        w[19158] -= l1 * t1;
-        w[19159] -= l2 * t1;
-        w[19162] -= l2 * t2;
-        w[399] = l0;
-        w[400] = l1;
-        w[401] = l2;
+        {
+            let l = w[401] * dinv;
+            w[19156] -= l * w[399];
+            w[19159] -= l * w[400];
+            w[19162] -= l * w[401];
+            w[401] = l;
+        }
+        {
+            let l = w[400] * dinv;
+            w[19155] -= l * w[399];
+            w[19158] -= l * w[400];
+            w[400] = l;
+        }
+        {
+            let l = w[399] * dinv;
+            w[19154] -= l * w[399];
+            w[399] = l;
+        }
     }
     {
         let pv = pivot(w[402], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[402] = dinv;
-        let t0 = w[403];
-        let t1 = w[404];
-        let t2 = w[405];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[19378] -= l0 * t0;
-        w[19379] -= l1 * t0;
-        w[19380] -= l2 * t0;
-        w[19382] -= l1 * t1;
-        w[19383] -= l2 * t1;
-        w[19386] -= l2 * t2;
-        w[403] = l0;
-        w[404] = l1;
-        w[405] = l2;
+        {
+            let l = w[405] * dinv;
+            w[19380] -= l * w[403];
+            w[19383] -= l * w[404];
+            w[19386] -= l * w[405];
+            w[405] = l;
+        }
+        {
+            let l = w[404] * dinv;
+            w[19379] -= l * w[403];
+            w[19382] -= l * w[404];
+            w[404] = l;
+        }
+        {
+            let l = w[403] * dinv;
+            w[19378] -= l * w[403];
+            w[403] = l;
+        }
     }
     {
         let pv = pivot(w[406], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[406] = dinv;
-        let t0 = w[407];
-        let t1 = w[408];
-        let t2 = w[409];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[19602] -= l0 * t0;
-        w[19603] -= l1 * t0;
-        w[19604] -= l2 * t0;
-        w[19606] -= l1 * t1;
-        w[19607] -= l2 * t1;
-        w[19610] -= l2 * t2;
-        w[407] = l0;
-        w[408] = l1;
-        w[409] = l2;
+        {
+            let l = w[409] * dinv;
+            w[19604] -= l * w[407];
+            w[19607] -= l * w[408];
+            w[19610] -= l * w[409];
+            w[409] = l;
+        }
+        {
+            let l = w[408] * dinv;
+            w[19603] -= l * w[407];
+            w[19606] -= l * w[408];
+            w[408] = l;
+        }
+        {
+            let l = w[407] * dinv;
+            w[19602] -= l * w[407];
+            w[407] = l;
+        }
     }
     {
         let pv = pivot(w[410], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[410] = dinv;
-        let t0 = w[411];
-        let t1 = w[412];
-        let t2 = w[413];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[19826] -= l0 * t0;
-        w[19827] -= l1 * t0;
-        w[19828] -= l2 * t0;
-        w[19830] -= l1 * t1;
-        w[19831] -= l2 * t1;
-        w[19834] -= l2 * t2;
-        w[411] = l0;
-        w[412] = l1;
-        w[413] = l2;
+        {
+            let l = w[413] * dinv;
+            w[19828] -= l * w[411];
+            w[19831] -= l * w[412];
+            w[19834] -= l * w[413];
+            w[413] = l;
+        }
+        {
+            let l = w[412] * dinv;
+            w[19827] -= l * w[411];
+            w[19830] -= l * w[412];
+            w[412] = l;
+        }
+        {
+            let l = w[411] * dinv;
+            w[19826] -= l * w[411];
+            w[411] = l;
+        }
     }
     {
         let pv = pivot(w[414], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[414] = dinv;
-        let t0 = w[415];
-        let t1 = w[416];
-        let t2 = w[417];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[20050] -= l0 * t0;
-        w[20051] -= l1 * t0;
-        w[20052] -= l2 * t0;
-        w[20054] -= l1 * t1;
-        w[20055] -= l2 * t1;
-        w[20058] -= l2 * t2;
-        w[415] = l0;
-        w[416] = l1;
-        w[417] = l2;
+        {
+            let l = w[417] * dinv;
+            w[20052] -= l * w[415];
+            w[20055] -= l * w[416];
+            w[20058] -= l * w[417];
+            w[417] = l;
+        }
+        {
+            let l = w[416] * dinv;
+            w[20051] -= l * w[415];
+            w[20054] -= l * w[416];
+            w[416] = l;
+        }
+        {
+            let l = w[415] * dinv;
+            w[20050] -= l * w[415];
+            w[415] = l;
+        }
     }
     {
         let pv = pivot(w[418], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[418] = dinv;
-        let t0 = w[419];
-        let t1 = w[420];
-        let t2 = w[421];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[20274] -= l0 * t0;
-        w[20275] -= l1 * t0;
-        w[20276] -= l2 * t0;
-        w[20278] -= l1 * t1;
-        w[20279] -= l2 * t1;
-        w[20282] -= l2 * t2;
-        w[419] = l0;
-        w[420] = l1;
-        w[421] = l2;
+        {
+            let l = w[421] * dinv;
+            w[20276] -= l * w[419];
+            w[20279] -= l * w[420];
+            w[20282] -= l * w[421];
+            w[421] = l;
+        }
+        {
+            let l = w[420] * dinv;
+            w[20275] -= l * w[419];
+            w[20278] -= l * w[420];
+            w[420] = l;
+        }
+        {
+            let l = w[419] * dinv;
+            w[20274] -= l * w[419];
+            w[419] = l;
+        }
     }
     {
         let pv = pivot(w[422], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[422] = dinv;
-        let t0 = w[423];
-        let t1 = w[424];
-        let t2 = w[425];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[20498] -= l0 * t0;
-        w[20499] -= l1 * t0;
-        w[20500] -= l2 * t0;
-        w[20502] -= l1 * t1;
-        w[20503] -= l2 * t1;
-        w[20506] -= l2 * t2;
-        w[423] = l0;
-        w[424] = l1;
-        w[425] = l2;
+        {
+            let l = w[425] * dinv;
+            w[20500] -= l * w[423];
+            w[20503] -= l * w[424];
+            w[20506] -= l * w[425];
+            w[425] = l;
+        }
+        {
+            let l = w[424] * dinv;
+            w[20499] -= l * w[423];
+            w[20502] -= l * w[424];
+            w[424] = l;
+        }
+        {
+            let l = w[423] * dinv;
+            w[20498] -= l * w[423];
+            w[423] = l;
+        }
     }
     {
         let pv = pivot(w[426], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[426] = dinv;
-        let t0 = w[427];
-        let t1 = w[428];
-        let t2 = w[429];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[20722] -= l0 * t0;
-        w[20723] -= l1 * t0;
-        w[20724] -= l2 * t0;
-        w[20726] -= l1 * t1;
-        w[20727] -= l2 * t1;
-        w[20730] -= l2 * t2;
-        w[427] = l0;
-        w[428] = l1;
-        w[429] = l2;
+        {
+            let l = w[429] * dinv;
+            w[20724] -= l * w[427];
+            w[20727] -= l * w[428];
+            w[20730] -= l * w[429];
+            w[429] = l;
+        }
+        {
+            let l = w[428] * dinv;
+            w[20723] -= l * w[427];
+            w[20726] -= l * w[428];
+            w[428] = l;
+        }
+        {
+            let l = w[427] * dinv;
+            w[20722] -= l * w[427];
+            w[427] = l;
+        }
     }
     {
         let pv = pivot(w[430], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[430] = dinv;
-        let t0 = w[431];
-        let t1 = w[432];
-        let t2 = w[433];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[20946] -= l0 * t0;
-        w[20947] -= l1 * t0;
-        w[20948] -= l2 * t0;
-        w[20950] -= l1 * t1;
-        w[20951] -= l2 * t1;
-        w[20954] -= l2 * t2;
-        w[431] = l0;
-        w[432] = l1;
-        w[433] = l2;
+        {
+            let l = w[433] * dinv;
+            w[20948] -= l * w[431];
+            w[20951] -= l * w[432];
+            w[20954] -= l * w[433];
+            w[433] = l;
+        }
+        {
+            let l = w[432] * dinv;
+            w[20947] -= l * w[431];
+            w[20950] -= l * w[432];
+            w[432] = l;
+        }
+        {
+            let l = w[431] * dinv;
+            w[20946] -= l * w[431];
+            w[431] = l;
+        }
     }
     {
         let pv = pivot(w[434], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[434] = dinv;
-        let t0 = w[435];
-        let t1 = w[436];
-        let t2 = w[437];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[21170] -= l0 * t0;
-        w[21171] -= l1 * t0;
-        w[21172] -= l2 * t0;
-        w[21174] -= l1 * t1;
-        w[21175] -= l2 * t1;
-        w[21178] -= l2 * t2;
-        w[435] = l0;
-        w[436] = l1;
-        w[437] = l2;
+        {
+            let l = w[437] * dinv;
+            w[21172] -= l * w[435];
+            w[21175] -= l * w[436];
+            w[21178] -= l * w[437];
+            w[437] = l;
+        }
+        {
+            let l = w[436] * dinv;
+            w[21171] -= l * w[435];
+            w[21174] -= l * w[436];
+            w[436] = l;
+        }
+        {
+            let l = w[435] * dinv;
+            w[21170] -= l * w[435];
+            w[435] = l;
+        }
     }
     {
         let pv = pivot(w[438], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[438] = dinv;
-        let t0 = w[439];
-        let t1 = w[440];
-        let t2 = w[441];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[21394] -= l0 * t0;
-        w[21395] -= l1 * t0;
-        w[21396] -= l2 * t0;
-        w[21398] -= l1 * t1;
-        w[21399] -= l2 * t1;
-        w[21402] -= l2 * t2;
-        w[439] = l0;
-        w[440] = l1;
-        w[441] = l2;
+        {
+            let l = w[441] * dinv;
+            w[21396] -= l * w[439];
+            w[21399] -= l * w[440];
+            w[21402] -= l * w[441];
+            w[441] = l;
+        }
+        {
+            let l = w[440] * dinv;
+            w[21395] -= l * w[439];
+            w[21398] -= l * w[440];
+            w[440] = l;
+        }
+        {
+            let l = w[439] * dinv;
+            w[21394] -= l * w[439];
+            w[439] = l;
+        }
     }
     {
         let pv = pivot(w[442], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[442] = dinv;
-        let t0 = w[443];
-        let t1 = w[444];
-        let t2 = w[445];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[21618] -= l0 * t0;
-        w[21619] -= l1 * t0;
-        w[21620] -= l2 * t0;
-        w[21622] -= l1 * t1;
-        w[21623] -= l2 * t1;
-        w[21626] -= l2 * t2;
-        w[443] = l0;
-        w[444] = l1;
-        w[445] = l2;
+        {
+            let l = w[445] * dinv;
+            w[21620] -= l * w[443];
+            w[21623] -= l * w[444];
+            w[21626] -= l * w[445];
+            w[445] = l;
+        }
+        {
+            let l = w[444] * dinv;
+            w[21619] -= l * w[443];
+            w[21622] -= l * w[444];
+            w[444] = l;
+        }
+        {
+            let l = w[443] * dinv;
+            w[21618] -= l * w[443];
+            w[443] = l;
+        }
     }
     {
         let pv = pivot(w[446], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[446] = dinv;
-        let t0 = w[447];
-        let t1 = w[448];
-        let t2 = w[449];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[21842] -= l0 * t0;
-        w[21843] -= l1 * t0;
-        w[21844] -= l2 * t0;
-        w[21846] -= l1 * t1;
-        w[21847] -= l2 * t1;
-        w[21850] -= l2 * t2;
-        w[447] = l0;
-        w[448] = l1;
-        w[449] = l2;
+        {
+            let l = w[449] * dinv;
+            w[21844] -= l * w[447];
+            w[21847] -= l * w[448];
+            w[21850] -= l * w[449];
+            w[449] = l;
+        }
+        {
+            let l = w[448] * dinv;
+            w[21843] -= l * w[447];
+            w[21846] -= l * w[448];
+            w[448] = l;
+        }
+        {
+            let l = w[447] * dinv;
+            w[21842] -= l * w[447];
+            w[447] = l;
+        }
     }
     {
         let pv = pivot(w[450], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[450] = dinv;
-        let t0 = w[451];
-        let t1 = w[452];
-        let t2 = w[453];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[22066] -= l0 * t0;
-        w[22067] -= l1 * t0;
-        w[22068] -= l2 * t0;
-        w[22070] -= l1 * t1;
-        w[22071] -= l2 * t1;
-        w[22074] -= l2 * t2;
-        w[451] = l0;
-        w[452] = l1;
-        w[453] = l2;
+        {
+            let l = w[453] * dinv;
+            w[22068] -= l * w[451];
+            w[22071] -= l * w[452];
+            w[22074] -= l * w[453];
+            w[453] = l;
+        }
+        {
+            let l = w[452] * dinv;
+            w[22067] -= l * w[451];
+            w[22070] -= l * w[452];
+            w[452] = l;
+        }
+        {
+            let l = w[451] * dinv;
+            w[22066] -= l * w[451];
+            w[451] = l;
+        }
     }
     {
         let pv = pivot(w[454], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[454] = dinv;
-        let t0 = w[455];
-        let t1 = w[456];
-        let t2 = w[457];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[22290] -= l0 * t0;
-        w[22291] -= l1 * t0;
-        w[22292] -= l2 * t0;
-        w[22294] -= l1 * t1;
-        w[22295] -= l2 * t1;
-        w[22298] -= l2 * t2;
-        w[455] = l0;
-        w[456] = l1;
-        w[457] = l2;
+        {
+            let l = w[457] * dinv;
+            w[22292] -= l * w[455];
+            w[22295] -= l * w[456];
+            w[22298] -= l * w[457];
+            w[457] = l;
+        }
+        {
+            let l = w[456] * dinv;
+            w[22291] -= l * w[455];
+            w[22294] -= l * w[456];
+            w[456] = l;
+        }
+        {
+            let l = w[455] * dinv;
+            w[22290] -= l * w[455];
+            w[455] = l;
+        }
     }
     {
         let pv = pivot(w[458], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[458] = dinv;
-        let t0 = w[459];
-        let t1 = w[460];
-        let t2 = w[461];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[22514] -= l0 * t0;
-        w[22515] -= l1 * t0;
-        w[22516] -= l2 * t0;
-        w[22518] -= l1 * t1;
-        w[22519] -= l2 * t1;
-        w[22522] -= l2 * t2;
-        w[459] = l0;
-        w[460] = l1;
-        w[461] = l2;
+        {
+            let l = w[461] * dinv;
+            w[22516] -= l * w[459];
+            w[22519] -= l * w[460];
+            w[22522] -= l * w[461];
+            w[461] = l;
+        }
+        {
+            let l = w[460] * dinv;
+            w[22515] -= l * w[459];
+            w[22518] -= l * w[460];
+            w[460] = l;
+        }
+        {
+            let l = w[459] * dinv;
+            w[22514] -= l * w[459];
+            w[459] = l;
+        }
     }
     {
         let pv = pivot(w[462], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[462] = dinv;
-        let t0 = w[463];
-        let t1 = w[464];
-        let t2 = w[465];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[22738] -= l0 * t0;
-        w[22739] -= l1 * t0;
-        w[22740] -= l2 * t0;
-        w[22742] -= l1 * t1;
-        w[22743] -= l2 * t1;
-        w[22746] -= l2 * t2;
-        w[463] = l0;
-        w[464] = l1;
-        w[465] = l2;
+        {
+            let l = w[465] * dinv;
+            w[22740] -= l * w[463];
+            w[22743] -= l * w[464];
+            w[22746] -= l * w[465];
+            w[465] = l;
+        }
+        {
+            let l = w[464] * dinv;
+            w[22739] -= l * w[463];
+            w[22742] -= l * w[464];
+            w[464] = l;
+        }
+        {
+            let l = w[463] * dinv;
+            w[22738] -= l * w[463];
+            w[463] = l;
+        }
     }
     {
         let pv = pivot(w[466], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[466] = dinv;
-        let t0 = w[467];
-        let t1 = w[468];
-        let t2 = w[469];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[22908] -= l0 * t0;
-        w[22909] -= l1 * t0;
-        w[22910] -= l2 * t0;
-        w[22912] -= l1 * t1;
-        w[22913] -= l2 * t1;
-        w[22916] -= l2 * t2;
-        w[467] = l0;
-        w[468] = l1;
-        w[469] = l2;
+        {
+            let l = w[469] * dinv;
+            w[22910] -= l * w[467];
+            w[22913] -= l * w[468];
+            w[22916] -= l * w[469];
+            w[469] = l;
+        }
+        {
+            let l = w[468] * dinv;
+            w[22909] -= l * w[467];
+            w[22912] -= l * w[468];
+            w[468] = l;
+        }
+        {
+            let l = w[467] * dinv;
+            w[22908] -= l * w[467];
+            w[467] = l;
+        }
     }
     {
         let pv = pivot(w[470], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[470] = dinv;
-        let t0 = w[471];
-        let t1 = w[472];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[537] -= l0 * t0;
-        w[544] -= l1 * t0;
-        w[639] -= l1 * t1;
-        w[471] = l0;
-        w[472] = l1;
+        {
+            let l = w[472] * dinv;
+            w[544] -= l * w[471];
+            w[639] -= l * w[472];
+            w[472] = l;
+        }
+        {
+            let l = w[471] * dinv;
+            w[537] -= l * w[471];
+            w[471] = l;
+        }
     }
     {
         let pv = pivot(w[473], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[473] = dinv;
-        let t0 = w[474];
-        let t1 = w[475];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[550] -= l0 * t0;
-        w[557] -= l1 * t0;
-        w[653] -= l1 * t1;
-        w[474] = l0;
-        w[475] = l1;
+        {
+            let l = w[475] * dinv;
+            w[557] -= l * w[474];
+            w[653] -= l * w[475];
+            w[475] = l;
+        }
+        {
+            let l = w[474] * dinv;
+            w[550] -= l * w[474];
+            w[474] = l;
+        }
     }
     {
         let pv = pivot(w[476], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[476] = dinv;
-        let t0 = w[477];
-        let t1 = w[478];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[564] -= l0 * t0;
-        w[571] -= l1 * t0;
-        w[666] -= l1 * t1;
-        w[477] = l0;
-        w[478] = l1;
+        {
+            let l = w[478] * dinv;
+            w[571] -= l * w[477];
+            w[666] -= l * w[478];
+            w[478] = l;
+        }
+        {
+            let l = w[477] * dinv;
+            w[564] -= l * w[477];
+            w[477] = l;
+        }
     }
     {
         let pv = pivot(w[479], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[479] = dinv;
-        let t0 = w[480];
-        let t1 = w[481];
-        let t2 = w[482];
-        let t3 = w[483];
-        let t4 = w[484];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[485] -= l0 * t0;
-        w[486] -= l1 * t0;
-        w[487] -= l2 * t0;
-        w[489] -= l3 * t0;
-        w[491] -= l4 * t0;
-        w[493] -= l1 * t1;
-        w[494] -= l2 * t1;
-        w[497] -= l3 * t1;
-        w[500] -= l4 * t1;
-        w[537] -= l2 * t2;
-        w[540] -= l3 * t2;
-        w[545] -= l4 * t2;
-        w[579] -= l3 * t3;
-        w[586] -= l4 * t3;
-        w[678] -= l4 * t4;
-        w[480] = l0;
-        w[481] = l1;
-        w[482] = l2;
-        w[483] = l3;
-        w[484] = l4;
+        {
+            let l = w[484] * dinv;
+            w[491] -= l * w[480];
+            w[500] -= l * w[481];
+            w[545] -= l * w[482];
+            w[586] -= l * w[483];
+            w[678] -= l * w[484];
+            w[484] = l;
+        }
+        {
+            let l = w[483] * dinv;
+            w[489] -= l * w[480];
+            w[497] -= l * w[481];
+            w[540] -= l * w[482];
+            w[579] -= l * w[483];
+            w[483] = l;
+        }
+        {
+            let l = w[482] * dinv;
+            w[487] -= l * w[480];
+            w[494] -= l * w[481];
+            w[537] -= l * w[482];
+            w[482] = l;
+        }
+        {
+            let l = w[481] * dinv;
+            w[486] -= l * w[480];
+            w[493] -= l * w[481];
+            w[481] = l;
+        }
+        {
+            let l = w[480] * dinv;
+            w[485] -= l * w[480];
+            w[480] = l;
+        }
     }
     {
         let pv = pivot(w[485], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[485] = dinv;
-        let t0 = w[486];
-        let t1 = w[487];
-        let t2 = w[488];
-        let t3 = w[489];
-        let t4 = w[490];
-        let t5 = w[491];
-        let t6 = w[492];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[493] -= l0 * t0;
-        w[494] -= l1 * t0;
-        w[495] -= l2 * t0;
-        w[497] -= l3 * t0;
-        w[498] -= l4 * t0;
-        w[500] -= l5 * t0;
-        w[501] -= l6 * t0;
-        w[537] -= l1 * t1;
-        w[538] -= l2 * t1;
-        w[540] -= l3 * t1;
-        w[541] -= l4 * t1;
-        w[545] -= l5 * t1;
-        w[546] -= l6 * t1;
-        w[550] -= l2 * t2;
-        w[552] -= l3 * t2;
-        w[553] -= l4 * t2;
-        w[558] -= l5 * t2;
-        w[559] -= l6 * t2;
-        w[579] -= l3 * t3;
-        w[580] -= l4 * t3;
-        w[586] -= l5 * t3;
-        w[587] -= l6 * t3;
-        w[594] -= l4 * t4;
-        w[600] -= l5 * t4;
-        w[601] -= l6 * t4;
-        w[678] -= l5 * t5;
-        w[679] -= l6 * t5;
-        w[689] -= l6 * t6;
-        w[486] = l0;
-        w[487] = l1;
-        w[488] = l2;
-        w[489] = l3;
-        w[490] = l4;
-        w[491] = l5;
-        w[492] = l6;
+        {
+            let l = w[492] * dinv;
+            w[501] -= l * w[486];
+            w[546] -= l * w[487];
+            w[559] -= l * w[488];
+            w[587] -= l * w[489];
+            w[601] -= l * w[490];
+            w[679] -= l * w[491];
+            w[689] -= l * w[492];
+            w[492] = l;
+        }
+        {
+            let l = w[491] * dinv;
+            w[500] -= l * w[486];
+            w[545] -= l * w[487];
+            w[558] -= l * w[488];
+            w[586] -= l * w[489];
+            w[600] -= l * w[490];
+            w[678] -= l * w[491];
+            w[491] = l;
+        }
+        {
+            let l = w[490] * dinv;
+            w[498] -= l * w[486];
+            w[541] -= l * w[487];
+            w[553] -= l * w[488];
+            w[580] -= l * w[489];
+            w[594] -= l * w[490];
+            w[490] = l;
+        }
+        {
+            let l = w[489] * dinv;
+            w[497] -= l * w[486];
+            w[540] -= l * w[487];
+            w[552] -= l * w[488];
+            w[579] -= l * w[489];
+            w[489] = l;
+        }
+        {
+            let l = w[488] * dinv;
+            w[495] -= l * w[486];
+            w[538] -= l * w[487];
+            w[550] -= l * w[488];
+            w[488] = l;
+        }
+        {
+            let l = w[487] * dinv;
+            w[494] -= l * w[486];
+            w[537] -= l * w[487];
+            w[487] = l;
+        }
+        {
+            let l = w[486] * dinv;
+            w[493] -= l * w[486];
+            w[486] = l;
+        }
     }
     {
         let pv = pivot(w[493], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[493] = dinv;
-        let t0 = w[494];
-        let t1 = w[495];
-        let t2 = w[496];
-        let t3 = w[497];
-        let t4 = w[498];
-        let t5 = w[499];
-        let t6 = w[500];
-        let t7 = w[501];
-        let t8 = w[502];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        w[537] -= l0 * t0;
-        w[538] -= l1 * t0;
-        w[539] -= l2 * t0;
-        w[540] -= l3 * t0;
-        w[541] -= l4 * t0;
-        w[542] -= l5 * t0;
-        w[545] -= l6 * t0;
-        w[546] -= l7 * t0;
-        w[547] -= l8 * t0;
-        w[550] -= l1 * t1;
-        w[551] -= l2 * t1;
-        w[552] -= l3 * t1;
-        w[553] -= l4 * t1;
-        w[554] -= l5 * t1;
-        w[558] -= l6 * t1;
-        w[559] -= l7 * t1;
-        w[560] -= l8 * t1;
-        w[564] -= l2 * t2;
-        w[565] -= l3 * t2;
-        w[566] -= l4 * t2;
-        w[567] -= l5 * t2;
-        w[572] -= l6 * t2;
-        w[573] -= l7 * t2;
-        w[574] -= l8 * t2;
-        w[579] -= l3 * t3;
-        w[580] -= l4 * t3;
-        w[581] -= l5 * t3;
-        w[586] -= l6 * t3;
-        w[587] -= l7 * t3;
-        w[588] -= l8 * t3;
-        w[594] -= l4 * t4;
-        w[595] -= l5 * t4;
-        w[600] -= l6 * t4;
-        w[601] -= l7 * t4;
-        w[602] -= l8 * t4;
-        w[609] -= l5 * t5;
-        w[614] -= l6 * t5;
-        w[615] -= l7 * t5;
-        w[616] -= l8 * t5;
-        w[678] -= l6 * t6;
-        w[679] -= l7 * t6;
-        w[680] -= l8 * t6;
-        w[689] -= l7 * t7;
-        w[690] -= l8 * t7;
-        w[699] -= l8 * t8;
-        w[494] = l0;
-        w[495] = l1;
-        w[496] = l2;
-        w[497] = l3;
-        w[498] = l4;
-        w[499] = l5;
-        w[500] = l6;
-        w[501] = l7;
-        w[502] = l8;
+        {
+            let l = w[502] * dinv;
+            w[547] -= l * w[494];
+            w[560] -= l * w[495];
+            w[574] -= l * w[496];
+            w[588] -= l * w[497];
+            w[602] -= l * w[498];
+            w[616] -= l * w[499];
+            w[680] -= l * w[500];
+            w[690] -= l * w[501];
+            w[699] -= l * w[502];
+            w[502] = l;
+        }
+        {
+            let l = w[501] * dinv;
+            w[546] -= l * w[494];
+            w[559] -= l * w[495];
+            w[573] -= l * w[496];
+            w[587] -= l * w[497];
+            w[601] -= l * w[498];
+            w[615] -= l * w[499];
+            w[679] -= l * w[500];
+            w[689] -= l * w[501];
+            w[501] = l;
+        }
+        {
+            let l = w[500] * dinv;
+            w[545] -= l * w[494];
+            w[558] -= l * w[495];
+            w[572] -= l * w[496];
+            w[586] -= l * w[497];
+            w[600] -= l * w[498];
+            w[614] -= l * w[499];
+            w[678] -= l * w[500];
+            w[500] = l;
+        }
+        {
+            let l = w[499] * dinv;
+            w[542] -= l * w[494];
+            w[554] -= l * w[495];
+            w[567] -= l * w[496];
+            w[581] -= l * w[497];
+            w[595] -= l * w[498];
+            w[609] -= l * w[499];
+            w[499] = l;
+        }
+        {
+            let l = w[498] * dinv;
+            w[541] -= l * w[494];
+            w[553] -= l * w[495];
+            w[566] -= l * w[496];
+            w[580] -= l * w[497];
+            w[594] -= l * w[498];
+            w[498] = l;
+        }
+        {
+            let l = w[497] * dinv;
+            w[540] -= l * w[494];
+            w[552] -= l * w[495];
+            w[565] -= l * w[496];
+            w[579] -= l * w[497];
+            w[497] = l;
+        }
+        {
+            let l = w[496] * dinv;
+            w[539] -= l * w[494];
+            w[551] -= l * w[495];
+            w[564] -= l * w[496];
+            w[496] = l;
+        }
+        {
+            let l = w[495] * dinv;
+            w[538] -= l * w[494];
+            w[550] -= l * w[495];
+            w[495] = l;
+        }
+        {
+            let l = w[494] * dinv;
+            w[537] -= l * w[494];
+            w[494] = l;
+        }
     }
     {
         let pv = pivot(w[503], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[503] = dinv;
-        let t0 = w[504];
-        let t1 = w[505];
-        let t2 = w[506];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[528] -= l0 * t0;
-        w[535] -= l1 * t0;
-        w[536] -= l2 * t0;
-        w[624] -= l1 * t1;
-        w[631] -= l2 * t1;
-        w[708] -= l2 * t2;
-        w[504] = l0;
-        w[505] = l1;
-        w[506] = l2;
+        {
+            let l = w[506] * dinv;
+            w[536] -= l * w[504];
+            w[631] -= l * w[505];
+            w[708] -= l * w[506];
+            w[506] = l;
+        }
+        {
+            let l = w[505] * dinv;
+            w[535] -= l * w[504];
+            w[624] -= l * w[505];
+            w[505] = l;
+        }
+        {
+            let l = w[504] * dinv;
+            w[528] -= l * w[504];
+            w[504] = l;
+        }
     }
     {
         let pv = pivot(w[507], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[507] = dinv;
-        let t0 = w[508];
-        let t1 = w[509];
-        let t2 = w[510];
-        let t3 = w[511];
-        let t4 = w[512];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[513] -= l0 * t0;
-        w[514] -= l1 * t0;
-        w[515] -= l2 * t0;
-        w[516] -= l3 * t0;
-        w[518] -= l4 * t0;
-        w[520] -= l1 * t1;
-        w[521] -= l2 * t1;
-        w[522] -= l3 * t1;
-        w[525] -= l4 * t1;
-        w[528] -= l2 * t2;
-        w[529] -= l3 * t2;
-        w[532] -= l4 * t2;
-        w[537] -= l3 * t3;
-        w[540] -= l4 * t3;
-        w[579] -= l4 * t4;
-        w[508] = l0;
-        w[509] = l1;
-        w[510] = l2;
-        w[511] = l3;
-        w[512] = l4;
+        {
+            let l = w[512] * dinv;
+            w[518] -= l * w[508];
+            w[525] -= l * w[509];
+            w[532] -= l * w[510];
+            w[540] -= l * w[511];
+            w[579] -= l * w[512];
+            w[512] = l;
+        }
+        {
+            let l = w[511] * dinv;
+            w[516] -= l * w[508];
+            w[522] -= l * w[509];
+            w[529] -= l * w[510];
+            w[537] -= l * w[511];
+            w[511] = l;
+        }
+        {
+            let l = w[510] * dinv;
+            w[515] -= l * w[508];
+            w[521] -= l * w[509];
+            w[528] -= l * w[510];
+            w[510] = l;
+        }
+        {
+            let l = w[509] * dinv;
+            w[514] -= l * w[508];
+            w[520] -= l * w[509];
+            w[509] = l;
+        }
+        {
+            let l = w[508] * dinv;
+            w[513] -= l * w[508];
+            w[508] = l;
+        }
     }
     {
         let pv = pivot(w[513], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[513] = dinv;
-        let t0 = w[514];
-        let t1 = w[515];
-        let t2 = w[516];
-        let t3 = w[517];
-        let t4 = w[518];
-        let t5 = w[519];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        w[520] -= l0 * t0;
-        w[521] -= l1 * t0;
-        w[522] -= l2 * t0;
-        w[523] -= l3 * t0;
-        w[525] -= l4 * t0;
-        w[526] -= l5 * t0;
-        w[528] -= l1 * t1;
-        w[529] -= l2 * t1;
-        w[530] -= l3 * t1;
-        w[532] -= l4 * t1;
-        w[533] -= l5 * t1;
-        w[537] -= l2 * t2;
-        w[538] -= l3 * t2;
-        w[540] -= l4 * t2;
-        w[541] -= l5 * t2;
-        w[550] -= l3 * t3;
-        w[552] -= l4 * t3;
-        w[553] -= l5 * t3;
-        w[579] -= l4 * t4;
-        w[580] -= l5 * t4;
-        w[594] -= l5 * t5;
-        w[514] = l0;
-        w[515] = l1;
-        w[516] = l2;
-        w[517] = l3;
-        w[518] = l4;
-        w[519] = l5;
+        {
+            let l = w[519] * dinv;
+            w[526] -= l * w[514];
+            w[533] -= l * w[515];
+            w[541] -= l * w[516];
+            w[553] -= l * w[517];
+            w[580] -= l * w[518];
+            w[594] -= l * w[519];
+            w[519] = l;
+        }
+        {
+            let l = w[518] * dinv;
+            w[525] -= l * w[514];
+            w[532] -= l * w[515];
+            w[540] -= l * w[516];
+            w[552] -= l * w[517];
+            w[579] -= l * w[518];
+            w[518] = l;
+        }
+        {
+            let l = w[517] * dinv;
+            w[523] -= l * w[514];
+            w[530] -= l * w[515];
+            w[538] -= l * w[516];
+            w[550] -= l * w[517];
+            w[517] = l;
+        }
+        {
+            let l = w[516] * dinv;
+            w[522] -= l * w[514];
+            w[529] -= l * w[515];
+            w[537] -= l * w[516];
+            w[516] = l;
+        }
+        {
+            let l = w[515] * dinv;
+            w[521] -= l * w[514];
+            w[528] -= l * w[515];
+            w[515] = l;
+        }
+        {
+            let l = w[514] * dinv;
+            w[520] -= l * w[514];
+            w[514] = l;
+        }
     }
     {
         let pv = pivot(w[520], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[520] = dinv;
-        let t0 = w[521];
-        let t1 = w[522];
-        let t2 = w[523];
-        let t3 = w[524];
-        let t4 = w[525];
-        let t5 = w[526];
-        let t6 = w[527];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[528] -= l0 * t0;
-        w[529] -= l1 * t0;
-        w[530] -= l2 * t0;
-        w[531] -= l3 * t0;
-        w[532] -= l4 * t0;
-        w[533] -= l5 * t0;
-        w[534] -= l6 * t0;
-        w[537] -= l1 * t1;
-        w[538] -= l2 * t1;
-        w[539] -= l3 * t1;
-        w[540] -= l4 * t1;
-        w[541] -= l5 * t1;
-        w[542] -= l6 * t1;
-        w[550] -= l2 * t2;
-        w[551] -= l3 * t2;
-        w[552] -= l4 * t2;
-        w[553] -= l5 * t2;
-        w[554] -= l6 * t2;
-        w[564] -= l3 * t3;
-        w[565] -= l4 * t3;
-        w[566] -= l5 * t3;
-        w[567] -= l6 * t3;
-        w[579] -= l4 * t4;
-        w[580] -= l5 * t4;
-        w[581] -= l6 * t4;
-        w[594] -= l5 * t5;
-        w[595] -= l6 * t5;
-        w[609] -= l6 * t6;
-        w[521] = l0;
-        w[522] = l1;
-        w[523] = l2;
-        w[524] = l3;
-        w[525] = l4;
-        w[526] = l5;
-        w[527] = l6;
+        {
+            let l = w[527] * dinv;
+            w[534] -= l * w[521];
+            w[542] -= l * w[522];
+            w[554] -= l * w[523];
+            w[567] -= l * w[524];
+            w[581] -= l * w[525];
+            w[595] -= l * w[526];
+            w[609] -= l * w[527];
+            w[527] = l;
+        }
+        {
+            let l = w[526] * dinv;
+            w[533] -= l * w[521];
+            w[541] -= l * w[522];
+            w[553] -= l * w[523];
+            w[566] -= l * w[524];
+            w[580] -= l * w[525];
+            w[594] -= l * w[526];
+            w[526] = l;
+        }
+        {
+            let l = w[525] * dinv;
+            w[532] -= l * w[521];
+            w[540] -= l * w[522];
+            w[552] -= l * w[523];
+            w[565] -= l * w[524];
+            w[579] -= l * w[525];
+            w[525] = l;
+        }
+        {
+            let l = w[524] * dinv;
+            w[531] -= l * w[521];
+            w[539] -= l * w[522];
+            w[551] -= l * w[523];
+            w[564] -= l * w[524];
+            w[524] = l;
+        }
+        {
+            let l = w[523] * dinv;
+            w[530] -= l * w[521];
+            w[538] -= l * w[522];
+            w[550] -= l * w[523];
+            w[523] = l;
+        }
+        {
+            let l = w[522] * dinv;
+            w[529] -= l * w[521];
+            w[537] -= l * w[522];
+            w[522] = l;
+        }
+        {
+            let l = w[521] * dinv;
+            w[528] -= l * w[521];
+            w[521] = l;
+        }
     }
     {
         let pv = pivot(w[528], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[528] = dinv;
-        let t0 = w[529];
-        let t1 = w[530];
-        let t2 = w[531];
-        let t3 = w[532];
-        let t4 = w[533];
-        let t5 = w[534];
-        let t6 = w[535];
-        let t7 = w[536];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[537] -= l0 * t0;
-        w[538] -= l1 * t0;
-        w[539] -= l2 * t0;
-        w[540] -= l3 * t0;
-        w[541] -= l4 * t0;
-        w[542] -= l5 * t0;
-        w[543] -= l6 * t0;
-        w[548] -= l7 * t0;
-        w[550] -= l1 * t1;
-        w[551] -= l2 * t1;
-        w[552] -= l3 * t1;
-        w[553] -= l4 * t1;
-        w[554] -= l5 * t1;
-        w[555] -= l6 * t1;
-        w[561] -= l7 * t1;
-        w[564] -= l2 * t2;
-        w[565] -= l3 * t2;
-        w[566] -= l4 * t2;
-        w[567] -= l5 * t2;
-        w[568] -= l6 * t2;
-        w[575] -= l7 * t2;
-        w[579] -= l3 * t3;
-        w[580] -= l4 * t3;
-        w[581] -= l5 * t3;
-        w[582] -= l6 * t3;
-        w[589] -= l7 * t3;
-        w[594] -= l4 * t4;
-        w[595] -= l5 * t4;
-        w[596] -= l6 * t4;
-        w[603] -= l7 * t4;
-        w[609] -= l5 * t5;
-        w[610] -= l6 * t5;
-        w[617] -= l7 * t5;
-        w[624] -= l6 * t6;
-        w[631] -= l7 * t6;
-        w[708] -= l7 * t7;
-        w[529] = l0;
-        w[530] = l1;
-        w[531] = l2;
-        w[532] = l3;
-        w[533] = l4;
-        w[534] = l5;
-        w[535] = l6;
-        w[536] = l7;
+        {
+            let l = w[536] * dinv;
+            w[548] -= l * w[529];
+            w[561] -= l * w[530];
+            w[575] -= l * w[531];
+            w[589] -= l * w[532];
+            w[603] -= l * w[533];
+            w[617] -= l * w[534];
+            w[631] -= l * w[535];
+            w[708] -= l * w[536];
+            w[536] = l;
+        }
+        {
+            let l = w[535] * dinv;
+            w[543] -= l * w[529];
+            w[555] -= l * w[530];
+            w[568] -= l * w[531];
+            w[582] -= l * w[532];
+            w[596] -= l * w[533];
+            w[610] -= l * w[534];
+            w[624] -= l * w[535];
+            w[535] = l;
+        }
+        {
+            let l = w[534] * dinv;
+            w[542] -= l * w[529];
+            w[554] -= l * w[530];
+            w[567] -= l * w[531];
+            w[581] -= l * w[532];
+            w[595] -= l * w[533];
+            w[609] -= l * w[534];
+            w[534] = l;
+        }
+        {
+            let l = w[533] * dinv;
+            w[541] -= l * w[529];
+            w[553] -= l * w[530];
+            w[566] -= l * w[531];
+            w[580] -= l * w[532];
+            w[594] -= l * w[533];
+            w[533] = l;
+        }
+        {
+            let l = w[532] * dinv;
+            w[540] -= l * w[529];
+            w[552] -= l * w[530];
+            w[565] -= l * w[531];
+            w[579] -= l * w[532];
+            w[532] = l;
+        }
+        {
+            let l = w[531] * dinv;
+            w[539] -= l * w[529];
+            w[551] -= l * w[530];
+            w[564] -= l * w[531];
+            w[531] = l;
+        }
+        {
+            let l = w[530] * dinv;
+            w[538] -= l * w[529];
+            w[550] -= l * w[530];
+            w[530] = l;
+        }
+        {
+            let l = w[529] * dinv;
+            w[537] -= l * w[529];
+            w[529] = l;
+        }
     }
     {
         let pv = pivot(w[537], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[537] = dinv;
-        let t0 = w[538];
-        let t1 = w[539];
-        let t2 = w[540];
-        let t3 = w[541];
-        let t4 = w[542];
-        let t5 = w[543];
-        let t6 = w[544];
-        let t7 = w[545];
-        let t8 = w[546];
-        let t9 = w[547];
-        let t10 = w[548];
-        let t11 = w[549];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        w[550] -= l0 * t0;
-        w[551] -= l1 * t0;
-        w[552] -= l2 * t0;
-        w[553] -= l3 * t0;
-        w[554] -= l4 * t0;
-        w[555] -= l5 * t0;
-        w[556] -= l6 * t0;
-        w[558] -= l7 * t0;
-        w[559] -= l8 * t0;
-        w[560] -= l9 * t0;
-        w[561] -= l10 * t0;
-        w[562] -= l11 * t0;
-        w[564] -= l1 * t1;
-        w[565] -= l2 * t1;
-        w[566] -= l3 * t1;
-        w[567] -= l4 * t1;
-        w[568] -= l5 * t1;
-        w[569] -= l6 * t1;
-        w[572] -= l7 * t1;
-        w[573] -= l8 * t1;
-        w[574] -= l9 * t1;
-        w[575] -= l10 * t1;
-        w[576] -= l11 * t1;
-        w[579] -= l2 * t2;
-        w[580] -= l3 * t2;
-        w[581] -= l4 * t2;
-        w[582] -= l5 * t2;
-        w[583] -= l6 * t2;
-        w[586] -= l7 * t2;
-        w[587] -= l8 * t2;
-        w[588] -= l9 * t2;
-        w[589] -= l10 * t2;
-        w[590] -= l11 * t2;
-        w[594] -= l3 * t3;
-        w[595] -= l4 * t3;
-        w[596] -= l5 * t3;
-        w[597] -= l6 * t3;
-        w[600] -= l7 * t3;
-        w[601] -= l8 * t3;
-        w[602] -= l9 * t3;
-        w[603] -= l10 * t3;
-        w[604] -= l11 * t3;
-        w[609] -= l4 * t4;
-        w[610] -= l5 * t4;
-        w[611] -= l6 * t4;
-        w[614] -= l7 * t4;
-        w[615] -= l8 * t4;
-        w[616] -= l9 * t4;
-        w[617] -= l10 * t4;
-        w[618] -= l11 * t4;
-        w[624] -= l5 * t5;
-        w[625] -= l6 * t5;
-        w[628] -= l7 * t5;
-        w[629] -= l8 * t5;
-        w[630] -= l9 * t5;
-        w[631] -= l10 * t5;
-        w[632] -= l11 * t5;
-        w[639] -= l6 * t6;
-        w[642] -= l7 * t6;
-        w[643] -= l8 * t6;
-        w[644] -= l9 * t6;
-        w[645] -= l10 * t6;
-        w[646] -= l11 * t6;
-        w[678] -= l7 * t7;
-        w[679] -= l8 * t7;
-        w[680] -= l9 * t7;
-        w[681] -= l10 * t7;
-        w[682] -= l11 * t7;
-        w[689] -= l8 * t8;
-        w[690] -= l9 * t8;
-        w[691] -= l10 * t8;
-        w[692] -= l11 * t8;
-        w[699] -= l9 * t9;
-        w[700] -= l10 * t9;
-        w[701] -= l11 * t9;
-        w[708] -= l10 * t10;
-        w[709] -= l11 * t10;
-        w[798] -= l11 * t11;
-        w[538] = l0;
-        w[539] = l1;
-        w[540] = l2;
-        w[541] = l3;
-        w[542] = l4;
-        w[543] = l5;
-        w[544] = l6;
-        w[545] = l7;
-        w[546] = l8;
-        w[547] = l9;
-        w[548] = l10;
-        w[549] = l11;
+        {
+            let l = w[549] * dinv;
+            w[562] -= l * w[538];
+            w[576] -= l * w[539];
+            w[590] -= l * w[540];
+            w[604] -= l * w[541];
+            w[618] -= l * w[542];
+            w[632] -= l * w[543];
+            w[646] -= l * w[544];
+            w[682] -= l * w[545];
+            w[692] -= l * w[546];
+            w[701] -= l * w[547];
+            w[709] -= l * w[548];
+            w[798] -= l * w[549];
+            w[549] = l;
+        }
+        {
+            let l = w[548] * dinv;
+            w[561] -= l * w[538];
+            w[575] -= l * w[539];
+            w[589] -= l * w[540];
+            w[603] -= l * w[541];
+            w[617] -= l * w[542];
+            w[631] -= l * w[543];
+            w[645] -= l * w[544];
+            w[681] -= l * w[545];
+            w[691] -= l * w[546];
+            w[700] -= l * w[547];
+            w[708] -= l * w[548];
+            w[548] = l;
+        }
+        {
+            let l = w[547] * dinv;
+            w[560] -= l * w[538];
+            w[574] -= l * w[539];
+            w[588] -= l * w[540];
+            w[602] -= l * w[541];
+            w[616] -= l * w[542];
+            w[630] -= l * w[543];
+            w[644] -= l * w[544];
+            w[680] -= l * w[545];
+            w[690] -= l * w[546];
+            w[699] -= l * w[547];
+            w[547] = l;
+        }
+        {
+            let l = w[546] * dinv;
+            w[559] -= l * w[538];
+            w[573] -= l * w[539];
+            w[587] -= l * w[540];
+            w[601] -= l * w[541];
+            w[615] -= l * w[542];
+            w[629] -= l * w[543];
+            w[643] -= l * w[544];
+            w[679] -= l * w[545];
+            w[689] -= l * w[546];
+            w[546] = l;
+        }
+        {
+            let l = w[545] * dinv;
+            w[558] -= l * w[538];
+            w[572] -= l * w[539];
+            w[586] -= l * w[540];
+            w[600] -= l * w[541];
+            w[614] -= l * w[542];
+            w[628] -= l * w[543];
+            w[642] -= l * w[544];
+            w[678] -= l * w[545];
+            w[545] = l;
+        }
+        {
+            let l = w[544] * dinv;
+            w[556] -= l * w[538];
+            w[569] -= l * w[539];
+            w[583] -= l * w[540];
+            w[597] -= l * w[541];
+            w[611] -= l * w[542];
+            w[625] -= l * w[543];
+            w[639] -= l * w[544];
+            w[544] = l;
+        }
+        {
+            let l = w[543] * dinv;
+            w[555] -= l * w[538];
+            w[568] -= l * w[539];
+            w[582] -= l * w[540];
+            w[596] -= l * w[541];
+            w[610] -= l * w[542];
+            w[624] -= l * w[543];
+            w[543] = l;
+        }
+        {
+            let l = w[542] * dinv;
+            w[554] -= l * w[538];
+            w[567] -= l * w[539];
+            w[581] -= l * w[540];
+            w[595] -= l * w[541];
+            w[609] -= l * w[542];
+            w[542] = l;
+        }
+        {
+            let l = w[541] * dinv;
+            w[553] -= l * w[538];
+            w[566] -= l * w[539];
+            w[580] -= l * w[540];
+            w[594] -= l * w[541];
+            w[541] = l;
+        }
+        {
+            let l = w[540] * dinv;
+            w[552] -= l * w[538];
+            w[565] -= l * w[539];
+            w[579] -= l * w[540];
+            w[540] = l;
+        }
+        {
+            let l = w[539] * dinv;
+            w[551] -= l * w[538];
+            w[564] -= l * w[539];
+            w[539] = l;
+        }
+        {
+            let l = w[538] * dinv;
+            w[550] -= l * w[538];
+            w[538] = l;
+        }
     }
     {
         let pv = pivot(w[550], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[550] = dinv;
-        let t0 = w[551];
-        let t1 = w[552];
-        let t2 = w[553];
-        let t3 = w[554];
-        let t4 = w[555];
-        let t5 = w[556];
-        let t6 = w[557];
-        let t7 = w[558];
-        let t8 = w[559];
-        let t9 = w[560];
-        let t10 = w[561];
-        let t11 = w[562];
-        let t12 = w[563];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        w[564] -= l0 * t0;
-        w[565] -= l1 * t0;
-        w[566] -= l2 * t0;
-        w[567] -= l3 * t0;
-        w[568] -= l4 * t0;
-        w[569] -= l5 * t0;
-        w[570] -= l6 * t0;
-        w[572] -= l7 * t0;
-        w[573] -= l8 * t0;
-        w[574] -= l9 * t0;
-        w[575] -= l10 * t0;
-        w[576] -= l11 * t0;
-        w[577] -= l12 * t0;
-        w[579] -= l1 * t1;
-        w[580] -= l2 * t1;
-        w[581] -= l3 * t1;
-        w[582] -= l4 * t1;
-        w[583] -= l5 * t1;
-        w[584] -= l6 * t1;
-        w[586] -= l7 * t1;
-        w[587] -= l8 * t1;
-        w[588] -= l9 * t1;
-        w[589] -= l10 * t1;
-        w[590] -= l11 * t1;
-        w[591] -= l12 * t1;
-        w[594] -= l2 * t2;
-        w[595] -= l3 * t2;
-        w[596] -= l4 * t2;
-        w[597] -= l5 * t2;
-        w[598] -= l6 * t2;
-        w[600] -= l7 * t2;
-        w[601] -= l8 * t2;
-        w[602] -= l9 * t2;
-        w[603] -= l10 * t2;
-        w[604] -= l11 * t2;
-        w[605] -= l12 * t2;
-        w[609] -= l3 * t3;
-        w[610] -= l4 * t3;
-        w[611] -= l5 * t3;
-        w[612] -= l6 * t3;
-        w[614] -= l7 * t3;
-        w[615] -= l8 * t3;
-        w[616] -= l9 * t3;
-        w[617] -= l10 * t3;
-        w[618] -= l11 * t3;
-        w[619] -= l12 * t3;
-        w[624] -= l4 * t4;
-        w[625] -= l5 * t4;
-        w[626] -= l6 * t4;
-        w[628] -= l7 * t4;
-        w[629] -= l8 * t4;
-        w[630] -= l9 * t4;
-        w[631] -= l10 * t4;
-        w[632] -= l11 * t4;
-        w[633] -= l12 * t4;
-        w[639] -= l5 * t5;
-        w[640] -= l6 * t5;
-        w[642] -= l7 * t5;
-        w[643] -= l8 * t5;
-        w[644] -= l9 * t5;
-        w[645] -= l10 * t5;
-        w[646] -= l11 * t5;
-        w[647] -= l12 * t5;
-        w[653] -= l6 * t6;
-        w[655] -= l7 * t6;
-        w[656] -= l8 * t6;
-        w[657] -= l9 * t6;
-        w[658] -= l10 * t6;
-        w[659] -= l11 * t6;
-        w[660] -= l12 * t6;
-        w[678] -= l7 * t7;
-        w[679] -= l8 * t7;
-        w[680] -= l9 * t7;
-        w[681] -= l10 * t7;
-        w[682] -= l11 * t7;
-        w[683] -= l12 * t7;
-        w[689] -= l8 * t8;
-        w[690] -= l9 * t8;
-        w[691] -= l10 * t8;
-        w[692] -= l11 * t8;
-        w[693] -= l12 * t8;
-        w[699] -= l9 * t9;
-        w[700] -= l10 * t9;
-        w[701] -= l11 * t9;
-        w[702] -= l12 * t9;
-        w[708] -= l10 * t10;
-        w[709] -= l11 * t10;
-        w[710] -= l12 * t10;
-        w[798] -= l11 * t11;
-        w[799] -= l12 * t11;
-        w[806] -= l12 * t12;
-        w[551] = l0;
-        w[552] = l1;
-        w[553] = l2;
-        w[554] = l3;
-        w[555] = l4;
-        w[556] = l5;
-        w[557] = l6;
-        w[558] = l7;
-        w[559] = l8;
-        w[560] = l9;
-        w[561] = l10;
-        w[562] = l11;
-        w[563] = l12;
+        {
+            let l = w[563] * dinv;
+            w[577] -= l * w[551];
+            w[591] -= l * w[552];
+            w[605] -= l * w[553];
+            w[619] -= l * w[554];
+            w[633] -= l * w[555];
+            w[647] -= l * w[556];
+            w[660] -= l * w[557];
+            w[683] -= l * w[558];
+            w[693] -= l * w[559];
+            w[702] -= l * w[560];
+            w[710] -= l * w[561];
+            w[799] -= l * w[562];
+            w[806] -= l * w[563];
+            w[563] = l;
+        }
+        {
+            let l = w[562] * dinv;
+            w[576] -= l * w[551];
+            w[590] -= l * w[552];
+            w[604] -= l * w[553];
+            w[618] -= l * w[554];
+            w[632] -= l * w[555];
+            w[646] -= l * w[556];
+            w[659] -= l * w[557];
+            w[682] -= l * w[558];
+            w[692] -= l * w[559];
+            w[701] -= l * w[560];
+            w[709] -= l * w[561];
+            w[798] -= l * w[562];
+            w[562] = l;
+        }
+        {
+            let l = w[561] * dinv;
+            w[575] -= l * w[551];
+            w[589] -= l * w[552];
+            w[603] -= l * w[553];
+            w[617] -= l * w[554];
+            w[631] -= l * w[555];
+            w[645] -= l * w[556];
+            w[658] -= l * w[557];
+            w[681] -= l * w[558];
+            w[691] -= l * w[559];
+            w[700] -= l * w[560];
+            w[708] -= l * w[561];
+            w[561] = l;
+        }
+        {
+            let l = w[560] * dinv;
+            w[574] -= l * w[551];
+            w[588] -= l * w[552];
+            w[602] -= l * w[553];
+            w[616] -= l * w[554];
+            w[630] -= l * w[555];
+            w[644] -= l * w[556];
+            w[657] -= l * w[557];
+            w[680] -= l * w[558];
+            w[690] -= l * w[559];
+            w[699] -= l * w[560];
+            w[560] = l;
+        }
+        {
+            let l = w[559] * dinv;
+            w[573] -= l * w[551];
+            w[587] -= l * w[552];
+            w[601] -= l * w[553];
+            w[615] -= l * w[554];
+            w[629] -= l * w[555];
+            w[643] -= l * w[556];
+            w[656] -= l * w[557];
+            w[679] -= l * w[558];
+            w[689] -= l * w[559];
+            w[559] = l;
+        }
+        {
+            let l = w[558] * dinv;
+            w[572] -= l * w[551];
+            w[586] -= l * w[552];
+            w[600] -= l * w[553];
+            w[614] -= l * w[554];
+            w[628] -= l * w[555];
+            w[642] -= l * w[556];
+            w[655] -= l * w[557];
+            w[678] -= l * w[558];
+            w[558] = l;
+        }
+        {
+            let l = w[557] * dinv;
+            w[570] -= l * w[551];
+            w[584] -= l * w[552];
+            w[598] -= l * w[553];
+            w[612] -= l * w[554];
+            w[626] -= l * w[555];
+            w[640] -= l * w[556];
+            w[653] -= l * w[557];
+            w[557] = l;
+        }
+        {
+            let l = w[556] * dinv;
+            w[569] -= l * w[551];
+            w[583] -= l * w[552];
+            w[597] -= l * w[553];
+            w[611] -= l * w[554];
+            w[625] -= l * w[555];
+            w[639] -= l * w[556];
+            w[556] = l;
+        }
+        {
+            let l = w[555] * dinv;
+            w[568] -= l * w[551];
+            w[582] -= l * w[552];
+            w[596] -= l * w[553];
+            w[610] -= l * w[554];
+            w[624] -= l * w[555];
+            w[555] = l;
+        }
+        {
+            let l = w[554] * dinv;
+            w[567] -= l * w[551];
+            w[581] -= l * w[552];
+            w[595] -= l * w[553];
+            w[609] -= l * w[554];
+            w[554] = l;
+        }
+        {
+            let l = w[553] * dinv;
+            w[566] -= l * w[551];
+            w[580] -= l * w[552];
+            w[594] -= l * w[553];
+            w[553] = l;
+        }
+        {
+            let l = w[552] * dinv;
+            w[565] -= l * w[551];
+            w[579] -= l * w[552];
+            w[552] = l;
+        }
+        {
+            let l = w[551] * dinv;
+            w[564] -= l * w[551];
+            w[551] = l;
+        }
     }
     {
         let pv = pivot(w[564], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[564] = dinv;
-        let t0 = w[565];
-        let t1 = w[566];
-        let t2 = w[567];
-        let t3 = w[568];
-        let t4 = w[569];
-        let t5 = w[570];
-        let t6 = w[571];
-        let t7 = w[572];
-        let t8 = w[573];
-        let t9 = w[574];
-        let t10 = w[575];
-        let t11 = w[576];
-        let t12 = w[577];
-        let t13 = w[578];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        let l13 = t13 * dinv;
-        w[579] -= l0 * t0;
-        w[580] -= l1 * t0;
-        w[581] -= l2 * t0;
-        w[582] -= l3 * t0;
-        w[583] -= l4 * t0;
-        w[584] -= l5 * t0;
-        w[585] -= l6 * t0;
-        w[586] -= l7 * t0;
-        w[587] -= l8 * t0;
-        w[588] -= l9 * t0;
-        w[589] -= l10 * t0;
-        w[590] -= l11 * t0;
-        w[591] -= l12 * t0;
-        w[592] -= l13 * t0;
-        w[594] -= l1 * t1;
-        w[595] -= l2 * t1;
-        w[596] -= l3 * t1;
-        w[597] -= l4 * t1;
-        w[598] -= l5 * t1;
-        w[599] -= l6 * t1;
-        w[600] -= l7 * t1;
-        w[601] -= l8 * t1;
-        w[602] -= l9 * t1;
-        w[603] -= l10 * t1;
-        w[604] -= l11 * t1;
-        w[605] -= l12 * t1;
-        w[606] -= l13 * t1;
-        w[609] -= l2 * t2;
-        w[610] -= l3 * t2;
-        w[611] -= l4 * t2;
-        w[612] -= l5 * t2;
-        w[613] -= l6 * t2;
-        w[614] -= l7 * t2;
-        w[615] -= l8 * t2;
-        w[616] -= l9 * t2;
-        w[617] -= l10 * t2;
-        w[618] -= l11 * t2;
-        w[619] -= l12 * t2;
-        w[620] -= l13 * t2;
-        w[624] -= l3 * t3;
-        w[625] -= l4 * t3;
-        w[626] -= l5 * t3;
-        w[627] -= l6 * t3;
-        w[628] -= l7 * t3;
-        w[629] -= l8 * t3;
-        w[630] -= l9 * t3;
-        w[631] -= l10 * t3;
-        w[632] -= l11 * t3;
-        w[633] -= l12 * t3;
-        w[634] -= l13 * t3;
-        w[639] -= l4 * t4;
-        w[640] -= l5 * t4;
-        w[641] -= l6 * t4;
-        w[642] -= l7 * t4;
-        w[643] -= l8 * t4;
-        w[644] -= l9 * t4;
-        w[645] -= l10 * t4;
-        w[646] -= l11 * t4;
-        w[647] -= l12 * t4;
-        w[648] -= l13 * t4;
-        w[653] -= l5 * t5;
-        w[654] -= l6 * t5;
-        w[655] -= l7 * t5;
-        w[656] -= l8 * t5;
-        w[657] -= l9 * t5;
-        w[658] -= l10 * t5;
-        w[659] -= l11 * t5;
-        w[660] -= l12 * t5;
-        w[661] -= l13 * t5;
-        w[666] -= l6 * t6;
-        w[667] -= l7 * t6;
-        w[668] -= l8 * t6;
-        w[669] -= l9 * t6;
-        w[670] -= l10 * t6;
-        w[671] -= l11 * t6;
-        w[672] -= l12 * t6;
-        w[673] -= l13 * t6;
-        w[678] -= l7 * t7;
-        w[679] -= l8 * t7;
-        w[680] -= l9 * t7;
-        w[681] -= l10 * t7;
-        w[682] -= l11 * t7;
-        w[683] -= l12 * t7;
-        w[684] -= l13 * t7;
-        w[689] -= l8 * t8;
-        w[690] -= l9 * t8;
-        w[691] -= l10 * t8;
-        w[692] -= l11 * t8;
-        w[693] -= l12 * t8;
-        w[694] -= l13 * t8;
-        w[699] -= l9 * t9;
-        w[700] -= l10 * t9;
-        w[701] -= l11 * t9;
-        w[702] -= l12 * t9;
-        w[703] -= l13 * t9;
-        w[708] -= l10 * t10;
-        w[709] -= l11 * t10;
-        w[710] -= l12 * t10;
-        w[711] -= l13 * t10;
-        w[798] -= l11 * t11;
-        w[799] -= l12 * t11;
-        w[800] -= l13 * t11;
-        w[806] -= l12 * t12;
-        w[807] -= l13 * t12;
-        w[814] -= l13 * t13;
-        w[565] = l0;
-        w[566] = l1;
-        w[567] = l2;
-        w[568] = l3;
-        w[569] = l4;
-        w[570] = l5;
-        w[571] = l6;
-        w[572] = l7;
-        w[573] = l8;
-        w[574] = l9;
-        w[575] = l10;
-        w[576] = l11;
-        w[577] = l12;
-        w[578] = l13;
+        {
+            let l = w[578] * dinv;
+            w[592] -= l * w[565];
+            w[606] -= l * w[566];
+            w[620] -= l * w[567];
+            w[634] -= l * w[568];
+            w[648] -= l * w[569];
+            w[661] -= l * w[570];
+            w[673] -= l * w[571];
+            w[684] -= l * w[572];
+            w[694] -= l * w[573];
+            w[703] -= l * w[574];
+            w[711] -= l * w[575];
+            w[800] -= l * w[576];
+            w[807] -= l * w[577];
+            w[814] -= l * w[578];
+            w[578] = l;
+        }
+        {
+            let l = w[577] * dinv;
+            w[591] -= l * w[565];
+            w[605] -= l * w[566];
+            w[619] -= l * w[567];
+            w[633] -= l * w[568];
+            w[647] -= l * w[569];
+            w[660] -= l * w[570];
+            w[672] -= l * w[571];
+            w[683] -= l * w[572];
+            w[693] -= l * w[573];
+            w[702] -= l * w[574];
+            w[710] -= l * w[575];
+            w[799] -= l * w[576];
+            w[806] -= l * w[577];
+            w[577] = l;
+        }
+        {
+            let l = w[576] * dinv;
+            w[590] -= l * w[565];
+            w[604] -= l * w[566];
+            w[618] -= l * w[567];
+            w[632] -= l * w[568];
+            w[646] -= l * w[569];
+            w[659] -= l * w[570];
+            w[671] -= l * w[571];
+            w[682] -= l * w[572];
+            w[692] -= l * w[573];
+            w[701] -= l * w[574];
+            w[709] -= l * w[575];
+            w[798] -= l * w[576];
+            w[576] = l;
+        }
+        {
+            let l = w[575] * dinv;
+            w[589] -= l * w[565];
+            w[603] -= l * w[566];
+            w[617] -= l * w[567];
+            w[631] -= l * w[568];
+            w[645] -= l * w[569];
+            w[658] -= l * w[570];
+            w[670] -= l * w[571];
+            w[681] -= l * w[572];
+            w[691] -= l * w[573];
+            w[700] -= l * w[574];
+            w[708] -= l * w[575];
+            w[575] = l;
+        }
+        {
+            let l = w[574] * dinv;
+            w[588] -= l * w[565];
+            w[602] -= l * w[566];
+            w[616] -= l * w[567];
+            w[630] -= l * w[568];
+            w[644] -= l * w[569];
+            w[657] -= l * w[570];
+            w[669] -= l * w[571];
+            w[680] -= l * w[572];
+            w[690] -= l * w[573];
+            w[699] -= l * w[574];
+            w[574] = l;
+        }
+        {
+            let l = w[573] * dinv;
+            w[587] -= l * w[565];
+            w[601] -= l * w[566];
+            w[615] -= l * w[567];
+            w[629] -= l * w[568];
+            w[643] -= l * w[569];
+            w[656] -= l * w[570];
+            w[668] -= l * w[571];
+            w[679] -= l * w[572];
+            w[689] -= l * w[573];
+            w[573] = l;
+        }
+        {
+            let l = w[572] * dinv;
+            w[586] -= l * w[565];
+            w[600] -= l * w[566];
+            w[614] -= l * w[567];
+            w[628] -= l * w[568];
+            w[642] -= l * w[569];
+            w[655] -= l * w[570];
+            w[667] -= l * w[571];
+            w[678] -= l * w[572];
+            w[572] = l;
+        }
+        {
+            let l = w[571] * dinv;
+            w[585] -= l * w[565];
+            w[599] -= l * w[566];
+            w[613] -= l * w[567];
+            w[627] -= l * w[568];
+            w[641] -= l * w[569];
+            w[654] -= l * w[570];
+            w[666] -= l * w[571];
+            w[571] = l;
+        }
+        {
+            let l = w[570] * dinv;
+            w[584] -= l * w[565];
+            w[598] -= l * w[566];
+            w[612] -= l * w[567];
+            w[626] -= l * w[568];
+            w[640] -= l * w[569];
+            w[653] -= l * w[570];
+            w[570] = l;
+        }
+        {
+            let l = w[569] * dinv;
+            w[583] -= l * w[565];
+            w[597] -= l * w[566];
+            w[611] -= l * w[567];
+            w[625] -= l * w[568];
+            w[639] -= l * w[569];
+            w[569] = l;
+        }
+        {
+            let l = w[568] * dinv;
+            w[582] -= l * w[565];
+            w[596] -= l * w[566];
+            w[610] -= l * w[567];
+            w[624] -= l * w[568];
+            w[568] = l;
+        }
+        {
+            let l = w[567] * dinv;
+            w[581] -= l * w[565];
+            w[595] -= l * w[566];
+            w[609] -= l * w[567];
+            w[567] = l;
+        }
+        {
+            let l = w[566] * dinv;
+            w[580] -= l * w[565];
+            w[594] -= l * w[566];
+            w[566] = l;
+        }
+        {
+            let l = w[565] * dinv;
+            w[579] -= l * w[565];
+            w[565] = l;
+        }
     }
     {
         let pv = pivot(w[579], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[579] = dinv;
-        let t0 = w[580];
-        let t1 = w[581];
-        let t2 = w[582];
-        let t3 = w[583];
-        let t4 = w[584];
-        let t5 = w[585];
-        let t6 = w[586];
-        let t7 = w[587];
-        let t8 = w[588];
-        let t9 = w[589];
-        let t10 = w[590];
-        let t11 = w[591];
-        let t12 = w[592];
-        let t13 = w[593];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        let l13 = t13 * dinv;
-        w[594] -= l0 * t0;
-        w[595] -= l1 * t0;
-        w[596] -= l2 * t0;
-        w[597] -= l3 * t0;
-        w[598] -= l4 * t0;
-        w[599] -= l5 * t0;
-        w[600] -= l6 * t0;
-        w[601] -= l7 * t0;
-        w[602] -= l8 * t0;
-        w[603] -= l9 * t0;
-        w[604] -= l10 * t0;
-        w[605] -= l11 * t0;
-        w[606] -= l12 * t0;
-        w[607] -= l13 * t0;
-        w[609] -= l1 * t1;
-        w[610] -= l2 * t1;
-        w[611] -= l3 * t1;
-        w[612] -= l4 * t1;
-        w[613] -= l5 * t1;
-        w[614] -= l6 * t1;
-        w[615] -= l7 * t1;
-        w[616] -= l8 * t1;
-        w[617] -= l9 * t1;
-        w[618] -= l10 * t1;
-        w[619] -= l11 * t1;
-        w[620] -= l12 * t1;
-        w[621] -= l13 * t1;
-        w[624] -= l2 * t2;
-        w[625] -= l3 * t2;
-        w[626] -= l4 * t2;
-        w[627] -= l5 * t2;
-        w[628] -= l6 * t2;
-        w[629] -= l7 * t2;
-        w[630] -= l8 * t2;
-        w[631] -= l9 * t2;
-        w[632] -= l10 * t2;
-        w[633] -= l11 * t2;
-        w[634] -= l12 * t2;
-        w[635] -= l13 * t2;
-        w[639] -= l3 * t3;
-        w[640] -= l4 * t3;
-        w[641] -= l5 * t3;
-        w[642] -= l6 * t3;
-        w[643] -= l7 * t3;
-        w[644] -= l8 * t3;
-        w[645] -= l9 * t3;
-        w[646] -= l10 * t3;
-        w[647] -= l11 * t3;
-        w[648] -= l12 * t3;
-        w[649] -= l13 * t3;
-        w[653] -= l4 * t4;
-        w[654] -= l5 * t4;
-        w[655] -= l6 * t4;
-        w[656] -= l7 * t4;
-        w[657] -= l8 * t4;
-        w[658] -= l9 * t4;
-        w[659] -= l10 * t4;
-        w[660] -= l11 * t4;
-        w[661] -= l12 * t4;
-        w[662] -= l13 * t4;
-        w[666] -= l5 * t5;
-        w[667] -= l6 * t5;
-        w[668] -= l7 * t5;
-        w[669] -= l8 * t5;
-        w[670] -= l9 * t5;
-        w[671] -= l10 * t5;
-        w[672] -= l11 * t5;
-        w[673] -= l12 * t5;
-        w[674] -= l13 * t5;
-        w[678] -= l6 * t6;
-        w[679] -= l7 * t6;
-        w[680] -= l8 * t6;
-        w[681] -= l9 * t6;
-        w[682] -= l10 * t6;
-        w[683] -= l11 * t6;
-        w[684] -= l12 * t6;
-        w[685] -= l13 * t6;
-        w[689] -= l7 * t7;
-        w[690] -= l8 * t7;
-        w[691] -= l9 * t7;
-        w[692] -= l10 * t7;
-        w[693] -= l11 * t7;
-        w[694] -= l12 * t7;
-        w[695] -= l13 * t7;
-        w[699] -= l8 * t8;
-        w[700] -= l9 * t8;
-        w[701] -= l10 * t8;
-        w[702] -= l11 * t8;
-        w[703] -= l12 * t8;
-        w[704] -= l13 * t8;
-        w[708] -= l9 * t9;
-        w[709] -= l10 * t9;
-        w[710] -= l11 * t9;
-        w[711] -= l12 * t9;
-        w[712] -= l13 * t9;
-        w[798] -= l10 * t10;
-        w[799] -= l11 * t10;
-        w[800] -= l12 * t10;
-        w[801] -= l13 * t10;
-        w[806] -= l11 * t11;
-        w[807] -= l12 * t11;
-        w[808] -= l13 * t11;
-        w[814] -= l12 * t12;
-        w[815] -= l13 * t12;
-        w[822] -= l13 * t13;
-        w[580] = l0;
-        w[581] = l1;
-        w[582] = l2;
-        w[583] = l3;
-        w[584] = l4;
-        w[585] = l5;
-        w[586] = l6;
-        w[587] = l7;
-        w[588] = l8;
-        w[589] = l9;
-        w[590] = l10;
-        w[591] = l11;
-        w[592] = l12;
-        w[593] = l13;
+        {
+            let l = w[593] * dinv;
+            w[607] -= l * w[580];
+            w[621] -= l * w[581];
+            w[635] -= l * w[582];
+            w[649] -= l * w[583];
+            w[662] -= l * w[584];
+            w[674] -= l * w[585];
+            w[685] -= l * w[586];
+            w[695] -= l * w[587];
+            w[704] -= l * w[588];
+            w[712] -= l * w[589];
+            w[801] -= l * w[590];
+            w[808] -= l * w[591];
+            w[815] -= l * w[592];
+            w[822] -= l * w[593];
+            w[593] = l;
+        }
+        {
+            let l = w[592] * dinv;
+            w[606] -= l * w[580];
+            w[620] -= l * w[581];
+            w[634] -= l * w[582];
+            w[648] -= l * w[583];
+            w[661] -= l * w[584];
+            w[673] -= l * w[585];
+            w[684] -= l * w[586];
+            w[694] -= l * w[587];
+            w[703] -= l * w[588];
+            w[711] -= l * w[589];
+            w[800] -= l * w[590];
+            w[807] -= l * w[591];
+            w[814] -= l * w[592];
+            w[592] = l;
+        }
+        {
+            let l = w[591] * dinv;
+            w[605] -= l * w[580];
+            w[619] -= l * w[581];
+            w[633] -= l * w[582];
+            w[647] -= l * w[583];
+            w[660] -= l * w[584];
+            w[672] -= l * w[585];
+            w[683] -= l * w[586];
+            w[693] -= l * w[587];
+            w[702] -= l * w[588];
+            w[710] -= l * w[589];
+            w[799] -= l * w[590];
+            w[806] -= l * w[591];
+            w[591] = l;
+        }
+        {
+            let l = w[590] * dinv;
+            w[604] -= l * w[580];
+            w[618] -= l * w[581];
+            w[632] -= l * w[582];
+            w[646] -= l * w[583];
+            w[659] -= l * w[584];
+            w[671] -= l * w[585];
+            w[682] -= l * w[586];
+            w[692] -= l * w[587];
+            w[701] -= l * w[588];
+            w[709] -= l * w[589];
+            w[798] -= l * w[590];
+            w[590] = l;
+        }
+        {
+            let l = w[589] * dinv;
+            w[603] -= l * w[580];
+            w[617] -= l * w[581];
+            w[631] -= l * w[582];
+            w[645] -= l * w[583];
+            w[658] -= l * w[584];
+            w[670] -= l * w[585];
+            w[681] -= l * w[586];
+            w[691] -= l * w[587];
+            w[700] -= l * w[588];
+            w[708] -= l * w[589];
+            w[589] = l;
+        }
+        {
+            let l = w[588] * dinv;
+            w[602] -= l * w[580];
+            w[616] -= l * w[581];
+            w[630] -= l * w[582];
+            w[644] -= l * w[583];
+            w[657] -= l * w[584];
+            w[669] -= l * w[585];
+            w[680] -= l * w[586];
+            w[690] -= l * w[587];
+            w[699] -= l * w[588];
+            w[588] = l;
+        }
+        {
+            let l = w[587] * dinv;
+            w[601] -= l * w[580];
+            w[615] -= l * w[581];
+            w[629] -= l * w[582];
+            w[643] -= l * w[583];
+            w[656] -= l * w[584];
+            w[668] -= l * w[585];
+            w[679] -= l * w[586];
+            w[689] -= l * w[587];
+            w[587] = l;
+        }
+        {
+            let l = w[586] * dinv;
+            w[600] -= l * w[580];
+            w[614] -= l * w[581];
+            w[628] -= l * w[582];
+            w[642] -= l * w[583];
+            w[655] -= l * w[584];
+            w[667] -= l * w[585];
+            w[678] -= l * w[586];
+            w[586] = l;
+        }
+        {
+            let l = w[585] * dinv;
+            w[599] -= l * w[580];
+            w[613] -= l * w[581];
+            w[627] -= l * w[582];
+            w[641] -= l * w[583];
+            w[654] -= l * w[584];
+            w[666] -= l * w[585];
+            w[585] = l;
+        }
+        {
+            let l = w[584] * dinv;
+            w[598] -= l * w[580];
+            w[612] -= l * w[581];
+            w[626] -= l * w[582];
+            w[640] -= l * w[583];
+            w[653] -= l * w[584];
+            w[584] = l;
+        }
+        {
+            let l = w[583] * dinv;
+            w[597] -= l * w[580];
+            w[611] -= l * w[581];
+            w[625] -= l * w[582];
+            w[639] -= l * w[583];
+            w[583] = l;
+        }
+        {
+            let l = w[582] * dinv;
+            w[596] -= l * w[580];
+            w[610] -= l * w[581];
+            w[624] -= l * w[582];
+            w[582] = l;
+        }
+        {
+            let l = w[581] * dinv;
+            w[595] -= l * w[580];
+            w[609] -= l * w[581];
+            w[581] = l;
+        }
+        {
+            let l = w[580] * dinv;
+            w[594] -= l * w[580];
+            w[580] = l;
+        }
     }
     {
         let pv = pivot(w[594], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[594] = dinv;
-        let t0 = w[595];
-        let t1 = w[596];
-        let t2 = w[597];
-        let t3 = w[598];
-        let t4 = w[599];
-        let t5 = w[600];
-        let t6 = w[601];
-        let t7 = w[602];
-        let t8 = w[603];
-        let t9 = w[604];
-        let t10 = w[605];
-        let t11 = w[606];
-        let t12 = w[607];
-        let t13 = w[608];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        let l13 = t13 * dinv;
-        w[609] -= l0 * t0;
-        w[610] -= l1 * t0;
-        w[611] -= l2 * t0;
-        w[612] -= l3 * t0;
-        w[613] -= l4 * t0;
-        w[614] -= l5 * t0;
-        w[615] -= l6 * t0;
-        w[616] -= l7 * t0;
-        w[617] -= l8 * t0;
-        w[618] -= l9 * t0;
-        w[619] -= l10 * t0;
-        w[620] -= l11 * t0;
-        w[621] -= l12 * t0;
-        w[622] -= l13 * t0;
-        w[624] -= l1 * t1;
-        w[625] -= l2 * t1;
-        w[626] -= l3 * t1;
-        w[627] -= l4 * t1;
-        w[628] -= l5 * t1;
-        w[629] -= l6 * t1;
-        w[630] -= l7 * t1;
-        w[631] -= l8 * t1;
-        w[632] -= l9 * t1;
-        w[633] -= l10 * t1;
-        w[634] -= l11 * t1;
-        w[635] -= l12 * t1;
-        w[636] -= l13 * t1;
-        w[639] -= l2 * t2;
-        w[640] -= l3 * t2;
-        w[641] -= l4 * t2;
-        w[642] -= l5 * t2;
-        w[643] -= l6 * t2;
-        w[644] -= l7 * t2;
-        w[645] -= l8 * t2;
-        w[646] -= l9 * t2;
-        w[647] -= l10 * t2;
-        w[648] -= l11 * t2;
-        w[649] -= l12 * t2;
-        w[650] -= l13 * t2;
-        w[653] -= l3 * t3;
-        w[654] -= l4 * t3;
-        w[655] -= l5 * t3;
-        w[656] -= l6 * t3;
-        w[657] -= l7 * t3;
-        w[658] -= l8 * t3;
-        w[659] -= l9 * t3;
-        w[660] -= l10 * t3;
-        w[661] -= l11 * t3;
-        w[662] -= l12 * t3;
-        w[663] -= l13 * t3;
-        w[666] -= l4 * t4;
-        w[667] -= l5 * t4;
-        w[668] -= l6 * t4;
-        w[669] -= l7 * t4;
-        w[670] -= l8 * t4;
-        w[671] -= l9 * t4;
-        w[672] -= l10 * t4;
-        w[673] -= l11 * t4;
-        w[674] -= l12 * t4;
-        w[675] -= l13 * t4;
-        w[678] -= l5 * t5;
-        w[679] -= l6 * t5;
-        w[680] -= l7 * t5;
-        w[681] -= l8 * t5;
-        w[682] -= l9 * t5;
-        w[683] -= l10 * t5;
-        w[684] -= l11 * t5;
-        w[685] -= l12 * t5;
-        w[686] -= l13 * t5;
-        w[689] -= l6 * t6;
-        w[690] -= l7 * t6;
-        w[691] -= l8 * t6;
-        w[692] -= l9 * t6;
-        w[693] -= l10 * t6;
-        w[694] -= l11 * t6;
-        w[695] -= l12 * t6;
-        w[696] -= l13 * t6;
-        w[699] -= l7 * t7;
-        w[700] -= l8 * t7;
-        w[701] -= l9 * t7;
-        w[702] -= l10 * t7;
-        w[703] -= l11 * t7;
-        w[704] -= l12 * t7;
-        w[705] -= l13 * t7;
-        w[708] -= l8 * t8;
-        w[709] -= l9 * t8;
-        w[710] -= l10 * t8;
-        w[711] -= l11 * t8;
-        w[712] -= l12 * t8;
-        w[713] -= l13 * t8;
-        w[798] -= l9 * t9;
-        w[799] -= l10 * t9;
-        w[800] -= l11 * t9;
-        w[801] -= l12 * t9;
-        w[802] -= l13 * t9;
-        w[806] -= l10 * t10;
-        w[807] -= l11 * t10;
-        w[808] -= l12 * t10;
-        w[809] -= l13 * t10;
-        w[814] -= l11 * t11;
-        w[815] -= l12 * t11;
-        w[816] -= l13 * t11;
-        w[822] -= l12 * t12;
-        w[823] -= l13 * t12;
-        w[830] -= l13 * t13;
-        w[595] = l0;
-        w[596] = l1;
-        w[597] = l2;
-        w[598] = l3;
-        w[599] = l4;
-        w[600] = l5;
-        w[601] = l6;
-        w[602] = l7;
-        w[603] = l8;
-        w[604] = l9;
-        w[605] = l10;
-        w[606] = l11;
-        w[607] = l12;
-        w[608] = l13;
+        {
+            let l = w[608] * dinv;
+            w[622] -= l * w[595];
+            w[636] -= l * w[596];
+            w[650] -= l * w[597];
+            w[663] -= l * w[598];
+            w[675] -= l * w[599];
+            w[686] -= l * w[600];
+            w[696] -= l * w[601];
+            w[705] -= l * w[602];
+            w[713] -= l * w[603];
+            w[802] -= l * w[604];
+            w[809] -= l * w[605];
+            w[816] -= l * w[606];
+            w[823] -= l * w[607];
+            w[830] -= l * w[608];
+            w[608] = l;
+        }
+        {
+            let l = w[607] * dinv;
+            w[621] -= l * w[595];
+            w[635] -= l * w[596];
+            w[649] -= l * w[597];
+            w[662] -= l * w[598];
+            w[674] -= l * w[599];
+            w[685] -= l * w[600];
+            w[695] -= l * w[601];
+            w[704] -= l * w[602];
+            w[712] -= l * w[603];
+            w[801] -= l * w[604];
+            w[808] -= l * w[605];
+            w[815] -= l * w[606];
+            w[822] -= l * w[607];
+            w[607] = l;
+        }
+        {
+            let l = w[606] * dinv;
+            w[620] -= l * w[595];
+            w[634] -= l * w[596];
+            w[648] -= l * w[597];
+            w[661] -= l * w[598];
+            w[673] -= l * w[599];
+            w[684] -= l * w[600];
+            w[694] -= l * w[601];
+            w[703] -= l * w[602];
+            w[711] -= l * w[603];
+            w[800] -= l * w[604];
+            w[807] -= l * w[605];
+            w[814] -= l * w[606];
+            w[606] = l;
+        }
+        {
+            let l = w[605] * dinv;
+            w[619] -= l * w[595];
+            w[633] -= l * w[596];
+            w[647] -= l * w[597];
+            w[660] -= l * w[598];
+            w[672] -= l * w[599];
+            w[683] -= l * w[600];
+            w[693] -= l * w[601];
+            w[702] -= l * w[602];
+            w[710] -= l * w[603];
+            w[799] -= l * w[604];
+            w[806] -= l * w[605];
+            w[605] = l;
+        }
+        {
+            let l = w[604] * dinv;
+            w[618] -= l * w[595];
+            w[632] -= l * w[596];
+            w[646] -= l * w[597];
+            w[659] -= l * w[598];
+            w[671] -= l * w[599];
+            w[682] -= l * w[600];
+            w[692] -= l * w[601];
+            w[701] -= l * w[602];
+            w[709] -= l * w[603];
+            w[798] -= l * w[604];
+            w[604] = l;
+        }
+        {
+            let l = w[603] * dinv;
+            w[617] -= l * w[595];
+            w[631] -= l * w[596];
+            w[645] -= l * w[597];
+            w[658] -= l * w[598];
+            w[670] -= l * w[599];
+            w[681] -= l * w[600];
+            w[691] -= l * w[601];
+            w[700] -= l * w[602];
+            w[708] -= l * w[603];
+            w[603] = l;
+        }
+        {
+            let l = w[602] * dinv;
+            w[616] -= l * w[595];
+            w[630] -= l * w[596];
+            w[644] -= l * w[597];
+            w[657] -= l * w[598];
+            w[669] -= l * w[599];
+            w[680] -= l * w[600];
+            w[690] -= l * w[601];
+            w[699] -= l * w[602];
+            w[602] = l;
+        }
+        {
+            let l = w[601] * dinv;
+            w[615] -= l * w[595];
+            w[629] -= l * w[596];
+            w[643] -= l * w[597];
+            w[656] -= l * w[598];
+            w[668] -= l * w[599];
+            w[679] -= l * w[600];
+            w[689] -= l * w[601];
+            w[601] = l;
+        }
+        {
+            let l = w[600] * dinv;
+            w[614] -= l * w[595];
+            w[628] -= l * w[596];
+            w[642] -= l * w[597];
+            w[655] -= l * w[598];
+            w[667] -= l * w[599];
+            w[678] -= l * w[600];
+            w[600] = l;
+        }
+        {
+            let l = w[599] * dinv;
+            w[613] -= l * w[595];
+            w[627] -= l * w[596];
+            w[641] -= l * w[597];
+            w[654] -= l * w[598];
+            w[666] -= l * w[599];
+            w[599] = l;
+        }
+        {
+            let l = w[598] * dinv;
+            w[612] -= l * w[595];
+            w[626] -= l * w[596];
+            w[640] -= l * w[597];
+            w[653] -= l * w[598];
+            w[598] = l;
+        }
+        {
+            let l = w[597] * dinv;
+            w[611] -= l * w[595];
+            w[625] -= l * w[596];
+            w[639] -= l * w[597];
+            w[597] = l;
+        }
+        {
+            let l = w[596] * dinv;
+            w[610] -= l * w[595];
+            w[624] -= l * w[596];
+            w[596] = l;
+        }
+        {
+            let l = w[595] * dinv;
+            w[609] -= l * w[595];
+            w[595] = l;
+        }
     }
     {
         let pv = pivot(w[609], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[609] = dinv;
-        let t0 = w[610];
-        let t1 = w[611];
-        let t2 = w[612];
-        let t3 = w[613];
-        let t4 = w[614];
-        let t5 = w[615];
-        let t6 = w[616];
-        let t7 = w[617];
-        let t8 = w[618];
-        let t9 = w[619];
-        let t10 = w[620];
-        let t11 = w[621];
-        let t12 = w[622];
-        let t13 = w[623];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        let l13 = t13 * dinv;
-        w[624] -= l0 * t0;
-        w[625] -= l1 * t0;
-        w[626] -= l2 * t0;
-        w[627] -= l3 * t0;
-        w[628] -= l4 * t0;
-        w[629] -= l5 * t0;
-        w[630] -= l6 * t0;
-        w[631] -= l7 * t0;
-        w[632] -= l8 * t0;
-        w[633] -= l9 * t0;
-        w[634] -= l10 * t0;
-        w[635] -= l11 * t0;
-        w[636] -= l12 * t0;
-        w[637] -= l13 * t0;
-        w[639] -= l1 * t1;
-        w[640] -= l2 * t1;
-        w[641] -= l3 * t1;
-        w[642] -= l4 * t1;
-        w[643] -= l5 * t1;
-        w[644] -= l6 * t1;
-        w[645] -= l7 * t1;
-        w[646] -= l8 * t1;
-        w[647] -= l9 * t1;
-        w[648] -= l10 * t1;
-        w[649] -= l11 * t1;
-        w[650] -= l12 * t1;
-        w[651] -= l13 * t1;
-        w[653] -= l2 * t2;
-        w[654] -= l3 * t2;
-        w[655] -= l4 * t2;
-        w[656] -= l5 * t2;
-        w[657] -= l6 * t2;
-        w[658] -= l7 * t2;
-        w[659] -= l8 * t2;
-        w[660] -= l9 * t2;
-        w[661] -= l10 * t2;
-        w[662] -= l11 * t2;
-        w[663] -= l12 * t2;
-        w[664] -= l13 * t2;
-        w[666] -= l3 * t3;
-        w[667] -= l4 * t3;
-        w[668] -= l5 * t3;
-        w[669] -= l6 * t3;
-        w[670] -= l7 * t3;
-        w[671] -= l8 * t3;
-        w[672] -= l9 * t3;
-        w[673] -= l10 * t3;
-        w[674] -= l11 * t3;
-        w[675] -= l12 * t3;
-        w[676] -= l13 * t3;
-        w[678] -= l4 * t4;
-        w[679] -= l5 * t4;
-        w[680] -= l6 * t4;
-        w[681] -= l7 * t4;
-        w[682] -= l8 * t4;
-        w[683] -= l9 * t4;
-        w[684] -= l10 * t4;
-        w[685] -= l11 * t4;
-        w[686] -= l12 * t4;
-        w[687] -= l13 * t4;
-        w[689] -= l5 * t5;
-        w[690] -= l6 * t5;
-        w[691] -= l7 * t5;
-        w[692] -= l8 * t5;
-        w[693] -= l9 * t5;
-        w[694] -= l10 * t5;
-        w[695] -= l11 * t5;
-        w[696] -= l12 * t5;
-        w[697] -= l13 * t5;
-        w[699] -= l6 * t6;
-        w[700] -= l7 * t6;
-        w[701] -= l8 * t6;
-        w[702] -= l9 * t6;
-        w[703] -= l10 * t6;
-        w[704] -= l11 * t6;
-        w[705] -= l12 * t6;
-        w[706] -= l13 * t6;
-        w[708] -= l7 * t7;
-        w[709] -= l8 * t7;
-        w[710] -= l9 * t7;
-        w[711] -= l10 * t7;
-        w[712] -= l11 * t7;
-        w[713] -= l12 * t7;
-        w[714] -= l13 * t7;
-        w[798] -= l8 * t8;
-        w[799] -= l9 * t8;
-        w[800] -= l10 * t8;
-        w[801] -= l11 * t8;
-        w[802] -= l12 * t8;
-        w[803] -= l13 * t8;
-        w[806] -= l9 * t9;
-        w[807] -= l10 * t9;
-        w[808] -= l11 * t9;
-        w[809] -= l12 * t9;
-        w[810] -= l13 * t9;
-        w[814] -= l10 * t10;
-        w[815] -= l11 * t10;
-        w[816] -= l12 * t10;
-        w[817] -= l13 * t10;
-        w[822] -= l11 * t11;
-        w[823] -= l12 * t11;
-        w[824] -= l13 * t11;
-        w[830] -= l12 * t12;
-        w[831] -= l13 * t12;
-        w[838] -= l13 * t13;
-        w[610] = l0;
-        w[611] = l1;
-        w[612] = l2;
-        w[613] = l3;
-        w[614] = l4;
-        w[615] = l5;
-        w[616] = l6;
-        w[617] = l7;
-        w[618] = l8;
-        w[619] = l9;
-        w[620] = l10;
-        w[621] = l11;
-        w[622] = l12;
-        w[623] = l13;
+        {
+            let l = w[623] * dinv;
+            w[637] -= l * w[610];
+            w[651] -= l * w[611];
+            w[664] -= l * w[612];
+            w[676] -= l * w[613];
+            w[687] -= l * w[614];
+            w[697] -= l * w[615];
+            w[706] -= l * w[616];
+            w[714] -= l * w[617];
+            w[803] -= l * w[618];
+            w[810] -= l * w[619];
+            w[817] -= l * w[620];
+            w[824] -= l * w[621];
+            w[831] -= l * w[622];
+            w[838] -= l * w[623];
+            w[623] = l;
+        }
+        {
+            let l = w[622] * dinv;
+            w[636] -= l * w[610];
+            w[650] -= l * w[611];
+            w[663] -= l * w[612];
+            w[675] -= l * w[613];
+            w[686] -= l * w[614];
+            w[696] -= l * w[615];
+            w[705] -= l * w[616];
+            w[713] -= l * w[617];
+            w[802] -= l * w[618];
+            w[809] -= l * w[619];
+            w[816] -= l * w[620];
+            w[823] -= l * w[621];
+            w[830] -= l * w[622];
+            w[622] = l;
+        }
+        {
+            let l = w[621] * dinv;
+            w[635] -= l * w[610];
+            w[649] -= l * w[611];
+            w[662] -= l * w[612];
+            w[674] -= l * w[613];
+            w[685] -= l * w[614];
+            w[695] -= l * w[615];
+            w[704] -= l * w[616];
+            w[712] -= l * w[617];
+            w[801] -= l * w[618];
+            w[808] -= l * w[619];
+            w[815] -= l * w[620];
+            w[822] -= l * w[621];
+            w[621] = l;
+        }
+        {
+            let l = w[620] * dinv;
+            w[634] -= l * w[610];
+            w[648] -= l * w[611];
+            w[661] -= l * w[612];
+            w[673] -= l * w[613];
+            w[684] -= l * w[614];
+            w[694] -= l * w[615];
+            w[703] -= l * w[616];
+            w[711] -= l * w[617];
+            w[800] -= l * w[618];
+            w[807] -= l * w[619];
+            w[814] -= l * w[620];
+            w[620] = l;
+        }
+        {
+            let l = w[619] * dinv;
+            w[633] -= l * w[610];
+            w[647] -= l * w[611];
+            w[660] -= l * w[612];
+            w[672] -= l * w[613];
+            w[683] -= l * w[614];
+            w[693] -= l * w[615];
+            w[702] -= l * w[616];
+            w[710] -= l * w[617];
+            w[799] -= l * w[618];
+            w[806] -= l * w[619];
+            w[619] = l;
+        }
+        {
+            let l = w[618] * dinv;
+            w[632] -= l * w[610];
+            w[646] -= l * w[611];
+            w[659] -= l * w[612];
+            w[671] -= l * w[613];
+            w[682] -= l * w[614];
+            w[692] -= l * w[615];
+            w[701] -= l * w[616];
+            w[709] -= l * w[617];
+            w[798] -= l * w[618];
+            w[618] = l;
+        }
+        {
+            let l = w[617] * dinv;
+            w[631] -= l * w[610];
+            w[645] -= l * w[611];
+            w[658] -= l * w[612];
+            w[670] -= l * w[613];
+            w[681] -= l * w[614];
+            w[691] -= l * w[615];
+            w[700] -= l * w[616];
+            w[708] -= l * w[617];
+            w[617] = l;
+        }
+        {
+            let l = w[616] * dinv;
+            w[630] -= l * w[610];
+            w[644] -= l * w[611];
+            w[657] -= l * w[612];
+            w[669] -= l * w[613];
+            w[680] -= l * w[614];
+            w[690] -= l * w[615];
+            w[699] -= l * w[616];
+            w[616] = l;
+        }
+        {
+            let l = w[615] * dinv;
+            w[629] -= l * w[610];
+            w[643] -= l * w[611];
+            w[656] -= l * w[612];
+            w[668] -= l * w[613];
+            w[679] -= l * w[614];
+            w[689] -= l * w[615];
+            w[615] = l;
+        }
+        {
+            let l = w[614] * dinv;
+            w[628] -= l * w[610];
+            w[642] -= l * w[611];
+            w[655] -= l * w[612];
+            w[667] -= l * w[613];
+            w[678] -= l * w[614];
+            w[614] = l;
+        }
+        {
+            let l = w[613] * dinv;
+            w[627] -= l * w[610];
+            w[641] -= l * w[611];
+            w[654] -= l * w[612];
+            w[666] -= l * w[613];
+            w[613] = l;
+        }
+        {
+            let l = w[612] * dinv;
+            w[626] -= l * w[610];
+            w[640] -= l * w[611];
+            w[653] -= l * w[612];
+            w[612] = l;
+        }
+        {
+            let l = w[611] * dinv;
+            w[625] -= l * w[610];
+            w[639] -= l * w[611];
+            w[611] = l;
+        }
+        {
+            let l = w[610] * dinv;
+            w[624] -= l * w[610];
+            w[610] = l;
+        }
     }
     {
         let pv = pivot(w[624], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[624] = dinv;
-        let t0 = w[625];
-        let t1 = w[626];
-        let t2 = w[627];
-        let t3 = w[628];
-        let t4 = w[629];
-        let t5 = w[630];
-        let t6 = w[631];
-        let t7 = w[632];
-        let t8 = w[633];
-        let t9 = w[634];
-        let t10 = w[635];
-        let t11 = w[636];
-        let t12 = w[637];
-        let t13 = w[638];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        let l13 = t13 * dinv;
-        w[639] -= l0 * t0;
-        w[640] -= l1 * t0;
-        w[641] -= l2 * t0;
-        w[642] -= l3 * t0;
-        w[643] -= l4 * t0;
-        w[644] -= l5 * t0;
-        w[645] -= l6 * t0;
-        w[646] -= l7 * t0;
-        w[647] -= l8 * t0;
-        w[648] -= l9 * t0;
-        w[649] -= l10 * t0;
-        w[650] -= l11 * t0;
-        w[651] -= l12 * t0;
-        w[652] -= l13 * t0;
-        w[653] -= l1 * t1;
-        w[654] -= l2 * t1;
-        w[655] -= l3 * t1;
-        w[656] -= l4 * t1;
-        w[657] -= l5 * t1;
-        w[658] -= l6 * t1;
-        w[659] -= l7 * t1;
-        w[660] -= l8 * t1;
-        w[661] -= l9 * t1;
-        w[662] -= l10 * t1;
-        w[663] -= l11 * t1;
-        w[664] -= l12 * t1;
-        w[665] -= l13 * t1;
-        w[666] -= l2 * t2;
-        w[667] -= l3 * t2;
-        w[668] -= l4 * t2;
-        w[669] -= l5 * t2;
-        w[670] -= l6 * t2;
-        w[671] -= l7 * t2;
-        w[672] -= l8 * t2;
-        w[673] -= l9 * t2;
-        w[674] -= l10 * t2;
-        w[675] -= l11 * t2;
-        w[676] -= l12 * t2;
-        w[677] -= l13 * t2;
-        w[678] -= l3 * t3;
-        w[679] -= l4 * t3;
-        w[680] -= l5 * t3;
-        w[681] -= l6 * t3;
-        w[682] -= l7 * t3;
-        w[683] -= l8 * t3;
-        w[684] -= l9 * t3;
-        w[685] -= l10 * t3;
-        w[686] -= l11 * t3;
-        w[687] -= l12 * t3;
-        w[688] -= l13 * t3;
-        w[689] -= l4 * t4;
-        w[690] -= l5 * t4;
-        w[691] -= l6 * t4;
-        w[692] -= l7 * t4;
-        w[693] -= l8 * t4;
-        w[694] -= l9 * t4;
-        w[695] -= l10 * t4;
-        w[696] -= l11 * t4;
-        w[697] -= l12 * t4;
-        w[698] -= l13 * t4;
-        w[699] -= l5 * t5;
-        w[700] -= l6 * t5;
-        w[701] -= l7 * t5;
-        w[702] -= l8 * t5;
-        w[703] -= l9 * t5;
-        w[704] -= l10 * t5;
-        w[705] -= l11 * t5;
-        w[706] -= l12 * t5;
-        w[707] -= l13 * t5;
-        w[708] -= l6 * t6;
-        w[709] -= l7 * t6;
-        w[710] -= l8 * t6;
-        w[711] -= l9 * t6;
-        w[712] -= l10 * t6;
-        w[713] -= l11 * t6;
-        w[714] -= l12 * t6;
-        w[715] -= l13 * t6;
-        w[798] -= l7 * t7;
-        w[799] -= l8 * t7;
-        w[800] -= l9 * t7;
-        w[801] -= l10 * t7;
-        w[802] -= l11 * t7;
-        w[803] -= l12 * t7;
-        w[804] -= l13 * t7;
-        w[806] -= l8 * t8;
-        w[807] -= l9 * t8;
-        w[808] -= l10 * t8;
-        w[809] -= l11 * t8;
-        w[810] -= l12 * t8;
-        w[811] -= l13 * t8;
-        w[814] -= l9 * t9;
-        w[815] -= l10 * t9;
-        w[816] -= l11 * t9;
-        w[817] -= l12 * t9;
-        w[818] -= l13 * t9;
-        w[822] -= l10 * t10;
-        w[823] -= l11 * t10;
-        w[824] -= l12 * t10;
-        w[825] -= l13 * t10;
-        w[830] -= l11 * t11;
-        w[831] -= l12 * t11;
-        w[832] -= l13 * t11;
-        w[838] -= l12 * t12;
-        w[839] -= l13 * t12;
-        w[846] -= l13 * t13;
-        w[625] = l0;
-        w[626] = l1;
-        w[627] = l2;
-        w[628] = l3;
-        w[629] = l4;
-        w[630] = l5;
-        w[631] = l6;
-        w[632] = l7;
-        w[633] = l8;
-        w[634] = l9;
-        w[635] = l10;
-        w[636] = l11;
-        w[637] = l12;
-        w[638] = l13;
+        {
+            let l = w[638] * dinv;
+            w[652] -= l * w[625];
+            w[665] -= l * w[626];
+            w[677] -= l * w[627];
+            w[688] -= l * w[628];
+            w[698] -= l * w[629];
+            w[707] -= l * w[630];
+            w[715] -= l * w[631];
+            w[804] -= l * w[632];
+            w[811] -= l * w[633];
+            w[818] -= l * w[634];
+            w[825] -= l * w[635];
+            w[832] -= l * w[636];
+            w[839] -= l * w[637];
+            w[846] -= l * w[638];
+            w[638] = l;
+        }
+        {
+            let l = w[637] * dinv;
+            w[651] -= l * w[625];
+            w[664] -= l * w[626];
+            w[676] -= l * w[627];
+            w[687] -= l * w[628];
+            w[697] -= l * w[629];
+            w[706] -= l * w[630];
+            w[714] -= l * w[631];
+            w[803] -= l * w[632];
+            w[810] -= l * w[633];
+            w[817] -= l * w[634];
+            w[824] -= l * w[635];
+            w[831] -= l * w[636];
+            w[838] -= l * w[637];
+            w[637] = l;
+        }
+        {
+            let l = w[636] * dinv;
+            w[650] -= l * w[625];
+            w[663] -= l * w[626];
+            w[675] -= l * w[627];
+            w[686] -= l * w[628];
+            w[696] -= l * w[629];
+            w[705] -= l * w[630];
+            w[713] -= l * w[631];
+            w[802] -= l * w[632];
+            w[809] -= l * w[633];
+            w[816] -= l * w[634];
+            w[823] -= l * w[635];
+            w[830] -= l * w[636];
+            w[636] = l;
+        }
+        {
+            let l = w[635] * dinv;
+            w[649] -= l * w[625];
+            w[662] -= l * w[626];
+            w[674] -= l * w[627];
+            w[685] -= l * w[628];
+            w[695] -= l * w[629];
+            w[704] -= l * w[630];
+            w[712] -= l * w[631];
+            w[801] -= l * w[632];
+            w[808] -= l * w[633];
+            w[815] -= l * w[634];
+            w[822] -= l * w[635];
+            w[635] = l;
+        }
+        {
+            let l = w[634] * dinv;
+            w[648] -= l * w[625];
+            w[661] -= l * w[626];
+            w[673] -= l * w[627];
+            w[684] -= l * w[628];
+            w[694] -= l * w[629];
+            w[703] -= l * w[630];
+            w[711] -= l * w[631];
+            w[800] -= l * w[632];
+            w[807] -= l * w[633];
+            w[814] -= l * w[634];
+            w[634] = l;
+        }
+        {
+            let l = w[633] * dinv;
+            w[647] -= l * w[625];
+            w[660] -= l * w[626];
+            w[672] -= l * w[627];
+            w[683] -= l * w[628];
+            w[693] -= l * w[629];
+            w[702] -= l * w[630];
+            w[710] -= l * w[631];
+            w[799] -= l * w[632];
+            w[806] -= l * w[633];
+            w[633] = l;
+        }
+        {
+            let l = w[632] * dinv;
+            w[646] -= l * w[625];
+            w[659] -= l * w[626];
+            w[671] -= l * w[627];
+            w[682] -= l * w[628];
+            w[692] -= l * w[629];
+            w[701] -= l * w[630];
+            w[709] -= l * w[631];
+            w[798] -= l * w[632];
+            w[632] = l;
+        }
+        {
+            let l = w[631] * dinv;
+            w[645] -= l * w[625];
+            w[658] -= l * w[626];
+            w[670] -= l * w[627];
+            w[681] -= l * w[628];
+            w[691] -= l * w[629];
+            w[700] -= l * w[630];
+            w[708] -= l * w[631];
+            w[631] = l;
+        }
+        {
+            let l = w[630] * dinv;
+            w[644] -= l * w[625];
+            w[657] -= l * w[626];
+            w[669] -= l * w[627];
+            w[680] -= l * w[628];
+            w[690] -= l * w[629];
+            w[699] -= l * w[630];
+            w[630] = l;
+        }
+        {
+            let l = w[629] * dinv;
+            w[643] -= l * w[625];
+            w[656] -= l * w[626];
+            w[668] -= l * w[627];
+            w[679] -= l * w[628];
+            w[689] -= l * w[629];
+            w[629] = l;
+        }
+        {
+            let l = w[628] * dinv;
+            w[642] -= l * w[625];
+            w[655] -= l * w[626];
+            w[667] -= l * w[627];
+            w[678] -= l * w[628];
+            w[628] = l;
+        }
+        {
+            let l = w[627] * dinv;
+            w[641] -= l * w[625];
+            w[654] -= l * w[626];
+            w[666] -= l * w[627];
+            w[627] = l;
+        }
+        {
+            let l = w[626] * dinv;
+            w[640] -= l * w[625];
+            w[653] -= l * w[626];
+            w[626] = l;
+        }
+        {
+            let l = w[625] * dinv;
+            w[639] -= l * w[625];
+            w[625] = l;
+        }
     }
     {
         let pv = pivot(w[639], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[639] = dinv;
-        let t0 = w[640];
-        let t1 = w[641];
-        let t2 = w[642];
-        let t3 = w[643];
-        let t4 = w[644];
-        let t5 = w[645];
-        let t6 = w[646];
-        let t7 = w[647];
-        let t8 = w[648];
-        let t9 = w[649];
-        let t10 = w[650];
-        let t11 = w[651];
-        let t12 = w[652];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        w[653] -= l0 * t0;
-        w[654] -= l1 * t0;
-        w[655] -= l2 * t0;
-        w[656] -= l3 * t0;
-        w[657] -= l4 * t0;
-        w[658] -= l5 * t0;
-        w[659] -= l6 * t0;
-        w[660] -= l7 * t0;
-        w[661] -= l8 * t0;
-        w[662] -= l9 * t0;
-        w[663] -= l10 * t0;
-        w[664] -= l11 * t0;
-        w[665] -= l12 * t0;
-        w[666] -= l1 * t1;
-        w[667] -= l2 * t1;
-        w[668] -= l3 * t1;
-        w[669] -= l4 * t1;
-        w[670] -= l5 * t1;
-        w[671] -= l6 * t1;
-        w[672] -= l7 * t1;
-        w[673] -= l8 * t1;
-        w[674] -= l9 * t1;
-        w[675] -= l10 * t1;
-        w[676] -= l11 * t1;
-        w[677] -= l12 * t1;
-        w[678] -= l2 * t2;
-        w[679] -= l3 * t2;
-        w[680] -= l4 * t2;
-        w[681] -= l5 * t2;
-        w[682] -= l6 * t2;
-        w[683] -= l7 * t2;
-        w[684] -= l8 * t2;
-        w[685] -= l9 * t2;
-        w[686] -= l10 * t2;
-        w[687] -= l11 * t2;
-        w[688] -= l12 * t2;
-        w[689] -= l3 * t3;
-        w[690] -= l4 * t3;
-        w[691] -= l5 * t3;
-        w[692] -= l6 * t3;
-        w[693] -= l7 * t3;
-        w[694] -= l8 * t3;
-        w[695] -= l9 * t3;
-        w[696] -= l10 * t3;
-        w[697] -= l11 * t3;
-        w[698] -= l12 * t3;
-        w[699] -= l4 * t4;
-        w[700] -= l5 * t4;
-        w[701] -= l6 * t4;
-        w[702] -= l7 * t4;
-        w[703] -= l8 * t4;
-        w[704] -= l9 * t4;
-        w[705] -= l10 * t4;
-        w[706] -= l11 * t4;
-        w[707] -= l12 * t4;
-        w[708] -= l5 * t5;
-        w[709] -= l6 * t5;
-        w[710] -= l7 * t5;
-        w[711] -= l8 * t5;
-        w[712] -= l9 * t5;
-        w[713] -= l10 * t5;
-        w[714] -= l11 * t5;
-        w[715] -= l12 * t5;
-        w[798] -= l6 * t6;
-        w[799] -= l7 * t6;
-        w[800] -= l8 * t6;
-        w[801] -= l9 * t6;
-        w[802] -= l10 * t6;
-        w[803] -= l11 * t6;
-        w[804] -= l12 * t6;
-        w[806] -= l7 * t7;
-        w[807] -= l8 * t7;
-        w[808] -= l9 * t7;
-        w[809] -= l10 * t7;
-        w[810] -= l11 * t7;
-        w[811] -= l12 * t7;
-        w[814] -= l8 * t8;
-        w[815] -= l9 * t8;
-        w[816] -= l10 * t8;
-        w[817] -= l11 * t8;
-        w[818] -= l12 * t8;
-        w[822] -= l9 * t9;
-        w[823] -= l10 * t9;
-        w[824] -= l11 * t9;
-        w[825] -= l12 * t9;
-        w[830] -= l10 * t10;
-        w[831] -= l11 * t10;
-        w[832] -= l12 * t10;
-        w[838] -= l11 * t11;
-        w[839] -= l12 * t11;
-        w[846] -= l12 * t12;
-        w[640] = l0;
-        w[641] = l1;
-        w[642] = l2;
-        w[643] = l3;
-        w[644] = l4;
-        w[645] = l5;
-        w[646] = l6;
-        w[647] = l7;
-        w[648] = l8;
-        w[649] = l9;
-        w[650] = l10;
-        w[651] = l11;
-        w[652] = l12;
+        {
+            let l = w[652] * dinv;
+            w[665] -= l * w[640];
+            w[677] -= l * w[641];
+            w[688] -= l * w[642];
+            w[698] -= l * w[643];
+            w[707] -= l * w[644];
+            w[715] -= l * w[645];
+            w[804] -= l * w[646];
+            w[811] -= l * w[647];
+            w[818] -= l * w[648];
+            w[825] -= l * w[649];
+            w[832] -= l * w[650];
+            w[839] -= l * w[651];
+            w[846] -= l * w[652];
+            w[652] = l;
+        }
+        {
+            let l = w[651] * dinv;
+            w[664] -= l * w[640];
+            w[676] -= l * w[641];
+            w[687] -= l * w[642];
+            w[697] -= l * w[643];
+            w[706] -= l * w[644];
+            w[714] -= l * w[645];
+            w[803] -= l * w[646];
+            w[810] -= l * w[647];
+            w[817] -= l * w[648];
+            w[824] -= l * w[649];
+            w[831] -= l * w[650];
+            w[838] -= l * w[651];
+            w[651] = l;
+        }
+        {
+            let l = w[650] * dinv;
+            w[663] -= l * w[640];
+            w[675] -= l * w[641];
+            w[686] -= l * w[642];
+            w[696] -= l * w[643];
+            w[705] -= l * w[644];
+            w[713] -= l * w[645];
+            w[802] -= l * w[646];
+            w[809] -= l * w[647];
+            w[816] -= l * w[648];
+            w[823] -= l * w[649];
+            w[830] -= l * w[650];
+            w[650] = l;
+        }
+        {
+            let l = w[649] * dinv;
+            w[662] -= l * w[640];
+            w[674] -= l * w[641];
+            w[685] -= l * w[642];
+            w[695] -= l * w[643];
+            w[704] -= l * w[644];
+            w[712] -= l * w[645];
+            w[801] -= l * w[646];
+            w[808] -= l * w[647];
+            w[815] -= l * w[648];
+            w[822] -= l * w[649];
+            w[649] = l;
+        }
+        {
+            let l = w[648] * dinv;
+            w[661] -= l * w[640];
+            w[673] -= l * w[641];
+            w[684] -= l * w[642];
+            w[694] -= l * w[643];
+            w[703] -= l * w[644];
+            w[711] -= l * w[645];
+            w[800] -= l * w[646];
+            w[807] -= l * w[647];
+            w[814] -= l * w[648];
+            w[648] = l;
+        }
+        {
+            let l = w[647] * dinv;
+            w[660] -= l * w[640];
+            w[672] -= l * w[641];
+            w[683] -= l * w[642];
+            w[693] -= l * w[643];
+            w[702] -= l * w[644];
+            w[710] -= l * w[645];
+            w[799] -= l * w[646];
+            w[806] -= l * w[647];
+            w[647] = l;
+        }
+        {
+            let l = w[646] * dinv;
+            w[659] -= l * w[640];
+            w[671] -= l * w[641];
+            w[682] -= l * w[642];
+            w[692] -= l * w[643];
+            w[701] -= l * w[644];
+            w[709] -= l * w[645];
+            w[798] -= l * w[646];
+            w[646] = l;
+        }
+        {
+            let l = w[645] * dinv;
+            w[658] -= l * w[640];
+            w[670] -= l * w[641];
+            w[681] -= l * w[642];
+            w[691] -= l * w[643];
+            w[700] -= l * w[644];
+            w[708] -= l * w[645];
+            w[645] = l;
+        }
+        {
+            let l = w[644] * dinv;
+            w[657] -= l * w[640];
+            w[669] -= l * w[641];
+            w[680] -= l * w[642];
+            w[690] -= l * w[643];
+            w[699] -= l * w[644];
+            w[644] = l;
+        }
+        {
+            let l = w[643] * dinv;
+            w[656] -= l * w[640];
+            w[668] -= l * w[641];
+            w[679] -= l * w[642];
+            w[689] -= l * w[643];
+            w[643] = l;
+        }
+        {
+            let l = w[642] * dinv;
+            w[655] -= l * w[640];
+            w[667] -= l * w[641];
+            w[678] -= l * w[642];
+            w[642] = l;
+        }
+        {
+            let l = w[641] * dinv;
+            w[654] -= l * w[640];
+            w[666] -= l * w[641];
+            w[641] = l;
+        }
+        {
+            let l = w[640] * dinv;
+            w[653] -= l * w[640];
+            w[640] = l;
+        }
     }
     {
         let pv = pivot(w[653], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[653] = dinv;
-        let t0 = w[654];
-        let t1 = w[655];
-        let t2 = w[656];
-        let t3 = w[657];
-        let t4 = w[658];
-        let t5 = w[659];
-        let t6 = w[660];
-        let t7 = w[661];
-        let t8 = w[662];
-        let t9 = w[663];
-        let t10 = w[664];
-        let t11 = w[665];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        w[666] -= l0 * t0;
-        w[667] -= l1 * t0;
-        w[668] -= l2 * t0;
-        w[669] -= l3 * t0;
-        w[670] -= l4 * t0;
-        w[671] -= l5 * t0;
-        w[672] -= l6 * t0;
-        w[673] -= l7 * t0;
-        w[674] -= l8 * t0;
-        w[675] -= l9 * t0;
-        w[676] -= l10 * t0;
-        w[677] -= l11 * t0;
-        w[678] -= l1 * t1;
-        w[679] -= l2 * t1;
-        w[680] -= l3 * t1;
-        w[681] -= l4 * t1;
-        w[682] -= l5 * t1;
-        w[683] -= l6 * t1;
-        w[684] -= l7 * t1;
-        w[685] -= l8 * t1;
-        w[686] -= l9 * t1;
-        w[687] -= l10 * t1;
-        w[688] -= l11 * t1;
-        w[689] -= l2 * t2;
-        w[690] -= l3 * t2;
-        w[691] -= l4 * t2;
-        w[692] -= l5 * t2;
-        w[693] -= l6 * t2;
-        w[694] -= l7 * t2;
-        w[695] -= l8 * t2;
-        w[696] -= l9 * t2;
-        w[697] -= l10 * t2;
-        w[698] -= l11 * t2;
-        w[699] -= l3 * t3;
-        w[700] -= l4 * t3;
-        w[701] -= l5 * t3;
-        w[702] -= l6 * t3;
-        w[703] -= l7 * t3;
-        w[704] -= l8 * t3;
-        w[705] -= l9 * t3;
-        w[706] -= l10 * t3;
-        w[707] -= l11 * t3;
-        w[708] -= l4 * t4;
-        w[709] -= l5 * t4;
-        w[710] -= l6 * t4;
-        w[711] -= l7 * t4;
-        w[712] -= l8 * t4;
-        w[713] -= l9 * t4;
-        w[714] -= l10 * t4;
-        w[715] -= l11 * t4;
-        w[798] -= l5 * t5;
-        w[799] -= l6 * t5;
-        w[800] -= l7 * t5;
-        w[801] -= l8 * t5;
-        w[802] -= l9 * t5;
-        w[803] -= l10 * t5;
-        w[804] -= l11 * t5;
-        w[806] -= l6 * t6;
-        w[807] -= l7 * t6;
-        w[808] -= l8 * t6;
-        w[809] -= l9 * t6;
-        w[810] -= l10 * t6;
-        w[811] -= l11 * t6;
-        w[814] -= l7 * t7;
-        w[815] -= l8 * t7;
-        w[816] -= l9 * t7;
-        w[817] -= l10 * t7;
-        w[818] -= l11 * t7;
-        w[822] -= l8 * t8;
-        w[823] -= l9 * t8;
-        w[824] -= l10 * t8;
-        w[825] -= l11 * t8;
-        w[830] -= l9 * t9;
-        w[831] -= l10 * t9;
-        w[832] -= l11 * t9;
-        w[838] -= l10 * t10;
-        w[839] -= l11 * t10;
-        w[846] -= l11 * t11;
-        w[654] = l0;
-        w[655] = l1;
-        w[656] = l2;
-        w[657] = l3;
-        w[658] = l4;
-        w[659] = l5;
-        w[660] = l6;
-        w[661] = l7;
-        w[662] = l8;
-        w[663] = l9;
-        w[664] = l10;
-        w[665] = l11;
+        {
+            let l = w[665] * dinv;
+            w[677] -= l * w[654];
+            w[688] -= l * w[655];
+            w[698] -= l * w[656];
+            w[707] -= l * w[657];
+            w[715] -= l * w[658];
+            w[804] -= l * w[659];
+            w[811] -= l * w[660];
+            w[818] -= l * w[661];
+            w[825] -= l * w[662];
+            w[832] -= l * w[663];
+            w[839] -= l * w[664];
+            w[846] -= l * w[665];
+            w[665] = l;
+        }
+        {
+            let l = w[664] * dinv;
+            w[676] -= l * w[654];
+            w[687] -= l * w[655];
+            w[697] -= l * w[656];
+            w[706] -= l * w[657];
+            w[714] -= l * w[658];
+            w[803] -= l * w[659];
+            w[810] -= l * w[660];
+            w[817] -= l * w[661];
+            w[824] -= l * w[662];
+            w[831] -= l * w[663];
+            w[838] -= l * w[664];
+            w[664] = l;
+        }
+        {
+            let l = w[663] * dinv;
+            w[675] -= l * w[654];
+            w[686] -= l * w[655];
+            w[696] -= l * w[656];
+            w[705] -= l * w[657];
+            w[713] -= l * w[658];
+            w[802] -= l * w[659];
+            w[809] -= l * w[660];
+            w[816] -= l * w[661];
+            w[823] -= l * w[662];
+            w[830] -= l * w[663];
+            w[663] = l;
+        }
+        {
+            let l = w[662] * dinv;
+            w[674] -= l * w[654];
+            w[685] -= l * w[655];
+            w[695] -= l * w[656];
+            w[704] -= l * w[657];
+            w[712] -= l * w[658];
+            w[801] -= l * w[659];
+            w[808] -= l * w[660];
+            w[815] -= l * w[661];
+            w[822] -= l * w[662];
+            w[662] = l;
+        }
+        {
+            let l = w[661] * dinv;
+            w[673] -= l * w[654];
+            w[684] -= l * w[655];
+            w[694] -= l * w[656];
+            w[703] -= l * w[657];
+            w[711] -= l * w[658];
+            w[800] -= l * w[659];
+            w[807] -= l * w[660];
+            w[814] -= l * w[661];
+            w[661] = l;
+        }
+        {
+            let l = w[660] * dinv;
+            w[672] -= l * w[654];
+            w[683] -= l * w[655];
+            w[693] -= l * w[656];
+            w[702] -= l * w[657];
+            w[710] -= l * w[658];
+            w[799] -= l * w[659];
+            w[806] -= l * w[660];
+            w[660] = l;
+        }
+        {
+            let l = w[659] * dinv;
+            w[671] -= l * w[654];
+            w[682] -= l * w[655];
+            w[692] -= l * w[656];
+            w[701] -= l * w[657];
+            w[709] -= l * w[658];
+            w[798] -= l * w[659];
+            w[659] = l;
+        }
+        {
+            let l = w[658] * dinv;
+            w[670] -= l * w[654];
+            w[681] -= l * w[655];
+            w[691] -= l * w[656];
+            w[700] -= l * w[657];
+            w[708] -= l * w[658];
+            w[658] = l;
+        }
+        {
+            let l = w[657] * dinv;
+            w[669] -= l * w[654];
+            w[680] -= l * w[655];
+            w[690] -= l * w[656];
+            w[699] -= l * w[657];
+            w[657] = l;
+        }
+        {
+            let l = w[656] * dinv;
+            w[668] -= l * w[654];
+            w[679] -= l * w[655];
+            w[689] -= l * w[656];
+            w[656] = l;
+        }
+        {
+            let l = w[655] * dinv;
+            w[667] -= l * w[654];
+            w[678] -= l * w[655];
+            w[655] = l;
+        }
+        {
+            let l = w[654] * dinv;
+            w[666] -= l * w[654];
+            w[654] = l;
+        }
     }
     {
         let pv = pivot(w[666], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[666] = dinv;
-        let t0 = w[667];
-        let t1 = w[668];
-        let t2 = w[669];
-        let t3 = w[670];
-        let t4 = w[671];
-        let t5 = w[672];
-        let t6 = w[673];
-        let t7 = w[674];
-        let t8 = w[675];
-        let t9 = w[676];
-        let t10 = w[677];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        w[678] -= l0 * t0;
-        w[679] -= l1 * t0;
-        w[680] -= l2 * t0;
-        w[681] -= l3 * t0;
-        w[682] -= l4 * t0;
-        w[683] -= l5 * t0;
-        w[684] -= l6 * t0;
-        w[685] -= l7 * t0;
-        w[686] -= l8 * t0;
-        w[687] -= l9 * t0;
-        w[688] -= l10 * t0;
-        w[689] -= l1 * t1;
-        w[690] -= l2 * t1;
-        w[691] -= l3 * t1;
-        w[692] -= l4 * t1;
-        w[693] -= l5 * t1;
-        w[694] -= l6 * t1;
-        w[695] -= l7 * t1;
-        w[696] -= l8 * t1;
-        w[697] -= l9 * t1;
-        w[698] -= l10 * t1;
-        w[699] -= l2 * t2;
-        w[700] -= l3 * t2;
-        w[701] -= l4 * t2;
-        w[702] -= l5 * t2;
-        w[703] -= l6 * t2;
-        w[704] -= l7 * t2;
-        w[705] -= l8 * t2;
-        w[706] -= l9 * t2;
-        w[707] -= l10 * t2;
-        w[708] -= l3 * t3;
-        w[709] -= l4 * t3;
-        w[710] -= l5 * t3;
-        w[711] -= l6 * t3;
-        w[712] -= l7 * t3;
-        w[713] -= l8 * t3;
-        w[714] -= l9 * t3;
-        w[715] -= l10 * t3;
-        w[798] -= l4 * t4;
-        w[799] -= l5 * t4;
-        w[800] -= l6 * t4;
-        w[801] -= l7 * t4;
-        w[802] -= l8 * t4;
-        w[803] -= l9 * t4;
-        w[804] -= l10 * t4;
-        w[806] -= l5 * t5;
-        w[807] -= l6 * t5;
-        w[808] -= l7 * t5;
-        w[809] -= l8 * t5;
-        w[810] -= l9 * t5;
-        w[811] -= l10 * t5;
-        w[814] -= l6 * t6;
-        w[815] -= l7 * t6;
-        w[816] -= l8 * t6;
-        w[817] -= l9 * t6;
-        w[818] -= l10 * t6;
-        w[822] -= l7 * t7;
-        w[823] -= l8 * t7;
-        w[824] -= l9 * t7;
-        w[825] -= l10 * t7;
-        w[830] -= l8 * t8;
-        w[831] -= l9 * t8;
-        w[832] -= l10 * t8;
-        w[838] -= l9 * t9;
-        w[839] -= l10 * t9;
-        w[846] -= l10 * t10;
-        w[667] = l0;
-        w[668] = l1;
-        w[669] = l2;
-        w[670] = l3;
-        w[671] = l4;
-        w[672] = l5;
-        w[673] = l6;
-        w[674] = l7;
-        w[675] = l8;
-        w[676] = l9;
-        w[677] = l10;
+        {
+            let l = w[677] * dinv;
+            w[688] -= l * w[667];
+            w[698] -= l * w[668];
+            w[707] -= l * w[669];
+            w[715] -= l * w[670];
+            w[804] -= l * w[671];
+            w[811] -= l * w[672];
+            w[818] -= l * w[673];
+            w[825] -= l * w[674];
+            w[832] -= l * w[675];
+            w[839] -= l * w[676];
+            w[846] -= l * w[677];
+            w[677] = l;
+        }
+        {
+            let l = w[676] * dinv;
+            w[687] -= l * w[667];
+            w[697] -= l * w[668];
+            w[706] -= l * w[669];
+            w[714] -= l * w[670];
+            w[803] -= l * w[671];
+            w[810] -= l * w[672];
+            w[817] -= l * w[673];
+            w[824] -= l * w[674];
+            w[831] -= l * w[675];
+            w[838] -= l * w[676];
+            w[676] = l;
+        }
+        {
+            let l = w[675] * dinv;
+            w[686] -= l * w[667];
+            w[696] -= l * w[668];
+            w[705] -= l * w[669];
+            w[713] -= l * w[670];
+            w[802] -= l * w[671];
+            w[809] -= l * w[672];
+            w[816] -= l * w[673];
+            w[823] -= l * w[674];
+            w[830] -= l * w[675];
+            w[675] = l;
+        }
+        {
+            let l = w[674] * dinv;
+            w[685] -= l * w[667];
+            w[695] -= l * w[668];
+            w[704] -= l * w[669];
+            w[712] -= l * w[670];
+            w[801] -= l * w[671];
+            w[808] -= l * w[672];
+            w[815] -= l * w[673];
+            w[822] -= l * w[674];
+            w[674] = l;
+        }
+        {
+            let l = w[673] * dinv;
+            w[684] -= l * w[667];
+            w[694] -= l * w[668];
+            w[703] -= l * w[669];
+            w[711] -= l * w[670];
+            w[800] -= l * w[671];
+            w[807] -= l * w[672];
+            w[814] -= l * w[673];
+            w[673] = l;
+        }
+        {
+            let l = w[672] * dinv;
+            w[683] -= l * w[667];
+            w[693] -= l * w[668];
+            w[702] -= l * w[669];
+            w[710] -= l * w[670];
+            w[799] -= l * w[671];
+            w[806] -= l * w[672];
+            w[672] = l;
+        }
+        {
+            let l = w[671] * dinv;
+            w[682] -= l * w[667];
+            w[692] -= l * w[668];
+            w[701] -= l * w[669];
+            w[709] -= l * w[670];
+            w[798] -= l * w[671];
+            w[671] = l;
+        }
+        {
+            let l = w[670] * dinv;
+            w[681] -= l * w[667];
+            w[691] -= l * w[668];
+            w[700] -= l * w[669];
+            w[708] -= l * w[670];
+            w[670] = l;
+        }
+        {
+            let l = w[669] * dinv;
+            w[680] -= l * w[667];
+            w[690] -= l * w[668];
+            w[699] -= l * w[669];
+            w[669] = l;
+        }
+        {
+            let l = w[668] * dinv;
+            w[679] -= l * w[667];
+            w[689] -= l * w[668];
+            w[668] = l;
+        }
+        {
+            let l = w[667] * dinv;
+            w[678] -= l * w[667];
+            w[667] = l;
+        }
     }
     {
         let pv = pivot(w[678], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[678] = dinv;
-        let t0 = w[679];
-        let t1 = w[680];
-        let t2 = w[681];
-        let t3 = w[682];
-        let t4 = w[683];
-        let t5 = w[684];
-        let t6 = w[685];
-        let t7 = w[686];
-        let t8 = w[687];
-        let t9 = w[688];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        w[689] -= l0 * t0;
-        w[690] -= l1 * t0;
-        w[691] -= l2 * t0;
-        w[692] -= l3 * t0;
-        w[693] -= l4 * t0;
-        w[694] -= l5 * t0;
-        w[695] -= l6 * t0;
-        w[696] -= l7 * t0;
-        w[697] -= l8 * t0;
-        w[698] -= l9 * t0;
-        w[699] -= l1 * t1;
-        w[700] -= l2 * t1;
-        w[701] -= l3 * t1;
-        w[702] -= l4 * t1;
-        w[703] -= l5 * t1;
-        w[704] -= l6 * t1;
-        w[705] -= l7 * t1;
-        w[706] -= l8 * t1;
-        w[707] -= l9 * t1;
-        w[708] -= l2 * t2;
-        w[709] -= l3 * t2;
-        w[710] -= l4 * t2;
-        w[711] -= l5 * t2;
-        w[712] -= l6 * t2;
-        w[713] -= l7 * t2;
-        w[714] -= l8 * t2;
-        w[715] -= l9 * t2;
-        w[798] -= l3 * t3;
-        w[799] -= l4 * t3;
-        w[800] -= l5 * t3;
-        w[801] -= l6 * t3;
-        w[802] -= l7 * t3;
-        w[803] -= l8 * t3;
-        w[804] -= l9 * t3;
-        w[806] -= l4 * t4;
-        w[807] -= l5 * t4;
-        w[808] -= l6 * t4;
-        w[809] -= l7 * t4;
-        w[810] -= l8 * t4;
-        w[811] -= l9 * t4;
-        w[814] -= l5 * t5;
-        w[815] -= l6 * t5;
-        w[816] -= l7 * t5;
-        w[817] -= l8 * t5;
-        w[818] -= l9 * t5;
-        w[822] -= l6 * t6;
-        w[823] -= l7 * t6;
-        w[824] -= l8 * t6;
-        w[825] -= l9 * t6;
-        w[830] -= l7 * t7;
-        w[831] -= l8 * t7;
-        w[832] -= l9 * t7;
-        w[838] -= l8 * t8;
-        w[839] -= l9 * t8;
-        w[846] -= l9 * t9;
-        w[679] = l0;
-        w[680] = l1;
-        w[681] = l2;
-        w[682] = l3;
-        w[683] = l4;
-        w[684] = l5;
-        w[685] = l6;
-        w[686] = l7;
-        w[687] = l8;
-        w[688] = l9;
+        {
+            let l = w[688] * dinv;
+            w[698] -= l * w[679];
+            w[707] -= l * w[680];
+            w[715] -= l * w[681];
+            w[804] -= l * w[682];
+            w[811] -= l * w[683];
+            w[818] -= l * w[684];
+            w[825] -= l * w[685];
+            w[832] -= l * w[686];
+            w[839] -= l * w[687];
+            w[846] -= l * w[688];
+            w[688] = l;
+        }
+        {
+            let l = w[687] * dinv;
+            w[697] -= l * w[679];
+            w[706] -= l * w[680];
+            w[714] -= l * w[681];
+            w[803] -= l * w[682];
+            w[810] -= l * w[683];
+            w[817] -= l * w[684];
+            w[824] -= l * w[685];
+            w[831] -= l * w[686];
+            w[838] -= l * w[687];
+            w[687] = l;
+        }
+        {
+            let l = w[686] * dinv;
+            w[696] -= l * w[679];
+            w[705] -= l * w[680];
+            w[713] -= l * w[681];
+            w[802] -= l * w[682];
+            w[809] -= l * w[683];
+            w[816] -= l * w[684];
+            w[823] -= l * w[685];
+            w[830] -= l * w[686];
+            w[686] = l;
+        }
+        {
+            let l = w[685] * dinv;
+            w[695] -= l * w[679];
+            w[704] -= l * w[680];
+            w[712] -= l * w[681];
+            w[801] -= l * w[682];
+            w[808] -= l * w[683];
+            w[815] -= l * w[684];
+            w[822] -= l * w[685];
+            w[685] = l;
+        }
+        {
+            let l = w[684] * dinv;
+            w[694] -= l * w[679];
+            w[703] -= l * w[680];
+            w[711] -= l * w[681];
+            w[800] -= l * w[682];
+            w[807] -= l * w[683];
+            w[814] -= l * w[684];
+            w[684] = l;
+        }
+        {
+            let l = w[683] * dinv;
+            w[693] -= l * w[679];
+            w[702] -= l * w[680];
+            w[710] -= l * w[681];
+            w[799] -= l * w[682];
+            w[806] -= l * w[683];
+            w[683] = l;
+        }
+        {
+            let l = w[682] * dinv;
+            w[692] -= l * w[679];
+            w[701] -= l * w[680];
+            w[709] -= l * w[681];
+            w[798] -= l * w[682];
+            w[682] = l;
+        }
+        {
+            let l = w[681] * dinv;
+            w[691] -= l * w[679];
+            w[700] -= l * w[680];
+            w[708] -= l * w[681];
+            w[681] = l;
+        }
+        {
+            let l = w[680] * dinv;
+            w[690] -= l * w[679];
+            w[699] -= l * w[680];
+            w[680] = l;
+        }
+        {
+            let l = w[679] * dinv;
+            w[689] -= l * w[679];
+            w[679] = l;
+        }
     }
     {
         let pv = pivot(w[689], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[689] = dinv;
-        let t0 = w[690];
-        let t1 = w[691];
-        let t2 = w[692];
-        let t3 = w[693];
-        let t4 = w[694];
-        let t5 = w[695];
-        let t6 = w[696];
-        let t7 = w[697];
-        let t8 = w[698];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        w[699] -= l0 * t0;
-        w[700] -= l1 * t0;
-        w[701] -= l2 * t0;
-        w[702] -= l3 * t0;
-        w[703] -= l4 * t0;
-        w[704] -= l5 * t0;
-        w[705] -= l6 * t0;
-        w[706] -= l7 * t0;
-        w[707] -= l8 * t0;
-        w[708] -= l1 * t1;
-        w[709] -= l2 * t1;
-        w[710] -= l3 * t1;
-        w[711] -= l4 * t1;
-        w[712] -= l5 * t1;
-        w[713] -= l6 * t1;
-        w[714] -= l7 * t1;
-        w[715] -= l8 * t1;
-        w[798] -= l2 * t2;
-        w[799] -= l3 * t2;
-        w[800] -= l4 * t2;
-        w[801] -= l5 * t2;
-        w[802] -= l6 * t2;
-        w[803] -= l7 * t2;
-        w[804] -= l8 * t2;
-        w[806] -= l3 * t3;
-        w[807] -= l4 * t3;
-        w[808] -= l5 * t3;
-        w[809] -= l6 * t3;
-        w[810] -= l7 * t3;
-        w[811] -= l8 * t3;
-        w[814] -= l4 * t4;
-        w[815] -= l5 * t4;
-        w[816] -= l6 * t4;
-        w[817] -= l7 * t4;
-        w[818] -= l8 * t4;
-        w[822] -= l5 * t5;
-        w[823] -= l6 * t5;
-        w[824] -= l7 * t5;
-        w[825] -= l8 * t5;
-        w[830] -= l6 * t6;
-        w[831] -= l7 * t6;
-        w[832] -= l8 * t6;
-        w[838] -= l7 * t7;
-        w[839] -= l8 * t7;
-        w[846] -= l8 * t8;
-        w[690] = l0;
-        w[691] = l1;
-        w[692] = l2;
-        w[693] = l3;
-        w[694] = l4;
-        w[695] = l5;
-        w[696] = l6;
-        w[697] = l7;
-        w[698] = l8;
+        {
+            let l = w[698] * dinv;
+            w[707] -= l * w[690];
+            w[715] -= l * w[691];
+            w[804] -= l * w[692];
+            w[811] -= l * w[693];
+            w[818] -= l * w[694];
+            w[825] -= l * w[695];
+            w[832] -= l * w[696];
+            w[839] -= l * w[697];
+            w[846] -= l * w[698];
+            w[698] = l;
+        }
+        {
+            let l = w[697] * dinv;
+            w[706] -= l * w[690];
+            w[714] -= l * w[691];
+            w[803] -= l * w[692];
+            w[810] -= l * w[693];
+            w[817] -= l * w[694];
+            w[824] -= l * w[695];
+            w[831] -= l * w[696];
+            w[838] -= l * w[697];
+            w[697] = l;
+        }
+        {
+            let l = w[696] * dinv;
+            w[705] -= l * w[690];
+            w[713] -= l * w[691];
+            w[802] -= l * w[692];
+            w[809] -= l * w[693];
+            w[816] -= l * w[694];
+            w[823] -= l * w[695];
+            w[830] -= l * w[696];
+            w[696] = l;
+        }
+        {
+            let l = w[695] * dinv;
+            w[704] -= l * w[690];
+            w[712] -= l * w[691];
+            w[801] -= l * w[692];
+            w[808] -= l * w[693];
+            w[815] -= l * w[694];
+            w[822] -= l * w[695];
+            w[695] = l;
+        }
+        {
+            let l = w[694] * dinv;
+            w[703] -= l * w[690];
+            w[711] -= l * w[691];
+            w[800] -= l * w[692];
+            w[807] -= l * w[693];
+            w[814] -= l * w[694];
+            w[694] = l;
+        }
+        {
+            let l = w[693] * dinv;
+            w[702] -= l * w[690];
+            w[710] -= l * w[691];
+            w[799] -= l * w[692];
+            w[806] -= l * w[693];
+            w[693] = l;
+        }
+        {
+            let l = w[692] * dinv;
+            w[701] -= l * w[690];
+            w[709] -= l * w[691];
+            w[798] -= l * w[692];
+            w[692] = l;
+        }
+        {
+            let l = w[691] * dinv;
+            w[700] -= l * w[690];
+            w[708] -= l * w[691];
+            w[691] = l;
+        }
+        {
+            let l = w[690] * dinv;
+            w[699] -= l * w[690];
+            w[690] = l;
+        }
     }
     {
         let pv = pivot(w[699], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[699] = dinv;
-        let t0 = w[700];
-        let t1 = w[701];
-        let t2 = w[702];
-        let t3 = w[703];
-        let t4 = w[704];
-        let t5 = w[705];
-        let t6 = w[706];
-        let t7 = w[707];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[708] -= l0 * t0;
-        w[709] -= l1 * t0;
-        w[710] -= l2 * t0;
-        w[711] -= l3 * t0;
-        w[712] -= l4 * t0;
-        w[713] -= l5 * t0;
-        w[714] -= l6 * t0;
-        w[715] -= l7 * t0;
-        w[798] -= l1 * t1;
-        w[799] -= l2 * t1;
-        w[800] -= l3 * t1;
-        w[801] -= l4 * t1;
-        w[802] -= l5 * t1;
-        w[803] -= l6 * t1;
-        w[804] -= l7 * t1;
-        w[806] -= l2 * t2;
-        w[807] -= l3 * t2;
-        w[808] -= l4 * t2;
-        w[809] -= l5 * t2;
-        w[810] -= l6 * t2;
-        w[811] -= l7 * t2;
-        w[814] -= l3 * t3;
-        w[815] -= l4 * t3;
-        w[816] -= l5 * t3;
-        w[817] -= l6 * t3;
-        w[818] -= l7 * t3;
-        w[822] -= l4 * t4;
-        w[823] -= l5 * t4;
-        w[824] -= l6 * t4;
-        w[825] -= l7 * t4;
-        w[830] -= l5 * t5;
-        w[831] -= l6 * t5;
-        w[832] -= l7 * t5;
-        w[838] -= l6 * t6;
-        w[839] -= l7 * t6;
-        w[846] -= l7 * t7;
-        w[700] = l0;
-        w[701] = l1;
-        w[702] = l2;
-        w[703] = l3;
-        w[704] = l4;
-        w[705] = l5;
-        w[706] = l6;
-        w[707] = l7;
+        {
+            let l = w[707] * dinv;
+            w[715] -= l * w[700];
+            w[804] -= l * w[701];
+            w[811] -= l * w[702];
+            w[818] -= l * w[703];
+            w[825] -= l * w[704];
+            w[832] -= l * w[705];
+            w[839] -= l * w[706];
+            w[846] -= l * w[707];
+            w[707] = l;
+        }
+        {
+            let l = w[706] * dinv;
+            w[714] -= l * w[700];
+            w[803] -= l * w[701];
+            w[810] -= l * w[702];
+            w[817] -= l * w[703];
+            w[824] -= l * w[704];
+            w[831] -= l * w[705];
+            w[838] -= l * w[706];
+            w[706] = l;
+        }
+        {
+            let l = w[705] * dinv;
+            w[713] -= l * w[700];
+            w[802] -= l * w[701];
+            w[809] -= l * w[702];
+            w[816] -= l * w[703];
+            w[823] -= l * w[704];
+            w[830] -= l * w[705];
+            w[705] = l;
+        }
+        {
+            let l = w[704] * dinv;
+            w[712] -= l * w[700];
+            w[801] -= l * w[701];
+            w[808] -= l * w[702];
+            w[815] -= l * w[703];
+            w[822] -= l * w[704];
+            w[704] = l;
+        }
+        {
+            let l = w[703] * dinv;
+            w[711] -= l * w[700];
+            w[800] -= l * w[701];
+            w[807] -= l * w[702];
+            w[814] -= l * w[703];
+            w[703] = l;
+        }
+        {
+            let l = w[702] * dinv;
+            w[710] -= l * w[700];
+            w[799] -= l * w[701];
+            w[806] -= l * w[702];
+            w[702] = l;
+        }
+        {
+            let l = w[701] * dinv;
+            w[709] -= l * w[700];
+            w[798] -= l * w[701];
+            w[701] = l;
+        }
+        {
+            let l = w[700] * dinv;
+            w[708] -= l * w[700];
+            w[700] = l;
+        }
     }
     {
         let pv = pivot(w[708], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[708] = dinv;
-        let t0 = w[709];
-        let t1 = w[710];
-        let t2 = w[711];
-        let t3 = w[712];
-        let t4 = w[713];
-        let t5 = w[714];
-        let t6 = w[715];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[798] -= l0 * t0;
-        w[799] -= l1 * t0;
-        w[800] -= l2 * t0;
-        w[801] -= l3 * t0;
-        w[802] -= l4 * t0;
-        w[803] -= l5 * t0;
-        w[804] -= l6 * t0;
-        w[806] -= l1 * t1;
-        w[807] -= l2 * t1;
-        w[808] -= l3 * t1;
-        w[809] -= l4 * t1;
-        w[810] -= l5 * t1;
-        w[811] -= l6 * t1;
-        w[814] -= l2 * t2;
-        w[815] -= l3 * t2;
-        w[816] -= l4 * t2;
-        w[817] -= l5 * t2;
-        w[818] -= l6 * t2;
-        w[822] -= l3 * t3;
-        w[823] -= l4 * t3;
-        w[824] -= l5 * t3;
-        w[825] -= l6 * t3;
-        w[830] -= l4 * t4;
-        w[831] -= l5 * t4;
-        w[832] -= l6 * t4;
-        w[838] -= l5 * t5;
-        w[839] -= l6 * t5;
-        w[846] -= l6 * t6;
-        w[709] = l0;
-        w[710] = l1;
-        w[711] = l2;
-        w[712] = l3;
-        w[713] = l4;
-        w[714] = l5;
-        w[715] = l6;
+        {
+            let l = w[715] * dinv;
+            w[804] -= l * w[709];
+            w[811] -= l * w[710];
+            w[818] -= l * w[711];
+            w[825] -= l * w[712];
+            w[832] -= l * w[713];
+            w[839] -= l * w[714];
+            w[846] -= l * w[715];
+            w[715] = l;
+        }
+        {
+            let l = w[714] * dinv;
+            w[803] -= l * w[709];
+            w[810] -= l * w[710];
+            w[817] -= l * w[711];
+            w[824] -= l * w[712];
+            w[831] -= l * w[713];
+            w[838] -= l * w[714];
+            w[714] = l;
+        }
+        {
+            let l = w[713] * dinv;
+            w[802] -= l * w[709];
+            w[809] -= l * w[710];
+            w[816] -= l * w[711];
+            w[823] -= l * w[712];
+            w[830] -= l * w[713];
+            w[713] = l;
+        }
+        {
+            let l = w[712] * dinv;
+            w[801] -= l * w[709];
+            w[808] -= l * w[710];
+            w[815] -= l * w[711];
+            w[822] -= l * w[712];
+            w[712] = l;
+        }
+        {
+            let l = w[711] * dinv;
+            w[800] -= l * w[709];
+            w[807] -= l * w[710];
+            w[814] -= l * w[711];
+            w[711] = l;
+        }
+        {
+            let l = w[710] * dinv;
+            w[799] -= l * w[709];
+            w[806] -= l * w[710];
+            w[710] = l;
+        }
+        {
+            let l = w[709] * dinv;
+            w[798] -= l * w[709];
+            w[709] = l;
+        }
     }
 }
 #[inline(always)]
@@ -4603,1414 +5178,1600 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let t1 = w[2];
-        let t2 = w[3];
-        let t3 = w[4];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[5] -= l0 * t0;
-        w[6] -= l1 * t0;
-        w[7] -= l2 * t0;
-        w[9] -= l3 * t0;
-        w[10] -= l1 * t1;
-        w[11] -= l2 * t1;
-        w[14] -= l3 * t1;
-        w[15] -= l2 * t2;
-        w[19] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[1] = l0;
-        w[2] = l1;
-        w[3] = l2;
-        w[4] = l3;
+        {
+            let l = w[4] * dinv;
+            w[9] -= l * w[1];
+            w[14] -= l * w[2];
+            w[19] -= l * w[3];
+            w[160] -= l * w[4];
+            w[4] = l;
+        }
+        {
+            let l = w[3] * dinv;
+            w[7] -= l * w[1];
+            w[11] -= l * w[2];
+            w[15] -= l * w[3];
+            w[3] = l;
+        }
+        {
+            let l = w[2] * dinv;
+            w[6] -= l * w[1];
+            w[10] -= l * w[2];
+            w[2] = l;
+        }
+        {
+            let l = w[1] * dinv;
+            w[5] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[5], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[5] = dinv;
-        let t0 = w[6];
-        let t1 = w[7];
-        let t2 = w[8];
-        let t3 = w[9];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[10] -= l0 * t0;
-        w[11] -= l1 * t0;
-        w[12] -= l2 * t0;
-        w[14] -= l3 * t0;
-        w[15] -= l1 * t1;
-        w[16] -= l2 * t1;
-        w[19] -= l3 * t1;
-        w[139] -= l2 * t2;
-        w[142] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[6] = l0;
-        w[7] = l1;
-        w[8] = l2;
-        w[9] = l3;
+        {
+            let l = w[9] * dinv;
+            w[14] -= l * w[6];
+            w[19] -= l * w[7];
+            w[142] -= l * w[8];
+            w[160] -= l * w[9];
+            w[9] = l;
+        }
+        {
+            let l = w[8] * dinv;
+            w[12] -= l * w[6];
+            w[16] -= l * w[7];
+            w[139] -= l * w[8];
+            w[8] = l;
+        }
+        {
+            let l = w[7] * dinv;
+            w[11] -= l * w[6];
+            w[15] -= l * w[7];
+            w[7] = l;
+        }
+        {
+            let l = w[6] * dinv;
+            w[10] -= l * w[6];
+            w[6] = l;
+        }
     }
     {
         let pv = pivot(w[10], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[10] = dinv;
-        let t0 = w[11];
-        let t1 = w[12];
-        let t2 = w[13];
-        let t3 = w[14];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[15] -= l0 * t0;
-        w[16] -= l1 * t0;
-        w[17] -= l2 * t0;
-        w[19] -= l3 * t0;
-        w[139] -= l1 * t1;
-        w[140] -= l2 * t1;
-        w[142] -= l3 * t1;
-        w[145] -= l2 * t2;
-        w[147] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[11] = l0;
-        w[12] = l1;
-        w[13] = l2;
-        w[14] = l3;
+        {
+            let l = w[14] * dinv;
+            w[19] -= l * w[11];
+            w[142] -= l * w[12];
+            w[147] -= l * w[13];
+            w[160] -= l * w[14];
+            w[14] = l;
+        }
+        {
+            let l = w[13] * dinv;
+            w[17] -= l * w[11];
+            w[140] -= l * w[12];
+            w[145] -= l * w[13];
+            w[13] = l;
+        }
+        {
+            let l = w[12] * dinv;
+            w[16] -= l * w[11];
+            w[139] -= l * w[12];
+            w[12] = l;
+        }
+        {
+            let l = w[11] * dinv;
+            w[15] -= l * w[11];
+            w[11] = l;
+        }
     }
     {
         let pv = pivot(w[15], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[15] = dinv;
-        let t0 = w[16];
-        let t1 = w[17];
-        let t2 = w[18];
-        let t3 = w[19];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[139] -= l0 * t0;
-        w[140] -= l1 * t0;
-        w[141] -= l2 * t0;
-        w[142] -= l3 * t0;
-        w[145] -= l1 * t1;
-        w[146] -= l2 * t1;
-        w[147] -= l3 * t1;
-        w[152] -= l2 * t2;
-        w[153] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[16] = l0;
-        w[17] = l1;
-        w[18] = l2;
-        w[19] = l3;
+        {
+            let l = w[19] * dinv;
+            w[142] -= l * w[16];
+            w[147] -= l * w[17];
+            w[153] -= l * w[18];
+            w[160] -= l * w[19];
+            w[19] = l;
+        }
+        {
+            let l = w[18] * dinv;
+            w[141] -= l * w[16];
+            w[146] -= l * w[17];
+            w[152] -= l * w[18];
+            w[18] = l;
+        }
+        {
+            let l = w[17] * dinv;
+            w[140] -= l * w[16];
+            w[145] -= l * w[17];
+            w[17] = l;
+        }
+        {
+            let l = w[16] * dinv;
+            w[139] -= l * w[16];
+            w[16] = l;
+        }
     }
     {
         let pv = pivot(w[20], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[20] = dinv;
-        let t0 = w[21];
-        let t1 = w[22];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[130] -= l0 * t0;
-        w[131] -= l1 * t0;
-        w[160] -= l1 * t1;
-        w[21] = l0;
-        w[22] = l1;
+        {
+            let l = w[22] * dinv;
+            w[131] -= l * w[21];
+            w[160] -= l * w[22];
+            w[22] = l;
+        }
+        {
+            let l = w[21] * dinv;
+            w[130] -= l * w[21];
+            w[21] = l;
+        }
     }
     {
         let pv = pivot(w[23], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[23] = dinv;
-        let t0 = w[24];
-        let t1 = w[25];
-        let t2 = w[26];
-        let t3 = w[27];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[28] -= l0 * t0;
-        w[29] -= l1 * t0;
-        w[30] -= l2 * t0;
-        w[31] -= l3 * t0;
-        w[32] -= l1 * t1;
-        w[33] -= l2 * t1;
-        w[34] -= l3 * t1;
-        w[130] -= l2 * t2;
-        w[131] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[24] = l0;
-        w[25] = l1;
-        w[26] = l2;
-        w[27] = l3;
+        {
+            let l = w[27] * dinv;
+            w[31] -= l * w[24];
+            w[34] -= l * w[25];
+            w[131] -= l * w[26];
+            w[160] -= l * w[27];
+            w[27] = l;
+        }
+        {
+            let l = w[26] * dinv;
+            w[30] -= l * w[24];
+            w[33] -= l * w[25];
+            w[130] -= l * w[26];
+            w[26] = l;
+        }
+        {
+            let l = w[25] * dinv;
+            w[29] -= l * w[24];
+            w[32] -= l * w[25];
+            w[25] = l;
+        }
+        {
+            let l = w[24] * dinv;
+            w[28] -= l * w[24];
+            w[24] = l;
+        }
     }
     {
         let pv = pivot(w[28], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[28] = dinv;
-        let t0 = w[29];
-        let t1 = w[30];
-        let t2 = w[31];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[32] -= l0 * t0;
-        w[33] -= l1 * t0;
-        w[34] -= l2 * t0;
-        w[130] -= l1 * t1;
-        w[131] -= l2 * t1;
-        w[160] -= l2 * t2;
-        w[29] = l0;
-        w[30] = l1;
-        w[31] = l2;
+        {
+            let l = w[31] * dinv;
+            w[34] -= l * w[29];
+            w[131] -= l * w[30];
+            w[160] -= l * w[31];
+            w[31] = l;
+        }
+        {
+            let l = w[30] * dinv;
+            w[33] -= l * w[29];
+            w[130] -= l * w[30];
+            w[30] = l;
+        }
+        {
+            let l = w[29] * dinv;
+            w[32] -= l * w[29];
+            w[29] = l;
+        }
     }
     {
         let pv = pivot(w[32], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[32] = dinv;
-        let t0 = w[33];
-        let t1 = w[34];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[130] -= l0 * t0;
-        w[131] -= l1 * t0;
-        w[160] -= l1 * t1;
-        w[33] = l0;
-        w[34] = l1;
+        {
+            let l = w[34] * dinv;
+            w[131] -= l * w[33];
+            w[160] -= l * w[34];
+            w[34] = l;
+        }
+        {
+            let l = w[33] * dinv;
+            w[130] -= l * w[33];
+            w[33] = l;
+        }
     }
     {
         let pv = pivot(w[35], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[35] = dinv;
-        let t0 = w[36];
-        let l0 = t0 * dinv;
-        w[130] -= l0 * t0;
-        w[36] = l0;
+        {
+            let l = w[36] * dinv;
+            w[130] -= l * w[36];
+            w[36] = l;
+        }
     }
     {
         let pv = pivot(w[37], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[37] = dinv;
-        let t0 = w[38];
-        let l0 = t0 * dinv;
-        w[98] -= l0 * t0;
-        w[38] = l0;
+        {
+            let l = w[38] * dinv;
+            w[98] -= l * w[38];
+            w[38] = l;
+        }
     }
     {
         let pv = pivot(w[39], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[39] = dinv;
-        let t0 = w[40];
-        let t1 = w[41];
-        let t2 = w[42];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[43] -= l0 * t0;
-        w[44] -= l1 * t0;
-        w[46] -= l2 * t0;
-        w[47] -= l1 * t1;
-        w[50] -= l2 * t1;
-        w[98] -= l2 * t2;
-        w[40] = l0;
-        w[41] = l1;
-        w[42] = l2;
+        {
+            let l = w[42] * dinv;
+            w[46] -= l * w[40];
+            w[50] -= l * w[41];
+            w[98] -= l * w[42];
+            w[42] = l;
+        }
+        {
+            let l = w[41] * dinv;
+            w[44] -= l * w[40];
+            w[47] -= l * w[41];
+            w[41] = l;
+        }
+        {
+            let l = w[40] * dinv;
+            w[43] -= l * w[40];
+            w[40] = l;
+        }
     }
     {
         let pv = pivot(w[43], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[43] = dinv;
-        let t0 = w[44];
-        let t1 = w[45];
-        let t2 = w[46];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[47] -= l0 * t0;
-        w[48] -= l1 * t0;
-        w[50] -= l2 * t0;
-        w[82] -= l1 * t1;
-        w[84] -= l2 * t1;
-        w[98] -= l2 * t2;
-        w[44] = l0;
-        w[45] = l1;
-        w[46] = l2;
+        {
+            let l = w[46] * dinv;
+            w[50] -= l * w[44];
+            w[84] -= l * w[45];
+            w[98] -= l * w[46];
+            w[46] = l;
+        }
+        {
+            let l = w[45] * dinv;
+            w[48] -= l * w[44];
+            w[82] -= l * w[45];
+            w[45] = l;
+        }
+        {
+            let l = w[44] * dinv;
+            w[47] -= l * w[44];
+            w[44] = l;
+        }
     }
     {
         let pv = pivot(w[47], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[47] = dinv;
-        let t0 = w[48];
-        let t1 = w[49];
-        let t2 = w[50];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[82] -= l0 * t0;
-        w[83] -= l1 * t0;
-        w[84] -= l2 * t0;
-        w[90] -= l1 * t1;
-        w[91] -= l2 * t1;
-        w[98] -= l2 * t2;
-        w[48] = l0;
-        w[49] = l1;
-        w[50] = l2;
+        {
+            let l = w[50] * dinv;
+            w[84] -= l * w[48];
+            w[91] -= l * w[49];
+            w[98] -= l * w[50];
+            w[50] = l;
+        }
+        {
+            let l = w[49] * dinv;
+            w[83] -= l * w[48];
+            w[90] -= l * w[49];
+            w[49] = l;
+        }
+        {
+            let l = w[48] * dinv;
+            w[82] -= l * w[48];
+            w[48] = l;
+        }
     }
     {
         let pv = pivot(w[51], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[51] = dinv;
-        let t0 = w[52];
-        let t1 = w[53];
-        let t2 = w[54];
-        let t3 = w[55];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[56] -= l0 * t0;
-        w[57] -= l1 * t0;
-        w[58] -= l2 * t0;
-        w[60] -= l3 * t0;
-        w[61] -= l1 * t1;
-        w[62] -= l2 * t1;
-        w[65] -= l3 * t1;
-        w[66] -= l2 * t2;
-        w[69] -= l3 * t2;
-        w[152] -= l3 * t3;
-        w[52] = l0;
-        w[53] = l1;
-        w[54] = l2;
-        w[55] = l3;
+        {
+            let l = w[55] * dinv;
+            w[60] -= l * w[52];
+            w[65] -= l * w[53];
+            w[69] -= l * w[54];
+            w[152] -= l * w[55];
+            w[55] = l;
+        }
+        {
+            let l = w[54] * dinv;
+            w[58] -= l * w[52];
+            w[62] -= l * w[53];
+            w[66] -= l * w[54];
+            w[54] = l;
+        }
+        {
+            let l = w[53] * dinv;
+            w[57] -= l * w[52];
+            w[61] -= l * w[53];
+            w[53] = l;
+        }
+        {
+            let l = w[52] * dinv;
+            w[56] -= l * w[52];
+            w[52] = l;
+        }
     }
     {
         let pv = pivot(w[56], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[56] = dinv;
-        let t0 = w[57];
-        let t1 = w[58];
-        let t2 = w[59];
-        let t3 = w[60];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[61] -= l0 * t0;
-        w[62] -= l1 * t0;
-        w[63] -= l2 * t0;
-        w[65] -= l3 * t0;
-        w[66] -= l1 * t1;
-        w[67] -= l2 * t1;
-        w[69] -= l3 * t1;
-        w[139] -= l2 * t2;
-        w[141] -= l3 * t2;
-        w[152] -= l3 * t3;
-        w[57] = l0;
-        w[58] = l1;
-        w[59] = l2;
-        w[60] = l3;
+        {
+            let l = w[60] * dinv;
+            w[65] -= l * w[57];
+            w[69] -= l * w[58];
+            w[141] -= l * w[59];
+            w[152] -= l * w[60];
+            w[60] = l;
+        }
+        {
+            let l = w[59] * dinv;
+            w[63] -= l * w[57];
+            w[67] -= l * w[58];
+            w[139] -= l * w[59];
+            w[59] = l;
+        }
+        {
+            let l = w[58] * dinv;
+            w[62] -= l * w[57];
+            w[66] -= l * w[58];
+            w[58] = l;
+        }
+        {
+            let l = w[57] * dinv;
+            w[61] -= l * w[57];
+            w[57] = l;
+        }
     }
     {
         let pv = pivot(w[61], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[61] = dinv;
-        let t0 = w[62];
-        let t1 = w[63];
-        let t2 = w[64];
-        let t3 = w[65];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[66] -= l0 * t0;
-        w[67] -= l1 * t0;
-        w[68] -= l2 * t0;
-        w[69] -= l3 * t0;
-        w[139] -= l1 * t1;
-        w[140] -= l2 * t1;
-        w[141] -= l3 * t1;
-        w[145] -= l2 * t2;
-        w[146] -= l3 * t2;
-        w[152] -= l3 * t3;
-        w[62] = l0;
-        w[63] = l1;
-        w[64] = l2;
-        w[65] = l3;
+        {
+            let l = w[65] * dinv;
+            w[69] -= l * w[62];
+            w[141] -= l * w[63];
+            w[146] -= l * w[64];
+            w[152] -= l * w[65];
+            w[65] = l;
+        }
+        {
+            let l = w[64] * dinv;
+            w[68] -= l * w[62];
+            w[140] -= l * w[63];
+            w[145] -= l * w[64];
+            w[64] = l;
+        }
+        {
+            let l = w[63] * dinv;
+            w[67] -= l * w[62];
+            w[139] -= l * w[63];
+            w[63] = l;
+        }
+        {
+            let l = w[62] * dinv;
+            w[66] -= l * w[62];
+            w[62] = l;
+        }
     }
     {
         let pv = pivot(w[66], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[66] = dinv;
-        let t0 = w[67];
-        let t1 = w[68];
-        let t2 = w[69];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[139] -= l0 * t0;
-        w[140] -= l1 * t0;
-        w[141] -= l2 * t0;
-        w[145] -= l1 * t1;
-        w[146] -= l2 * t1;
-        w[152] -= l2 * t2;
-        w[67] = l0;
-        w[68] = l1;
-        w[69] = l2;
+        {
+            let l = w[69] * dinv;
+            w[141] -= l * w[67];
+            w[146] -= l * w[68];
+            w[152] -= l * w[69];
+            w[69] = l;
+        }
+        {
+            let l = w[68] * dinv;
+            w[140] -= l * w[67];
+            w[145] -= l * w[68];
+            w[68] = l;
+        }
+        {
+            let l = w[67] * dinv;
+            w[139] -= l * w[67];
+            w[67] = l;
+        }
     }
     {
         let pv = pivot(w[70], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[70] = dinv;
-        let t0 = w[71];
-        let t1 = w[72];
-        let t2 = w[73];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[74] -= l0 * t0;
-        w[75] -= l1 * t0;
-        w[76] -= l2 * t0;
-        w[78] -= l1 * t1;
-        w[79] -= l2 * t1;
-        w[106] -= l2 * t2;
-        w[71] = l0;
-        w[72] = l1;
-        w[73] = l2;
+        {
+            let l = w[73] * dinv;
+            w[76] -= l * w[71];
+            w[79] -= l * w[72];
+            w[106] -= l * w[73];
+            w[73] = l;
+        }
+        {
+            let l = w[72] * dinv;
+            w[75] -= l * w[71];
+            w[78] -= l * w[72];
+            w[72] = l;
+        }
+        {
+            let l = w[71] * dinv;
+            w[74] -= l * w[71];
+            w[71] = l;
+        }
     }
     {
         let pv = pivot(w[74], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[74] = dinv;
-        let t0 = w[75];
-        let t1 = w[76];
-        let t2 = w[77];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[78] -= l0 * t0;
-        w[79] -= l1 * t0;
-        w[80] -= l2 * t0;
-        w[106] -= l1 * t1;
-        w[107] -= l2 * t1;
-        w[114] -= l2 * t2;
-        w[75] = l0;
-        w[76] = l1;
-        w[77] = l2;
+        {
+            let l = w[77] * dinv;
+            w[80] -= l * w[75];
+            w[107] -= l * w[76];
+            w[114] -= l * w[77];
+            w[77] = l;
+        }
+        {
+            let l = w[76] * dinv;
+            w[79] -= l * w[75];
+            w[106] -= l * w[76];
+            w[76] = l;
+        }
+        {
+            let l = w[75] * dinv;
+            w[78] -= l * w[75];
+            w[75] = l;
+        }
     }
     {
         let pv = pivot(w[78], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[78] = dinv;
-        let t0 = w[79];
-        let t1 = w[80];
-        let t2 = w[81];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[106] -= l0 * t0;
-        w[107] -= l1 * t0;
-        w[108] -= l2 * t0;
-        w[114] -= l1 * t1;
-        w[115] -= l2 * t1;
-        w[122] -= l2 * t2;
-        w[79] = l0;
-        w[80] = l1;
-        w[81] = l2;
+        {
+            let l = w[81] * dinv;
+            w[108] -= l * w[79];
+            w[115] -= l * w[80];
+            w[122] -= l * w[81];
+            w[81] = l;
+        }
+        {
+            let l = w[80] * dinv;
+            w[107] -= l * w[79];
+            w[114] -= l * w[80];
+            w[80] = l;
+        }
+        {
+            let l = w[79] * dinv;
+            w[106] -= l * w[79];
+            w[79] = l;
+        }
     }
     {
         let pv = pivot(w[82], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[82] = dinv;
-        let t0 = w[83];
-        let t1 = w[84];
-        let t2 = w[85];
-        let t3 = w[86];
-        let t4 = w[87];
-        let t5 = w[88];
-        let t6 = w[89];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[90] -= l0 * t0;
-        w[91] -= l1 * t0;
-        w[92] -= l2 * t0;
-        w[93] -= l3 * t0;
-        w[94] -= l4 * t0;
-        w[95] -= l5 * t0;
-        w[96] -= l6 * t0;
-        w[98] -= l1 * t1;
-        w[99] -= l2 * t1;
-        w[100] -= l3 * t1;
-        w[101] -= l4 * t1;
-        w[102] -= l5 * t1;
-        w[103] -= l6 * t1;
-        w[106] -= l2 * t2;
-        w[107] -= l3 * t2;
-        w[108] -= l4 * t2;
-        w[109] -= l5 * t2;
-        w[110] -= l6 * t2;
-        w[114] -= l3 * t3;
-        w[115] -= l4 * t3;
-        w[116] -= l5 * t3;
-        w[117] -= l6 * t3;
-        w[122] -= l4 * t4;
-        w[123] -= l5 * t4;
-        w[124] -= l6 * t4;
-        w[130] -= l5 * t5;
-        w[132] -= l6 * t5;
-        w[168] -= l6 * t6;
-        w[83] = l0;
-        w[84] = l1;
-        w[85] = l2;
-        w[86] = l3;
-        w[87] = l4;
-        w[88] = l5;
-        w[89] = l6;
+        {
+            let l = w[89] * dinv;
+            w[96] -= l * w[83];
+            w[103] -= l * w[84];
+            w[110] -= l * w[85];
+            w[117] -= l * w[86];
+            w[124] -= l * w[87];
+            w[132] -= l * w[88];
+            w[168] -= l * w[89];
+            w[89] = l;
+        }
+        {
+            let l = w[88] * dinv;
+            w[95] -= l * w[83];
+            w[102] -= l * w[84];
+            w[109] -= l * w[85];
+            w[116] -= l * w[86];
+            w[123] -= l * w[87];
+            w[130] -= l * w[88];
+            w[88] = l;
+        }
+        {
+            let l = w[87] * dinv;
+            w[94] -= l * w[83];
+            w[101] -= l * w[84];
+            w[108] -= l * w[85];
+            w[115] -= l * w[86];
+            w[122] -= l * w[87];
+            w[87] = l;
+        }
+        {
+            let l = w[86] * dinv;
+            w[93] -= l * w[83];
+            w[100] -= l * w[84];
+            w[107] -= l * w[85];
+            w[114] -= l * w[86];
+            w[86] = l;
+        }
+        {
+            let l = w[85] * dinv;
+            w[92] -= l * w[83];
+            w[99] -= l * w[84];
+            w[106] -= l * w[85];
+            w[85] = l;
+        }
+        {
+            let l = w[84] * dinv;
+            w[91] -= l * w[83];
+            w[98] -= l * w[84];
+            w[84] = l;
+        }
+        {
+            let l = w[83] * dinv;
+            w[90] -= l * w[83];
+            w[83] = l;
+        }
     }
     {
         let pv = pivot(w[90], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[90] = dinv;
-        let t0 = w[91];
-        let t1 = w[92];
-        let t2 = w[93];
-        let t3 = w[94];
-        let t4 = w[95];
-        let t5 = w[96];
-        let t6 = w[97];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[98] -= l0 * t0;
-        w[99] -= l1 * t0;
-        w[100] -= l2 * t0;
-        w[101] -= l3 * t0;
-        w[102] -= l4 * t0;
-        w[103] -= l5 * t0;
-        w[104] -= l6 * t0;
-        w[106] -= l1 * t1;
-        w[107] -= l2 * t1;
-        w[108] -= l3 * t1;
-        w[109] -= l4 * t1;
-        w[110] -= l5 * t1;
-        w[111] -= l6 * t1;
-        w[114] -= l2 * t2;
-        w[115] -= l3 * t2;
-        w[116] -= l4 * t2;
-        w[117] -= l5 * t2;
-        w[118] -= l6 * t2;
-        w[122] -= l3 * t3;
-        w[123] -= l4 * t3;
-        w[124] -= l5 * t3;
-        w[125] -= l6 * t3;
-        w[130] -= l4 * t4;
-        w[132] -= l5 * t4;
-        w[133] -= l6 * t4;
-        w[168] -= l5 * t5;
-        w[169] -= l6 * t5;
-        w[176] -= l6 * t6;
-        w[91] = l0;
-        w[92] = l1;
-        w[93] = l2;
-        w[94] = l3;
-        w[95] = l4;
-        w[96] = l5;
-        w[97] = l6;
+        {
+            let l = w[97] * dinv;
+            w[104] -= l * w[91];
+            w[111] -= l * w[92];
+            w[118] -= l * w[93];
+            w[125] -= l * w[94];
+            w[133] -= l * w[95];
+            w[169] -= l * w[96];
+            w[176] -= l * w[97];
+            w[97] = l;
+        }
+        {
+            let l = w[96] * dinv;
+            w[103] -= l * w[91];
+            w[110] -= l * w[92];
+            w[117] -= l * w[93];
+            w[124] -= l * w[94];
+            w[132] -= l * w[95];
+            w[168] -= l * w[96];
+            w[96] = l;
+        }
+        {
+            let l = w[95] * dinv;
+            w[102] -= l * w[91];
+            w[109] -= l * w[92];
+            w[116] -= l * w[93];
+            w[123] -= l * w[94];
+            w[130] -= l * w[95];
+            w[95] = l;
+        }
+        {
+            let l = w[94] * dinv;
+            w[101] -= l * w[91];
+            w[108] -= l * w[92];
+            w[115] -= l * w[93];
+            w[122] -= l * w[94];
+            w[94] = l;
+        }
+        {
+            let l = w[93] * dinv;
+            w[100] -= l * w[91];
+            w[107] -= l * w[92];
+            w[114] -= l * w[93];
+            w[93] = l;
+        }
+        {
+            let l = w[92] * dinv;
+            w[99] -= l * w[91];
+            w[106] -= l * w[92];
+            w[92] = l;
+        }
+        {
+            let l = w[91] * dinv;
+            w[98] -= l * w[91];
+            w[91] = l;
+        }
     }
     {
         let pv = pivot(w[98], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[98] = dinv;
-        let t0 = w[99];
-        let t1 = w[100];
-        let t2 = w[101];
-        let t3 = w[102];
-        let t4 = w[103];
-        let t5 = w[104];
-        let t6 = w[105];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[106] -= l0 * t0;
-        w[107] -= l1 * t0;
-        w[108] -= l2 * t0;
-        w[109] -= l3 * t0;
-        w[110] -= l4 * t0;
-        w[111] -= l5 * t0;
-        w[112] -= l6 * t0;
-        w[114] -= l1 * t1;
-        w[115] -= l2 * t1;
-        w[116] -= l3 * t1;
-        w[117] -= l4 * t1;
-        w[118] -= l5 * t1;
-        w[119] -= l6 * t1;
-        w[122] -= l2 * t2;
-        w[123] -= l3 * t2;
-        w[124] -= l4 * t2;
-        w[125] -= l5 * t2;
-        w[126] -= l6 * t2;
-        w[130] -= l3 * t3;
-        w[132] -= l4 * t3;
-        w[133] -= l5 * t3;
-        w[134] -= l6 * t3;
-        w[168] -= l4 * t4;
-        w[169] -= l5 * t4;
-        w[170] -= l6 * t4;
-        w[176] -= l5 * t5;
-        w[177] -= l6 * t5;
-        w[184] -= l6 * t6;
-        w[99] = l0;
-        w[100] = l1;
-        w[101] = l2;
-        w[102] = l3;
-        w[103] = l4;
-        w[104] = l5;
-        w[105] = l6;
+        {
+            let l = w[105] * dinv;
+            w[112] -= l * w[99];
+            w[119] -= l * w[100];
+            w[126] -= l * w[101];
+            w[134] -= l * w[102];
+            w[170] -= l * w[103];
+            w[177] -= l * w[104];
+            w[184] -= l * w[105];
+            w[105] = l;
+        }
+        {
+            let l = w[104] * dinv;
+            w[111] -= l * w[99];
+            w[118] -= l * w[100];
+            w[125] -= l * w[101];
+            w[133] -= l * w[102];
+            w[169] -= l * w[103];
+            w[176] -= l * w[104];
+            w[104] = l;
+        }
+        {
+            let l = w[103] * dinv;
+            w[110] -= l * w[99];
+            w[117] -= l * w[100];
+            w[124] -= l * w[101];
+            w[132] -= l * w[102];
+            w[168] -= l * w[103];
+            w[103] = l;
+        }
+        {
+            let l = w[102] * dinv;
+            w[109] -= l * w[99];
+            w[116] -= l * w[100];
+            w[123] -= l * w[101];
+            w[130] -= l * w[102];
+            w[102] = l;
+        }
+        {
+            let l = w[101] * dinv;
+            w[108] -= l * w[99];
+            w[115] -= l * w[100];
+            w[122] -= l * w[101];
+            w[101] = l;
+        }
+        {
+            let l = w[100] * dinv;
+            w[107] -= l * w[99];
+            w[114] -= l * w[100];
+            w[100] = l;
+        }
+        {
+            let l = w[99] * dinv;
+            w[106] -= l * w[99];
+            w[99] = l;
+        }
     }
     {
         let pv = pivot(w[106], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[106] = dinv;
-        let t0 = w[107];
-        let t1 = w[108];
-        let t2 = w[109];
-        let t3 = w[110];
-        let t4 = w[111];
-        let t5 = w[112];
-        let t6 = w[113];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[114] -= l0 * t0;
-        w[115] -= l1 * t0;
-        w[116] -= l2 * t0;
-        w[117] -= l3 * t0;
-        w[118] -= l4 * t0;
-        w[119] -= l5 * t0;
-        w[120] -= l6 * t0;
-        w[122] -= l1 * t1;
-        w[123] -= l2 * t1;
-        w[124] -= l3 * t1;
-        w[125] -= l4 * t1;
-        w[126] -= l5 * t1;
-        w[127] -= l6 * t1;
-        w[130] -= l2 * t2;
-        w[132] -= l3 * t2;
-        w[133] -= l4 * t2;
-        w[134] -= l5 * t2;
-        w[135] -= l6 * t2;
-        w[168] -= l3 * t3;
-        w[169] -= l4 * t3;
-        w[170] -= l5 * t3;
-        w[171] -= l6 * t3;
-        w[176] -= l4 * t4;
-        w[177] -= l5 * t4;
-        w[178] -= l6 * t4;
-        w[184] -= l5 * t5;
-        w[185] -= l6 * t5;
-        w[192] -= l6 * t6;
-        w[107] = l0;
-        w[108] = l1;
-        w[109] = l2;
-        w[110] = l3;
-        w[111] = l4;
-        w[112] = l5;
-        w[113] = l6;
+        {
+            let l = w[113] * dinv;
+            w[120] -= l * w[107];
+            w[127] -= l * w[108];
+            w[135] -= l * w[109];
+            w[171] -= l * w[110];
+            w[178] -= l * w[111];
+            w[185] -= l * w[112];
+            w[192] -= l * w[113];
+            w[113] = l;
+        }
+        {
+            let l = w[112] * dinv;
+            w[119] -= l * w[107];
+            w[126] -= l * w[108];
+            w[134] -= l * w[109];
+            w[170] -= l * w[110];
+            w[177] -= l * w[111];
+            w[184] -= l * w[112];
+            w[112] = l;
+        }
+        {
+            let l = w[111] * dinv;
+            w[118] -= l * w[107];
+            w[125] -= l * w[108];
+            w[133] -= l * w[109];
+            w[169] -= l * w[110];
+            w[176] -= l * w[111];
+            w[111] = l;
+        }
+        {
+            let l = w[110] * dinv;
+            w[117] -= l * w[107];
+            w[124] -= l * w[108];
+            w[132] -= l * w[109];
+            w[168] -= l * w[110];
+            w[110] = l;
+        }
+        {
+            let l = w[109] * dinv;
+            w[116] -= l * w[107];
+            w[123] -= l * w[108];
+            w[130] -= l * w[109];
+            w[109] = l;
+        }
+        {
+            let l = w[108] * dinv;
+            w[115] -= l * w[107];
+            w[122] -= l * w[108];
+            w[108] = l;
+        }
+        {
+            let l = w[107] * dinv;
+            w[114] -= l * w[107];
+            w[107] = l;
+        }
     }
     {
         let pv = pivot(w[114], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[114] = dinv;
-        let t0 = w[115];
-        let t1 = w[116];
-        let t2 = w[117];
-        let t3 = w[118];
-        let t4 = w[119];
-        let t5 = w[120];
-        let t6 = w[121];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[122] -= l0 * t0;
-        w[123] -= l1 * t0;
-        w[124] -= l2 * t0;
-        w[125] -= l3 * t0;
-        w[126] -= l4 * t0;
-        w[127] -= l5 * t0;
-        w[128] -= l6 * t0;
-        w[130] -= l1 * t1;
-        w[132] -= l2 * t1;
-        w[133] -= l3 * t1;
-        w[134] -= l4 * t1;
-        w[135] -= l5 * t1;
-        w[136] -= l6 * t1;
-        w[168] -= l2 * t2;
-        w[169] -= l3 * t2;
-        w[170] -= l4 * t2;
-        w[171] -= l5 * t2;
-        w[172] -= l6 * t2;
-        w[176] -= l3 * t3;
-        w[177] -= l4 * t3;
-        w[178] -= l5 * t3;
-        w[179] -= l6 * t3;
-        w[184] -= l4 * t4;
-        w[185] -= l5 * t4;
-        w[186] -= l6 * t4;
-        w[192] -= l5 * t5;
-        w[193] -= l6 * t5;
-        w[200] -= l6 * t6;
-        w[115] = l0;
-        w[116] = l1;
-        w[117] = l2;
-        w[118] = l3;
-        w[119] = l4;
-        w[120] = l5;
-        w[121] = l6;
+        {
+            let l = w[121] * dinv;
+            w[128] -= l * w[115];
+            w[136] -= l * w[116];
+            w[172] -= l * w[117];
+            w[179] -= l * w[118];
+            w[186] -= l * w[119];
+            w[193] -= l * w[120];
+            w[200] -= l * w[121];
+            w[121] = l;
+        }
+        {
+            let l = w[120] * dinv;
+            w[127] -= l * w[115];
+            w[135] -= l * w[116];
+            w[171] -= l * w[117];
+            w[178] -= l * w[118];
+            w[185] -= l * w[119];
+            w[192] -= l * w[120];
+            w[120] = l;
+        }
+        {
+            let l = w[119] * dinv;
+            w[126] -= l * w[115];
+            w[134] -= l * w[116];
+            w[170] -= l * w[117];
+            w[177] -= l * w[118];
+            w[184] -= l * w[119];
+            w[119] = l;
+        }
+        {
+            let l = w[118] * dinv;
+            w[125] -= l * w[115];
+            w[133] -= l * w[116];
+            w[169] -= l * w[117];
+            w[176] -= l * w[118];
+            w[118] = l;
+        }
+        {
+            let l = w[117] * dinv;
+            w[124] -= l * w[115];
+            w[132] -= l * w[116];
+            w[168] -= l * w[117];
+            w[117] = l;
+        }
+        {
+            let l = w[116] * dinv;
+            w[123] -= l * w[115];
+            w[130] -= l * w[116];
+            w[116] = l;
+        }
+        {
+            let l = w[115] * dinv;
+            w[122] -= l * w[115];
+            w[115] = l;
+        }
     }
     {
         let pv = pivot(w[122], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[122] = dinv;
-        let t0 = w[123];
-        let t1 = w[124];
-        let t2 = w[125];
-        let t3 = w[126];
-        let t4 = w[127];
-        let t5 = w[128];
-        let t6 = w[129];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[130] -= l0 * t0;
-        w[132] -= l1 * t0;
-        w[133] -= l2 * t0;
-        w[134] -= l3 * t0;
-        w[135] -= l4 * t0;
-        w[136] -= l5 * t0;
-        w[137] -= l6 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l3 * t1;
-        w[171] -= l4 * t1;
-        w[172] -= l5 * t1;
-        w[173] -= l6 * t1;
-        w[176] -= l2 * t2;
-        w[177] -= l3 * t2;
-        w[178] -= l4 * t2;
-        w[179] -= l5 * t2;
-        w[180] -= l6 * t2;
-        w[184] -= l3 * t3;
-        w[185] -= l4 * t3;
-        w[186] -= l5 * t3;
-        w[187] -= l6 * t3;
-        w[192] -= l4 * t4;
-        w[193] -= l5 * t4;
-        w[194] -= l6 * t4;
-        w[200] -= l5 * t5;
-        w[201] -= l6 * t5;
-        w[208] -= l6 * t6;
-        w[123] = l0;
-        w[124] = l1;
-        w[125] = l2;
-        w[126] = l3;
-        w[127] = l4;
-        w[128] = l5;
-        w[129] = l6;
+        {
+            let l = w[129] * dinv;
+            w[137] -= l * w[123];
+            w[173] -= l * w[124];
+            w[180] -= l * w[125];
+            w[187] -= l * w[126];
+            w[194] -= l * w[127];
+            w[201] -= l * w[128];
+            w[208] -= l * w[129];
+            w[129] = l;
+        }
+        {
+            let l = w[128] * dinv;
+            w[136] -= l * w[123];
+            w[172] -= l * w[124];
+            w[179] -= l * w[125];
+            w[186] -= l * w[126];
+            w[193] -= l * w[127];
+            w[200] -= l * w[128];
+            w[128] = l;
+        }
+        {
+            let l = w[127] * dinv;
+            w[135] -= l * w[123];
+            w[171] -= l * w[124];
+            w[178] -= l * w[125];
+            w[185] -= l * w[126];
+            w[192] -= l * w[127];
+            w[127] = l;
+        }
+        {
+            let l = w[126] * dinv;
+            w[134] -= l * w[123];
+            w[170] -= l * w[124];
+            w[177] -= l * w[125];
+            w[184] -= l * w[126];
+            w[126] = l;
+        }
+        {
+            let l = w[125] * dinv;
+            w[133] -= l * w[123];
+            w[169] -= l * w[124];
+            w[176] -= l * w[125];
+            w[125] = l;
+        }
+        {
+            let l = w[124] * dinv;
+            w[132] -= l * w[123];
+            w[168] -= l * w[124];
+            w[124] = l;
+        }
+        {
+            let l = w[123] * dinv;
+            w[130] -= l * w[123];
+            w[123] = l;
+        }
     }
     {
         let pv = pivot(w[130], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[130] = dinv;
-        let t0 = w[131];
-        let t1 = w[132];
-        let t2 = w[133];
-        let t3 = w[134];
-        let t4 = w[135];
-        let t5 = w[136];
-        let t6 = w[137];
-        let t7 = w[138];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[160] -= l0 * t0;
-        w[161] -= l1 * t0;
-        w[162] -= l2 * t0;
-        w[163] -= l3 * t0;
-        w[164] -= l4 * t0;
-        w[165] -= l5 * t0;
-        w[166] -= l6 * t0;
-        w[167] -= l7 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l3 * t1;
-        w[171] -= l4 * t1;
-        w[172] -= l5 * t1;
-        w[173] -= l6 * t1;
-        w[174] -= l7 * t1;
-        w[176] -= l2 * t2;
-        w[177] -= l3 * t2;
-        w[178] -= l4 * t2;
-        w[179] -= l5 * t2;
-        w[180] -= l6 * t2;
-        w[181] -= l7 * t2;
-        w[184] -= l3 * t3;
-        w[185] -= l4 * t3;
-        w[186] -= l5 * t3;
-        w[187] -= l6 * t3;
-        w[188] -= l7 * t3;
-        w[192] -= l4 * t4;
-        w[193] -= l5 * t4;
-        w[194] -= l6 * t4;
-        w[195] -= l7 * t4;
-        w[200] -= l5 * t5;
-        w[201] -= l6 * t5;
-        w[202] -= l7 * t5;
-        w[208] -= l6 * t6;
-        w[209] -= l7 * t6;
-        w[216] -= l7 * t7;
-        w[131] = l0;
-        w[132] = l1;
-        w[133] = l2;
-        w[134] = l3;
-        w[135] = l4;
-        w[136] = l5;
-        w[137] = l6;
-        w[138] = l7;
+        {
+            let l = w[138] * dinv;
+            w[167] -= l * w[131];
+            w[174] -= l * w[132];
+            w[181] -= l * w[133];
+            w[188] -= l * w[134];
+            w[195] -= l * w[135];
+            w[202] -= l * w[136];
+            w[209] -= l * w[137];
+            w[216] -= l * w[138];
+            w[138] = l;
+        }
+        {
+            let l = w[137] * dinv;
+            w[166] -= l * w[131];
+            w[173] -= l * w[132];
+            w[180] -= l * w[133];
+            w[187] -= l * w[134];
+            w[194] -= l * w[135];
+            w[201] -= l * w[136];
+            w[208] -= l * w[137];
+            w[137] = l;
+        }
+        {
+            let l = w[136] * dinv;
+            w[165] -= l * w[131];
+            w[172] -= l * w[132];
+            w[179] -= l * w[133];
+            w[186] -= l * w[134];
+            w[193] -= l * w[135];
+            w[200] -= l * w[136];
+            w[136] = l;
+        }
+        {
+            let l = w[135] * dinv;
+            w[164] -= l * w[131];
+            w[171] -= l * w[132];
+            w[178] -= l * w[133];
+            w[185] -= l * w[134];
+            w[192] -= l * w[135];
+            w[135] = l;
+        }
+        {
+            let l = w[134] * dinv;
+            w[163] -= l * w[131];
+            w[170] -= l * w[132];
+            w[177] -= l * w[133];
+            w[184] -= l * w[134];
+            w[134] = l;
+        }
+        {
+            let l = w[133] * dinv;
+            w[162] -= l * w[131];
+            w[169] -= l * w[132];
+            w[176] -= l * w[133];
+            w[133] = l;
+        }
+        {
+            let l = w[132] * dinv;
+            w[161] -= l * w[131];
+            w[168] -= l * w[132];
+            w[132] = l;
+        }
+        {
+            let l = w[131] * dinv;
+            w[160] -= l * w[131];
+            w[131] = l;
+        }
     }
     {
         let pv = pivot(w[139], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[139] = dinv;
-        let t0 = w[140];
-        let t1 = w[141];
-        let t2 = w[142];
-        let t3 = w[143];
-        let t4 = w[144];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[145] -= l0 * t0;
-        w[146] -= l1 * t0;
-        w[147] -= l2 * t0;
-        w[148] -= l3 * t0;
-        w[150] -= l4 * t0;
-        w[152] -= l1 * t1;
-        w[153] -= l2 * t1;
-        w[154] -= l3 * t1;
-        w[157] -= l4 * t1;
-        w[160] -= l2 * t2;
-        w[161] -= l3 * t2;
-        w[164] -= l4 * t2;
-        w[168] -= l3 * t3;
-        w[171] -= l4 * t3;
-        w[192] -= l4 * t4;
-        w[140] = l0;
-        w[141] = l1;
-        w[142] = l2;
-        w[143] = l3;
-        w[144] = l4;
+        {
+            let l = w[144] * dinv;
+            w[150] -= l * w[140];
+            w[157] -= l * w[141];
+            w[164] -= l * w[142];
+            w[171] -= l * w[143];
+            w[192] -= l * w[144];
+            w[144] = l;
+        }
+        {
+            let l = w[143] * dinv;
+            w[148] -= l * w[140];
+            w[154] -= l * w[141];
+            w[161] -= l * w[142];
+            w[168] -= l * w[143];
+            w[143] = l;
+        }
+        {
+            let l = w[142] * dinv;
+            w[147] -= l * w[140];
+            w[153] -= l * w[141];
+            w[160] -= l * w[142];
+            w[142] = l;
+        }
+        {
+            let l = w[141] * dinv;
+            w[146] -= l * w[140];
+            w[152] -= l * w[141];
+            w[141] = l;
+        }
+        {
+            let l = w[140] * dinv;
+            w[145] -= l * w[140];
+            w[140] = l;
+        }
     }
     {
         let pv = pivot(w[145], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[145] = dinv;
-        let t0 = w[146];
-        let t1 = w[147];
-        let t2 = w[148];
-        let t3 = w[149];
-        let t4 = w[150];
-        let t5 = w[151];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        w[152] -= l0 * t0;
-        w[153] -= l1 * t0;
-        w[154] -= l2 * t0;
-        w[155] -= l3 * t0;
-        w[157] -= l4 * t0;
-        w[158] -= l5 * t0;
-        w[160] -= l1 * t1;
-        w[161] -= l2 * t1;
-        w[162] -= l3 * t1;
-        w[164] -= l4 * t1;
-        w[165] -= l5 * t1;
-        w[168] -= l2 * t2;
-        w[169] -= l3 * t2;
-        w[171] -= l4 * t2;
-        w[172] -= l5 * t2;
-        w[176] -= l3 * t3;
-        w[178] -= l4 * t3;
-        w[179] -= l5 * t3;
-        w[192] -= l4 * t4;
-        w[193] -= l5 * t4;
-        w[200] -= l5 * t5;
-        w[146] = l0;
-        w[147] = l1;
-        w[148] = l2;
-        w[149] = l3;
-        w[150] = l4;
-        w[151] = l5;
+        {
+            let l = w[151] * dinv;
+            w[158] -= l * w[146];
+            w[165] -= l * w[147];
+            w[172] -= l * w[148];
+            w[179] -= l * w[149];
+            w[193] -= l * w[150];
+            w[200] -= l * w[151];
+            w[151] = l;
+        }
+        {
+            let l = w[150] * dinv;
+            w[157] -= l * w[146];
+            w[164] -= l * w[147];
+            w[171] -= l * w[148];
+            w[178] -= l * w[149];
+            w[192] -= l * w[150];
+            w[150] = l;
+        }
+        {
+            let l = w[149] * dinv;
+            w[155] -= l * w[146];
+            w[162] -= l * w[147];
+            w[169] -= l * w[148];
+            w[176] -= l * w[149];
+            w[149] = l;
+        }
+        {
+            let l = w[148] * dinv;
+            w[154] -= l * w[146];
+            w[161] -= l * w[147];
+            w[168] -= l * w[148];
+            w[148] = l;
+        }
+        {
+            let l = w[147] * dinv;
+            w[153] -= l * w[146];
+            w[160] -= l * w[147];
+            w[147] = l;
+        }
+        {
+            let l = w[146] * dinv;
+            w[152] -= l * w[146];
+            w[146] = l;
+        }
     }
     {
         let pv = pivot(w[152], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[152] = dinv;
-        let t0 = w[153];
-        let t1 = w[154];
-        let t2 = w[155];
-        let t3 = w[156];
-        let t4 = w[157];
-        let t5 = w[158];
-        let t6 = w[159];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[160] -= l0 * t0;
-        w[161] -= l1 * t0;
-        w[162] -= l2 * t0;
-        w[163] -= l3 * t0;
-        w[164] -= l4 * t0;
-        w[165] -= l5 * t0;
-        w[166] -= l6 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l3 * t1;
-        w[171] -= l4 * t1;
-        w[172] -= l5 * t1;
-        w[173] -= l6 * t1;
-        w[176] -= l2 * t2;
-        w[177] -= l3 * t2;
-        w[178] -= l4 * t2;
-        w[179] -= l5 * t2;
-        w[180] -= l6 * t2;
-        w[184] -= l3 * t3;
-        w[185] -= l4 * t3;
-        w[186] -= l5 * t3;
-        w[187] -= l6 * t3;
-        w[192] -= l4 * t4;
-        w[193] -= l5 * t4;
-        w[194] -= l6 * t4;
-        w[200] -= l5 * t5;
-        w[201] -= l6 * t5;
-        w[208] -= l6 * t6;
-        w[153] = l0;
-        w[154] = l1;
-        w[155] = l2;
-        w[156] = l3;
-        w[157] = l4;
-        w[158] = l5;
-        w[159] = l6;
+        {
+            let l = w[159] * dinv;
+            w[166] -= l * w[153];
+            w[173] -= l * w[154];
+            w[180] -= l * w[155];
+            w[187] -= l * w[156];
+            w[194] -= l * w[157];
+            w[201] -= l * w[158];
+            w[208] -= l * w[159];
+            w[159] = l;
+        }
+        {
+            let l = w[158] * dinv;
+            w[165] -= l * w[153];
+            w[172] -= l * w[154];
+            w[179] -= l * w[155];
+            w[186] -= l * w[156];
+            w[193] -= l * w[157];
+            w[200] -= l * w[158];
+            w[158] = l;
+        }
+        {
+            let l = w[157] * dinv;
+            w[164] -= l * w[153];
+            w[171] -= l * w[154];
+            w[178] -= l * w[155];
+            w[185] -= l * w[156];
+            w[192] -= l * w[157];
+            w[157] = l;
+        }
+        {
+            let l = w[156] * dinv;
+            w[163] -= l * w[153];
+            w[170] -= l * w[154];
+            w[177] -= l * w[155];
+            w[184] -= l * w[156];
+            w[156] = l;
+        }
+        {
+            let l = w[155] * dinv;
+            w[162] -= l * w[153];
+            w[169] -= l * w[154];
+            w[176] -= l * w[155];
+            w[155] = l;
+        }
+        {
+            let l = w[154] * dinv;
+            w[161] -= l * w[153];
+            w[168] -= l * w[154];
+            w[154] = l;
+        }
+        {
+            let l = w[153] * dinv;
+            w[160] -= l * w[153];
+            w[153] = l;
+        }
     }
     {
         let pv = pivot(w[160], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[160] = dinv;
-        let t0 = w[161];
-        let t1 = w[162];
-        let t2 = w[163];
-        let t3 = w[164];
-        let t4 = w[165];
-        let t5 = w[166];
-        let t6 = w[167];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[168] -= l0 * t0;
-        w[169] -= l1 * t0;
-        w[170] -= l2 * t0;
-        w[171] -= l3 * t0;
-        w[172] -= l4 * t0;
-        w[173] -= l5 * t0;
-        w[174] -= l6 * t0;
-        w[176] -= l1 * t1;
-        w[177] -= l2 * t1;
-        w[178] -= l3 * t1;
-        w[179] -= l4 * t1;
-        w[180] -= l5 * t1;
-        w[181] -= l6 * t1;
-        w[184] -= l2 * t2;
-        w[185] -= l3 * t2;
-        w[186] -= l4 * t2;
-        w[187] -= l5 * t2;
-        w[188] -= l6 * t2;
-        w[192] -= l3 * t3;
-        w[193] -= l4 * t3;
-        w[194] -= l5 * t3;
-        w[195] -= l6 * t3;
-        w[200] -= l4 * t4;
-        w[201] -= l5 * t4;
-        w[202] -= l6 * t4;
-        w[208] -= l5 * t5;
-        w[209] -= l6 * t5;
-        w[216] -= l6 * t6;
-        w[161] = l0;
-        w[162] = l1;
-        w[163] = l2;
-        w[164] = l3;
-        w[165] = l4;
-        w[166] = l5;
-        w[167] = l6;
+        {
+            let l = w[167] * dinv;
+            w[174] -= l * w[161];
+            w[181] -= l * w[162];
+            w[188] -= l * w[163];
+            w[195] -= l * w[164];
+            w[202] -= l * w[165];
+            w[209] -= l * w[166];
+            w[216] -= l * w[167];
+            w[167] = l;
+        }
+        {
+            let l = w[166] * dinv;
+            w[173] -= l * w[161];
+            w[180] -= l * w[162];
+            w[187] -= l * w[163];
+            w[194] -= l * w[164];
+            w[201] -= l * w[165];
+            w[208] -= l * w[166];
+            w[166] = l;
+        }
+        {
+            let l = w[165] * dinv;
+            w[172] -= l * w[161];
+            w[179] -= l * w[162];
+            w[186] -= l * w[163];
+            w[193] -= l * w[164];
+            w[200] -= l * w[165];
+            w[165] = l;
+        }
+        {
+            let l = w[164] * dinv;
+            w[171] -= l * w[161];
+            w[178] -= l * w[162];
+            w[185] -= l * w[163];
+            w[192] -= l * w[164];
+            w[164] = l;
+        }
+        {
+            let l = w[163] * dinv;
+            w[170] -= l * w[161];
+            w[177] -= l * w[162];
+            w[184] -= l * w[163];
+            w[163] = l;
+        }
+        {
+            let l = w[162] * dinv;
+            w[169] -= l * w[161];
+            w[176] -= l * w[162];
+            w[162] = l;
+        }
+        {
+            let l = w[161] * dinv;
+            w[168] -= l * w[161];
+            w[161] = l;
+        }
     }
     {
         let pv = pivot(w[168], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[168] = dinv;
-        let t0 = w[169];
-        let t1 = w[170];
-        let t2 = w[171];
-        let t3 = w[172];
-        let t4 = w[173];
-        let t5 = w[174];
-        let t6 = w[175];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[176] -= l0 * t0;
-        w[177] -= l1 * t0;
-        w[178] -= l2 * t0;
-        w[179] -= l3 * t0;
-        w[180] -= l4 * t0;
-        w[181] -= l5 * t0;
-        w[182] -= l6 * t0;
-        w[184] -= l1 * t1;
-        w[185] -= l2 * t1;
-        w[186] -= l3 * t1;
-        w[187] -= l4 * t1;
-        w[188] -= l5 * t1;
-        w[189] -= l6 * t1;
-        w[192] -= l2 * t2;
-        w[193] -= l3 * t2;
-        w[194] -= l4 * t2;
-        w[195] -= l5 * t2;
-        w[196] -= l6 * t2;
-        w[200] -= l3 * t3;
-        w[201] -= l4 * t3;
-        w[202] -= l5 * t3;
-        w[203] -= l6 * t3;
-        w[208] -= l4 * t4;
-        w[209] -= l5 * t4;
-        w[210] -= l6 * t4;
-        w[216] -= l5 * t5;
-        w[217] -= l6 * t5;
-        w[306] -= l6 * t6;
-        w[169] = l0;
-        w[170] = l1;
-        w[171] = l2;
-        w[172] = l3;
-        w[173] = l4;
-        w[174] = l5;
-        w[175] = l6;
+        {
+            let l = w[175] * dinv;
+            w[182] -= l * w[169];
+            w[189] -= l * w[170];
+            w[196] -= l * w[171];
+            w[203] -= l * w[172];
+            w[210] -= l * w[173];
+            w[217] -= l * w[174];
+            w[306] -= l * w[175];
+            w[175] = l;
+        }
+        {
+            let l = w[174] * dinv;
+            w[181] -= l * w[169];
+            w[188] -= l * w[170];
+            w[195] -= l * w[171];
+            w[202] -= l * w[172];
+            w[209] -= l * w[173];
+            w[216] -= l * w[174];
+            w[174] = l;
+        }
+        {
+            let l = w[173] * dinv;
+            w[180] -= l * w[169];
+            w[187] -= l * w[170];
+            w[194] -= l * w[171];
+            w[201] -= l * w[172];
+            w[208] -= l * w[173];
+            w[173] = l;
+        }
+        {
+            let l = w[172] * dinv;
+            w[179] -= l * w[169];
+            w[186] -= l * w[170];
+            w[193] -= l * w[171];
+            w[200] -= l * w[172];
+            w[172] = l;
+        }
+        {
+            let l = w[171] * dinv;
+            w[178] -= l * w[169];
+            w[185] -= l * w[170];
+            w[192] -= l * w[171];
+            w[171] = l;
+        }
+        {
+            let l = w[170] * dinv;
+            w[177] -= l * w[169];
+            w[184] -= l * w[170];
+            w[170] = l;
+        }
+        {
+            let l = w[169] * dinv;
+            w[176] -= l * w[169];
+            w[169] = l;
+        }
     }
     {
         let pv = pivot(w[176], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[176] = dinv;
-        let t0 = w[177];
-        let t1 = w[178];
-        let t2 = w[179];
-        let t3 = w[180];
-        let t4 = w[181];
-        let t5 = w[182];
-        let t6 = w[183];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[184] -= l0 * t0;
-        w[185] -= l1 * t0;
-        w[186] -= l2 * t0;
-        w[187] -= l3 * t0;
-        w[188] -= l4 * t0;
-        w[189] -= l5 * t0;
-        w[190] -= l6 * t0;
-        w[192] -= l1 * t1;
-        w[193] -= l2 * t1;
-        w[194] -= l3 * t1;
-        w[195] -= l4 * t1;
-        w[196] -= l5 * t1;
-        w[197] -= l6 * t1;
-        w[200] -= l2 * t2;
-        w[201] -= l3 * t2;
-        w[202] -= l4 * t2;
-        w[203] -= l5 * t2;
-        w[204] -= l6 * t2;
-        w[208] -= l3 * t3;
-        w[209] -= l4 * t3;
-        w[210] -= l5 * t3;
-        w[211] -= l6 * t3;
-        w[216] -= l4 * t4;
-        w[217] -= l5 * t4;
-        w[218] -= l6 * t4;
-        w[306] -= l5 * t5;
-        w[307] -= l6 * t5;
-        w[314] -= l6 * t6;
-        w[177] = l0;
-        w[178] = l1;
-        w[179] = l2;
-        w[180] = l3;
-        w[181] = l4;
-        w[182] = l5;
-        w[183] = l6;
+        {
+            let l = w[183] * dinv;
+            w[190] -= l * w[177];
+            w[197] -= l * w[178];
+            w[204] -= l * w[179];
+            w[211] -= l * w[180];
+            w[218] -= l * w[181];
+            w[307] -= l * w[182];
+            w[314] -= l * w[183];
+            w[183] = l;
+        }
+        {
+            let l = w[182] * dinv;
+            w[189] -= l * w[177];
+            w[196] -= l * w[178];
+            w[203] -= l * w[179];
+            w[210] -= l * w[180];
+            w[217] -= l * w[181];
+            w[306] -= l * w[182];
+            w[182] = l;
+        }
+        {
+            let l = w[181] * dinv;
+            w[188] -= l * w[177];
+            w[195] -= l * w[178];
+            w[202] -= l * w[179];
+            w[209] -= l * w[180];
+            w[216] -= l * w[181];
+            w[181] = l;
+        }
+        {
+            let l = w[180] * dinv;
+            w[187] -= l * w[177];
+            w[194] -= l * w[178];
+            w[201] -= l * w[179];
+            w[208] -= l * w[180];
+            w[180] = l;
+        }
+        {
+            let l = w[179] * dinv;
+            w[186] -= l * w[177];
+            w[193] -= l * w[178];
+            w[200] -= l * w[179];
+            w[179] = l;
+        }
+        {
+            let l = w[178] * dinv;
+            w[185] -= l * w[177];
+            w[192] -= l * w[178];
+            w[178] = l;
+        }
+        {
+            let l = w[177] * dinv;
+            w[184] -= l * w[177];
+            w[177] = l;
+        }
     }
     {
         let pv = pivot(w[184], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[184] = dinv;
-        let t0 = w[185];
-        let t1 = w[186];
-        let t2 = w[187];
-        let t3 = w[188];
-        let t4 = w[189];
-        let t5 = w[190];
-        let t6 = w[191];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[192] -= l0 * t0;
-        w[193] -= l1 * t0;
-        w[194] -= l2 * t0;
-        w[195] -= l3 * t0;
-        w[196] -= l4 * t0;
-        w[197] -= l5 * t0;
-        w[198] -= l6 * t0;
-        w[200] -= l1 * t1;
-        w[201] -= l2 * t1;
-        w[202] -= l3 * t1;
-        w[203] -= l4 * t1;
-        w[204] -= l5 * t1;
-        w[205] -= l6 * t1;
-        w[208] -= l2 * t2;
-        w[209] -= l3 * t2;
-        w[210] -= l4 * t2;
-        w[211] -= l5 * t2;
-        w[212] -= l6 * t2;
-        w[216] -= l3 * t3;
-        w[217] -= l4 * t3;
-        w[218] -= l5 * t3;
-        w[219] -= l6 * t3;
-        w[306] -= l4 * t4;
-        w[307] -= l5 * t4;
-        w[308] -= l6 * t4;
-        w[314] -= l5 * t5;
-        w[315] -= l6 * t5;
-        w[322] -= l6 * t6;
-        w[185] = l0;
-        w[186] = l1;
-        w[187] = l2;
-        w[188] = l3;
-        w[189] = l4;
-        w[190] = l5;
-        w[191] = l6;
+        {
+            let l = w[191] * dinv;
+            w[198] -= l * w[185];
+            w[205] -= l * w[186];
+            w[212] -= l * w[187];
+            w[219] -= l * w[188];
+            w[308] -= l * w[189];
+            w[315] -= l * w[190];
+            w[322] -= l * w[191];
+            w[191] = l;
+        }
+        {
+            let l = w[190] * dinv;
+            w[197] -= l * w[185];
+            w[204] -= l * w[186];
+            w[211] -= l * w[187];
+            w[218] -= l * w[188];
+            w[307] -= l * w[189];
+            w[314] -= l * w[190];
+            w[190] = l;
+        }
+        {
+            let l = w[189] * dinv;
+            w[196] -= l * w[185];
+            w[203] -= l * w[186];
+            w[210] -= l * w[187];
+            w[217] -= l * w[188];
+            w[306] -= l * w[189];
+            w[189] = l;
+        }
+        {
+            let l = w[188] * dinv;
+            w[195] -= l * w[185];
+            w[202] -= l * w[186];
+            w[209] -= l * w[187];
+            w[216] -= l * w[188];
+            w[188] = l;
+        }
+        {
+            let l = w[187] * dinv;
+            w[194] -= l * w[185];
+            w[201] -= l * w[186];
+            w[208] -= l * w[187];
+            w[187] = l;
+        }
+        {
+            let l = w[186] * dinv;
+            w[193] -= l * w[185];
+            w[200] -= l * w[186];
+            w[186] = l;
+        }
+        {
+            let l = w[185] * dinv;
+            w[192] -= l * w[185];
+            w[185] = l;
+        }
     }
     {
         let pv = pivot(w[192], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[192] = dinv;
-        let t0 = w[193];
-        let t1 = w[194];
-        let t2 = w[195];
-        let t3 = w[196];
-        let t4 = w[197];
-        let t5 = w[198];
-        let t6 = w[199];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[200] -= l0 * t0;
-        w[201] -= l1 * t0;
-        w[202] -= l2 * t0;
-        w[203] -= l3 * t0;
-        w[204] -= l4 * t0;
-        w[205] -= l5 * t0;
-        w[206] -= l6 * t0;
-        w[208] -= l1 * t1;
-        w[209] -= l2 * t1;
-        w[210] -= l3 * t1;
-        w[211] -= l4 * t1;
-        w[212] -= l5 * t1;
-        w[213] -= l6 * t1;
-        w[216] -= l2 * t2;
-        w[217] -= l3 * t2;
-        w[218] -= l4 * t2;
-        w[219] -= l5 * t2;
-        w[220] -= l6 * t2;
-        w[306] -= l3 * t3;
-        w[307] -= l4 * t3;
-        w[308] -= l5 * t3;
-        w[309] -= l6 * t3;
-        w[314] -= l4 * t4;
-        w[315] -= l5 * t4;
-        w[316] -= l6 * t4;
-        w[322] -= l5 * t5;
-        w[323] -= l6 * t5;
-        w[330] -= l6 * t6;
-        w[193] = l0;
-        w[194] = l1;
-        w[195] = l2;
-        w[196] = l3;
-        w[197] = l4;
-        w[198] = l5;
-        w[199] = l6;
+        {
+            let l = w[199] * dinv;
+            w[206] -= l * w[193];
+            w[213] -= l * w[194];
+            w[220] -= l * w[195];
+            w[309] -= l * w[196];
+            w[316] -= l * w[197];
+            w[323] -= l * w[198];
+            w[330] -= l * w[199];
+            w[199] = l;
+        }
+        {
+            let l = w[198] * dinv;
+            w[205] -= l * w[193];
+            w[212] -= l * w[194];
+            w[219] -= l * w[195];
+            w[308] -= l * w[196];
+            w[315] -= l * w[197];
+            w[322] -= l * w[198];
+            w[198] = l;
+        }
+        {
+            let l = w[197] * dinv;
+            w[204] -= l * w[193];
+            w[211] -= l * w[194];
+            w[218] -= l * w[195];
+            w[307] -= l * w[196];
+            w[314] -= l * w[197];
+            w[197] = l;
+        }
+        {
+            let l = w[196] * dinv;
+            w[203] -= l * w[193];
+            w[210] -= l * w[194];
+            w[217] -= l * w[195];
+            w[306] -= l * w[196];
+            w[196] = l;
+        }
+        {
+            let l = w[195] * dinv;
+            w[202] -= l * w[193];
+            w[209] -= l * w[194];
+            w[216] -= l * w[195];
+            w[195] = l;
+        }
+        {
+            let l = w[194] * dinv;
+            w[201] -= l * w[193];
+            w[208] -= l * w[194];
+            w[194] = l;
+        }
+        {
+            let l = w[193] * dinv;
+            w[200] -= l * w[193];
+            w[193] = l;
+        }
     }
     {
         let pv = pivot(w[200], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[200] = dinv;
-        let t0 = w[201];
-        let t1 = w[202];
-        let t2 = w[203];
-        let t3 = w[204];
-        let t4 = w[205];
-        let t5 = w[206];
-        let t6 = w[207];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[208] -= l0 * t0;
-        w[209] -= l1 * t0;
-        w[210] -= l2 * t0;
-        w[211] -= l3 * t0;
-        w[212] -= l4 * t0;
-        w[213] -= l5 * t0;
-        w[214] -= l6 * t0;
-        w[216] -= l1 * t1;
-        w[217] -= l2 * t1;
-        w[218] -= l3 * t1;
-        w[219] -= l4 * t1;
-        w[220] -= l5 * t1;
-        w[221] -= l6 * t1;
-        w[306] -= l2 * t2;
-        w[307] -= l3 * t2;
-        w[308] -= l4 * t2;
-        w[309] -= l5 * t2;
-        w[310] -= l6 * t2;
-        w[314] -= l3 * t3;
-        w[315] -= l4 * t3;
-        w[316] -= l5 * t3;
-        w[317] -= l6 * t3;
-        w[322] -= l4 * t4;
-        w[323] -= l5 * t4;
-        w[324] -= l6 * t4;
-        w[330] -= l5 * t5;
-        w[331] -= l6 * t5;
-        w[338] -= l6 * t6;
-        w[201] = l0;
-        w[202] = l1;
-        w[203] = l2;
-        w[204] = l3;
-        w[205] = l4;
-        w[206] = l5;
-        w[207] = l6;
+        {
+            let l = w[207] * dinv;
+            w[214] -= l * w[201];
+            w[221] -= l * w[202];
+            w[310] -= l * w[203];
+            w[317] -= l * w[204];
+            w[324] -= l * w[205];
+            w[331] -= l * w[206];
+            w[338] -= l * w[207];
+            w[207] = l;
+        }
+        {
+            let l = w[206] * dinv;
+            w[213] -= l * w[201];
+            w[220] -= l * w[202];
+            w[309] -= l * w[203];
+            w[316] -= l * w[204];
+            w[323] -= l * w[205];
+            w[330] -= l * w[206];
+            w[206] = l;
+        }
+        {
+            let l = w[205] * dinv;
+            w[212] -= l * w[201];
+            w[219] -= l * w[202];
+            w[308] -= l * w[203];
+            w[315] -= l * w[204];
+            w[322] -= l * w[205];
+            w[205] = l;
+        }
+        {
+            let l = w[204] * dinv;
+            w[211] -= l * w[201];
+            w[218] -= l * w[202];
+            w[307] -= l * w[203];
+            w[314] -= l * w[204];
+            w[204] = l;
+        }
+        {
+            let l = w[203] * dinv;
+            w[210] -= l * w[201];
+            w[217] -= l * w[202];
+            w[306] -= l * w[203];
+            w[203] = l;
+        }
+        {
+            let l = w[202] * dinv;
+            w[209] -= l * w[201];
+            w[216] -= l * w[202];
+            w[202] = l;
+        }
+        {
+            let l = w[201] * dinv;
+            w[208] -= l * w[201];
+            w[201] = l;
+        }
     }
     {
         let pv = pivot(w[208], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[208] = dinv;
-        let t0 = w[209];
-        let t1 = w[210];
-        let t2 = w[211];
-        let t3 = w[212];
-        let t4 = w[213];
-        let t5 = w[214];
-        let t6 = w[215];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[216] -= l0 * t0;
-        w[217] -= l1 * t0;
-        w[218] -= l2 * t0;
-        w[219] -= l3 * t0;
-        w[220] -= l4 * t0;
-        w[221] -= l5 * t0;
-        w[222] -= l6 * t0;
-        w[306] -= l1 * t1;
-        w[307] -= l2 * t1;
-        w[308] -= l3 * t1;
-        w[309] -= l4 * t1;
-        w[310] -= l5 * t1;
-        w[311] -= l6 * t1;
-        w[314] -= l2 * t2;
-        w[315] -= l3 * t2;
-        w[316] -= l4 * t2;
-        w[317] -= l5 * t2;
-        w[318] -= l6 * t2;
-        w[322] -= l3 * t3;
-        w[323] -= l4 * t3;
-        w[324] -= l5 * t3;
-        w[325] -= l6 * t3;
-        w[330] -= l4 * t4;
-        w[331] -= l5 * t4;
-        w[332] -= l6 * t4;
-        w[338] -= l5 * t5;
-        w[339] -= l6 * t5;
-        w[346] -= l6 * t6;
-        w[209] = l0;
-        w[210] = l1;
-        w[211] = l2;
-        w[212] = l3;
-        w[213] = l4;
-        w[214] = l5;
-        w[215] = l6;
+        {
+            let l = w[215] * dinv;
+            w[222] -= l * w[209];
+            w[311] -= l * w[210];
+            w[318] -= l * w[211];
+            w[325] -= l * w[212];
+            w[332] -= l * w[213];
+            w[339] -= l * w[214];
+            w[346] -= l * w[215];
+            w[215] = l;
+        }
+        {
+            let l = w[214] * dinv;
+            w[221] -= l * w[209];
+            w[310] -= l * w[210];
+            w[317] -= l * w[211];
+            w[324] -= l * w[212];
+            w[331] -= l * w[213];
+            w[338] -= l * w[214];
+            w[214] = l;
+        }
+        {
+            let l = w[213] * dinv;
+            w[220] -= l * w[209];
+            w[309] -= l * w[210];
+            w[316] -= l * w[211];
+            w[323] -= l * w[212];
+            w[330] -= l * w[213];
+            w[213] = l;
+        }
+        {
+            let l = w[212] * dinv;
+            w[219] -= l * w[209];
+            w[308] -= l * w[210];
+            w[315] -= l * w[211];
+            w[322] -= l * w[212];
+            w[212] = l;
+        }
+        {
+            let l = w[211] * dinv;
+            w[218] -= l * w[209];
+            w[307] -= l * w[210];
+            w[314] -= l * w[211];
+            w[211] = l;
+        }
+        {
+            let l = w[210] * dinv;
+            w[217] -= l * w[209];
+            w[306] -= l * w[210];
+            w[210] = l;
+        }
+        {
+            let l = w[209] * dinv;
+            w[216] -= l * w[209];
+            w[209] = l;
+        }
     }
     {
         let pv = pivot(w[216], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[216] = dinv;
-        let t0 = w[217];
-        let t1 = w[218];
-        let t2 = w[219];
-        let t3 = w[220];
-        let t4 = w[221];
-        let t5 = w[222];
-        let t6 = w[223];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[306] -= l0 * t0;
-        w[307] -= l1 * t0;
-        w[308] -= l2 * t0;
-        w[309] -= l3 * t0;
-        w[310] -= l4 * t0;
-        w[311] -= l5 * t0;
-        w[312] -= l6 * t0;
-        w[314] -= l1 * t1;
-        w[315] -= l2 * t1;
-        w[316] -= l3 * t1;
-        w[317] -= l4 * t1;
-        w[318] -= l5 * t1;
-        w[319] -= l6 * t1;
-        w[322] -= l2 * t2;
-        w[323] -= l3 * t2;
-        w[324] -= l4 * t2;
-        w[325] -= l5 * t2;
-        w[326] -= l6 * t2;
-        w[330] -= l3 * t3;
-        w[331] -= l4 * t3;
-        w[332] -= l5 * t3;
-        w[333] -= l6 * t3;
-        w[338] -= l4 * t4;
-        w[339] -= l5 * t4;
-        w[340] -= l6 * t4;
-        w[346] -= l5 * t5;
-        w[347] -= l6 * t5;
-        w[354] -= l6 * t6;
-        w[217] = l0;
-        w[218] = l1;
-        w[219] = l2;
-        w[220] = l3;
-        w[221] = l4;
-        w[222] = l5;
-        w[223] = l6;
+        {
+            let l = w[223] * dinv;
+            w[312] -= l * w[217];
+            w[319] -= l * w[218];
+            w[326] -= l * w[219];
+            w[333] -= l * w[220];
+            w[340] -= l * w[221];
+            w[347] -= l * w[222];
+            w[354] -= l * w[223];
+            w[223] = l;
+        }
+        {
+            let l = w[222] * dinv;
+            w[311] -= l * w[217];
+            w[318] -= l * w[218];
+            w[325] -= l * w[219];
+            w[332] -= l * w[220];
+            w[339] -= l * w[221];
+            w[346] -= l * w[222];
+            w[222] = l;
+        }
+        {
+            let l = w[221] * dinv;
+            w[310] -= l * w[217];
+            w[317] -= l * w[218];
+            w[324] -= l * w[219];
+            w[331] -= l * w[220];
+            w[338] -= l * w[221];
+            w[221] = l;
+        }
+        {
+            let l = w[220] * dinv;
+            w[309] -= l * w[217];
+            w[316] -= l * w[218];
+            w[323] -= l * w[219];
+            w[330] -= l * w[220];
+            w[220] = l;
+        }
+        {
+            let l = w[219] * dinv;
+            w[308] -= l * w[217];
+            w[315] -= l * w[218];
+            w[322] -= l * w[219];
+            w[219] = l;
+        }
+        {
+            let l = w[218] * dinv;
+            w[307] -= l * w[217];
+            w[314] -= l * w[218];
+            w[218] = l;
+        }
+        {
+            let l = w[217] * dinv;
+            w[306] -= l * w[217];
+            w[217] = l;
+        }
     }
 }
 #[inline(always)]
@@ -6020,1414 +6781,1600 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let t1 = w[2];
-        let t2 = w[3];
-        let t3 = w[4];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[5] -= l0 * t0;
-        w[6] -= l1 * t0;
-        w[7] -= l2 * t0;
-        w[9] -= l3 * t0;
-        w[10] -= l1 * t1;
-        w[11] -= l2 * t1;
-        w[14] -= l3 * t1;
-        w[15] -= l2 * t2;
-        w[19] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[1] = l0;
-        w[2] = l1;
-        w[3] = l2;
-        w[4] = l3;
+        {
+            let l = w[4] * dinv;
+            w[9] -= l * w[1];
+            w[14] -= l * w[2];
+            w[19] -= l * w[3];
+            w[160] -= l * w[4];
+            w[4] = l;
+        }
+        {
+            let l = w[3] * dinv;
+            w[7] -= l * w[1];
+            w[11] -= l * w[2];
+            w[15] -= l * w[3];
+            w[3] = l;
+        }
+        {
+            let l = w[2] * dinv;
+            w[6] -= l * w[1];
+            w[10] -= l * w[2];
+            w[2] = l;
+        }
+        {
+            let l = w[1] * dinv;
+            w[5] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[5], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[5] = dinv;
-        let t0 = w[6];
-        let t1 = w[7];
-        let t2 = w[8];
-        let t3 = w[9];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[10] -= l0 * t0;
-        w[11] -= l1 * t0;
-        w[12] -= l2 * t0;
-        w[14] -= l3 * t0;
-        w[15] -= l1 * t1;
-        w[16] -= l2 * t1;
-        w[19] -= l3 * t1;
-        w[139] -= l2 * t2;
-        w[142] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[6] = l0;
-        w[7] = l1;
-        w[8] = l2;
-        w[9] = l3;
+        {
+            let l = w[9] * dinv;
+            w[14] -= l * w[6];
+            w[19] -= l * w[7];
+            w[142] -= l * w[8];
+            w[160] -= l * w[9];
+            w[9] = l;
+        }
+        {
+            let l = w[8] * dinv;
+            w[12] -= l * w[6];
+            w[16] -= l * w[7];
+            w[139] -= l * w[8];
+            w[8] = l;
+        }
+        {
+            let l = w[7] * dinv;
+            w[11] -= l * w[6];
+            w[15] -= l * w[7];
+            w[7] = l;
+        }
+        {
+            let l = w[6] * dinv;
+            w[10] -= l * w[6];
+            w[6] = l;
+        }
     }
     {
         let pv = pivot(w[10], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[10] = dinv;
-        let t0 = w[11];
-        let t1 = w[12];
-        let t2 = w[13];
-        let t3 = w[14];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[15] -= l0 * t0;
-        w[16] -= l1 * t0;
-        w[17] -= l2 * t0;
-        w[19] -= l3 * t0;
-        w[139] -= l1 * t1;
-        w[140] -= l2 * t1;
-        w[142] -= l3 * t1;
-        w[145] -= l2 * t2;
-        w[147] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[11] = l0;
-        w[12] = l1;
-        w[13] = l2;
-        w[14] = l3;
+        {
+            let l = w[14] * dinv;
+            w[19] -= l * w[11];
+            w[142] -= l * w[12];
+            w[147] -= l * w[13];
+            w[160] -= l * w[14];
+            w[14] = l;
+        }
+        {
+            let l = w[13] * dinv;
+            w[17] -= l * w[11];
+            w[140] -= l * w[12];
+            w[145] -= l * w[13];
+            w[13] = l;
+        }
+        {
+            let l = w[12] * dinv;
+            w[16] -= l * w[11];
+            w[139] -= l * w[12];
+            w[12] = l;
+        }
+        {
+            let l = w[11] * dinv;
+            w[15] -= l * w[11];
+            w[11] = l;
+        }
     }
     {
         let pv = pivot(w[15], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[15] = dinv;
-        let t0 = w[16];
-        let t1 = w[17];
-        let t2 = w[18];
-        let t3 = w[19];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[139] -= l0 * t0;
-        w[140] -= l1 * t0;
-        w[141] -= l2 * t0;
-        w[142] -= l3 * t0;
-        w[145] -= l1 * t1;
-        w[146] -= l2 * t1;
-        w[147] -= l3 * t1;
-        w[152] -= l2 * t2;
-        w[153] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[16] = l0;
-        w[17] = l1;
-        w[18] = l2;
-        w[19] = l3;
+        {
+            let l = w[19] * dinv;
+            w[142] -= l * w[16];
+            w[147] -= l * w[17];
+            w[153] -= l * w[18];
+            w[160] -= l * w[19];
+            w[19] = l;
+        }
+        {
+            let l = w[18] * dinv;
+            w[141] -= l * w[16];
+            w[146] -= l * w[17];
+            w[152] -= l * w[18];
+            w[18] = l;
+        }
+        {
+            let l = w[17] * dinv;
+            w[140] -= l * w[16];
+            w[145] -= l * w[17];
+            w[17] = l;
+        }
+        {
+            let l = w[16] * dinv;
+            w[139] -= l * w[16];
+            w[16] = l;
+        }
     }
     {
         let pv = pivot(w[20], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[20] = dinv;
-        let t0 = w[21];
-        let t1 = w[22];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[130] -= l0 * t0;
-        w[131] -= l1 * t0;
-        w[160] -= l1 * t1;
-        w[21] = l0;
-        w[22] = l1;
+        {
+            let l = w[22] * dinv;
+            w[131] -= l * w[21];
+            w[160] -= l * w[22];
+            w[22] = l;
+        }
+        {
+            let l = w[21] * dinv;
+            w[130] -= l * w[21];
+            w[21] = l;
+        }
     }
     {
         let pv = pivot(w[23], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[23] = dinv;
-        let t0 = w[24];
-        let t1 = w[25];
-        let t2 = w[26];
-        let t3 = w[27];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[28] -= l0 * t0;
-        w[29] -= l1 * t0;
-        w[30] -= l2 * t0;
-        w[31] -= l3 * t0;
-        w[32] -= l1 * t1;
-        w[33] -= l2 * t1;
-        w[34] -= l3 * t1;
-        w[130] -= l2 * t2;
-        w[131] -= l3 * t2;
-        w[160] -= l3 * t3;
-        w[24] = l0;
-        w[25] = l1;
-        w[26] = l2;
-        w[27] = l3;
+        {
+            let l = w[27] * dinv;
+            w[31] -= l * w[24];
+            w[34] -= l * w[25];
+            w[131] -= l * w[26];
+            w[160] -= l * w[27];
+            w[27] = l;
+        }
+        {
+            let l = w[26] * dinv;
+            w[30] -= l * w[24];
+            w[33] -= l * w[25];
+            w[130] -= l * w[26];
+            w[26] = l;
+        }
+        {
+            let l = w[25] * dinv;
+            w[29] -= l * w[24];
+            w[32] -= l * w[25];
+            w[25] = l;
+        }
+        {
+            let l = w[24] * dinv;
+            w[28] -= l * w[24];
+            w[24] = l;
+        }
     }
     {
         let pv = pivot(w[28], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[28] = dinv;
-        let t0 = w[29];
-        let t1 = w[30];
-        let t2 = w[31];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[32] -= l0 * t0;
-        w[33] -= l1 * t0;
-        w[34] -= l2 * t0;
-        w[130] -= l1 * t1;
-        w[131] -= l2 * t1;
-        w[160] -= l2 * t2;
-        w[29] = l0;
-        w[30] = l1;
-        w[31] = l2;
+        {
+            let l = w[31] * dinv;
+            w[34] -= l * w[29];
+            w[131] -= l * w[30];
+            w[160] -= l * w[31];
+            w[31] = l;
+        }
+        {
+            let l = w[30] * dinv;
+            w[33] -= l * w[29];
+            w[130] -= l * w[30];
+            w[30] = l;
+        }
+        {
+            let l = w[29] * dinv;
+            w[32] -= l * w[29];
+            w[29] = l;
+        }
     }
     {
         let pv = pivot(w[32], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[32] = dinv;
-        let t0 = w[33];
-        let t1 = w[34];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[130] -= l0 * t0;
-        w[131] -= l1 * t0;
-        w[160] -= l1 * t1;
-        w[33] = l0;
-        w[34] = l1;
+        {
+            let l = w[34] * dinv;
+            w[131] -= l * w[33];
+            w[160] -= l * w[34];
+            w[34] = l;
+        }
+        {
+            let l = w[33] * dinv;
+            w[130] -= l * w[33];
+            w[33] = l;
+        }
     }
     {
         let pv = pivot(w[35], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[35] = dinv;
-        let t0 = w[36];
-        let l0 = t0 * dinv;
-        w[130] -= l0 * t0;
-        w[36] = l0;
+        {
+            let l = w[36] * dinv;
+            w[130] -= l * w[36];
+            w[36] = l;
+        }
     }
     {
         let pv = pivot(w[37], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[37] = dinv;
-        let t0 = w[38];
-        let l0 = t0 * dinv;
-        w[98] -= l0 * t0;
-        w[38] = l0;
+        {
+            let l = w[38] * dinv;
+            w[98] -= l * w[38];
+            w[38] = l;
+        }
     }
     {
         let pv = pivot(w[39], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[39] = dinv;
-        let t0 = w[40];
-        let t1 = w[41];
-        let t2 = w[42];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[43] -= l0 * t0;
-        w[44] -= l1 * t0;
-        w[46] -= l2 * t0;
-        w[47] -= l1 * t1;
-        w[50] -= l2 * t1;
-        w[98] -= l2 * t2;
-        w[40] = l0;
-        w[41] = l1;
-        w[42] = l2;
+        {
+            let l = w[42] * dinv;
+            w[46] -= l * w[40];
+            w[50] -= l * w[41];
+            w[98] -= l * w[42];
+            w[42] = l;
+        }
+        {
+            let l = w[41] * dinv;
+            w[44] -= l * w[40];
+            w[47] -= l * w[41];
+            w[41] = l;
+        }
+        {
+            let l = w[40] * dinv;
+            w[43] -= l * w[40];
+            w[40] = l;
+        }
     }
     {
         let pv = pivot(w[43], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[43] = dinv;
-        let t0 = w[44];
-        let t1 = w[45];
-        let t2 = w[46];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[47] -= l0 * t0;
-        w[48] -= l1 * t0;
-        w[50] -= l2 * t0;
-        w[82] -= l1 * t1;
-        w[84] -= l2 * t1;
-        w[98] -= l2 * t2;
-        w[44] = l0;
-        w[45] = l1;
-        w[46] = l2;
+        {
+            let l = w[46] * dinv;
+            w[50] -= l * w[44];
+            w[84] -= l * w[45];
+            w[98] -= l * w[46];
+            w[46] = l;
+        }
+        {
+            let l = w[45] * dinv;
+            w[48] -= l * w[44];
+            w[82] -= l * w[45];
+            w[45] = l;
+        }
+        {
+            let l = w[44] * dinv;
+            w[47] -= l * w[44];
+            w[44] = l;
+        }
     }
     {
         let pv = pivot(w[47], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[47] = dinv;
-        let t0 = w[48];
-        let t1 = w[49];
-        let t2 = w[50];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[82] -= l0 * t0;
-        w[83] -= l1 * t0;
-        w[84] -= l2 * t0;
-        w[90] -= l1 * t1;
-        w[91] -= l2 * t1;
-        w[98] -= l2 * t2;
-        w[48] = l0;
-        w[49] = l1;
-        w[50] = l2;
+        {
+            let l = w[50] * dinv;
+            w[84] -= l * w[48];
+            w[91] -= l * w[49];
+            w[98] -= l * w[50];
+            w[50] = l;
+        }
+        {
+            let l = w[49] * dinv;
+            w[83] -= l * w[48];
+            w[90] -= l * w[49];
+            w[49] = l;
+        }
+        {
+            let l = w[48] * dinv;
+            w[82] -= l * w[48];
+            w[48] = l;
+        }
     }
     {
         let pv = pivot(w[51], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[51] = dinv;
-        let t0 = w[52];
-        let t1 = w[53];
-        let t2 = w[54];
-        let t3 = w[55];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[56] -= l0 * t0;
-        w[57] -= l1 * t0;
-        w[58] -= l2 * t0;
-        w[60] -= l3 * t0;
-        w[61] -= l1 * t1;
-        w[62] -= l2 * t1;
-        w[65] -= l3 * t1;
-        w[66] -= l2 * t2;
-        w[69] -= l3 * t2;
-        w[152] -= l3 * t3;
-        w[52] = l0;
-        w[53] = l1;
-        w[54] = l2;
-        w[55] = l3;
+        {
+            let l = w[55] * dinv;
+            w[60] -= l * w[52];
+            w[65] -= l * w[53];
+            w[69] -= l * w[54];
+            w[152] -= l * w[55];
+            w[55] = l;
+        }
+        {
+            let l = w[54] * dinv;
+            w[58] -= l * w[52];
+            w[62] -= l * w[53];
+            w[66] -= l * w[54];
+            w[54] = l;
+        }
+        {
+            let l = w[53] * dinv;
+            w[57] -= l * w[52];
+            w[61] -= l * w[53];
+            w[53] = l;
+        }
+        {
+            let l = w[52] * dinv;
+            w[56] -= l * w[52];
+            w[52] = l;
+        }
     }
     {
         let pv = pivot(w[56], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[56] = dinv;
-        let t0 = w[57];
-        let t1 = w[58];
-        let t2 = w[59];
-        let t3 = w[60];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[61] -= l0 * t0;
-        w[62] -= l1 * t0;
-        w[63] -= l2 * t0;
-        w[65] -= l3 * t0;
-        w[66] -= l1 * t1;
-        w[67] -= l2 * t1;
-        w[69] -= l3 * t1;
-        w[139] -= l2 * t2;
-        w[141] -= l3 * t2;
-        w[152] -= l3 * t3;
-        w[57] = l0;
-        w[58] = l1;
-        w[59] = l2;
-        w[60] = l3;
+        {
+            let l = w[60] * dinv;
+            w[65] -= l * w[57];
+            w[69] -= l * w[58];
+            w[141] -= l * w[59];
+            w[152] -= l * w[60];
+            w[60] = l;
+        }
+        {
+            let l = w[59] * dinv;
+            w[63] -= l * w[57];
+            w[67] -= l * w[58];
+            w[139] -= l * w[59];
+            w[59] = l;
+        }
+        {
+            let l = w[58] * dinv;
+            w[62] -= l * w[57];
+            w[66] -= l * w[58];
+            w[58] = l;
+        }
+        {
+            let l = w[57] * dinv;
+            w[61] -= l * w[57];
+            w[57] = l;
+        }
     }
     {
         let pv = pivot(w[61], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[61] = dinv;
-        let t0 = w[62];
-        let t1 = w[63];
-        let t2 = w[64];
-        let t3 = w[65];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[66] -= l0 * t0;
-        w[67] -= l1 * t0;
-        w[68] -= l2 * t0;
-        w[69] -= l3 * t0;
-        w[139] -= l1 * t1;
-        w[140] -= l2 * t1;
-        w[141] -= l3 * t1;
-        w[145] -= l2 * t2;
-        w[146] -= l3 * t2;
-        w[152] -= l3 * t3;
-        w[62] = l0;
-        w[63] = l1;
-        w[64] = l2;
-        w[65] = l3;
+        {
+            let l = w[65] * dinv;
+            w[69] -= l * w[62];
+            w[141] -= l * w[63];
+            w[146] -= l * w[64];
+            w[152] -= l * w[65];
+            w[65] = l;
+        }
+        {
+            let l = w[64] * dinv;
+            w[68] -= l * w[62];
+            w[140] -= l * w[63];
+            w[145] -= l * w[64];
+            w[64] = l;
+        }
+        {
+            let l = w[63] * dinv;
+            w[67] -= l * w[62];
+            w[139] -= l * w[63];
+            w[63] = l;
+        }
+        {
+            let l = w[62] * dinv;
+            w[66] -= l * w[62];
+            w[62] = l;
+        }
     }
     {
         let pv = pivot(w[66], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[66] = dinv;
-        let t0 = w[67];
-        let t1 = w[68];
-        let t2 = w[69];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[139] -= l0 * t0;
-        w[140] -= l1 * t0;
-        w[141] -= l2 * t0;
-        w[145] -= l1 * t1;
-        w[146] -= l2 * t1;
-        w[152] -= l2 * t2;
-        w[67] = l0;
-        w[68] = l1;
-        w[69] = l2;
+        {
+            let l = w[69] * dinv;
+            w[141] -= l * w[67];
+            w[146] -= l * w[68];
+            w[152] -= l * w[69];
+            w[69] = l;
+        }
+        {
+            let l = w[68] * dinv;
+            w[140] -= l * w[67];
+            w[145] -= l * w[68];
+            w[68] = l;
+        }
+        {
+            let l = w[67] * dinv;
+            w[139] -= l * w[67];
+            w[67] = l;
+        }
     }
     {
         let pv = pivot(w[70], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[70] = dinv;
-        let t0 = w[71];
-        let t1 = w[72];
-        let t2 = w[73];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[74] -= l0 * t0;
-        w[75] -= l1 * t0;
-        w[76] -= l2 * t0;
-        w[78] -= l1 * t1;
-        w[79] -= l2 * t1;
-        w[106] -= l2 * t2;
-        w[71] = l0;
-        w[72] = l1;
-        w[73] = l2;
+        {
+            let l = w[73] * dinv;
+            w[76] -= l * w[71];
+            w[79] -= l * w[72];
+            w[106] -= l * w[73];
+            w[73] = l;
+        }
+        {
+            let l = w[72] * dinv;
+            w[75] -= l * w[71];
+            w[78] -= l * w[72];
+            w[72] = l;
+        }
+        {
+            let l = w[71] * dinv;
+            w[74] -= l * w[71];
+            w[71] = l;
+        }
     }
     {
         let pv = pivot(w[74], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[74] = dinv;
-        let t0 = w[75];
-        let t1 = w[76];
-        let t2 = w[77];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[78] -= l0 * t0;
-        w[79] -= l1 * t0;
-        w[80] -= l2 * t0;
-        w[106] -= l1 * t1;
-        w[107] -= l2 * t1;
-        w[114] -= l2 * t2;
-        w[75] = l0;
-        w[76] = l1;
-        w[77] = l2;
+        {
+            let l = w[77] * dinv;
+            w[80] -= l * w[75];
+            w[107] -= l * w[76];
+            w[114] -= l * w[77];
+            w[77] = l;
+        }
+        {
+            let l = w[76] * dinv;
+            w[79] -= l * w[75];
+            w[106] -= l * w[76];
+            w[76] = l;
+        }
+        {
+            let l = w[75] * dinv;
+            w[78] -= l * w[75];
+            w[75] = l;
+        }
     }
     {
         let pv = pivot(w[78], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[78] = dinv;
-        let t0 = w[79];
-        let t1 = w[80];
-        let t2 = w[81];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[106] -= l0 * t0;
-        w[107] -= l1 * t0;
-        w[108] -= l2 * t0;
-        w[114] -= l1 * t1;
-        w[115] -= l2 * t1;
-        w[122] -= l2 * t2;
-        w[79] = l0;
-        w[80] = l1;
-        w[81] = l2;
+        {
+            let l = w[81] * dinv;
+            w[108] -= l * w[79];
+            w[115] -= l * w[80];
+            w[122] -= l * w[81];
+            w[81] = l;
+        }
+        {
+            let l = w[80] * dinv;
+            w[107] -= l * w[79];
+            w[114] -= l * w[80];
+            w[80] = l;
+        }
+        {
+            let l = w[79] * dinv;
+            w[106] -= l * w[79];
+            w[79] = l;
+        }
     }
     {
         let pv = pivot(w[82], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[82] = dinv;
-        let t0 = w[83];
-        let t1 = w[84];
-        let t2 = w[85];
-        let t3 = w[86];
-        let t4 = w[87];
-        let t5 = w[88];
-        let t6 = w[89];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[90] -= l0 * t0;
-        w[91] -= l1 * t0;
-        w[92] -= l2 * t0;
-        w[93] -= l3 * t0;
-        w[94] -= l4 * t0;
-        w[95] -= l5 * t0;
-        w[96] -= l6 * t0;
-        w[98] -= l1 * t1;
-        w[99] -= l2 * t1;
-        w[100] -= l3 * t1;
-        w[101] -= l4 * t1;
-        w[102] -= l5 * t1;
-        w[103] -= l6 * t1;
-        w[106] -= l2 * t2;
-        w[107] -= l3 * t2;
-        w[108] -= l4 * t2;
-        w[109] -= l5 * t2;
-        w[110] -= l6 * t2;
-        w[114] -= l3 * t3;
-        w[115] -= l4 * t3;
-        w[116] -= l5 * t3;
-        w[117] -= l6 * t3;
-        w[122] -= l4 * t4;
-        w[123] -= l5 * t4;
-        w[124] -= l6 * t4;
-        w[130] -= l5 * t5;
-        w[132] -= l6 * t5;
-        w[168] -= l6 * t6;
-        w[83] = l0;
-        w[84] = l1;
-        w[85] = l2;
-        w[86] = l3;
-        w[87] = l4;
-        w[88] = l5;
-        w[89] = l6;
+        {
+            let l = w[89] * dinv;
+            w[96] -= l * w[83];
+            w[103] -= l * w[84];
+            w[110] -= l * w[85];
+            w[117] -= l * w[86];
+            w[124] -= l * w[87];
+            w[132] -= l * w[88];
+            w[168] -= l * w[89];
+            w[89] = l;
+        }
+        {
+            let l = w[88] * dinv;
+            w[95] -= l * w[83];
+            w[102] -= l * w[84];
+            w[109] -= l * w[85];
+            w[116] -= l * w[86];
+            w[123] -= l * w[87];
+            w[130] -= l * w[88];
+            w[88] = l;
+        }
+        {
+            let l = w[87] * dinv;
+            w[94] -= l * w[83];
+            w[101] -= l * w[84];
+            w[108] -= l * w[85];
+            w[115] -= l * w[86];
+            w[122] -= l * w[87];
+            w[87] = l;
+        }
+        {
+            let l = w[86] * dinv;
+            w[93] -= l * w[83];
+            w[100] -= l * w[84];
+            w[107] -= l * w[85];
+            w[114] -= l * w[86];
+            w[86] = l;
+        }
+        {
+            let l = w[85] * dinv;
+            w[92] -= l * w[83];
+            w[99] -= l * w[84];
+            w[106] -= l * w[85];
+            w[85] = l;
+        }
+        {
+            let l = w[84] * dinv;
+            w[91] -= l * w[83];
+            w[98] -= l * w[84];
+            w[84] = l;
+        }
+        {
+            let l = w[83] * dinv;
+            w[90] -= l * w[83];
+            w[83] = l;
+        }
     }
     {
         let pv = pivot(w[90], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[90] = dinv;
-        let t0 = w[91];
-        let t1 = w[92];
-        let t2 = w[93];
-        let t3 = w[94];
-        let t4 = w[95];
-        let t5 = w[96];
-        let t6 = w[97];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[98] -= l0 * t0;
-        w[99] -= l1 * t0;
-        w[100] -= l2 * t0;
-        w[101] -= l3 * t0;
-        w[102] -= l4 * t0;
-        w[103] -= l5 * t0;
-        w[104] -= l6 * t0;
-        w[106] -= l1 * t1;
-        w[107] -= l2 * t1;
-        w[108] -= l3 * t1;
-        w[109] -= l4 * t1;
-        w[110] -= l5 * t1;
-        w[111] -= l6 * t1;
-        w[114] -= l2 * t2;
-        w[115] -= l3 * t2;
-        w[116] -= l4 * t2;
-        w[117] -= l5 * t2;
-        w[118] -= l6 * t2;
-        w[122] -= l3 * t3;
-        w[123] -= l4 * t3;
-        w[124] -= l5 * t3;
-        w[125] -= l6 * t3;
-        w[130] -= l4 * t4;
-        w[132] -= l5 * t4;
-        w[133] -= l6 * t4;
-        w[168] -= l5 * t5;
-        w[169] -= l6 * t5;
-        w[176] -= l6 * t6;
-        w[91] = l0;
-        w[92] = l1;
-        w[93] = l2;
-        w[94] = l3;
-        w[95] = l4;
-        w[96] = l5;
-        w[97] = l6;
+        {
+            let l = w[97] * dinv;
+            w[104] -= l * w[91];
+            w[111] -= l * w[92];
+            w[118] -= l * w[93];
+            w[125] -= l * w[94];
+            w[133] -= l * w[95];
+            w[169] -= l * w[96];
+            w[176] -= l * w[97];
+            w[97] = l;
+        }
+        {
+            let l = w[96] * dinv;
+            w[103] -= l * w[91];
+            w[110] -= l * w[92];
+            w[117] -= l * w[93];
+            w[124] -= l * w[94];
+            w[132] -= l * w[95];
+            w[168] -= l * w[96];
+            w[96] = l;
+        }
+        {
+            let l = w[95] * dinv;
+            w[102] -= l * w[91];
+            w[109] -= l * w[92];
+            w[116] -= l * w[93];
+            w[123] -= l * w[94];
+            w[130] -= l * w[95];
+            w[95] = l;
+        }
+        {
+            let l = w[94] * dinv;
+            w[101] -= l * w[91];
+            w[108] -= l * w[92];
+            w[115] -= l * w[93];
+            w[122] -= l * w[94];
+            w[94] = l;
+        }
+        {
+            let l = w[93] * dinv;
+            w[100] -= l * w[91];
+            w[107] -= l * w[92];
+            w[114] -= l * w[93];
+            w[93] = l;
+        }
+        {
+            let l = w[92] * dinv;
+            w[99] -= l * w[91];
+            w[106] -= l * w[92];
+            w[92] = l;
+        }
+        {
+            let l = w[91] * dinv;
+            w[98] -= l * w[91];
+            w[91] = l;
+        }
     }
     {
         let pv = pivot(w[98], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[98] = dinv;
-        let t0 = w[99];
-        let t1 = w[100];
-        let t2 = w[101];
-        let t3 = w[102];
-        let t4 = w[103];
-        let t5 = w[104];
-        let t6 = w[105];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[106] -= l0 * t0;
-        w[107] -= l1 * t0;
-        w[108] -= l2 * t0;
-        w[109] -= l3 * t0;
-        w[110] -= l4 * t0;
-        w[111] -= l5 * t0;
-        w[112] -= l6 * t0;
-        w[114] -= l1 * t1;
-        w[115] -= l2 * t1;
-        w[116] -= l3 * t1;
-        w[117] -= l4 * t1;
-        w[118] -= l5 * t1;
-        w[119] -= l6 * t1;
-        w[122] -= l2 * t2;
-        w[123] -= l3 * t2;
-        w[124] -= l4 * t2;
-        w[125] -= l5 * t2;
-        w[126] -= l6 * t2;
-        w[130] -= l3 * t3;
-        w[132] -= l4 * t3;
-        w[133] -= l5 * t3;
-        w[134] -= l6 * t3;
-        w[168] -= l4 * t4;
-        w[169] -= l5 * t4;
-        w[170] -= l6 * t4;
-        w[176] -= l5 * t5;
-        w[177] -= l6 * t5;
-        w[184] -= l6 * t6;
-        w[99] = l0;
-        w[100] = l1;
-        w[101] = l2;
-        w[102] = l3;
-        w[103] = l4;
-        w[104] = l5;
-        w[105] = l6;
+        {
+            let l = w[105] * dinv;
+            w[112] -= l * w[99];
+            w[119] -= l * w[100];
+            w[126] -= l * w[101];
+            w[134] -= l * w[102];
+            w[170] -= l * w[103];
+            w[177] -= l * w[104];
+            w[184] -= l * w[105];
+            w[105] = l;
+        }
+        {
+            let l = w[104] * dinv;
+            w[111] -= l * w[99];
+            w[118] -= l * w[100];
+            w[125] -= l * w[101];
+            w[133] -= l * w[102];
+            w[169] -= l * w[103];
+            w[176] -= l * w[104];
+            w[104] = l;
+        }
+        {
+            let l = w[103] * dinv;
+            w[110] -= l * w[99];
+            w[117] -= l * w[100];
+            w[124] -= l * w[101];
+            w[132] -= l * w[102];
+            w[168] -= l * w[103];
+            w[103] = l;
+        }
+        {
+            let l = w[102] * dinv;
+            w[109] -= l * w[99];
+            w[116] -= l * w[100];
+            w[123] -= l * w[101];
+            w[130] -= l * w[102];
+            w[102] = l;
+        }
+        {
+            let l = w[101] * dinv;
+            w[108] -= l * w[99];
+            w[115] -= l * w[100];
+            w[122] -= l * w[101];
+            w[101] = l;
+        }
+        {
+            let l = w[100] * dinv;
+            w[107] -= l * w[99];
+            w[114] -= l * w[100];
+            w[100] = l;
+        }
+        {
+            let l = w[99] * dinv;
+            w[106] -= l * w[99];
+            w[99] = l;
+        }
     }
     {
         let pv = pivot(w[106], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[106] = dinv;
-        let t0 = w[107];
-        let t1 = w[108];
-        let t2 = w[109];
-        let t3 = w[110];
-        let t4 = w[111];
-        let t5 = w[112];
-        let t6 = w[113];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[114] -= l0 * t0;
-        w[115] -= l1 * t0;
-        w[116] -= l2 * t0;
-        w[117] -= l3 * t0;
-        w[118] -= l4 * t0;
-        w[119] -= l5 * t0;
-        w[120] -= l6 * t0;
-        w[122] -= l1 * t1;
-        w[123] -= l2 * t1;
-        w[124] -= l3 * t1;
-        w[125] -= l4 * t1;
-        w[126] -= l5 * t1;
-        w[127] -= l6 * t1;
-        w[130] -= l2 * t2;
-        w[132] -= l3 * t2;
-        w[133] -= l4 * t2;
-        w[134] -= l5 * t2;
-        w[135] -= l6 * t2;
-        w[168] -= l3 * t3;
-        w[169] -= l4 * t3;
-        w[170] -= l5 * t3;
-        w[171] -= l6 * t3;
-        w[176] -= l4 * t4;
-        w[177] -= l5 * t4;
-        w[178] -= l6 * t4;
-        w[184] -= l5 * t5;
-        w[185] -= l6 * t5;
-        w[192] -= l6 * t6;
-        w[107] = l0;
-        w[108] = l1;
-        w[109] = l2;
-        w[110] = l3;
-        w[111] = l4;
-        w[112] = l5;
-        w[113] = l6;
+        {
+            let l = w[113] * dinv;
+            w[120] -= l * w[107];
+            w[127] -= l * w[108];
+            w[135] -= l * w[109];
+            w[171] -= l * w[110];
+            w[178] -= l * w[111];
+            w[185] -= l * w[112];
+            w[192] -= l * w[113];
+            w[113] = l;
+        }
+        {
+            let l = w[112] * dinv;
+            w[119] -= l * w[107];
+            w[126] -= l * w[108];
+            w[134] -= l * w[109];
+            w[170] -= l * w[110];
+            w[177] -= l * w[111];
+            w[184] -= l * w[112];
+            w[112] = l;
+        }
+        {
+            let l = w[111] * dinv;
+            w[118] -= l * w[107];
+            w[125] -= l * w[108];
+            w[133] -= l * w[109];
+            w[169] -= l * w[110];
+            w[176] -= l * w[111];
+            w[111] = l;
+        }
+        {
+            let l = w[110] * dinv;
+            w[117] -= l * w[107];
+            w[124] -= l * w[108];
+            w[132] -= l * w[109];
+            w[168] -= l * w[110];
+            w[110] = l;
+        }
+        {
+            let l = w[109] * dinv;
+            w[116] -= l * w[107];
+            w[123] -= l * w[108];
+            w[130] -= l * w[109];
+            w[109] = l;
+        }
+        {
+            let l = w[108] * dinv;
+            w[115] -= l * w[107];
+            w[122] -= l * w[108];
+            w[108] = l;
+        }
+        {
+            let l = w[107] * dinv;
+            w[114] -= l * w[107];
+            w[107] = l;
+        }
     }
     {
         let pv = pivot(w[114], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[114] = dinv;
-        let t0 = w[115];
-        let t1 = w[116];
-        let t2 = w[117];
-        let t3 = w[118];
-        let t4 = w[119];
-        let t5 = w[120];
-        let t6 = w[121];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[122] -= l0 * t0;
-        w[123] -= l1 * t0;
-        w[124] -= l2 * t0;
-        w[125] -= l3 * t0;
-        w[126] -= l4 * t0;
-        w[127] -= l5 * t0;
-        w[128] -= l6 * t0;
-        w[130] -= l1 * t1;
-        w[132] -= l2 * t1;
-        w[133] -= l3 * t1;
-        w[134] -= l4 * t1;
-        w[135] -= l5 * t1;
-        w[136] -= l6 * t1;
-        w[168] -= l2 * t2;
-        w[169] -= l3 * t2;
-        w[170] -= l4 * t2;
-        w[171] -= l5 * t2;
-        w[172] -= l6 * t2;
-        w[176] -= l3 * t3;
-        w[177] -= l4 * t3;
-        w[178] -= l5 * t3;
-        w[179] -= l6 * t3;
-        w[184] -= l4 * t4;
-        w[185] -= l5 * t4;
-        w[186] -= l6 * t4;
-        w[192] -= l5 * t5;
-        w[193] -= l6 * t5;
-        w[200] -= l6 * t6;
-        w[115] = l0;
-        w[116] = l1;
-        w[117] = l2;
-        w[118] = l3;
-        w[119] = l4;
-        w[120] = l5;
-        w[121] = l6;
+        {
+            let l = w[121] * dinv;
+            w[128] -= l * w[115];
+            w[136] -= l * w[116];
+            w[172] -= l * w[117];
+            w[179] -= l * w[118];
+            w[186] -= l * w[119];
+            w[193] -= l * w[120];
+            w[200] -= l * w[121];
+            w[121] = l;
+        }
+        {
+            let l = w[120] * dinv;
+            w[127] -= l * w[115];
+            w[135] -= l * w[116];
+            w[171] -= l * w[117];
+            w[178] -= l * w[118];
+            w[185] -= l * w[119];
+            w[192] -= l * w[120];
+            w[120] = l;
+        }
+        {
+            let l = w[119] * dinv;
+            w[126] -= l * w[115];
+            w[134] -= l * w[116];
+            w[170] -= l * w[117];
+            w[177] -= l * w[118];
+            w[184] -= l * w[119];
+            w[119] = l;
+        }
+        {
+            let l = w[118] * dinv;
+            w[125] -= l * w[115];
+            w[133] -= l * w[116];
+            w[169] -= l * w[117];
+            w[176] -= l * w[118];
+            w[118] = l;
+        }
+        {
+            let l = w[117] * dinv;
+            w[124] -= l * w[115];
+            w[132] -= l * w[116];
+            w[168] -= l * w[117];
+            w[117] = l;
+        }
+        {
+            let l = w[116] * dinv;
+            w[123] -= l * w[115];
+            w[130] -= l * w[116];
+            w[116] = l;
+        }
+        {
+            let l = w[115] * dinv;
+            w[122] -= l * w[115];
+            w[115] = l;
+        }
     }
     {
         let pv = pivot(w[122], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[122] = dinv;
-        let t0 = w[123];
-        let t1 = w[124];
-        let t2 = w[125];
-        let t3 = w[126];
-        let t4 = w[127];
-        let t5 = w[128];
-        let t6 = w[129];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[130] -= l0 * t0;
-        w[132] -= l1 * t0;
-        w[133] -= l2 * t0;
-        w[134] -= l3 * t0;
-        w[135] -= l4 * t0;
-        w[136] -= l5 * t0;
-        w[137] -= l6 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l3 * t1;
-        w[171] -= l4 * t1;
-        w[172] -= l5 * t1;
-        w[173] -= l6 * t1;
-        w[176] -= l2 * t2;
-        w[177] -= l3 * t2;
-        w[178] -= l4 * t2;
-        w[179] -= l5 * t2;
-        w[180] -= l6 * t2;
-        w[184] -= l3 * t3;
-        w[185] -= l4 * t3;
-        w[186] -= l5 * t3;
-        w[187] -= l6 * t3;
-        w[192] -= l4 * t4;
-        w[193] -= l5 * t4;
-        w[194] -= l6 * t4;
-        w[200] -= l5 * t5;
-        w[201] -= l6 * t5;
-        w[208] -= l6 * t6;
-        w[123] = l0;
-        w[124] = l1;
-        w[125] = l2;
-        w[126] = l3;
-        w[127] = l4;
-        w[128] = l5;
-        w[129] = l6;
+        {
+            let l = w[129] * dinv;
+            w[137] -= l * w[123];
+            w[173] -= l * w[124];
+            w[180] -= l * w[125];
+            w[187] -= l * w[126];
+            w[194] -= l * w[127];
+            w[201] -= l * w[128];
+            w[208] -= l * w[129];
+            w[129] = l;
+        }
+        {
+            let l = w[128] * dinv;
+            w[136] -= l * w[123];
+            w[172] -= l * w[124];
+            w[179] -= l * w[125];
+            w[186] -= l * w[126];
+            w[193] -= l * w[127];
+            w[200] -= l * w[128];
+            w[128] = l;
+        }
+        {
+            let l = w[127] * dinv;
+            w[135] -= l * w[123];
+            w[171] -= l * w[124];
+            w[178] -= l * w[125];
+            w[185] -= l * w[126];
+            w[192] -= l * w[127];
+            w[127] = l;
+        }
+        {
+            let l = w[126] * dinv;
+            w[134] -= l * w[123];
+            w[170] -= l * w[124];
+            w[177] -= l * w[125];
+            w[184] -= l * w[126];
+            w[126] = l;
+        }
+        {
+            let l = w[125] * dinv;
+            w[133] -= l * w[123];
+            w[169] -= l * w[124];
+            w[176] -= l * w[125];
+            w[125] = l;
+        }
+        {
+            let l = w[124] * dinv;
+            w[132] -= l * w[123];
+            w[168] -= l * w[124];
+            w[124] = l;
+        }
+        {
+            let l = w[123] * dinv;
+            w[130] -= l * w[123];
+            w[123] = l;
+        }
     }
     {
         let pv = pivot(w[130], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[130] = dinv;
-        let t0 = w[131];
-        let t1 = w[132];
-        let t2 = w[133];
-        let t3 = w[134];
-        let t4 = w[135];
-        let t5 = w[136];
-        let t6 = w[137];
-        let t7 = w[138];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[160] -= l0 * t0;
-        w[161] -= l1 * t0;
-        w[162] -= l2 * t0;
-        w[163] -= l3 * t0;
-        w[164] -= l4 * t0;
-        w[165] -= l5 * t0;
-        w[166] -= l6 * t0;
-        w[167] -= l7 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l3 * t1;
-        w[171] -= l4 * t1;
-        w[172] -= l5 * t1;
-        w[173] -= l6 * t1;
-        w[174] -= l7 * t1;
-        w[176] -= l2 * t2;
-        w[177] -= l3 * t2;
-        w[178] -= l4 * t2;
-        w[179] -= l5 * t2;
-        w[180] -= l6 * t2;
-        w[181] -= l7 * t2;
-        w[184] -= l3 * t3;
-        w[185] -= l4 * t3;
-        w[186] -= l5 * t3;
-        w[187] -= l6 * t3;
-        w[188] -= l7 * t3;
-        w[192] -= l4 * t4;
-        w[193] -= l5 * t4;
-        w[194] -= l6 * t4;
-        w[195] -= l7 * t4;
-        w[200] -= l5 * t5;
-        w[201] -= l6 * t5;
-        w[202] -= l7 * t5;
-        w[208] -= l6 * t6;
-        w[209] -= l7 * t6;
-        w[216] -= l7 * t7;
-        w[131] = l0;
-        w[132] = l1;
-        w[133] = l2;
-        w[134] = l3;
-        w[135] = l4;
-        w[136] = l5;
-        w[137] = l6;
-        w[138] = l7;
+        {
+            let l = w[138] * dinv;
+            w[167] -= l * w[131];
+            w[174] -= l * w[132];
+            w[181] -= l * w[133];
+            w[188] -= l * w[134];
+            w[195] -= l * w[135];
+            w[202] -= l * w[136];
+            w[209] -= l * w[137];
+            w[216] -= l * w[138];
+            w[138] = l;
+        }
+        {
+            let l = w[137] * dinv;
+            w[166] -= l * w[131];
+            w[173] -= l * w[132];
+            w[180] -= l * w[133];
+            w[187] -= l * w[134];
+            w[194] -= l * w[135];
+            w[201] -= l * w[136];
+            w[208] -= l * w[137];
+            w[137] = l;
+        }
+        {
+            let l = w[136] * dinv;
+            w[165] -= l * w[131];
+            w[172] -= l * w[132];
+            w[179] -= l * w[133];
+            w[186] -= l * w[134];
+            w[193] -= l * w[135];
+            w[200] -= l * w[136];
+            w[136] = l;
+        }
+        {
+            let l = w[135] * dinv;
+            w[164] -= l * w[131];
+            w[171] -= l * w[132];
+            w[178] -= l * w[133];
+            w[185] -= l * w[134];
+            w[192] -= l * w[135];
+            w[135] = l;
+        }
+        {
+            let l = w[134] * dinv;
+            w[163] -= l * w[131];
+            w[170] -= l * w[132];
+            w[177] -= l * w[133];
+            w[184] -= l * w[134];
+            w[134] = l;
+        }
+        {
+            let l = w[133] * dinv;
+            w[162] -= l * w[131];
+            w[169] -= l * w[132];
+            w[176] -= l * w[133];
+            w[133] = l;
+        }
+        {
+            let l = w[132] * dinv;
+            w[161] -= l * w[131];
+            w[168] -= l * w[132];
+            w[132] = l;
+        }
+        {
+            let l = w[131] * dinv;
+            w[160] -= l * w[131];
+            w[131] = l;
+        }
     }
     {
         let pv = pivot(w[139], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[139] = dinv;
-        let t0 = w[140];
-        let t1 = w[141];
-        let t2 = w[142];
-        let t3 = w[143];
-        let t4 = w[144];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[145] -= l0 * t0;
-        w[146] -= l1 * t0;
-        w[147] -= l2 * t0;
-        w[148] -= l3 * t0;
-        w[150] -= l4 * t0;
-        w[152] -= l1 * t1;
-        w[153] -= l2 * t1;
-        w[154] -= l3 * t1;
-        w[157] -= l4 * t1;
-        w[160] -= l2 * t2;
-        w[161] -= l3 * t2;
-        w[164] -= l4 * t2;
-        w[168] -= l3 * t3;
-        w[171] -= l4 * t3;
-        w[192] -= l4 * t4;
-        w[140] = l0;
-        w[141] = l1;
-        w[142] = l2;
-        w[143] = l3;
-        w[144] = l4;
+        {
+            let l = w[144] * dinv;
+            w[150] -= l * w[140];
+            w[157] -= l * w[141];
+            w[164] -= l * w[142];
+            w[171] -= l * w[143];
+            w[192] -= l * w[144];
+            w[144] = l;
+        }
+        {
+            let l = w[143] * dinv;
+            w[148] -= l * w[140];
+            w[154] -= l * w[141];
+            w[161] -= l * w[142];
+            w[168] -= l * w[143];
+            w[143] = l;
+        }
+        {
+            let l = w[142] * dinv;
+            w[147] -= l * w[140];
+            w[153] -= l * w[141];
+            w[160] -= l * w[142];
+            w[142] = l;
+        }
+        {
+            let l = w[141] * dinv;
+            w[146] -= l * w[140];
+            w[152] -= l * w[141];
+            w[141] = l;
+        }
+        {
+            let l = w[140] * dinv;
+            w[145] -= l * w[140];
+            w[140] = l;
+        }
     }
     {
         let pv = pivot(w[145], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[145] = dinv;
-        let t0 = w[146];
-        let t1 = w[147];
-        let t2 = w[148];
-        let t3 = w[149];
-        let t4 = w[150];
-        let t5 = w[151];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        w[152] -= l0 * t0;
-        w[153] -= l1 * t0;
-        w[154] -= l2 * t0;
-        w[155] -= l3 * t0;
-        w[157] -= l4 * t0;
-        w[158] -= l5 * t0;
-        w[160] -= l1 * t1;
-        w[161] -= l2 * t1;
-        w[162] -= l3 * t1;
-        w[164] -= l4 * t1;
-        w[165] -= l5 * t1;
-        w[168] -= l2 * t2;
-        w[169] -= l3 * t2;
-        w[171] -= l4 * t2;
-        w[172] -= l5 * t2;
-        w[176] -= l3 * t3;
-        w[178] -= l4 * t3;
-        w[179] -= l5 * t3;
-        w[192] -= l4 * t4;
-        w[193] -= l5 * t4;
-        w[200] -= l5 * t5;
-        w[146] = l0;
-        w[147] = l1;
-        w[148] = l2;
-        w[149] = l3;
-        w[150] = l4;
-        w[151] = l5;
+        {
+            let l = w[151] * dinv;
+            w[158] -= l * w[146];
+            w[165] -= l * w[147];
+            w[172] -= l * w[148];
+            w[179] -= l * w[149];
+            w[193] -= l * w[150];
+            w[200] -= l * w[151];
+            w[151] = l;
+        }
+        {
+            let l = w[150] * dinv;
+            w[157] -= l * w[146];
+            w[164] -= l * w[147];
+            w[171] -= l * w[148];
+            w[178] -= l * w[149];
+            w[192] -= l * w[150];
+            w[150] = l;
+        }
+        {
+            let l = w[149] * dinv;
+            w[155] -= l * w[146];
+            w[162] -= l * w[147];
+            w[169] -= l * w[148];
+            w[176] -= l * w[149];
+            w[149] = l;
+        }
+        {
+            let l = w[148] * dinv;
+            w[154] -= l * w[146];
+            w[161] -= l * w[147];
+            w[168] -= l * w[148];
+            w[148] = l;
+        }
+        {
+            let l = w[147] * dinv;
+            w[153] -= l * w[146];
+            w[160] -= l * w[147];
+            w[147] = l;
+        }
+        {
+            let l = w[146] * dinv;
+            w[152] -= l * w[146];
+            w[146] = l;
+        }
     }
     {
         let pv = pivot(w[152], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[152] = dinv;
-        let t0 = w[153];
-        let t1 = w[154];
-        let t2 = w[155];
-        let t3 = w[156];
-        let t4 = w[157];
-        let t5 = w[158];
-        let t6 = w[159];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[160] -= l0 * t0;
-        w[161] -= l1 * t0;
-        w[162] -= l2 * t0;
-        w[163] -= l3 * t0;
-        w[164] -= l4 * t0;
-        w[165] -= l5 * t0;
-        w[166] -= l6 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l3 * t1;
-        w[171] -= l4 * t1;
-        w[172] -= l5 * t1;
-        w[173] -= l6 * t1;
-        w[176] -= l2 * t2;
-        w[177] -= l3 * t2;
-        w[178] -= l4 * t2;
-        w[179] -= l5 * t2;
-        w[180] -= l6 * t2;
-        w[184] -= l3 * t3;
-        w[185] -= l4 * t3;
-        w[186] -= l5 * t3;
-        w[187] -= l6 * t3;
-        w[192] -= l4 * t4;
-        w[193] -= l5 * t4;
-        w[194] -= l6 * t4;
-        w[200] -= l5 * t5;
-        w[201] -= l6 * t5;
-        w[208] -= l6 * t6;
-        w[153] = l0;
-        w[154] = l1;
-        w[155] = l2;
-        w[156] = l3;
-        w[157] = l4;
-        w[158] = l5;
-        w[159] = l6;
+        {
+            let l = w[159] * dinv;
+            w[166] -= l * w[153];
+            w[173] -= l * w[154];
+            w[180] -= l * w[155];
+            w[187] -= l * w[156];
+            w[194] -= l * w[157];
+            w[201] -= l * w[158];
+            w[208] -= l * w[159];
+            w[159] = l;
+        }
+        {
+            let l = w[158] * dinv;
+            w[165] -= l * w[153];
+            w[172] -= l * w[154];
+            w[179] -= l * w[155];
+            w[186] -= l * w[156];
+            w[193] -= l * w[157];
+            w[200] -= l * w[158];
+            w[158] = l;
+        }
+        {
+            let l = w[157] * dinv;
+            w[164] -= l * w[153];
+            w[171] -= l * w[154];
+            w[178] -= l * w[155];
+            w[185] -= l * w[156];
+            w[192] -= l * w[157];
+            w[157] = l;
+        }
+        {
+            let l = w[156] * dinv;
+            w[163] -= l * w[153];
+            w[170] -= l * w[154];
+            w[177] -= l * w[155];
+            w[184] -= l * w[156];
+            w[156] = l;
+        }
+        {
+            let l = w[155] * dinv;
+            w[162] -= l * w[153];
+            w[169] -= l * w[154];
+            w[176] -= l * w[155];
+            w[155] = l;
+        }
+        {
+            let l = w[154] * dinv;
+            w[161] -= l * w[153];
+            w[168] -= l * w[154];
+            w[154] = l;
+        }
+        {
+            let l = w[153] * dinv;
+            w[160] -= l * w[153];
+            w[153] = l;
+        }
     }
     {
         let pv = pivot(w[160], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[160] = dinv;
-        let t0 = w[161];
-        let t1 = w[162];
-        let t2 = w[163];
-        let t3 = w[164];
-        let t4 = w[165];
-        let t5 = w[166];
-        let t6 = w[167];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[168] -= l0 * t0;
-        w[169] -= l1 * t0;
-        w[170] -= l2 * t0;
-        w[171] -= l3 * t0;
-        w[172] -= l4 * t0;
-        w[173] -= l5 * t0;
-        w[174] -= l6 * t0;
-        w[176] -= l1 * t1;
-        w[177] -= l2 * t1;
-        w[178] -= l3 * t1;
-        w[179] -= l4 * t1;
-        w[180] -= l5 * t1;
-        w[181] -= l6 * t1;
-        w[184] -= l2 * t2;
-        w[185] -= l3 * t2;
-        w[186] -= l4 * t2;
-        w[187] -= l5 * t2;
-        w[188] -= l6 * t2;
-        w[192] -= l3 * t3;
-        w[193] -= l4 * t3;
-        w[194] -= l5 * t3;
-        w[195] -= l6 * t3;
-        w[200] -= l4 * t4;
-        w[201] -= l5 * t4;
-        w[202] -= l6 * t4;
-        w[208] -= l5 * t5;
-        w[209] -= l6 * t5;
-        w[216] -= l6 * t6;
-        w[161] = l0;
-        w[162] = l1;
-        w[163] = l2;
-        w[164] = l3;
-        w[165] = l4;
-        w[166] = l5;
-        w[167] = l6;
+        {
+            let l = w[167] * dinv;
+            w[174] -= l * w[161];
+            w[181] -= l * w[162];
+            w[188] -= l * w[163];
+            w[195] -= l * w[164];
+            w[202] -= l * w[165];
+            w[209] -= l * w[166];
+            w[216] -= l * w[167];
+            w[167] = l;
+        }
+        {
+            let l = w[166] * dinv;
+            w[173] -= l * w[161];
+            w[180] -= l * w[162];
+            w[187] -= l * w[163];
+            w[194] -= l * w[164];
+            w[201] -= l * w[165];
+            w[208] -= l * w[166];
+            w[166] = l;
+        }
+        {
+            let l = w[165] * dinv;
+            w[172] -= l * w[161];
+            w[179] -= l * w[162];
+            w[186] -= l * w[163];
+            w[193] -= l * w[164];
+            w[200] -= l * w[165];
+            w[165] = l;
+        }
+        {
+            let l = w[164] * dinv;
+            w[171] -= l * w[161];
+            w[178] -= l * w[162];
+            w[185] -= l * w[163];
+            w[192] -= l * w[164];
+            w[164] = l;
+        }
+        {
+            let l = w[163] * dinv;
+            w[170] -= l * w[161];
+            w[177] -= l * w[162];
+            w[184] -= l * w[163];
+            w[163] = l;
+        }
+        {
+            let l = w[162] * dinv;
+            w[169] -= l * w[161];
+            w[176] -= l * w[162];
+            w[162] = l;
+        }
+        {
+            let l = w[161] * dinv;
+            w[168] -= l * w[161];
+            w[161] = l;
+        }
     }
     {
         let pv = pivot(w[168], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[168] = dinv;
-        let t0 = w[169];
-        let t1 = w[170];
-        let t2 = w[171];
-        let t3 = w[172];
-        let t4 = w[173];
-        let t5 = w[174];
-        let t6 = w[175];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[176] -= l0 * t0;
-        w[177] -= l1 * t0;
-        w[178] -= l2 * t0;
-        w[179] -= l3 * t0;
-        w[180] -= l4 * t0;
-        w[181] -= l5 * t0;
-        w[182] -= l6 * t0;
-        w[184] -= l1 * t1;
-        w[185] -= l2 * t1;
-        w[186] -= l3 * t1;
-        w[187] -= l4 * t1;
-        w[188] -= l5 * t1;
-        w[189] -= l6 * t1;
-        w[192] -= l2 * t2;
-        w[193] -= l3 * t2;
-        w[194] -= l4 * t2;
-        w[195] -= l5 * t2;
-        w[196] -= l6 * t2;
-        w[200] -= l3 * t3;
-        w[201] -= l4 * t3;
-        w[202] -= l5 * t3;
-        w[203] -= l6 * t3;
-        w[208] -= l4 * t4;
-        w[209] -= l5 * t4;
-        w[210] -= l6 * t4;
-        w[216] -= l5 * t5;
-        w[217] -= l6 * t5;
-        w[252] -= l6 * t6;
-        w[169] = l0;
-        w[170] = l1;
-        w[171] = l2;
-        w[172] = l3;
-        w[173] = l4;
-        w[174] = l5;
-        w[175] = l6;
+        {
+            let l = w[175] * dinv;
+            w[182] -= l * w[169];
+            w[189] -= l * w[170];
+            w[196] -= l * w[171];
+            w[203] -= l * w[172];
+            w[210] -= l * w[173];
+            w[217] -= l * w[174];
+            w[252] -= l * w[175];
+            w[175] = l;
+        }
+        {
+            let l = w[174] * dinv;
+            w[181] -= l * w[169];
+            w[188] -= l * w[170];
+            w[195] -= l * w[171];
+            w[202] -= l * w[172];
+            w[209] -= l * w[173];
+            w[216] -= l * w[174];
+            w[174] = l;
+        }
+        {
+            let l = w[173] * dinv;
+            w[180] -= l * w[169];
+            w[187] -= l * w[170];
+            w[194] -= l * w[171];
+            w[201] -= l * w[172];
+            w[208] -= l * w[173];
+            w[173] = l;
+        }
+        {
+            let l = w[172] * dinv;
+            w[179] -= l * w[169];
+            w[186] -= l * w[170];
+            w[193] -= l * w[171];
+            w[200] -= l * w[172];
+            w[172] = l;
+        }
+        {
+            let l = w[171] * dinv;
+            w[178] -= l * w[169];
+            w[185] -= l * w[170];
+            w[192] -= l * w[171];
+            w[171] = l;
+        }
+        {
+            let l = w[170] * dinv;
+            w[177] -= l * w[169];
+            w[184] -= l * w[170];
+            w[170] = l;
+        }
+        {
+            let l = w[169] * dinv;
+            w[176] -= l * w[169];
+            w[169] = l;
+        }
     }
     {
         let pv = pivot(w[176], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[176] = dinv;
-        let t0 = w[177];
-        let t1 = w[178];
-        let t2 = w[179];
-        let t3 = w[180];
-        let t4 = w[181];
-        let t5 = w[182];
-        let t6 = w[183];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[184] -= l0 * t0;
-        w[185] -= l1 * t0;
-        w[186] -= l2 * t0;
-        w[187] -= l3 * t0;
-        w[188] -= l4 * t0;
-        w[189] -= l5 * t0;
-        w[190] -= l6 * t0;
-        w[192] -= l1 * t1;
-        w[193] -= l2 * t1;
-        w[194] -= l3 * t1;
-        w[195] -= l4 * t1;
-        w[196] -= l5 * t1;
-        w[197] -= l6 * t1;
-        w[200] -= l2 * t2;
-        w[201] -= l3 * t2;
-        w[202] -= l4 * t2;
-        w[203] -= l5 * t2;
-        w[204] -= l6 * t2;
-        w[208] -= l3 * t3;
-        w[209] -= l4 * t3;
-        w[210] -= l5 * t3;
-        w[211] -= l6 * t3;
-        w[216] -= l4 * t4;
-        w[217] -= l5 * t4;
-        w[218] -= l6 * t4;
-        w[252] -= l5 * t5;
-        w[253] -= l6 * t5;
-        w[260] -= l6 * t6;
-        w[177] = l0;
-        w[178] = l1;
-        w[179] = l2;
-        w[180] = l3;
-        w[181] = l4;
-        w[182] = l5;
-        w[183] = l6;
+        {
+            let l = w[183] * dinv;
+            w[190] -= l * w[177];
+            w[197] -= l * w[178];
+            w[204] -= l * w[179];
+            w[211] -= l * w[180];
+            w[218] -= l * w[181];
+            w[253] -= l * w[182];
+            w[260] -= l * w[183];
+            w[183] = l;
+        }
+        {
+            let l = w[182] * dinv;
+            w[189] -= l * w[177];
+            w[196] -= l * w[178];
+            w[203] -= l * w[179];
+            w[210] -= l * w[180];
+            w[217] -= l * w[181];
+            w[252] -= l * w[182];
+            w[182] = l;
+        }
+        {
+            let l = w[181] * dinv;
+            w[188] -= l * w[177];
+            w[195] -= l * w[178];
+            w[202] -= l * w[179];
+            w[209] -= l * w[180];
+            w[216] -= l * w[181];
+            w[181] = l;
+        }
+        {
+            let l = w[180] * dinv;
+            w[187] -= l * w[177];
+            w[194] -= l * w[178];
+            w[201] -= l * w[179];
+            w[208] -= l * w[180];
+            w[180] = l;
+        }
+        {
+            let l = w[179] * dinv;
+            w[186] -= l * w[177];
+            w[193] -= l * w[178];
+            w[200] -= l * w[179];
+            w[179] = l;
+        }
+        {
+            let l = w[178] * dinv;
+            w[185] -= l * w[177];
+            w[192] -= l * w[178];
+            w[178] = l;
+        }
+        {
+            let l = w[177] * dinv;
+            w[184] -= l * w[177];
+            w[177] = l;
+        }
     }
     {
         let pv = pivot(w[184], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[184] = dinv;
-        let t0 = w[185];
-        let t1 = w[186];
-        let t2 = w[187];
-        let t3 = w[188];
-        let t4 = w[189];
-        let t5 = w[190];
-        let t6 = w[191];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[192] -= l0 * t0;
-        w[193] -= l1 * t0;
-        w[194] -= l2 * t0;
-        w[195] -= l3 * t0;
-        w[196] -= l4 * t0;
-        w[197] -= l5 * t0;
-        w[198] -= l6 * t0;
-        w[200] -= l1 * t1;
-        w[201] -= l2 * t1;
-        w[202] -= l3 * t1;
-        w[203] -= l4 * t1;
-        w[204] -= l5 * t1;
-        w[205] -= l6 * t1;
-        w[208] -= l2 * t2;
-        w[209] -= l3 * t2;
-        w[210] -= l4 * t2;
-        w[211] -= l5 * t2;
-        w[212] -= l6 * t2;
-        w[216] -= l3 * t3;
-        w[217] -= l4 * t3;
-        w[218] -= l5 * t3;
-        w[219] -= l6 * t3;
-        w[252] -= l4 * t4;
-        w[253] -= l5 * t4;
-        w[254] -= l6 * t4;
-        w[260] -= l5 * t5;
-        w[261] -= l6 * t5;
-        w[268] -= l6 * t6;
-        w[185] = l0;
-        w[186] = l1;
-        w[187] = l2;
-        w[188] = l3;
-        w[189] = l4;
-        w[190] = l5;
-        w[191] = l6;
+        {
+            let l = w[191] * dinv;
+            w[198] -= l * w[185];
+            w[205] -= l * w[186];
+            w[212] -= l * w[187];
+            w[219] -= l * w[188];
+            w[254] -= l * w[189];
+            w[261] -= l * w[190];
+            w[268] -= l * w[191];
+            w[191] = l;
+        }
+        {
+            let l = w[190] * dinv;
+            w[197] -= l * w[185];
+            w[204] -= l * w[186];
+            w[211] -= l * w[187];
+            w[218] -= l * w[188];
+            w[253] -= l * w[189];
+            w[260] -= l * w[190];
+            w[190] = l;
+        }
+        {
+            let l = w[189] * dinv;
+            w[196] -= l * w[185];
+            w[203] -= l * w[186];
+            w[210] -= l * w[187];
+            w[217] -= l * w[188];
+            w[252] -= l * w[189];
+            w[189] = l;
+        }
+        {
+            let l = w[188] * dinv;
+            w[195] -= l * w[185];
+            w[202] -= l * w[186];
+            w[209] -= l * w[187];
+            w[216] -= l * w[188];
+            w[188] = l;
+        }
+        {
+            let l = w[187] * dinv;
+            w[194] -= l * w[185];
+            w[201] -= l * w[186];
+            w[208] -= l * w[187];
+            w[187] = l;
+        }
+        {
+            let l = w[186] * dinv;
+            w[193] -= l * w[185];
+            w[200] -= l * w[186];
+            w[186] = l;
+        }
+        {
+            let l = w[185] * dinv;
+            w[192] -= l * w[185];
+            w[185] = l;
+        }
     }
     {
         let pv = pivot(w[192], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[192] = dinv;
-        let t0 = w[193];
-        let t1 = w[194];
-        let t2 = w[195];
-        let t3 = w[196];
-        let t4 = w[197];
-        let t5 = w[198];
-        let t6 = w[199];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[200] -= l0 * t0;
-        w[201] -= l1 * t0;
-        w[202] -= l2 * t0;
-        w[203] -= l3 * t0;
-        w[204] -= l4 * t0;
-        w[205] -= l5 * t0;
-        w[206] -= l6 * t0;
-        w[208] -= l1 * t1;
-        w[209] -= l2 * t1;
-        w[210] -= l3 * t1;
-        w[211] -= l4 * t1;
-        w[212] -= l5 * t1;
-        w[213] -= l6 * t1;
-        w[216] -= l2 * t2;
-        w[217] -= l3 * t2;
-        w[218] -= l4 * t2;
-        w[219] -= l5 * t2;
-        w[220] -= l6 * t2;
-        w[252] -= l3 * t3;
-        w[253] -= l4 * t3;
-        w[254] -= l5 * t3;
-        w[255] -= l6 * t3;
-        w[260] -= l4 * t4;
-        w[261] -= l5 * t4;
-        w[262] -= l6 * t4;
-        w[268] -= l5 * t5;
-        w[269] -= l6 * t5;
-        w[276] -= l6 * t6;
-        w[193] = l0;
-        w[194] = l1;
-        w[195] = l2;
-        w[196] = l3;
-        w[197] = l4;
-        w[198] = l5;
-        w[199] = l6;
+        {
+            let l = w[199] * dinv;
+            w[206] -= l * w[193];
+            w[213] -= l * w[194];
+            w[220] -= l * w[195];
+            w[255] -= l * w[196];
+            w[262] -= l * w[197];
+            w[269] -= l * w[198];
+            w[276] -= l * w[199];
+            w[199] = l;
+        }
+        {
+            let l = w[198] * dinv;
+            w[205] -= l * w[193];
+            w[212] -= l * w[194];
+            w[219] -= l * w[195];
+            w[254] -= l * w[196];
+            w[261] -= l * w[197];
+            w[268] -= l * w[198];
+            w[198] = l;
+        }
+        {
+            let l = w[197] * dinv;
+            w[204] -= l * w[193];
+            w[211] -= l * w[194];
+            w[218] -= l * w[195];
+            w[253] -= l * w[196];
+            w[260] -= l * w[197];
+            w[197] = l;
+        }
+        {
+            let l = w[196] * dinv;
+            w[203] -= l * w[193];
+            w[210] -= l * w[194];
+            w[217] -= l * w[195];
+            w[252] -= l * w[196];
+            w[196] = l;
+        }
+        {
+            let l = w[195] * dinv;
+            w[202] -= l * w[193];
+            w[209] -= l * w[194];
+            w[216] -= l * w[195];
+            w[195] = l;
+        }
+        {
+            let l = w[194] * dinv;
+            w[201] -= l * w[193];
+            w[208] -= l * w[194];
+            w[194] = l;
+        }
+        {
+            let l = w[193] * dinv;
+            w[200] -= l * w[193];
+            w[193] = l;
+        }
     }
     {
         let pv = pivot(w[200], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[200] = dinv;
-        let t0 = w[201];
-        let t1 = w[202];
-        let t2 = w[203];
-        let t3 = w[204];
-        let t4 = w[205];
-        let t5 = w[206];
-        let t6 = w[207];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[208] -= l0 * t0;
-        w[209] -= l1 * t0;
-        w[210] -= l2 * t0;
-        w[211] -= l3 * t0;
-        w[212] -= l4 * t0;
-        w[213] -= l5 * t0;
-        w[214] -= l6 * t0;
-        w[216] -= l1 * t1;
-        w[217] -= l2 * t1;
-        w[218] -= l3 * t1;
-        w[219] -= l4 * t1;
-        w[220] -= l5 * t1;
-        w[221] -= l6 * t1;
-        w[252] -= l2 * t2;
-        w[253] -= l3 * t2;
-        w[254] -= l4 * t2;
-        w[255] -= l5 * t2;
-        w[256] -= l6 * t2;
-        w[260] -= l3 * t3;
-        w[261] -= l4 * t3;
-        w[262] -= l5 * t3;
-        w[263] -= l6 * t3;
-        w[268] -= l4 * t4;
-        w[269] -= l5 * t4;
-        w[270] -= l6 * t4;
-        w[276] -= l5 * t5;
-        w[277] -= l6 * t5;
-        w[284] -= l6 * t6;
-        w[201] = l0;
-        w[202] = l1;
-        w[203] = l2;
-        w[204] = l3;
-        w[205] = l4;
-        w[206] = l5;
-        w[207] = l6;
+        {
+            let l = w[207] * dinv;
+            w[214] -= l * w[201];
+            w[221] -= l * w[202];
+            w[256] -= l * w[203];
+            w[263] -= l * w[204];
+            w[270] -= l * w[205];
+            w[277] -= l * w[206];
+            w[284] -= l * w[207];
+            w[207] = l;
+        }
+        {
+            let l = w[206] * dinv;
+            w[213] -= l * w[201];
+            w[220] -= l * w[202];
+            w[255] -= l * w[203];
+            w[262] -= l * w[204];
+            w[269] -= l * w[205];
+            w[276] -= l * w[206];
+            w[206] = l;
+        }
+        {
+            let l = w[205] * dinv;
+            w[212] -= l * w[201];
+            w[219] -= l * w[202];
+            w[254] -= l * w[203];
+            w[261] -= l * w[204];
+            w[268] -= l * w[205];
+            w[205] = l;
+        }
+        {
+            let l = w[204] * dinv;
+            w[211] -= l * w[201];
+            w[218] -= l * w[202];
+            w[253] -= l * w[203];
+            w[260] -= l * w[204];
+            w[204] = l;
+        }
+        {
+            let l = w[203] * dinv;
+            w[210] -= l * w[201];
+            w[217] -= l * w[202];
+            w[252] -= l * w[203];
+            w[203] = l;
+        }
+        {
+            let l = w[202] * dinv;
+            w[209] -= l * w[201];
+            w[216] -= l * w[202];
+            w[202] = l;
+        }
+        {
+            let l = w[201] * dinv;
+            w[208] -= l * w[201];
+            w[201] = l;
+        }
     }
     {
         let pv = pivot(w[208], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[208] = dinv;
-        let t0 = w[209];
-        let t1 = w[210];
-        let t2 = w[211];
-        let t3 = w[212];
-        let t4 = w[213];
-        let t5 = w[214];
-        let t6 = w[215];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[216] -= l0 * t0;
-        w[217] -= l1 * t0;
-        w[218] -= l2 * t0;
-        w[219] -= l3 * t0;
-        w[220] -= l4 * t0;
-        w[221] -= l5 * t0;
-        w[222] -= l6 * t0;
-        w[252] -= l1 * t1;
-        w[253] -= l2 * t1;
-        w[254] -= l3 * t1;
-        w[255] -= l4 * t1;
-        w[256] -= l5 * t1;
-        w[257] -= l6 * t1;
-        w[260] -= l2 * t2;
-        w[261] -= l3 * t2;
-        w[262] -= l4 * t2;
-        w[263] -= l5 * t2;
-        w[264] -= l6 * t2;
-        w[268] -= l3 * t3;
-        w[269] -= l4 * t3;
-        w[270] -= l5 * t3;
-        w[271] -= l6 * t3;
-        w[276] -= l4 * t4;
-        w[277] -= l5 * t4;
-        w[278] -= l6 * t4;
-        w[284] -= l5 * t5;
-        w[285] -= l6 * t5;
-        w[292] -= l6 * t6;
-        w[209] = l0;
-        w[210] = l1;
-        w[211] = l2;
-        w[212] = l3;
-        w[213] = l4;
-        w[214] = l5;
-        w[215] = l6;
+        {
+            let l = w[215] * dinv;
+            w[222] -= l * w[209];
+            w[257] -= l * w[210];
+            w[264] -= l * w[211];
+            w[271] -= l * w[212];
+            w[278] -= l * w[213];
+            w[285] -= l * w[214];
+            w[292] -= l * w[215];
+            w[215] = l;
+        }
+        {
+            let l = w[214] * dinv;
+            w[221] -= l * w[209];
+            w[256] -= l * w[210];
+            w[263] -= l * w[211];
+            w[270] -= l * w[212];
+            w[277] -= l * w[213];
+            w[284] -= l * w[214];
+            w[214] = l;
+        }
+        {
+            let l = w[213] * dinv;
+            w[220] -= l * w[209];
+            w[255] -= l * w[210];
+            w[262] -= l * w[211];
+            w[269] -= l * w[212];
+            w[276] -= l * w[213];
+            w[213] = l;
+        }
+        {
+            let l = w[212] * dinv;
+            w[219] -= l * w[209];
+            w[254] -= l * w[210];
+            w[261] -= l * w[211];
+            w[268] -= l * w[212];
+            w[212] = l;
+        }
+        {
+            let l = w[211] * dinv;
+            w[218] -= l * w[209];
+            w[253] -= l * w[210];
+            w[260] -= l * w[211];
+            w[211] = l;
+        }
+        {
+            let l = w[210] * dinv;
+            w[217] -= l * w[209];
+            w[252] -= l * w[210];
+            w[210] = l;
+        }
+        {
+            let l = w[209] * dinv;
+            w[216] -= l * w[209];
+            w[209] = l;
+        }
     }
     {
         let pv = pivot(w[216], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[216] = dinv;
-        let t0 = w[217];
-        let t1 = w[218];
-        let t2 = w[219];
-        let t3 = w[220];
-        let t4 = w[221];
-        let t5 = w[222];
-        let t6 = w[223];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[252] -= l0 * t0;
-        w[253] -= l1 * t0;
-        w[254] -= l2 * t0;
-        w[255] -= l3 * t0;
-        w[256] -= l4 * t0;
-        w[257] -= l5 * t0;
-        w[258] -= l6 * t0;
-        w[260] -= l1 * t1;
-        w[261] -= l2 * t1;
-        w[262] -= l3 * t1;
-        w[263] -= l4 * t1;
-        w[264] -= l5 * t1;
-        w[265] -= l6 * t1;
-        w[268] -= l2 * t2;
-        w[269] -= l3 * t2;
-        w[270] -= l4 * t2;
-        w[271] -= l5 * t2;
-        w[272] -= l6 * t2;
-        w[276] -= l3 * t3;
-        w[277] -= l4 * t3;
-        w[278] -= l5 * t3;
-        w[279] -= l6 * t3;
-        w[284] -= l4 * t4;
-        w[285] -= l5 * t4;
-        w[286] -= l6 * t4;
-        w[292] -= l5 * t5;
-        w[293] -= l6 * t5;
-        w[300] -= l6 * t6;
-        w[217] = l0;
-        w[218] = l1;
-        w[219] = l2;
-        w[220] = l3;
-        w[221] = l4;
-        w[222] = l5;
-        w[223] = l6;
+        {
+            let l = w[223] * dinv;
+            w[258] -= l * w[217];
+            w[265] -= l * w[218];
+            w[272] -= l * w[219];
+            w[279] -= l * w[220];
+            w[286] -= l * w[221];
+            w[293] -= l * w[222];
+            w[300] -= l * w[223];
+            w[223] = l;
+        }
+        {
+            let l = w[222] * dinv;
+            w[257] -= l * w[217];
+            w[264] -= l * w[218];
+            w[271] -= l * w[219];
+            w[278] -= l * w[220];
+            w[285] -= l * w[221];
+            w[292] -= l * w[222];
+            w[222] = l;
+        }
+        {
+            let l = w[221] * dinv;
+            w[256] -= l * w[217];
+            w[263] -= l * w[218];
+            w[270] -= l * w[219];
+            w[277] -= l * w[220];
+            w[284] -= l * w[221];
+            w[221] = l;
+        }
+        {
+            let l = w[220] * dinv;
+            w[255] -= l * w[217];
+            w[262] -= l * w[218];
+            w[269] -= l * w[219];
+            w[276] -= l * w[220];
+            w[220] = l;
+        }
+        {
+            let l = w[219] * dinv;
+            w[254] -= l * w[217];
+            w[261] -= l * w[218];
+            w[268] -= l * w[219];
+            w[219] = l;
+        }
+        {
+            let l = w[218] * dinv;
+            w[253] -= l * w[217];
+            w[260] -= l * w[218];
+            w[218] = l;
+        }
+        {
+            let l = w[217] * dinv;
+            w[252] -= l * w[217];
+            w[217] = l;
+        }
     }
 }
 #[inline(always)]
@@ -7437,631 +8384,714 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let l0 = t0 * dinv;
-        w[76] -= l0 * t0;
-        w[1] = l0;
+        {
+            let l = w[1] * dinv;
+            w[76] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[2], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[2] = dinv;
-        let t0 = w[3];
-        let l0 = t0 * dinv;
-        w[44] -= l0 * t0;
-        w[3] = l0;
+        {
+            let l = w[3] * dinv;
+            w[44] -= l * w[3];
+            w[3] = l;
+        }
     }
     {
         let pv = pivot(w[4], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[4] = dinv;
-        let t0 = w[5];
-        let t1 = w[6];
-        let t2 = w[7];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[8] -= l0 * t0;
-        w[9] -= l1 * t0;
-        w[11] -= l2 * t0;
-        w[12] -= l1 * t1;
-        w[15] -= l2 * t1;
-        w[44] -= l2 * t2;
-        w[5] = l0;
-        w[6] = l1;
-        w[7] = l2;
+        {
+            let l = w[7] * dinv;
+            w[11] -= l * w[5];
+            w[15] -= l * w[6];
+            w[44] -= l * w[7];
+            w[7] = l;
+        }
+        {
+            let l = w[6] * dinv;
+            w[9] -= l * w[5];
+            w[12] -= l * w[6];
+            w[6] = l;
+        }
+        {
+            let l = w[5] * dinv;
+            w[8] -= l * w[5];
+            w[5] = l;
+        }
     }
     {
         let pv = pivot(w[8], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[8] = dinv;
-        let t0 = w[9];
-        let t1 = w[10];
-        let t2 = w[11];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[12] -= l0 * t0;
-        w[13] -= l1 * t0;
-        w[15] -= l2 * t0;
-        w[28] -= l1 * t1;
-        w[30] -= l2 * t1;
-        w[44] -= l2 * t2;
-        w[9] = l0;
-        w[10] = l1;
-        w[11] = l2;
+        {
+            let l = w[11] * dinv;
+            w[15] -= l * w[9];
+            w[30] -= l * w[10];
+            w[44] -= l * w[11];
+            w[11] = l;
+        }
+        {
+            let l = w[10] * dinv;
+            w[13] -= l * w[9];
+            w[28] -= l * w[10];
+            w[10] = l;
+        }
+        {
+            let l = w[9] * dinv;
+            w[12] -= l * w[9];
+            w[9] = l;
+        }
     }
     {
         let pv = pivot(w[12], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[12] = dinv;
-        let t0 = w[13];
-        let t1 = w[14];
-        let t2 = w[15];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[28] -= l0 * t0;
-        w[29] -= l1 * t0;
-        w[30] -= l2 * t0;
-        w[36] -= l1 * t1;
-        w[37] -= l2 * t1;
-        w[44] -= l2 * t2;
-        w[13] = l0;
-        w[14] = l1;
-        w[15] = l2;
+        {
+            let l = w[15] * dinv;
+            w[30] -= l * w[13];
+            w[37] -= l * w[14];
+            w[44] -= l * w[15];
+            w[15] = l;
+        }
+        {
+            let l = w[14] * dinv;
+            w[29] -= l * w[13];
+            w[36] -= l * w[14];
+            w[14] = l;
+        }
+        {
+            let l = w[13] * dinv;
+            w[28] -= l * w[13];
+            w[13] = l;
+        }
     }
     {
         let pv = pivot(w[16], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[16] = dinv;
-        let t0 = w[17];
-        let t1 = w[18];
-        let t2 = w[19];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[20] -= l0 * t0;
-        w[21] -= l1 * t0;
-        w[22] -= l2 * t0;
-        w[24] -= l1 * t1;
-        w[25] -= l2 * t1;
-        w[52] -= l2 * t2;
-        w[17] = l0;
-        w[18] = l1;
-        w[19] = l2;
+        {
+            let l = w[19] * dinv;
+            w[22] -= l * w[17];
+            w[25] -= l * w[18];
+            w[52] -= l * w[19];
+            w[19] = l;
+        }
+        {
+            let l = w[18] * dinv;
+            w[21] -= l * w[17];
+            w[24] -= l * w[18];
+            w[18] = l;
+        }
+        {
+            let l = w[17] * dinv;
+            w[20] -= l * w[17];
+            w[17] = l;
+        }
     }
     {
         let pv = pivot(w[20], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[20] = dinv;
-        let t0 = w[21];
-        let t1 = w[22];
-        let t2 = w[23];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[24] -= l0 * t0;
-        w[25] -= l1 * t0;
-        w[26] -= l2 * t0;
-        w[52] -= l1 * t1;
-        w[53] -= l2 * t1;
-        w[60] -= l2 * t2;
-        w[21] = l0;
-        w[22] = l1;
-        w[23] = l2;
+        {
+            let l = w[23] * dinv;
+            w[26] -= l * w[21];
+            w[53] -= l * w[22];
+            w[60] -= l * w[23];
+            w[23] = l;
+        }
+        {
+            let l = w[22] * dinv;
+            w[25] -= l * w[21];
+            w[52] -= l * w[22];
+            w[22] = l;
+        }
+        {
+            let l = w[21] * dinv;
+            w[24] -= l * w[21];
+            w[21] = l;
+        }
     }
     {
         let pv = pivot(w[24], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[24] = dinv;
-        let t0 = w[25];
-        let t1 = w[26];
-        let t2 = w[27];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[52] -= l0 * t0;
-        w[53] -= l1 * t0;
-        w[54] -= l2 * t0;
-        w[60] -= l1 * t1;
-        w[61] -= l2 * t1;
-        w[68] -= l2 * t2;
-        w[25] = l0;
-        w[26] = l1;
-        w[27] = l2;
+        {
+            let l = w[27] * dinv;
+            w[54] -= l * w[25];
+            w[61] -= l * w[26];
+            w[68] -= l * w[27];
+            w[27] = l;
+        }
+        {
+            let l = w[26] * dinv;
+            w[53] -= l * w[25];
+            w[60] -= l * w[26];
+            w[26] = l;
+        }
+        {
+            let l = w[25] * dinv;
+            w[52] -= l * w[25];
+            w[25] = l;
+        }
     }
     {
         let pv = pivot(w[28], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[28] = dinv;
-        let t0 = w[29];
-        let t1 = w[30];
-        let t2 = w[31];
-        let t3 = w[32];
-        let t4 = w[33];
-        let t5 = w[34];
-        let t6 = w[35];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[36] -= l0 * t0;
-        w[37] -= l1 * t0;
-        w[38] -= l2 * t0;
-        w[39] -= l3 * t0;
-        w[40] -= l4 * t0;
-        w[41] -= l5 * t0;
-        w[42] -= l6 * t0;
-        w[44] -= l1 * t1;
-        w[45] -= l2 * t1;
-        w[46] -= l3 * t1;
-        w[47] -= l4 * t1;
-        w[48] -= l5 * t1;
-        w[49] -= l6 * t1;
-        w[52] -= l2 * t2;
-        w[53] -= l3 * t2;
-        w[54] -= l4 * t2;
-        w[55] -= l5 * t2;
-        w[56] -= l6 * t2;
-        w[60] -= l3 * t3;
-        w[61] -= l4 * t3;
-        w[62] -= l5 * t3;
-        w[63] -= l6 * t3;
-        w[68] -= l4 * t4;
-        w[69] -= l5 * t4;
-        w[70] -= l6 * t4;
-        w[76] -= l5 * t5;
-        w[77] -= l6 * t5;
-        w[83] -= l6 * t6;
-        w[29] = l0;
-        w[30] = l1;
-        w[31] = l2;
-        w[32] = l3;
-        w[33] = l4;
-        w[34] = l5;
-        w[35] = l6;
+        {
+            let l = w[35] * dinv;
+            w[42] -= l * w[29];
+            w[49] -= l * w[30];
+            w[56] -= l * w[31];
+            w[63] -= l * w[32];
+            w[70] -= l * w[33];
+            w[77] -= l * w[34];
+            w[83] -= l * w[35];
+            w[35] = l;
+        }
+        {
+            let l = w[34] * dinv;
+            w[41] -= l * w[29];
+            w[48] -= l * w[30];
+            w[55] -= l * w[31];
+            w[62] -= l * w[32];
+            w[69] -= l * w[33];
+            w[76] -= l * w[34];
+            w[34] = l;
+        }
+        {
+            let l = w[33] * dinv;
+            w[40] -= l * w[29];
+            w[47] -= l * w[30];
+            w[54] -= l * w[31];
+            w[61] -= l * w[32];
+            w[68] -= l * w[33];
+            w[33] = l;
+        }
+        {
+            let l = w[32] * dinv;
+            w[39] -= l * w[29];
+            w[46] -= l * w[30];
+            w[53] -= l * w[31];
+            w[60] -= l * w[32];
+            w[32] = l;
+        }
+        {
+            let l = w[31] * dinv;
+            w[38] -= l * w[29];
+            w[45] -= l * w[30];
+            w[52] -= l * w[31];
+            w[31] = l;
+        }
+        {
+            let l = w[30] * dinv;
+            w[37] -= l * w[29];
+            w[44] -= l * w[30];
+            w[30] = l;
+        }
+        {
+            let l = w[29] * dinv;
+            w[36] -= l * w[29];
+            w[29] = l;
+        }
     }
     {
         let pv = pivot(w[36], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[36] = dinv;
-        let t0 = w[37];
-        let t1 = w[38];
-        let t2 = w[39];
-        let t3 = w[40];
-        let t4 = w[41];
-        let t5 = w[42];
-        let t6 = w[43];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[44] -= l0 * t0;
-        w[45] -= l1 * t0;
-        w[46] -= l2 * t0;
-        w[47] -= l3 * t0;
-        w[48] -= l4 * t0;
-        w[49] -= l5 * t0;
-        w[50] -= l6 * t0;
-        w[52] -= l1 * t1;
-        w[53] -= l2 * t1;
-        w[54] -= l3 * t1;
-        w[55] -= l4 * t1;
-        w[56] -= l5 * t1;
-        w[57] -= l6 * t1;
-        w[60] -= l2 * t2;
-        w[61] -= l3 * t2;
-        w[62] -= l4 * t2;
-        w[63] -= l5 * t2;
-        w[64] -= l6 * t2;
-        w[68] -= l3 * t3;
-        w[69] -= l4 * t3;
-        w[70] -= l5 * t3;
-        w[71] -= l6 * t3;
-        w[76] -= l4 * t4;
-        w[77] -= l5 * t4;
-        w[78] -= l6 * t4;
-        w[83] -= l5 * t5;
-        w[84] -= l6 * t5;
-        w[89] -= l6 * t6;
-        w[37] = l0;
-        w[38] = l1;
-        w[39] = l2;
-        w[40] = l3;
-        w[41] = l4;
-        w[42] = l5;
-        w[43] = l6;
+        {
+            let l = w[43] * dinv;
+            w[50] -= l * w[37];
+            w[57] -= l * w[38];
+            w[64] -= l * w[39];
+            w[71] -= l * w[40];
+            w[78] -= l * w[41];
+            w[84] -= l * w[42];
+            w[89] -= l * w[43];
+            w[43] = l;
+        }
+        {
+            let l = w[42] * dinv;
+            w[49] -= l * w[37];
+            w[56] -= l * w[38];
+            w[63] -= l * w[39];
+            w[70] -= l * w[40];
+            w[77] -= l * w[41];
+            w[83] -= l * w[42];
+            w[42] = l;
+        }
+        {
+            let l = w[41] * dinv;
+            w[48] -= l * w[37];
+            w[55] -= l * w[38];
+            w[62] -= l * w[39];
+            w[69] -= l * w[40];
+            w[76] -= l * w[41];
+            w[41] = l;
+        }
+        {
+            let l = w[40] * dinv;
+            w[47] -= l * w[37];
+            w[54] -= l * w[38];
+            w[61] -= l * w[39];
+            w[68] -= l * w[40];
+            w[40] = l;
+        }
+        {
+            let l = w[39] * dinv;
+            w[46] -= l * w[37];
+            w[53] -= l * w[38];
+            w[60] -= l * w[39];
+            w[39] = l;
+        }
+        {
+            let l = w[38] * dinv;
+            w[45] -= l * w[37];
+            w[52] -= l * w[38];
+            w[38] = l;
+        }
+        {
+            let l = w[37] * dinv;
+            w[44] -= l * w[37];
+            w[37] = l;
+        }
     }
     {
         let pv = pivot(w[44], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[44] = dinv;
-        let t0 = w[45];
-        let t1 = w[46];
-        let t2 = w[47];
-        let t3 = w[48];
-        let t4 = w[49];
-        let t5 = w[50];
-        let t6 = w[51];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[52] -= l0 * t0;
-        w[53] -= l1 * t0;
-        w[54] -= l2 * t0;
-        w[55] -= l3 * t0;
-        w[56] -= l4 * t0;
-        w[57] -= l5 * t0;
-        w[58] -= l6 * t0;
-        w[60] -= l1 * t1;
-        w[61] -= l2 * t1;
-        w[62] -= l3 * t1;
-        w[63] -= l4 * t1;
-        w[64] -= l5 * t1;
-        w[65] -= l6 * t1;
-        w[68] -= l2 * t2;
-        w[69] -= l3 * t2;
-        w[70] -= l4 * t2;
-        w[71] -= l5 * t2;
-        w[72] -= l6 * t2;
-        w[76] -= l3 * t3;
-        w[77] -= l4 * t3;
-        w[78] -= l5 * t3;
-        w[79] -= l6 * t3;
-        w[83] -= l4 * t4;
-        w[84] -= l5 * t4;
-        w[85] -= l6 * t4;
-        w[89] -= l5 * t5;
-        w[90] -= l6 * t5;
-        w[94] -= l6 * t6;
-        w[45] = l0;
-        w[46] = l1;
-        w[47] = l2;
-        w[48] = l3;
-        w[49] = l4;
-        w[50] = l5;
-        w[51] = l6;
+        {
+            let l = w[51] * dinv;
+            w[58] -= l * w[45];
+            w[65] -= l * w[46];
+            w[72] -= l * w[47];
+            w[79] -= l * w[48];
+            w[85] -= l * w[49];
+            w[90] -= l * w[50];
+            w[94] -= l * w[51];
+            w[51] = l;
+        }
+        {
+            let l = w[50] * dinv;
+            w[57] -= l * w[45];
+            w[64] -= l * w[46];
+            w[71] -= l * w[47];
+            w[78] -= l * w[48];
+            w[84] -= l * w[49];
+            w[89] -= l * w[50];
+            w[50] = l;
+        }
+        {
+            let l = w[49] * dinv;
+            w[56] -= l * w[45];
+            w[63] -= l * w[46];
+            w[70] -= l * w[47];
+            w[77] -= l * w[48];
+            w[83] -= l * w[49];
+            w[49] = l;
+        }
+        {
+            let l = w[48] * dinv;
+            w[55] -= l * w[45];
+            w[62] -= l * w[46];
+            w[69] -= l * w[47];
+            w[76] -= l * w[48];
+            w[48] = l;
+        }
+        {
+            let l = w[47] * dinv;
+            w[54] -= l * w[45];
+            w[61] -= l * w[46];
+            w[68] -= l * w[47];
+            w[47] = l;
+        }
+        {
+            let l = w[46] * dinv;
+            w[53] -= l * w[45];
+            w[60] -= l * w[46];
+            w[46] = l;
+        }
+        {
+            let l = w[45] * dinv;
+            w[52] -= l * w[45];
+            w[45] = l;
+        }
     }
     {
         let pv = pivot(w[52], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[52] = dinv;
-        let t0 = w[53];
-        let t1 = w[54];
-        let t2 = w[55];
-        let t3 = w[56];
-        let t4 = w[57];
-        let t5 = w[58];
-        let t6 = w[59];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[60] -= l0 * t0;
-        w[61] -= l1 * t0;
-        w[62] -= l2 * t0;
-        w[63] -= l3 * t0;
-        w[64] -= l4 * t0;
-        w[65] -= l5 * t0;
-        w[66] -= l6 * t0;
-        w[68] -= l1 * t1;
-        w[69] -= l2 * t1;
-        w[70] -= l3 * t1;
-        w[71] -= l4 * t1;
-        w[72] -= l5 * t1;
-        w[73] -= l6 * t1;
-        w[76] -= l2 * t2;
-        w[77] -= l3 * t2;
-        w[78] -= l4 * t2;
-        w[79] -= l5 * t2;
-        w[80] -= l6 * t2;
-        w[83] -= l3 * t3;
-        w[84] -= l4 * t3;
-        w[85] -= l5 * t3;
-        w[86] -= l6 * t3;
-        w[89] -= l4 * t4;
-        w[90] -= l5 * t4;
-        w[91] -= l6 * t4;
-        w[94] -= l5 * t5;
-        w[95] -= l6 * t5;
-        w[98] -= l6 * t6;
-        w[53] = l0;
-        w[54] = l1;
-        w[55] = l2;
-        w[56] = l3;
-        w[57] = l4;
-        w[58] = l5;
-        w[59] = l6;
+        {
+            let l = w[59] * dinv;
+            w[66] -= l * w[53];
+            w[73] -= l * w[54];
+            w[80] -= l * w[55];
+            w[86] -= l * w[56];
+            w[91] -= l * w[57];
+            w[95] -= l * w[58];
+            w[98] -= l * w[59];
+            w[59] = l;
+        }
+        {
+            let l = w[58] * dinv;
+            w[65] -= l * w[53];
+            w[72] -= l * w[54];
+            w[79] -= l * w[55];
+            w[85] -= l * w[56];
+            w[90] -= l * w[57];
+            w[94] -= l * w[58];
+            w[58] = l;
+        }
+        {
+            let l = w[57] * dinv;
+            w[64] -= l * w[53];
+            w[71] -= l * w[54];
+            w[78] -= l * w[55];
+            w[84] -= l * w[56];
+            w[89] -= l * w[57];
+            w[57] = l;
+        }
+        {
+            let l = w[56] * dinv;
+            w[63] -= l * w[53];
+            w[70] -= l * w[54];
+            w[77] -= l * w[55];
+            w[83] -= l * w[56];
+            w[56] = l;
+        }
+        {
+            let l = w[55] * dinv;
+            w[62] -= l * w[53];
+            w[69] -= l * w[54];
+            w[76] -= l * w[55];
+            w[55] = l;
+        }
+        {
+            let l = w[54] * dinv;
+            w[61] -= l * w[53];
+            w[68] -= l * w[54];
+            w[54] = l;
+        }
+        {
+            let l = w[53] * dinv;
+            w[60] -= l * w[53];
+            w[53] = l;
+        }
     }
     {
         let pv = pivot(w[60], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[60] = dinv;
-        let t0 = w[61];
-        let t1 = w[62];
-        let t2 = w[63];
-        let t3 = w[64];
-        let t4 = w[65];
-        let t5 = w[66];
-        let t6 = w[67];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[68] -= l0 * t0;
-        w[69] -= l1 * t0;
-        w[70] -= l2 * t0;
-        w[71] -= l3 * t0;
-        w[72] -= l4 * t0;
-        w[73] -= l5 * t0;
-        w[74] -= l6 * t0;
-        w[76] -= l1 * t1;
-        w[77] -= l2 * t1;
-        w[78] -= l3 * t1;
-        w[79] -= l4 * t1;
-        w[80] -= l5 * t1;
-        w[81] -= l6 * t1;
-        w[83] -= l2 * t2;
-        w[84] -= l3 * t2;
-        w[85] -= l4 * t2;
-        w[86] -= l5 * t2;
-        w[87] -= l6 * t2;
-        w[89] -= l3 * t3;
-        w[90] -= l4 * t3;
-        w[91] -= l5 * t3;
-        w[92] -= l6 * t3;
-        w[94] -= l4 * t4;
-        w[95] -= l5 * t4;
-        w[96] -= l6 * t4;
-        w[98] -= l5 * t5;
-        w[99] -= l6 * t5;
-        w[101] -= l6 * t6;
-        w[61] = l0;
-        w[62] = l1;
-        w[63] = l2;
-        w[64] = l3;
-        w[65] = l4;
-        w[66] = l5;
-        w[67] = l6;
+        {
+            let l = w[67] * dinv;
+            w[74] -= l * w[61];
+            w[81] -= l * w[62];
+            w[87] -= l * w[63];
+            w[92] -= l * w[64];
+            w[96] -= l * w[65];
+            w[99] -= l * w[66];
+            w[101] -= l * w[67];
+            w[67] = l;
+        }
+        {
+            let l = w[66] * dinv;
+            w[73] -= l * w[61];
+            w[80] -= l * w[62];
+            w[86] -= l * w[63];
+            w[91] -= l * w[64];
+            w[95] -= l * w[65];
+            w[98] -= l * w[66];
+            w[66] = l;
+        }
+        {
+            let l = w[65] * dinv;
+            w[72] -= l * w[61];
+            w[79] -= l * w[62];
+            w[85] -= l * w[63];
+            w[90] -= l * w[64];
+            w[94] -= l * w[65];
+            w[65] = l;
+        }
+        {
+            let l = w[64] * dinv;
+            w[71] -= l * w[61];
+            w[78] -= l * w[62];
+            w[84] -= l * w[63];
+            w[89] -= l * w[64];
+            w[64] = l;
+        }
+        {
+            let l = w[63] * dinv;
+            w[70] -= l * w[61];
+            w[77] -= l * w[62];
+            w[83] -= l * w[63];
+            w[63] = l;
+        }
+        {
+            let l = w[62] * dinv;
+            w[69] -= l * w[61];
+            w[76] -= l * w[62];
+            w[62] = l;
+        }
+        {
+            let l = w[61] * dinv;
+            w[68] -= l * w[61];
+            w[61] = l;
+        }
     }
     {
         let pv = pivot(w[68], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[68] = dinv;
-        let t0 = w[69];
-        let t1 = w[70];
-        let t2 = w[71];
-        let t3 = w[72];
-        let t4 = w[73];
-        let t5 = w[74];
-        let t6 = w[75];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[76] -= l0 * t0;
-        w[77] -= l1 * t0;
-        w[78] -= l2 * t0;
-        w[79] -= l3 * t0;
-        w[80] -= l4 * t0;
-        w[81] -= l5 * t0;
-        w[82] -= l6 * t0;
-        w[83] -= l1 * t1;
-        w[84] -= l2 * t1;
-        w[85] -= l3 * t1;
-        w[86] -= l4 * t1;
-        w[87] -= l5 * t1;
-        w[88] -= l6 * t1;
-        w[89] -= l2 * t2;
-        w[90] -= l3 * t2;
-        w[91] -= l4 * t2;
-        w[92] -= l5 * t2;
-        w[93] -= l6 * t2;
-        w[94] -= l3 * t3;
-        w[95] -= l4 * t3;
-        w[96] -= l5 * t3;
-        w[97] -= l6 * t3;
-        w[98] -= l4 * t4;
-        w[99] -= l5 * t4;
-        w[100] -= l6 * t4;
-        w[101] -= l5 * t5;
-        w[102] -= l6 * t5;
-        w[103] -= l6 * t6;
-        w[69] = l0;
-        w[70] = l1;
-        w[71] = l2;
-        w[72] = l3;
-        w[73] = l4;
-        w[74] = l5;
-        w[75] = l6;
+        {
+            let l = w[75] * dinv;
+            w[82] -= l * w[69];
+            w[88] -= l * w[70];
+            w[93] -= l * w[71];
+            w[97] -= l * w[72];
+            w[100] -= l * w[73];
+            w[102] -= l * w[74];
+            w[103] -= l * w[75];
+            w[75] = l;
+        }
+        {
+            let l = w[74] * dinv;
+            w[81] -= l * w[69];
+            w[87] -= l * w[70];
+            w[92] -= l * w[71];
+            w[96] -= l * w[72];
+            w[99] -= l * w[73];
+            w[101] -= l * w[74];
+            w[74] = l;
+        }
+        {
+            let l = w[73] * dinv;
+            w[80] -= l * w[69];
+            w[86] -= l * w[70];
+            w[91] -= l * w[71];
+            w[95] -= l * w[72];
+            w[98] -= l * w[73];
+            w[73] = l;
+        }
+        {
+            let l = w[72] * dinv;
+            w[79] -= l * w[69];
+            w[85] -= l * w[70];
+            w[90] -= l * w[71];
+            w[94] -= l * w[72];
+            w[72] = l;
+        }
+        {
+            let l = w[71] * dinv;
+            w[78] -= l * w[69];
+            w[84] -= l * w[70];
+            w[89] -= l * w[71];
+            w[71] = l;
+        }
+        {
+            let l = w[70] * dinv;
+            w[77] -= l * w[69];
+            w[83] -= l * w[70];
+            w[70] = l;
+        }
+        {
+            let l = w[69] * dinv;
+            w[76] -= l * w[69];
+            w[69] = l;
+        }
     }
     {
         let pv = pivot(w[76], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[76] = dinv;
-        let t0 = w[77];
-        let t1 = w[78];
-        let t2 = w[79];
-        let t3 = w[80];
-        let t4 = w[81];
-        let t5 = w[82];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        w[83] -= l0 * t0;
-        w[84] -= l1 * t0;
-        w[85] -= l2 * t0;
-        w[86] -= l3 * t0;
-        w[87] -= l4 * t0;
-        w[88] -= l5 * t0;
-        w[89] -= l1 * t1;
-        w[90] -= l2 * t1;
-        w[91] -= l3 * t1;
-        w[92] -= l4 * t1;
-        w[93] -= l5 * t1;
-        w[94] -= l2 * t2;
-        w[95] -= l3 * t2;
-        w[96] -= l4 * t2;
-        w[97] -= l5 * t2;
-        w[98] -= l3 * t3;
-        w[99] -= l4 * t3;
-        w[100] -= l5 * t3;
-        w[101] -= l4 * t4;
-        w[102] -= l5 * t4;
-        w[103] -= l5 * t5;
-        w[77] = l0;
-        w[78] = l1;
-        w[79] = l2;
-        w[80] = l3;
-        w[81] = l4;
-        w[82] = l5;
+        {
+            let l = w[82] * dinv;
+            w[88] -= l * w[77];
+            w[93] -= l * w[78];
+            w[97] -= l * w[79];
+            w[100] -= l * w[80];
+            w[102] -= l * w[81];
+            w[103] -= l * w[82];
+            w[82] = l;
+        }
+        {
+            let l = w[81] * dinv;
+            w[87] -= l * w[77];
+            w[92] -= l * w[78];
+            w[96] -= l * w[79];
+            w[99] -= l * w[80];
+            w[101] -= l * w[81];
+            w[81] = l;
+        }
+        {
+            let l = w[80] * dinv;
+            w[86] -= l * w[77];
+            w[91] -= l * w[78];
+            w[95] -= l * w[79];
+            w[98] -= l * w[80];
+            w[80] = l;
+        }
+        {
+            let l = w[79] * dinv;
+            w[85] -= l * w[77];
+            w[90] -= l * w[78];
+            w[94] -= l * w[79];
+            w[79] = l;
+        }
+        {
+            let l = w[78] * dinv;
+            w[84] -= l * w[77];
+            w[89] -= l * w[78];
+            w[78] = l;
+        }
+        {
+            let l = w[77] * dinv;
+            w[83] -= l * w[77];
+            w[77] = l;
+        }
     }
     {
         let pv = pivot(w[83], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[83] = dinv;
-        let t0 = w[84];
-        let t1 = w[85];
-        let t2 = w[86];
-        let t3 = w[87];
-        let t4 = w[88];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[89] -= l0 * t0;
-        w[90] -= l1 * t0;
-        w[91] -= l2 * t0;
-        w[92] -= l3 * t0;
-        w[93] -= l4 * t0;
-        w[94] -= l1 * t1;
-        w[95] -= l2 * t1;
-        w[96] -= l3 * t1;
-        w[97] -= l4 * t1;
-        w[98] -= l2 * t2;
-        w[99] -= l3 * t2;
-        w[100] -= l4 * t2;
-        w[101] -= l3 * t3;
-        w[102] -= l4 * t3;
-        w[103] -= l4 * t4;
-        w[84] = l0;
-        w[85] = l1;
-        w[86] = l2;
-        w[87] = l3;
-        w[88] = l4;
+        {
+            let l = w[88] * dinv;
+            w[93] -= l * w[84];
+            w[97] -= l * w[85];
+            w[100] -= l * w[86];
+            w[102] -= l * w[87];
+            w[103] -= l * w[88];
+            w[88] = l;
+        }
+        {
+            let l = w[87] * dinv;
+            w[92] -= l * w[84];
+            w[96] -= l * w[85];
+            w[99] -= l * w[86];
+            w[101] -= l * w[87];
+            w[87] = l;
+        }
+        {
+            let l = w[86] * dinv;
+            w[91] -= l * w[84];
+            w[95] -= l * w[85];
+            w[98] -= l * w[86];
+            w[86] = l;
+        }
+        {
+            let l = w[85] * dinv;
+            w[90] -= l * w[84];
+            w[94] -= l * w[85];
+            w[85] = l;
+        }
+        {
+            let l = w[84] * dinv;
+            w[89] -= l * w[84];
+            w[84] = l;
+        }
     }
     {
         let pv = pivot(w[89], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[89] = dinv;
-        let t0 = w[90];
-        let t1 = w[91];
-        let t2 = w[92];
-        let t3 = w[93];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[94] -= l0 * t0;
-        w[95] -= l1 * t0;
-        w[96] -= l2 * t0;
-        w[97] -= l3 * t0;
-        w[98] -= l1 * t1;
-        w[99] -= l2 * t1;
-        w[100] -= l3 * t1;
-        w[101] -= l2 * t2;
-        w[102] -= l3 * t2;
-        w[103] -= l3 * t3;
-        w[90] = l0;
-        w[91] = l1;
-        w[92] = l2;
-        w[93] = l3;
+        {
+            let l = w[93] * dinv;
+            w[97] -= l * w[90];
+            w[100] -= l * w[91];
+            w[102] -= l * w[92];
+            w[103] -= l * w[93];
+            w[93] = l;
+        }
+        {
+            let l = w[92] * dinv;
+            w[96] -= l * w[90];
+            w[99] -= l * w[91];
+            w[101] -= l * w[92];
+            w[92] = l;
+        }
+        {
+            let l = w[91] * dinv;
+            w[95] -= l * w[90];
+            w[98] -= l * w[91];
+            w[91] = l;
+        }
+        {
+            let l = w[90] * dinv;
+            w[94] -= l * w[90];
+            w[90] = l;
+        }
     }
     {
         let pv = pivot(w[94], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[94] = dinv;
-        let t0 = w[95];
-        let t1 = w[96];
-        let t2 = w[97];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[98] -= l0 * t0;
-        w[99] -= l1 * t0;
-        w[100] -= l2 * t0;
-        w[101] -= l1 * t1;
-        w[102] -= l2 * t1;
-        w[103] -= l2 * t2;
-        w[95] = l0;
-        w[96] = l1;
-        w[97] = l2;
+        {
+            let l = w[97] * dinv;
+            w[100] -= l * w[95];
+            w[102] -= l * w[96];
+            w[103] -= l * w[97];
+            w[97] = l;
+        }
+        {
+            let l = w[96] * dinv;
+            w[99] -= l * w[95];
+            w[101] -= l * w[96];
+            w[96] = l;
+        }
+        {
+            let l = w[95] * dinv;
+            w[98] -= l * w[95];
+            w[95] = l;
+        }
     }
     {
         let pv = pivot(w[98], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[98] = dinv;
-        let t0 = w[99];
-        let t1 = w[100];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[101] -= l0 * t0;
-        w[102] -= l1 * t0;
-        w[103] -= l1 * t1;
-        w[99] = l0;
-        w[100] = l1;
+        {
+            let l = w[100] * dinv;
+            w[102] -= l * w[99];
+            w[103] -= l * w[100];
+            w[100] = l;
+        }
+        {
+            let l = w[99] * dinv;
+            w[101] -= l * w[99];
+            w[99] = l;
+        }
     }
     {
         let pv = pivot(w[101], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[101] = dinv;
-        let t0 = w[102];
-        let l0 = t0 * dinv;
-        w[103] -= l0 * t0;
-        w[102] = l0;
+        {
+            let l = w[102] * dinv;
+            w[103] -= l * w[102];
+            w[102] = l;
+        }
     }
     let pv = pivot(w[103], false, reg, count);
     *fin += pv * 0.0;

@@ -11,4067 +11,4573 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let t1 = w[2];
-        let t2 = w[3];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[4] -= l0 * t0;
-        w[5] -= l1 * t0;
-        w[7] -= l2 * t0;
-        w[8] -= l1 * t1;
-        w[11] -= l2 * t1;
-        w[557] -= l2 * t2;
-        w[1] = l0;
-        w[2] = l1;
-        w[3] = l2;
+        {
+            let l = w[3] * dinv;
+            w[7] -= l * w[1];
+            w[11] -= l * w[2];
+            w[557] -= l * w[3];
+            w[3] = l;
+        }
+        {
+            let l = w[2] * dinv;
+            w[5] -= l * w[1];
+            w[8] -= l * w[2];
+            w[2] = l;
+        }
+        {
+            let l = w[1] * dinv;
+            w[4] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[4], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[4] = dinv;
-        let t0 = w[5];
-        let t1 = w[6];
-        let t2 = w[7];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[8] -= l0 * t0;
-        w[9] -= l1 * t0;
-        w[11] -= l2 * t0;
-        w[540] -= l1 * t1;
-        w[542] -= l2 * t1;
-        w[557] -= l2 * t2;
-        w[5] = l0;
-        w[6] = l1;
-        w[7] = l2;
+        {
+            let l = w[7] * dinv;
+            w[11] -= l * w[5];
+            w[542] -= l * w[6];
+            w[557] -= l * w[7];
+            w[7] = l;
+        }
+        {
+            let l = w[6] * dinv;
+            w[9] -= l * w[5];
+            w[540] -= l * w[6];
+            w[6] = l;
+        }
+        {
+            let l = w[5] * dinv;
+            w[8] -= l * w[5];
+            w[5] = l;
+        }
     }
     {
         let pv = pivot(w[8], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[8] = dinv;
-        let t0 = w[9];
-        let t1 = w[10];
-        let t2 = w[11];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[540] -= l0 * t0;
-        w[541] -= l1 * t0;
-        w[542] -= l2 * t0;
-        w[548] -= l1 * t1;
-        w[549] -= l2 * t1;
-        w[557] -= l2 * t2;
-        w[9] = l0;
-        w[10] = l1;
-        w[11] = l2;
+        {
+            let l = w[11] * dinv;
+            w[542] -= l * w[9];
+            w[549] -= l * w[10];
+            w[557] -= l * w[11];
+            w[11] = l;
+        }
+        {
+            let l = w[10] * dinv;
+            w[541] -= l * w[9];
+            w[548] -= l * w[10];
+            w[10] = l;
+        }
+        {
+            let l = w[9] * dinv;
+            w[540] -= l * w[9];
+            w[9] = l;
+        }
     }
     {
         let pv = pivot(w[12], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[12] = dinv;
-        let t0 = w[13];
-        let t1 = w[14];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[536] -= l0 * t0;
-        w[537] -= l1 * t0;
-        w[557] -= l1 * t1;
-        w[13] = l0;
-        w[14] = l1;
+        {
+            let l = w[14] * dinv;
+            w[537] -= l * w[13];
+            w[557] -= l * w[14];
+            w[14] = l;
+        }
+        {
+            let l = w[13] * dinv;
+            w[536] -= l * w[13];
+            w[13] = l;
+        }
     }
     {
         let pv = pivot(w[15], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[15] = dinv;
-        let t0 = w[16];
-        let t1 = w[17];
-        let t2 = w[18];
-        let t3 = w[19];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[20] -= l0 * t0;
-        w[21] -= l1 * t0;
-        w[22] -= l2 * t0;
-        w[23] -= l3 * t0;
-        w[24] -= l1 * t1;
-        w[25] -= l2 * t1;
-        w[26] -= l3 * t1;
-        w[536] -= l2 * t2;
-        w[537] -= l3 * t2;
-        w[557] -= l3 * t3;
-        w[16] = l0;
-        w[17] = l1;
-        w[18] = l2;
-        w[19] = l3;
+        {
+            let l = w[19] * dinv;
+            w[23] -= l * w[16];
+            w[26] -= l * w[17];
+            w[537] -= l * w[18];
+            w[557] -= l * w[19];
+            w[19] = l;
+        }
+        {
+            let l = w[18] * dinv;
+            w[22] -= l * w[16];
+            w[25] -= l * w[17];
+            w[536] -= l * w[18];
+            w[18] = l;
+        }
+        {
+            let l = w[17] * dinv;
+            w[21] -= l * w[16];
+            w[24] -= l * w[17];
+            w[17] = l;
+        }
+        {
+            let l = w[16] * dinv;
+            w[20] -= l * w[16];
+            w[16] = l;
+        }
     }
     {
         let pv = pivot(w[20], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[20] = dinv;
-        let t0 = w[21];
-        let t1 = w[22];
-        let t2 = w[23];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[24] -= l0 * t0;
-        w[25] -= l1 * t0;
-        w[26] -= l2 * t0;
-        w[536] -= l1 * t1;
-        w[537] -= l2 * t1;
-        w[557] -= l2 * t2;
-        w[21] = l0;
-        w[22] = l1;
-        w[23] = l2;
+        {
+            let l = w[23] * dinv;
+            w[26] -= l * w[21];
+            w[537] -= l * w[22];
+            w[557] -= l * w[23];
+            w[23] = l;
+        }
+        {
+            let l = w[22] * dinv;
+            w[25] -= l * w[21];
+            w[536] -= l * w[22];
+            w[22] = l;
+        }
+        {
+            let l = w[21] * dinv;
+            w[24] -= l * w[21];
+            w[21] = l;
+        }
     }
     {
         let pv = pivot(w[24], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[24] = dinv;
-        let t0 = w[25];
-        let t1 = w[26];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[536] -= l0 * t0;
-        w[537] -= l1 * t0;
-        w[557] -= l1 * t1;
-        w[25] = l0;
-        w[26] = l1;
+        {
+            let l = w[26] * dinv;
+            w[537] -= l * w[25];
+            w[557] -= l * w[26];
+            w[26] = l;
+        }
+        {
+            let l = w[25] * dinv;
+            w[536] -= l * w[25];
+            w[25] = l;
+        }
     }
     {
         let pv = pivot(w[27], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[27] = dinv;
-        let t0 = w[28];
-        let l0 = t0 * dinv;
-        w[548] -= l0 * t0;
-        w[28] = l0;
+        {
+            let l = w[28] * dinv;
+            w[548] -= l * w[28];
+            w[28] = l;
+        }
     }
     {
         let pv = pivot(w[29], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[29] = dinv;
-        let t0 = w[30];
-        let t1 = w[31];
-        let t2 = w[32];
-        let t3 = w[33];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[34] -= l0 * t0;
-        w[35] -= l1 * t0;
-        w[37] -= l2 * t0;
-        w[39] -= l3 * t0;
-        w[40] -= l1 * t1;
-        w[43] -= l2 * t1;
-        w[46] -= l3 * t1;
-        w[557] -= l2 * t2;
-        w[566] -= l3 * t2;
-        w[832] -= l3 * t3;
-        w[30] = l0;
-        w[31] = l1;
-        w[32] = l2;
-        w[33] = l3;
+        {
+            let l = w[33] * dinv;
+            w[39] -= l * w[30];
+            w[46] -= l * w[31];
+            w[566] -= l * w[32];
+            w[832] -= l * w[33];
+            w[33] = l;
+        }
+        {
+            let l = w[32] * dinv;
+            w[37] -= l * w[30];
+            w[43] -= l * w[31];
+            w[557] -= l * w[32];
+            w[32] = l;
+        }
+        {
+            let l = w[31] * dinv;
+            w[35] -= l * w[30];
+            w[40] -= l * w[31];
+            w[31] = l;
+        }
+        {
+            let l = w[30] * dinv;
+            w[34] -= l * w[30];
+            w[30] = l;
+        }
     }
     {
         let pv = pivot(w[34], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[34] = dinv;
-        let t0 = w[35];
-        let t1 = w[36];
-        let t2 = w[37];
-        let t3 = w[38];
-        let t4 = w[39];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[40] -= l0 * t0;
-        w[41] -= l1 * t0;
-        w[43] -= l2 * t0;
-        w[44] -= l3 * t0;
-        w[46] -= l4 * t0;
-        w[540] -= l1 * t1;
-        w[542] -= l2 * t1;
-        w[545] -= l3 * t1;
-        w[547] -= l4 * t1;
-        w[557] -= l2 * t2;
-        w[564] -= l3 * t2;
-        w[566] -= l4 * t2;
-        w[811] -= l3 * t3;
-        w[813] -= l4 * t3;
-        w[832] -= l4 * t4;
-        w[35] = l0;
-        w[36] = l1;
-        w[37] = l2;
-        w[38] = l3;
-        w[39] = l4;
+        {
+            let l = w[39] * dinv;
+            w[46] -= l * w[35];
+            w[547] -= l * w[36];
+            w[566] -= l * w[37];
+            w[813] -= l * w[38];
+            w[832] -= l * w[39];
+            w[39] = l;
+        }
+        {
+            let l = w[38] * dinv;
+            w[44] -= l * w[35];
+            w[545] -= l * w[36];
+            w[564] -= l * w[37];
+            w[811] -= l * w[38];
+            w[38] = l;
+        }
+        {
+            let l = w[37] * dinv;
+            w[43] -= l * w[35];
+            w[542] -= l * w[36];
+            w[557] -= l * w[37];
+            w[37] = l;
+        }
+        {
+            let l = w[36] * dinv;
+            w[41] -= l * w[35];
+            w[540] -= l * w[36];
+            w[36] = l;
+        }
+        {
+            let l = w[35] * dinv;
+            w[40] -= l * w[35];
+            w[35] = l;
+        }
     }
     {
         let pv = pivot(w[40], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[40] = dinv;
-        let t0 = w[41];
-        let t1 = w[42];
-        let t2 = w[43];
-        let t3 = w[44];
-        let t4 = w[45];
-        let t5 = w[46];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        w[540] -= l0 * t0;
-        w[541] -= l1 * t0;
-        w[542] -= l2 * t0;
-        w[545] -= l3 * t0;
-        w[546] -= l4 * t0;
-        w[547] -= l5 * t0;
-        w[548] -= l1 * t1;
-        w[549] -= l2 * t1;
-        w[554] -= l3 * t1;
-        w[555] -= l4 * t1;
-        w[556] -= l5 * t1;
-        w[557] -= l2 * t2;
-        w[564] -= l3 * t2;
-        w[565] -= l4 * t2;
-        w[566] -= l5 * t2;
-        w[811] -= l3 * t3;
-        w[812] -= l4 * t3;
-        w[813] -= l5 * t3;
-        w[822] -= l4 * t4;
-        w[823] -= l5 * t4;
-        w[832] -= l5 * t5;
-        w[41] = l0;
-        w[42] = l1;
-        w[43] = l2;
-        w[44] = l3;
-        w[45] = l4;
-        w[46] = l5;
+        {
+            let l = w[46] * dinv;
+            w[547] -= l * w[41];
+            w[556] -= l * w[42];
+            w[566] -= l * w[43];
+            w[813] -= l * w[44];
+            w[823] -= l * w[45];
+            w[832] -= l * w[46];
+            w[46] = l;
+        }
+        {
+            let l = w[45] * dinv;
+            w[546] -= l * w[41];
+            w[555] -= l * w[42];
+            w[565] -= l * w[43];
+            w[812] -= l * w[44];
+            w[822] -= l * w[45];
+            w[45] = l;
+        }
+        {
+            let l = w[44] * dinv;
+            w[545] -= l * w[41];
+            w[554] -= l * w[42];
+            w[564] -= l * w[43];
+            w[811] -= l * w[44];
+            w[44] = l;
+        }
+        {
+            let l = w[43] * dinv;
+            w[542] -= l * w[41];
+            w[549] -= l * w[42];
+            w[557] -= l * w[43];
+            w[43] = l;
+        }
+        {
+            let l = w[42] * dinv;
+            w[541] -= l * w[41];
+            w[548] -= l * w[42];
+            w[42] = l;
+        }
+        {
+            let l = w[41] * dinv;
+            w[540] -= l * w[41];
+            w[41] = l;
+        }
     }
     {
         let pv = pivot(w[47], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[47] = dinv;
-        let t0 = w[48];
-        let t1 = w[49];
-        let t2 = w[50];
-        let t3 = w[51];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[52] -= l0 * t0;
-        w[53] -= l1 * t0;
-        w[54] -= l2 * t0;
-        w[55] -= l3 * t0;
-        w[56] -= l1 * t1;
-        w[57] -= l2 * t1;
-        w[58] -= l3 * t1;
-        w[540] -= l2 * t2;
-        w[541] -= l3 * t2;
-        w[548] -= l3 * t3;
-        w[48] = l0;
-        w[49] = l1;
-        w[50] = l2;
-        w[51] = l3;
+        {
+            let l = w[51] * dinv;
+            w[55] -= l * w[48];
+            w[58] -= l * w[49];
+            w[541] -= l * w[50];
+            w[548] -= l * w[51];
+            w[51] = l;
+        }
+        {
+            let l = w[50] * dinv;
+            w[54] -= l * w[48];
+            w[57] -= l * w[49];
+            w[540] -= l * w[50];
+            w[50] = l;
+        }
+        {
+            let l = w[49] * dinv;
+            w[53] -= l * w[48];
+            w[56] -= l * w[49];
+            w[49] = l;
+        }
+        {
+            let l = w[48] * dinv;
+            w[52] -= l * w[48];
+            w[48] = l;
+        }
     }
     {
         let pv = pivot(w[52], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[52] = dinv;
-        let t0 = w[53];
-        let t1 = w[54];
-        let t2 = w[55];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[56] -= l0 * t0;
-        w[57] -= l1 * t0;
-        w[58] -= l2 * t0;
-        w[540] -= l1 * t1;
-        w[541] -= l2 * t1;
-        w[548] -= l2 * t2;
-        w[53] = l0;
-        w[54] = l1;
-        w[55] = l2;
+        {
+            let l = w[55] * dinv;
+            w[58] -= l * w[53];
+            w[541] -= l * w[54];
+            w[548] -= l * w[55];
+            w[55] = l;
+        }
+        {
+            let l = w[54] * dinv;
+            w[57] -= l * w[53];
+            w[540] -= l * w[54];
+            w[54] = l;
+        }
+        {
+            let l = w[53] * dinv;
+            w[56] -= l * w[53];
+            w[53] = l;
+        }
     }
     {
         let pv = pivot(w[56], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[56] = dinv;
-        let t0 = w[57];
-        let t1 = w[58];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[540] -= l0 * t0;
-        w[541] -= l1 * t0;
-        w[548] -= l1 * t1;
-        w[57] = l0;
-        w[58] = l1;
+        {
+            let l = w[58] * dinv;
+            w[541] -= l * w[57];
+            w[548] -= l * w[58];
+            w[58] = l;
+        }
+        {
+            let l = w[57] * dinv;
+            w[540] -= l * w[57];
+            w[57] = l;
+        }
     }
     {
         let pv = pivot(w[59], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[59] = dinv;
-        let t0 = w[60];
-        let t1 = w[61];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[62] -= l0 * t0;
-        w[63] -= l1 * t0;
-        w[65] -= l1 * t1;
-        w[60] = l0;
-        w[61] = l1;
+        {
+            let l = w[61] * dinv;
+            w[63] -= l * w[60];
+            w[65] -= l * w[61];
+            w[61] = l;
+        }
+        {
+            let l = w[60] * dinv;
+            w[62] -= l * w[60];
+            w[60] = l;
+        }
     }
     {
         let pv = pivot(w[62], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[62] = dinv;
-        let t0 = w[63];
-        let t1 = w[64];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[65] -= l0 * t0;
-        w[66] -= l1 * t0;
-        w[524] -= l1 * t1;
-        w[63] = l0;
-        w[64] = l1;
+        {
+            let l = w[64] * dinv;
+            w[66] -= l * w[63];
+            w[524] -= l * w[64];
+            w[64] = l;
+        }
+        {
+            let l = w[63] * dinv;
+            w[65] -= l * w[63];
+            w[63] = l;
+        }
     }
     {
         let pv = pivot(w[65], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[65] = dinv;
-        let t0 = w[66];
-        let t1 = w[67];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[524] -= l0 * t0;
-        w[525] -= l1 * t0;
-        w[529] -= l1 * t1;
-        w[66] = l0;
-        w[67] = l1;
+        {
+            let l = w[67] * dinv;
+            w[525] -= l * w[66];
+            w[529] -= l * w[67];
+            w[67] = l;
+        }
+        {
+            let l = w[66] * dinv;
+            w[524] -= l * w[66];
+            w[66] = l;
+        }
     }
     {
         let pv = pivot(w[68], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[68] = dinv;
-        let t0 = w[69];
-        let t1 = w[70];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[760] -= l0 * t0;
-        w[761] -= l1 * t0;
-        w[763] -= l1 * t1;
-        w[69] = l0;
-        w[70] = l1;
+        {
+            let l = w[70] * dinv;
+            w[761] -= l * w[69];
+            w[763] -= l * w[70];
+            w[70] = l;
+        }
+        {
+            let l = w[69] * dinv;
+            w[760] -= l * w[69];
+            w[69] = l;
+        }
     }
     {
         let pv = pivot(w[71], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[71] = dinv;
-        let t0 = w[72];
-        let t1 = w[73];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[955] -= l0 * t0;
-        w[956] -= l1 * t0;
-        w[958] -= l1 * t1;
-        w[72] = l0;
-        w[73] = l1;
+        {
+            let l = w[73] * dinv;
+            w[956] -= l * w[72];
+            w[958] -= l * w[73];
+            w[73] = l;
+        }
+        {
+            let l = w[72] * dinv;
+            w[955] -= l * w[72];
+            w[72] = l;
+        }
     }
     {
         let pv = pivot(w[74], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[74] = dinv;
-        let t0 = w[75];
-        let t1 = w[76];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[1150] -= l0 * t0;
-        w[1151] -= l1 * t0;
-        w[1153] -= l1 * t1;
-        w[75] = l0;
-        w[76] = l1;
+        {
+            let l = w[76] * dinv;
+            w[1151] -= l * w[75];
+            w[1153] -= l * w[76];
+            w[76] = l;
+        }
+        {
+            let l = w[75] * dinv;
+            w[1150] -= l * w[75];
+            w[75] = l;
+        }
     }
     {
         let pv = pivot(w[77], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[77] = dinv;
-        let t0 = w[78];
-        let t1 = w[79];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[1345] -= l0 * t0;
-        w[1346] -= l1 * t0;
-        w[1348] -= l1 * t1;
-        w[78] = l0;
-        w[79] = l1;
+        {
+            let l = w[79] * dinv;
+            w[1346] -= l * w[78];
+            w[1348] -= l * w[79];
+            w[79] = l;
+        }
+        {
+            let l = w[78] * dinv;
+            w[1345] -= l * w[78];
+            w[78] = l;
+        }
     }
     {
         let pv = pivot(w[80], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[80] = dinv;
-        let t0 = w[81];
-        let t1 = w[82];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[1540] -= l0 * t0;
-        w[1541] -= l1 * t0;
-        w[1543] -= l1 * t1;
-        w[81] = l0;
-        w[82] = l1;
+        {
+            let l = w[82] * dinv;
+            w[1541] -= l * w[81];
+            w[1543] -= l * w[82];
+            w[82] = l;
+        }
+        {
+            let l = w[81] * dinv;
+            w[1540] -= l * w[81];
+            w[81] = l;
+        }
     }
     {
         let pv = pivot(w[83], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[83] = dinv;
-        let t0 = w[84];
-        let t1 = w[85];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[1735] -= l0 * t0;
-        w[1736] -= l1 * t0;
-        w[1738] -= l1 * t1;
-        w[84] = l0;
-        w[85] = l1;
+        {
+            let l = w[85] * dinv;
+            w[1736] -= l * w[84];
+            w[1738] -= l * w[85];
+            w[85] = l;
+        }
+        {
+            let l = w[84] * dinv;
+            w[1735] -= l * w[84];
+            w[84] = l;
+        }
     }
     {
         let pv = pivot(w[86], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[86] = dinv;
-        let t0 = w[87];
-        let t1 = w[88];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[1930] -= l0 * t0;
-        w[1931] -= l1 * t0;
-        w[1933] -= l1 * t1;
-        w[87] = l0;
-        w[88] = l1;
+        {
+            let l = w[88] * dinv;
+            w[1931] -= l * w[87];
+            w[1933] -= l * w[88];
+            w[88] = l;
+        }
+        {
+            let l = w[87] * dinv;
+            w[1930] -= l * w[87];
+            w[87] = l;
+        }
     }
     {
         let pv = pivot(w[89], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[89] = dinv;
-        let t0 = w[90];
-        let t1 = w[91];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[2125] -= l0 * t0;
-        w[2126] -= l1 * t0;
-        w[2128] -= l1 * t1;
-        w[90] = l0;
-        w[91] = l1;
+        {
+            let l = w[91] * dinv;
+            w[2126] -= l * w[90];
+            w[2128] -= l * w[91];
+            w[91] = l;
+        }
+        {
+            let l = w[90] * dinv;
+            w[2125] -= l * w[90];
+            w[90] = l;
+        }
     }
     {
         let pv = pivot(w[92], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[92] = dinv;
-        let t0 = w[93];
-        let t1 = w[94];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[2320] -= l0 * t0;
-        w[2321] -= l1 * t0;
-        w[2323] -= l1 * t1;
-        w[93] = l0;
-        w[94] = l1;
+        {
+            let l = w[94] * dinv;
+            w[2321] -= l * w[93];
+            w[2323] -= l * w[94];
+            w[94] = l;
+        }
+        {
+            let l = w[93] * dinv;
+            w[2320] -= l * w[93];
+            w[93] = l;
+        }
     }
     {
         let pv = pivot(w[95], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[95] = dinv;
-        let t0 = w[96];
-        let t1 = w[97];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[2515] -= l0 * t0;
-        w[2516] -= l1 * t0;
-        w[2518] -= l1 * t1;
-        w[96] = l0;
-        w[97] = l1;
+        {
+            let l = w[97] * dinv;
+            w[2516] -= l * w[96];
+            w[2518] -= l * w[97];
+            w[97] = l;
+        }
+        {
+            let l = w[96] * dinv;
+            w[2515] -= l * w[96];
+            w[96] = l;
+        }
     }
     {
         let pv = pivot(w[98], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[98] = dinv;
-        let t0 = w[99];
-        let t1 = w[100];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[2710] -= l0 * t0;
-        w[2711] -= l1 * t0;
-        w[2713] -= l1 * t1;
-        w[99] = l0;
-        w[100] = l1;
+        {
+            let l = w[100] * dinv;
+            w[2711] -= l * w[99];
+            w[2713] -= l * w[100];
+            w[100] = l;
+        }
+        {
+            let l = w[99] * dinv;
+            w[2710] -= l * w[99];
+            w[99] = l;
+        }
     }
     {
         let pv = pivot(w[101], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[101] = dinv;
-        let t0 = w[102];
-        let t1 = w[103];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[2905] -= l0 * t0;
-        w[2906] -= l1 * t0;
-        w[2908] -= l1 * t1;
-        w[102] = l0;
-        w[103] = l1;
+        {
+            let l = w[103] * dinv;
+            w[2906] -= l * w[102];
+            w[2908] -= l * w[103];
+            w[103] = l;
+        }
+        {
+            let l = w[102] * dinv;
+            w[2905] -= l * w[102];
+            w[102] = l;
+        }
     }
     {
         let pv = pivot(w[104], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[104] = dinv;
-        let t0 = w[105];
-        let t1 = w[106];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[3100] -= l0 * t0;
-        w[3101] -= l1 * t0;
-        w[3103] -= l1 * t1;
-        w[105] = l0;
-        w[106] = l1;
+        {
+            let l = w[106] * dinv;
+            w[3101] -= l * w[105];
+            w[3103] -= l * w[106];
+            w[106] = l;
+        }
+        {
+            let l = w[105] * dinv;
+            w[3100] -= l * w[105];
+            w[105] = l;
+        }
     }
     {
         let pv = pivot(w[107], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[107] = dinv;
-        let t0 = w[108];
-        let t1 = w[109];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[3295] -= l0 * t0;
-        w[3296] -= l1 * t0;
-        w[3298] -= l1 * t1;
-        w[108] = l0;
-        w[109] = l1;
+        {
+            let l = w[109] * dinv;
+            w[3296] -= l * w[108];
+            w[3298] -= l * w[109];
+            w[109] = l;
+        }
+        {
+            let l = w[108] * dinv;
+            w[3295] -= l * w[108];
+            w[108] = l;
+        }
     }
     {
         let pv = pivot(w[110], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[110] = dinv;
-        let t0 = w[111];
-        let t1 = w[112];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[3490] -= l0 * t0;
-        w[3491] -= l1 * t0;
-        w[3493] -= l1 * t1;
-        w[111] = l0;
-        w[112] = l1;
+        {
+            let l = w[112] * dinv;
+            w[3491] -= l * w[111];
+            w[3493] -= l * w[112];
+            w[112] = l;
+        }
+        {
+            let l = w[111] * dinv;
+            w[3490] -= l * w[111];
+            w[111] = l;
+        }
     }
     {
         let pv = pivot(w[113], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[113] = dinv;
-        let t0 = w[114];
-        let t1 = w[115];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[3685] -= l0 * t0;
-        w[3686] -= l1 * t0;
-        w[3688] -= l1 * t1;
-        w[114] = l0;
-        w[115] = l1;
+        {
+            let l = w[115] * dinv;
+            w[3686] -= l * w[114];
+            w[3688] -= l * w[115];
+            w[115] = l;
+        }
+        {
+            let l = w[114] * dinv;
+            w[3685] -= l * w[114];
+            w[114] = l;
+        }
     }
     {
         let pv = pivot(w[116], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[116] = dinv;
-        let t0 = w[117];
-        let t1 = w[118];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[3880] -= l0 * t0;
-        w[3881] -= l1 * t0;
-        w[3883] -= l1 * t1;
-        w[117] = l0;
-        w[118] = l1;
+        {
+            let l = w[118] * dinv;
+            w[3881] -= l * w[117];
+            w[3883] -= l * w[118];
+            w[118] = l;
+        }
+        {
+            let l = w[117] * dinv;
+            w[3880] -= l * w[117];
+            w[117] = l;
+        }
     }
     {
         let pv = pivot(w[119], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[119] = dinv;
-        let t0 = w[120];
-        let t1 = w[121];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[4075] -= l0 * t0;
-        w[4076] -= l1 * t0;
-        w[4078] -= l1 * t1;
-        w[120] = l0;
-        w[121] = l1;
+        {
+            let l = w[121] * dinv;
+            w[4076] -= l * w[120];
+            w[4078] -= l * w[121];
+            w[121] = l;
+        }
+        {
+            let l = w[120] * dinv;
+            w[4075] -= l * w[120];
+            w[120] = l;
+        }
     }
     {
         let pv = pivot(w[122], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[122] = dinv;
-        let t0 = w[123];
-        let t1 = w[124];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[4270] -= l0 * t0;
-        w[4271] -= l1 * t0;
-        w[4273] -= l1 * t1;
-        w[123] = l0;
-        w[124] = l1;
+        {
+            let l = w[124] * dinv;
+            w[4271] -= l * w[123];
+            w[4273] -= l * w[124];
+            w[124] = l;
+        }
+        {
+            let l = w[123] * dinv;
+            w[4270] -= l * w[123];
+            w[123] = l;
+        }
     }
     {
         let pv = pivot(w[125], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[125] = dinv;
-        let t0 = w[126];
-        let t1 = w[127];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[4465] -= l0 * t0;
-        w[4466] -= l1 * t0;
-        w[4468] -= l1 * t1;
-        w[126] = l0;
-        w[127] = l1;
+        {
+            let l = w[127] * dinv;
+            w[4466] -= l * w[126];
+            w[4468] -= l * w[127];
+            w[127] = l;
+        }
+        {
+            let l = w[126] * dinv;
+            w[4465] -= l * w[126];
+            w[126] = l;
+        }
     }
     {
         let pv = pivot(w[128], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[128] = dinv;
-        let t0 = w[129];
-        let t1 = w[130];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[4660] -= l0 * t0;
-        w[4661] -= l1 * t0;
-        w[4663] -= l1 * t1;
-        w[129] = l0;
-        w[130] = l1;
+        {
+            let l = w[130] * dinv;
+            w[4661] -= l * w[129];
+            w[4663] -= l * w[130];
+            w[130] = l;
+        }
+        {
+            let l = w[129] * dinv;
+            w[4660] -= l * w[129];
+            w[129] = l;
+        }
     }
     {
         let pv = pivot(w[131], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[131] = dinv;
-        let t0 = w[132];
-        let t1 = w[133];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[4855] -= l0 * t0;
-        w[4856] -= l1 * t0;
-        w[4858] -= l1 * t1;
-        w[132] = l0;
-        w[133] = l1;
+        {
+            let l = w[133] * dinv;
+            w[4856] -= l * w[132];
+            w[4858] -= l * w[133];
+            w[133] = l;
+        }
+        {
+            let l = w[132] * dinv;
+            w[4855] -= l * w[132];
+            w[132] = l;
+        }
     }
     {
         let pv = pivot(w[134], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[134] = dinv;
-        let t0 = w[135];
-        let t1 = w[136];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[5050] -= l0 * t0;
-        w[5051] -= l1 * t0;
-        w[5053] -= l1 * t1;
-        w[135] = l0;
-        w[136] = l1;
+        {
+            let l = w[136] * dinv;
+            w[5051] -= l * w[135];
+            w[5053] -= l * w[136];
+            w[136] = l;
+        }
+        {
+            let l = w[135] * dinv;
+            w[5050] -= l * w[135];
+            w[135] = l;
+        }
     }
     {
         let pv = pivot(w[137], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[137] = dinv;
-        let t0 = w[138];
-        let t1 = w[139];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[5245] -= l0 * t0;
-        w[5246] -= l1 * t0;
-        w[5248] -= l1 * t1;
-        w[138] = l0;
-        w[139] = l1;
+        {
+            let l = w[139] * dinv;
+            w[5246] -= l * w[138];
+            w[5248] -= l * w[139];
+            w[139] = l;
+        }
+        {
+            let l = w[138] * dinv;
+            w[5245] -= l * w[138];
+            w[138] = l;
+        }
     }
     {
         let pv = pivot(w[140], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[140] = dinv;
-        let t0 = w[141];
-        let t1 = w[142];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[5440] -= l0 * t0;
-        w[5441] -= l1 * t0;
-        w[5443] -= l1 * t1;
-        w[141] = l0;
-        w[142] = l1;
+        {
+            let l = w[142] * dinv;
+            w[5441] -= l * w[141];
+            w[5443] -= l * w[142];
+            w[142] = l;
+        }
+        {
+            let l = w[141] * dinv;
+            w[5440] -= l * w[141];
+            w[141] = l;
+        }
     }
     {
         let pv = pivot(w[143], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[143] = dinv;
-        let t0 = w[144];
-        let t1 = w[145];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[5635] -= l0 * t0;
-        w[5636] -= l1 * t0;
-        w[5638] -= l1 * t1;
-        w[144] = l0;
-        w[145] = l1;
+        {
+            let l = w[145] * dinv;
+            w[5636] -= l * w[144];
+            w[5638] -= l * w[145];
+            w[145] = l;
+        }
+        {
+            let l = w[144] * dinv;
+            w[5635] -= l * w[144];
+            w[144] = l;
+        }
     }
     {
         let pv = pivot(w[146], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[146] = dinv;
-        let t0 = w[147];
-        let t1 = w[148];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[5830] -= l0 * t0;
-        w[5831] -= l1 * t0;
-        w[5833] -= l1 * t1;
-        w[147] = l0;
-        w[148] = l1;
+        {
+            let l = w[148] * dinv;
+            w[5831] -= l * w[147];
+            w[5833] -= l * w[148];
+            w[148] = l;
+        }
+        {
+            let l = w[147] * dinv;
+            w[5830] -= l * w[147];
+            w[147] = l;
+        }
     }
     {
         let pv = pivot(w[149], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[149] = dinv;
-        let t0 = w[150];
-        let t1 = w[151];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[6025] -= l0 * t0;
-        w[6026] -= l1 * t0;
-        w[6028] -= l1 * t1;
-        w[150] = l0;
-        w[151] = l1;
+        {
+            let l = w[151] * dinv;
+            w[6026] -= l * w[150];
+            w[6028] -= l * w[151];
+            w[151] = l;
+        }
+        {
+            let l = w[150] * dinv;
+            w[6025] -= l * w[150];
+            w[150] = l;
+        }
     }
     {
         let pv = pivot(w[152], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[152] = dinv;
-        let t0 = w[153];
-        let t1 = w[154];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[6220] -= l0 * t0;
-        w[6221] -= l1 * t0;
-        w[6223] -= l1 * t1;
-        w[153] = l0;
-        w[154] = l1;
+        {
+            let l = w[154] * dinv;
+            w[6221] -= l * w[153];
+            w[6223] -= l * w[154];
+            w[154] = l;
+        }
+        {
+            let l = w[153] * dinv;
+            w[6220] -= l * w[153];
+            w[153] = l;
+        }
     }
     {
         let pv = pivot(w[155], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[155] = dinv;
-        let t0 = w[156];
-        let t1 = w[157];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[6415] -= l0 * t0;
-        w[6416] -= l1 * t0;
-        w[6418] -= l1 * t1;
-        w[156] = l0;
-        w[157] = l1;
+        {
+            let l = w[157] * dinv;
+            w[6416] -= l * w[156];
+            w[6418] -= l * w[157];
+            w[157] = l;
+        }
+        {
+            let l = w[156] * dinv;
+            w[6415] -= l * w[156];
+            w[156] = l;
+        }
     }
     {
         let pv = pivot(w[158], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[158] = dinv;
-        let t0 = w[159];
-        let t1 = w[160];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[6610] -= l0 * t0;
-        w[6611] -= l1 * t0;
-        w[6613] -= l1 * t1;
-        w[159] = l0;
-        w[160] = l1;
+        {
+            let l = w[160] * dinv;
+            w[6611] -= l * w[159];
+            w[6613] -= l * w[160];
+            w[160] = l;
+        }
+        {
+            let l = w[159] * dinv;
+            w[6610] -= l * w[159];
+            w[159] = l;
+        }
     }
     {
         let pv = pivot(w[161], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[161] = dinv;
-        let t0 = w[162];
-        let t1 = w[163];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[6805] -= l0 * t0;
-        w[6806] -= l1 * t0;
-        w[6808] -= l1 * t1;
-        w[162] = l0;
-        w[163] = l1;
+        {
+            let l = w[163] * dinv;
+            w[6806] -= l * w[162];
+            w[6808] -= l * w[163];
+            w[163] = l;
+        }
+        {
+            let l = w[162] * dinv;
+            w[6805] -= l * w[162];
+            w[162] = l;
+        }
     }
     {
         let pv = pivot(w[164], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[164] = dinv;
-        let t0 = w[165];
-        let t1 = w[166];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[7000] -= l0 * t0;
-        w[7001] -= l1 * t0;
-        w[7003] -= l1 * t1;
-        w[165] = l0;
-        w[166] = l1;
+        {
+            let l = w[166] * dinv;
+            w[7001] -= l * w[165];
+            w[7003] -= l * w[166];
+            w[166] = l;
+        }
+        {
+            let l = w[165] * dinv;
+            w[7000] -= l * w[165];
+            w[165] = l;
+        }
     }
     {
         let pv = pivot(w[167], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[167] = dinv;
-        let t0 = w[168];
-        let t1 = w[169];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[7195] -= l0 * t0;
-        w[7196] -= l1 * t0;
-        w[7198] -= l1 * t1;
-        w[168] = l0;
-        w[169] = l1;
+        {
+            let l = w[169] * dinv;
+            w[7196] -= l * w[168];
+            w[7198] -= l * w[169];
+            w[169] = l;
+        }
+        {
+            let l = w[168] * dinv;
+            w[7195] -= l * w[168];
+            w[168] = l;
+        }
     }
     {
         let pv = pivot(w[170], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[170] = dinv;
-        let t0 = w[171];
-        let t1 = w[172];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[7390] -= l0 * t0;
-        w[7391] -= l1 * t0;
-        w[7393] -= l1 * t1;
-        w[171] = l0;
-        w[172] = l1;
+        {
+            let l = w[172] * dinv;
+            w[7391] -= l * w[171];
+            w[7393] -= l * w[172];
+            w[172] = l;
+        }
+        {
+            let l = w[171] * dinv;
+            w[7390] -= l * w[171];
+            w[171] = l;
+        }
     }
     {
         let pv = pivot(w[173], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[173] = dinv;
-        let t0 = w[174];
-        let t1 = w[175];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[7585] -= l0 * t0;
-        w[7586] -= l1 * t0;
-        w[7588] -= l1 * t1;
-        w[174] = l0;
-        w[175] = l1;
+        {
+            let l = w[175] * dinv;
+            w[7586] -= l * w[174];
+            w[7588] -= l * w[175];
+            w[175] = l;
+        }
+        {
+            let l = w[174] * dinv;
+            w[7585] -= l * w[174];
+            w[174] = l;
+        }
     }
     {
         let pv = pivot(w[176], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[176] = dinv;
-        let t0 = w[177];
-        let t1 = w[178];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[7780] -= l0 * t0;
-        w[7781] -= l1 * t0;
-        w[7783] -= l1 * t1;
-        w[177] = l0;
-        w[178] = l1;
+        {
+            let l = w[178] * dinv;
+            w[7781] -= l * w[177];
+            w[7783] -= l * w[178];
+            w[178] = l;
+        }
+        {
+            let l = w[177] * dinv;
+            w[7780] -= l * w[177];
+            w[177] = l;
+        }
     }
     {
         let pv = pivot(w[179], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[179] = dinv;
-        let t0 = w[180];
-        let t1 = w[181];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[7975] -= l0 * t0;
-        w[7976] -= l1 * t0;
-        w[7978] -= l1 * t1;
-        w[180] = l0;
-        w[181] = l1;
+        {
+            let l = w[181] * dinv;
+            w[7976] -= l * w[180];
+            w[7978] -= l * w[181];
+            w[181] = l;
+        }
+        {
+            let l = w[180] * dinv;
+            w[7975] -= l * w[180];
+            w[180] = l;
+        }
     }
     {
         let pv = pivot(w[182], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[182] = dinv;
-        let t0 = w[183];
-        let t1 = w[184];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[8170] -= l0 * t0;
-        w[8171] -= l1 * t0;
-        w[8173] -= l1 * t1;
-        w[183] = l0;
-        w[184] = l1;
+        {
+            let l = w[184] * dinv;
+            w[8171] -= l * w[183];
+            w[8173] -= l * w[184];
+            w[184] = l;
+        }
+        {
+            let l = w[183] * dinv;
+            w[8170] -= l * w[183];
+            w[183] = l;
+        }
     }
     {
         let pv = pivot(w[185], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[185] = dinv;
-        let t0 = w[186];
-        let t1 = w[187];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[8365] -= l0 * t0;
-        w[8366] -= l1 * t0;
-        w[8368] -= l1 * t1;
-        w[186] = l0;
-        w[187] = l1;
+        {
+            let l = w[187] * dinv;
+            w[8366] -= l * w[186];
+            w[8368] -= l * w[187];
+            w[187] = l;
+        }
+        {
+            let l = w[186] * dinv;
+            w[8365] -= l * w[186];
+            w[186] = l;
+        }
     }
     {
         let pv = pivot(w[188], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[188] = dinv;
-        let t0 = w[189];
-        let t1 = w[190];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[8560] -= l0 * t0;
-        w[8561] -= l1 * t0;
-        w[8563] -= l1 * t1;
-        w[189] = l0;
-        w[190] = l1;
+        {
+            let l = w[190] * dinv;
+            w[8561] -= l * w[189];
+            w[8563] -= l * w[190];
+            w[190] = l;
+        }
+        {
+            let l = w[189] * dinv;
+            w[8560] -= l * w[189];
+            w[189] = l;
+        }
     }
     {
         let pv = pivot(w[191], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[191] = dinv;
-        let t0 = w[192];
-        let t1 = w[193];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[8755] -= l0 * t0;
-        w[8756] -= l1 * t0;
-        w[8758] -= l1 * t1;
-        w[192] = l0;
-        w[193] = l1;
+        {
+            let l = w[193] * dinv;
+            w[8756] -= l * w[192];
+            w[8758] -= l * w[193];
+            w[193] = l;
+        }
+        {
+            let l = w[192] * dinv;
+            w[8755] -= l * w[192];
+            w[192] = l;
+        }
     }
     {
         let pv = pivot(w[194], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[194] = dinv;
-        let t0 = w[195];
-        let t1 = w[196];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[8950] -= l0 * t0;
-        w[8951] -= l1 * t0;
-        w[8953] -= l1 * t1;
-        w[195] = l0;
-        w[196] = l1;
+        {
+            let l = w[196] * dinv;
+            w[8951] -= l * w[195];
+            w[8953] -= l * w[196];
+            w[196] = l;
+        }
+        {
+            let l = w[195] * dinv;
+            w[8950] -= l * w[195];
+            w[195] = l;
+        }
     }
     {
         let pv = pivot(w[197], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[197] = dinv;
-        let t0 = w[198];
-        let t1 = w[199];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[9145] -= l0 * t0;
-        w[9146] -= l1 * t0;
-        w[9148] -= l1 * t1;
-        w[198] = l0;
-        w[199] = l1;
+        {
+            let l = w[199] * dinv;
+            w[9146] -= l * w[198];
+            w[9148] -= l * w[199];
+            w[199] = l;
+        }
+        {
+            let l = w[198] * dinv;
+            w[9145] -= l * w[198];
+            w[198] = l;
+        }
     }
     {
         let pv = pivot(w[200], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[200] = dinv;
-        let t0 = w[201];
-        let t1 = w[202];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[9340] -= l0 * t0;
-        w[9341] -= l1 * t0;
-        w[9343] -= l1 * t1;
-        w[201] = l0;
-        w[202] = l1;
+        {
+            let l = w[202] * dinv;
+            w[9341] -= l * w[201];
+            w[9343] -= l * w[202];
+            w[202] = l;
+        }
+        {
+            let l = w[201] * dinv;
+            w[9340] -= l * w[201];
+            w[201] = l;
+        }
     }
     {
         let pv = pivot(w[203], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[203] = dinv;
-        let t0 = w[204];
-        let t1 = w[205];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[9535] -= l0 * t0;
-        w[9536] -= l1 * t0;
-        w[9538] -= l1 * t1;
-        w[204] = l0;
-        w[205] = l1;
+        {
+            let l = w[205] * dinv;
+            w[9536] -= l * w[204];
+            w[9538] -= l * w[205];
+            w[205] = l;
+        }
+        {
+            let l = w[204] * dinv;
+            w[9535] -= l * w[204];
+            w[204] = l;
+        }
     }
     {
         let pv = pivot(w[206], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[206] = dinv;
-        let t0 = w[207];
-        let t1 = w[208];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[9730] -= l0 * t0;
-        w[9731] -= l1 * t0;
-        w[9733] -= l1 * t1;
-        w[207] = l0;
-        w[208] = l1;
+        {
+            let l = w[208] * dinv;
+            w[9731] -= l * w[207];
+            w[9733] -= l * w[208];
+            w[208] = l;
+        }
+        {
+            let l = w[207] * dinv;
+            w[9730] -= l * w[207];
+            w[207] = l;
+        }
     }
     {
         let pv = pivot(w[209], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[209] = dinv;
-        let t0 = w[210];
-        let t1 = w[211];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[9925] -= l0 * t0;
-        w[9926] -= l1 * t0;
-        w[9928] -= l1 * t1;
-        w[210] = l0;
-        w[211] = l1;
+        {
+            let l = w[211] * dinv;
+            w[9926] -= l * w[210];
+            w[9928] -= l * w[211];
+            w[211] = l;
+        }
+        {
+            let l = w[210] * dinv;
+            w[9925] -= l * w[210];
+            w[210] = l;
+        }
     }
     {
         let pv = pivot(w[212], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[212] = dinv;
-        let t0 = w[213];
-        let t1 = w[214];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[10120] -= l0 * t0;
-        w[10121] -= l1 * t0;
-        w[10123] -= l1 * t1;
-        w[213] = l0;
-        w[214] = l1;
+        {
+            let l = w[214] * dinv;
+            w[10121] -= l * w[213];
+            w[10123] -= l * w[214];
+            w[214] = l;
+        }
+        {
+            let l = w[213] * dinv;
+            w[10120] -= l * w[213];
+            w[213] = l;
+        }
     }
     {
         let pv = pivot(w[215], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[215] = dinv;
-        let t0 = w[216];
-        let t1 = w[217];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[10315] -= l0 * t0;
-        w[10316] -= l1 * t0;
-        w[10318] -= l1 * t1;
-        w[216] = l0;
-        w[217] = l1;
+        {
+            let l = w[217] * dinv;
+            w[10316] -= l * w[216];
+            w[10318] -= l * w[217];
+            w[217] = l;
+        }
+        {
+            let l = w[216] * dinv;
+            w[10315] -= l * w[216];
+            w[216] = l;
+        }
     }
     {
         let pv = pivot(w[218], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[218] = dinv;
-        let t0 = w[219];
-        let t1 = w[220];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[10510] -= l0 * t0;
-        w[10511] -= l1 * t0;
-        w[10513] -= l1 * t1;
-        w[219] = l0;
-        w[220] = l1;
+        {
+            let l = w[220] * dinv;
+            w[10511] -= l * w[219];
+            w[10513] -= l * w[220];
+            w[220] = l;
+        }
+        {
+            let l = w[219] * dinv;
+            w[10510] -= l * w[219];
+            w[219] = l;
+        }
     }
     {
         let pv = pivot(w[221], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[221] = dinv;
-        let t0 = w[222];
-        let t1 = w[223];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[10705] -= l0 * t0;
-        w[10706] -= l1 * t0;
-        w[10708] -= l1 * t1;
-        w[222] = l0;
-        w[223] = l1;
+        {
+            let l = w[223] * dinv;
+            w[10706] -= l * w[222];
+            w[10708] -= l * w[223];
+            w[223] = l;
+        }
+        {
+            let l = w[222] * dinv;
+            w[10705] -= l * w[222];
+            w[222] = l;
+        }
     }
     {
         let pv = pivot(w[224], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[224] = dinv;
-        let t0 = w[225];
-        let t1 = w[226];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[10900] -= l0 * t0;
-        w[10901] -= l1 * t0;
-        w[10903] -= l1 * t1;
-        w[225] = l0;
-        w[226] = l1;
+        {
+            let l = w[226] * dinv;
+            w[10901] -= l * w[225];
+            w[10903] -= l * w[226];
+            w[226] = l;
+        }
+        {
+            let l = w[225] * dinv;
+            w[10900] -= l * w[225];
+            w[225] = l;
+        }
     }
     {
         let pv = pivot(w[227], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[227] = dinv;
-        let t0 = w[228];
-        let t1 = w[229];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[11095] -= l0 * t0;
-        w[11096] -= l1 * t0;
-        w[11098] -= l1 * t1;
-        w[228] = l0;
-        w[229] = l1;
+        {
+            let l = w[229] * dinv;
+            w[11096] -= l * w[228];
+            w[11098] -= l * w[229];
+            w[229] = l;
+        }
+        {
+            let l = w[228] * dinv;
+            w[11095] -= l * w[228];
+            w[228] = l;
+        }
     }
     {
         let pv = pivot(w[230], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[230] = dinv;
-        let t0 = w[231];
-        let t1 = w[232];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[11290] -= l0 * t0;
-        w[11291] -= l1 * t0;
-        w[11293] -= l1 * t1;
-        w[231] = l0;
-        w[232] = l1;
+        {
+            let l = w[232] * dinv;
+            w[11291] -= l * w[231];
+            w[11293] -= l * w[232];
+            w[232] = l;
+        }
+        {
+            let l = w[231] * dinv;
+            w[11290] -= l * w[231];
+            w[231] = l;
+        }
     }
     {
         let pv = pivot(w[233], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[233] = dinv;
-        let t0 = w[234];
-        let t1 = w[235];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[11485] -= l0 * t0;
-        w[11486] -= l1 * t0;
-        w[11488] -= l1 * t1;
-        w[234] = l0;
-        w[235] = l1;
+        {
+            let l = w[235] * dinv;
+            w[11486] -= l * w[234];
+            w[11488] -= l * w[235];
+            w[235] = l;
+        }
+        {
+            let l = w[234] * dinv;
+            w[11485] -= l * w[234];
+            w[234] = l;
+        }
     }
     {
         let pv = pivot(w[236], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[236] = dinv;
-        let t0 = w[237];
-        let t1 = w[238];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[11680] -= l0 * t0;
-        w[11681] -= l1 * t0;
-        w[11683] -= l1 * t1;
-        w[237] = l0;
-        w[238] = l1;
+        {
+            let l = w[238] * dinv;
+            w[11681] -= l * w[237];
+            w[11683] -= l * w[238];
+            w[238] = l;
+        }
+        {
+            let l = w[237] * dinv;
+            w[11680] -= l * w[237];
+            w[237] = l;
+        }
     }
     {
         let pv = pivot(w[239], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[239] = dinv;
-        let t0 = w[240];
-        let t1 = w[241];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[11875] -= l0 * t0;
-        w[11876] -= l1 * t0;
-        w[11878] -= l1 * t1;
-        w[240] = l0;
-        w[241] = l1;
+        {
+            let l = w[241] * dinv;
+            w[11876] -= l * w[240];
+            w[11878] -= l * w[241];
+            w[241] = l;
+        }
+        {
+            let l = w[240] * dinv;
+            w[11875] -= l * w[240];
+            w[240] = l;
+        }
     }
     {
         let pv = pivot(w[242], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[242] = dinv;
-        let t0 = w[243];
-        let t1 = w[244];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[12070] -= l0 * t0;
-        w[12071] -= l1 * t0;
-        w[12073] -= l1 * t1;
-        w[243] = l0;
-        w[244] = l1;
+        {
+            let l = w[244] * dinv;
+            w[12071] -= l * w[243];
+            w[12073] -= l * w[244];
+            w[244] = l;
+        }
+        {
+            let l = w[243] * dinv;
+            w[12070] -= l * w[243];
+            w[243] = l;
+        }
     }
     {
         let pv = pivot(w[245], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[245] = dinv;
-        let t0 = w[246];
-        let t1 = w[247];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[12265] -= l0 * t0;
-        w[12266] -= l1 * t0;
-        w[12268] -= l1 * t1;
-        w[246] = l0;
-        w[247] = l1;
+        {
+            let l = w[247] * dinv;
+            w[12266] -= l * w[246];
+            w[12268] -= l * w[247];
+            w[247] = l;
+        }
+        {
+            let l = w[246] * dinv;
+            w[12265] -= l * w[246];
+            w[246] = l;
+        }
     }
     {
         let pv = pivot(w[248], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[248] = dinv;
-        let t0 = w[249];
-        let t1 = w[250];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[12460] -= l0 * t0;
-        w[12461] -= l1 * t0;
-        w[12463] -= l1 * t1;
-        w[249] = l0;
-        w[250] = l1;
+        {
+            let l = w[250] * dinv;
+            w[12461] -= l * w[249];
+            w[12463] -= l * w[250];
+            w[250] = l;
+        }
+        {
+            let l = w[249] * dinv;
+            w[12460] -= l * w[249];
+            w[249] = l;
+        }
     }
     {
         let pv = pivot(w[251], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[251] = dinv;
-        let t0 = w[252];
-        let t1 = w[253];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[12655] -= l0 * t0;
-        w[12656] -= l1 * t0;
-        w[12658] -= l1 * t1;
-        w[252] = l0;
-        w[253] = l1;
+        {
+            let l = w[253] * dinv;
+            w[12656] -= l * w[252];
+            w[12658] -= l * w[253];
+            w[253] = l;
+        }
+        {
+            let l = w[252] * dinv;
+            w[12655] -= l * w[252];
+            w[252] = l;
+        }
     }
     {
         let pv = pivot(w[254], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[254] = dinv;
-        let t0 = w[255];
-        let t1 = w[256];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[12850] -= l0 * t0;
-        w[12851] -= l1 * t0;
-        w[12853] -= l1 * t1;
-        w[255] = l0;
-        w[256] = l1;
+        {
+            let l = w[256] * dinv;
+            w[12851] -= l * w[255];
+            w[12853] -= l * w[256];
+            w[256] = l;
+        }
+        {
+            let l = w[255] * dinv;
+            w[12850] -= l * w[255];
+            w[255] = l;
+        }
     }
     {
         let pv = pivot(w[257], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[257] = dinv;
-        let t0 = w[258];
-        let t1 = w[259];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[13045] -= l0 * t0;
-        w[13046] -= l1 * t0;
-        w[13048] -= l1 * t1;
-        w[258] = l0;
-        w[259] = l1;
+        {
+            let l = w[259] * dinv;
+            w[13046] -= l * w[258];
+            w[13048] -= l * w[259];
+            w[259] = l;
+        }
+        {
+            let l = w[258] * dinv;
+            w[13045] -= l * w[258];
+            w[258] = l;
+        }
     }
     {
         let pv = pivot(w[260], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[260] = dinv;
-        let t0 = w[261];
-        let t1 = w[262];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[13240] -= l0 * t0;
-        w[13241] -= l1 * t0;
-        w[13243] -= l1 * t1;
-        w[261] = l0;
-        w[262] = l1;
+        {
+            let l = w[262] * dinv;
+            w[13241] -= l * w[261];
+            w[13243] -= l * w[262];
+            w[262] = l;
+        }
+        {
+            let l = w[261] * dinv;
+            w[13240] -= l * w[261];
+            w[261] = l;
+        }
     }
     {
         let pv = pivot(w[263], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[263] = dinv;
-        let t0 = w[264];
-        let t1 = w[265];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[13435] -= l0 * t0;
-        w[13436] -= l1 * t0;
-        w[13438] -= l1 * t1;
-        w[264] = l0;
-        w[265] = l1;
+        {
+            let l = w[265] * dinv;
+            w[13436] -= l * w[264];
+            w[13438] -= l * w[265];
+            w[265] = l;
+        }
+        {
+            let l = w[264] * dinv;
+            w[13435] -= l * w[264];
+            w[264] = l;
+        }
     }
     {
         let pv = pivot(w[266], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[266] = dinv;
-        let t0 = w[267];
-        let t1 = w[268];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[13630] -= l0 * t0;
-        w[13631] -= l1 * t0;
-        w[13633] -= l1 * t1;
-        w[267] = l0;
-        w[268] = l1;
+        {
+            let l = w[268] * dinv;
+            w[13631] -= l * w[267];
+            w[13633] -= l * w[268];
+            w[268] = l;
+        }
+        {
+            let l = w[267] * dinv;
+            w[13630] -= l * w[267];
+            w[267] = l;
+        }
     }
     {
         let pv = pivot(w[269], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[269] = dinv;
-        let t0 = w[270];
-        let t1 = w[271];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[13825] -= l0 * t0;
-        w[13826] -= l1 * t0;
-        w[13828] -= l1 * t1;
-        w[270] = l0;
-        w[271] = l1;
+        {
+            let l = w[271] * dinv;
+            w[13826] -= l * w[270];
+            w[13828] -= l * w[271];
+            w[271] = l;
+        }
+        {
+            let l = w[270] * dinv;
+            w[13825] -= l * w[270];
+            w[270] = l;
+        }
     }
     {
         let pv = pivot(w[272], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[272] = dinv;
-        let t0 = w[273];
-        let t1 = w[274];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[14020] -= l0 * t0;
-        w[14021] -= l1 * t0;
-        w[14023] -= l1 * t1;
-        w[273] = l0;
-        w[274] = l1;
+        {
+            let l = w[274] * dinv;
+            w[14021] -= l * w[273];
+            w[14023] -= l * w[274];
+            w[274] = l;
+        }
+        {
+            let l = w[273] * dinv;
+            w[14020] -= l * w[273];
+            w[273] = l;
+        }
     }
     {
         let pv = pivot(w[275], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[275] = dinv;
-        let t0 = w[276];
-        let t1 = w[277];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[14215] -= l0 * t0;
-        w[14216] -= l1 * t0;
-        w[14218] -= l1 * t1;
-        w[276] = l0;
-        w[277] = l1;
+        {
+            let l = w[277] * dinv;
+            w[14216] -= l * w[276];
+            w[14218] -= l * w[277];
+            w[277] = l;
+        }
+        {
+            let l = w[276] * dinv;
+            w[14215] -= l * w[276];
+            w[276] = l;
+        }
     }
     {
         let pv = pivot(w[278], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[278] = dinv;
-        let t0 = w[279];
-        let t1 = w[280];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[14410] -= l0 * t0;
-        w[14411] -= l1 * t0;
-        w[14413] -= l1 * t1;
-        w[279] = l0;
-        w[280] = l1;
+        {
+            let l = w[280] * dinv;
+            w[14411] -= l * w[279];
+            w[14413] -= l * w[280];
+            w[280] = l;
+        }
+        {
+            let l = w[279] * dinv;
+            w[14410] -= l * w[279];
+            w[279] = l;
+        }
     }
     {
         let pv = pivot(w[281], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[281] = dinv;
-        let t0 = w[282];
-        let t1 = w[283];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[14605] -= l0 * t0;
-        w[14606] -= l1 * t0;
-        w[14608] -= l1 * t1;
-        w[282] = l0;
-        w[283] = l1;
+        {
+            let l = w[283] * dinv;
+            w[14606] -= l * w[282];
+            w[14608] -= l * w[283];
+            w[283] = l;
+        }
+        {
+            let l = w[282] * dinv;
+            w[14605] -= l * w[282];
+            w[282] = l;
+        }
     }
     {
         let pv = pivot(w[284], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[284] = dinv;
-        let t0 = w[285];
-        let t1 = w[286];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[14800] -= l0 * t0;
-        w[14801] -= l1 * t0;
-        w[14803] -= l1 * t1;
-        w[285] = l0;
-        w[286] = l1;
+        {
+            let l = w[286] * dinv;
+            w[14801] -= l * w[285];
+            w[14803] -= l * w[286];
+            w[286] = l;
+        }
+        {
+            let l = w[285] * dinv;
+            w[14800] -= l * w[285];
+            w[285] = l;
+        }
     }
     {
         let pv = pivot(w[287], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[287] = dinv;
-        let t0 = w[288];
-        let t1 = w[289];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[14995] -= l0 * t0;
-        w[14996] -= l1 * t0;
-        w[14998] -= l1 * t1;
-        w[288] = l0;
-        w[289] = l1;
+        {
+            let l = w[289] * dinv;
+            w[14996] -= l * w[288];
+            w[14998] -= l * w[289];
+            w[289] = l;
+        }
+        {
+            let l = w[288] * dinv;
+            w[14995] -= l * w[288];
+            w[288] = l;
+        }
     }
     {
         let pv = pivot(w[290], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[290] = dinv;
-        let t0 = w[291];
-        let t1 = w[292];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[15190] -= l0 * t0;
-        w[15191] -= l1 * t0;
-        w[15193] -= l1 * t1;
-        w[291] = l0;
-        w[292] = l1;
+        {
+            let l = w[292] * dinv;
+            w[15191] -= l * w[291];
+            w[15193] -= l * w[292];
+            w[292] = l;
+        }
+        {
+            let l = w[291] * dinv;
+            w[15190] -= l * w[291];
+            w[291] = l;
+        }
     }
     {
         let pv = pivot(w[293], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[293] = dinv;
-        let t0 = w[294];
-        let t1 = w[295];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[15385] -= l0 * t0;
-        w[15386] -= l1 * t0;
-        w[15388] -= l1 * t1;
-        w[294] = l0;
-        w[295] = l1;
+        {
+            let l = w[295] * dinv;
+            w[15386] -= l * w[294];
+            w[15388] -= l * w[295];
+            w[295] = l;
+        }
+        {
+            let l = w[294] * dinv;
+            w[15385] -= l * w[294];
+            w[294] = l;
+        }
     }
     {
         let pv = pivot(w[296], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[296] = dinv;
-        let t0 = w[297];
-        let t1 = w[298];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[15580] -= l0 * t0;
-        w[15581] -= l1 * t0;
-        w[15583] -= l1 * t1;
-        w[297] = l0;
-        w[298] = l1;
+        {
+            let l = w[298] * dinv;
+            w[15581] -= l * w[297];
+            w[15583] -= l * w[298];
+            w[298] = l;
+        }
+        {
+            let l = w[297] * dinv;
+            w[15580] -= l * w[297];
+            w[297] = l;
+        }
     }
     {
         let pv = pivot(w[299], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[299] = dinv;
-        let t0 = w[300];
-        let t1 = w[301];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[15775] -= l0 * t0;
-        w[15776] -= l1 * t0;
-        w[15778] -= l1 * t1;
-        w[300] = l0;
-        w[301] = l1;
+        {
+            let l = w[301] * dinv;
+            w[15776] -= l * w[300];
+            w[15778] -= l * w[301];
+            w[301] = l;
+        }
+        {
+            let l = w[300] * dinv;
+            w[15775] -= l * w[300];
+            w[300] = l;
+        }
     }
     {
         let pv = pivot(w[302], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[302] = dinv;
-        let t0 = w[303];
-        let t1 = w[304];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[15970] -= l0 * t0;
-        w[15971] -= l1 * t0;
-        w[15973] -= l1 * t1;
-        w[303] = l0;
-        w[304] = l1;
+        {
+            let l = w[304] * dinv;
+            w[15971] -= l * w[303];
+            w[15973] -= l * w[304];
+            w[304] = l;
+        }
+        {
+            let l = w[303] * dinv;
+            w[15970] -= l * w[303];
+            w[303] = l;
+        }
     }
     {
         let pv = pivot(w[305], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[305] = dinv;
-        let t0 = w[306];
-        let t1 = w[307];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[16165] -= l0 * t0;
-        w[16166] -= l1 * t0;
-        w[16168] -= l1 * t1;
-        w[306] = l0;
-        w[307] = l1;
+        {
+            let l = w[307] * dinv;
+            w[16166] -= l * w[306];
+            w[16168] -= l * w[307];
+            w[307] = l;
+        }
+        {
+            let l = w[306] * dinv;
+            w[16165] -= l * w[306];
+            w[306] = l;
+        }
     }
     {
         let pv = pivot(w[308], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[308] = dinv;
-        let t0 = w[309];
-        let t1 = w[310];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[16360] -= l0 * t0;
-        w[16361] -= l1 * t0;
-        w[16363] -= l1 * t1;
-        w[309] = l0;
-        w[310] = l1;
+        {
+            let l = w[310] * dinv;
+            w[16361] -= l * w[309];
+            w[16363] -= l * w[310];
+            w[310] = l;
+        }
+        {
+            let l = w[309] * dinv;
+            w[16360] -= l * w[309];
+            w[309] = l;
+        }
     }
     {
         let pv = pivot(w[311], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[311] = dinv;
-        let t0 = w[312];
-        let t1 = w[313];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[16555] -= l0 * t0;
-        w[16556] -= l1 * t0;
-        w[16558] -= l1 * t1;
-        w[312] = l0;
-        w[313] = l1;
+        {
+            let l = w[313] * dinv;
+            w[16556] -= l * w[312];
+            w[16558] -= l * w[313];
+            w[313] = l;
+        }
+        {
+            let l = w[312] * dinv;
+            w[16555] -= l * w[312];
+            w[312] = l;
+        }
     }
     {
         let pv = pivot(w[314], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[314] = dinv;
-        let t0 = w[315];
-        let t1 = w[316];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[16750] -= l0 * t0;
-        w[16751] -= l1 * t0;
-        w[16753] -= l1 * t1;
-        w[315] = l0;
-        w[316] = l1;
+        {
+            let l = w[316] * dinv;
+            w[16751] -= l * w[315];
+            w[16753] -= l * w[316];
+            w[316] = l;
+        }
+        {
+            let l = w[315] * dinv;
+            w[16750] -= l * w[315];
+            w[315] = l;
+        }
     }
     {
         let pv = pivot(w[317], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[317] = dinv;
-        let t0 = w[318];
-        let t1 = w[319];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[16945] -= l0 * t0;
-        w[16946] -= l1 * t0;
-        w[16948] -= l1 * t1;
-        w[318] = l0;
-        w[319] = l1;
+        {
+            let l = w[319] * dinv;
+            w[16946] -= l * w[318];
+            w[16948] -= l * w[319];
+            w[319] = l;
+        }
+        {
+            let l = w[318] * dinv;
+            w[16945] -= l * w[318];
+            w[318] = l;
+        }
     }
     {
         let pv = pivot(w[320], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[320] = dinv;
-        let t0 = w[321];
-        let t1 = w[322];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[17140] -= l0 * t0;
-        w[17141] -= l1 * t0;
-        w[17143] -= l1 * t1;
-        w[321] = l0;
-        w[322] = l1;
+        {
+            let l = w[322] * dinv;
+            w[17141] -= l * w[321];
+            w[17143] -= l * w[322];
+            w[322] = l;
+        }
+        {
+            let l = w[321] * dinv;
+            w[17140] -= l * w[321];
+            w[321] = l;
+        }
     }
     {
         let pv = pivot(w[323], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[323] = dinv;
-        let t0 = w[324];
-        let t1 = w[325];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[17335] -= l0 * t0;
-        w[17336] -= l1 * t0;
-        w[17338] -= l1 * t1;
-        w[324] = l0;
-        w[325] = l1;
+        {
+            let l = w[325] * dinv;
+            w[17336] -= l * w[324];
+            w[17338] -= l * w[325];
+            w[325] = l;
+        }
+        {
+            let l = w[324] * dinv;
+            w[17335] -= l * w[324];
+            w[324] = l;
+        }
     }
     {
         let pv = pivot(w[326], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[326] = dinv;
-        let t0 = w[327];
-        let t1 = w[328];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[17530] -= l0 * t0;
-        w[17531] -= l1 * t0;
-        w[17533] -= l1 * t1;
-        w[327] = l0;
-        w[328] = l1;
+        {
+            let l = w[328] * dinv;
+            w[17531] -= l * w[327];
+            w[17533] -= l * w[328];
+            w[328] = l;
+        }
+        {
+            let l = w[327] * dinv;
+            w[17530] -= l * w[327];
+            w[327] = l;
+        }
     }
     {
         let pv = pivot(w[329], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[329] = dinv;
-        let t0 = w[330];
-        let t1 = w[331];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[17725] -= l0 * t0;
-        w[17726] -= l1 * t0;
-        w[17728] -= l1 * t1;
-        w[330] = l0;
-        w[331] = l1;
+        {
+            let l = w[331] * dinv;
+            w[17726] -= l * w[330];
+            w[17728] -= l * w[331];
+            w[331] = l;
+        }
+        {
+            let l = w[330] * dinv;
+            w[17725] -= l * w[330];
+            w[330] = l;
+        }
     }
     {
         let pv = pivot(w[332], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[332] = dinv;
-        let t0 = w[333];
-        let t1 = w[334];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[17920] -= l0 * t0;
-        w[17921] -= l1 * t0;
-        w[17923] -= l1 * t1;
-        w[333] = l0;
-        w[334] = l1;
+        {
+            let l = w[334] * dinv;
+            w[17921] -= l * w[333];
+            w[17923] -= l * w[334];
+            w[334] = l;
+        }
+        {
+            let l = w[333] * dinv;
+            w[17920] -= l * w[333];
+            w[333] = l;
+        }
     }
     {
         let pv = pivot(w[335], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[335] = dinv;
-        let t0 = w[336];
-        let t1 = w[337];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[18115] -= l0 * t0;
-        w[18116] -= l1 * t0;
-        w[18118] -= l1 * t1;
-        w[336] = l0;
-        w[337] = l1;
+        {
+            let l = w[337] * dinv;
+            w[18116] -= l * w[336];
+            w[18118] -= l * w[337];
+            w[337] = l;
+        }
+        {
+            let l = w[336] * dinv;
+            w[18115] -= l * w[336];
+            w[336] = l;
+        }
     }
     {
         let pv = pivot(w[338], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[338] = dinv;
-        let t0 = w[339];
-        let t1 = w[340];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[18310] -= l0 * t0;
-        w[18311] -= l1 * t0;
-        w[18313] -= l1 * t1;
-        w[339] = l0;
-        w[340] = l1;
+        {
+            let l = w[340] * dinv;
+            w[18311] -= l * w[339];
+            w[18313] -= l * w[340];
+            w[340] = l;
+        }
+        {
+            let l = w[339] * dinv;
+            w[18310] -= l * w[339];
+            w[339] = l;
+        }
     }
     {
         let pv = pivot(w[341], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[341] = dinv;
-        let t0 = w[342];
-        let t1 = w[343];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[18505] -= l0 * t0;
-        w[18506] -= l1 * t0;
-        w[18508] -= l1 * t1;
-        w[342] = l0;
-        w[343] = l1;
+        {
+            let l = w[343] * dinv;
+            w[18506] -= l * w[342];
+            w[18508] -= l * w[343];
+            w[343] = l;
+        }
+        {
+            let l = w[342] * dinv;
+            w[18505] -= l * w[342];
+            w[342] = l;
+        }
     }
     {
         let pv = pivot(w[344], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[344] = dinv;
-        let t0 = w[345];
-        let t1 = w[346];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[18700] -= l0 * t0;
-        w[18701] -= l1 * t0;
-        w[18703] -= l1 * t1;
-        w[345] = l0;
-        w[346] = l1;
+        {
+            let l = w[346] * dinv;
+            w[18701] -= l * w[345];
+            w[18703] -= l * w[346];
+            w[346] = l;
+        }
+        {
+            let l = w[345] * dinv;
+            w[18700] -= l * w[345];
+            w[345] = l;
+        }
     }
     {
         let pv = pivot(w[347], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[347] = dinv;
-        let t0 = w[348];
-        let t1 = w[349];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[18895] -= l0 * t0;
-        w[18896] -= l1 * t0;
-        w[18898] -= l1 * t1;
-        w[348] = l0;
-        w[349] = l1;
+        {
+            let l = w[349] * dinv;
+            w[18896] -= l * w[348];
+            w[18898] -= l * w[349];
+            w[349] = l;
+        }
+        {
+            let l = w[348] * dinv;
+            w[18895] -= l * w[348];
+            w[348] = l;
+        }
     }
     {
         let pv = pivot(w[350], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[350] = dinv;
-        let t0 = w[351];
-        let t1 = w[352];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[19090] -= l0 * t0;
-        w[19091] -= l1 * t0;
-        w[19093] -= l1 * t1;
-        w[351] = l0;
-        w[352] = l1;
+        {
+            let l = w[352] * dinv;
+            w[19091] -= l * w[351];
+            w[19093] -= l * w[352];
+            w[352] = l;
+        }
+        {
+            let l = w[351] * dinv;
+            w[19090] -= l * w[351];
+            w[351] = l;
+        }
     }
     {
         let pv = pivot(w[353], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[353] = dinv;
-        let t0 = w[354];
-        let t1 = w[355];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[19285] -= l0 * t0;
-        w[19286] -= l1 * t0;
-        w[19288] -= l1 * t1;
-        w[354] = l0;
-        w[355] = l1;
+        {
+            let l = w[355] * dinv;
+            w[19286] -= l * w[354];
+            w[19288] -= l * w[355];
+            w[355] = l;
+        }
+        {
+            let l = w[354] * dinv;
+            w[19285] -= l * w[354];
+            w[354] = l;
+        }
     }
     {
         let pv = pivot(w[356], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[356] = dinv;
-        let t0 = w[357];
-        let t1 = w[358];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[19480] -= l0 * t0;
-        w[19481] -= l1 * t0;
-        w[19483] -= l1 * t1;
-        w[357] = l0;
-        w[358] = l1;
+        {
+            let l = w[358] * dinv;
+            w[19481] -= l * w[357];
+            w[19483] -= l * w[358];
+            w[358] = l;
+        }
+        {
+            let l = w[357] * dinv;
+            w[19480] -= l * w[357];
+            w[357] = l;
+        }
     }
     {
         let pv = pivot(w[359], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[359] = dinv;
-        let t0 = w[360];
-        let t1 = w[361];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[19675] -= l0 * t0;
-        w[19676] -= l1 * t0;
-        w[19678] -= l1 * t1;
-        w[360] = l0;
-        w[361] = l1;
+        {
+            let l = w[361] * dinv;
+            w[19676] -= l * w[360];
+            w[19678] -= l * w[361];
+            w[361] = l;
+        }
+        {
+            let l = w[360] * dinv;
+            w[19675] -= l * w[360];
+            w[360] = l;
+        }
     }
     {
         let pv = pivot(w[362], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[362] = dinv;
-        let t0 = w[363];
-        let t1 = w[364];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[19870] -= l0 * t0;
-        w[19871] -= l1 * t0;
-        w[19873] -= l1 * t1;
-        w[363] = l0;
-        w[364] = l1;
+        {
+            let l = w[364] * dinv;
+            w[19871] -= l * w[363];
+            w[19873] -= l * w[364];
+            w[364] = l;
+        }
+        {
+            let l = w[363] * dinv;
+            w[19870] -= l * w[363];
+            w[363] = l;
+        }
     }
     {
         let pv = pivot(w[365], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[365] = dinv;
-        let t0 = w[366];
-        let t1 = w[367];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[20065] -= l0 * t0;
-        w[20066] -= l1 * t0;
-        w[20068] -= l1 * t1;
-        w[366] = l0;
-        w[367] = l1;
+        {
+            let l = w[367] * dinv;
+            w[20066] -= l * w[366];
+            w[20068] -= l * w[367];
+            w[367] = l;
+        }
+        {
+            let l = w[366] * dinv;
+            w[20065] -= l * w[366];
+            w[366] = l;
+        }
     }
     {
         let pv = pivot(w[368], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[368] = dinv;
-        let t0 = w[369];
-        let t1 = w[370];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[20260] -= l0 * t0;
-        w[20261] -= l1 * t0;
-        w[20263] -= l1 * t1;
-        w[369] = l0;
-        w[370] = l1;
+        {
+            let l = w[370] * dinv;
+            w[20261] -= l * w[369];
+            w[20263] -= l * w[370];
+            w[370] = l;
+        }
+        {
+            let l = w[369] * dinv;
+            w[20260] -= l * w[369];
+            w[369] = l;
+        }
     }
     {
         let pv = pivot(w[371], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[371] = dinv;
-        let t0 = w[372];
-        let t1 = w[373];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[20455] -= l0 * t0;
-        w[20456] -= l1 * t0;
-        w[20458] -= l1 * t1;
-        w[372] = l0;
-        w[373] = l1;
+        {
+            let l = w[373] * dinv;
+            w[20456] -= l * w[372];
+            w[20458] -= l * w[373];
+            w[373] = l;
+        }
+        {
+            let l = w[372] * dinv;
+            w[20455] -= l * w[372];
+            w[372] = l;
+        }
     }
     {
         let pv = pivot(w[374], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[374] = dinv;
-        let t0 = w[375];
-        let t1 = w[376];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[20650] -= l0 * t0;
-        w[20651] -= l1 * t0;
-        w[20653] -= l1 * t1;
-        w[375] = l0;
-        w[376] = l1;
+        {
+            let l = w[376] * dinv;
+            w[20651] -= l * w[375];
+            w[20653] -= l * w[376];
+            w[376] = l;
+        }
+        {
+            let l = w[375] * dinv;
+            w[20650] -= l * w[375];
+            w[375] = l;
+        }
     }
     {
         let pv = pivot(w[377], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[377] = dinv;
-        let t0 = w[378];
-        let t1 = w[379];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[20845] -= l0 * t0;
-        w[20846] -= l1 * t0;
-        w[20848] -= l1 * t1;
-        w[378] = l0;
-        w[379] = l1;
+        {
+            let l = w[379] * dinv;
+            w[20846] -= l * w[378];
+            w[20848] -= l * w[379];
+            w[379] = l;
+        }
+        {
+            let l = w[378] * dinv;
+            w[20845] -= l * w[378];
+            w[378] = l;
+        }
     }
     {
         let pv = pivot(w[380], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[380] = dinv;
-        let t0 = w[381];
-        let t1 = w[382];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[21040] -= l0 * t0;
-        w[21041] -= l1 * t0;
-        w[21043] -= l1 * t1;
-        w[381] = l0;
-        w[382] = l1;
+        {
+            let l = w[382] * dinv;
+            w[21041] -= l * w[381];
+            w[21043] -= l * w[382];
+            w[382] = l;
+        }
+        {
+            let l = w[381] * dinv;
+            w[21040] -= l * w[381];
+            w[381] = l;
+        }
     }
     {
         let pv = pivot(w[383], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[383] = dinv;
-        let t0 = w[384];
-        let t1 = w[385];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[21235] -= l0 * t0;
-        w[21236] -= l1 * t0;
-        w[21238] -= l1 * t1;
-        w[384] = l0;
-        w[385] = l1;
+        {
+            let l = w[385] * dinv;
+            w[21236] -= l * w[384];
+            w[21238] -= l * w[385];
+            w[385] = l;
+        }
+        {
+            let l = w[384] * dinv;
+            w[21235] -= l * w[384];
+            w[384] = l;
+        }
     }
     {
         let pv = pivot(w[386], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[386] = dinv;
-        let t0 = w[387];
-        let t1 = w[388];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[21430] -= l0 * t0;
-        w[21431] -= l1 * t0;
-        w[21433] -= l1 * t1;
-        w[387] = l0;
-        w[388] = l1;
+        {
+            let l = w[388] * dinv;
+            w[21431] -= l * w[387];
+            w[21433] -= l * w[388];
+            w[388] = l;
+        }
+        {
+            let l = w[387] * dinv;
+            w[21430] -= l * w[387];
+            w[387] = l;
+        }
     }
     {
         let pv = pivot(w[389], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[389] = dinv;
-        let t0 = w[390];
-        let t1 = w[391];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[21625] -= l0 * t0;
-        w[21626] -= l1 * t0;
-        w[21628] -= l1 * t1;
-        w[390] = l0;
-        w[391] = l1;
+        {
+            let l = w[391] * dinv;
+            w[21626] -= l * w[390];
+            w[21628] -= l * w[391];
+            w[391] = l;
+        }
+        {
+            let l = w[390] * dinv;
+            w[21625] -= l * w[390];
+            w[390] = l;
+        }
     }
     {
         let pv = pivot(w[392], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[392] = dinv;
-        let t0 = w[393];
-        let t1 = w[394];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[21820] -= l0 * t0;
-        w[21821] -= l1 * t0;
-        w[21823] -= l1 * t1;
-        w[393] = l0;
-        w[394] = l1;
+        {
+            let l = w[394] * dinv;
+            w[21821] -= l * w[393];
+            w[21823] -= l * w[394];
+            w[394] = l;
+        }
+        {
+            let l = w[393] * dinv;
+            w[21820] -= l * w[393];
+            w[393] = l;
+        }
     }
     {
         let pv = pivot(w[395], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[395] = dinv;
-        let t0 = w[396];
-        let t1 = w[397];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[22015] -= l0 * t0;
-        w[22016] -= l1 * t0;
-        w[22018] -= l1 * t1;
-        w[396] = l0;
-        w[397] = l1;
+        {
+            let l = w[397] * dinv;
+            w[22016] -= l * w[396];
+            w[22018] -= l * w[397];
+            w[397] = l;
+        }
+        {
+            let l = w[396] * dinv;
+            w[22015] -= l * w[396];
+            w[396] = l;
+        }
     }
     {
         let pv = pivot(w[398], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[398] = dinv;
-        let t0 = w[399];
-        let t1 = w[400];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[22210] -= l0 * t0;
-        w[22211] -= l1 * t0;
-        w[22213] -= l1 * t1;
-        w[399] = l0;
-        w[400] = l1;
+        {
+            let l = w[400] * dinv;
+            w[22211] -= l * w[399];
+            w[22213] -= l * w[400];
+            w[400] = l;
+        }
+        {
+            let l = w[399] * dinv;
+            w[22210] -= l * w[399];
+            w[399] = l;
+        }
     }
     {
         let pv = pivot(w[401], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[401] = dinv;
-        let t0 = w[402];
-        let t1 = w[403];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[22405] -= l0 * t0;
-        w[22406] -= l1 * t0;
-        w[22408] -= l1 * t1;
-        w[402] = l0;
-        w[403] = l1;
+        {
+            let l = w[403] * dinv;
+            w[22406] -= l * w[402];
+            w[22408] -= l * w[403];
+            w[403] = l;
+        }
+        {
+            let l = w[402] * dinv;
+            w[22405] -= l * w[402];
+            w[402] = l;
+        }
     }
     {
         let pv = pivot(w[404], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[404] = dinv;
-        let t0 = w[405];
-        let t1 = w[406];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[22600] -= l0 * t0;
-        w[22601] -= l1 * t0;
-        w[22603] -= l1 * t1;
-        w[405] = l0;
-        w[406] = l1;
+        {
+            let l = w[406] * dinv;
+            w[22601] -= l * w[405];
+            w[22603] -= l * w[406];
+            w[406] = l;
+        }
+        {
+            let l = w[405] * dinv;
+            w[22600] -= l * w[405];
+            w[405] = l;
+        }
     }
     {
         let pv = pivot(w[407], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[407] = dinv;
-        let t0 = w[408];
-        let t1 = w[409];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[22795] -= l0 * t0;
-        w[22796] -= l1 * t0;
-        w[22798] -= l1 * t1;
-        w[408] = l0;
-        w[409] = l1;
+        {
+            let l = w[409] * dinv;
+            w[22796] -= l * w[408];
+            w[22798] -= l * w[409];
+            w[409] = l;
+        }
+        {
+            let l = w[408] * dinv;
+            w[22795] -= l * w[408];
+            w[408] = l;
+        }
     }
     {
         let pv = pivot(w[410], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[410] = dinv;
-        let t0 = w[411];
-        let t1 = w[412];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[22990] -= l0 * t0;
-        w[22991] -= l1 * t0;
-        w[22993] -= l1 * t1;
-        w[411] = l0;
-        w[412] = l1;
+        {
+            let l = w[412] * dinv;
+            w[22991] -= l * w[411];
+            w[22993] -= l * w[412];
+            w[412] = l;
+        }
+        {
+            let l = w[411] * dinv;
+            w[22990] -= l * w[411];
+            w[411] = l;
+        }
     }
     {
         let pv = pivot(w[413], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[413] = dinv;
-        let t0 = w[414];
-        let t1 = w[415];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[23185] -= l0 * t0;
-        w[23186] -= l1 * t0;
-        w[23188] -= l1 * t1;
-        w[414] = l0;
-        w[415] = l1;
+        {
+            let l = w[415] * dinv;
+            w[23186] -= l * w[414];
+            w[23188] -= l * w[415];
+            w[415] = l;
+        }
+        {
+            let l = w[414] * dinv;
+            w[23185] -= l * w[414];
+            w[414] = l;
+        }
     }
     {
         let pv = pivot(w[416], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[416] = dinv;
-        let t0 = w[417];
-        let t1 = w[418];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[23380] -= l0 * t0;
-        w[23381] -= l1 * t0;
-        w[23383] -= l1 * t1;
-        w[417] = l0;
-        w[418] = l1;
+        {
+            let l = w[418] * dinv;
+            w[23381] -= l * w[417];
+            w[23383] -= l * w[418];
+            w[418] = l;
+        }
+        {
+            let l = w[417] * dinv;
+            w[23380] -= l * w[417];
+            w[417] = l;
+        }
     }
     {
         let pv = pivot(w[419], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[419] = dinv;
-        let t0 = w[420];
-        let t1 = w[421];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[23575] -= l0 * t0;
-        w[23576] -= l1 * t0;
-        w[23578] -= l1 * t1;
-        w[420] = l0;
-        w[421] = l1;
+        {
+            let l = w[421] * dinv;
+            w[23576] -= l * w[420];
+            w[23578] -= l * w[421];
+            w[421] = l;
+        }
+        {
+            let l = w[420] * dinv;
+            w[23575] -= l * w[420];
+            w[420] = l;
+        }
     }
     {
         let pv = pivot(w[422], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[422] = dinv;
-        let t0 = w[423];
-        let t1 = w[424];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[23770] -= l0 * t0;
-        w[23771] -= l1 * t0;
-        w[23773] -= l1 * t1;
-        w[423] = l0;
-        w[424] = l1;
+        {
+            let l = w[424] * dinv;
+            w[23771] -= l * w[423];
+            w[23773] -= l * w[424];
+            w[424] = l;
+        }
+        {
+            let l = w[423] * dinv;
+            w[23770] -= l * w[423];
+            w[423] = l;
+        }
     }
     {
         let pv = pivot(w[425], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[425] = dinv;
-        let t0 = w[426];
-        let t1 = w[427];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[23965] -= l0 * t0;
-        w[23966] -= l1 * t0;
-        w[23968] -= l1 * t1;
-        w[426] = l0;
-        w[427] = l1;
+        {
+            let l = w[427] * dinv;
+            w[23966] -= l * w[426];
+            w[23968] -= l * w[427];
+            w[427] = l;
+        }
+        {
+            let l = w[426] * dinv;
+            w[23965] -= l * w[426];
+            w[426] = l;
+        }
     }
     {
         let pv = pivot(w[428], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[428] = dinv;
-        let t0 = w[429];
-        let t1 = w[430];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[24160] -= l0 * t0;
-        w[24161] -= l1 * t0;
-        w[24163] -= l1 * t1;
-        w[429] = l0;
-        w[430] = l1;
+        {
+            let l = w[430] * dinv;
+            w[24161] -= l * w[429];
+            w[24163] -= l * w[430];
+            w[430] = l;
+        }
+        {
+            let l = w[429] * dinv;
+            w[24160] -= l * w[429];
+            w[429] = l;
+        }
     }
     {
         let pv = pivot(w[431], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[431] = dinv;
-        let t0 = w[432];
-        let t1 = w[433];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[24355] -= l0 * t0;
-        w[24356] -= l1 * t0;
-        w[24358] -= l1 * t1;
-        w[432] = l0;
-        w[433] = l1;
+        {
+            let l = w[433] * dinv;
+            w[24356] -= l * w[432];
+            w[24358] -= l * w[433];
+            w[433] = l;
+        }
+        {
+            let l = w[432] * dinv;
+            w[24355] -= l * w[432];
+            w[432] = l;
+        }
     }
     {
         let pv = pivot(w[434], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[434] = dinv;
-        let t0 = w[435];
-        let t1 = w[436];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[24550] -= l0 * t0;
-        w[24551] -= l1 * t0;
-        w[24553] -= l1 * t1;
-        w[435] = l0;
-        w[436] = l1;
+        {
+            let l = w[436] * dinv;
+            w[24551] -= l * w[435];
+            w[24553] -= l * w[436];
+            w[436] = l;
+        }
+        {
+            let l = w[435] * dinv;
+            w[24550] -= l * w[435];
+            w[435] = l;
+        }
     }
     {
         let pv = pivot(w[437], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[437] = dinv;
-        let t0 = w[438];
-        let t1 = w[439];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[24745] -= l0 * t0;
-        w[24746] -= l1 * t0;
-        w[24748] -= l1 * t1;
-        w[438] = l0;
-        w[439] = l1;
+        {
+            let l = w[439] * dinv;
+            w[24746] -= l * w[438];
+            w[24748] -= l * w[439];
+            w[439] = l;
+        }
+        {
+            let l = w[438] * dinv;
+            w[24745] -= l * w[438];
+            w[438] = l;
+        }
     }
     {
         let pv = pivot(w[440], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[440] = dinv;
-        let t0 = w[441];
-        let t1 = w[442];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[24940] -= l0 * t0;
-        w[24941] -= l1 * t0;
-        w[24943] -= l1 * t1;
-        w[441] = l0;
-        w[442] = l1;
+        {
+            let l = w[442] * dinv;
+            w[24941] -= l * w[441];
+            w[24943] -= l * w[442];
+            w[442] = l;
+        }
+        {
+            let l = w[441] * dinv;
+            w[24940] -= l * w[441];
+            w[441] = l;
+        }
     }
     {
         let pv = pivot(w[443], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[443] = dinv;
-        let t0 = w[444];
-        let t1 = w[445];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[25135] -= l0 * t0;
-        w[25136] -= l1 * t0;
-        w[25138] -= l1 * t1;
-        w[444] = l0;
-        w[445] = l1;
+        {
+            let l = w[445] * dinv;
+            w[25136] -= l * w[444];
+            w[25138] -= l * w[445];
+            w[445] = l;
+        }
+        {
+            let l = w[444] * dinv;
+            w[25135] -= l * w[444];
+            w[444] = l;
+        }
     }
     {
         let pv = pivot(w[446], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[446] = dinv;
-        let t0 = w[447];
-        let t1 = w[448];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[25330] -= l0 * t0;
-        w[25331] -= l1 * t0;
-        w[25333] -= l1 * t1;
-        w[447] = l0;
-        w[448] = l1;
+        {
+            let l = w[448] * dinv;
+            w[25331] -= l * w[447];
+            w[25333] -= l * w[448];
+            w[448] = l;
+        }
+        {
+            let l = w[447] * dinv;
+            w[25330] -= l * w[447];
+            w[447] = l;
+        }
     }
     {
         let pv = pivot(w[449], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[449] = dinv;
-        let t0 = w[450];
-        let t1 = w[451];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[25525] -= l0 * t0;
-        w[25526] -= l1 * t0;
-        w[25528] -= l1 * t1;
-        w[450] = l0;
-        w[451] = l1;
+        {
+            let l = w[451] * dinv;
+            w[25526] -= l * w[450];
+            w[25528] -= l * w[451];
+            w[451] = l;
+        }
+        {
+            let l = w[450] * dinv;
+            w[25525] -= l * w[450];
+            w[450] = l;
+        }
     }
     {
         let pv = pivot(w[452], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[452] = dinv;
-        let t0 = w[453];
-        let t1 = w[454];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[25720] -= l0 * t0;
-        w[25721] -= l1 * t0;
-        w[25723] -= l1 * t1;
-        w[453] = l0;
-        w[454] = l1;
+        {
+            let l = w[454] * dinv;
+            w[25721] -= l * w[453];
+            w[25723] -= l * w[454];
+            w[454] = l;
+        }
+        {
+            let l = w[453] * dinv;
+            w[25720] -= l * w[453];
+            w[453] = l;
+        }
     }
     {
         let pv = pivot(w[455], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[455] = dinv;
-        let t0 = w[456];
-        let t1 = w[457];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[25915] -= l0 * t0;
-        w[25916] -= l1 * t0;
-        w[25918] -= l1 * t1;
-        w[456] = l0;
-        w[457] = l1;
+        {
+            let l = w[457] * dinv;
+            w[25916] -= l * w[456];
+            w[25918] -= l * w[457];
+            w[457] = l;
+        }
+        {
+            let l = w[456] * dinv;
+            w[25915] -= l * w[456];
+            w[456] = l;
+        }
     }
     {
         let pv = pivot(w[458], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[458] = dinv;
-        let t0 = w[459];
-        let t1 = w[460];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[26110] -= l0 * t0;
-        w[26111] -= l1 * t0;
-        w[26113] -= l1 * t1;
-        w[459] = l0;
-        w[460] = l1;
+        {
+            let l = w[460] * dinv;
+            w[26111] -= l * w[459];
+            w[26113] -= l * w[460];
+            w[460] = l;
+        }
+        {
+            let l = w[459] * dinv;
+            w[26110] -= l * w[459];
+            w[459] = l;
+        }
     }
     {
         let pv = pivot(w[461], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[461] = dinv;
-        let t0 = w[462];
-        let t1 = w[463];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[26305] -= l0 * t0;
-        w[26306] -= l1 * t0;
-        w[26308] -= l1 * t1;
-        w[462] = l0;
-        w[463] = l1;
+        {
+            let l = w[463] * dinv;
+            w[26306] -= l * w[462];
+            w[26308] -= l * w[463];
+            w[463] = l;
+        }
+        {
+            let l = w[462] * dinv;
+            w[26305] -= l * w[462];
+            w[462] = l;
+        }
     }
     {
         let pv = pivot(w[464], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[464] = dinv;
-        let t0 = w[465];
-        let t1 = w[466];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[26500] -= l0 * t0;
-        w[26501] -= l1 * t0;
-        w[26503] -= l1 * t1;
-        w[465] = l0;
-        w[466] = l1;
+        {
+            let l = w[466] * dinv;
+            w[26501] -= l * w[465];
+            w[26503] -= l * w[466];
+            w[466] = l;
+        }
+        {
+            let l = w[465] * dinv;
+            w[26500] -= l * w[465];
+            w[465] = l;
+        }
     }
     {
         let pv = pivot(w[467], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[467] = dinv;
-        let t0 = w[468];
-        let t1 = w[469];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[26695] -= l0 * t0;
-        w[26696] -= l1 * t0;
-        w[26698] -= l1 * t1;
-        w[468] = l0;
-        w[469] = l1;
+        {
+            let l = w[469] * dinv;
+            w[26696] -= l * w[468];
+            w[26698] -= l * w[469];
+            w[469] = l;
+        }
+        {
+            let l = w[468] * dinv;
+            w[26695] -= l * w[468];
+            w[468] = l;
+        }
     }
     {
         let pv = pivot(w[470], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[470] = dinv;
-        let t0 = w[471];
-        let t1 = w[472];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[26890] -= l0 * t0;
-        w[26891] -= l1 * t0;
-        w[26893] -= l1 * t1;
-        w[471] = l0;
-        w[472] = l1;
+        {
+            let l = w[472] * dinv;
+            w[26891] -= l * w[471];
+            w[26893] -= l * w[472];
+            w[472] = l;
+        }
+        {
+            let l = w[471] * dinv;
+            w[26890] -= l * w[471];
+            w[471] = l;
+        }
     }
     {
         let pv = pivot(w[473], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[473] = dinv;
-        let t0 = w[474];
-        let t1 = w[475];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[27085] -= l0 * t0;
-        w[27086] -= l1 * t0;
-        w[27088] -= l1 * t1;
-        w[474] = l0;
-        w[475] = l1;
+        {
+            let l = w[475] * dinv;
+            w[27086] -= l * w[474];
+            w[27088] -= l * w[475];
+            w[475] = l;
+        }
+        {
+            let l = w[474] * dinv;
+            w[27085] -= l * w[474];
+            w[474] = l;
+        }
     }
     {
         let pv = pivot(w[476], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[476] = dinv;
-        let t0 = w[477];
-        let t1 = w[478];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[27280] -= l0 * t0;
-        w[27281] -= l1 * t0;
-        w[27283] -= l1 * t1;
-        w[477] = l0;
-        w[478] = l1;
+        {
+            let l = w[478] * dinv;
+            w[27281] -= l * w[477];
+            w[27283] -= l * w[478];
+            w[478] = l;
+        }
+        {
+            let l = w[477] * dinv;
+            w[27280] -= l * w[477];
+            w[477] = l;
+        }
     }
     {
         let pv = pivot(w[479], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[479] = dinv;
-        let t0 = w[480];
-        let t1 = w[481];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[27475] -= l0 * t0;
-        w[27476] -= l1 * t0;
-        w[27478] -= l1 * t1;
-        w[480] = l0;
-        w[481] = l1;
+        {
+            let l = w[481] * dinv;
+            w[27476] -= l * w[480];
+            w[27478] -= l * w[481];
+            w[481] = l;
+        }
+        {
+            let l = w[480] * dinv;
+            w[27475] -= l * w[480];
+            w[480] = l;
+        }
     }
     {
         let pv = pivot(w[482], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[482] = dinv;
-        let t0 = w[483];
-        let t1 = w[484];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[27670] -= l0 * t0;
-        w[27671] -= l1 * t0;
-        w[27673] -= l1 * t1;
-        w[483] = l0;
-        w[484] = l1;
+        {
+            let l = w[484] * dinv;
+            w[27671] -= l * w[483];
+            w[27673] -= l * w[484];
+            w[484] = l;
+        }
+        {
+            let l = w[483] * dinv;
+            w[27670] -= l * w[483];
+            w[483] = l;
+        }
     }
     {
         let pv = pivot(w[485], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[485] = dinv;
-        let t0 = w[486];
-        let t1 = w[487];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[27865] -= l0 * t0;
-        w[27866] -= l1 * t0;
-        w[27868] -= l1 * t1;
-        w[486] = l0;
-        w[487] = l1;
+        {
+            let l = w[487] * dinv;
+            w[27866] -= l * w[486];
+            w[27868] -= l * w[487];
+            w[487] = l;
+        }
+        {
+            let l = w[486] * dinv;
+            w[27865] -= l * w[486];
+            w[486] = l;
+        }
     }
     {
         let pv = pivot(w[488], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[488] = dinv;
-        let t0 = w[489];
-        let t1 = w[490];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[28060] -= l0 * t0;
-        w[28061] -= l1 * t0;
-        w[28063] -= l1 * t1;
-        w[489] = l0;
-        w[490] = l1;
+        {
+            let l = w[490] * dinv;
+            w[28061] -= l * w[489];
+            w[28063] -= l * w[490];
+            w[490] = l;
+        }
+        {
+            let l = w[489] * dinv;
+            w[28060] -= l * w[489];
+            w[489] = l;
+        }
     }
     {
         let pv = pivot(w[491], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[491] = dinv;
-        let t0 = w[492];
-        let t1 = w[493];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[28255] -= l0 * t0;
-        w[28256] -= l1 * t0;
-        w[28258] -= l1 * t1;
-        w[492] = l0;
-        w[493] = l1;
+        {
+            let l = w[493] * dinv;
+            w[28256] -= l * w[492];
+            w[28258] -= l * w[493];
+            w[493] = l;
+        }
+        {
+            let l = w[492] * dinv;
+            w[28255] -= l * w[492];
+            w[492] = l;
+        }
     }
     {
         let pv = pivot(w[494], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[494] = dinv;
-        let t0 = w[495];
-        let t1 = w[496];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[28450] -= l0 * t0;
-        w[28451] -= l1 * t0;
-        w[28453] -= l1 * t1;
-        w[495] = l0;
-        w[496] = l1;
+        {
+            let l = w[496] * dinv;
+            w[28451] -= l * w[495];
+            w[28453] -= l * w[496];
+            w[496] = l;
+        }
+        {
+            let l = w[495] * dinv;
+            w[28450] -= l * w[495];
+            w[495] = l;
+        }
     }
     {
         let pv = pivot(w[497], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[497] = dinv;
-        let t0 = w[498];
-        let t1 = w[499];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[28645] -= l0 * t0;
-        w[28646] -= l1 * t0;
-        w[28648] -= l1 * t1;
-        w[498] = l0;
-        w[499] = l1;
+        {
+            let l = w[499] * dinv;
+            w[28646] -= l * w[498];
+            w[28648] -= l * w[499];
+            w[499] = l;
+        }
+        {
+            let l = w[498] * dinv;
+            w[28645] -= l * w[498];
+            w[498] = l;
+        }
     }
     {
         let pv = pivot(w[500], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[500] = dinv;
-        let t0 = w[501];
-        let t1 = w[502];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[28840] -= l0 * t0;
-        w[28841] -= l1 * t0;
-        w[28843] -= l1 * t1;
-        w[501] = l0;
-        w[502] = l1;
+        {
+            let l = w[502] * dinv;
+            w[28841] -= l * w[501];
+            w[28843] -= l * w[502];
+            w[502] = l;
+        }
+        {
+            let l = w[501] * dinv;
+            w[28840] -= l * w[501];
+            w[501] = l;
+        }
     }
     {
         let pv = pivot(w[503], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[503] = dinv;
-        let t0 = w[504];
-        let t1 = w[505];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[29035] -= l0 * t0;
-        w[29036] -= l1 * t0;
-        w[29038] -= l1 * t1;
-        w[504] = l0;
-        w[505] = l1;
+        {
+            let l = w[505] * dinv;
+            w[29036] -= l * w[504];
+            w[29038] -= l * w[505];
+            w[505] = l;
+        }
+        {
+            let l = w[504] * dinv;
+            w[29035] -= l * w[504];
+            w[504] = l;
+        }
     }
     {
         let pv = pivot(w[506], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[506] = dinv;
-        let t0 = w[507];
-        let t1 = w[508];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[29230] -= l0 * t0;
-        w[29231] -= l1 * t0;
-        w[29233] -= l1 * t1;
-        w[507] = l0;
-        w[508] = l1;
+        {
+            let l = w[508] * dinv;
+            w[29231] -= l * w[507];
+            w[29233] -= l * w[508];
+            w[508] = l;
+        }
+        {
+            let l = w[507] * dinv;
+            w[29230] -= l * w[507];
+            w[507] = l;
+        }
     }
     {
         let pv = pivot(w[509], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[509] = dinv;
-        let t0 = w[510];
-        let t1 = w[511];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[29425] -= l0 * t0;
-        w[29426] -= l1 * t0;
-        w[29428] -= l1 * t1;
-        w[510] = l0;
-        w[511] = l1;
+        {
+            let l = w[511] * dinv;
+            w[29426] -= l * w[510];
+            w[29428] -= l * w[511];
+            w[511] = l;
+        }
+        {
+            let l = w[510] * dinv;
+            w[29425] -= l * w[510];
+            w[510] = l;
+        }
     }
     {
         let pv = pivot(w[512], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[512] = dinv;
-        let t0 = w[513];
-        let t1 = w[514];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[29602] -= l0 * t0;
-        w[29603] -= l1 * t0;
-        w[29605] -= l1 * t1;
-        w[513] = l0;
-        w[514] = l1;
+        {
+            let l = w[514] * dinv;
+            w[29603] -= l * w[513];
+            w[29605] -= l * w[514];
+            w[514] = l;
+        }
+        {
+            let l = w[513] * dinv;
+            w[29602] -= l * w[513];
+            w[513] = l;
+        }
     }
     {
         let pv = pivot(w[515], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[515] = dinv;
-        let t0 = w[516];
-        let t1 = w[517];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[29714] -= l0 * t0;
-        w[29715] -= l1 * t0;
-        w[29717] -= l1 * t1;
-        w[516] = l0;
-        w[517] = l1;
+        {
+            let l = w[517] * dinv;
+            w[29715] -= l * w[516];
+            w[29717] -= l * w[517];
+            w[517] = l;
+        }
+        {
+            let l = w[516] * dinv;
+            w[29714] -= l * w[516];
+            w[516] = l;
+        }
     }
     {
         let pv = pivot(w[518], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[518] = dinv;
-        let t0 = w[519];
-        let t1 = w[520];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[567] -= l0 * t0;
-        w[572] -= l1 * t0;
-        w[636] -= l1 * t1;
-        w[519] = l0;
-        w[520] = l1;
+        {
+            let l = w[520] * dinv;
+            w[572] -= l * w[519];
+            w[636] -= l * w[520];
+            w[520] = l;
+        }
+        {
+            let l = w[519] * dinv;
+            w[567] -= l * w[519];
+            w[519] = l;
+        }
     }
     {
         let pv = pivot(w[521], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[521] = dinv;
-        let t0 = w[522];
-        let t1 = w[523];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[580] -= l0 * t0;
-        w[585] -= l1 * t0;
-        w[649] -= l1 * t1;
-        w[522] = l0;
-        w[523] = l1;
+        {
+            let l = w[523] * dinv;
+            w[585] -= l * w[522];
+            w[649] -= l * w[523];
+            w[523] = l;
+        }
+        {
+            let l = w[522] * dinv;
+            w[580] -= l * w[522];
+            w[522] = l;
+        }
     }
     {
         let pv = pivot(w[524], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[524] = dinv;
-        let t0 = w[525];
-        let t1 = w[526];
-        let t2 = w[527];
-        let t3 = w[528];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[529] -= l0 * t0;
-        w[530] -= l1 * t0;
-        w[532] -= l2 * t0;
-        w[534] -= l3 * t0;
-        w[567] -= l1 * t1;
-        w[569] -= l2 * t1;
-        w[573] -= l3 * t1;
-        w[594] -= l2 * t2;
-        w[599] -= l3 * t2;
-        w[661] -= l3 * t3;
-        w[525] = l0;
-        w[526] = l1;
-        w[527] = l2;
-        w[528] = l3;
+        {
+            let l = w[528] * dinv;
+            w[534] -= l * w[525];
+            w[573] -= l * w[526];
+            w[599] -= l * w[527];
+            w[661] -= l * w[528];
+            w[528] = l;
+        }
+        {
+            let l = w[527] * dinv;
+            w[532] -= l * w[525];
+            w[569] -= l * w[526];
+            w[594] -= l * w[527];
+            w[527] = l;
+        }
+        {
+            let l = w[526] * dinv;
+            w[530] -= l * w[525];
+            w[567] -= l * w[526];
+            w[526] = l;
+        }
+        {
+            let l = w[525] * dinv;
+            w[529] -= l * w[525];
+            w[525] = l;
+        }
     }
     {
         let pv = pivot(w[529], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[529] = dinv;
-        let t0 = w[530];
-        let t1 = w[531];
-        let t2 = w[532];
-        let t3 = w[533];
-        let t4 = w[534];
-        let t5 = w[535];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        w[567] -= l0 * t0;
-        w[568] -= l1 * t0;
-        w[569] -= l2 * t0;
-        w[570] -= l3 * t0;
-        w[573] -= l4 * t0;
-        w[574] -= l5 * t0;
-        w[580] -= l1 * t1;
-        w[581] -= l2 * t1;
-        w[582] -= l3 * t1;
-        w[586] -= l4 * t1;
-        w[587] -= l5 * t1;
-        w[594] -= l2 * t2;
-        w[595] -= l3 * t2;
-        w[599] -= l4 * t2;
-        w[600] -= l5 * t2;
-        w[608] -= l3 * t3;
-        w[612] -= l4 * t3;
-        w[613] -= l5 * t3;
-        w[661] -= l4 * t4;
-        w[662] -= l5 * t4;
-        w[672] -= l5 * t5;
-        w[530] = l0;
-        w[531] = l1;
-        w[532] = l2;
-        w[533] = l3;
-        w[534] = l4;
-        w[535] = l5;
+        {
+            let l = w[535] * dinv;
+            w[574] -= l * w[530];
+            w[587] -= l * w[531];
+            w[600] -= l * w[532];
+            w[613] -= l * w[533];
+            w[662] -= l * w[534];
+            w[672] -= l * w[535];
+            w[535] = l;
+        }
+        {
+            let l = w[534] * dinv;
+            w[573] -= l * w[530];
+            w[586] -= l * w[531];
+            w[599] -= l * w[532];
+            w[612] -= l * w[533];
+            w[661] -= l * w[534];
+            w[534] = l;
+        }
+        {
+            let l = w[533] * dinv;
+            w[570] -= l * w[530];
+            w[582] -= l * w[531];
+            w[595] -= l * w[532];
+            w[608] -= l * w[533];
+            w[533] = l;
+        }
+        {
+            let l = w[532] * dinv;
+            w[569] -= l * w[530];
+            w[581] -= l * w[531];
+            w[594] -= l * w[532];
+            w[532] = l;
+        }
+        {
+            let l = w[531] * dinv;
+            w[568] -= l * w[530];
+            w[580] -= l * w[531];
+            w[531] = l;
+        }
+        {
+            let l = w[530] * dinv;
+            w[567] -= l * w[530];
+            w[530] = l;
+        }
     }
     {
         let pv = pivot(w[536], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[536] = dinv;
-        let t0 = w[537];
-        let t1 = w[538];
-        let t2 = w[539];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[557] -= l0 * t0;
-        w[562] -= l1 * t0;
-        w[563] -= l2 * t0;
-        w[622] -= l1 * t1;
-        w[627] -= l2 * t1;
-        w[682] -= l2 * t2;
-        w[537] = l0;
-        w[538] = l1;
-        w[539] = l2;
+        {
+            let l = w[539] * dinv;
+            w[563] -= l * w[537];
+            w[627] -= l * w[538];
+            w[682] -= l * w[539];
+            w[539] = l;
+        }
+        {
+            let l = w[538] * dinv;
+            w[562] -= l * w[537];
+            w[622] -= l * w[538];
+            w[538] = l;
+        }
+        {
+            let l = w[537] * dinv;
+            w[557] -= l * w[537];
+            w[537] = l;
+        }
     }
     {
         let pv = pivot(w[540], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[540] = dinv;
-        let t0 = w[541];
-        let t1 = w[542];
-        let t2 = w[543];
-        let t3 = w[544];
-        let t4 = w[545];
-        let t5 = w[546];
-        let t6 = w[547];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[548] -= l0 * t0;
-        w[549] -= l1 * t0;
-        w[550] -= l2 * t0;
-        w[552] -= l3 * t0;
-        w[554] -= l4 * t0;
-        w[555] -= l5 * t0;
-        w[556] -= l6 * t0;
-        w[557] -= l1 * t1;
-        w[558] -= l2 * t1;
-        w[560] -= l3 * t1;
-        w[564] -= l4 * t1;
-        w[565] -= l5 * t1;
-        w[566] -= l6 * t1;
-        w[567] -= l2 * t2;
-        w[569] -= l3 * t2;
-        w[577] -= l4 * t2;
-        w[578] -= l5 * t2;
-        w[579] -= l6 * t2;
-        w[594] -= l3 * t3;
-        w[605] -= l4 * t3;
-        w[606] -= l5 * t3;
-        w[607] -= l6 * t3;
-        w[811] -= l4 * t4;
-        w[812] -= l5 * t4;
-        w[813] -= l6 * t4;
-        w[822] -= l5 * t5;
-        w[823] -= l6 * t5;
-        w[832] -= l6 * t6;
-        w[541] = l0;
-        w[542] = l1;
-        w[543] = l2;
-        w[544] = l3;
-        w[545] = l4;
-        w[546] = l5;
-        w[547] = l6;
+        {
+            let l = w[547] * dinv;
+            w[556] -= l * w[541];
+            w[566] -= l * w[542];
+            w[579] -= l * w[543];
+            w[607] -= l * w[544];
+            w[813] -= l * w[545];
+            w[823] -= l * w[546];
+            w[832] -= l * w[547];
+            w[547] = l;
+        }
+        {
+            let l = w[546] * dinv;
+            w[555] -= l * w[541];
+            w[565] -= l * w[542];
+            w[578] -= l * w[543];
+            w[606] -= l * w[544];
+            w[812] -= l * w[545];
+            w[822] -= l * w[546];
+            w[546] = l;
+        }
+        {
+            let l = w[545] * dinv;
+            w[554] -= l * w[541];
+            w[564] -= l * w[542];
+            w[577] -= l * w[543];
+            w[605] -= l * w[544];
+            w[811] -= l * w[545];
+            w[545] = l;
+        }
+        {
+            let l = w[544] * dinv;
+            w[552] -= l * w[541];
+            w[560] -= l * w[542];
+            w[569] -= l * w[543];
+            w[594] -= l * w[544];
+            w[544] = l;
+        }
+        {
+            let l = w[543] * dinv;
+            w[550] -= l * w[541];
+            w[558] -= l * w[542];
+            w[567] -= l * w[543];
+            w[543] = l;
+        }
+        {
+            let l = w[542] * dinv;
+            w[549] -= l * w[541];
+            w[557] -= l * w[542];
+            w[542] = l;
+        }
+        {
+            let l = w[541] * dinv;
+            w[548] -= l * w[541];
+            w[541] = l;
+        }
     }
     {
         let pv = pivot(w[548], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[548] = dinv;
-        let t0 = w[549];
-        let t1 = w[550];
-        let t2 = w[551];
-        let t3 = w[552];
-        let t4 = w[553];
-        let t5 = w[554];
-        let t6 = w[555];
-        let t7 = w[556];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[557] -= l0 * t0;
-        w[558] -= l1 * t0;
-        w[559] -= l2 * t0;
-        w[560] -= l3 * t0;
-        w[561] -= l4 * t0;
-        w[564] -= l5 * t0;
-        w[565] -= l6 * t0;
-        w[566] -= l7 * t0;
-        w[567] -= l1 * t1;
-        w[568] -= l2 * t1;
-        w[569] -= l3 * t1;
-        w[570] -= l4 * t1;
-        w[577] -= l5 * t1;
-        w[578] -= l6 * t1;
-        w[579] -= l7 * t1;
-        w[580] -= l2 * t2;
-        w[581] -= l3 * t2;
-        w[582] -= l4 * t2;
-        w[591] -= l5 * t2;
-        w[592] -= l6 * t2;
-        w[593] -= l7 * t2;
-        w[594] -= l3 * t3;
-        w[595] -= l4 * t3;
-        w[605] -= l5 * t3;
-        w[606] -= l6 * t3;
-        w[607] -= l7 * t3;
-        w[608] -= l4 * t4;
-        w[619] -= l5 * t4;
-        w[620] -= l6 * t4;
-        w[621] -= l7 * t4;
-        w[811] -= l5 * t5;
-        w[812] -= l6 * t5;
-        w[813] -= l7 * t5;
-        w[822] -= l6 * t6;
-        w[823] -= l7 * t6;
-        w[832] -= l7 * t7;
-        w[549] = l0;
-        w[550] = l1;
-        w[551] = l2;
-        w[552] = l3;
-        w[553] = l4;
-        w[554] = l5;
-        w[555] = l6;
-        w[556] = l7;
+        {
+            let l = w[556] * dinv;
+            w[566] -= l * w[549];
+            w[579] -= l * w[550];
+            w[593] -= l * w[551];
+            w[607] -= l * w[552];
+            w[621] -= l * w[553];
+            w[813] -= l * w[554];
+            w[823] -= l * w[555];
+            w[832] -= l * w[556];
+            w[556] = l;
+        }
+        {
+            let l = w[555] * dinv;
+            w[565] -= l * w[549];
+            w[578] -= l * w[550];
+            w[592] -= l * w[551];
+            w[606] -= l * w[552];
+            w[620] -= l * w[553];
+            w[812] -= l * w[554];
+            w[822] -= l * w[555];
+            w[555] = l;
+        }
+        {
+            let l = w[554] * dinv;
+            w[564] -= l * w[549];
+            w[577] -= l * w[550];
+            w[591] -= l * w[551];
+            w[605] -= l * w[552];
+            w[619] -= l * w[553];
+            w[811] -= l * w[554];
+            w[554] = l;
+        }
+        {
+            let l = w[553] * dinv;
+            w[561] -= l * w[549];
+            w[570] -= l * w[550];
+            w[582] -= l * w[551];
+            w[595] -= l * w[552];
+            w[608] -= l * w[553];
+            w[553] = l;
+        }
+        {
+            let l = w[552] * dinv;
+            w[560] -= l * w[549];
+            w[569] -= l * w[550];
+            w[581] -= l * w[551];
+            w[594] -= l * w[552];
+            w[552] = l;
+        }
+        {
+            let l = w[551] * dinv;
+            w[559] -= l * w[549];
+            w[568] -= l * w[550];
+            w[580] -= l * w[551];
+            w[551] = l;
+        }
+        {
+            let l = w[550] * dinv;
+            w[558] -= l * w[549];
+            w[567] -= l * w[550];
+            w[550] = l;
+        }
+        {
+            let l = w[549] * dinv;
+            w[557] -= l * w[549];
+            w[549] = l;
+        }
     }
     {
         let pv = pivot(w[557], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[557] = dinv;
-        let t0 = w[558];
-        let t1 = w[559];
-        let t2 = w[560];
-        let t3 = w[561];
-        let t4 = w[562];
-        let t5 = w[563];
-        let t6 = w[564];
-        let t7 = w[565];
-        let t8 = w[566];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        w[567] -= l0 * t0;
-        w[568] -= l1 * t0;
-        w[569] -= l2 * t0;
-        w[570] -= l3 * t0;
-        w[571] -= l4 * t0;
-        w[575] -= l5 * t0;
-        w[577] -= l6 * t0;
-        w[578] -= l7 * t0;
-        w[579] -= l8 * t0;
-        w[580] -= l1 * t1;
-        w[581] -= l2 * t1;
-        w[582] -= l3 * t1;
-        w[583] -= l4 * t1;
-        w[588] -= l5 * t1;
-        w[591] -= l6 * t1;
-        w[592] -= l7 * t1;
-        w[593] -= l8 * t1;
-        w[594] -= l2 * t2;
-        w[595] -= l3 * t2;
-        w[596] -= l4 * t2;
-        w[601] -= l5 * t2;
-        w[605] -= l6 * t2;
-        w[606] -= l7 * t2;
-        w[607] -= l8 * t2;
-        w[608] -= l3 * t3;
-        w[609] -= l4 * t3;
-        w[614] -= l5 * t3;
-        w[619] -= l6 * t3;
-        w[620] -= l7 * t3;
-        w[621] -= l8 * t3;
-        w[622] -= l4 * t4;
-        w[627] -= l5 * t4;
-        w[633] -= l6 * t4;
-        w[634] -= l7 * t4;
-        w[635] -= l8 * t4;
-        w[682] -= l5 * t5;
-        w[688] -= l6 * t5;
-        w[689] -= l7 * t5;
-        w[690] -= l8 * t5;
-        w[811] -= l6 * t6;
-        w[812] -= l7 * t6;
-        w[813] -= l8 * t6;
-        w[822] -= l7 * t7;
-        w[823] -= l8 * t7;
-        w[832] -= l8 * t8;
-        w[558] = l0;
-        w[559] = l1;
-        w[560] = l2;
-        w[561] = l3;
-        w[562] = l4;
-        w[563] = l5;
-        w[564] = l6;
-        w[565] = l7;
-        w[566] = l8;
+        {
+            let l = w[566] * dinv;
+            w[579] -= l * w[558];
+            w[593] -= l * w[559];
+            w[607] -= l * w[560];
+            w[621] -= l * w[561];
+            w[635] -= l * w[562];
+            w[690] -= l * w[563];
+            w[813] -= l * w[564];
+            w[823] -= l * w[565];
+            w[832] -= l * w[566];
+            w[566] = l;
+        }
+        {
+            let l = w[565] * dinv;
+            w[578] -= l * w[558];
+            w[592] -= l * w[559];
+            w[606] -= l * w[560];
+            w[620] -= l * w[561];
+            w[634] -= l * w[562];
+            w[689] -= l * w[563];
+            w[812] -= l * w[564];
+            w[822] -= l * w[565];
+            w[565] = l;
+        }
+        {
+            let l = w[564] * dinv;
+            w[577] -= l * w[558];
+            w[591] -= l * w[559];
+            w[605] -= l * w[560];
+            w[619] -= l * w[561];
+            w[633] -= l * w[562];
+            w[688] -= l * w[563];
+            w[811] -= l * w[564];
+            w[564] = l;
+        }
+        {
+            let l = w[563] * dinv;
+            w[575] -= l * w[558];
+            w[588] -= l * w[559];
+            w[601] -= l * w[560];
+            w[614] -= l * w[561];
+            w[627] -= l * w[562];
+            w[682] -= l * w[563];
+            w[563] = l;
+        }
+        {
+            let l = w[562] * dinv;
+            w[571] -= l * w[558];
+            w[583] -= l * w[559];
+            w[596] -= l * w[560];
+            w[609] -= l * w[561];
+            w[622] -= l * w[562];
+            w[562] = l;
+        }
+        {
+            let l = w[561] * dinv;
+            w[570] -= l * w[558];
+            w[582] -= l * w[559];
+            w[595] -= l * w[560];
+            w[608] -= l * w[561];
+            w[561] = l;
+        }
+        {
+            let l = w[560] * dinv;
+            w[569] -= l * w[558];
+            w[581] -= l * w[559];
+            w[594] -= l * w[560];
+            w[560] = l;
+        }
+        {
+            let l = w[559] * dinv;
+            w[568] -= l * w[558];
+            w[580] -= l * w[559];
+            w[559] = l;
+        }
+        {
+            let l = w[558] * dinv;
+            w[567] -= l * w[558];
+            w[558] = l;
+        }
     }
     {
         let pv = pivot(w[567], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[567] = dinv;
-        let t0 = w[568];
-        let t1 = w[569];
-        let t2 = w[570];
-        let t3 = w[571];
-        let t4 = w[572];
-        let t5 = w[573];
-        let t6 = w[574];
-        let t7 = w[575];
-        let t8 = w[576];
-        let t9 = w[577];
-        let t10 = w[578];
-        let t11 = w[579];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        w[580] -= l0 * t0;
-        w[581] -= l1 * t0;
-        w[582] -= l2 * t0;
-        w[583] -= l3 * t0;
-        w[584] -= l4 * t0;
-        w[586] -= l5 * t0;
-        w[587] -= l6 * t0;
-        w[588] -= l7 * t0;
-        w[589] -= l8 * t0;
-        w[591] -= l9 * t0;
-        w[592] -= l10 * t0;
-        w[593] -= l11 * t0;
-        w[594] -= l1 * t1;
-        w[595] -= l2 * t1;
-        w[596] -= l3 * t1;
-        w[597] -= l4 * t1;
-        w[599] -= l5 * t1;
-        w[600] -= l6 * t1;
-        w[601] -= l7 * t1;
-        w[602] -= l8 * t1;
-        w[605] -= l9 * t1;
-        w[606] -= l10 * t1;
-        w[607] -= l11 * t1;
-        w[608] -= l2 * t2;
-        w[609] -= l3 * t2;
-        w[610] -= l4 * t2;
-        w[612] -= l5 * t2;
-        w[613] -= l6 * t2;
-        w[614] -= l7 * t2;
-        w[615] -= l8 * t2;
-        w[619] -= l9 * t2;
-        w[620] -= l10 * t2;
-        w[621] -= l11 * t2;
-        w[622] -= l3 * t3;
-        w[623] -= l4 * t3;
-        w[625] -= l5 * t3;
-        w[626] -= l6 * t3;
-        w[627] -= l7 * t3;
-        w[628] -= l8 * t3;
-        w[633] -= l9 * t3;
-        w[634] -= l10 * t3;
-        w[635] -= l11 * t3;
-        w[636] -= l4 * t4;
-        w[638] -= l5 * t4;
-        w[639] -= l6 * t4;
-        w[640] -= l7 * t4;
-        w[641] -= l8 * t4;
-        w[646] -= l9 * t4;
-        w[647] -= l10 * t4;
-        w[648] -= l11 * t4;
-        w[661] -= l5 * t5;
-        w[662] -= l6 * t5;
-        w[663] -= l7 * t5;
-        w[664] -= l8 * t5;
-        w[669] -= l9 * t5;
-        w[670] -= l10 * t5;
-        w[671] -= l11 * t5;
-        w[672] -= l6 * t6;
-        w[673] -= l7 * t6;
-        w[674] -= l8 * t6;
-        w[679] -= l9 * t6;
-        w[680] -= l10 * t6;
-        w[681] -= l11 * t6;
-        w[682] -= l7 * t7;
-        w[683] -= l8 * t7;
-        w[688] -= l9 * t7;
-        w[689] -= l10 * t7;
-        w[690] -= l11 * t7;
-        w[766] -= l8 * t8;
-        w[771] -= l9 * t8;
-        w[772] -= l10 * t8;
-        w[773] -= l11 * t8;
-        w[811] -= l9 * t9;
-        w[812] -= l10 * t9;
-        w[813] -= l11 * t9;
-        w[822] -= l10 * t10;
-        w[823] -= l11 * t10;
-        w[832] -= l11 * t11;
-        w[568] = l0;
-        w[569] = l1;
-        w[570] = l2;
-        w[571] = l3;
-        w[572] = l4;
-        w[573] = l5;
-        w[574] = l6;
-        w[575] = l7;
-        w[576] = l8;
-        w[577] = l9;
-        w[578] = l10;
-        w[579] = l11;
+        {
+            let l = w[579] * dinv;
+            w[593] -= l * w[568];
+            w[607] -= l * w[569];
+            w[621] -= l * w[570];
+            w[635] -= l * w[571];
+            w[648] -= l * w[572];
+            w[671] -= l * w[573];
+            w[681] -= l * w[574];
+            w[690] -= l * w[575];
+            w[773] -= l * w[576];
+            w[813] -= l * w[577];
+            w[823] -= l * w[578];
+            w[832] -= l * w[579];
+            w[579] = l;
+        }
+        {
+            let l = w[578] * dinv;
+            w[592] -= l * w[568];
+            w[606] -= l * w[569];
+            w[620] -= l * w[570];
+            w[634] -= l * w[571];
+            w[647] -= l * w[572];
+            w[670] -= l * w[573];
+            w[680] -= l * w[574];
+            w[689] -= l * w[575];
+            w[772] -= l * w[576];
+            w[812] -= l * w[577];
+            w[822] -= l * w[578];
+            w[578] = l;
+        }
+        {
+            let l = w[577] * dinv;
+            w[591] -= l * w[568];
+            w[605] -= l * w[569];
+            w[619] -= l * w[570];
+            w[633] -= l * w[571];
+            w[646] -= l * w[572];
+            w[669] -= l * w[573];
+            w[679] -= l * w[574];
+            w[688] -= l * w[575];
+            w[771] -= l * w[576];
+            w[811] -= l * w[577];
+            w[577] = l;
+        }
+        {
+            let l = w[576] * dinv;
+            w[589] -= l * w[568];
+            w[602] -= l * w[569];
+            w[615] -= l * w[570];
+            w[628] -= l * w[571];
+            w[641] -= l * w[572];
+            w[664] -= l * w[573];
+            w[674] -= l * w[574];
+            w[683] -= l * w[575];
+            w[766] -= l * w[576];
+            w[576] = l;
+        }
+        {
+            let l = w[575] * dinv;
+            w[588] -= l * w[568];
+            w[601] -= l * w[569];
+            w[614] -= l * w[570];
+            w[627] -= l * w[571];
+            w[640] -= l * w[572];
+            w[663] -= l * w[573];
+            w[673] -= l * w[574];
+            w[682] -= l * w[575];
+            w[575] = l;
+        }
+        {
+            let l = w[574] * dinv;
+            w[587] -= l * w[568];
+            w[600] -= l * w[569];
+            w[613] -= l * w[570];
+            w[626] -= l * w[571];
+            w[639] -= l * w[572];
+            w[662] -= l * w[573];
+            w[672] -= l * w[574];
+            w[574] = l;
+        }
+        {
+            let l = w[573] * dinv;
+            w[586] -= l * w[568];
+            w[599] -= l * w[569];
+            w[612] -= l * w[570];
+            w[625] -= l * w[571];
+            w[638] -= l * w[572];
+            w[661] -= l * w[573];
+            w[573] = l;
+        }
+        {
+            let l = w[572] * dinv;
+            w[584] -= l * w[568];
+            w[597] -= l * w[569];
+            w[610] -= l * w[570];
+            w[623] -= l * w[571];
+            w[636] -= l * w[572];
+            w[572] = l;
+        }
+        {
+            let l = w[571] * dinv;
+            w[583] -= l * w[568];
+            w[596] -= l * w[569];
+            w[609] -= l * w[570];
+            w[622] -= l * w[571];
+            w[571] = l;
+        }
+        {
+            let l = w[570] * dinv;
+            w[582] -= l * w[568];
+            w[595] -= l * w[569];
+            w[608] -= l * w[570];
+            w[570] = l;
+        }
+        {
+            let l = w[569] * dinv;
+            w[581] -= l * w[568];
+            w[594] -= l * w[569];
+            w[569] = l;
+        }
+        {
+            let l = w[568] * dinv;
+            w[580] -= l * w[568];
+            w[568] = l;
+        }
     }
     {
         let pv = pivot(w[580], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[580] = dinv;
-        let t0 = w[581];
-        let t1 = w[582];
-        let t2 = w[583];
-        let t3 = w[584];
-        let t4 = w[585];
-        let t5 = w[586];
-        let t6 = w[587];
-        let t7 = w[588];
-        let t8 = w[589];
-        let t9 = w[590];
-        let t10 = w[591];
-        let t11 = w[592];
-        let t12 = w[593];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        w[594] -= l0 * t0;
-        w[595] -= l1 * t0;
-        w[596] -= l2 * t0;
-        w[597] -= l3 * t0;
-        w[598] -= l4 * t0;
-        w[599] -= l5 * t0;
-        w[600] -= l6 * t0;
-        w[601] -= l7 * t0;
-        w[602] -= l8 * t0;
-        w[603] -= l9 * t0;
-        w[605] -= l10 * t0;
-        w[606] -= l11 * t0;
-        w[607] -= l12 * t0;
-        w[608] -= l1 * t1;
-        w[609] -= l2 * t1;
-        w[610] -= l3 * t1;
-        w[611] -= l4 * t1;
-        w[612] -= l5 * t1;
-        w[613] -= l6 * t1;
-        w[614] -= l7 * t1;
-        w[615] -= l8 * t1;
-        w[616] -= l9 * t1;
-        w[619] -= l10 * t1;
-        w[620] -= l11 * t1;
-        w[621] -= l12 * t1;
-        w[622] -= l2 * t2;
-        w[623] -= l3 * t2;
-        w[624] -= l4 * t2;
-        w[625] -= l5 * t2;
-        w[626] -= l6 * t2;
-        w[627] -= l7 * t2;
-        w[628] -= l8 * t2;
-        w[629] -= l9 * t2;
-        w[633] -= l10 * t2;
-        w[634] -= l11 * t2;
-        w[635] -= l12 * t2;
-        w[636] -= l3 * t3;
-        w[637] -= l4 * t3;
-        w[638] -= l5 * t3;
-        w[639] -= l6 * t3;
-        w[640] -= l7 * t3;
-        w[641] -= l8 * t3;
-        w[642] -= l9 * t3;
-        w[646] -= l10 * t3;
-        w[647] -= l11 * t3;
-        w[648] -= l12 * t3;
-        w[649] -= l4 * t4;
-        w[650] -= l5 * t4;
-        w[651] -= l6 * t4;
-        w[652] -= l7 * t4;
-        w[653] -= l8 * t4;
-        w[654] -= l9 * t4;
-        w[658] -= l10 * t4;
-        w[659] -= l11 * t4;
-        w[660] -= l12 * t4;
-        w[661] -= l5 * t5;
-        w[662] -= l6 * t5;
-        w[663] -= l7 * t5;
-        w[664] -= l8 * t5;
-        w[665] -= l9 * t5;
-        w[669] -= l10 * t5;
-        w[670] -= l11 * t5;
-        w[671] -= l12 * t5;
-        w[672] -= l6 * t6;
-        w[673] -= l7 * t6;
-        w[674] -= l8 * t6;
-        w[675] -= l9 * t6;
-        w[679] -= l10 * t6;
-        w[680] -= l11 * t6;
-        w[681] -= l12 * t6;
-        w[682] -= l7 * t7;
-        w[683] -= l8 * t7;
-        w[684] -= l9 * t7;
-        w[688] -= l10 * t7;
-        w[689] -= l11 * t7;
-        w[690] -= l12 * t7;
-        w[766] -= l8 * t8;
-        w[767] -= l9 * t8;
-        w[771] -= l10 * t8;
-        w[772] -= l11 * t8;
-        w[773] -= l12 * t8;
-        w[775] -= l9 * t9;
-        w[779] -= l10 * t9;
-        w[780] -= l11 * t9;
-        w[781] -= l12 * t9;
-        w[811] -= l10 * t10;
-        w[812] -= l11 * t10;
-        w[813] -= l12 * t10;
-        w[822] -= l11 * t11;
-        w[823] -= l12 * t11;
-        w[832] -= l12 * t12;
-        w[581] = l0;
-        w[582] = l1;
-        w[583] = l2;
-        w[584] = l3;
-        w[585] = l4;
-        w[586] = l5;
-        w[587] = l6;
-        w[588] = l7;
-        w[589] = l8;
-        w[590] = l9;
-        w[591] = l10;
-        w[592] = l11;
-        w[593] = l12;
+        {
+            let l = w[593] * dinv;
+            w[607] -= l * w[581];
+            w[621] -= l * w[582];
+            w[635] -= l * w[583];
+            w[648] -= l * w[584];
+            w[660] -= l * w[585];
+            w[671] -= l * w[586];
+            w[681] -= l * w[587];
+            w[690] -= l * w[588];
+            w[773] -= l * w[589];
+            w[781] -= l * w[590];
+            w[813] -= l * w[591];
+            w[823] -= l * w[592];
+            w[832] -= l * w[593];
+            w[593] = l;
+        }
+        {
+            let l = w[592] * dinv;
+            w[606] -= l * w[581];
+            w[620] -= l * w[582];
+            w[634] -= l * w[583];
+            w[647] -= l * w[584];
+            w[659] -= l * w[585];
+            w[670] -= l * w[586];
+            w[680] -= l * w[587];
+            w[689] -= l * w[588];
+            w[772] -= l * w[589];
+            w[780] -= l * w[590];
+            w[812] -= l * w[591];
+            w[822] -= l * w[592];
+            w[592] = l;
+        }
+        {
+            let l = w[591] * dinv;
+            w[605] -= l * w[581];
+            w[619] -= l * w[582];
+            w[633] -= l * w[583];
+            w[646] -= l * w[584];
+            w[658] -= l * w[585];
+            w[669] -= l * w[586];
+            w[679] -= l * w[587];
+            w[688] -= l * w[588];
+            w[771] -= l * w[589];
+            w[779] -= l * w[590];
+            w[811] -= l * w[591];
+            w[591] = l;
+        }
+        {
+            let l = w[590] * dinv;
+            w[603] -= l * w[581];
+            w[616] -= l * w[582];
+            w[629] -= l * w[583];
+            w[642] -= l * w[584];
+            w[654] -= l * w[585];
+            w[665] -= l * w[586];
+            w[675] -= l * w[587];
+            w[684] -= l * w[588];
+            w[767] -= l * w[589];
+            w[775] -= l * w[590];
+            w[590] = l;
+        }
+        {
+            let l = w[589] * dinv;
+            w[602] -= l * w[581];
+            w[615] -= l * w[582];
+            w[628] -= l * w[583];
+            w[641] -= l * w[584];
+            w[653] -= l * w[585];
+            w[664] -= l * w[586];
+            w[674] -= l * w[587];
+            w[683] -= l * w[588];
+            w[766] -= l * w[589];
+            w[589] = l;
+        }
+        {
+            let l = w[588] * dinv;
+            w[601] -= l * w[581];
+            w[614] -= l * w[582];
+            w[627] -= l * w[583];
+            w[640] -= l * w[584];
+            w[652] -= l * w[585];
+            w[663] -= l * w[586];
+            w[673] -= l * w[587];
+            w[682] -= l * w[588];
+            w[588] = l;
+        }
+        {
+            let l = w[587] * dinv;
+            w[600] -= l * w[581];
+            w[613] -= l * w[582];
+            w[626] -= l * w[583];
+            w[639] -= l * w[584];
+            w[651] -= l * w[585];
+            w[662] -= l * w[586];
+            w[672] -= l * w[587];
+            w[587] = l;
+        }
+        {
+            let l = w[586] * dinv;
+            w[599] -= l * w[581];
+            w[612] -= l * w[582];
+            w[625] -= l * w[583];
+            w[638] -= l * w[584];
+            w[650] -= l * w[585];
+            w[661] -= l * w[586];
+            w[586] = l;
+        }
+        {
+            let l = w[585] * dinv;
+            w[598] -= l * w[581];
+            w[611] -= l * w[582];
+            w[624] -= l * w[583];
+            w[637] -= l * w[584];
+            w[649] -= l * w[585];
+            w[585] = l;
+        }
+        {
+            let l = w[584] * dinv;
+            w[597] -= l * w[581];
+            w[610] -= l * w[582];
+            w[623] -= l * w[583];
+            w[636] -= l * w[584];
+            w[584] = l;
+        }
+        {
+            let l = w[583] * dinv;
+            w[596] -= l * w[581];
+            w[609] -= l * w[582];
+            w[622] -= l * w[583];
+            w[583] = l;
+        }
+        {
+            let l = w[582] * dinv;
+            w[595] -= l * w[581];
+            w[608] -= l * w[582];
+            w[582] = l;
+        }
+        {
+            let l = w[581] * dinv;
+            w[594] -= l * w[581];
+            w[581] = l;
+        }
     }
     {
         let pv = pivot(w[594], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[594] = dinv;
-        let t0 = w[595];
-        let t1 = w[596];
-        let t2 = w[597];
-        let t3 = w[598];
-        let t4 = w[599];
-        let t5 = w[600];
-        let t6 = w[601];
-        let t7 = w[602];
-        let t8 = w[603];
-        let t9 = w[604];
-        let t10 = w[605];
-        let t11 = w[606];
-        let t12 = w[607];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        w[608] -= l0 * t0;
-        w[609] -= l1 * t0;
-        w[610] -= l2 * t0;
-        w[611] -= l3 * t0;
-        w[612] -= l4 * t0;
-        w[613] -= l5 * t0;
-        w[614] -= l6 * t0;
-        w[615] -= l7 * t0;
-        w[616] -= l8 * t0;
-        w[617] -= l9 * t0;
-        w[619] -= l10 * t0;
-        w[620] -= l11 * t0;
-        w[621] -= l12 * t0;
-        w[622] -= l1 * t1;
-        w[623] -= l2 * t1;
-        w[624] -= l3 * t1;
-        w[625] -= l4 * t1;
-        w[626] -= l5 * t1;
-        w[627] -= l6 * t1;
-        w[628] -= l7 * t1;
-        w[629] -= l8 * t1;
-        w[630] -= l9 * t1;
-        w[633] -= l10 * t1;
-        w[634] -= l11 * t1;
-        w[635] -= l12 * t1;
-        w[636] -= l2 * t2;
-        w[637] -= l3 * t2;
-        w[638] -= l4 * t2;
-        w[639] -= l5 * t2;
-        w[640] -= l6 * t2;
-        w[641] -= l7 * t2;
-        w[642] -= l8 * t2;
-        w[643] -= l9 * t2;
-        w[646] -= l10 * t2;
-        w[647] -= l11 * t2;
-        w[648] -= l12 * t2;
-        w[649] -= l3 * t3;
-        w[650] -= l4 * t3;
-        w[651] -= l5 * t3;
-        w[652] -= l6 * t3;
-        w[653] -= l7 * t3;
-        w[654] -= l8 * t3;
-        w[655] -= l9 * t3;
-        w[658] -= l10 * t3;
-        w[659] -= l11 * t3;
-        w[660] -= l12 * t3;
-        w[661] -= l4 * t4;
-        w[662] -= l5 * t4;
-        w[663] -= l6 * t4;
-        w[664] -= l7 * t4;
-        w[665] -= l8 * t4;
-        w[666] -= l9 * t4;
-        w[669] -= l10 * t4;
-        w[670] -= l11 * t4;
-        w[671] -= l12 * t4;
-        w[672] -= l5 * t5;
-        w[673] -= l6 * t5;
-        w[674] -= l7 * t5;
-        w[675] -= l8 * t5;
-        w[676] -= l9 * t5;
-        w[679] -= l10 * t5;
-        w[680] -= l11 * t5;
-        w[681] -= l12 * t5;
-        w[682] -= l6 * t6;
-        w[683] -= l7 * t6;
-        w[684] -= l8 * t6;
-        w[685] -= l9 * t6;
-        w[688] -= l10 * t6;
-        w[689] -= l11 * t6;
-        w[690] -= l12 * t6;
-        w[766] -= l7 * t7;
-        w[767] -= l8 * t7;
-        w[768] -= l9 * t7;
-        w[771] -= l10 * t7;
-        w[772] -= l11 * t7;
-        w[773] -= l12 * t7;
-        w[775] -= l8 * t8;
-        w[776] -= l9 * t8;
-        w[779] -= l10 * t8;
-        w[780] -= l11 * t8;
-        w[781] -= l12 * t8;
-        w[784] -= l9 * t9;
-        w[787] -= l10 * t9;
-        w[788] -= l11 * t9;
-        w[789] -= l12 * t9;
-        w[811] -= l10 * t10;
-        w[812] -= l11 * t10;
-        w[813] -= l12 * t10;
-        w[822] -= l11 * t11;
-        w[823] -= l12 * t11;
-        w[832] -= l12 * t12;
-        w[595] = l0;
-        w[596] = l1;
-        w[597] = l2;
-        w[598] = l3;
-        w[599] = l4;
-        w[600] = l5;
-        w[601] = l6;
-        w[602] = l7;
-        w[603] = l8;
-        w[604] = l9;
-        w[605] = l10;
-        w[606] = l11;
-        w[607] = l12;
+        {
+            let l = w[607] * dinv;
+            w[621] -= l * w[595];
+            w[635] -= l * w[596];
+            w[648] -= l * w[597];
+            w[660] -= l * w[598];
+            w[671] -= l * w[599];
+            w[681] -= l * w[600];
+            w[690] -= l * w[601];
+            w[773] -= l * w[602];
+            w[781] -= l * w[603];
+            w[789] -= l * w[604];
+            w[813] -= l * w[605];
+            w[823] -= l * w[606];
+            w[832] -= l * w[607];
+            w[607] = l;
+        }
+        {
+            let l = w[606] * dinv;
+            w[620] -= l * w[595];
+            w[634] -= l * w[596];
+            w[647] -= l * w[597];
+            w[659] -= l * w[598];
+            w[670] -= l * w[599];
+            w[680] -= l * w[600];
+            w[689] -= l * w[601];
+            w[772] -= l * w[602];
+            w[780] -= l * w[603];
+            w[788] -= l * w[604];
+            w[812] -= l * w[605];
+            w[822] -= l * w[606];
+            w[606] = l;
+        }
+        {
+            let l = w[605] * dinv;
+            w[619] -= l * w[595];
+            w[633] -= l * w[596];
+            w[646] -= l * w[597];
+            w[658] -= l * w[598];
+            w[669] -= l * w[599];
+            w[679] -= l * w[600];
+            w[688] -= l * w[601];
+            w[771] -= l * w[602];
+            w[779] -= l * w[603];
+            w[787] -= l * w[604];
+            w[811] -= l * w[605];
+            w[605] = l;
+        }
+        {
+            let l = w[604] * dinv;
+            w[617] -= l * w[595];
+            w[630] -= l * w[596];
+            w[643] -= l * w[597];
+            w[655] -= l * w[598];
+            w[666] -= l * w[599];
+            w[676] -= l * w[600];
+            w[685] -= l * w[601];
+            w[768] -= l * w[602];
+            w[776] -= l * w[603];
+            w[784] -= l * w[604];
+            w[604] = l;
+        }
+        {
+            let l = w[603] * dinv;
+            w[616] -= l * w[595];
+            w[629] -= l * w[596];
+            w[642] -= l * w[597];
+            w[654] -= l * w[598];
+            w[665] -= l * w[599];
+            w[675] -= l * w[600];
+            w[684] -= l * w[601];
+            w[767] -= l * w[602];
+            w[775] -= l * w[603];
+            w[603] = l;
+        }
+        {
+            let l = w[602] * dinv;
+            w[615] -= l * w[595];
+            w[628] -= l * w[596];
+            w[641] -= l * w[597];
+            w[653] -= l * w[598];
+            w[664] -= l * w[599];
+            w[674] -= l * w[600];
+            w[683] -= l * w[601];
+            w[766] -= l * w[602];
+            w[602] = l;
+        }
+        {
+            let l = w[601] * dinv;
+            w[614] -= l * w[595];
+            w[627] -= l * w[596];
+            w[640] -= l * w[597];
+            w[652] -= l * w[598];
+            w[663] -= l * w[599];
+            w[673] -= l * w[600];
+            w[682] -= l * w[601];
+            w[601] = l;
+        }
+        {
+            let l = w[600] * dinv;
+            w[613] -= l * w[595];
+            w[626] -= l * w[596];
+            w[639] -= l * w[597];
+            w[651] -= l * w[598];
+            w[662] -= l * w[599];
+            w[672] -= l * w[600];
+            w[600] = l;
+        }
+        {
+            let l = w[599] * dinv;
+            w[612] -= l * w[595];
+            w[625] -= l * w[596];
+            w[638] -= l * w[597];
+            w[650] -= l * w[598];
+            w[661] -= l * w[599];
+            w[599] = l;
+        }
+        {
+            let l = w[598] * dinv;
+            w[611] -= l * w[595];
+            w[624] -= l * w[596];
+            w[637] -= l * w[597];
+            w[649] -= l * w[598];
+            w[598] = l;
+        }
+        {
+            let l = w[597] * dinv;
+            w[610] -= l * w[595];
+            w[623] -= l * w[596];
+            w[636] -= l * w[597];
+            w[597] = l;
+        }
+        {
+            let l = w[596] * dinv;
+            w[609] -= l * w[595];
+            w[622] -= l * w[596];
+            w[596] = l;
+        }
+        {
+            let l = w[595] * dinv;
+            w[608] -= l * w[595];
+            w[595] = l;
+        }
     }
     {
         let pv = pivot(w[608], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[608] = dinv;
-        let t0 = w[609];
-        let t1 = w[610];
-        let t2 = w[611];
-        let t3 = w[612];
-        let t4 = w[613];
-        let t5 = w[614];
-        let t6 = w[615];
-        let t7 = w[616];
-        let t8 = w[617];
-        let t9 = w[618];
-        let t10 = w[619];
-        let t11 = w[620];
-        let t12 = w[621];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        w[622] -= l0 * t0;
-        w[623] -= l1 * t0;
-        w[624] -= l2 * t0;
-        w[625] -= l3 * t0;
-        w[626] -= l4 * t0;
-        w[627] -= l5 * t0;
-        w[628] -= l6 * t0;
-        w[629] -= l7 * t0;
-        w[630] -= l8 * t0;
-        w[631] -= l9 * t0;
-        w[633] -= l10 * t0;
-        w[634] -= l11 * t0;
-        w[635] -= l12 * t0;
-        w[636] -= l1 * t1;
-        w[637] -= l2 * t1;
-        w[638] -= l3 * t1;
-        w[639] -= l4 * t1;
-        w[640] -= l5 * t1;
-        w[641] -= l6 * t1;
-        w[642] -= l7 * t1;
-        w[643] -= l8 * t1;
-        w[644] -= l9 * t1;
-        w[646] -= l10 * t1;
-        w[647] -= l11 * t1;
-        w[648] -= l12 * t1;
-        w[649] -= l2 * t2;
-        w[650] -= l3 * t2;
-        w[651] -= l4 * t2;
-        w[652] -= l5 * t2;
-        w[653] -= l6 * t2;
-        w[654] -= l7 * t2;
-        w[655] -= l8 * t2;
-        w[656] -= l9 * t2;
-        w[658] -= l10 * t2;
-        w[659] -= l11 * t2;
-        w[660] -= l12 * t2;
-        w[661] -= l3 * t3;
-        w[662] -= l4 * t3;
-        w[663] -= l5 * t3;
-        w[664] -= l6 * t3;
-        w[665] -= l7 * t3;
-        w[666] -= l8 * t3;
-        w[667] -= l9 * t3;
-        w[669] -= l10 * t3;
-        w[670] -= l11 * t3;
-        w[671] -= l12 * t3;
-        w[672] -= l4 * t4;
-        w[673] -= l5 * t4;
-        w[674] -= l6 * t4;
-        w[675] -= l7 * t4;
-        w[676] -= l8 * t4;
-        w[677] -= l9 * t4;
-        w[679] -= l10 * t4;
-        w[680] -= l11 * t4;
-        w[681] -= l12 * t4;
-        w[682] -= l5 * t5;
-        w[683] -= l6 * t5;
-        w[684] -= l7 * t5;
-        w[685] -= l8 * t5;
-        w[686] -= l9 * t5;
-        w[688] -= l10 * t5;
-        w[689] -= l11 * t5;
-        w[690] -= l12 * t5;
-        w[766] -= l6 * t6;
-        w[767] -= l7 * t6;
-        w[768] -= l8 * t6;
-        w[769] -= l9 * t6;
-        w[771] -= l10 * t6;
-        w[772] -= l11 * t6;
-        w[773] -= l12 * t6;
-        w[775] -= l7 * t7;
-        w[776] -= l8 * t7;
-        w[777] -= l9 * t7;
-        w[779] -= l10 * t7;
-        w[780] -= l11 * t7;
-        w[781] -= l12 * t7;
-        w[784] -= l8 * t8;
-        w[785] -= l9 * t8;
-        w[787] -= l10 * t8;
-        w[788] -= l11 * t8;
-        w[789] -= l12 * t8;
-        w[793] -= l9 * t9;
-        w[795] -= l10 * t9;
-        w[796] -= l11 * t9;
-        w[797] -= l12 * t9;
-        w[811] -= l10 * t10;
-        w[812] -= l11 * t10;
-        w[813] -= l12 * t10;
-        w[822] -= l11 * t11;
-        w[823] -= l12 * t11;
-        w[832] -= l12 * t12;
-        w[609] = l0;
-        w[610] = l1;
-        w[611] = l2;
-        w[612] = l3;
-        w[613] = l4;
-        w[614] = l5;
-        w[615] = l6;
-        w[616] = l7;
-        w[617] = l8;
-        w[618] = l9;
-        w[619] = l10;
-        w[620] = l11;
-        w[621] = l12;
+        {
+            let l = w[621] * dinv;
+            w[635] -= l * w[609];
+            w[648] -= l * w[610];
+            w[660] -= l * w[611];
+            w[671] -= l * w[612];
+            w[681] -= l * w[613];
+            w[690] -= l * w[614];
+            w[773] -= l * w[615];
+            w[781] -= l * w[616];
+            w[789] -= l * w[617];
+            w[797] -= l * w[618];
+            w[813] -= l * w[619];
+            w[823] -= l * w[620];
+            w[832] -= l * w[621];
+            w[621] = l;
+        }
+        {
+            let l = w[620] * dinv;
+            w[634] -= l * w[609];
+            w[647] -= l * w[610];
+            w[659] -= l * w[611];
+            w[670] -= l * w[612];
+            w[680] -= l * w[613];
+            w[689] -= l * w[614];
+            w[772] -= l * w[615];
+            w[780] -= l * w[616];
+            w[788] -= l * w[617];
+            w[796] -= l * w[618];
+            w[812] -= l * w[619];
+            w[822] -= l * w[620];
+            w[620] = l;
+        }
+        {
+            let l = w[619] * dinv;
+            w[633] -= l * w[609];
+            w[646] -= l * w[610];
+            w[658] -= l * w[611];
+            w[669] -= l * w[612];
+            w[679] -= l * w[613];
+            w[688] -= l * w[614];
+            w[771] -= l * w[615];
+            w[779] -= l * w[616];
+            w[787] -= l * w[617];
+            w[795] -= l * w[618];
+            w[811] -= l * w[619];
+            w[619] = l;
+        }
+        {
+            let l = w[618] * dinv;
+            w[631] -= l * w[609];
+            w[644] -= l * w[610];
+            w[656] -= l * w[611];
+            w[667] -= l * w[612];
+            w[677] -= l * w[613];
+            w[686] -= l * w[614];
+            w[769] -= l * w[615];
+            w[777] -= l * w[616];
+            w[785] -= l * w[617];
+            w[793] -= l * w[618];
+            w[618] = l;
+        }
+        {
+            let l = w[617] * dinv;
+            w[630] -= l * w[609];
+            w[643] -= l * w[610];
+            w[655] -= l * w[611];
+            w[666] -= l * w[612];
+            w[676] -= l * w[613];
+            w[685] -= l * w[614];
+            w[768] -= l * w[615];
+            w[776] -= l * w[616];
+            w[784] -= l * w[617];
+            w[617] = l;
+        }
+        {
+            let l = w[616] * dinv;
+            w[629] -= l * w[609];
+            w[642] -= l * w[610];
+            w[654] -= l * w[611];
+            w[665] -= l * w[612];
+            w[675] -= l * w[613];
+            w[684] -= l * w[614];
+            w[767] -= l * w[615];
+            w[775] -= l * w[616];
+            w[616] = l;
+        }
+        {
+            let l = w[615] * dinv;
+            w[628] -= l * w[609];
+            w[641] -= l * w[610];
+            w[653] -= l * w[611];
+            w[664] -= l * w[612];
+            w[674] -= l * w[613];
+            w[683] -= l * w[614];
+            w[766] -= l * w[615];
+            w[615] = l;
+        }
+        {
+            let l = w[614] * dinv;
+            w[627] -= l * w[609];
+            w[640] -= l * w[610];
+            w[652] -= l * w[611];
+            w[663] -= l * w[612];
+            w[673] -= l * w[613];
+            w[682] -= l * w[614];
+            w[614] = l;
+        }
+        {
+            let l = w[613] * dinv;
+            w[626] -= l * w[609];
+            w[639] -= l * w[610];
+            w[651] -= l * w[611];
+            w[662] -= l * w[612];
+            w[672] -= l * w[613];
+            w[613] = l;
+        }
+        {
+            let l = w[612] * dinv;
+            w[625] -= l * w[609];
+            w[638] -= l * w[610];
+            w[650] -= l * w[611];
+            w[661] -= l * w[612];
+            w[612] = l;
+        }
+        {
+            let l = w[611] * dinv;
+            w[624] -= l * w[609];
+            w[637] -= l * w[610];
+            w[649] -= l * w[611];
+            w[611] = l;
+        }
+        {
+            let l = w[610] * dinv;
+            w[623] -= l * w[609];
+            w[636] -= l * w[610];
+            w[610] = l;
+        }
+        {
+            let l = w[609] * dinv;
+            w[622] -= l * w[609];
+            w[609] = l;
+        }
     }
     {
         let pv = pivot(w[622], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[622] = dinv;
-        let t0 = w[623];
-        let t1 = w[624];
-        let t2 = w[625];
-        let t3 = w[626];
-        let t4 = w[627];
-        let t5 = w[628];
-        let t6 = w[629];
-        let t7 = w[630];
-        let t8 = w[631];
-        let t9 = w[632];
-        let t10 = w[633];
-        let t11 = w[634];
-        let t12 = w[635];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        let l12 = t12 * dinv;
-        w[636] -= l0 * t0;
-        w[637] -= l1 * t0;
-        w[638] -= l2 * t0;
-        w[639] -= l3 * t0;
-        w[640] -= l4 * t0;
-        w[641] -= l5 * t0;
-        w[642] -= l6 * t0;
-        w[643] -= l7 * t0;
-        w[644] -= l8 * t0;
-        w[645] -= l9 * t0;
-        w[646] -= l10 * t0;
-        w[647] -= l11 * t0;
-        w[648] -= l12 * t0;
-        w[649] -= l1 * t1;
-        w[650] -= l2 * t1;
-        w[651] -= l3 * t1;
-        w[652] -= l4 * t1;
-        w[653] -= l5 * t1;
-        w[654] -= l6 * t1;
-        w[655] -= l7 * t1;
-        w[656] -= l8 * t1;
-        w[657] -= l9 * t1;
-        w[658] -= l10 * t1;
-        w[659] -= l11 * t1;
-        w[660] -= l12 * t1;
-        w[661] -= l2 * t2;
-        w[662] -= l3 * t2;
-        w[663] -= l4 * t2;
-        w[664] -= l5 * t2;
-        w[665] -= l6 * t2;
-        w[666] -= l7 * t2;
-        w[667] -= l8 * t2;
-        w[668] -= l9 * t2;
-        w[669] -= l10 * t2;
-        w[670] -= l11 * t2;
-        w[671] -= l12 * t2;
-        w[672] -= l3 * t3;
-        w[673] -= l4 * t3;
-        w[674] -= l5 * t3;
-        w[675] -= l6 * t3;
-        w[676] -= l7 * t3;
-        w[677] -= l8 * t3;
-        w[678] -= l9 * t3;
-        w[679] -= l10 * t3;
-        w[680] -= l11 * t3;
-        w[681] -= l12 * t3;
-        w[682] -= l4 * t4;
-        w[683] -= l5 * t4;
-        w[684] -= l6 * t4;
-        w[685] -= l7 * t4;
-        w[686] -= l8 * t4;
-        w[687] -= l9 * t4;
-        w[688] -= l10 * t4;
-        w[689] -= l11 * t4;
-        w[690] -= l12 * t4;
-        w[766] -= l5 * t5;
-        w[767] -= l6 * t5;
-        w[768] -= l7 * t5;
-        w[769] -= l8 * t5;
-        w[770] -= l9 * t5;
-        w[771] -= l10 * t5;
-        w[772] -= l11 * t5;
-        w[773] -= l12 * t5;
-        w[775] -= l6 * t6;
-        w[776] -= l7 * t6;
-        w[777] -= l8 * t6;
-        w[778] -= l9 * t6;
-        w[779] -= l10 * t6;
-        w[780] -= l11 * t6;
-        w[781] -= l12 * t6;
-        w[784] -= l7 * t7;
-        w[785] -= l8 * t7;
-        w[786] -= l9 * t7;
-        w[787] -= l10 * t7;
-        w[788] -= l11 * t7;
-        w[789] -= l12 * t7;
-        w[793] -= l8 * t8;
-        w[794] -= l9 * t8;
-        w[795] -= l10 * t8;
-        w[796] -= l11 * t8;
-        w[797] -= l12 * t8;
-        w[802] -= l9 * t9;
-        w[803] -= l10 * t9;
-        w[804] -= l11 * t9;
-        w[805] -= l12 * t9;
-        w[811] -= l10 * t10;
-        w[812] -= l11 * t10;
-        w[813] -= l12 * t10;
-        w[822] -= l11 * t11;
-        w[823] -= l12 * t11;
-        w[832] -= l12 * t12;
-        w[623] = l0;
-        w[624] = l1;
-        w[625] = l2;
-        w[626] = l3;
-        w[627] = l4;
-        w[628] = l5;
-        w[629] = l6;
-        w[630] = l7;
-        w[631] = l8;
-        w[632] = l9;
-        w[633] = l10;
-        w[634] = l11;
-        w[635] = l12;
+        {
+            let l = w[635] * dinv;
+            w[648] -= l * w[623];
+            w[660] -= l * w[624];
+            w[671] -= l * w[625];
+            w[681] -= l * w[626];
+            w[690] -= l * w[627];
+            w[773] -= l * w[628];
+            w[781] -= l * w[629];
+            w[789] -= l * w[630];
+            w[797] -= l * w[631];
+            w[805] -= l * w[632];
+            w[813] -= l * w[633];
+            w[823] -= l * w[634];
+            w[832] -= l * w[635];
+            w[635] = l;
+        }
+        {
+            let l = w[634] * dinv;
+            w[647] -= l * w[623];
+            w[659] -= l * w[624];
+            w[670] -= l * w[625];
+            w[680] -= l * w[626];
+            w[689] -= l * w[627];
+            w[772] -= l * w[628];
+            w[780] -= l * w[629];
+            w[788] -= l * w[630];
+            w[796] -= l * w[631];
+            w[804] -= l * w[632];
+            w[812] -= l * w[633];
+            w[822] -= l * w[634];
+            w[634] = l;
+        }
+        {
+            let l = w[633] * dinv;
+            w[646] -= l * w[623];
+            w[658] -= l * w[624];
+            w[669] -= l * w[625];
+            w[679] -= l * w[626];
+            w[688] -= l * w[627];
+            w[771] -= l * w[628];
+            w[779] -= l * w[629];
+            w[787] -= l * w[630];
+            w[795] -= l * w[631];
+            w[803] -= l * w[632];
+            w[811] -= l * w[633];
+            w[633] = l;
+        }
+        {
+            let l = w[632] * dinv;
+            w[645] -= l * w[623];
+            w[657] -= l * w[624];
+            w[668] -= l * w[625];
+            w[678] -= l * w[626];
+            w[687] -= l * w[627];
+            w[770] -= l * w[628];
+            w[778] -= l * w[629];
+            w[786] -= l * w[630];
+            w[794] -= l * w[631];
+            w[802] -= l * w[632];
+            w[632] = l;
+        }
+        {
+            let l = w[631] * dinv;
+            w[644] -= l * w[623];
+            w[656] -= l * w[624];
+            w[667] -= l * w[625];
+            w[677] -= l * w[626];
+            w[686] -= l * w[627];
+            w[769] -= l * w[628];
+            w[777] -= l * w[629];
+            w[785] -= l * w[630];
+            w[793] -= l * w[631];
+            w[631] = l;
+        }
+        {
+            let l = w[630] * dinv;
+            w[643] -= l * w[623];
+            w[655] -= l * w[624];
+            w[666] -= l * w[625];
+            w[676] -= l * w[626];
+            w[685] -= l * w[627];
+            w[768] -= l * w[628];
+            w[776] -= l * w[629];
+            w[784] -= l * w[630];
+            w[630] = l;
+        }
+        {
+            let l = w[629] * dinv;
+            w[642] -= l * w[623];
+            w[654] -= l * w[624];
+            w[665] -= l * w[625];
+            w[675] -= l * w[626];
+            w[684] -= l * w[627];
+            w[767] -= l * w[628];
+            w[775] -= l * w[629];
+            w[629] = l;
+        }
+        {
+            let l = w[628] * dinv;
+            w[641] -= l * w[623];
+            w[653] -= l * w[624];
+            w[664] -= l * w[625];
+            w[674] -= l * w[626];
+            w[683] -= l * w[627];
+            w[766] -= l * w[628];
+            w[628] = l;
+        }
+        {
+            let l = w[627] * dinv;
+            w[640] -= l * w[623];
+            w[652] -= l * w[624];
+            w[663] -= l * w[625];
+            w[673] -= l * w[626];
+            w[682] -= l * w[627];
+            w[627] = l;
+        }
+        {
+            let l = w[626] * dinv;
+            w[639] -= l * w[623];
+            w[651] -= l * w[624];
+            w[662] -= l * w[625];
+            w[672] -= l * w[626];
+            w[626] = l;
+        }
+        {
+            let l = w[625] * dinv;
+            w[638] -= l * w[623];
+            w[650] -= l * w[624];
+            w[661] -= l * w[625];
+            w[625] = l;
+        }
+        {
+            let l = w[624] * dinv;
+            w[637] -= l * w[623];
+            w[649] -= l * w[624];
+            w[624] = l;
+        }
+        {
+            let l = w[623] * dinv;
+            w[636] -= l * w[623];
+            w[623] = l;
+        }
     }
     {
         let pv = pivot(w[636], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[636] = dinv;
-        let t0 = w[637];
-        let t1 = w[638];
-        let t2 = w[639];
-        let t3 = w[640];
-        let t4 = w[641];
-        let t5 = w[642];
-        let t6 = w[643];
-        let t7 = w[644];
-        let t8 = w[645];
-        let t9 = w[646];
-        let t10 = w[647];
-        let t11 = w[648];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        let l11 = t11 * dinv;
-        w[649] -= l0 * t0;
-        w[650] -= l1 * t0;
-        w[651] -= l2 * t0;
-        w[652] -= l3 * t0;
-        w[653] -= l4 * t0;
-        w[654] -= l5 * t0;
-        w[655] -= l6 * t0;
-        w[656] -= l7 * t0;
-        w[657] -= l8 * t0;
-        w[658] -= l9 * t0;
-        w[659] -= l10 * t0;
-        w[660] -= l11 * t0;
-        w[661] -= l1 * t1;
-        w[662] -= l2 * t1;
-        w[663] -= l3 * t1;
-        w[664] -= l4 * t1;
-        w[665] -= l5 * t1;
-        w[666] -= l6 * t1;
-        w[667] -= l7 * t1;
-        w[668] -= l8 * t1;
-        w[669] -= l9 * t1;
-        w[670] -= l10 * t1;
-        w[671] -= l11 * t1;
-        w[672] -= l2 * t2;
-        w[673] -= l3 * t2;
-        w[674] -= l4 * t2;
-        w[675] -= l5 * t2;
-        w[676] -= l6 * t2;
-        w[677] -= l7 * t2;
-        w[678] -= l8 * t2;
-        w[679] -= l9 * t2;
-        w[680] -= l10 * t2;
-        w[681] -= l11 * t2;
-        w[682] -= l3 * t3;
-        w[683] -= l4 * t3;
-        w[684] -= l5 * t3;
-        w[685] -= l6 * t3;
-        w[686] -= l7 * t3;
-        w[687] -= l8 * t3;
-        w[688] -= l9 * t3;
-        w[689] -= l10 * t3;
-        w[690] -= l11 * t3;
-        w[766] -= l4 * t4;
-        w[767] -= l5 * t4;
-        w[768] -= l6 * t4;
-        w[769] -= l7 * t4;
-        w[770] -= l8 * t4;
-        w[771] -= l9 * t4;
-        w[772] -= l10 * t4;
-        w[773] -= l11 * t4;
-        w[775] -= l5 * t5;
-        w[776] -= l6 * t5;
-        w[777] -= l7 * t5;
-        w[778] -= l8 * t5;
-        w[779] -= l9 * t5;
-        w[780] -= l10 * t5;
-        w[781] -= l11 * t5;
-        w[784] -= l6 * t6;
-        w[785] -= l7 * t6;
-        w[786] -= l8 * t6;
-        w[787] -= l9 * t6;
-        w[788] -= l10 * t6;
-        w[789] -= l11 * t6;
-        w[793] -= l7 * t7;
-        w[794] -= l8 * t7;
-        w[795] -= l9 * t7;
-        w[796] -= l10 * t7;
-        w[797] -= l11 * t7;
-        w[802] -= l8 * t8;
-        w[803] -= l9 * t8;
-        w[804] -= l10 * t8;
-        w[805] -= l11 * t8;
-        w[811] -= l9 * t9;
-        w[812] -= l10 * t9;
-        w[813] -= l11 * t9;
-        w[822] -= l10 * t10;
-        w[823] -= l11 * t10;
-        w[832] -= l11 * t11;
-        w[637] = l0;
-        w[638] = l1;
-        w[639] = l2;
-        w[640] = l3;
-        w[641] = l4;
-        w[642] = l5;
-        w[643] = l6;
-        w[644] = l7;
-        w[645] = l8;
-        w[646] = l9;
-        w[647] = l10;
-        w[648] = l11;
+        {
+            let l = w[648] * dinv;
+            w[660] -= l * w[637];
+            w[671] -= l * w[638];
+            w[681] -= l * w[639];
+            w[690] -= l * w[640];
+            w[773] -= l * w[641];
+            w[781] -= l * w[642];
+            w[789] -= l * w[643];
+            w[797] -= l * w[644];
+            w[805] -= l * w[645];
+            w[813] -= l * w[646];
+            w[823] -= l * w[647];
+            w[832] -= l * w[648];
+            w[648] = l;
+        }
+        {
+            let l = w[647] * dinv;
+            w[659] -= l * w[637];
+            w[670] -= l * w[638];
+            w[680] -= l * w[639];
+            w[689] -= l * w[640];
+            w[772] -= l * w[641];
+            w[780] -= l * w[642];
+            w[788] -= l * w[643];
+            w[796] -= l * w[644];
+            w[804] -= l * w[645];
+            w[812] -= l * w[646];
+            w[822] -= l * w[647];
+            w[647] = l;
+        }
+        {
+            let l = w[646] * dinv;
+            w[658] -= l * w[637];
+            w[669] -= l * w[638];
+            w[679] -= l * w[639];
+            w[688] -= l * w[640];
+            w[771] -= l * w[641];
+            w[779] -= l * w[642];
+            w[787] -= l * w[643];
+            w[795] -= l * w[644];
+            w[803] -= l * w[645];
+            w[811] -= l * w[646];
+            w[646] = l;
+        }
+        {
+            let l = w[645] * dinv;
+            w[657] -= l * w[637];
+            w[668] -= l * w[638];
+            w[678] -= l * w[639];
+            w[687] -= l * w[640];
+            w[770] -= l * w[641];
+            w[778] -= l * w[642];
+            w[786] -= l * w[643];
+            w[794] -= l * w[644];
+            w[802] -= l * w[645];
+            w[645] = l;
+        }
+        {
+            let l = w[644] * dinv;
+            w[656] -= l * w[637];
+            w[667] -= l * w[638];
+            w[677] -= l * w[639];
+            w[686] -= l * w[640];
+            w[769] -= l * w[641];
+            w[777] -= l * w[642];
+            w[785] -= l * w[643];
+            w[793] -= l * w[644];
+            w[644] = l;
+        }
+        {
+            let l = w[643] * dinv;
+            w[655] -= l * w[637];
+            w[666] -= l * w[638];
+            w[676] -= l * w[639];
+            w[685] -= l * w[640];
+            w[768] -= l * w[641];
+            w[776] -= l * w[642];
+            w[784] -= l * w[643];
+            w[643] = l;
+        }
+        {
+            let l = w[642] * dinv;
+            w[654] -= l * w[637];
+            w[665] -= l * w[638];
+            w[675] -= l * w[639];
+            w[684] -= l * w[640];
+            w[767] -= l * w[641];
+            w[775] -= l * w[642];
+            w[642] = l;
+        }
+        {
+            let l = w[641] * dinv;
+            w[653] -= l * w[637];
+            w[664] -= l * w[638];
+            w[674] -= l * w[639];
+            w[683] -= l * w[640];
+            w[766] -= l * w[641];
+            w[641] = l;
+        }
+        {
+            let l = w[640] * dinv;
+            w[652] -= l * w[637];
+            w[663] -= l * w[638];
+            w[673] -= l * w[639];
+            w[682] -= l * w[640];
+            w[640] = l;
+        }
+        {
+            let l = w[639] * dinv;
+            w[651] -= l * w[637];
+            w[662] -= l * w[638];
+            w[672] -= l * w[639];
+            w[639] = l;
+        }
+        {
+            let l = w[638] * dinv;
+            w[650] -= l * w[637];
+            w[661] -= l * w[638];
+            w[638] = l;
+        }
+        {
+            let l = w[637] * dinv;
+            w[649] -= l * w[637];
+            w[637] = l;
+        }
     }
     {
         let pv = pivot(w[649], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[649] = dinv;
-        let t0 = w[650];
-        let t1 = w[651];
-        let t2 = w[652];
-        let t3 = w[653];
-        let t4 = w[654];
-        let t5 = w[655];
-        let t6 = w[656];
-        let t7 = w[657];
-        let t8 = w[658];
-        let t9 = w[659];
-        let t10 = w[660];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        let l10 = t10 * dinv;
-        w[661] -= l0 * t0;
-        w[662] -= l1 * t0;
-        w[663] -= l2 * t0;
-        w[664] -= l3 * t0;
-        w[665] -= l4 * t0;
-        w[666] -= l5 * t0;
-        w[667] -= l6 * t0;
-        w[668] -= l7 * t0;
-        w[669] -= l8 * t0;
-        w[670] -= l9 * t0;
-        w[671] -= l10 * t0;
-        w[672] -= l1 * t1;
-        w[673] -= l2 * t1;
-        w[674] -= l3 * t1;
-        w[675] -= l4 * t1;
-        w[676] -= l5 * t1;
-        w[677] -= l6 * t1;
-        w[678] -= l7 * t1;
-        w[679] -= l8 * t1;
-        w[680] -= l9 * t1;
-        w[681] -= l10 * t1;
-        w[682] -= l2 * t2;
-        w[683] -= l3 * t2;
-        w[684] -= l4 * t2;
-        w[685] -= l5 * t2;
-        w[686] -= l6 * t2;
-        w[687] -= l7 * t2;
-        w[688] -= l8 * t2;
-        w[689] -= l9 * t2;
-        w[690] -= l10 * t2;
-        w[766] -= l3 * t3;
-        w[767] -= l4 * t3;
-        w[768] -= l5 * t3;
-        w[769] -= l6 * t3;
-        w[770] -= l7 * t3;
-        w[771] -= l8 * t3;
-        w[772] -= l9 * t3;
-        w[773] -= l10 * t3;
-        w[775] -= l4 * t4;
-        w[776] -= l5 * t4;
-        w[777] -= l6 * t4;
-        w[778] -= l7 * t4;
-        w[779] -= l8 * t4;
-        w[780] -= l9 * t4;
-        w[781] -= l10 * t4;
-        w[784] -= l5 * t5;
-        w[785] -= l6 * t5;
-        w[786] -= l7 * t5;
-        w[787] -= l8 * t5;
-        w[788] -= l9 * t5;
-        w[789] -= l10 * t5;
-        w[793] -= l6 * t6;
-        w[794] -= l7 * t6;
-        w[795] -= l8 * t6;
-        w[796] -= l9 * t6;
-        w[797] -= l10 * t6;
-        w[802] -= l7 * t7;
-        w[803] -= l8 * t7;
-        w[804] -= l9 * t7;
-        w[805] -= l10 * t7;
-        w[811] -= l8 * t8;
-        w[812] -= l9 * t8;
-        w[813] -= l10 * t8;
-        w[822] -= l9 * t9;
-        w[823] -= l10 * t9;
-        w[832] -= l10 * t10;
-        w[650] = l0;
-        w[651] = l1;
-        w[652] = l2;
-        w[653] = l3;
-        w[654] = l4;
-        w[655] = l5;
-        w[656] = l6;
-        w[657] = l7;
-        w[658] = l8;
-        w[659] = l9;
-        w[660] = l10;
+        {
+            let l = w[660] * dinv;
+            w[671] -= l * w[650];
+            w[681] -= l * w[651];
+            w[690] -= l * w[652];
+            w[773] -= l * w[653];
+            w[781] -= l * w[654];
+            w[789] -= l * w[655];
+            w[797] -= l * w[656];
+            w[805] -= l * w[657];
+            w[813] -= l * w[658];
+            w[823] -= l * w[659];
+            w[832] -= l * w[660];
+            w[660] = l;
+        }
+        {
+            let l = w[659] * dinv;
+            w[670] -= l * w[650];
+            w[680] -= l * w[651];
+            w[689] -= l * w[652];
+            w[772] -= l * w[653];
+            w[780] -= l * w[654];
+            w[788] -= l * w[655];
+            w[796] -= l * w[656];
+            w[804] -= l * w[657];
+            w[812] -= l * w[658];
+            w[822] -= l * w[659];
+            w[659] = l;
+        }
+        {
+            let l = w[658] * dinv;
+            w[669] -= l * w[650];
+            w[679] -= l * w[651];
+            w[688] -= l * w[652];
+            w[771] -= l * w[653];
+            w[779] -= l * w[654];
+            w[787] -= l * w[655];
+            w[795] -= l * w[656];
+            w[803] -= l * w[657];
+            w[811] -= l * w[658];
+            w[658] = l;
+        }
+        {
+            let l = w[657] * dinv;
+            w[668] -= l * w[650];
+            w[678] -= l * w[651];
+            w[687] -= l * w[652];
+            w[770] -= l * w[653];
+            w[778] -= l * w[654];
+            w[786] -= l * w[655];
+            w[794] -= l * w[656];
+            w[802] -= l * w[657];
+            w[657] = l;
+        }
+        {
+            let l = w[656] * dinv;
+            w[667] -= l * w[650];
+            w[677] -= l * w[651];
+            w[686] -= l * w[652];
+            w[769] -= l * w[653];
+            w[777] -= l * w[654];
+            w[785] -= l * w[655];
+            w[793] -= l * w[656];
+            w[656] = l;
+        }
+        {
+            let l = w[655] * dinv;
+            w[666] -= l * w[650];
+            w[676] -= l * w[651];
+            w[685] -= l * w[652];
+            w[768] -= l * w[653];
+            w[776] -= l * w[654];
+            w[784] -= l * w[655];
+            w[655] = l;
+        }
+        {
+            let l = w[654] * dinv;
+            w[665] -= l * w[650];
+            w[675] -= l * w[651];
+            w[684] -= l * w[652];
+            w[767] -= l * w[653];
+            w[775] -= l * w[654];
+            w[654] = l;
+        }
+        {
+            let l = w[653] * dinv;
+            w[664] -= l * w[650];
+            w[674] -= l * w[651];
+            w[683] -= l * w[652];
+            w[766] -= l * w[653];
+            w[653] = l;
+        }
+        {
+            let l = w[652] * dinv;
+            w[663] -= l * w[650];
+            w[673] -= l * w[651];
+            w[682] -= l * w[652];
+            w[652] = l;
+        }
+        {
+            let l = w[651] * dinv;
+            w[662] -= l * w[650];
+            w[672] -= l * w[651];
+            w[651] = l;
+        }
+        {
+            let l = w[650] * dinv;
+            w[661] -= l * w[650];
+            w[650] = l;
+        }
     }
     {
         let pv = pivot(w[661], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[661] = dinv;
-        let t0 = w[662];
-        let t1 = w[663];
-        let t2 = w[664];
-        let t3 = w[665];
-        let t4 = w[666];
-        let t5 = w[667];
-        let t6 = w[668];
-        let t7 = w[669];
-        let t8 = w[670];
-        let t9 = w[671];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        w[672] -= l0 * t0;
-        w[673] -= l1 * t0;
-        w[674] -= l2 * t0;
-        w[675] -= l3 * t0;
-        w[676] -= l4 * t0;
-        w[677] -= l5 * t0;
-        w[678] -= l6 * t0;
-        w[679] -= l7 * t0;
-        w[680] -= l8 * t0;
-        w[681] -= l9 * t0;
-        w[682] -= l1 * t1;
-        w[683] -= l2 * t1;
-        w[684] -= l3 * t1;
-        w[685] -= l4 * t1;
-        w[686] -= l5 * t1;
-        w[687] -= l6 * t1;
-        w[688] -= l7 * t1;
-        w[689] -= l8 * t1;
-        w[690] -= l9 * t1;
-        w[766] -= l2 * t2;
-        w[767] -= l3 * t2;
-        w[768] -= l4 * t2;
-        w[769] -= l5 * t2;
-        w[770] -= l6 * t2;
-        w[771] -= l7 * t2;
-        w[772] -= l8 * t2;
-        w[773] -= l9 * t2;
-        w[775] -= l3 * t3;
-        w[776] -= l4 * t3;
-        w[777] -= l5 * t3;
-        w[778] -= l6 * t3;
-        w[779] -= l7 * t3;
-        w[780] -= l8 * t3;
-        w[781] -= l9 * t3;
-        w[784] -= l4 * t4;
-        w[785] -= l5 * t4;
-        w[786] -= l6 * t4;
-        w[787] -= l7 * t4;
-        w[788] -= l8 * t4;
-        w[789] -= l9 * t4;
-        w[793] -= l5 * t5;
-        w[794] -= l6 * t5;
-        w[795] -= l7 * t5;
-        w[796] -= l8 * t5;
-        w[797] -= l9 * t5;
-        w[802] -= l6 * t6;
-        w[803] -= l7 * t6;
-        w[804] -= l8 * t6;
-        w[805] -= l9 * t6;
-        w[811] -= l7 * t7;
-        w[812] -= l8 * t7;
-        w[813] -= l9 * t7;
-        w[822] -= l8 * t8;
-        w[823] -= l9 * t8;
-        w[832] -= l9 * t9;
-        w[662] = l0;
-        w[663] = l1;
-        w[664] = l2;
-        w[665] = l3;
-        w[666] = l4;
-        w[667] = l5;
-        w[668] = l6;
-        w[669] = l7;
-        w[670] = l8;
-        w[671] = l9;
+        {
+            let l = w[671] * dinv;
+            w[681] -= l * w[662];
+            w[690] -= l * w[663];
+            w[773] -= l * w[664];
+            w[781] -= l * w[665];
+            w[789] -= l * w[666];
+            w[797] -= l * w[667];
+            w[805] -= l * w[668];
+            w[813] -= l * w[669];
+            w[823] -= l * w[670];
+            w[832] -= l * w[671];
+            w[671] = l;
+        }
+        {
+            let l = w[670] * dinv;
+            w[680] -= l * w[662];
+            w[689] -= l * w[663];
+            w[772] -= l * w[664];
+            w[780] -= l * w[665];
+            w[788] -= l * w[666];
+            w[796] -= l * w[667];
+            w[804] -= l * w[668];
+            w[812] -= l * w[669];
+            w[822] -= l * w[670];
+            w[670] = l;
+        }
+        {
+            let l = w[669] * dinv;
+            w[679] -= l * w[662];
+            w[688] -= l * w[663];
+            w[771] -= l * w[664];
+            w[779] -= l * w[665];
+            w[787] -= l * w[666];
+            w[795] -= l * w[667];
+            w[803] -= l * w[668];
+            w[811] -= l * w[669];
+            w[669] = l;
+        }
+        {
+            let l = w[668] * dinv;
+            w[678] -= l * w[662];
+            w[687] -= l * w[663];
+            w[770] -= l * w[664];
+            w[778] -= l * w[665];
+            w[786] -= l * w[666];
+            w[794] -= l * w[667];
+            w[802] -= l * w[668];
+            w[668] = l;
+        }
+        {
+            let l = w[667] * dinv;
+            w[677] -= l * w[662];
+            w[686] -= l * w[663];
+            w[769] -= l * w[664];
+            w[777] -= l * w[665];
+            w[785] -= l * w[666];
+            w[793] -= l * w[667];
+            w[667] = l;
+        }
+        {
+            let l = w[666] * dinv;
+            w[676] -= l * w[662];
+            w[685] -= l * w[663];
+            w[768] -= l * w[664];
+            w[776] -= l * w[665];
+            w[784] -= l * w[666];
+            w[666] = l;
+        }
+        {
+            let l = w[665] * dinv;
+            w[675] -= l * w[662];
+            w[684] -= l * w[663];
+            w[767] -= l * w[664];
+            w[775] -= l * w[665];
+            w[665] = l;
+        }
+        {
+            let l = w[664] * dinv;
+            w[674] -= l * w[662];
+            w[683] -= l * w[663];
+            w[766] -= l * w[664];
+            w[664] = l;
+        }
+        {
+            let l = w[663] * dinv;
+            w[673] -= l * w[662];
+            w[682] -= l * w[663];
+            w[663] = l;
+        }
+        {
+            let l = w[662] * dinv;
+            w[672] -= l * w[662];
+            w[662] = l;
+        }
     }
     {
         let pv = pivot(w[672], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[672] = dinv;
-        let t0 = w[673];
-        let t1 = w[674];
-        let t2 = w[675];
-        let t3 = w[676];
-        let t4 = w[677];
-        let t5 = w[678];
-        let t6 = w[679];
-        let t7 = w[680];
-        let t8 = w[681];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        w[682] -= l0 * t0;
-        w[683] -= l1 * t0;
-        w[684] -= l2 * t0;
-        w[685] -= l3 * t0;
-        w[686] -= l4 * t0;
-        w[687] -= l5 * t0;
-        w[688] -= l6 * t0;
-        w[689] -= l7 * t0;
-        w[690] -= l8 * t0;
-        w[766] -= l1 * t1;
-        w[767] -= l2 * t1;
-        w[768] -= l3 * t1;
-        w[769] -= l4 * t1;
-        w[770] -= l5 * t1;
-        w[771] -= l6 * t1;
-        w[772] -= l7 * t1;
-        w[773] -= l8 * t1;
-        w[775] -= l2 * t2;
-        w[776] -= l3 * t2;
-        w[777] -= l4 * t2;
-        w[778] -= l5 * t2;
-        w[779] -= l6 * t2;
-        w[780] -= l7 * t2;
-        w[781] -= l8 * t2;
-        w[784] -= l3 * t3;
-        w[785] -= l4 * t3;
-        w[786] -= l5 * t3;
-        w[787] -= l6 * t3;
-        w[788] -= l7 * t3;
-        w[789] -= l8 * t3;
-        w[793] -= l4 * t4;
-        w[794] -= l5 * t4;
-        w[795] -= l6 * t4;
-        w[796] -= l7 * t4;
-        w[797] -= l8 * t4;
-        w[802] -= l5 * t5;
-        w[803] -= l6 * t5;
-        w[804] -= l7 * t5;
-        w[805] -= l8 * t5;
-        w[811] -= l6 * t6;
-        w[812] -= l7 * t6;
-        w[813] -= l8 * t6;
-        w[822] -= l7 * t7;
-        w[823] -= l8 * t7;
-        w[832] -= l8 * t8;
-        w[673] = l0;
-        w[674] = l1;
-        w[675] = l2;
-        w[676] = l3;
-        w[677] = l4;
-        w[678] = l5;
-        w[679] = l6;
-        w[680] = l7;
-        w[681] = l8;
+        {
+            let l = w[681] * dinv;
+            w[690] -= l * w[673];
+            w[773] -= l * w[674];
+            w[781] -= l * w[675];
+            w[789] -= l * w[676];
+            w[797] -= l * w[677];
+            w[805] -= l * w[678];
+            w[813] -= l * w[679];
+            w[823] -= l * w[680];
+            w[832] -= l * w[681];
+            w[681] = l;
+        }
+        {
+            let l = w[680] * dinv;
+            w[689] -= l * w[673];
+            w[772] -= l * w[674];
+            w[780] -= l * w[675];
+            w[788] -= l * w[676];
+            w[796] -= l * w[677];
+            w[804] -= l * w[678];
+            w[812] -= l * w[679];
+            w[822] -= l * w[680];
+            w[680] = l;
+        }
+        {
+            let l = w[679] * dinv;
+            w[688] -= l * w[673];
+            w[771] -= l * w[674];
+            w[779] -= l * w[675];
+            w[787] -= l * w[676];
+            w[795] -= l * w[677];
+            w[803] -= l * w[678];
+            w[811] -= l * w[679];
+            w[679] = l;
+        }
+        {
+            let l = w[678] * dinv;
+            w[687] -= l * w[673];
+            w[770] -= l * w[674];
+            w[778] -= l * w[675];
+            w[786] -= l * w[676];
+            w[794] -= l * w[677];
+            w[802] -= l * w[678];
+            w[678] = l;
+        }
+        {
+            let l = w[677] * dinv;
+            w[686] -= l * w[673];
+            w[769] -= l * w[674];
+            w[777] -= l * w[675];
+            w[785] -= l * w[676];
+            w[793] -= l * w[677];
+            w[677] = l;
+        }
+        {
+            let l = w[676] * dinv;
+            w[685] -= l * w[673];
+            w[768] -= l * w[674];
+            w[776] -= l * w[675];
+            w[784] -= l * w[676];
+            w[676] = l;
+        }
+        {
+            let l = w[675] * dinv;
+            w[684] -= l * w[673];
+            w[767] -= l * w[674];
+            w[775] -= l * w[675];
+            w[675] = l;
+        }
+        {
+            let l = w[674] * dinv;
+            w[683] -= l * w[673];
+            w[766] -= l * w[674];
+            w[674] = l;
+        }
+        {
+            let l = w[673] * dinv;
+            w[682] -= l * w[673];
+            w[673] = l;
+        }
     }
     {
         let pv = pivot(w[682], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[682] = dinv;
-        let t0 = w[683];
-        let t1 = w[684];
-        let t2 = w[685];
-        let t3 = w[686];
-        let t4 = w[687];
-        let t5 = w[688];
-        let t6 = w[689];
-        let t7 = w[690];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[766] -= l0 * t0;
-        w[767] -= l1 * t0;
-        w[768] -= l2 * t0;
-        w[769] -= l3 * t0;
-        w[770] -= l4 * t0;
-        w[771] -= l5 * t0;
-        w[772] -= l6 * t0;
-        w[773] -= l7 * t0;
-        w[775] -= l1 * t1;
-        w[776] -= l2 * t1;
-        w[777] -= l3 * t1;
-        w[778] -= l4 * t1;
-        w[779] -= l5 * t1;
-        w[780] -= l6 * t1;
-        w[781] -= l7 * t1;
-        w[784] -= l2 * t2;
-        w[785] -= l3 * t2;
-        w[786] -= l4 * t2;
-        w[787] -= l5 * t2;
-        w[788] -= l6 * t2;
-        w[789] -= l7 * t2;
-        w[793] -= l3 * t3;
-        w[794] -= l4 * t3;
-        w[795] -= l5 * t3;
-        w[796] -= l6 * t3;
-        w[797] -= l7 * t3;
-        w[802] -= l4 * t4;
-        w[803] -= l5 * t4;
-        w[804] -= l6 * t4;
-        w[805] -= l7 * t4;
-        w[811] -= l5 * t5;
-        w[812] -= l6 * t5;
-        w[813] -= l7 * t5;
-        w[822] -= l6 * t6;
-        w[823] -= l7 * t6;
-        w[832] -= l7 * t7;
-        w[683] = l0;
-        w[684] = l1;
-        w[685] = l2;
-        w[686] = l3;
-        w[687] = l4;
-        w[688] = l5;
-        w[689] = l6;
-        w[690] = l7;
+        {
+            let l = w[690] * dinv;
+            w[773] -= l * w[683];
+            w[781] -= l * w[684];
+            w[789] -= l * w[685];
+            w[797] -= l * w[686];
+            w[805] -= l * w[687];
+            w[813] -= l * w[688];
+            w[823] -= l * w[689];
+            w[832] -= l * w[690];
+            w[690] = l;
+        }
+        {
+            let l = w[689] * dinv;
+            w[772] -= l * w[683];
+            w[780] -= l * w[684];
+            w[788] -= l * w[685];
+            w[796] -= l * w[686];
+            w[804] -= l * w[687];
+            w[812] -= l * w[688];
+            w[822] -= l * w[689];
+            w[689] = l;
+        }
+        {
+            let l = w[688] * dinv;
+            w[771] -= l * w[683];
+            w[779] -= l * w[684];
+            w[787] -= l * w[685];
+            w[795] -= l * w[686];
+            w[803] -= l * w[687];
+            w[811] -= l * w[688];
+            w[688] = l;
+        }
+        {
+            let l = w[687] * dinv;
+            w[770] -= l * w[683];
+            w[778] -= l * w[684];
+            w[786] -= l * w[685];
+            w[794] -= l * w[686];
+            w[802] -= l * w[687];
+            w[687] = l;
+        }
+        {
+            let l = w[686] * dinv;
+            w[769] -= l * w[683];
+            w[777] -= l * w[684];
+            w[785] -= l * w[685];
+            w[793] -= l * w[686];
+            w[686] = l;
+        }
+        {
+            let l = w[685] * dinv;
+            w[768] -= l * w[683];
+            w[776] -= l * w[684];
+            w[784] -= l * w[685];
+            w[685] = l;
+        }
+        {
+            let l = w[684] * dinv;
+            w[767] -= l * w[683];
+            w[775] -= l * w[684];
+            w[684] = l;
+        }
+        {
+            let l = w[683] * dinv;
+            w[766] -= l * w[683];
+            w[683] = l;
+        }
     }
 }
 #[inline(always)]
@@ -4081,1300 +4587,1462 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let t1 = w[2];
-        let t2 = w[3];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[4] -= l0 * t0;
-        w[5] -= l1 * t0;
-        w[7] -= l2 * t0;
-        w[8] -= l1 * t1;
-        w[11] -= l2 * t1;
-        w[141] -= l2 * t2;
-        w[1] = l0;
-        w[2] = l1;
-        w[3] = l2;
+        {
+            let l = w[3] * dinv;
+            w[7] -= l * w[1];
+            w[11] -= l * w[2];
+            w[141] -= l * w[3];
+            w[3] = l;
+        }
+        {
+            let l = w[2] * dinv;
+            w[5] -= l * w[1];
+            w[8] -= l * w[2];
+            w[2] = l;
+        }
+        {
+            let l = w[1] * dinv;
+            w[4] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[4], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[4] = dinv;
-        let t0 = w[5];
-        let t1 = w[6];
-        let t2 = w[7];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[8] -= l0 * t0;
-        w[9] -= l1 * t0;
-        w[11] -= l2 * t0;
-        w[120] -= l1 * t1;
-        w[122] -= l2 * t1;
-        w[141] -= l2 * t2;
-        w[5] = l0;
-        w[6] = l1;
-        w[7] = l2;
+        {
+            let l = w[7] * dinv;
+            w[11] -= l * w[5];
+            w[122] -= l * w[6];
+            w[141] -= l * w[7];
+            w[7] = l;
+        }
+        {
+            let l = w[6] * dinv;
+            w[9] -= l * w[5];
+            w[120] -= l * w[6];
+            w[6] = l;
+        }
+        {
+            let l = w[5] * dinv;
+            w[8] -= l * w[5];
+            w[5] = l;
+        }
     }
     {
         let pv = pivot(w[8], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[8] = dinv;
-        let t0 = w[9];
-        let t1 = w[10];
-        let t2 = w[11];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[120] -= l0 * t0;
-        w[121] -= l1 * t0;
-        w[122] -= l2 * t0;
-        w[131] -= l1 * t1;
-        w[132] -= l2 * t1;
-        w[141] -= l2 * t2;
-        w[9] = l0;
-        w[10] = l1;
-        w[11] = l2;
+        {
+            let l = w[11] * dinv;
+            w[122] -= l * w[9];
+            w[132] -= l * w[10];
+            w[141] -= l * w[11];
+            w[11] = l;
+        }
+        {
+            let l = w[10] * dinv;
+            w[121] -= l * w[9];
+            w[131] -= l * w[10];
+            w[10] = l;
+        }
+        {
+            let l = w[9] * dinv;
+            w[120] -= l * w[9];
+            w[9] = l;
+        }
     }
     {
         let pv = pivot(w[12], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[12] = dinv;
-        let t0 = w[13];
-        let t1 = w[14];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[111] -= l0 * t0;
-        w[114] -= l1 * t0;
-        w[141] -= l1 * t1;
-        w[13] = l0;
-        w[14] = l1;
+        {
+            let l = w[14] * dinv;
+            w[114] -= l * w[13];
+            w[141] -= l * w[14];
+            w[14] = l;
+        }
+        {
+            let l = w[13] * dinv;
+            w[111] -= l * w[13];
+            w[13] = l;
+        }
     }
     {
         let pv = pivot(w[15], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[15] = dinv;
-        let t0 = w[16];
-        let t1 = w[17];
-        let t2 = w[18];
-        let t3 = w[19];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[20] -= l0 * t0;
-        w[21] -= l1 * t0;
-        w[22] -= l2 * t0;
-        w[23] -= l3 * t0;
-        w[24] -= l1 * t1;
-        w[25] -= l2 * t1;
-        w[26] -= l3 * t1;
-        w[111] -= l2 * t2;
-        w[114] -= l3 * t2;
-        w[141] -= l3 * t3;
-        w[16] = l0;
-        w[17] = l1;
-        w[18] = l2;
-        w[19] = l3;
+        {
+            let l = w[19] * dinv;
+            w[23] -= l * w[16];
+            w[26] -= l * w[17];
+            w[114] -= l * w[18];
+            w[141] -= l * w[19];
+            w[19] = l;
+        }
+        {
+            let l = w[18] * dinv;
+            w[22] -= l * w[16];
+            w[25] -= l * w[17];
+            w[111] -= l * w[18];
+            w[18] = l;
+        }
+        {
+            let l = w[17] * dinv;
+            w[21] -= l * w[16];
+            w[24] -= l * w[17];
+            w[17] = l;
+        }
+        {
+            let l = w[16] * dinv;
+            w[20] -= l * w[16];
+            w[16] = l;
+        }
     }
     {
         let pv = pivot(w[20], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[20] = dinv;
-        let t0 = w[21];
-        let t1 = w[22];
-        let t2 = w[23];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[24] -= l0 * t0;
-        w[25] -= l1 * t0;
-        w[26] -= l2 * t0;
-        w[111] -= l1 * t1;
-        w[114] -= l2 * t1;
-        w[141] -= l2 * t2;
-        w[21] = l0;
-        w[22] = l1;
-        w[23] = l2;
+        {
+            let l = w[23] * dinv;
+            w[26] -= l * w[21];
+            w[114] -= l * w[22];
+            w[141] -= l * w[23];
+            w[23] = l;
+        }
+        {
+            let l = w[22] * dinv;
+            w[25] -= l * w[21];
+            w[111] -= l * w[22];
+            w[22] = l;
+        }
+        {
+            let l = w[21] * dinv;
+            w[24] -= l * w[21];
+            w[21] = l;
+        }
     }
     {
         let pv = pivot(w[24], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[24] = dinv;
-        let t0 = w[25];
-        let t1 = w[26];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[111] -= l0 * t0;
-        w[114] -= l1 * t0;
-        w[141] -= l1 * t1;
-        w[25] = l0;
-        w[26] = l1;
+        {
+            let l = w[26] * dinv;
+            w[114] -= l * w[25];
+            w[141] -= l * w[26];
+            w[26] = l;
+        }
+        {
+            let l = w[25] * dinv;
+            w[111] -= l * w[25];
+            w[25] = l;
+        }
     }
     {
         let pv = pivot(w[27], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[27] = dinv;
-        let t0 = w[28];
-        let l0 = t0 * dinv;
-        w[111] -= l0 * t0;
-        w[28] = l0;
+        {
+            let l = w[28] * dinv;
+            w[111] -= l * w[28];
+            w[28] = l;
+        }
     }
     {
         let pv = pivot(w[29], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[29] = dinv;
-        let t0 = w[30];
-        let l0 = t0 * dinv;
-        w[84] -= l0 * t0;
-        w[30] = l0;
+        {
+            let l = w[30] * dinv;
+            w[84] -= l * w[30];
+            w[30] = l;
+        }
     }
     {
         let pv = pivot(w[31], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[31] = dinv;
-        let t0 = w[32];
-        let l0 = t0 * dinv;
-        w[131] -= l0 * t0;
-        w[32] = l0;
+        {
+            let l = w[32] * dinv;
+            w[131] -= l * w[32];
+            w[32] = l;
+        }
     }
     {
         let pv = pivot(w[33], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[33] = dinv;
-        let t0 = w[34];
-        let t1 = w[35];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[36] -= l0 * t0;
-        w[38] -= l1 * t0;
-        w[84] -= l1 * t1;
-        w[34] = l0;
-        w[35] = l1;
+        {
+            let l = w[35] * dinv;
+            w[38] -= l * w[34];
+            w[84] -= l * w[35];
+            w[35] = l;
+        }
+        {
+            let l = w[34] * dinv;
+            w[36] -= l * w[34];
+            w[34] = l;
+        }
     }
     {
         let pv = pivot(w[36], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[36] = dinv;
-        let t0 = w[37];
-        let t1 = w[38];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[75] -= l0 * t0;
-        w[76] -= l1 * t0;
-        w[84] -= l1 * t1;
-        w[37] = l0;
-        w[38] = l1;
+        {
+            let l = w[38] * dinv;
+            w[76] -= l * w[37];
+            w[84] -= l * w[38];
+            w[38] = l;
+        }
+        {
+            let l = w[37] * dinv;
+            w[75] -= l * w[37];
+            w[37] = l;
+        }
     }
     {
         let pv = pivot(w[39], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[39] = dinv;
-        let t0 = w[40];
-        let t1 = w[41];
-        let t2 = w[42];
-        let t3 = w[43];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[44] -= l0 * t0;
-        w[45] -= l1 * t0;
-        w[47] -= l2 * t0;
-        w[49] -= l3 * t0;
-        w[50] -= l1 * t1;
-        w[53] -= l2 * t1;
-        w[56] -= l3 * t1;
-        w[141] -= l2 * t2;
-        w[149] -= l3 * t2;
-        w[336] -= l3 * t3;
-        w[40] = l0;
-        w[41] = l1;
-        w[42] = l2;
-        w[43] = l3;
+        {
+            let l = w[43] * dinv;
+            w[49] -= l * w[40];
+            w[56] -= l * w[41];
+            w[149] -= l * w[42];
+            w[336] -= l * w[43];
+            w[43] = l;
+        }
+        {
+            let l = w[42] * dinv;
+            w[47] -= l * w[40];
+            w[53] -= l * w[41];
+            w[141] -= l * w[42];
+            w[42] = l;
+        }
+        {
+            let l = w[41] * dinv;
+            w[45] -= l * w[40];
+            w[50] -= l * w[41];
+            w[41] = l;
+        }
+        {
+            let l = w[40] * dinv;
+            w[44] -= l * w[40];
+            w[40] = l;
+        }
     }
     {
         let pv = pivot(w[44], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[44] = dinv;
-        let t0 = w[45];
-        let t1 = w[46];
-        let t2 = w[47];
-        let t3 = w[48];
-        let t4 = w[49];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[50] -= l0 * t0;
-        w[51] -= l1 * t0;
-        w[53] -= l2 * t0;
-        w[54] -= l3 * t0;
-        w[56] -= l4 * t0;
-        w[120] -= l1 * t1;
-        w[122] -= l2 * t1;
-        w[128] -= l3 * t1;
-        w[130] -= l4 * t1;
-        w[141] -= l2 * t2;
-        w[147] -= l3 * t2;
-        w[149] -= l4 * t2;
-        w[315] -= l3 * t3;
-        w[317] -= l4 * t3;
-        w[336] -= l4 * t4;
-        w[45] = l0;
-        w[46] = l1;
-        w[47] = l2;
-        w[48] = l3;
-        w[49] = l4;
+        {
+            let l = w[49] * dinv;
+            w[56] -= l * w[45];
+            w[130] -= l * w[46];
+            w[149] -= l * w[47];
+            w[317] -= l * w[48];
+            w[336] -= l * w[49];
+            w[49] = l;
+        }
+        {
+            let l = w[48] * dinv;
+            w[54] -= l * w[45];
+            w[128] -= l * w[46];
+            w[147] -= l * w[47];
+            w[315] -= l * w[48];
+            w[48] = l;
+        }
+        {
+            let l = w[47] * dinv;
+            w[53] -= l * w[45];
+            w[122] -= l * w[46];
+            w[141] -= l * w[47];
+            w[47] = l;
+        }
+        {
+            let l = w[46] * dinv;
+            w[51] -= l * w[45];
+            w[120] -= l * w[46];
+            w[46] = l;
+        }
+        {
+            let l = w[45] * dinv;
+            w[50] -= l * w[45];
+            w[45] = l;
+        }
     }
     {
         let pv = pivot(w[50], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[50] = dinv;
-        let t0 = w[51];
-        let t1 = w[52];
-        let t2 = w[53];
-        let t3 = w[54];
-        let t4 = w[55];
-        let t5 = w[56];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        w[120] -= l0 * t0;
-        w[121] -= l1 * t0;
-        w[122] -= l2 * t0;
-        w[128] -= l3 * t0;
-        w[129] -= l4 * t0;
-        w[130] -= l5 * t0;
-        w[131] -= l1 * t1;
-        w[132] -= l2 * t1;
-        w[138] -= l3 * t1;
-        w[139] -= l4 * t1;
-        w[140] -= l5 * t1;
-        w[141] -= l2 * t2;
-        w[147] -= l3 * t2;
-        w[148] -= l4 * t2;
-        w[149] -= l5 * t2;
-        w[315] -= l3 * t3;
-        w[316] -= l4 * t3;
-        w[317] -= l5 * t3;
-        w[326] -= l4 * t4;
-        w[327] -= l5 * t4;
-        w[336] -= l5 * t5;
-        w[51] = l0;
-        w[52] = l1;
-        w[53] = l2;
-        w[54] = l3;
-        w[55] = l4;
-        w[56] = l5;
+        {
+            let l = w[56] * dinv;
+            w[130] -= l * w[51];
+            w[140] -= l * w[52];
+            w[149] -= l * w[53];
+            w[317] -= l * w[54];
+            w[327] -= l * w[55];
+            w[336] -= l * w[56];
+            w[56] = l;
+        }
+        {
+            let l = w[55] * dinv;
+            w[129] -= l * w[51];
+            w[139] -= l * w[52];
+            w[148] -= l * w[53];
+            w[316] -= l * w[54];
+            w[326] -= l * w[55];
+            w[55] = l;
+        }
+        {
+            let l = w[54] * dinv;
+            w[128] -= l * w[51];
+            w[138] -= l * w[52];
+            w[147] -= l * w[53];
+            w[315] -= l * w[54];
+            w[54] = l;
+        }
+        {
+            let l = w[53] * dinv;
+            w[122] -= l * w[51];
+            w[132] -= l * w[52];
+            w[141] -= l * w[53];
+            w[53] = l;
+        }
+        {
+            let l = w[52] * dinv;
+            w[121] -= l * w[51];
+            w[131] -= l * w[52];
+            w[52] = l;
+        }
+        {
+            let l = w[51] * dinv;
+            w[120] -= l * w[51];
+            w[51] = l;
+        }
     }
     {
         let pv = pivot(w[57], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[57] = dinv;
-        let t0 = w[58];
-        let t1 = w[59];
-        let t2 = w[60];
-        let t3 = w[61];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[62] -= l0 * t0;
-        w[63] -= l1 * t0;
-        w[64] -= l2 * t0;
-        w[65] -= l3 * t0;
-        w[66] -= l1 * t1;
-        w[67] -= l2 * t1;
-        w[68] -= l3 * t1;
-        w[120] -= l2 * t2;
-        w[121] -= l3 * t2;
-        w[131] -= l3 * t3;
-        w[58] = l0;
-        w[59] = l1;
-        w[60] = l2;
-        w[61] = l3;
+        {
+            let l = w[61] * dinv;
+            w[65] -= l * w[58];
+            w[68] -= l * w[59];
+            w[121] -= l * w[60];
+            w[131] -= l * w[61];
+            w[61] = l;
+        }
+        {
+            let l = w[60] * dinv;
+            w[64] -= l * w[58];
+            w[67] -= l * w[59];
+            w[120] -= l * w[60];
+            w[60] = l;
+        }
+        {
+            let l = w[59] * dinv;
+            w[63] -= l * w[58];
+            w[66] -= l * w[59];
+            w[59] = l;
+        }
+        {
+            let l = w[58] * dinv;
+            w[62] -= l * w[58];
+            w[58] = l;
+        }
     }
     {
         let pv = pivot(w[62], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[62] = dinv;
-        let t0 = w[63];
-        let t1 = w[64];
-        let t2 = w[65];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[66] -= l0 * t0;
-        w[67] -= l1 * t0;
-        w[68] -= l2 * t0;
-        w[120] -= l1 * t1;
-        w[121] -= l2 * t1;
-        w[131] -= l2 * t2;
-        w[63] = l0;
-        w[64] = l1;
-        w[65] = l2;
+        {
+            let l = w[65] * dinv;
+            w[68] -= l * w[63];
+            w[121] -= l * w[64];
+            w[131] -= l * w[65];
+            w[65] = l;
+        }
+        {
+            let l = w[64] * dinv;
+            w[67] -= l * w[63];
+            w[120] -= l * w[64];
+            w[64] = l;
+        }
+        {
+            let l = w[63] * dinv;
+            w[66] -= l * w[63];
+            w[63] = l;
+        }
     }
     {
         let pv = pivot(w[66], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[66] = dinv;
-        let t0 = w[67];
-        let t1 = w[68];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[120] -= l0 * t0;
-        w[121] -= l1 * t0;
-        w[131] -= l1 * t1;
-        w[67] = l0;
-        w[68] = l1;
+        {
+            let l = w[68] * dinv;
+            w[121] -= l * w[67];
+            w[131] -= l * w[68];
+            w[68] = l;
+        }
+        {
+            let l = w[67] * dinv;
+            w[120] -= l * w[67];
+            w[67] = l;
+        }
     }
     {
         let pv = pivot(w[69], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[69] = dinv;
-        let t0 = w[70];
-        let t1 = w[71];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[72] -= l0 * t0;
-        w[73] -= l1 * t0;
-        w[93] -= l1 * t1;
-        w[70] = l0;
-        w[71] = l1;
+        {
+            let l = w[71] * dinv;
+            w[73] -= l * w[70];
+            w[93] -= l * w[71];
+            w[71] = l;
+        }
+        {
+            let l = w[70] * dinv;
+            w[72] -= l * w[70];
+            w[70] = l;
+        }
     }
     {
         let pv = pivot(w[72], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[72] = dinv;
-        let t0 = w[73];
-        let t1 = w[74];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[93] -= l0 * t0;
-        w[94] -= l1 * t0;
-        w[102] -= l1 * t1;
-        w[73] = l0;
-        w[74] = l1;
+        {
+            let l = w[74] * dinv;
+            w[94] -= l * w[73];
+            w[102] -= l * w[74];
+            w[74] = l;
+        }
+        {
+            let l = w[73] * dinv;
+            w[93] -= l * w[73];
+            w[73] = l;
+        }
     }
     {
         let pv = pivot(w[75], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[75] = dinv;
-        let t0 = w[76];
-        let t1 = w[77];
-        let t2 = w[78];
-        let t3 = w[79];
-        let t4 = w[80];
-        let t5 = w[81];
-        let t6 = w[82];
-        let t7 = w[83];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[84] -= l0 * t0;
-        w[85] -= l1 * t0;
-        w[86] -= l2 * t0;
-        w[87] -= l3 * t0;
-        w[88] -= l4 * t0;
-        w[89] -= l5 * t0;
-        w[90] -= l6 * t0;
-        w[91] -= l7 * t0;
-        w[93] -= l1 * t1;
-        w[94] -= l2 * t1;
-        w[95] -= l3 * t1;
-        w[96] -= l4 * t1;
-        w[97] -= l5 * t1;
-        w[98] -= l6 * t1;
-        w[99] -= l7 * t1;
-        w[102] -= l2 * t2;
-        w[103] -= l3 * t2;
-        w[104] -= l4 * t2;
-        w[105] -= l5 * t2;
-        w[106] -= l6 * t2;
-        w[107] -= l7 * t2;
-        w[111] -= l3 * t3;
-        w[112] -= l4 * t3;
-        w[113] -= l5 * t3;
-        w[114] -= l6 * t3;
-        w[115] -= l7 * t3;
-        w[120] -= l4 * t4;
-        w[121] -= l5 * t4;
-        w[122] -= l6 * t4;
-        w[123] -= l7 * t4;
-        w[131] -= l5 * t5;
-        w[132] -= l6 * t5;
-        w[133] -= l7 * t5;
-        w[141] -= l6 * t6;
-        w[142] -= l7 * t6;
-        w[150] -= l7 * t7;
-        w[76] = l0;
-        w[77] = l1;
-        w[78] = l2;
-        w[79] = l3;
-        w[80] = l4;
-        w[81] = l5;
-        w[82] = l6;
-        w[83] = l7;
+        {
+            let l = w[83] * dinv;
+            w[91] -= l * w[76];
+            w[99] -= l * w[77];
+            w[107] -= l * w[78];
+            w[115] -= l * w[79];
+            w[123] -= l * w[80];
+            w[133] -= l * w[81];
+            w[142] -= l * w[82];
+            w[150] -= l * w[83];
+            w[83] = l;
+        }
+        {
+            let l = w[82] * dinv;
+            w[90] -= l * w[76];
+            w[98] -= l * w[77];
+            w[106] -= l * w[78];
+            w[114] -= l * w[79];
+            w[122] -= l * w[80];
+            w[132] -= l * w[81];
+            w[141] -= l * w[82];
+            w[82] = l;
+        }
+        {
+            let l = w[81] * dinv;
+            w[89] -= l * w[76];
+            w[97] -= l * w[77];
+            w[105] -= l * w[78];
+            w[113] -= l * w[79];
+            w[121] -= l * w[80];
+            w[131] -= l * w[81];
+            w[81] = l;
+        }
+        {
+            let l = w[80] * dinv;
+            w[88] -= l * w[76];
+            w[96] -= l * w[77];
+            w[104] -= l * w[78];
+            w[112] -= l * w[79];
+            w[120] -= l * w[80];
+            w[80] = l;
+        }
+        {
+            let l = w[79] * dinv;
+            w[87] -= l * w[76];
+            w[95] -= l * w[77];
+            w[103] -= l * w[78];
+            w[111] -= l * w[79];
+            w[79] = l;
+        }
+        {
+            let l = w[78] * dinv;
+            w[86] -= l * w[76];
+            w[94] -= l * w[77];
+            w[102] -= l * w[78];
+            w[78] = l;
+        }
+        {
+            let l = w[77] * dinv;
+            w[85] -= l * w[76];
+            w[93] -= l * w[77];
+            w[77] = l;
+        }
+        {
+            let l = w[76] * dinv;
+            w[84] -= l * w[76];
+            w[76] = l;
+        }
     }
     {
         let pv = pivot(w[84], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[84] = dinv;
-        let t0 = w[85];
-        let t1 = w[86];
-        let t2 = w[87];
-        let t3 = w[88];
-        let t4 = w[89];
-        let t5 = w[90];
-        let t6 = w[91];
-        let t7 = w[92];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[93] -= l0 * t0;
-        w[94] -= l1 * t0;
-        w[95] -= l2 * t0;
-        w[96] -= l3 * t0;
-        w[97] -= l4 * t0;
-        w[98] -= l5 * t0;
-        w[99] -= l6 * t0;
-        w[100] -= l7 * t0;
-        w[102] -= l1 * t1;
-        w[103] -= l2 * t1;
-        w[104] -= l3 * t1;
-        w[105] -= l4 * t1;
-        w[106] -= l5 * t1;
-        w[107] -= l6 * t1;
-        w[108] -= l7 * t1;
-        w[111] -= l2 * t2;
-        w[112] -= l3 * t2;
-        w[113] -= l4 * t2;
-        w[114] -= l5 * t2;
-        w[115] -= l6 * t2;
-        w[116] -= l7 * t2;
-        w[120] -= l3 * t3;
-        w[121] -= l4 * t3;
-        w[122] -= l5 * t3;
-        w[123] -= l6 * t3;
-        w[124] -= l7 * t3;
-        w[131] -= l4 * t4;
-        w[132] -= l5 * t4;
-        w[133] -= l6 * t4;
-        w[134] -= l7 * t4;
-        w[141] -= l5 * t5;
-        w[142] -= l6 * t5;
-        w[143] -= l7 * t5;
-        w[150] -= l6 * t6;
-        w[151] -= l7 * t6;
-        w[159] -= l7 * t7;
-        w[85] = l0;
-        w[86] = l1;
-        w[87] = l2;
-        w[88] = l3;
-        w[89] = l4;
-        w[90] = l5;
-        w[91] = l6;
-        w[92] = l7;
+        {
+            let l = w[92] * dinv;
+            w[100] -= l * w[85];
+            w[108] -= l * w[86];
+            w[116] -= l * w[87];
+            w[124] -= l * w[88];
+            w[134] -= l * w[89];
+            w[143] -= l * w[90];
+            w[151] -= l * w[91];
+            w[159] -= l * w[92];
+            w[92] = l;
+        }
+        {
+            let l = w[91] * dinv;
+            w[99] -= l * w[85];
+            w[107] -= l * w[86];
+            w[115] -= l * w[87];
+            w[123] -= l * w[88];
+            w[133] -= l * w[89];
+            w[142] -= l * w[90];
+            w[150] -= l * w[91];
+            w[91] = l;
+        }
+        {
+            let l = w[90] * dinv;
+            w[98] -= l * w[85];
+            w[106] -= l * w[86];
+            w[114] -= l * w[87];
+            w[122] -= l * w[88];
+            w[132] -= l * w[89];
+            w[141] -= l * w[90];
+            w[90] = l;
+        }
+        {
+            let l = w[89] * dinv;
+            w[97] -= l * w[85];
+            w[105] -= l * w[86];
+            w[113] -= l * w[87];
+            w[121] -= l * w[88];
+            w[131] -= l * w[89];
+            w[89] = l;
+        }
+        {
+            let l = w[88] * dinv;
+            w[96] -= l * w[85];
+            w[104] -= l * w[86];
+            w[112] -= l * w[87];
+            w[120] -= l * w[88];
+            w[88] = l;
+        }
+        {
+            let l = w[87] * dinv;
+            w[95] -= l * w[85];
+            w[103] -= l * w[86];
+            w[111] -= l * w[87];
+            w[87] = l;
+        }
+        {
+            let l = w[86] * dinv;
+            w[94] -= l * w[85];
+            w[102] -= l * w[86];
+            w[86] = l;
+        }
+        {
+            let l = w[85] * dinv;
+            w[93] -= l * w[85];
+            w[85] = l;
+        }
     }
     {
         let pv = pivot(w[93], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[93] = dinv;
-        let t0 = w[94];
-        let t1 = w[95];
-        let t2 = w[96];
-        let t3 = w[97];
-        let t4 = w[98];
-        let t5 = w[99];
-        let t6 = w[100];
-        let t7 = w[101];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[102] -= l0 * t0;
-        w[103] -= l1 * t0;
-        w[104] -= l2 * t0;
-        w[105] -= l3 * t0;
-        w[106] -= l4 * t0;
-        w[107] -= l5 * t0;
-        w[108] -= l6 * t0;
-        w[109] -= l7 * t0;
-        w[111] -= l1 * t1;
-        w[112] -= l2 * t1;
-        w[113] -= l3 * t1;
-        w[114] -= l4 * t1;
-        w[115] -= l5 * t1;
-        w[116] -= l6 * t1;
-        w[117] -= l7 * t1;
-        w[120] -= l2 * t2;
-        w[121] -= l3 * t2;
-        w[122] -= l4 * t2;
-        w[123] -= l5 * t2;
-        w[124] -= l6 * t2;
-        w[125] -= l7 * t2;
-        w[131] -= l3 * t3;
-        w[132] -= l4 * t3;
-        w[133] -= l5 * t3;
-        w[134] -= l6 * t3;
-        w[135] -= l7 * t3;
-        w[141] -= l4 * t4;
-        w[142] -= l5 * t4;
-        w[143] -= l6 * t4;
-        w[144] -= l7 * t4;
-        w[150] -= l5 * t5;
-        w[151] -= l6 * t5;
-        w[152] -= l7 * t5;
-        w[159] -= l6 * t6;
-        w[160] -= l7 * t6;
-        w[168] -= l7 * t7;
-        w[94] = l0;
-        w[95] = l1;
-        w[96] = l2;
-        w[97] = l3;
-        w[98] = l4;
-        w[99] = l5;
-        w[100] = l6;
-        w[101] = l7;
+        {
+            let l = w[101] * dinv;
+            w[109] -= l * w[94];
+            w[117] -= l * w[95];
+            w[125] -= l * w[96];
+            w[135] -= l * w[97];
+            w[144] -= l * w[98];
+            w[152] -= l * w[99];
+            w[160] -= l * w[100];
+            w[168] -= l * w[101];
+            w[101] = l;
+        }
+        {
+            let l = w[100] * dinv;
+            w[108] -= l * w[94];
+            w[116] -= l * w[95];
+            w[124] -= l * w[96];
+            w[134] -= l * w[97];
+            w[143] -= l * w[98];
+            w[151] -= l * w[99];
+            w[159] -= l * w[100];
+            w[100] = l;
+        }
+        {
+            let l = w[99] * dinv;
+            w[107] -= l * w[94];
+            w[115] -= l * w[95];
+            w[123] -= l * w[96];
+            w[133] -= l * w[97];
+            w[142] -= l * w[98];
+            w[150] -= l * w[99];
+            w[99] = l;
+        }
+        {
+            let l = w[98] * dinv;
+            w[106] -= l * w[94];
+            w[114] -= l * w[95];
+            w[122] -= l * w[96];
+            w[132] -= l * w[97];
+            w[141] -= l * w[98];
+            w[98] = l;
+        }
+        {
+            let l = w[97] * dinv;
+            w[105] -= l * w[94];
+            w[113] -= l * w[95];
+            w[121] -= l * w[96];
+            w[131] -= l * w[97];
+            w[97] = l;
+        }
+        {
+            let l = w[96] * dinv;
+            w[104] -= l * w[94];
+            w[112] -= l * w[95];
+            w[120] -= l * w[96];
+            w[96] = l;
+        }
+        {
+            let l = w[95] * dinv;
+            w[103] -= l * w[94];
+            w[111] -= l * w[95];
+            w[95] = l;
+        }
+        {
+            let l = w[94] * dinv;
+            w[102] -= l * w[94];
+            w[94] = l;
+        }
     }
     {
         let pv = pivot(w[102], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[102] = dinv;
-        let t0 = w[103];
-        let t1 = w[104];
-        let t2 = w[105];
-        let t3 = w[106];
-        let t4 = w[107];
-        let t5 = w[108];
-        let t6 = w[109];
-        let t7 = w[110];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[111] -= l0 * t0;
-        w[112] -= l1 * t0;
-        w[113] -= l2 * t0;
-        w[114] -= l3 * t0;
-        w[115] -= l4 * t0;
-        w[116] -= l5 * t0;
-        w[117] -= l6 * t0;
-        w[118] -= l7 * t0;
-        w[120] -= l1 * t1;
-        w[121] -= l2 * t1;
-        w[122] -= l3 * t1;
-        w[123] -= l4 * t1;
-        w[124] -= l5 * t1;
-        w[125] -= l6 * t1;
-        w[126] -= l7 * t1;
-        w[131] -= l2 * t2;
-        w[132] -= l3 * t2;
-        w[133] -= l4 * t2;
-        w[134] -= l5 * t2;
-        w[135] -= l6 * t2;
-        w[136] -= l7 * t2;
-        w[141] -= l3 * t3;
-        w[142] -= l4 * t3;
-        w[143] -= l5 * t3;
-        w[144] -= l6 * t3;
-        w[145] -= l7 * t3;
-        w[150] -= l4 * t4;
-        w[151] -= l5 * t4;
-        w[152] -= l6 * t4;
-        w[153] -= l7 * t4;
-        w[159] -= l5 * t5;
-        w[160] -= l6 * t5;
-        w[161] -= l7 * t5;
-        w[168] -= l6 * t6;
-        w[169] -= l7 * t6;
-        w[177] -= l7 * t7;
-        w[103] = l0;
-        w[104] = l1;
-        w[105] = l2;
-        w[106] = l3;
-        w[107] = l4;
-        w[108] = l5;
-        w[109] = l6;
-        w[110] = l7;
+        {
+            let l = w[110] * dinv;
+            w[118] -= l * w[103];
+            w[126] -= l * w[104];
+            w[136] -= l * w[105];
+            w[145] -= l * w[106];
+            w[153] -= l * w[107];
+            w[161] -= l * w[108];
+            w[169] -= l * w[109];
+            w[177] -= l * w[110];
+            w[110] = l;
+        }
+        {
+            let l = w[109] * dinv;
+            w[117] -= l * w[103];
+            w[125] -= l * w[104];
+            w[135] -= l * w[105];
+            w[144] -= l * w[106];
+            w[152] -= l * w[107];
+            w[160] -= l * w[108];
+            w[168] -= l * w[109];
+            w[109] = l;
+        }
+        {
+            let l = w[108] * dinv;
+            w[116] -= l * w[103];
+            w[124] -= l * w[104];
+            w[134] -= l * w[105];
+            w[143] -= l * w[106];
+            w[151] -= l * w[107];
+            w[159] -= l * w[108];
+            w[108] = l;
+        }
+        {
+            let l = w[107] * dinv;
+            w[115] -= l * w[103];
+            w[123] -= l * w[104];
+            w[133] -= l * w[105];
+            w[142] -= l * w[106];
+            w[150] -= l * w[107];
+            w[107] = l;
+        }
+        {
+            let l = w[106] * dinv;
+            w[114] -= l * w[103];
+            w[122] -= l * w[104];
+            w[132] -= l * w[105];
+            w[141] -= l * w[106];
+            w[106] = l;
+        }
+        {
+            let l = w[105] * dinv;
+            w[113] -= l * w[103];
+            w[121] -= l * w[104];
+            w[131] -= l * w[105];
+            w[105] = l;
+        }
+        {
+            let l = w[104] * dinv;
+            w[112] -= l * w[103];
+            w[120] -= l * w[104];
+            w[104] = l;
+        }
+        {
+            let l = w[103] * dinv;
+            w[111] -= l * w[103];
+            w[103] = l;
+        }
     }
     {
         let pv = pivot(w[111], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[111] = dinv;
-        let t0 = w[112];
-        let t1 = w[113];
-        let t2 = w[114];
-        let t3 = w[115];
-        let t4 = w[116];
-        let t5 = w[117];
-        let t6 = w[118];
-        let t7 = w[119];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[120] -= l0 * t0;
-        w[121] -= l1 * t0;
-        w[122] -= l2 * t0;
-        w[123] -= l3 * t0;
-        w[124] -= l4 * t0;
-        w[125] -= l5 * t0;
-        w[126] -= l6 * t0;
-        w[127] -= l7 * t0;
-        w[131] -= l1 * t1;
-        w[132] -= l2 * t1;
-        w[133] -= l3 * t1;
-        w[134] -= l4 * t1;
-        w[135] -= l5 * t1;
-        w[136] -= l6 * t1;
-        w[137] -= l7 * t1;
-        w[141] -= l2 * t2;
-        w[142] -= l3 * t2;
-        w[143] -= l4 * t2;
-        w[144] -= l5 * t2;
-        w[145] -= l6 * t2;
-        w[146] -= l7 * t2;
-        w[150] -= l3 * t3;
-        w[151] -= l4 * t3;
-        w[152] -= l5 * t3;
-        w[153] -= l6 * t3;
-        w[154] -= l7 * t3;
-        w[159] -= l4 * t4;
-        w[160] -= l5 * t4;
-        w[161] -= l6 * t4;
-        w[162] -= l7 * t4;
-        w[168] -= l5 * t5;
-        w[169] -= l6 * t5;
-        w[170] -= l7 * t5;
-        w[177] -= l6 * t6;
-        w[178] -= l7 * t6;
-        w[186] -= l7 * t7;
-        w[112] = l0;
-        w[113] = l1;
-        w[114] = l2;
-        w[115] = l3;
-        w[116] = l4;
-        w[117] = l5;
-        w[118] = l6;
-        w[119] = l7;
+        {
+            let l = w[119] * dinv;
+            w[127] -= l * w[112];
+            w[137] -= l * w[113];
+            w[146] -= l * w[114];
+            w[154] -= l * w[115];
+            w[162] -= l * w[116];
+            w[170] -= l * w[117];
+            w[178] -= l * w[118];
+            w[186] -= l * w[119];
+            w[119] = l;
+        }
+        {
+            let l = w[118] * dinv;
+            w[126] -= l * w[112];
+            w[136] -= l * w[113];
+            w[145] -= l * w[114];
+            w[153] -= l * w[115];
+            w[161] -= l * w[116];
+            w[169] -= l * w[117];
+            w[177] -= l * w[118];
+            w[118] = l;
+        }
+        {
+            let l = w[117] * dinv;
+            w[125] -= l * w[112];
+            w[135] -= l * w[113];
+            w[144] -= l * w[114];
+            w[152] -= l * w[115];
+            w[160] -= l * w[116];
+            w[168] -= l * w[117];
+            w[117] = l;
+        }
+        {
+            let l = w[116] * dinv;
+            w[124] -= l * w[112];
+            w[134] -= l * w[113];
+            w[143] -= l * w[114];
+            w[151] -= l * w[115];
+            w[159] -= l * w[116];
+            w[116] = l;
+        }
+        {
+            let l = w[115] * dinv;
+            w[123] -= l * w[112];
+            w[133] -= l * w[113];
+            w[142] -= l * w[114];
+            w[150] -= l * w[115];
+            w[115] = l;
+        }
+        {
+            let l = w[114] * dinv;
+            w[122] -= l * w[112];
+            w[132] -= l * w[113];
+            w[141] -= l * w[114];
+            w[114] = l;
+        }
+        {
+            let l = w[113] * dinv;
+            w[121] -= l * w[112];
+            w[131] -= l * w[113];
+            w[113] = l;
+        }
+        {
+            let l = w[112] * dinv;
+            w[120] -= l * w[112];
+            w[112] = l;
+        }
     }
     {
         let pv = pivot(w[120], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[120] = dinv;
-        let t0 = w[121];
-        let t1 = w[122];
-        let t2 = w[123];
-        let t3 = w[124];
-        let t4 = w[125];
-        let t5 = w[126];
-        let t6 = w[127];
-        let t7 = w[128];
-        let t8 = w[129];
-        let t9 = w[130];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        w[131] -= l0 * t0;
-        w[132] -= l1 * t0;
-        w[133] -= l2 * t0;
-        w[134] -= l3 * t0;
-        w[135] -= l4 * t0;
-        w[136] -= l5 * t0;
-        w[137] -= l6 * t0;
-        w[138] -= l7 * t0;
-        w[139] -= l8 * t0;
-        w[140] -= l9 * t0;
-        w[141] -= l1 * t1;
-        w[142] -= l2 * t1;
-        w[143] -= l3 * t1;
-        w[144] -= l4 * t1;
-        w[145] -= l5 * t1;
-        w[146] -= l6 * t1;
-        w[147] -= l7 * t1;
-        w[148] -= l8 * t1;
-        w[149] -= l9 * t1;
-        w[150] -= l2 * t2;
-        w[151] -= l3 * t2;
-        w[152] -= l4 * t2;
-        w[153] -= l5 * t2;
-        w[154] -= l6 * t2;
-        w[156] -= l7 * t2;
-        w[157] -= l8 * t2;
-        w[158] -= l9 * t2;
-        w[159] -= l3 * t3;
-        w[160] -= l4 * t3;
-        w[161] -= l5 * t3;
-        w[162] -= l6 * t3;
-        w[165] -= l7 * t3;
-        w[166] -= l8 * t3;
-        w[167] -= l9 * t3;
-        w[168] -= l4 * t4;
-        w[169] -= l5 * t4;
-        w[170] -= l6 * t4;
-        w[174] -= l7 * t4;
-        w[175] -= l8 * t4;
-        w[176] -= l9 * t4;
-        w[177] -= l5 * t5;
-        w[178] -= l6 * t5;
-        w[183] -= l7 * t5;
-        w[184] -= l8 * t5;
-        w[185] -= l9 * t5;
-        w[186] -= l6 * t6;
-        w[192] -= l7 * t6;
-        w[193] -= l8 * t6;
-        w[194] -= l9 * t6;
-        w[315] -= l7 * t7;
-        w[316] -= l8 * t7;
-        w[317] -= l9 * t7;
-        w[326] -= l8 * t8;
-        w[327] -= l9 * t8;
-        w[336] -= l9 * t9;
-        w[121] = l0;
-        w[122] = l1;
-        w[123] = l2;
-        w[124] = l3;
-        w[125] = l4;
-        w[126] = l5;
-        w[127] = l6;
-        w[128] = l7;
-        w[129] = l8;
-        w[130] = l9;
+        {
+            let l = w[130] * dinv;
+            w[140] -= l * w[121];
+            w[149] -= l * w[122];
+            w[158] -= l * w[123];
+            w[167] -= l * w[124];
+            w[176] -= l * w[125];
+            w[185] -= l * w[126];
+            w[194] -= l * w[127];
+            w[317] -= l * w[128];
+            w[327] -= l * w[129];
+            w[336] -= l * w[130];
+            w[130] = l;
+        }
+        {
+            let l = w[129] * dinv;
+            w[139] -= l * w[121];
+            w[148] -= l * w[122];
+            w[157] -= l * w[123];
+            w[166] -= l * w[124];
+            w[175] -= l * w[125];
+            w[184] -= l * w[126];
+            w[193] -= l * w[127];
+            w[316] -= l * w[128];
+            w[326] -= l * w[129];
+            w[129] = l;
+        }
+        {
+            let l = w[128] * dinv;
+            w[138] -= l * w[121];
+            w[147] -= l * w[122];
+            w[156] -= l * w[123];
+            w[165] -= l * w[124];
+            w[174] -= l * w[125];
+            w[183] -= l * w[126];
+            w[192] -= l * w[127];
+            w[315] -= l * w[128];
+            w[128] = l;
+        }
+        {
+            let l = w[127] * dinv;
+            w[137] -= l * w[121];
+            w[146] -= l * w[122];
+            w[154] -= l * w[123];
+            w[162] -= l * w[124];
+            w[170] -= l * w[125];
+            w[178] -= l * w[126];
+            w[186] -= l * w[127];
+            w[127] = l;
+        }
+        {
+            let l = w[126] * dinv;
+            w[136] -= l * w[121];
+            w[145] -= l * w[122];
+            w[153] -= l * w[123];
+            w[161] -= l * w[124];
+            w[169] -= l * w[125];
+            w[177] -= l * w[126];
+            w[126] = l;
+        }
+        {
+            let l = w[125] * dinv;
+            w[135] -= l * w[121];
+            w[144] -= l * w[122];
+            w[152] -= l * w[123];
+            w[160] -= l * w[124];
+            w[168] -= l * w[125];
+            w[125] = l;
+        }
+        {
+            let l = w[124] * dinv;
+            w[134] -= l * w[121];
+            w[143] -= l * w[122];
+            w[151] -= l * w[123];
+            w[159] -= l * w[124];
+            w[124] = l;
+        }
+        {
+            let l = w[123] * dinv;
+            w[133] -= l * w[121];
+            w[142] -= l * w[122];
+            w[150] -= l * w[123];
+            w[123] = l;
+        }
+        {
+            let l = w[122] * dinv;
+            w[132] -= l * w[121];
+            w[141] -= l * w[122];
+            w[122] = l;
+        }
+        {
+            let l = w[121] * dinv;
+            w[131] -= l * w[121];
+            w[121] = l;
+        }
     }
     {
         let pv = pivot(w[131], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[131] = dinv;
-        let t0 = w[132];
-        let t1 = w[133];
-        let t2 = w[134];
-        let t3 = w[135];
-        let t4 = w[136];
-        let t5 = w[137];
-        let t6 = w[138];
-        let t7 = w[139];
-        let t8 = w[140];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        w[141] -= l0 * t0;
-        w[142] -= l1 * t0;
-        w[143] -= l2 * t0;
-        w[144] -= l3 * t0;
-        w[145] -= l4 * t0;
-        w[146] -= l5 * t0;
-        w[147] -= l6 * t0;
-        w[148] -= l7 * t0;
-        w[149] -= l8 * t0;
-        w[150] -= l1 * t1;
-        w[151] -= l2 * t1;
-        w[152] -= l3 * t1;
-        w[153] -= l4 * t1;
-        w[154] -= l5 * t1;
-        w[156] -= l6 * t1;
-        w[157] -= l7 * t1;
-        w[158] -= l8 * t1;
-        w[159] -= l2 * t2;
-        w[160] -= l3 * t2;
-        w[161] -= l4 * t2;
-        w[162] -= l5 * t2;
-        w[165] -= l6 * t2;
-        w[166] -= l7 * t2;
-        w[167] -= l8 * t2;
-        w[168] -= l3 * t3;
-        w[169] -= l4 * t3;
-        w[170] -= l5 * t3;
-        w[174] -= l6 * t3;
-        w[175] -= l7 * t3;
-        w[176] -= l8 * t3;
-        w[177] -= l4 * t4;
-        w[178] -= l5 * t4;
-        w[183] -= l6 * t4;
-        w[184] -= l7 * t4;
-        w[185] -= l8 * t4;
-        w[186] -= l5 * t5;
-        w[192] -= l6 * t5;
-        w[193] -= l7 * t5;
-        w[194] -= l8 * t5;
-        w[315] -= l6 * t6;
-        w[316] -= l7 * t6;
-        w[317] -= l8 * t6;
-        w[326] -= l7 * t7;
-        w[327] -= l8 * t7;
-        w[336] -= l8 * t8;
-        w[132] = l0;
-        w[133] = l1;
-        w[134] = l2;
-        w[135] = l3;
-        w[136] = l4;
-        w[137] = l5;
-        w[138] = l6;
-        w[139] = l7;
-        w[140] = l8;
+        {
+            let l = w[140] * dinv;
+            w[149] -= l * w[132];
+            w[158] -= l * w[133];
+            w[167] -= l * w[134];
+            w[176] -= l * w[135];
+            w[185] -= l * w[136];
+            w[194] -= l * w[137];
+            w[317] -= l * w[138];
+            w[327] -= l * w[139];
+            w[336] -= l * w[140];
+            w[140] = l;
+        }
+        {
+            let l = w[139] * dinv;
+            w[148] -= l * w[132];
+            w[157] -= l * w[133];
+            w[166] -= l * w[134];
+            w[175] -= l * w[135];
+            w[184] -= l * w[136];
+            w[193] -= l * w[137];
+            w[316] -= l * w[138];
+            w[326] -= l * w[139];
+            w[139] = l;
+        }
+        {
+            let l = w[138] * dinv;
+            w[147] -= l * w[132];
+            w[156] -= l * w[133];
+            w[165] -= l * w[134];
+            w[174] -= l * w[135];
+            w[183] -= l * w[136];
+            w[192] -= l * w[137];
+            w[315] -= l * w[138];
+            w[138] = l;
+        }
+        {
+            let l = w[137] * dinv;
+            w[146] -= l * w[132];
+            w[154] -= l * w[133];
+            w[162] -= l * w[134];
+            w[170] -= l * w[135];
+            w[178] -= l * w[136];
+            w[186] -= l * w[137];
+            w[137] = l;
+        }
+        {
+            let l = w[136] * dinv;
+            w[145] -= l * w[132];
+            w[153] -= l * w[133];
+            w[161] -= l * w[134];
+            w[169] -= l * w[135];
+            w[177] -= l * w[136];
+            w[136] = l;
+        }
+        {
+            let l = w[135] * dinv;
+            w[144] -= l * w[132];
+            w[152] -= l * w[133];
+            w[160] -= l * w[134];
+            w[168] -= l * w[135];
+            w[135] = l;
+        }
+        {
+            let l = w[134] * dinv;
+            w[143] -= l * w[132];
+            w[151] -= l * w[133];
+            w[159] -= l * w[134];
+            w[134] = l;
+        }
+        {
+            let l = w[133] * dinv;
+            w[142] -= l * w[132];
+            w[150] -= l * w[133];
+            w[133] = l;
+        }
+        {
+            let l = w[132] * dinv;
+            w[141] -= l * w[132];
+            w[132] = l;
+        }
     }
     {
         let pv = pivot(w[141], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[141] = dinv;
-        let t0 = w[142];
-        let t1 = w[143];
-        let t2 = w[144];
-        let t3 = w[145];
-        let t4 = w[146];
-        let t5 = w[147];
-        let t6 = w[148];
-        let t7 = w[149];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[150] -= l0 * t0;
-        w[151] -= l1 * t0;
-        w[152] -= l2 * t0;
-        w[153] -= l3 * t0;
-        w[154] -= l4 * t0;
-        w[156] -= l5 * t0;
-        w[157] -= l6 * t0;
-        w[158] -= l7 * t0;
-        w[159] -= l1 * t1;
-        w[160] -= l2 * t1;
-        w[161] -= l3 * t1;
-        w[162] -= l4 * t1;
-        w[165] -= l5 * t1;
-        w[166] -= l6 * t1;
-        w[167] -= l7 * t1;
-        w[168] -= l2 * t2;
-        w[169] -= l3 * t2;
-        w[170] -= l4 * t2;
-        w[174] -= l5 * t2;
-        w[175] -= l6 * t2;
-        w[176] -= l7 * t2;
-        w[177] -= l3 * t3;
-        w[178] -= l4 * t3;
-        w[183] -= l5 * t3;
-        w[184] -= l6 * t3;
-        w[185] -= l7 * t3;
-        w[186] -= l4 * t4;
-        w[192] -= l5 * t4;
-        w[193] -= l6 * t4;
-        w[194] -= l7 * t4;
-        w[315] -= l5 * t5;
-        w[316] -= l6 * t5;
-        w[317] -= l7 * t5;
-        w[326] -= l6 * t6;
-        w[327] -= l7 * t6;
-        w[336] -= l7 * t7;
-        w[142] = l0;
-        w[143] = l1;
-        w[144] = l2;
-        w[145] = l3;
-        w[146] = l4;
-        w[147] = l5;
-        w[148] = l6;
-        w[149] = l7;
+        {
+            let l = w[149] * dinv;
+            w[158] -= l * w[142];
+            w[167] -= l * w[143];
+            w[176] -= l * w[144];
+            w[185] -= l * w[145];
+            w[194] -= l * w[146];
+            w[317] -= l * w[147];
+            w[327] -= l * w[148];
+            w[336] -= l * w[149];
+            w[149] = l;
+        }
+        {
+            let l = w[148] * dinv;
+            w[157] -= l * w[142];
+            w[166] -= l * w[143];
+            w[175] -= l * w[144];
+            w[184] -= l * w[145];
+            w[193] -= l * w[146];
+            w[316] -= l * w[147];
+            w[326] -= l * w[148];
+            w[148] = l;
+        }
+        {
+            let l = w[147] * dinv;
+            w[156] -= l * w[142];
+            w[165] -= l * w[143];
+            w[174] -= l * w[144];
+            w[183] -= l * w[145];
+            w[192] -= l * w[146];
+            w[315] -= l * w[147];
+            w[147] = l;
+        }
+        {
+            let l = w[146] * dinv;
+            w[154] -= l * w[142];
+            w[162] -= l * w[143];
+            w[170] -= l * w[144];
+            w[178] -= l * w[145];
+            w[186] -= l * w[146];
+            w[146] = l;
+        }
+        {
+            let l = w[145] * dinv;
+            w[153] -= l * w[142];
+            w[161] -= l * w[143];
+            w[169] -= l * w[144];
+            w[177] -= l * w[145];
+            w[145] = l;
+        }
+        {
+            let l = w[144] * dinv;
+            w[152] -= l * w[142];
+            w[160] -= l * w[143];
+            w[168] -= l * w[144];
+            w[144] = l;
+        }
+        {
+            let l = w[143] * dinv;
+            w[151] -= l * w[142];
+            w[159] -= l * w[143];
+            w[143] = l;
+        }
+        {
+            let l = w[142] * dinv;
+            w[150] -= l * w[142];
+            w[142] = l;
+        }
     }
     {
         let pv = pivot(w[150], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[150] = dinv;
-        let t0 = w[151];
-        let t1 = w[152];
-        let t2 = w[153];
-        let t3 = w[154];
-        let t4 = w[155];
-        let t5 = w[156];
-        let t6 = w[157];
-        let t7 = w[158];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[159] -= l0 * t0;
-        w[160] -= l1 * t0;
-        w[161] -= l2 * t0;
-        w[162] -= l3 * t0;
-        w[163] -= l4 * t0;
-        w[165] -= l5 * t0;
-        w[166] -= l6 * t0;
-        w[167] -= l7 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l3 * t1;
-        w[171] -= l4 * t1;
-        w[174] -= l5 * t1;
-        w[175] -= l6 * t1;
-        w[176] -= l7 * t1;
-        w[177] -= l2 * t2;
-        w[178] -= l3 * t2;
-        w[179] -= l4 * t2;
-        w[183] -= l5 * t2;
-        w[184] -= l6 * t2;
-        w[185] -= l7 * t2;
-        w[186] -= l3 * t3;
-        w[187] -= l4 * t3;
-        w[192] -= l5 * t3;
-        w[193] -= l6 * t3;
-        w[194] -= l7 * t3;
-        w[270] -= l4 * t4;
-        w[275] -= l5 * t4;
-        w[276] -= l6 * t4;
-        w[277] -= l7 * t4;
-        w[315] -= l5 * t5;
-        w[316] -= l6 * t5;
-        w[317] -= l7 * t5;
-        w[326] -= l6 * t6;
-        w[327] -= l7 * t6;
-        w[336] -= l7 * t7;
-        w[151] = l0;
-        w[152] = l1;
-        w[153] = l2;
-        w[154] = l3;
-        w[155] = l4;
-        w[156] = l5;
-        w[157] = l6;
-        w[158] = l7;
+        {
+            let l = w[158] * dinv;
+            w[167] -= l * w[151];
+            w[176] -= l * w[152];
+            w[185] -= l * w[153];
+            w[194] -= l * w[154];
+            w[277] -= l * w[155];
+            w[317] -= l * w[156];
+            w[327] -= l * w[157];
+            w[336] -= l * w[158];
+            w[158] = l;
+        }
+        {
+            let l = w[157] * dinv;
+            w[166] -= l * w[151];
+            w[175] -= l * w[152];
+            w[184] -= l * w[153];
+            w[193] -= l * w[154];
+            w[276] -= l * w[155];
+            w[316] -= l * w[156];
+            w[326] -= l * w[157];
+            w[157] = l;
+        }
+        {
+            let l = w[156] * dinv;
+            w[165] -= l * w[151];
+            w[174] -= l * w[152];
+            w[183] -= l * w[153];
+            w[192] -= l * w[154];
+            w[275] -= l * w[155];
+            w[315] -= l * w[156];
+            w[156] = l;
+        }
+        {
+            let l = w[155] * dinv;
+            w[163] -= l * w[151];
+            w[171] -= l * w[152];
+            w[179] -= l * w[153];
+            w[187] -= l * w[154];
+            w[270] -= l * w[155];
+            w[155] = l;
+        }
+        {
+            let l = w[154] * dinv;
+            w[162] -= l * w[151];
+            w[170] -= l * w[152];
+            w[178] -= l * w[153];
+            w[186] -= l * w[154];
+            w[154] = l;
+        }
+        {
+            let l = w[153] * dinv;
+            w[161] -= l * w[151];
+            w[169] -= l * w[152];
+            w[177] -= l * w[153];
+            w[153] = l;
+        }
+        {
+            let l = w[152] * dinv;
+            w[160] -= l * w[151];
+            w[168] -= l * w[152];
+            w[152] = l;
+        }
+        {
+            let l = w[151] * dinv;
+            w[159] -= l * w[151];
+            w[151] = l;
+        }
     }
     {
         let pv = pivot(w[159], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[159] = dinv;
-        let t0 = w[160];
-        let t1 = w[161];
-        let t2 = w[162];
-        let t3 = w[163];
-        let t4 = w[164];
-        let t5 = w[165];
-        let t6 = w[166];
-        let t7 = w[167];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[168] -= l0 * t0;
-        w[169] -= l1 * t0;
-        w[170] -= l2 * t0;
-        w[171] -= l3 * t0;
-        w[172] -= l4 * t0;
-        w[174] -= l5 * t0;
-        w[175] -= l6 * t0;
-        w[176] -= l7 * t0;
-        w[177] -= l1 * t1;
-        w[178] -= l2 * t1;
-        w[179] -= l3 * t1;
-        w[180] -= l4 * t1;
-        w[183] -= l5 * t1;
-        w[184] -= l6 * t1;
-        w[185] -= l7 * t1;
-        w[186] -= l2 * t2;
-        w[187] -= l3 * t2;
-        w[188] -= l4 * t2;
-        w[192] -= l5 * t2;
-        w[193] -= l6 * t2;
-        w[194] -= l7 * t2;
-        w[270] -= l3 * t3;
-        w[271] -= l4 * t3;
-        w[275] -= l5 * t3;
-        w[276] -= l6 * t3;
-        w[277] -= l7 * t3;
-        w[279] -= l4 * t4;
-        w[283] -= l5 * t4;
-        w[284] -= l6 * t4;
-        w[285] -= l7 * t4;
-        w[315] -= l5 * t5;
-        w[316] -= l6 * t5;
-        w[317] -= l7 * t5;
-        w[326] -= l6 * t6;
-        w[327] -= l7 * t6;
-        w[336] -= l7 * t7;
-        w[160] = l0;
-        w[161] = l1;
-        w[162] = l2;
-        w[163] = l3;
-        w[164] = l4;
-        w[165] = l5;
-        w[166] = l6;
-        w[167] = l7;
+        {
+            let l = w[167] * dinv;
+            w[176] -= l * w[160];
+            w[185] -= l * w[161];
+            w[194] -= l * w[162];
+            w[277] -= l * w[163];
+            w[285] -= l * w[164];
+            w[317] -= l * w[165];
+            w[327] -= l * w[166];
+            w[336] -= l * w[167];
+            w[167] = l;
+        }
+        {
+            let l = w[166] * dinv;
+            w[175] -= l * w[160];
+            w[184] -= l * w[161];
+            w[193] -= l * w[162];
+            w[276] -= l * w[163];
+            w[284] -= l * w[164];
+            w[316] -= l * w[165];
+            w[326] -= l * w[166];
+            w[166] = l;
+        }
+        {
+            let l = w[165] * dinv;
+            w[174] -= l * w[160];
+            w[183] -= l * w[161];
+            w[192] -= l * w[162];
+            w[275] -= l * w[163];
+            w[283] -= l * w[164];
+            w[315] -= l * w[165];
+            w[165] = l;
+        }
+        {
+            let l = w[164] * dinv;
+            w[172] -= l * w[160];
+            w[180] -= l * w[161];
+            w[188] -= l * w[162];
+            w[271] -= l * w[163];
+            w[279] -= l * w[164];
+            w[164] = l;
+        }
+        {
+            let l = w[163] * dinv;
+            w[171] -= l * w[160];
+            w[179] -= l * w[161];
+            w[187] -= l * w[162];
+            w[270] -= l * w[163];
+            w[163] = l;
+        }
+        {
+            let l = w[162] * dinv;
+            w[170] -= l * w[160];
+            w[178] -= l * w[161];
+            w[186] -= l * w[162];
+            w[162] = l;
+        }
+        {
+            let l = w[161] * dinv;
+            w[169] -= l * w[160];
+            w[177] -= l * w[161];
+            w[161] = l;
+        }
+        {
+            let l = w[160] * dinv;
+            w[168] -= l * w[160];
+            w[160] = l;
+        }
     }
     {
         let pv = pivot(w[168], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[168] = dinv;
-        let t0 = w[169];
-        let t1 = w[170];
-        let t2 = w[171];
-        let t3 = w[172];
-        let t4 = w[173];
-        let t5 = w[174];
-        let t6 = w[175];
-        let t7 = w[176];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[177] -= l0 * t0;
-        w[178] -= l1 * t0;
-        w[179] -= l2 * t0;
-        w[180] -= l3 * t0;
-        w[181] -= l4 * t0;
-        w[183] -= l5 * t0;
-        w[184] -= l6 * t0;
-        w[185] -= l7 * t0;
-        w[186] -= l1 * t1;
-        w[187] -= l2 * t1;
-        w[188] -= l3 * t1;
-        w[189] -= l4 * t1;
-        w[192] -= l5 * t1;
-        w[193] -= l6 * t1;
-        w[194] -= l7 * t1;
-        w[270] -= l2 * t2;
-        w[271] -= l3 * t2;
-        w[272] -= l4 * t2;
-        w[275] -= l5 * t2;
-        w[276] -= l6 * t2;
-        w[277] -= l7 * t2;
-        w[279] -= l3 * t3;
-        w[280] -= l4 * t3;
-        w[283] -= l5 * t3;
-        w[284] -= l6 * t3;
-        w[285] -= l7 * t3;
-        w[288] -= l4 * t4;
-        w[291] -= l5 * t4;
-        w[292] -= l6 * t4;
-        w[293] -= l7 * t4;
-        w[315] -= l5 * t5;
-        w[316] -= l6 * t5;
-        w[317] -= l7 * t5;
-        w[326] -= l6 * t6;
-        w[327] -= l7 * t6;
-        w[336] -= l7 * t7;
-        w[169] = l0;
-        w[170] = l1;
-        w[171] = l2;
-        w[172] = l3;
-        w[173] = l4;
-        w[174] = l5;
-        w[175] = l6;
-        w[176] = l7;
+        {
+            let l = w[176] * dinv;
+            w[185] -= l * w[169];
+            w[194] -= l * w[170];
+            w[277] -= l * w[171];
+            w[285] -= l * w[172];
+            w[293] -= l * w[173];
+            w[317] -= l * w[174];
+            w[327] -= l * w[175];
+            w[336] -= l * w[176];
+            w[176] = l;
+        }
+        {
+            let l = w[175] * dinv;
+            w[184] -= l * w[169];
+            w[193] -= l * w[170];
+            w[276] -= l * w[171];
+            w[284] -= l * w[172];
+            w[292] -= l * w[173];
+            w[316] -= l * w[174];
+            w[326] -= l * w[175];
+            w[175] = l;
+        }
+        {
+            let l = w[174] * dinv;
+            w[183] -= l * w[169];
+            w[192] -= l * w[170];
+            w[275] -= l * w[171];
+            w[283] -= l * w[172];
+            w[291] -= l * w[173];
+            w[315] -= l * w[174];
+            w[174] = l;
+        }
+        {
+            let l = w[173] * dinv;
+            w[181] -= l * w[169];
+            w[189] -= l * w[170];
+            w[272] -= l * w[171];
+            w[280] -= l * w[172];
+            w[288] -= l * w[173];
+            w[173] = l;
+        }
+        {
+            let l = w[172] * dinv;
+            w[180] -= l * w[169];
+            w[188] -= l * w[170];
+            w[271] -= l * w[171];
+            w[279] -= l * w[172];
+            w[172] = l;
+        }
+        {
+            let l = w[171] * dinv;
+            w[179] -= l * w[169];
+            w[187] -= l * w[170];
+            w[270] -= l * w[171];
+            w[171] = l;
+        }
+        {
+            let l = w[170] * dinv;
+            w[178] -= l * w[169];
+            w[186] -= l * w[170];
+            w[170] = l;
+        }
+        {
+            let l = w[169] * dinv;
+            w[177] -= l * w[169];
+            w[169] = l;
+        }
     }
     {
         let pv = pivot(w[177], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[177] = dinv;
-        let t0 = w[178];
-        let t1 = w[179];
-        let t2 = w[180];
-        let t3 = w[181];
-        let t4 = w[182];
-        let t5 = w[183];
-        let t6 = w[184];
-        let t7 = w[185];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[186] -= l0 * t0;
-        w[187] -= l1 * t0;
-        w[188] -= l2 * t0;
-        w[189] -= l3 * t0;
-        w[190] -= l4 * t0;
-        w[192] -= l5 * t0;
-        w[193] -= l6 * t0;
-        w[194] -= l7 * t0;
-        w[270] -= l1 * t1;
-        w[271] -= l2 * t1;
-        w[272] -= l3 * t1;
-        w[273] -= l4 * t1;
-        w[275] -= l5 * t1;
-        w[276] -= l6 * t1;
-        w[277] -= l7 * t1;
-        w[279] -= l2 * t2;
-        w[280] -= l3 * t2;
-        w[281] -= l4 * t2;
-        w[283] -= l5 * t2;
-        w[284] -= l6 * t2;
-        w[285] -= l7 * t2;
-        w[288] -= l3 * t3;
-        w[289] -= l4 * t3;
-        w[291] -= l5 * t3;
-        w[292] -= l6 * t3;
-        w[293] -= l7 * t3;
-        w[297] -= l4 * t4;
-        w[299] -= l5 * t4;
-        w[300] -= l6 * t4;
-        w[301] -= l7 * t4;
-        w[315] -= l5 * t5;
-        w[316] -= l6 * t5;
-        w[317] -= l7 * t5;
-        w[326] -= l6 * t6;
-        w[327] -= l7 * t6;
-        w[336] -= l7 * t7;
-        w[178] = l0;
-        w[179] = l1;
-        w[180] = l2;
-        w[181] = l3;
-        w[182] = l4;
-        w[183] = l5;
-        w[184] = l6;
-        w[185] = l7;
+        {
+            let l = w[185] * dinv;
+            w[194] -= l * w[178];
+            w[277] -= l * w[179];
+            w[285] -= l * w[180];
+            w[293] -= l * w[181];
+            w[301] -= l * w[182];
+            w[317] -= l * w[183];
+            w[327] -= l * w[184];
+            w[336] -= l * w[185];
+            w[185] = l;
+        }
+        {
+            let l = w[184] * dinv;
+            w[193] -= l * w[178];
+            w[276] -= l * w[179];
+            w[284] -= l * w[180];
+            w[292] -= l * w[181];
+            w[300] -= l * w[182];
+            w[316] -= l * w[183];
+            w[326] -= l * w[184];
+            w[184] = l;
+        }
+        {
+            let l = w[183] * dinv;
+            w[192] -= l * w[178];
+            w[275] -= l * w[179];
+            w[283] -= l * w[180];
+            w[291] -= l * w[181];
+            w[299] -= l * w[182];
+            w[315] -= l * w[183];
+            w[183] = l;
+        }
+        {
+            let l = w[182] * dinv;
+            w[190] -= l * w[178];
+            w[273] -= l * w[179];
+            w[281] -= l * w[180];
+            w[289] -= l * w[181];
+            w[297] -= l * w[182];
+            w[182] = l;
+        }
+        {
+            let l = w[181] * dinv;
+            w[189] -= l * w[178];
+            w[272] -= l * w[179];
+            w[280] -= l * w[180];
+            w[288] -= l * w[181];
+            w[181] = l;
+        }
+        {
+            let l = w[180] * dinv;
+            w[188] -= l * w[178];
+            w[271] -= l * w[179];
+            w[279] -= l * w[180];
+            w[180] = l;
+        }
+        {
+            let l = w[179] * dinv;
+            w[187] -= l * w[178];
+            w[270] -= l * w[179];
+            w[179] = l;
+        }
+        {
+            let l = w[178] * dinv;
+            w[186] -= l * w[178];
+            w[178] = l;
+        }
     }
     {
         let pv = pivot(w[186], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[186] = dinv;
-        let t0 = w[187];
-        let t1 = w[188];
-        let t2 = w[189];
-        let t3 = w[190];
-        let t4 = w[191];
-        let t5 = w[192];
-        let t6 = w[193];
-        let t7 = w[194];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[270] -= l0 * t0;
-        w[271] -= l1 * t0;
-        w[272] -= l2 * t0;
-        w[273] -= l3 * t0;
-        w[274] -= l4 * t0;
-        w[275] -= l5 * t0;
-        w[276] -= l6 * t0;
-        w[277] -= l7 * t0;
-        w[279] -= l1 * t1;
-        w[280] -= l2 * t1;
-        w[281] -= l3 * t1;
-        w[282] -= l4 * t1;
-        w[283] -= l5 * t1;
-        w[284] -= l6 * t1;
-        w[285] -= l7 * t1;
-        w[288] -= l2 * t2;
-        w[289] -= l3 * t2;
-        w[290] -= l4 * t2;
-        w[291] -= l5 * t2;
-        w[292] -= l6 * t2;
-        w[293] -= l7 * t2;
-        w[297] -= l3 * t3;
-        w[298] -= l4 * t3;
-        w[299] -= l5 * t3;
-        w[300] -= l6 * t3;
-        w[301] -= l7 * t3;
-        w[306] -= l4 * t4;
-        w[307] -= l5 * t4;
-        w[308] -= l6 * t4;
-        w[309] -= l7 * t4;
-        w[315] -= l5 * t5;
-        w[316] -= l6 * t5;
-        w[317] -= l7 * t5;
-        w[326] -= l6 * t6;
-        w[327] -= l7 * t6;
-        w[336] -= l7 * t7;
-        w[187] = l0;
-        w[188] = l1;
-        w[189] = l2;
-        w[190] = l3;
-        w[191] = l4;
-        w[192] = l5;
-        w[193] = l6;
-        w[194] = l7;
+        {
+            let l = w[194] * dinv;
+            w[277] -= l * w[187];
+            w[285] -= l * w[188];
+            w[293] -= l * w[189];
+            w[301] -= l * w[190];
+            w[309] -= l * w[191];
+            w[317] -= l * w[192];
+            w[327] -= l * w[193];
+            w[336] -= l * w[194];
+            w[194] = l;
+        }
+        {
+            let l = w[193] * dinv;
+            w[276] -= l * w[187];
+            w[284] -= l * w[188];
+            w[292] -= l * w[189];
+            w[300] -= l * w[190];
+            w[308] -= l * w[191];
+            w[316] -= l * w[192];
+            w[326] -= l * w[193];
+            w[193] = l;
+        }
+        {
+            let l = w[192] * dinv;
+            w[275] -= l * w[187];
+            w[283] -= l * w[188];
+            w[291] -= l * w[189];
+            w[299] -= l * w[190];
+            w[307] -= l * w[191];
+            w[315] -= l * w[192];
+            w[192] = l;
+        }
+        {
+            let l = w[191] * dinv;
+            w[274] -= l * w[187];
+            w[282] -= l * w[188];
+            w[290] -= l * w[189];
+            w[298] -= l * w[190];
+            w[306] -= l * w[191];
+            w[191] = l;
+        }
+        {
+            let l = w[190] * dinv;
+            w[273] -= l * w[187];
+            w[281] -= l * w[188];
+            w[289] -= l * w[189];
+            w[297] -= l * w[190];
+            w[190] = l;
+        }
+        {
+            let l = w[189] * dinv;
+            w[272] -= l * w[187];
+            w[280] -= l * w[188];
+            w[288] -= l * w[189];
+            w[189] = l;
+        }
+        {
+            let l = w[188] * dinv;
+            w[271] -= l * w[187];
+            w[279] -= l * w[188];
+            w[188] = l;
+        }
+        {
+            let l = w[187] * dinv;
+            w[270] -= l * w[187];
+            w[187] = l;
+        }
     }
 }
 #[inline(always)]
@@ -5384,1300 +6052,1462 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let t1 = w[2];
-        let t2 = w[3];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[4] -= l0 * t0;
-        w[5] -= l1 * t0;
-        w[7] -= l2 * t0;
-        w[8] -= l1 * t1;
-        w[11] -= l2 * t1;
-        w[141] -= l2 * t2;
-        w[1] = l0;
-        w[2] = l1;
-        w[3] = l2;
+        {
+            let l = w[3] * dinv;
+            w[7] -= l * w[1];
+            w[11] -= l * w[2];
+            w[141] -= l * w[3];
+            w[3] = l;
+        }
+        {
+            let l = w[2] * dinv;
+            w[5] -= l * w[1];
+            w[8] -= l * w[2];
+            w[2] = l;
+        }
+        {
+            let l = w[1] * dinv;
+            w[4] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[4], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[4] = dinv;
-        let t0 = w[5];
-        let t1 = w[6];
-        let t2 = w[7];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[8] -= l0 * t0;
-        w[9] -= l1 * t0;
-        w[11] -= l2 * t0;
-        w[120] -= l1 * t1;
-        w[122] -= l2 * t1;
-        w[141] -= l2 * t2;
-        w[5] = l0;
-        w[6] = l1;
-        w[7] = l2;
+        {
+            let l = w[7] * dinv;
+            w[11] -= l * w[5];
+            w[122] -= l * w[6];
+            w[141] -= l * w[7];
+            w[7] = l;
+        }
+        {
+            let l = w[6] * dinv;
+            w[9] -= l * w[5];
+            w[120] -= l * w[6];
+            w[6] = l;
+        }
+        {
+            let l = w[5] * dinv;
+            w[8] -= l * w[5];
+            w[5] = l;
+        }
     }
     {
         let pv = pivot(w[8], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[8] = dinv;
-        let t0 = w[9];
-        let t1 = w[10];
-        let t2 = w[11];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[120] -= l0 * t0;
-        w[121] -= l1 * t0;
-        w[122] -= l2 * t0;
-        w[131] -= l1 * t1;
-        w[132] -= l2 * t1;
-        w[141] -= l2 * t2;
-        w[9] = l0;
-        w[10] = l1;
-        w[11] = l2;
+        {
+            let l = w[11] * dinv;
+            w[122] -= l * w[9];
+            w[132] -= l * w[10];
+            w[141] -= l * w[11];
+            w[11] = l;
+        }
+        {
+            let l = w[10] * dinv;
+            w[121] -= l * w[9];
+            w[131] -= l * w[10];
+            w[10] = l;
+        }
+        {
+            let l = w[9] * dinv;
+            w[120] -= l * w[9];
+            w[9] = l;
+        }
     }
     {
         let pv = pivot(w[12], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[12] = dinv;
-        let t0 = w[13];
-        let t1 = w[14];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[111] -= l0 * t0;
-        w[114] -= l1 * t0;
-        w[141] -= l1 * t1;
-        w[13] = l0;
-        w[14] = l1;
+        {
+            let l = w[14] * dinv;
+            w[114] -= l * w[13];
+            w[141] -= l * w[14];
+            w[14] = l;
+        }
+        {
+            let l = w[13] * dinv;
+            w[111] -= l * w[13];
+            w[13] = l;
+        }
     }
     {
         let pv = pivot(w[15], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[15] = dinv;
-        let t0 = w[16];
-        let t1 = w[17];
-        let t2 = w[18];
-        let t3 = w[19];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[20] -= l0 * t0;
-        w[21] -= l1 * t0;
-        w[22] -= l2 * t0;
-        w[23] -= l3 * t0;
-        w[24] -= l1 * t1;
-        w[25] -= l2 * t1;
-        w[26] -= l3 * t1;
-        w[111] -= l2 * t2;
-        w[114] -= l3 * t2;
-        w[141] -= l3 * t3;
-        w[16] = l0;
-        w[17] = l1;
-        w[18] = l2;
-        w[19] = l3;
+        {
+            let l = w[19] * dinv;
+            w[23] -= l * w[16];
+            w[26] -= l * w[17];
+            w[114] -= l * w[18];
+            w[141] -= l * w[19];
+            w[19] = l;
+        }
+        {
+            let l = w[18] * dinv;
+            w[22] -= l * w[16];
+            w[25] -= l * w[17];
+            w[111] -= l * w[18];
+            w[18] = l;
+        }
+        {
+            let l = w[17] * dinv;
+            w[21] -= l * w[16];
+            w[24] -= l * w[17];
+            w[17] = l;
+        }
+        {
+            let l = w[16] * dinv;
+            w[20] -= l * w[16];
+            w[16] = l;
+        }
     }
     {
         let pv = pivot(w[20], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[20] = dinv;
-        let t0 = w[21];
-        let t1 = w[22];
-        let t2 = w[23];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[24] -= l0 * t0;
-        w[25] -= l1 * t0;
-        w[26] -= l2 * t0;
-        w[111] -= l1 * t1;
-        w[114] -= l2 * t1;
-        w[141] -= l2 * t2;
-        w[21] = l0;
-        w[22] = l1;
-        w[23] = l2;
+        {
+            let l = w[23] * dinv;
+            w[26] -= l * w[21];
+            w[114] -= l * w[22];
+            w[141] -= l * w[23];
+            w[23] = l;
+        }
+        {
+            let l = w[22] * dinv;
+            w[25] -= l * w[21];
+            w[111] -= l * w[22];
+            w[22] = l;
+        }
+        {
+            let l = w[21] * dinv;
+            w[24] -= l * w[21];
+            w[21] = l;
+        }
     }
     {
         let pv = pivot(w[24], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[24] = dinv;
-        let t0 = w[25];
-        let t1 = w[26];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[111] -= l0 * t0;
-        w[114] -= l1 * t0;
-        w[141] -= l1 * t1;
-        w[25] = l0;
-        w[26] = l1;
+        {
+            let l = w[26] * dinv;
+            w[114] -= l * w[25];
+            w[141] -= l * w[26];
+            w[26] = l;
+        }
+        {
+            let l = w[25] * dinv;
+            w[111] -= l * w[25];
+            w[25] = l;
+        }
     }
     {
         let pv = pivot(w[27], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[27] = dinv;
-        let t0 = w[28];
-        let l0 = t0 * dinv;
-        w[111] -= l0 * t0;
-        w[28] = l0;
+        {
+            let l = w[28] * dinv;
+            w[111] -= l * w[28];
+            w[28] = l;
+        }
     }
     {
         let pv = pivot(w[29], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[29] = dinv;
-        let t0 = w[30];
-        let l0 = t0 * dinv;
-        w[84] -= l0 * t0;
-        w[30] = l0;
+        {
+            let l = w[30] * dinv;
+            w[84] -= l * w[30];
+            w[30] = l;
+        }
     }
     {
         let pv = pivot(w[31], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[31] = dinv;
-        let t0 = w[32];
-        let l0 = t0 * dinv;
-        w[131] -= l0 * t0;
-        w[32] = l0;
+        {
+            let l = w[32] * dinv;
+            w[131] -= l * w[32];
+            w[32] = l;
+        }
     }
     {
         let pv = pivot(w[33], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[33] = dinv;
-        let t0 = w[34];
-        let t1 = w[35];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[36] -= l0 * t0;
-        w[38] -= l1 * t0;
-        w[84] -= l1 * t1;
-        w[34] = l0;
-        w[35] = l1;
+        {
+            let l = w[35] * dinv;
+            w[38] -= l * w[34];
+            w[84] -= l * w[35];
+            w[35] = l;
+        }
+        {
+            let l = w[34] * dinv;
+            w[36] -= l * w[34];
+            w[34] = l;
+        }
     }
     {
         let pv = pivot(w[36], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[36] = dinv;
-        let t0 = w[37];
-        let t1 = w[38];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[75] -= l0 * t0;
-        w[76] -= l1 * t0;
-        w[84] -= l1 * t1;
-        w[37] = l0;
-        w[38] = l1;
+        {
+            let l = w[38] * dinv;
+            w[76] -= l * w[37];
+            w[84] -= l * w[38];
+            w[38] = l;
+        }
+        {
+            let l = w[37] * dinv;
+            w[75] -= l * w[37];
+            w[37] = l;
+        }
     }
     {
         let pv = pivot(w[39], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[39] = dinv;
-        let t0 = w[40];
-        let t1 = w[41];
-        let t2 = w[42];
-        let t3 = w[43];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[44] -= l0 * t0;
-        w[45] -= l1 * t0;
-        w[47] -= l2 * t0;
-        w[49] -= l3 * t0;
-        w[50] -= l1 * t1;
-        w[53] -= l2 * t1;
-        w[56] -= l3 * t1;
-        w[141] -= l2 * t2;
-        w[149] -= l3 * t2;
-        w[312] -= l3 * t3;
-        w[40] = l0;
-        w[41] = l1;
-        w[42] = l2;
-        w[43] = l3;
+        {
+            let l = w[43] * dinv;
+            w[49] -= l * w[40];
+            w[56] -= l * w[41];
+            w[149] -= l * w[42];
+            w[312] -= l * w[43];
+            w[43] = l;
+        }
+        {
+            let l = w[42] * dinv;
+            w[47] -= l * w[40];
+            w[53] -= l * w[41];
+            w[141] -= l * w[42];
+            w[42] = l;
+        }
+        {
+            let l = w[41] * dinv;
+            w[45] -= l * w[40];
+            w[50] -= l * w[41];
+            w[41] = l;
+        }
+        {
+            let l = w[40] * dinv;
+            w[44] -= l * w[40];
+            w[40] = l;
+        }
     }
     {
         let pv = pivot(w[44], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[44] = dinv;
-        let t0 = w[45];
-        let t1 = w[46];
-        let t2 = w[47];
-        let t3 = w[48];
-        let t4 = w[49];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[50] -= l0 * t0;
-        w[51] -= l1 * t0;
-        w[53] -= l2 * t0;
-        w[54] -= l3 * t0;
-        w[56] -= l4 * t0;
-        w[120] -= l1 * t1;
-        w[122] -= l2 * t1;
-        w[128] -= l3 * t1;
-        w[130] -= l4 * t1;
-        w[141] -= l2 * t2;
-        w[147] -= l3 * t2;
-        w[149] -= l4 * t2;
-        w[297] -= l3 * t3;
-        w[299] -= l4 * t3;
-        w[312] -= l4 * t4;
-        w[45] = l0;
-        w[46] = l1;
-        w[47] = l2;
-        w[48] = l3;
-        w[49] = l4;
+        {
+            let l = w[49] * dinv;
+            w[56] -= l * w[45];
+            w[130] -= l * w[46];
+            w[149] -= l * w[47];
+            w[299] -= l * w[48];
+            w[312] -= l * w[49];
+            w[49] = l;
+        }
+        {
+            let l = w[48] * dinv;
+            w[54] -= l * w[45];
+            w[128] -= l * w[46];
+            w[147] -= l * w[47];
+            w[297] -= l * w[48];
+            w[48] = l;
+        }
+        {
+            let l = w[47] * dinv;
+            w[53] -= l * w[45];
+            w[122] -= l * w[46];
+            w[141] -= l * w[47];
+            w[47] = l;
+        }
+        {
+            let l = w[46] * dinv;
+            w[51] -= l * w[45];
+            w[120] -= l * w[46];
+            w[46] = l;
+        }
+        {
+            let l = w[45] * dinv;
+            w[50] -= l * w[45];
+            w[45] = l;
+        }
     }
     {
         let pv = pivot(w[50], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[50] = dinv;
-        let t0 = w[51];
-        let t1 = w[52];
-        let t2 = w[53];
-        let t3 = w[54];
-        let t4 = w[55];
-        let t5 = w[56];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        w[120] -= l0 * t0;
-        w[121] -= l1 * t0;
-        w[122] -= l2 * t0;
-        w[128] -= l3 * t0;
-        w[129] -= l4 * t0;
-        w[130] -= l5 * t0;
-        w[131] -= l1 * t1;
-        w[132] -= l2 * t1;
-        w[138] -= l3 * t1;
-        w[139] -= l4 * t1;
-        w[140] -= l5 * t1;
-        w[141] -= l2 * t2;
-        w[147] -= l3 * t2;
-        w[148] -= l4 * t2;
-        w[149] -= l5 * t2;
-        w[297] -= l3 * t3;
-        w[298] -= l4 * t3;
-        w[299] -= l5 * t3;
-        w[305] -= l4 * t4;
-        w[306] -= l5 * t4;
-        w[312] -= l5 * t5;
-        w[51] = l0;
-        w[52] = l1;
-        w[53] = l2;
-        w[54] = l3;
-        w[55] = l4;
-        w[56] = l5;
+        {
+            let l = w[56] * dinv;
+            w[130] -= l * w[51];
+            w[140] -= l * w[52];
+            w[149] -= l * w[53];
+            w[299] -= l * w[54];
+            w[306] -= l * w[55];
+            w[312] -= l * w[56];
+            w[56] = l;
+        }
+        {
+            let l = w[55] * dinv;
+            w[129] -= l * w[51];
+            w[139] -= l * w[52];
+            w[148] -= l * w[53];
+            w[298] -= l * w[54];
+            w[305] -= l * w[55];
+            w[55] = l;
+        }
+        {
+            let l = w[54] * dinv;
+            w[128] -= l * w[51];
+            w[138] -= l * w[52];
+            w[147] -= l * w[53];
+            w[297] -= l * w[54];
+            w[54] = l;
+        }
+        {
+            let l = w[53] * dinv;
+            w[122] -= l * w[51];
+            w[132] -= l * w[52];
+            w[141] -= l * w[53];
+            w[53] = l;
+        }
+        {
+            let l = w[52] * dinv;
+            w[121] -= l * w[51];
+            w[131] -= l * w[52];
+            w[52] = l;
+        }
+        {
+            let l = w[51] * dinv;
+            w[120] -= l * w[51];
+            w[51] = l;
+        }
     }
     {
         let pv = pivot(w[57], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[57] = dinv;
-        let t0 = w[58];
-        let t1 = w[59];
-        let t2 = w[60];
-        let t3 = w[61];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[62] -= l0 * t0;
-        w[63] -= l1 * t0;
-        w[64] -= l2 * t0;
-        w[65] -= l3 * t0;
-        w[66] -= l1 * t1;
-        w[67] -= l2 * t1;
-        w[68] -= l3 * t1;
-        w[120] -= l2 * t2;
-        w[121] -= l3 * t2;
-        w[131] -= l3 * t3;
-        w[58] = l0;
-        w[59] = l1;
-        w[60] = l2;
-        w[61] = l3;
+        {
+            let l = w[61] * dinv;
+            w[65] -= l * w[58];
+            w[68] -= l * w[59];
+            w[121] -= l * w[60];
+            w[131] -= l * w[61];
+            w[61] = l;
+        }
+        {
+            let l = w[60] * dinv;
+            w[64] -= l * w[58];
+            w[67] -= l * w[59];
+            w[120] -= l * w[60];
+            w[60] = l;
+        }
+        {
+            let l = w[59] * dinv;
+            w[63] -= l * w[58];
+            w[66] -= l * w[59];
+            w[59] = l;
+        }
+        {
+            let l = w[58] * dinv;
+            w[62] -= l * w[58];
+            w[58] = l;
+        }
     }
     {
         let pv = pivot(w[62], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[62] = dinv;
-        let t0 = w[63];
-        let t1 = w[64];
-        let t2 = w[65];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[66] -= l0 * t0;
-        w[67] -= l1 * t0;
-        w[68] -= l2 * t0;
-        w[120] -= l1 * t1;
-        w[121] -= l2 * t1;
-        w[131] -= l2 * t2;
-        w[63] = l0;
-        w[64] = l1;
-        w[65] = l2;
+        {
+            let l = w[65] * dinv;
+            w[68] -= l * w[63];
+            w[121] -= l * w[64];
+            w[131] -= l * w[65];
+            w[65] = l;
+        }
+        {
+            let l = w[64] * dinv;
+            w[67] -= l * w[63];
+            w[120] -= l * w[64];
+            w[64] = l;
+        }
+        {
+            let l = w[63] * dinv;
+            w[66] -= l * w[63];
+            w[63] = l;
+        }
     }
     {
         let pv = pivot(w[66], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[66] = dinv;
-        let t0 = w[67];
-        let t1 = w[68];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[120] -= l0 * t0;
-        w[121] -= l1 * t0;
-        w[131] -= l1 * t1;
-        w[67] = l0;
-        w[68] = l1;
+        {
+            let l = w[68] * dinv;
+            w[121] -= l * w[67];
+            w[131] -= l * w[68];
+            w[68] = l;
+        }
+        {
+            let l = w[67] * dinv;
+            w[120] -= l * w[67];
+            w[67] = l;
+        }
     }
     {
         let pv = pivot(w[69], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[69] = dinv;
-        let t0 = w[70];
-        let t1 = w[71];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[72] -= l0 * t0;
-        w[73] -= l1 * t0;
-        w[93] -= l1 * t1;
-        w[70] = l0;
-        w[71] = l1;
+        {
+            let l = w[71] * dinv;
+            w[73] -= l * w[70];
+            w[93] -= l * w[71];
+            w[71] = l;
+        }
+        {
+            let l = w[70] * dinv;
+            w[72] -= l * w[70];
+            w[70] = l;
+        }
     }
     {
         let pv = pivot(w[72], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[72] = dinv;
-        let t0 = w[73];
-        let t1 = w[74];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[93] -= l0 * t0;
-        w[94] -= l1 * t0;
-        w[102] -= l1 * t1;
-        w[73] = l0;
-        w[74] = l1;
+        {
+            let l = w[74] * dinv;
+            w[94] -= l * w[73];
+            w[102] -= l * w[74];
+            w[74] = l;
+        }
+        {
+            let l = w[73] * dinv;
+            w[93] -= l * w[73];
+            w[73] = l;
+        }
     }
     {
         let pv = pivot(w[75], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[75] = dinv;
-        let t0 = w[76];
-        let t1 = w[77];
-        let t2 = w[78];
-        let t3 = w[79];
-        let t4 = w[80];
-        let t5 = w[81];
-        let t6 = w[82];
-        let t7 = w[83];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[84] -= l0 * t0;
-        w[85] -= l1 * t0;
-        w[86] -= l2 * t0;
-        w[87] -= l3 * t0;
-        w[88] -= l4 * t0;
-        w[89] -= l5 * t0;
-        w[90] -= l6 * t0;
-        w[91] -= l7 * t0;
-        w[93] -= l1 * t1;
-        w[94] -= l2 * t1;
-        w[95] -= l3 * t1;
-        w[96] -= l4 * t1;
-        w[97] -= l5 * t1;
-        w[98] -= l6 * t1;
-        w[99] -= l7 * t1;
-        w[102] -= l2 * t2;
-        w[103] -= l3 * t2;
-        w[104] -= l4 * t2;
-        w[105] -= l5 * t2;
-        w[106] -= l6 * t2;
-        w[107] -= l7 * t2;
-        w[111] -= l3 * t3;
-        w[112] -= l4 * t3;
-        w[113] -= l5 * t3;
-        w[114] -= l6 * t3;
-        w[115] -= l7 * t3;
-        w[120] -= l4 * t4;
-        w[121] -= l5 * t4;
-        w[122] -= l6 * t4;
-        w[123] -= l7 * t4;
-        w[131] -= l5 * t5;
-        w[132] -= l6 * t5;
-        w[133] -= l7 * t5;
-        w[141] -= l6 * t6;
-        w[142] -= l7 * t6;
-        w[150] -= l7 * t7;
-        w[76] = l0;
-        w[77] = l1;
-        w[78] = l2;
-        w[79] = l3;
-        w[80] = l4;
-        w[81] = l5;
-        w[82] = l6;
-        w[83] = l7;
+        {
+            let l = w[83] * dinv;
+            w[91] -= l * w[76];
+            w[99] -= l * w[77];
+            w[107] -= l * w[78];
+            w[115] -= l * w[79];
+            w[123] -= l * w[80];
+            w[133] -= l * w[81];
+            w[142] -= l * w[82];
+            w[150] -= l * w[83];
+            w[83] = l;
+        }
+        {
+            let l = w[82] * dinv;
+            w[90] -= l * w[76];
+            w[98] -= l * w[77];
+            w[106] -= l * w[78];
+            w[114] -= l * w[79];
+            w[122] -= l * w[80];
+            w[132] -= l * w[81];
+            w[141] -= l * w[82];
+            w[82] = l;
+        }
+        {
+            let l = w[81] * dinv;
+            w[89] -= l * w[76];
+            w[97] -= l * w[77];
+            w[105] -= l * w[78];
+            w[113] -= l * w[79];
+            w[121] -= l * w[80];
+            w[131] -= l * w[81];
+            w[81] = l;
+        }
+        {
+            let l = w[80] * dinv;
+            w[88] -= l * w[76];
+            w[96] -= l * w[77];
+            w[104] -= l * w[78];
+            w[112] -= l * w[79];
+            w[120] -= l * w[80];
+            w[80] = l;
+        }
+        {
+            let l = w[79] * dinv;
+            w[87] -= l * w[76];
+            w[95] -= l * w[77];
+            w[103] -= l * w[78];
+            w[111] -= l * w[79];
+            w[79] = l;
+        }
+        {
+            let l = w[78] * dinv;
+            w[86] -= l * w[76];
+            w[94] -= l * w[77];
+            w[102] -= l * w[78];
+            w[78] = l;
+        }
+        {
+            let l = w[77] * dinv;
+            w[85] -= l * w[76];
+            w[93] -= l * w[77];
+            w[77] = l;
+        }
+        {
+            let l = w[76] * dinv;
+            w[84] -= l * w[76];
+            w[76] = l;
+        }
     }
     {
         let pv = pivot(w[84], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[84] = dinv;
-        let t0 = w[85];
-        let t1 = w[86];
-        let t2 = w[87];
-        let t3 = w[88];
-        let t4 = w[89];
-        let t5 = w[90];
-        let t6 = w[91];
-        let t7 = w[92];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[93] -= l0 * t0;
-        w[94] -= l1 * t0;
-        w[95] -= l2 * t0;
-        w[96] -= l3 * t0;
-        w[97] -= l4 * t0;
-        w[98] -= l5 * t0;
-        w[99] -= l6 * t0;
-        w[100] -= l7 * t0;
-        w[102] -= l1 * t1;
-        w[103] -= l2 * t1;
-        w[104] -= l3 * t1;
-        w[105] -= l4 * t1;
-        w[106] -= l5 * t1;
-        w[107] -= l6 * t1;
-        w[108] -= l7 * t1;
-        w[111] -= l2 * t2;
-        w[112] -= l3 * t2;
-        w[113] -= l4 * t2;
-        w[114] -= l5 * t2;
-        w[115] -= l6 * t2;
-        w[116] -= l7 * t2;
-        w[120] -= l3 * t3;
-        w[121] -= l4 * t3;
-        w[122] -= l5 * t3;
-        w[123] -= l6 * t3;
-        w[124] -= l7 * t3;
-        w[131] -= l4 * t4;
-        w[132] -= l5 * t4;
-        w[133] -= l6 * t4;
-        w[134] -= l7 * t4;
-        w[141] -= l5 * t5;
-        w[142] -= l6 * t5;
-        w[143] -= l7 * t5;
-        w[150] -= l6 * t6;
-        w[151] -= l7 * t6;
-        w[159] -= l7 * t7;
-        w[85] = l0;
-        w[86] = l1;
-        w[87] = l2;
-        w[88] = l3;
-        w[89] = l4;
-        w[90] = l5;
-        w[91] = l6;
-        w[92] = l7;
+        {
+            let l = w[92] * dinv;
+            w[100] -= l * w[85];
+            w[108] -= l * w[86];
+            w[116] -= l * w[87];
+            w[124] -= l * w[88];
+            w[134] -= l * w[89];
+            w[143] -= l * w[90];
+            w[151] -= l * w[91];
+            w[159] -= l * w[92];
+            w[92] = l;
+        }
+        {
+            let l = w[91] * dinv;
+            w[99] -= l * w[85];
+            w[107] -= l * w[86];
+            w[115] -= l * w[87];
+            w[123] -= l * w[88];
+            w[133] -= l * w[89];
+            w[142] -= l * w[90];
+            w[150] -= l * w[91];
+            w[91] = l;
+        }
+        {
+            let l = w[90] * dinv;
+            w[98] -= l * w[85];
+            w[106] -= l * w[86];
+            w[114] -= l * w[87];
+            w[122] -= l * w[88];
+            w[132] -= l * w[89];
+            w[141] -= l * w[90];
+            w[90] = l;
+        }
+        {
+            let l = w[89] * dinv;
+            w[97] -= l * w[85];
+            w[105] -= l * w[86];
+            w[113] -= l * w[87];
+            w[121] -= l * w[88];
+            w[131] -= l * w[89];
+            w[89] = l;
+        }
+        {
+            let l = w[88] * dinv;
+            w[96] -= l * w[85];
+            w[104] -= l * w[86];
+            w[112] -= l * w[87];
+            w[120] -= l * w[88];
+            w[88] = l;
+        }
+        {
+            let l = w[87] * dinv;
+            w[95] -= l * w[85];
+            w[103] -= l * w[86];
+            w[111] -= l * w[87];
+            w[87] = l;
+        }
+        {
+            let l = w[86] * dinv;
+            w[94] -= l * w[85];
+            w[102] -= l * w[86];
+            w[86] = l;
+        }
+        {
+            let l = w[85] * dinv;
+            w[93] -= l * w[85];
+            w[85] = l;
+        }
     }
     {
         let pv = pivot(w[93], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[93] = dinv;
-        let t0 = w[94];
-        let t1 = w[95];
-        let t2 = w[96];
-        let t3 = w[97];
-        let t4 = w[98];
-        let t5 = w[99];
-        let t6 = w[100];
-        let t7 = w[101];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[102] -= l0 * t0;
-        w[103] -= l1 * t0;
-        w[104] -= l2 * t0;
-        w[105] -= l3 * t0;
-        w[106] -= l4 * t0;
-        w[107] -= l5 * t0;
-        w[108] -= l6 * t0;
-        w[109] -= l7 * t0;
-        w[111] -= l1 * t1;
-        w[112] -= l2 * t1;
-        w[113] -= l3 * t1;
-        w[114] -= l4 * t1;
-        w[115] -= l5 * t1;
-        w[116] -= l6 * t1;
-        w[117] -= l7 * t1;
-        w[120] -= l2 * t2;
-        w[121] -= l3 * t2;
-        w[122] -= l4 * t2;
-        w[123] -= l5 * t2;
-        w[124] -= l6 * t2;
-        w[125] -= l7 * t2;
-        w[131] -= l3 * t3;
-        w[132] -= l4 * t3;
-        w[133] -= l5 * t3;
-        w[134] -= l6 * t3;
-        w[135] -= l7 * t3;
-        w[141] -= l4 * t4;
-        w[142] -= l5 * t4;
-        w[143] -= l6 * t4;
-        w[144] -= l7 * t4;
-        w[150] -= l5 * t5;
-        w[151] -= l6 * t5;
-        w[152] -= l7 * t5;
-        w[159] -= l6 * t6;
-        w[160] -= l7 * t6;
-        w[168] -= l7 * t7;
-        w[94] = l0;
-        w[95] = l1;
-        w[96] = l2;
-        w[97] = l3;
-        w[98] = l4;
-        w[99] = l5;
-        w[100] = l6;
-        w[101] = l7;
+        {
+            let l = w[101] * dinv;
+            w[109] -= l * w[94];
+            w[117] -= l * w[95];
+            w[125] -= l * w[96];
+            w[135] -= l * w[97];
+            w[144] -= l * w[98];
+            w[152] -= l * w[99];
+            w[160] -= l * w[100];
+            w[168] -= l * w[101];
+            w[101] = l;
+        }
+        {
+            let l = w[100] * dinv;
+            w[108] -= l * w[94];
+            w[116] -= l * w[95];
+            w[124] -= l * w[96];
+            w[134] -= l * w[97];
+            w[143] -= l * w[98];
+            w[151] -= l * w[99];
+            w[159] -= l * w[100];
+            w[100] = l;
+        }
+        {
+            let l = w[99] * dinv;
+            w[107] -= l * w[94];
+            w[115] -= l * w[95];
+            w[123] -= l * w[96];
+            w[133] -= l * w[97];
+            w[142] -= l * w[98];
+            w[150] -= l * w[99];
+            w[99] = l;
+        }
+        {
+            let l = w[98] * dinv;
+            w[106] -= l * w[94];
+            w[114] -= l * w[95];
+            w[122] -= l * w[96];
+            w[132] -= l * w[97];
+            w[141] -= l * w[98];
+            w[98] = l;
+        }
+        {
+            let l = w[97] * dinv;
+            w[105] -= l * w[94];
+            w[113] -= l * w[95];
+            w[121] -= l * w[96];
+            w[131] -= l * w[97];
+            w[97] = l;
+        }
+        {
+            let l = w[96] * dinv;
+            w[104] -= l * w[94];
+            w[112] -= l * w[95];
+            w[120] -= l * w[96];
+            w[96] = l;
+        }
+        {
+            let l = w[95] * dinv;
+            w[103] -= l * w[94];
+            w[111] -= l * w[95];
+            w[95] = l;
+        }
+        {
+            let l = w[94] * dinv;
+            w[102] -= l * w[94];
+            w[94] = l;
+        }
     }
     {
         let pv = pivot(w[102], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[102] = dinv;
-        let t0 = w[103];
-        let t1 = w[104];
-        let t2 = w[105];
-        let t3 = w[106];
-        let t4 = w[107];
-        let t5 = w[108];
-        let t6 = w[109];
-        let t7 = w[110];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[111] -= l0 * t0;
-        w[112] -= l1 * t0;
-        w[113] -= l2 * t0;
-        w[114] -= l3 * t0;
-        w[115] -= l4 * t0;
-        w[116] -= l5 * t0;
-        w[117] -= l6 * t0;
-        w[118] -= l7 * t0;
-        w[120] -= l1 * t1;
-        w[121] -= l2 * t1;
-        w[122] -= l3 * t1;
-        w[123] -= l4 * t1;
-        w[124] -= l5 * t1;
-        w[125] -= l6 * t1;
-        w[126] -= l7 * t1;
-        w[131] -= l2 * t2;
-        w[132] -= l3 * t2;
-        w[133] -= l4 * t2;
-        w[134] -= l5 * t2;
-        w[135] -= l6 * t2;
-        w[136] -= l7 * t2;
-        w[141] -= l3 * t3;
-        w[142] -= l4 * t3;
-        w[143] -= l5 * t3;
-        w[144] -= l6 * t3;
-        w[145] -= l7 * t3;
-        w[150] -= l4 * t4;
-        w[151] -= l5 * t4;
-        w[152] -= l6 * t4;
-        w[153] -= l7 * t4;
-        w[159] -= l5 * t5;
-        w[160] -= l6 * t5;
-        w[161] -= l7 * t5;
-        w[168] -= l6 * t6;
-        w[169] -= l7 * t6;
-        w[177] -= l7 * t7;
-        w[103] = l0;
-        w[104] = l1;
-        w[105] = l2;
-        w[106] = l3;
-        w[107] = l4;
-        w[108] = l5;
-        w[109] = l6;
-        w[110] = l7;
+        {
+            let l = w[110] * dinv;
+            w[118] -= l * w[103];
+            w[126] -= l * w[104];
+            w[136] -= l * w[105];
+            w[145] -= l * w[106];
+            w[153] -= l * w[107];
+            w[161] -= l * w[108];
+            w[169] -= l * w[109];
+            w[177] -= l * w[110];
+            w[110] = l;
+        }
+        {
+            let l = w[109] * dinv;
+            w[117] -= l * w[103];
+            w[125] -= l * w[104];
+            w[135] -= l * w[105];
+            w[144] -= l * w[106];
+            w[152] -= l * w[107];
+            w[160] -= l * w[108];
+            w[168] -= l * w[109];
+            w[109] = l;
+        }
+        {
+            let l = w[108] * dinv;
+            w[116] -= l * w[103];
+            w[124] -= l * w[104];
+            w[134] -= l * w[105];
+            w[143] -= l * w[106];
+            w[151] -= l * w[107];
+            w[159] -= l * w[108];
+            w[108] = l;
+        }
+        {
+            let l = w[107] * dinv;
+            w[115] -= l * w[103];
+            w[123] -= l * w[104];
+            w[133] -= l * w[105];
+            w[142] -= l * w[106];
+            w[150] -= l * w[107];
+            w[107] = l;
+        }
+        {
+            let l = w[106] * dinv;
+            w[114] -= l * w[103];
+            w[122] -= l * w[104];
+            w[132] -= l * w[105];
+            w[141] -= l * w[106];
+            w[106] = l;
+        }
+        {
+            let l = w[105] * dinv;
+            w[113] -= l * w[103];
+            w[121] -= l * w[104];
+            w[131] -= l * w[105];
+            w[105] = l;
+        }
+        {
+            let l = w[104] * dinv;
+            w[112] -= l * w[103];
+            w[120] -= l * w[104];
+            w[104] = l;
+        }
+        {
+            let l = w[103] * dinv;
+            w[111] -= l * w[103];
+            w[103] = l;
+        }
     }
     {
         let pv = pivot(w[111], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[111] = dinv;
-        let t0 = w[112];
-        let t1 = w[113];
-        let t2 = w[114];
-        let t3 = w[115];
-        let t4 = w[116];
-        let t5 = w[117];
-        let t6 = w[118];
-        let t7 = w[119];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[120] -= l0 * t0;
-        w[121] -= l1 * t0;
-        w[122] -= l2 * t0;
-        w[123] -= l3 * t0;
-        w[124] -= l4 * t0;
-        w[125] -= l5 * t0;
-        w[126] -= l6 * t0;
-        w[127] -= l7 * t0;
-        w[131] -= l1 * t1;
-        w[132] -= l2 * t1;
-        w[133] -= l3 * t1;
-        w[134] -= l4 * t1;
-        w[135] -= l5 * t1;
-        w[136] -= l6 * t1;
-        w[137] -= l7 * t1;
-        w[141] -= l2 * t2;
-        w[142] -= l3 * t2;
-        w[143] -= l4 * t2;
-        w[144] -= l5 * t2;
-        w[145] -= l6 * t2;
-        w[146] -= l7 * t2;
-        w[150] -= l3 * t3;
-        w[151] -= l4 * t3;
-        w[152] -= l5 * t3;
-        w[153] -= l6 * t3;
-        w[154] -= l7 * t3;
-        w[159] -= l4 * t4;
-        w[160] -= l5 * t4;
-        w[161] -= l6 * t4;
-        w[162] -= l7 * t4;
-        w[168] -= l5 * t5;
-        w[169] -= l6 * t5;
-        w[170] -= l7 * t5;
-        w[177] -= l6 * t6;
-        w[178] -= l7 * t6;
-        w[186] -= l7 * t7;
-        w[112] = l0;
-        w[113] = l1;
-        w[114] = l2;
-        w[115] = l3;
-        w[116] = l4;
-        w[117] = l5;
-        w[118] = l6;
-        w[119] = l7;
+        {
+            let l = w[119] * dinv;
+            w[127] -= l * w[112];
+            w[137] -= l * w[113];
+            w[146] -= l * w[114];
+            w[154] -= l * w[115];
+            w[162] -= l * w[116];
+            w[170] -= l * w[117];
+            w[178] -= l * w[118];
+            w[186] -= l * w[119];
+            w[119] = l;
+        }
+        {
+            let l = w[118] * dinv;
+            w[126] -= l * w[112];
+            w[136] -= l * w[113];
+            w[145] -= l * w[114];
+            w[153] -= l * w[115];
+            w[161] -= l * w[116];
+            w[169] -= l * w[117];
+            w[177] -= l * w[118];
+            w[118] = l;
+        }
+        {
+            let l = w[117] * dinv;
+            w[125] -= l * w[112];
+            w[135] -= l * w[113];
+            w[144] -= l * w[114];
+            w[152] -= l * w[115];
+            w[160] -= l * w[116];
+            w[168] -= l * w[117];
+            w[117] = l;
+        }
+        {
+            let l = w[116] * dinv;
+            w[124] -= l * w[112];
+            w[134] -= l * w[113];
+            w[143] -= l * w[114];
+            w[151] -= l * w[115];
+            w[159] -= l * w[116];
+            w[116] = l;
+        }
+        {
+            let l = w[115] * dinv;
+            w[123] -= l * w[112];
+            w[133] -= l * w[113];
+            w[142] -= l * w[114];
+            w[150] -= l * w[115];
+            w[115] = l;
+        }
+        {
+            let l = w[114] * dinv;
+            w[122] -= l * w[112];
+            w[132] -= l * w[113];
+            w[141] -= l * w[114];
+            w[114] = l;
+        }
+        {
+            let l = w[113] * dinv;
+            w[121] -= l * w[112];
+            w[131] -= l * w[113];
+            w[113] = l;
+        }
+        {
+            let l = w[112] * dinv;
+            w[120] -= l * w[112];
+            w[112] = l;
+        }
     }
     {
         let pv = pivot(w[120], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[120] = dinv;
-        let t0 = w[121];
-        let t1 = w[122];
-        let t2 = w[123];
-        let t3 = w[124];
-        let t4 = w[125];
-        let t5 = w[126];
-        let t6 = w[127];
-        let t7 = w[128];
-        let t8 = w[129];
-        let t9 = w[130];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        let l9 = t9 * dinv;
-        w[131] -= l0 * t0;
-        w[132] -= l1 * t0;
-        w[133] -= l2 * t0;
-        w[134] -= l3 * t0;
-        w[135] -= l4 * t0;
-        w[136] -= l5 * t0;
-        w[137] -= l6 * t0;
-        w[138] -= l7 * t0;
-        w[139] -= l8 * t0;
-        w[140] -= l9 * t0;
-        w[141] -= l1 * t1;
-        w[142] -= l2 * t1;
-        w[143] -= l3 * t1;
-        w[144] -= l4 * t1;
-        w[145] -= l5 * t1;
-        w[146] -= l6 * t1;
-        w[147] -= l7 * t1;
-        w[148] -= l8 * t1;
-        w[149] -= l9 * t1;
-        w[150] -= l2 * t2;
-        w[151] -= l3 * t2;
-        w[152] -= l4 * t2;
-        w[153] -= l5 * t2;
-        w[154] -= l6 * t2;
-        w[156] -= l7 * t2;
-        w[157] -= l8 * t2;
-        w[158] -= l9 * t2;
-        w[159] -= l3 * t3;
-        w[160] -= l4 * t3;
-        w[161] -= l5 * t3;
-        w[162] -= l6 * t3;
-        w[165] -= l7 * t3;
-        w[166] -= l8 * t3;
-        w[167] -= l9 * t3;
-        w[168] -= l4 * t4;
-        w[169] -= l5 * t4;
-        w[170] -= l6 * t4;
-        w[174] -= l7 * t4;
-        w[175] -= l8 * t4;
-        w[176] -= l9 * t4;
-        w[177] -= l5 * t5;
-        w[178] -= l6 * t5;
-        w[183] -= l7 * t5;
-        w[184] -= l8 * t5;
-        w[185] -= l9 * t5;
-        w[186] -= l6 * t6;
-        w[192] -= l7 * t6;
-        w[193] -= l8 * t6;
-        w[194] -= l9 * t6;
-        w[297] -= l7 * t7;
-        w[298] -= l8 * t7;
-        w[299] -= l9 * t7;
-        w[305] -= l8 * t8;
-        w[306] -= l9 * t8;
-        w[312] -= l9 * t9;
-        w[121] = l0;
-        w[122] = l1;
-        w[123] = l2;
-        w[124] = l3;
-        w[125] = l4;
-        w[126] = l5;
-        w[127] = l6;
-        w[128] = l7;
-        w[129] = l8;
-        w[130] = l9;
+        {
+            let l = w[130] * dinv;
+            w[140] -= l * w[121];
+            w[149] -= l * w[122];
+            w[158] -= l * w[123];
+            w[167] -= l * w[124];
+            w[176] -= l * w[125];
+            w[185] -= l * w[126];
+            w[194] -= l * w[127];
+            w[299] -= l * w[128];
+            w[306] -= l * w[129];
+            w[312] -= l * w[130];
+            w[130] = l;
+        }
+        {
+            let l = w[129] * dinv;
+            w[139] -= l * w[121];
+            w[148] -= l * w[122];
+            w[157] -= l * w[123];
+            w[166] -= l * w[124];
+            w[175] -= l * w[125];
+            w[184] -= l * w[126];
+            w[193] -= l * w[127];
+            w[298] -= l * w[128];
+            w[305] -= l * w[129];
+            w[129] = l;
+        }
+        {
+            let l = w[128] * dinv;
+            w[138] -= l * w[121];
+            w[147] -= l * w[122];
+            w[156] -= l * w[123];
+            w[165] -= l * w[124];
+            w[174] -= l * w[125];
+            w[183] -= l * w[126];
+            w[192] -= l * w[127];
+            w[297] -= l * w[128];
+            w[128] = l;
+        }
+        {
+            let l = w[127] * dinv;
+            w[137] -= l * w[121];
+            w[146] -= l * w[122];
+            w[154] -= l * w[123];
+            w[162] -= l * w[124];
+            w[170] -= l * w[125];
+            w[178] -= l * w[126];
+            w[186] -= l * w[127];
+            w[127] = l;
+        }
+        {
+            let l = w[126] * dinv;
+            w[136] -= l * w[121];
+            w[145] -= l * w[122];
+            w[153] -= l * w[123];
+            w[161] -= l * w[124];
+            w[169] -= l * w[125];
+            w[177] -= l * w[126];
+            w[126] = l;
+        }
+        {
+            let l = w[125] * dinv;
+            w[135] -= l * w[121];
+            w[144] -= l * w[122];
+            w[152] -= l * w[123];
+            w[160] -= l * w[124];
+            w[168] -= l * w[125];
+            w[125] = l;
+        }
+        {
+            let l = w[124] * dinv;
+            w[134] -= l * w[121];
+            w[143] -= l * w[122];
+            w[151] -= l * w[123];
+            w[159] -= l * w[124];
+            w[124] = l;
+        }
+        {
+            let l = w[123] * dinv;
+            w[133] -= l * w[121];
+            w[142] -= l * w[122];
+            w[150] -= l * w[123];
+            w[123] = l;
+        }
+        {
+            let l = w[122] * dinv;
+            w[132] -= l * w[121];
+            w[141] -= l * w[122];
+            w[122] = l;
+        }
+        {
+            let l = w[121] * dinv;
+            w[131] -= l * w[121];
+            w[121] = l;
+        }
     }
     {
         let pv = pivot(w[131], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[131] = dinv;
-        let t0 = w[132];
-        let t1 = w[133];
-        let t2 = w[134];
-        let t3 = w[135];
-        let t4 = w[136];
-        let t5 = w[137];
-        let t6 = w[138];
-        let t7 = w[139];
-        let t8 = w[140];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        let l8 = t8 * dinv;
-        w[141] -= l0 * t0;
-        w[142] -= l1 * t0;
-        w[143] -= l2 * t0;
-        w[144] -= l3 * t0;
-        w[145] -= l4 * t0;
-        w[146] -= l5 * t0;
-        w[147] -= l6 * t0;
-        w[148] -= l7 * t0;
-        w[149] -= l8 * t0;
-        w[150] -= l1 * t1;
-        w[151] -= l2 * t1;
-        w[152] -= l3 * t1;
-        w[153] -= l4 * t1;
-        w[154] -= l5 * t1;
-        w[156] -= l6 * t1;
-        w[157] -= l7 * t1;
-        w[158] -= l8 * t1;
-        w[159] -= l2 * t2;
-        w[160] -= l3 * t2;
-        w[161] -= l4 * t2;
-        w[162] -= l5 * t2;
-        w[165] -= l6 * t2;
-        w[166] -= l7 * t2;
-        w[167] -= l8 * t2;
-        w[168] -= l3 * t3;
-        w[169] -= l4 * t3;
-        w[170] -= l5 * t3;
-        w[174] -= l6 * t3;
-        w[175] -= l7 * t3;
-        w[176] -= l8 * t3;
-        w[177] -= l4 * t4;
-        w[178] -= l5 * t4;
-        w[183] -= l6 * t4;
-        w[184] -= l7 * t4;
-        w[185] -= l8 * t4;
-        w[186] -= l5 * t5;
-        w[192] -= l6 * t5;
-        w[193] -= l7 * t5;
-        w[194] -= l8 * t5;
-        w[297] -= l6 * t6;
-        w[298] -= l7 * t6;
-        w[299] -= l8 * t6;
-        w[305] -= l7 * t7;
-        w[306] -= l8 * t7;
-        w[312] -= l8 * t8;
-        w[132] = l0;
-        w[133] = l1;
-        w[134] = l2;
-        w[135] = l3;
-        w[136] = l4;
-        w[137] = l5;
-        w[138] = l6;
-        w[139] = l7;
-        w[140] = l8;
+        {
+            let l = w[140] * dinv;
+            w[149] -= l * w[132];
+            w[158] -= l * w[133];
+            w[167] -= l * w[134];
+            w[176] -= l * w[135];
+            w[185] -= l * w[136];
+            w[194] -= l * w[137];
+            w[299] -= l * w[138];
+            w[306] -= l * w[139];
+            w[312] -= l * w[140];
+            w[140] = l;
+        }
+        {
+            let l = w[139] * dinv;
+            w[148] -= l * w[132];
+            w[157] -= l * w[133];
+            w[166] -= l * w[134];
+            w[175] -= l * w[135];
+            w[184] -= l * w[136];
+            w[193] -= l * w[137];
+            w[298] -= l * w[138];
+            w[305] -= l * w[139];
+            w[139] = l;
+        }
+        {
+            let l = w[138] * dinv;
+            w[147] -= l * w[132];
+            w[156] -= l * w[133];
+            w[165] -= l * w[134];
+            w[174] -= l * w[135];
+            w[183] -= l * w[136];
+            w[192] -= l * w[137];
+            w[297] -= l * w[138];
+            w[138] = l;
+        }
+        {
+            let l = w[137] * dinv;
+            w[146] -= l * w[132];
+            w[154] -= l * w[133];
+            w[162] -= l * w[134];
+            w[170] -= l * w[135];
+            w[178] -= l * w[136];
+            w[186] -= l * w[137];
+            w[137] = l;
+        }
+        {
+            let l = w[136] * dinv;
+            w[145] -= l * w[132];
+            w[153] -= l * w[133];
+            w[161] -= l * w[134];
+            w[169] -= l * w[135];
+            w[177] -= l * w[136];
+            w[136] = l;
+        }
+        {
+            let l = w[135] * dinv;
+            w[144] -= l * w[132];
+            w[152] -= l * w[133];
+            w[160] -= l * w[134];
+            w[168] -= l * w[135];
+            w[135] = l;
+        }
+        {
+            let l = w[134] * dinv;
+            w[143] -= l * w[132];
+            w[151] -= l * w[133];
+            w[159] -= l * w[134];
+            w[134] = l;
+        }
+        {
+            let l = w[133] * dinv;
+            w[142] -= l * w[132];
+            w[150] -= l * w[133];
+            w[133] = l;
+        }
+        {
+            let l = w[132] * dinv;
+            w[141] -= l * w[132];
+            w[132] = l;
+        }
     }
     {
         let pv = pivot(w[141], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[141] = dinv;
-        let t0 = w[142];
-        let t1 = w[143];
-        let t2 = w[144];
-        let t3 = w[145];
-        let t4 = w[146];
-        let t5 = w[147];
-        let t6 = w[148];
-        let t7 = w[149];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[150] -= l0 * t0;
-        w[151] -= l1 * t0;
-        w[152] -= l2 * t0;
-        w[153] -= l3 * t0;
-        w[154] -= l4 * t0;
-        w[156] -= l5 * t0;
-        w[157] -= l6 * t0;
-        w[158] -= l7 * t0;
-        w[159] -= l1 * t1;
-        w[160] -= l2 * t1;
-        w[161] -= l3 * t1;
-        w[162] -= l4 * t1;
-        w[165] -= l5 * t1;
-        w[166] -= l6 * t1;
-        w[167] -= l7 * t1;
-        w[168] -= l2 * t2;
-        w[169] -= l3 * t2;
-        w[170] -= l4 * t2;
-        w[174] -= l5 * t2;
-        w[175] -= l6 * t2;
-        w[176] -= l7 * t2;
-        w[177] -= l3 * t3;
-        w[178] -= l4 * t3;
-        w[183] -= l5 * t3;
-        w[184] -= l6 * t3;
-        w[185] -= l7 * t3;
-        w[186] -= l4 * t4;
-        w[192] -= l5 * t4;
-        w[193] -= l6 * t4;
-        w[194] -= l7 * t4;
-        w[297] -= l5 * t5;
-        w[298] -= l6 * t5;
-        w[299] -= l7 * t5;
-        w[305] -= l6 * t6;
-        w[306] -= l7 * t6;
-        w[312] -= l7 * t7;
-        w[142] = l0;
-        w[143] = l1;
-        w[144] = l2;
-        w[145] = l3;
-        w[146] = l4;
-        w[147] = l5;
-        w[148] = l6;
-        w[149] = l7;
+        {
+            let l = w[149] * dinv;
+            w[158] -= l * w[142];
+            w[167] -= l * w[143];
+            w[176] -= l * w[144];
+            w[185] -= l * w[145];
+            w[194] -= l * w[146];
+            w[299] -= l * w[147];
+            w[306] -= l * w[148];
+            w[312] -= l * w[149];
+            w[149] = l;
+        }
+        {
+            let l = w[148] * dinv;
+            w[157] -= l * w[142];
+            w[166] -= l * w[143];
+            w[175] -= l * w[144];
+            w[184] -= l * w[145];
+            w[193] -= l * w[146];
+            w[298] -= l * w[147];
+            w[305] -= l * w[148];
+            w[148] = l;
+        }
+        {
+            let l = w[147] * dinv;
+            w[156] -= l * w[142];
+            w[165] -= l * w[143];
+            w[174] -= l * w[144];
+            w[183] -= l * w[145];
+            w[192] -= l * w[146];
+            w[297] -= l * w[147];
+            w[147] = l;
+        }
+        {
+            let l = w[146] * dinv;
+            w[154] -= l * w[142];
+            w[162] -= l * w[143];
+            w[170] -= l * w[144];
+            w[178] -= l * w[145];
+            w[186] -= l * w[146];
+            w[146] = l;
+        }
+        {
+            let l = w[145] * dinv;
+            w[153] -= l * w[142];
+            w[161] -= l * w[143];
+            w[169] -= l * w[144];
+            w[177] -= l * w[145];
+            w[145] = l;
+        }
+        {
+            let l = w[144] * dinv;
+            w[152] -= l * w[142];
+            w[160] -= l * w[143];
+            w[168] -= l * w[144];
+            w[144] = l;
+        }
+        {
+            let l = w[143] * dinv;
+            w[151] -= l * w[142];
+            w[159] -= l * w[143];
+            w[143] = l;
+        }
+        {
+            let l = w[142] * dinv;
+            w[150] -= l * w[142];
+            w[142] = l;
+        }
     }
     {
         let pv = pivot(w[150], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[150] = dinv;
-        let t0 = w[151];
-        let t1 = w[152];
-        let t2 = w[153];
-        let t3 = w[154];
-        let t4 = w[155];
-        let t5 = w[156];
-        let t6 = w[157];
-        let t7 = w[158];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[159] -= l0 * t0;
-        w[160] -= l1 * t0;
-        w[161] -= l2 * t0;
-        w[162] -= l3 * t0;
-        w[163] -= l4 * t0;
-        w[165] -= l5 * t0;
-        w[166] -= l6 * t0;
-        w[167] -= l7 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l3 * t1;
-        w[171] -= l4 * t1;
-        w[174] -= l5 * t1;
-        w[175] -= l6 * t1;
-        w[176] -= l7 * t1;
-        w[177] -= l2 * t2;
-        w[178] -= l3 * t2;
-        w[179] -= l4 * t2;
-        w[183] -= l5 * t2;
-        w[184] -= l6 * t2;
-        w[185] -= l7 * t2;
-        w[186] -= l3 * t3;
-        w[187] -= l4 * t3;
-        w[192] -= l5 * t3;
-        w[193] -= l6 * t3;
-        w[194] -= l7 * t3;
-        w[252] -= l4 * t4;
-        w[257] -= l5 * t4;
-        w[258] -= l6 * t4;
-        w[259] -= l7 * t4;
-        w[297] -= l5 * t5;
-        w[298] -= l6 * t5;
-        w[299] -= l7 * t5;
-        w[305] -= l6 * t6;
-        w[306] -= l7 * t6;
-        w[312] -= l7 * t7;
-        w[151] = l0;
-        w[152] = l1;
-        w[153] = l2;
-        w[154] = l3;
-        w[155] = l4;
-        w[156] = l5;
-        w[157] = l6;
-        w[158] = l7;
+        {
+            let l = w[158] * dinv;
+            w[167] -= l * w[151];
+            w[176] -= l * w[152];
+            w[185] -= l * w[153];
+            w[194] -= l * w[154];
+            w[259] -= l * w[155];
+            w[299] -= l * w[156];
+            w[306] -= l * w[157];
+            w[312] -= l * w[158];
+            w[158] = l;
+        }
+        {
+            let l = w[157] * dinv;
+            w[166] -= l * w[151];
+            w[175] -= l * w[152];
+            w[184] -= l * w[153];
+            w[193] -= l * w[154];
+            w[258] -= l * w[155];
+            w[298] -= l * w[156];
+            w[305] -= l * w[157];
+            w[157] = l;
+        }
+        {
+            let l = w[156] * dinv;
+            w[165] -= l * w[151];
+            w[174] -= l * w[152];
+            w[183] -= l * w[153];
+            w[192] -= l * w[154];
+            w[257] -= l * w[155];
+            w[297] -= l * w[156];
+            w[156] = l;
+        }
+        {
+            let l = w[155] * dinv;
+            w[163] -= l * w[151];
+            w[171] -= l * w[152];
+            w[179] -= l * w[153];
+            w[187] -= l * w[154];
+            w[252] -= l * w[155];
+            w[155] = l;
+        }
+        {
+            let l = w[154] * dinv;
+            w[162] -= l * w[151];
+            w[170] -= l * w[152];
+            w[178] -= l * w[153];
+            w[186] -= l * w[154];
+            w[154] = l;
+        }
+        {
+            let l = w[153] * dinv;
+            w[161] -= l * w[151];
+            w[169] -= l * w[152];
+            w[177] -= l * w[153];
+            w[153] = l;
+        }
+        {
+            let l = w[152] * dinv;
+            w[160] -= l * w[151];
+            w[168] -= l * w[152];
+            w[152] = l;
+        }
+        {
+            let l = w[151] * dinv;
+            w[159] -= l * w[151];
+            w[151] = l;
+        }
     }
     {
         let pv = pivot(w[159], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[159] = dinv;
-        let t0 = w[160];
-        let t1 = w[161];
-        let t2 = w[162];
-        let t3 = w[163];
-        let t4 = w[164];
-        let t5 = w[165];
-        let t6 = w[166];
-        let t7 = w[167];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[168] -= l0 * t0;
-        w[169] -= l1 * t0;
-        w[170] -= l2 * t0;
-        w[171] -= l3 * t0;
-        w[172] -= l4 * t0;
-        w[174] -= l5 * t0;
-        w[175] -= l6 * t0;
-        w[176] -= l7 * t0;
-        w[177] -= l1 * t1;
-        w[178] -= l2 * t1;
-        w[179] -= l3 * t1;
-        w[180] -= l4 * t1;
-        w[183] -= l5 * t1;
-        w[184] -= l6 * t1;
-        w[185] -= l7 * t1;
-        w[186] -= l2 * t2;
-        w[187] -= l3 * t2;
-        w[188] -= l4 * t2;
-        w[192] -= l5 * t2;
-        w[193] -= l6 * t2;
-        w[194] -= l7 * t2;
-        w[252] -= l3 * t3;
-        w[253] -= l4 * t3;
-        w[257] -= l5 * t3;
-        w[258] -= l6 * t3;
-        w[259] -= l7 * t3;
-        w[261] -= l4 * t4;
-        w[265] -= l5 * t4;
-        w[266] -= l6 * t4;
-        w[267] -= l7 * t4;
-        w[297] -= l5 * t5;
-        w[298] -= l6 * t5;
-        w[299] -= l7 * t5;
-        w[305] -= l6 * t6;
-        w[306] -= l7 * t6;
-        w[312] -= l7 * t7;
-        w[160] = l0;
-        w[161] = l1;
-        w[162] = l2;
-        w[163] = l3;
-        w[164] = l4;
-        w[165] = l5;
-        w[166] = l6;
-        w[167] = l7;
+        {
+            let l = w[167] * dinv;
+            w[176] -= l * w[160];
+            w[185] -= l * w[161];
+            w[194] -= l * w[162];
+            w[259] -= l * w[163];
+            w[267] -= l * w[164];
+            w[299] -= l * w[165];
+            w[306] -= l * w[166];
+            w[312] -= l * w[167];
+            w[167] = l;
+        }
+        {
+            let l = w[166] * dinv;
+            w[175] -= l * w[160];
+            w[184] -= l * w[161];
+            w[193] -= l * w[162];
+            w[258] -= l * w[163];
+            w[266] -= l * w[164];
+            w[298] -= l * w[165];
+            w[305] -= l * w[166];
+            w[166] = l;
+        }
+        {
+            let l = w[165] * dinv;
+            w[174] -= l * w[160];
+            w[183] -= l * w[161];
+            w[192] -= l * w[162];
+            w[257] -= l * w[163];
+            w[265] -= l * w[164];
+            w[297] -= l * w[165];
+            w[165] = l;
+        }
+        {
+            let l = w[164] * dinv;
+            w[172] -= l * w[160];
+            w[180] -= l * w[161];
+            w[188] -= l * w[162];
+            w[253] -= l * w[163];
+            w[261] -= l * w[164];
+            w[164] = l;
+        }
+        {
+            let l = w[163] * dinv;
+            w[171] -= l * w[160];
+            w[179] -= l * w[161];
+            w[187] -= l * w[162];
+            w[252] -= l * w[163];
+            w[163] = l;
+        }
+        {
+            let l = w[162] * dinv;
+            w[170] -= l * w[160];
+            w[178] -= l * w[161];
+            w[186] -= l * w[162];
+            w[162] = l;
+        }
+        {
+            let l = w[161] * dinv;
+            w[169] -= l * w[160];
+            w[177] -= l * w[161];
+            w[161] = l;
+        }
+        {
+            let l = w[160] * dinv;
+            w[168] -= l * w[160];
+            w[160] = l;
+        }
     }
     {
         let pv = pivot(w[168], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[168] = dinv;
-        let t0 = w[169];
-        let t1 = w[170];
-        let t2 = w[171];
-        let t3 = w[172];
-        let t4 = w[173];
-        let t5 = w[174];
-        let t6 = w[175];
-        let t7 = w[176];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[177] -= l0 * t0;
-        w[178] -= l1 * t0;
-        w[179] -= l2 * t0;
-        w[180] -= l3 * t0;
-        w[181] -= l4 * t0;
-        w[183] -= l5 * t0;
-        w[184] -= l6 * t0;
-        w[185] -= l7 * t0;
-        w[186] -= l1 * t1;
-        w[187] -= l2 * t1;
-        w[188] -= l3 * t1;
-        w[189] -= l4 * t1;
-        w[192] -= l5 * t1;
-        w[193] -= l6 * t1;
-        w[194] -= l7 * t1;
-        w[252] -= l2 * t2;
-        w[253] -= l3 * t2;
-        w[254] -= l4 * t2;
-        w[257] -= l5 * t2;
-        w[258] -= l6 * t2;
-        w[259] -= l7 * t2;
-        w[261] -= l3 * t3;
-        w[262] -= l4 * t3;
-        w[265] -= l5 * t3;
-        w[266] -= l6 * t3;
-        w[267] -= l7 * t3;
-        w[270] -= l4 * t4;
-        w[273] -= l5 * t4;
-        w[274] -= l6 * t4;
-        w[275] -= l7 * t4;
-        w[297] -= l5 * t5;
-        w[298] -= l6 * t5;
-        w[299] -= l7 * t5;
-        w[305] -= l6 * t6;
-        w[306] -= l7 * t6;
-        w[312] -= l7 * t7;
-        w[169] = l0;
-        w[170] = l1;
-        w[171] = l2;
-        w[172] = l3;
-        w[173] = l4;
-        w[174] = l5;
-        w[175] = l6;
-        w[176] = l7;
+        {
+            let l = w[176] * dinv;
+            w[185] -= l * w[169];
+            w[194] -= l * w[170];
+            w[259] -= l * w[171];
+            w[267] -= l * w[172];
+            w[275] -= l * w[173];
+            w[299] -= l * w[174];
+            w[306] -= l * w[175];
+            w[312] -= l * w[176];
+            w[176] = l;
+        }
+        {
+            let l = w[175] * dinv;
+            w[184] -= l * w[169];
+            w[193] -= l * w[170];
+            w[258] -= l * w[171];
+            w[266] -= l * w[172];
+            w[274] -= l * w[173];
+            w[298] -= l * w[174];
+            w[305] -= l * w[175];
+            w[175] = l;
+        }
+        {
+            let l = w[174] * dinv;
+            w[183] -= l * w[169];
+            w[192] -= l * w[170];
+            w[257] -= l * w[171];
+            w[265] -= l * w[172];
+            w[273] -= l * w[173];
+            w[297] -= l * w[174];
+            w[174] = l;
+        }
+        {
+            let l = w[173] * dinv;
+            w[181] -= l * w[169];
+            w[189] -= l * w[170];
+            w[254] -= l * w[171];
+            w[262] -= l * w[172];
+            w[270] -= l * w[173];
+            w[173] = l;
+        }
+        {
+            let l = w[172] * dinv;
+            w[180] -= l * w[169];
+            w[188] -= l * w[170];
+            w[253] -= l * w[171];
+            w[261] -= l * w[172];
+            w[172] = l;
+        }
+        {
+            let l = w[171] * dinv;
+            w[179] -= l * w[169];
+            w[187] -= l * w[170];
+            w[252] -= l * w[171];
+            w[171] = l;
+        }
+        {
+            let l = w[170] * dinv;
+            w[178] -= l * w[169];
+            w[186] -= l * w[170];
+            w[170] = l;
+        }
+        {
+            let l = w[169] * dinv;
+            w[177] -= l * w[169];
+            w[169] = l;
+        }
     }
     {
         let pv = pivot(w[177], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[177] = dinv;
-        let t0 = w[178];
-        let t1 = w[179];
-        let t2 = w[180];
-        let t3 = w[181];
-        let t4 = w[182];
-        let t5 = w[183];
-        let t6 = w[184];
-        let t7 = w[185];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[186] -= l0 * t0;
-        w[187] -= l1 * t0;
-        w[188] -= l2 * t0;
-        w[189] -= l3 * t0;
-        w[190] -= l4 * t0;
-        w[192] -= l5 * t0;
-        w[193] -= l6 * t0;
-        w[194] -= l7 * t0;
-        w[252] -= l1 * t1;
-        w[253] -= l2 * t1;
-        w[254] -= l3 * t1;
-        w[255] -= l4 * t1;
-        w[257] -= l5 * t1;
-        w[258] -= l6 * t1;
-        w[259] -= l7 * t1;
-        w[261] -= l2 * t2;
-        w[262] -= l3 * t2;
-        w[263] -= l4 * t2;
-        w[265] -= l5 * t2;
-        w[266] -= l6 * t2;
-        w[267] -= l7 * t2;
-        w[270] -= l3 * t3;
-        w[271] -= l4 * t3;
-        w[273] -= l5 * t3;
-        w[274] -= l6 * t3;
-        w[275] -= l7 * t3;
-        w[279] -= l4 * t4;
-        w[281] -= l5 * t4;
-        w[282] -= l6 * t4;
-        w[283] -= l7 * t4;
-        w[297] -= l5 * t5;
-        w[298] -= l6 * t5;
-        w[299] -= l7 * t5;
-        w[305] -= l6 * t6;
-        w[306] -= l7 * t6;
-        w[312] -= l7 * t7;
-        w[178] = l0;
-        w[179] = l1;
-        w[180] = l2;
-        w[181] = l3;
-        w[182] = l4;
-        w[183] = l5;
-        w[184] = l6;
-        w[185] = l7;
+        {
+            let l = w[185] * dinv;
+            w[194] -= l * w[178];
+            w[259] -= l * w[179];
+            w[267] -= l * w[180];
+            w[275] -= l * w[181];
+            w[283] -= l * w[182];
+            w[299] -= l * w[183];
+            w[306] -= l * w[184];
+            w[312] -= l * w[185];
+            w[185] = l;
+        }
+        {
+            let l = w[184] * dinv;
+            w[193] -= l * w[178];
+            w[258] -= l * w[179];
+            w[266] -= l * w[180];
+            w[274] -= l * w[181];
+            w[282] -= l * w[182];
+            w[298] -= l * w[183];
+            w[305] -= l * w[184];
+            w[184] = l;
+        }
+        {
+            let l = w[183] * dinv;
+            w[192] -= l * w[178];
+            w[257] -= l * w[179];
+            w[265] -= l * w[180];
+            w[273] -= l * w[181];
+            w[281] -= l * w[182];
+            w[297] -= l * w[183];
+            w[183] = l;
+        }
+        {
+            let l = w[182] * dinv;
+            w[190] -= l * w[178];
+            w[255] -= l * w[179];
+            w[263] -= l * w[180];
+            w[271] -= l * w[181];
+            w[279] -= l * w[182];
+            w[182] = l;
+        }
+        {
+            let l = w[181] * dinv;
+            w[189] -= l * w[178];
+            w[254] -= l * w[179];
+            w[262] -= l * w[180];
+            w[270] -= l * w[181];
+            w[181] = l;
+        }
+        {
+            let l = w[180] * dinv;
+            w[188] -= l * w[178];
+            w[253] -= l * w[179];
+            w[261] -= l * w[180];
+            w[180] = l;
+        }
+        {
+            let l = w[179] * dinv;
+            w[187] -= l * w[178];
+            w[252] -= l * w[179];
+            w[179] = l;
+        }
+        {
+            let l = w[178] * dinv;
+            w[186] -= l * w[178];
+            w[178] = l;
+        }
     }
     {
         let pv = pivot(w[186], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[186] = dinv;
-        let t0 = w[187];
-        let t1 = w[188];
-        let t2 = w[189];
-        let t3 = w[190];
-        let t4 = w[191];
-        let t5 = w[192];
-        let t6 = w[193];
-        let t7 = w[194];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[252] -= l0 * t0;
-        w[253] -= l1 * t0;
-        w[254] -= l2 * t0;
-        w[255] -= l3 * t0;
-        w[256] -= l4 * t0;
-        w[257] -= l5 * t0;
-        w[258] -= l6 * t0;
-        w[259] -= l7 * t0;
-        w[261] -= l1 * t1;
-        w[262] -= l2 * t1;
-        w[263] -= l3 * t1;
-        w[264] -= l4 * t1;
-        w[265] -= l5 * t1;
-        w[266] -= l6 * t1;
-        w[267] -= l7 * t1;
-        w[270] -= l2 * t2;
-        w[271] -= l3 * t2;
-        w[272] -= l4 * t2;
-        w[273] -= l5 * t2;
-        w[274] -= l6 * t2;
-        w[275] -= l7 * t2;
-        w[279] -= l3 * t3;
-        w[280] -= l4 * t3;
-        w[281] -= l5 * t3;
-        w[282] -= l6 * t3;
-        w[283] -= l7 * t3;
-        w[288] -= l4 * t4;
-        w[289] -= l5 * t4;
-        w[290] -= l6 * t4;
-        w[291] -= l7 * t4;
-        w[297] -= l5 * t5;
-        w[298] -= l6 * t5;
-        w[299] -= l7 * t5;
-        w[305] -= l6 * t6;
-        w[306] -= l7 * t6;
-        w[312] -= l7 * t7;
-        w[187] = l0;
-        w[188] = l1;
-        w[189] = l2;
-        w[190] = l3;
-        w[191] = l4;
-        w[192] = l5;
-        w[193] = l6;
-        w[194] = l7;
+        {
+            let l = w[194] * dinv;
+            w[259] -= l * w[187];
+            w[267] -= l * w[188];
+            w[275] -= l * w[189];
+            w[283] -= l * w[190];
+            w[291] -= l * w[191];
+            w[299] -= l * w[192];
+            w[306] -= l * w[193];
+            w[312] -= l * w[194];
+            w[194] = l;
+        }
+        {
+            let l = w[193] * dinv;
+            w[258] -= l * w[187];
+            w[266] -= l * w[188];
+            w[274] -= l * w[189];
+            w[282] -= l * w[190];
+            w[290] -= l * w[191];
+            w[298] -= l * w[192];
+            w[305] -= l * w[193];
+            w[193] = l;
+        }
+        {
+            let l = w[192] * dinv;
+            w[257] -= l * w[187];
+            w[265] -= l * w[188];
+            w[273] -= l * w[189];
+            w[281] -= l * w[190];
+            w[289] -= l * w[191];
+            w[297] -= l * w[192];
+            w[192] = l;
+        }
+        {
+            let l = w[191] * dinv;
+            w[256] -= l * w[187];
+            w[264] -= l * w[188];
+            w[272] -= l * w[189];
+            w[280] -= l * w[190];
+            w[288] -= l * w[191];
+            w[191] = l;
+        }
+        {
+            let l = w[190] * dinv;
+            w[255] -= l * w[187];
+            w[263] -= l * w[188];
+            w[271] -= l * w[189];
+            w[279] -= l * w[190];
+            w[190] = l;
+        }
+        {
+            let l = w[189] * dinv;
+            w[254] -= l * w[187];
+            w[262] -= l * w[188];
+            w[270] -= l * w[189];
+            w[189] = l;
+        }
+        {
+            let l = w[188] * dinv;
+            w[253] -= l * w[187];
+            w[261] -= l * w[188];
+            w[188] = l;
+        }
+        {
+            let l = w[187] * dinv;
+            w[252] -= l * w[187];
+            w[187] = l;
+        }
     }
 }
 #[inline(always)]
@@ -6687,942 +7517,1065 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let t1 = w[2];
-        let t2 = w[3];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[4] -= l0 * t0;
-        w[5] -= l1 * t0;
-        w[7] -= l2 * t0;
-        w[8] -= l1 * t1;
-        w[11] -= l2 * t1;
-        w[117] -= l2 * t2;
-        w[1] = l0;
-        w[2] = l1;
-        w[3] = l2;
+        {
+            let l = w[3] * dinv;
+            w[7] -= l * w[1];
+            w[11] -= l * w[2];
+            w[117] -= l * w[3];
+            w[3] = l;
+        }
+        {
+            let l = w[2] * dinv;
+            w[5] -= l * w[1];
+            w[8] -= l * w[2];
+            w[2] = l;
+        }
+        {
+            let l = w[1] * dinv;
+            w[4] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[4], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[4] = dinv;
-        let t0 = w[5];
-        let t1 = w[6];
-        let t2 = w[7];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[8] -= l0 * t0;
-        w[9] -= l1 * t0;
-        w[11] -= l2 * t0;
-        w[102] -= l1 * t1;
-        w[104] -= l2 * t1;
-        w[117] -= l2 * t2;
-        w[5] = l0;
-        w[6] = l1;
-        w[7] = l2;
+        {
+            let l = w[7] * dinv;
+            w[11] -= l * w[5];
+            w[104] -= l * w[6];
+            w[117] -= l * w[7];
+            w[7] = l;
+        }
+        {
+            let l = w[6] * dinv;
+            w[9] -= l * w[5];
+            w[102] -= l * w[6];
+            w[6] = l;
+        }
+        {
+            let l = w[5] * dinv;
+            w[8] -= l * w[5];
+            w[5] = l;
+        }
     }
     {
         let pv = pivot(w[8], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[8] = dinv;
-        let t0 = w[9];
-        let t1 = w[10];
-        let t2 = w[11];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[102] -= l0 * t0;
-        w[103] -= l1 * t0;
-        w[104] -= l2 * t0;
-        w[110] -= l1 * t1;
-        w[111] -= l2 * t1;
-        w[117] -= l2 * t2;
-        w[9] = l0;
-        w[10] = l1;
-        w[11] = l2;
+        {
+            let l = w[11] * dinv;
+            w[104] -= l * w[9];
+            w[111] -= l * w[10];
+            w[117] -= l * w[11];
+            w[11] = l;
+        }
+        {
+            let l = w[10] * dinv;
+            w[103] -= l * w[9];
+            w[110] -= l * w[10];
+            w[10] = l;
+        }
+        {
+            let l = w[9] * dinv;
+            w[102] -= l * w[9];
+            w[9] = l;
+        }
     }
     {
         let pv = pivot(w[12], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[12] = dinv;
-        let t0 = w[13];
-        let t1 = w[14];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[93] -= l0 * t0;
-        w[96] -= l1 * t0;
-        w[117] -= l1 * t1;
-        w[13] = l0;
-        w[14] = l1;
+        {
+            let l = w[14] * dinv;
+            w[96] -= l * w[13];
+            w[117] -= l * w[14];
+            w[14] = l;
+        }
+        {
+            let l = w[13] * dinv;
+            w[93] -= l * w[13];
+            w[13] = l;
+        }
     }
     {
         let pv = pivot(w[15], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[15] = dinv;
-        let t0 = w[16];
-        let t1 = w[17];
-        let t2 = w[18];
-        let t3 = w[19];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[20] -= l0 * t0;
-        w[21] -= l1 * t0;
-        w[22] -= l2 * t0;
-        w[23] -= l3 * t0;
-        w[24] -= l1 * t1;
-        w[25] -= l2 * t1;
-        w[26] -= l3 * t1;
-        w[93] -= l2 * t2;
-        w[96] -= l3 * t2;
-        w[117] -= l3 * t3;
-        w[16] = l0;
-        w[17] = l1;
-        w[18] = l2;
-        w[19] = l3;
+        {
+            let l = w[19] * dinv;
+            w[23] -= l * w[16];
+            w[26] -= l * w[17];
+            w[96] -= l * w[18];
+            w[117] -= l * w[19];
+            w[19] = l;
+        }
+        {
+            let l = w[18] * dinv;
+            w[22] -= l * w[16];
+            w[25] -= l * w[17];
+            w[93] -= l * w[18];
+            w[18] = l;
+        }
+        {
+            let l = w[17] * dinv;
+            w[21] -= l * w[16];
+            w[24] -= l * w[17];
+            w[17] = l;
+        }
+        {
+            let l = w[16] * dinv;
+            w[20] -= l * w[16];
+            w[16] = l;
+        }
     }
     {
         let pv = pivot(w[20], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[20] = dinv;
-        let t0 = w[21];
-        let t1 = w[22];
-        let t2 = w[23];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[24] -= l0 * t0;
-        w[25] -= l1 * t0;
-        w[26] -= l2 * t0;
-        w[93] -= l1 * t1;
-        w[96] -= l2 * t1;
-        w[117] -= l2 * t2;
-        w[21] = l0;
-        w[22] = l1;
-        w[23] = l2;
+        {
+            let l = w[23] * dinv;
+            w[26] -= l * w[21];
+            w[96] -= l * w[22];
+            w[117] -= l * w[23];
+            w[23] = l;
+        }
+        {
+            let l = w[22] * dinv;
+            w[25] -= l * w[21];
+            w[93] -= l * w[22];
+            w[22] = l;
+        }
+        {
+            let l = w[21] * dinv;
+            w[24] -= l * w[21];
+            w[21] = l;
+        }
     }
     {
         let pv = pivot(w[24], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[24] = dinv;
-        let t0 = w[25];
-        let t1 = w[26];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[93] -= l0 * t0;
-        w[96] -= l1 * t0;
-        w[117] -= l1 * t1;
-        w[25] = l0;
-        w[26] = l1;
+        {
+            let l = w[26] * dinv;
+            w[96] -= l * w[25];
+            w[117] -= l * w[26];
+            w[26] = l;
+        }
+        {
+            let l = w[25] * dinv;
+            w[93] -= l * w[25];
+            w[25] = l;
+        }
     }
     {
         let pv = pivot(w[27], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[27] = dinv;
-        let t0 = w[28];
-        let l0 = t0 * dinv;
-        w[93] -= l0 * t0;
-        w[28] = l0;
+        {
+            let l = w[28] * dinv;
+            w[93] -= l * w[28];
+            w[28] = l;
+        }
     }
     {
         let pv = pivot(w[29], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[29] = dinv;
-        let t0 = w[30];
-        let l0 = t0 * dinv;
-        w[66] -= l0 * t0;
-        w[30] = l0;
+        {
+            let l = w[30] * dinv;
+            w[66] -= l * w[30];
+            w[30] = l;
+        }
     }
     {
         let pv = pivot(w[31], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[31] = dinv;
-        let t0 = w[32];
-        let l0 = t0 * dinv;
-        w[110] -= l0 * t0;
-        w[32] = l0;
+        {
+            let l = w[32] * dinv;
+            w[110] -= l * w[32];
+            w[32] = l;
+        }
     }
     {
         let pv = pivot(w[33], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[33] = dinv;
-        let t0 = w[34];
-        let t1 = w[35];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[36] -= l0 * t0;
-        w[38] -= l1 * t0;
-        w[66] -= l1 * t1;
-        w[34] = l0;
-        w[35] = l1;
+        {
+            let l = w[35] * dinv;
+            w[38] -= l * w[34];
+            w[66] -= l * w[35];
+            w[35] = l;
+        }
+        {
+            let l = w[34] * dinv;
+            w[36] -= l * w[34];
+            w[34] = l;
+        }
     }
     {
         let pv = pivot(w[36], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[36] = dinv;
-        let t0 = w[37];
-        let t1 = w[38];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[57] -= l0 * t0;
-        w[58] -= l1 * t0;
-        w[66] -= l1 * t1;
-        w[37] = l0;
-        w[38] = l1;
+        {
+            let l = w[38] * dinv;
+            w[58] -= l * w[37];
+            w[66] -= l * w[38];
+            w[38] = l;
+        }
+        {
+            let l = w[37] * dinv;
+            w[57] -= l * w[37];
+            w[37] = l;
+        }
     }
     {
         let pv = pivot(w[39], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[39] = dinv;
-        let t0 = w[40];
-        let t1 = w[41];
-        let t2 = w[42];
-        let t3 = w[43];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[44] -= l0 * t0;
-        w[45] -= l1 * t0;
-        w[46] -= l2 * t0;
-        w[47] -= l3 * t0;
-        w[48] -= l1 * t1;
-        w[49] -= l2 * t1;
-        w[50] -= l3 * t1;
-        w[102] -= l2 * t2;
-        w[103] -= l3 * t2;
-        w[110] -= l3 * t3;
-        w[40] = l0;
-        w[41] = l1;
-        w[42] = l2;
-        w[43] = l3;
+        {
+            let l = w[43] * dinv;
+            w[47] -= l * w[40];
+            w[50] -= l * w[41];
+            w[103] -= l * w[42];
+            w[110] -= l * w[43];
+            w[43] = l;
+        }
+        {
+            let l = w[42] * dinv;
+            w[46] -= l * w[40];
+            w[49] -= l * w[41];
+            w[102] -= l * w[42];
+            w[42] = l;
+        }
+        {
+            let l = w[41] * dinv;
+            w[45] -= l * w[40];
+            w[48] -= l * w[41];
+            w[41] = l;
+        }
+        {
+            let l = w[40] * dinv;
+            w[44] -= l * w[40];
+            w[40] = l;
+        }
     }
     {
         let pv = pivot(w[44], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[44] = dinv;
-        let t0 = w[45];
-        let t1 = w[46];
-        let t2 = w[47];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[48] -= l0 * t0;
-        w[49] -= l1 * t0;
-        w[50] -= l2 * t0;
-        w[102] -= l1 * t1;
-        w[103] -= l2 * t1;
-        w[110] -= l2 * t2;
-        w[45] = l0;
-        w[46] = l1;
-        w[47] = l2;
+        {
+            let l = w[47] * dinv;
+            w[50] -= l * w[45];
+            w[103] -= l * w[46];
+            w[110] -= l * w[47];
+            w[47] = l;
+        }
+        {
+            let l = w[46] * dinv;
+            w[49] -= l * w[45];
+            w[102] -= l * w[46];
+            w[46] = l;
+        }
+        {
+            let l = w[45] * dinv;
+            w[48] -= l * w[45];
+            w[45] = l;
+        }
     }
     {
         let pv = pivot(w[48], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[48] = dinv;
-        let t0 = w[49];
-        let t1 = w[50];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[102] -= l0 * t0;
-        w[103] -= l1 * t0;
-        w[110] -= l1 * t1;
-        w[49] = l0;
-        w[50] = l1;
+        {
+            let l = w[50] * dinv;
+            w[103] -= l * w[49];
+            w[110] -= l * w[50];
+            w[50] = l;
+        }
+        {
+            let l = w[49] * dinv;
+            w[102] -= l * w[49];
+            w[49] = l;
+        }
     }
     {
         let pv = pivot(w[51], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[51] = dinv;
-        let t0 = w[52];
-        let t1 = w[53];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[54] -= l0 * t0;
-        w[55] -= l1 * t0;
-        w[75] -= l1 * t1;
-        w[52] = l0;
-        w[53] = l1;
+        {
+            let l = w[53] * dinv;
+            w[55] -= l * w[52];
+            w[75] -= l * w[53];
+            w[53] = l;
+        }
+        {
+            let l = w[52] * dinv;
+            w[54] -= l * w[52];
+            w[52] = l;
+        }
     }
     {
         let pv = pivot(w[54], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[54] = dinv;
-        let t0 = w[55];
-        let t1 = w[56];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[75] -= l0 * t0;
-        w[76] -= l1 * t0;
-        w[84] -= l1 * t1;
-        w[55] = l0;
-        w[56] = l1;
+        {
+            let l = w[56] * dinv;
+            w[76] -= l * w[55];
+            w[84] -= l * w[56];
+            w[56] = l;
+        }
+        {
+            let l = w[55] * dinv;
+            w[75] -= l * w[55];
+            w[55] = l;
+        }
     }
     {
         let pv = pivot(w[57], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[57] = dinv;
-        let t0 = w[58];
-        let t1 = w[59];
-        let t2 = w[60];
-        let t3 = w[61];
-        let t4 = w[62];
-        let t5 = w[63];
-        let t6 = w[64];
-        let t7 = w[65];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[66] -= l0 * t0;
-        w[67] -= l1 * t0;
-        w[68] -= l2 * t0;
-        w[69] -= l3 * t0;
-        w[70] -= l4 * t0;
-        w[71] -= l5 * t0;
-        w[72] -= l6 * t0;
-        w[73] -= l7 * t0;
-        w[75] -= l1 * t1;
-        w[76] -= l2 * t1;
-        w[77] -= l3 * t1;
-        w[78] -= l4 * t1;
-        w[79] -= l5 * t1;
-        w[80] -= l6 * t1;
-        w[81] -= l7 * t1;
-        w[84] -= l2 * t2;
-        w[85] -= l3 * t2;
-        w[86] -= l4 * t2;
-        w[87] -= l5 * t2;
-        w[88] -= l6 * t2;
-        w[89] -= l7 * t2;
-        w[93] -= l3 * t3;
-        w[94] -= l4 * t3;
-        w[95] -= l5 * t3;
-        w[96] -= l6 * t3;
-        w[97] -= l7 * t3;
-        w[102] -= l4 * t4;
-        w[103] -= l5 * t4;
-        w[104] -= l6 * t4;
-        w[105] -= l7 * t4;
-        w[110] -= l5 * t5;
-        w[111] -= l6 * t5;
-        w[112] -= l7 * t5;
-        w[117] -= l6 * t6;
-        w[118] -= l7 * t6;
-        w[123] -= l7 * t7;
-        w[58] = l0;
-        w[59] = l1;
-        w[60] = l2;
-        w[61] = l3;
-        w[62] = l4;
-        w[63] = l5;
-        w[64] = l6;
-        w[65] = l7;
+        {
+            let l = w[65] * dinv;
+            w[73] -= l * w[58];
+            w[81] -= l * w[59];
+            w[89] -= l * w[60];
+            w[97] -= l * w[61];
+            w[105] -= l * w[62];
+            w[112] -= l * w[63];
+            w[118] -= l * w[64];
+            w[123] -= l * w[65];
+            w[65] = l;
+        }
+        {
+            let l = w[64] * dinv;
+            w[72] -= l * w[58];
+            w[80] -= l * w[59];
+            w[88] -= l * w[60];
+            w[96] -= l * w[61];
+            w[104] -= l * w[62];
+            w[111] -= l * w[63];
+            w[117] -= l * w[64];
+            w[64] = l;
+        }
+        {
+            let l = w[63] * dinv;
+            w[71] -= l * w[58];
+            w[79] -= l * w[59];
+            w[87] -= l * w[60];
+            w[95] -= l * w[61];
+            w[103] -= l * w[62];
+            w[110] -= l * w[63];
+            w[63] = l;
+        }
+        {
+            let l = w[62] * dinv;
+            w[70] -= l * w[58];
+            w[78] -= l * w[59];
+            w[86] -= l * w[60];
+            w[94] -= l * w[61];
+            w[102] -= l * w[62];
+            w[62] = l;
+        }
+        {
+            let l = w[61] * dinv;
+            w[69] -= l * w[58];
+            w[77] -= l * w[59];
+            w[85] -= l * w[60];
+            w[93] -= l * w[61];
+            w[61] = l;
+        }
+        {
+            let l = w[60] * dinv;
+            w[68] -= l * w[58];
+            w[76] -= l * w[59];
+            w[84] -= l * w[60];
+            w[60] = l;
+        }
+        {
+            let l = w[59] * dinv;
+            w[67] -= l * w[58];
+            w[75] -= l * w[59];
+            w[59] = l;
+        }
+        {
+            let l = w[58] * dinv;
+            w[66] -= l * w[58];
+            w[58] = l;
+        }
     }
     {
         let pv = pivot(w[66], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[66] = dinv;
-        let t0 = w[67];
-        let t1 = w[68];
-        let t2 = w[69];
-        let t3 = w[70];
-        let t4 = w[71];
-        let t5 = w[72];
-        let t6 = w[73];
-        let t7 = w[74];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[75] -= l0 * t0;
-        w[76] -= l1 * t0;
-        w[77] -= l2 * t0;
-        w[78] -= l3 * t0;
-        w[79] -= l4 * t0;
-        w[80] -= l5 * t0;
-        w[81] -= l6 * t0;
-        w[82] -= l7 * t0;
-        w[84] -= l1 * t1;
-        w[85] -= l2 * t1;
-        w[86] -= l3 * t1;
-        w[87] -= l4 * t1;
-        w[88] -= l5 * t1;
-        w[89] -= l6 * t1;
-        w[90] -= l7 * t1;
-        w[93] -= l2 * t2;
-        w[94] -= l3 * t2;
-        w[95] -= l4 * t2;
-        w[96] -= l5 * t2;
-        w[97] -= l6 * t2;
-        w[98] -= l7 * t2;
-        w[102] -= l3 * t3;
-        w[103] -= l4 * t3;
-        w[104] -= l5 * t3;
-        w[105] -= l6 * t3;
-        w[106] -= l7 * t3;
-        w[110] -= l4 * t4;
-        w[111] -= l5 * t4;
-        w[112] -= l6 * t4;
-        w[113] -= l7 * t4;
-        w[117] -= l5 * t5;
-        w[118] -= l6 * t5;
-        w[119] -= l7 * t5;
-        w[123] -= l6 * t6;
-        w[124] -= l7 * t6;
-        w[129] -= l7 * t7;
-        w[67] = l0;
-        w[68] = l1;
-        w[69] = l2;
-        w[70] = l3;
-        w[71] = l4;
-        w[72] = l5;
-        w[73] = l6;
-        w[74] = l7;
+        {
+            let l = w[74] * dinv;
+            w[82] -= l * w[67];
+            w[90] -= l * w[68];
+            w[98] -= l * w[69];
+            w[106] -= l * w[70];
+            w[113] -= l * w[71];
+            w[119] -= l * w[72];
+            w[124] -= l * w[73];
+            w[129] -= l * w[74];
+            w[74] = l;
+        }
+        {
+            let l = w[73] * dinv;
+            w[81] -= l * w[67];
+            w[89] -= l * w[68];
+            w[97] -= l * w[69];
+            w[105] -= l * w[70];
+            w[112] -= l * w[71];
+            w[118] -= l * w[72];
+            w[123] -= l * w[73];
+            w[73] = l;
+        }
+        {
+            let l = w[72] * dinv;
+            w[80] -= l * w[67];
+            w[88] -= l * w[68];
+            w[96] -= l * w[69];
+            w[104] -= l * w[70];
+            w[111] -= l * w[71];
+            w[117] -= l * w[72];
+            w[72] = l;
+        }
+        {
+            let l = w[71] * dinv;
+            w[79] -= l * w[67];
+            w[87] -= l * w[68];
+            w[95] -= l * w[69];
+            w[103] -= l * w[70];
+            w[110] -= l * w[71];
+            w[71] = l;
+        }
+        {
+            let l = w[70] * dinv;
+            w[78] -= l * w[67];
+            w[86] -= l * w[68];
+            w[94] -= l * w[69];
+            w[102] -= l * w[70];
+            w[70] = l;
+        }
+        {
+            let l = w[69] * dinv;
+            w[77] -= l * w[67];
+            w[85] -= l * w[68];
+            w[93] -= l * w[69];
+            w[69] = l;
+        }
+        {
+            let l = w[68] * dinv;
+            w[76] -= l * w[67];
+            w[84] -= l * w[68];
+            w[68] = l;
+        }
+        {
+            let l = w[67] * dinv;
+            w[75] -= l * w[67];
+            w[67] = l;
+        }
     }
     {
         let pv = pivot(w[75], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[75] = dinv;
-        let t0 = w[76];
-        let t1 = w[77];
-        let t2 = w[78];
-        let t3 = w[79];
-        let t4 = w[80];
-        let t5 = w[81];
-        let t6 = w[82];
-        let t7 = w[83];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[84] -= l0 * t0;
-        w[85] -= l1 * t0;
-        w[86] -= l2 * t0;
-        w[87] -= l3 * t0;
-        w[88] -= l4 * t0;
-        w[89] -= l5 * t0;
-        w[90] -= l6 * t0;
-        w[91] -= l7 * t0;
-        w[93] -= l1 * t1;
-        w[94] -= l2 * t1;
-        w[95] -= l3 * t1;
-        w[96] -= l4 * t1;
-        w[97] -= l5 * t1;
-        w[98] -= l6 * t1;
-        w[99] -= l7 * t1;
-        w[102] -= l2 * t2;
-        w[103] -= l3 * t2;
-        w[104] -= l4 * t2;
-        w[105] -= l5 * t2;
-        w[106] -= l6 * t2;
-        w[107] -= l7 * t2;
-        w[110] -= l3 * t3;
-        w[111] -= l4 * t3;
-        w[112] -= l5 * t3;
-        w[113] -= l6 * t3;
-        w[114] -= l7 * t3;
-        w[117] -= l4 * t4;
-        w[118] -= l5 * t4;
-        w[119] -= l6 * t4;
-        w[120] -= l7 * t4;
-        w[123] -= l5 * t5;
-        w[124] -= l6 * t5;
-        w[125] -= l7 * t5;
-        w[129] -= l6 * t6;
-        w[130] -= l7 * t6;
-        w[135] -= l7 * t7;
-        w[76] = l0;
-        w[77] = l1;
-        w[78] = l2;
-        w[79] = l3;
-        w[80] = l4;
-        w[81] = l5;
-        w[82] = l6;
-        w[83] = l7;
+        {
+            let l = w[83] * dinv;
+            w[91] -= l * w[76];
+            w[99] -= l * w[77];
+            w[107] -= l * w[78];
+            w[114] -= l * w[79];
+            w[120] -= l * w[80];
+            w[125] -= l * w[81];
+            w[130] -= l * w[82];
+            w[135] -= l * w[83];
+            w[83] = l;
+        }
+        {
+            let l = w[82] * dinv;
+            w[90] -= l * w[76];
+            w[98] -= l * w[77];
+            w[106] -= l * w[78];
+            w[113] -= l * w[79];
+            w[119] -= l * w[80];
+            w[124] -= l * w[81];
+            w[129] -= l * w[82];
+            w[82] = l;
+        }
+        {
+            let l = w[81] * dinv;
+            w[89] -= l * w[76];
+            w[97] -= l * w[77];
+            w[105] -= l * w[78];
+            w[112] -= l * w[79];
+            w[118] -= l * w[80];
+            w[123] -= l * w[81];
+            w[81] = l;
+        }
+        {
+            let l = w[80] * dinv;
+            w[88] -= l * w[76];
+            w[96] -= l * w[77];
+            w[104] -= l * w[78];
+            w[111] -= l * w[79];
+            w[117] -= l * w[80];
+            w[80] = l;
+        }
+        {
+            let l = w[79] * dinv;
+            w[87] -= l * w[76];
+            w[95] -= l * w[77];
+            w[103] -= l * w[78];
+            w[110] -= l * w[79];
+            w[79] = l;
+        }
+        {
+            let l = w[78] * dinv;
+            w[86] -= l * w[76];
+            w[94] -= l * w[77];
+            w[102] -= l * w[78];
+            w[78] = l;
+        }
+        {
+            let l = w[77] * dinv;
+            w[85] -= l * w[76];
+            w[93] -= l * w[77];
+            w[77] = l;
+        }
+        {
+            let l = w[76] * dinv;
+            w[84] -= l * w[76];
+            w[76] = l;
+        }
     }
     {
         let pv = pivot(w[84], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[84] = dinv;
-        let t0 = w[85];
-        let t1 = w[86];
-        let t2 = w[87];
-        let t3 = w[88];
-        let t4 = w[89];
-        let t5 = w[90];
-        let t6 = w[91];
-        let t7 = w[92];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[93] -= l0 * t0;
-        w[94] -= l1 * t0;
-        w[95] -= l2 * t0;
-        w[96] -= l3 * t0;
-        w[97] -= l4 * t0;
-        w[98] -= l5 * t0;
-        w[99] -= l6 * t0;
-        w[100] -= l7 * t0;
-        w[102] -= l1 * t1;
-        w[103] -= l2 * t1;
-        w[104] -= l3 * t1;
-        w[105] -= l4 * t1;
-        w[106] -= l5 * t1;
-        w[107] -= l6 * t1;
-        w[108] -= l7 * t1;
-        w[110] -= l2 * t2;
-        w[111] -= l3 * t2;
-        w[112] -= l4 * t2;
-        w[113] -= l5 * t2;
-        w[114] -= l6 * t2;
-        w[115] -= l7 * t2;
-        w[117] -= l3 * t3;
-        w[118] -= l4 * t3;
-        w[119] -= l5 * t3;
-        w[120] -= l6 * t3;
-        w[121] -= l7 * t3;
-        w[123] -= l4 * t4;
-        w[124] -= l5 * t4;
-        w[125] -= l6 * t4;
-        w[126] -= l7 * t4;
-        w[129] -= l5 * t5;
-        w[130] -= l6 * t5;
-        w[131] -= l7 * t5;
-        w[135] -= l6 * t6;
-        w[136] -= l7 * t6;
-        w[141] -= l7 * t7;
-        w[85] = l0;
-        w[86] = l1;
-        w[87] = l2;
-        w[88] = l3;
-        w[89] = l4;
-        w[90] = l5;
-        w[91] = l6;
-        w[92] = l7;
+        {
+            let l = w[92] * dinv;
+            w[100] -= l * w[85];
+            w[108] -= l * w[86];
+            w[115] -= l * w[87];
+            w[121] -= l * w[88];
+            w[126] -= l * w[89];
+            w[131] -= l * w[90];
+            w[136] -= l * w[91];
+            w[141] -= l * w[92];
+            w[92] = l;
+        }
+        {
+            let l = w[91] * dinv;
+            w[99] -= l * w[85];
+            w[107] -= l * w[86];
+            w[114] -= l * w[87];
+            w[120] -= l * w[88];
+            w[125] -= l * w[89];
+            w[130] -= l * w[90];
+            w[135] -= l * w[91];
+            w[91] = l;
+        }
+        {
+            let l = w[90] * dinv;
+            w[98] -= l * w[85];
+            w[106] -= l * w[86];
+            w[113] -= l * w[87];
+            w[119] -= l * w[88];
+            w[124] -= l * w[89];
+            w[129] -= l * w[90];
+            w[90] = l;
+        }
+        {
+            let l = w[89] * dinv;
+            w[97] -= l * w[85];
+            w[105] -= l * w[86];
+            w[112] -= l * w[87];
+            w[118] -= l * w[88];
+            w[123] -= l * w[89];
+            w[89] = l;
+        }
+        {
+            let l = w[88] * dinv;
+            w[96] -= l * w[85];
+            w[104] -= l * w[86];
+            w[111] -= l * w[87];
+            w[117] -= l * w[88];
+            w[88] = l;
+        }
+        {
+            let l = w[87] * dinv;
+            w[95] -= l * w[85];
+            w[103] -= l * w[86];
+            w[110] -= l * w[87];
+            w[87] = l;
+        }
+        {
+            let l = w[86] * dinv;
+            w[94] -= l * w[85];
+            w[102] -= l * w[86];
+            w[86] = l;
+        }
+        {
+            let l = w[85] * dinv;
+            w[93] -= l * w[85];
+            w[85] = l;
+        }
     }
     {
         let pv = pivot(w[93], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[93] = dinv;
-        let t0 = w[94];
-        let t1 = w[95];
-        let t2 = w[96];
-        let t3 = w[97];
-        let t4 = w[98];
-        let t5 = w[99];
-        let t6 = w[100];
-        let t7 = w[101];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        let l7 = t7 * dinv;
-        w[102] -= l0 * t0;
-        w[103] -= l1 * t0;
-        w[104] -= l2 * t0;
-        w[105] -= l3 * t0;
-        w[106] -= l4 * t0;
-        w[107] -= l5 * t0;
-        w[108] -= l6 * t0;
-        w[109] -= l7 * t0;
-        w[110] -= l1 * t1;
-        w[111] -= l2 * t1;
-        w[112] -= l3 * t1;
-        w[113] -= l4 * t1;
-        w[114] -= l5 * t1;
-        w[115] -= l6 * t1;
-        w[116] -= l7 * t1;
-        w[117] -= l2 * t2;
-        w[118] -= l3 * t2;
-        w[119] -= l4 * t2;
-        w[120] -= l5 * t2;
-        w[121] -= l6 * t2;
-        w[122] -= l7 * t2;
-        w[123] -= l3 * t3;
-        w[124] -= l4 * t3;
-        w[125] -= l5 * t3;
-        w[126] -= l6 * t3;
-        w[127] -= l7 * t3;
-        w[129] -= l4 * t4;
-        w[130] -= l5 * t4;
-        w[131] -= l6 * t4;
-        w[132] -= l7 * t4;
-        w[135] -= l5 * t5;
-        w[136] -= l6 * t5;
-        w[137] -= l7 * t5;
-        w[141] -= l6 * t6;
-        w[142] -= l7 * t6;
-        w[147] -= l7 * t7;
-        w[94] = l0;
-        w[95] = l1;
-        w[96] = l2;
-        w[97] = l3;
-        w[98] = l4;
-        w[99] = l5;
-        w[100] = l6;
-        w[101] = l7;
+        {
+            let l = w[101] * dinv;
+            w[109] -= l * w[94];
+            w[116] -= l * w[95];
+            w[122] -= l * w[96];
+            w[127] -= l * w[97];
+            w[132] -= l * w[98];
+            w[137] -= l * w[99];
+            w[142] -= l * w[100];
+            w[147] -= l * w[101];
+            w[101] = l;
+        }
+        {
+            let l = w[100] * dinv;
+            w[108] -= l * w[94];
+            w[115] -= l * w[95];
+            w[121] -= l * w[96];
+            w[126] -= l * w[97];
+            w[131] -= l * w[98];
+            w[136] -= l * w[99];
+            w[141] -= l * w[100];
+            w[100] = l;
+        }
+        {
+            let l = w[99] * dinv;
+            w[107] -= l * w[94];
+            w[114] -= l * w[95];
+            w[120] -= l * w[96];
+            w[125] -= l * w[97];
+            w[130] -= l * w[98];
+            w[135] -= l * w[99];
+            w[99] = l;
+        }
+        {
+            let l = w[98] * dinv;
+            w[106] -= l * w[94];
+            w[113] -= l * w[95];
+            w[119] -= l * w[96];
+            w[124] -= l * w[97];
+            w[129] -= l * w[98];
+            w[98] = l;
+        }
+        {
+            let l = w[97] * dinv;
+            w[105] -= l * w[94];
+            w[112] -= l * w[95];
+            w[118] -= l * w[96];
+            w[123] -= l * w[97];
+            w[97] = l;
+        }
+        {
+            let l = w[96] * dinv;
+            w[104] -= l * w[94];
+            w[111] -= l * w[95];
+            w[117] -= l * w[96];
+            w[96] = l;
+        }
+        {
+            let l = w[95] * dinv;
+            w[103] -= l * w[94];
+            w[110] -= l * w[95];
+            w[95] = l;
+        }
+        {
+            let l = w[94] * dinv;
+            w[102] -= l * w[94];
+            w[94] = l;
+        }
     }
     {
         let pv = pivot(w[102], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[102] = dinv;
-        let t0 = w[103];
-        let t1 = w[104];
-        let t2 = w[105];
-        let t3 = w[106];
-        let t4 = w[107];
-        let t5 = w[108];
-        let t6 = w[109];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        let l6 = t6 * dinv;
-        w[110] -= l0 * t0;
-        w[111] -= l1 * t0;
-        w[112] -= l2 * t0;
-        w[113] -= l3 * t0;
-        w[114] -= l4 * t0;
-        w[115] -= l5 * t0;
-        w[116] -= l6 * t0;
-        w[117] -= l1 * t1;
-        w[118] -= l2 * t1;
-        w[119] -= l3 * t1;
-        w[120] -= l4 * t1;
-        w[121] -= l5 * t1;
-        w[122] -= l6 * t1;
-        w[123] -= l2 * t2;
-        w[124] -= l3 * t2;
-        w[125] -= l4 * t2;
-        w[126] -= l5 * t2;
-        w[127] -= l6 * t2;
-        w[129] -= l3 * t3;
-        w[130] -= l4 * t3;
-        w[131] -= l5 * t3;
-        w[132] -= l6 * t3;
-        w[135] -= l4 * t4;
-        w[136] -= l5 * t4;
-        w[137] -= l6 * t4;
-        w[141] -= l5 * t5;
-        w[142] -= l6 * t5;
-        w[147] -= l6 * t6;
-        w[103] = l0;
-        w[104] = l1;
-        w[105] = l2;
-        w[106] = l3;
-        w[107] = l4;
-        w[108] = l5;
-        w[109] = l6;
+        {
+            let l = w[109] * dinv;
+            w[116] -= l * w[103];
+            w[122] -= l * w[104];
+            w[127] -= l * w[105];
+            w[132] -= l * w[106];
+            w[137] -= l * w[107];
+            w[142] -= l * w[108];
+            w[147] -= l * w[109];
+            w[109] = l;
+        }
+        {
+            let l = w[108] * dinv;
+            w[115] -= l * w[103];
+            w[121] -= l * w[104];
+            w[126] -= l * w[105];
+            w[131] -= l * w[106];
+            w[136] -= l * w[107];
+            w[141] -= l * w[108];
+            w[108] = l;
+        }
+        {
+            let l = w[107] * dinv;
+            w[114] -= l * w[103];
+            w[120] -= l * w[104];
+            w[125] -= l * w[105];
+            w[130] -= l * w[106];
+            w[135] -= l * w[107];
+            w[107] = l;
+        }
+        {
+            let l = w[106] * dinv;
+            w[113] -= l * w[103];
+            w[119] -= l * w[104];
+            w[124] -= l * w[105];
+            w[129] -= l * w[106];
+            w[106] = l;
+        }
+        {
+            let l = w[105] * dinv;
+            w[112] -= l * w[103];
+            w[118] -= l * w[104];
+            w[123] -= l * w[105];
+            w[105] = l;
+        }
+        {
+            let l = w[104] * dinv;
+            w[111] -= l * w[103];
+            w[117] -= l * w[104];
+            w[104] = l;
+        }
+        {
+            let l = w[103] * dinv;
+            w[110] -= l * w[103];
+            w[103] = l;
+        }
     }
     {
         let pv = pivot(w[110], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[110] = dinv;
-        let t0 = w[111];
-        let t1 = w[112];
-        let t2 = w[113];
-        let t3 = w[114];
-        let t4 = w[115];
-        let t5 = w[116];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        let l5 = t5 * dinv;
-        w[117] -= l0 * t0;
-        w[118] -= l1 * t0;
-        w[119] -= l2 * t0;
-        w[120] -= l3 * t0;
-        w[121] -= l4 * t0;
-        w[122] -= l5 * t0;
-        w[123] -= l1 * t1;
-        w[124] -= l2 * t1;
-        w[125] -= l3 * t1;
-        w[126] -= l4 * t1;
-        w[127] -= l5 * t1;
-        w[129] -= l2 * t2;
-        w[130] -= l3 * t2;
-        w[131] -= l4 * t2;
-        w[132] -= l5 * t2;
-        w[135] -= l3 * t3;
-        w[136] -= l4 * t3;
-        w[137] -= l5 * t3;
-        w[141] -= l4 * t4;
-        w[142] -= l5 * t4;
-        w[147] -= l5 * t5;
-        w[111] = l0;
-        w[112] = l1;
-        w[113] = l2;
-        w[114] = l3;
-        w[115] = l4;
-        w[116] = l5;
+        {
+            let l = w[116] * dinv;
+            w[122] -= l * w[111];
+            w[127] -= l * w[112];
+            w[132] -= l * w[113];
+            w[137] -= l * w[114];
+            w[142] -= l * w[115];
+            w[147] -= l * w[116];
+            w[116] = l;
+        }
+        {
+            let l = w[115] * dinv;
+            w[121] -= l * w[111];
+            w[126] -= l * w[112];
+            w[131] -= l * w[113];
+            w[136] -= l * w[114];
+            w[141] -= l * w[115];
+            w[115] = l;
+        }
+        {
+            let l = w[114] * dinv;
+            w[120] -= l * w[111];
+            w[125] -= l * w[112];
+            w[130] -= l * w[113];
+            w[135] -= l * w[114];
+            w[114] = l;
+        }
+        {
+            let l = w[113] * dinv;
+            w[119] -= l * w[111];
+            w[124] -= l * w[112];
+            w[129] -= l * w[113];
+            w[113] = l;
+        }
+        {
+            let l = w[112] * dinv;
+            w[118] -= l * w[111];
+            w[123] -= l * w[112];
+            w[112] = l;
+        }
+        {
+            let l = w[111] * dinv;
+            w[117] -= l * w[111];
+            w[111] = l;
+        }
     }
     {
         let pv = pivot(w[117], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[117] = dinv;
-        let t0 = w[118];
-        let t1 = w[119];
-        let t2 = w[120];
-        let t3 = w[121];
-        let t4 = w[122];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[123] -= l0 * t0;
-        w[124] -= l1 * t0;
-        w[125] -= l2 * t0;
-        w[126] -= l3 * t0;
-        w[127] -= l4 * t0;
-        w[129] -= l1 * t1;
-        w[130] -= l2 * t1;
-        w[131] -= l3 * t1;
-        w[132] -= l4 * t1;
-        w[135] -= l2 * t2;
-        w[136] -= l3 * t2;
-        w[137] -= l4 * t2;
-        w[141] -= l3 * t3;
-        w[142] -= l4 * t3;
-        w[147] -= l4 * t4;
-        w[118] = l0;
-        w[119] = l1;
-        w[120] = l2;
-        w[121] = l3;
-        w[122] = l4;
+        {
+            let l = w[122] * dinv;
+            w[127] -= l * w[118];
+            w[132] -= l * w[119];
+            w[137] -= l * w[120];
+            w[142] -= l * w[121];
+            w[147] -= l * w[122];
+            w[122] = l;
+        }
+        {
+            let l = w[121] * dinv;
+            w[126] -= l * w[118];
+            w[131] -= l * w[119];
+            w[136] -= l * w[120];
+            w[141] -= l * w[121];
+            w[121] = l;
+        }
+        {
+            let l = w[120] * dinv;
+            w[125] -= l * w[118];
+            w[130] -= l * w[119];
+            w[135] -= l * w[120];
+            w[120] = l;
+        }
+        {
+            let l = w[119] * dinv;
+            w[124] -= l * w[118];
+            w[129] -= l * w[119];
+            w[119] = l;
+        }
+        {
+            let l = w[118] * dinv;
+            w[123] -= l * w[118];
+            w[118] = l;
+        }
     }
     {
         let pv = pivot(w[123], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[123] = dinv;
-        let t0 = w[124];
-        let t1 = w[125];
-        let t2 = w[126];
-        let t3 = w[127];
-        let t4 = w[128];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[129] -= l0 * t0;
-        w[130] -= l1 * t0;
-        w[131] -= l2 * t0;
-        w[132] -= l3 * t0;
-        w[133] -= l4 * t0;
-        w[135] -= l1 * t1;
-        w[136] -= l2 * t1;
-        w[137] -= l3 * t1;
-        w[138] -= l4 * t1;
-        w[141] -= l2 * t2;
-        w[142] -= l3 * t2;
-        w[143] -= l4 * t2;
-        w[147] -= l3 * t3;
-        w[148] -= l4 * t3;
-        w[169] -= l4 * t4;
-        w[124] = l0;
-        w[125] = l1;
-        w[126] = l2;
-        w[127] = l3;
-        w[128] = l4;
+        {
+            let l = w[128] * dinv;
+            w[133] -= l * w[124];
+            w[138] -= l * w[125];
+            w[143] -= l * w[126];
+            w[148] -= l * w[127];
+            w[169] -= l * w[128];
+            w[128] = l;
+        }
+        {
+            let l = w[127] * dinv;
+            w[132] -= l * w[124];
+            w[137] -= l * w[125];
+            w[142] -= l * w[126];
+            w[147] -= l * w[127];
+            w[127] = l;
+        }
+        {
+            let l = w[126] * dinv;
+            w[131] -= l * w[124];
+            w[136] -= l * w[125];
+            w[141] -= l * w[126];
+            w[126] = l;
+        }
+        {
+            let l = w[125] * dinv;
+            w[130] -= l * w[124];
+            w[135] -= l * w[125];
+            w[125] = l;
+        }
+        {
+            let l = w[124] * dinv;
+            w[129] -= l * w[124];
+            w[124] = l;
+        }
     }
     {
         let pv = pivot(w[129], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[129] = dinv;
-        let t0 = w[130];
-        let t1 = w[131];
-        let t2 = w[132];
-        let t3 = w[133];
-        let t4 = w[134];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[135] -= l0 * t0;
-        w[136] -= l1 * t0;
-        w[137] -= l2 * t0;
-        w[138] -= l3 * t0;
-        w[139] -= l4 * t0;
-        w[141] -= l1 * t1;
-        w[142] -= l2 * t1;
-        w[143] -= l3 * t1;
-        w[144] -= l4 * t1;
-        w[147] -= l2 * t2;
-        w[148] -= l3 * t2;
-        w[149] -= l4 * t2;
-        w[169] -= l3 * t3;
-        w[170] -= l4 * t3;
-        w[175] -= l4 * t4;
-        w[130] = l0;
-        w[131] = l1;
-        w[132] = l2;
-        w[133] = l3;
-        w[134] = l4;
+        {
+            let l = w[134] * dinv;
+            w[139] -= l * w[130];
+            w[144] -= l * w[131];
+            w[149] -= l * w[132];
+            w[170] -= l * w[133];
+            w[175] -= l * w[134];
+            w[134] = l;
+        }
+        {
+            let l = w[133] * dinv;
+            w[138] -= l * w[130];
+            w[143] -= l * w[131];
+            w[148] -= l * w[132];
+            w[169] -= l * w[133];
+            w[133] = l;
+        }
+        {
+            let l = w[132] * dinv;
+            w[137] -= l * w[130];
+            w[142] -= l * w[131];
+            w[147] -= l * w[132];
+            w[132] = l;
+        }
+        {
+            let l = w[131] * dinv;
+            w[136] -= l * w[130];
+            w[141] -= l * w[131];
+            w[131] = l;
+        }
+        {
+            let l = w[130] * dinv;
+            w[135] -= l * w[130];
+            w[130] = l;
+        }
     }
     {
         let pv = pivot(w[135], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[135] = dinv;
-        let t0 = w[136];
-        let t1 = w[137];
-        let t2 = w[138];
-        let t3 = w[139];
-        let t4 = w[140];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[141] -= l0 * t0;
-        w[142] -= l1 * t0;
-        w[143] -= l2 * t0;
-        w[144] -= l3 * t0;
-        w[145] -= l4 * t0;
-        w[147] -= l1 * t1;
-        w[148] -= l2 * t1;
-        w[149] -= l3 * t1;
-        w[150] -= l4 * t1;
-        w[169] -= l2 * t2;
-        w[170] -= l3 * t2;
-        w[171] -= l4 * t2;
-        w[175] -= l3 * t3;
-        w[176] -= l4 * t3;
-        w[181] -= l4 * t4;
-        w[136] = l0;
-        w[137] = l1;
-        w[138] = l2;
-        w[139] = l3;
-        w[140] = l4;
+        {
+            let l = w[140] * dinv;
+            w[145] -= l * w[136];
+            w[150] -= l * w[137];
+            w[171] -= l * w[138];
+            w[176] -= l * w[139];
+            w[181] -= l * w[140];
+            w[140] = l;
+        }
+        {
+            let l = w[139] * dinv;
+            w[144] -= l * w[136];
+            w[149] -= l * w[137];
+            w[170] -= l * w[138];
+            w[175] -= l * w[139];
+            w[139] = l;
+        }
+        {
+            let l = w[138] * dinv;
+            w[143] -= l * w[136];
+            w[148] -= l * w[137];
+            w[169] -= l * w[138];
+            w[138] = l;
+        }
+        {
+            let l = w[137] * dinv;
+            w[142] -= l * w[136];
+            w[147] -= l * w[137];
+            w[137] = l;
+        }
+        {
+            let l = w[136] * dinv;
+            w[141] -= l * w[136];
+            w[136] = l;
+        }
     }
     {
         let pv = pivot(w[141], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[141] = dinv;
-        let t0 = w[142];
-        let t1 = w[143];
-        let t2 = w[144];
-        let t3 = w[145];
-        let t4 = w[146];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[147] -= l0 * t0;
-        w[148] -= l1 * t0;
-        w[149] -= l2 * t0;
-        w[150] -= l3 * t0;
-        w[151] -= l4 * t0;
-        w[169] -= l1 * t1;
-        w[170] -= l2 * t1;
-        w[171] -= l3 * t1;
-        w[172] -= l4 * t1;
-        w[175] -= l2 * t2;
-        w[176] -= l3 * t2;
-        w[177] -= l4 * t2;
-        w[181] -= l3 * t3;
-        w[182] -= l4 * t3;
-        w[187] -= l4 * t4;
-        w[142] = l0;
-        w[143] = l1;
-        w[144] = l2;
-        w[145] = l3;
-        w[146] = l4;
+        {
+            let l = w[146] * dinv;
+            w[151] -= l * w[142];
+            w[172] -= l * w[143];
+            w[177] -= l * w[144];
+            w[182] -= l * w[145];
+            w[187] -= l * w[146];
+            w[146] = l;
+        }
+        {
+            let l = w[145] * dinv;
+            w[150] -= l * w[142];
+            w[171] -= l * w[143];
+            w[176] -= l * w[144];
+            w[181] -= l * w[145];
+            w[145] = l;
+        }
+        {
+            let l = w[144] * dinv;
+            w[149] -= l * w[142];
+            w[170] -= l * w[143];
+            w[175] -= l * w[144];
+            w[144] = l;
+        }
+        {
+            let l = w[143] * dinv;
+            w[148] -= l * w[142];
+            w[169] -= l * w[143];
+            w[143] = l;
+        }
+        {
+            let l = w[142] * dinv;
+            w[147] -= l * w[142];
+            w[142] = l;
+        }
     }
     {
         let pv = pivot(w[147], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[147] = dinv;
-        let t0 = w[148];
-        let t1 = w[149];
-        let t2 = w[150];
-        let t3 = w[151];
-        let t4 = w[152];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[169] -= l0 * t0;
-        w[170] -= l1 * t0;
-        w[171] -= l2 * t0;
-        w[172] -= l3 * t0;
-        w[173] -= l4 * t0;
-        w[175] -= l1 * t1;
-        w[176] -= l2 * t1;
-        w[177] -= l3 * t1;
-        w[178] -= l4 * t1;
-        w[181] -= l2 * t2;
-        w[182] -= l3 * t2;
-        w[183] -= l4 * t2;
-        w[187] -= l3 * t3;
-        w[188] -= l4 * t3;
-        w[193] -= l4 * t4;
-        w[148] = l0;
-        w[149] = l1;
-        w[150] = l2;
-        w[151] = l3;
-        w[152] = l4;
+        {
+            let l = w[152] * dinv;
+            w[173] -= l * w[148];
+            w[178] -= l * w[149];
+            w[183] -= l * w[150];
+            w[188] -= l * w[151];
+            w[193] -= l * w[152];
+            w[152] = l;
+        }
+        {
+            let l = w[151] * dinv;
+            w[172] -= l * w[148];
+            w[177] -= l * w[149];
+            w[182] -= l * w[150];
+            w[187] -= l * w[151];
+            w[151] = l;
+        }
+        {
+            let l = w[150] * dinv;
+            w[171] -= l * w[148];
+            w[176] -= l * w[149];
+            w[181] -= l * w[150];
+            w[150] = l;
+        }
+        {
+            let l = w[149] * dinv;
+            w[170] -= l * w[148];
+            w[175] -= l * w[149];
+            w[149] = l;
+        }
+        {
+            let l = w[148] * dinv;
+            w[169] -= l * w[148];
+            w[148] = l;
+        }
     }
 }
 #[inline(always)]
@@ -7632,298 +8585,338 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let l0 = t0 * dinv;
-        w[40] -= l0 * t0;
-        w[1] = l0;
+        {
+            let l = w[1] * dinv;
+            w[40] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[2], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[2] = dinv;
-        let t0 = w[3];
-        let l0 = t0 * dinv;
-        w[22] -= l0 * t0;
-        w[3] = l0;
+        {
+            let l = w[3] * dinv;
+            w[22] -= l * w[3];
+            w[3] = l;
+        }
     }
     {
         let pv = pivot(w[4], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[4] = dinv;
-        let t0 = w[5];
-        let t1 = w[6];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[7] -= l0 * t0;
-        w[9] -= l1 * t0;
-        w[22] -= l1 * t1;
-        w[5] = l0;
-        w[6] = l1;
+        {
+            let l = w[6] * dinv;
+            w[9] -= l * w[5];
+            w[22] -= l * w[6];
+            w[6] = l;
+        }
+        {
+            let l = w[5] * dinv;
+            w[7] -= l * w[5];
+            w[5] = l;
+        }
     }
     {
         let pv = pivot(w[7], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[7] = dinv;
-        let t0 = w[8];
-        let t1 = w[9];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[16] -= l0 * t0;
-        w[17] -= l1 * t0;
-        w[22] -= l1 * t1;
-        w[8] = l0;
-        w[9] = l1;
+        {
+            let l = w[9] * dinv;
+            w[17] -= l * w[8];
+            w[22] -= l * w[9];
+            w[9] = l;
+        }
+        {
+            let l = w[8] * dinv;
+            w[16] -= l * w[8];
+            w[8] = l;
+        }
     }
     {
         let pv = pivot(w[10], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[10] = dinv;
-        let t0 = w[11];
-        let t1 = w[12];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[13] -= l0 * t0;
-        w[14] -= l1 * t0;
-        w[28] -= l1 * t1;
-        w[11] = l0;
-        w[12] = l1;
+        {
+            let l = w[12] * dinv;
+            w[14] -= l * w[11];
+            w[28] -= l * w[12];
+            w[12] = l;
+        }
+        {
+            let l = w[11] * dinv;
+            w[13] -= l * w[11];
+            w[11] = l;
+        }
     }
     {
         let pv = pivot(w[13], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[13] = dinv;
-        let t0 = w[14];
-        let t1 = w[15];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[28] -= l0 * t0;
-        w[29] -= l1 * t0;
-        w[34] -= l1 * t1;
-        w[14] = l0;
-        w[15] = l1;
+        {
+            let l = w[15] * dinv;
+            w[29] -= l * w[14];
+            w[34] -= l * w[15];
+            w[15] = l;
+        }
+        {
+            let l = w[14] * dinv;
+            w[28] -= l * w[14];
+            w[14] = l;
+        }
     }
     {
         let pv = pivot(w[16], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[16] = dinv;
-        let t0 = w[17];
-        let t1 = w[18];
-        let t2 = w[19];
-        let t3 = w[20];
-        let t4 = w[21];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[22] -= l0 * t0;
-        w[23] -= l1 * t0;
-        w[24] -= l2 * t0;
-        w[25] -= l3 * t0;
-        w[26] -= l4 * t0;
-        w[28] -= l1 * t1;
-        w[29] -= l2 * t1;
-        w[30] -= l3 * t1;
-        w[31] -= l4 * t1;
-        w[34] -= l2 * t2;
-        w[35] -= l3 * t2;
-        w[36] -= l4 * t2;
-        w[40] -= l3 * t3;
-        w[41] -= l4 * t3;
-        w[45] -= l4 * t4;
-        w[17] = l0;
-        w[18] = l1;
-        w[19] = l2;
-        w[20] = l3;
-        w[21] = l4;
+        {
+            let l = w[21] * dinv;
+            w[26] -= l * w[17];
+            w[31] -= l * w[18];
+            w[36] -= l * w[19];
+            w[41] -= l * w[20];
+            w[45] -= l * w[21];
+            w[21] = l;
+        }
+        {
+            let l = w[20] * dinv;
+            w[25] -= l * w[17];
+            w[30] -= l * w[18];
+            w[35] -= l * w[19];
+            w[40] -= l * w[20];
+            w[20] = l;
+        }
+        {
+            let l = w[19] * dinv;
+            w[24] -= l * w[17];
+            w[29] -= l * w[18];
+            w[34] -= l * w[19];
+            w[19] = l;
+        }
+        {
+            let l = w[18] * dinv;
+            w[23] -= l * w[17];
+            w[28] -= l * w[18];
+            w[18] = l;
+        }
+        {
+            let l = w[17] * dinv;
+            w[22] -= l * w[17];
+            w[17] = l;
+        }
     }
     {
         let pv = pivot(w[22], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[22] = dinv;
-        let t0 = w[23];
-        let t1 = w[24];
-        let t2 = w[25];
-        let t3 = w[26];
-        let t4 = w[27];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[28] -= l0 * t0;
-        w[29] -= l1 * t0;
-        w[30] -= l2 * t0;
-        w[31] -= l3 * t0;
-        w[32] -= l4 * t0;
-        w[34] -= l1 * t1;
-        w[35] -= l2 * t1;
-        w[36] -= l3 * t1;
-        w[37] -= l4 * t1;
-        w[40] -= l2 * t2;
-        w[41] -= l3 * t2;
-        w[42] -= l4 * t2;
-        w[45] -= l3 * t3;
-        w[46] -= l4 * t3;
-        w[49] -= l4 * t4;
-        w[23] = l0;
-        w[24] = l1;
-        w[25] = l2;
-        w[26] = l3;
-        w[27] = l4;
+        {
+            let l = w[27] * dinv;
+            w[32] -= l * w[23];
+            w[37] -= l * w[24];
+            w[42] -= l * w[25];
+            w[46] -= l * w[26];
+            w[49] -= l * w[27];
+            w[27] = l;
+        }
+        {
+            let l = w[26] * dinv;
+            w[31] -= l * w[23];
+            w[36] -= l * w[24];
+            w[41] -= l * w[25];
+            w[45] -= l * w[26];
+            w[26] = l;
+        }
+        {
+            let l = w[25] * dinv;
+            w[30] -= l * w[23];
+            w[35] -= l * w[24];
+            w[40] -= l * w[25];
+            w[25] = l;
+        }
+        {
+            let l = w[24] * dinv;
+            w[29] -= l * w[23];
+            w[34] -= l * w[24];
+            w[24] = l;
+        }
+        {
+            let l = w[23] * dinv;
+            w[28] -= l * w[23];
+            w[23] = l;
+        }
     }
     {
         let pv = pivot(w[28], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[28] = dinv;
-        let t0 = w[29];
-        let t1 = w[30];
-        let t2 = w[31];
-        let t3 = w[32];
-        let t4 = w[33];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[34] -= l0 * t0;
-        w[35] -= l1 * t0;
-        w[36] -= l2 * t0;
-        w[37] -= l3 * t0;
-        w[38] -= l4 * t0;
-        w[40] -= l1 * t1;
-        w[41] -= l2 * t1;
-        w[42] -= l3 * t1;
-        w[43] -= l4 * t1;
-        w[45] -= l2 * t2;
-        w[46] -= l3 * t2;
-        w[47] -= l4 * t2;
-        w[49] -= l3 * t3;
-        w[50] -= l4 * t3;
-        w[52] -= l4 * t4;
-        w[29] = l0;
-        w[30] = l1;
-        w[31] = l2;
-        w[32] = l3;
-        w[33] = l4;
+        {
+            let l = w[33] * dinv;
+            w[38] -= l * w[29];
+            w[43] -= l * w[30];
+            w[47] -= l * w[31];
+            w[50] -= l * w[32];
+            w[52] -= l * w[33];
+            w[33] = l;
+        }
+        {
+            let l = w[32] * dinv;
+            w[37] -= l * w[29];
+            w[42] -= l * w[30];
+            w[46] -= l * w[31];
+            w[49] -= l * w[32];
+            w[32] = l;
+        }
+        {
+            let l = w[31] * dinv;
+            w[36] -= l * w[29];
+            w[41] -= l * w[30];
+            w[45] -= l * w[31];
+            w[31] = l;
+        }
+        {
+            let l = w[30] * dinv;
+            w[35] -= l * w[29];
+            w[40] -= l * w[30];
+            w[30] = l;
+        }
+        {
+            let l = w[29] * dinv;
+            w[34] -= l * w[29];
+            w[29] = l;
+        }
     }
     {
         let pv = pivot(w[34], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[34] = dinv;
-        let t0 = w[35];
-        let t1 = w[36];
-        let t2 = w[37];
-        let t3 = w[38];
-        let t4 = w[39];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        let l4 = t4 * dinv;
-        w[40] -= l0 * t0;
-        w[41] -= l1 * t0;
-        w[42] -= l2 * t0;
-        w[43] -= l3 * t0;
-        w[44] -= l4 * t0;
-        w[45] -= l1 * t1;
-        w[46] -= l2 * t1;
-        w[47] -= l3 * t1;
-        w[48] -= l4 * t1;
-        w[49] -= l2 * t2;
-        w[50] -= l3 * t2;
-        w[51] -= l4 * t2;
-        w[52] -= l3 * t3;
-        w[53] -= l4 * t3;
-        w[54] -= l4 * t4;
-        w[35] = l0;
-        w[36] = l1;
-        w[37] = l2;
-        w[38] = l3;
-        w[39] = l4;
+        {
+            let l = w[39] * dinv;
+            w[44] -= l * w[35];
+            w[48] -= l * w[36];
+            w[51] -= l * w[37];
+            w[53] -= l * w[38];
+            w[54] -= l * w[39];
+            w[39] = l;
+        }
+        {
+            let l = w[38] * dinv;
+            w[43] -= l * w[35];
+            w[47] -= l * w[36];
+            w[50] -= l * w[37];
+            w[52] -= l * w[38];
+            w[38] = l;
+        }
+        {
+            let l = w[37] * dinv;
+            w[42] -= l * w[35];
+            w[46] -= l * w[36];
+            w[49] -= l * w[37];
+            w[37] = l;
+        }
+        {
+            let l = w[36] * dinv;
+            w[41] -= l * w[35];
+            w[45] -= l * w[36];
+            w[36] = l;
+        }
+        {
+            let l = w[35] * dinv;
+            w[40] -= l * w[35];
+            w[35] = l;
+        }
     }
     {
         let pv = pivot(w[40], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[40] = dinv;
-        let t0 = w[41];
-        let t1 = w[42];
-        let t2 = w[43];
-        let t3 = w[44];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[45] -= l0 * t0;
-        w[46] -= l1 * t0;
-        w[47] -= l2 * t0;
-        w[48] -= l3 * t0;
-        w[49] -= l1 * t1;
-        w[50] -= l2 * t1;
-        w[51] -= l3 * t1;
-        w[52] -= l2 * t2;
-        w[53] -= l3 * t2;
-        w[54] -= l3 * t3;
-        w[41] = l0;
-        w[42] = l1;
-        w[43] = l2;
-        w[44] = l3;
+        {
+            let l = w[44] * dinv;
+            w[48] -= l * w[41];
+            w[51] -= l * w[42];
+            w[53] -= l * w[43];
+            w[54] -= l * w[44];
+            w[44] = l;
+        }
+        {
+            let l = w[43] * dinv;
+            w[47] -= l * w[41];
+            w[50] -= l * w[42];
+            w[52] -= l * w[43];
+            w[43] = l;
+        }
+        {
+            let l = w[42] * dinv;
+            w[46] -= l * w[41];
+            w[49] -= l * w[42];
+            w[42] = l;
+        }
+        {
+            let l = w[41] * dinv;
+            w[45] -= l * w[41];
+            w[41] = l;
+        }
     }
     {
         let pv = pivot(w[45], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[45] = dinv;
-        let t0 = w[46];
-        let t1 = w[47];
-        let t2 = w[48];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[49] -= l0 * t0;
-        w[50] -= l1 * t0;
-        w[51] -= l2 * t0;
-        w[52] -= l1 * t1;
-        w[53] -= l2 * t1;
-        w[54] -= l2 * t2;
-        w[46] = l0;
-        w[47] = l1;
-        w[48] = l2;
+        {
+            let l = w[48] * dinv;
+            w[51] -= l * w[46];
+            w[53] -= l * w[47];
+            w[54] -= l * w[48];
+            w[48] = l;
+        }
+        {
+            let l = w[47] * dinv;
+            w[50] -= l * w[46];
+            w[52] -= l * w[47];
+            w[47] = l;
+        }
+        {
+            let l = w[46] * dinv;
+            w[49] -= l * w[46];
+            w[46] = l;
+        }
     }
     {
         let pv = pivot(w[49], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[49] = dinv;
-        let t0 = w[50];
-        let t1 = w[51];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[52] -= l0 * t0;
-        w[53] -= l1 * t0;
-        w[54] -= l1 * t1;
-        w[50] = l0;
-        w[51] = l1;
+        {
+            let l = w[51] * dinv;
+            w[53] -= l * w[50];
+            w[54] -= l * w[51];
+            w[51] = l;
+        }
+        {
+            let l = w[50] * dinv;
+            w[52] -= l * w[50];
+            w[50] = l;
+        }
     }
     {
         let pv = pivot(w[52], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[52] = dinv;
-        let t0 = w[53];
-        let l0 = t0 * dinv;
-        w[54] -= l0 * t0;
-        w[53] = l0;
+        {
+            let l = w[53] * dinv;
+            w[54] -= l * w[53];
+            w[53] = l;
+        }
     }
     let pv = pivot(w[54], false, reg, count);
     *fin += pv * 0.0;

@@ -11,871 +11,983 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[0] = dinv;
-        let t0 = w[1];
-        let l0 = t0 * dinv;
-        w[2] -= l0 * t0;
-        w[1] = l0;
+        {
+            let l = w[1] * dinv;
+            w[2] -= l * w[1];
+            w[1] = l;
+        }
     }
     {
         let pv = pivot(w[2], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[2] = dinv;
-        let t0 = w[3];
-        let l0 = t0 * dinv;
-        w[14] -= l0 * t0;
-        w[3] = l0;
+        {
+            let l = w[3] * dinv;
+            w[14] -= l * w[3];
+            w[3] = l;
+        }
     }
     {
         let pv = pivot(w[4], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[4] = dinv;
-        let t0 = w[5];
-        let l0 = t0 * dinv;
-        w[6] -= l0 * t0;
-        w[5] = l0;
+        {
+            let l = w[5] * dinv;
+            w[6] -= l * w[5];
+            w[5] = l;
+        }
     }
     {
         let pv = pivot(w[6], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[6] = dinv;
-        let t0 = w[7];
-        let t1 = w[8];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[14] -= l0 * t0;
-        w[15] -= l1 * t0;
-        w[18] -= l1 * t1;
-        w[7] = l0;
-        w[8] = l1;
+        {
+            let l = w[8] * dinv;
+            w[15] -= l * w[7];
+            w[18] -= l * w[8];
+            w[8] = l;
+        }
+        {
+            let l = w[7] * dinv;
+            w[14] -= l * w[7];
+            w[7] = l;
+        }
     }
     {
         let pv = pivot(w[9], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[9] = dinv;
-        let t0 = w[10];
-        let l0 = t0 * dinv;
-        w[11] -= l0 * t0;
-        w[10] = l0;
+        {
+            let l = w[10] * dinv;
+            w[11] -= l * w[10];
+            w[10] = l;
+        }
     }
     {
         let pv = pivot(w[11], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[11] = dinv;
-        let t0 = w[12];
-        let t1 = w[13];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[14] -= l0 * t0;
-        w[17] -= l1 * t0;
-        w[168] -= l1 * t1;
-        w[12] = l0;
-        w[13] = l1;
+        {
+            let l = w[13] * dinv;
+            w[17] -= l * w[12];
+            w[168] -= l * w[13];
+            w[13] = l;
+        }
+        {
+            let l = w[12] * dinv;
+            w[14] -= l * w[12];
+            w[12] = l;
+        }
     }
     {
         let pv = pivot(w[14], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[14] = dinv;
-        let t0 = w[15];
-        let t1 = w[16];
-        let t2 = w[17];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[18] -= l0 * t0;
-        w[20] -= l1 * t0;
-        w[21] -= l2 * t0;
-        w[156] -= l1 * t1;
-        w[159] -= l2 * t1;
-        w[168] -= l2 * t2;
-        w[15] = l0;
-        w[16] = l1;
-        w[17] = l2;
+        {
+            let l = w[17] * dinv;
+            w[21] -= l * w[15];
+            w[159] -= l * w[16];
+            w[168] -= l * w[17];
+            w[17] = l;
+        }
+        {
+            let l = w[16] * dinv;
+            w[20] -= l * w[15];
+            w[156] -= l * w[16];
+            w[16] = l;
+        }
+        {
+            let l = w[15] * dinv;
+            w[18] -= l * w[15];
+            w[15] = l;
+        }
     }
     {
         let pv = pivot(w[18], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[18] = dinv;
-        let t0 = w[19];
-        let t1 = w[20];
-        let t2 = w[21];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[22] -= l0 * t0;
-        w[23] -= l1 * t0;
-        w[24] -= l2 * t0;
-        w[156] -= l1 * t1;
-        w[159] -= l2 * t1;
-        w[168] -= l2 * t2;
-        w[19] = l0;
-        w[20] = l1;
-        w[21] = l2;
+        {
+            let l = w[21] * dinv;
+            w[24] -= l * w[19];
+            w[159] -= l * w[20];
+            w[168] -= l * w[21];
+            w[21] = l;
+        }
+        {
+            let l = w[20] * dinv;
+            w[23] -= l * w[19];
+            w[156] -= l * w[20];
+            w[20] = l;
+        }
+        {
+            let l = w[19] * dinv;
+            w[22] -= l * w[19];
+            w[19] = l;
+        }
     }
     {
         let pv = pivot(w[22], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[22] = dinv;
-        let t0 = w[23];
-        let t1 = w[24];
-        let t2 = w[25];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[156] -= l0 * t0;
-        w[159] -= l1 * t0;
-        w[160] -= l2 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l2 * t2;
-        w[23] = l0;
-        w[24] = l1;
-        w[25] = l2;
+        {
+            let l = w[25] * dinv;
+            w[160] -= l * w[23];
+            w[169] -= l * w[24];
+            w[170] -= l * w[25];
+            w[25] = l;
+        }
+        {
+            let l = w[24] * dinv;
+            w[159] -= l * w[23];
+            w[168] -= l * w[24];
+            w[24] = l;
+        }
+        {
+            let l = w[23] * dinv;
+            w[156] -= l * w[23];
+            w[23] = l;
+        }
     }
     {
         let pv = pivot(w[26], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[26] = dinv;
-        let t0 = w[27];
-        let l0 = t0 * dinv;
-        w[28] -= l0 * t0;
-        w[27] = l0;
+        {
+            let l = w[27] * dinv;
+            w[28] -= l * w[27];
+            w[27] = l;
+        }
     }
     {
         let pv = pivot(w[28], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[28] = dinv;
-        let t0 = w[29];
-        let l0 = t0 * dinv;
-        w[30] -= l0 * t0;
-        w[29] = l0;
+        {
+            let l = w[29] * dinv;
+            w[30] -= l * w[29];
+            w[29] = l;
+        }
     }
     {
         let pv = pivot(w[30], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[30] = dinv;
-        let t0 = w[31];
-        let t1 = w[32];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[33] -= l0 * t0;
-        w[34] -= l1 * t0;
-        w[36] -= l1 * t1;
-        w[31] = l0;
-        w[32] = l1;
+        {
+            let l = w[32] * dinv;
+            w[34] -= l * w[31];
+            w[36] -= l * w[32];
+            w[32] = l;
+        }
+        {
+            let l = w[31] * dinv;
+            w[33] -= l * w[31];
+            w[31] = l;
+        }
     }
     {
         let pv = pivot(w[33], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[33] = dinv;
-        let t0 = w[34];
-        let t1 = w[35];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[36] -= l0 * t0;
-        w[37] -= l1 * t0;
-        w[128] -= l1 * t1;
-        w[34] = l0;
-        w[35] = l1;
+        {
+            let l = w[35] * dinv;
+            w[37] -= l * w[34];
+            w[128] -= l * w[35];
+            w[35] = l;
+        }
+        {
+            let l = w[34] * dinv;
+            w[36] -= l * w[34];
+            w[34] = l;
+        }
     }
     {
         let pv = pivot(w[36], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[36] = dinv;
-        let t0 = w[37];
-        let t1 = w[38];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[128] -= l0 * t0;
-        w[131] -= l1 * t0;
-        w[165] -= l1 * t1;
-        w[37] = l0;
-        w[38] = l1;
+        {
+            let l = w[38] * dinv;
+            w[131] -= l * w[37];
+            w[165] -= l * w[38];
+            w[38] = l;
+        }
+        {
+            let l = w[37] * dinv;
+            w[128] -= l * w[37];
+            w[37] = l;
+        }
     }
     {
         let pv = pivot(w[39], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[39] = dinv;
-        let t0 = w[40];
-        let l0 = t0 * dinv;
-        w[41] -= l0 * t0;
-        w[40] = l0;
+        {
+            let l = w[40] * dinv;
+            w[41] -= l * w[40];
+            w[40] = l;
+        }
     }
     {
         let pv = pivot(w[41], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[41] = dinv;
-        let t0 = w[42];
-        let l0 = t0 * dinv;
-        w[43] -= l0 * t0;
-        w[42] = l0;
+        {
+            let l = w[42] * dinv;
+            w[43] -= l * w[42];
+            w[42] = l;
+        }
     }
     {
         let pv = pivot(w[43], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[43] = dinv;
-        let t0 = w[44];
-        let t1 = w[45];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[46] -= l0 * t0;
-        w[47] -= l1 * t0;
-        w[49] -= l1 * t1;
-        w[44] = l0;
-        w[45] = l1;
+        {
+            let l = w[45] * dinv;
+            w[47] -= l * w[44];
+            w[49] -= l * w[45];
+            w[45] = l;
+        }
+        {
+            let l = w[44] * dinv;
+            w[46] -= l * w[44];
+            w[44] = l;
+        }
     }
     {
         let pv = pivot(w[46], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[46] = dinv;
-        let t0 = w[47];
-        let t1 = w[48];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[49] -= l0 * t0;
-        w[50] -= l1 * t0;
-        w[124] -= l1 * t1;
-        w[47] = l0;
-        w[48] = l1;
+        {
+            let l = w[48] * dinv;
+            w[50] -= l * w[47];
+            w[124] -= l * w[48];
+            w[48] = l;
+        }
+        {
+            let l = w[47] * dinv;
+            w[49] -= l * w[47];
+            w[47] = l;
+        }
     }
     {
         let pv = pivot(w[49], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[49] = dinv;
-        let t0 = w[50];
-        let t1 = w[51];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[124] -= l0 * t0;
-        w[127] -= l1 * t0;
-        w[161] -= l1 * t1;
-        w[50] = l0;
-        w[51] = l1;
+        {
+            let l = w[51] * dinv;
+            w[127] -= l * w[50];
+            w[161] -= l * w[51];
+            w[51] = l;
+        }
+        {
+            let l = w[50] * dinv;
+            w[124] -= l * w[50];
+            w[50] = l;
+        }
     }
     {
         let pv = pivot(w[52], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[52] = dinv;
-        let t0 = w[53];
-        let l0 = t0 * dinv;
-        w[54] -= l0 * t0;
-        w[53] = l0;
+        {
+            let l = w[53] * dinv;
+            w[54] -= l * w[53];
+            w[53] = l;
+        }
     }
     {
         let pv = pivot(w[54], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[54] = dinv;
-        let t0 = w[55];
-        let l0 = t0 * dinv;
-        w[56] -= l0 * t0;
-        w[55] = l0;
+        {
+            let l = w[55] * dinv;
+            w[56] -= l * w[55];
+            w[55] = l;
+        }
     }
     {
         let pv = pivot(w[56], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[56] = dinv;
-        let t0 = w[57];
-        let t1 = w[58];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[59] -= l0 * t0;
-        w[60] -= l1 * t0;
-        w[62] -= l1 * t1;
-        w[57] = l0;
-        w[58] = l1;
+        {
+            let l = w[58] * dinv;
+            w[60] -= l * w[57];
+            w[62] -= l * w[58];
+            w[58] = l;
+        }
+        {
+            let l = w[57] * dinv;
+            w[59] -= l * w[57];
+            w[57] = l;
+        }
     }
     {
         let pv = pivot(w[59], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[59] = dinv;
-        let t0 = w[60];
-        let t1 = w[61];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[62] -= l0 * t0;
-        w[63] -= l1 * t0;
-        w[81] -= l1 * t1;
-        w[60] = l0;
-        w[61] = l1;
+        {
+            let l = w[61] * dinv;
+            w[63] -= l * w[60];
+            w[81] -= l * w[61];
+            w[61] = l;
+        }
+        {
+            let l = w[60] * dinv;
+            w[62] -= l * w[60];
+            w[60] = l;
+        }
     }
     {
         let pv = pivot(w[62], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[62] = dinv;
-        let t0 = w[63];
-        let t1 = w[64];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[81] -= l0 * t0;
-        w[84] -= l1 * t0;
-        w[156] -= l1 * t1;
-        w[63] = l0;
-        w[64] = l1;
+        {
+            let l = w[64] * dinv;
+            w[84] -= l * w[63];
+            w[156] -= l * w[64];
+            w[64] = l;
+        }
+        {
+            let l = w[63] * dinv;
+            w[81] -= l * w[63];
+            w[63] = l;
+        }
     }
     {
         let pv = pivot(w[65], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[65] = dinv;
-        let t0 = w[66];
-        let l0 = t0 * dinv;
-        w[67] -= l0 * t0;
-        w[66] = l0;
+        {
+            let l = w[66] * dinv;
+            w[67] -= l * w[66];
+            w[66] = l;
+        }
     }
     {
         let pv = pivot(w[67], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[67] = dinv;
-        let t0 = w[68];
-        let l0 = t0 * dinv;
-        w[77] -= l0 * t0;
-        w[68] = l0;
+        {
+            let l = w[68] * dinv;
+            w[77] -= l * w[68];
+            w[68] = l;
+        }
     }
     {
         let pv = pivot(w[69], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[69] = dinv;
-        let t0 = w[70];
-        let l0 = t0 * dinv;
-        w[71] -= l0 * t0;
-        w[70] = l0;
+        {
+            let l = w[70] * dinv;
+            w[71] -= l * w[70];
+            w[70] = l;
+        }
     }
     {
         let pv = pivot(w[71], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[71] = dinv;
-        let t0 = w[72];
-        let t1 = w[73];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[77] -= l0 * t0;
-        w[79] -= l1 * t0;
-        w[85] -= l1 * t1;
-        w[72] = l0;
-        w[73] = l1;
+        {
+            let l = w[73] * dinv;
+            w[79] -= l * w[72];
+            w[85] -= l * w[73];
+            w[73] = l;
+        }
+        {
+            let l = w[72] * dinv;
+            w[77] -= l * w[72];
+            w[72] = l;
+        }
     }
     {
         let pv = pivot(w[74], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[74] = dinv;
-        let t0 = w[75];
-        let t1 = w[76];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[77] -= l0 * t0;
-        w[80] -= l1 * t0;
-        w[115] -= l1 * t1;
-        w[75] = l0;
-        w[76] = l1;
+        {
+            let l = w[76] * dinv;
+            w[80] -= l * w[75];
+            w[115] -= l * w[76];
+            w[76] = l;
+        }
+        {
+            let l = w[75] * dinv;
+            w[77] -= l * w[75];
+            w[75] = l;
+        }
     }
     {
         let pv = pivot(w[77], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[77] = dinv;
-        let t0 = w[78];
-        let t1 = w[79];
-        let t2 = w[80];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[81] -= l0 * t0;
-        w[82] -= l1 * t0;
-        w[83] -= l2 * t0;
-        w[85] -= l1 * t1;
-        w[87] -= l2 * t1;
-        w[115] -= l2 * t2;
-        w[78] = l0;
-        w[79] = l1;
-        w[80] = l2;
+        {
+            let l = w[80] * dinv;
+            w[83] -= l * w[78];
+            w[87] -= l * w[79];
+            w[115] -= l * w[80];
+            w[80] = l;
+        }
+        {
+            let l = w[79] * dinv;
+            w[82] -= l * w[78];
+            w[85] -= l * w[79];
+            w[79] = l;
+        }
+        {
+            let l = w[78] * dinv;
+            w[81] -= l * w[78];
+            w[78] = l;
+        }
     }
     {
         let pv = pivot(w[81], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[81] = dinv;
-        let t0 = w[82];
-        let t1 = w[83];
-        let t2 = w[84];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[85] -= l0 * t0;
-        w[87] -= l1 * t0;
-        w[88] -= l2 * t0;
-        w[115] -= l1 * t1;
-        w[119] -= l2 * t1;
-        w[156] -= l2 * t2;
-        w[82] = l0;
-        w[83] = l1;
-        w[84] = l2;
+        {
+            let l = w[84] * dinv;
+            w[88] -= l * w[82];
+            w[119] -= l * w[83];
+            w[156] -= l * w[84];
+            w[84] = l;
+        }
+        {
+            let l = w[83] * dinv;
+            w[87] -= l * w[82];
+            w[115] -= l * w[83];
+            w[83] = l;
+        }
+        {
+            let l = w[82] * dinv;
+            w[85] -= l * w[82];
+            w[82] = l;
+        }
     }
     {
         let pv = pivot(w[85], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[85] = dinv;
-        let t0 = w[86];
-        let t1 = w[87];
-        let t2 = w[88];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[89] -= l0 * t0;
-        w[90] -= l1 * t0;
-        w[92] -= l2 * t0;
-        w[115] -= l1 * t1;
-        w[119] -= l2 * t1;
-        w[156] -= l2 * t2;
-        w[86] = l0;
-        w[87] = l1;
-        w[88] = l2;
+        {
+            let l = w[88] * dinv;
+            w[92] -= l * w[86];
+            w[119] -= l * w[87];
+            w[156] -= l * w[88];
+            w[88] = l;
+        }
+        {
+            let l = w[87] * dinv;
+            w[90] -= l * w[86];
+            w[115] -= l * w[87];
+            w[87] = l;
+        }
+        {
+            let l = w[86] * dinv;
+            w[89] -= l * w[86];
+            w[86] = l;
+        }
     }
     {
         let pv = pivot(w[89], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[89] = dinv;
-        let t0 = w[90];
-        let t1 = w[91];
-        let t2 = w[92];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[115] -= l0 * t0;
-        w[116] -= l1 * t0;
-        w[119] -= l2 * t0;
-        w[120] -= l1 * t1;
-        w[123] -= l2 * t1;
-        w[156] -= l2 * t2;
-        w[90] = l0;
-        w[91] = l1;
-        w[92] = l2;
+        {
+            let l = w[92] * dinv;
+            w[119] -= l * w[90];
+            w[123] -= l * w[91];
+            w[156] -= l * w[92];
+            w[92] = l;
+        }
+        {
+            let l = w[91] * dinv;
+            w[116] -= l * w[90];
+            w[120] -= l * w[91];
+            w[91] = l;
+        }
+        {
+            let l = w[90] * dinv;
+            w[115] -= l * w[90];
+            w[90] = l;
+        }
     }
     {
         let pv = pivot(w[93], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[93] = dinv;
-        let t0 = w[94];
-        let l0 = t0 * dinv;
-        w[95] -= l0 * t0;
-        w[94] = l0;
+        {
+            let l = w[94] * dinv;
+            w[95] -= l * w[94];
+            w[94] = l;
+        }
     }
     {
         let pv = pivot(w[95], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[95] = dinv;
-        let t0 = w[96];
-        let l0 = t0 * dinv;
-        w[107] -= l0 * t0;
-        w[96] = l0;
+        {
+            let l = w[96] * dinv;
+            w[107] -= l * w[96];
+            w[96] = l;
+        }
     }
     {
         let pv = pivot(w[97], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[97] = dinv;
-        let t0 = w[98];
-        let t1 = w[99];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[107] -= l0 * t0;
-        w[109] -= l1 * t0;
-        w[115] -= l1 * t1;
-        w[98] = l0;
-        w[99] = l1;
+        {
+            let l = w[99] * dinv;
+            w[109] -= l * w[98];
+            w[115] -= l * w[99];
+            w[99] = l;
+        }
+        {
+            let l = w[98] * dinv;
+            w[107] -= l * w[98];
+            w[98] = l;
+        }
     }
     {
         let pv = pivot(w[100], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[100] = dinv;
-        let t0 = w[101];
-        let l0 = t0 * dinv;
-        w[102] -= l0 * t0;
-        w[101] = l0;
+        {
+            let l = w[101] * dinv;
+            w[102] -= l * w[101];
+            w[101] = l;
+        }
     }
     {
         let pv = pivot(w[102], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[102] = dinv;
-        let t0 = w[103];
-        let l0 = t0 * dinv;
-        w[104] -= l0 * t0;
-        w[103] = l0;
+        {
+            let l = w[103] * dinv;
+            w[104] -= l * w[103];
+            w[103] = l;
+        }
     }
     {
         let pv = pivot(w[104], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[104] = dinv;
-        let t0 = w[105];
-        let t1 = w[106];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[111] -= l0 * t0;
-        w[114] -= l1 * t0;
-        w[128] -= l1 * t1;
-        w[105] = l0;
-        w[106] = l1;
+        {
+            let l = w[106] * dinv;
+            w[114] -= l * w[105];
+            w[128] -= l * w[106];
+            w[106] = l;
+        }
+        {
+            let l = w[105] * dinv;
+            w[111] -= l * w[105];
+            w[105] = l;
+        }
     }
     {
         let pv = pivot(w[107], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[107] = dinv;
-        let t0 = w[108];
-        let t1 = w[109];
-        let t2 = w[110];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[111] -= l0 * t0;
-        w[112] -= l1 * t0;
-        w[114] -= l2 * t0;
-        w[115] -= l1 * t1;
-        w[118] -= l2 * t1;
-        w[128] -= l2 * t2;
-        w[108] = l0;
-        w[109] = l1;
-        w[110] = l2;
+        {
+            let l = w[110] * dinv;
+            w[114] -= l * w[108];
+            w[118] -= l * w[109];
+            w[128] -= l * w[110];
+            w[110] = l;
+        }
+        {
+            let l = w[109] * dinv;
+            w[112] -= l * w[108];
+            w[115] -= l * w[109];
+            w[109] = l;
+        }
+        {
+            let l = w[108] * dinv;
+            w[111] -= l * w[108];
+            w[108] = l;
+        }
     }
     {
         let pv = pivot(w[111], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[111] = dinv;
-        let t0 = w[112];
-        let t1 = w[113];
-        let t2 = w[114];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[115] -= l0 * t0;
-        w[116] -= l1 * t0;
-        w[118] -= l2 * t0;
-        w[120] -= l1 * t1;
-        w[122] -= l2 * t1;
-        w[128] -= l2 * t2;
-        w[112] = l0;
-        w[113] = l1;
-        w[114] = l2;
+        {
+            let l = w[114] * dinv;
+            w[118] -= l * w[112];
+            w[122] -= l * w[113];
+            w[128] -= l * w[114];
+            w[114] = l;
+        }
+        {
+            let l = w[113] * dinv;
+            w[116] -= l * w[112];
+            w[120] -= l * w[113];
+            w[113] = l;
+        }
+        {
+            let l = w[112] * dinv;
+            w[115] -= l * w[112];
+            w[112] = l;
+        }
     }
     {
         let pv = pivot(w[115], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[115] = dinv;
-        let t0 = w[116];
-        let t1 = w[117];
-        let t2 = w[118];
-        let t3 = w[119];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[120] -= l0 * t0;
-        w[121] -= l1 * t0;
-        w[122] -= l2 * t0;
-        w[123] -= l3 * t0;
-        w[124] -= l1 * t1;
-        w[125] -= l2 * t1;
-        w[126] -= l3 * t1;
-        w[128] -= l2 * t2;
-        w[129] -= l3 * t2;
-        w[156] -= l3 * t3;
-        w[116] = l0;
-        w[117] = l1;
-        w[118] = l2;
-        w[119] = l3;
+        {
+            let l = w[119] * dinv;
+            w[123] -= l * w[116];
+            w[126] -= l * w[117];
+            w[129] -= l * w[118];
+            w[156] -= l * w[119];
+            w[119] = l;
+        }
+        {
+            let l = w[118] * dinv;
+            w[122] -= l * w[116];
+            w[125] -= l * w[117];
+            w[128] -= l * w[118];
+            w[118] = l;
+        }
+        {
+            let l = w[117] * dinv;
+            w[121] -= l * w[116];
+            w[124] -= l * w[117];
+            w[117] = l;
+        }
+        {
+            let l = w[116] * dinv;
+            w[120] -= l * w[116];
+            w[116] = l;
+        }
     }
     {
         let pv = pivot(w[120], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[120] = dinv;
-        let t0 = w[121];
-        let t1 = w[122];
-        let t2 = w[123];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[124] -= l0 * t0;
-        w[125] -= l1 * t0;
-        w[126] -= l2 * t0;
-        w[128] -= l1 * t1;
-        w[129] -= l2 * t1;
-        w[156] -= l2 * t2;
-        w[121] = l0;
-        w[122] = l1;
-        w[123] = l2;
+        {
+            let l = w[123] * dinv;
+            w[126] -= l * w[121];
+            w[129] -= l * w[122];
+            w[156] -= l * w[123];
+            w[123] = l;
+        }
+        {
+            let l = w[122] * dinv;
+            w[125] -= l * w[121];
+            w[128] -= l * w[122];
+            w[122] = l;
+        }
+        {
+            let l = w[121] * dinv;
+            w[124] -= l * w[121];
+            w[121] = l;
+        }
     }
     {
         let pv = pivot(w[124], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[124] = dinv;
-        let t0 = w[125];
-        let t1 = w[126];
-        let t2 = w[127];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[128] -= l0 * t0;
-        w[129] -= l1 * t0;
-        w[130] -= l2 * t0;
-        w[156] -= l1 * t1;
-        w[157] -= l2 * t1;
-        w[161] -= l2 * t2;
-        w[125] = l0;
-        w[126] = l1;
-        w[127] = l2;
+        {
+            let l = w[127] * dinv;
+            w[130] -= l * w[125];
+            w[157] -= l * w[126];
+            w[161] -= l * w[127];
+            w[127] = l;
+        }
+        {
+            let l = w[126] * dinv;
+            w[129] -= l * w[125];
+            w[156] -= l * w[126];
+            w[126] = l;
+        }
+        {
+            let l = w[125] * dinv;
+            w[128] -= l * w[125];
+            w[125] = l;
+        }
     }
     {
         let pv = pivot(w[128], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[128] = dinv;
-        let t0 = w[129];
-        let t1 = w[130];
-        let t2 = w[131];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[156] -= l0 * t0;
-        w[157] -= l1 * t0;
-        w[158] -= l2 * t0;
-        w[161] -= l1 * t1;
-        w[162] -= l2 * t1;
-        w[165] -= l2 * t2;
-        w[129] = l0;
-        w[130] = l1;
-        w[131] = l2;
+        {
+            let l = w[131] * dinv;
+            w[158] -= l * w[129];
+            w[162] -= l * w[130];
+            w[165] -= l * w[131];
+            w[131] = l;
+        }
+        {
+            let l = w[130] * dinv;
+            w[157] -= l * w[129];
+            w[161] -= l * w[130];
+            w[130] = l;
+        }
+        {
+            let l = w[129] * dinv;
+            w[156] -= l * w[129];
+            w[129] = l;
+        }
     }
     {
         let pv = pivot(w[132], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[132] = dinv;
-        let t0 = w[133];
-        let l0 = t0 * dinv;
-        w[134] -= l0 * t0;
-        w[133] = l0;
+        {
+            let l = w[133] * dinv;
+            w[134] -= l * w[133];
+            w[133] = l;
+        }
     }
     {
         let pv = pivot(w[134], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[134] = dinv;
-        let t0 = w[135];
-        let l0 = t0 * dinv;
-        w[152] -= l0 * t0;
-        w[135] = l0;
+        {
+            let l = w[135] * dinv;
+            w[152] -= l * w[135];
+            w[135] = l;
+        }
     }
     {
         let pv = pivot(w[136], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[136] = dinv;
-        let t0 = w[137];
-        let l0 = t0 * dinv;
-        w[138] -= l0 * t0;
-        w[137] = l0;
+        {
+            let l = w[137] * dinv;
+            w[138] -= l * w[137];
+            w[137] = l;
+        }
     }
     {
         let pv = pivot(w[138], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[138] = dinv;
-        let t0 = w[139];
-        let t1 = w[140];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[152] -= l0 * t0;
-        w[154] -= l1 * t0;
-        w[168] -= l1 * t1;
-        w[139] = l0;
-        w[140] = l1;
+        {
+            let l = w[140] * dinv;
+            w[154] -= l * w[139];
+            w[168] -= l * w[140];
+            w[140] = l;
+        }
+        {
+            let l = w[139] * dinv;
+            w[152] -= l * w[139];
+            w[139] = l;
+        }
     }
     {
         let pv = pivot(w[141], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[141] = dinv;
-        let t0 = w[142];
-        let l0 = t0 * dinv;
-        w[143] -= l0 * t0;
-        w[142] = l0;
+        {
+            let l = w[142] * dinv;
+            w[143] -= l * w[142];
+            w[142] = l;
+        }
     }
     {
         let pv = pivot(w[143], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[143] = dinv;
-        let t0 = w[144];
-        let l0 = t0 * dinv;
-        w[145] -= l0 * t0;
-        w[144] = l0;
+        {
+            let l = w[144] * dinv;
+            w[145] -= l * w[144];
+            w[144] = l;
+        }
     }
     {
         let pv = pivot(w[145], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[145] = dinv;
-        let t0 = w[146];
-        let t1 = w[147];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[148] -= l0 * t0;
-        w[150] -= l1 * t0;
-        w[165] -= l1 * t1;
-        w[146] = l0;
-        w[147] = l1;
+        {
+            let l = w[147] * dinv;
+            w[150] -= l * w[146];
+            w[165] -= l * w[147];
+            w[147] = l;
+        }
+        {
+            let l = w[146] * dinv;
+            w[148] -= l * w[146];
+            w[146] = l;
+        }
     }
     {
         let pv = pivot(w[148], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[148] = dinv;
-        let t0 = w[149];
-        let t1 = w[150];
-        let t2 = w[151];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[152] -= l0 * t0;
-        w[153] -= l1 * t0;
-        w[155] -= l2 * t0;
-        w[165] -= l1 * t1;
-        w[167] -= l2 * t1;
-        w[170] -= l2 * t2;
-        w[149] = l0;
-        w[150] = l1;
-        w[151] = l2;
+        {
+            let l = w[151] * dinv;
+            w[155] -= l * w[149];
+            w[167] -= l * w[150];
+            w[170] -= l * w[151];
+            w[151] = l;
+        }
+        {
+            let l = w[150] * dinv;
+            w[153] -= l * w[149];
+            w[165] -= l * w[150];
+            w[150] = l;
+        }
+        {
+            let l = w[149] * dinv;
+            w[152] -= l * w[149];
+            w[149] = l;
+        }
     }
     {
         let pv = pivot(w[152], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[152] = dinv;
-        let t0 = w[153];
-        let t1 = w[154];
-        let t2 = w[155];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[165] -= l0 * t0;
-        w[166] -= l1 * t0;
-        w[167] -= l2 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l2 * t2;
-        w[153] = l0;
-        w[154] = l1;
-        w[155] = l2;
+        {
+            let l = w[155] * dinv;
+            w[167] -= l * w[153];
+            w[169] -= l * w[154];
+            w[170] -= l * w[155];
+            w[155] = l;
+        }
+        {
+            let l = w[154] * dinv;
+            w[166] -= l * w[153];
+            w[168] -= l * w[154];
+            w[154] = l;
+        }
+        {
+            let l = w[153] * dinv;
+            w[165] -= l * w[153];
+            w[153] = l;
+        }
     }
     {
         let pv = pivot(w[156], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[156] = dinv;
-        let t0 = w[157];
-        let t1 = w[158];
-        let t2 = w[159];
-        let t3 = w[160];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        let l3 = t3 * dinv;
-        w[161] -= l0 * t0;
-        w[162] -= l1 * t0;
-        w[163] -= l2 * t0;
-        w[164] -= l3 * t0;
-        w[165] -= l1 * t1;
-        w[166] -= l2 * t1;
-        w[167] -= l3 * t1;
-        w[168] -= l2 * t2;
-        w[169] -= l3 * t2;
-        w[170] -= l3 * t3;
-        w[157] = l0;
-        w[158] = l1;
-        w[159] = l2;
-        w[160] = l3;
+        {
+            let l = w[160] * dinv;
+            w[164] -= l * w[157];
+            w[167] -= l * w[158];
+            w[169] -= l * w[159];
+            w[170] -= l * w[160];
+            w[160] = l;
+        }
+        {
+            let l = w[159] * dinv;
+            w[163] -= l * w[157];
+            w[166] -= l * w[158];
+            w[168] -= l * w[159];
+            w[159] = l;
+        }
+        {
+            let l = w[158] * dinv;
+            w[162] -= l * w[157];
+            w[165] -= l * w[158];
+            w[158] = l;
+        }
+        {
+            let l = w[157] * dinv;
+            w[161] -= l * w[157];
+            w[157] = l;
+        }
     }
     {
         let pv = pivot(w[161], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[161] = dinv;
-        let t0 = w[162];
-        let t1 = w[163];
-        let t2 = w[164];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        let l2 = t2 * dinv;
-        w[165] -= l0 * t0;
-        w[166] -= l1 * t0;
-        w[167] -= l2 * t0;
-        w[168] -= l1 * t1;
-        w[169] -= l2 * t1;
-        w[170] -= l2 * t2;
-        w[162] = l0;
-        w[163] = l1;
-        w[164] = l2;
+        {
+            let l = w[164] * dinv;
+            w[167] -= l * w[162];
+            w[169] -= l * w[163];
+            w[170] -= l * w[164];
+            w[164] = l;
+        }
+        {
+            let l = w[163] * dinv;
+            w[166] -= l * w[162];
+            w[168] -= l * w[163];
+            w[163] = l;
+        }
+        {
+            let l = w[162] * dinv;
+            w[165] -= l * w[162];
+            w[162] = l;
+        }
     }
     {
         let pv = pivot(w[165], true, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[165] = dinv;
-        let t0 = w[166];
-        let t1 = w[167];
-        let l0 = t0 * dinv;
-        let l1 = t1 * dinv;
-        w[168] -= l0 * t0;
-        w[169] -= l1 * t0;
-        w[170] -= l1 * t1;
-        w[166] = l0;
-        w[167] = l1;
+        {
+            let l = w[167] * dinv;
+            w[169] -= l * w[166];
+            w[170] -= l * w[167];
+            w[167] = l;
+        }
+        {
+            let l = w[166] * dinv;
+            w[168] -= l * w[166];
+            w[166] = l;
+        }
     }
     {
         let pv = pivot(w[168], false, reg, count);
         *fin += pv * 0.0;
         let dinv = 1.0 / pv;
         w[168] = dinv;
-        let t0 = w[169];
-        let l0 = t0 * dinv;
-        w[170] -= l0 * t0;
-        w[169] = l0;
+        {
+            let l = w[169] * dinv;
+            w[170] -= l * w[169];
+            w[169] = l;
+        }
     }
     let pv = pivot(w[170], false, reg, count);
     *fin += pv * 0.0;
