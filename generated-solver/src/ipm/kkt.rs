@@ -548,28 +548,23 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         wc: ds,
     };
     let (ok, _) = solve(prob, scaling, factor, e, y, rhs, xz, mode, settings);
-    ok && embed_step::<T, N, M, D, F, S, true>(prob, ws, rhs_tau, rhs_kappa)
+    ok && embed_step(prob, ws, rhs_tau, rhs_kappa, true)
 }
 
 /// Completes the direction in `ws.step` from the solution [Δx₁; Δz₁] of
 /// its Newton system in `ws.step.xz`: Δτ from the embedding's τ row with
 /// τ and κ parts `rhs_tau`, `rhs_kappa`, then (Δx, Δz) = (Δx₁, Δz₁) +
-/// Δτ (x₂, z₂) and Δκ; without `WITH_X`, Δx is left as Δx₁ (the affine
-/// step, whose Δx nothing reads). Always true (the caller's `&&` chain
+/// Δτ (x₂, z₂) and Δκ; without `with_x`, Δx is left as Δx₁ (the affine
+/// step, whose Δx nothing reads; a flag, not a const parameter, so the
+/// function is not instantiated twice: a second instance changed the
+/// inlining around it and cost 25 KB of Cortex-M7 code). Always true (the caller's `&&` chain
 /// reads it).
-pub(super) fn embed_step<
-    T: Float,
-    const N: usize,
-    const M: usize,
-    const D: usize,
-    const F: usize,
-    const S: usize,
-    const WITH_X: bool,
->(
+pub(super) fn embed_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F, S>,
     rhs_tau: T,
     rhs_kappa: T,
+    with_x: bool,
 ) -> bool {
     let Workspace {
         x,
@@ -613,7 +608,7 @@ pub(super) fn embed_step<
     *dtau_out = dtau;
 
     // (Δx, Δz) = (x₁, z₁) + Δτ (x₂, z₂)
-    let from = if WITH_X { 0 } else { n };
+    let from = if with_x { 0 } else { n };
     let (d, b) = (xz.get_mut(from..).unwrap_or(&mut []), xz2.get(from..).unwrap_or(&[]));
     for (d, &b) in d.iter_mut().zip(b) {
         *d += dtau * b;

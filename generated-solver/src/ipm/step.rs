@@ -21,7 +21,7 @@ pub(super) fn affine<T: Float, const N: usize, const M: usize, const D: usize, c
     copy(&mut ws.step.s, &ws.s);
     let rhs_tau = ws.res.rtau;
     let rhs_kappa = ws.tau * ws.kappa;
-    kkt::update(prob, ws, settings) && kkt::embed_step::<T, N, M, D, F, S, false>(prob, ws, rhs_tau, rhs_kappa)
+    kkt::update(prob, ws, settings) && kkt::embed_step(prob, ws, rhs_tau, rhs_kappa, false)
 }
 
 /// Combined step from the affine one in `ws.step`: right-hand side
