@@ -123,7 +123,8 @@ pub type AProducts<T> = fn(a: &[T], yc: &mut [T], xr: &[T], yr: &mut [T], xc: &[
 pub type AScaleNorms<T> = fn(a: &mut [T], dw: &[T], ew: &[T], dnorm: &mut [T], enorm: &mut [T]);
 
 /// A's values `a` (order of [`Structure::a_row`]) stored at their
-/// positions ([`KktLayout::a_pos`]) in the factor storage `factor`.
+/// positions in the factor storage `factor`, which the generated kernel
+/// has as constants (so the spec emits no [`KktLayout::a_pos`]).
 /// Arguments: `(a, factor)`.
 pub type AScatter<T> = fn(a: &[T], factor: &mut [T]);
 
