@@ -557,8 +557,8 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
 /// Δτ (x₂, z₂) and Δκ; without `with_x`, Δx is left as Δx₁ (the affine
 /// step, whose Δx nothing reads; a flag, not a const parameter, so the
 /// function is not instantiated twice: a second instance changed the
-/// inlining around it and cost 25 KB of Cortex-M7 code). Always true (the caller's `&&` chain
-/// reads it).
+/// inlining around it and cost 25 KB of Cortex-M7 code). Always true
+/// (the caller's `&&` chain reads it).
 pub(super) fn embed_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     prob: &Problem<'_, T>,
     ws: &mut Workspace<T, N, M, D, F, S>,
