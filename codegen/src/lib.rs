@@ -27,6 +27,7 @@ pub mod oracle;
 pub mod params;
 pub mod problem;
 pub mod products;
+pub mod runs;
 pub mod schedule;
 pub mod solution;
 pub mod spec;

@@ -15,6 +15,7 @@
 use std::collections::BTreeMap;
 
 use crate::eval::EvalProgram;
+use crate::runs::{Run, runs};
 
 /// The entries of one segment, relative to its bases.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -68,18 +69,17 @@ impl Products {
             let stage = prog.row_stage.get(r).copied().unwrap_or(0);
             by_stage.entry(stage).or_default().push(e);
         }
-        let mut segments: Vec<Segment> = Vec::new();
-        let mut runs: Vec<SegmentRun> = Vec::new();
+        let mut items = Vec::new();
         for es in by_stage.into_values() {
             let r0 = es.iter().map(|&e| entries[e].0).min().unwrap_or(0);
             let c0 = es.iter().map(|&e| entries[e].1).min().unwrap_or(0);
             let mut blocks: Vec<usize> = Vec::new();
-            let mut block_base: Vec<usize> = Vec::new();
+            let mut bases: Vec<usize> = Vec::new();
             let mut rel = Vec::with_capacity(es.len());
             for (i, &e) in es.iter().enumerate() {
                 if i == 0 || es[i - 1] + 1 != e {
                     blocks.push(0);
-                    block_base.push(e);
+                    bases.push(e);
                 }
                 let b = blocks.len() - 1;
                 let (r, c) = entries[e];
@@ -92,29 +92,25 @@ impl Products {
                 rows: rel.iter().map(|e| e.2 + 1).max().unwrap_or(0),
                 entries: rel,
             };
-            let id = match segments.iter().position(|s| *s == shape) {
-                Some(i) => i,
-                None => {
-                    segments.push(shape);
-                    segments.len() - 1
-                }
-            };
-            let base = [c0, r0];
-            if let Some(last) = runs.last_mut()
-                && last.segment == id
-                && last.extend(&block_base, base)
-            {
-                continue;
-            }
-            runs.push(SegmentRun {
-                segment: id,
-                block_stride: vec![0; block_base.len()],
-                block_base,
-                base,
-                stride: [0; 2],
-                count: 1,
-            });
+            // each block's first value, then the first column and row
+            bases.extend([c0, r0]);
+            items.push((shape, bases));
         }
+        let (segments, plain) = runs(items);
+        let runs = plain
+            .into_iter()
+            .map(|r| {
+                let nb = r.base.len() - 2;
+                SegmentRun {
+                    segment: r.shape,
+                    block_base: r.base[..nb].to_vec(),
+                    block_stride: r.stride[..nb].to_vec(),
+                    base: [r.base[nb], r.base[nb + 1]],
+                    stride: [r.stride[nb], r.stride[nb + 1]],
+                    count: r.count,
+                }
+            })
+            .collect();
         Self {
             segments,
             runs,
@@ -173,50 +169,6 @@ pub struct DiagonalShape {
     pub entries: Vec<(usize, bool)>,
     /// Length of the window: `0..span`.
     pub span: usize,
-}
-
-/// A run of consecutive items of one shape whose bases advance by constant
-/// strides.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Run {
-    /// Index of the shape.
-    pub shape: usize,
-    /// Bases of the first item.
-    pub base: Vec<usize>,
-    /// Stride of each base between items.
-    pub stride: Vec<usize>,
-    /// Number of items.
-    pub count: usize,
-}
-
-/// The distinct shapes of `items` (shape, bases) and their runs.
-fn runs<S: PartialEq>(items: impl IntoIterator<Item = (S, Vec<usize>)>) -> (Vec<S>, Vec<Run>) {
-    let mut shapes: Vec<S> = Vec::new();
-    let mut runs: Vec<Run> = Vec::new();
-    for (shape, base) in items {
-        let id = match shapes.iter().position(|s| *s == shape) {
-            Some(k) => k,
-            None => {
-                shapes.push(shape);
-                shapes.len() - 1
-            }
-        };
-        if let Some(last) = runs.last_mut()
-            && last.shape == id
-            && let Some(stride) = continued(&last.base, &last.stride, last.count, &base)
-        {
-            last.stride = stride;
-            last.count += 1;
-            continue;
-        }
-        runs.push(Run {
-            shape: id,
-            stride: vec![0; base.len()],
-            base,
-            count: 1,
-        });
-    }
-    (shapes, runs)
 }
 
 /// `positions` relative to their least, and that least (0 for none).
@@ -291,46 +243,6 @@ impl Diagonal {
         let (shapes, runs) = runs(items);
         Some(Self { shapes, runs })
     }
-}
-
-impl SegmentRun {
-    /// Appends a segment of the same shape at these bases if they continue
-    /// the run's strides (any strides, if the run has one segment).
-    fn extend(&mut self, block_base: &[usize], base: [usize; 2]) -> bool {
-        let first: Vec<usize> = self.block_base.iter().chain(&self.base).copied().collect();
-        let stride: Vec<usize> = self.block_stride.iter().chain(&self.stride).copied().collect();
-        let new: Vec<usize> = block_base.iter().chain(&base).copied().collect();
-        let Some(s) = continued(&first, &stride, self.count, &new) else {
-            return false;
-        };
-        let (blocks, rest) = s.split_at(self.block_base.len());
-        let &[c, r] = rest else {
-            return false;
-        };
-        self.block_stride = blocks.to_vec();
-        self.stride = [c, r];
-        self.count += 1;
-        true
-    }
-}
-
-/// The strides of a run of `count` segments whose bases start at `first`
-/// with strides `stride`, once a segment with bases `new` is appended:
-/// `new`'s offsets from `first` if the run has one segment, else `stride`
-/// if `new` continues it; `None` if it does not.
-fn continued(first: &[usize], stride: &[usize], count: usize, new: &[usize]) -> Option<Vec<usize>> {
-    let d = new
-        .iter()
-        .zip(first)
-        .map(|(&n, &o)| n.checked_sub(o))
-        .collect::<Option<Vec<usize>>>()?;
-    if count == 1 {
-        return Some(d);
-    }
-    d.iter()
-        .zip(stride)
-        .all(|(&d, &s)| d == s * count)
-        .then(|| stride.to_vec())
 }
 
 #[cfg(test)]

@@ -13,6 +13,7 @@
 use std::ops::Range;
 
 use crate::kkt::{Kkt, Symbolic};
+use crate::runs;
 
 /// The factorisation of one pivot column, positions relative to its group.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -93,9 +94,9 @@ pub struct Schedule {
 }
 
 impl Schedule {
-    /// Schedules the factor of `kkt`. With `loops`, consecutive groups of the
-    /// same shape become one run; without, every group is its own run
-    /// (straight-line code) and the whole matrix is one group.
+    /// Schedules the factor of `kkt`. With `loops`, its stage groups, and
+    /// consecutive groups of the same shape become one run; without, the
+    /// whole matrix is one group (straight-line code).
     pub fn new(kkt: &Kkt, loops: bool) -> Self {
         let sym = &kkt.symbolic;
         let dim = sym.dim();
@@ -104,54 +105,27 @@ impl Schedule {
         } else {
             std::iter::once(0..dim).collect()
         };
-        let mut shapes: Vec<Shape> = Vec::new();
-        let mut runs: Vec<Run> = Vec::new();
-        for g in groups {
+        let items = groups.into_iter().map(|g| {
             let f_base = sym.col_ptr[g.start];
-            let (shape, x_base, z_base) = shape_of(kkt, sym, g.clone(), f_base);
-            let id = match shapes.iter().position(|s| *s == shape) {
-                Some(i) => i,
-                None => {
-                    shapes.push(shape);
-                    shapes.len() - 1
-                }
-            };
-            if let Some(last) = runs.last_mut()
-                && last.shape == id
-                && loops
-            {
-                // consecutive groups of one shape are a shape's length
-                // apart in pivots; their storage, x and z bases must move
-                // by constant strides (bases only grow along a run: a group
-                // whose x or z base is below the run's cannot continue it)
-                let strides = (
-                    f_base - last.f_base,
-                    x_base.checked_sub(last.x_base),
-                    z_base.checked_sub(last.z_base),
-                );
-                if let (fs, Some(xs), Some(zs)) = strides {
-                    let c = last.count;
-                    let same = (fs, xs, zs) == (last.f_stride * c, last.x_stride * c, last.z_stride * c);
-                    if c == 1 || same {
-                        if c == 1 {
-                            (last.f_stride, last.x_stride, last.z_stride) = (fs, xs, zs);
-                        }
-                        last.count += 1;
-                        continue;
-                    }
-                }
-            }
-            runs.push(Run {
-                shape: id,
-                f_base,
-                x_base,
-                z_base,
-                f_stride: 0,
-                x_stride: 0,
-                z_stride: 0,
-                count: 1,
-            });
-        }
+            let (shape, x_base, z_base) = shape_of(kkt, sym, g, f_base);
+            (shape, vec![f_base, x_base, z_base])
+        });
+        // consecutive groups of one shape are a shape's length apart in
+        // pivots; their storage, x and z bases must move by constant strides
+        let (shapes, plain) = runs::runs(items);
+        let runs = plain
+            .into_iter()
+            .map(|r| Run {
+                shape: r.shape,
+                f_base: r.base[0],
+                x_base: r.base[1],
+                z_base: r.base[2],
+                f_stride: r.stride[0],
+                x_stride: r.stride[1],
+                z_stride: r.stride[2],
+                count: r.count,
+            })
+            .collect();
         Self {
             shapes,
             runs,

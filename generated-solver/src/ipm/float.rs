@@ -66,6 +66,15 @@ pub trait Float:
     fn fmax(self, other: Self) -> Self {
         if other > self || self.is_nan() { other } else { self }
     }
+    /// Larger of two values, NaN if either is (as clarabel's norms).
+    #[inline(always)]
+    fn max_nan(self, other: Self) -> Self {
+        if self.is_nan() || other.is_nan() {
+            Self::NAN
+        } else {
+            self.fmax(other)
+        }
+    }
     /// Smaller of two values; a NaN argument yields the other one (as `f64::min`).
     #[inline(always)]
     fn fmin(self, other: Self) -> Self {

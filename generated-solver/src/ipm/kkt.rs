@@ -102,11 +102,7 @@ pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize,
     // clarabel)
     for ((&pos, &r), (&c, &v)) in k.p_pos.iter().zip(prob.p.row).zip(prob.p.col.iter().zip(prob.p.val)) {
         if r == c {
-            maxdiag = if v.is_nan() || maxdiag.is_nan() {
-                T::NAN
-            } else {
-                maxdiag.fmax(v.abs())
-            };
+            maxdiag = maxdiag.max_nan(v.abs());
         }
         if let Some(f) = factor.get_mut(pos as usize) {
             *f += v;

@@ -63,13 +63,8 @@ pub fn solve<T: Float, const N: usize, const M: usize, const D: usize, const F: 
     let normq = linalg::norm_inf(data.q);
     let normb = linalg::norm_inf(data.b);
     equilibrate::equilibrate(st, &mut data, &mut ws.equil, &mut ws.kkt.e, &mut ws.kkt.y, settings);
-    // as `norm_inf` of [−q; b] itself: the larger, NaN if either is
-    let (nq, nb) = (linalg::norm_inf(data.q), linalg::norm_inf(data.b));
-    ws.kkt.norm_qb = if nq.is_nan() || nb.is_nan() {
-        T::NAN
-    } else {
-        nq.fmax(nb)
-    };
+    // as `norm_inf` of [−q; b] itself
+    ws.kkt.norm_qb = linalg::norm_inf(data.q).max_nan(linalg::norm_inf(data.b));
     let prob = problem::Problem::new(st, &data);
     solver::run(&prob, ws, settings, normq, normb)
 }
