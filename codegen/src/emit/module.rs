@@ -449,8 +449,6 @@ impl<'a> Module<'a> {
         let pos = |i: usize, j: usize| sym.position(i, j).unwrap_or(usize::MAX);
         let p_row = u32s(prog.p_entries.iter().map(|e| e.0));
         let p_col = u32s(prog.p_entries.iter().map(|e| e.1));
-        let a_row = u32s(prog.a_entries.iter().map(|e| e.0));
-        let a_col = u32s(prog.a_entries.iter().map(|e| e.1));
         let diag = u32s((0..self.kkt.dim()).map(|j| pos(j, j)));
         let p_pos = u32s(prog.p_entries.iter().map(|&(r, c)| pos(r, c)));
         let mut soc = Vec::new();
@@ -466,14 +464,12 @@ impl<'a> Module<'a> {
         let groups = cone_groups(&prog.cones);
         quote! {
             //! The fixed structure: pattern of P and A, cones, KKT layout.
-            use super::{D, M, N, NA, NP, R};
+            use super::{D, M, N, NP, R};
             use crate::ipm::{AKernels, Cone, ConeGroups, ConeKind, KktLayout, Structure};
 
             static CONES: [Cone; #nc] = [#(#cones),*];
             static P_ROW: [u32; NP] = [#(#p_row),*];
             static P_COL: [u32; NP] = [#(#p_col),*];
-            static A_ROW: [u32; NA] = [#(#a_row),*];
-            static A_COL: [u32; NA] = [#(#a_col),*];
             static DIAG: [u32; D] = [#(#diag),*];
             static P_POS: [u32; NP] = [#(#p_pos),*];
             static SOC_POS: [u32; #ns] = [#(#soc_pos),*];
@@ -486,11 +482,13 @@ impl<'a> Module<'a> {
                 cones: &CONES,
                 p_row: &P_ROW,
                 p_col: &P_COL,
-                a_row: &A_ROW,
-                a_col: &A_COL,
+                // the kernels have A's pattern as constants
+                a_row: &[],
+                a_col: &[],
                 a_products: Some(AKernels {
                     both: [super::products::a_both::<false>, super::products::a_both::<true>],
                     scale_norms: [super::products::a_scale_norms::<false>, super::products::a_scale_norms::<true>],
+                    scale_rows: super::products::a_scale_rows,
                     scatter: super::products::a_scatter,
                 }),
                 cone_groups: CONE_GROUPS,

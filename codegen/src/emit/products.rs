@@ -4,7 +4,7 @@ use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
 use super::expr::idx;
-use crate::products::{Diagonal, Products, Scatter, Segment};
+use crate::products::{Diagonal, Products, Scatter, Segment, SegmentRun};
 
 /// One segment's products, in storage order: a run of consecutive entries
 /// in one row (or one column) sums in a register, starting from its first
@@ -90,6 +90,38 @@ fn scale_body(seg: &Segment) -> TokenStream {
     out
 }
 
+/// One segment's row scaling, block by block: each value of row r becomes
+/// `v·ew[r]` (the rescaling of A's rows that gives each second-order
+/// cone one scaling).
+fn rows_body(seg: &Segment) -> TokenStream {
+    let mut out = TokenStream::new();
+    for (b, &len) in seg.blocks.iter().enumerate() {
+        let (bi, len_i) = (idx(b), idx(len));
+        let entries = seg.entries.iter().filter(|e| e.0 == b).map(|&(_, o, r, _)| {
+            let (o, r) = (idx(o), idx(r));
+            quote!(blk[#o] *= ew[#r];)
+        });
+        out.extend(quote! {
+            if let Some(blk) = window_mut::<R, #len_i>(a, at[#bi]) {
+                #(#entries)*
+            }
+        });
+    }
+    out
+}
+
+/// The first value of each of a run's blocks in segment `i`.
+fn block_starts(run: &SegmentRun) -> Vec<TokenStream> {
+    run.block_base
+        .iter()
+        .zip(&run.block_stride)
+        .map(|(&b, &s)| {
+            let (b, s) = (idx(b), idx(s));
+            quote!(#b + i * #s)
+        })
+        .collect()
+}
+
 /// `call` for the segments `i` of a run: a block with `i = 0` for one, a
 /// loop for more.
 fn repeat(count: usize, call: TokenStream) -> TokenStream {
@@ -110,8 +142,8 @@ fn repeat(count: usize, call: TokenStream) -> TokenStream {
     }
 }
 
-/// The `products.rs` file: `a_both`, `a_scale_norms`, `a_scatter` and
-/// `regularize` for [`crate::ipm`]'s `Structure`.
+/// The `products.rs` file: `a_both`, `a_scale_norms`, `a_scale_rows`,
+/// `a_scatter` and `regularize` for [`crate::ipm`]'s `Structure`.
 pub fn emit(p: &Products, sc: &Scatter, diag: &Diagonal) -> TokenStream {
     let mut bodies = TokenStream::new();
     for (i, seg) in p.segments.iter().enumerate() {
@@ -153,6 +185,31 @@ pub fn emit(p: &Products, sc: &Scatter, diag: &Diagonal) -> TokenStream {
             }
         });
     }
+    for (i, seg) in p.segments.iter().enumerate() {
+        let name = format_ident!("rows_segment_{}", i);
+        let (nb, nr) = (idx(seg.blocks.len()), idx(seg.rows));
+        let b = rows_body(seg);
+        bodies.extend(quote! {
+            #[inline(always)]
+            fn #name(a: &mut [R], at: &[usize; #nb], ew: &[R; #nr]) {
+                #b
+            }
+        });
+    }
+    let mut rows_calls = TokenStream::new();
+    for run in &p.runs {
+        let seg = &p.segments[run.segment];
+        let name = format_ident!("rows_segment_{}", run.segment);
+        let nr = idx(seg.rows);
+        let (rb, rs) = (idx(run.base[1]), idx(run.stride[1]));
+        let at = block_starts(run);
+        let call = quote! {
+            if let Some(ew) = window::<R, #nr>(ew, #rb + i * #rs) {
+                #name(a, &[#(#at),*], ew);
+            }
+        };
+        rows_calls.extend(repeat(run.count, call));
+    }
     let mut scale_calls = TokenStream::new();
     for run in &p.runs {
         let seg = &p.segments[run.segment];
@@ -160,10 +217,7 @@ pub fn emit(p: &Products, sc: &Scatter, diag: &Diagonal) -> TokenStream {
         let (nc, nr) = (idx(seg.cols), idx(seg.rows));
         let [cb, rb] = run.base.map(idx);
         let [cs, rs] = run.stride.map(idx);
-        let at = run.block_base.iter().zip(&run.block_stride).map(|(&b, &s)| {
-            let (b, s) = (idx(b), idx(s));
-            quote!(#b + i * #s)
-        });
+        let at = block_starts(run);
         let call = quote! {
             if let (Some(dw), Some(ew), Some(dnorm), Some(enorm)) = (
                 // the norms alone read no scalings
@@ -240,6 +294,12 @@ pub fn emit(p: &Products, sc: &Scatter, diag: &Diagonal) -> TokenStream {
             enorm: &mut [R],
         ) {
             #scale_calls
+        }
+
+        /// A's rows rescaled: each value v of row r becomes v·ew[r] (rows
+        /// the slice is too short for are left as they are).
+        pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
+            #rows_calls
         }
 
         #scatter

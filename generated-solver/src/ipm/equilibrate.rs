@@ -120,8 +120,13 @@ pub(super) fn equilibrate<T: Float, const N: usize, const M: usize>(
 
     // one scaling per second-order cone
     if rectify_equilibration(st.cones, ew, e) {
-        for (&r, v) in st.a_row.iter().zip(data.a.iter_mut()) {
-            *v *= at(ew, r as usize);
+        match st.a_products {
+            Some(k) => (k.scale_rows)(data.a, ew),
+            None => {
+                for (&r, v) in st.a_row.iter().zip(data.a.iter_mut()) {
+                    *v *= at(ew, r as usize);
+                }
+            }
         }
         for (bi, &w) in data.b.iter_mut().zip(ew.iter()) {
             *bi *= w;

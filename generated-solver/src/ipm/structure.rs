@@ -122,19 +122,28 @@ pub type AProducts<T> = fn(a: &[T], yc: &mut [T], xr: &[T], yr: &mut [T], xc: &[
 /// `dnorm[c]`. Arguments: `(a, dw, ew, dnorm, enorm)`.
 pub type AScaleNorms<T> = fn(a: &mut [T], dw: &[T], ew: &[T], dnorm: &mut [T], enorm: &mut [T]);
 
+/// A's rows rescaled in place: each value v of row r becomes v·ew[r].
+/// Arguments: `(a, ew)`.
+pub type AScaleRows<T> = fn(a: &mut [T], ew: &[T]);
+
 /// A's values `a` (order of [`Structure::a_row`]) stored at their
 /// positions in the factor storage `factor`, which the generated kernel
 /// has as constants (so the spec emits no [`KktLayout::a_pos`]).
 /// Arguments: `(a, factor)`.
 pub type AScatter<T> = fn(a: &[T], factor: &mut [T]);
 
-/// A spec's generated kernels over A, its triplets unrolled stage by stage.
+/// A spec's generated kernels over A, its triplets unrolled stage by stage:
+/// with them a spec needs A's pattern nowhere else, so it emits empty
+/// [`Structure::a_row`] and [`Structure::a_col`] (on the Cortex-M7, 8 bytes
+/// of flash per entry of A saved).
 #[derive(Clone, Copy)]
 pub struct AKernels<T: 'static> {
     /// Both products, `[add, sub]`.
     pub both: [AProducts<T>; 2],
     /// Equilibration passes, `[norms, scale]`.
     pub scale_norms: [AScaleNorms<T>; 2],
+    /// The rows' rescaling that gives each second-order cone one scaling.
+    pub scale_rows: AScaleRows<T>,
     /// A into the KKT factor storage, every iteration's assembly.
     pub scatter: AScatter<T>,
 }
@@ -170,9 +179,10 @@ pub struct Structure<T: 'static> {
     pub p_row: &'static [u32],
     /// Column of each stored entry of P.
     pub p_col: &'static [u32],
-    /// Row of each stored entry of A.
+    /// Row of each stored entry of A; empty when [`Structure::a_products`]
+    /// has A's pattern as constants.
     pub a_row: &'static [u32],
-    /// Column of each stored entry of A.
+    /// Column of each stored entry of A; empty with `a_row`.
     pub a_col: &'static [u32],
     /// Generated kernels over A's values; `None` takes them from the
     /// triplets.

@@ -18,9 +18,10 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
         && st.p_row.len() == k.p_pos.len()
         && st.p_row.len() == data.p.len()
         && st.a_row.len() == st.a_col.len()
-        // no positions when the generated kernel stores A
+        // no pattern and no positions when the generated kernels have them
+        // as constants (they skip the values `data.a` is too short for)
         && (st.a_row.len() == k.a_pos.len() || (k.a_pos.is_empty() && st.a_products.is_some()))
-        && st.a_row.len() == data.a.len()
+        && (st.a_row.len() == data.a.len() || (st.a_row.is_empty() && st.a_products.is_some()))
         && data.q.len() == N
         && data.b.len() == M;
     if !(dims && lens) {

@@ -1645,6 +1645,175 @@ fn scale_segment_2<const SCALE: bool>(
         dnorm[5] = if x > dnorm[5] { x } else { dnorm[5] };
     }
 }
+#[inline(always)]
+fn rows_segment_0(a: &mut [R], at: &[usize; 9], ew: &[R; 30]) {
+    if let Some(blk) = window_mut::<R, 12>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[0];
+        blk[2] *= ew[0];
+        blk[3] *= ew[0];
+        blk[4] *= ew[1];
+        blk[5] *= ew[1];
+        blk[6] *= ew[1];
+        blk[7] *= ew[1];
+        blk[8] *= ew[2];
+        blk[9] *= ew[2];
+        blk[10] *= ew[2];
+        blk[11] *= ew[2];
+    }
+    if let Some(blk) = window_mut::<R, 9>(a, at[1]) {
+        blk[0] *= ew[3];
+        blk[1] *= ew[3];
+        blk[2] *= ew[3];
+        blk[3] *= ew[4];
+        blk[4] *= ew[4];
+        blk[5] *= ew[4];
+        blk[6] *= ew[5];
+        blk[7] *= ew[5];
+        blk[8] *= ew[5];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
+        blk[0] *= ew[6];
+        blk[1] *= ew[6];
+        blk[2] *= ew[6];
+    }
+    if let Some(blk) = window_mut::<R, 7>(a, at[3]) {
+        blk[0] *= ew[7];
+        blk[1] *= ew[8];
+        blk[2] *= ew[9];
+        blk[3] *= ew[10];
+        blk[4] *= ew[11];
+        blk[5] *= ew[12];
+        blk[6] *= ew[13];
+    }
+    if let Some(blk) = window_mut::<R, 4>(a, at[4]) {
+        blk[0] *= ew[14];
+        blk[1] *= ew[15];
+        blk[2] *= ew[16];
+        blk[3] *= ew[17];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[5]) {
+        blk[0] *= ew[18];
+        blk[1] *= ew[18];
+    }
+    if let Some(blk) = window_mut::<R, 5>(a, at[6]) {
+        blk[0] *= ew[19];
+        blk[1] *= ew[19];
+        blk[2] *= ew[20];
+        blk[3] *= ew[21];
+        blk[4] *= ew[21];
+    }
+    if let Some(blk) = window_mut::<R, 4>(a, at[7]) {
+        blk[0] *= ew[22];
+        blk[1] *= ew[23];
+        blk[2] *= ew[24];
+        blk[3] *= ew[25];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[8]) {
+        blk[0] *= ew[27];
+        blk[1] *= ew[28];
+        blk[2] *= ew[29];
+    }
+}
+#[inline(always)]
+fn rows_segment_1(a: &mut [R], at: &[usize; 11], ew: &[R; 28]) {
+    if let Some(blk) = window_mut::<R, 12>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[0];
+        blk[2] *= ew[0];
+        blk[3] *= ew[0];
+        blk[4] *= ew[1];
+        blk[5] *= ew[1];
+        blk[6] *= ew[1];
+        blk[7] *= ew[1];
+        blk[8] *= ew[2];
+        blk[9] *= ew[2];
+        blk[10] *= ew[2];
+        blk[11] *= ew[2];
+    }
+    if let Some(blk) = window_mut::<R, 9>(a, at[1]) {
+        blk[0] *= ew[3];
+        blk[1] *= ew[3];
+        blk[2] *= ew[3];
+        blk[3] *= ew[4];
+        blk[4] *= ew[4];
+        blk[5] *= ew[4];
+        blk[6] *= ew[5];
+        blk[7] *= ew[5];
+        blk[8] *= ew[5];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
+        blk[0] *= ew[6];
+        blk[1] *= ew[6];
+        blk[2] *= ew[6];
+    }
+    if let Some(blk) = window_mut::<R, 4>(a, at[3]) {
+        blk[0] *= ew[7];
+        blk[1] *= ew[8];
+        blk[2] *= ew[9];
+        blk[3] *= ew[10];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
+        blk[0] *= ew[11];
+        blk[1] *= ew[11];
+    }
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
+        blk[0] *= ew[12];
+        blk[1] *= ew[12];
+        blk[2] *= ew[13];
+        blk[3] *= ew[14];
+        blk[4] *= ew[14];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
+        blk[0] *= ew[15];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
+        blk[0] *= ew[16];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[8]) {
+        blk[0] *= ew[17];
+        blk[1] *= ew[18];
+        blk[2] *= ew[19];
+    }
+    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
+        blk[0] *= ew[20];
+        blk[1] *= ew[21];
+        blk[2] *= ew[22];
+        blk[3] *= ew[23];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[10]) {
+        blk[0] *= ew[25];
+        blk[1] *= ew[26];
+        blk[2] *= ew[27];
+    }
+}
+#[inline(always)]
+fn rows_segment_2(a: &mut [R], at: &[usize; 5], ew: &[R; 15]) {
+    if let Some(blk) = window_mut::<R, 6>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[1];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+        blk[4] *= ew[4];
+        blk[5] *= ew[5];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[1]) {
+        blk[0] *= ew[6];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[2]) {
+        blk[0] *= ew[7];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
+        blk[0] *= ew[8];
+        blk[1] *= ew[9];
+        blk[2] *= ew[10];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[4]) {
+        blk[0] *= ew[12];
+        blk[1] *= ew[13];
+        blk[2] *= ew[14];
+    }
+}
 /// Both products with A in one pass over its values `a`:
 /// `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (`yr ← yr − A xc` if
 /// `SUB`). Returns at the first block of values that `a` is too
@@ -1857,6 +2026,61 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
                 ew,
                 dnorm,
                 enorm,
+            );
+        }
+    }
+}
+/// A's rows rescaled: each value v of row r becomes v·ew[r] (rows
+/// the slice is too short for are left as they are).
+pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
+    {
+        let i = 0;
+        if let Some(ew) = window::<R, 30>(ew, 0 + i * 0) {
+            rows_segment_0(
+                a,
+                &[
+                    0 + i * 0,
+                    1200 + i * 0,
+                    2100 + i * 0,
+                    2400 + i * 0,
+                    2413 + i * 0,
+                    2813 + i * 0,
+                    3013 + i * 0,
+                    4013 + i * 0,
+                    4413 + i * 0,
+                ],
+                ew,
+            );
+        }
+    }
+    for i in 0..99 {
+        if let Some(ew) = window::<R, 28>(ew, 30 + i * 28) {
+            rows_segment_1(
+                a,
+                &[
+                    12 + i * 12,
+                    1209 + i * 9,
+                    2103 + i * 3,
+                    2417 + i * 4,
+                    2815 + i * 2,
+                    3018 + i * 5,
+                    3513 + i * 1,
+                    3613 + i * 1,
+                    3713 + i * 3,
+                    4017 + i * 4,
+                    4416 + i * 3,
+                ],
+                ew,
+            );
+        }
+    }
+    {
+        let i = 0;
+        if let Some(ew) = window::<R, 15>(ew, 2802 + i * 0) {
+            rows_segment_2(
+                a,
+                &[2407 + i * 0, 3612 + i * 0, 3712 + i * 0, 4010 + i * 0, 4713 + i * 0],
+                ew,
             );
         }
     }

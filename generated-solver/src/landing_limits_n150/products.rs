@@ -2057,6 +2057,237 @@ fn scale_segment_3<const SCALE: bool>(
         dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
     }
 }
+#[inline(always)]
+fn rows_segment_0(a: &mut [R], at: &[usize; 11], ew: &[R; 27]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[0];
+        blk[2] *= ew[0];
+        blk[3] *= ew[0];
+        blk[4] *= ew[1];
+        blk[5] *= ew[1];
+        blk[6] *= ew[1];
+        blk[7] *= ew[1];
+    }
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
+        blk[0] *= ew[2];
+        blk[1] *= ew[2];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+        blk[4] *= ew[3];
+        blk[5] *= ew[3];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
+        blk[0] *= ew[4];
+        blk[1] *= ew[4];
+        blk[2] *= ew[4];
+    }
+    if let Some(blk) = window_mut::<R, 5>(a, at[3]) {
+        blk[0] *= ew[5];
+        blk[1] *= ew[6];
+        blk[2] *= ew[7];
+        blk[3] *= ew[8];
+        blk[4] *= ew[9];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[4]) {
+        blk[0] *= ew[10];
+        blk[1] *= ew[11];
+        blk[2] *= ew[12];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[5]) {
+        blk[0] *= ew[13];
+        blk[1] *= ew[13];
+    }
+    if let Some(blk) = window_mut::<R, 5>(a, at[6]) {
+        blk[0] *= ew[14];
+        blk[1] *= ew[14];
+        blk[2] *= ew[15];
+        blk[3] *= ew[16];
+        blk[4] *= ew[16];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
+        blk[0] *= ew[17];
+    }
+    if let Some(blk) = window_mut::<R, 6>(a, at[8]) {
+        blk[0] *= ew[18];
+        blk[1] *= ew[18];
+        blk[2] *= ew[19];
+        blk[3] *= ew[19];
+        blk[4] *= ew[20];
+        blk[5] *= ew[20];
+    }
+    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
+        blk[0] *= ew[21];
+        blk[1] *= ew[21];
+        blk[2] *= ew[22];
+        blk[3] *= ew[23];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[10]) {
+        blk[0] *= ew[25];
+        blk[1] *= ew[26];
+    }
+}
+#[inline(always)]
+fn rows_segment_1(a: &mut [R], at: &[usize; 13], ew: &[R; 26]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[0];
+        blk[2] *= ew[0];
+        blk[3] *= ew[0];
+        blk[4] *= ew[1];
+        blk[5] *= ew[1];
+        blk[6] *= ew[1];
+        blk[7] *= ew[1];
+    }
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
+        blk[0] *= ew[2];
+        blk[1] *= ew[2];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+        blk[4] *= ew[3];
+        blk[5] *= ew[3];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
+        blk[0] *= ew[4];
+        blk[1] *= ew[4];
+        blk[2] *= ew[4];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
+        blk[0] *= ew[5];
+        blk[1] *= ew[6];
+        blk[2] *= ew[7];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
+        blk[0] *= ew[8];
+        blk[1] *= ew[8];
+    }
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
+        blk[0] *= ew[9];
+        blk[1] *= ew[9];
+        blk[2] *= ew[10];
+        blk[3] *= ew[11];
+        blk[4] *= ew[11];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
+        blk[0] *= ew[12];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
+        blk[0] *= ew[13];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
+        blk[0] *= ew[14];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
+        blk[0] *= ew[15];
+        blk[1] *= ew[16];
+    }
+    if let Some(blk) = window_mut::<R, 6>(a, at[10]) {
+        blk[0] *= ew[17];
+        blk[1] *= ew[17];
+        blk[2] *= ew[18];
+        blk[3] *= ew[18];
+        blk[4] *= ew[19];
+        blk[5] *= ew[19];
+    }
+    if let Some(blk) = window_mut::<R, 4>(a, at[11]) {
+        blk[0] *= ew[20];
+        blk[1] *= ew[20];
+        blk[2] *= ew[21];
+        blk[3] *= ew[22];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[12]) {
+        blk[0] *= ew[24];
+        blk[1] *= ew[25];
+    }
+}
+#[inline(always)]
+fn rows_segment_2(a: &mut [R], at: &[usize; 12], ew: &[R; 23]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[0];
+        blk[2] *= ew[0];
+        blk[3] *= ew[0];
+        blk[4] *= ew[1];
+        blk[5] *= ew[1];
+        blk[6] *= ew[1];
+        blk[7] *= ew[1];
+    }
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
+        blk[0] *= ew[2];
+        blk[1] *= ew[2];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+        blk[4] *= ew[3];
+        blk[5] *= ew[3];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
+        blk[0] *= ew[4];
+        blk[1] *= ew[4];
+        blk[2] *= ew[4];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
+        blk[0] *= ew[5];
+        blk[1] *= ew[6];
+        blk[2] *= ew[7];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
+        blk[0] *= ew[8];
+        blk[1] *= ew[8];
+    }
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
+        blk[0] *= ew[9];
+        blk[1] *= ew[9];
+        blk[2] *= ew[10];
+        blk[3] *= ew[11];
+        blk[4] *= ew[11];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
+        blk[0] *= ew[12];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
+        blk[0] *= ew[13];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
+        blk[0] *= ew[14];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
+        blk[0] *= ew[15];
+        blk[1] *= ew[16];
+    }
+    if let Some(blk) = window_mut::<R, 4>(a, at[10]) {
+        blk[0] *= ew[17];
+        blk[1] *= ew[17];
+        blk[2] *= ew[18];
+        blk[3] *= ew[19];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[11]) {
+        blk[0] *= ew[21];
+        blk[1] *= ew[22];
+    }
+}
+#[inline(always)]
+fn rows_segment_3(a: &mut [R], at: &[usize; 5], ew: &[R; 11]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[1];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[1]) {
+        blk[0] *= ew[4];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[2]) {
+        blk[0] *= ew[5];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[3]) {
+        blk[0] *= ew[6];
+        blk[1] *= ew[7];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
+        blk[0] *= ew[9];
+        blk[1] *= ew[10];
+    }
+}
 /// Both products with A in one pass over its values `a`:
 /// `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (`yr ← yr − A xc` if
 /// `SUB`). Returns at the first block of values that `a` is too
@@ -2369,6 +2600,88 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
                 ew,
                 dnorm,
                 enorm,
+            );
+        }
+    }
+}
+/// A's rows rescaled: each value v of row r becomes v·ew[r] (rows
+/// the slice is too short for are left as they are).
+pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
+    {
+        let i = 0;
+        if let Some(ew) = window::<R, 27>(ew, 0 + i * 0) {
+            rows_segment_0(
+                a,
+                &[
+                    0 + i * 0,
+                    1200 + i * 0,
+                    2100 + i * 0,
+                    2550 + i * 0,
+                    2559 + i * 0,
+                    3009 + i * 0,
+                    3309 + i * 0,
+                    4359 + i * 0,
+                    4809 + i * 0,
+                    5703 + i * 0,
+                    6303 + i * 0,
+                ],
+                ew,
+            );
+        }
+    }
+    for i in 0..148 {
+        if let Some(ew) = window::<R, 26>(ew, 27 + i * 26) {
+            rows_segment_1(
+                a,
+                &[
+                    8 + i * 8,
+                    1206 + i * 6,
+                    2103 + i * 3,
+                    2562 + i * 3,
+                    3011 + i * 2,
+                    3314 + i * 5,
+                    4059 + i * 1,
+                    4209 + i * 1,
+                    4360 + i * 1,
+                    4509 + i * 2,
+                    4815 + i * 6,
+                    5707 + i * 4,
+                    6305 + i * 2,
+                ],
+                ew,
+            );
+        }
+    }
+    {
+        let i = 0;
+        if let Some(ew) = window::<R, 23>(ew, 3875 + i * 0) {
+            rows_segment_2(
+                a,
+                &[
+                    1192 + i * 0,
+                    2094 + i * 0,
+                    2547 + i * 0,
+                    3006 + i * 0,
+                    3307 + i * 0,
+                    4054 + i * 0,
+                    4207 + i * 0,
+                    4357 + i * 0,
+                    4508 + i * 0,
+                    4805 + i * 0,
+                    6299 + i * 0,
+                    6601 + i * 0,
+                ],
+                ew,
+            );
+        }
+    }
+    {
+        let i = 0;
+        if let Some(ew) = window::<R, 11>(ew, 3898 + i * 0) {
+            rows_segment_3(
+                a,
+                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 4807 + i * 0, 6603 + i * 0],
+                ew,
             );
         }
     }

@@ -1106,6 +1106,132 @@ fn scale_segment_2<const SCALE: bool>(
         dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
     }
 }
+#[inline(always)]
+fn rows_segment_0(a: &mut [R], at: &[usize; 8], ew: &[R; 18]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[0];
+        blk[2] *= ew[0];
+        blk[3] *= ew[0];
+        blk[4] *= ew[1];
+        blk[5] *= ew[1];
+        blk[6] *= ew[1];
+        blk[7] *= ew[1];
+    }
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
+        blk[0] *= ew[2];
+        blk[1] *= ew[2];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+        blk[4] *= ew[3];
+        blk[5] *= ew[3];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
+        blk[0] *= ew[4];
+        blk[1] *= ew[4];
+        blk[2] *= ew[4];
+    }
+    if let Some(blk) = window_mut::<R, 5>(a, at[3]) {
+        blk[0] *= ew[5];
+        blk[1] *= ew[6];
+        blk[2] *= ew[7];
+        blk[3] *= ew[8];
+        blk[4] *= ew[9];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[4]) {
+        blk[0] *= ew[10];
+        blk[1] *= ew[11];
+        blk[2] *= ew[12];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[5]) {
+        blk[0] *= ew[13];
+        blk[1] *= ew[13];
+    }
+    if let Some(blk) = window_mut::<R, 5>(a, at[6]) {
+        blk[0] *= ew[14];
+        blk[1] *= ew[14];
+        blk[2] *= ew[15];
+        blk[3] *= ew[16];
+        blk[4] *= ew[16];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
+        blk[0] *= ew[17];
+    }
+}
+#[inline(always)]
+fn rows_segment_1(a: &mut [R], at: &[usize; 10], ew: &[R; 17]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[0];
+        blk[2] *= ew[0];
+        blk[3] *= ew[0];
+        blk[4] *= ew[1];
+        blk[5] *= ew[1];
+        blk[6] *= ew[1];
+        blk[7] *= ew[1];
+    }
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
+        blk[0] *= ew[2];
+        blk[1] *= ew[2];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+        blk[4] *= ew[3];
+        blk[5] *= ew[3];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
+        blk[0] *= ew[4];
+        blk[1] *= ew[4];
+        blk[2] *= ew[4];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
+        blk[0] *= ew[5];
+        blk[1] *= ew[6];
+        blk[2] *= ew[7];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
+        blk[0] *= ew[8];
+        blk[1] *= ew[8];
+    }
+    if let Some(blk) = window_mut::<R, 5>(a, at[5]) {
+        blk[0] *= ew[9];
+        blk[1] *= ew[9];
+        blk[2] *= ew[10];
+        blk[3] *= ew[11];
+        blk[4] *= ew[11];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[6]) {
+        blk[0] *= ew[12];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[7]) {
+        blk[0] *= ew[13];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
+        blk[0] *= ew[14];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
+        blk[0] *= ew[15];
+        blk[1] *= ew[16];
+    }
+}
+#[inline(always)]
+fn rows_segment_2(a: &mut [R], at: &[usize; 4], ew: &[R; 8]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[1];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[1]) {
+        blk[0] *= ew[4];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[2]) {
+        blk[0] *= ew[5];
+    }
+    if let Some(blk) = window_mut::<R, 2>(a, at[3]) {
+        blk[0] *= ew[6];
+        blk[1] *= ew[7];
+    }
+}
 /// Both products with A in one pass over its values `a`:
 /// `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (`yr ← yr − A xc` if
 /// `SUB`). Returns at the first block of values that `a` is too
@@ -1305,6 +1431,59 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
                 ew,
                 dnorm,
                 enorm,
+            );
+        }
+    }
+}
+/// A's rows rescaled: each value v of row r becomes v·ew[r] (rows
+/// the slice is too short for are left as they are).
+pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
+    {
+        let i = 0;
+        if let Some(ew) = window::<R, 18>(ew, 0 + i * 0) {
+            rows_segment_0(
+                a,
+                &[
+                    0 + i * 0,
+                    1200 + i * 0,
+                    2100 + i * 0,
+                    2550 + i * 0,
+                    2559 + i * 0,
+                    3009 + i * 0,
+                    3309 + i * 0,
+                    4359 + i * 0,
+                ],
+                ew,
+            );
+        }
+    }
+    for i in 0..149 {
+        if let Some(ew) = window::<R, 17>(ew, 18 + i * 17) {
+            rows_segment_1(
+                a,
+                &[
+                    8 + i * 8,
+                    1206 + i * 6,
+                    2103 + i * 3,
+                    2562 + i * 3,
+                    3011 + i * 2,
+                    3314 + i * 5,
+                    4059 + i * 1,
+                    4209 + i * 1,
+                    4360 + i * 1,
+                    4509 + i * 2,
+                ],
+                ew,
+            );
+        }
+    }
+    {
+        let i = 0;
+        if let Some(ew) = window::<R, 8>(ew, 2551 + i * 0) {
+            rows_segment_2(
+                a,
+                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 4807 + i * 0],
+                ew,
             );
         }
     }

@@ -693,6 +693,82 @@ fn scale_segment_2<const SCALE: bool>(
         dnorm[3] = if x > dnorm[3] { x } else { dnorm[3] };
     }
 }
+#[inline(always)]
+fn rows_segment_0(a: &mut [R], at: &[usize; 5], ew: &[R; 12]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[0];
+        blk[2] *= ew[0];
+        blk[3] *= ew[0];
+        blk[4] *= ew[1];
+        blk[5] *= ew[1];
+        blk[6] *= ew[1];
+        blk[7] *= ew[1];
+    }
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
+        blk[0] *= ew[2];
+        blk[1] *= ew[2];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+        blk[4] *= ew[3];
+        blk[5] *= ew[3];
+    }
+    if let Some(blk) = window_mut::<R, 4>(a, at[2]) {
+        blk[0] *= ew[4];
+        blk[1] *= ew[5];
+        blk[2] *= ew[6];
+        blk[3] *= ew[7];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[3]) {
+        blk[0] *= ew[8];
+        blk[1] *= ew[9];
+        blk[2] *= ew[10];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[4]) {
+        blk[0] *= ew[11];
+    }
+}
+#[inline(always)]
+fn rows_segment_1(a: &mut [R], at: &[usize; 5], ew: &[R; 9]) {
+    if let Some(blk) = window_mut::<R, 8>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[0];
+        blk[2] *= ew[0];
+        blk[3] *= ew[0];
+        blk[4] *= ew[1];
+        blk[5] *= ew[1];
+        blk[6] *= ew[1];
+        blk[7] *= ew[1];
+    }
+    if let Some(blk) = window_mut::<R, 6>(a, at[1]) {
+        blk[0] *= ew[2];
+        blk[1] *= ew[2];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+        blk[4] *= ew[3];
+        blk[5] *= ew[3];
+    }
+    if let Some(blk) = window_mut::<R, 3>(a, at[2]) {
+        blk[0] *= ew[4];
+        blk[1] *= ew[5];
+        blk[2] *= ew[6];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[3]) {
+        blk[0] *= ew[7];
+    }
+    if let Some(blk) = window_mut::<R, 1>(a, at[4]) {
+        blk[0] *= ew[8];
+    }
+}
+#[inline(always)]
+fn rows_segment_2(a: &mut [R], at: &[usize; 1], ew: &[R; 4]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[0]) {
+        blk[0] *= ew[0];
+        blk[1] *= ew[1];
+        blk[2] *= ew[2];
+        blk[3] *= ew[3];
+    }
+}
 /// Both products with A in one pass over its values `a`:
 /// `yc ← yc − Aᵀ xr` and `yr ← yr + A xc` (`yr ← yr − A xc` if
 /// `SUB`). Returns at the first block of values that `a` is too
@@ -831,6 +907,35 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
             window_mut::<R, 4>(enorm, 30 + i * 0),
         ) {
             scale_segment_2::<SCALE>(a, &[46 + i * 0], dw, ew, dnorm, enorm);
+        }
+    }
+}
+/// A's rows rescaled: each value v of row r becomes v·ew[r] (rows
+/// the slice is too short for are left as they are).
+pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
+    {
+        let i = 0;
+        if let Some(ew) = window::<R, 12>(ew, 0 + i * 0) {
+            rows_segment_0(
+                a,
+                &[0 + i * 0, 24 + i * 0, 42 + i * 0, 50 + i * 0, 59 + i * 0],
+                ew,
+            );
+        }
+    }
+    for i in 0..2 {
+        if let Some(ew) = window::<R, 9>(ew, 12 + i * 9) {
+            rows_segment_1(
+                a,
+                &[8 + i * 8, 30 + i * 6, 53 + i * 3, 60 + i * 1, 62 + i * 1],
+                ew,
+            );
+        }
+    }
+    {
+        let i = 0;
+        if let Some(ew) = window::<R, 4>(ew, 30 + i * 0) {
+            rows_segment_2(a, &[46 + i * 0], ew);
         }
     }
 }

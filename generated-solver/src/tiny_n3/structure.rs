@@ -2,7 +2,7 @@
 // Do not edit: change the spec and regenerate. `cargo xtask gen --check` fails when this is stale.
 
 //! The fixed structure: pattern of P and A, cones, KKT layout.
-use super::{D, M, N, NA, NP, R};
+use super::{D, M, N, NP, R};
 use crate::ipm::{AKernels, Cone, ConeGroups, ConeKind, KktLayout, Structure};
 static CONES: [Cone; 10] = [
     Cone {
@@ -58,16 +58,6 @@ static CONES: [Cone; 10] = [
 ];
 static P_ROW: [u32; NP] = [4, 11, 18, 5, 12, 19];
 static P_COL: [u32; NP] = [4, 11, 18, 5, 12, 19];
-static A_ROW: [u32; NA] = [
-    0, 0, 0, 0, 1, 1, 1, 1, 12, 12, 12, 12, 13, 13, 13, 13, 21, 21, 21, 21, 22, 22, 22,
-    22, 2, 2, 2, 3, 3, 3, 14, 14, 14, 15, 15, 15, 23, 23, 23, 24, 24, 24, 4, 5, 6, 7, 30,
-    31, 32, 33, 8, 9, 10, 16, 17, 18, 25, 26, 27, 11, 19, 28, 20, 29,
-];
-static A_COL: [u32; NA] = [
-    0, 7, 2, 4, 1, 8, 3, 5, 7, 14, 9, 11, 8, 15, 10, 12, 14, 21, 16, 18, 15, 22, 17, 19,
-    2, 9, 4, 3, 10, 5, 9, 16, 11, 10, 17, 12, 16, 23, 18, 17, 24, 19, 0, 1, 2, 3, 21, 22,
-    23, 24, 6, 4, 5, 13, 11, 12, 20, 18, 19, 6, 13, 20, 8, 15,
-];
 static DIAG: [u32; D] = [
     67, 2, 71, 6, 81, 156, 54, 74, 11, 89, 22, 124, 161, 41, 97, 138, 111, 148, 128, 165,
     28, 95, 134, 102, 143, 77, 14, 85, 18, 65, 0, 69, 4, 56, 59, 62, 52, 115, 168, 120,
@@ -88,14 +78,15 @@ pub(crate) static STRUCTURE: Structure<R> = Structure {
     cones: &CONES,
     p_row: &P_ROW,
     p_col: &P_COL,
-    a_row: &A_ROW,
-    a_col: &A_COL,
+    a_row: &[],
+    a_col: &[],
     a_products: Some(AKernels {
         both: [super::products::a_both::<false>, super::products::a_both::<true>],
         scale_norms: [
             super::products::a_scale_norms::<false>,
             super::products::a_scale_norms::<true>,
         ],
+        scale_rows: super::products::a_scale_rows,
         scatter: super::products::a_scatter,
     }),
     cone_groups: CONE_GROUPS,
