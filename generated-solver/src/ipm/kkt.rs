@@ -43,11 +43,8 @@ impl<T: Float> Rhs<'_, T> {
                 *o = -q;
             }
         };
-        let copy = |o: &mut [T], v: &[T]| {
-            for (o, &v) in o.iter_mut().zip(v) {
-                *o = v;
-            }
-        };
+        // b by `linalg::copy`: a plain loop here became a `memcpy` call,
+        // on the Cortex-M7 five instructions per 32-bit word
         match *self {
             Self::QB => {
                 neg_q(bx);
