@@ -67,6 +67,14 @@ fn format(header: &str, tokens: TokenStream) -> Result<String, Diagnostic> {
 /// Generates the module of `t`. `command` is written into each file's header.
 pub fn generate(t: &ProblemTemplate, command: &str) -> Result<Generated, Diagnostic> {
     let program = EvalProgram::new(t)?;
+    if let Some(c) = program.cones.iter().find(|c| c.dim > usize::from(u16::MAX)) {
+        return Err(Diagnostic::new(format!(
+            "a cone of {} rows (from row {}): the generated solvers hold a cone's dimension in 16 bits, at most {} rows; split the constraint",
+            c.dim,
+            c.offset,
+            u16::MAX
+        )));
+    }
     let kkt = Kkt::analyse(&program)?;
     let full = Schedule::new(&kkt, false);
     let strategy = match t.options.strategy {

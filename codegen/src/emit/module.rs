@@ -441,7 +441,8 @@ impl<'a> Module<'a> {
             };
             let (o, d) = (
                 Literal::u32_unsuffixed(c.offset as u32),
-                Literal::u32_unsuffixed(c.dim as u32),
+                // `generate` refuses a cone above u16::MAX rows
+                Literal::u16_unsuffixed(c.dim as u16),
             );
             quote!(Cone { kind: #kind, offset: #o, dim: #d })
         });

@@ -103,12 +103,13 @@ pub(super) fn grouped(cones: &[Cone]) -> impl Iterator<Item = Option<Grouped>> +
             ConeKind::Soc => Group::SocOther,
         };
         if matches!(group, Group::Soc(_) | Group::SocOther) {
-            *pairs = c.dim.checked_mul(c.dim - 1).and_then(|p| pair.checked_add(p / 2));
+            let d = u32::from(c.dim);
+            *pairs = d.checked_mul(d - 1).and_then(|p| pair.checked_add(p / 2));
         }
         Some(Some(Grouped {
             group,
             off: c.offset,
-            dim: c.dim,
+            dim: u32::from(c.dim),
             pair,
         }))
     })

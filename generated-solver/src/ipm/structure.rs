@@ -21,8 +21,8 @@ pub struct Cone {
     pub kind: ConeKind,
     /// First row.
     pub offset: u32,
-    /// Number of rows.
-    pub dim: u32,
+    /// Number of rows (16 bits: 8 bytes a cone in flash, not 12).
+    pub dim: u16,
 }
 
 /// Parameters of the pivot guard used by the generated factorisation

@@ -117,7 +117,12 @@ pub(super) fn structure<T: Float, const NV: usize, const REV: bool>(prob: &Prob)
     let mut off = 0u32;
     let mut soc_pos = Vec::new();
     for &(kind, dim) in &prob.cones {
-        cones.push(Cone { kind, offset: off, dim });
+        cones.push(Cone {
+            kind,
+            offset: off,
+            // the test problems' cones are a few rows each
+            dim: dim as u16,
+        });
         if kind == ConeKind::Soc {
             for r in 0..dim as usize {
                 for c in r + 1..dim as usize {

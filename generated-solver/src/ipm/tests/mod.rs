@@ -831,7 +831,7 @@ fn scaling_blocks_and_residual_product_agree() {
             let cones = layout::cone_groups(&[Cone {
                 kind: ConeKind::Soc,
                 offset: 0,
-                dim: dim as u32,
+                dim: dim as u16,
             }]);
             let mut s = vec![0.0; 8];
             let mut z = vec![0.0; 8];
