@@ -2,8 +2,8 @@
 //! the Teensy 4.1's i.MX RT1062 with the memory placed for one large
 //! solver: code and constants execute from the 8 MiB flash (through the
 //! caches), the solver's storage (`.bss`) goes to OCRAM, which is the
-//! chip's 512 KiB OCRAM2 plus FlexRAM banks given to OCRAM; the stack,
-//! vectors and `.data` live in DTCM (the other banks). `t4controller.x`
+//! chip's 512 KiB OCRAM2 plus FlexRAM banks given to OCRAM; the stack
+//! (128 KiB), vectors and `.data` live in DTCM (the other banks). `t4controller.x`
 //! (the landing controller, about 512 KiB of solver): four banks (128 KiB)
 //! to OCRAM, twelve (384 KiB) to DTCM. `t4flight.x` (whole flights, the
 //! two solvers in one region of about 652 KiB): five (160 KiB) to OCRAM,
@@ -24,7 +24,13 @@ fn main() {
         let built = RuntimeBuilder::from_flexspi(Family::Imxrt1060, 7936 * 1024)
             .flexram_banks(FlexRamBanks { ocram, itcm: 0, dtcm })
             .stack(Memory::Dtcm)
-            .stack_size(64 * 1024)
+            // `cargo xtask pil landing_n150` measures the emulated
+            // controller's stack high-water mark: 72 124 bytes (70.4 KiB),
+            // past the 64 KiB these images reserved before; the frames
+            // along the guidance's deepest chain in these two images
+            // (their disassembly's `sub sp`) add up to 74–85 KiB. 128 KiB
+            // leaves room for both.
+            .stack_size(128 * 1024)
             .vectors(Memory::Dtcm)
             .text(Memory::Flash)
             .rodata(Memory::Flash)

@@ -157,13 +157,22 @@ struct Emulator {
 }
 
 impl Emulator {
-    /// Starts QEMU on `elf` with `extra` arguments; with `samples`, the
-    /// image profiles itself onto UART1, which QEMU writes to that file.
-    fn start(elf: &std::path::Path, extra: &[String], samples: Option<&std::path::Path>) -> Result<Self, Failure> {
+    /// Starts QEMU on `elf` with `extra` arguments, the image's
+    /// semihosting console (its stack high-water mark) into the file
+    /// `console`; with `samples`, the image profiles itself onto UART1,
+    /// which QEMU writes to that file.
+    fn start(
+        elf: &std::path::Path,
+        extra: &[String],
+        console: &std::path::Path,
+        samples: Option<&std::path::Path>,
+    ) -> Result<Self, Failure> {
         let mut cmd = Command::new(QEMU);
-        let mut semihosting = String::from("enable=on,target=native");
+        let mut semihosting = String::from("enable=on,target=native,chardev=console");
         cmd.args(["-machine", "mps2-an500", "-cpu", "cortex-m7", "-display", "none"])
             .args(["-monitor", "none", "-chardev", "stdio,id=link,signal=off"])
+            .arg("-chardev")
+            .arg(format!("file,id=console,path={}", console.display()))
             .args(["-serial", "chardev:link"]);
         if let Some(path) = samples {
             cmd.arg("-serial").arg(format!("file:{}", path.display()));
@@ -277,6 +286,27 @@ struct StepRecord {
 }
 
 /// The name of a decision code of the controller's answers.
+/// Where QEMU writes the image's semihosting console for `case`.
+fn console_path(case: &str) -> std::path::PathBuf {
+    crate::cross::workspace_root()
+        .join("target")
+        .join("pil")
+        .join(format!("{case}-console.txt"))
+}
+
+/// The controller's stack high-water mark, bytes: the `stack-peak N` line
+/// the image writes to its semihosting console as it ends.
+fn stack_peak(console: &std::path::Path) -> Option<u64> {
+    parse_stack_peak(&std::fs::read_to_string(console).ok()?)
+}
+
+/// The `stack-peak N` line of a console text.
+fn parse_stack_peak(text: &str) -> Option<u64> {
+    text.lines()
+        .find_map(|l| l.trim().strip_prefix("stack-peak "))
+        .and_then(|v| v.trim().parse().ok())
+}
+
 fn decision_name(code: u8) -> &'static str {
     use firmware::controller::decision_code as d;
     match code {
@@ -491,11 +521,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
     );
     let samples = args.profile.then(|| crate::profile::samples_path(&args.case));
-    if let Some(path) = &samples {
+    let console = console_path(&args.case);
+    for path in samples.iter().chain([&console]) {
         let made = path.parent().map_or(Ok(()), std::fs::create_dir_all);
         made.map_err(|e| Failure::Failed(format!("cannot create the directory of {}: {e}", path.display())))?;
     }
-    let mut emu = Emulator::start(&image.elf, &args.qemu_arg, samples.as_deref())?;
+    // a console left from an earlier run must not pass for this one's
+    let _ = std::fs::remove_file(&console);
+    let mut emu = Emulator::start(&image.elf, &args.qemu_arg, &console, samples.as_deref())?;
     // The boot heartbeat says the image runs.
     let boot = Instant::now();
     let mut rx = link::Receiver::new(u64::MAX);
@@ -690,6 +723,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         ),
         Err(e) => println!("link, controller side: no final heartbeat ({e:?})"),
     }
+    let stack = stack_peak(&console);
+    match stack {
+        Some(bytes) => println!(
+            "stack, controller side: peak {bytes} bytes ({:.1} KiB; painted at boot, scanned after the final heartbeat; \
+             the Teensy images reserve 128 KiB, firmware/teensy-controller/build.rs)",
+            bytes as f64 / 1024.0
+        ),
+        None => println!("stack, controller side: no high-water mark in {}", console.display()),
+    }
     if args.corrupt > 0.0 {
         println!(
             "faults injected (seed {}): plant → controller {} of {} frames, controller → plant {} of {} frames",
@@ -758,6 +800,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                     "accepted": h.rx_ok, "rejected": h.rx_rejected, "missing": h.rx_missing, "timeouts": h.rx_timeouts,
                 })),
             },
+            "stack_peak_bytes": stack,
             "wall_s": { "pil": pil_wall, "host": host_wall },
         });
         let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
@@ -777,6 +820,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stack_peak_from_the_console() {
+        assert_eq!(parse_stack_peak("stack-peak 12345\n"), Some(12345));
+        assert_eq!(parse_stack_peak("other\nstack-peak 8\n"), Some(8));
+        assert_eq!(parse_stack_peak("stack-peak\n"), None);
+        assert_eq!(parse_stack_peak(""), None);
+    }
 
     #[test]
     fn spec_by_name_or_file() {

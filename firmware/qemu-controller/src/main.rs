@@ -15,11 +15,14 @@
 //! At boot the image sends a heartbeat; a heartbeat from the host makes it
 //! answer with its final heartbeat and end QEMU (semihosting). With
 //! `profile=TICKS` on the semihosting command line (`cargo xtask pil
-//! --profile`) SysTick also samples the program counter onto UART1.
+//! --profile`) SysTick also samples the program counter onto UART1. The
+//! stack is painted at boot and its high-water mark written to the
+//! semihosting console at the end (`stack-peak BYTES`).
 #![no_std]
 #![no_main]
 
 mod rt;
+mod stack;
 mod timer;
 mod uart;
 
@@ -88,6 +91,7 @@ pub extern "C" fn controller_main() -> ! {
     // SAFETY: UART0 of mps2-an500; this is the only driver of it.
     let mut uart = unsafe { uart::Uart::new(uart::UART0) };
     uart.init(BAUD);
+    stack::paint();
     timer::start(profile_period());
     // SAFETY: `controller_main` runs once and never returns; no interrupt
     // handler touches the solvers; these are their only borrows.
@@ -119,6 +123,8 @@ pub extern "C" fn controller_main() -> ! {
         if let Some(Message::Heartbeat(_)) = got {
             let last = server.heartbeat(now_us);
             server.send(&Message::Heartbeat(last), &mut write);
+            let mut line = [0u8; 40];
+            timer::console_write(stack::line(stack::peak(), &mut line));
             timer::exit(0);
         }
     }
