@@ -34,6 +34,11 @@ const TEENSY_CONTROLLER: &str = "teensy-controller";
 const TEENSY_FLIGHT: &str = "teensy-flight";
 /// The crate directory of the Teensy 4.1 simulation board, under `firmware/`.
 const TEENSY_SIMULATOR: &str = "teensy-simulator";
+/// The stack the Teensy controller images reserve, bytes
+/// (`firmware/teensy-controller/build.rs`): [`build_teensy_controller`]
+/// and [`build_teensy_flight`] check the images against it, `cargo xtask
+/// pil` the emulated controller's measured peak.
+pub const CONTROLLER_STACK: u64 = 128 << 10;
 /// Issue 5's budget for the controller image: flash and RAM, bytes.
 const BUDGET_FLASH: u64 = 512 << 10;
 /// See [`BUDGET_FLASH`].
@@ -130,6 +135,7 @@ pub fn build_qemu_controller(tc: Toolchain) -> Result<Image, Failure> {
 pub fn build_teensy_controller(tc: Toolchain) -> Result<Image, Failure> {
     let mut image = build_image(tc, TEENSY_CONTROLLER)?;
     reserve_stack(&mut image)?;
+    controller_stack(&image)?;
     image.budgeted = true;
     Ok(image)
 }
@@ -140,6 +146,7 @@ pub fn build_teensy_flight(tc: Toolchain) -> Result<Image, Failure> {
     cargo_build(tc, TEENSY_CONTROLLER)?;
     let mut image = package(TEENSY_FLIGHT)?;
     reserve_stack(&mut image)?;
+    controller_stack(&image)?;
     image.budgeted = true;
     image.shared = true;
     Ok(image)
@@ -160,6 +167,19 @@ fn reserve_stack(image: &mut Image) -> Result<(), Failure> {
     image.stack = stack;
     image.stack_reserved = true;
     Ok(())
+}
+
+/// A Teensy controller image reserves [`CONTROLLER_STACK`], the stack
+/// `cargo xtask pil` holds the measured peak against.
+fn controller_stack(image: &Image) -> Result<(), Failure> {
+    if image.stack == CONTROLLER_STACK {
+        return Ok(());
+    }
+    Err(Failure::Failed(format!(
+        "{} reserves {} bytes of stack, but xtask's CONTROLLER_STACK (xtask/src/firmware.rs), which `cargo xtask pil` \
+         checks the measured peak against, says {}: change the two together (firmware/teensy-controller/build.rs)",
+        image.name, image.stack, CONTROLLER_STACK
+    )))
 }
 
 /// Builds the image of the board crate `firmware/<name>` and writes its

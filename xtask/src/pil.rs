@@ -724,11 +724,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         Err(e) => println!("link, controller side: no final heartbeat ({e:?})"),
     }
     let stack = stack_peak(&console);
+    let reserved = crate::firmware::CONTROLLER_STACK;
     match stack {
         Some(bytes) => println!(
-            "stack, controller side: peak {bytes} bytes ({:.1} KiB; painted at boot, scanned after the final heartbeat; \
-             the Teensy images reserve 128 KiB, firmware/teensy-controller/build.rs)",
-            bytes as f64 / 1024.0
+            "stack, controller side: peak {bytes} bytes ({:.1} KiB; painted at boot, scanned after the final heartbeat) \
+             of the {} KiB the Teensy images reserve (firmware/teensy-controller/build.rs)",
+            bytes as f64 / 1024.0,
+            reserved >> 10
         ),
         None => println!("stack, controller side: no high-water mark in {}", console.display()),
     }
@@ -801,12 +803,29 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 })),
             },
             "stack_peak_bytes": stack,
+            "stack_reserved_bytes": reserved,
             "wall_s": { "pil": pil_wall, "host": host_wall },
         });
         let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
         std::fs::write(path, text + "\n")
             .map_err(|e| Failure::Failed(format!("cannot write {}: {e}", path.display())))?;
         eprintln!("wrote {}", path.display());
+    }
+    match stack {
+        Some(bytes) if bytes > reserved => {
+            return Err(Failure::Failed(format!(
+                "the controller's stack reached {bytes} bytes, more than the {reserved} the Teensy images reserve: \
+                 raise the reservation (firmware/teensy-controller/build.rs and CONTROLLER_STACK in \
+                 xtask/src/firmware.rs) or shrink the guidance's stack frames"
+            )));
+        }
+        Some(_) => {}
+        None => {
+            return Err(Failure::Failed(format!(
+                "the controller image wrote no stack high-water mark to {} (its semihosting console)",
+                console.display()
+            )));
+        }
     }
     if let Some(budget) = args.budget_ms.filter(|b| ms(max) > *b) {
         return Err(Failure::Failed(format!(

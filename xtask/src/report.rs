@@ -269,6 +269,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             f(&e["search"]),
             b["bit_identical"].as_bool().unwrap_or(false)
         );
+        let (peak, reserved) = (b["stack_peak_bytes"].as_u64(), b["stack_reserved_bytes"].as_u64());
+        if let (Some(peak), Some(reserved)) = (peak, reserved) {
+            println!(
+                "  controller stack: peak {peak} bytes ({:.1} KiB) of the {} KiB the Teensy images reserve",
+                peak as f64 / 1024.0,
+                reserved >> 10
+            );
+        }
     }
 
     if let Some(path) = &args.json {
