@@ -558,3 +558,98 @@ fn plant_keeps_flying_the_last_valid_plan() {
     assert!(!keeper.is_stale(2_999 * 10_000));
     println!("plant: {commands} commands, {past_end} past the plan's end, max plan age {max_age} µs, {s:?}");
 }
+
+/// One frame of `message` with sequence number `seq`, as it goes on the wire.
+fn wire(message: &Message, seq: u32) -> Vec<u8> {
+    let mut out = [0u8; MAX_ENCODED];
+    let n = message.encode_frame(seq, &mut out).expect("a seed message frames");
+    out[..n].to_vec()
+}
+
+/// The fuzz target's seeds (`firmware/fuzz/seeds/decode/`), made here from
+/// the link's own encoder: a state, a plan, a heartbeat, an answer after
+/// its plan frame, and a stream with garbage, a duplicate and a late frame.
+fn fuzz_seeds() -> Vec<(&'static str, Vec<u8>, usize)> {
+    // case B at t = 0: 10 km out, 20 km up, at rest, the Falcon 9 stage
+    let state = Message::State(State {
+        t: 0.0,
+        x: 10_000.0,
+        z: 20_000.0,
+        vx: 0.0,
+        vz: 0.0,
+        mass: 395_700.0,
+        phase: 2,
+        flags: 0,
+    });
+    let samples: Vec<[f64; 2]> = (0..8).map(|k| [0.5 * k as f64 - 2.0, 9.0 + 0.25 * k as f64]).collect();
+    let mut plan = Plan::new(0.0, 100.0 / 150.0, &samples).expect("a seed plan");
+    plan.state_seq = 7;
+    plan.cycles = 40_000_000;
+    plan.iterations = 24;
+    plan.status = 1;
+    let plan = Message::Plan(plan);
+    let heartbeat = Message::Heartbeat(Heartbeat {
+        uptime_us: 2_500_000,
+        rx_ok: 30,
+        rx_rejected: 1,
+        rx_missing: 2,
+        rx_timeouts: 0,
+        last_rx_seq: 29,
+        stack_peak: 72_000,
+    });
+    let answer = Message::Answer(firmware::link::Answer {
+        state_seq: 7,
+        decision: 1,
+        flags: firmware::link::Answer::FLAG_REPLANNING | firmware::link::Answer::FLAG_PLAN,
+        status: 1,
+        iterations: 24,
+        horizon: 100.0,
+        cost: 1055.9,
+        t0: 0.0,
+        dt: 100.0 / 150.0,
+        stages: 8,
+        cycles: 40_000_000,
+        solves: 1,
+        ..Default::default()
+    });
+    let mut answer_after_plan = wire(&plan, 8);
+    answer_after_plan.extend(wire(&answer, 9));
+    let mut stream = vec![0x00, 0x13, 0x37, 0x00, 0xFF, 0x02, 0x00];
+    stream.extend(wire(&state, 10));
+    stream.extend(wire(&state, 10));
+    stream.extend(wire(&heartbeat, 11));
+    stream.extend(wire(&state, 9));
+    // (file, bytes, frames the decoder accepts in them)
+    vec![
+        ("state.bin", wire(&state, 1), 1),
+        ("plan.bin", wire(&plan, 2), 1),
+        ("heartbeat.bin", wire(&heartbeat, 3), 1),
+        ("answer.bin", answer_after_plan, 2),
+        ("stream.bin", stream, 4),
+    ]
+}
+
+/// The committed fuzz seeds are frames of this protocol version (after a
+/// layout change or a version bump they would stop the fuzzer at the
+/// version check): `UPDATE_FUZZ_SEEDS=1 cargo test -p integration-tests
+/// --test link fuzz_seeds` writes them anew.
+#[test]
+fn fuzz_seeds_are_frames_of_this_protocol() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../firmware/fuzz/seeds/decode");
+    let update = std::env::var_os("UPDATE_FUZZ_SEEDS").is_some();
+    for (name, bytes, frames) in fuzz_seeds() {
+        let path = dir.join(name);
+        // the decoder takes only frames of this protocol version
+        assert_eq!(check_accepted(&mut Decoder::new(), &bytes), frames, "{name}");
+        if update {
+            std::fs::write(&path, &bytes).expect("write a fuzz seed");
+            continue;
+        }
+        let committed = std::fs::read(&path).unwrap_or_default();
+        assert!(
+            committed == bytes,
+            "{} is not the frame this protocol makes: run `UPDATE_FUZZ_SEEDS=1 cargo test -p integration-tests --test link fuzz_seeds`",
+            path.display()
+        );
+    }
+}

@@ -157,22 +157,13 @@ struct Emulator {
 }
 
 impl Emulator {
-    /// Starts QEMU on `elf` with `extra` arguments, the image's
-    /// semihosting console (its stack high-water mark) into the file
-    /// `console`; with `samples`, the image profiles itself onto UART1,
-    /// which QEMU writes to that file.
-    fn start(
-        elf: &std::path::Path,
-        extra: &[String],
-        console: &std::path::Path,
-        samples: Option<&std::path::Path>,
-    ) -> Result<Self, Failure> {
+    /// Starts QEMU on `elf` with `extra` arguments; with `samples`, the
+    /// image profiles itself onto UART1, which QEMU writes to that file.
+    fn start(elf: &std::path::Path, extra: &[String], samples: Option<&std::path::Path>) -> Result<Self, Failure> {
         let mut cmd = Command::new(QEMU);
-        let mut semihosting = String::from("enable=on,target=native,chardev=console");
+        let mut semihosting = String::from("enable=on,target=native");
         cmd.args(["-machine", "mps2-an500", "-cpu", "cortex-m7", "-display", "none"])
             .args(["-monitor", "none", "-chardev", "stdio,id=link,signal=off"])
-            .arg("-chardev")
-            .arg(format!("file,id=console,path={}", console.display()))
             .args(["-serial", "chardev:link"]);
         if let Some(path) = samples {
             cmd.arg("-serial").arg(format!("file:{}", path.display()));
@@ -286,27 +277,6 @@ struct StepRecord {
 }
 
 /// The name of a decision code of the controller's answers.
-/// Where QEMU writes the image's semihosting console for `case`.
-fn console_path(case: &str) -> std::path::PathBuf {
-    crate::cross::workspace_root()
-        .join("target")
-        .join("pil")
-        .join(format!("{case}-console.txt"))
-}
-
-/// The controller's stack high-water mark, bytes: the `stack-peak N` line
-/// the image writes to its semihosting console as it ends.
-fn stack_peak(console: &std::path::Path) -> Option<u64> {
-    parse_stack_peak(&std::fs::read_to_string(console).ok()?)
-}
-
-/// The `stack-peak N` line of a console text.
-fn parse_stack_peak(text: &str) -> Option<u64> {
-    text.lines()
-        .find_map(|l| l.trim().strip_prefix("stack-peak "))
-        .and_then(|v| v.trim().parse().ok())
-}
-
 fn decision_name(code: u8) -> &'static str {
     use firmware::controller::decision_code as d;
     match code {
@@ -521,14 +491,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
     );
     let samples = args.profile.then(|| crate::profile::samples_path(&args.case));
-    let console = console_path(&args.case);
-    for path in samples.iter().chain([&console]) {
+    if let Some(path) = &samples {
         let made = path.parent().map_or(Ok(()), std::fs::create_dir_all);
         made.map_err(|e| Failure::Failed(format!("cannot create the directory of {}: {e}", path.display())))?;
     }
-    // a console left from an earlier run must not pass for this one's
-    let _ = std::fs::remove_file(&console);
-    let mut emu = Emulator::start(&image.elf, &args.qemu_arg, &console, samples.as_deref())?;
+    let mut emu = Emulator::start(&image.elf, &args.qemu_arg, samples.as_deref())?;
     // The boot heartbeat says the image runs.
     let boot = Instant::now();
     let mut rx = link::Receiver::new(u64::MAX);
@@ -723,16 +690,21 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         ),
         Err(e) => println!("link, controller side: no final heartbeat ({e:?})"),
     }
-    let stack = stack_peak(&console);
+    // painted at boot, its high-water mark in every heartbeat (0: none)
+    let stack = farewell
+        .as_ref()
+        .ok()
+        .map(|h| u64::from(h.stack_peak))
+        .filter(|&b| b > 0);
     let reserved = crate::firmware::CONTROLLER_STACK;
     match stack {
         Some(bytes) => println!(
-            "stack, controller side: peak {bytes} bytes ({:.1} KiB; painted at boot, scanned after the final heartbeat) \
+            "stack, controller side (its final heartbeat): peak {bytes} bytes ({:.1} KiB; painted at boot) \
              of the {} KiB the Teensy images reserve (firmware/teensy-controller/build.rs)",
             bytes as f64 / 1024.0,
             reserved >> 10
         ),
-        None => println!("stack, controller side: no high-water mark in {}", console.display()),
+        None => println!("stack, controller side: no high-water mark (no final heartbeat, or one without it)"),
     }
     if args.corrupt > 0.0 {
         println!(
@@ -821,10 +793,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
         Some(_) => {}
         None => {
-            return Err(Failure::Failed(format!(
-                "the controller image wrote no stack high-water mark to {} (its semihosting console)",
-                console.display()
-            )));
+            return Err(Failure::Failed(
+                "the controller's final heartbeat carried no stack high-water mark".into(),
+            ));
         }
     }
     if let Some(budget) = args.budget_ms.filter(|b| ms(max) > *b) {
@@ -839,14 +810,6 @@ pub fn run(args: &Args) -> Result<(), Failure> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn stack_peak_from_the_console() {
-        assert_eq!(parse_stack_peak("stack-peak 12345\n"), Some(12345));
-        assert_eq!(parse_stack_peak("other\nstack-peak 8\n"), Some(8));
-        assert_eq!(parse_stack_peak("stack-peak\n"), None);
-        assert_eq!(parse_stack_peak(""), None);
-    }
 
     #[test]
     fn spec_by_name_or_file() {

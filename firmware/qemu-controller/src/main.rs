@@ -16,8 +16,7 @@
 //! answer with its final heartbeat and end QEMU (semihosting). With
 //! `profile=TICKS` on the semihosting command line (`cargo xtask pil
 //! --profile`) SysTick also samples the program counter onto UART1. The
-//! stack is painted at boot and its high-water mark written to the
-//! semihosting console at the end (`stack-peak BYTES`).
+//! stack is painted at boot; each heartbeat carries its high-water mark.
 #![no_std]
 #![no_main]
 
@@ -31,7 +30,7 @@ use core::cell::RefCell;
 use firmware::cases;
 use firmware::controller::{self, Controller, Server};
 use firmware::guidance::Generated;
-use firmware::link::Message;
+use firmware::link::{Heartbeat, Message};
 use generated_solver::{landing_n150, launch_n150};
 
 /// The landing solver's storage (~0.5 MB: a static, in `.bss`).
@@ -48,6 +47,18 @@ pub static CONTROLLER_SIZES: [u32; 2] = [
     size_of::<landing_n150::Solver>() as u32,
     size_of::<launch_n150::Solver>() as u32,
 ];
+
+unsafe extern "C" {
+    /// End of `.bss` (link.x): the stack's lowest address.
+    static _ebss: u32;
+    /// Top of RAM (link.x): the initial stack pointer.
+    static _stack_top: u32;
+}
+
+/// The stack's high-water mark so far, bytes ([`stack::peak`]).
+fn stack_peak() -> u32 {
+    stack::peak((&raw const _ebss) as usize, (&raw const _stack_top) as usize)
+}
 
 /// Serial speed: QEMU ignores it, a real CMSDK UART would not.
 const BAUD: u32 = 115_200;
@@ -91,7 +102,7 @@ pub extern "C" fn controller_main() -> ! {
     // SAFETY: UART0 of mps2-an500; this is the only driver of it.
     let mut uart = unsafe { uart::Uart::new(uart::UART0) };
     uart.init(BAUD);
-    stack::paint();
+    stack::paint((&raw const _ebss) as usize);
     timer::start(profile_period());
     // SAFETY: `controller_main` runs once and never returns; no interrupt
     // handler touches the solvers; these are their only borrows.
@@ -112,7 +123,10 @@ pub extern "C" fn controller_main() -> ! {
             bytes.iter().for_each(|&b| u.write_byte(b));
         }
     };
-    let boot = server.heartbeat(0);
+    let boot = Heartbeat {
+        stack_peak: stack_peak(),
+        ..server.heartbeat(0)
+    };
     server.send(&Message::Heartbeat(boot), &mut write);
     loop {
         let Ok(byte) = uart.try_borrow_mut().map(|mut u| u.read_byte()) else {
@@ -121,10 +135,11 @@ pub extern "C" fn controller_main() -> ! {
         let now_us = instructions() / 1000;
         let got = server.push(byte, now_us, &mut planner, &mut instructions, &mut write);
         if let Some(Message::Heartbeat(_)) = got {
-            let last = server.heartbeat(now_us);
+            let last = Heartbeat {
+                stack_peak: stack_peak(),
+                ..server.heartbeat(now_us)
+            };
             server.send(&Message::Heartbeat(last), &mut write);
-            let mut line = [0u8; 40];
-            timer::console_write(stack::line(stack::peak(), &mut line));
             timer::exit(0);
         }
     }

@@ -86,20 +86,6 @@ pub fn command_line(buf: &mut [u8]) -> usize {
     }
 }
 
-/// Writes the NUL-terminated `text` to the semihosting console
-/// (`SYS_WRITE0`), which `cargo xtask pil` sends to a file; nothing if
-/// `text` has no NUL.
-pub fn console_write(text: &[u8]) {
-    if !text.contains(&0) {
-        return;
-    }
-    // SAFETY: `bkpt 0xab` with r0 = SYS_WRITE0 (0x04): QEMU reads the bytes
-    // at r1 up to the NUL, which `text` holds and which outlives the call.
-    unsafe {
-        core::arch::asm!("bkpt 0xab", in("r0") 0x04_u32, in("r1") text.as_ptr(), options(nostack));
-    }
-}
-
 /// Ends QEMU with `code` through semihosting (`SYS_EXIT_EXTENDED`), which
 /// `cargo xtask pil` enables (`-semihosting-config enable=on`).
 pub fn exit(code: u32) -> ! {

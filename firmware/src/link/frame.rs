@@ -30,7 +30,8 @@ use super::message;
 /// The protocol version this firmware speaks. Bump on any change to the frame
 /// or to a message layout. Version 2: plan samples are thrust accelerations
 /// (m/s²), not thrusts (N), and the [`Kind::Answer`] message is new.
-pub const VERSION: u8 = 2;
+/// Version 3: the heartbeat carries the sender's stack high-water mark.
+pub const VERSION: u8 = 3;
 
 /// Header bytes before the payload.
 pub const HEADER_LEN: usize = 8;
@@ -487,11 +488,11 @@ mod tests {
 
     #[test]
     fn known_wire_bytes() {
-        // Empty heartbeat, seq 1: header 02 03 01000000 0000, then its CRC-32
-        // 0xddb3112c (python: zlib.crc32(bytes([2,3,1,0,0,0,0,0]))).
+        // Empty heartbeat, seq 1: header 03 03 01000000 0000, then its CRC-32
+        // 0x111911b2 (python: zlib.crc32(bytes([3,3,1,0,0,0,0,0]))).
         let (out, n) = encode(Kind::Heartbeat, 1, &[]);
         let expect = [
-            0x00, 0x04, 0x02, 0x03, 0x01, 0x01, 0x01, 0x01, 0x01, 0x05, 0x2c, 0x11, 0xb3, 0xdd, 0x00,
+            0x00, 0x04, 0x03, 0x03, 0x01, 0x01, 0x01, 0x01, 0x01, 0x05, 0xb2, 0x11, 0x19, 0x11, 0x00,
         ];
         assert_eq!(out.get(..n), Some(&expect[..]));
     }

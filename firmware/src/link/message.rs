@@ -7,7 +7,7 @@
 //! |---|---|
 //! | [`State`] | [`STATE_LEN`] = 50 |
 //! | [`Plan`] | [`PLAN_HEAD_LEN`] + 16 × samples = 32 .. [`MAX_PAYLOAD`] (544) |
-//! | [`Heartbeat`] | [`HEARTBEAT_LEN`] = 28 |
+//! | [`Heartbeat`] | [`HEARTBEAT_LEN`] = 32 |
 //! | [`Answer`] | [`ANSWER_LEN`] = 136 |
 
 use super::error::LinkError;
@@ -30,7 +30,7 @@ pub const PLAN_HEAD_LEN: usize = 32;
 pub const PLAN_SAMPLE_LEN: usize = 16;
 
 /// Payload bytes of a [`Heartbeat`].
-pub const HEARTBEAT_LEN: usize = 28;
+pub const HEARTBEAT_LEN: usize = 32;
 
 /// Payload bytes of an [`Answer`].
 pub const ANSWER_LEN: usize = 136;
@@ -93,7 +93,7 @@ pub struct Plan {
 /// Either way: liveness and the sender's view of the link.
 ///
 /// Layout: `uptime_us` @0 (u64), `rx_ok` @8, `rx_rejected` @12, `rx_missing`
-/// @16, `rx_timeouts` @20, `last_rx_seq` @24 (u32).
+/// @16, `rx_timeouts` @20, `last_rx_seq` @24, `stack_peak` @28 (u32).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Heartbeat {
     /// Sender's uptime, µs.
@@ -108,6 +108,9 @@ pub struct Heartbeat {
     pub rx_timeouts: u32,
     /// Last sequence number the sender accepted (0 before any).
     pub last_rx_seq: u32,
+    /// Deepest the sender's stack has been since boot, bytes (a board that
+    /// paints its stack at boot; 0: not measured).
+    pub stack_peak: u32,
 }
 
 /// Controller → simulation board: what one guidance step did, sent after
@@ -588,6 +591,7 @@ impl Heartbeat {
             self.rx_missing,
             self.rx_timeouts,
             self.last_rx_seq,
+            self.stack_peak,
         ] {
             w.bytes(&v.to_le_bytes())?;
         }
@@ -605,6 +609,7 @@ impl Heartbeat {
             rx_missing: r.u32(),
             rx_timeouts: r.u32(),
             last_rx_seq: r.u32(),
+            stack_peak: r.u32(),
         })
     }
 }
@@ -846,6 +851,7 @@ mod tests {
             rx_missing: 7,
             rx_timeouts: 8,
             last_rx_seq: 9,
+            stack_peak: 70_000,
         };
         let mut out = [0u8; HEARTBEAT_LEN];
         assert_eq!(h.encode(&mut out), Ok(HEARTBEAT_LEN));

@@ -112,6 +112,8 @@ impl Receiver {
             rx_missing: s.missing,
             rx_timeouts: s.timeouts,
             last_rx_seq: self.last_seq().unwrap_or(0),
+            // the board's to fill in: the session cannot see the stack
+            stack_peak: 0,
         }
     }
 

@@ -2,16 +2,30 @@
 //! landing solver; `flight.rs`: the landing and launch solvers of whole
 //! flights): LPUART6 at [`BAUD`] on pins 1 (TX) and 0 (RX), each accepted
 //! `State` one guidance step ([`Server::push`]), timed with the DWT cycle
-//! counter; a heartbeat every [`HEARTBEAT_US`]; the LED (pin 13) lit while
-//! the guidance runs.
+//! counter; a heartbeat every [`HEARTBEAT_US`], with the stack's
+//! high-water mark (the stack is painted as the loop starts); the LED
+//! (pin 13) lit while the guidance runs.
 
 use embedded_hal::serial::{Read, Write};
 use firmware::controller::Server;
 use firmware::guidance::Planner;
-use firmware::link::Message;
+use firmware::link::{Heartbeat, Message};
 use teensy4_bsp::board;
 
-use crate::clock;
+use crate::{clock, stack};
+
+unsafe extern "C" {
+    /// The stack's lowest address (imxrt-rt's link script: `.stack` in
+    /// DTCM, growing down from `__sstack`).
+    static __estack: u32;
+    /// The stack's top, the initial stack pointer.
+    static __sstack: u32;
+}
+
+/// The stack's high-water mark so far, bytes ([`stack::peak`]).
+fn stack_peak() -> u32 {
+    stack::peak((&raw const __estack) as usize, (&raw const __sstack) as usize)
+}
 
 /// Link speed, bit/s.
 pub const BAUD: u32 = 1_000_000;
@@ -22,6 +36,8 @@ const HEARTBEAT_US: u64 = 250_000;
 
 /// Serves `server` with `planner` over the link, for ever.
 pub fn serve<P: Planner>(mut server: Server, mut planner: P) -> ! {
+    // below this frame: the frames above it count in the peak anyway
+    stack::paint((&raw const __estack) as usize);
     let board::Resources {
         pins,
         mut gpio2,
@@ -36,7 +52,10 @@ pub fn serve<P: Planner>(mut server: Server, mut planner: P) -> ! {
         let now = clock.now_us();
         if now >= next_heartbeat {
             next_heartbeat = now + HEARTBEAT_US;
-            let beat = server.heartbeat(now);
+            let beat = Heartbeat {
+                stack_peak: stack_peak(),
+                ..server.heartbeat(now)
+            };
             server.send(&Message::Heartbeat(beat), &mut |bytes| write_all(&mut uart, bytes));
         }
         let _ = server.poll(now);

@@ -20,6 +20,9 @@ use generated_solver::{landing_n150, launch_n150};
 mod board;
 mod clock;
 mod slot;
+/// The stack high-water mark, shared with the emulated controller.
+#[path = "../../qemu-controller/src/stack.rs"]
+mod stack;
 
 /// `size_of` of the landing and the launch solver (they share one region
 /// of [`slot::SIZE`] bytes), read back from the ELF by `cargo xtask

@@ -23,6 +23,9 @@ use firmware::guidance::{GeneratedLanding, Phase};
 
 mod board;
 mod clock;
+/// The stack high-water mark, shared with the emulated controller.
+#[path = "../../qemu-controller/src/stack.rs"]
+mod stack;
 mod storage;
 
 /// `size_of` of the landing solver (and 0: no launch solver), read back
