@@ -118,11 +118,14 @@ enum Command {
     /// Then flies the same case host-only and prints both touchdowns side
     /// by side, whether they agree bit for bit, the instructions of every
     /// solve and guidance step with the time they mean at 600 MHz (an
-    /// estimate, CPI 1), the real-time budget against the guidance period
-    /// and both ends' link counters. `--corrupt P` flips bits in a fraction
-    /// P of the frames each way. Exit status 1 when the fault-free landing
-    /// is not bit-identical (with `--corrupt`: when it does not land within
-    /// 0.5 m, 0.5 m/s) or the worst solve is over `--budget-ms`.
+    /// estimate, CPI 1), the real-time budget against the guidance period,
+    /// both ends' link counters and the controller's stack high-water mark
+    /// (its stack painted at boot, the peak in its heartbeats). `--corrupt
+    /// P` flips bits in a fraction P of the frames each way. Exit status 1
+    /// when the fault-free landing is not bit-identical (with `--corrupt`:
+    /// when it does not land within 0.5 m, 0.5 m/s), the worst solve is
+    /// over `--budget-ms`, or the stack peak is over the 128 KiB the Teensy
+    /// controller images reserve.
     #[cfg(feature = "solvers")]
     Pil(pil::Args),
     /// Run every check CI runs: rustfmt, clippy (warnings are errors), the

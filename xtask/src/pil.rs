@@ -11,7 +11,10 @@
 //! `firmware::remote::RemoteGuide` as its guidance: a landing (cases B, C)
 //! or a whole flight, launch, coast and landing (D, E). Then the same case
 //! is flown host-only (`firmware::flight::fly`, the generated solvers on
-//! this machine) and the two touchdowns are compared bit for bit.
+//! this machine) and the two touchdowns are compared bit for bit. The
+//! controller's final heartbeat carries its stack high-water mark, held
+//! against the Teensy images' reservation
+//! ([`CONTROLLER_STACK`](crate::firmware::CONTROLLER_STACK)).
 //!
 //! Times are instruction counts (SysTick × 40 under `-icount shift=0`). The
 //! figure at 600 MHz (the Teensy 4.1's clock) assumes one instruction per
