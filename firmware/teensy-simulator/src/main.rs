@@ -211,6 +211,20 @@ fn main() -> ! {
     );
     if let Some(e) = guide.error() {
         log::warn!("the controller was lost: {e:?}");
+    } else {
+        // the controller's heartbeat carries its stack high-water mark
+        let uptime = guide.transport_mut().now_us();
+        match guide.finish(uptime) {
+            Ok(h) => log::info!(
+                "controller: stack peak {} bytes; link {} frames accepted, {} rejected, {} missing, {} timeouts",
+                h.stack_peak,
+                h.rx_ok,
+                h.rx_rejected,
+                h.rx_missing,
+                h.rx_timeouts
+            ),
+            Err(e) => log::warn!("no heartbeat from the controller at the end: {e:?}"),
+        }
     }
     loop {
         pacer.idle(1_000_000);
