@@ -24,12 +24,13 @@ fn main() {
         let built = RuntimeBuilder::from_flexspi(Family::Imxrt1060, 7936 * 1024)
             .flexram_banks(FlexRamBanks { ocram, itcm: 0, dtcm })
             .stack(Memory::Dtcm)
-            // `cargo xtask pil landing_n150` measures the emulated
-            // controller's stack high-water mark: 72 124 bytes (70.4 KiB),
-            // past the 64 KiB these images reserved before; the frames
-            // along the guidance's deepest chain in these two images
-            // (their disassembly's `sub sp`) add up to 74–85 KiB. 128 KiB
-            // leaves room for both.
+            // `cargo xtask pil landing_n150 [--case d|e]` measures the
+            // emulated controller's stack high-water mark: 71 900 bytes
+            // (case B) to 73 000 (whole flights), past the 64 KiB these
+            // images reserved before. These images inline the guidance
+            // differently (their frames are not the emulated image's), so
+            // 128 KiB leaves room; they send their own peak in every
+            // heartbeat. Keep xtask's CONTROLLER_STACK equal to it.
             .stack_size(128 * 1024)
             .vectors(Memory::Dtcm)
             .text(Memory::Flash)
