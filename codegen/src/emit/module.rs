@@ -465,7 +465,7 @@ impl<'a> Module<'a> {
         let groups = cone_groups(&prog.cones);
         quote! {
             //! The fixed structure: pattern of P and A, cones, KKT layout.
-            use super::{D, M, N, NP, R};
+            use super::{D, M, N, NA, NP, R};
             use crate::ipm::{AKernels, Cone, ConeGroups, ConeKind, KktLayout, Structure};
 
             static CONES: [Cone; #nc] = [#(#cones),*];
@@ -487,6 +487,7 @@ impl<'a> Module<'a> {
                 a_row: &[],
                 a_col: &[],
                 a_products: Some(AKernels {
+                    nnz: NA,
                     both: [super::products::a_both::<false>, super::products::a_both::<true>],
                     scale_norms: [super::products::a_scale_norms::<false>, super::products::a_scale_norms::<true>],
                     scale_rows: super::products::a_scale_rows,

@@ -1,6 +1,6 @@
 //! The unrolled products with A (`products.rs` of a spec module).
 
-use proc_macro2::TokenStream;
+use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use super::expr::idx;
@@ -61,26 +61,18 @@ fn body(seg: &Segment) -> TokenStream {
     out
 }
 
-/// One segment's scaling and norms, block by block: each value becomes
-/// `v·ew[r]·dw[c]` (if `SCALE`), and |v| goes into the maxima `enorm[r]`
-/// and `dnorm[c]`.
-fn scale_body(seg: &Segment) -> TokenStream {
+/// A segment's values block by block: for each block a window of `a` at
+/// its first value (`at[b]`) and, inside it, `entry(o, r, c)` for each of
+/// its values (position `o` in the block, row `r`, column `c`).
+fn per_block(seg: &Segment, entry: impl Fn(Literal, Literal, Literal) -> TokenStream) -> TokenStream {
     let mut out = TokenStream::new();
     for (b, &len) in seg.blocks.iter().enumerate() {
         let (bi, len_i) = (idx(b), idx(len));
-        let entries = seg.entries.iter().filter(|e| e.0 == b).map(|&(_, o, r, c)| {
-            let (o, r, c) = (idx(o), idx(r), idx(c));
-            quote! {
-                if SCALE {
-                    blk[#o] *= ew[#r] * dw[#c];
-                }
-                let x = blk[#o].abs();
-                // a compare and a select (NaN is never the larger), where
-                // `max` costs seven instructions on the Cortex-M7
-                enorm[#r] = if x > enorm[#r] { x } else { enorm[#r] };
-                dnorm[#c] = if x > dnorm[#c] { x } else { dnorm[#c] };
-            }
-        });
+        let entries = seg
+            .entries
+            .iter()
+            .filter(|e| e.0 == b)
+            .map(|&(_, o, r, c)| entry(idx(o), idx(r), idx(c)));
         out.extend(quote! {
             if let Some(blk) = window_mut::<R, #len_i>(a, at[#bi]) {
                 #(#entries)*
@@ -90,24 +82,27 @@ fn scale_body(seg: &Segment) -> TokenStream {
     out
 }
 
-/// One segment's row scaling, block by block: each value of row r becomes
-/// `v·ew[r]` (the rescaling of A's rows that gives each second-order
-/// cone one scaling).
-fn rows_body(seg: &Segment) -> TokenStream {
-    let mut out = TokenStream::new();
-    for (b, &len) in seg.blocks.iter().enumerate() {
-        let (bi, len_i) = (idx(b), idx(len));
-        let entries = seg.entries.iter().filter(|e| e.0 == b).map(|&(_, o, r, _)| {
-            let (o, r) = (idx(o), idx(r));
-            quote!(blk[#o] *= ew[#r];)
-        });
-        out.extend(quote! {
-            if let Some(blk) = window_mut::<R, #len_i>(a, at[#bi]) {
-                #(#entries)*
+/// One segment's scaling and norms: each value becomes `v·ew[r]·dw[c]`
+/// (if `SCALE`), and |v| goes into the maxima `enorm[r]` and `dnorm[c]`.
+fn scale_body(seg: &Segment) -> TokenStream {
+    per_block(seg, |o, r, c| {
+        quote! {
+            if SCALE {
+                blk[#o] *= ew[#r] * dw[#c];
             }
-        });
-    }
-    out
+            let x = blk[#o].abs();
+            // a compare and a select (NaN is never the larger), where
+            // `max` costs seven instructions on the Cortex-M7
+            enorm[#r] = if x > enorm[#r] { x } else { enorm[#r] };
+            dnorm[#c] = if x > dnorm[#c] { x } else { dnorm[#c] };
+        }
+    })
+}
+
+/// One segment's row scaling: each value of row r becomes `v·ew[r]` (the
+/// rescaling of A's rows that gives each second-order cone one scaling).
+fn rows_body(seg: &Segment) -> TokenStream {
+    per_block(seg, |o, r, _| quote!(blk[#o] *= ew[#r];))
 }
 
 /// The first value of each of a run's blocks in segment `i`.

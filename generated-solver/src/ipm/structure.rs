@@ -138,6 +138,9 @@ pub type AScatter<T> = fn(a: &[T], factor: &mut [T]);
 /// of flash per entry of A saved).
 #[derive(Clone, Copy)]
 pub struct AKernels<T: 'static> {
+    /// Stored entries of A, the length of the values the kernels take
+    /// (the pattern's length when the spec emits one).
+    pub nnz: usize,
     /// Both products, `[add, sub]`.
     pub both: [AProducts<T>; 2],
     /// Equilibration passes, `[norms, scale]`.

@@ -13,15 +13,22 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
 ) -> bool {
     let k = &st.kkt;
     let dims = st.n == N && st.m == M && N.checked_add(M) == Some(D);
+    // A's entries: the kernels' count, or the pattern's without kernels;
+    // the pattern and the positions are either that long or, when the
+    // kernels have them as constants, empty
+    let (na, kernels) = match st.a_products {
+        Some(a) => (a.nnz, true),
+        None => (st.a_row.len(), false),
+    };
+    let fits = |len: usize| len == na || (kernels && len == 0);
     let lens = k.diag.len() == D
         && st.p_row.len() == st.p_col.len()
         && st.p_row.len() == k.p_pos.len()
         && st.p_row.len() == data.p.len()
         && st.a_row.len() == st.a_col.len()
-        // no pattern and no positions when the generated kernels have them
-        // as constants (they skip the values `data.a` is too short for)
-        && (st.a_row.len() == k.a_pos.len() || (k.a_pos.is_empty() && st.a_products.is_some()))
-        && (st.a_row.len() == data.a.len() || (st.a_row.is_empty() && st.a_products.is_some()))
+        && fits(st.a_row.len())
+        && fits(k.a_pos.len())
+        && data.a.len() == na
         && data.q.len() == N
         && data.b.len() == M;
     if !(dims && lens) {
@@ -109,4 +116,32 @@ fn groups_match(cones: &[Cone], g: &ConeGroups) -> bool {
 pub(super) fn finite<T: Float>(data: &Data<'_, T>) -> bool {
     let f = |v: &[T]| v.iter().all(|x| x.is_finite());
     f(data.p) && f(data.q) && f(data.a) && f(data.b)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::ipm::Data;
+    use crate::tiny_n3::{D, F, M, N, NA, NP, S, structure::STRUCTURE};
+
+    /// A spec whose kernels hold A's pattern checks the values against the
+    /// kernels' count, as it did against the pattern's length.
+    #[test]
+    fn a_values_must_match_the_kernels_count() {
+        assert!(STRUCTURE.a_row.is_empty() && STRUCTURE.a_products.is_some());
+        for (na, fits) in [(NA, true), (NA - 1, false), (NA + 1, false)] {
+            let (mut p, mut q, mut b) = ([0.0; NP], [0.0; N], [0.0; M]);
+            let mut a = [0.0; NA + 1];
+            let data = Data {
+                p: &mut p,
+                q: &mut q,
+                a: &mut a[..na],
+                b: &mut b,
+            };
+            assert_eq!(
+                super::structure::<f64, N, M, D, F, S>(&STRUCTURE, &data),
+                fits,
+                "{na} values"
+            );
+        }
+    }
 }

@@ -2,7 +2,7 @@
 // Do not edit: change the spec and regenerate. `cargo xtask gen --check` fails when this is stale.
 
 //! The fixed structure: pattern of P and A, cones, KKT layout.
-use super::{D, M, N, NP, R};
+use super::{D, M, N, NA, NP, R};
 use crate::ipm::{AKernels, Cone, ConeGroups, ConeKind, KktLayout, Structure};
 static CONES: [Cone; 902] = [
     Cone {
@@ -5815,6 +5815,7 @@ pub(crate) static STRUCTURE: Structure<R> = Structure {
     a_row: &[],
     a_col: &[],
     a_products: Some(AKernels {
+        nnz: NA,
         both: [super::products::a_both::<false>, super::products::a_both::<true>],
         scale_norms: [
             super::products::a_scale_norms::<false>,
