@@ -3,7 +3,7 @@
 //! solver: code and constants execute from the 8 MiB flash (through the
 //! caches), the solver's storage (`.bss`) goes to OCRAM, which is the
 //! chip's 512 KiB OCRAM2 plus FlexRAM banks given to OCRAM; the stack
-//! (128 KiB), vectors and `.data` live in DTCM (the other banks). `t4controller.x`
+//! (64 KiB), vectors and `.data` live in DTCM (the other banks). `t4controller.x`
 //! (the landing controller, about 512 KiB of solver): four banks (128 KiB)
 //! to OCRAM, twelve (384 KiB) to DTCM. `t4flight.x` (whole flights, the
 //! two solvers in one region of about 652 KiB): five (160 KiB) to OCRAM,
@@ -25,13 +25,16 @@ fn main() {
             .flexram_banks(FlexRamBanks { ocram, itcm: 0, dtcm })
             .stack(Memory::Dtcm)
             // `cargo xtask pil landing_n150 [--case d|e]` measures the
-            // emulated controller's stack high-water mark: 71 900 bytes
-            // (case B) to 73 000 (whole flights), past the 64 KiB these
-            // images reserved before. These images inline the guidance
-            // differently (their frames are not the emulated image's), so
-            // 128 KiB leaves room; they send their own peak in every
-            // heartbeat. Keep xtask's CONTROLLER_STACK equal to it.
-            .stack_size(128 * 1024)
+            // emulated controller's stack high-water mark: 46 892 bytes
+            // (case B) to 51 640 (case E's whole flight) since the plans
+            // and the server's construction left the guidance's frames
+            // (71 900 to 73 000 before, when these images reserved
+            // 128 KiB). These images inline the guidance differently
+            // (their frames are not the emulated image's), so 64 KiB keeps
+            // a margin of 14 KB over the emulated peak; they send their
+            // own peak in every heartbeat. Keep xtask's CONTROLLER_STACK
+            // equal to it.
+            .stack_size(64 * 1024)
             .vectors(Memory::Dtcm)
             .text(Memory::Flash)
             .rodata(Memory::Flash)

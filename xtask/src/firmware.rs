@@ -38,7 +38,7 @@ const TEENSY_SIMULATOR: &str = "teensy-simulator";
 /// (`firmware/teensy-controller/build.rs`): [`build_teensy_controller`]
 /// and [`build_teensy_flight`] check the images against it, `cargo xtask
 /// pil` the emulated controller's measured peak.
-pub const CONTROLLER_STACK: u64 = 128 << 10;
+pub const CONTROLLER_STACK: u64 = 64 << 10;
 /// Issue 5's budget for the controller image: flash and RAM, bytes.
 const BUDGET_FLASH: u64 = 512 << 10;
 /// See [`BUDGET_FLASH`].

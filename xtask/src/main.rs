@@ -124,7 +124,7 @@ enum Command {
     /// P` flips bits in a fraction P of the frames each way. Exit status 1
     /// when the fault-free landing is not bit-identical (with `--corrupt`:
     /// when it does not land within 0.5 m, 0.5 m/s), the worst solve is
-    /// over `--budget-ms`, or the stack peak is over the 128 KiB the Teensy
+    /// over `--budget-ms`, or the stack peak is over the 64 KiB the Teensy
     /// controller images reserve.
     #[cfg(feature = "solvers")]
     Pil(pil::Args),

@@ -108,14 +108,7 @@ pub extern "C" fn controller_main() -> ! {
     // handler touches the solvers; these are their only borrows.
     let (landing, launch) = unsafe { (&mut *&raw mut LANDING, &mut *&raw mut LAUNCH) };
     let mut planner = Generated::new(landing, launch);
-    // the cases are compiled in: each of them exists
-    let Some(flights) = controller::case_flights(&cases::Guidance::DEFAULT) else {
-        timer::exit(2)
-    };
-    let Some(controller) = Controller::with_flights(&flights) else {
-        timer::exit(2)
-    };
-    let mut server = Server::new(controller, TIMEOUT_US);
+    let mut server = server();
     // Read here, written by `push`: never at the same time.
     let uart = RefCell::new(uart);
     let mut write = |bytes: &[u8]| {
@@ -143,6 +136,22 @@ pub extern "C" fn controller_main() -> ! {
             timer::exit(0);
         }
     }
+}
+
+/// The server of every case's flight. Never inlined: the missions and the
+/// controller it builds the server from are temporaries of this frame,
+/// gone before the guidance runs, where in `controller_main`'s they would
+/// stay on the stack under every solve (10 KB of the peak `pil` reports).
+#[inline(never)]
+fn server() -> Server {
+    // the cases are compiled in: each of them exists
+    let Some(flights) = controller::case_flights(&cases::Guidance::DEFAULT) else {
+        timer::exit(2)
+    };
+    let Some(controller) = Controller::with_flights(&flights) else {
+        timer::exit(2)
+    };
+    Server::new(controller, TIMEOUT_US)
 }
 
 /// A panic (none is reachable in the solvers or the guidance, by design):

@@ -171,7 +171,13 @@ pub struct Mpc {
     tpuf: TpufSchedule,
     arrival: f64,
     plan: Plan,
+    /// Where a solve writes its plan ([`solve_fresh`](Self::solve_fresh)'s
+    /// answer), copied into `plan` when it is usable.
     scratch: Plan,
+    /// The second solve of [`solve_fresh`](Self::solve_fresh), swapped into
+    /// `scratch` when it is usable. The plans live here, not on the stack:
+    /// each is 8.5 KB, and the controller boards' stacks are measured.
+    spare: Plan,
     have_plan: bool,
     /// The arrival-time search's best solve at the start of a phase, its
     /// plan kept in `plan` (not yet flown): (t, horizon, report), for the
@@ -197,6 +203,7 @@ impl Mpc {
             arrival: 0.0,
             plan: Plan::EMPTY,
             scratch: Plan::EMPTY,
+            spare: Plan::EMPTY,
             have_plan: false,
             searched: None,
             replanning: false,
@@ -324,17 +331,16 @@ impl Mpc {
         let before = self.stats.solves;
         let (lo, hi) = (self.config.search_min, self.config.horizon.max(self.config.search_min));
         let keep = !self.have_plan;
-        let mut scratch = Plan::EMPTY;
         // (horizon, propellant, report) of the best solve so far, its plan
         // in `plan`
         let mut best: Option<(f64, f64, Report)> = None;
         let mut search = |mpc: &mut Self, best: &mut Option<(f64, f64, Report)>| {
             *best = None;
             let found = minimise(lo, hi, mpc.config.search_grid, mpc.config.search_tol, |tf| {
-                let report = mpc.solve_fresh(planner, t, est, tf, &mut scratch).ok()?;
-                let used = est.m - scratch.mass[STAGES];
+                let report = mpc.solve_fresh(planner, t, est, tf).ok()?;
+                let used = est.m - mpc.scratch.mass[STAGES];
                 if keep && best.is_none_or(|(_, b, _)| used < b) {
-                    mpc.plan = scratch;
+                    mpc.plan = mpc.scratch;
                     *best = Some((tf, used, report));
                 }
                 Some(used)
@@ -429,7 +435,7 @@ impl Mpc {
     /// profile in vacuum, then again about that answer: its masses (which
     /// restores lossless convexification, see `spec/landing_n150.toml`) and
     /// the aerodynamics along it (one step of successive approximation). `Ok` with
-    /// the last usable report, `out` holding its plan; `Err` with the failed
+    /// the last usable report, `scratch` holding its plan; `Err` with the failed
     /// first solve.
     fn solve_fresh<P: Planner>(
         &mut self,
@@ -437,18 +443,17 @@ impl Mpc {
         t: f64,
         est: &Estimate,
         horizon: f64,
-        out: &mut Plan,
     ) -> Result<Report, Report> {
-        let first = planner.solve(&self.problem(est, t, horizon, None), t, out);
+        let first = planner.solve(&self.problem(est, t, horizon, None), t, &mut self.scratch);
         self.count(&first);
         if !first.usable() {
             return Err(first);
         }
-        let mut again = *out;
-        let second = planner.solve(&self.problem(est, t, horizon, Some(out)), t, &mut again);
+        let again = self.problem(est, t, horizon, Some(&self.scratch));
+        let second = planner.solve(&again, t, &mut self.spare);
         self.count(&second);
         if second.usable() {
-            *out = again;
+            core::mem::swap(&mut self.scratch, &mut self.spare);
             Ok(second)
         } else {
             Ok(first)
@@ -597,18 +602,16 @@ impl Mpc {
     /// One solve from `est` at `t` with `horizon`, about the current plan's
     /// masses (or fresh, without a plan); a usable answer becomes the plan.
     fn solve_at<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate, horizon: f64) -> Report {
-        let mut scratch = self.scratch;
         let report = if self.have_plan {
             let problem = self.problem(est, t, horizon, Some(&self.plan));
-            let report = planner.solve(&problem, t, &mut scratch);
+            let report = planner.solve(&problem, t, &mut self.scratch);
             self.count(&report);
             report
         } else {
-            match self.solve_fresh(planner, t, est, horizon, &mut scratch) {
+            match self.solve_fresh(planner, t, est, horizon) {
                 Ok(r) | Err(r) => r,
             }
         };
-        self.scratch = scratch;
         if report.usable() {
             self.plan = self.scratch;
             self.have_plan = true;

@@ -97,11 +97,25 @@ macro_rules! fill_plan {
     }};
 }
 
+/// `solver` on the landing parameters of `problem`: apart from
+/// [`solve_launch`] (never inlined), so that a [`Generated`] solve holds
+/// one of the two parameter sets on its stack, not both (3.7 KB each).
+#[inline(never)]
+fn solve_landing(solver: &mut landing_n150::Solver, problem: &Problem, settings: &Settings<f64>) -> Info<f64> {
+    solver.solve(&problem.landing_params(), settings)
+}
+
+/// `solver` on the launch parameters of `problem` (see [`solve_landing`]).
+#[inline(never)]
+fn solve_launch(solver: &mut launch_n150::Solver, problem: &Problem, settings: &Settings<f64>) -> Info<f64> {
+    solver.solve(&problem.launch_params(), settings)
+}
+
 impl Planner for Generated<'_> {
     fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
         let info = match problem.phase {
-            Phase::Landing => self.landing.solve(&problem.landing_params(), &self.settings),
-            Phase::Launch => self.launch.solve(&problem.launch_params(), &self.settings),
+            Phase::Landing => solve_landing(self.landing, problem, &self.settings),
+            Phase::Launch => solve_launch(self.launch, problem, &self.settings),
             Phase::Coast => return Report::rejected(Status::InvalidParameters),
         };
         let report = Report::of(&info);
@@ -139,6 +153,10 @@ macro_rules! one_phase_planner {
         }
 
         impl Planner for $ty<'_> {
+            // never inlined: a planner that dispatches to two of these
+            // (the Teensy's whole-flight `Shared`) then holds one parameter
+            // set on its stack, not both
+            #[inline(never)]
             fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
                 if problem.phase != $phase {
                     return Report::rejected(Status::InvalidParameters);

@@ -37,6 +37,15 @@ pub static CONTROLLER_SIZES: [u32; 2] = [
 #[entry]
 fn main() -> ! {
     let planner = slot::Shared::take();
+    board::serve(server(), planner)
+}
+
+/// The server of every case's flight. Never inlined: the missions and the
+/// controller it builds the server from are temporaries of this frame,
+/// gone before the guidance runs, where in `main`'s they would stay on the
+/// stack under every solve.
+#[inline(never)]
+fn server() -> Server {
     // the cases are compiled in: each of them exists
     let Some(flights) = controller::case_flights(&cases::Guidance::DEFAULT) else {
         board::halt()
@@ -44,5 +53,5 @@ fn main() -> ! {
     let Some(controller) = Controller::with_flights(&flights) else {
         board::halt()
     };
-    board::serve(Server::new(controller, board::TIMEOUT_US), planner)
+    Server::new(controller, board::TIMEOUT_US)
 }

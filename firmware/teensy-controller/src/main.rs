@@ -37,12 +37,20 @@ pub static CONTROLLER_SIZES: [u32; 2] = [size_of::<generated_solver::landing_n15
 #[entry]
 fn main() -> ! {
     let planner = GeneratedLanding::new(storage::landing());
+    board::serve(server(), planner)
+}
+
+/// The server of case B's landing. Never inlined: the scenario and the
+/// controller it builds the server from are temporaries of this frame,
+/// gone before the guidance runs, where in `main`'s they would stay on the
+/// stack under every solve.
+#[inline(never)]
+fn server() -> Server {
     let guidance = cases::Guidance::DEFAULT;
     let leg = cases::find("b").and_then(|c| c.scenario(&guidance, true).landing);
     let Some(leg) = leg else {
         // the cases are compiled in: case B always has a landing
         board::halt()
     };
-    let server = Server::new(Controller::new(Phase::Landing, leg), board::TIMEOUT_US);
-    board::serve(server, planner)
+    Server::new(Controller::new(Phase::Landing, leg), board::TIMEOUT_US)
 }

@@ -1,4 +1,4 @@
-//! The board's large state, in statics (the stack is 128 KiB; the landing
+//! The board's large state, in statics (the stack is 64 KiB; the landing
 //! solver is 512 KiB), handed out once as `&'static mut`.
 
 use core::sync::atomic::{AtomicBool, Ordering};
