@@ -32,8 +32,10 @@ fn main() {
             // 128 KiB). These images inline the guidance differently
             // (their frames are not the emulated image's), so 64 KiB keeps
             // a margin of 14 KB over the emulated peak; they send their
-            // own peak in every heartbeat. Keep xtask's CONTROLLER_STACK
-            // equal to it.
+            // own peak in every heartbeat, and `cargo xtask firmware` bounds
+            // their stacks from the ELF's call graph (50 880 bytes for
+            // teensy-controller, 55 544 for teensy-flight). Keep xtask's
+            // CONTROLLER_STACK equal to it.
             .stack_size(64 * 1024)
             .vectors(Memory::Dtcm)
             .text(Memory::Flash)

@@ -38,7 +38,7 @@ const DEBIAN_RUSTC: &str = "/usr/bin/rustc";
 const DEBIAN_CORE_SRC: &str = "/usr/lib/rustlib/src/rust/library/core/Cargo.toml";
 /// The workspace's `rust-version`.
 const MIN_RUST: (u32, u32) = (1, 89);
-const OBJDUMP: &str = "arm-none-eabi-objdump";
+pub(crate) const OBJDUMP: &str = "arm-none-eabi-objdump";
 /// The probe's spec that links no solver: the baseline.
 pub const BASELINE: &str = "none";
 

@@ -10,6 +10,8 @@
 //! launch solvers in one shared region, both measured against issue 5's
 //! budget (≤ 512 KiB flash, ≤ 384 KiB RAM, no heap), and
 //! `teensy-simulator` (`firmware/teensy-simulator`), the simulation board.
+//! Each image's stack gets a static bound from its ELF
+//! ([`stack_bound`]), printed with its deepest chain of calls.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -17,6 +19,7 @@ use std::time::Instant;
 
 use crate::Failure;
 use crate::cross::{self, Sizes, Toolchain};
+use crate::stack_bound;
 
 /// Arguments of `cargo xtask firmware`.
 #[derive(clap::Args)]
@@ -65,6 +68,9 @@ pub struct Image {
     pub stack_reserved: bool,
     /// Whether the image is measured against the controller's budget.
     pub budgeted: bool,
+    /// The static bound on its stack ([`stack_bound`]), or why there is
+    /// none (recursion).
+    pub bound: Result<stack_bound::Bound, String>,
 }
 
 impl Image {
@@ -111,6 +117,16 @@ impl Image {
                 self.ram() as f64 / 1024.0,
                 verdict(self.ram() <= BUDGET_RAM),
             ));
+        }
+        let reserved = self.stack_reserved.then_some(self.stack);
+        match &self.bound {
+            Ok(b) => {
+                lines.push(format!("  {}", b.describe(reserved)));
+                lines.push(format!("    {}", b.chain_line()));
+            }
+            Err(why) => lines.push(format!(
+                "  stack bound (static, from the ELF's call graph): none, {why}"
+            )),
         }
         lines.push(format!("  ELF {}", rel(&self.elf)));
         lines.push(format!("  HEX {}", rel(&self.hex)));
@@ -223,6 +239,7 @@ fn package(name: &'static str) -> Result<Image, Failure> {
     // has none (and no such symbol).
     let words = cross::symbol_words(&elf, "CONTROLLER_SIZES", 2).unwrap_or_default();
     let solvers = [words.first().copied().unwrap_or(0), words.get(1).copied().unwrap_or(0)];
+    let bound = stack_bound::bound(&elf)?;
     Ok(Image {
         name,
         elf,
@@ -233,6 +250,7 @@ fn package(name: &'static str) -> Result<Image, Failure> {
         stack: 0,
         stack_reserved: false,
         budgeted: false,
+        bound,
     })
 }
 

@@ -19,6 +19,7 @@ mod report;
 #[cfg(feature = "solvers")]
 mod sim;
 mod solve;
+mod stack_bound;
 mod test;
 #[cfg(feature = "solvers")]
 mod verify;
@@ -101,7 +102,14 @@ enum Command {
     /// Images: `qemu-controller`, the emulated controller for QEMU's
     /// mps2-an500 that `cargo xtask pil` runs; `teensy-controller`, the
     /// Teensy 4.1 controller board, against its budget (512 KiB flash,
-    /// 384 KiB RAM); `teensy-simulator`, the simulation board.
+    /// 384 KiB RAM); `teensy-flight`, the same board for whole flights;
+    /// `teensy-simulator`, the simulation board.
+    ///
+    /// Each image's stack also gets a static bound: every function's frame
+    /// from its prologue, the deepest chain of calls from the reset
+    /// handler (an indirect call reaching any function whose address the
+    /// image holds) and the deepest exception handler on top, printed with
+    /// that chain; "none" when recursion leaves no bound.
     Firmware(firmware::Args),
     /// Build a Teensy 4.1 image and load it with `teensy_loader_cli
     /// --mcu=imxrt1062 -w -v`.
@@ -125,7 +133,9 @@ enum Command {
     /// when the fault-free landing is not bit-identical (with `--corrupt`:
     /// when it does not land within 0.5 m, 0.5 m/s), the worst solve is
     /// over `--budget-ms`, or the stack peak is over the 64 KiB the Teensy
-    /// controller images reserve.
+    /// controller images reserve or over the image's static bound (`cargo
+    /// xtask firmware` prints it: a peak above it means the bound's reading
+    /// of the ELF is wrong).
     #[cfg(feature = "solvers")]
     Pil(pil::Args),
     /// Run every check CI runs: rustfmt, clippy (warnings are errors), the

@@ -14,7 +14,9 @@
 //! this machine) and the two touchdowns are compared bit for bit. The
 //! controller's final heartbeat carries its stack high-water mark, held
 //! against the Teensy images' reservation
-//! ([`CONTROLLER_STACK`](crate::firmware::CONTROLLER_STACK)).
+//! ([`CONTROLLER_STACK`](crate::firmware::CONTROLLER_STACK)) and against
+//! the emulated image's static bound ([`crate::stack_bound`]), which no
+//! flight can pass.
 //!
 //! Times are instruction counts (SysTick × 40 under `-icount shift=0`). The
 //! figure at 600 MHz (the Teensy 4.1's clock) assumes one instruction per
@@ -700,12 +702,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .map(|h| u64::from(h.stack_peak))
         .filter(|&b| b > 0);
     let reserved = crate::firmware::CONTROLLER_STACK;
+    let bound = image.bound.as_ref().ok().map(|b| b.bytes);
     match stack {
         Some(bytes) => println!(
             "stack, controller side (its final heartbeat): peak {bytes} bytes ({:.1} KiB; painted at boot) \
-             of the {} KiB the Teensy images reserve (firmware/teensy-controller/build.rs)",
+             of the {} KiB the Teensy images reserve (firmware/teensy-controller/build.rs); the image's \
+             static bound {}",
             bytes as f64 / 1024.0,
-            reserved >> 10
+            reserved >> 10,
+            bound.map_or_else(|| "none".to_owned(), |b| format!("{b} bytes"))
         ),
         None => println!("stack, controller side: no high-water mark (no final heartbeat, or one without it)"),
     }
@@ -778,6 +783,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 })),
             },
             "stack_peak_bytes": stack,
+            "stack_bound_bytes": bound,
             "stack_reserved_bytes": reserved,
             "wall_s": { "pil": pil_wall, "host": host_wall },
         });
@@ -792,6 +798,14 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 "the controller's stack reached {bytes} bytes, more than the {reserved} the Teensy images reserve: \
                  raise the reservation (firmware/teensy-controller/build.rs and CONTROLLER_STACK in \
                  xtask/src/firmware.rs) or shrink the guidance's stack frames"
+            )));
+        }
+        // the bound covers every chain of calls, so a flight cannot pass it
+        Some(bytes) if bound.is_some_and(|b| bytes > b) => {
+            return Err(Failure::Failed(format!(
+                "the controller's stack reached {bytes} bytes, more than the static bound of its image ({} \
+                 bytes, xtask/src/stack_bound.rs): the bound's reading of the ELF misses a frame or a call",
+                bound.unwrap_or(0)
             )));
         }
         Some(_) => {}
