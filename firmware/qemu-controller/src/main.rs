@@ -141,7 +141,8 @@ pub extern "C" fn controller_main() -> ! {
 /// The server of every case's flight. Never inlined: the missions and the
 /// controller it builds the server from are temporaries of this frame,
 /// gone before the guidance runs, where in `controller_main`'s they would
-/// stay on the stack under every solve (10 KB of the peak `pil` reports).
+/// stay on the stack under every solve (8.4 KB of the peak `pil` reports:
+/// 55 268 bytes over case B before, 46 892 after).
 #[inline(never)]
 fn server() -> Server {
     // the cases are compiled in: each of them exists
