@@ -2,14 +2,17 @@
 //! frame from its prologue (`push`, `vpush`, `sub sp`), the call graph
 //! from its branches (`bl`, and a `b` out of the function: a tail call),
 //! and for an indirect call (`blx rN`) every function whose address the
-//! image holds (a word of its sections equal to the address with the Thumb
-//! bit, or a `movw`/`movt` pair making one), so the bound is an over-
-//! estimate where the measured peak (`cargo xtask pil`) is what one flight
-//! used. The root is the reset handler (the vector table's second word);
+//! image holds (a word of `.rodata` or `.data` equal to the address with
+//! the Thumb bit, or a `movw`/`movt` pair making one), so the bound is an
+//! over-estimate where the measured peak (`cargo xtask pil`) is what one
+//! flight used. A cycle through an indirect call is taken for the
+//! over-approximation it almost always is (an index table's word that
+//! equals a function's address) and not followed; recursion by direct
+//! calls has no bound. The root is the reset handler (the vector table's second word);
 //! on top of it goes the deepest exception handler of the table with the
 //! 104 bytes the core stacks for an exception with the FPU's context
-//! (handlers of one priority do not nest). Recursion has no bound: it is
-//! reported with its cycle.
+//! (handlers of one priority do not nest). Recursion is reported with its
+//! cycle.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
