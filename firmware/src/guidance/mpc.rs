@@ -176,7 +176,7 @@ pub struct Mpc {
     scratch: Plan,
     /// The second solve of [`solve_fresh`](Self::solve_fresh), swapped into
     /// `scratch` when it is usable. The plans live here, not on the stack:
-    /// each is 8.5 KB, and the controller boards' stacks are measured.
+    /// a plan is thousands of f64, and the controller boards' stacks are measured.
     spare: Plan,
     have_plan: bool,
     /// The arrival-time search's best solve at the start of a phase, its

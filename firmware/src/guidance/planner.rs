@@ -99,7 +99,7 @@ macro_rules! fill_plan {
 
 /// `solver` on the landing parameters of `problem`: apart from
 /// [`solve_launch`] (never inlined), so that a [`Generated`] solve holds
-/// one of the two parameter sets on its stack, not both (3.7 KB each).
+/// one of the two parameter sets on its stack, not both.
 #[inline(never)]
 fn solve_landing(solver: &mut landing_n150::Solver, problem: &Problem, settings: &Settings<f64>) -> Info<f64> {
     solver.solve(&problem.landing_params(), settings)
