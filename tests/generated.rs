@@ -4,6 +4,8 @@
 //! 1e-6 of clarabel's at 1e-10 where both reach 1e-10, and primal residuals
 //! within 1e-7 (relative to ‖b‖∞).
 
+use std::ops::Range;
+
 use codegen::draws::draw;
 use codegen::verify::{Summary, check};
 use generated_solver::ipm::{Settings, Status};
@@ -42,6 +44,12 @@ fn agree(name: &'static str, draws: usize) {
 
 /// [`agree`] with `correctors` centrality correctors per iteration.
 fn agree_with(name: &'static str, draws: usize, correctors: u32) {
+    agree_on(name, 0..draws, correctors);
+}
+
+/// The draws `draws` of [`agree_with`]: a long spec's draws split over
+/// tests run in parallel.
+fn agree_on(name: &'static str, draws: Range<usize>, correctors: u32) {
     on_a_big_stack(move || agree_on_this_thread(name, draws, correctors));
 }
 
@@ -56,13 +64,14 @@ fn on_a_big_stack(f: impl FnOnce() + Send + 'static) {
         .unwrap_or_else(|e| std::panic::resume_unwind(e));
 }
 
-fn agree_on_this_thread(name: &str, draws: usize, correctors: u32) {
+fn agree_on_this_thread(name: &str, draws: Range<usize>, correctors: u32) {
     let t = spec(name);
     let mut solver = generated_solver::boxed(&t.name)
         .unwrap_or_else(|| panic!("no generated module for {name}: run `cargo xtask gen spec/{name}.toml`"));
     let mut summary = Summary::default();
     let mut failures = Vec::new();
-    for i in 0..draws {
+    let count = draws.len();
+    for i in draws {
         let values = draw(&t.params, 1, i);
         let c = check(&t, &values, &mut |p, tol| {
             let settings = Settings::<f64> {
@@ -100,11 +109,11 @@ fn agree_on_this_thread(name: &str, draws: usize, correctors: u32) {
     );
     assert!(summary.solved > 0, "{name}: no draw solved, the comparison is empty");
     // Draws one of the solvers cannot take to 1e-10 must stay rare.
-    assert!(summary.hard * 10 <= draws, "{name}: {}", summary.coverage());
+    assert!(summary.hard * 10 <= count, "{name}: {}", summary.coverage());
     if correctors > 0 {
         assert!(
             summary.more_iterations <= more_iterations_with_correctors(name),
-            "{name} with {correctors} corrector(s): more iterations than clarabel on {} of {draws} draws",
+            "{name} with {correctors} corrector(s): more iterations than clarabel on {} of {count} draws",
             summary.more_iterations
         );
     }
@@ -142,9 +151,18 @@ fn landing3d_n100_with_correctors() {
     agree_with("landing3d_n100", DRAWS, 1);
 }
 
+/// landing_n1000's 200 draws, in two tests: one test of all of them was
+/// the longest of the suite by far (210 s of its 232 on this 2-core
+/// machine), the other test thread idle for the last minute of it.
 #[test]
-fn landing_n1000() {
-    agree("landing_n1000", DRAWS);
+fn landing_n1000_first_half() {
+    agree_on("landing_n1000", 0..DRAWS / 2, 0);
+}
+
+/// See [`landing_n1000_first_half`].
+#[test]
+fn landing_n1000_second_half() {
+    agree_on("landing_n1000", DRAWS / 2..DRAWS, 0);
 }
 
 #[test]
