@@ -233,6 +233,15 @@ impl Controller {
         Some(c)
     }
 
+    /// The controller of the boards that fly every case's whole flight
+    /// (the emulated controller and `teensy-flight`): [`case_flights`]
+    /// with the default guidance, mission `k` of a BEGIN state being
+    /// [`CASE_MISSIONS`]`[k]`. `None` only if a compiled-in case is
+    /// missing or flies no powered leg.
+    pub fn for_cases() -> Option<Self> {
+        Self::with_flights(&case_flights(&crate::cases::Guidance::DEFAULT)?)
+    }
+
     /// The phase being flown (the last BEGIN state's).
     pub fn phase(&self) -> Phase {
         self.phase
@@ -759,6 +768,9 @@ mod tests {
                 && f[2].launch.is_some()
                 && f[0].launch.is_none())
         );
+        // the boards' controller: case B's landing until a BEGIN names another
+        let c = Controller::for_cases();
+        assert!(c.is_some_and(|c| c.phase() == Phase::Landing));
     }
 
     #[test]

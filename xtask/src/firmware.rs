@@ -186,16 +186,36 @@ fn reserve_stack(image: &mut Image) -> Result<(), Failure> {
 }
 
 /// A Teensy controller image reserves [`CONTROLLER_STACK`], the stack
-/// `cargo xtask pil` holds the measured peak against.
+/// `cargo xtask pil` holds the measured peak against, and its static
+/// stack bound must fit in it ([`bound_fits`]).
 fn controller_stack(image: &Image) -> Result<(), Failure> {
-    if image.stack == CONTROLLER_STACK {
-        return Ok(());
+    if image.stack != CONTROLLER_STACK {
+        return Err(Failure::Failed(format!(
+            "{} reserves {} bytes of stack, but xtask's CONTROLLER_STACK (xtask/src/firmware.rs), which `cargo xtask pil` \
+             checks the measured peak against, says {}: change the two together (firmware/teensy-controller/build.rs)",
+            image.name, image.stack, CONTROLLER_STACK
+        )));
     }
-    Err(Failure::Failed(format!(
-        "{} reserves {} bytes of stack, but xtask's CONTROLLER_STACK (xtask/src/firmware.rs), which `cargo xtask pil` \
-         checks the measured peak against, says {}: change the two together (firmware/teensy-controller/build.rs)",
-        image.name, image.stack, CONTROLLER_STACK
-    )))
+    bound_fits(image.name, image.stack, &image.bound).map_err(Failure::Failed)
+}
+
+/// A controller that flies on a board nobody watches must not be able to
+/// outgrow its stack: an image whose static bound ([`stack_bound`]) is
+/// over its reservation is an error, naming the deepest chain. An image
+/// without a bound (recursion, an unreadable listing) passes with the
+/// reason printed beside its sizes; the emulated controller's peak is
+/// checked by `cargo xtask pil` instead.
+fn bound_fits(name: &str, reserved: u64, bound: &Result<stack_bound::Bound, String>) -> Result<(), String> {
+    match bound {
+        Ok(b) if b.bytes > reserved => Err(format!(
+            "{name}: its stack can grow to {} bytes (the static bound from its call graph), over the {reserved} it \
+             reserves; {}; cut the frames on that chain or raise the reservation (firmware/teensy-controller/build.rs \
+             and CONTROLLER_STACK in xtask/src/firmware.rs, together)",
+            b.bytes,
+            b.chain_line()
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// Builds the image of the board crate `firmware/<name>` and writes its
@@ -285,4 +305,39 @@ pub fn run(_args: &Args) -> Result<(), Failure> {
     }
     eprintln!("    built in {:.1} s", start.elapsed().as_secs_f64());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bound(bytes: u64) -> Result<stack_bound::Bound, String> {
+        Ok(stack_bound::Bound {
+            bytes,
+            chain: vec![("main".into(), 16), ("solve".into(), bytes - 16)],
+            handler: None,
+            indirect: false,
+        })
+    }
+
+    #[test]
+    fn a_bound_within_the_reservation_passes() {
+        assert_eq!(bound_fits("teensy-controller", 65_536, &bound(65_536)), Ok(()));
+    }
+
+    #[test]
+    fn a_bound_over_the_reservation_names_the_image_and_its_chain() {
+        let err = bound_fits("teensy-flight", 65_536, &bound(65_537)).unwrap_err();
+        assert!(
+            err.starts_with("teensy-flight: its stack can grow to 65537 bytes"),
+            "{err}"
+        );
+        assert!(err.contains("over the 65536 it reserves"), "{err}");
+        assert!(err.contains("solve"), "{err}");
+    }
+
+    #[test]
+    fn an_image_without_a_bound_passes() {
+        assert_eq!(bound_fits("teensy-controller", 1, &Err("recursion".into())), Ok(()));
+    }
 }

@@ -27,8 +27,7 @@ mod uart;
 
 use core::cell::RefCell;
 
-use firmware::cases;
-use firmware::controller::{self, Controller, Server};
+use firmware::controller::{Controller, Server};
 use firmware::guidance::Generated;
 use firmware::link::{Heartbeat, Message};
 use generated_solver::{landing_n150, launch_n150};
@@ -146,10 +145,7 @@ pub extern "C" fn controller_main() -> ! {
 #[inline(never)]
 fn server() -> Server {
     // the cases are compiled in: each of them exists
-    let Some(flights) = controller::case_flights(&cases::Guidance::DEFAULT) else {
-        timer::exit(2)
-    };
-    let Some(controller) = Controller::with_flights(&flights) else {
+    let Some(controller) = Controller::for_cases() else {
         timer::exit(2)
     };
     Server::new(controller, TIMEOUT_US)

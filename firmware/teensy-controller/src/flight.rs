@@ -13,8 +13,7 @@
 use teensy4_bsp as bsp;
 
 use bsp::rt::entry;
-use firmware::cases;
-use firmware::controller::{self, Controller, Server};
+use firmware::controller::{Controller, Server};
 use generated_solver::{landing_n150, launch_n150};
 
 mod board;
@@ -47,10 +46,7 @@ fn main() -> ! {
 #[inline(never)]
 fn server() -> Server {
     // the cases are compiled in: each of them exists
-    let Some(flights) = controller::case_flights(&cases::Guidance::DEFAULT) else {
-        board::halt()
-    };
-    let Some(controller) = Controller::with_flights(&flights) else {
+    let Some(controller) = Controller::for_cases() else {
         board::halt()
     };
     Server::new(controller, board::TIMEOUT_US)
