@@ -9,13 +9,36 @@
 //! see DESIGN.md: at 1e-8 an interior-point method may stop 1e-6 short),
 //! and its primal residual, computed here from its x on the problem
 //! assembled by [`ProblemTemplate::instantiate`], independently of the
-//! generated coefficient code.
+//! generated coefficient code. An f32 solver cannot reach 1e-10: its
+//! accuracy is compared at its own default tolerance
+//! ([`fine_tolerance`]), against the same reference.
 
 use crate::diag::Diagnostic;
 use crate::oracle::{self, OracleSettings, Status};
 use crate::params::ParamValues;
 use crate::solution::{objective, primal_residual};
-use crate::template::ProblemTemplate;
+use crate::template::{ProblemTemplate, Scalar};
+
+/// The tolerance the accuracy comparison runs the generated solver at:
+/// 1e-10 for an f64 solver; for an f32 one its default gap and
+/// feasibility tolerance, 1e-6 (generated-solver's `Settings::<f32>::new`),
+/// where a stop at the reduced tolerances (`AlmostSolved`) counts as
+/// reaching it.
+pub fn fine_tolerance(t: &ProblemTemplate) -> f64 {
+    match t.options.scalar {
+        Scalar::F64 => 1e-10,
+        Scalar::F32 => 1e-6,
+    }
+}
+
+/// The objective difference from clarabel's reference a solver of `t`'s
+/// scalar type is held to: 1e-6 (issue 3's target) in f64, 1e-3 in f32.
+pub fn objective_target(t: &ProblemTemplate) -> f64 {
+    match t.options.scalar {
+        Scalar::F64 => 1e-6,
+        Scalar::F32 => 1e-3,
+    }
+}
 
 /// What the generated solver returned.
 #[derive(Clone, Debug)]
@@ -37,8 +60,11 @@ pub struct DrawCheck {
     pub clarabel_iterations: u32,
     /// The generated solver's outcome at 1e-8.
     pub generated: GenOutcome,
-    /// The generated solver's status at 1e-10, when it solved at 1e-8.
+    /// The generated solver's status at [`DrawCheck::fine_tol`], when it
+    /// solved at 1e-8.
     pub tight: Option<String>,
+    /// The tolerance of the accuracy comparison ([`fine_tolerance`]).
+    pub fine_tol: f64,
     /// Whether the statuses are in the same class.
     pub agree: bool,
     /// (f_gen − f_ref) / max(1, |f_ref|) when both reached 1e-10 (status
@@ -72,6 +98,7 @@ pub fn check(
     generated: &mut dyn FnMut(&[&[f64]], f64) -> GenOutcome,
 ) -> Result<DrawCheck, Diagnostic> {
     let prob = t.instantiate(values)?;
+    let fine_tol = fine_tolerance(t);
     let same = oracle::solve(&prob, &OracleSettings::default());
     let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
     let g = generated(&slices, 1e-8);
@@ -81,10 +108,14 @@ pub fn check(
     let mut hard = false;
     let (objective_rel, residual, tight) = if solved && agree {
         let reference = oracle::solve(&prob, &OracleSettings::reference());
-        let fine = generated(&slices, 1e-10);
+        let fine = generated(&slices, fine_tol);
         let bmax = prob.b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let residual = primal_residual(&prob, &fine.x) / bmax.max(1.0);
-        hard = reference.status != Status::Solved || fine.status != "Solved";
+        let reached = match t.options.scalar {
+            Scalar::F64 => fine.status == "Solved",
+            Scalar::F32 => class(&fine.status) == "solved",
+        };
+        hard = reference.status != Status::Solved || !reached;
         let rel = (!hard).then(|| {
             let f = objective(&prob, &fine.x);
             (f - reference.objective) / reference.objective.abs().max(1.0)
@@ -98,6 +129,7 @@ pub fn check(
         clarabel_iterations: same.iterations,
         generated: g,
         tight,
+        fine_tol,
         hard,
         agree,
         objective_rel,
@@ -126,8 +158,12 @@ pub struct Summary {
     pub more_iterations: usize,
     /// Draws solved by both whose objectives were compared.
     pub solved: usize,
-    /// Draws solved at 1e-8 that one solver could not take to 1e-10.
+    /// Draws solved at 1e-8 that one solver could not take to 1e-10 (to
+    /// [`Summary::fine_tol`]).
     pub hard: usize,
+    /// The tolerance of the accuracy comparison (the draws' largest
+    /// [`DrawCheck::fine_tol`]).
+    pub fine_tol: f64,
 }
 
 impl Summary {
@@ -144,6 +180,7 @@ impl Summary {
             self.solved += 1;
         }
         self.hard += usize::from(c.hard);
+        self.fine_tol = self.fine_tol.max(c.fine_tol);
         if let Some(r) = c.residual {
             self.max_residual = self.max_residual.max(r);
         }
@@ -161,8 +198,8 @@ impl Summary {
     /// What the objective comparison covered.
     pub fn coverage(&self) -> String {
         format!(
-            "objectives compared on {} draws solved to 1e-10 by both ({} with the generated objective below clarabel's, by up to {:.1e}); {} solved at 1e-8 but not to 1e-10 by one of them",
-            self.solved, self.below_reference, self.max_below, self.hard
+            "objectives compared on {} draws solved to {:e} by both ({} with the generated objective below clarabel's, by up to {:.1e}); {} solved at 1e-8 but not to {:e} by one of them",
+            self.solved, self.fine_tol, self.below_reference, self.max_below, self.hard, self.fine_tol
         )
     }
 }

@@ -14,6 +14,8 @@ pub mod ipm;
 #[rustfmt::skip]
 pub mod landing3d_n100;
 #[rustfmt::skip]
+pub mod landing_f32_n150;
+#[rustfmt::skip]
 pub mod landing_limits_n150;
 #[rustfmt::skip]
 pub mod landing_n1000;
@@ -27,6 +29,7 @@ pub mod tiny_n3;
 /// Names of the generated specs.
 pub const SPECS: &[&str] = &[
     "landing3d_n100",
+    "landing_f32_n150",
     "landing_limits_n150",
     "landing_n1000",
     "landing_n150",
@@ -40,6 +43,7 @@ pub fn boxed(name: &str) -> Option<std::boxed::Box<dyn dynamic::DynSolver>> {
     use std::boxed::Box;
     Some(match name {
         "landing3d_n100" => Box::new(landing3d_n100::Solver::new()),
+        "landing_f32_n150" => Box::new(landing_f32_n150::Solver::new()),
         "landing_limits_n150" => Box::new(landing_limits_n150::Solver::new()),
         "landing_n1000" => Box::new(landing_n1000::Solver::new()),
         "landing_n150" => Box::new(landing_n150::Solver::new()),

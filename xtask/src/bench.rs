@@ -81,8 +81,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let (igm, _, ig90) = spread(&mut ig);
     let (icm, _, ic90) = spread(&mut ic);
     let n = tg.len();
+    // the f64 defaults become an f32 solver's own (`Settings::from_f64`)
+    let tolerance = match t.options.scalar {
+        codegen::template::Scalar::F64 => "tolerance 1e-8",
+        codegen::template::Scalar::F32 => "tolerance 1e-8 (the f32 solver at its own default, 1e-6)",
+    };
     println!(
-        "{}: {} draws x {} solves each, tolerance 1e-8, one process, alternating; generated with {} centrality corrector(s) per iteration",
+        "{}: {} draws x {} solves each, {tolerance}, one process, alternating; generated with {} centrality corrector(s) per iteration",
         t.name, args.draws, args.repeats, args.correctors.per_iteration
     );
     println!("  solver      median      p10 .. p90            iterations (median, p90)");

@@ -88,7 +88,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .or_default() += 1;
         gen_iters.push(c.generated.iterations);
         cl_iters.push(c.clarabel_iterations);
-        let suspicious = c.objective_rel.is_some_and(|r| r.abs() > 1e-6);
+        let suspicious = c
+            .objective_rel
+            .is_some_and(|r| r.abs() > codegen::verify::objective_target(&t));
         if suspicious {
             // Which of the two is off? Ask clarabel again, much tighter.
             let prob = t.instantiate(&values)?;
@@ -102,16 +104,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             );
             let ours = {
                 let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
-                let g = generated(solver.as_mut(), &slices, 1e-10, args.correctors.per_iteration);
+                let g = generated(solver.as_mut(), &slices, c.fine_tol, args.correctors.per_iteration);
                 codegen::solution::objective(&prob, &g.x)
             };
             let reference = codegen::oracle::solve(&prob, &codegen::oracle::OracleSettings::reference()).objective;
             let scale = tight.objective.abs().max(1.0);
             println!(
-                "draw {i:4}: objective differs by {:.1e}; clarabel at 1e-13 ({:?}, {} it): generated at 1e-10 is {:+.1e} from it, clarabel at 1e-10 {:+.1e}",
+                "draw {i:4}: objective differs by {:.1e}; clarabel at 1e-13 ({:?}, {} it): generated at {:e} is {:+.1e} from it, clarabel at 1e-10 {:+.1e}",
                 c.objective_rel.unwrap_or(0.0),
                 tight.status,
                 tight.iterations,
+                c.fine_tol,
                 (ours - tight.objective) / scale,
                 (reference - tight.objective) / scale
             );
@@ -126,7 +129,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 c.generated.iterations,
                 c.objective_rel
                     .map(|r| format!(
-                        ", at 1e-10: {}, objective rel diff {r:.1e}, residual {:.1e}",
+                        ", at {:e}: {}, objective rel diff {r:.1e}, residual {:.1e}",
+                        c.fine_tol,
                         c.tight.as_deref().unwrap_or("-"),
                         c.residual.unwrap_or(0.0)
                     ))

@@ -134,7 +134,7 @@ fn backward_body(shape: &Shape, rhs: &[Rhs]) -> TokenStream {
 fn window_params(xw: &TokenStream, zw: &TokenStream, rhs: &[Rhs]) -> TokenStream {
     let ps = rhs.iter().map(|&(x, z)| {
         let (x, z) = (format_ident!("{}", x), format_ident!("{}", z));
-        quote!(#x: &mut [R; #xw], #z: &mut [R; #zw])
+        quote!(#x: &mut [RF; #xw], #z: &mut [RF; #zw])
     });
     quote!(#(#ps),*)
 }
@@ -157,9 +157,9 @@ fn window_call(fun: &proc_macro2::Ident, sizes: [&TokenStream; 3], base: [TokenS
     let cuts = slices
         .iter()
         .zip(wins)
-        .map(|(s, (size, base))| quote!(window_mut::<R, #size>(#s, #base)));
+        .map(|(s, (size, base))| quote!(window_mut::<RF, #size>(#s, #base)));
     quote! {
-        if let (Some(w), #(Some(#names)),*) = (window::<R, #fw>(f, #fb), #(#cuts),*) {
+        if let (Some(w), #(Some(#names)),*) = (window::<RF, #fw>(f, #fb), #(#cuts),*) {
             #fun(w, #(#names),*);
         }
     }
@@ -188,11 +188,11 @@ fn emit_solve(s: &Schedule, rhs: &[Rhs], name: &str) -> TokenStream {
         let params = window_params(&xw, &zw, rhs);
         shapes.extend(quote! {
             #[inline(always)]
-            fn #fwd(w: &[R; #fw], #params) {
+            fn #fwd(w: &[RF; #fw], #params) {
                 #fwb
             }
             #[inline(always)]
-            fn #bwd(w: &[R; #fw], #params) {
+            fn #bwd(w: &[RF; #fw], #params) {
                 #bwb
             }
         });
@@ -239,7 +239,7 @@ fn emit_solve(s: &Schedule, rhs: &[Rhs], name: &str) -> TokenStream {
     let name = format_ident!("{}", name);
     let (args, splits) = if rhs.len() == 1 {
         (
-            quote!(y: &mut [R]),
+            quote!(y: &mut [RF]),
             quote! {
                 let Some((xs, zs)) = y.split_at_mut_checked(#n_vars) else {
                     return;
@@ -248,7 +248,7 @@ fn emit_solve(s: &Schedule, rhs: &[Rhs], name: &str) -> TokenStream {
         )
     } else {
         (
-            quote!(y: &mut [R], y2: &mut [R]),
+            quote!(y: &mut [RF], y2: &mut [RF]),
             quote! {
                 let (Some((xs, zs)), Some((us, vs))) = (y.split_at_mut_checked(#n_vars), y2.split_at_mut_checked(#n_vars)) else {
                     return;
@@ -271,7 +271,7 @@ fn emit_solve(s: &Schedule, rhs: &[Rhs], name: &str) -> TokenStream {
         #shapes
 
         #doc
-        pub(super) fn #name(f: &[R], #args) {
+        pub(super) fn #name(f: &[RF], #args) {
             #splits
             #forward_calls
             #backward_rev
@@ -279,8 +279,10 @@ fn emit_solve(s: &Schedule, rhs: &[Rhs], name: &str) -> TokenStream {
     }
 }
 
-/// The `kkt.rs` file: `factor` and `solve` for [`crate::ipm`]'s KKT layout.
-pub fn emit(s: &Schedule) -> TokenStream {
+/// The `kkt.rs` file: `factor` and `solve` for [`crate::ipm`]'s KKT layout,
+/// and with `two` the two-right-hand-side `solve2` (an f32 solver, whose
+/// solves run one at a time in f64, has no use for it).
+pub fn emit(s: &Schedule, two: bool) -> TokenStream {
     let mut shapes = TokenStream::new();
     for (i, shape) in s.shapes.iter().enumerate() {
         let fw = idx(shape.f_window);
@@ -288,7 +290,7 @@ pub fn emit(s: &Schedule) -> TokenStream {
         let fb = factor_body(shape);
         shapes.extend(quote! {
             #[inline(always)]
-            fn #fname(w: &mut [R; #fw], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+            fn #fname(w: &mut [RF; #fw], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
                 #fb
             }
         });
@@ -301,7 +303,7 @@ pub fn emit(s: &Schedule) -> TokenStream {
         let fb = idx(run.f_base);
         if run.count == 1 {
             factor_calls.extend(quote! {
-                match window_mut::<R, #fw>(f, #fb) {
+                match window_mut::<RF, #fw>(f, #fb) {
                     Some(w) => #fname(w, reg, &mut count, &mut fin),
                     None => return u32::MAX,
                 }
@@ -310,7 +312,7 @@ pub fn emit(s: &Schedule) -> TokenStream {
             let (fs, n) = (idx(run.f_stride), idx(run.count));
             factor_calls.extend(quote! {
                 for i in 0..#n {
-                    match window_mut::<R, #fw>(f, #fb + i * #fs) {
+                    match window_mut::<RF, #fw>(f, #fb + i * #fs) {
                         Some(w) => #fname(w, reg, &mut count, &mut fin),
                         None => return u32::MAX,
                     }
@@ -318,10 +320,15 @@ pub fn emit(s: &Schedule) -> TokenStream {
             });
         }
     }
-    let (solve, solve2) = (emit_solve(s, &ONE, "solve"), emit_solve(s, &TWO, "solve2"));
+    let solve = emit_solve(s, &ONE, "solve");
+    let solve2 = if two {
+        emit_solve(s, &TWO, "solve2")
+    } else {
+        TokenStream::new()
+    };
     quote! {
         //! LDLᵀ factorisation and solves of this spec's KKT matrix.
-        use super::R;
+        use super::RF;
         use crate::ipm::{Pivot, pivot, window, window_mut};
 
         #shapes
@@ -330,9 +337,9 @@ pub fn emit(s: &Schedule) -> TokenStream {
         /// diagonals, L below. Returns the number of pivots replaced by the
         /// guard, or `u32::MAX` if the storage has the wrong length or a
         /// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
-        pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
+        pub(super) fn factor(f: &mut [RF], reg: &Pivot<RF>) -> u32 {
             let mut count = 0u32;
-            let mut fin: R = 0.0;
+            let mut fin: RF = 0.0;
             #factor_calls
             if fin == 0.0 { count } else { u32::MAX }
         }

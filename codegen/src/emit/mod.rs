@@ -19,7 +19,7 @@ use crate::eval::EvalProgram;
 use crate::kkt::Kkt;
 use crate::products::{Diagonal, Products, Scatter};
 use crate::schedule::Schedule;
-use crate::template::{ProblemTemplate, Strategy};
+use crate::template::{ProblemTemplate, Scalar, Strategy};
 
 pub use expr::float;
 
@@ -120,7 +120,7 @@ pub fn generate(t: &ProblemTemplate, command: &str) -> Result<Generated, Diagnos
         },
         GeneratedFile {
             name: "kkt.rs",
-            text: format(&header, factor::emit(&schedule))?,
+            text: format(&header, factor::emit(&schedule, t.options.scalar == Scalar::F64))?,
         },
         GeneratedFile {
             name: "products.rs",

@@ -463,6 +463,12 @@ impl<'a> Module<'a> {
         let ns = idx(soc.len());
         let soc_pos = u32s(soc);
         let groups = cone_groups(&prog.cones);
+        // an f32 solver solves one vector at a time in the f64 vector at the
+        // end of its factor storage: it has no use for the two-vector solve
+        let solve2 = match self.t.options.scalar {
+            Scalar::F64 => quote!(Some(super::kkt::solve2)),
+            Scalar::F32 => quote!(None),
+        };
         quote! {
             //! The fixed structure: pattern of P and A, cones, KKT layout.
             use super::{D, M, N, NA, NP, R};
@@ -502,7 +508,7 @@ impl<'a> Module<'a> {
                     soc_pos: &SOC_POS,
                     factor: super::kkt::factor,
                     solve: super::kkt::solve,
-                    solve2: Some(super::kkt::solve2),
+                    solve2: #solve2,
                     regularize: Some(super::products::regularize),
                 },
             };
@@ -514,7 +520,12 @@ impl<'a> Module<'a> {
         let t = self.t;
         let r = self.scalar();
         let (n, m, d) = (idx(self.prog.n), idx(self.prog.m), idx(self.kkt.dim()));
-        let f = idx(self.schedule.factor_len);
+        // an f32 solver's factor storage ends with the f64 vector its
+        // solves run in (`ipm::Workspace::factor`)
+        let f = idx(match t.options.scalar {
+            Scalar::F64 => self.schedule.factor_len,
+            Scalar::F32 => self.schedule.factor_len + self.kkt.dim(),
+        });
         // as `cone_groups` counts them: a one-row cone is nonnegative
         let socs = idx(self
             .prog
@@ -634,6 +645,9 @@ impl<'a> Module<'a> {
 
             /// The scalar type of this solver.
             pub type R = #r;
+            /// The scalar of its KKT factorisation and triangular solves:
+            /// f64 whatever `R` is (`ipm::Float::Wide`).
+            pub type RF = <R as ipm::Float>::Wide;
             /// Variables.
             pub const N: usize = #n;
             /// Constraint rows.

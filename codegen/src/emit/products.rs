@@ -262,7 +262,7 @@ pub fn emit(p: &Products, sc: &Scatter, diag: &Diagonal) -> TokenStream {
         //! The kernels over A (its products, equilibration and assembly
         //! into the KKT factor storage) and over the KKT diagonal, unrolled
         //! stage by stage.
-        use super::R;
+        use super::{R, RF};
         use crate::ipm::{window, window_mut};
 
         #bodies
@@ -316,11 +316,11 @@ fn emit_scatter(sc: &Scatter) -> TokenStream {
         let span = idx(shape.span);
         let stores = shape.entries.iter().map(|&(b, o, q)| {
             let (a, o, q) = (format_ident!("a{}", b), idx(o), idx(q));
-            quote!(f[#q] = #a[#o];)
+            quote!(f[#q] = RF::from(#a[#o]);)
         });
         out.extend(quote! {
             #[inline(always)]
-            fn #name(#(#blocks)* f: &mut [R; #span]) {
+            fn #name(#(#blocks)* f: &mut [RF; #span]) {
                 #(#stores)*
             }
         });
@@ -343,7 +343,7 @@ fn emit_scatter(sc: &Scatter) -> TokenStream {
         let (span, base, stride) = (idx(shape.span), idx(run.base[nb]), idx(run.stride[nb]));
         let call = quote! {
             #(#lets)*
-            if let Some(w) = window_mut::<R, #span>(f, #base + i * #stride) {
+            if let Some(w) = window_mut::<RF, #span>(f, #base + i * #stride) {
                 #name(#(#names,)* w);
             }
         };
@@ -353,10 +353,10 @@ fn emit_scatter(sc: &Scatter) -> TokenStream {
         #out
 
         /// Writes A's values `a` into their positions in the factor
-        /// storage `f` (stores: nothing else is assembled there). Returns
-        /// at the first block of values that `a` is too short for; windows
-        /// `f` is too short for are skipped.
-        pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
+        /// storage `f`, in the factor's precision (stores: nothing else is
+        /// assembled there). Returns at the first block of values that `a`
+        /// is too short for; windows `f` is too short for are skipped.
+        pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
             #calls
         }
     }
@@ -379,7 +379,7 @@ fn emit_regularize(diag: &Diagonal) -> TokenStream {
         });
         out.extend(quote! {
             #[inline(always)]
-            fn #name(f: &mut [R; #span], delta: R) {
+            fn #name(f: &mut [RF; #span], delta: RF) {
                 #(#ops)*
             }
         });
@@ -392,7 +392,7 @@ fn emit_regularize(diag: &Diagonal) -> TokenStream {
         calls.extend(repeat(
             run.count,
             quote! {
-                if let Some(w) = window_mut::<R, #span>(f, #base + i * #stride) {
+                if let Some(w) = window_mut::<RF, #span>(f, #base + i * #stride) {
                     #name(w, delta);
                 }
             },
@@ -404,7 +404,7 @@ fn emit_regularize(diag: &Diagonal) -> TokenStream {
         /// Adds `delta` to the variables' diagonals and subtracts it from
         /// the rows' in the factor storage `f`. Windows `f` is too short
         /// for are skipped.
-        pub(super) fn regularize(f: &mut [R], delta: R) {
+        pub(super) fn regularize(f: &mut [RF], delta: RF) {
             #calls
         }
     }

@@ -210,7 +210,7 @@ pub(super) fn scale_and_write_blocks<T: Float, const M: usize, const S: usize>(
     g: &ConeGroups,
     at: ScaleAt<'_, T>,
     sc: &mut Scaling<T, M, S>,
-    factor: &mut [T],
+    factor: &mut [T::Wide],
     zdiag: &[u32],
     soc_pos: &[u32],
 ) -> Option<T> {
@@ -299,11 +299,12 @@ impl<T: Float> DiagNorm<T> {
     }
 }
 
-/// Writes `v` at position `p` of the factor storage (if it is there).
+/// Writes `v` at position `p` of the factor storage (if it is there), in
+/// the factor's precision.
 #[inline(always)]
-fn put<T>(factor: &mut [T], p: u32, v: T) {
+fn put<T: Float>(factor: &mut [T::Wide], p: u32, v: T) {
     if let Some(f) = factor.get_mut(p as usize) {
-        *f = v;
+        *f = v.widen();
     }
 }
 
@@ -320,7 +321,7 @@ fn soc_scale_and_write<T: Float>(
     aux: &mut SocAux<T>,
     pos: &[u32],
     pairs: &[u32],
-    factor: &mut [T],
+    factor: &mut [T::Wide],
     diag: &mut DiagNorm<T>,
 ) -> Option<()> {
     let (eta, w0) = match at {
@@ -356,7 +357,9 @@ fn soc_scale_and_write<T: Float>(
         }
     };
     let w1 = w.get(1..).unwrap_or(&[]);
-    diag.see(soc_write_block(w0, w1, eta, pos, pairs, &mut |p, v| put(factor, p, v)));
+    diag.see(soc_write_block(w0, w1, eta, pos, pairs, &mut |p, v| {
+        put::<T>(factor, p, v)
+    }));
     Some(())
 }
 

@@ -40,6 +40,19 @@ pub trait Float:
     const NORM_SMALL_SCALE: Self;
     /// See [`Float::NORM_SMALL`].
     const NORM_BIG_SCALE: Self;
+    /// The scalar of the KKT factorisation and its triangular solves: f64
+    /// for both scalar types. The quasi-definite factorisation of the
+    /// landing problems eliminates equality rows whose pivots are the static
+    /// regularisation δ alone, and its Schur complements cancel terms of
+    /// size |A|²/δ down to values of order one: seven digits cannot hold
+    /// that (an all-f32 landing_n150 solver stopped `Solved` at 2.4 times
+    /// the optimal propellant, README "Flight software"), so an f32 solver
+    /// stores its iterates, data and scalings in f32 and factorises in f64.
+    type Wide: Float;
+    /// Conversion to [`Float::Wide`] (exact).
+    fn widen(self) -> Self::Wide;
+    /// Conversion from [`Float::Wide`] (rounding for f32).
+    fn narrow(w: Self::Wide) -> Self;
     /// Conversion from f64 (rounding for f32).
     fn from_f64(v: f64) -> Self;
     /// Conversion to f64.
@@ -98,6 +111,15 @@ impl Float for f64 {
     const NORM_BIG: Self = f64::from_bits(0x5E50_0000_0000_0000); // 2^486
     const NORM_SMALL_SCALE: Self = f64::from_bits(0x6180_0000_0000_0000); // 2^537
     const NORM_BIG_SCALE: Self = f64::from_bits(0x1E50_0000_0000_0000); // 2^-538
+    type Wide = f64;
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn narrow(w: f64) -> Self {
+        w
+    }
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
         v
@@ -138,6 +160,15 @@ impl Float for f32 {
     const NORM_BIG: Self = f32::from_bits(0x5980_0000); // 2^52
     const NORM_SMALL_SCALE: Self = f32::from_bits(0x6500_0000); // 2^75
     const NORM_BIG_SCALE: Self = f32::from_bits(0x1980_0000); // 2^-76
+    type Wide = f64;
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn narrow(w: f64) -> Self {
+        w as f32
+    }
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
         v as f32

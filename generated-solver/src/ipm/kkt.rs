@@ -15,6 +15,7 @@ use super::linalg::{all_finite, copy, dot, fill, norm_inf};
 use super::problem::Problem;
 use super::workspace::{KktWork, Scaling, Step, Workspace};
 use super::{Float, Pivot, Settings};
+use core::any::{Any, TypeId};
 
 /// Right-hand side of one KKT solve, [bₓ; b_z].
 #[derive(Clone, Copy)]
@@ -82,11 +83,12 @@ pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize,
     let Workspace {
         s, z, factor, scaling, ..
     } = ws;
+    let factor = split_factor::<T, D>(factor).0;
     let k = &prob.st.kkt;
     let n = prob.st.n;
     let (xdiag, zdiag) = halves(k.diag, n);
 
-    fill(factor, T::ZERO);
+    fill(factor, <T::Wide as Float>::ZERO);
     let at = if identity {
         ScaleAt::Identity
     } else {
@@ -102,10 +104,11 @@ pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize,
             maxdiag = maxdiag.max_nan(v.abs());
         }
         if let Some(f) = factor.get_mut(pos as usize) {
-            *f += v;
+            *f += v.widen();
         }
     }
-    let delta = settings.static_regularization_constant + settings.static_regularization_proportional * maxdiag;
+    let delta =
+        (settings.static_regularization_constant + settings.static_regularization_proportional * maxdiag).widen();
     if let Some(regularize) = k.regularize {
         regularize(factor, delta);
     } else {
@@ -127,7 +130,7 @@ pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize,
         None => {
             for (&pos, &v) in k.a_pos.iter().zip(prob.a.val) {
                 if let Some(f) = factor.get_mut(pos as usize) {
-                    *f = v;
+                    *f = v.widen();
                 }
             }
         }
@@ -138,13 +141,91 @@ pub(super) fn assemble<T: Float, const N: usize, const M: usize, const D: usize,
 /// Factorises the assembled storage; false if a pivot came out infinite or
 /// NaN (the generated factorisation checks them as it goes and says so by
 /// returning `u32::MAX`).
-pub(super) fn factorise<T: Float>(prob: &Problem<'_, T>, factor: &mut [T], settings: &Settings<T>) -> bool {
+pub(super) fn factorise<T: Float>(prob: &Problem<'_, T>, factor: &mut [T::Wide], settings: &Settings<T>) -> bool {
     let k = &prob.st.kkt;
     let pivot = Pivot {
-        eps: settings.dynamic_regularization_eps,
-        delta: settings.dynamic_regularization_delta,
+        eps: settings.dynamic_regularization_eps.widen(),
+        delta: settings.dynamic_regularization_delta.widen(),
     };
     (k.factor)(factor, &pivot) != u32::MAX
+}
+
+/// Whether `T` is its own factor scalar (f64), so that the factorisation's
+/// solves run in place on the solver's vectors.
+#[inline(always)]
+fn wide_is_self<T: Float>() -> bool {
+    TypeId::of::<T>() == TypeId::of::<T::Wide>()
+}
+
+/// The factor storage of a workspace of KKT dimension `D` split into the
+/// factor proper and the vector an f32 solver's solves run in (its last
+/// `D` values; empty for an f64 solver).
+#[inline(always)]
+pub(super) fn split_factor<T: Float, const D: usize>(storage: &mut [T::Wide]) -> (&mut [T::Wide], &mut [T::Wide]) {
+    let len = factor_len::<T, D>(storage.len());
+    storage.split_at_mut_checked(len).unwrap_or_default()
+}
+
+/// Length of the factor proper in `storage` values of factor storage (see
+/// [`split_factor`]).
+#[inline(always)]
+pub(super) fn factor_len<T: Float, const D: usize>(storage: usize) -> usize {
+    if wide_is_self::<T>() {
+        storage
+    } else {
+        storage.saturating_sub(D)
+    }
+}
+
+/// v ← K⁻¹ v with the factorisation's `solve`: in place when `T` is the
+/// factor's scalar, else through `wide` (at least `D` long; shorter, and v
+/// becomes NaN, which every caller's finiteness check catches).
+#[inline(always)]
+fn solve_in<T: Float, const D: usize>(
+    solve: super::Solve<T::Wide>,
+    factor: &[T::Wide],
+    v: &mut [T; D],
+    wide: &mut [T::Wide],
+) {
+    if let Some(w) = (&mut *v as &mut dyn Any).downcast_mut::<[T::Wide; D]>() {
+        solve(factor, w);
+        return;
+    }
+    let Some(w) = wide.get_mut(..D) else {
+        fill(v, T::NAN);
+        return;
+    };
+    for (wi, &vi) in w.iter_mut().zip(v.iter()) {
+        *wi = vi.widen();
+    }
+    solve(factor, w);
+    for (vi, &wi) in v.iter_mut().zip(w.iter()) {
+        *vi = T::narrow(wi);
+    }
+}
+
+/// [`solve_in`] on `a` and `b`: in one pass over the factor by `solve2`
+/// when `T` is the factor's scalar, else one after the other through `wide`
+/// (the same results: `solve2` does each right-hand side's arithmetic as
+/// `solve` does).
+#[inline(always)]
+fn solve2_in<T: Float, const D: usize>(
+    solve2: super::Solve2<T::Wide>,
+    solve: super::Solve<T::Wide>,
+    factor: &[T::Wide],
+    a: &mut [T; D],
+    b: &mut [T; D],
+    wide: &mut [T::Wide],
+) {
+    if let (Some(x), Some(y)) = (
+        (&mut *a as &mut dyn Any).downcast_mut::<[T::Wide; D]>(),
+        (&mut *b as &mut dyn Any).downcast_mut::<[T::Wide; D]>(),
+    ) {
+        solve2(factor, x, y);
+        return;
+    }
+    solve_in(solve, factor, a, wide);
+    solve_in(solve, factor, b, wide);
 }
 
 /// e ← b − K ξ with K the unregularised KKT matrix [P, Aᵀ; A, −WᵀW] and b
@@ -198,12 +279,13 @@ pub(super) enum Refine<T> {
 /// (clarabel's `DirectLDLKKTSolver::solve`, refining in place). Returns
 /// (finite, refined): false if the result is not finite, and whether
 /// refinement ran. `e` and `y` are the refinement's vectors. The generated
-/// solve works in place in KKT order, so an unrefined solve needs neither.
+/// solve works in place in KKT order, so an unrefined solve needs neither;
+/// `wide` is where an f32 solver's solves run ([`split_factor`]).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn solve<T: Float, const M: usize, const S: usize, const D: usize>(
     prob: &Problem<'_, T>,
     sc: &Scaling<T, M, S>,
-    factor: &[T],
+    (factor, wide): (&[T::Wide], &mut [T::Wide]),
     e: &mut [T; D],
     y: &mut [T; D],
     rhs: Rhs<'_, T>,
@@ -216,7 +298,7 @@ pub(super) fn solve<T: Float, const M: usize, const S: usize, const D: usize>(
     if !settings.iterative_refinement_enable || mode == Refine::Skip {
         let (bx, bz) = halves_mut(xz, n);
         rhs.fill(prob, bx, bz);
-        (k.solve)(factor, xz);
+        solve_in(k.solve, factor, xz, wide);
         return (all_finite(xz), false);
     }
     {
@@ -224,8 +306,8 @@ pub(super) fn solve<T: Float, const M: usize, const S: usize, const D: usize>(
         rhs.fill(prob, bx, bz);
     }
     copy(xz, e);
-    (k.solve)(factor, xz);
-    settle(prob, sc, factor, e, y, &rhs, None, xz, mode, settings)
+    solve_in(k.solve, factor, xz, wide);
+    settle(prob, sc, (factor, wide), e, y, &rhs, None, xz, mode, settings)
 }
 
 /// The refinement of [`solve`] after its unrefined solve: `xz` holds the
@@ -236,7 +318,7 @@ pub(super) fn solve<T: Float, const M: usize, const S: usize, const D: usize>(
 fn settle<T: Float, const M: usize, const S: usize, const D: usize>(
     prob: &Problem<'_, T>,
     sc: &Scaling<T, M, S>,
-    factor: &[T],
+    factor: (&[T::Wide], &mut [T::Wide]),
     e: &mut [T; D],
     y: &mut [T; D],
     rhs: &Rhs<'_, T>,
@@ -277,7 +359,7 @@ fn settle<T: Float, const M: usize, const S: usize, const D: usize>(
 fn refine<T: Float, const M: usize, const S: usize, const D: usize>(
     prob: &Problem<'_, T>,
     sc: &Scaling<T, M, S>,
-    factor: &[T],
+    (factor, wide): (&[T::Wide], &mut [T::Wide]),
     e: &mut [T; D],
     y: &mut [T; D],
     rhs: &Rhs<'_, T>,
@@ -298,7 +380,7 @@ fn refine<T: Float, const M: usize, const S: usize, const D: usize>(
         }
         let lastnorme = norme;
         // e becomes the correction
-        (k.solve)(factor, e);
+        solve_in(k.solve, factor, e, wide);
         add::<T, false>(xz, e);
         norme = residual::<T, M, S, D, true>(prob, sc, Some(rhs), y, xz);
         if !norme.is_finite() {
@@ -363,9 +445,11 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
         res,
         ..
     } = ws;
+    let (factor, wide) = split_factor::<T, D>(factor);
     if !factorise(prob, factor, settings) {
         return false;
     }
+    let factor = &*factor;
     let KktWork {
         xz2,
         e,
@@ -393,11 +477,11 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
             let (bx, bz) = halves_mut(xz, n);
             affine.fill(prob, bx, bz);
         }
-        solve2(factor, xz2, xz);
+        solve2_in(solve2, prob.st.kkt.solve, factor, xz2, xz, wide);
         let (ok, refined) = settle(
             prob,
             scaling,
-            factor,
+            (factor, &mut *wide),
             e,
             y,
             &Rhs::QB,
@@ -413,15 +497,27 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
                 let (bx, bz) = halves_mut(e, n);
                 affine.fill(prob, bx, bz);
             }
-            settle(prob, scaling, factor, e, y, &affine, None, xz, Refine::Full, settings).0
+            settle(
+                prob,
+                scaling,
+                (factor, wide),
+                e,
+                y,
+                &affine,
+                None,
+                xz,
+                Refine::Full,
+                settings,
+            )
+            .0
         } else {
             all_finite(xz)
         }
     } else {
-        let (ok, refined) = solve(prob, scaling, factor, e, y, Rhs::QB, xz2, check, settings);
+        let (ok, refined) = solve(prob, scaling, (factor, &mut *wide), e, y, Rhs::QB, xz2, check, settings);
         *refine_steps = refined;
         let mode = if refined { Refine::Full } else { Refine::Skip };
-        ok && solve(prob, scaling, factor, e, y, affine, xz, mode, settings).0
+        ok && solve(prob, scaling, (factor, wide), e, y, affine, xz, mode, settings).0
     };
     *dots2 = x2_dots(prob, xz2);
     ok
@@ -463,10 +559,22 @@ pub(super) fn solve_initial_point<
     } = ws;
     // xz2 is scratch here: the first iteration recomputes it
     let KktWork { xz2, e, y, .. } = kkt;
+    let (factor, wide) = split_factor::<T, D>(factor);
+    let factor = &*factor;
     let check = Refine::Check(trigger(settings));
     if prob.p.is_empty() {
         // LP: [0; b] gives (x, −s), [−q; 0] gives z
-        let (ok, _) = solve(prob, scaling, factor, e, y, Rhs::ZeroB, xz2, check, settings);
+        let (ok, _) = solve(
+            prob,
+            scaling,
+            (factor, &mut *wide),
+            e,
+            y,
+            Rhs::ZeroB,
+            xz2,
+            check,
+            settings,
+        );
         if ok {
             let (px, pz) = halves(xz2, N);
             copy(x, px);
@@ -478,14 +586,24 @@ pub(super) fn solve_initial_point<
         if !ok {
             return false;
         }
-        let (ok, _) = solve(prob, scaling, factor, e, y, Rhs::QZero, xz2, check, settings);
+        let (ok, _) = solve(
+            prob,
+            scaling,
+            (factor, &mut *wide),
+            e,
+            y,
+            Rhs::QZero,
+            xz2,
+            check,
+            settings,
+        );
         if ok {
             copy(z, halves(xz2, N).1);
         }
         ok
     } else {
         // QP: [−q; b] gives (x, z), s = −z
-        let (ok, _) = solve(prob, scaling, factor, e, y, Rhs::QB, xz2, check, settings);
+        let (ok, _) = solve(prob, scaling, (factor, wide), e, y, Rhs::QB, xz2, check, settings);
         if ok {
             let (px, pz) = halves(xz2, N);
             copy(x, px);
@@ -540,7 +658,8 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         rz: &res.rz,
         wc: ds,
     };
-    let (ok, _) = solve(prob, scaling, factor, e, y, rhs, xz, mode, settings);
+    let (factor, wide) = split_factor::<T, D>(factor);
+    let (ok, _) = solve(prob, scaling, (&*factor, wide), e, y, rhs, xz, mode, settings);
     ok && embed_step(prob, ws, rhs_tau, rhs_kappa, true)
 }
 

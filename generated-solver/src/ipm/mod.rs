@@ -36,8 +36,8 @@ pub use float::Float;
 pub use info::{Info, Status};
 pub use settings::Settings;
 pub use structure::{
-    AKernels, AProducts, AScaleNorms, AScatter, Cone, ConeGroups, ConeKind, Data, KktLayout, Pivot, Regularize, Solve2,
-    Structure, pivot, window, window_mut,
+    AKernels, AProducts, AScaleNorms, AScatter, Cone, ConeGroups, ConeKind, Data, Factor, KktLayout, Pivot, Regularize,
+    Solve, Solve2, Structure, pivot, window, window_mut,
 };
 pub use workspace::Workspace;
 

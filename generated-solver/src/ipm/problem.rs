@@ -4,7 +4,7 @@ use super::linalg::Triplets;
 use super::{AKernels, Cone, Data, Float, Structure};
 
 /// Pattern and values of one problem instance.
-pub(super) struct Problem<'a, T: 'static> {
+pub(super) struct Problem<'a, T: Float> {
     pub(super) st: &'a Structure<T>,
     /// Upper triangle of P.
     pub(super) p: Triplets<'a, T>,

@@ -127,21 +127,22 @@ impl Settings<f64> {
 
 impl Settings<f32> {
     /// The f32 defaults, usable in a `const`: clarabel's, with what single
-    /// precision (ε ≈ 1.2e-7) cannot meet relaxed. Gap tolerances 1e-5 and
-    /// feasibility 1e-4 (the primal residual of an f32 solve levels off
-    /// near 1e-5); static regularisation 1e-5, since a pivot of δ = 1e-8
-    /// (on a variable with no cone row and P = 0) makes the f32
-    /// factorisation cancel catastrophically; pivot guard 1e-7 → 1e-4;
-    /// refinement to 1e-6.
+    /// precision (ε ≈ 1.2e-7) cannot meet relaxed: gap and feasibility
+    /// tolerances 1e-6, infeasibility 1e-5, refinement to 1e-6. The
+    /// regularisation is f64's (static 1e-8, pivot guard 1e-13 → 2e-7):
+    /// the KKT factorisation runs in f64 ([`Float::Wide`](super::Float::Wide)),
+    /// and a larger δ only leaves the refinement, in f32, more to mend
+    /// (with the all-f32 solver's 1e-5 an f32 copy of landing_n150 ended
+    /// `AlmostSolved` at 2.7 times the optimal propellant).
     pub const fn new() -> Self {
         Self {
             max_iter: 200,
             max_step_fraction: 0.99,
             #[cfg(feature = "centrality-correctors")]
             max_centrality_correctors: 0,
-            tol_gap_abs: 1e-5,
-            tol_gap_rel: 1e-5,
-            tol_feas: 1e-4,
+            tol_gap_abs: 1e-6,
+            tol_gap_rel: 1e-6,
+            tol_feas: 1e-6,
             tol_infeas_abs: 1e-5,
             tol_infeas_rel: 1e-5,
             tol_ktratio: 1e-4,
@@ -155,10 +156,10 @@ impl Settings<f32> {
             equilibrate_max_iter: 10,
             equilibrate_min_scaling: 1e-4,
             equilibrate_max_scaling: 1e4,
-            static_regularization_constant: 1e-5,
-            static_regularization_proportional: f32::EPSILON * f32::EPSILON,
-            dynamic_regularization_eps: 1e-7,
-            dynamic_regularization_delta: 1e-4,
+            static_regularization_constant: 1e-8,
+            static_regularization_proportional: (f64::EPSILON * f64::EPSILON) as f32,
+            dynamic_regularization_eps: 1e-13,
+            dynamic_regularization_delta: 2e-7,
             iterative_refinement_enable: true,
             iterative_refinement_reltol: 1e-6,
             iterative_refinement_abstol: 1e-6,

@@ -154,7 +154,7 @@ fn default_start<T: Float, const N: usize, const M: usize, const D: usize, const
     // as clarabel, failures here surface at the first iteration (which
     // refactors, so the factorisation's [x₂; z₂] solve is not needed here)
     let _ = kkt::assemble(prob, ws, true, settings)
-        && kkt::factorise(prob, &mut ws.factor, settings)
+        && kkt::factorise(prob, kkt::split_factor::<T, D>(&mut ws.factor).0, settings)
         && kkt::solve_initial_point(prob, ws, settings);
     shift_to_interior(cones, &mut ws.s, true);
     shift_to_interior(cones, &mut ws.z, false);

@@ -73,7 +73,7 @@ pub fn window_mut<T, const W: usize>(f: &mut [T], base: usize) -> Option<&mut [T
 /// on the diagonals) and L (below). Positions below are indices into that
 /// storage.
 #[derive(Clone, Copy)]
-pub struct KktLayout<T: 'static> {
+pub struct KktLayout<T: Float + 'static> {
     /// Position of the diagonal of each KKT index (original order), `n + m`.
     pub diag: &'static [u32],
     /// Position of each entry of P (same order as [`Structure::p_row`]);
@@ -89,19 +89,28 @@ pub struct KktLayout<T: 'static> {
     /// In-place LDLᵀ of the assembled storage, leaving D⁻¹ on the diagonals
     /// and L below; returns how many pivots were replaced by [`pivot`], or
     /// `u32::MAX` if a pivot (after the guard) is not finite.
-    pub factor: fn(&mut [T], &Pivot<T>) -> u32,
+    pub factor: Factor<T::Wide>,
     /// Solves L D Lᵀ y = r in place from the factored storage, `y` in KKT
     /// order (length n + m): the generated solves fold the pivot order into
     /// their indices.
-    pub solve: fn(&[T], &mut [T]),
+    pub solve: Solve<T::Wide>,
     /// `solve` for two right-hand sides in one pass over the factor, each
-    /// result the same to the bit as `solve`'s; `None`: two calls of `solve`.
-    pub solve2: Option<Solve2<T>>,
+    /// result the same to the bit as `solve`'s; `None`: two calls of `solve`
+    /// (always, for an f32 solver, whose solves go through the factor
+    /// storage's f64 vector one at a time: see [`Workspace`](super::Workspace)).
+    pub solve2: Option<Solve2<T::Wide>>,
     /// Adds δ to the variables' diagonals and subtracts it from the rows'
     /// in the factor storage, by generated code; `None`: through
     /// [`KktLayout::diag`].
-    pub regularize: Option<Regularize<T>>,
+    pub regularize: Option<Regularize<T::Wide>>,
 }
+
+/// [`KktLayout::factor`]: `(factor storage, pivot guard)`, in the factor's
+/// scalar.
+pub type Factor<T> = fn(&mut [T], &Pivot<T>) -> u32;
+
+/// [`KktLayout::solve`]: `(factor, y)`, `y` solved in place.
+pub type Solve<T> = fn(&[T], &mut [T]);
 
 /// [`KktLayout::regularize`]: `(factor, δ)`.
 pub type Regularize<T> = fn(&mut [T], T);
@@ -130,14 +139,14 @@ pub type AScaleRows<T> = fn(a: &mut [T], ew: &[T]);
 /// positions in the factor storage `factor`, which the generated kernel
 /// has as constants (so the spec emits no [`KktLayout::a_pos`]).
 /// Arguments: `(a, factor)`.
-pub type AScatter<T> = fn(a: &[T], factor: &mut [T]);
+pub type AScatter<T> = fn(a: &[T], factor: &mut [<T as Float>::Wide]);
 
 /// A spec's generated kernels over A, its triplets unrolled stage by stage:
 /// with them a spec needs A's pattern nowhere else, so it emits empty
 /// [`Structure::a_row`] and [`Structure::a_col`] (on the Cortex-M7, 8 bytes
 /// of flash per entry of A saved).
 #[derive(Clone, Copy)]
-pub struct AKernels<T: 'static> {
+pub struct AKernels<T: Float + 'static> {
     /// Stored entries of A, the length of the values the kernels take
     /// (the pattern's length when the spec emits one).
     pub nnz: usize,
@@ -171,7 +180,7 @@ pub struct ConeGroups {
 
 /// Everything a spec fixes about its problem family.
 #[derive(Clone, Copy)]
-pub struct Structure<T: 'static> {
+pub struct Structure<T: Float + 'static> {
     /// Number of variables.
     pub n: usize,
     /// Number of rows of A.

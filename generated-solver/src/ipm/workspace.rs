@@ -19,16 +19,19 @@ use super::Float;
 /// homogeneous embedding; when [`solve`](super::solve) returns they hold the
 /// solution in the caller's units (or the infeasibility certificate,
 /// normalised by κ, as clarabel does).
-pub struct Workspace<T, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize> {
+pub struct Workspace<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize> {
     /// Primal solution (unscaled).
     pub x: [T; N],
     /// Slacks (unscaled).
     pub s: [T; M],
     /// Duals (unscaled).
     pub z: [T; M],
-    /// KKT factor storage: the generated factorisation leaves L below the
-    /// diagonals and D⁻¹ (the inverse pivots) on them.
-    pub factor: [T; F],
+    /// KKT factor storage, in the factor's precision ([`Float::Wide`]):
+    /// the generated factorisation leaves L below the diagonals and D⁻¹
+    /// (the inverse pivots) on them. An f32 solver's storage ends with one
+    /// more KKT vector (`D` values), where its triangular solves run in
+    /// f64; an f64 solver's solves run in place on its vectors.
+    pub factor: [T::Wide; F],
     /// τ of the homogeneous embedding (1 after a successful solve's unscaling).
     pub(super) tau: T,
     /// κ of the homogeneous embedding.
@@ -54,7 +57,7 @@ impl<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, c
             x: [T::ZERO; N],
             s: [T::ZERO; M],
             z: [T::ZERO; M],
-            factor: [T::ZERO; F],
+            factor: [<T::Wide as Float>::ZERO; F],
             tau: T::ZERO,
             kappa: T::ZERO,
             step: Step::new(),

@@ -2,10 +2,10 @@
 // Do not edit: change the spec and regenerate. `cargo xtask gen --check` fails when this is stale.
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
-use super::R;
+use super::RF;
 use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
-fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_0(w: &mut [RF; 22917], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -5172,7 +5172,7 @@ fn factor_0(w: &mut [R; 22917], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_1(w: &mut [RF; 355], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -6775,7 +6775,7 @@ fn factor_1(w: &mut [R; 355], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_2(w: &mut [RF; 301], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -8378,7 +8378,7 @@ fn factor_2(w: &mut [R; 301], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_3(w: &mut [RF; 104], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -9101,31 +9101,31 @@ fn factor_3(w: &mut [R; 104], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
 /// diagonals, L below. Returns the number of pivots replaced by the
 /// guard, or `u32::MAX` if the storage has the wrong length or a
 /// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
-pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
+pub(super) fn factor(f: &mut [RF], reg: &Pivot<RF>) -> u32 {
     let mut count = 0u32;
-    let mut fin: R = 0.0;
-    match window_mut::<R, 22917>(f, 0) {
+    let mut fin: RF = 0.0;
+    match window_mut::<RF, 22917>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..98 {
-        match window_mut::<R, 355>(f, 716 + i * 224) {
+        match window_mut::<RF, 355>(f, 716 + i * 224) {
             Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
-    match window_mut::<R, 301>(f, 22668) {
+    match window_mut::<RF, 301>(f, 22668) {
         Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<R, 104>(f, 22892) {
+    match window_mut::<RF, 104>(f, 22892) {
         Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     if fin == 0.0 { count } else { u32::MAX }
 }
 #[inline(always)]
-fn forward_0(w: &[R; 22917], x: &mut [R; 1100], z: &mut [R; 2817]) {
+fn forward_0(w: &[RF; 22917], x: &mut [RF; 1100], z: &mut [RF; 2817]) {
     {
         let y0 = z[14];
         z[15] -= w[1] * y0;
@@ -10267,7 +10267,7 @@ fn forward_0(w: &[R; 22917], x: &mut [R; 1100], z: &mut [R; 2817]) {
     }
 }
 #[inline(always)]
-fn backward_0(w: &[R; 22917], x: &mut [R; 1100], z: &mut [R; 2817]) {
+fn backward_0(w: &[RF; 22917], x: &mut [RF; 1100], z: &mut [RF; 2817]) {
     z[13] = z[13] - w[709] * x[11] - w[710] * x[12] - w[711] * x[13] - w[712] * x[14]
         - w[713] * x[15] - w[714] * x[16] - w[715] * x[17];
     z[12] = z[12] - w[700] * z[13] - w[701] * x[11] - w[702] * x[12] - w[703] * x[13]
@@ -10451,7 +10451,7 @@ fn backward_0(w: &[R; 22917], x: &mut [R; 1100], z: &mut [R; 2817]) {
     z[14] = z[14] - w[1] * z[15] - w[2] * z[16] - w[3] * z[17] - w[4] * x[10];
 }
 #[inline(always)]
-fn forward_1(w: &[R; 355], x: &mut [R; 18], z: &mut [R; 56]) {
+fn forward_1(w: &[RF; 355], x: &mut [RF; 18], z: &mut [RF; 56]) {
     {
         let y0 = z[7];
         z[8] -= w[1] * y0;
@@ -10792,7 +10792,7 @@ fn forward_1(w: &[R; 355], x: &mut [R; 18], z: &mut [R; 56]) {
     }
 }
 #[inline(always)]
-fn backward_1(w: &[R; 355], x: &mut [R; 18], z: &mut [R; 56]) {
+fn backward_1(w: &[RF; 355], x: &mut [RF; 18], z: &mut [RF; 56]) {
     z[6] = z[6] - w[217] * x[11] - w[218] * x[12] - w[219] * x[13] - w[220] * x[14]
         - w[221] * x[15] - w[222] * x[16] - w[223] * x[17];
     z[5] = z[5] - w[209] * z[6] - w[210] * x[11] - w[211] * x[12] - w[212] * x[13]
@@ -10851,7 +10851,7 @@ fn backward_1(w: &[R; 355], x: &mut [R; 18], z: &mut [R; 56]) {
     z[7] = z[7] - w[1] * z[8] - w[2] * z[9] - w[3] * z[10] - w[4] * x[10];
 }
 #[inline(always)]
-fn forward_2(w: &[R; 301], x: &mut [R; 18], z: &mut [R; 43]) {
+fn forward_2(w: &[RF; 301], x: &mut [RF; 18], z: &mut [RF; 43]) {
     {
         let y0 = z[7];
         z[8] -= w[1] * y0;
@@ -11192,7 +11192,7 @@ fn forward_2(w: &[R; 301], x: &mut [R; 18], z: &mut [R; 43]) {
     }
 }
 #[inline(always)]
-fn backward_2(w: &[R; 301], x: &mut [R; 18], z: &mut [R; 43]) {
+fn backward_2(w: &[RF; 301], x: &mut [RF; 18], z: &mut [RF; 43]) {
     z[6] = z[6] - w[217] * x[11] - w[218] * x[12] - w[219] * x[13] - w[220] * x[14]
         - w[221] * x[15] - w[222] * x[16] - w[223] * x[17];
     z[5] = z[5] - w[209] * z[6] - w[210] * x[11] - w[211] * x[12] - w[212] * x[13]
@@ -11251,7 +11251,7 @@ fn backward_2(w: &[R; 301], x: &mut [R; 18], z: &mut [R; 43]) {
     z[7] = z[7] - w[1] * z[8] - w[2] * z[9] - w[3] * z[10] - w[4] * x[10];
 }
 #[inline(always)]
-fn forward_3(w: &[R; 104], x: &mut [R; 7], z: &mut [R; 15]) {
+fn forward_3(w: &[RF; 104], x: &mut [RF; 7], z: &mut [RF; 15]) {
     {
         let y0 = z[6];
         x[6] -= w[1] * y0;
@@ -11421,7 +11421,7 @@ fn forward_3(w: &[R; 104], x: &mut [R; 7], z: &mut [R; 15]) {
     }
 }
 #[inline(always)]
-fn backward_3(w: &[R; 104], x: &mut [R; 7], z: &mut [R; 15]) {
+fn backward_3(w: &[RF; 104], x: &mut [RF; 7], z: &mut [RF; 15]) {
     z[4] -= w[102] * z[5];
     z[3] = z[3] - w[99] * z[4] - w[100] * z[5];
     z[2] = z[2] - w[95] * z[3] - w[96] * z[4] - w[97] * z[5];
@@ -11453,78 +11453,78 @@ fn backward_3(w: &[R; 104], x: &mut [R; 7], z: &mut [R; 15]) {
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.
-pub(super) fn solve(f: &[R], y: &mut [R]) {
+pub(super) fn solve(f: &[RF], y: &mut [RF]) {
     let Some((xs, zs)) = y.split_at_mut_checked(1107) else {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 22917>(f, 0),
-        window_mut::<R, 1100>(xs, 0),
-        window_mut::<R, 2817>(zs, 0),
+        window::<RF, 22917>(f, 0),
+        window_mut::<RF, 1100>(xs, 0),
+        window_mut::<RF, 2817>(zs, 0),
     ) {
         forward_0(w, x, z);
     }
     for i in 0..98 {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<R, 355>(f, 716 + i * 224),
-            window_mut::<R, 18>(xs, 11 + i * 11),
-            window_mut::<R, 56>(zs, 30 + i * 28),
+            window::<RF, 355>(f, 716 + i * 224),
+            window_mut::<RF, 18>(xs, 11 + i * 11),
+            window_mut::<RF, 56>(zs, 30 + i * 28),
         ) {
             forward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 301>(f, 22668),
-        window_mut::<R, 18>(xs, 1089),
-        window_mut::<R, 43>(zs, 2774),
+        window::<RF, 301>(f, 22668),
+        window_mut::<RF, 18>(xs, 1089),
+        window_mut::<RF, 43>(zs, 2774),
     ) {
         forward_2(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 104>(f, 22892),
-        window_mut::<R, 7>(xs, 1100),
-        window_mut::<R, 15>(zs, 2802),
+        window::<RF, 104>(f, 22892),
+        window_mut::<RF, 7>(xs, 1100),
+        window_mut::<RF, 15>(zs, 2802),
     ) {
         forward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 104>(f, 22892),
-        window_mut::<R, 7>(xs, 1100),
-        window_mut::<R, 15>(zs, 2802),
+        window::<RF, 104>(f, 22892),
+        window_mut::<RF, 7>(xs, 1100),
+        window_mut::<RF, 15>(zs, 2802),
     ) {
         backward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 301>(f, 22668),
-        window_mut::<R, 18>(xs, 1089),
-        window_mut::<R, 43>(zs, 2774),
+        window::<RF, 301>(f, 22668),
+        window_mut::<RF, 18>(xs, 1089),
+        window_mut::<RF, 43>(zs, 2774),
     ) {
         backward_2(w, x, z);
     }
     for i in (0..98).rev() {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<R, 355>(f, 716 + i * 224),
-            window_mut::<R, 18>(xs, 11 + i * 11),
-            window_mut::<R, 56>(zs, 30 + i * 28),
+            window::<RF, 355>(f, 716 + i * 224),
+            window_mut::<RF, 18>(xs, 11 + i * 11),
+            window_mut::<RF, 56>(zs, 30 + i * 28),
         ) {
             backward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 22917>(f, 0),
-        window_mut::<R, 1100>(xs, 0),
-        window_mut::<R, 2817>(zs, 0),
+        window::<RF, 22917>(f, 0),
+        window_mut::<RF, 1100>(xs, 0),
+        window_mut::<RF, 2817>(zs, 0),
     ) {
         backward_0(w, x, z);
     }
 }
 #[inline(always)]
 fn forward2_0(
-    w: &[R; 22917],
-    x: &mut [R; 1100],
-    z: &mut [R; 2817],
-    u: &mut [R; 1100],
-    v: &mut [R; 2817],
+    w: &[RF; 22917],
+    x: &mut [RF; 1100],
+    z: &mut [RF; 2817],
+    u: &mut [RF; 1100],
+    v: &mut [RF; 2817],
 ) {
     {
         let y0 = z[14];
@@ -13525,11 +13525,11 @@ fn forward2_0(
 }
 #[inline(always)]
 fn backward2_0(
-    w: &[R; 22917],
-    x: &mut [R; 1100],
-    z: &mut [R; 2817],
-    u: &mut [R; 1100],
-    v: &mut [R; 2817],
+    w: &[RF; 22917],
+    x: &mut [RF; 1100],
+    z: &mut [RF; 2817],
+    u: &mut [RF; 1100],
+    v: &mut [RF; 2817],
 ) {
     z[13] = z[13] - w[709] * x[11] - w[710] * x[12] - w[711] * x[13] - w[712] * x[14]
         - w[713] * x[15] - w[714] * x[16] - w[715] * x[17];
@@ -13896,11 +13896,11 @@ fn backward2_0(
 }
 #[inline(always)]
 fn forward2_1(
-    w: &[R; 355],
-    x: &mut [R; 18],
-    z: &mut [R; 56],
-    u: &mut [R; 18],
-    v: &mut [R; 56],
+    w: &[RF; 355],
+    x: &mut [RF; 18],
+    z: &mut [RF; 56],
+    u: &mut [RF; 18],
+    v: &mut [RF; 56],
 ) {
     {
         let y0 = z[7];
@@ -14505,11 +14505,11 @@ fn forward2_1(
 }
 #[inline(always)]
 fn backward2_1(
-    w: &[R; 355],
-    x: &mut [R; 18],
-    z: &mut [R; 56],
-    u: &mut [R; 18],
-    v: &mut [R; 56],
+    w: &[RF; 355],
+    x: &mut [RF; 18],
+    z: &mut [RF; 56],
+    u: &mut [RF; 18],
+    v: &mut [RF; 56],
 ) {
     z[6] = z[6] - w[217] * x[11] - w[218] * x[12] - w[219] * x[13] - w[220] * x[14]
         - w[221] * x[15] - w[222] * x[16] - w[223] * x[17];
@@ -14626,11 +14626,11 @@ fn backward2_1(
 }
 #[inline(always)]
 fn forward2_2(
-    w: &[R; 301],
-    x: &mut [R; 18],
-    z: &mut [R; 43],
-    u: &mut [R; 18],
-    v: &mut [R; 43],
+    w: &[RF; 301],
+    x: &mut [RF; 18],
+    z: &mut [RF; 43],
+    u: &mut [RF; 18],
+    v: &mut [RF; 43],
 ) {
     {
         let y0 = z[7];
@@ -15235,11 +15235,11 @@ fn forward2_2(
 }
 #[inline(always)]
 fn backward2_2(
-    w: &[R; 301],
-    x: &mut [R; 18],
-    z: &mut [R; 43],
-    u: &mut [R; 18],
-    v: &mut [R; 43],
+    w: &[RF; 301],
+    x: &mut [RF; 18],
+    z: &mut [RF; 43],
+    u: &mut [RF; 18],
+    v: &mut [RF; 43],
 ) {
     z[6] = z[6] - w[217] * x[11] - w[218] * x[12] - w[219] * x[13] - w[220] * x[14]
         - w[221] * x[15] - w[222] * x[16] - w[223] * x[17];
@@ -15356,11 +15356,11 @@ fn backward2_2(
 }
 #[inline(always)]
 fn forward2_3(
-    w: &[R; 104],
-    x: &mut [R; 7],
-    z: &mut [R; 15],
-    u: &mut [R; 7],
-    v: &mut [R; 15],
+    w: &[RF; 104],
+    x: &mut [RF; 7],
+    z: &mut [RF; 15],
+    u: &mut [RF; 7],
+    v: &mut [RF; 15],
 ) {
     {
         let y0 = z[6];
@@ -15657,11 +15657,11 @@ fn forward2_3(
 }
 #[inline(always)]
 fn backward2_3(
-    w: &[R; 104],
-    x: &mut [R; 7],
-    z: &mut [R; 15],
-    u: &mut [R; 7],
-    v: &mut [R; 15],
+    w: &[RF; 104],
+    x: &mut [RF; 7],
+    z: &mut [RF; 15],
+    u: &mut [RF; 7],
+    v: &mut [RF; 15],
 ) {
     z[4] -= w[102] * z[5];
     v[4] -= w[102] * v[5];
@@ -15722,7 +15722,7 @@ fn backward2_3(
 }
 /// [`solve`] for two right-hand sides at once, `y` and `y2`, in one
 /// pass over the factor; each result is the single solve's to the bit.
-pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
+pub(super) fn solve2(f: &[RF], y: &mut [RF], y2: &mut [RF]) {
     let (Some((xs, zs)), Some((us, vs))) = (
         y.split_at_mut_checked(1107),
         y2.split_at_mut_checked(1107),
@@ -15730,78 +15730,78 @@ pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 22917>(f, 0),
-        window_mut::<R, 1100>(xs, 0),
-        window_mut::<R, 2817>(zs, 0),
-        window_mut::<R, 1100>(us, 0),
-        window_mut::<R, 2817>(vs, 0),
+        window::<RF, 22917>(f, 0),
+        window_mut::<RF, 1100>(xs, 0),
+        window_mut::<RF, 2817>(zs, 0),
+        window_mut::<RF, 1100>(us, 0),
+        window_mut::<RF, 2817>(vs, 0),
     ) {
         forward2_0(w, x, z, u, v);
     }
     for i in 0..98 {
         if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-            window::<R, 355>(f, 716 + i * 224),
-            window_mut::<R, 18>(xs, 11 + i * 11),
-            window_mut::<R, 56>(zs, 30 + i * 28),
-            window_mut::<R, 18>(us, 11 + i * 11),
-            window_mut::<R, 56>(vs, 30 + i * 28),
+            window::<RF, 355>(f, 716 + i * 224),
+            window_mut::<RF, 18>(xs, 11 + i * 11),
+            window_mut::<RF, 56>(zs, 30 + i * 28),
+            window_mut::<RF, 18>(us, 11 + i * 11),
+            window_mut::<RF, 56>(vs, 30 + i * 28),
         ) {
             forward2_1(w, x, z, u, v);
         }
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 301>(f, 22668),
-        window_mut::<R, 18>(xs, 1089),
-        window_mut::<R, 43>(zs, 2774),
-        window_mut::<R, 18>(us, 1089),
-        window_mut::<R, 43>(vs, 2774),
+        window::<RF, 301>(f, 22668),
+        window_mut::<RF, 18>(xs, 1089),
+        window_mut::<RF, 43>(zs, 2774),
+        window_mut::<RF, 18>(us, 1089),
+        window_mut::<RF, 43>(vs, 2774),
     ) {
         forward2_2(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 104>(f, 22892),
-        window_mut::<R, 7>(xs, 1100),
-        window_mut::<R, 15>(zs, 2802),
-        window_mut::<R, 7>(us, 1100),
-        window_mut::<R, 15>(vs, 2802),
+        window::<RF, 104>(f, 22892),
+        window_mut::<RF, 7>(xs, 1100),
+        window_mut::<RF, 15>(zs, 2802),
+        window_mut::<RF, 7>(us, 1100),
+        window_mut::<RF, 15>(vs, 2802),
     ) {
         forward2_3(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 104>(f, 22892),
-        window_mut::<R, 7>(xs, 1100),
-        window_mut::<R, 15>(zs, 2802),
-        window_mut::<R, 7>(us, 1100),
-        window_mut::<R, 15>(vs, 2802),
+        window::<RF, 104>(f, 22892),
+        window_mut::<RF, 7>(xs, 1100),
+        window_mut::<RF, 15>(zs, 2802),
+        window_mut::<RF, 7>(us, 1100),
+        window_mut::<RF, 15>(vs, 2802),
     ) {
         backward2_3(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 301>(f, 22668),
-        window_mut::<R, 18>(xs, 1089),
-        window_mut::<R, 43>(zs, 2774),
-        window_mut::<R, 18>(us, 1089),
-        window_mut::<R, 43>(vs, 2774),
+        window::<RF, 301>(f, 22668),
+        window_mut::<RF, 18>(xs, 1089),
+        window_mut::<RF, 43>(zs, 2774),
+        window_mut::<RF, 18>(us, 1089),
+        window_mut::<RF, 43>(vs, 2774),
     ) {
         backward2_2(w, x, z, u, v);
     }
     for i in (0..98).rev() {
         if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-            window::<R, 355>(f, 716 + i * 224),
-            window_mut::<R, 18>(xs, 11 + i * 11),
-            window_mut::<R, 56>(zs, 30 + i * 28),
-            window_mut::<R, 18>(us, 11 + i * 11),
-            window_mut::<R, 56>(vs, 30 + i * 28),
+            window::<RF, 355>(f, 716 + i * 224),
+            window_mut::<RF, 18>(xs, 11 + i * 11),
+            window_mut::<RF, 56>(zs, 30 + i * 28),
+            window_mut::<RF, 18>(us, 11 + i * 11),
+            window_mut::<RF, 56>(vs, 30 + i * 28),
         ) {
             backward2_1(w, x, z, u, v);
         }
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 22917>(f, 0),
-        window_mut::<R, 1100>(xs, 0),
-        window_mut::<R, 2817>(zs, 0),
-        window_mut::<R, 1100>(us, 0),
-        window_mut::<R, 2817>(vs, 0),
+        window::<RF, 22917>(f, 0),
+        window_mut::<RF, 1100>(xs, 0),
+        window_mut::<RF, 2817>(zs, 0),
+        window_mut::<RF, 1100>(us, 0),
+        window_mut::<RF, 2817>(vs, 0),
     ) {
         backward2_0(w, x, z, u, v);
     }

@@ -4,7 +4,7 @@
 //! The kernels over A (its products, equilibration and assembly
 //! into the KKT factor storage) and over the KKT diagonal, unrolled
 //! stage by stage.
-use super::R;
+use super::{R, RF};
 use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
@@ -2096,57 +2096,57 @@ fn scatter_0(
     a6: &[R; 5],
     a7: &[R; 4],
     a8: &[R; 3],
-    f: &mut [R; 635],
+    f: &mut [RF; 635],
 ) {
-    f[467] = a0[0];
-    f[545] = a0[1];
-    f[478] = a0[2];
-    f[507] = a0[3];
-    f[470] = a0[4];
-    f[559] = a0[5];
-    f[484] = a0[6];
-    f[513] = a0[7];
-    f[473] = a0[8];
-    f[574] = a0[9];
-    f[492] = a0[10];
-    f[520] = a0[11];
-    f[479] = a1[0];
-    f[589] = a1[1];
-    f[508] = a1[2];
-    f[486] = a1[3];
-    f[604] = a1[4];
-    f[515] = a1[5];
-    f[495] = a1[6];
-    f[619] = a1[7];
-    f[523] = a1[8];
-    f[501] = a2[0];
-    f[634] = a2[1];
-    f[531] = a2[2];
-    f[468] = a3[0];
-    f[471] = a3[1];
-    f[474] = a3[2];
-    f[480] = a3[3];
-    f[488] = a3[4];
-    f[498] = a3[5];
-    f[502] = a3[6];
-    f[0] = a4[0];
-    f[4] = a4[1];
-    f[9] = a4[2];
-    f[14] = a4[3];
-    f[17] = a5[0];
-    f[18] = a5[1];
-    f[22] = a6[0];
-    f[23] = a6[1];
-    f[26] = a6[2];
-    f[29] = a6[3];
-    f[30] = a6[4];
-    f[35] = a7[0];
-    f[39] = a7[1];
-    f[44] = a7[2];
-    f[49] = a7[3];
-    f[57] = a8[0];
-    f[61] = a8[1];
-    f[65] = a8[2];
+    f[467] = RF::from(a0[0]);
+    f[545] = RF::from(a0[1]);
+    f[478] = RF::from(a0[2]);
+    f[507] = RF::from(a0[3]);
+    f[470] = RF::from(a0[4]);
+    f[559] = RF::from(a0[5]);
+    f[484] = RF::from(a0[6]);
+    f[513] = RF::from(a0[7]);
+    f[473] = RF::from(a0[8]);
+    f[574] = RF::from(a0[9]);
+    f[492] = RF::from(a0[10]);
+    f[520] = RF::from(a0[11]);
+    f[479] = RF::from(a1[0]);
+    f[589] = RF::from(a1[1]);
+    f[508] = RF::from(a1[2]);
+    f[486] = RF::from(a1[3]);
+    f[604] = RF::from(a1[4]);
+    f[515] = RF::from(a1[5]);
+    f[495] = RF::from(a1[6]);
+    f[619] = RF::from(a1[7]);
+    f[523] = RF::from(a1[8]);
+    f[501] = RF::from(a2[0]);
+    f[634] = RF::from(a2[1]);
+    f[531] = RF::from(a2[2]);
+    f[468] = RF::from(a3[0]);
+    f[471] = RF::from(a3[1]);
+    f[474] = RF::from(a3[2]);
+    f[480] = RF::from(a3[3]);
+    f[488] = RF::from(a3[4]);
+    f[498] = RF::from(a3[5]);
+    f[502] = RF::from(a3[6]);
+    f[0] = RF::from(a4[0]);
+    f[4] = RF::from(a4[1]);
+    f[9] = RF::from(a4[2]);
+    f[14] = RF::from(a4[3]);
+    f[17] = RF::from(a5[0]);
+    f[18] = RF::from(a5[1]);
+    f[22] = RF::from(a6[0]);
+    f[23] = RF::from(a6[1]);
+    f[26] = RF::from(a6[2]);
+    f[29] = RF::from(a6[3]);
+    f[30] = RF::from(a6[4]);
+    f[35] = RF::from(a7[0]);
+    f[39] = RF::from(a7[1]);
+    f[44] = RF::from(a7[2]);
+    f[49] = RF::from(a7[3]);
+    f[57] = RF::from(a8[0]);
+    f[61] = RF::from(a8[1]);
+    f[65] = RF::from(a8[2]);
 }
 #[inline(always)]
 fn scatter_1(
@@ -2161,55 +2161,55 @@ fn scatter_1(
     a8: &[R; 3],
     a9: &[R; 4],
     a10: &[R; 3],
-    f: &mut [R; 220],
+    f: &mut [RF; 220],
 ) {
-    f[85] = a0[0];
-    f[171] = a0[1];
-    f[106] = a0[2];
-    f[139] = a0[3];
-    f[93] = a0[4];
-    f[179] = a0[5];
-    f[114] = a0[6];
-    f[145] = a0[7];
-    f[101] = a0[8];
-    f[187] = a0[9];
-    f[122] = a0[10];
-    f[152] = a0[11];
-    f[109] = a1[0];
-    f[195] = a1[1];
-    f[140] = a1[2];
-    f[117] = a1[3];
-    f[203] = a1[4];
-    f[147] = a1[5];
-    f[125] = a1[6];
-    f[211] = a1[7];
-    f[155] = a1[8];
-    f[134] = a2[0];
-    f[219] = a2[1];
-    f[163] = a2[2];
-    f[0] = a3[0];
-    f[4] = a3[1];
-    f[9] = a3[2];
-    f[14] = a3[3];
-    f[17] = a4[0];
-    f[18] = a4[1];
-    f[22] = a5[0];
-    f[23] = a5[1];
-    f[26] = a5[2];
-    f[29] = a5[3];
-    f[30] = a5[4];
-    f[32] = a6[0];
-    f[34] = a7[0];
-    f[38] = a8[0];
-    f[41] = a8[1];
-    f[45] = a8[2];
-    f[51] = a9[0];
-    f[55] = a9[1];
-    f[60] = a9[2];
-    f[65] = a9[3];
-    f[69] = a10[0];
-    f[73] = a10[1];
-    f[77] = a10[2];
+    f[85] = RF::from(a0[0]);
+    f[171] = RF::from(a0[1]);
+    f[106] = RF::from(a0[2]);
+    f[139] = RF::from(a0[3]);
+    f[93] = RF::from(a0[4]);
+    f[179] = RF::from(a0[5]);
+    f[114] = RF::from(a0[6]);
+    f[145] = RF::from(a0[7]);
+    f[101] = RF::from(a0[8]);
+    f[187] = RF::from(a0[9]);
+    f[122] = RF::from(a0[10]);
+    f[152] = RF::from(a0[11]);
+    f[109] = RF::from(a1[0]);
+    f[195] = RF::from(a1[1]);
+    f[140] = RF::from(a1[2]);
+    f[117] = RF::from(a1[3]);
+    f[203] = RF::from(a1[4]);
+    f[147] = RF::from(a1[5]);
+    f[125] = RF::from(a1[6]);
+    f[211] = RF::from(a1[7]);
+    f[155] = RF::from(a1[8]);
+    f[134] = RF::from(a2[0]);
+    f[219] = RF::from(a2[1]);
+    f[163] = RF::from(a2[2]);
+    f[0] = RF::from(a3[0]);
+    f[4] = RF::from(a3[1]);
+    f[9] = RF::from(a3[2]);
+    f[14] = RF::from(a3[3]);
+    f[17] = RF::from(a4[0]);
+    f[18] = RF::from(a4[1]);
+    f[22] = RF::from(a5[0]);
+    f[23] = RF::from(a5[1]);
+    f[26] = RF::from(a5[2]);
+    f[29] = RF::from(a5[3]);
+    f[30] = RF::from(a5[4]);
+    f[32] = RF::from(a6[0]);
+    f[34] = RF::from(a7[0]);
+    f[38] = RF::from(a8[0]);
+    f[41] = RF::from(a8[1]);
+    f[45] = RF::from(a8[2]);
+    f[51] = RF::from(a9[0]);
+    f[55] = RF::from(a9[1]);
+    f[60] = RF::from(a9[2]);
+    f[65] = RF::from(a9[3]);
+    f[69] = RF::from(a10[0]);
+    f[73] = RF::from(a10[1]);
+    f[77] = RF::from(a10[2]);
 }
 #[inline(always)]
 fn scatter_2(
@@ -2218,28 +2218,28 @@ fn scatter_2(
     a2: &[R; 1],
     a3: &[R; 3],
     a4: &[R; 3],
-    f: &mut [R; 75],
+    f: &mut [RF; 75],
 ) {
-    f[34] = a0[0];
-    f[42] = a0[1];
-    f[50] = a0[2];
-    f[58] = a0[3];
-    f[66] = a0[4];
-    f[74] = a0[5];
-    f[0] = a1[0];
-    f[2] = a2[0];
-    f[6] = a3[0];
-    f[9] = a3[1];
-    f[13] = a3[2];
-    f[18] = a4[0];
-    f[22] = a4[1];
-    f[26] = a4[2];
+    f[34] = RF::from(a0[0]);
+    f[42] = RF::from(a0[1]);
+    f[50] = RF::from(a0[2]);
+    f[58] = RF::from(a0[3]);
+    f[66] = RF::from(a0[4]);
+    f[74] = RF::from(a0[5]);
+    f[0] = RF::from(a1[0]);
+    f[2] = RF::from(a2[0]);
+    f[6] = RF::from(a3[0]);
+    f[9] = RF::from(a3[1]);
+    f[13] = RF::from(a3[2]);
+    f[18] = RF::from(a4[0]);
+    f[22] = RF::from(a4[1]);
+    f[26] = RF::from(a4[2]);
 }
 /// Writes A's values `a` into their positions in the factor
-/// storage `f` (stores: nothing else is assembled there). Returns
-/// at the first block of values that `a` is too short for; windows
-/// `f` is too short for are skipped.
-pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
+/// storage `f`, in the factor's precision (stores: nothing else is
+/// assembled there). Returns at the first block of values that `a`
+/// is too short for; windows `f` is too short for are skipped.
+pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
     {
         let i = 0;
         let Some(a0) = window::<R, 12>(a, 0 + i * 0) else {
@@ -2269,7 +2269,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a8) = window::<R, 3>(a, 4413 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 635>(f, 4 + i * 0) {
+        if let Some(w) = window_mut::<RF, 635>(f, 4 + i * 0) {
             scatter_0(a0, a1, a2, a3, a4, a5, a6, a7, a8, w);
         }
     }
@@ -2307,7 +2307,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a10) = window::<R, 3>(a, 4416 + i * 3) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 220>(f, 720 + i * 224) {
+        if let Some(w) = window_mut::<RF, 220>(f, 720 + i * 224) {
             scatter_1(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, w);
         }
     }
@@ -2328,13 +2328,13 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a4) = window::<R, 3>(a, 4713 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 75>(f, 22893 + i * 0) {
+        if let Some(w) = window_mut::<RF, 75>(f, 22893 + i * 0) {
             scatter_2(a0, a1, a2, a3, a4, w);
         }
     }
 }
 #[inline(always)]
-fn regularize_0(f: &mut [R; 709], delta: R) {
+fn regularize_0(f: &mut [RF; 709], delta: RF) {
     f[470] += delta;
     f[473] += delta;
     f[476] += delta;
@@ -2478,7 +2478,7 @@ fn regularize_0(f: &mut [R; 709], delta: R) {
     f[466] -= delta;
 }
 #[inline(always)]
-fn regularize_1(f: &mut [R; 217], delta: R) {
+fn regularize_1(f: &mut [RF; 217], delta: RF) {
     f[82] += delta;
     f[90] += delta;
     f[98] += delta;
@@ -2519,7 +2519,7 @@ fn regularize_1(f: &mut [R; 217], delta: R) {
     f[78] -= delta;
 }
 #[inline(always)]
-fn regularize_2(f: &mut [R; 104], delta: R) {
+fn regularize_2(f: &mut [RF; 104], delta: RF) {
     f[28] += delta;
     f[36] += delta;
     f[44] += delta;
@@ -2545,21 +2545,21 @@ fn regularize_2(f: &mut [R; 104], delta: R) {
 /// Adds `delta` to the variables' diagonals and subtracts it from
 /// the rows' in the factor storage `f`. Windows `f` is too short
 /// for are skipped.
-pub(super) fn regularize(f: &mut [R], delta: R) {
+pub(super) fn regularize(f: &mut [RF], delta: RF) {
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 709>(f, 0 + i * 0) {
+        if let Some(w) = window_mut::<RF, 709>(f, 0 + i * 0) {
             regularize_0(w, delta);
         }
     }
     for i in 0..99 {
-        if let Some(w) = window_mut::<R, 217>(f, 716 + i * 224) {
+        if let Some(w) = window_mut::<RF, 217>(f, 716 + i * 224) {
             regularize_1(w, delta);
         }
     }
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 104>(f, 22892 + i * 0) {
+        if let Some(w) = window_mut::<RF, 104>(f, 22892 + i * 0) {
             regularize_2(w, delta);
         }
     }

@@ -2,10 +2,10 @@
 // Do not edit: change the spec and regenerate. `cargo xtask gen --check` fails when this is stale.
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
-use super::R;
+use super::RF;
 use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
-fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_0(w: &mut [RF; 29718], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -4581,7 +4581,7 @@ fn factor_0(w: &mut [R; 29718], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_1(w: &mut [RF; 337], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -6046,7 +6046,7 @@ fn factor_1(w: &mut [R; 337], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_2(w: &mut [RF; 313], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -7511,7 +7511,7 @@ fn factor_2(w: &mut [R; 313], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_3(w: &mut [RF; 194], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -8579,7 +8579,7 @@ fn factor_3(w: &mut [R; 194], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_4(w: &mut [RF; 55], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -8926,35 +8926,35 @@ fn factor_4(w: &mut [R; 55], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
 /// diagonals, L below. Returns the number of pivots replaced by the
 /// guard, or `u32::MAX` if the storage has the wrong length or a
 /// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
-pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
+pub(super) fn factor(f: &mut [RF], reg: &Pivot<RF>) -> u32 {
     let mut count = 0u32;
-    let mut fin: R = 0.0;
-    match window_mut::<R, 29718>(f, 0) {
+    let mut fin: RF = 0.0;
+    match window_mut::<RF, 29718>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..147 {
-        match window_mut::<R, 337>(f, 691 + i * 195) {
+        match window_mut::<RF, 337>(f, 691 + i * 195) {
             Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
-    match window_mut::<R, 313>(f, 29356) {
+    match window_mut::<RF, 313>(f, 29356) {
         Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<R, 194>(f, 29551) {
+    match window_mut::<RF, 194>(f, 29551) {
         Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<R, 55>(f, 29704) {
+    match window_mut::<RF, 55>(f, 29704) {
         Some(w) => factor_4(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     if fin == 0.0 { count } else { u32::MAX }
 }
 #[inline(always)]
-fn forward_0(w: &[R; 29718], x: &mut [R; 1200], z: &mut [R; 3909]) {
+fn forward_0(w: &[RF; 29718], x: &mut [RF; 1200], z: &mut [RF; 3909]) {
     {
         let y0 = z[10];
         z[11] -= w[1] * y0;
@@ -10203,7 +10203,7 @@ fn forward_0(w: &[R; 29718], x: &mut [R; 1200], z: &mut [R; 3909]) {
     }
 }
 #[inline(always)]
-fn backward_0(w: &[R; 29718], x: &mut [R; 1200], z: &mut [R; 3909]) {
+fn backward_0(w: &[RF; 29718], x: &mut [RF; 1200], z: &mut [RF; 3909]) {
     z[9] = z[9] - w[683] * x[8] - w[684] * x[9] - w[685] * x[10] - w[686] * x[11]
         - w[687] * x[12] - w[688] * x[13] - w[689] * x[14] - w[690] * x[15];
     z[8] = z[8] - w[673] * z[9] - w[674] * x[8] - w[675] * x[9] - w[676] * x[10]
@@ -10417,7 +10417,7 @@ fn backward_0(w: &[R; 29718], x: &mut [R; 1200], z: &mut [R; 3909]) {
     z[10] = z[10] - w[1] * z[11] - w[2] * z[12] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_1(w: &[R; 337], x: &mut [R; 16], z: &mut [R; 52]) {
+fn forward_1(w: &[RF; 337], x: &mut [RF; 16], z: &mut [RF; 52]) {
     {
         let y0 = z[5];
         z[6] -= w[1] * y0;
@@ -10714,7 +10714,7 @@ fn forward_1(w: &[R; 337], x: &mut [R; 16], z: &mut [R; 52]) {
     }
 }
 #[inline(always)]
-fn backward_1(w: &[R; 337], x: &mut [R; 16], z: &mut [R; 52]) {
+fn backward_1(w: &[RF; 337], x: &mut [RF; 16], z: &mut [RF; 52]) {
     z[4] = z[4] - w[187] * x[8] - w[188] * x[9] - w[189] * x[10] - w[190] * x[11]
         - w[191] * x[12] - w[192] * x[13] - w[193] * x[14] - w[194] * x[15];
     z[3] = z[3] - w[178] * z[4] - w[179] * x[8] - w[180] * x[9] - w[181] * x[10]
@@ -10767,7 +10767,7 @@ fn backward_1(w: &[R; 337], x: &mut [R; 16], z: &mut [R; 52]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_2(w: &[R; 313], x: &mut [R; 16], z: &mut [R; 49]) {
+fn forward_2(w: &[RF; 313], x: &mut [RF; 16], z: &mut [RF; 49]) {
     {
         let y0 = z[5];
         z[6] -= w[1] * y0;
@@ -11064,7 +11064,7 @@ fn forward_2(w: &[R; 313], x: &mut [R; 16], z: &mut [R; 49]) {
     }
 }
 #[inline(always)]
-fn backward_2(w: &[R; 313], x: &mut [R; 16], z: &mut [R; 49]) {
+fn backward_2(w: &[RF; 313], x: &mut [RF; 16], z: &mut [RF; 49]) {
     z[4] = z[4] - w[187] * x[8] - w[188] * x[9] - w[189] * x[10] - w[190] * x[11]
         - w[191] * x[12] - w[192] * x[13] - w[193] * x[14] - w[194] * x[15];
     z[3] = z[3] - w[178] * z[4] - w[179] * x[8] - w[180] * x[9] - w[181] * x[10]
@@ -11117,7 +11117,7 @@ fn backward_2(w: &[R; 313], x: &mut [R; 16], z: &mut [R; 49]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_3(w: &[R; 194], x: &mut [R; 13], z: &mut [R; 34]) {
+fn forward_3(w: &[RF; 194], x: &mut [RF; 13], z: &mut [RF; 34]) {
     {
         let y0 = z[5];
         z[6] -= w[1] * y0;
@@ -11363,7 +11363,7 @@ fn forward_3(w: &[R; 194], x: &mut [R; 13], z: &mut [R; 34]) {
     }
 }
 #[inline(always)]
-fn backward_3(w: &[R; 194], x: &mut [R; 13], z: &mut [R; 34]) {
+fn backward_3(w: &[RF; 194], x: &mut [RF; 13], z: &mut [RF; 34]) {
     z[4] = z[4] - w[148] * x[8] - w[149] * x[9] - w[150] * x[10] - w[151] * x[11]
         - w[152] * x[12];
     z[3] = z[3] - w[142] * z[4] - w[143] * x[8] - w[144] * x[9] - w[145] * x[10]
@@ -11409,7 +11409,7 @@ fn backward_3(w: &[R; 194], x: &mut [R; 13], z: &mut [R; 34]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_4(w: &[R; 55], x: &mut [R; 5], z: &mut [R; 11]) {
+fn forward_4(w: &[RF; 55], x: &mut [RF; 5], z: &mut [RF; 11]) {
     {
         let y0 = z[4];
         x[4] -= w[1] * y0;
@@ -11512,7 +11512,7 @@ fn forward_4(w: &[R; 55], x: &mut [R; 5], z: &mut [R; 11]) {
     }
 }
 #[inline(always)]
-fn backward_4(w: &[R; 55], x: &mut [R; 5], z: &mut [R; 11]) {
+fn backward_4(w: &[RF; 55], x: &mut [RF; 5], z: &mut [RF; 11]) {
     z[2] -= w[53] * z[3];
     z[1] = z[1] - w[50] * z[2] - w[51] * z[3];
     z[0] = z[0] - w[46] * z[1] - w[47] * z[2] - w[48] * z[3];
@@ -11534,92 +11534,92 @@ fn backward_4(w: &[R; 55], x: &mut [R; 5], z: &mut [R; 11]) {
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.
-pub(super) fn solve(f: &[R], y: &mut [R]) {
+pub(super) fn solve(f: &[RF], y: &mut [RF]) {
     let Some((xs, zs)) = y.split_at_mut_checked(1205) else {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 29718>(f, 0),
-        window_mut::<R, 1200>(xs, 0),
-        window_mut::<R, 3909>(zs, 0),
+        window::<RF, 29718>(f, 0),
+        window_mut::<RF, 1200>(xs, 0),
+        window_mut::<RF, 3909>(zs, 0),
     ) {
         forward_0(w, x, z);
     }
     for i in 0..147 {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<R, 337>(f, 691 + i * 195),
-            window_mut::<R, 16>(xs, 8 + i * 8),
-            window_mut::<R, 52>(zs, 27 + i * 26),
+            window::<RF, 337>(f, 691 + i * 195),
+            window_mut::<RF, 16>(xs, 8 + i * 8),
+            window_mut::<RF, 52>(zs, 27 + i * 26),
         ) {
             forward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 313>(f, 29356),
-        window_mut::<R, 16>(xs, 1184),
-        window_mut::<R, 49>(zs, 3849),
+        window::<RF, 313>(f, 29356),
+        window_mut::<RF, 16>(xs, 1184),
+        window_mut::<RF, 49>(zs, 3849),
     ) {
         forward_2(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 194>(f, 29551),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 34>(zs, 3875),
+        window::<RF, 194>(f, 29551),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 34>(zs, 3875),
     ) {
         forward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 55>(f, 29704),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 11>(zs, 3898),
+        window::<RF, 55>(f, 29704),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 11>(zs, 3898),
     ) {
         forward_4(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 55>(f, 29704),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 11>(zs, 3898),
+        window::<RF, 55>(f, 29704),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 11>(zs, 3898),
     ) {
         backward_4(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 194>(f, 29551),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 34>(zs, 3875),
+        window::<RF, 194>(f, 29551),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 34>(zs, 3875),
     ) {
         backward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 313>(f, 29356),
-        window_mut::<R, 16>(xs, 1184),
-        window_mut::<R, 49>(zs, 3849),
+        window::<RF, 313>(f, 29356),
+        window_mut::<RF, 16>(xs, 1184),
+        window_mut::<RF, 49>(zs, 3849),
     ) {
         backward_2(w, x, z);
     }
     for i in (0..147).rev() {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<R, 337>(f, 691 + i * 195),
-            window_mut::<R, 16>(xs, 8 + i * 8),
-            window_mut::<R, 52>(zs, 27 + i * 26),
+            window::<RF, 337>(f, 691 + i * 195),
+            window_mut::<RF, 16>(xs, 8 + i * 8),
+            window_mut::<RF, 52>(zs, 27 + i * 26),
         ) {
             backward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 29718>(f, 0),
-        window_mut::<R, 1200>(xs, 0),
-        window_mut::<R, 3909>(zs, 0),
+        window::<RF, 29718>(f, 0),
+        window_mut::<RF, 1200>(xs, 0),
+        window_mut::<RF, 3909>(zs, 0),
     ) {
         backward_0(w, x, z);
     }
 }
 #[inline(always)]
 fn forward2_0(
-    w: &[R; 29718],
-    x: &mut [R; 1200],
-    z: &mut [R; 3909],
-    u: &mut [R; 1200],
-    v: &mut [R; 3909],
+    w: &[RF; 29718],
+    x: &mut [RF; 1200],
+    z: &mut [RF; 3909],
+    u: &mut [RF; 1200],
+    v: &mut [RF; 3909],
 ) {
     {
         let y0 = z[10];
@@ -13746,11 +13746,11 @@ fn forward2_0(
 }
 #[inline(always)]
 fn backward2_0(
-    w: &[R; 29718],
-    x: &mut [R; 1200],
-    z: &mut [R; 3909],
-    u: &mut [R; 1200],
-    v: &mut [R; 3909],
+    w: &[RF; 29718],
+    x: &mut [RF; 1200],
+    z: &mut [RF; 3909],
+    u: &mut [RF; 1200],
+    v: &mut [RF; 3909],
 ) {
     z[9] = z[9] - w[683] * x[8] - w[684] * x[9] - w[685] * x[10] - w[686] * x[11]
         - w[687] * x[12] - w[688] * x[13] - w[689] * x[14] - w[690] * x[15];
@@ -14177,11 +14177,11 @@ fn backward2_0(
 }
 #[inline(always)]
 fn forward2_1(
-    w: &[R; 337],
-    x: &mut [R; 16],
-    z: &mut [R; 52],
-    u: &mut [R; 16],
-    v: &mut [R; 52],
+    w: &[RF; 337],
+    x: &mut [RF; 16],
+    z: &mut [RF; 52],
+    u: &mut [RF; 16],
+    v: &mut [RF; 52],
 ) {
     {
         let y0 = z[5];
@@ -14708,11 +14708,11 @@ fn forward2_1(
 }
 #[inline(always)]
 fn backward2_1(
-    w: &[R; 337],
-    x: &mut [R; 16],
-    z: &mut [R; 52],
-    u: &mut [R; 16],
-    v: &mut [R; 52],
+    w: &[RF; 337],
+    x: &mut [RF; 16],
+    z: &mut [RF; 52],
+    u: &mut [RF; 16],
+    v: &mut [RF; 52],
 ) {
     z[4] = z[4] - w[187] * x[8] - w[188] * x[9] - w[189] * x[10] - w[190] * x[11]
         - w[191] * x[12] - w[192] * x[13] - w[193] * x[14] - w[194] * x[15];
@@ -14817,11 +14817,11 @@ fn backward2_1(
 }
 #[inline(always)]
 fn forward2_2(
-    w: &[R; 313],
-    x: &mut [R; 16],
-    z: &mut [R; 49],
-    u: &mut [R; 16],
-    v: &mut [R; 49],
+    w: &[RF; 313],
+    x: &mut [RF; 16],
+    z: &mut [RF; 49],
+    u: &mut [RF; 16],
+    v: &mut [RF; 49],
 ) {
     {
         let y0 = z[5];
@@ -15348,11 +15348,11 @@ fn forward2_2(
 }
 #[inline(always)]
 fn backward2_2(
-    w: &[R; 313],
-    x: &mut [R; 16],
-    z: &mut [R; 49],
-    u: &mut [R; 16],
-    v: &mut [R; 49],
+    w: &[RF; 313],
+    x: &mut [RF; 16],
+    z: &mut [RF; 49],
+    u: &mut [RF; 16],
+    v: &mut [RF; 49],
 ) {
     z[4] = z[4] - w[187] * x[8] - w[188] * x[9] - w[189] * x[10] - w[190] * x[11]
         - w[191] * x[12] - w[192] * x[13] - w[193] * x[14] - w[194] * x[15];
@@ -15457,11 +15457,11 @@ fn backward2_2(
 }
 #[inline(always)]
 fn forward2_3(
-    w: &[R; 194],
-    x: &mut [R; 13],
-    z: &mut [R; 34],
-    u: &mut [R; 13],
-    v: &mut [R; 34],
+    w: &[RF; 194],
+    x: &mut [RF; 13],
+    z: &mut [RF; 34],
+    u: &mut [RF; 13],
+    v: &mut [RF; 34],
 ) {
     {
         let y0 = z[5];
@@ -15892,11 +15892,11 @@ fn forward2_3(
 }
 #[inline(always)]
 fn backward2_3(
-    w: &[R; 194],
-    x: &mut [R; 13],
-    z: &mut [R; 34],
-    u: &mut [R; 13],
-    v: &mut [R; 34],
+    w: &[RF; 194],
+    x: &mut [RF; 13],
+    z: &mut [RF; 34],
+    u: &mut [RF; 13],
+    v: &mut [RF; 34],
 ) {
     z[4] = z[4] - w[148] * x[8] - w[149] * x[9] - w[150] * x[10] - w[151] * x[11]
         - w[152] * x[12];
@@ -15987,11 +15987,11 @@ fn backward2_3(
 }
 #[inline(always)]
 fn forward2_4(
-    w: &[R; 55],
-    x: &mut [R; 5],
-    z: &mut [R; 11],
-    u: &mut [R; 5],
-    v: &mut [R; 11],
+    w: &[RF; 55],
+    x: &mut [RF; 5],
+    z: &mut [RF; 11],
+    u: &mut [RF; 5],
+    v: &mut [RF; 11],
 ) {
     {
         let y0 = z[4];
@@ -16166,11 +16166,11 @@ fn forward2_4(
 }
 #[inline(always)]
 fn backward2_4(
-    w: &[R; 55],
-    x: &mut [R; 5],
-    z: &mut [R; 11],
-    u: &mut [R; 5],
-    v: &mut [R; 11],
+    w: &[RF; 55],
+    x: &mut [RF; 5],
+    z: &mut [RF; 11],
+    u: &mut [RF; 5],
+    v: &mut [RF; 11],
 ) {
     z[2] -= w[53] * z[3];
     v[2] -= w[53] * v[3];
@@ -16211,7 +16211,7 @@ fn backward2_4(
 }
 /// [`solve`] for two right-hand sides at once, `y` and `y2`, in one
 /// pass over the factor; each result is the single solve's to the bit.
-pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
+pub(super) fn solve2(f: &[RF], y: &mut [RF], y2: &mut [RF]) {
     let (Some((xs, zs)), Some((us, vs))) = (
         y.split_at_mut_checked(1205),
         y2.split_at_mut_checked(1205),
@@ -16219,96 +16219,96 @@ pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 29718>(f, 0),
-        window_mut::<R, 1200>(xs, 0),
-        window_mut::<R, 3909>(zs, 0),
-        window_mut::<R, 1200>(us, 0),
-        window_mut::<R, 3909>(vs, 0),
+        window::<RF, 29718>(f, 0),
+        window_mut::<RF, 1200>(xs, 0),
+        window_mut::<RF, 3909>(zs, 0),
+        window_mut::<RF, 1200>(us, 0),
+        window_mut::<RF, 3909>(vs, 0),
     ) {
         forward2_0(w, x, z, u, v);
     }
     for i in 0..147 {
         if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-            window::<R, 337>(f, 691 + i * 195),
-            window_mut::<R, 16>(xs, 8 + i * 8),
-            window_mut::<R, 52>(zs, 27 + i * 26),
-            window_mut::<R, 16>(us, 8 + i * 8),
-            window_mut::<R, 52>(vs, 27 + i * 26),
+            window::<RF, 337>(f, 691 + i * 195),
+            window_mut::<RF, 16>(xs, 8 + i * 8),
+            window_mut::<RF, 52>(zs, 27 + i * 26),
+            window_mut::<RF, 16>(us, 8 + i * 8),
+            window_mut::<RF, 52>(vs, 27 + i * 26),
         ) {
             forward2_1(w, x, z, u, v);
         }
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 313>(f, 29356),
-        window_mut::<R, 16>(xs, 1184),
-        window_mut::<R, 49>(zs, 3849),
-        window_mut::<R, 16>(us, 1184),
-        window_mut::<R, 49>(vs, 3849),
+        window::<RF, 313>(f, 29356),
+        window_mut::<RF, 16>(xs, 1184),
+        window_mut::<RF, 49>(zs, 3849),
+        window_mut::<RF, 16>(us, 1184),
+        window_mut::<RF, 49>(vs, 3849),
     ) {
         forward2_2(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 194>(f, 29551),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 34>(zs, 3875),
-        window_mut::<R, 13>(us, 1192),
-        window_mut::<R, 34>(vs, 3875),
+        window::<RF, 194>(f, 29551),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 34>(zs, 3875),
+        window_mut::<RF, 13>(us, 1192),
+        window_mut::<RF, 34>(vs, 3875),
     ) {
         forward2_3(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 55>(f, 29704),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 11>(zs, 3898),
-        window_mut::<R, 5>(us, 1200),
-        window_mut::<R, 11>(vs, 3898),
+        window::<RF, 55>(f, 29704),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 11>(zs, 3898),
+        window_mut::<RF, 5>(us, 1200),
+        window_mut::<RF, 11>(vs, 3898),
     ) {
         forward2_4(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 55>(f, 29704),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 11>(zs, 3898),
-        window_mut::<R, 5>(us, 1200),
-        window_mut::<R, 11>(vs, 3898),
+        window::<RF, 55>(f, 29704),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 11>(zs, 3898),
+        window_mut::<RF, 5>(us, 1200),
+        window_mut::<RF, 11>(vs, 3898),
     ) {
         backward2_4(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 194>(f, 29551),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 34>(zs, 3875),
-        window_mut::<R, 13>(us, 1192),
-        window_mut::<R, 34>(vs, 3875),
+        window::<RF, 194>(f, 29551),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 34>(zs, 3875),
+        window_mut::<RF, 13>(us, 1192),
+        window_mut::<RF, 34>(vs, 3875),
     ) {
         backward2_3(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 313>(f, 29356),
-        window_mut::<R, 16>(xs, 1184),
-        window_mut::<R, 49>(zs, 3849),
-        window_mut::<R, 16>(us, 1184),
-        window_mut::<R, 49>(vs, 3849),
+        window::<RF, 313>(f, 29356),
+        window_mut::<RF, 16>(xs, 1184),
+        window_mut::<RF, 49>(zs, 3849),
+        window_mut::<RF, 16>(us, 1184),
+        window_mut::<RF, 49>(vs, 3849),
     ) {
         backward2_2(w, x, z, u, v);
     }
     for i in (0..147).rev() {
         if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-            window::<R, 337>(f, 691 + i * 195),
-            window_mut::<R, 16>(xs, 8 + i * 8),
-            window_mut::<R, 52>(zs, 27 + i * 26),
-            window_mut::<R, 16>(us, 8 + i * 8),
-            window_mut::<R, 52>(vs, 27 + i * 26),
+            window::<RF, 337>(f, 691 + i * 195),
+            window_mut::<RF, 16>(xs, 8 + i * 8),
+            window_mut::<RF, 52>(zs, 27 + i * 26),
+            window_mut::<RF, 16>(us, 8 + i * 8),
+            window_mut::<RF, 52>(vs, 27 + i * 26),
         ) {
             backward2_1(w, x, z, u, v);
         }
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 29718>(f, 0),
-        window_mut::<R, 1200>(xs, 0),
-        window_mut::<R, 3909>(zs, 0),
-        window_mut::<R, 1200>(us, 0),
-        window_mut::<R, 3909>(vs, 0),
+        window::<RF, 29718>(f, 0),
+        window_mut::<RF, 1200>(xs, 0),
+        window_mut::<RF, 3909>(zs, 0),
+        window_mut::<RF, 1200>(us, 0),
+        window_mut::<RF, 3909>(vs, 0),
     ) {
         backward2_0(w, x, z, u, v);
     }

@@ -4,7 +4,7 @@
 //! The kernels over A (its products, equilibration and assembly
 //! into the KKT factor storage) and over the KKT diagonal, unrolled
 //! stage by stage.
-use super::R;
+use super::{R, RF};
 use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
@@ -2699,53 +2699,53 @@ fn scatter_0(
     a8: &[R; 6],
     a9: &[R; 4],
     a10: &[R; 2],
-    f: &mut [R; 630],
+    f: &mut [RF; 630],
 ) {
-    f[516] = a0[0];
-    f[573] = a0[1];
-    f[523] = a0[2];
-    f[540] = a0[3];
-    f[519] = a0[4];
-    f[587] = a0[5];
-    f[528] = a0[6];
-    f[548] = a0[7];
-    f[524] = a1[0];
-    f[601] = a1[1];
-    f[541] = a1[2];
-    f[530] = a1[3];
-    f[615] = a1[4];
-    f[550] = a1[5];
-    f[535] = a2[0];
-    f[629] = a2[1];
-    f[559] = a2[2];
-    f[517] = a3[0];
-    f[520] = a3[1];
-    f[525] = a3[2];
-    f[532] = a3[3];
-    f[536] = a3[4];
-    f[0] = a4[0];
-    f[3] = a4[1];
-    f[7] = a4[2];
-    f[10] = a5[0];
-    f[11] = a5[1];
-    f[15] = a6[0];
-    f[16] = a6[1];
-    f[19] = a6[2];
-    f[22] = a6[3];
-    f[23] = a6[4];
-    f[25] = a7[0];
-    f[29] = a8[0];
-    f[30] = a8[1];
-    f[33] = a8[2];
-    f[35] = a8[3];
-    f[39] = a8[4];
-    f[42] = a8[5];
-    f[47] = a9[0];
-    f[48] = a9[1];
-    f[51] = a9[2];
-    f[55] = a9[3];
-    f[61] = a10[0];
-    f[64] = a10[1];
+    f[516] = RF::from(a0[0]);
+    f[573] = RF::from(a0[1]);
+    f[523] = RF::from(a0[2]);
+    f[540] = RF::from(a0[3]);
+    f[519] = RF::from(a0[4]);
+    f[587] = RF::from(a0[5]);
+    f[528] = RF::from(a0[6]);
+    f[548] = RF::from(a0[7]);
+    f[524] = RF::from(a1[0]);
+    f[601] = RF::from(a1[1]);
+    f[541] = RF::from(a1[2]);
+    f[530] = RF::from(a1[3]);
+    f[615] = RF::from(a1[4]);
+    f[550] = RF::from(a1[5]);
+    f[535] = RF::from(a2[0]);
+    f[629] = RF::from(a2[1]);
+    f[559] = RF::from(a2[2]);
+    f[517] = RF::from(a3[0]);
+    f[520] = RF::from(a3[1]);
+    f[525] = RF::from(a3[2]);
+    f[532] = RF::from(a3[3]);
+    f[536] = RF::from(a3[4]);
+    f[0] = RF::from(a4[0]);
+    f[3] = RF::from(a4[1]);
+    f[7] = RF::from(a4[2]);
+    f[10] = RF::from(a5[0]);
+    f[11] = RF::from(a5[1]);
+    f[15] = RF::from(a6[0]);
+    f[16] = RF::from(a6[1]);
+    f[19] = RF::from(a6[2]);
+    f[22] = RF::from(a6[3]);
+    f[23] = RF::from(a6[4]);
+    f[25] = RF::from(a7[0]);
+    f[29] = RF::from(a8[0]);
+    f[30] = RF::from(a8[1]);
+    f[33] = RF::from(a8[2]);
+    f[35] = RF::from(a8[3]);
+    f[39] = RF::from(a8[4]);
+    f[42] = RF::from(a8[5]);
+    f[47] = RF::from(a9[0]);
+    f[48] = RF::from(a9[1]);
+    f[51] = RF::from(a9[2]);
+    f[55] = RF::from(a9[3]);
+    f[61] = RF::from(a10[0]);
+    f[64] = RF::from(a10[1]);
 }
 #[inline(always)]
 fn scatter_1(
@@ -2762,52 +2762,52 @@ fn scatter_1(
     a10: &[R; 6],
     a11: &[R; 4],
     a12: &[R; 2],
-    f: &mut [R; 189],
+    f: &mut [RF; 189],
 ) {
-    f[80] = a0[0];
-    f[152] = a0[1];
-    f[96] = a0[2];
-    f[120] = a0[3];
-    f[89] = a0[4];
-    f[161] = a0[5];
-    f[105] = a0[6];
-    f[131] = a0[7];
-    f[98] = a1[0];
-    f[170] = a1[1];
-    f[122] = a1[2];
-    f[107] = a1[3];
-    f[179] = a1[4];
-    f[133] = a1[5];
-    f[116] = a2[0];
-    f[188] = a2[1];
-    f[143] = a2[2];
-    f[0] = a3[0];
-    f[3] = a3[1];
-    f[7] = a3[2];
-    f[10] = a4[0];
-    f[11] = a4[1];
-    f[15] = a5[0];
-    f[16] = a5[1];
-    f[19] = a5[2];
-    f[22] = a5[3];
-    f[23] = a5[4];
-    f[25] = a6[0];
-    f[27] = a7[0];
-    f[29] = a8[0];
-    f[32] = a9[0];
-    f[34] = a9[1];
-    f[39] = a10[0];
-    f[40] = a10[1];
-    f[43] = a10[2];
-    f[45] = a10[3];
-    f[49] = a10[4];
-    f[52] = a10[5];
-    f[57] = a11[0];
-    f[58] = a11[1];
-    f[61] = a11[2];
-    f[65] = a11[3];
-    f[68] = a12[0];
-    f[71] = a12[1];
+    f[80] = RF::from(a0[0]);
+    f[152] = RF::from(a0[1]);
+    f[96] = RF::from(a0[2]);
+    f[120] = RF::from(a0[3]);
+    f[89] = RF::from(a0[4]);
+    f[161] = RF::from(a0[5]);
+    f[105] = RF::from(a0[6]);
+    f[131] = RF::from(a0[7]);
+    f[98] = RF::from(a1[0]);
+    f[170] = RF::from(a1[1]);
+    f[122] = RF::from(a1[2]);
+    f[107] = RF::from(a1[3]);
+    f[179] = RF::from(a1[4]);
+    f[133] = RF::from(a1[5]);
+    f[116] = RF::from(a2[0]);
+    f[188] = RF::from(a2[1]);
+    f[143] = RF::from(a2[2]);
+    f[0] = RF::from(a3[0]);
+    f[3] = RF::from(a3[1]);
+    f[7] = RF::from(a3[2]);
+    f[10] = RF::from(a4[0]);
+    f[11] = RF::from(a4[1]);
+    f[15] = RF::from(a5[0]);
+    f[16] = RF::from(a5[1]);
+    f[19] = RF::from(a5[2]);
+    f[22] = RF::from(a5[3]);
+    f[23] = RF::from(a5[4]);
+    f[25] = RF::from(a6[0]);
+    f[27] = RF::from(a7[0]);
+    f[29] = RF::from(a8[0]);
+    f[32] = RF::from(a9[0]);
+    f[34] = RF::from(a9[1]);
+    f[39] = RF::from(a10[0]);
+    f[40] = RF::from(a10[1]);
+    f[43] = RF::from(a10[2]);
+    f[45] = RF::from(a10[3]);
+    f[49] = RF::from(a10[4]);
+    f[52] = RF::from(a10[5]);
+    f[57] = RF::from(a11[0]);
+    f[58] = RF::from(a11[1]);
+    f[61] = RF::from(a11[2]);
+    f[65] = RF::from(a11[3]);
+    f[68] = RF::from(a12[0]);
+    f[71] = RF::from(a12[1]);
 }
 #[inline(always)]
 fn scatter_2(
@@ -2823,46 +2823,46 @@ fn scatter_2(
     a9: &[R; 2],
     a10: &[R; 4],
     a11: &[R; 2],
-    f: &mut [R; 150],
+    f: &mut [RF; 150],
 ) {
-    f[62] = a0[0];
-    f[125] = a0[1];
-    f[78] = a0[2];
-    f[102] = a0[3];
-    f[71] = a0[4];
-    f[131] = a0[5];
-    f[87] = a0[6];
-    f[110] = a0[7];
-    f[80] = a1[0];
-    f[137] = a1[1];
-    f[104] = a1[2];
-    f[89] = a1[3];
-    f[143] = a1[4];
-    f[112] = a1[5];
-    f[98] = a2[0];
-    f[149] = a2[1];
-    f[119] = a2[2];
-    f[0] = a3[0];
-    f[3] = a3[1];
-    f[7] = a3[2];
-    f[10] = a4[0];
-    f[11] = a4[1];
-    f[15] = a5[0];
-    f[16] = a5[1];
-    f[19] = a5[2];
-    f[22] = a5[3];
-    f[23] = a5[4];
-    f[25] = a6[0];
-    f[27] = a7[0];
-    f[29] = a8[0];
-    f[32] = a9[0];
-    f[34] = a9[1];
-    f[39] = a10[0];
-    f[40] = a10[1];
-    f[43] = a10[2];
-    f[47] = a10[3];
-    f[50] = a11[0];
-    f[53] = a11[1];
+    f[62] = RF::from(a0[0]);
+    f[125] = RF::from(a0[1]);
+    f[78] = RF::from(a0[2]);
+    f[102] = RF::from(a0[3]);
+    f[71] = RF::from(a0[4]);
+    f[131] = RF::from(a0[5]);
+    f[87] = RF::from(a0[6]);
+    f[110] = RF::from(a0[7]);
+    f[80] = RF::from(a1[0]);
+    f[137] = RF::from(a1[1]);
+    f[104] = RF::from(a1[2]);
+    f[89] = RF::from(a1[3]);
+    f[143] = RF::from(a1[4]);
+    f[112] = RF::from(a1[5]);
+    f[98] = RF::from(a2[0]);
+    f[149] = RF::from(a2[1]);
+    f[119] = RF::from(a2[2]);
+    f[0] = RF::from(a3[0]);
+    f[3] = RF::from(a3[1]);
+    f[7] = RF::from(a3[2]);
+    f[10] = RF::from(a4[0]);
+    f[11] = RF::from(a4[1]);
+    f[15] = RF::from(a5[0]);
+    f[16] = RF::from(a5[1]);
+    f[19] = RF::from(a5[2]);
+    f[22] = RF::from(a5[3]);
+    f[23] = RF::from(a5[4]);
+    f[25] = RF::from(a6[0]);
+    f[27] = RF::from(a7[0]);
+    f[29] = RF::from(a8[0]);
+    f[32] = RF::from(a9[0]);
+    f[34] = RF::from(a9[1]);
+    f[39] = RF::from(a10[0]);
+    f[40] = RF::from(a10[1]);
+    f[43] = RF::from(a10[2]);
+    f[47] = RF::from(a10[3]);
+    f[50] = RF::from(a11[0]);
+    f[53] = RF::from(a11[1]);
 }
 #[inline(always)]
 fn scatter_3(
@@ -2871,24 +2871,24 @@ fn scatter_3(
     a2: &[R; 1],
     a3: &[R; 2],
     a4: &[R; 2],
-    f: &mut [R; 39],
+    f: &mut [RF; 39],
 ) {
-    f[20] = a0[0];
-    f[26] = a0[1];
-    f[32] = a0[2];
-    f[38] = a0[3];
-    f[0] = a1[0];
-    f[2] = a2[0];
-    f[5] = a3[0];
-    f[7] = a3[1];
-    f[11] = a4[0];
-    f[14] = a4[1];
+    f[20] = RF::from(a0[0]);
+    f[26] = RF::from(a0[1]);
+    f[32] = RF::from(a0[2]);
+    f[38] = RF::from(a0[3]);
+    f[0] = RF::from(a1[0]);
+    f[2] = RF::from(a2[0]);
+    f[5] = RF::from(a3[0]);
+    f[7] = RF::from(a3[1]);
+    f[11] = RF::from(a4[0]);
+    f[14] = RF::from(a4[1]);
 }
 /// Writes A's values `a` into their positions in the factor
-/// storage `f` (stores: nothing else is assembled there). Returns
-/// at the first block of values that `a` is too short for; windows
-/// `f` is too short for are skipped.
-pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
+/// storage `f`, in the factor's precision (stores: nothing else is
+/// assembled there). Returns at the first block of values that `a`
+/// is too short for; windows `f` is too short for are skipped.
+pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
     {
         let i = 0;
         let Some(a0) = window::<R, 8>(a, 0 + i * 0) else {
@@ -2924,7 +2924,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a10) = window::<R, 2>(a, 6303 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 630>(f, 3 + i * 0) {
+        if let Some(w) = window_mut::<RF, 630>(f, 3 + i * 0) {
             scatter_0(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, w);
         }
     }
@@ -2968,7 +2968,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a12) = window::<R, 2>(a, 6305 + i * 2) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 189>(f, 694 + i * 195) {
+        if let Some(w) = window_mut::<RF, 189>(f, 694 + i * 195) {
             scatter_1(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, w);
         }
     }
@@ -3010,7 +3010,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a11) = window::<R, 2>(a, 6601 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 150>(f, 29554 + i * 0) {
+        if let Some(w) = window_mut::<RF, 150>(f, 29554 + i * 0) {
             scatter_2(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, w);
         }
     }
@@ -3031,13 +3031,13 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a4) = window::<R, 2>(a, 6603 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 39>(f, 29705 + i * 0) {
+        if let Some(w) = window_mut::<RF, 39>(f, 29705 + i * 0) {
             scatter_3(a0, a1, a2, a3, a4, w);
         }
     }
 }
 #[inline(always)]
-fn regularize_0(f: &mut [R; 683], delta: R) {
+fn regularize_0(f: &mut [RF; 683], delta: RF) {
     f[518] += delta;
     f[521] += delta;
     f[524] += delta;
@@ -3225,7 +3225,7 @@ fn regularize_0(f: &mut [R; 683], delta: R) {
     f[515] -= delta;
 }
 #[inline(always)]
-fn regularize_1(f: &mut [R; 187], delta: R) {
+fn regularize_1(f: &mut [RF; 187], delta: RF) {
     f[75] += delta;
     f[84] += delta;
     f[93] += delta;
@@ -3261,7 +3261,7 @@ fn regularize_1(f: &mut [R; 187], delta: R) {
     f[72] -= delta;
 }
 #[inline(always)]
-fn regularize_2(f: &mut [R; 148], delta: R) {
+fn regularize_2(f: &mut [RF; 148], delta: RF) {
     f[57] += delta;
     f[66] += delta;
     f[75] += delta;
@@ -3294,7 +3294,7 @@ fn regularize_2(f: &mut [R; 148], delta: R) {
     f[54] -= delta;
 }
 #[inline(always)]
-fn regularize_3(f: &mut [R; 55], delta: R) {
+fn regularize_3(f: &mut [RF; 55], delta: RF) {
     f[16] += delta;
     f[22] += delta;
     f[28] += delta;
@@ -3314,27 +3314,27 @@ fn regularize_3(f: &mut [R; 55], delta: R) {
 /// Adds `delta` to the variables' diagonals and subtracts it from
 /// the rows' in the factor storage `f`. Windows `f` is too short
 /// for are skipped.
-pub(super) fn regularize(f: &mut [R], delta: R) {
+pub(super) fn regularize(f: &mut [RF], delta: RF) {
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 683>(f, 0 + i * 0) {
+        if let Some(w) = window_mut::<RF, 683>(f, 0 + i * 0) {
             regularize_0(w, delta);
         }
     }
     for i in 0..148 {
-        if let Some(w) = window_mut::<R, 187>(f, 691 + i * 195) {
+        if let Some(w) = window_mut::<RF, 187>(f, 691 + i * 195) {
             regularize_1(w, delta);
         }
     }
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 148>(f, 29551 + i * 0) {
+        if let Some(w) = window_mut::<RF, 148>(f, 29551 + i * 0) {
             regularize_2(w, delta);
         }
     }
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 55>(f, 29704 + i * 0) {
+        if let Some(w) = window_mut::<RF, 55>(f, 29704 + i * 0) {
             regularize_3(w, delta);
         }
     }

@@ -31,6 +31,9 @@ pub use params::{NAMES, Params};
 use crate::ipm::{self, Data, Info, Settings, Status, Workspace};
 /// The scalar type of this solver.
 pub type R = f64;
+/// The scalar of its KKT factorisation and triangular solves:
+/// f64 whatever `R` is (`ipm::Float::Wide`).
+pub type RF = <R as ipm::Float>::Wide;
 /// Variables.
 pub const N: usize = 8005;
 /// Constraint rows.

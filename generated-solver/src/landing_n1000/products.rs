@@ -4,7 +4,7 @@
 //! The kernels over A (its products, equilibration and assembly
 //! into the KKT factor storage) and over the KKT diagonal, unrolled
 //! stage by stage.
-use super::R;
+use super::{R, RF};
 use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
@@ -1498,41 +1498,41 @@ fn scatter_0(
     a5: &[R; 2],
     a6: &[R; 5],
     a7: &[R; 1],
-    f: &mut [R; 115],
+    f: &mut [RF; 115],
 ) {
-    f[27] = a0[0];
-    f[70] = a0[1];
-    f[33] = a0[2];
-    f[47] = a0[3];
-    f[30] = a0[4];
-    f[81] = a0[5];
-    f[37] = a0[6];
-    f[52] = a0[7];
-    f[34] = a1[0];
-    f[92] = a1[1];
-    f[48] = a1[2];
-    f[38] = a1[3];
-    f[103] = a1[4];
-    f[54] = a1[5];
-    f[42] = a2[0];
-    f[114] = a2[1];
-    f[60] = a2[2];
-    f[28] = a3[0];
-    f[31] = a3[1];
-    f[35] = a3[2];
-    f[39] = a3[3];
-    f[43] = a3[4];
-    f[0] = a4[0];
-    f[3] = a4[1];
-    f[7] = a4[2];
-    f[10] = a5[0];
-    f[11] = a5[1];
-    f[15] = a6[0];
-    f[16] = a6[1];
-    f[19] = a6[2];
-    f[22] = a6[3];
-    f[23] = a6[4];
-    f[25] = a7[0];
+    f[27] = RF::from(a0[0]);
+    f[70] = RF::from(a0[1]);
+    f[33] = RF::from(a0[2]);
+    f[47] = RF::from(a0[3]);
+    f[30] = RF::from(a0[4]);
+    f[81] = RF::from(a0[5]);
+    f[37] = RF::from(a0[6]);
+    f[52] = RF::from(a0[7]);
+    f[34] = RF::from(a1[0]);
+    f[92] = RF::from(a1[1]);
+    f[48] = RF::from(a1[2]);
+    f[38] = RF::from(a1[3]);
+    f[103] = RF::from(a1[4]);
+    f[54] = RF::from(a1[5]);
+    f[42] = RF::from(a2[0]);
+    f[114] = RF::from(a2[1]);
+    f[60] = RF::from(a2[2]);
+    f[28] = RF::from(a3[0]);
+    f[31] = RF::from(a3[1]);
+    f[35] = RF::from(a3[2]);
+    f[39] = RF::from(a3[3]);
+    f[43] = RF::from(a3[4]);
+    f[0] = RF::from(a4[0]);
+    f[3] = RF::from(a4[1]);
+    f[7] = RF::from(a4[2]);
+    f[10] = RF::from(a5[0]);
+    f[11] = RF::from(a5[1]);
+    f[15] = RF::from(a6[0]);
+    f[16] = RF::from(a6[1]);
+    f[19] = RF::from(a6[2]);
+    f[22] = RF::from(a6[3]);
+    f[23] = RF::from(a6[4]);
+    f[25] = RF::from(a7[0]);
 }
 #[inline(always)]
 fn scatter_1(
@@ -1546,57 +1546,57 @@ fn scatter_1(
     a7: &[R; 1],
     a8: &[R; 1],
     a9: &[R; 2],
-    f: &mut [R; 114],
+    f: &mut [RF; 114],
 ) {
-    f[41] = a0[0];
-    f[89] = a0[1];
-    f[51] = a0[2];
-    f[70] = a0[3];
-    f[47] = a0[4];
-    f[95] = a0[5];
-    f[57] = a0[6];
-    f[75] = a0[7];
-    f[53] = a1[0];
-    f[101] = a1[1];
-    f[71] = a1[2];
-    f[59] = a1[3];
-    f[107] = a1[4];
-    f[77] = a1[5];
-    f[66] = a2[0];
-    f[113] = a2[1];
-    f[83] = a2[2];
-    f[0] = a3[0];
-    f[3] = a3[1];
-    f[7] = a3[2];
-    f[10] = a4[0];
-    f[11] = a4[1];
-    f[15] = a5[0];
-    f[16] = a5[1];
-    f[19] = a5[2];
-    f[22] = a5[3];
-    f[23] = a5[4];
-    f[25] = a6[0];
-    f[27] = a7[0];
-    f[29] = a8[0];
-    f[32] = a9[0];
-    f[34] = a9[1];
+    f[41] = RF::from(a0[0]);
+    f[89] = RF::from(a0[1]);
+    f[51] = RF::from(a0[2]);
+    f[70] = RF::from(a0[3]);
+    f[47] = RF::from(a0[4]);
+    f[95] = RF::from(a0[5]);
+    f[57] = RF::from(a0[6]);
+    f[75] = RF::from(a0[7]);
+    f[53] = RF::from(a1[0]);
+    f[101] = RF::from(a1[1]);
+    f[71] = RF::from(a1[2]);
+    f[59] = RF::from(a1[3]);
+    f[107] = RF::from(a1[4]);
+    f[77] = RF::from(a1[5]);
+    f[66] = RF::from(a2[0]);
+    f[113] = RF::from(a2[1]);
+    f[83] = RF::from(a2[2]);
+    f[0] = RF::from(a3[0]);
+    f[3] = RF::from(a3[1]);
+    f[7] = RF::from(a3[2]);
+    f[10] = RF::from(a4[0]);
+    f[11] = RF::from(a4[1]);
+    f[15] = RF::from(a5[0]);
+    f[16] = RF::from(a5[1]);
+    f[19] = RF::from(a5[2]);
+    f[22] = RF::from(a5[3]);
+    f[23] = RF::from(a5[4]);
+    f[25] = RF::from(a6[0]);
+    f[27] = RF::from(a7[0]);
+    f[29] = RF::from(a8[0]);
+    f[32] = RF::from(a9[0]);
+    f[34] = RF::from(a9[1]);
 }
 #[inline(always)]
-fn scatter_2(a0: &[R; 4], a1: &[R; 1], a2: &[R; 1], a3: &[R; 2], f: &mut [R; 33]) {
-    f[14] = a0[0];
-    f[20] = a0[1];
-    f[26] = a0[2];
-    f[32] = a0[3];
-    f[0] = a1[0];
-    f[2] = a2[0];
-    f[5] = a3[0];
-    f[7] = a3[1];
+fn scatter_2(a0: &[R; 4], a1: &[R; 1], a2: &[R; 1], a3: &[R; 2], f: &mut [RF; 33]) {
+    f[14] = RF::from(a0[0]);
+    f[20] = RF::from(a0[1]);
+    f[26] = RF::from(a0[2]);
+    f[32] = RF::from(a0[3]);
+    f[0] = RF::from(a1[0]);
+    f[2] = RF::from(a2[0]);
+    f[5] = RF::from(a3[0]);
+    f[7] = RF::from(a3[1]);
 }
 /// Writes A's values `a` into their positions in the factor
-/// storage `f` (stores: nothing else is assembled there). Returns
-/// at the first block of values that `a` is too short for; windows
-/// `f` is too short for are skipped.
-pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
+/// storage `f`, in the factor's precision (stores: nothing else is
+/// assembled there). Returns at the first block of values that `a`
+/// is too short for; windows `f` is too short for are skipped.
+pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
     {
         let i = 0;
         let Some(a0) = window::<R, 8>(a, 0 + i * 0) else {
@@ -1623,7 +1623,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a7) = window::<R, 1>(a, 29009 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 115>(f, 3 + i * 0) {
+        if let Some(w) = window_mut::<RF, 115>(f, 3 + i * 0) {
             scatter_0(a0, a1, a2, a3, a4, a5, a6, a7, w);
         }
     }
@@ -1658,7 +1658,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a9) = window::<R, 2>(a, 30009 + i * 2) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 114>(f, 161 + i * 117) {
+        if let Some(w) = window_mut::<RF, 114>(f, 161 + i * 117) {
             scatter_1(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, w);
         }
     }
@@ -1676,13 +1676,13 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a3) = window::<R, 2>(a, 32007 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 33>(f, 117042 + i * 0) {
+        if let Some(w) = window_mut::<RF, 33>(f, 117042 + i * 0) {
             scatter_2(a0, a1, a2, a3, w);
         }
     }
 }
 #[inline(always)]
-fn regularize_0(f: &mut [R; 153], delta: R) {
+fn regularize_0(f: &mut [RF; 153], delta: RF) {
     f[29] += delta;
     f[32] += delta;
     f[35] += delta;
@@ -1711,7 +1711,7 @@ fn regularize_0(f: &mut [R; 153], delta: R) {
     f[27] -= delta;
 }
 #[inline(always)]
-fn regularize_1(f: &mut [R; 112], delta: R) {
+fn regularize_1(f: &mut [RF; 112], delta: RF) {
     f[39] += delta;
     f[45] += delta;
     f[51] += delta;
@@ -1739,7 +1739,7 @@ fn regularize_1(f: &mut [R; 112], delta: R) {
     f[36] -= delta;
 }
 #[inline(always)]
-fn regularize_2(f: &mut [R; 49], delta: R) {
+fn regularize_2(f: &mut [RF; 49], delta: RF) {
     f[10] += delta;
     f[16] += delta;
     f[22] += delta;
@@ -1757,21 +1757,21 @@ fn regularize_2(f: &mut [R; 49], delta: R) {
 /// Adds `delta` to the variables' diagonals and subtracts it from
 /// the rows' in the factor storage `f`. Windows `f` is too short
 /// for are skipped.
-pub(super) fn regularize(f: &mut [R], delta: R) {
+pub(super) fn regularize(f: &mut [RF], delta: RF) {
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 153>(f, 0 + i * 0) {
+        if let Some(w) = window_mut::<RF, 153>(f, 0 + i * 0) {
             regularize_0(w, delta);
         }
     }
     for i in 0..999 {
-        if let Some(w) = window_mut::<R, 112>(f, 158 + i * 117) {
+        if let Some(w) = window_mut::<RF, 112>(f, 158 + i * 117) {
             regularize_1(w, delta);
         }
     }
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 49>(f, 117041 + i * 0) {
+        if let Some(w) = window_mut::<RF, 49>(f, 117041 + i * 0) {
             regularize_2(w, delta);
         }
     }

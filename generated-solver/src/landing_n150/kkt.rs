@@ -2,10 +2,10 @@
 // Do not edit: change the spec and regenerate. `cargo xtask gen --check` fails when this is stale.
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
-use super::R;
+use super::RF;
 use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
-fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_0(w: &mut [RF; 222], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -1204,7 +1204,7 @@ fn factor_0(w: &mut [R; 222], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_1(w: &mut [RF; 181], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -1970,7 +1970,7 @@ fn factor_1(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_2(w: &mut [RF; 152], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -2736,7 +2736,7 @@ fn factor_2(w: &mut [R; 152], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_3(w: &mut [RF; 49], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -3049,31 +3049,31 @@ fn factor_3(w: &mut [R; 49], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
 /// diagonals, L below. Returns the number of pivots replaced by the
 /// guard, or `u32::MAX` if the storage has the wrong length or a
 /// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
-pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
+pub(super) fn factor(f: &mut [RF], reg: &Pivot<RF>) -> u32 {
     let mut count = 0u32;
-    let mut fin: R = 0.0;
-    match window_mut::<R, 222>(f, 0) {
+    let mut fin: RF = 0.0;
+    match window_mut::<RF, 222>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..148 {
-        match window_mut::<R, 181>(f, 158 + i * 117) {
+        match window_mut::<RF, 181>(f, 158 + i * 117) {
             Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
-    match window_mut::<R, 152>(f, 17474) {
+    match window_mut::<RF, 152>(f, 17474) {
         Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<R, 49>(f, 17591) {
+    match window_mut::<RF, 49>(f, 17591) {
         Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     if fin == 0.0 { count } else { u32::MAX }
 }
 #[inline(always)]
-fn forward_0(w: &[R; 222], x: &mut [R; 13], z: &mut [R; 35]) {
+fn forward_0(w: &[RF; 222], x: &mut [RF; 13], z: &mut [RF; 35]) {
     {
         let y0 = z[10];
         z[11] -= w[1] * y0;
@@ -3312,7 +3312,7 @@ fn forward_0(w: &[R; 222], x: &mut [R; 13], z: &mut [R; 35]) {
     }
 }
 #[inline(always)]
-fn backward_0(w: &[R; 222], x: &mut [R; 13], z: &mut [R; 35]) {
+fn backward_0(w: &[RF; 222], x: &mut [RF; 13], z: &mut [RF; 35]) {
     z[9] = z[9] - w[153] * x[8] - w[154] * x[9] - w[155] * x[10] - w[156] * x[11]
         - w[157] * x[12];
     z[8] = z[8] - w[146] * z[9] - w[147] * x[8] - w[148] * x[9] - w[149] * x[10]
@@ -3358,7 +3358,7 @@ fn backward_0(w: &[R; 222], x: &mut [R; 13], z: &mut [R; 35]) {
     z[10] = z[10] - w[1] * z[11] - w[2] * z[12] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_1(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 34]) {
+fn forward_1(w: &[RF; 181], x: &mut [RF; 13], z: &mut [RF; 34]) {
     {
         let y0 = z[5];
         z[6] -= w[1] * y0;
@@ -3553,7 +3553,7 @@ fn forward_1(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 34]) {
     }
 }
 #[inline(always)]
-fn backward_1(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 34]) {
+fn backward_1(w: &[RF; 181], x: &mut [RF; 13], z: &mut [RF; 34]) {
     z[4] = z[4] - w[112] * x[8] - w[113] * x[9] - w[114] * x[10] - w[115] * x[11]
         - w[116] * x[12];
     z[3] = z[3] - w[106] * z[4] - w[107] * x[8] - w[108] * x[9] - w[109] * x[10]
@@ -3593,7 +3593,7 @@ fn backward_1(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 34]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_2(w: &[R; 152], x: &mut [R; 13], z: &mut [R; 25]) {
+fn forward_2(w: &[RF; 152], x: &mut [RF; 13], z: &mut [RF; 25]) {
     {
         let y0 = z[5];
         z[6] -= w[1] * y0;
@@ -3788,7 +3788,7 @@ fn forward_2(w: &[R; 152], x: &mut [R; 13], z: &mut [R; 25]) {
     }
 }
 #[inline(always)]
-fn backward_2(w: &[R; 152], x: &mut [R; 13], z: &mut [R; 25]) {
+fn backward_2(w: &[RF; 152], x: &mut [RF; 13], z: &mut [RF; 25]) {
     z[4] = z[4] - w[112] * x[8] - w[113] * x[9] - w[114] * x[10] - w[115] * x[11]
         - w[116] * x[12];
     z[3] = z[3] - w[106] * z[4] - w[107] * x[8] - w[108] * x[9] - w[109] * x[10]
@@ -3828,7 +3828,7 @@ fn backward_2(w: &[R; 152], x: &mut [R; 13], z: &mut [R; 25]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_3(w: &[R; 49], x: &mut [R; 5], z: &mut [R; 8]) {
+fn forward_3(w: &[RF; 49], x: &mut [RF; 5], z: &mut [RF; 8]) {
     {
         let y0 = z[4];
         x[4] -= w[1] * y0;
@@ -3919,7 +3919,7 @@ fn forward_3(w: &[R; 49], x: &mut [R; 5], z: &mut [R; 8]) {
     }
 }
 #[inline(always)]
-fn backward_3(w: &[R; 49], x: &mut [R; 5], z: &mut [R; 8]) {
+fn backward_3(w: &[RF; 49], x: &mut [RF; 5], z: &mut [RF; 8]) {
     z[2] -= w[47] * z[3];
     z[1] = z[1] - w[44] * z[2] - w[45] * z[3];
     z[0] = z[0] - w[40] * z[1] - w[41] * z[2] - w[42] * z[3];
@@ -3939,78 +3939,78 @@ fn backward_3(w: &[R; 49], x: &mut [R; 5], z: &mut [R; 8]) {
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.
-pub(super) fn solve(f: &[R], y: &mut [R]) {
+pub(super) fn solve(f: &[RF], y: &mut [RF]) {
     let Some((xs, zs)) = y.split_at_mut_checked(1205) else {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 222>(f, 0),
-        window_mut::<R, 13>(xs, 0),
-        window_mut::<R, 35>(zs, 0),
+        window::<RF, 222>(f, 0),
+        window_mut::<RF, 13>(xs, 0),
+        window_mut::<RF, 35>(zs, 0),
     ) {
         forward_0(w, x, z);
     }
     for i in 0..148 {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<R, 181>(f, 158 + i * 117),
-            window_mut::<R, 13>(xs, 8 + i * 8),
-            window_mut::<R, 34>(zs, 18 + i * 17),
+            window::<RF, 181>(f, 158 + i * 117),
+            window_mut::<RF, 13>(xs, 8 + i * 8),
+            window_mut::<RF, 34>(zs, 18 + i * 17),
         ) {
             forward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 152>(f, 17474),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 25>(zs, 2534),
+        window::<RF, 152>(f, 17474),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 25>(zs, 2534),
     ) {
         forward_2(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 49>(f, 17591),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 8>(zs, 2551),
+        window::<RF, 49>(f, 17591),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 8>(zs, 2551),
     ) {
         forward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 49>(f, 17591),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 8>(zs, 2551),
+        window::<RF, 49>(f, 17591),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 8>(zs, 2551),
     ) {
         backward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 152>(f, 17474),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 25>(zs, 2534),
+        window::<RF, 152>(f, 17474),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 25>(zs, 2534),
     ) {
         backward_2(w, x, z);
     }
     for i in (0..148).rev() {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<R, 181>(f, 158 + i * 117),
-            window_mut::<R, 13>(xs, 8 + i * 8),
-            window_mut::<R, 34>(zs, 18 + i * 17),
+            window::<RF, 181>(f, 158 + i * 117),
+            window_mut::<RF, 13>(xs, 8 + i * 8),
+            window_mut::<RF, 34>(zs, 18 + i * 17),
         ) {
             backward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 222>(f, 0),
-        window_mut::<R, 13>(xs, 0),
-        window_mut::<R, 35>(zs, 0),
+        window::<RF, 222>(f, 0),
+        window_mut::<RF, 13>(xs, 0),
+        window_mut::<RF, 35>(zs, 0),
     ) {
         backward_0(w, x, z);
     }
 }
 #[inline(always)]
 fn forward2_0(
-    w: &[R; 222],
-    x: &mut [R; 13],
-    z: &mut [R; 35],
-    u: &mut [R; 13],
-    v: &mut [R; 35],
+    w: &[RF; 222],
+    x: &mut [RF; 13],
+    z: &mut [RF; 35],
+    u: &mut [RF; 13],
+    v: &mut [RF; 35],
 ) {
     {
         let y0 = z[10];
@@ -4435,11 +4435,11 @@ fn forward2_0(
 }
 #[inline(always)]
 fn backward2_0(
-    w: &[R; 222],
-    x: &mut [R; 13],
-    z: &mut [R; 35],
-    u: &mut [R; 13],
-    v: &mut [R; 35],
+    w: &[RF; 222],
+    x: &mut [RF; 13],
+    z: &mut [RF; 35],
+    u: &mut [RF; 13],
+    v: &mut [RF; 35],
 ) {
     z[9] = z[9] - w[153] * x[8] - w[154] * x[9] - w[155] * x[10] - w[156] * x[11]
         - w[157] * x[12];
@@ -4530,11 +4530,11 @@ fn backward2_0(
 }
 #[inline(always)]
 fn forward2_1(
-    w: &[R; 181],
-    x: &mut [R; 13],
-    z: &mut [R; 34],
-    u: &mut [R; 13],
-    v: &mut [R; 34],
+    w: &[RF; 181],
+    x: &mut [RF; 13],
+    z: &mut [RF; 34],
+    u: &mut [RF; 13],
+    v: &mut [RF; 34],
 ) {
     {
         let y0 = z[5];
@@ -4873,11 +4873,11 @@ fn forward2_1(
 }
 #[inline(always)]
 fn backward2_1(
-    w: &[R; 181],
-    x: &mut [R; 13],
-    z: &mut [R; 34],
-    u: &mut [R; 13],
-    v: &mut [R; 34],
+    w: &[RF; 181],
+    x: &mut [RF; 13],
+    z: &mut [RF; 34],
+    u: &mut [RF; 13],
+    v: &mut [RF; 34],
 ) {
     z[4] = z[4] - w[112] * x[8] - w[113] * x[9] - w[114] * x[10] - w[115] * x[11]
         - w[116] * x[12];
@@ -4956,11 +4956,11 @@ fn backward2_1(
 }
 #[inline(always)]
 fn forward2_2(
-    w: &[R; 152],
-    x: &mut [R; 13],
-    z: &mut [R; 25],
-    u: &mut [R; 13],
-    v: &mut [R; 25],
+    w: &[RF; 152],
+    x: &mut [RF; 13],
+    z: &mut [RF; 25],
+    u: &mut [RF; 13],
+    v: &mut [RF; 25],
 ) {
     {
         let y0 = z[5];
@@ -5299,11 +5299,11 @@ fn forward2_2(
 }
 #[inline(always)]
 fn backward2_2(
-    w: &[R; 152],
-    x: &mut [R; 13],
-    z: &mut [R; 25],
-    u: &mut [R; 13],
-    v: &mut [R; 25],
+    w: &[RF; 152],
+    x: &mut [RF; 13],
+    z: &mut [RF; 25],
+    u: &mut [RF; 13],
+    v: &mut [RF; 25],
 ) {
     z[4] = z[4] - w[112] * x[8] - w[113] * x[9] - w[114] * x[10] - w[115] * x[11]
         - w[116] * x[12];
@@ -5382,11 +5382,11 @@ fn backward2_2(
 }
 #[inline(always)]
 fn forward2_3(
-    w: &[R; 49],
-    x: &mut [R; 5],
-    z: &mut [R; 8],
-    u: &mut [R; 5],
-    v: &mut [R; 8],
+    w: &[RF; 49],
+    x: &mut [RF; 5],
+    z: &mut [RF; 8],
+    u: &mut [RF; 5],
+    v: &mut [RF; 8],
 ) {
     {
         let y0 = z[4];
@@ -5541,11 +5541,11 @@ fn forward2_3(
 }
 #[inline(always)]
 fn backward2_3(
-    w: &[R; 49],
-    x: &mut [R; 5],
-    z: &mut [R; 8],
-    u: &mut [R; 5],
-    v: &mut [R; 8],
+    w: &[RF; 49],
+    x: &mut [RF; 5],
+    z: &mut [RF; 8],
+    u: &mut [RF; 5],
+    v: &mut [RF; 8],
 ) {
     z[2] -= w[47] * z[3];
     v[2] -= w[47] * v[3];
@@ -5582,7 +5582,7 @@ fn backward2_3(
 }
 /// [`solve`] for two right-hand sides at once, `y` and `y2`, in one
 /// pass over the factor; each result is the single solve's to the bit.
-pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
+pub(super) fn solve2(f: &[RF], y: &mut [RF], y2: &mut [RF]) {
     let (Some((xs, zs)), Some((us, vs))) = (
         y.split_at_mut_checked(1205),
         y2.split_at_mut_checked(1205),
@@ -5590,78 +5590,78 @@ pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 222>(f, 0),
-        window_mut::<R, 13>(xs, 0),
-        window_mut::<R, 35>(zs, 0),
-        window_mut::<R, 13>(us, 0),
-        window_mut::<R, 35>(vs, 0),
+        window::<RF, 222>(f, 0),
+        window_mut::<RF, 13>(xs, 0),
+        window_mut::<RF, 35>(zs, 0),
+        window_mut::<RF, 13>(us, 0),
+        window_mut::<RF, 35>(vs, 0),
     ) {
         forward2_0(w, x, z, u, v);
     }
     for i in 0..148 {
         if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-            window::<R, 181>(f, 158 + i * 117),
-            window_mut::<R, 13>(xs, 8 + i * 8),
-            window_mut::<R, 34>(zs, 18 + i * 17),
-            window_mut::<R, 13>(us, 8 + i * 8),
-            window_mut::<R, 34>(vs, 18 + i * 17),
+            window::<RF, 181>(f, 158 + i * 117),
+            window_mut::<RF, 13>(xs, 8 + i * 8),
+            window_mut::<RF, 34>(zs, 18 + i * 17),
+            window_mut::<RF, 13>(us, 8 + i * 8),
+            window_mut::<RF, 34>(vs, 18 + i * 17),
         ) {
             forward2_1(w, x, z, u, v);
         }
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 152>(f, 17474),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 25>(zs, 2534),
-        window_mut::<R, 13>(us, 1192),
-        window_mut::<R, 25>(vs, 2534),
+        window::<RF, 152>(f, 17474),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 25>(zs, 2534),
+        window_mut::<RF, 13>(us, 1192),
+        window_mut::<RF, 25>(vs, 2534),
     ) {
         forward2_2(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 49>(f, 17591),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 8>(zs, 2551),
-        window_mut::<R, 5>(us, 1200),
-        window_mut::<R, 8>(vs, 2551),
+        window::<RF, 49>(f, 17591),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 8>(zs, 2551),
+        window_mut::<RF, 5>(us, 1200),
+        window_mut::<RF, 8>(vs, 2551),
     ) {
         forward2_3(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 49>(f, 17591),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 8>(zs, 2551),
-        window_mut::<R, 5>(us, 1200),
-        window_mut::<R, 8>(vs, 2551),
+        window::<RF, 49>(f, 17591),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 8>(zs, 2551),
+        window_mut::<RF, 5>(us, 1200),
+        window_mut::<RF, 8>(vs, 2551),
     ) {
         backward2_3(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 152>(f, 17474),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 25>(zs, 2534),
-        window_mut::<R, 13>(us, 1192),
-        window_mut::<R, 25>(vs, 2534),
+        window::<RF, 152>(f, 17474),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 25>(zs, 2534),
+        window_mut::<RF, 13>(us, 1192),
+        window_mut::<RF, 25>(vs, 2534),
     ) {
         backward2_2(w, x, z, u, v);
     }
     for i in (0..148).rev() {
         if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-            window::<R, 181>(f, 158 + i * 117),
-            window_mut::<R, 13>(xs, 8 + i * 8),
-            window_mut::<R, 34>(zs, 18 + i * 17),
-            window_mut::<R, 13>(us, 8 + i * 8),
-            window_mut::<R, 34>(vs, 18 + i * 17),
+            window::<RF, 181>(f, 158 + i * 117),
+            window_mut::<RF, 13>(xs, 8 + i * 8),
+            window_mut::<RF, 34>(zs, 18 + i * 17),
+            window_mut::<RF, 13>(us, 8 + i * 8),
+            window_mut::<RF, 34>(vs, 18 + i * 17),
         ) {
             backward2_1(w, x, z, u, v);
         }
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 222>(f, 0),
-        window_mut::<R, 13>(xs, 0),
-        window_mut::<R, 35>(zs, 0),
-        window_mut::<R, 13>(us, 0),
-        window_mut::<R, 35>(vs, 0),
+        window::<RF, 222>(f, 0),
+        window_mut::<RF, 13>(xs, 0),
+        window_mut::<RF, 35>(zs, 0),
+        window_mut::<RF, 13>(us, 0),
+        window_mut::<RF, 35>(vs, 0),
     ) {
         backward2_0(w, x, z, u, v);
     }

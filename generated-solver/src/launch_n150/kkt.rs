@@ -2,10 +2,10 @@
 // Do not edit: change the spec and regenerate. `cargo xtask gen --check` fails when this is stale.
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
-use super::R;
+use super::RF;
 use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
-fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_0(w: &mut [RF; 359], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -1941,7 +1941,7 @@ fn factor_0(w: &mut [R; 359], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_1(w: &mut [RF; 327], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -3519,7 +3519,7 @@ fn factor_1(w: &mut [R; 327], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_2(w: &mut [RF; 303], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -5097,7 +5097,7 @@ fn factor_2(w: &mut [R; 303], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_3(w: &mut [RF; 181], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -6248,7 +6248,7 @@ fn factor_3(w: &mut [R; 181], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
     }
 }
 #[inline(always)]
-fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_4(w: &mut [RF; 35], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -6467,35 +6467,35 @@ fn factor_4(w: &mut [R; 35], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
 /// diagonals, L below. Returns the number of pivots replaced by the
 /// guard, or `u32::MAX` if the storage has the wrong length or a
 /// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
-pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
+pub(super) fn factor(f: &mut [RF], reg: &Pivot<RF>) -> u32 {
     let mut count = 0u32;
-    let mut fin: R = 0.0;
-    match window_mut::<R, 359>(f, 0) {
+    let mut fin: RF = 0.0;
+    match window_mut::<RF, 359>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     for i in 0..147 {
-        match window_mut::<R, 327>(f, 225 + i * 193) {
+        match window_mut::<RF, 327>(f, 225 + i * 193) {
             Some(w) => factor_1(w, reg, &mut count, &mut fin),
             None => return u32::MAX,
         }
     }
-    match window_mut::<R, 303>(f, 28596) {
+    match window_mut::<RF, 303>(f, 28596) {
         Some(w) => factor_2(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<R, 181>(f, 28789) {
+    match window_mut::<RF, 181>(f, 28789) {
         Some(w) => factor_3(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
-    match window_mut::<R, 35>(f, 28940) {
+    match window_mut::<RF, 35>(f, 28940) {
         Some(w) => factor_4(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     if fin == 0.0 { count } else { u32::MAX }
 }
 #[inline(always)]
-fn forward_0(w: &[R; 359], x: &mut [R; 16], z: &mut [R; 43]) {
+fn forward_0(w: &[RF; 359], x: &mut [RF; 16], z: &mut [RF; 43]) {
     {
         let y0 = z[10];
         z[11] -= w[1] * y0;
@@ -6816,7 +6816,7 @@ fn forward_0(w: &[R; 359], x: &mut [R; 16], z: &mut [R; 43]) {
     }
 }
 #[inline(always)]
-fn backward_0(w: &[R; 359], x: &mut [R; 16], z: &mut [R; 43]) {
+fn backward_0(w: &[RF; 359], x: &mut [RF; 16], z: &mut [RF; 43]) {
     z[9] = z[9] - w[217] * x[8] - w[218] * x[9] - w[219] * x[10] - w[220] * x[11]
         - w[221] * x[12] - w[222] * x[13] - w[223] * x[14] - w[224] * x[15];
     z[8] = z[8] - w[207] * z[9] - w[208] * x[8] - w[209] * x[9] - w[210] * x[10]
@@ -6876,7 +6876,7 @@ fn backward_0(w: &[R; 359], x: &mut [R; 16], z: &mut [R; 43]) {
     z[10] = z[10] - w[1] * z[11] - w[2] * z[12] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_1(w: &[R; 327], x: &mut [R; 16], z: &mut [R; 40]) {
+fn forward_1(w: &[RF; 327], x: &mut [RF; 16], z: &mut [RF; 40]) {
     {
         let y0 = z[5];
         z[6] -= w[1] * y0;
@@ -7156,7 +7156,7 @@ fn forward_1(w: &[R; 327], x: &mut [R; 16], z: &mut [R; 40]) {
     }
 }
 #[inline(always)]
-fn backward_1(w: &[R; 327], x: &mut [R; 16], z: &mut [R; 40]) {
+fn backward_1(w: &[RF; 327], x: &mut [RF; 16], z: &mut [RF; 40]) {
     z[4] = z[4] - w[185] * x[8] - w[186] * x[9] - w[187] * x[10] - w[188] * x[11]
         - w[189] * x[12] - w[190] * x[13] - w[191] * x[14] - w[192] * x[15];
     z[3] = z[3] - w[176] * z[4] - w[177] * x[8] - w[178] * x[9] - w[179] * x[10]
@@ -7210,7 +7210,7 @@ fn backward_1(w: &[R; 327], x: &mut [R; 16], z: &mut [R; 40]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_2(w: &[R; 303], x: &mut [R; 16], z: &mut [R; 37]) {
+fn forward_2(w: &[RF; 303], x: &mut [RF; 16], z: &mut [RF; 37]) {
     {
         let y0 = z[5];
         z[6] -= w[1] * y0;
@@ -7490,7 +7490,7 @@ fn forward_2(w: &[R; 303], x: &mut [R; 16], z: &mut [R; 37]) {
     }
 }
 #[inline(always)]
-fn backward_2(w: &[R; 303], x: &mut [R; 16], z: &mut [R; 37]) {
+fn backward_2(w: &[RF; 303], x: &mut [RF; 16], z: &mut [RF; 37]) {
     z[4] = z[4] - w[185] * x[8] - w[186] * x[9] - w[187] * x[10] - w[188] * x[11]
         - w[189] * x[12] - w[190] * x[13] - w[191] * x[14] - w[192] * x[15];
     z[3] = z[3] - w[176] * z[4] - w[177] * x[8] - w[178] * x[9] - w[179] * x[10]
@@ -7544,7 +7544,7 @@ fn backward_2(w: &[R; 303], x: &mut [R; 16], z: &mut [R; 37]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_3(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 23]) {
+fn forward_3(w: &[RF; 181], x: &mut [RF; 13], z: &mut [RF; 23]) {
     {
         let y0 = z[5];
         z[6] -= w[1] * y0;
@@ -7773,7 +7773,7 @@ fn forward_3(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 23]) {
     }
 }
 #[inline(always)]
-fn backward_3(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 23]) {
+fn backward_3(w: &[RF; 181], x: &mut [RF; 13], z: &mut [RF; 23]) {
     z[4] = z[4] - w[146] * x[8] - w[147] * x[9] - w[148] * x[10] - w[149] * x[11]
         - w[150] * x[12];
     z[3] = z[3] - w[140] * z[4] - w[141] * x[8] - w[142] * x[9] - w[143] * x[10]
@@ -7816,7 +7816,7 @@ fn backward_3(w: &[R; 181], x: &mut [R; 13], z: &mut [R; 23]) {
     z[5] = z[5] - w[1] * z[6] - w[2] * z[7] - w[3] * x[7];
 }
 #[inline(always)]
-fn forward_4(w: &[R; 35], x: &mut [R; 5], z: &mut [R; 6]) {
+fn forward_4(w: &[RF; 35], x: &mut [RF; 5], z: &mut [RF; 6]) {
     {
         let y0 = z[2];
         x[2] -= w[1] * y0;
@@ -7887,7 +7887,7 @@ fn forward_4(w: &[R; 35], x: &mut [R; 5], z: &mut [R; 6]) {
     }
 }
 #[inline(always)]
-fn backward_4(w: &[R; 35], x: &mut [R; 5], z: &mut [R; 6]) {
+fn backward_4(w: &[RF; 35], x: &mut [RF; 5], z: &mut [RF; 6]) {
     z[0] -= w[33] * z[1];
     x[4] = x[4] - w[30] * z[0] - w[31] * z[1];
     x[3] = x[3] - w[26] * x[4] - w[27] * z[0] - w[28] * z[1];
@@ -7903,92 +7903,92 @@ fn backward_4(w: &[R; 35], x: &mut [R; 5], z: &mut [R; 6]) {
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.
-pub(super) fn solve(f: &[R], y: &mut [R]) {
+pub(super) fn solve(f: &[RF], y: &mut [RF]) {
     let Some((xs, zs)) = y.split_at_mut_checked(1205) else {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 359>(f, 0),
-        window_mut::<R, 16>(xs, 0),
-        window_mut::<R, 43>(zs, 0),
+        window::<RF, 359>(f, 0),
+        window_mut::<RF, 16>(xs, 0),
+        window_mut::<RF, 43>(zs, 0),
     ) {
         forward_0(w, x, z);
     }
     for i in 0..147 {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<R, 327>(f, 225 + i * 193),
-            window_mut::<R, 16>(xs, 8 + i * 8),
-            window_mut::<R, 40>(zs, 23 + i * 20),
+            window::<RF, 327>(f, 225 + i * 193),
+            window_mut::<RF, 16>(xs, 8 + i * 8),
+            window_mut::<RF, 40>(zs, 23 + i * 20),
         ) {
             forward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 303>(f, 28596),
-        window_mut::<R, 16>(xs, 1184),
-        window_mut::<R, 37>(zs, 2963),
+        window::<RF, 303>(f, 28596),
+        window_mut::<RF, 16>(xs, 1184),
+        window_mut::<RF, 37>(zs, 2963),
     ) {
         forward_2(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 181>(f, 28789),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 23>(zs, 2983),
+        window::<RF, 181>(f, 28789),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 23>(zs, 2983),
     ) {
         forward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 35>(f, 28940),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 6>(zs, 3000),
+        window::<RF, 35>(f, 28940),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 6>(zs, 3000),
     ) {
         forward_4(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 35>(f, 28940),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 6>(zs, 3000),
+        window::<RF, 35>(f, 28940),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 6>(zs, 3000),
     ) {
         backward_4(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 181>(f, 28789),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 23>(zs, 2983),
+        window::<RF, 181>(f, 28789),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 23>(zs, 2983),
     ) {
         backward_3(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 303>(f, 28596),
-        window_mut::<R, 16>(xs, 1184),
-        window_mut::<R, 37>(zs, 2963),
+        window::<RF, 303>(f, 28596),
+        window_mut::<RF, 16>(xs, 1184),
+        window_mut::<RF, 37>(zs, 2963),
     ) {
         backward_2(w, x, z);
     }
     for i in (0..147).rev() {
         if let (Some(w), Some(x), Some(z)) = (
-            window::<R, 327>(f, 225 + i * 193),
-            window_mut::<R, 16>(xs, 8 + i * 8),
-            window_mut::<R, 40>(zs, 23 + i * 20),
+            window::<RF, 327>(f, 225 + i * 193),
+            window_mut::<RF, 16>(xs, 8 + i * 8),
+            window_mut::<RF, 40>(zs, 23 + i * 20),
         ) {
             backward_1(w, x, z);
         }
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 359>(f, 0),
-        window_mut::<R, 16>(xs, 0),
-        window_mut::<R, 43>(zs, 0),
+        window::<RF, 359>(f, 0),
+        window_mut::<RF, 16>(xs, 0),
+        window_mut::<RF, 43>(zs, 0),
     ) {
         backward_0(w, x, z);
     }
 }
 #[inline(always)]
 fn forward2_0(
-    w: &[R; 359],
-    x: &mut [R; 16],
-    z: &mut [R; 43],
-    u: &mut [R; 16],
-    v: &mut [R; 43],
+    w: &[RF; 359],
+    x: &mut [RF; 16],
+    z: &mut [RF; 43],
+    u: &mut [RF; 16],
+    v: &mut [RF; 43],
 ) {
     {
         let y0 = z[10];
@@ -8567,11 +8567,11 @@ fn forward2_0(
 }
 #[inline(always)]
 fn backward2_0(
-    w: &[R; 359],
-    x: &mut [R; 16],
-    z: &mut [R; 43],
-    u: &mut [R; 16],
-    v: &mut [R; 43],
+    w: &[RF; 359],
+    x: &mut [RF; 16],
+    z: &mut [RF; 43],
+    u: &mut [RF; 16],
+    v: &mut [RF; 43],
 ) {
     z[9] = z[9] - w[217] * x[8] - w[218] * x[9] - w[219] * x[10] - w[220] * x[11]
         - w[221] * x[12] - w[222] * x[13] - w[223] * x[14] - w[224] * x[15];
@@ -8690,11 +8690,11 @@ fn backward2_0(
 }
 #[inline(always)]
 fn forward2_1(
-    w: &[R; 327],
-    x: &mut [R; 16],
-    z: &mut [R; 40],
-    u: &mut [R; 16],
-    v: &mut [R; 40],
+    w: &[RF; 327],
+    x: &mut [RF; 16],
+    z: &mut [RF; 40],
+    u: &mut [RF; 16],
+    v: &mut [RF; 40],
 ) {
     {
         let y0 = z[5];
@@ -9197,11 +9197,11 @@ fn forward2_1(
 }
 #[inline(always)]
 fn backward2_1(
-    w: &[R; 327],
-    x: &mut [R; 16],
-    z: &mut [R; 40],
-    u: &mut [R; 16],
-    v: &mut [R; 40],
+    w: &[RF; 327],
+    x: &mut [RF; 16],
+    z: &mut [RF; 40],
+    u: &mut [RF; 16],
+    v: &mut [RF; 40],
 ) {
     z[4] = z[4] - w[185] * x[8] - w[186] * x[9] - w[187] * x[10] - w[188] * x[11]
         - w[189] * x[12] - w[190] * x[13] - w[191] * x[14] - w[192] * x[15];
@@ -9308,11 +9308,11 @@ fn backward2_1(
 }
 #[inline(always)]
 fn forward2_2(
-    w: &[R; 303],
-    x: &mut [R; 16],
-    z: &mut [R; 37],
-    u: &mut [R; 16],
-    v: &mut [R; 37],
+    w: &[RF; 303],
+    x: &mut [RF; 16],
+    z: &mut [RF; 37],
+    u: &mut [RF; 16],
+    v: &mut [RF; 37],
 ) {
     {
         let y0 = z[5];
@@ -9815,11 +9815,11 @@ fn forward2_2(
 }
 #[inline(always)]
 fn backward2_2(
-    w: &[R; 303],
-    x: &mut [R; 16],
-    z: &mut [R; 37],
-    u: &mut [R; 16],
-    v: &mut [R; 37],
+    w: &[RF; 303],
+    x: &mut [RF; 16],
+    z: &mut [RF; 37],
+    u: &mut [RF; 16],
+    v: &mut [RF; 37],
 ) {
     z[4] = z[4] - w[185] * x[8] - w[186] * x[9] - w[187] * x[10] - w[188] * x[11]
         - w[189] * x[12] - w[190] * x[13] - w[191] * x[14] - w[192] * x[15];
@@ -9926,11 +9926,11 @@ fn backward2_2(
 }
 #[inline(always)]
 fn forward2_3(
-    w: &[R; 181],
-    x: &mut [R; 13],
-    z: &mut [R; 23],
-    u: &mut [R; 13],
-    v: &mut [R; 23],
+    w: &[RF; 181],
+    x: &mut [RF; 13],
+    z: &mut [RF; 23],
+    u: &mut [RF; 13],
+    v: &mut [RF; 23],
 ) {
     {
         let y0 = z[5];
@@ -10337,11 +10337,11 @@ fn forward2_3(
 }
 #[inline(always)]
 fn backward2_3(
-    w: &[R; 181],
-    x: &mut [R; 13],
-    z: &mut [R; 23],
-    u: &mut [R; 13],
-    v: &mut [R; 23],
+    w: &[RF; 181],
+    x: &mut [RF; 13],
+    z: &mut [RF; 23],
+    u: &mut [RF; 13],
+    v: &mut [RF; 23],
 ) {
     z[4] = z[4] - w[146] * x[8] - w[147] * x[9] - w[148] * x[10] - w[149] * x[11]
         - w[150] * x[12];
@@ -10426,11 +10426,11 @@ fn backward2_3(
 }
 #[inline(always)]
 fn forward2_4(
-    w: &[R; 35],
-    x: &mut [R; 5],
-    z: &mut [R; 6],
-    u: &mut [R; 5],
-    v: &mut [R; 6],
+    w: &[RF; 35],
+    x: &mut [RF; 5],
+    z: &mut [RF; 6],
+    u: &mut [RF; 5],
+    v: &mut [RF; 6],
 ) {
     {
         let y0 = z[2];
@@ -10549,11 +10549,11 @@ fn forward2_4(
 }
 #[inline(always)]
 fn backward2_4(
-    w: &[R; 35],
-    x: &mut [R; 5],
-    z: &mut [R; 6],
-    u: &mut [R; 5],
-    v: &mut [R; 6],
+    w: &[RF; 35],
+    x: &mut [RF; 5],
+    z: &mut [RF; 6],
+    u: &mut [RF; 5],
+    v: &mut [RF; 6],
 ) {
     z[0] -= w[33] * z[1];
     v[0] -= w[33] * v[1];
@@ -10582,7 +10582,7 @@ fn backward2_4(
 }
 /// [`solve`] for two right-hand sides at once, `y` and `y2`, in one
 /// pass over the factor; each result is the single solve's to the bit.
-pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
+pub(super) fn solve2(f: &[RF], y: &mut [RF], y2: &mut [RF]) {
     let (Some((xs, zs)), Some((us, vs))) = (
         y.split_at_mut_checked(1205),
         y2.split_at_mut_checked(1205),
@@ -10590,96 +10590,96 @@ pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 359>(f, 0),
-        window_mut::<R, 16>(xs, 0),
-        window_mut::<R, 43>(zs, 0),
-        window_mut::<R, 16>(us, 0),
-        window_mut::<R, 43>(vs, 0),
+        window::<RF, 359>(f, 0),
+        window_mut::<RF, 16>(xs, 0),
+        window_mut::<RF, 43>(zs, 0),
+        window_mut::<RF, 16>(us, 0),
+        window_mut::<RF, 43>(vs, 0),
     ) {
         forward2_0(w, x, z, u, v);
     }
     for i in 0..147 {
         if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-            window::<R, 327>(f, 225 + i * 193),
-            window_mut::<R, 16>(xs, 8 + i * 8),
-            window_mut::<R, 40>(zs, 23 + i * 20),
-            window_mut::<R, 16>(us, 8 + i * 8),
-            window_mut::<R, 40>(vs, 23 + i * 20),
+            window::<RF, 327>(f, 225 + i * 193),
+            window_mut::<RF, 16>(xs, 8 + i * 8),
+            window_mut::<RF, 40>(zs, 23 + i * 20),
+            window_mut::<RF, 16>(us, 8 + i * 8),
+            window_mut::<RF, 40>(vs, 23 + i * 20),
         ) {
             forward2_1(w, x, z, u, v);
         }
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 303>(f, 28596),
-        window_mut::<R, 16>(xs, 1184),
-        window_mut::<R, 37>(zs, 2963),
-        window_mut::<R, 16>(us, 1184),
-        window_mut::<R, 37>(vs, 2963),
+        window::<RF, 303>(f, 28596),
+        window_mut::<RF, 16>(xs, 1184),
+        window_mut::<RF, 37>(zs, 2963),
+        window_mut::<RF, 16>(us, 1184),
+        window_mut::<RF, 37>(vs, 2963),
     ) {
         forward2_2(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 181>(f, 28789),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 23>(zs, 2983),
-        window_mut::<R, 13>(us, 1192),
-        window_mut::<R, 23>(vs, 2983),
+        window::<RF, 181>(f, 28789),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 23>(zs, 2983),
+        window_mut::<RF, 13>(us, 1192),
+        window_mut::<RF, 23>(vs, 2983),
     ) {
         forward2_3(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 35>(f, 28940),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 6>(zs, 3000),
-        window_mut::<R, 5>(us, 1200),
-        window_mut::<R, 6>(vs, 3000),
+        window::<RF, 35>(f, 28940),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 6>(zs, 3000),
+        window_mut::<RF, 5>(us, 1200),
+        window_mut::<RF, 6>(vs, 3000),
     ) {
         forward2_4(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 35>(f, 28940),
-        window_mut::<R, 5>(xs, 1200),
-        window_mut::<R, 6>(zs, 3000),
-        window_mut::<R, 5>(us, 1200),
-        window_mut::<R, 6>(vs, 3000),
+        window::<RF, 35>(f, 28940),
+        window_mut::<RF, 5>(xs, 1200),
+        window_mut::<RF, 6>(zs, 3000),
+        window_mut::<RF, 5>(us, 1200),
+        window_mut::<RF, 6>(vs, 3000),
     ) {
         backward2_4(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 181>(f, 28789),
-        window_mut::<R, 13>(xs, 1192),
-        window_mut::<R, 23>(zs, 2983),
-        window_mut::<R, 13>(us, 1192),
-        window_mut::<R, 23>(vs, 2983),
+        window::<RF, 181>(f, 28789),
+        window_mut::<RF, 13>(xs, 1192),
+        window_mut::<RF, 23>(zs, 2983),
+        window_mut::<RF, 13>(us, 1192),
+        window_mut::<RF, 23>(vs, 2983),
     ) {
         backward2_3(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 303>(f, 28596),
-        window_mut::<R, 16>(xs, 1184),
-        window_mut::<R, 37>(zs, 2963),
-        window_mut::<R, 16>(us, 1184),
-        window_mut::<R, 37>(vs, 2963),
+        window::<RF, 303>(f, 28596),
+        window_mut::<RF, 16>(xs, 1184),
+        window_mut::<RF, 37>(zs, 2963),
+        window_mut::<RF, 16>(us, 1184),
+        window_mut::<RF, 37>(vs, 2963),
     ) {
         backward2_2(w, x, z, u, v);
     }
     for i in (0..147).rev() {
         if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-            window::<R, 327>(f, 225 + i * 193),
-            window_mut::<R, 16>(xs, 8 + i * 8),
-            window_mut::<R, 40>(zs, 23 + i * 20),
-            window_mut::<R, 16>(us, 8 + i * 8),
-            window_mut::<R, 40>(vs, 23 + i * 20),
+            window::<RF, 327>(f, 225 + i * 193),
+            window_mut::<RF, 16>(xs, 8 + i * 8),
+            window_mut::<RF, 40>(zs, 23 + i * 20),
+            window_mut::<RF, 16>(us, 8 + i * 8),
+            window_mut::<RF, 40>(vs, 23 + i * 20),
         ) {
             backward2_1(w, x, z, u, v);
         }
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 359>(f, 0),
-        window_mut::<R, 16>(xs, 0),
-        window_mut::<R, 43>(zs, 0),
-        window_mut::<R, 16>(us, 0),
-        window_mut::<R, 43>(vs, 0),
+        window::<RF, 359>(f, 0),
+        window_mut::<RF, 16>(xs, 0),
+        window_mut::<RF, 43>(zs, 0),
+        window_mut::<RF, 16>(us, 0),
+        window_mut::<RF, 43>(vs, 0),
     ) {
         backward2_0(w, x, z, u, v);
     }

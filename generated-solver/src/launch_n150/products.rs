@@ -4,7 +4,7 @@
 //! The kernels over A (its products, equilibration and assembly
 //! into the KKT factor storage) and over the KKT diagonal, unrolled
 //! stage by stage.
-use super::R;
+use super::{R, RF};
 use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
@@ -2398,51 +2398,51 @@ fn scatter_0(
     a8: &[R; 6],
     a9: &[R; 2],
     a10: &[R; 2],
-    f: &mut [R; 164],
+    f: &mut [RF; 164],
 ) {
-    f[51] = a0[0];
-    f[105] = a0[1];
-    f[58] = a0[2];
-    f[73] = a0[3];
-    f[54] = a0[4];
-    f[119] = a0[5];
-    f[62] = a0[6];
-    f[81] = a0[7];
-    f[59] = a1[0];
-    f[134] = a1[1];
-    f[74] = a1[2];
-    f[63] = a1[3];
-    f[149] = a1[4];
-    f[83] = a1[5];
-    f[68] = a2[0];
-    f[163] = a2[1];
-    f[92] = a2[2];
-    f[52] = a3[0];
-    f[55] = a3[1];
-    f[60] = a3[2];
-    f[64] = a3[3];
-    f[69] = a3[4];
-    f[0] = a4[0];
-    f[3] = a4[1];
-    f[7] = a4[2];
-    f[10] = a5[0];
-    f[11] = a5[1];
-    f[15] = a6[0];
-    f[16] = a6[1];
-    f[19] = a6[2];
-    f[22] = a6[3];
-    f[23] = a6[4];
-    f[25] = a7[0];
-    f[29] = a8[0];
-    f[30] = a8[1];
-    f[33] = a8[2];
-    f[35] = a8[3];
-    f[39] = a8[4];
-    f[42] = a8[5];
-    f[45] = a9[0];
-    f[46] = a9[1];
-    f[48] = a10[0];
-    f[49] = a10[1];
+    f[51] = RF::from(a0[0]);
+    f[105] = RF::from(a0[1]);
+    f[58] = RF::from(a0[2]);
+    f[73] = RF::from(a0[3]);
+    f[54] = RF::from(a0[4]);
+    f[119] = RF::from(a0[5]);
+    f[62] = RF::from(a0[6]);
+    f[81] = RF::from(a0[7]);
+    f[59] = RF::from(a1[0]);
+    f[134] = RF::from(a1[1]);
+    f[74] = RF::from(a1[2]);
+    f[63] = RF::from(a1[3]);
+    f[149] = RF::from(a1[4]);
+    f[83] = RF::from(a1[5]);
+    f[68] = RF::from(a2[0]);
+    f[163] = RF::from(a2[1]);
+    f[92] = RF::from(a2[2]);
+    f[52] = RF::from(a3[0]);
+    f[55] = RF::from(a3[1]);
+    f[60] = RF::from(a3[2]);
+    f[64] = RF::from(a3[3]);
+    f[69] = RF::from(a3[4]);
+    f[0] = RF::from(a4[0]);
+    f[3] = RF::from(a4[1]);
+    f[7] = RF::from(a4[2]);
+    f[10] = RF::from(a5[0]);
+    f[11] = RF::from(a5[1]);
+    f[15] = RF::from(a6[0]);
+    f[16] = RF::from(a6[1]);
+    f[19] = RF::from(a6[2]);
+    f[22] = RF::from(a6[3]);
+    f[23] = RF::from(a6[4]);
+    f[25] = RF::from(a7[0]);
+    f[29] = RF::from(a8[0]);
+    f[30] = RF::from(a8[1]);
+    f[33] = RF::from(a8[2]);
+    f[35] = RF::from(a8[3]);
+    f[39] = RF::from(a8[4]);
+    f[42] = RF::from(a8[5]);
+    f[45] = RF::from(a9[0]);
+    f[46] = RF::from(a9[1]);
+    f[48] = RF::from(a10[0]);
+    f[49] = RF::from(a10[1]);
 }
 #[inline(always)]
 fn scatter_1(
@@ -2458,48 +2458,48 @@ fn scatter_1(
     a9: &[R; 6],
     a10: &[R; 2],
     a11: &[R; 2],
-    f: &mut [R; 187],
+    f: &mut [RF; 187],
 ) {
-    f[62] = a0[0];
-    f[146] = a0[1];
-    f[79] = a0[2];
-    f[108] = a0[3];
-    f[71] = a0[4];
-    f[157] = a0[5];
-    f[89] = a0[6];
-    f[121] = a0[7];
-    f[81] = a1[0];
-    f[167] = a1[1];
-    f[110] = a1[2];
-    f[91] = a1[3];
-    f[177] = a1[4];
-    f[123] = a1[5];
-    f[102] = a2[0];
-    f[186] = a2[1];
-    f[135] = a2[2];
-    f[0] = a3[0];
-    f[3] = a3[1];
-    f[7] = a3[2];
-    f[10] = a4[0];
-    f[11] = a4[1];
-    f[15] = a5[0];
-    f[16] = a5[1];
-    f[19] = a5[2];
-    f[22] = a5[3];
-    f[23] = a5[4];
-    f[25] = a6[0];
-    f[27] = a7[0];
-    f[29] = a8[0];
-    f[33] = a9[0];
-    f[34] = a9[1];
-    f[37] = a9[2];
-    f[39] = a9[3];
-    f[43] = a9[4];
-    f[46] = a9[5];
-    f[49] = a10[0];
-    f[50] = a10[1];
-    f[52] = a11[0];
-    f[53] = a11[1];
+    f[62] = RF::from(a0[0]);
+    f[146] = RF::from(a0[1]);
+    f[79] = RF::from(a0[2]);
+    f[108] = RF::from(a0[3]);
+    f[71] = RF::from(a0[4]);
+    f[157] = RF::from(a0[5]);
+    f[89] = RF::from(a0[6]);
+    f[121] = RF::from(a0[7]);
+    f[81] = RF::from(a1[0]);
+    f[167] = RF::from(a1[1]);
+    f[110] = RF::from(a1[2]);
+    f[91] = RF::from(a1[3]);
+    f[177] = RF::from(a1[4]);
+    f[123] = RF::from(a1[5]);
+    f[102] = RF::from(a2[0]);
+    f[186] = RF::from(a2[1]);
+    f[135] = RF::from(a2[2]);
+    f[0] = RF::from(a3[0]);
+    f[3] = RF::from(a3[1]);
+    f[7] = RF::from(a3[2]);
+    f[10] = RF::from(a4[0]);
+    f[11] = RF::from(a4[1]);
+    f[15] = RF::from(a5[0]);
+    f[16] = RF::from(a5[1]);
+    f[19] = RF::from(a5[2]);
+    f[22] = RF::from(a5[3]);
+    f[23] = RF::from(a5[4]);
+    f[25] = RF::from(a6[0]);
+    f[27] = RF::from(a7[0]);
+    f[29] = RF::from(a8[0]);
+    f[33] = RF::from(a9[0]);
+    f[34] = RF::from(a9[1]);
+    f[37] = RF::from(a9[2]);
+    f[39] = RF::from(a9[3]);
+    f[43] = RF::from(a9[4]);
+    f[46] = RF::from(a9[5]);
+    f[49] = RF::from(a10[0]);
+    f[50] = RF::from(a10[1]);
+    f[52] = RF::from(a11[0]);
+    f[53] = RF::from(a11[1]);
 }
 #[inline(always)]
 fn scatter_2(
@@ -2514,57 +2514,57 @@ fn scatter_2(
     a8: &[R; 1],
     a9: &[R; 2],
     a10: &[R; 2],
-    f: &mut [R; 148],
+    f: &mut [RF; 148],
 ) {
-    f[44] = a0[0];
-    f[119] = a0[1];
-    f[61] = a0[2];
-    f[90] = a0[3];
-    f[53] = a0[4];
-    f[127] = a0[5];
-    f[71] = a0[6];
-    f[100] = a0[7];
-    f[63] = a1[0];
-    f[134] = a1[1];
-    f[92] = a1[2];
-    f[73] = a1[3];
-    f[141] = a1[4];
-    f[102] = a1[5];
-    f[84] = a2[0];
-    f[147] = a2[1];
-    f[111] = a2[2];
-    f[0] = a3[0];
-    f[3] = a3[1];
-    f[7] = a3[2];
-    f[10] = a4[0];
-    f[11] = a4[1];
-    f[15] = a5[0];
-    f[16] = a5[1];
-    f[19] = a5[2];
-    f[22] = a5[3];
-    f[23] = a5[4];
-    f[25] = a6[0];
-    f[27] = a7[0];
-    f[29] = a8[0];
-    f[31] = a9[0];
-    f[32] = a9[1];
-    f[34] = a10[0];
-    f[35] = a10[1];
+    f[44] = RF::from(a0[0]);
+    f[119] = RF::from(a0[1]);
+    f[61] = RF::from(a0[2]);
+    f[90] = RF::from(a0[3]);
+    f[53] = RF::from(a0[4]);
+    f[127] = RF::from(a0[5]);
+    f[71] = RF::from(a0[6]);
+    f[100] = RF::from(a0[7]);
+    f[63] = RF::from(a1[0]);
+    f[134] = RF::from(a1[1]);
+    f[92] = RF::from(a1[2]);
+    f[73] = RF::from(a1[3]);
+    f[141] = RF::from(a1[4]);
+    f[102] = RF::from(a1[5]);
+    f[84] = RF::from(a2[0]);
+    f[147] = RF::from(a2[1]);
+    f[111] = RF::from(a2[2]);
+    f[0] = RF::from(a3[0]);
+    f[3] = RF::from(a3[1]);
+    f[7] = RF::from(a3[2]);
+    f[10] = RF::from(a4[0]);
+    f[11] = RF::from(a4[1]);
+    f[15] = RF::from(a5[0]);
+    f[16] = RF::from(a5[1]);
+    f[19] = RF::from(a5[2]);
+    f[22] = RF::from(a5[3]);
+    f[23] = RF::from(a5[4]);
+    f[25] = RF::from(a6[0]);
+    f[27] = RF::from(a7[0]);
+    f[29] = RF::from(a8[0]);
+    f[31] = RF::from(a9[0]);
+    f[32] = RF::from(a9[1]);
+    f[34] = RF::from(a10[0]);
+    f[35] = RF::from(a10[1]);
 }
 #[inline(always)]
-fn scatter_3(a0: &[R; 4], a1: &[R; 1], a2: &[R; 1], f: &mut [R; 19]) {
-    f[12] = a0[0];
-    f[18] = a0[1];
-    f[0] = a0[2];
-    f[2] = a0[3];
-    f[4] = a1[0];
-    f[6] = a2[0];
+fn scatter_3(a0: &[R; 4], a1: &[R; 1], a2: &[R; 1], f: &mut [RF; 19]) {
+    f[12] = RF::from(a0[0]);
+    f[18] = RF::from(a0[1]);
+    f[0] = RF::from(a0[2]);
+    f[2] = RF::from(a0[3]);
+    f[4] = RF::from(a1[0]);
+    f[6] = RF::from(a2[0]);
 }
 /// Writes A's values `a` into their positions in the factor
-/// storage `f` (stores: nothing else is assembled there). Returns
-/// at the first block of values that `a` is too short for; windows
-/// `f` is too short for are skipped.
-pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
+/// storage `f`, in the factor's precision (stores: nothing else is
+/// assembled there). Returns at the first block of values that `a`
+/// is too short for; windows `f` is too short for are skipped.
+pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
     {
         let i = 0;
         let Some(a0) = window::<R, 8>(a, 0 + i * 0) else {
@@ -2600,7 +2600,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a10) = window::<R, 2>(a, 5703 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 164>(f, 3 + i * 0) {
+        if let Some(w) = window_mut::<RF, 164>(f, 3 + i * 0) {
             scatter_0(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, w);
         }
     }
@@ -2641,7 +2641,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a11) = window::<R, 2>(a, 5705 + i * 2) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 187>(f, 228 + i * 193) {
+        if let Some(w) = window_mut::<RF, 187>(f, 228 + i * 193) {
             scatter_1(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, w);
         }
     }
@@ -2680,7 +2680,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a10) = window::<R, 2>(a, 6001 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 148>(f, 28792 + i * 0) {
+        if let Some(w) = window_mut::<RF, 148>(f, 28792 + i * 0) {
             scatter_2(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, w);
         }
     }
@@ -2695,13 +2695,13 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a2) = window::<R, 1>(a, 4358 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 19>(f, 28941 + i * 0) {
+        if let Some(w) = window_mut::<RF, 19>(f, 28941 + i * 0) {
             scatter_3(a0, a1, a2, w);
         }
     }
 }
 #[inline(always)]
-fn regularize_0(f: &mut [R; 217], delta: R) {
+fn regularize_0(f: &mut [RF; 217], delta: RF) {
     f[53] += delta;
     f[56] += delta;
     f[60] += delta;
@@ -2735,7 +2735,7 @@ fn regularize_0(f: &mut [R; 217], delta: R) {
     f[50] -= delta;
 }
 #[inline(always)]
-fn regularize_1(f: &mut [R; 185], delta: R) {
+fn regularize_1(f: &mut [RF; 185], delta: RF) {
     f[57] += delta;
     f[66] += delta;
     f[76] += delta;
@@ -2766,7 +2766,7 @@ fn regularize_1(f: &mut [R; 185], delta: R) {
     f[54] -= delta;
 }
 #[inline(always)]
-fn regularize_2(f: &mut [R; 146], delta: R) {
+fn regularize_2(f: &mut [RF; 146], delta: RF) {
     f[39] += delta;
     f[48] += delta;
     f[58] += delta;
@@ -2794,7 +2794,7 @@ fn regularize_2(f: &mut [R; 146], delta: R) {
     f[36] -= delta;
 }
 #[inline(always)]
-fn regularize_3(f: &mut [R; 35], delta: R) {
+fn regularize_3(f: &mut [RF; 35], delta: RF) {
     f[8] += delta;
     f[14] += delta;
     f[20] += delta;
@@ -2810,27 +2810,27 @@ fn regularize_3(f: &mut [R; 35], delta: R) {
 /// Adds `delta` to the variables' diagonals and subtracts it from
 /// the rows' in the factor storage `f`. Windows `f` is too short
 /// for are skipped.
-pub(super) fn regularize(f: &mut [R], delta: R) {
+pub(super) fn regularize(f: &mut [RF], delta: RF) {
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 217>(f, 0 + i * 0) {
+        if let Some(w) = window_mut::<RF, 217>(f, 0 + i * 0) {
             regularize_0(w, delta);
         }
     }
     for i in 0..148 {
-        if let Some(w) = window_mut::<R, 185>(f, 225 + i * 193) {
+        if let Some(w) = window_mut::<RF, 185>(f, 225 + i * 193) {
             regularize_1(w, delta);
         }
     }
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 146>(f, 28789 + i * 0) {
+        if let Some(w) = window_mut::<RF, 146>(f, 28789 + i * 0) {
             regularize_2(w, delta);
         }
     }
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 35>(f, 28940 + i * 0) {
+        if let Some(w) = window_mut::<RF, 35>(f, 28940 + i * 0) {
             regularize_3(w, delta);
         }
     }

@@ -2,10 +2,10 @@
 // Do not edit: change the spec and regenerate. `cargo xtask gen --check` fails when this is stale.
 
 //! LDLᵀ factorisation and solves of this spec's KKT matrix.
-use super::R;
+use super::RF;
 use crate::ipm::{Pivot, pivot, window, window_mut};
 #[inline(always)]
-fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
+fn factor_0(w: &mut [RF; 171], reg: &Pivot<RF>, count: &mut u32, fin: &mut RF) {
     {
         let pv = pivot(w[0], false, reg, count);
         *fin += pv * 0.0;
@@ -997,17 +997,17 @@ fn factor_0(w: &mut [R; 171], reg: &Pivot<R>, count: &mut u32, fin: &mut R) {
 /// diagonals, L below. Returns the number of pivots replaced by the
 /// guard, or `u32::MAX` if the storage has the wrong length or a
 /// pivot is not finite (`fin` sums pivot·0: NaN exactly then).
-pub(super) fn factor(f: &mut [R], reg: &Pivot<R>) -> u32 {
+pub(super) fn factor(f: &mut [RF], reg: &Pivot<RF>) -> u32 {
     let mut count = 0u32;
-    let mut fin: R = 0.0;
-    match window_mut::<R, 171>(f, 0) {
+    let mut fin: RF = 0.0;
+    match window_mut::<RF, 171>(f, 0) {
         Some(w) => factor_0(w, reg, &mut count, &mut fin),
         None => return u32::MAX,
     }
     if fin == 0.0 { count } else { u32::MAX }
 }
 #[inline(always)]
-fn forward_0(w: &[R; 171], x: &mut [R; 25], z: &mut [R; 34]) {
+fn forward_0(w: &[RF; 171], x: &mut [RF; 25], z: &mut [RF; 34]) {
     {
         let y0 = z[5];
         x[1] -= w[1] * y0;
@@ -1358,7 +1358,7 @@ fn forward_0(w: &[R; 171], x: &mut [R; 25], z: &mut [R; 34]) {
     }
 }
 #[inline(always)]
-fn backward_0(w: &[R; 171], x: &mut [R; 25], z: &mut [R; 34]) {
+fn backward_0(w: &[RF; 171], x: &mut [RF; 25], z: &mut [RF; 34]) {
     z[13] -= w[169] * z[15];
     x[19] = x[19] - w[166] * z[13] - w[167] * z[15];
     x[12] = x[12] - w[162] * x[19] - w[163] * z[13] - w[164] * z[15];
@@ -1420,32 +1420,32 @@ fn backward_0(w: &[R; 171], x: &mut [R; 25], z: &mut [R; 34]) {
 }
 /// Solves L D Lᵀ y = r in place, `y` in KKT order (variables, then
 /// rows): the pivot order is folded into the indices.
-pub(super) fn solve(f: &[R], y: &mut [R]) {
+pub(super) fn solve(f: &[RF], y: &mut [RF]) {
     let Some((xs, zs)) = y.split_at_mut_checked(25) else {
         return;
     };
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 171>(f, 0),
-        window_mut::<R, 25>(xs, 0),
-        window_mut::<R, 34>(zs, 0),
+        window::<RF, 171>(f, 0),
+        window_mut::<RF, 25>(xs, 0),
+        window_mut::<RF, 34>(zs, 0),
     ) {
         forward_0(w, x, z);
     }
     if let (Some(w), Some(x), Some(z)) = (
-        window::<R, 171>(f, 0),
-        window_mut::<R, 25>(xs, 0),
-        window_mut::<R, 34>(zs, 0),
+        window::<RF, 171>(f, 0),
+        window_mut::<RF, 25>(xs, 0),
+        window_mut::<RF, 34>(zs, 0),
     ) {
         backward_0(w, x, z);
     }
 }
 #[inline(always)]
 fn forward2_0(
-    w: &[R; 171],
-    x: &mut [R; 25],
-    z: &mut [R; 34],
-    u: &mut [R; 25],
-    v: &mut [R; 34],
+    w: &[RF; 171],
+    x: &mut [RF; 25],
+    z: &mut [RF; 34],
+    u: &mut [RF; 25],
+    v: &mut [RF; 34],
 ) {
     {
         let y0 = z[5];
@@ -2028,11 +2028,11 @@ fn forward2_0(
 }
 #[inline(always)]
 fn backward2_0(
-    w: &[R; 171],
-    x: &mut [R; 25],
-    z: &mut [R; 34],
-    u: &mut [R; 25],
-    v: &mut [R; 34],
+    w: &[RF; 171],
+    x: &mut [RF; 25],
+    z: &mut [RF; 34],
+    u: &mut [RF; 25],
+    v: &mut [RF; 34],
 ) {
     z[13] -= w[169] * z[15];
     v[13] -= w[169] * v[15];
@@ -2153,7 +2153,7 @@ fn backward2_0(
 }
 /// [`solve`] for two right-hand sides at once, `y` and `y2`, in one
 /// pass over the factor; each result is the single solve's to the bit.
-pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
+pub(super) fn solve2(f: &[RF], y: &mut [RF], y2: &mut [RF]) {
     let (Some((xs, zs)), Some((us, vs))) = (
         y.split_at_mut_checked(25),
         y2.split_at_mut_checked(25),
@@ -2161,20 +2161,20 @@ pub(super) fn solve2(f: &[R], y: &mut [R], y2: &mut [R]) {
         return;
     };
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 171>(f, 0),
-        window_mut::<R, 25>(xs, 0),
-        window_mut::<R, 34>(zs, 0),
-        window_mut::<R, 25>(us, 0),
-        window_mut::<R, 34>(vs, 0),
+        window::<RF, 171>(f, 0),
+        window_mut::<RF, 25>(xs, 0),
+        window_mut::<RF, 34>(zs, 0),
+        window_mut::<RF, 25>(us, 0),
+        window_mut::<RF, 34>(vs, 0),
     ) {
         forward2_0(w, x, z, u, v);
     }
     if let (Some(w), Some(x), Some(z), Some(u), Some(v)) = (
-        window::<R, 171>(f, 0),
-        window_mut::<R, 25>(xs, 0),
-        window_mut::<R, 34>(zs, 0),
-        window_mut::<R, 25>(us, 0),
-        window_mut::<R, 34>(vs, 0),
+        window::<RF, 171>(f, 0),
+        window_mut::<RF, 25>(xs, 0),
+        window_mut::<RF, 34>(zs, 0),
+        window_mut::<RF, 25>(us, 0),
+        window_mut::<RF, 34>(vs, 0),
     ) {
         backward2_0(w, x, z, u, v);
     }

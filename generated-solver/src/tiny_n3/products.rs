@@ -4,7 +4,7 @@
 //! The kernels over A (its products, equilibration and assembly
 //! into the KKT factor storage) and over the KKT diagonal, unrolled
 //! stage by stage.
-use super::R;
+use super::{R, RF};
 use crate::ipm::{window, window_mut};
 #[inline(always)]
 fn segment_0<const SUB: bool>(
@@ -946,30 +946,30 @@ fn scatter_0(
     a2: &[R; 4],
     a3: &[R; 3],
     a4: &[R; 1],
-    f: &mut [R; 86],
+    f: &mut [RF; 86],
 ) {
-    f[67] = a0[0];
-    f[74] = a0[1];
-    f[71] = a0[2];
-    f[77] = a0[3];
-    f[2] = a0[4];
-    f[11] = a0[5];
-    f[6] = a0[6];
-    f[15] = a0[7];
-    f[72] = a1[0];
-    f[85] = a1[1];
-    f[81] = a1[2];
-    f[7] = a1[3];
-    f[18] = a1[4];
-    f[19] = a1[5];
-    f[65] = a2[0];
-    f[0] = a2[1];
-    f[69] = a2[2];
-    f[4] = a2[3];
-    f[54] = a3[0];
-    f[60] = a3[1];
-    f[63] = a3[2];
-    f[52] = a4[0];
+    f[67] = RF::from(a0[0]);
+    f[74] = RF::from(a0[1]);
+    f[71] = RF::from(a0[2]);
+    f[77] = RF::from(a0[3]);
+    f[2] = RF::from(a0[4]);
+    f[11] = RF::from(a0[5]);
+    f[6] = RF::from(a0[6]);
+    f[15] = RF::from(a0[7]);
+    f[72] = RF::from(a1[0]);
+    f[85] = RF::from(a1[1]);
+    f[81] = RF::from(a1[2]);
+    f[7] = RF::from(a1[3]);
+    f[18] = RF::from(a1[4]);
+    f[19] = RF::from(a1[5]);
+    f[65] = RF::from(a2[0]);
+    f[0] = RF::from(a2[1]);
+    f[69] = RF::from(a2[2]);
+    f[4] = RF::from(a2[3]);
+    f[54] = RF::from(a3[0]);
+    f[60] = RF::from(a3[1]);
+    f[63] = RF::from(a3[2]);
+    f[52] = RF::from(a4[0]);
 }
 #[inline(always)]
 fn scatter_1(
@@ -978,27 +978,27 @@ fn scatter_1(
     a2: &[R; 3],
     a3: &[R; 1],
     a4: &[R; 1],
-    f: &mut [R; 155],
+    f: &mut [RF; 155],
 ) {
-    f[66] = a0[0];
-    f[89] = a0[1];
-    f[80] = a0[2];
-    f[107] = a0[3];
-    f[3] = a0[4];
-    f[130] = a0[5];
-    f[14] = a0[6];
-    f[153] = a0[7];
-    f[81] = a1[0];
-    f[103] = a1[1];
-    f[111] = a1[2];
-    f[15] = a1[3];
-    f[141] = a1[4];
-    f[154] = a1[5];
-    f[32] = a2[0];
-    f[38] = a2[1];
-    f[41] = a2[2];
-    f[30] = a3[0];
-    f[0] = a4[0];
+    f[66] = RF::from(a0[0]);
+    f[89] = RF::from(a0[1]);
+    f[80] = RF::from(a0[2]);
+    f[107] = RF::from(a0[3]);
+    f[3] = RF::from(a0[4]);
+    f[130] = RF::from(a0[5]);
+    f[14] = RF::from(a0[6]);
+    f[153] = RF::from(a0[7]);
+    f[81] = RF::from(a1[0]);
+    f[103] = RF::from(a1[1]);
+    f[111] = RF::from(a1[2]);
+    f[15] = RF::from(a1[3]);
+    f[141] = RF::from(a1[4]);
+    f[154] = RF::from(a1[5]);
+    f[32] = RF::from(a2[0]);
+    f[38] = RF::from(a2[1]);
+    f[41] = RF::from(a2[2]);
+    f[30] = RF::from(a3[0]);
+    f[0] = RF::from(a4[0]);
 }
 #[inline(always)]
 fn scatter_2(
@@ -1007,40 +1007,40 @@ fn scatter_2(
     a2: &[R; 3],
     a3: &[R; 1],
     a4: &[R; 1],
-    f: &mut [R; 127],
+    f: &mut [RF; 127],
 ) {
-    f[71] = a0[0];
-    f[69] = a0[1];
-    f[81] = a0[2];
-    f[83] = a0[3];
-    f[112] = a0[4];
-    f[108] = a0[5];
-    f[122] = a0[6];
-    f[126] = a0[7];
-    f[78] = a1[0];
-    f[76] = a1[1];
-    f[79] = a1[2];
-    f[119] = a1[3];
-    f[117] = a1[4];
-    f[120] = a1[5];
-    f[2] = a2[0];
-    f[8] = a2[1];
-    f[11] = a2[2];
-    f[0] = a3[0];
-    f[110] = a4[0];
+    f[71] = RF::from(a0[0]);
+    f[69] = RF::from(a0[1]);
+    f[81] = RF::from(a0[2]);
+    f[83] = RF::from(a0[3]);
+    f[112] = RF::from(a0[4]);
+    f[108] = RF::from(a0[5]);
+    f[122] = RF::from(a0[6]);
+    f[126] = RF::from(a0[7]);
+    f[78] = RF::from(a1[0]);
+    f[76] = RF::from(a1[1]);
+    f[79] = RF::from(a1[2]);
+    f[119] = RF::from(a1[3]);
+    f[117] = RF::from(a1[4]);
+    f[120] = RF::from(a1[5]);
+    f[2] = RF::from(a2[0]);
+    f[8] = RF::from(a2[1]);
+    f[11] = RF::from(a2[2]);
+    f[0] = RF::from(a3[0]);
+    f[110] = RF::from(a4[0]);
 }
 #[inline(always)]
-fn scatter_3(a0: &[R; 4], f: &mut [R; 49]) {
-    f[0] = a0[0];
-    f[39] = a0[1];
-    f[7] = a0[2];
-    f[48] = a0[3];
+fn scatter_3(a0: &[R; 4], f: &mut [RF; 49]) {
+    f[0] = RF::from(a0[0]);
+    f[39] = RF::from(a0[1]);
+    f[7] = RF::from(a0[2]);
+    f[48] = RF::from(a0[3]);
 }
 /// Writes A's values `a` into their positions in the factor
-/// storage `f` (stores: nothing else is assembled there). Returns
-/// at the first block of values that `a` is too short for; windows
-/// `f` is too short for are skipped.
-pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
+/// storage `f`, in the factor's precision (stores: nothing else is
+/// assembled there). Returns at the first block of values that `a`
+/// is too short for; windows `f` is too short for are skipped.
+pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
     {
         let i = 0;
         let Some(a0) = window::<R, 8>(a, 0 + i * 0) else {
@@ -1058,7 +1058,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a4) = window::<R, 1>(a, 59 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 86>(f, 1 + i * 0) {
+        if let Some(w) = window_mut::<RF, 86>(f, 1 + i * 0) {
             scatter_0(a0, a1, a2, a3, a4, w);
         }
     }
@@ -1079,7 +1079,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a4) = window::<R, 1>(a, 62 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 155>(f, 10 + i * 0) {
+        if let Some(w) = window_mut::<RF, 155>(f, 10 + i * 0) {
             scatter_1(a0, a1, a2, a3, a4, w);
         }
     }
@@ -1100,7 +1100,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a4) = window::<R, 1>(a, 63 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 127>(f, 27 + i * 0) {
+        if let Some(w) = window_mut::<RF, 127>(f, 27 + i * 0) {
             scatter_2(a0, a1, a2, a3, a4, w);
         }
     }
@@ -1109,13 +1109,13 @@ pub(super) fn a_scatter(a: &[R], f: &mut [R]) {
         let Some(a0) = window::<R, 4>(a, 46 + i * 0) else {
             return;
         };
-        if let Some(w) = window_mut::<R, 49>(f, 94 + i * 0) {
+        if let Some(w) = window_mut::<RF, 49>(f, 94 + i * 0) {
             scatter_3(a0, w);
         }
     }
 }
 #[inline(always)]
-fn regularize_0(f: &mut [R; 157], delta: R) {
+fn regularize_0(f: &mut [RF; 157], delta: RF) {
     f[67] += delta;
     f[2] += delta;
     f[71] += delta;
@@ -1137,7 +1137,7 @@ fn regularize_0(f: &mut [R; 157], delta: R) {
     f[52] -= delta;
 }
 #[inline(always)]
-fn regularize_1(f: &mut [R; 162], delta: R) {
+fn regularize_1(f: &mut [RF; 162], delta: RF) {
     f[65] += delta;
     f[2] += delta;
     f[80] += delta;
@@ -1156,7 +1156,7 @@ fn regularize_1(f: &mut [R; 162], delta: R) {
     f[0] -= delta;
 }
 #[inline(always)]
-fn regularize_2(f: &mut [R; 140], delta: R) {
+fn regularize_2(f: &mut [RF; 140], delta: RF) {
     f[71] += delta;
     f[112] += delta;
     f[85] += delta;
@@ -1175,7 +1175,7 @@ fn regularize_2(f: &mut [R; 140], delta: R) {
     f[110] -= delta;
 }
 #[inline(always)]
-fn regularize_3(f: &mut [R; 51], delta: R) {
+fn regularize_3(f: &mut [RF; 51], delta: RF) {
     f[2] += delta;
     f[41] += delta;
     f[9] += delta;
@@ -1188,28 +1188,28 @@ fn regularize_3(f: &mut [R; 51], delta: R) {
 /// Adds `delta` to the variables' diagonals and subtracts it from
 /// the rows' in the factor storage `f`. Windows `f` is too short
 /// for are skipped.
-pub(super) fn regularize(f: &mut [R], delta: R) {
+pub(super) fn regularize(f: &mut [RF], delta: RF) {
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 157>(f, 0 + i * 0) {
+        if let Some(w) = window_mut::<RF, 157>(f, 0 + i * 0) {
             regularize_0(w, delta);
         }
     }
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 162>(f, 9 + i * 0) {
+        if let Some(w) = window_mut::<RF, 162>(f, 9 + i * 0) {
             regularize_1(w, delta);
         }
     }
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 140>(f, 26 + i * 0) {
+        if let Some(w) = window_mut::<RF, 140>(f, 26 + i * 0) {
             regularize_2(w, delta);
         }
     }
     {
         let i = 0;
-        if let Some(w) = window_mut::<R, 51>(f, 93 + i * 0) {
+        if let Some(w) = window_mut::<RF, 51>(f, 93 + i * 0) {
             regularize_3(w, delta);
         }
     }

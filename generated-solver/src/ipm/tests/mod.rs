@@ -546,7 +546,11 @@ fn const_settings_match_default() {
     );
     assert_eq!(S.reduced_tol_infeas_abs, d.reduced_tol_infeas_abs);
     let f = Settings::<f32>::new();
-    assert_eq!(f.static_regularization_proportional, f32::EPSILON * f32::EPSILON);
+    // f64's: an f32 solver factorises in f64
+    assert_eq!(
+        f.static_regularization_proportional,
+        (f64::EPSILON * f64::EPSILON) as f32
+    );
     const W: Workspace<f64, 2, 4, 6, 21, 4> = Workspace::new();
     assert_eq!(W.x, [0.0; 2]);
 }
@@ -555,11 +559,12 @@ fn const_settings_match_default() {
 fn f32_smoke() {
     // the f32 defaults
     let s = Settings::<f32>::default();
-    let out = run_t::<f32, 2, 4, 6, 21, false>(&lp(), &s);
+    // the factor storage holds one f64 KKT vector more (6 and 7 values)
+    let out = run_t::<f32, 2, 4, 6, 27, false>(&lp(), &s);
     assert!(out.info.status == Status::Solved, "{:?}", out.info);
     assert!((out.info.cost_primal + 2.8).abs() < 1e-3, "{:?}", out.info);
     let prob = socp(1.0, 1.0);
-    let out = run_t::<f32, 3, 4, 7, 28, true>(&prob, &s);
+    let out = run_t::<f32, 3, 4, 7, 35, true>(&prob, &s);
     assert!(out.info.status == Status::Solved, "{:?}", out.info);
     assert!(
         (out.info.cost_primal - 3.0 * 2f64.sqrt()).abs() < 1e-3,
