@@ -12,7 +12,9 @@
 use super::Float;
 
 /// Storage for a problem with `N` variables, `M` rows, KKT dimension
-/// `D = N + M`, `F` factor entries and at most `S` second-order cones.
+/// `D = N + M`, `F` values of factor storage (the factor's entries, and
+/// for an f32 solver `D` more: see [`Workspace::factor`]) and at most `S`
+/// second-order cones.
 /// Const-constructible, so a solver can live in a `static`.
 ///
 /// During a solve `x`, `s`, `z` hold the equilibrated iterate of the
