@@ -37,20 +37,6 @@ fn residual_tol(t: &ProblemTemplate) -> f64 {
     }
 }
 
-/// Draws whose statuses are known to disagree, with the generated status
-/// they end in (a regression guard: anything else there fails). The f32
-/// landing solver's draw 130 (badly scaled, barely infeasible: clarabel
-/// certifies it in 29 iterations, the f64 solver in 36) ends
-/// `NumericalError` at iteration 33, its primal residual stalled near 1e-4
-/// (`cargo xtask solve spec/landing_f32_n150.toml --solver generated
-/// --draw 130 --verbose`).
-fn known_disagreement(name: &str, draw: usize) -> Option<&'static str> {
-    match (name, draw) {
-        ("landing_f32_n150", 130) => Some("NumericalError"),
-        _ => None,
-    }
-}
-
 /// Draws of a spec on which the generated solver with one centrality
 /// corrector per iteration may take more iterations than clarabel: none on
 /// landing_n150 (the budget); elsewhere the figure measured, as a
@@ -115,10 +101,7 @@ fn agree_on_this_thread(name: &str, draws: Range<usize>, correctors: u32) {
             }
         })
         .unwrap_or_else(|d| panic!("{d}"));
-        let known = known_disagreement(name, i).is_some_and(|s| s == c.generated.status);
-        let bad = (!c.agree && !known)
-            || c.objective_rel.is_some_and(|r| r > obj_tol)
-            || c.residual.is_some_and(|r| r > res_tol);
+        let bad = !c.agree || c.objective_rel.is_some_and(|r| r > obj_tol) || c.residual.is_some_and(|r| r > res_tol);
         if bad {
             failures.push(format!(
                 "draw {i}: clarabel {:?}, generated {} (objective rel {:?}, residual {:?})",

@@ -16,6 +16,15 @@ use super::{Float, Info, Settings, Status, kkt, residuals, step};
 /// the solve with [`Status::InsufficientProgress`].
 const MIN_TERMINATE_STEP_LENGTH: f64 = 1e-4;
 
+/// Halvings of a step whose iterate cannot be scaled (a second-order
+/// cone's s, z or scaling point off the interior by rounding) before the
+/// solve ends [`Status::NumericalError`]. landing_f32_n150's draw 130 (badly
+/// scaled, barely infeasible) needed one at iteration 33 and then
+/// certified infeasibility at 40, as clarabel does (`cargo xtask solve
+/// spec/landing_f32_n150.toml --solver generated --draw 130`); landing_n150's
+/// 200 draws in f64 take none (`cargo xtask verify` prints the same line).
+const MAX_BACKTRACKS: u32 = 3;
+
 /// How much more static regularisation [`affine_or_retry`] takes for its
 /// second factorisation.
 const RETRY_REGULARIZATION: f64 = 100.0;
@@ -35,6 +44,7 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
     let mut iter: u32 = 0;
     let mut alpha = T::ZERO;
     let mut mu;
+    let mut backtracks = 0;
 
     default_start(prob, ws, settings);
 
@@ -58,9 +68,19 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         }
 
         if !kkt::assemble(prob, ws, false, settings) {
+            if alpha > T::ZERO && backtracks < MAX_BACKTRACKS {
+                // the step's rounding left a cone's point on its boundary:
+                // take half of it, and look at that iterate instead
+                step::undo_step(ws, alpha);
+                alpha *= T::from_f64(0.5);
+                step::add_step(ws, alpha);
+                backtracks += 1;
+                continue;
+            }
             pr.info.status = Status::NumericalError;
             break;
         }
+        backtracks = 0;
         iter = iter.saturating_add(1);
 
         let mut sys = None;
