@@ -3,9 +3,11 @@
 //! policy, plus the fallback to the last feasible plan and determinism.
 
 use firmware::flight::{self, End, FlightLog, Outcome, Scenario};
-use firmware::guidance::{Burn, Decision, Generated, Horizon, Ignition, Mpc, Phase, Plan, Planner, Problem, Report};
+use firmware::guidance::{
+    Burn, Decision, Generated, GeneratedLandingF32, Horizon, Ignition, Mpc, Phase, Plan, Planner, Problem, Report,
+};
 use firmware::plant::{self, State2};
-use generated_solver::{landing_n150, launch_n150};
+use generated_solver::{landing_f32_n150, landing_n150, launch_n150};
 use integration_tests::dummy_landing;
 
 /// Counts decisions.
@@ -127,6 +129,35 @@ fn time_to_go_lands_on_the_pad_gently() {
         .unwrap_or_else(|| panic!("no terminal descent: {o:?}"));
     assert!(handover.state.z <= flight::TERMINAL_HEIGHT, "{handover:?}");
     assert!(v <= flight::TERMINAL_RATE + 0.05, "touchdown at {v} m/s");
+}
+
+/// The f32 landing solver (`spec/landing_f32_n150.toml`, what the emulated
+/// controller `qemu-controller-f32` flies) lands the Dummy Rocket as the
+/// f64 one does, and its plans are used: no solve of the flight is left
+/// unusable for want of precision beyond those the f64 solver also fails.
+#[test]
+fn the_f32_landing_solver_lands_on_the_pad_gently() {
+    let ((o32, log32), o64) = big_stack(|| {
+        let s = dummy_landing(Horizon::TimeToGo);
+        let mut solver = Box::new(landing_f32_n150::Solver::new());
+        let mut log = Count::default();
+        let o32 = fly(&s, &mut GeneratedLandingF32::new(&mut solver), &mut log);
+        let o64 = with_generated(|g| fly(&s, g, &mut Count::default()));
+        ((o32, log), o64)
+    });
+    let (d, v) = touchdown(&o32);
+    assert_eq!(o32.end, End::Touchdown, "{o32:?}");
+    assert!(
+        d <= 0.5 && v <= flight::TERMINAL_RATE + 0.05,
+        "touchdown {d} m from the pad at {v} m/s"
+    );
+    assert!(log32.replanned > 0);
+    assert!(
+        o32.stats.failures <= o64.stats.failures,
+        "f32: {:?}, f64: {:?}",
+        o32.stats,
+        o64.stats
+    );
 }
 
 /// The decreasing horizon (TPUF, thesis §3.4.2) lands the Dummy Rocket

@@ -3,7 +3,9 @@
 //! HEX to `target/cross/firmware/`, with their flash and RAM use.
 //!
 //! Images: `qemu-controller` (`firmware/qemu-controller`), the emulated
-//! controller for QEMU's `mps2-an500` that `cargo xtask pil` runs, and
+//! controller for QEMU's `mps2-an500` that `cargo xtask pil` runs, and its
+//! f32 twin `qemu-controller-f32` (the same crate's second binary, the
+//! landing solver of `spec/landing_f32_n150.toml`), and
 //! `teensy-controller` (`firmware/teensy-controller`), the Teensy 4.1
 //! controller board for landings, and `teensy-flight` (the same crate's
 //! second binary), the controller for whole flights with the landing and
@@ -27,6 +29,9 @@ pub struct Args {}
 
 /// The crate directory of the QEMU controller, under `firmware/`.
 const QEMU_CONTROLLER: &str = "qemu-controller";
+/// The f32 binary of [`QEMU_CONTROLLER`]: the landing solver of
+/// `spec/landing_f32_n150.toml` (landings only).
+const QEMU_CONTROLLER_F32: &str = "qemu-controller-f32";
 const OBJCOPY: &str = "arm-none-eabi-objcopy";
 /// RAM the QEMU controller's link script gives `.data`, `.bss` and the
 /// stack (mps2-an500's SSRAM2/3; `firmware/qemu-controller/memory.x`).
@@ -59,6 +64,9 @@ pub struct Image {
     pub sizes: Sizes,
     /// `size_of` the landing and the launch solver on the target.
     pub solvers: [u32; 2],
+    /// The spec of the landing solver (`landing_n150`, or the f32 image's
+    /// `landing_f32_n150`).
+    pub landing: &'static str,
     /// Whether the two solvers share one region (the larger one's size).
     pub shared: bool,
     /// Bytes of RAM the image leaves to (or reserves for) the stack.
@@ -81,14 +89,15 @@ impl Image {
         let rel = |p: &Path| p.strip_prefix(&root).unwrap_or(p).display().to_string();
         let solvers = match self.solvers {
             [0, 0] => "no solver".to_owned(),
-            [landing, 0] => format!("solver landing_n150 {landing}"),
+            [landing, 0] => format!("solver {} {landing}", self.landing),
             [landing, launch] if self.shared => {
                 format!(
-                    "solvers landing_n150 {landing} and launch_n150 {launch} in one shared region of {}",
+                    "solvers {} {landing} and launch_n150 {launch} in one shared region of {}",
+                    self.landing,
                     landing.max(launch)
                 )
             }
-            [landing, launch] => format!("solvers landing_n150 {landing} + launch_n150 {launch}"),
+            [landing, launch] => format!("solvers {} {landing} + launch_n150 {launch}", self.landing),
         };
         let mut lines = vec![format!(
             "image {}: flash {} bytes (.text {}, .rodata {}, .data {}); static RAM {} bytes (.data {}, .bss {}; \
@@ -144,6 +153,17 @@ impl Image {
 pub fn build_qemu_controller(tc: Toolchain) -> Result<Image, Failure> {
     let mut image = build_image(tc, QEMU_CONTROLLER)?;
     image.stack = QEMU_RAM.saturating_sub(image.sizes.ram());
+    Ok(image)
+}
+
+/// Builds the QEMU controller's f32 image (`qemu-controller-f32`, the
+/// second binary of `firmware/qemu-controller`: landings with the solver
+/// of `spec/landing_f32_n150.toml`).
+pub fn build_qemu_controller_f32(tc: Toolchain) -> Result<Image, Failure> {
+    cargo_build(tc, QEMU_CONTROLLER)?;
+    let mut image = package(QEMU_CONTROLLER_F32)?;
+    image.stack = QEMU_RAM.saturating_sub(image.sizes.ram());
+    image.landing = "landing_f32_n150";
     Ok(image)
 }
 
@@ -266,6 +286,7 @@ fn package(name: &'static str) -> Result<Image, Failure> {
         hex,
         sizes,
         solvers,
+        landing: "landing_n150",
         shared: false,
         stack: 0,
         stack_reserved: false,
@@ -294,6 +315,7 @@ pub fn run(_args: &Args) -> Result<(), Failure> {
     let tc = cross::ensure_toolchain()?;
     let images = [
         build_qemu_controller(tc)?,
+        build_qemu_controller_f32(tc)?,
         build_teensy_controller(tc)?,
         build_teensy_flight(tc)?,
         build_teensy_simulator(tc)?,

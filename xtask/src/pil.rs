@@ -41,8 +41,14 @@ use crate::Failure;
 use crate::cross;
 use crate::firmware as images;
 
-/// The specs whose solver a controller image can fly.
-const PIL_SPECS: [&str; 1] = ["landing_n150"];
+/// The specs whose solver a controller image can fly: the guidance's
+/// landing solver (`qemu-controller`) and its f32 twin
+/// (`qemu-controller-f32`, landings only).
+const PIL_SPECS: [&str; 2] = ["landing_n150", F32_SPEC];
+/// The f32 landing spec.
+const F32_SPEC: &str = "landing_f32_n150";
+/// The cases of the f32 image (it has no launch solver).
+const F32_CASES: [&str; 2] = ["b", "c"];
 
 /// `SPEC` of `cargo xtask pil`: a module name of [`PIL_SPECS`], or the path
 /// of its spec file.
@@ -66,7 +72,8 @@ fn pil_spec(arg: &str) -> Result<String, String> {
 pub struct Args {
     /// The solver the image runs: a generated spec, by module name or spec
     /// file (`landing_n150` or `spec/landing_n150.toml`, the guidance's
-    /// landing solver).
+    /// landing solver; `landing_f32_n150`, the same in f32, for cases b and
+    /// c).
     #[arg(value_parser = pil_spec)]
     spec: String,
     /// The thesis's case to fly: b (landing, Falcon 9, Earth), c (landing,
@@ -301,11 +308,12 @@ fn status_name(code: u8) -> String {
     firmware::controller::status_from_code(code).map_or_else(|| "-".to_owned(), |s| format!("{s:?}"))
 }
 
-/// Writes every guidance step to `target/pil/<case>-steps.csv`; returns the
-/// path, relative to the workspace.
-fn write_steps(case: &str, steps: &[StepRecord]) -> Result<String, Failure> {
+/// Writes every guidance step to `target/pil/<stem>-steps.csv` (the stem is
+/// the case, with the spec when it is not landing_n150: `b-landing_f32_n150`);
+/// returns the path, relative to the workspace.
+fn write_steps(stem: &str, steps: &[StepRecord]) -> Result<String, Failure> {
     let dir = cross::workspace_root().join("target").join("pil");
-    let path = dir.join(format!("{case}-steps.csv"));
+    let path = dir.join(format!("{stem}-steps.csv"));
     let mut text =
         String::from("step,t,decision,status,iterations,solves,instructions,estimate_ms,solve_min,solve_max\n");
     for (k, s) in steps.iter().enumerate() {
@@ -468,6 +476,22 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.case
         )));
     };
+    let f32 = args.spec == F32_SPEC;
+    if f32 && !F32_CASES.contains(&args.case.as_str()) {
+        return Err(Failure::Input(
+            Diagnostic::new(format!(
+                "case {} has a launch, and the f32 image flies landings only",
+                args.case
+            ))
+            .with_help("fly case b or c with landing_f32_n150, or case d or e with landing_n150"),
+        ));
+    }
+    // what the files of this run in target/pil/ start with
+    let stem = if f32 {
+        format!("{}-{F32_SPEC}", args.case)
+    } else {
+        args.case.clone()
+    };
     let guidance = Guidance::DEFAULT;
     let scenario = case.scenario(&guidance, true);
     let Some(leg) = scenario.landing else {
@@ -476,7 +500,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
 
     eprintln!("==> controller image");
     let tc = cross::ensure_toolchain()?;
-    let image = images::build_qemu_controller(tc)?;
+    let image = if f32 {
+        images::build_qemu_controller_f32(tc)?
+    } else {
+        images::build_qemu_controller(tc)?
+    };
     for line in image.describe() {
         eprintln!("    {line}");
     }
@@ -495,7 +523,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             String::new()
         }
     );
-    let samples = args.profile.then(|| crate::profile::samples_path(&args.case));
+    let samples = args.profile.then(|| crate::profile::samples_path(&stem));
     if let Some(path) = &samples {
         let made = path.parent().map_or(Ok(()), std::fs::create_dir_all);
         made.map_err(|e| Failure::Failed(format!("cannot create the directory of {}: {e}", path.display())))?;
@@ -558,8 +586,16 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     // as the controller: the MPC made for the flight's first powered leg
     let first = scenario.launch.unwrap_or(leg);
     let mut mpc = Mpc::new(first.config, first.mission);
-    let mut planner = crate::sim::GeneratedOwned::new();
-    let host = flight::fly(&scenario, &mut mpc, &mut planner, &mut NoLog);
+    let host = if f32 {
+        flight::fly(
+            &scenario,
+            &mut mpc,
+            &mut crate::sim::GeneratedF32Owned::new(),
+            &mut NoLog,
+        )
+    } else {
+        flight::fly(&scenario, &mut mpc, &mut crate::sim::GeneratedOwned::new(), &mut NoLog)
+    };
     let host_wall = host_start.elapsed().as_secs_f64();
 
     let same = bit_identical(&pil, &host);
@@ -636,7 +672,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         ms(step_max)
     );
     // Every guidance step: printed, and written to target/pil/ as CSV.
-    let steps_csv = write_steps(&args.case, steps)?;
+    let steps_csv = write_steps(&stem, steps)?;
     println!("per guidance step (instructions, SysTick × 40; estimate at 600 MHz, CPI 1; all of them in {steps_csv}):");
     println!(
         "  {:>4} {:>8} {:>10} {:>16} {:>5} {:>6} {:>13} {:>10}",
@@ -721,7 +757,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         );
     }
     if let Some(path) = &samples {
-        crate::profile::report(&image.elf, path, &args.case)?;
+        crate::profile::report(&image.elf, path, &stem)?;
     }
     println!(
         "wall time: PIL flight {pil_wall:.1} s, host-only flight {host_wall:.2} s, whole run {:.1} s",
@@ -832,6 +868,10 @@ mod tests {
     fn spec_by_name_or_file() {
         assert_eq!(pil_spec("landing_n150").as_deref(), Ok("landing_n150"));
         assert_eq!(pil_spec("spec/landing_n150.toml").as_deref(), Ok("landing_n150"));
+        assert_eq!(
+            pil_spec("spec/landing_f32_n150.toml").as_deref(),
+            Ok("landing_f32_n150")
+        );
         let e = pil_spec("spec/tiny_n3.toml").err().unwrap_or_default();
         assert!(e.contains("landing_n150"), "{e}");
         assert!(pil_spec("landing_n150.txt").is_err());

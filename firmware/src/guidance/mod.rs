@@ -18,5 +18,7 @@ pub use horizon::{Horizon, TpufSchedule, minimise};
 pub use ignition::{Ignition, coasted, fall_time};
 pub use mpc::{Config, Decision, Estimate, Mission, Mpc, Search, Stats};
 pub use plan::{Burn, Plan};
-pub use planner::{Generated, GeneratedLanding, GeneratedLaunch, GeneratedLimits, Planner, Report};
+pub use planner::{
+    Generated, GeneratedLanding, GeneratedLandingF32, GeneratedLaunch, GeneratedLimits, Planner, Report,
+};
 pub use problem::{Limits, Model, Phase, Problem, STAGES, Target};

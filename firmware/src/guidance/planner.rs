@@ -2,8 +2,8 @@
 //! generated solvers here (`no_std`, what the boards fly), clarabel on the
 //! host (`xtask`, the reference).
 
-use generated_solver::ipm::{Info, Settings, Status};
-use generated_solver::{landing_limits_n150, landing_n150, launch_n150};
+use generated_solver::ipm::{Float, Info, Settings, Status};
+use generated_solver::{landing_f32_n150, landing_limits_n150, landing_n150, launch_n150};
 
 use super::plan::Plan;
 use super::problem::{Phase, Problem, STAGES};
@@ -26,12 +26,12 @@ impl Report {
         matches!(self.status, Status::Solved | Status::AlmostSolved)
     }
 
-    /// The report of a generated solver's `Info`.
-    pub fn of(info: &Info<f64>) -> Report {
+    /// The report of a generated solver's `Info` (of either scalar).
+    pub fn of<T: Float>(info: &Info<T>) -> Report {
         Report {
             status: info.status,
             iterations: info.iterations,
-            cost: info.cost_primal,
+            cost: info.cost_primal.to_f64(),
         }
     }
 
@@ -76,7 +76,7 @@ impl<'a> Generated<'a> {
 
 /// Copies a generated solver's solution of `problem`, started at `t0`, into
 /// `plan` (the accessors of every landing and launch spec have the same
-/// names and shapes).
+/// names and shapes; an f32 spec's values are widened to f64).
 macro_rules! fill_plan {
     ($solver:expr, $problem:expr, $t0:expr, $plan:expr) => {{
         let s = $solver;
@@ -86,12 +86,12 @@ macro_rules! fill_plan {
         plan.dt = $problem.dt();
         for k in 0..=STAGES {
             if let (Some(r), Some(v), Some(eta)) = (s.r(k), s.v(k), s.eta(k)) {
-                plan.r[k] = r;
-                plan.v[k] = v;
-                plan.mass[k] = libm::exp(eta);
+                plan.r[k] = r.map(f64::from);
+                plan.v[k] = v.map(f64::from);
+                plan.mass[k] = libm::exp(f64::from(eta));
             }
             if let (Some(u), Some(a)) = (s.u(k), plan.accel.get_mut(k)) {
-                *a = u;
+                *a = u.map(f64::from);
             }
         }
     }};
@@ -130,16 +130,18 @@ impl Planner for Generated<'_> {
 }
 
 /// A back end over one borrowed generated solver (type `$solver`) and its
-/// `settings`, for problems of phase `$phase` only, whose parameters come
-/// from `Problem::$params`: any other phase is rejected as
-/// `InvalidParameters`. The attributes (the type's doc) come first.
+/// `settings` in its scalar `$r`, for problems of phase `$phase` only,
+/// whose parameters come from `Problem::$params`: any other phase is
+/// rejected as `InvalidParameters`. The attributes (the type's doc) come
+/// first.
 macro_rules! one_phase_planner {
-    ($(#[$doc:meta])* $ty:ident, $solver:ty, $phase:expr, $params:ident) => {
+    ($(#[$doc:meta])* $ty:ident, $solver:ty, $r:ty, $phase:expr, $params:ident) => {
         $(#[$doc])*
         pub struct $ty<'a> {
             solver: &'a mut $solver,
-            /// Solver settings (clarabel's defaults: tolerances 1e-8).
-            pub settings: Settings<f64>,
+            /// Solver settings (the scalar's defaults: in f64 clarabel's,
+            /// tolerances 1e-8; in f32 1e-6).
+            pub settings: Settings<$r>,
         }
 
         impl<'a> $ty<'a> {
@@ -186,6 +188,7 @@ one_phase_planner!(
     /// [`Limits::v_max`]: super::Limits::v_max
     GeneratedLimits,
     landing_limits_n150::Solver,
+    f64,
     Phase::Landing,
     landing_limits_params
 );
@@ -196,8 +199,25 @@ one_phase_planner!(
     /// problem is rejected as `InvalidParameters`.
     GeneratedLanding,
     landing_n150::Solver,
+    f64,
     Phase::Landing,
     landing_params
+);
+
+one_phase_planner!(
+    /// [`GeneratedLanding`] in single precision: the generated solver of
+    /// `spec/landing_f32_n150.toml` (landing_n150 with `scalar = "f32"`: its
+    /// data, iterates and scalings in f32, its KKT factorisation in f64),
+    /// borrowed, at its f32 defaults (tolerances 1e-6). The parameters are
+    /// rounded to f32 ([`Problem::landing_f32_params`]), the plan widened
+    /// back to f64. Landing only.
+    ///
+    /// [`Problem::landing_f32_params`]: super::Problem::landing_f32_params
+    GeneratedLandingF32,
+    landing_f32_n150::Solver,
+    f32,
+    Phase::Landing,
+    landing_f32_params
 );
 
 one_phase_planner!(
@@ -206,6 +226,7 @@ one_phase_planner!(
     /// time). A landing problem is rejected as `InvalidParameters`.
     GeneratedLaunch,
     launch_n150::Solver,
+    f64,
     Phase::Launch,
     launch_params
 );

@@ -2,7 +2,7 @@
 //! from the current state, and its translation into the parameters of the
 //! generated solvers (`spec/landing_n150.toml`, `spec/launch_n150.toml`).
 
-use generated_solver::{landing_limits_n150, landing_n150, launch_n150};
+use generated_solver::{landing_f32_n150, landing_limits_n150, landing_n150, launch_n150};
 
 use crate::plant::PointMass2;
 
@@ -149,25 +149,37 @@ pub struct Problem {
 
 /// Sets the parameters every generated guidance spec shares (step,
 /// vehicle, planet, boundary conditions, tangent masses) in `$p` from the
-/// problem `$s`: the specs' `Params` are distinct types with these fields
-/// in common.
+/// problem `$s`, each value through `$to` (`f64` to the spec's scalar):
+/// the specs' `Params` are distinct types with these fields in common.
 macro_rules! common_params {
-    ($s:ident, $p:ident) => {
-        $p.dt = $s.dt();
-        $p.g = $s.model.g;
-        $p.isp = $s.model.isp;
-        $p.Tmax = $s.model.t_max;
-        $p.Tmin = $s.model.t_min;
-        $p.m0 = $s.m0;
-        $p.m_dry = $s.model.m_dry;
-        $p.r0 = $s.r0;
-        $p.v0 = $s.v0;
-        $p.rf = $s.target.r;
-        $p.vf = $s.target.v;
+    ($s:ident, $p:ident, $to:expr) => {
+        let to = $to;
+        $p.dt = to($s.dt());
+        $p.g = to($s.model.g);
+        $p.isp = to($s.model.isp);
+        $p.Tmax = to($s.model.t_max);
+        $p.Tmin = to($s.model.t_min);
+        $p.m0 = to($s.m0);
+        $p.m_dry = to($s.model.m_dry);
+        $p.r0 = $s.r0.map(to);
+        $p.v0 = $s.v0.map(to);
+        $p.rf = $s.target.r.map(to);
+        $p.vf = $s.target.v.map(to);
         for (d, m) in $p.m_ref.iter_mut().zip(&$s.m_ref) {
-            *d = [*m];
+            *d = [to(*m)];
         }
     };
+}
+
+/// The value itself: an f64 spec's conversion.
+fn same(v: f64) -> f64 {
+    v
+}
+
+/// An f32 spec's conversion: the nearest f32 (a value beyond f32's range
+/// becomes infinite, which the solver rejects as `InvalidParameters`).
+fn narrow(v: f64) -> f32 {
+    v as f32
 }
 
 impl Problem {
@@ -179,9 +191,20 @@ impl Problem {
     /// Parameters of the generated landing solver.
     pub fn landing_params(&self) -> landing_n150::Params {
         let mut p = landing_n150::Params::DEFAULT;
-        common_params!(self, p);
+        common_params!(self, p, same);
         p.glide_slope = self.limits.glide_slope_from(self.r0, self.target.r);
         p.a_ext = self.a_ext;
+        p
+    }
+
+    /// Parameters of the generated f32 landing solver
+    /// (`spec/landing_f32_n150.toml`, landing_n150 with `scalar = "f32"`):
+    /// [`Problem::landing_params`], each rounded to the nearest f32.
+    pub fn landing_f32_params(&self) -> landing_f32_n150::Params {
+        let mut p = landing_f32_n150::Params::DEFAULT;
+        common_params!(self, p, narrow);
+        p.glide_slope = narrow(self.limits.glide_slope_from(self.r0, self.target.r));
+        p.a_ext = self.a_ext.map(|a| a.map(narrow));
         p
     }
 
@@ -193,7 +216,7 @@ impl Problem {
     /// That spec has no `a_ext`: it plans in vacuum.
     pub fn landing_limits_params(&self) -> landing_limits_n150::Params {
         let mut p = landing_limits_n150::Params::DEFAULT;
-        common_params!(self, p);
+        common_params!(self, p, same);
         p.glide_slope = self.limits.glide_slope_from(self.r0, self.target.r);
         p.rate_max = self.limits.rate_max;
         p.aoa_max = self.limits.tilt_max;
@@ -205,7 +228,7 @@ impl Problem {
     /// Parameters of the generated launch solver.
     pub fn launch_params(&self) -> launch_n150::Params {
         let mut p = launch_n150::Params::DEFAULT;
-        common_params!(self, p);
+        common_params!(self, p, same);
         p.rate_max = self.limits.rate_max;
         p.a_ext = self.a_ext;
         p
@@ -261,6 +284,28 @@ mod tests {
         assert!(p.m_ref.iter().all(|m| m[0] == 4.0e3));
         assert!(p.a_ext.iter().all(|a| *a == [0.5, -0.25]));
         assert_eq!(p.check(), Ok(()));
+    }
+
+    #[test]
+    fn f32_landing_parameters_are_the_f64_ones_rounded() {
+        let mut prob = problem(Phase::Landing);
+        prob.r0 = [0.1, 1.0e3 / 3.0];
+        let (w, p) = (prob.landing_params(), prob.landing_f32_params());
+        assert_eq!(landing_f32_n150::NAMES, landing_n150::NAMES);
+        for i in 0..landing_n150::NAMES.len() {
+            let (Some(wide), Some(narrow)) = (w.values(i), p.values(i)) else {
+                panic!("parameter {i} has no values");
+            };
+            assert_eq!(wide.len(), narrow.len(), "{}", landing_n150::NAMES[i]);
+            for (&a, &b) in wide.iter().zip(narrow) {
+                assert_eq!(a as f32, b, "{}", landing_n150::NAMES[i]);
+            }
+        }
+        assert_eq!(p.r0, [0.1f32, 333.33334]);
+        assert_eq!(p.check(), Ok(()));
+        // beyond f32's range: infinite, which the solver refuses
+        prob.m0 = 1.0e40;
+        assert!(prob.landing_f32_params().check().is_err());
     }
 
     #[test]

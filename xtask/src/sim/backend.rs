@@ -10,7 +10,7 @@ use codegen::params::ParamValues;
 use codegen::template::ProblemTemplate;
 use firmware::guidance::{Phase, Plan, Planner, Problem, Report, STAGES};
 use generated_solver::ipm::Status;
-use generated_solver::{landing_limits_n150, landing_n150, launch_n150};
+use generated_solver::{landing_f32_n150, landing_limits_n150, landing_n150, launch_n150};
 
 use crate::Failure;
 
@@ -162,26 +162,46 @@ impl Planner for ClarabelLimits {
     }
 }
 
-/// The generated `landing_limits_n150` solver, owned (boxed: about half a
-/// megabyte).
-pub struct GeneratedLimitsOwned {
-    landing: Box<landing_limits_n150::Solver>,
-}
-
-impl GeneratedLimitsOwned {
-    /// A fresh solver.
-    pub fn new() -> Self {
-        Self {
-            landing: Box::new(landing_limits_n150::Solver::new()),
+/// A one-phase planner of `firmware::guidance` (`$planner`) over a generated
+/// solver of type `$solver` it owns (boxed: about half a megabyte), with
+/// the planner's default settings.
+macro_rules! owned_planner {
+    ($(#[$doc:meta])* $ty:ident, $solver:ty, $planner:ident) => {
+        $(#[$doc])*
+        pub struct $ty {
+            solver: Box<$solver>,
         }
-    }
+
+        impl $ty {
+            /// A fresh solver.
+            pub fn new() -> Self {
+                Self {
+                    solver: Box::new(<$solver>::new()),
+                }
+            }
+        }
+
+        impl Planner for $ty {
+            fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+                firmware::guidance::$planner::new(&mut self.solver).solve(problem, t0, plan)
+            }
+        }
+    };
 }
 
-impl Planner for GeneratedLimitsOwned {
-    fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
-        firmware::guidance::GeneratedLimits::new(&mut self.landing).solve(problem, t0, plan)
-    }
-}
+owned_planner!(
+    /// The generated `landing_limits_n150` solver, owned.
+    GeneratedLimitsOwned,
+    landing_limits_n150::Solver,
+    GeneratedLimits
+);
+
+owned_planner!(
+    /// The generated `landing_f32_n150` solver (f32), owned: landings only.
+    GeneratedF32Owned,
+    landing_f32_n150::Solver,
+    GeneratedLandingF32
+);
 
 /// The generated solvers, owned (boxed: each is about half a megabyte).
 pub struct GeneratedOwned {

@@ -21,8 +21,8 @@ use firmware::flight::{self, Outcome};
 use firmware::guidance::{Config, Horizon, Ignition, Mpc, Phase, Planner, STAGES};
 
 use crate::Failure;
-pub(crate) use backend::GeneratedOwned;
 use backend::{Clarabel, Timed};
+pub(crate) use backend::{GeneratedF32Owned, GeneratedOwned};
 use cases::{Case, Guidance};
 use record::Recorder;
 
