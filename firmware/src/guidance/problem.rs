@@ -293,9 +293,8 @@ mod tests {
         let (w, p) = (prob.landing_params(), prob.landing_f32_params());
         assert_eq!(landing_f32_n150::NAMES, landing_n150::NAMES);
         for i in 0..landing_n150::NAMES.len() {
-            let (Some(wide), Some(narrow)) = (w.values(i), p.values(i)) else {
-                panic!("parameter {i} has no values");
-            };
+            let (wide, narrow) = (w.values(i).unwrap_or(&[]), p.values(i).unwrap_or(&[]));
+            assert!(!wide.is_empty(), "{}", landing_n150::NAMES[i]);
             assert_eq!(wide.len(), narrow.len(), "{}", landing_n150::NAMES[i]);
             for (&a, &b) in wide.iter().zip(narrow) {
                 assert_eq!(a as f32, b, "{}", landing_n150::NAMES[i]);
