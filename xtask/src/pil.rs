@@ -47,8 +47,6 @@ use crate::firmware as images;
 const PIL_SPECS: [&str; 2] = ["landing_n150", F32_SPEC];
 /// The f32 landing spec.
 const F32_SPEC: &str = "landing_f32_n150";
-/// The cases of the f32 image (it has no launch solver).
-const F32_CASES: [&str; 2] = ["b", "c"];
 
 /// `SPEC` of `cargo xtask pil`: a module name of [`PIL_SPECS`], or the path
 /// of its spec file.
@@ -476,8 +474,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.case
         )));
     };
+    let guidance = Guidance::DEFAULT;
+    let scenario = case.scenario(&guidance, true);
+    // the f32 image has no launch solver
     let f32 = args.spec == F32_SPEC;
-    if f32 && !F32_CASES.contains(&args.case.as_str()) {
+    if f32 && scenario.launch.is_some() {
         return Err(Failure::Input(
             Diagnostic::new(format!(
                 "case {} has a launch, and the f32 image flies landings only",
@@ -492,8 +493,6 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     } else {
         args.case.clone()
     };
-    let guidance = Guidance::DEFAULT;
-    let scenario = case.scenario(&guidance, true);
     let Some(leg) = scenario.landing else {
         return Err(Failure::Failed(format!("case {} has no landing", args.case)));
     };

@@ -2,6 +2,7 @@
 //! from the current state, and its translation into the parameters of the
 //! generated solvers (`spec/landing_n150.toml`, `spec/launch_n150.toml`).
 
+use generated_solver::ipm::Float;
 use generated_solver::{landing_f32_n150, landing_limits_n150, landing_n150, launch_n150};
 
 use crate::plant::PointMass2;
@@ -149,11 +150,14 @@ pub struct Problem {
 
 /// Sets the parameters every generated guidance spec shares (step,
 /// vehicle, planet, boundary conditions, tangent masses) in `$p` from the
-/// problem `$s`, each value through `$to` (`f64` to the spec's scalar):
-/// the specs' `Params` are distinct types with these fields in common.
+/// problem `$s`, each value rounded to the spec's scalar `$r`
+/// ([`Float::from_f64`]: the value itself in f64, the nearest f32 in f32,
+/// where a value beyond f32's range becomes infinite and the solver
+/// rejects it as `InvalidParameters`): the specs' `Params` are distinct
+/// types with these fields in common.
 macro_rules! common_params {
-    ($s:ident, $p:ident, $to:expr) => {
-        let to = $to;
+    ($s:ident, $p:ident, $r:ty) => {
+        let to = <$r as Float>::from_f64;
         $p.dt = to($s.dt());
         $p.g = to($s.model.g);
         $p.isp = to($s.model.isp);
@@ -171,17 +175,6 @@ macro_rules! common_params {
     };
 }
 
-/// The value itself: an f64 spec's conversion.
-fn same(v: f64) -> f64 {
-    v
-}
-
-/// An f32 spec's conversion: the nearest f32 (a value beyond f32's range
-/// becomes infinite, which the solver rejects as `InvalidParameters`).
-fn narrow(v: f64) -> f32 {
-    v as f32
-}
-
 impl Problem {
     /// The step of the plan, s.
     pub fn dt(&self) -> f64 {
@@ -191,7 +184,7 @@ impl Problem {
     /// Parameters of the generated landing solver.
     pub fn landing_params(&self) -> landing_n150::Params {
         let mut p = landing_n150::Params::DEFAULT;
-        common_params!(self, p, same);
+        common_params!(self, p, f64);
         p.glide_slope = self.limits.glide_slope_from(self.r0, self.target.r);
         p.a_ext = self.a_ext;
         p
@@ -202,9 +195,9 @@ impl Problem {
     /// [`Problem::landing_params`], each rounded to the nearest f32.
     pub fn landing_f32_params(&self) -> landing_f32_n150::Params {
         let mut p = landing_f32_n150::Params::DEFAULT;
-        common_params!(self, p, narrow);
-        p.glide_slope = narrow(self.limits.glide_slope_from(self.r0, self.target.r));
-        p.a_ext = self.a_ext.map(|a| a.map(narrow));
+        common_params!(self, p, f32);
+        p.glide_slope = f32::from_f64(self.limits.glide_slope_from(self.r0, self.target.r));
+        p.a_ext = self.a_ext.map(|a| a.map(f32::from_f64));
         p
     }
 
@@ -216,7 +209,7 @@ impl Problem {
     /// That spec has no `a_ext`: it plans in vacuum.
     pub fn landing_limits_params(&self) -> landing_limits_n150::Params {
         let mut p = landing_limits_n150::Params::DEFAULT;
-        common_params!(self, p, same);
+        common_params!(self, p, f64);
         p.glide_slope = self.limits.glide_slope_from(self.r0, self.target.r);
         p.rate_max = self.limits.rate_max;
         p.aoa_max = self.limits.tilt_max;
@@ -228,7 +221,7 @@ impl Problem {
     /// Parameters of the generated launch solver.
     pub fn launch_params(&self) -> launch_n150::Params {
         let mut p = launch_n150::Params::DEFAULT;
-        common_params!(self, p, same);
+        common_params!(self, p, f64);
         p.rate_max = self.limits.rate_max;
         p.a_ext = self.a_ext;
         p
