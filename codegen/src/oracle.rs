@@ -4,6 +4,7 @@ use clarabel::algebra::CscMatrix as ClCsc;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
 use crate::problem::{Cone, ConicProblem, CscMatrix};
+use crate::template::Options;
 
 /// Solver outcome, named like clarabel's statuses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -42,9 +43,13 @@ impl Status {
 /// Solver settings the front end exposes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OracleSettings {
-    /// Gap and feasibility tolerance (clarabel's `tol_gap_abs`, `tol_gap_rel`,
-    /// `tol_feas`); clarabel's default is 1e-8.
-    pub tol: f64,
+    /// Absolute duality-gap tolerance (clarabel's `tol_gap_abs`; its
+    /// default is 1e-8).
+    pub tol_gap_abs: f64,
+    /// Relative duality-gap tolerance (`tol_gap_rel`, 1e-8).
+    pub tol_gap_rel: f64,
+    /// Feasibility tolerance (`tol_feas`, 1e-8).
+    pub tol_feas: f64,
     /// Iteration limit.
     pub max_iter: u32,
     /// Print clarabel's iteration log.
@@ -53,21 +58,51 @@ pub struct OracleSettings {
 
 impl Default for OracleSettings {
     fn default() -> Self {
-        Self {
-            tol: 1e-8,
-            max_iter: 200,
-            verbose: false,
-        }
+        Self::with_tol(1e-8)
     }
 }
 
 impl OracleSettings {
+    /// clarabel's defaults with the gap and feasibility tolerances all `tol`.
+    pub fn with_tol(tol: f64) -> Self {
+        Self {
+            tol_gap_abs: tol,
+            tol_gap_rel: tol,
+            tol_feas: tol,
+            max_iter: 200,
+            verbose: false,
+        }
+    }
+
+    /// clarabel's defaults with a spec's `[options]` tolerances and
+    /// iteration limit: what the spec's generated solver defaults to (its
+    /// `SETTINGS`), for clarabel.
+    pub fn for_spec(options: &Options) -> Self {
+        let d = Self::default();
+        Self {
+            tol_gap_abs: options.tol_gap_abs.unwrap_or(d.tol_gap_abs),
+            tol_gap_rel: options.tol_gap_rel.unwrap_or(d.tol_gap_rel),
+            tol_feas: options.tol_feas.unwrap_or(d.tol_feas),
+            max_iter: options.max_iter.unwrap_or(d.max_iter),
+            verbose: false,
+        }
+    }
+
+    /// "tolerance 1e-8", or the three tolerances when they differ.
+    pub fn describe_tolerances(&self) -> String {
+        if self.tol_gap_abs == self.tol_feas && self.tol_gap_rel == self.tol_feas {
+            format!("tolerance {:e}", self.tol_feas)
+        } else {
+            format!(
+                "tolerances gap {:e} absolute, {:e} relative, feasibility {:e}",
+                self.tol_gap_abs, self.tol_gap_rel, self.tol_feas
+            )
+        }
+    }
+
     /// Tight settings for reference solutions (objectives compared to 1e-8).
     pub fn reference() -> Self {
-        Self {
-            tol: 1e-10,
-            ..Self::default()
-        }
+        Self::with_tol(1e-10)
     }
 }
 
@@ -108,9 +143,9 @@ pub fn solve(prob: &ConicProblem, settings: &OracleSettings) -> OracleResult {
     let s = DefaultSettings::<f64> {
         verbose: settings.verbose,
         max_iter: settings.max_iter,
-        tol_gap_abs: settings.tol,
-        tol_gap_rel: settings.tol,
-        tol_feas: settings.tol,
+        tol_gap_abs: settings.tol_gap_abs,
+        tol_gap_rel: settings.tol_gap_rel,
+        tol_feas: settings.tol_feas,
         // Keep every structural entry: the pattern must not depend on values.
         presolve_enable: false,
         ..DefaultSettings::default()
@@ -151,5 +186,36 @@ pub fn solve(prob: &ConicProblem, settings: &OracleSettings) -> OracleResult {
         x: sol.x.clone(),
         s: sol.s.clone(),
         z: sol.z.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::OracleSettings;
+    use crate::template::Options;
+
+    #[test]
+    fn a_spec_without_options_gets_clarabel_defaults() {
+        let s = OracleSettings::for_spec(&Options::default());
+        assert_eq!(s, OracleSettings::default());
+        assert_eq!(s.describe_tolerances(), "tolerance 1e-8");
+    }
+
+    #[test]
+    fn a_spec_option_replaces_only_its_own_setting() {
+        let o = Options {
+            tol_feas: Some(1e-5),
+            max_iter: Some(40),
+            ..Options::default()
+        };
+        let s = OracleSettings::for_spec(&o);
+        assert_eq!(
+            (s.tol_gap_abs, s.tol_gap_rel, s.tol_feas, s.max_iter),
+            (1e-8, 1e-8, 1e-5, 40)
+        );
+        assert_eq!(
+            s.describe_tolerances(),
+            "tolerances gap 1e-8 absolute, 1e-8 relative, feasibility 1e-5"
+        );
     }
 }

@@ -35,14 +35,15 @@ pub struct Options {
     pub scalar: Scalar,
     /// Unrolling strategy.
     pub strategy: Strategy,
-    /// Default absolute gap tolerance.
-    pub tol_gap_abs: f64,
-    /// Default relative gap tolerance.
-    pub tol_gap_rel: f64,
-    /// Default feasibility tolerance.
-    pub tol_feas: f64,
-    /// Default iteration limit.
-    pub max_iter: u32,
+    /// The generated solver's default absolute gap tolerance (its
+    /// `SETTINGS`), if the spec sets one; else the runtime's for the scalar.
+    pub tol_gap_abs: Option<f64>,
+    /// Default relative gap tolerance, if the spec sets one.
+    pub tol_gap_rel: Option<f64>,
+    /// Default feasibility tolerance, if the spec sets one.
+    pub tol_feas: Option<f64>,
+    /// Default iteration limit, if the spec sets one.
+    pub max_iter: Option<u32>,
 }
 
 impl Default for Options {
@@ -50,10 +51,10 @@ impl Default for Options {
         Self {
             scalar: Scalar::F64,
             strategy: Strategy::Auto,
-            tol_gap_abs: 1e-8,
-            tol_gap_rel: 1e-8,
-            tol_feas: 1e-8,
-            max_iter: 200,
+            tol_gap_abs: None,
+            tol_gap_rel: None,
+            tol_feas: None,
+            max_iter: None,
         }
     }
 }

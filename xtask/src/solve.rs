@@ -41,12 +41,14 @@ pub struct Args {
     /// generated from this spec (its own iterations and timing).
     #[arg(long, value_enum, default_value = "clarabel")]
     solver: SolverChoice,
-    /// Gap and feasibility tolerance handed to the solver.
-    #[arg(long, default_value_t = 1e-8)]
-    tol: f64,
-    /// Iteration limit.
-    #[arg(long, default_value_t = 200)]
-    max_iter: u32,
+    /// Gap and feasibility tolerance handed to the solver (either back
+    /// end). Default: the spec's `[options]` (`tol_gap_abs`, `tol_gap_rel`,
+    /// `tol_feas`, each defaulting to 1e-8, clarabel's).
+    #[arg(long)]
+    tol: Option<f64>,
+    /// Iteration limit. Default: the spec's `max_iter`, else 200.
+    #[arg(long)]
+    max_iter: Option<u32>,
     /// Print the solver's iteration log.
     #[arg(long)]
     verbose: bool,
@@ -63,6 +65,23 @@ enum SolverChoice {
     Generated,
 }
 
+/// The tolerances and iteration limit of a solve, for either back end:
+/// `--tol` and `--max-iter` where given, else the spec's `[options]`, else
+/// clarabel's defaults (1e-8, 200 iterations). The generated back end takes
+/// them as f64 settings (`Settings::from_f64`: an f32 solver rounds them,
+/// and one left at 1e-8 becomes f32's own default, 1e-6).
+fn limits(args: &Args, t: &ProblemTemplate) -> OracleSettings {
+    let mut s = OracleSettings::for_spec(&t.options);
+    if let Some(tol) = args.tol {
+        (s.tol_gap_abs, s.tol_gap_rel, s.tol_feas) = (tol, tol, tol);
+    }
+    if let Some(m) = args.max_iter {
+        s.max_iter = m;
+    }
+    s.verbose = args.verbose;
+    s
+}
+
 /// What either back end returned.
 struct Outcome {
     solver: String,
@@ -77,16 +96,12 @@ struct Outcome {
 // the bootstrap build (no `solvers`) solves with clarabel only
 #[cfg_attr(not(feature = "solvers"), allow(unused_variables))]
 fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &ConicProblem) -> Result<Outcome, Failure> {
+    let lim = limits(args, t);
     match args.solver {
         SolverChoice::Clarabel => {
-            let settings = OracleSettings {
-                tol: args.tol,
-                max_iter: args.max_iter,
-                verbose: args.verbose,
-            };
-            let res = oracle::solve(prob, &settings);
+            let res = oracle::solve(prob, &lim);
             Ok(Outcome {
-                solver: format!("clarabel 0.11.1, tolerance {:e}", args.tol),
+                solver: format!("clarabel 0.11.1, {}", lim.describe_tolerances()),
                 status: format!("{:?}", res.status),
                 solved: res.status.is_solved(),
                 iterations: res.iterations,
@@ -103,10 +118,10 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
         SolverChoice::Generated => {
             let mut solver = crate::verify::solver_for(&t.name)?;
             let settings = generated_solver::ipm::Settings::<f64> {
-                tol_gap_abs: args.tol,
-                tol_gap_rel: args.tol,
-                tol_feas: args.tol,
-                max_iter: args.max_iter,
+                tol_gap_abs: lim.tol_gap_abs,
+                tol_gap_rel: lim.tol_gap_rel,
+                tol_feas: lim.tol_feas,
+                max_iter: lim.max_iter,
                 max_centrality_correctors: args.correctors.per_iteration,
                 on_iteration: args.verbose.then_some(print_iteration as fn(&_)),
                 ..Default::default()
@@ -124,7 +139,11 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
             let status = format!("{:?}", info.status);
             let solved = matches!(status.as_str(), "Solved" | "AlmostSolved");
             Ok(Outcome {
-                solver: format!("generated (generated-solver/src/{}), tolerance {:e}", t.name, args.tol),
+                solver: format!(
+                    "generated (generated-solver/src/{}), {}",
+                    t.name,
+                    lim.describe_tolerances()
+                ),
                 status,
                 solved,
                 iterations: info.iterations,
@@ -193,17 +212,22 @@ fn fmt_value(v: &[f64]) -> String {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
-    if !(args.tol.is_finite() && args.tol > 0.0 && args.tol < 1.0) {
+    if let Some(tol) = args.tol.filter(|t| !(t.is_finite() && *t > 0.0 && *t < 1.0)) {
         return Err(Failure::Input(Diagnostic::new(format!(
-            "`--tol {}` must be between 0 and 1",
-            args.tol
+            "`--tol {tol}` must be between 0 and 1"
         ))));
+    }
+    if args.max_iter == Some(0) {
+        return Err(Failure::Input(Diagnostic::new(
+            "`--max-iter 0`: give at least one iteration",
+        )));
     }
     let (t, mut values) = load(&args.spec, &args.params, &args.param)?;
     if let Some(i) = args.draw {
         values = codegen::draws::draw(&t.params, args.seed, i);
     }
     let prob = t.instantiate(&values)?;
+    let lim = limits(args, &t);
     let res = solve_with(args, &t, &values, &prob)?;
 
     let count = |f: fn(&Cone) -> bool| prob.cones.iter().filter(|c| f(c)).map(Cone::dim).sum::<usize>();
@@ -273,7 +297,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "problem": t.name,
             "stages": t.stages,
             "solver": res.solver,
-            "tolerance": args.tol,
+            "tolerance": lim.tol_feas,
+            "tolerances": { "gap_abs": lim.tol_gap_abs, "gap_rel": lim.tol_gap_rel, "feas": lim.tol_feas },
+            "max_iter": lim.max_iter,
             "status": res.status,
             "iterations": res.iterations,
             "objective": res.objective,

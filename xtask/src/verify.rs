@@ -97,9 +97,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             let tight = codegen::oracle::solve(
                 &prob,
                 &codegen::oracle::OracleSettings {
-                    tol: 1e-13,
                     max_iter: 1000,
-                    verbose: false,
+                    ..codegen::oracle::OracleSettings::with_tol(1e-13)
                 },
             );
             let ours = {

@@ -144,3 +144,60 @@ pub fn strategy_name(s: Strategy) -> &'static str {
         Strategy::Stage => "stage",
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::generate;
+    use crate::spec;
+
+    /// The tiny spec's text, with `options` as its `[options]` table.
+    fn tiny_with(options: &str) -> String {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../spec/tiny_n3.toml");
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        assert!(text.contains("[parameters]"), "cannot read {path}");
+        text.replacen("[parameters]", &format!("[options]\n{options}\n\n[parameters]"), 1)
+    }
+
+    /// `mod.rs` of the module generated from `text`.
+    fn mod_rs(text: &str) -> String {
+        let t = spec::from_text("tiny_n3.toml", text).unwrap_or_else(|d| panic!("{d}"));
+        let g = generate(&t, "test").unwrap_or_else(|d| panic!("{d}"));
+        let file = g.files.iter().find(|f| f.name == "mod.rs").map(|f| f.text.clone());
+        file.unwrap_or_default()
+    }
+
+    #[test]
+    fn spec_options_become_the_generated_default_settings() {
+        let text = mod_rs(&tiny_with("tol_feas = 1e-5\ntol_gap_rel = 2e-7\nmax_iter = 50"));
+        let line = text
+            .lines()
+            .find(|l| l.contains("pub const SETTINGS"))
+            .unwrap_or_default()
+            .to_owned();
+        let at = text.find(&line).unwrap_or(0);
+        let item: String = text[at..].chars().take_while(|&c| c != ';').collect();
+        for field in [
+            "tol_gap_rel: 0.0000002",
+            "tol_feas: 0.00001",
+            "max_iter: 50",
+            "..Settings::<R>::new()",
+        ] {
+            assert!(item.contains(field), "`{field}` missing from {item}");
+        }
+        assert!(
+            !item.contains("tol_gap_abs"),
+            "a tolerance the spec does not set is the runtime's: {item}"
+        );
+        assert!(
+            text.contains("`tol_feas = 1e-5`"),
+            "the doc comment names the spec's options"
+        );
+    }
+
+    #[test]
+    fn without_options_the_default_settings_are_the_runtime_ones() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../spec/tiny_n3.toml");
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        assert!(mod_rs(&text).contains("pub const SETTINGS: Settings<R> = Settings::<R>::new();"));
+    }
+}

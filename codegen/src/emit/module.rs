@@ -515,6 +515,51 @@ impl<'a> Module<'a> {
         }
     }
 
+    /// `SETTINGS`: the runtime's defaults for the scalar with the spec's
+    /// `[options]` tolerances and iteration limit.
+    fn settings(&self) -> TokenStream {
+        let o = &self.t.options;
+        let mut fields = TokenStream::new();
+        let mut set = Vec::new();
+        for (name, v) in [
+            ("tol_gap_abs", o.tol_gap_abs),
+            ("tol_gap_rel", o.tol_gap_rel),
+            ("tol_feas", o.tol_feas),
+        ] {
+            if let Some(v) = v {
+                let field = format_ident!("{name}");
+                let lit = float(v);
+                fields.extend(quote!(#field: #lit,));
+                set.push(format!("`{name} = {v:e}`"));
+            }
+        }
+        if let Some(m) = o.max_iter {
+            let lit = Literal::u32_unsuffixed(m);
+            fields.extend(quote!(max_iter: #lit,));
+            set.push(format!("`max_iter = {m}`"));
+        }
+        let text = if set.is_empty() {
+            "This spec's default settings: the runtime's for `R` (`Settings::<R>::new`); the spec's `[options]` set none of them.".to_owned()
+        } else {
+            format!(
+                "This spec's default settings: the runtime's for `R` (`Settings::<R>::new`) with the spec's `[options]`: {}.",
+                set.join(", ")
+            )
+        };
+        let docs = doc(&text);
+        if fields.is_empty() {
+            quote! {
+                #docs
+                pub const SETTINGS: Settings<R> = Settings::<R>::new();
+            }
+        } else {
+            quote! {
+                #docs
+                pub const SETTINGS: Settings<R> = Settings { #fields ..Settings::<R>::new() };
+            }
+        }
+    }
+
     /// `mod.rs`.
     pub fn solver(&self, strategy: &str) -> TokenStream {
         let t = self.t;
@@ -629,6 +674,7 @@ impl<'a> Module<'a> {
             text = format!("{d}\n\n{text}");
         }
         let docs = inner_doc(&text);
+        let settings = self.settings();
         quote! {
             #docs
             #![allow(non_snake_case, unused_parens, unused_variables, clippy::unnecessary_cast, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::identity_op, clippy::erasing_op, clippy::double_parens, clippy::needless_question_mark, clippy::manual_range_contains, clippy::assign_op_pattern, clippy::too_many_arguments)]
@@ -664,6 +710,8 @@ impl<'a> Module<'a> {
             pub const NP: usize = #np;
             /// The spec's name.
             pub const NAME: &str = #name;
+
+            #settings
 
             #bases
 

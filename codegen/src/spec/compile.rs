@@ -333,7 +333,7 @@ fn compile_options(src: &SourceFile, raw: Option<&Spanned<super::raw::RawOptions
                     .error(v.span(), "a tolerance must be a number between 0 and 1")
                     .with_label("out of range"));
             }
-            *slot = *v.get_ref();
+            *slot = Some(*v.get_ref());
         }
     }
     if let Some(m) = &r.max_iter {
@@ -342,7 +342,7 @@ fn compile_options(src: &SourceFile, raw: Option<&Spanned<super::raw::RawOptions
                 .error(m.span(), "`max_iter` must be between 1 and 10000")
                 .with_label("out of range"));
         }
-        o.max_iter = *m.get_ref() as u32;
+        o.max_iter = Some(*m.get_ref() as u32);
     }
     Ok(o)
 }

@@ -59,17 +59,22 @@ pub trait Planner {
 pub struct Generated<'a> {
     landing: &'a mut landing_n150::Solver,
     launch: &'a mut launch_n150::Solver,
-    /// Solver settings (clarabel's defaults: tolerances 1e-8).
-    pub settings: Settings<f64>,
+    /// Settings of the landing solves (the spec's defaults,
+    /// `landing_n150::SETTINGS`: clarabel's unless its `[options]` say
+    /// otherwise, tolerances 1e-8).
+    pub landing_settings: Settings<f64>,
+    /// Settings of the launch solves (`launch_n150::SETTINGS`).
+    pub launch_settings: Settings<f64>,
 }
 
 impl<'a> Generated<'a> {
-    /// Back end over two solvers, with default settings.
+    /// Back end over two solvers, with the specs' default settings.
     pub fn new(landing: &'a mut landing_n150::Solver, launch: &'a mut launch_n150::Solver) -> Self {
         Self {
             landing,
             launch,
-            settings: Settings::default(),
+            landing_settings: landing_n150::SETTINGS,
+            launch_settings: launch_n150::SETTINGS,
         }
     }
 }
@@ -114,8 +119,8 @@ fn solve_launch(solver: &mut launch_n150::Solver, problem: &Problem, settings: &
 impl Planner for Generated<'_> {
     fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
         let info = match problem.phase {
-            Phase::Landing => solve_landing(self.landing, problem, &self.settings),
-            Phase::Launch => solve_launch(self.launch, problem, &self.settings),
+            Phase::Landing => solve_landing(self.landing, problem, &self.landing_settings),
+            Phase::Launch => solve_launch(self.launch, problem, &self.launch_settings),
             Phase::Coast => return Report::rejected(Status::InvalidParameters),
         };
         let report = Report::of(&info);
@@ -129,27 +134,28 @@ impl Planner for Generated<'_> {
     }
 }
 
-/// A back end over one borrowed generated solver (type `$solver`) and its
-/// `settings` in its scalar `$r`, for problems of phase `$phase` only,
+/// A back end over one borrowed generated solver (of the generated module
+/// `$module`) and its `settings`, for problems of phase `$phase` only,
 /// whose parameters come from `Problem::$params`: any other phase is
 /// rejected as `InvalidParameters`. The attributes (the type's doc) come
 /// first.
 macro_rules! one_phase_planner {
-    ($(#[$doc:meta])* $ty:ident, $solver:ty, $r:ty, $phase:expr, $params:ident) => {
+    ($(#[$doc:meta])* $ty:ident, $module:ident, $phase:expr, $params:ident) => {
         $(#[$doc])*
         pub struct $ty<'a> {
-            solver: &'a mut $solver,
-            /// Solver settings (the scalar's defaults: in f64 clarabel's,
-            /// tolerances 1e-8; in f32 1e-6).
-            pub settings: Settings<$r>,
+            solver: &'a mut $module::Solver,
+            /// Solver settings (the spec's defaults, `SETTINGS` of its
+            /// generated module: unless its `[options]` say otherwise, the
+            /// scalar's, in f64 clarabel's, tolerances 1e-8; in f32 1e-6).
+            pub settings: Settings<$module::R>,
         }
 
         impl<'a> $ty<'a> {
-            /// Back end over `solver`, with default settings.
-            pub fn new(solver: &'a mut $solver) -> Self {
+            /// Back end over `solver`, with the spec's default settings.
+            pub fn new(solver: &'a mut $module::Solver) -> Self {
                 Self {
                     solver,
-                    settings: Settings::default(),
+                    settings: $module::SETTINGS,
                 }
             }
         }
@@ -187,8 +193,7 @@ one_phase_planner!(
     /// [`Limits::tilt_max`]: super::Limits::tilt_max
     /// [`Limits::v_max`]: super::Limits::v_max
     GeneratedLimits,
-    landing_limits_n150::Solver,
-    f64,
+    landing_limits_n150,
     Phase::Landing,
     landing_limits_params
 );
@@ -198,8 +203,7 @@ one_phase_planner!(
     /// one solver flies (the launch solver is not even linked). A launch
     /// problem is rejected as `InvalidParameters`.
     GeneratedLanding,
-    landing_n150::Solver,
-    f64,
+    landing_n150,
     Phase::Landing,
     landing_params
 );
@@ -214,8 +218,7 @@ one_phase_planner!(
     ///
     /// [`Problem::landing_f32_params`]: super::Problem::landing_f32_params
     GeneratedLandingF32,
-    landing_f32_n150::Solver,
-    f32,
+    landing_f32_n150,
     Phase::Landing,
     landing_f32_params
 );
@@ -225,8 +228,7 @@ one_phase_planner!(
     /// what a board flies whose two solvers share one region of RAM (one at a
     /// time). A landing problem is rejected as `InvalidParameters`.
     GeneratedLaunch,
-    launch_n150::Solver,
-    f64,
+    launch_n150,
     Phase::Launch,
     launch_params
 );

@@ -50,6 +50,8 @@ pub const NA: usize = 4716;
 pub const NP: usize = 0;
 /// The spec's name.
 pub const NAME: &str = "landing3d_n100";
+/// This spec's default settings: the runtime's for `R` (`Settings::<R>::new`); the spec's `[options]` set none of them.
+pub const SETTINGS: Settings<R> = Settings::<R>::new();
 static BASE_R: [u32; 101] = [
     0, 11, 22, 33, 44, 55, 66, 77, 88, 99, 110, 121, 132, 143, 154, 165, 176, 187, 198,
     209, 220, 231, 242, 253, 264, 275, 286, 297, 308, 319, 330, 341, 352, 363, 374, 385,

@@ -50,6 +50,8 @@ pub const NA: usize = 4809;
 pub const NP: usize = 0;
 /// The spec's name.
 pub const NAME: &str = "landing_n150";
+/// This spec's default settings: the runtime's for `R` (`Settings::<R>::new`); the spec's `[options]` set none of them.
+pub const SETTINGS: Settings<R> = Settings::<R>::new();
 static BASE_R: [u32; 151] = [
     0, 8, 16, 24, 32, 40, 48, 56, 64, 72, 80, 88, 96, 104, 112, 120, 128, 136, 144, 152,
     160, 168, 176, 184, 192, 200, 208, 216, 224, 232, 240, 248, 256, 264, 272, 280, 288,

@@ -50,6 +50,8 @@ pub const NA: usize = 64;
 pub const NP: usize = 6;
 /// The spec's name.
 pub const NAME: &str = "tiny_n3";
+/// This spec's default settings: the runtime's for `R` (`Settings::<R>::new`); the spec's `[options]` set none of them.
+pub const SETTINGS: Settings<R> = Settings::<R>::new();
 static BASE_R: [u32; 4] = [0, 7, 14, 21];
 static BASE_V: [u32; 4] = [2, 9, 16, 23];
 static BASE_U: [u32; 3] = [4, 11, 18];

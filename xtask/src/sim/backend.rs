@@ -20,7 +20,6 @@ use crate::Failure;
 pub struct Clarabel {
     landing: ProblemTemplate,
     launch: ProblemTemplate,
-    settings: OracleSettings,
 }
 
 impl Clarabel {
@@ -29,7 +28,6 @@ impl Clarabel {
         Ok(Self {
             landing: codegen::spec::load(&root.join("spec/landing_n150.toml"))?,
             launch: codegen::spec::load(&root.join("spec/launch_n150.toml"))?,
-            settings: OracleSettings::default(),
         })
     }
 }
@@ -84,24 +82,18 @@ impl Planner for Clarabel {
             }
             Phase::Coast => return Report::rejected(Status::InvalidParameters),
         };
-        solve_template(t, &pv, &self.settings, problem, t0, plan)
+        solve_template(t, &pv, problem, t0, plan)
     }
 }
 
-/// clarabel on `t` with the values `pv` of `problem`; a usable answer
-/// fills `plan`.
-fn solve_template(
-    t: &ProblemTemplate,
-    pv: &ParamValues,
-    settings: &OracleSettings,
-    problem: &Problem,
-    t0: f64,
-    plan: &mut Plan,
-) -> Report {
+/// clarabel on `t` with the values `pv` of `problem`, at the spec's
+/// tolerances (`OracleSettings::for_spec`, as the generated solver's
+/// `SETTINGS`); a usable answer fills `plan`.
+fn solve_template(t: &ProblemTemplate, pv: &ParamValues, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
     let Ok(prob) = t.instantiate(pv) else {
         return Report::rejected(Status::InvalidParameters);
     };
-    let res = oracle::solve(&prob, settings);
+    let res = oracle::solve(&prob, &OracleSettings::for_spec(&t.options));
     let report = Report {
         status: status(res.status),
         iterations: res.iterations,
@@ -135,7 +127,6 @@ fn solve_template(
 /// [`firmware::guidance::GeneratedLimits`].
 pub struct ClarabelLimits {
     landing: ProblemTemplate,
-    settings: OracleSettings,
 }
 
 impl ClarabelLimits {
@@ -143,7 +134,6 @@ impl ClarabelLimits {
     pub fn load(root: &Path) -> Result<Self, Failure> {
         Ok(Self {
             landing: codegen::spec::load(&root.join("spec/landing_limits_n150.toml"))?,
-            settings: OracleSettings::default(),
         })
     }
 }
@@ -158,7 +148,7 @@ impl Planner for ClarabelLimits {
             return Report::rejected(Status::InvalidParameters);
         }
         let pv = values(&self.landing, |i| p.values(i).map(<[f64]>::to_vec));
-        solve_template(&self.landing, &pv, &self.settings, problem, t0, plan)
+        solve_template(&self.landing, &pv, problem, t0, plan)
     }
 }
 
