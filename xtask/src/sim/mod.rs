@@ -99,6 +99,11 @@ pub enum SolverChoice {
     Generated,
     /// clarabel 0.11 on the same specs.
     Clarabel,
+    /// The f32 solver generated from spec/landing_f32_n150.toml
+    /// (landing_n150 in single precision, its KKT factorisation in f64):
+    /// landings only (cases b and c, tpuf-study).
+    #[value(name = "generated-f32")]
+    GeneratedF32,
 }
 
 impl SolverChoice {
@@ -106,6 +111,7 @@ impl SolverChoice {
         match self {
             SolverChoice::Generated => "generated",
             SolverChoice::Clarabel => "clarabel",
+            SolverChoice::GeneratedF32 => "generated-f32",
         }
     }
 }
@@ -331,10 +337,24 @@ fn open_loop<P: Planner>(case: &Case, guidance: &Guidance, outcome: &Outcome, pl
 /// Flies one case as the arguments say.
 pub fn run_case(case: &Case, solver: SolverChoice, guidance: Guidance, aero: bool) -> Result<Run, Failure> {
     let (policy, period) = (guidance.policy, guidance.period);
+    if solver == SolverChoice::GeneratedF32 && case.scenario(&guidance, aero).launch.is_some() {
+        return Err(Failure::Input(
+            codegen::diag::Diagnostic::new(format!(
+                "case {} has a launch, and the f32 solver (spec/landing_f32_n150.toml) plans landings only",
+                case.id
+            ))
+            .with_help("fly case b or c with `--solver generated-f32`, or case a, d or e with `--solver generated`"),
+        ));
+    }
     let ((outcome, log, solves, wall, ignited), open) = match solver {
         SolverChoice::Generated => {
             let flown = fly_with(case, &guidance, aero, GeneratedOwned::new());
             let open = open_loop(case, &guidance, &flown.0, &mut GeneratedOwned::new());
+            (flown, open)
+        }
+        SolverChoice::GeneratedF32 => {
+            let flown = fly_with(case, &guidance, aero, GeneratedF32Owned::new());
+            let open = open_loop(case, &guidance, &flown.0, &mut GeneratedF32Owned::new());
             (flown, open)
         }
         SolverChoice::Clarabel => {
@@ -448,6 +468,10 @@ mod tests {
         assert_eq!(
             out_name(&["sim", "c", "--solver", "clarabel", "--horizon", "tpuf", "--tpuf", "0.5"]),
             "c-clarabel-tpuf0.5"
+        );
+        assert_eq!(
+            out_name(&["sim", "b", "--solver", "generated-f32"]),
+            "b-generated-f32-ttg"
         );
         assert_eq!(
             out_name(&["sim", "d", "--drag-guidance", "--throttle", "0.9"]),

@@ -339,7 +339,17 @@ fn fly(
         (SolverChoice::Generated, Plans::PointMass) => fly_with(&s, GeneratedOwned::new()),
         (SolverChoice::Clarabel, Plans::Limited) => fly_with(&s, ClarabelLimits::load(&root)?),
         (SolverChoice::Clarabel, Plans::PointMass) => fly_with(&s, Clarabel::load(&root)?),
+        (SolverChoice::GeneratedF32, _) => return Err(f32_refused()),
     })
+}
+
+/// b-rigid flies the limits spec (spec/landing_limits_n150.toml), which has
+/// no f32 twin.
+fn f32_refused() -> Failure {
+    Failure::Input(
+        codegen::diag::Diagnostic::new("b-rigid flies landing_limits_n150, which has no f32 solver")
+            .with_help("fly b-rigid with `--solver generated` or `--solver clarabel`"),
+    )
 }
 
 /// The coarse grid of side-thrust limits, as fractions of one engine.
@@ -443,6 +453,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let Some(case) = cases::find("b") else {
         return Err(Failure::Failed("no case `b`".to_string()));
     };
+    if args.solver == SolverChoice::GeneratedF32 {
+        return Err(f32_refused());
+    }
     if !(args.period > 0.0 && args.period <= 10.0) {
         return Err(Failure::Input(
             codegen::diag::Diagnostic::new(format!("--period {} is outside (0, 10] s", args.period))
