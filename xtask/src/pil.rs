@@ -44,7 +44,7 @@ use crate::firmware as images;
 /// The specs whose solver a controller image can fly: the guidance's
 /// landing solver (`qemu-controller`) and its f32 twin
 /// (`qemu-controller-f32`, landings only).
-const PIL_SPECS: [&str; 2] = ["landing_n150", F32_SPEC];
+pub(crate) const PIL_SPECS: [&str; 2] = ["landing_n150", F32_SPEC];
 /// The f32 landing spec.
 const F32_SPEC: &str = "landing_f32_n150";
 

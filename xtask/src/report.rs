@@ -9,10 +9,11 @@
 //!   (`PROBE_SPEC=none`) so the solver's share is the difference; the
 //!   target's `size_of` of its `Solver` and `Params`; and the panic link
 //!   check.
-//! - For landing_n150, the solver the guidance flies: the board images
-//!   (`cargo xtask firmware`), their flash and RAM against the controller's
-//!   budget, and the real-time budget: case B in closed loop on the
-//!   emulated Cortex-M7 (`cargo xtask pil landing_n150`), the estimated
+//! - For landing_n150, the solver the guidance flies, and landing_f32_n150,
+//!   its f32 twin: the board images (`cargo xtask firmware`; the f32 one
+//!   has the emulated controller's only), their flash and RAM against the
+//!   controller's budget, and the real-time budget: case B in closed loop
+//!   on the emulated Cortex-M7 (`cargo xtask pil SPEC`), the estimated
 //!   solve and guidance-step times against the 20 ms target and the
 //!   guidance period.
 
@@ -117,8 +118,24 @@ fn share(s: &Sizes, b: &Sizes) -> [i64; 6] {
     std::array::from_fn(|i| diff(s[i], b[i]))
 }
 
-/// The spec whose solver the guidance and the board images fly.
-const GUIDANCE_SPEC: &str = "landing_n150";
+/// The board images that fly the solver of spec `name` (`cargo xtask
+/// firmware`), built and measured with its report: the f64 landing solver's
+/// emulated controller and Teensy images, the f32 one's emulated image; none
+/// for the other specs.
+fn board_images(tc: cross::Toolchain, name: &str) -> Result<Vec<crate::firmware::Image>, Failure> {
+    if matches!(name, "landing_n150" | "landing_f32_n150") {
+        eprintln!("    board images (cargo xtask firmware)");
+    }
+    Ok(match name {
+        "landing_n150" => vec![
+            crate::firmware::build_qemu_controller(tc)?,
+            crate::firmware::build_teensy_controller(tc)?,
+            crate::firmware::build_teensy_flight(tc)?,
+        ],
+        "landing_f32_n150" => vec![crate::firmware::build_qemu_controller_f32(tc)?],
+        _ => Vec::new(),
+    })
+}
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
@@ -160,20 +177,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         });
     }
     let panics = cross::panic_report(tc, &name, &rows[0].elf)?;
-    // The board images fly the guidance's landing solver: built and
-    // measured with its report.
-    let images = if name == GUIDANCE_SPEC {
-        eprintln!("    board images (cargo xtask firmware)");
-        vec![
-            crate::firmware::build_qemu_controller(tc)?,
-            crate::firmware::build_teensy_controller(tc)?,
-            crate::firmware::build_teensy_flight(tc)?,
-        ]
-    } else {
-        Vec::new()
-    };
-    let budget = if name == GUIDANCE_SPEC {
-        Some(real_time_budget()?)
+    let images = board_images(tc, &name)?;
+    // the specs `cargo xtask pil` flies on the emulated controller
+    let budget = if crate::pil::PIL_SPECS.contains(&name.as_str()) {
+        Some(real_time_budget(&name)?)
     } else {
         None
     };
@@ -297,21 +304,23 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The real-time budget of the guidance's solver: `cargo xtask pil
-/// landing_n150 --json` (case B in closed loop on the emulated Cortex-M7),
-/// its figures as JSON.
-fn real_time_budget() -> Result<serde_json::Value, Failure> {
-    eprintln!("    real-time budget: cargo xtask pil {GUIDANCE_SPEC} (case B on QEMU, about 40 s)");
+/// The real-time budget of the solver of spec `name` in the guidance:
+/// `cargo xtask pil NAME --json` (case B in closed loop on the emulated
+/// Cortex-M7), its figures as JSON.
+fn real_time_budget(name: &str) -> Result<serde_json::Value, Failure> {
+    eprintln!("    real-time budget: cargo xtask pil {name} (case B on QEMU, about a minute)");
     let exe = std::env::current_exe().map_err(|e| Failure::Failed(format!("cannot find this xtask binary: {e}")))?;
-    let path = cross::workspace_root().join("target").join("pil-report.json");
+    let path = cross::workspace_root()
+        .join("target")
+        .join(format!("pil-report-{name}.json"));
     let out = Command::new(exe)
-        .args(["pil", GUIDANCE_SPEC, "--json"])
+        .args(["pil", name, "--json"])
         .arg(&path)
         .output()
         .map_err(|e| Failure::Failed(format!("cannot run cargo xtask pil: {e}")))?;
     if !out.status.success() {
         return Err(Failure::Failed(format!(
-            "cargo xtask pil {GUIDANCE_SPEC} failed ({}):\n{}{}",
+            "cargo xtask pil {name} failed ({}):\n{}{}",
             out.status,
             String::from_utf8_lossy(&out.stdout),
             String::from_utf8_lossy(&out.stderr)
