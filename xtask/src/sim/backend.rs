@@ -17,6 +17,7 @@ use crate::Failure;
 /// clarabel on the spec templates of `spec/landing_n150.toml` and
 /// `spec/launch_n150.toml`, given the very parameters the generated
 /// solvers get ([`Problem::landing_params`], [`Problem::launch_params`]).
+#[derive(Clone)]
 pub struct Clarabel {
     landing: ProblemTemplate,
     launch: ProblemTemplate,

@@ -11,12 +11,13 @@ use std::time::Instant;
 
 use codegen::draws::Rng;
 use firmware::flight::{self, End, Scenario};
-use firmware::guidance::{Burn, Estimate, Horizon, Ignition, Mpc, Phase};
+use firmware::guidance::{Burn, Estimate, Horizon, Ignition, Mpc, Phase, Planner};
 use firmware::plant::{self, Planet, State2, Vehicle};
 use plotters::prelude::*;
 use serde_json::json;
 
-use super::backend::GeneratedOwned;
+use super::SolverChoice;
+use super::backend::{Clarabel, GeneratedF32Owned, GeneratedOwned};
 use super::cases::{Case, Guidance, LegSpec, PAD};
 use super::record::{BurnTally, LOSSY_SHARE};
 use crate::Failure;
@@ -45,6 +46,12 @@ pub struct Args {
     /// `--only 19,109` to replay the misses a summary lists).
     #[arg(long, value_delimiter = ',', value_name = "I,J,…")]
     only: Vec<usize>,
+    /// Solver back end of the guidance (see `cargo xtask sim --help`):
+    /// `generated-f32` flies every run with the f32 landing solver. Whether
+    /// a run is landable is judged with the f64 generated solver whatever
+    /// flies it, so campaigns of different back ends count the same runs.
+    #[arg(long, value_enum, default_value = "generated")]
+    solver: SolverChoice,
     /// Horizon policy (see `cargo xtask sim --help`).
     #[arg(long, value_enum, default_value = "ttg")]
     horizon: super::HorizonChoice,
@@ -162,8 +169,16 @@ fn without_glide_slope(mut s: Scenario, share: f64) -> Scenario {
 /// The share of the current elevation the closed loop's cone takes.
 const GLIDE_SLOPE_SHARE: f64 = 0.5;
 
-/// Flies run `i` of campaign `c` with `guidance`, and judges it landable.
-fn fly_one(c: &Campaign, guidance: &Guidance, seed: u64, i: usize, planner: &mut GeneratedOwned) -> RunResult {
+/// Flies run `i` of campaign `c` with `guidance` and `planner`, and judges
+/// it landable with `judge` (the f64 generated solvers, whatever flies).
+fn fly_one<P: Planner>(
+    c: &Campaign,
+    guidance: &Guidance,
+    seed: u64,
+    i: usize,
+    judge: &mut GeneratedOwned,
+    planner: &mut P,
+) -> RunResult {
     let start = initial(c, seed, i);
     let horizon = MAX_HORIZON * (start.x.hypot(start.z) / (BOX * 2f64.sqrt())).clamp(0.05, 1.0);
     let case = Case {
@@ -204,7 +219,7 @@ fn fly_one(c: &Campaign, guidance: &Guidance, seed: u64, i: usize, planner: &mut
             v: [start.vx, start.vz],
             m: start.m,
         };
-        mpc.begin(planner, Phase::Landing, leg.config, leg.mission, 0.0, &est)
+        mpc.begin(judge, Phase::Landing, leg.config, leg.mission, 0.0, &est)
             .is_some()
     });
     let scenario = case.scenario(guidance, true);
@@ -571,6 +586,40 @@ fn merge(args: &Args) -> Result<(), Failure> {
     write_outputs(&out, &name, "", thesis, &runs, None)
 }
 
+/// The runs of a campaign still to fly, shared by its worker threads.
+struct Queue<'a> {
+    c: &'a Campaign,
+    guidance: &'a Guidance,
+    seed: u64,
+    todo: &'a [usize],
+    next: &'a AtomicUsize,
+    results: &'a Mutex<Vec<RunResult>>,
+    clock: Instant,
+}
+
+impl Queue<'_> {
+    /// One worker: flies runs with `planner` until none are left, with a
+    /// progress line.
+    fn work<P: Planner>(&self, judge: &mut GeneratedOwned, planner: &mut P) {
+        loop {
+            let k = self.next.fetch_add(1, Ordering::Relaxed);
+            let Some(&i) = self.todo.get(k) else { break };
+            let r = fly_one(self.c, self.guidance, self.seed, i, judge, planner);
+            let mut all = self.results.lock().unwrap_or_else(|e| e.into_inner());
+            all.push(r);
+            let done = all.len();
+            let landed = all.iter().filter(|r| r.landed(0.5, 0.5)).count();
+            let el = self.clock.elapsed().as_secs_f64();
+            let eta = el / done as f64 * (self.todo.len() - done) as f64;
+            eprint!(
+                "\r{}: {done}/{} runs, {landed} landed, {el:.0} s elapsed, ~{eta:.0} s to go   ",
+                self.c.name,
+                self.todo.len()
+            );
+        }
+    }
+}
+
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
     if args.test == "merge" {
@@ -613,25 +662,27 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let results = Mutex::new(Vec::new());
     let clock = Instant::now();
     let seed = args.seed;
+    let clarabel = match args.solver {
+        SolverChoice::Clarabel => Some(Clarabel::load(&crate::cross::workspace_root())?),
+        _ => None,
+    };
+    let queue = Queue {
+        c: &c,
+        guidance: &guidance,
+        seed,
+        todo: &todo,
+        next: &next,
+        results: &results,
+        clock,
+    };
     std::thread::scope(|s| {
         for _ in 0..threads {
             let _ = std::thread::Builder::new().stack_size(256 << 20).spawn_scoped(s, || {
-                let mut planner = GeneratedOwned::new();
-                loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&i) = todo.get(k) else { break };
-                    let r = fly_one(&c, &guidance, seed, i, &mut planner);
-                    let mut all = results.lock().unwrap_or_else(|e| e.into_inner());
-                    all.push(r);
-                    let done = all.len();
-                    let landed = all.iter().filter(|r| r.landed(0.5, 0.5)).count();
-                    let el = clock.elapsed().as_secs_f64();
-                    let eta = el / done as f64 * (todo.len() - done) as f64;
-                    eprint!(
-                        "\r{}: {done}/{} runs, {landed} landed, {el:.0} s elapsed, ~{eta:.0} s to go   ",
-                        c.name,
-                        todo.len()
-                    );
+                let mut judge = GeneratedOwned::new();
+                match (args.solver, &clarabel) {
+                    (SolverChoice::Clarabel, Some(cl)) => queue.work(&mut judge, &mut cl.clone()),
+                    (SolverChoice::GeneratedF32, _) => queue.work(&mut judge, &mut GeneratedF32Owned::new()),
+                    _ => queue.work(&mut judge, &mut GeneratedOwned::new()),
                 }
             });
         }
@@ -645,9 +696,13 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .shard
             .as_ref()
             .map_or(String::new(), |_| format!("-shard{shard}of{shards}"));
-        crate::cross::workspace_root().join(format!("target/mc/{}{variant}{suffix}", c.name))
+        let solver = match args.solver {
+            SolverChoice::Generated => String::new(),
+            other => format!("-{}", other.name()),
+        };
+        crate::cross::workspace_root().join(format!("target/mc/{}{variant}{solver}{suffix}", c.name))
     });
-    let described = if variant.is_empty() {
+    let mut described = if variant.is_empty() {
         String::new()
     } else {
         format!(
@@ -657,6 +712,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             args.period
         )
     };
+    if args.solver != SolverChoice::Generated {
+        let flown = format!(
+            "Flown with the `{}` back end (landable judged with the f64 generated solver).",
+            args.solver.name()
+        );
+        described = if described.is_empty() {
+            flown
+        } else {
+            format!("{described} {flown}")
+        };
+    }
     write_outputs(&dir, c.name, &described, c.thesis, &runs, Some(wall))
 }
 
@@ -670,9 +736,9 @@ mod tests {
         let (a, b) = std::thread::Builder::new()
             .stack_size(256 << 20)
             .spawn(move || {
-                let mut p = GeneratedOwned::new();
-                let a = fly_one(&c, &Guidance::DEFAULT, 7, 3, &mut p);
-                let b = fly_one(&c, &Guidance::DEFAULT, 7, 3, &mut GeneratedOwned::new());
+                let (mut judge, mut p) = (GeneratedOwned::new(), GeneratedOwned::new());
+                let a = fly_one(&c, &Guidance::DEFAULT, 7, 3, &mut judge, &mut p);
+                let b = fly_one(&c, &Guidance::DEFAULT, 7, 3, &mut judge, &mut GeneratedOwned::new());
                 (a, b)
             })
             .and_then(|h| h.join().map_err(|_| std::io::Error::other("panicked")))
