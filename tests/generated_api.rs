@@ -181,3 +181,48 @@ fn solution_summaries_for_fixed_parameters() {
         insta::assert_snapshot!(out);
     });
 }
+
+/// A solve that takes its last step back must end on the iterate before it,
+/// not on a rounding of it: in f32, the step of iteration 22 on these
+/// parameters grew τ about 10⁸-fold and went backwards; taken back by
+/// subtraction it left τ ≈ 0, and the solver returned `AlmostSolved` with
+/// an infinite solution (MC1 with the f32 solver crashed three runs on it).
+#[test]
+fn an_f32_solve_that_takes_its_step_back_returns_the_iterate_before() {
+    on_big_stack(|| {
+        let name = "landing_f32_n150";
+        let t = spec(name);
+        let mut v = codegen::params::ParamValues::defaults(&t.params);
+        let path = root().join("tests/data/landing_f32_step_taken_back.toml");
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        v.apply_file(
+            &t.params,
+            &codegen::diag::SourceFile::new(path.display().to_string(), text),
+        )
+        .unwrap_or_else(|d| panic!("{d}"));
+        let prob = t.instantiate(&v).unwrap();
+        let mut s = generated_solver::boxed(name).unwrap();
+        let slices: Vec<&[f64]> = v.values.iter().map(Vec::as_slice).collect();
+        let info = s.solve_dyn(&slices, &Settings::default());
+        assert!(
+            matches!(info.status, Status::Solved | Status::AlmostSolved),
+            "{:?} after {} iterations",
+            info.status,
+            info.iterations
+        );
+        let x = s.primal_f64();
+        assert!(
+            x.iter().all(|v| v.is_finite()),
+            "a usable status with a non-finite solution"
+        );
+        let ours = codegen::solution::objective(&prob, &x);
+        let reference = codegen::oracle::solve(&prob, &codegen::oracle::OracleSettings::reference());
+        assert_eq!(reference.status, codegen::oracle::Status::Solved);
+        let rel = (ours - reference.objective).abs() / reference.objective.abs().max(1.0);
+        assert!(
+            rel <= codegen::verify::objective_target(&t),
+            "objective {ours} against clarabel's {}",
+            reference.objective
+        );
+    });
+}

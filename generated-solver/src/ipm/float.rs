@@ -40,6 +40,17 @@ pub trait Float:
     const NORM_SMALL_SCALE: Self;
     /// See [`Float::NORM_SMALL`].
     const NORM_BIG_SCALE: Self;
+    /// Whether the interior-point loop keeps a copy of the iterate each
+    /// step leaves, to go back to it exactly, rather than taking the step
+    /// back (x − αΔx after x + αΔx), which restores x only up to ε·|αΔx|.
+    /// f32 keeps the copy: a step that grew τ by ~10⁸, taken back for going
+    /// backwards, left τ ≈ 0 and landing_f32_n150's solution infinite under
+    /// an AlmostSolved status (MC1 with `--solver generated-f32`: three
+    /// crashes, session 19). f64 takes the step back: its ε leaves the
+    /// previous iterate within 10⁻⁸ of itself up to steps 10⁸ times longer
+    /// than it, and the copy would cost 1.4 % of a Cortex-M7 solve's
+    /// instructions (`cargo xtask pil landing_n150`, median 62.3 → 63.1 ms).
+    const KEEPS_ITERATE: bool;
     /// The scalar of the KKT factorisation and its triangular solves: f64
     /// for both scalar types. The quasi-definite factorisation of the
     /// landing problems eliminates equality rows whose pivots are the static
@@ -111,6 +122,7 @@ impl Float for f64 {
     const NORM_BIG: Self = f64::from_bits(0x5E50_0000_0000_0000); // 2^486
     const NORM_SMALL_SCALE: Self = f64::from_bits(0x6180_0000_0000_0000); // 2^537
     const NORM_BIG_SCALE: Self = f64::from_bits(0x1E50_0000_0000_0000); // 2^-538
+    const KEEPS_ITERATE: bool = false;
     type Wide = f64;
     #[inline(always)]
     fn widen(self) -> f64 {
@@ -160,6 +172,7 @@ impl Float for f32 {
     const NORM_BIG: Self = f32::from_bits(0x5980_0000); // 2^52
     const NORM_SMALL_SCALE: Self = f32::from_bits(0x6500_0000); // 2^75
     const NORM_BIG_SCALE: Self = f32::from_bits(0x1980_0000); // 2^-76
+    const KEEPS_ITERATE: bool = true;
     type Wide = f64;
     #[inline(always)]
     fn widen(self) -> f64 {

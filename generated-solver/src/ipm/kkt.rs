@@ -457,6 +457,7 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
         refine_steps,
         dots2,
         norm_qb,
+        ..
     } = kkt;
     let Step { xz, s: offset, .. } = step;
     let affine = Rhs::Step {

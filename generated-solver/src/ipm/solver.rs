@@ -6,7 +6,7 @@
 use super::cones::{degree, shift_to_interior};
 #[cfg(feature = "centrality-correctors")]
 use super::corrector;
-use super::linalg::fill;
+use super::linalg::{all_finite, fill};
 use super::problem::Problem;
 use super::termination::Progress;
 use super::workspace::Workspace;
@@ -60,9 +60,9 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         if pr.check_termination(&ws.res, settings, iter) {
             if pr.info.status == Status::InsufficientProgress {
                 // back to the previous iterate (check_termination flags
-                // this only after a step, still in ws.step, of length α)
+                // this only after a step, of length α)
                 pr.reset_to_prev();
-                step::undo_step(ws, alpha);
+                step::take_back(ws, alpha);
             }
             break;
         }
@@ -71,7 +71,7 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
             if alpha > T::ZERO && backtracks < MAX_BACKTRACKS {
                 // the step's rounding left a cone's point on its boundary:
                 // take half of it, and look at that iterate instead
-                step::undo_step(ws, alpha);
+                step::take_back(ws, alpha);
                 alpha *= T::from_f64(0.5);
                 step::add_step(ws, alpha);
                 backtracks += 1;
@@ -125,6 +125,12 @@ pub(super) fn run<T: Float, const N: usize, const M: usize, const D: usize, cons
         pr.check_convergence_almost(&ws.res, settings);
     }
     unscale(ws, pr.info.status);
+    // a solution the caller would act on must be a number: what went wrong
+    // on the way (e.g. τ lost to rounding) is a numerical error, not a plan
+    let usable = matches!(pr.info.status, Status::Solved | Status::AlmostSolved);
+    if usable && !(all_finite(&ws.x) && all_finite(&ws.s) && all_finite(&ws.z)) {
+        pr.info.status = Status::NumericalError;
+    }
     pr.info
 }
 

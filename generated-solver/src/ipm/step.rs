@@ -87,11 +87,15 @@ pub(super) fn step_length<T: Float, const N: usize, const M: usize, const D: usi
     finish_step(&prob.st.cone_groups, &ws.scaling, dz, &mut st.s, &ws.z, &ws.s, alpha)
 }
 
-/// (x, s, z, τ, κ) += α·step.
+/// (x, s, z, τ, κ) += α·step, the iterate it leaves kept first when
+/// [`Float::KEEPS_ITERATE`] (see [`keep_iterate`]).
 pub(super) fn add_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     ws: &mut Workspace<T, N, M, D, F, S>,
     alpha: T,
 ) {
+    if T::KEEPS_ITERATE {
+        keep_iterate(ws);
+    }
     let Workspace {
         x,
         s,
@@ -115,13 +119,64 @@ pub(super) fn add_step<T: Float, const N: usize, const M: usize, const D: usize,
     *kappa += alpha * step.kappa;
 }
 
-/// Undoes [`add_step`] with the same α (restoring the previous iterate up to
-/// rounding).
-pub(super) fn undo_step<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+/// Back to the iterate the last [`add_step`] (of length α) left: its copy
+/// when [`Float::KEEPS_ITERATE`], else the step taken back.
+pub(super) fn take_back<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     ws: &mut Workspace<T, N, M, D, F, S>,
     alpha: T,
 ) {
-    add_step(ws, -alpha);
+    if T::KEEPS_ITERATE {
+        restore_iterate(ws);
+    } else {
+        add_step(ws, -alpha);
+    }
+}
+
+/// Keeps the iterate (x, s, z, τ, κ): x and s in `kkt.e` (N + M = D
+/// values), z in the second part of `kkt.y` (M values), τ and κ beside
+/// them. Both vectors are scratch until the next iteration's solves, and of
+/// them the residuals use only the first N values of `kkt.y` (for Px).
+fn keep_iterate<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    ws: &mut Workspace<T, N, M, D, F, S>,
+) {
+    move_iterate(ws, true);
+}
+
+/// Back to the iterate [`keep_iterate`] kept, exactly.
+fn restore_iterate<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    ws: &mut Workspace<T, N, M, D, F, S>,
+) {
+    move_iterate(ws, false);
+}
+
+/// The iterate into its kept copy (`keep`), or back.
+fn move_iterate<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
+    ws: &mut Workspace<T, N, M, D, F, S>,
+    keep: bool,
+) {
+    let Workspace {
+        x,
+        s,
+        z,
+        tau,
+        kappa,
+        kkt,
+        ..
+    } = ws;
+    let (px, ps) = halves_mut(&mut kkt.e, N);
+    let pz = halves_mut(&mut kkt.y, N).1;
+    let tk = &mut kkt.prev_tau_kappa;
+    if keep {
+        copy(px, x);
+        copy(ps, s);
+        copy(pz, z);
+        *tk = [*tau, *kappa];
+    } else {
+        copy(x, px);
+        copy(s, ps);
+        copy(z, pz);
+        [*tau, *kappa] = *tk;
+    }
 }
 
 /// The Newton system of the combined step: what the correctors re-solve.

@@ -13,6 +13,7 @@ pub(super) struct Progress<T> {
     prev_res_dual: T,
     prev_gap_abs: T,
     prev_gap_rel: T,
+    prev_ktratio: T,
 }
 
 impl<T: Float> Progress<T> {
@@ -26,6 +27,7 @@ impl<T: Float> Progress<T> {
             prev_res_dual: T::ZERO,
             prev_gap_abs: T::ZERO,
             prev_gap_rel: T::ZERO,
+            prev_ktratio: T::ZERO,
         }
     }
 
@@ -117,6 +119,7 @@ impl<T: Float> Progress<T> {
         self.prev_res_dual = i.res_dual;
         self.prev_gap_abs = i.gap_abs;
         self.prev_gap_rel = i.gap_rel;
+        self.prev_ktratio = i.ktratio;
     }
 
     /// Restores the previous iterate's figures.
@@ -128,6 +131,7 @@ impl<T: Float> Progress<T> {
         i.res_dual = self.prev_res_dual;
         i.gap_abs = self.prev_gap_abs;
         i.gap_rel = self.prev_gap_rel;
+        i.ktratio = self.prev_ktratio;
     }
 
     fn check_convergence_full<const N: usize, const M: usize>(&mut self, res: &Residuals<T, N, M>, s: &Settings<T>) {

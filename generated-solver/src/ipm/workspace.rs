@@ -242,6 +242,10 @@ pub(super) struct KktWork<T, const D: usize> {
     /// ‖[−q; b]‖∞ of the equilibrated data: the size of the right-hand
     /// side of every iteration's [x₂; z₂] solve, taken once per solve.
     pub(super) norm_qb: T,
+    /// (τ, κ) of the previous iterate, when the scalar keeps it
+    /// ([`Float::KEEPS_ITERATE`](super::Float::KEEPS_ITERATE)); its x, s
+    /// and z are in `e` and the second part of `y` then.
+    pub(super) prev_tau_kappa: [T; 2],
 }
 
 impl<T: Float, const D: usize> KktWork<T, D> {
@@ -253,6 +257,7 @@ impl<T: Float, const D: usize> KktWork<T, D> {
             refine_steps: false,
             dots2: [T::ZERO; 3],
             norm_qb: T::ZERO,
+            prev_tau_kappa: [T::ZERO; 2],
         }
     }
 }
