@@ -32,6 +32,13 @@ const QEMU_CONTROLLER: &str = "qemu-controller";
 /// The f32 binary of [`QEMU_CONTROLLER`]: the landing solver of
 /// `spec/landing_f32_n150.toml` (landings only).
 const QEMU_CONTROLLER_F32: &str = "qemu-controller-f32";
+/// The specs whose solver a controller image can fly: the guidance's
+/// landing solver (`qemu-controller`) and its f32 twin
+/// (`qemu-controller-f32`, landings only).
+pub(crate) const PIL_SPECS: [&str; 2] = ["landing_n150", F32_SPEC];
+/// The f32 landing spec.
+pub(crate) const F32_SPEC: &str = "landing_f32_n150";
+
 const OBJCOPY: &str = "arm-none-eabi-objcopy";
 /// RAM the QEMU controller's link script gives `.data`, `.bss` and the
 /// stack (mps2-an500's SSRAM2/3; `firmware/qemu-controller/memory.x`).

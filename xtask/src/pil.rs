@@ -39,14 +39,7 @@ use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
 
 use crate::Failure;
 use crate::cross;
-use crate::firmware as images;
-
-/// The specs whose solver a controller image can fly: the guidance's
-/// landing solver (`qemu-controller`) and its f32 twin
-/// (`qemu-controller-f32`, landings only).
-pub(crate) const PIL_SPECS: [&str; 2] = ["landing_n150", F32_SPEC];
-/// The f32 landing spec.
-const F32_SPEC: &str = "landing_f32_n150";
+use crate::firmware::{self as images, F32_SPEC, PIL_SPECS};
 
 /// `SPEC` of `cargo xtask pil`: a module name of [`PIL_SPECS`], or the path
 /// of its spec file.

@@ -179,7 +179,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let panics = cross::panic_report(tc, &name, &rows[0].elf)?;
     let images = board_images(tc, &name)?;
     // the specs `cargo xtask pil` flies on the emulated controller
-    let budget = if crate::pil::PIL_SPECS.contains(&name.as_str()) {
+    let budget = if crate::firmware::PIL_SPECS.contains(&name.as_str()) {
         Some(real_time_budget(&name)?)
     } else {
         None

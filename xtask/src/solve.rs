@@ -138,11 +138,27 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
             let x = solver.primal_f64();
             let status = format!("{:?}", info.status);
             let solved = matches!(status.as_str(), "Solved" | "AlmostSolved");
+            // what the solver runs at: an f32 one takes its own default
+            // where the f64 default is asked (`Settings::from_f64`)
+            let ran = match t.options.scalar {
+                codegen::template::Scalar::F64 => lim,
+                codegen::template::Scalar::F32 => {
+                    let s32 = generated_solver::ipm::Settings::<f32>::from_f64(&settings);
+                    // the f32 value's shortest decimal (1e-6, not 9.99…e-7)
+                    let wide = |v: f32| v.to_string().parse().unwrap_or(f64::from(v));
+                    OracleSettings {
+                        tol_gap_abs: wide(s32.tol_gap_abs),
+                        tol_gap_rel: wide(s32.tol_gap_rel),
+                        tol_feas: wide(s32.tol_feas),
+                        ..lim
+                    }
+                }
+            };
             Ok(Outcome {
                 solver: format!(
                     "generated (generated-solver/src/{}), {}",
                     t.name,
-                    lim.describe_tolerances()
+                    ran.describe_tolerances()
                 ),
                 status,
                 solved,
