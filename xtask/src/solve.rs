@@ -43,7 +43,8 @@ pub struct Args {
     solver: SolverChoice,
     /// Gap and feasibility tolerance handed to the solver (either back
     /// end). Default: the spec's `[options]` (`tol_gap_abs`, `tol_gap_rel`,
-    /// `tol_feas`, each defaulting to 1e-8, clarabel's).
+    /// `tol_feas`, each defaulting to 1e-8, clarabel's; a generated f32
+    /// solver runs at its own 1e-6 where 1e-8 is left, and says so).
     #[arg(long)]
     tol: Option<f64>,
     /// Iteration limit. Default: the spec's `max_iter`, else 200.
