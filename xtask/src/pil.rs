@@ -472,12 +472,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     // the f32 image has no launch solver
     let f32 = args.spec == F32_SPEC;
     if f32 && scenario.launch.is_some() {
-        return Err(Failure::Input(
-            Diagnostic::new(format!(
-                "case {} has a launch, and the f32 image flies landings only",
-                args.case
-            ))
-            .with_help("fly case b or c with landing_f32_n150, or case d or e with landing_n150"),
+        return Err(crate::sim::f32_has_no_launch(
+            &args.case,
+            "fly case b or c with landing_f32_n150, or case d or e with landing_n150",
         ));
     }
     // what the files of this run in target/pil/ start with

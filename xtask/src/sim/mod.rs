@@ -334,16 +334,24 @@ fn open_loop<P: Planner>(case: &Case, guidance: &Guidance, outcome: &Outcome, pl
     Some((search.propellant, below))
 }
 
+/// The error for a case with a launch flown by the f32 landing solver
+/// (`sim --solver generated-f32`, `pil landing_f32_n150`), with `help`.
+pub(crate) fn f32_has_no_launch(case: &str, help: &str) -> Failure {
+    Failure::Input(
+        codegen::diag::Diagnostic::new(format!(
+            "case {case} has a launch, and the f32 solver (spec/landing_f32_n150.toml) plans landings only"
+        ))
+        .with_help(help),
+    )
+}
+
 /// Flies one case as the arguments say.
 pub fn run_case(case: &Case, solver: SolverChoice, guidance: Guidance, aero: bool) -> Result<Run, Failure> {
     let (policy, period) = (guidance.policy, guidance.period);
     if solver == SolverChoice::GeneratedF32 && case.scenario(&guidance, aero).launch.is_some() {
-        return Err(Failure::Input(
-            codegen::diag::Diagnostic::new(format!(
-                "case {} has a launch, and the f32 solver (spec/landing_f32_n150.toml) plans landings only",
-                case.id
-            ))
-            .with_help("fly case b or c with `--solver generated-f32`, or case a, d or e with `--solver generated`"),
+        return Err(f32_has_no_launch(
+            case.id,
+            "fly case b or c with `--solver generated-f32`, or case a, d or e with `--solver generated`",
         ));
     }
     let ((outcome, log, solves, wall, ignited), open) = match solver {
