@@ -12,31 +12,41 @@
 
 use imxrt_rt::{Family, FlexRamBanks, Memory, RuntimeBuilder};
 
+/// The stack of the f64 images, KiB. `cargo xtask pil landing_n150
+/// [--case d|e]` measures the emulated controller's stack high-water mark:
+/// 46 892 bytes (case B) to 51 640 (case E's whole flight) since the plans
+/// and the server's construction left the guidance's frames (71 900 to
+/// 73 000 before, when these images reserved 128 KiB). These images inline
+/// the guidance differently (their frames are not the emulated image's),
+/// so 64 KiB keeps a margin of 14 KB over the emulated peak; they send
+/// their own peak in every heartbeat, and `cargo xtask firmware` bounds
+/// their stacks from the ELF's call graph (50 880 bytes for
+/// teensy-controller, 55 544 for teensy-flight) and fails when a bound
+/// passes its reservation. Keep xtask's CONTROLLER_STACK equal to it.
+const STACK_KIB: usize = 64;
+
+/// The stack of `teensy-controller-f32`, KiB: its static bound from the
+/// ELF's call graph (`cargo xtask firmware`) rounded up, so that the image
+/// stays within the 384 KiB budget. Keep xtask's CONTROLLER_F32_STACK
+/// equal to it.
+const F32_STACK_KIB: usize = 64;
+
 fn main() {
-    // (script, FlexRAM banks for OCRAM, for DTCM, the binary it links)
+    // (script, FlexRAM banks for OCRAM, for DTCM, stack KiB, the binary it
+    // links)
     let images = [
-        ("t4controller.x", 4, 12, "teensy-controller"),
+        ("t4controller.x", 4, 12, STACK_KIB, "teensy-controller"),
         // Whole flights: OCRAM 512 + 160 KiB for the launch solver, which
         // shares its region with the landing solver (`src/slot.rs`).
-        ("t4flight.x", 5, 11, "teensy-flight"),
+        ("t4flight.x", 5, 11, STACK_KIB, "teensy-flight"),
+        // Landings in f32: the solver (about 340 KiB) fits OCRAM2 alone.
+        ("t4controller-f32.x", 0, 16, F32_STACK_KIB, "teensy-controller-f32"),
     ];
-    for (script, ocram, dtcm, bin) in images {
+    for (script, ocram, dtcm, stack_kib, bin) in images {
         let built = RuntimeBuilder::from_flexspi(Family::Imxrt1060, 7936 * 1024)
             .flexram_banks(FlexRamBanks { ocram, itcm: 0, dtcm })
             .stack(Memory::Dtcm)
-            // `cargo xtask pil landing_n150 [--case d|e]` measures the
-            // emulated controller's stack high-water mark: 46 892 bytes
-            // (case B) to 51 640 (case E's whole flight) since the plans
-            // and the server's construction left the guidance's frames
-            // (71 900 to 73 000 before, when these images reserved
-            // 128 KiB). These images inline the guidance differently
-            // (their frames are not the emulated image's), so 64 KiB keeps
-            // a margin of 14 KB over the emulated peak; they send their
-            // own peak in every heartbeat, and `cargo xtask firmware` bounds
-            // their stacks from the ELF's call graph (50 880 bytes for
-            // teensy-controller, 55 544 for teensy-flight). Keep xtask's
-            // CONTROLLER_STACK equal to it.
-            .stack_size(64 * 1024)
+            .stack_size(stack_kib * 1024)
             .vectors(Memory::Dtcm)
             .text(Memory::Flash)
             .rodata(Memory::Flash)

@@ -7,10 +7,11 @@
 //! f32 twin `qemu-controller-f32` (the same crate's second binary, the
 //! landing solver of `spec/landing_f32_n150.toml`), and
 //! `teensy-controller` (`firmware/teensy-controller`), the Teensy 4.1
-//! controller board for landings, and `teensy-flight` (the same crate's
+//! controller board for landings, `teensy-flight` (the same crate's
 //! second binary), the controller for whole flights with the landing and
-//! launch solvers in one shared region, both measured against issue 5's
-//! budget (≤ 512 KiB flash, ≤ 384 KiB RAM, no heap), and
+//! launch solvers in one shared region, and `teensy-controller-f32` (its
+//! third), the landing controller over the f32 solver, all three measured
+//! against issue 5's budget (≤ 512 KiB flash, ≤ 384 KiB RAM, no heap), and
 //! `teensy-simulator` (`firmware/teensy-simulator`), the simulation board.
 //! Each image's stack gets a static bound from its ELF
 //! ([`stack_bound`]), printed with its deepest chain of calls.
@@ -47,6 +48,8 @@ const QEMU_RAM: u64 = 4 << 20;
 const TEENSY_CONTROLLER: &str = "teensy-controller";
 /// The whole-flight binary of [`TEENSY_CONTROLLER`].
 const TEENSY_FLIGHT: &str = "teensy-flight";
+/// The f32 landing binary of [`TEENSY_CONTROLLER`].
+const TEENSY_CONTROLLER_F32: &str = "teensy-controller-f32";
 /// The crate directory of the Teensy 4.1 simulation board, under `firmware/`.
 const TEENSY_SIMULATOR: &str = "teensy-simulator";
 /// The stack the Teensy controller images reserve, bytes
@@ -54,10 +57,26 @@ const TEENSY_SIMULATOR: &str = "teensy-simulator";
 /// and [`build_teensy_flight`] check the images against it, `cargo xtask
 /// pil` the emulated controller's measured peak.
 pub const CONTROLLER_STACK: u64 = 64 << 10;
+/// The stack `teensy-controller-f32` reserves, bytes
+/// (`firmware/teensy-controller/build.rs`): [`build_teensy_controller_f32`]
+/// checks the image against it, `cargo xtask pil landing_f32_n150` the
+/// emulated f32 controller's measured peak.
+pub const CONTROLLER_F32_STACK: u64 = 64 << 10;
 /// Issue 5's budget for the controller image: flash and RAM, bytes.
 const BUDGET_FLASH: u64 = 512 << 10;
 /// See [`BUDGET_FLASH`].
 const BUDGET_RAM: u64 = 384 << 10;
+
+/// The stack the Teensy board of the emulated controller flying spec
+/// `landing` reserves, bytes: what `cargo xtask pil` holds its peak
+/// against.
+pub fn board_stack(landing: &str) -> u64 {
+    if landing == F32_SPEC {
+        CONTROLLER_F32_STACK
+    } else {
+        CONTROLLER_STACK
+    }
+}
 
 /// A built image.
 pub struct Image {
@@ -178,8 +197,22 @@ pub fn build_qemu_controller_f32(tc: Toolchain) -> Result<Image, Failure> {
 pub fn build_teensy_controller(tc: Toolchain) -> Result<Image, Failure> {
     let mut image = build_image(tc, TEENSY_CONTROLLER)?;
     reserve_stack(&mut image)?;
-    controller_stack(&image)?;
+    controller_stack(&image, CONTROLLER_STACK, "CONTROLLER_STACK")?;
     image.budgeted = true;
+    Ok(image)
+}
+
+/// Builds the Teensy 4.1 f32 landing controller image
+/// (`teensy-controller-f32`, the third binary of
+/// `firmware/teensy-controller`: landings with the solver of
+/// `spec/landing_f32_n150.toml`).
+pub fn build_teensy_controller_f32(tc: Toolchain) -> Result<Image, Failure> {
+    cargo_build(tc, TEENSY_CONTROLLER)?;
+    let mut image = package(TEENSY_CONTROLLER_F32)?;
+    reserve_stack(&mut image)?;
+    controller_stack(&image, CONTROLLER_F32_STACK, "CONTROLLER_F32_STACK")?;
+    image.budgeted = true;
+    image.landing = F32_SPEC;
     Ok(image)
 }
 
@@ -189,7 +222,7 @@ pub fn build_teensy_flight(tc: Toolchain) -> Result<Image, Failure> {
     cargo_build(tc, TEENSY_CONTROLLER)?;
     let mut image = package(TEENSY_FLIGHT)?;
     reserve_stack(&mut image)?;
-    controller_stack(&image)?;
+    controller_stack(&image, CONTROLLER_STACK, "CONTROLLER_STACK")?;
     image.budgeted = true;
     image.shared = true;
     Ok(image)
@@ -212,15 +245,17 @@ fn reserve_stack(image: &mut Image) -> Result<(), Failure> {
     Ok(())
 }
 
-/// A Teensy controller image reserves [`CONTROLLER_STACK`], the stack
-/// `cargo xtask pil` holds the measured peak against, and its static
-/// stack bound must fit in it ([`bound_fits`]).
-fn controller_stack(image: &Image) -> Result<(), Failure> {
-    if image.stack != CONTROLLER_STACK {
+/// A Teensy controller image reserves `reserved` bytes of stack (xtask's
+/// constant `constant`, [`CONTROLLER_STACK`] or [`CONTROLLER_F32_STACK`]),
+/// the stack `cargo xtask pil` holds the measured peak against, and its
+/// static stack bound must fit in it ([`bound_fits`]).
+fn controller_stack(image: &Image, reserved: u64, constant: &str) -> Result<(), Failure> {
+    if image.stack != reserved {
         return Err(Failure::Failed(format!(
-            "{} reserves {} bytes of stack, but xtask's CONTROLLER_STACK (xtask/src/firmware.rs), which `cargo xtask pil` \
-             checks the measured peak against, says {}: change the two together (firmware/teensy-controller/build.rs)",
-            image.name, image.stack, CONTROLLER_STACK
+            "{} reserves {} bytes of stack, but xtask's {constant} (xtask/src/firmware.rs), which `cargo xtask pil` \
+             checks the measured peak against, says {reserved}: change the two together \
+             (firmware/teensy-controller/build.rs)",
+            image.name, image.stack
         )));
     }
     bound_fits(image.name, image.stack, &image.bound).map_err(Failure::Failed)
@@ -237,7 +272,7 @@ fn bound_fits(name: &str, reserved: u64, bound: &Result<stack_bound::Bound, Stri
         Ok(b) if b.bytes > reserved => Err(format!(
             "{name}: its stack can grow to {} bytes (the static bound from its call graph), over the {reserved} it \
              reserves; {}; cut the frames on that chain or raise the reservation (firmware/teensy-controller/build.rs \
-             and CONTROLLER_STACK in xtask/src/firmware.rs, together)",
+             and its constant in xtask/src/firmware.rs, together)",
             b.bytes,
             b.chain_line()
         )),
@@ -325,6 +360,7 @@ pub fn run(_args: &Args) -> Result<(), Failure> {
         build_qemu_controller_f32(tc)?,
         build_teensy_controller(tc)?,
         build_teensy_flight(tc)?,
+        build_teensy_controller_f32(tc)?,
         build_teensy_simulator(tc)?,
     ];
     for image in images {

@@ -1,4 +1,4 @@
-//! `cargo xtask flash controller|flight|simulator [--dry-run]`: builds a Teensy
+//! `cargo xtask flash controller|flight|controller-f32|simulator [--dry-run]`: builds a Teensy
 //! 4.1 image (as `cargo xtask firmware` does) and loads its Intel HEX with
 //! PJRC's `teensy_loader_cli --mcu=imxrt1062 -w -v` (Debian package
 //! `teensy-loader-cli`).
@@ -33,6 +33,9 @@ enum Board {
     /// The controller for whole flights: launch and landing, both
     /// generated solvers sharing one region of RAM (`teensy-flight`).
     Flight,
+    /// The landing controller over the f32 landing solver
+    /// (`teensy-controller-f32`, within 384 KiB of RAM).
+    ControllerF32,
     /// The simulation board: the plant in real time.
     Simulator,
 }
@@ -75,6 +78,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let image = match args.board {
         Board::Controller => firmware::build_teensy_controller(tc)?,
         Board::Flight => firmware::build_teensy_flight(tc)?,
+        Board::ControllerF32 => firmware::build_teensy_controller_f32(tc)?,
         Board::Simulator => firmware::build_teensy_simulator(tc)?,
     };
     for line in image.describe() {

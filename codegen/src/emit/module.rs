@@ -565,12 +565,10 @@ impl<'a> Module<'a> {
         let t = self.t;
         let r = self.scalar();
         let (n, m, d) = (idx(self.prog.n), idx(self.prog.m), idx(self.kkt.dim()));
-        // an f32 solver's factor storage ends with the f64 vector its
-        // solves run in (`ipm::Workspace::factor`)
-        let f = idx(match t.options.scalar {
-            Scalar::F64 => self.schedule.factor_len,
-            Scalar::F32 => self.schedule.factor_len + self.kkt.dim(),
-        });
+        // the factor storage ends with one KKT vector in the factor's
+        // precision: a refinement's correction, and where an f32 solver's
+        // solves run (`ipm::Workspace::factor`)
+        let f = idx(self.schedule.factor_len + self.kkt.dim());
         // as `cone_groups` counts them: a one-row cone is nonnegative
         let socs = idx(self
             .prog
@@ -700,7 +698,7 @@ impl<'a> Module<'a> {
             pub const M: usize = #m;
             /// KKT dimension.
             pub const D: usize = #d;
-            /// Factor storage.
+            /// Factor storage: the factor's entries, then one KKT vector.
             pub const F: usize = #f;
             /// Second-order cones.
             pub const S: usize = #socs;

@@ -599,6 +599,20 @@ fn soc_mul_w<T: Float>(inverse: bool, y: &mut [T], x: &[T], w0: T, w1: &[T], eta
     }
 }
 
+/// y ← y ∘ z on one second-order cone (the arithmetic of [`soc_circ`]).
+#[inline(always)]
+fn soc_circ_into<T: Float>(y: &mut [T], z: &[T]) {
+    let d = dot(y, z);
+    let (Some((y0, y1)), Some((&z0, z1))) = (y.split_first_mut(), head(z)) else {
+        return;
+    };
+    let y0v = *y0;
+    *y0 = d;
+    for (yi, &zi) in y1.iter_mut().zip(z1) {
+        *yi = y0v * zi + z0 * *yi;
+    }
+}
+
 /// x ← y ∘ z on one second-order cone.
 #[inline(always)]
 fn soc_circ<T: Float>(x: &mut [T], y: &[T], z: &[T]) {
@@ -614,7 +628,7 @@ fn soc_circ<T: Float>(x: &mut [T], y: &[T], z: &[T]) {
 
 /// The combined step's conic offset on one second-order cone:
 /// `ds` ← Wᵀ(λ \ (λ∘λ + W⁻¹Δs ∘ WΔz − σμe)), Δs in `ds`, Δz in `dz`
-/// (overwritten), `t1`, `t2` scratch.
+/// (overwritten), `t1` scratch.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn soc_combined_offset<T: Float>(
@@ -625,15 +639,15 @@ fn soc_combined_offset<T: Float>(
     lam: &[T],
     a: &SocAux<T>,
     t1: &mut [T],
-    t2: &mut [T],
     sigma_mu: T,
 ) {
     let (eta, w1) = soc_w(w);
     let (w0, c1) = (a.w0, a.c1);
     soc_mul_w(false, t1, dz, w0, w1, eta, c1, a.ie);
-    soc_mul_w(true, t2, ds, w0, w1, eta, c1, a.ie);
+    // dz ← W⁻¹Δs (Δz is in t1 as WΔz now), then
     // dz ← W⁻¹Δs ∘ WΔz − σμe + λ∘λ
-    soc_circ(dz, t2, t1);
+    soc_mul_w(true, dz, ds, w0, w1, eta, c1, a.ie);
+    soc_circ_into(dz, t1);
     soc_circ(t1, lam, lam);
     let mut first = true;
     for (d, &l) in dz.iter_mut().zip(t1.iter()) {
@@ -670,7 +684,8 @@ fn soc_ds_from_dz_offset<T: Float>(out: &mut [T], ds: &[T], z: &[T], w1: &[T], l
 
 /// The conic offset of the combined step, cone by cone (by shape):
 /// `ds` ← Wᵀ(λ \ (λ∘λ + W⁻¹Δs ∘ WΔz − σμe)) from the affine step (Δz in
-/// `dz`, Δs in `ds`); `dz`, `t1` and `t2` are overwritten (scratch).
+/// `dz`, Δs in `ds`); `dz` and `t1` (at least as long as the largest
+/// cone) are overwritten (scratch).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
     g: &ConeGroups,
@@ -679,7 +694,6 @@ pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
     dz: &mut [T],
     ds: &mut [T],
     t1: &mut [T],
-    t2: &mut [T],
     sigma_mu: T,
 ) {
     for &[off, dim] in g.zero {
@@ -717,8 +731,8 @@ pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
                 ) else {
                     continue;
                 };
-                let (mut t1, mut t2) = ([T::ZERO; $k], [T::ZERO; $k]);
-                soc_combined_offset(ds, dz, z, w, lam, a, &mut t1, &mut t2, sigma_mu);
+                let mut t1 = [T::ZERO; $k];
+                soc_combined_offset(ds, dz, z, w, lam, a, &mut t1, sigma_mu);
             }
         };
     }
@@ -727,18 +741,17 @@ pub(super) fn combined_offset<T: Float, const M: usize, const S: usize>(
     fixed!(4, g.soc[2], aux4);
     for (&[off, dim, _], a) in g.soc_other.iter().zip(aux_other) {
         let r = span(off, dim);
-        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam), Some(t1), Some(t2)) = (
+        let (Some(ds), Some(dz), Some(z), Some(w), Some(lam), Some(t1)) = (
             ds.get_mut(r.clone()),
             dz.get_mut(r.clone()),
             z.get(r.clone()),
             sc.w.get(r.clone()),
             sc.lambda.get(r),
             t1.get_mut(..dim as usize),
-            t2.get_mut(..dim as usize),
         ) else {
             continue;
         };
-        soc_combined_offset(ds, dz, z, w, lam, a, t1, t2, sigma_mu);
+        soc_combined_offset(ds, dz, z, w, lam, a, t1, sigma_mu);
     }
 }
 

@@ -11,7 +11,8 @@
 //! It is kept only if it lengthens the step by γδ or more; else the
 //! direction before it is restored. Iterations whose step solves need
 //! iterative refinement take no corrector (the saved direction lives in
-//! the refinement's vectors). The homogeneous pair τκ is left as the
+//! the refinement's vectors), nor do f32 solvers (whose solves run in
+//! the vector the direction is kept in). The homogeneous pair τκ is left as the
 //! Mehrotra direction has it: centring it too let τ and κ fall to zero
 //! together on tight solves (the gap stalls at 1e-8 while μ falls to
 //! 1e-23).
@@ -62,8 +63,9 @@ pub(super) fn correct<T: Float, const N: usize, const M: usize, const D: usize, 
     let delta = T::from_f64(DELTA_ALPHA);
     let need = T::from_f64(GAMMA * DELTA_ALPHA);
     let mut alpha = alpha;
-    // a refined iteration's step solves need the refinement's vectors
-    let rounds = if ws.kkt.refine_steps {
+    // a refined iteration's step solves need the refinement's vectors, and
+    // an f32 solver's solves the vector the direction would be kept in
+    let rounds = if ws.kkt.refine_steps || !kkt::solves_in_place::<T>() {
         0
     } else {
         settings.max_centrality_correctors
@@ -91,16 +93,20 @@ pub(super) fn correct<T: Float, const N: usize, const M: usize, const D: usize, 
     alpha
 }
 
-/// Keeps the direction in `ws.step` for [`restore`], in the refinement's
-/// vectors, which a step solve without refinement leaves alone (but for
-/// the first N entries of `y`, [`kkt::embed_step`]'s scratch); returns its
-/// (Δτ, Δκ).
+/// Keeps the direction in `ws.step` for [`restore`]: [Δx; Δz] in the
+/// vector at the end of the factor storage, which a step solve without
+/// refinement leaves alone in an f64 solver (an f32 solver takes no
+/// correctors), and Δs in the second part of `kkt.e` (the first N entries
+/// are [`kkt::embed_step`]'s scratch); returns its (Δτ, Δκ).
 fn save<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     ws: &mut Workspace<T, N, M, D, F, S>,
 ) -> [T; 2] {
-    let Workspace { step, kkt, .. } = ws;
-    copy(&mut kkt.e, &step.xz);
-    copy(halves_mut(&mut kkt.y, N).1, &step.s);
+    let Workspace { step, kkt, factor, .. } = ws;
+    let kept = kkt::split_factor::<T, D>(factor).1;
+    for (k, &v) in kept.iter_mut().zip(step.xz.iter()) {
+        *k = v.widen();
+    }
+    copy(halves_mut(&mut kkt.e, N).1, &step.s);
     [step.tau, step.kappa]
 }
 
@@ -109,8 +115,11 @@ fn restore<T: Float, const N: usize, const M: usize, const D: usize, const F: us
     ws: &mut Workspace<T, N, M, D, F, S>,
     tk: [T; 2],
 ) {
-    let Workspace { step, kkt, .. } = ws;
-    copy(&mut step.xz, &kkt.e);
-    copy(&mut step.s, halves(&kkt.y, N).1);
+    let Workspace { step, kkt, factor, .. } = ws;
+    let kept = kkt::split_factor::<T, D>(factor).1;
+    for (v, &k) in step.xz.iter_mut().zip(kept.iter()) {
+        *v = T::narrow(k);
+    }
+    copy(&mut step.s, halves(&kkt.e, N).1);
     [step.tau, step.kappa] = tk;
 }

@@ -151,15 +151,17 @@ pub(super) fn factorise<T: Float>(prob: &Problem<'_, T>, factor: &mut [T::Wide],
 }
 
 /// Whether `T` is its own factor scalar (f64), so that the factorisation's
-/// solves run in place on the solver's vectors.
+/// solves run in place on the solver's vectors (and leave the vector at
+/// the end of the factor storage alone).
 #[inline(always)]
-fn wide_is_self<T: Float>() -> bool {
+pub(super) fn solves_in_place<T: Float>() -> bool {
     TypeId::of::<T>() == TypeId::of::<T::Wide>()
 }
 
 /// The factor storage of a workspace of KKT dimension `D` split into the
-/// factor proper and the vector an f32 solver's solves run in (its last
-/// `D` values; empty for an f64 solver).
+/// factor proper and the KKT vector in the factor's precision after it (its
+/// last `D` values): a refinement round's correction, and where an f32
+/// solver's solves run.
 #[inline(always)]
 pub(super) fn split_factor<T: Float, const D: usize>(storage: &mut [T::Wide]) -> (&mut [T::Wide], &mut [T::Wide]) {
     let len = factor_len::<T, D>(storage.len());
@@ -170,11 +172,7 @@ pub(super) fn split_factor<T: Float, const D: usize>(storage: &mut [T::Wide]) ->
 /// [`split_factor`]).
 #[inline(always)]
 pub(super) fn factor_len<T: Float, const D: usize>(storage: usize) -> usize {
-    if wide_is_self::<T>() {
-        storage
-    } else {
-        storage.saturating_sub(D)
-    }
+    storage.saturating_sub(D)
 }
 
 /// v ← K⁻¹ v with the factorisation's `solve`: in place when `T` is the
@@ -254,14 +252,6 @@ fn residual<T: Float, const M: usize, const S: usize, const D: usize, const ASSE
     norm_inf(e)
 }
 
-/// v ← v + y, or v ← v − y if `SUB`.
-#[inline]
-fn add<T: Float, const SUB: bool>(v: &mut [T], y: &[T]) {
-    for (vi, &yi) in v.iter_mut().zip(y) {
-        *vi = if SUB { *vi - yi } else { *vi + yi };
-    }
-}
-
 /// How a solve uses iterative refinement.
 #[derive(Clone, Copy, PartialEq)]
 pub(super) enum Refine<T> {
@@ -278,16 +268,16 @@ pub(super) enum Refine<T> {
 /// xz ← K⁻¹ b, b from `rhs`, with iterative refinement as `mode` says
 /// (clarabel's `DirectLDLKKTSolver::solve`, refining in place). Returns
 /// (finite, refined): false if the result is not finite, and whether
-/// refinement ran. `e` and `y` are the refinement's vectors. The generated
-/// solve works in place in KKT order, so an unrefined solve needs neither;
-/// `wide` is where an f32 solver's solves run ([`split_factor`]).
+/// refinement ran. `e` (the residual) and `wide` (the correction,
+/// [`split_factor`]) are the refinement's vectors. The generated solve
+/// works in place in KKT order, so an f64 solver's unrefined solve needs
+/// neither; an f32 solver's solves run in `wide`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn solve<T: Float, const M: usize, const S: usize, const D: usize>(
     prob: &Problem<'_, T>,
     sc: &Scaling<T, M, S>,
     (factor, wide): (&[T::Wide], &mut [T::Wide]),
     e: &mut [T; D],
-    y: &mut [T; D],
     rhs: Rhs<'_, T>,
     xz: &mut [T; D],
     mode: Refine<T>,
@@ -307,7 +297,7 @@ pub(super) fn solve<T: Float, const M: usize, const S: usize, const D: usize>(
     }
     copy(xz, e);
     solve_in(k.solve, factor, xz, wide);
-    settle(prob, sc, (factor, wide), e, y, &rhs, None, xz, mode, settings)
+    settle(prob, sc, (factor, wide), e, &rhs, None, xz, mode, settings)
 }
 
 /// The refinement of [`solve`] after its unrefined solve: `xz` holds the
@@ -320,7 +310,6 @@ fn settle<T: Float, const M: usize, const S: usize, const D: usize>(
     sc: &Scaling<T, M, S>,
     factor: (&[T::Wide], &mut [T::Wide]),
     e: &mut [T; D],
-    y: &mut [T; D],
     rhs: &Rhs<'_, T>,
     normb: Option<T>,
     xz: &mut [T; D],
@@ -348,20 +337,20 @@ fn settle<T: Float, const M: usize, const S: usize, const D: usize>(
     if !norme.is_finite() {
         return (false, false);
     }
-    (refine(prob, sc, factor, e, y, rhs, xz, norme, normb, settings), true)
+    (refine(prob, sc, factor, e, rhs, xz, norme, normb, settings), true)
 }
 
 /// Refines xz towards K⁻¹ b from its residual `norme` (in `e`) to
 /// abstol + reltol·`normb`; false if the result is not finite. Each round
-/// solves for the correction in place and takes the new residual into the
-/// other vector, so the correction is still there to be taken back.
+/// solves for the correction in `wide` (at least `D` long, in the factor's
+/// precision) and takes the new residual into `e`, so the correction is
+/// still there to be taken back.
 #[allow(clippy::too_many_arguments)]
 fn refine<T: Float, const M: usize, const S: usize, const D: usize>(
     prob: &Problem<'_, T>,
     sc: &Scaling<T, M, S>,
     (factor, wide): (&[T::Wide], &mut [T::Wide]),
     e: &mut [T; D],
-    y: &mut [T; D],
     rhs: &Rhs<'_, T>,
     xz: &mut [T; D],
     norme: T,
@@ -371,18 +360,22 @@ fn refine<T: Float, const M: usize, const S: usize, const D: usize>(
     let k = &prob.st.kkt;
     let tol = settings.iterative_refinement_abstol + settings.iterative_refinement_reltol * normb;
     let stopratio = settings.iterative_refinement_stop_ratio;
+    let Some(c) = wide.get_mut(..D) else {
+        return false;
+    };
     let mut norme = norme;
-    // (residual, scratch); the roles swap every round
-    let (mut e, mut y) = (e, y);
     for _ in 0..settings.iterative_refinement_max_iter {
         if norme <= tol {
             break;
         }
         let lastnorme = norme;
-        // e becomes the correction
-        solve_in(k.solve, factor, e, wide);
-        add::<T, false>(xz, e);
-        norme = residual::<T, M, S, D, true>(prob, sc, Some(rhs), y, xz);
+        // c becomes the correction
+        for (ci, &ei) in c.iter_mut().zip(e.iter()) {
+            *ci = ei.widen();
+        }
+        (k.solve)(factor, c);
+        add_narrowed::<T, false>(xz, c);
+        norme = residual::<T, M, S, D, true>(prob, sc, Some(rhs), e, xz);
         if !norme.is_finite() {
             return false;
         }
@@ -390,13 +383,22 @@ fn refine<T: Float, const M: usize, const S: usize, const D: usize>(
         if ratio < stopratio {
             // too little progress: keep the better of the last two
             if ratio <= T::ONE {
-                add::<T, true>(xz, e);
+                add_narrowed::<T, true>(xz, c);
             }
             break;
         }
-        core::mem::swap(&mut e, &mut y);
     }
     true
+}
+
+/// v ← v + y, or v ← v − y if `SUB`, y in the factor's precision (rounded
+/// to v's).
+#[inline]
+fn add_narrowed<T: Float, const SUB: bool>(v: &mut [T], y: &[T::Wide]) {
+    for (vi, &yi) in v.iter_mut().zip(y) {
+        let yi = T::narrow(yi);
+        *vi = if SUB { *vi - yi } else { *vi + yi };
+    }
 }
 
 /// The relative residual below which an unrefined solve is accepted
@@ -453,7 +455,6 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
     let KktWork {
         xz2,
         e,
-        y,
         refine_steps,
         dots2,
         norm_qb,
@@ -484,7 +485,6 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
             scaling,
             (factor, &mut *wide),
             e,
-            y,
             &Rhs::QB,
             Some(*norm_qb),
             xz2,
@@ -503,7 +503,6 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
                 scaling,
                 (factor, wide),
                 e,
-                y,
                 &affine,
                 None,
                 xz,
@@ -515,10 +514,10 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
             all_finite(xz)
         }
     } else {
-        let (ok, refined) = solve(prob, scaling, (factor, &mut *wide), e, y, Rhs::QB, xz2, check, settings);
+        let (ok, refined) = solve(prob, scaling, (factor, &mut *wide), e, Rhs::QB, xz2, check, settings);
         *refine_steps = refined;
         let mode = if refined { Refine::Full } else { Refine::Skip };
-        ok && solve(prob, scaling, (factor, wide), e, y, affine, xz, mode, settings).0
+        ok && solve(prob, scaling, (factor, wide), e, affine, xz, mode, settings).0
     };
     *dots2 = x2_dots(prob, xz2);
     ok
@@ -559,7 +558,7 @@ pub(super) fn solve_initial_point<
         ..
     } = ws;
     // xz2 is scratch here: the first iteration recomputes it
-    let KktWork { xz2, e, y, .. } = kkt;
+    let KktWork { xz2, e, .. } = kkt;
     let (factor, wide) = split_factor::<T, D>(factor);
     let factor = &*factor;
     let check = Refine::Check(trigger(settings));
@@ -570,7 +569,6 @@ pub(super) fn solve_initial_point<
             scaling,
             (factor, &mut *wide),
             e,
-            y,
             Rhs::ZeroB,
             xz2,
             check,
@@ -592,7 +590,6 @@ pub(super) fn solve_initial_point<
             scaling,
             (factor, &mut *wide),
             e,
-            y,
             Rhs::QZero,
             xz2,
             check,
@@ -604,7 +601,7 @@ pub(super) fn solve_initial_point<
         ok
     } else {
         // QP: [−q; b] gives (x, z), s = −z
-        let (ok, _) = solve(prob, scaling, (factor, wide), e, y, Rhs::QB, xz2, check, settings);
+        let (ok, _) = solve(prob, scaling, (factor, wide), e, Rhs::QB, xz2, check, settings);
         if ok {
             let (px, pz) = halves(xz2, N);
             copy(x, px);
@@ -650,7 +647,7 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         kkt,
         ..
     } = ws;
-    let KktWork { e, y, refine_steps, .. } = kkt;
+    let KktWork { e, refine_steps, .. } = kkt;
     let mode = if *refine_steps { Refine::Full } else { Refine::Skip };
     let Step { xz, s: ds, .. } = step;
     let rhs = Rhs::Step {
@@ -660,7 +657,7 @@ pub(super) fn solve_step<T: Float, const N: usize, const M: usize, const D: usiz
         wc: ds,
     };
     let (factor, wide) = split_factor::<T, D>(factor);
-    let (ok, _) = solve(prob, scaling, (&*factor, wide), e, y, rhs, xz, mode, settings);
+    let (ok, _) = solve(prob, scaling, (&*factor, wide), e, rhs, xz, mode, settings);
     ok && embed_step(prob, ws, rhs_tau, rhs_kappa, true)
 }
 
@@ -687,7 +684,7 @@ pub(super) fn embed_step<T: Float, const N: usize, const M: usize, const D: usiz
         kkt,
         ..
     } = ws;
-    let KktWork { xz2, y, dots2, .. } = kkt;
+    let KktWork { xz2, e, dots2, .. } = kkt;
     let Step {
         xz,
         tau: dtau_out,
@@ -705,8 +702,8 @@ pub(super) fn embed_step<T: Float, const N: usize, const M: usize, const D: usiz
     let mut tau_num = rhs_tau - rhs_kappa / tau + dot(prob.q, x1) + dot(prob.b, z1);
     let mut tau_den = kappa / tau - qx2 - bz2;
     if !prob.p.is_empty() {
-        // y is scratch after the solve
-        let w = y.get_mut(..n).unwrap_or(&mut []);
+        // e is scratch after the solve (the correctors keep their direction elsewhere)
+        let w = e.get_mut(..n).unwrap_or(&mut []);
         let tinv = tau.recip();
         for (wi, &v) in w.iter_mut().zip(x.iter()) {
             *wi = tinv * v;

@@ -62,7 +62,8 @@ pub fn solve<T: Float, const N: usize, const M: usize, const D: usize, const F: 
     }
     let normq = linalg::norm_inf(data.q);
     let normb = linalg::norm_inf(data.b);
-    equilibrate::equilibrate(st, &mut data, &mut ws.equil, &mut ws.kkt.e, &mut ws.kkt.y, settings);
+    // KKT vectors as scratch: the solve sets them before reading them
+    equilibrate::equilibrate(st, &mut data, &mut ws.equil, &mut ws.kkt.e, &mut ws.kkt.xz2, settings);
     // as `norm_inf` of [−q; b] itself
     ws.kkt.norm_qb = linalg::norm_inf(data.q).max_nan(linalg::norm_inf(data.b));
     let prob = problem::Problem::new(st, &data);

@@ -43,11 +43,11 @@ pub(super) fn update<T: Float, const N: usize, const M: usize, const D: usize, c
         norm_s,
     } = res;
     let Equilibration { d, e, .. } = equil;
-    let KktWork { y, .. } = kkt;
+    let KktWork { xz2, .. } = kkt;
     let (tau, kappa) = (*tau, *kappa);
 
-    // Px (y is scratch)
-    let px = halves_mut(y, N).0;
+    // Px (xz2 is scratch until the iteration's factorisation solves for it)
+    let px = halves_mut(xz2, N).0;
     fill(px, T::ZERO);
     let xpx = if prob.p.is_empty() {
         T::ZERO

@@ -45,7 +45,7 @@ pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize,
             z, step, scaling, kkt, ..
         } = ws;
         let Step { xz, s: ds, .. } = step;
-        let KktWork { e, y, .. } = kkt;
+        let KktWork { e, .. } = kkt;
         let dz = halves_mut(xz, N).1;
         if m != T::ONE {
             scale(dz, m);
@@ -57,7 +57,6 @@ pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize,
             dz,
             ds,
             halves_mut(e, N).1,
-            y,
             sigma_mu,
         );
     }
@@ -133,9 +132,9 @@ pub(super) fn take_back<T: Float, const N: usize, const M: usize, const D: usize
 }
 
 /// Keeps the iterate (x, s, z, τ, κ): x and s in `kkt.e` (N + M = D
-/// values), z in the second part of `kkt.y` (M values), τ and κ beside
-/// them. Both vectors are scratch until the next iteration's solves, and of
-/// them the residuals use only the first N values of `kkt.y` (for Px).
+/// values), z at the end of the factor storage (M of its D values, in the
+/// factor's precision: exactly), τ and κ beside them. Both vectors are
+/// scratch until the next iteration's solves.
 fn keep_iterate<T: Float, const N: usize, const M: usize, const D: usize, const F: usize, const S: usize>(
     ws: &mut Workspace<T, N, M, D, F, S>,
 ) {
@@ -161,20 +160,25 @@ fn move_iterate<T: Float, const N: usize, const M: usize, const D: usize, const 
         tau,
         kappa,
         kkt,
+        factor,
         ..
     } = ws;
     let (px, ps) = halves_mut(&mut kkt.e, N);
-    let pz = halves_mut(&mut kkt.y, N).1;
+    let pz = kkt::split_factor::<T, D>(factor).1;
     let tk = &mut kkt.prev_tau_kappa;
     if keep {
         copy(px, x);
         copy(ps, s);
-        copy(pz, z);
+        for (p, &v) in pz.iter_mut().zip(z.iter()) {
+            *p = v.widen();
+        }
         *tk = [*tau, *kappa];
     } else {
         copy(x, px);
         copy(s, ps);
-        copy(z, pz);
+        for (v, &p) in z.iter_mut().zip(pz.iter()) {
+            *v = T::narrow(p);
+        }
         [*tau, *kappa] = *tk;
     }
 }

@@ -7,13 +7,14 @@
 //! restored by undoing the last step, the Newton right-hand sides are formed
 //! on the fly from the residuals, the inverse equilibration scalings are
 //! reciprocals taken where needed, and one linear solve with refinement
-//! lives in two vectors of length n + m.
+//! lives in two vectors of length n + m: `kkt.e` and the vector at the end
+//! of the factor storage.
 
 use super::Float;
 
 /// Storage for a problem with `N` variables, `M` rows, KKT dimension
-/// `D = N + M`, `F` values of factor storage (the factor's entries, and
-/// for an f32 solver `D` more: see [`Workspace::factor`]) and at most `S`
+/// `D = N + M`, `F` values of factor storage (the factor's entries and
+/// `D` more: see [`Workspace::factor`]) and at most `S`
 /// second-order cones.
 /// Const-constructible, so a solver can live in a `static`.
 ///
@@ -30,9 +31,11 @@ pub struct Workspace<T: Float, const N: usize, const M: usize, const D: usize, c
     pub z: [T; M],
     /// KKT factor storage, in the factor's precision ([`Float::Wide`]):
     /// the generated factorisation leaves L below the diagonals and D⁻¹
-    /// (the inverse pivots) on them. An f32 solver's storage ends with one
-    /// more KKT vector (`D` values), where its triangular solves run in
-    /// f64; an f64 solver's solves run in place on its vectors.
+    /// (the inverse pivots) on them. The storage ends with one more KKT
+    /// vector (`D` values): the correction of a refinement round; an f32
+    /// solver's triangular solves run there in f64, and its copy of the
+    /// previous iterate's z is kept there ([`Float::KEEPS_ITERATE`]); an
+    /// f64 solver's unrefined solves run in place on its vectors.
     pub factor: [T::Wide; F],
     /// τ of the homogeneous embedding (1 after a successful solve's unscaling).
     pub(super) tau: T,
@@ -228,12 +231,10 @@ impl<T: Float> SocAux<T> {
 pub(super) struct KktWork<T, const D: usize> {
     /// Solution [x₂; z₂] of K[x₂; z₂] = [−q; b] at the current scaling.
     pub(super) xz2: [T; D],
-    /// Right-hand side, then refinement residual, in KKT order; scratch
-    /// outside the solves.
+    /// Right-hand side, then refinement residual, in KKT order (the
+    /// correction is at the end of the factor storage); scratch outside
+    /// the solves.
     pub(super) e: [T; D],
-    /// The refinement's second vector (residual and correction alternate
-    /// between `e` and `y`); scratch outside the solves.
-    pub(super) y: [T; D],
     /// Whether the step solves of this factorisation refine.
     pub(super) refine_steps: bool,
     /// (qᵀx₂, bᵀz₂, x₂ᵀPx₂) of the current [x₂; z₂], shared by the
@@ -243,8 +244,8 @@ pub(super) struct KktWork<T, const D: usize> {
     /// side of every iteration's [x₂; z₂] solve, taken once per solve.
     pub(super) norm_qb: T,
     /// (τ, κ) of the previous iterate, when the scalar keeps it
-    /// ([`Float::KEEPS_ITERATE`](super::Float::KEEPS_ITERATE)); its x, s
-    /// and z are in `e` and the second part of `y` then.
+    /// ([`Float::KEEPS_ITERATE`](super::Float::KEEPS_ITERATE)); its x and
+    /// s are in `e` then, its z at the end of the factor storage.
     pub(super) prev_tau_kappa: [T; 2],
 }
 
@@ -253,7 +254,6 @@ impl<T: Float, const D: usize> KktWork<T, D> {
         Self {
             xz2: [T::ZERO; D],
             e: [T::ZERO; D],
-            y: [T::ZERO; D],
             refine_steps: false,
             dots2: [T::ZERO; 3],
             norm_qb: T::ZERO,

@@ -40,8 +40,8 @@ pub const N: usize = 1107;
 pub const M: usize = 2817;
 /// KKT dimension.
 pub const D: usize = 3924;
-/// Factor storage.
-pub const F: usize = 22996;
+/// Factor storage: the factor's entries, then one KKT vector.
+pub const F: usize = 26920;
 /// Second-order cones.
 pub const S: usize = 501;
 /// Stored entries of A.

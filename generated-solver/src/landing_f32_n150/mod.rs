@@ -40,7 +40,7 @@ pub const N: usize = 1205;
 pub const M: usize = 2559;
 /// KKT dimension.
 pub const D: usize = 3764;
-/// Factor storage.
+/// Factor storage: the factor's entries, then one KKT vector.
 pub const F: usize = 21404;
 /// Second-order cones.
 pub const S: usize = 450;

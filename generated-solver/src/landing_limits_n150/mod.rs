@@ -40,8 +40,8 @@ pub const N: usize = 1205;
 pub const M: usize = 3909;
 /// KKT dimension.
 pub const D: usize = 5114;
-/// Factor storage.
-pub const F: usize = 29759;
+/// Factor storage: the factor's entries, then one KKT vector.
+pub const F: usize = 34873;
 /// Second-order cones.
 pub const S: usize = 900;
 /// Stored entries of A.

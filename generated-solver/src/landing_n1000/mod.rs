@@ -40,8 +40,8 @@ pub const N: usize = 8005;
 pub const M: usize = 17009;
 /// KKT dimension.
 pub const D: usize = 25014;
-/// Factor storage.
-pub const F: usize = 117090;
+/// Factor storage: the factor's entries, then one KKT vector.
+pub const F: usize = 142104;
 /// Second-order cones.
 pub const S: usize = 3000;
 /// Stored entries of A.

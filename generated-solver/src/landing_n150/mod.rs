@@ -40,8 +40,8 @@ pub const N: usize = 1205;
 pub const M: usize = 2559;
 /// KKT dimension.
 pub const D: usize = 3764;
-/// Factor storage.
-pub const F: usize = 17640;
+/// Factor storage: the factor's entries, then one KKT vector.
+pub const F: usize = 21404;
 /// Second-order cones.
 pub const S: usize = 450;
 /// Stored entries of A.

@@ -40,8 +40,8 @@ pub const N: usize = 1205;
 pub const M: usize = 3006;
 /// KKT dimension.
 pub const D: usize = 4211;
-/// Factor storage.
-pub const F: usize = 28975;
+/// Factor storage: the factor's entries, then one KKT vector.
+pub const F: usize = 33186;
 /// Second-order cones.
 pub const S: usize = 449;
 /// Stored entries of A.

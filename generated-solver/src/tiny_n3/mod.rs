@@ -40,8 +40,8 @@ pub const N: usize = 25;
 pub const M: usize = 34;
 /// KKT dimension.
 pub const D: usize = 59;
-/// Factor storage.
-pub const F: usize = 171;
+/// Factor storage: the factor's entries, then one KKT vector.
+pub const F: usize = 230;
 /// Second-order cones.
 pub const S: usize = 3;
 /// Stored entries of A.

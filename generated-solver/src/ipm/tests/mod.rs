@@ -77,7 +77,7 @@ macro_rules! run {
         run!($prob, $n, $m, false, &Settings::<f64>::default())
     };
     ($prob:expr, $n:literal, $m:literal, $rev:literal, $settings:expr) => {
-        run_t::<f64, $n, $m, { $n + $m }, { ($n + $m) * ($n + $m + 1) / 2 }, $rev>(&$prob, $settings)
+        run_t::<f64, $n, $m, { $n + $m }, { ($n + $m) * ($n + $m + 3) / 2 }, $rev>(&$prob, $settings)
     };
 }
 
@@ -370,10 +370,10 @@ fn non_finite_data_is_a_numerical_error() {
 fn mismatched_structure_is_a_numerical_error() {
     let s = Settings::<f64>::default();
     // workspace sized for m = 5 while the problem has m = 4
-    let out = run_t::<f64, 2, 5, 7, 28, false>(&lp(), &s);
+    let out = run_t::<f64, 2, 5, 7, 35, false>(&lp(), &s);
     assert_eq!(out.info.status, Status::NumericalError);
     // factor storage too small for the layout's positions
-    let out = run_t::<f64, 2, 4, 6, 20, false>(&lp(), &s);
+    let out = run_t::<f64, 2, 4, 6, 26, false>(&lp(), &s);
     assert_eq!(out.info.status, Status::NumericalError);
     // an empty cone (the cone passes take every cone as nonempty)
     let mut prob = lp_eq();
@@ -388,7 +388,7 @@ fn mismatched_structure_is_a_numerical_error() {
         let mut q: Vec<f64> = prob.q.clone();
         let mut a: Vec<f64> = prob.a.iter().map(|e| e.2).collect();
         let mut b: Vec<f64> = prob.b.clone();
-        let mut ws = Box::new(Workspace::<f64, 3, 4, 7, 28, 4>::new());
+        let mut ws = Box::new(Workspace::<f64, 3, 4, 7, 35, 4>::new());
         let data = Data {
             p: &mut [],
             q: &mut q,
@@ -510,7 +510,7 @@ fn deterministic_and_workspace_reusable() {
     let prob = socp(1.0, 1.0);
     let st = structure::<f64, 3, false>(&prob);
     let s = Settings::<f64>::default();
-    let mut ws = Box::new(Workspace::<f64, 3, 4, 7, 28, 4>::new());
+    let mut ws = Box::new(Workspace::<f64, 3, 4, 7, 35, 4>::new());
     let mut bits = Vec::new();
     for _ in 0..3 {
         let mut p: Vec<f64> = vec![];
@@ -559,7 +559,7 @@ fn const_settings_match_default() {
 fn f32_smoke() {
     // the f32 defaults
     let s = Settings::<f32>::default();
-    // the factor storage holds one f64 KKT vector more (6 and 7 values)
+    // the factor storage ends with one f64 KKT vector (6 and 7 values)
     let out = run_t::<f32, 2, 4, 6, 27, false>(&lp(), &s);
     assert!(out.info.status == Status::Solved, "{:?}", out.info);
     assert!((out.info.cost_primal + 2.8).abs() < 1e-3, "{:?}", out.info);
@@ -814,10 +814,11 @@ fn random_family_statuses_and_certificates() {
 
 #[test]
 fn workspace_holds_nothing_redundant() {
-    // landing_n150's sizes: 7 n-vectors, 11 m-vectors, the factor and
-    // five values for each of its 450 second-order cones
-    type W = Workspace<f64, 1205, 2559, 3764, 17640, 450>;
-    let arrays = 8 * (7 * 1205 + 11 * 2559 + 17640 + 5 * 450);
+    // landing_n150's sizes: 6 n-vectors, 10 m-vectors, the factor storage
+    // (the factor and one KKT vector) and five values for each of its 450
+    // second-order cones
+    type W = Workspace<f64, 1205, 2559, 3764, 21404, 450>;
+    let arrays = 8 * (6 * 1205 + 10 * 2559 + 21404 + 5 * 450);
     let size = core::mem::size_of::<W>();
     assert!(size >= arrays && size <= arrays + 256, "{size} bytes");
 }
