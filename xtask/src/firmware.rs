@@ -59,24 +59,15 @@ const TEENSY_SIMULATOR: &str = "teensy-simulator";
 pub const CONTROLLER_STACK: u64 = 64 << 10;
 /// The stack `teensy-controller-f32` reserves, bytes
 /// (`firmware/teensy-controller/build.rs`): [`build_teensy_controller_f32`]
-/// checks the image against it, `cargo xtask pil landing_f32_n150` the
-/// emulated f32 controller's measured peak.
-pub const CONTROLLER_F32_STACK: u64 = 64 << 10;
+/// checks the image's static bound against it. Not `cargo xtask pil`'s
+/// measure: the emulated f32 controller's frames are its own (46 580 bytes
+/// at its peak, 13 KB of them building the server of every case at boot,
+/// which this image does not), so `pil` holds it to [`CONTROLLER_STACK`].
+pub const CONTROLLER_F32_STACK: u64 = 44_800;
 /// Issue 5's budget for the controller image: flash and RAM, bytes.
 const BUDGET_FLASH: u64 = 512 << 10;
 /// See [`BUDGET_FLASH`].
 const BUDGET_RAM: u64 = 384 << 10;
-
-/// The stack the Teensy board of the emulated controller flying spec
-/// `landing` reserves, bytes: what `cargo xtask pil` holds its peak
-/// against.
-pub fn board_stack(landing: &str) -> u64 {
-    if landing == F32_SPEC {
-        CONTROLLER_F32_STACK
-    } else {
-        CONTROLLER_STACK
-    }
-}
 
 /// A built image.
 pub struct Image {

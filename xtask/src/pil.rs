@@ -13,8 +13,9 @@
 //! is flown host-only (`firmware::flight::fly`, the generated solvers on
 //! this machine) and the two touchdowns are compared bit for bit. The
 //! controller's final heartbeat carries its stack high-water mark, held
-//! against the reservation of the Teensy image of the same solver
-//! ([`board_stack`](crate::firmware::board_stack)) and against
+//! against the f64 Teensy images' reservation
+//! ([`CONTROLLER_STACK`](crate::firmware::CONTROLLER_STACK); the f32 Teensy
+//! image is held to its own static bound by `cargo xtask firmware`) and against
 //! the emulated image's static bound ([`crate::stack_bound`]), which no
 //! flight can pass.
 //!
@@ -726,7 +727,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         .ok()
         .map(|h| u64::from(h.stack_peak))
         .filter(|&b| b > 0);
-    let reserved = crate::firmware::board_stack(image.landing);
+    let reserved = crate::firmware::CONTROLLER_STACK;
     let bound = image.bound.as_ref().ok().map(|b| b.bytes);
     match stack {
         Some(bytes) => println!(
@@ -821,7 +822,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         Some(bytes) if bytes > reserved => {
             return Err(Failure::Failed(format!(
                 "the controller's stack reached {bytes} bytes, more than the {reserved} the Teensy images reserve: \
-                 raise the reservation (firmware/teensy-controller/build.rs and its constant in \
+                 raise the reservation (firmware/teensy-controller/build.rs and CONTROLLER_STACK in \
                  xtask/src/firmware.rs) or shrink the guidance's stack frames"
             )));
         }

@@ -120,8 +120,8 @@ fn share(s: &Sizes, b: &Sizes) -> [i64; 6] {
 
 /// The board images that fly the solver of spec `name` (`cargo xtask
 /// firmware`), built and measured with its report: the f64 landing solver's
-/// emulated controller and Teensy images, the f32 one's emulated image; none
-/// for the other specs.
+/// emulated controller and Teensy images, the f32 one's emulated and Teensy
+/// images; none for the other specs.
 fn board_images(tc: cross::Toolchain, name: &str) -> Result<Vec<crate::firmware::Image>, Failure> {
     if matches!(name, "landing_n150" | "landing_f32_n150") {
         eprintln!("    board images (cargo xtask firmware)");
@@ -132,7 +132,10 @@ fn board_images(tc: cross::Toolchain, name: &str) -> Result<Vec<crate::firmware:
             crate::firmware::build_teensy_controller(tc)?,
             crate::firmware::build_teensy_flight(tc)?,
         ],
-        "landing_f32_n150" => vec![crate::firmware::build_qemu_controller_f32(tc)?],
+        "landing_f32_n150" => vec![
+            crate::firmware::build_qemu_controller_f32(tc)?,
+            crate::firmware::build_teensy_controller_f32(tc)?,
+        ],
         _ => Vec::new(),
     })
 }

@@ -161,6 +161,17 @@ pub struct Stats {
     pub iterations: u64,
 }
 
+/// One of the [`Mpc`]'s plans.
+#[derive(Clone, Copy)]
+enum Slot {
+    /// The plan flown.
+    Plan,
+    /// Where a solve writes its plan.
+    Scratch,
+    /// The second solve of a fresh start.
+    Spare,
+}
+
 /// The controller.
 #[derive(Clone, Debug)]
 pub struct Mpc {
@@ -396,6 +407,9 @@ impl Mpc {
     /// `reference` (tangent masses, and the aerodynamics predicted along
     /// it when the model has them), or in vacuum about the least-mass
     /// profile without one.
+    // never inlined: the reference's masses and aerodynamics are
+    // temporaries of this frame, gone before the solve
+    #[inline(never)]
     fn problem(&self, est: &Estimate, t: f64, horizon: f64, reference: Option<&Plan>) -> Problem {
         let dt = horizon / STAGES as f64;
         let (m_ref, a_ext) = match reference {
@@ -444,19 +458,52 @@ impl Mpc {
         est: &Estimate,
         horizon: f64,
     ) -> Result<Report, Report> {
-        let first = planner.solve(&self.problem(est, t, horizon, None), t, &mut self.scratch);
-        self.count(&first);
+        let first = self.solve_into(planner, t, est, horizon, None, Slot::Scratch);
         if !first.usable() {
             return Err(first);
         }
-        let again = self.problem(est, t, horizon, Some(&self.scratch));
-        let second = planner.solve(&again, t, &mut self.spare);
-        self.count(&second);
+        let second = self.solve_into(planner, t, est, horizon, Some(Slot::Scratch), Slot::Spare);
         if second.usable() {
             core::mem::swap(&mut self.scratch, &mut self.spare);
             Ok(second)
         } else {
             Ok(first)
+        }
+    }
+
+    /// One solve from `est` at `t` with `horizon` about the plan in
+    /// `reference` (or fresh), its plan written into `into`, counted. Never
+    /// inlined: its problem (thousands of f64) is the one on the stack under
+    /// the solver, whichever of [`solve_at`](Self::solve_at) and
+    /// [`solve_fresh`](Self::solve_fresh) asks, where each of them held its
+    /// own (and `solve_fresh` two).
+    #[inline(never)]
+    fn solve_into<P: Planner>(
+        &mut self,
+        planner: &mut P,
+        t: f64,
+        est: &Estimate,
+        horizon: f64,
+        reference: Option<Slot>,
+        into: Slot,
+    ) -> Report {
+        let problem = self.problem(est, t, horizon, reference.map(|r| self.slot(r)));
+        let plan = match into {
+            Slot::Plan => &mut self.plan,
+            Slot::Scratch => &mut self.scratch,
+            Slot::Spare => &mut self.spare,
+        };
+        let report = planner.solve(&problem, t, plan);
+        self.count(&report);
+        report
+    }
+
+    /// The plan in `slot`.
+    fn slot(&self, slot: Slot) -> &Plan {
+        match slot {
+            Slot::Plan => &self.plan,
+            Slot::Scratch => &self.scratch,
+            Slot::Spare => &self.spare,
         }
     }
 
@@ -603,10 +650,7 @@ impl Mpc {
     /// masses (or fresh, without a plan); a usable answer becomes the plan.
     fn solve_at<P: Planner>(&mut self, planner: &mut P, t: f64, est: &Estimate, horizon: f64) -> Report {
         let report = if self.have_plan {
-            let problem = self.problem(est, t, horizon, Some(&self.plan));
-            let report = planner.solve(&problem, t, &mut self.scratch);
-            self.count(&report);
-            report
+            self.solve_into(planner, t, est, horizon, Some(Slot::Plan), Slot::Scratch)
         } else {
             match self.solve_fresh(planner, t, est, horizon) {
                 Ok(r) | Err(r) => r,

@@ -197,7 +197,10 @@ impl Problem {
         let mut p = landing_f32_n150::Params::DEFAULT;
         common_params!(self, p, f32);
         p.glide_slope = f32::from_f64(self.limits.glide_slope_from(self.r0, self.target.r));
-        p.a_ext = self.a_ext.map(|a| a.map(f32::from_f64));
+        // in place: a mapped copy would be one more temporary on the stack
+        for (d, a) in p.a_ext.iter_mut().zip(&self.a_ext) {
+            *d = a.map(f32::from_f64);
+        }
         p
     }
 

@@ -164,14 +164,14 @@ pub(super) fn solves_in_place<T: Float>() -> bool {
 /// solver's solves run.
 #[inline(always)]
 pub(super) fn split_factor<T: Float, const D: usize>(storage: &mut [T::Wide]) -> (&mut [T::Wide], &mut [T::Wide]) {
-    let len = factor_len::<T, D>(storage.len());
+    let len = factor_len::<D>(storage.len());
     storage.split_at_mut_checked(len).unwrap_or_default()
 }
 
 /// Length of the factor proper in `storage` values of factor storage (see
 /// [`split_factor`]).
 #[inline(always)]
-pub(super) fn factor_len<T: Float, const D: usize>(storage: usize) -> usize {
+pub(super) fn factor_len<const D: usize>(storage: usize) -> usize {
     storage.saturating_sub(D)
 }
 
@@ -344,7 +344,11 @@ fn settle<T: Float, const M: usize, const S: usize, const D: usize>(
 /// abstol + reltol·`normb`; false if the result is not finite. Each round
 /// solves for the correction in `wide` (at least `D` long, in the factor's
 /// precision) and takes the new residual into `e`, so the correction is
-/// still there to be taken back.
+/// still there to be taken back. (An f64 solver could solve in place and
+/// swap the two vectors' roles each round, without the copy into `wide`:
+/// measured, that saved 0.2 % of the median M7 solve, 62.348 against
+/// 62.449 ms over `cargo xtask pil landing_n150`, for a second copy of this
+/// loop.)
 #[allow(clippy::too_many_arguments)]
 fn refine<T: Float, const M: usize, const S: usize, const D: usize>(
     prob: &Problem<'_, T>,
@@ -357,12 +361,12 @@ fn refine<T: Float, const M: usize, const S: usize, const D: usize>(
     normb: T,
     settings: &Settings<T>,
 ) -> bool {
-    let k = &prob.st.kkt;
-    let tol = settings.iterative_refinement_abstol + settings.iterative_refinement_reltol * normb;
-    let stopratio = settings.iterative_refinement_stop_ratio;
     let Some(c) = wide.get_mut(..D) else {
         return false;
     };
+    let k = &prob.st.kkt;
+    let tol = settings.iterative_refinement_abstol + settings.iterative_refinement_reltol * normb;
+    let stopratio = settings.iterative_refinement_stop_ratio;
     let mut norme = norme;
     for _ in 0..settings.iterative_refinement_max_iter {
         if norme <= tol {
@@ -564,16 +568,7 @@ pub(super) fn solve_initial_point<
     let check = Refine::Check(trigger(settings));
     if prob.p.is_empty() {
         // LP: [0; b] gives (x, −s), [−q; 0] gives z
-        let (ok, _) = solve(
-            prob,
-            scaling,
-            (factor, &mut *wide),
-            e,
-            Rhs::ZeroB,
-            xz2,
-            check,
-            settings,
-        );
+        let (ok, _) = solve(prob, scaling, (factor, &mut *wide), e, Rhs::ZeroB, xz2, check, settings);
         if ok {
             let (px, pz) = halves(xz2, N);
             copy(x, px);
@@ -585,16 +580,7 @@ pub(super) fn solve_initial_point<
         if !ok {
             return false;
         }
-        let (ok, _) = solve(
-            prob,
-            scaling,
-            (factor, &mut *wide),
-            e,
-            Rhs::QZero,
-            xz2,
-            check,
-            settings,
-        );
+        let (ok, _) = solve(prob, scaling, (factor, &mut *wide), e, Rhs::QZero, xz2, check, settings);
         if ok {
             copy(z, halves(xz2, N).1);
         }

@@ -50,15 +50,7 @@ pub(super) fn combined<T: Float, const N: usize, const M: usize, const D: usize,
         if m != T::ONE {
             scale(dz, m);
         }
-        combined_offset(
-            &prob.st.cone_groups,
-            scaling,
-            z,
-            dz,
-            ds,
-            halves_mut(e, N).1,
-            sigma_mu,
-        );
+        combined_offset(&prob.st.cone_groups, scaling, z, dz, ds, halves_mut(e, N).1, sigma_mu);
     }
     kkt::solve_step(prob, ws, one_minus, rhs_tau, rhs_kappa, settings).then_some(Combined {
         one_minus,

@@ -36,7 +36,7 @@ pub(super) fn structure<T: Float, const N: usize, const M: usize, const D: usize
     }
     // positions are in the factor proper (an f32 solver's storage ends
     // with the f64 vector of its solves)
-    let factor_len = super::kkt::factor_len::<T, D>(F);
+    let factor_len = super::kkt::factor_len::<D>(F);
     let in_f = |p: &u32| (*p as usize) < factor_len;
     let p_ok = st.p_row.iter().zip(st.p_col).all(|(&r, &c)| r <= c && (c as usize) < N);
     let a_ok = st
