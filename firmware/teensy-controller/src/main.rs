@@ -10,7 +10,8 @@
 //! status, iterations and DWT cycle counts; a heartbeat goes out four
 //! times a second. The LED (pin 13) is lit while the guidance runs. Built
 //! by `cargo xtask firmware`, flashed by `cargo xtask flash controller`.
-//! Whole flights (launch and landing) are the other image's, `flight.rs`.
+//! Whole flights (launch and landing) are another image's, `flight.rs`;
+//! landings with the f32 solver, within 384 KiB of RAM, a third's, `f32.rs`.
 #![no_std]
 #![no_main]
 
