@@ -37,7 +37,8 @@ pub struct Args {
 #[derive(clap::Args, Clone, Copy)]
 pub struct Correctors {
     /// Centrality correctors per iteration of the generated solver (0: the
-    /// Mehrotra direction alone, as clarabel takes it).
+    /// Mehrotra direction alone, as clarabel takes it; an f32 solver takes
+    /// none whatever this says).
     #[arg(long = "correctors", value_name = "N", default_value_t = Settings::<f64>::new().max_centrality_correctors)]
     pub per_iteration: u32,
 }

@@ -15,7 +15,8 @@ pub struct Settings<T> {
     /// landing_n150's median iterations from 24 to 20 (`cargo xtask verify
     /// SPEC --correctors 1`) but costs more time than it saves (`cargo
     /// xtask bench SPEC --correctors 1`). Only with the crate's
-    /// `centrality-correctors` feature.
+    /// `centrality-correctors` feature; f32 solvers take none (their
+    /// solves run in the vector that would keep the direction).
     #[cfg(feature = "centrality-correctors")]
     pub max_centrality_correctors: u32,
     /// Absolute duality-gap tolerance.
