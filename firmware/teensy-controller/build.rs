@@ -31,9 +31,9 @@ const STACK: usize = 64 * 1024;
 
 /// The stack of `teensy-controller-f32`, bytes (43.75 KiB): its static
 /// bound from the ELF's call graph (44 400 bytes, `cargo xtask firmware`,
-/// session 20) and 400 more, as much as the 384 KiB budget leaves beside
-/// the solver's 347 776 bytes and the image's other 404. `cargo xtask
-/// firmware` fails if the bound outgrows it. Keep xtask's
+/// session 20) and 400 more, within the 45 044 that the 384 KiB budget
+/// leaves beside the solver's 347 776 bytes and the image's other 396.
+/// `cargo xtask firmware` fails if the bound outgrows it. Keep xtask's
 /// CONTROLLER_F32_STACK equal to it.
 const F32_STACK: usize = 44_800;
 

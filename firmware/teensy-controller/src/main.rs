@@ -18,12 +18,11 @@
 use teensy4_bsp as bsp;
 
 use bsp::rt::entry;
-use firmware::cases;
-use firmware::controller::{Controller, Server};
-use firmware::guidance::{GeneratedLanding, Phase};
+use firmware::guidance::GeneratedLanding;
 
 mod board;
 mod clock;
+mod landing;
 /// The stack high-water mark, shared with the emulated controller.
 #[path = "../../qemu-controller/src/stack.rs"]
 mod stack;
@@ -35,23 +34,13 @@ mod storage;
 #[used]
 pub static CONTROLLER_SIZES: [u32; 2] = [size_of::<generated_solver::landing_n150::Solver>() as u32, 0];
 
+storage::once!(
+    /// The landing solver's storage.
+    landing: generated_solver::landing_n150::Solver
+);
+
 #[entry]
 fn main() -> ! {
-    let planner = GeneratedLanding::new(storage::landing());
-    board::serve(server(), planner)
-}
-
-/// The server of case B's landing. Never inlined: the scenario and the
-/// controller it builds the server from are temporaries of this frame,
-/// gone before the guidance runs, where in `main`'s they would stay on the
-/// stack under every solve.
-#[inline(never)]
-fn server() -> Server {
-    let guidance = cases::Guidance::DEFAULT;
-    let leg = cases::find("b").and_then(|c| c.scenario(&guidance, true).landing);
-    let Some(leg) = leg else {
-        // the cases are compiled in: case B always has a landing
-        board::halt()
-    };
-    Server::new(Controller::new(Phase::Landing, leg), board::TIMEOUT_US)
+    let planner = GeneratedLanding::new(landing());
+    board::serve(landing::server(), planner)
 }

@@ -1,23 +1,24 @@
-//! The board's large state, in statics (the stack is 64 KiB; the landing
-//! solver is 512 KiB), handed out once as `&'static mut`.
+//! The board's large state, in statics (the stack is 64 KiB or less; a
+//! landing solver is 340 to 512 KiB), handed out once as `&'static mut`.
 
-use core::sync::atomic::{AtomicBool, Ordering};
-
-use generated_solver::landing_n150;
-
-/// The landing solver's storage: zero, so it lands in `.bss` (OCRAM).
-static mut LANDING: landing_n150::Solver = landing_n150::Solver::new();
-static LANDING_TAKEN: AtomicBool = AtomicBool::new(false);
-
-/// The landing solver, once: a second call spins forever (a broken
-/// contract of this file's single caller, `main`, not a runtime condition).
-pub fn landing() -> &'static mut landing_n150::Solver {
-    if LANDING_TAKEN.swap(true, Ordering::SeqCst) {
-        loop {
-            core::hint::spin_loop();
+/// `pub fn $name() -> &'static mut $ty`: a zeroed `$ty` (so it lands in
+/// `.bss`, OCRAM) handed out once; a second call spins forever (a broken
+/// contract of the image's single caller, `main`, not a runtime condition).
+macro_rules! once {
+    ($(#[$doc:meta])* $name:ident: $ty:ty) => {
+        $(#[$doc])*
+        pub fn $name() -> &'static mut $ty {
+            use core::sync::atomic::{AtomicBool, Ordering};
+            static mut SLOT: $ty = <$ty>::new();
+            static TAKEN: AtomicBool = AtomicBool::new(false);
+            if TAKEN.swap(true, Ordering::SeqCst) {
+                $crate::board::halt()
+            }
+            // SAFETY: the flag above lets exactly one caller through, once,
+            // and no other code names `SLOT`, so this is the only reference
+            // ever made.
+            unsafe { &mut *&raw mut SLOT }
         }
-    }
-    // SAFETY: the flag above lets exactly one caller through, once, and no
-    // other code names `LANDING`, so this is the only reference ever made.
-    unsafe { &mut *&raw mut LANDING }
+    };
 }
+pub(crate) use once;

@@ -15,7 +15,7 @@ use super::linalg::{all_finite, copy, dot, fill, norm_inf};
 use super::problem::Problem;
 use super::workspace::{KktWork, Scaling, Step, Workspace};
 use super::{Float, Pivot, Settings};
-use core::any::{Any, TypeId};
+use core::any::Any;
 
 /// Right-hand side of one KKT solve, [bₓ; b_z].
 #[derive(Clone, Copy)]
@@ -153,9 +153,10 @@ pub(super) fn factorise<T: Float>(prob: &Problem<'_, T>, factor: &mut [T::Wide],
 /// Whether `T` is its own factor scalar (f64), so that the factorisation's
 /// solves run in place on the solver's vectors (and leave the vector at
 /// the end of the factor storage alone).
+#[cfg(feature = "centrality-correctors")]
 #[inline(always)]
 pub(super) fn solves_in_place<T: Float>() -> bool {
-    TypeId::of::<T>() == TypeId::of::<T::Wide>()
+    core::any::TypeId::of::<T>() == core::any::TypeId::of::<T::Wide>()
 }
 
 /// The factor storage of a workspace of KKT dimension `D` split into the
