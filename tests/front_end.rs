@@ -105,6 +105,46 @@ fn coefficients_are_the_written_expressions() {
     assert_eq!(&prob.b[1..], &[1.0, -3.0, -4.0]);
 }
 
+/// `norm(scalar) <= t` is |x| ≤ t: two nonnegative rows t − x and t + x,
+/// not a two-dimensional cone, for every solver built on the template.
+#[test]
+fn the_norm_of_a_scalar_is_two_linear_rows() {
+    let text = r#"
+[problem]
+name = "abs"
+stages = 1
+
+[parameters]
+c = { default = 3.0 }
+
+[variables]
+x = { dim = 2, stages = "first" }
+
+[[constraints]]
+name = "slope"
+expr = "norm(c * x[0][0] - 1) <= x[0][1] + 2"
+
+[[constraints]]
+name = "cone"
+expr = "norm(x[0]) <= 5"
+"#;
+    let t = codegen::spec::from_text("abs.toml", text).unwrap_or_else(|d| panic!("{d}"));
+    let prob = t.instantiate(&ParamValues::defaults(&t.params)).unwrap();
+    use codegen::problem::Cone;
+    assert_eq!(prob.cones, vec![Cone::Nonneg(2), Cone::Soc(3)]);
+    // s = b − A x ≥ 0 with s₀ = (x₁ + 2) − (3x₀ − 1), s₁ = (x₁ + 2) + (3x₀ − 1)
+    let col = |c: usize| -> Vec<(usize, f64)> {
+        let a = &prob.a;
+        (a.colptr[c]..a.colptr[c + 1])
+            .filter(|&i| a.rowval[i] < 2)
+            .map(|i| (a.rowval[i], a.nzval[i]))
+            .collect()
+    };
+    assert_eq!(col(0), vec![(0, 3.0), (1, -3.0)]);
+    assert_eq!(col(1), vec![(0, -1.0), (1, -1.0)]);
+    assert_eq!(&prob.b[..2], &[3.0, 1.0]);
+}
+
 /// A readable dump of a conic problem, for snapshots.
 fn dump(prob: &ConicProblem) -> String {
     let mut s = String::new();

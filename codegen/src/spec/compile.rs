@@ -6,7 +6,7 @@ use super::lower::{RESERVED, Scope};
 use super::raw::{RawConstraint, RawObjective, RawSpec};
 use super::stages::{self, StageRange};
 use crate::diag::{Diagnostic, SourceFile, Span};
-use crate::expr::ast::{Node, NodeKind, RelOp};
+use crate::expr::ast::{BinOp, Node, NodeKind, RelOp};
 use crate::expr::parse::{parse_expr_mapped, parse_relation_mapped};
 use crate::expr::sym::{Lin, Sym};
 use crate::params::ParamDecl;
@@ -574,9 +574,20 @@ impl<'a> Ctx<'a> {
                     for a in args {
                         w.extend(scope.lower(a)?);
                     }
-                    let mut syms = vec![t];
-                    syms.extend(w);
-                    (ConeKind::Soc, syms, true)
+                    if let [x] = w.as_slice() {
+                        // |x| <= t: the two-dimensional cone is two
+                        // half-planes, t - x >= 0 and t + x >= 0 (an exact
+                        // rewrite, as CVXPY's for `abs`); nonnegative rows
+                        // have diagonal scalings and take fewer iterations
+                        // (landing_n150: 21 against 24, both solvers)
+                        let lo = Sym::bin(BinOp::Sub, t.clone(), x.clone());
+                        let hi = Sym::bin(BinOp::Add, t, x.clone());
+                        (ConeKind::Nonneg, vec![lo, hi], true)
+                    } else {
+                        let mut syms = vec![t];
+                        syms.extend(w);
+                        (ConeKind::Soc, syms, true)
+                    }
                 } else {
                     let (s, b) = (scope.lower(small)?, scope.lower(big)?);
                     let diff = self.sub(b, s, big, small)?;
@@ -628,7 +639,7 @@ impl<'a> Ctx<'a> {
                 Ok((0..n)
                     .map(|i| {
                         Sym::bin(
-                            crate::expr::ast::BinOp::Sub,
+                            BinOp::Sub,
                             a[if l == 1 { 0 } else { i }].clone(),
                             b[if r == 1 { 0 } else { i }].clone(),
                         )

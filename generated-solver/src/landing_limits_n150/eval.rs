@@ -802,36 +802,42 @@ pub(super) fn evaluate(
         }
     }
     for (i, k) in (1..=150).enumerate() {
-        if let Some(e) = a.get_mut(4509 + i * 2) {
+        if let Some(e) = a.get_mut(4509 + i * 4) {
+            *e += libm::tan(p.glide_slope);
+        }
+        if let Some(e) = a.get_mut(4510 + i * 4) {
             *e += (-1.0);
         }
-        if let Some(e) = a.get_mut(4510 + i * 2) {
+        if let Some(e) = a.get_mut(4511 + i * 4) {
             *e += (-libm::tan(p.glide_slope));
         }
+        if let Some(e) = a.get_mut(4512 + i * 4) {
+            *e += (-1.0);
+        }
         if let Some(e) = b.get_mut(T15.get(i).map_or(usize::MAX, |&e| e as usize)) {
-            *e = (-p.rf[1]);
+            *e = ((-p.rf[1]) - ((-p.rf[0]) * libm::tan(p.glide_slope)));
         }
         if let Some(e) = b.get_mut(T16.get(i).map_or(usize::MAX, |&e| e as usize)) {
-            *e = ((-p.rf[0]) * libm::tan(p.glide_slope));
+            *e = ((-p.rf[1]) + ((-p.rf[0]) * libm::tan(p.glide_slope)));
         }
     }
     for (i, k) in (0..=148).enumerate() {
-        if let Some(e) = a.get_mut(4809 + i * 6) {
+        if let Some(e) = a.get_mut(5109 + i * 6) {
             *e += (-libm::sin(((p.rate_max * p.dt) / 2.0)));
         }
-        if let Some(e) = a.get_mut(4810 + i * 6) {
+        if let Some(e) = a.get_mut(5110 + i * 6) {
             *e += (-libm::sin(((p.rate_max * p.dt) / 2.0)));
         }
-        if let Some(e) = a.get_mut(4811 + i * 6) {
+        if let Some(e) = a.get_mut(5111 + i * 6) {
             *e += 1.0;
         }
-        if let Some(e) = a.get_mut(4812 + i * 6) {
+        if let Some(e) = a.get_mut(5112 + i * 6) {
             *e += (-1.0);
         }
-        if let Some(e) = a.get_mut(4813 + i * 6) {
+        if let Some(e) = a.get_mut(5113 + i * 6) {
             *e += 1.0;
         }
-        if let Some(e) = a.get_mut(4814 + i * 6) {
+        if let Some(e) = a.get_mut(5114 + i * 6) {
             *e += (-1.0);
         }
         if let Some(e) = b.get_mut(18 + i * 26) {
@@ -845,22 +851,22 @@ pub(super) fn evaluate(
         }
     }
     for (i, k) in (0..=149).enumerate() {
-        if let Some(e) = a.get_mut(5703 + i * 4) {
+        if let Some(e) = a.get_mut(6003 + i * 4) {
             *e
                 += (-(stage_index(k + 0)
                     .and_then(|i| p.axis.get(i))
                     .map_or(R::NAN, |v| v[0]) / libm::cos(p.aoa_max)));
         }
-        if let Some(e) = a.get_mut(5704 + i * 4) {
+        if let Some(e) = a.get_mut(6004 + i * 4) {
             *e
                 += (-(stage_index(k + 0)
                     .and_then(|i| p.axis.get(i))
                     .map_or(R::NAN, |v| v[1]) / libm::cos(p.aoa_max)));
         }
-        if let Some(e) = a.get_mut(5705 + i * 4) {
+        if let Some(e) = a.get_mut(6005 + i * 4) {
             *e += (-1.0);
         }
-        if let Some(e) = a.get_mut(5706 + i * 4) {
+        if let Some(e) = a.get_mut(6006 + i * 4) {
             *e += (-1.0);
         }
         if let Some(e) = b.get_mut(T17.get(i).map_or(usize::MAX, |&e| e as usize)) {
@@ -874,10 +880,10 @@ pub(super) fn evaluate(
         }
     }
     for (i, k) in (0..=150).enumerate() {
-        if let Some(e) = a.get_mut(6303 + i * 2) {
+        if let Some(e) = a.get_mut(6603 + i * 2) {
             *e += (-1.0);
         }
-        if let Some(e) = a.get_mut(6304 + i * 2) {
+        if let Some(e) = a.get_mut(6604 + i * 2) {
             *e += (-1.0);
         }
         if let Some(e) = b.get_mut(T20.get(i).map_or(usize::MAX, |&e| e as usize)) {

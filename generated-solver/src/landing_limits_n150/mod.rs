@@ -43,9 +43,9 @@ pub const D: usize = 5114;
 /// Factor storage: the factor's entries, then one KKT vector.
 pub const F: usize = 34873;
 /// Second-order cones.
-pub const S: usize = 900;
+pub const S: usize = 750;
 /// Stored entries of A.
-pub const NA: usize = 6605;
+pub const NA: usize = 6905;
 /// Stored entries of P.
 pub const NP: usize = 0;
 /// The spec's name.

@@ -370,7 +370,7 @@ fn segment_1<const SUB: bool>(
     a6: &[R; 1],
     a7: &[R; 1],
     a8: &[R; 1],
-    a9: &[R; 2],
+    a9: &[R; 4],
     a10: &[R; 6],
     a11: &[R; 4],
     a12: &[R; 2],
@@ -586,9 +586,13 @@ fn segment_1<const SUB: bool>(
     }
     yc[6] -= acc_c;
     let x_r = xr[15];
-    let x_c = xc[1];
-    let acc_r = a9[0] * x_c;
+    let x_c = xc[0];
+    let mut acc_r = a9[0] * x_c;
     let acc_c = a9[0] * x_r;
+    yc[0] -= acc_c;
+    let x_c = xc[1];
+    acc_r += a9[1] * x_c;
+    let acc_c = a9[1] * x_r;
     if SUB {
         yr[15] -= acc_r;
     } else {
@@ -597,14 +601,18 @@ fn segment_1<const SUB: bool>(
     yc[1] -= acc_c;
     let x_r = xr[16];
     let x_c = xc[0];
-    let acc_r = a9[1] * x_c;
-    let acc_c = a9[1] * x_r;
+    let mut acc_r = a9[2] * x_c;
+    let acc_c = a9[2] * x_r;
+    yc[0] -= acc_c;
+    let x_c = xc[1];
+    acc_r += a9[3] * x_c;
+    let acc_c = a9[3] * x_r;
     if SUB {
         yr[16] -= acc_r;
     } else {
         yr[16] += acc_r;
     }
-    yc[0] -= acc_c;
+    yc[1] -= acc_c;
     let x_r = xr[17];
     let x_c = xc[7];
     let mut acc_r = a10[0] * x_c;
@@ -713,7 +721,7 @@ fn segment_2<const SUB: bool>(
     a6: &[R; 1],
     a7: &[R; 1],
     a8: &[R; 1],
-    a9: &[R; 2],
+    a9: &[R; 4],
     a10: &[R; 4],
     a11: &[R; 2],
     yc: &mut [R; 13],
@@ -928,9 +936,13 @@ fn segment_2<const SUB: bool>(
     }
     yc[6] -= acc_c;
     let x_r = xr[15];
-    let x_c = xc[1];
-    let acc_r = a9[0] * x_c;
+    let x_c = xc[0];
+    let mut acc_r = a9[0] * x_c;
     let acc_c = a9[0] * x_r;
+    yc[0] -= acc_c;
+    let x_c = xc[1];
+    acc_r += a9[1] * x_c;
+    let acc_c = a9[1] * x_r;
     if SUB {
         yr[15] -= acc_r;
     } else {
@@ -939,14 +951,18 @@ fn segment_2<const SUB: bool>(
     yc[1] -= acc_c;
     let x_r = xr[16];
     let x_c = xc[0];
-    let acc_r = a9[1] * x_c;
-    let acc_c = a9[1] * x_r;
+    let mut acc_r = a9[2] * x_c;
+    let acc_c = a9[2] * x_r;
+    yc[0] -= acc_c;
+    let x_c = xc[1];
+    acc_r += a9[3] * x_c;
+    let acc_c = a9[3] * x_r;
     if SUB {
         yr[16] -= acc_r;
     } else {
         yr[16] += acc_r;
     }
-    yc[0] -= acc_c;
+    yc[1] -= acc_c;
     let x_r = xr[17];
     let x_c = xc[5];
     let mut acc_r = a10[0] * x_c;
@@ -1007,7 +1023,7 @@ fn segment_3<const SUB: bool>(
     a0: &[R; 4],
     a1: &[R; 1],
     a2: &[R; 1],
-    a3: &[R; 2],
+    a3: &[R; 4],
     a4: &[R; 2],
     yc: &mut [R; 5],
     xr: &[R; 11],
@@ -1067,15 +1083,21 @@ fn segment_3<const SUB: bool>(
     let x_r = xr[5];
     let x_c = xc[1];
     let acc_r = a2[0] * x_c;
-    let mut acc_c = a2[0] * x_r;
+    let acc_c = a2[0] * x_r;
     if SUB {
         yr[5] -= acc_r;
     } else {
         yr[5] += acc_r;
     }
+    yc[1] -= acc_c;
     let x_r = xr[6];
-    let acc_r = a3[0] * x_c;
-    acc_c += a3[0] * x_r;
+    let x_c = xc[0];
+    let mut acc_r = a3[0] * x_c;
+    let acc_c = a3[0] * x_r;
+    yc[0] -= acc_c;
+    let x_c = xc[1];
+    acc_r += a3[1] * x_c;
+    let acc_c = a3[1] * x_r;
     if SUB {
         yr[6] -= acc_r;
     } else {
@@ -1084,14 +1106,18 @@ fn segment_3<const SUB: bool>(
     yc[1] -= acc_c;
     let x_r = xr[7];
     let x_c = xc[0];
-    let acc_r = a3[1] * x_c;
-    let acc_c = a3[1] * x_r;
+    let mut acc_r = a3[2] * x_c;
+    let acc_c = a3[2] * x_r;
+    yc[0] -= acc_c;
+    let x_c = xc[1];
+    acc_r += a3[3] * x_c;
+    let acc_c = a3[3] * x_r;
     if SUB {
         yr[7] -= acc_r;
     } else {
         yr[7] += acc_r;
     }
-    yc[0] -= acc_c;
+    yc[1] -= acc_c;
     let x_r = xr[9];
     let x_c = xc[2];
     let acc_r = a4[0] * x_c;
@@ -1622,19 +1648,31 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[14] = if x > enorm[14] { x } else { enorm[14] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
         if SCALE {
-            blk[0] *= ew[15] * dw[1];
+            blk[0] *= ew[15] * dw[0];
         }
         let x = blk[0].abs();
         enorm[15] = if x > enorm[15] { x } else { enorm[15] };
-        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
+        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
         if SCALE {
-            blk[1] *= ew[16] * dw[0];
+            blk[1] *= ew[15] * dw[1];
         }
         let x = blk[1].abs();
+        enorm[15] = if x > enorm[15] { x } else { enorm[15] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
+        if SCALE {
+            blk[2] *= ew[16] * dw[0];
+        }
+        let x = blk[2].abs();
         enorm[16] = if x > enorm[16] { x } else { enorm[16] };
         dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
+        if SCALE {
+            blk[3] *= ew[16] * dw[1];
+        }
+        let x = blk[3].abs();
+        enorm[16] = if x > enorm[16] { x } else { enorm[16] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
     if let Some(blk) = window_mut::<R, 6>(a, at[10]) {
         if SCALE {
@@ -1922,19 +1960,31 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[14] = if x > enorm[14] { x } else { enorm[14] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
         if SCALE {
-            blk[0] *= ew[15] * dw[1];
+            blk[0] *= ew[15] * dw[0];
         }
         let x = blk[0].abs();
         enorm[15] = if x > enorm[15] { x } else { enorm[15] };
-        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
+        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
         if SCALE {
-            blk[1] *= ew[16] * dw[0];
+            blk[1] *= ew[15] * dw[1];
         }
         let x = blk[1].abs();
+        enorm[15] = if x > enorm[15] { x } else { enorm[15] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
+        if SCALE {
+            blk[2] *= ew[16] * dw[0];
+        }
+        let x = blk[2].abs();
         enorm[16] = if x > enorm[16] { x } else { enorm[16] };
         dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
+        if SCALE {
+            blk[3] *= ew[16] * dw[1];
+        }
+        let x = blk[3].abs();
+        enorm[16] = if x > enorm[16] { x } else { enorm[16] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
     if let Some(blk) = window_mut::<R, 4>(a, at[10]) {
         if SCALE {
@@ -2028,19 +2078,31 @@ fn scale_segment_3<const SCALE: bool>(
         enorm[5] = if x > enorm[5] { x } else { enorm[5] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<R, 2>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[3]) {
         if SCALE {
-            blk[0] *= ew[6] * dw[1];
+            blk[0] *= ew[6] * dw[0];
         }
         let x = blk[0].abs();
         enorm[6] = if x > enorm[6] { x } else { enorm[6] };
-        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
+        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
         if SCALE {
-            blk[1] *= ew[7] * dw[0];
+            blk[1] *= ew[6] * dw[1];
         }
         let x = blk[1].abs();
+        enorm[6] = if x > enorm[6] { x } else { enorm[6] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
+        if SCALE {
+            blk[2] *= ew[7] * dw[0];
+        }
+        let x = blk[2].abs();
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
+        if SCALE {
+            blk[3] *= ew[7] * dw[1];
+        }
+        let x = blk[3].abs();
+        enorm[7] = if x > enorm[7] { x } else { enorm[7] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
     if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
         if SCALE {
@@ -2177,9 +2239,11 @@ fn rows_segment_1(a: &mut [R], at: &[usize; 13], ew: &[R; 26]) {
     if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
         blk[0] *= ew[14];
     }
-    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
         blk[0] *= ew[15];
-        blk[1] *= ew[16];
+        blk[1] *= ew[15];
+        blk[2] *= ew[16];
+        blk[3] *= ew[16];
     }
     if let Some(blk) = window_mut::<R, 6>(a, at[10]) {
         blk[0] *= ew[17];
@@ -2250,9 +2314,11 @@ fn rows_segment_2(a: &mut [R], at: &[usize; 12], ew: &[R; 23]) {
     if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
         blk[0] *= ew[14];
     }
-    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
         blk[0] *= ew[15];
-        blk[1] *= ew[16];
+        blk[1] *= ew[15];
+        blk[2] *= ew[16];
+        blk[3] *= ew[16];
     }
     if let Some(blk) = window_mut::<R, 4>(a, at[10]) {
         blk[0] *= ew[17];
@@ -2279,9 +2345,11 @@ fn rows_segment_3(a: &mut [R], at: &[usize; 5], ew: &[R; 11]) {
     if let Some(blk) = window_mut::<R, 1>(a, at[2]) {
         blk[0] *= ew[5];
     }
-    if let Some(blk) = window_mut::<R, 2>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 4>(a, at[3]) {
         blk[0] *= ew[6];
-        blk[1] *= ew[7];
+        blk[1] *= ew[6];
+        blk[2] *= ew[7];
+        blk[3] *= ew[7];
     }
     if let Some(blk) = window_mut::<R, 2>(a, at[4]) {
         blk[0] *= ew[9];
@@ -2326,13 +2394,13 @@ pub(super) fn a_both<const SUB: bool>(
         let Some(a7) = window::<R, 1>(a, 4359 + i * 0) else {
             return;
         };
-        let Some(a8) = window::<R, 6>(a, 4809 + i * 0) else {
+        let Some(a8) = window::<R, 6>(a, 5109 + i * 0) else {
             return;
         };
-        let Some(a9) = window::<R, 4>(a, 5703 + i * 0) else {
+        let Some(a9) = window::<R, 4>(a, 6003 + i * 0) else {
             return;
         };
-        let Some(a10) = window::<R, 2>(a, 6303 + i * 0) else {
+        let Some(a10) = window::<R, 2>(a, 6603 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
@@ -2374,16 +2442,16 @@ pub(super) fn a_both<const SUB: bool>(
         let Some(a8) = window::<R, 1>(a, 4360 + i * 1) else {
             return;
         };
-        let Some(a9) = window::<R, 2>(a, 4509 + i * 2) else {
+        let Some(a9) = window::<R, 4>(a, 4509 + i * 4) else {
             return;
         };
-        let Some(a10) = window::<R, 6>(a, 4815 + i * 6) else {
+        let Some(a10) = window::<R, 6>(a, 5115 + i * 6) else {
             return;
         };
-        let Some(a11) = window::<R, 4>(a, 5707 + i * 4) else {
+        let Some(a11) = window::<R, 4>(a, 6007 + i * 4) else {
             return;
         };
-        let Some(a12) = window::<R, 2>(a, 6305 + i * 2) else {
+        let Some(a12) = window::<R, 2>(a, 6605 + i * 2) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
@@ -2426,13 +2494,13 @@ pub(super) fn a_both<const SUB: bool>(
         let Some(a8) = window::<R, 1>(a, 4508 + i * 0) else {
             return;
         };
-        let Some(a9) = window::<R, 2>(a, 4805 + i * 0) else {
+        let Some(a9) = window::<R, 4>(a, 5101 + i * 0) else {
             return;
         };
-        let Some(a10) = window::<R, 4>(a, 6299 + i * 0) else {
+        let Some(a10) = window::<R, 4>(a, 6599 + i * 0) else {
             return;
         };
-        let Some(a11) = window::<R, 2>(a, 6601 + i * 0) else {
+        let Some(a11) = window::<R, 2>(a, 6901 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
@@ -2457,10 +2525,10 @@ pub(super) fn a_both<const SUB: bool>(
         let Some(a2) = window::<R, 1>(a, 4358 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<R, 2>(a, 4807 + i * 0) else {
+        let Some(a3) = window::<R, 4>(a, 5105 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<R, 2>(a, 6603 + i * 0) else {
+        let Some(a4) = window::<R, 2>(a, 6903 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
@@ -2506,9 +2574,9 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
                     3009 + i * 0,
                     3309 + i * 0,
                     4359 + i * 0,
-                    4809 + i * 0,
-                    5703 + i * 0,
-                    6303 + i * 0,
+                    5109 + i * 0,
+                    6003 + i * 0,
+                    6603 + i * 0,
                 ],
                 dw,
                 ew,
@@ -2538,10 +2606,10 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
                     4059 + i * 1,
                     4209 + i * 1,
                     4360 + i * 1,
-                    4509 + i * 2,
-                    4815 + i * 6,
-                    5707 + i * 4,
-                    6305 + i * 2,
+                    4509 + i * 4,
+                    5115 + i * 6,
+                    6007 + i * 4,
+                    6605 + i * 2,
                 ],
                 dw,
                 ew,
@@ -2572,9 +2640,9 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
                     4207 + i * 0,
                     4357 + i * 0,
                     4508 + i * 0,
-                    4805 + i * 0,
-                    6299 + i * 0,
-                    6601 + i * 0,
+                    5101 + i * 0,
+                    6599 + i * 0,
+                    6901 + i * 0,
                 ],
                 dw,
                 ew,
@@ -2595,7 +2663,7 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
                 SCALE,
             >(
                 a,
-                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 4807 + i * 0, 6603 + i * 0],
+                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 5105 + i * 0, 6903 + i * 0],
                 dw,
                 ew,
                 dnorm,
@@ -2621,9 +2689,9 @@ pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
                     3009 + i * 0,
                     3309 + i * 0,
                     4359 + i * 0,
-                    4809 + i * 0,
-                    5703 + i * 0,
-                    6303 + i * 0,
+                    5109 + i * 0,
+                    6003 + i * 0,
+                    6603 + i * 0,
                 ],
                 ew,
             );
@@ -2643,10 +2711,10 @@ pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
                     4059 + i * 1,
                     4209 + i * 1,
                     4360 + i * 1,
-                    4509 + i * 2,
-                    4815 + i * 6,
-                    5707 + i * 4,
-                    6305 + i * 2,
+                    4509 + i * 4,
+                    5115 + i * 6,
+                    6007 + i * 4,
+                    6605 + i * 2,
                 ],
                 ew,
             );
@@ -2667,9 +2735,9 @@ pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
                     4207 + i * 0,
                     4357 + i * 0,
                     4508 + i * 0,
-                    4805 + i * 0,
-                    6299 + i * 0,
-                    6601 + i * 0,
+                    5101 + i * 0,
+                    6599 + i * 0,
+                    6901 + i * 0,
                 ],
                 ew,
             );
@@ -2680,7 +2748,7 @@ pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
         if let Some(ew) = window::<R, 11>(ew, 3898 + i * 0) {
             rows_segment_3(
                 a,
-                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 4807 + i * 0, 6603 + i * 0],
+                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 5105 + i * 0, 6903 + i * 0],
                 ew,
             );
         }
@@ -2758,7 +2826,7 @@ fn scatter_1(
     a6: &[R; 1],
     a7: &[R; 1],
     a8: &[R; 1],
-    a9: &[R; 2],
+    a9: &[R; 4],
     a10: &[R; 6],
     a11: &[R; 4],
     a12: &[R; 2],
@@ -2794,8 +2862,10 @@ fn scatter_1(
     f[25] = RF::from(a6[0]);
     f[27] = RF::from(a7[0]);
     f[29] = RF::from(a8[0]);
-    f[32] = RF::from(a9[0]);
-    f[34] = RF::from(a9[1]);
+    f[31] = RF::from(a9[0]);
+    f[32] = RF::from(a9[1]);
+    f[34] = RF::from(a9[2]);
+    f[35] = RF::from(a9[3]);
     f[39] = RF::from(a10[0]);
     f[40] = RF::from(a10[1]);
     f[43] = RF::from(a10[2]);
@@ -2820,7 +2890,7 @@ fn scatter_2(
     a6: &[R; 1],
     a7: &[R; 1],
     a8: &[R; 1],
-    a9: &[R; 2],
+    a9: &[R; 4],
     a10: &[R; 4],
     a11: &[R; 2],
     f: &mut [RF; 150],
@@ -2855,8 +2925,10 @@ fn scatter_2(
     f[25] = RF::from(a6[0]);
     f[27] = RF::from(a7[0]);
     f[29] = RF::from(a8[0]);
-    f[32] = RF::from(a9[0]);
-    f[34] = RF::from(a9[1]);
+    f[31] = RF::from(a9[0]);
+    f[32] = RF::from(a9[1]);
+    f[34] = RF::from(a9[2]);
+    f[35] = RF::from(a9[3]);
     f[39] = RF::from(a10[0]);
     f[40] = RF::from(a10[1]);
     f[43] = RF::from(a10[2]);
@@ -2869,7 +2941,7 @@ fn scatter_3(
     a0: &[R; 4],
     a1: &[R; 1],
     a2: &[R; 1],
-    a3: &[R; 2],
+    a3: &[R; 4],
     a4: &[R; 2],
     f: &mut [RF; 39],
 ) {
@@ -2879,8 +2951,10 @@ fn scatter_3(
     f[38] = RF::from(a0[3]);
     f[0] = RF::from(a1[0]);
     f[2] = RF::from(a2[0]);
-    f[5] = RF::from(a3[0]);
-    f[7] = RF::from(a3[1]);
+    f[4] = RF::from(a3[0]);
+    f[5] = RF::from(a3[1]);
+    f[7] = RF::from(a3[2]);
+    f[8] = RF::from(a3[3]);
     f[11] = RF::from(a4[0]);
     f[14] = RF::from(a4[1]);
 }
@@ -2915,13 +2989,13 @@ pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
         let Some(a7) = window::<R, 1>(a, 4359 + i * 0) else {
             return;
         };
-        let Some(a8) = window::<R, 6>(a, 4809 + i * 0) else {
+        let Some(a8) = window::<R, 6>(a, 5109 + i * 0) else {
             return;
         };
-        let Some(a9) = window::<R, 4>(a, 5703 + i * 0) else {
+        let Some(a9) = window::<R, 4>(a, 6003 + i * 0) else {
             return;
         };
-        let Some(a10) = window::<R, 2>(a, 6303 + i * 0) else {
+        let Some(a10) = window::<R, 2>(a, 6603 + i * 0) else {
             return;
         };
         if let Some(w) = window_mut::<RF, 630>(f, 3 + i * 0) {
@@ -2956,16 +3030,16 @@ pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
         let Some(a8) = window::<R, 1>(a, 4360 + i * 1) else {
             return;
         };
-        let Some(a9) = window::<R, 2>(a, 4509 + i * 2) else {
+        let Some(a9) = window::<R, 4>(a, 4509 + i * 4) else {
             return;
         };
-        let Some(a10) = window::<R, 6>(a, 4815 + i * 6) else {
+        let Some(a10) = window::<R, 6>(a, 5115 + i * 6) else {
             return;
         };
-        let Some(a11) = window::<R, 4>(a, 5707 + i * 4) else {
+        let Some(a11) = window::<R, 4>(a, 6007 + i * 4) else {
             return;
         };
-        let Some(a12) = window::<R, 2>(a, 6305 + i * 2) else {
+        let Some(a12) = window::<R, 2>(a, 6605 + i * 2) else {
             return;
         };
         if let Some(w) = window_mut::<RF, 189>(f, 694 + i * 195) {
@@ -3001,13 +3075,13 @@ pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
         let Some(a8) = window::<R, 1>(a, 4508 + i * 0) else {
             return;
         };
-        let Some(a9) = window::<R, 2>(a, 4805 + i * 0) else {
+        let Some(a9) = window::<R, 4>(a, 5101 + i * 0) else {
             return;
         };
-        let Some(a10) = window::<R, 4>(a, 6299 + i * 0) else {
+        let Some(a10) = window::<R, 4>(a, 6599 + i * 0) else {
             return;
         };
-        let Some(a11) = window::<R, 2>(a, 6601 + i * 0) else {
+        let Some(a11) = window::<R, 2>(a, 6901 + i * 0) else {
             return;
         };
         if let Some(w) = window_mut::<RF, 150>(f, 29554 + i * 0) {
@@ -3025,10 +3099,10 @@ pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
         let Some(a2) = window::<R, 1>(a, 4358 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<R, 2>(a, 4807 + i * 0) else {
+        let Some(a3) = window::<R, 4>(a, 5105 + i * 0) else {
             return;
         };
-        let Some(a4) = window::<R, 2>(a, 6603 + i * 0) else {
+        let Some(a4) = window::<R, 2>(a, 6903 + i * 0) else {
             return;
         };
         if let Some(w) = window_mut::<RF, 39>(f, 29705 + i * 0) {

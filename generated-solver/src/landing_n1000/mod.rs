@@ -43,9 +43,9 @@ pub const D: usize = 25014;
 /// Factor storage: the factor's entries, then one KKT vector.
 pub const F: usize = 142104;
 /// Second-order cones.
-pub const S: usize = 3000;
+pub const S: usize = 2000;
 /// Stored entries of A.
-pub const NA: usize = 32009;
+pub const NA: usize = 34009;
 /// Stored entries of P.
 pub const NP: usize = 0;
 /// The spec's name.
