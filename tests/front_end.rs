@@ -106,7 +106,7 @@ fn coefficients_are_the_written_expressions() {
 }
 
 /// `norm(scalar) <= t` is |x| ≤ t: two nonnegative rows t − x and t + x,
-/// not a two-dimensional cone, for every solver built on the template.
+/// not a two-dimensional cone, for every solver built on an f64 template.
 #[test]
 fn the_norm_of_a_scalar_is_two_linear_rows() {
     let text = r#"
@@ -143,6 +143,11 @@ expr = "norm(x[0]) <= 5"
     assert_eq!(col(0), vec![(0, 3.0), (1, -3.0)]);
     assert_eq!(col(1), vec![(0, -1.0), (1, -1.0)]);
     assert_eq!(&prob.b[..2], &[3.0, 1.0]);
+    // an f32 solver keeps the cone (its rows would lose t ± x to rounding)
+    let f32_text = text.replace("[parameters]", "[options]\nscalar = \"f32\"\n\n[parameters]");
+    let t = codegen::spec::from_text("abs.toml", &f32_text).unwrap_or_else(|d| panic!("{d}"));
+    let prob = t.instantiate(&ParamValues::defaults(&t.params)).unwrap();
+    assert_eq!(prob.cones, vec![Cone::Soc(2), Cone::Soc(3)]);
 }
 
 /// A readable dump of a conic problem, for snapshots.

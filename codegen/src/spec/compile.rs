@@ -231,6 +231,7 @@ pub fn compile(src: &SourceFile, raw: RawSpec) -> Result<ProblemTemplate, Diagno
         defs: &defs,
         def_names: &def_names,
         vars: &vars,
+        scalar: options.scalar,
     };
     let mut constraints = Vec::new();
     let all = raw
@@ -458,6 +459,8 @@ struct Ctx<'a> {
     defs: &'a [(String, Node)],
     def_names: &'a [String],
     vars: &'a [VarDecl],
+    /// The solver's scalar: the 2-D cone becomes two rows in f64 only.
+    scalar: Scalar,
 }
 
 fn uses_k(syms: &[Sym]) -> bool {
@@ -574,12 +577,16 @@ impl<'a> Ctx<'a> {
                     for a in args {
                         w.extend(scope.lower(a)?);
                     }
-                    if let [x] = w.as_slice() {
+                    if let ([x], Scalar::F64) = (w.as_slice(), self.scalar) {
                         // |x| <= t: the two-dimensional cone is two
                         // half-planes, t - x >= 0 and t + x >= 0 (an exact
                         // rewrite, as CVXPY's for `abs`); nonnegative rows
                         // have diagonal scalings and take fewer iterations
-                        // (landing_n150: 21 against 24, both solvers)
+                        // (landing_n150: 21 against 24, both solvers). Not
+                        // in f32, whose rows t ± x lose to rounding what the
+                        // cone keeps (landing_f32_n150 with the rows: 66 of
+                        // 200 draws AlmostSolved against 32, 101 over
+                        // clarabel's iterations against 72)
                         let lo = Sym::bin(BinOp::Sub, t.clone(), x.clone());
                         let hi = Sym::bin(BinOp::Add, t, x.clone());
                         (ConeKind::Nonneg, vec![lo, hi], true)

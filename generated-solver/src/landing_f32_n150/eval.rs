@@ -717,23 +717,17 @@ pub(super) fn evaluate(
         }
     }
     for (i, k) in (1..=150).enumerate() {
-        if let Some(e) = a.get_mut(4509 + i * 4) {
-            *e += libm::tanf(p.glide_slope);
-        }
-        if let Some(e) = a.get_mut(4510 + i * 4) {
+        if let Some(e) = a.get_mut(4509 + i * 2) {
             *e += (-1.0);
         }
-        if let Some(e) = a.get_mut(4511 + i * 4) {
+        if let Some(e) = a.get_mut(4510 + i * 2) {
             *e += (-libm::tanf(p.glide_slope));
         }
-        if let Some(e) = a.get_mut(4512 + i * 4) {
-            *e += (-1.0);
-        }
         if let Some(e) = b.get_mut(T15.get(i).map_or(usize::MAX, |&e| e as usize)) {
-            *e = ((-p.rf[1]) - ((-p.rf[0]) * libm::tanf(p.glide_slope)));
+            *e = (-p.rf[1]);
         }
         if let Some(e) = b.get_mut(T16.get(i).map_or(usize::MAX, |&e| e as usize)) {
-            *e = ((-p.rf[1]) + ((-p.rf[0]) * libm::tanf(p.glide_slope)));
+            *e = ((-p.rf[0]) * libm::tanf(p.glide_slope));
         }
     }
     for (i, k) in (0..=149).enumerate() {

@@ -43,9 +43,9 @@ pub const D: usize = 3764;
 /// Factor storage: the factor's entries, then one KKT vector.
 pub const F: usize = 21404;
 /// Second-order cones.
-pub const S: usize = 300;
+pub const S: usize = 450;
 /// Stored entries of A.
-pub const NA: usize = 5109;
+pub const NA: usize = 4809;
 /// Stored entries of P.
 pub const NP: usize = 0;
 /// The spec's name.

@@ -271,7 +271,7 @@ fn segment_1<const SUB: bool>(
     a6: &[R; 1],
     a7: &[R; 1],
     a8: &[R; 1],
-    a9: &[R; 4],
+    a9: &[R; 2],
     yc: &mut [R; 13],
     xr: &[R; 17],
     yr: &mut [R; 17],
@@ -484,13 +484,9 @@ fn segment_1<const SUB: bool>(
     }
     yc[6] -= acc_c;
     let x_r = xr[15];
-    let x_c = xc[0];
-    let mut acc_r = a9[0] * x_c;
-    let acc_c = a9[0] * x_r;
-    yc[0] -= acc_c;
     let x_c = xc[1];
-    acc_r += a9[1] * x_c;
-    let acc_c = a9[1] * x_r;
+    let acc_r = a9[0] * x_c;
+    let acc_c = a9[0] * x_r;
     if SUB {
         yr[15] -= acc_r;
     } else {
@@ -499,25 +495,21 @@ fn segment_1<const SUB: bool>(
     yc[1] -= acc_c;
     let x_r = xr[16];
     let x_c = xc[0];
-    let mut acc_r = a9[2] * x_c;
-    let acc_c = a9[2] * x_r;
-    yc[0] -= acc_c;
-    let x_c = xc[1];
-    acc_r += a9[3] * x_c;
-    let acc_c = a9[3] * x_r;
+    let acc_r = a9[1] * x_c;
+    let acc_c = a9[1] * x_r;
     if SUB {
         yr[16] -= acc_r;
     } else {
         yr[16] += acc_r;
     }
-    yc[1] -= acc_c;
+    yc[0] -= acc_c;
 }
 #[inline(always)]
 fn segment_2<const SUB: bool>(
     a0: &[R; 4],
     a1: &[R; 1],
     a2: &[R; 1],
-    a3: &[R; 4],
+    a3: &[R; 2],
     yc: &mut [R; 5],
     xr: &[R; 8],
     yr: &mut [R; 8],
@@ -576,21 +568,15 @@ fn segment_2<const SUB: bool>(
     let x_r = xr[5];
     let x_c = xc[1];
     let acc_r = a2[0] * x_c;
-    let acc_c = a2[0] * x_r;
+    let mut acc_c = a2[0] * x_r;
     if SUB {
         yr[5] -= acc_r;
     } else {
         yr[5] += acc_r;
     }
-    yc[1] -= acc_c;
     let x_r = xr[6];
-    let x_c = xc[0];
-    let mut acc_r = a3[0] * x_c;
-    let acc_c = a3[0] * x_r;
-    yc[0] -= acc_c;
-    let x_c = xc[1];
-    acc_r += a3[1] * x_c;
-    let acc_c = a3[1] * x_r;
+    let acc_r = a3[0] * x_c;
+    acc_c += a3[0] * x_r;
     if SUB {
         yr[6] -= acc_r;
     } else {
@@ -599,18 +585,14 @@ fn segment_2<const SUB: bool>(
     yc[1] -= acc_c;
     let x_r = xr[7];
     let x_c = xc[0];
-    let mut acc_r = a3[2] * x_c;
-    let acc_c = a3[2] * x_r;
-    yc[0] -= acc_c;
-    let x_c = xc[1];
-    acc_r += a3[3] * x_c;
-    let acc_c = a3[3] * x_r;
+    let acc_r = a3[1] * x_c;
+    let acc_c = a3[1] * x_r;
     if SUB {
         yr[7] -= acc_r;
     } else {
         yr[7] += acc_r;
     }
-    yc[1] -= acc_c;
+    yc[0] -= acc_c;
 }
 #[inline(always)]
 fn scale_segment_0<const SCALE: bool>(
@@ -1043,31 +1025,19 @@ fn scale_segment_1<const SCALE: bool>(
         enorm[14] = if x > enorm[14] { x } else { enorm[14] };
         dnorm[6] = if x > dnorm[6] { x } else { dnorm[6] };
     }
-    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
         if SCALE {
-            blk[0] *= ew[15] * dw[0];
+            blk[0] *= ew[15] * dw[1];
         }
         let x = blk[0].abs();
         enorm[15] = if x > enorm[15] { x } else { enorm[15] };
-        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
         if SCALE {
-            blk[1] *= ew[15] * dw[1];
+            blk[1] *= ew[16] * dw[0];
         }
         let x = blk[1].abs();
-        enorm[15] = if x > enorm[15] { x } else { enorm[15] };
-        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
-        if SCALE {
-            blk[2] *= ew[16] * dw[0];
-        }
-        let x = blk[2].abs();
         enorm[16] = if x > enorm[16] { x } else { enorm[16] };
         dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
-        if SCALE {
-            blk[3] *= ew[16] * dw[1];
-        }
-        let x = blk[3].abs();
-        enorm[16] = if x > enorm[16] { x } else { enorm[16] };
-        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
 }
 #[inline(always)]
@@ -1121,31 +1091,19 @@ fn scale_segment_2<const SCALE: bool>(
         enorm[5] = if x > enorm[5] { x } else { enorm[5] };
         dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
-    if let Some(blk) = window_mut::<R, 4>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[3]) {
         if SCALE {
-            blk[0] *= ew[6] * dw[0];
+            blk[0] *= ew[6] * dw[1];
         }
         let x = blk[0].abs();
         enorm[6] = if x > enorm[6] { x } else { enorm[6] };
-        dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
+        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
         if SCALE {
-            blk[1] *= ew[6] * dw[1];
+            blk[1] *= ew[7] * dw[0];
         }
         let x = blk[1].abs();
-        enorm[6] = if x > enorm[6] { x } else { enorm[6] };
-        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
-        if SCALE {
-            blk[2] *= ew[7] * dw[0];
-        }
-        let x = blk[2].abs();
         enorm[7] = if x > enorm[7] { x } else { enorm[7] };
         dnorm[0] = if x > dnorm[0] { x } else { dnorm[0] };
-        if SCALE {
-            blk[3] *= ew[7] * dw[1];
-        }
-        let x = blk[3].abs();
-        enorm[7] = if x > enorm[7] { x } else { enorm[7] };
-        dnorm[1] = if x > dnorm[1] { x } else { dnorm[1] };
     }
 }
 #[inline(always)]
@@ -1250,11 +1208,9 @@ fn rows_segment_1(a: &mut [R], at: &[usize; 10], ew: &[R; 17]) {
     if let Some(blk) = window_mut::<R, 1>(a, at[8]) {
         blk[0] *= ew[14];
     }
-    if let Some(blk) = window_mut::<R, 4>(a, at[9]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[9]) {
         blk[0] *= ew[15];
-        blk[1] *= ew[15];
-        blk[2] *= ew[16];
-        blk[3] *= ew[16];
+        blk[1] *= ew[16];
     }
 }
 #[inline(always)]
@@ -1271,11 +1227,9 @@ fn rows_segment_2(a: &mut [R], at: &[usize; 4], ew: &[R; 8]) {
     if let Some(blk) = window_mut::<R, 1>(a, at[2]) {
         blk[0] *= ew[5];
     }
-    if let Some(blk) = window_mut::<R, 4>(a, at[3]) {
+    if let Some(blk) = window_mut::<R, 2>(a, at[3]) {
         blk[0] *= ew[6];
-        blk[1] *= ew[6];
-        blk[2] *= ew[7];
-        blk[3] *= ew[7];
+        blk[1] *= ew[7];
     }
 }
 /// Both products with A in one pass over its values `a`:
@@ -1353,7 +1307,7 @@ pub(super) fn a_both<const SUB: bool>(
         let Some(a8) = window::<R, 1>(a, 4360 + i * 1) else {
             return;
         };
-        let Some(a9) = window::<R, 4>(a, 4509 + i * 4) else {
+        let Some(a9) = window::<R, 2>(a, 4509 + i * 2) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
@@ -1376,7 +1330,7 @@ pub(super) fn a_both<const SUB: bool>(
         let Some(a2) = window::<R, 1>(a, 4358 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<R, 4>(a, 5105 + i * 0) else {
+        let Some(a3) = window::<R, 2>(a, 4807 + i * 0) else {
             return;
         };
         if let (Some(yc), Some(xr), Some(yr), Some(xc)) = (
@@ -1451,7 +1405,7 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
                     4059 + i * 1,
                     4209 + i * 1,
                     4360 + i * 1,
-                    4509 + i * 4,
+                    4509 + i * 2,
                 ],
                 dw,
                 ew,
@@ -1472,7 +1426,7 @@ pub(super) fn a_scale_norms<const SCALE: bool>(
                 SCALE,
             >(
                 a,
-                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 5105 + i * 0],
+                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 4807 + i * 0],
                 dw,
                 ew,
                 dnorm,
@@ -1517,7 +1471,7 @@ pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
                     4059 + i * 1,
                     4209 + i * 1,
                     4360 + i * 1,
-                    4509 + i * 4,
+                    4509 + i * 2,
                 ],
                 ew,
             );
@@ -1528,7 +1482,7 @@ pub(super) fn a_scale_rows(a: &mut [R], ew: &[R]) {
         if let Some(ew) = window::<R, 8>(ew, 2551 + i * 0) {
             rows_segment_2(
                 a,
-                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 5105 + i * 0],
+                &[2555 + i * 0, 4208 + i * 0, 4358 + i * 0, 4807 + i * 0],
                 ew,
             );
         }
@@ -1591,7 +1545,7 @@ fn scatter_1(
     a6: &[R; 1],
     a7: &[R; 1],
     a8: &[R; 1],
-    a9: &[R; 4],
+    a9: &[R; 2],
     f: &mut [RF; 114],
 ) {
     f[41] = RF::from(a0[0]);
@@ -1624,23 +1578,19 @@ fn scatter_1(
     f[25] = RF::from(a6[0]);
     f[27] = RF::from(a7[0]);
     f[29] = RF::from(a8[0]);
-    f[31] = RF::from(a9[0]);
-    f[32] = RF::from(a9[1]);
-    f[34] = RF::from(a9[2]);
-    f[35] = RF::from(a9[3]);
+    f[32] = RF::from(a9[0]);
+    f[34] = RF::from(a9[1]);
 }
 #[inline(always)]
-fn scatter_2(a0: &[R; 4], a1: &[R; 1], a2: &[R; 1], a3: &[R; 4], f: &mut [RF; 33]) {
+fn scatter_2(a0: &[R; 4], a1: &[R; 1], a2: &[R; 1], a3: &[R; 2], f: &mut [RF; 33]) {
     f[14] = RF::from(a0[0]);
     f[20] = RF::from(a0[1]);
     f[26] = RF::from(a0[2]);
     f[32] = RF::from(a0[3]);
     f[0] = RF::from(a1[0]);
     f[2] = RF::from(a2[0]);
-    f[4] = RF::from(a3[0]);
-    f[5] = RF::from(a3[1]);
-    f[7] = RF::from(a3[2]);
-    f[8] = RF::from(a3[3]);
+    f[5] = RF::from(a3[0]);
+    f[7] = RF::from(a3[1]);
 }
 /// Writes A's values `a` into their positions in the factor
 /// storage `f`, in the factor's precision (stores: nothing else is
@@ -1705,7 +1655,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
         let Some(a8) = window::<R, 1>(a, 4360 + i * 1) else {
             return;
         };
-        let Some(a9) = window::<R, 4>(a, 4509 + i * 4) else {
+        let Some(a9) = window::<R, 2>(a, 4509 + i * 2) else {
             return;
         };
         if let Some(w) = window_mut::<RF, 114>(f, 161 + i * 117) {
@@ -1723,7 +1673,7 @@ pub(super) fn a_scatter(a: &[R], f: &mut [RF]) {
         let Some(a2) = window::<R, 1>(a, 4358 + i * 0) else {
             return;
         };
-        let Some(a3) = window::<R, 4>(a, 5105 + i * 0) else {
+        let Some(a3) = window::<R, 2>(a, 4807 + i * 0) else {
             return;
         };
         if let Some(w) = window_mut::<RF, 33>(f, 17592 + i * 0) {
