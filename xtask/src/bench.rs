@@ -47,9 +47,10 @@ fn spread(v: &mut [f64]) -> (f64, f64, f64) {
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let t = codegen::spec::load(&args.spec)?;
+    let correctors = args.correctors.for_spec(&t)?;
     let mut solver = solver_for(&t.name)?;
     let settings = Settings::<f64> {
-        max_centrality_correctors: args.correctors.per_iteration,
+        max_centrality_correctors: correctors,
         ..Settings::default()
     };
     let cl = OracleSettings::default();
@@ -88,7 +89,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     };
     println!(
         "{}: {} draws x {} solves each, {tolerance}, one process, alternating; generated with {} centrality corrector(s) per iteration",
-        t.name, args.draws, args.repeats, args.correctors.per_iteration
+        t.name, args.draws, args.repeats, correctors
     );
     println!("  solver      median      p10 .. p90            iterations (median, p90)");
     println!(
@@ -118,7 +119,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         let doc = json!({
             "spec": t.name,
             "solves": n,
-            "centrality_correctors": args.correctors.per_iteration,
+            "centrality_correctors": correctors,
             "generated_ms": {"median": gm * 1e3, "p10": g10 * 1e3, "p90": g90 * 1e3},
             "clarabel_ms": {"median": cm * 1e3, "p10": c10 * 1e3, "p90": c90 * 1e3},
             "iterations": {"generated_median": igm, "clarabel_median": icm},

@@ -117,13 +117,14 @@ fn solve_with(args: &Args, t: &ProblemTemplate, values: &ParamValues, prob: &Con
         )),
         #[cfg(feature = "solvers")]
         SolverChoice::Generated => {
+            let correctors = args.correctors.for_spec(t)?;
             let mut solver = crate::verify::solver_for(&t.name)?;
             let settings = generated_solver::ipm::Settings::<f64> {
                 tol_gap_abs: lim.tol_gap_abs,
                 tol_gap_rel: lim.tol_gap_rel,
                 tol_feas: lim.tol_feas,
                 max_iter: lim.max_iter,
-                max_centrality_correctors: args.correctors.per_iteration,
+                max_centrality_correctors: correctors,
                 on_iteration: args.verbose.then_some(print_iteration as fn(&_)),
                 ..Default::default()
             };

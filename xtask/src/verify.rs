@@ -37,10 +37,25 @@ pub struct Args {
 #[derive(clap::Args, Clone, Copy)]
 pub struct Correctors {
     /// Centrality correctors per iteration of the generated solver (0: the
-    /// Mehrotra direction alone, as clarabel takes it; an f32 solver takes
-    /// none whatever this says).
+    /// Mehrotra direction alone, as clarabel takes it; f32 specs refuse
+    /// any other count, since their solvers take none).
     #[arg(long = "correctors", value_name = "N", default_value_t = Settings::<f64>::new().max_centrality_correctors)]
     pub per_iteration: u32,
+}
+
+impl Correctors {
+    /// The count for the solver of `t`: an error for an f32 spec asked
+    /// for correctors, which its solver would not take (its solves run in
+    /// the factor storage's vector, where the correctors keep their copy).
+    pub fn for_spec(&self, t: &codegen::template::ProblemTemplate) -> Result<u32, Failure> {
+        match (t.options.scalar, self.per_iteration) {
+            (codegen::template::Scalar::F32, n @ 1..) => Err(Failure::Failed(format!(
+                "`--correctors {n}`: `{}` is an f32 spec, and f32 solvers take no centrality correctors; leave `--correctors` out",
+                t.name
+            ))),
+            (_, n) => Ok(n),
+        }
+    }
 }
 
 /// The generated solver for a spec, or a message saying how to make it.
@@ -73,6 +88,7 @@ pub fn generated(solver: &mut dyn DynSolver, params: &[&[f64]], tol: f64, correc
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Failure> {
     let t = codegen::spec::load(&args.spec)?;
+    let correctors = args.correctors.for_spec(&t)?;
     let mut solver = solver_for(&t.name)?;
     let mut summary = Summary::default();
     let mut rows = Vec::new();
@@ -81,7 +97,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     for i in 0..args.draws {
         let values = draw(&t.params, args.seed, i);
         let c = check(&t, &values, &mut |p, tol| {
-            generated(solver.as_mut(), p, tol, args.correctors.per_iteration)
+            generated(solver.as_mut(), p, tol, correctors)
         })?;
         summary.add(&c);
         *classes
@@ -104,7 +120,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             );
             let ours = {
                 let slices: Vec<&[f64]> = values.values.iter().map(Vec::as_slice).collect();
-                let g = generated(solver.as_mut(), &slices, c.fine_tol, args.correctors.per_iteration);
+                let g = generated(solver.as_mut(), &slices, c.fine_tol, correctors);
                 codegen::solution::objective(&prob, &g.x)
             };
             let reference = codegen::oracle::solve(&prob, &codegen::oracle::OracleSettings::reference()).objective;
@@ -193,4 +209,44 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SPEC: &str = r#"
+[problem]
+name = "one"
+stages = 1
+
+[options]
+scalar = "SCALAR"
+
+[variables]
+x = { stages = "first" }
+
+[[constraints]]
+name = "bound"
+expr = "x[0] >= 1"
+
+[[objective]]
+name = "cost"
+minimize = "x[0]"
+"#;
+
+    fn spec(scalar: &str) -> codegen::template::ProblemTemplate {
+        codegen::spec::from_text("one.toml", &SPEC.replace("SCALAR", scalar)).unwrap_or_else(|d| panic!("{d}"))
+    }
+
+    #[test]
+    fn an_f32_spec_refuses_correctors() {
+        let asked = |n| Correctors { per_iteration: n };
+        assert_eq!(asked(1).for_spec(&spec("f64")).ok(), Some(1));
+        assert_eq!(asked(0).for_spec(&spec("f32")).ok(), Some(0));
+        let Err(Failure::Failed(msg)) = asked(2).for_spec(&spec("f32")) else {
+            panic!("an f32 spec took 2 correctors");
+        };
+        assert!(msg.contains("`--correctors 2`") && msg.contains("f32"), "{msg}");
+    }
 }
