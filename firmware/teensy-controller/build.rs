@@ -18,15 +18,16 @@ use imxrt_rt::{Family, FlexRamBanks, Memory, RuntimeBuilder};
 
 /// The stack of the f64 images, bytes (64 KiB). `cargo xtask pil landing_n150
 /// [--case d|e]` measures the emulated controller's stack high-water mark:
-/// 46 892 bytes (case B) to 51 640 (case E's whole flight) since the plans
-/// and the server's construction left the guidance's frames (71 900 to
-/// 73 000 before, when these images reserved 128 KiB). These images inline
+/// 46 876 bytes over case B (session 21), 51 640 over case E's whole
+/// flight (session 16), since the plans and the server's construction left
+/// the guidance's frames (71 900 to 73 000 before, when these images
+/// reserved 128 KiB). These images inline
 /// the guidance differently (their frames are not the emulated image's),
 /// so 64 KiB keeps a margin of 14 KB over the emulated peak; they send
 /// their own peak in every heartbeat, and `cargo xtask firmware` bounds
-/// their stacks from the ELF's call graph (50 880 bytes for
-/// teensy-controller, 55 544 for teensy-flight) and fails when a bound
-/// passes its reservation. Keep xtask's CONTROLLER_STACK equal to it.
+/// their stacks from the ELF's call graph (45 232 bytes for
+/// teensy-controller, 49 872 for teensy-flight, session 21) and fails when
+/// a bound passes its reservation. Keep xtask's CONTROLLER_STACK equal to it.
 const STACK: usize = 64 * 1024;
 
 /// The stack of `teensy-controller-f32`, bytes (43.75 KiB): its static

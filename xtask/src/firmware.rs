@@ -180,17 +180,13 @@ pub fn build_qemu_controller_f32(tc: Toolchain) -> Result<Image, Failure> {
     cargo_build(tc, QEMU_CONTROLLER)?;
     let mut image = package(QEMU_CONTROLLER_F32)?;
     image.stack = QEMU_RAM.saturating_sub(image.sizes.ram());
-    image.landing = "landing_f32_n150";
+    image.landing = F32_SPEC;
     Ok(image)
 }
 
 /// Builds the Teensy 4.1 controller image (`firmware/teensy-controller`).
 pub fn build_teensy_controller(tc: Toolchain) -> Result<Image, Failure> {
-    let mut image = build_image(tc, TEENSY_CONTROLLER)?;
-    reserve_stack(&mut image)?;
-    controller_stack(&image, CONTROLLER_STACK, "CONTROLLER_STACK")?;
-    image.budgeted = true;
-    Ok(image)
+    teensy_controller_binary(tc, TEENSY_CONTROLLER, CONTROLLER_STACK, "CONTROLLER_STACK")
 }
 
 /// Builds the Teensy 4.1 f32 landing controller image
@@ -198,11 +194,7 @@ pub fn build_teensy_controller(tc: Toolchain) -> Result<Image, Failure> {
 /// `firmware/teensy-controller`: landings with the solver of
 /// `spec/landing_f32_n150.toml`).
 pub fn build_teensy_controller_f32(tc: Toolchain) -> Result<Image, Failure> {
-    cargo_build(tc, TEENSY_CONTROLLER)?;
-    let mut image = package(TEENSY_CONTROLLER_F32)?;
-    reserve_stack(&mut image)?;
-    controller_stack(&image, CONTROLLER_F32_STACK, "CONTROLLER_F32_STACK")?;
-    image.budgeted = true;
+    let mut image = teensy_controller_binary(tc, TEENSY_CONTROLLER_F32, CONTROLLER_F32_STACK, "CONTROLLER_F32_STACK")?;
     image.landing = F32_SPEC;
     Ok(image)
 }
@@ -210,12 +202,21 @@ pub fn build_teensy_controller_f32(tc: Toolchain) -> Result<Image, Failure> {
 /// Builds the Teensy 4.1 whole-flight controller image (`teensy-flight`,
 /// the second binary of `firmware/teensy-controller`).
 pub fn build_teensy_flight(tc: Toolchain) -> Result<Image, Failure> {
-    cargo_build(tc, TEENSY_CONTROLLER)?;
-    let mut image = package(TEENSY_FLIGHT)?;
-    reserve_stack(&mut image)?;
-    controller_stack(&image, CONTROLLER_STACK, "CONTROLLER_STACK")?;
-    image.budgeted = true;
+    let mut image = teensy_controller_binary(tc, TEENSY_FLIGHT, CONTROLLER_STACK, "CONTROLLER_STACK")?;
     image.shared = true;
+    Ok(image)
+}
+
+/// The binary `bin` of `firmware/teensy-controller`, built and packaged,
+/// its stack reserved from the ELF and checked against `reserved` (xtask's
+/// constant `constant`, [`controller_stack`]), measured against issue 5's
+/// budget.
+fn teensy_controller_binary(tc: Toolchain, bin: &'static str, reserved: u64, constant: &str) -> Result<Image, Failure> {
+    cargo_build(tc, TEENSY_CONTROLLER)?;
+    let mut image = package(bin)?;
+    reserve_stack(&mut image)?;
+    controller_stack(&image, reserved, constant)?;
+    image.budgeted = true;
     Ok(image)
 }
 
@@ -238,14 +239,12 @@ fn reserve_stack(image: &mut Image) -> Result<(), Failure> {
 
 /// A Teensy controller image reserves `reserved` bytes of stack (xtask's
 /// constant `constant`, [`CONTROLLER_STACK`] or [`CONTROLLER_F32_STACK`]),
-/// the stack `cargo xtask pil` holds the measured peak against, and its
-/// static stack bound must fit in it ([`bound_fits`]).
+/// and its static stack bound must fit in it ([`bound_fits`]).
 fn controller_stack(image: &Image, reserved: u64, constant: &str) -> Result<(), Failure> {
     if image.stack != reserved {
         return Err(Failure::Failed(format!(
-            "{} reserves {} bytes of stack, but xtask's {constant} (xtask/src/firmware.rs), which `cargo xtask pil` \
-             checks the measured peak against, says {reserved}: change the two together \
-             (firmware/teensy-controller/build.rs)",
+            "{} reserves {} bytes of stack, but xtask's {constant} (xtask/src/firmware.rs) says {reserved}: \
+             change the two together (firmware/teensy-controller/build.rs)",
             image.name, image.stack
         )));
     }

@@ -215,36 +215,17 @@ pub fn run(args: &Args) -> Result<(), Failure> {
 mod tests {
     use super::*;
 
-    const SPEC: &str = r#"
-[problem]
-name = "one"
-stages = 1
-
-[options]
-scalar = "SCALAR"
-
-[variables]
-x = { stages = "first" }
-
-[[constraints]]
-name = "bound"
-expr = "x[0] >= 1"
-
-[[objective]]
-name = "cost"
-minimize = "x[0]"
-"#;
-
-    fn spec(scalar: &str) -> codegen::template::ProblemTemplate {
-        codegen::spec::from_text("one.toml", &SPEC.replace("SCALAR", scalar)).unwrap_or_else(|d| panic!("{d}"))
+    fn spec(name: &str) -> codegen::template::ProblemTemplate {
+        let path = crate::generate::root().join("spec").join(format!("{name}.toml"));
+        codegen::spec::load(&path).unwrap_or_else(|d| panic!("{d}"))
     }
 
     #[test]
     fn an_f32_spec_refuses_correctors() {
         let asked = |n| Correctors { per_iteration: n };
-        assert_eq!(asked(1).for_spec(&spec("f64")).ok(), Some(1));
-        assert_eq!(asked(0).for_spec(&spec("f32")).ok(), Some(0));
-        let Err(Failure::Failed(msg)) = asked(2).for_spec(&spec("f32")) else {
+        assert_eq!(asked(1).for_spec(&spec("landing_n150")).ok(), Some(1));
+        assert_eq!(asked(0).for_spec(&spec("landing_f32_n150")).ok(), Some(0));
+        let Err(Failure::Failed(msg)) = asked(2).for_spec(&spec("landing_f32_n150")) else {
             panic!("an f32 spec took 2 correctors");
         };
         assert!(msg.contains("`--correctors 2`") && msg.contains("f32"), "{msg}");

@@ -28,7 +28,7 @@
 
 use super::cones::{Target, corrector_offset};
 use super::kkt::{self, halves, halves_mut};
-use super::linalg::copy;
+use super::linalg::{copy, narrow_into, widen_into};
 use super::problem::Problem;
 use super::step::{self, Combined};
 use super::workspace::Workspace;
@@ -103,9 +103,7 @@ fn save<T: Float, const N: usize, const M: usize, const D: usize, const F: usize
 ) -> [T; 2] {
     let Workspace { step, kkt, factor, .. } = ws;
     let kept = kkt::split_factor::<T, D>(factor).1;
-    for (k, &v) in kept.iter_mut().zip(step.xz.iter()) {
-        *k = v.widen();
-    }
+    widen_into(kept, &step.xz);
     copy(halves_mut(&mut kkt.e, N).1, &step.s);
     [step.tau, step.kappa]
 }
@@ -117,9 +115,7 @@ fn restore<T: Float, const N: usize, const M: usize, const D: usize, const F: us
 ) {
     let Workspace { step, kkt, factor, .. } = ws;
     let kept = kkt::split_factor::<T, D>(factor).1;
-    for (v, &k) in step.xz.iter_mut().zip(kept.iter()) {
-        *v = T::narrow(k);
-    }
+    narrow_into(&mut step.xz, kept);
     copy(&mut step.s, halves(&kkt.e, N).1);
     [step.tau, step.kappa] = tk;
 }

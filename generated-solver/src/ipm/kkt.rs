@@ -11,7 +11,7 @@
 //! refinement needs them.
 
 use super::cones::{ScaleAt, hs_map, scale_and_write_blocks};
-use super::linalg::{all_finite, copy, dot, fill, norm_inf};
+use super::linalg::{all_finite, copy, dot, fill, norm_inf, widen_into};
 use super::problem::Problem;
 use super::workspace::{KktWork, Scaling, Step, Workspace};
 use super::{Float, Pivot, Settings};
@@ -194,6 +194,10 @@ fn solve_in<T: Float, const D: usize>(
         fill(v, T::NAN);
         return;
     };
+    // the loops over the array, not `widen_into` and `narrow_into` on
+    // slices: through those, an f32 solve on the emulated M7 took 0.16 %
+    // more instructions (`cargo xtask pil landing_f32_n150`: median 79.217
+    // against 79.092 ms, the same bits)
     for (wi, &vi) in w.iter_mut().zip(v.iter()) {
         *wi = vi.widen();
     }
@@ -375,9 +379,7 @@ fn refine<T: Float, const M: usize, const S: usize, const D: usize>(
         }
         let lastnorme = norme;
         // c becomes the correction
-        for (ci, &ei) in c.iter_mut().zip(e.iter()) {
-            *ci = ei.widen();
-        }
+        widen_into(c, e);
         (k.solve)(factor, c);
         add_narrowed::<T, false>(xz, c);
         norme = residual::<T, M, S, D, true>(prob, sc, Some(rhs), e, xz);

@@ -241,6 +241,22 @@ pub(super) fn copy<T: Float>(y: &mut [T], x: &[T]) {
     }
 }
 
+/// y ← x in the factor's precision (exact).
+#[inline(always)]
+pub(super) fn widen_into<T: Float>(y: &mut [T::Wide], x: &[T]) {
+    for (yi, &xi) in y.iter_mut().zip(x) {
+        *yi = xi.widen();
+    }
+}
+
+/// y ← x rounded to `T`.
+#[inline(always)]
+pub(super) fn narrow_into<T: Float>(y: &mut [T], x: &[T::Wide]) {
+    for (yi, &xi) in y.iter_mut().zip(x) {
+        *yi = T::narrow(xi);
+    }
+}
+
 /// y ← c.
 ///
 /// `c` passes through [`black_box`](core::hint::black_box), so the loop

@@ -4,7 +4,7 @@
 
 use super::cones::{combined_offset, finish_step};
 use super::kkt::{self, halves, halves_mut};
-use super::linalg::{copy, scale};
+use super::linalg::{copy, narrow_into, scale, widen_into};
 use super::problem::Problem;
 use super::workspace::{KktWork, Step, Workspace};
 use super::{Float, Settings};
@@ -161,16 +161,12 @@ fn move_iterate<T: Float, const N: usize, const M: usize, const D: usize, const 
     if keep {
         copy(px, x);
         copy(ps, s);
-        for (p, &v) in pz.iter_mut().zip(z.iter()) {
-            *p = v.widen();
-        }
+        widen_into(pz, z);
         *tk = [*tau, *kappa];
     } else {
         copy(x, px);
         copy(s, ps);
-        for (v, &p) in z.iter_mut().zip(pz.iter()) {
-            *v = T::narrow(p);
-        }
+        narrow_into(z, pz);
         [*tau, *kappa] = *tk;
     }
 }
