@@ -3,7 +3,8 @@
 //! board loop the Teensy and QEMU images run) with the generated landing
 //! and launch solvers, against the local MPC on the same flight — bit for
 //! bit, with and without corrupted frames, for a landing and for a whole
-//! launch, coast and landing.
+//! launch, coast and landing; and a controller reset mid-flight (what its
+//! watchdog does to a hang), after which the landing must still land.
 
 use std::collections::VecDeque;
 
@@ -13,6 +14,7 @@ use firmware::flight::{self, FlightLog, NoLog, Outcome, Scenario};
 use firmware::guidance::{
     Generated, GeneratedLanding, GeneratedLaunch, Horizon, Mpc, Phase, Plan, Planner, Problem, Report,
 };
+use firmware::link::Message;
 use firmware::plant::State2;
 use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
 use generated_solver::{landing_n150, launch_n150};
@@ -28,10 +30,32 @@ struct Loopback {
     out: VecDeque<u8>,
     clock_us: u64,
     cycles: u64,
+    /// The flight the board's controller flies (again, after a reset).
+    flight: Flight,
+    /// Writes from the plant so far.
+    sends: u32,
+    /// At this write the controller hangs and its watchdog resets it: the
+    /// write is lost, so is what it had not sent yet, and a fresh server
+    /// (fresh solvers) boots and sends its boot heartbeat.
+    reset_at: Option<u32>,
 }
 
 impl Transport for Loopback {
     fn send(&mut self, bytes: &[u8]) -> Result<(), TransportError> {
+        self.sends += 1;
+        if self.reset_at == Some(self.sends) {
+            self.out.clear();
+            let Some(controller) = Controller::with_flights(&[self.flight]) else {
+                return Err(TransportError("the scenario does not fly"));
+            };
+            self.server = Server::new(controller, 10_000_000);
+            *self.landing = landing_n150::Solver::new();
+            *self.launch = launch_n150::Solver::new();
+            let boot = self.server.heartbeat(0);
+            let out = &mut self.out;
+            self.server.send(&Message::Heartbeat(boot), &mut |w| out.extend(w));
+            return Ok(());
+        }
         let mut planner = Generated::new(&mut self.landing, &mut self.launch);
         for &b in bytes {
             let out = &mut self.out;
@@ -65,7 +89,8 @@ impl Transport for Loopback {
 }
 
 fn loopback(s: &Scenario) -> Loopback {
-    let controller = Controller::with_flights(&[Flight::of(s)]).unwrap_or_else(|| unreachable!("the scenario flies"));
+    let flight = Flight::of(s);
+    let controller = Controller::with_flights(&[flight]).unwrap_or_else(|| unreachable!("the scenario flies"));
     Loopback {
         server: Server::new(controller, 10_000_000),
         landing: Box::new(landing_n150::Solver::new()),
@@ -73,6 +98,9 @@ fn loopback(s: &Scenario) -> Loopback {
         out: VecDeque::new(),
         clock_us: 0,
         cycles: 0,
+        flight,
+        sends: 0,
+        reset_at: None,
     }
 }
 
@@ -242,6 +270,39 @@ fn corrupted_frames_are_sent_again_and_the_landing_does_not_change() {
         println!(
             "faults: {} of {} frames up, {} of {} down; {} resends, {} repeated answers, {} incomplete",
             up.corrupted, up.frames, down.corrupted, down.frames, ex.resends, repeats, ex.incomplete
+        );
+    });
+}
+
+#[test]
+fn a_controller_reset_mid_flight_is_followed_and_the_landing_still_lands() {
+    big_stack(|| {
+        let s = dummy_landing(Horizon::TimeToGo);
+        let (want, _) = local(&s);
+        let mut board = loopback(&s);
+        // some way into the landing's guidance steps (a write per state)
+        board.reset_at = Some(want.stats.solves / 4);
+        let mut guide = RemoteGuide::new(board, 0, Timing::DEFAULT);
+        let got = flight::fly_with(&s, &mut guide, &mut NoLog);
+        assert_eq!(guide.error(), None);
+        assert_eq!(got.end, flight::End::Touchdown);
+        let st = got.last.state;
+        let (d, v) = (st.x.hypot(st.z.max(0.0)), st.vx.hypot(st.vz));
+        assert!(d <= 0.5 && v <= 0.5, "landed {d} m from the pad at {v} m/s");
+        // the plant followed the controller's new sequence numbers once
+        let rs = *guide.rx_stats();
+        assert_eq!(rs.resyncs, 1, "{rs:?}");
+        let ex = *guide.exchanges();
+        assert!(ex.resends > 0, "{ex:?}");
+        assert_eq!(ex.given_up, 0, "{ex:?}");
+        println!(
+            "reset at write {:?}: {} resends, {} late frames before the resync; landed {d:.6} m from the pad at {v:.6} m/s \
+             ({} solves against {} without the reset)",
+            guide.transport().reset_at,
+            ex.resends,
+            rs.late,
+            got.stats.solves,
+            want.stats.solves
         );
     });
 }

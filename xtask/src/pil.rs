@@ -1,4 +1,4 @@
-//! `cargo xtask pil SPEC [--case b|c|d|e] [--corrupt P] [--seed S]`: processor
+//! `cargo xtask pil SPEC [--case b|c|d|e] [--corrupt P] [--seed S] [--hang-at N]`: processor
 //! in the loop, phase 2 — the closed loop with the guidance on the emulated
 //! controller.
 //!
@@ -82,6 +82,14 @@ pub struct Args {
     /// Seed of the bit flips.
     #[arg(long, value_name = "S", default_value_t = 1)]
     seed: u64,
+    /// Hang the controller once, inside its N-th solver iteration since
+    /// boot (a test of its watchdog, `firmware/qemu-controller/src/watchdog.rs`):
+    /// unfed for two watchdog periods, the emulated board resets and boots
+    /// again, the plant flies its last plan meanwhile and resends the
+    /// state, and the rebooted controller starts the landing again from
+    /// it; the landing must still be within 0.5 m and 0.5 m/s. Case b or c.
+    #[arg(long, value_name = "N")]
+    hang_at: Option<u32>,
     /// Fail when the worst estimated solve time (CPI 1, 600 MHz) exceeds
     /// this, ms. Without it the worst case is only compared with the
     /// issue's target, 20 ms.
@@ -163,7 +171,12 @@ struct Emulator {
 impl Emulator {
     /// Starts QEMU on `elf` with `extra` arguments; with `samples`, the
     /// image profiles itself onto UART1, which QEMU writes to that file.
-    fn start(elf: &std::path::Path, extra: &[String], samples: Option<&std::path::Path>) -> Result<Self, Failure> {
+    fn start(
+        elf: &std::path::Path,
+        extra: &[String],
+        samples: Option<&std::path::Path>,
+        hang_at: Option<u32>,
+    ) -> Result<Self, Failure> {
         let mut cmd = Command::new(QEMU);
         let mut semihosting = String::from("enable=on,target=native");
         cmd.args(["-machine", "mps2-an500", "-cpu", "cortex-m7", "-display", "none"])
@@ -173,6 +186,9 @@ impl Emulator {
             cmd.arg("-serial").arg(format!("file:{}", path.display()));
             semihosting.push_str(",arg=");
             semihosting.push_str(&crate::profile::semihosting_arg());
+        }
+        if let Some(n) = hang_at {
+            semihosting.push_str(&format!(",arg=hang={n}"));
         }
         cmd.args(["-icount", "shift=0", "-semihosting-config"])
             .arg(semihosting)
@@ -457,6 +473,23 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 .with_help("e.g. --corrupt 0.01 flips a bit in 1 % of the frames each way"),
         ));
     }
+    if args.hang_at == Some(0) {
+        return Err(Failure::Input(
+            Diagnostic::new("--hang-at 0 names no solver iteration")
+                .with_help("iterations count from 1, e.g. --hang-at 400"),
+        ));
+    }
+    if args.hang_at.is_some() && !matches!(args.case.as_str(), "b" | "c") {
+        return Err(Failure::Input(
+            Diagnostic::new(format!(
+                "--hang-at with case {}: a rebooted controller flies a landing again from the next state, not a launch",
+                args.case
+            ))
+            .with_help(
+                "fly case b or c; a whole flight would need the plant to begin the phase again after the restart",
+            ),
+        ));
+    }
     let start = Instant::now();
     let Some(case) = cases::find(&args.case) else {
         return Err(Failure::Failed(format!("no case `{}`", args.case)));
@@ -511,14 +544,16 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             )
         } else {
             String::new()
-        }
+        } + &args.hang_at.map_or(String::new(), |n| format!(
+            ", the controller hung once in its solver iteration {n}"
+        ))
     );
     let samples = args.profile.then(|| crate::profile::samples_path(&stem));
     if let Some(path) = &samples {
         let made = path.parent().map_or(Ok(()), std::fs::create_dir_all);
         made.map_err(|e| Failure::Failed(format!("cannot create the directory of {}: {e}", path.display())))?;
     }
-    let mut emu = Emulator::start(&image.elf, &args.qemu_arg, samples.as_deref())?;
+    let mut emu = Emulator::start(&image.elf, &args.qemu_arg, samples.as_deref(), args.hang_at)?;
     // The boot heartbeat says the image runs.
     let boot = Instant::now();
     let mut rx = link::Receiver::new(u64::MAX);
@@ -753,7 +788,39 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         "wall time: PIL flight {pil_wall:.1} s, host-only flight {host_wall:.2} s, whole run {:.1} s",
         start.elapsed().as_secs_f64()
     );
-    if args.corrupt > 0.0 {
+    if let Some(n) = args.hang_at {
+        println!(
+            "watchdog: the controller hung in its solver iteration {n}; the plant's receiver followed {} restart{} of it \
+             (its sequence numbers began again; {} late frames dropped before)",
+            rs.resyncs,
+            if rs.resyncs == 1 { "" } else { "s" },
+            rs.late
+        );
+        // the rebooted controller began the landing again: that step ran
+        // an arrival-time search, the most solves of any guided step
+        if let Some((k, s)) = steps
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.answer.decision != firmware::controller::decision_code::BEGUN)
+            .max_by_key(|(_, s)| s.answer.solves)
+        {
+            println!(
+                "  the first step after the restart began the landing again from the plant's state: step {k} at t = {:.2} s, \
+                 {} solves (its arrival-time search), {} instructions, estimate {:.1} ms (the real-time budget's worst step above)",
+                s.t,
+                s.answer.solves,
+                s.answer.cycles,
+                ms(s.answer.cycles)
+            );
+        }
+        if rs.resyncs == 0 {
+            return Err(Failure::Failed(format!(
+                "--hang-at {n}: the controller never restarted (no resync on the plant's side): did the flight \
+                 reach {n} solver iterations, and does the image feed and start its watchdog?"
+            )));
+        }
+    }
+    if args.corrupt > 0.0 || args.hang_at.is_some() {
         let (d, s) = distance_speed(&pil);
         println!(
             "with faults: {} ({d:.3} m, {s:.3} m/s; target ≤ {} m, ≤ {} m/s); {} the fault-free (host-only) flight",
@@ -764,8 +831,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         );
         if !landed(&pil) {
             return Err(Failure::Failed(format!(
-                "with {} of the frames corrupted the PIL flight did not land within {} m and {} m/s",
-                args.corrupt, LANDED.0, LANDED.1
+                "with faults injected (corrupt {}, hang at {:?}) the PIL flight did not land within {} m and {} m/s",
+                args.corrupt, args.hang_at, LANDED.0, LANDED.1
             )));
         }
     } else if !same {
@@ -790,6 +857,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "case": args.case,
             "corrupt": args.corrupt,
             "seed": args.seed,
+            "hang_at": args.hang_at,
+            "controller_restarts": rs.resyncs,
             "pil": touchdown(&pil),
             "host": touchdown(&host),
             "bit_identical": same,

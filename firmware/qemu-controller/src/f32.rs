@@ -14,6 +14,7 @@ mod serve;
 mod stack;
 mod timer;
 mod uart;
+mod watchdog;
 
 use firmware::guidance::GeneratedLandingF32;
 use generated_solver::landing_f32_n150;
@@ -33,5 +34,7 @@ pub extern "C" fn controller_main() -> ! {
     // SAFETY: `controller_main` runs once and never returns; no interrupt
     // handler touches the solver; this is its only borrow.
     let landing = unsafe { &mut *&raw mut LANDING };
-    serve::serve(&mut GeneratedLandingF32::new(landing))
+    let mut planner = GeneratedLandingF32::new(landing);
+    planner.settings.on_iteration = Some(watchdog::on_iteration);
+    serve::serve(&mut planner)
 }

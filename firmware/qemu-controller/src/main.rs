@@ -25,6 +25,7 @@ mod serve;
 mod stack;
 mod timer;
 mod uart;
+mod watchdog;
 
 use firmware::guidance::Generated;
 use generated_solver::{landing_n150, launch_n150};
@@ -50,5 +51,8 @@ pub extern "C" fn controller_main() -> ! {
     // SAFETY: `controller_main` runs once and never returns; no interrupt
     // handler touches the solvers; these are their only borrows.
     let (landing, launch) = unsafe { (&mut *&raw mut LANDING, &mut *&raw mut LAUNCH) };
-    serve::serve(&mut Generated::new(landing, launch))
+    let mut planner = Generated::new(landing, launch);
+    planner.landing_settings.on_iteration = Some(watchdog::on_iteration);
+    planner.launch_settings.on_iteration = Some(watchdog::on_iteration);
+    serve::serve(&mut planner)
 }

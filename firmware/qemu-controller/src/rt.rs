@@ -99,8 +99,9 @@ core::arch::global_asm!(
     handler = sym sys_tick,
 );
 
-/// NMI, faults and unexpected exceptions: park the core (QEMU then runs
-/// until the host's timeout stops it).
+/// NMI (the watchdog's first expiry), faults and unexpected exceptions:
+/// park the core, unfed, until the watchdog's second expiry resets it
+/// (`watchdog.rs`).
 unsafe extern "C" fn fault() -> ! {
     loop {
         core::hint::spin_loop();

@@ -9,7 +9,7 @@ use firmware::controller::{Controller, Server};
 use firmware::guidance::Planner;
 use firmware::link::{Heartbeat, Message};
 
-use crate::{rt, stack, timer, uart};
+use crate::{rt, stack, timer, uart, watchdog};
 
 unsafe extern "C" {
     /// End of `.bss` (link.x): the stack's lowest address.
@@ -40,14 +40,7 @@ fn instructions() -> u64 {
 /// samples every TICKS ticks (40 instructions each). Otherwise the full
 /// 24-bit range and no sampling.
 fn profile_period() -> u32 {
-    let mut buf = [0u8; 64];
-    let n = timer::command_line(&mut buf);
-    let line = buf.get(..n).and_then(|b| core::str::from_utf8(b).ok()).unwrap_or("");
-    let ticks = line
-        .split_ascii_whitespace()
-        .find_map(|w| w.strip_prefix("profile="))
-        .and_then(|v| v.parse::<u32>().ok())
-        .filter(|&t| t >= 64);
+    let ticks = command_arg("profile=").filter(|&t| t >= 64);
     let Some(ticks) = ticks else {
         return timer::WRAP_RELOAD;
     };
@@ -59,6 +52,17 @@ fn profile_period() -> u32 {
     ticks.saturating_sub(1)
 }
 
+/// The number after `key` (e.g. `profile=`) in the semihosting command
+/// line, if there is one.
+fn command_arg(key: &str) -> Option<u32> {
+    let mut buf = [0u8; 64];
+    let n = timer::command_line(&mut buf);
+    let line = buf.get(..n).and_then(|b| core::str::from_utf8(b).ok()).unwrap_or("");
+    line.split_ascii_whitespace()
+        .find_map(|w| w.strip_prefix(key))
+        .and_then(|v| v.parse::<u32>().ok())
+}
+
 /// Serves the board link with `planner` until the host's heartbeat ends
 /// the run: the body of both images' `controller_main`.
 pub fn serve<P: Planner>(planner: &mut P) -> ! {
@@ -67,6 +71,7 @@ pub fn serve<P: Planner>(planner: &mut P) -> ! {
     uart.init(BAUD);
     stack::paint((&raw const _ebss) as usize);
     timer::start(profile_period());
+    watchdog::start(command_arg("hang=").unwrap_or(0));
     let mut server = server();
     // Read here, written by `push`: never at the same time.
     let uart = RefCell::new(uart);
@@ -81,7 +86,8 @@ pub fn serve<P: Planner>(planner: &mut P) -> ! {
     };
     server.send(&Message::Heartbeat(boot), &mut write);
     loop {
-        let Ok(byte) = uart.try_borrow_mut().map(|mut u| u.read_byte()) else {
+        watchdog::feed();
+        let Ok(Some(byte)) = uart.try_borrow_mut().map(|mut u| u.try_read_byte()) else {
             continue;
         };
         let now_us = instructions() / 1000;

@@ -68,12 +68,12 @@ impl Uart {
         self.write(DATA, u32::from(b));
     }
 
-    /// Receives one byte, waiting for it.
-    pub fn read_byte(&mut self) -> u8 {
-        while self.read(STATE) & RX_FULL == 0 {
-            core::hint::spin_loop();
+    /// The byte received, if one is waiting.
+    pub fn try_read_byte(&mut self) -> Option<u8> {
+        if self.read(STATE) & RX_FULL == 0 {
+            return None;
         }
-        (self.read(DATA) & 0xff) as u8
+        Some((self.read(DATA) & 0xff) as u8)
     }
 }
 

@@ -4,7 +4,8 @@
 //! `State` one guidance step ([`Server::push`]), timed with the DWT cycle
 //! counter; a heartbeat every [`HEARTBEAT_US`], with the stack's
 //! high-water mark (the stack is painted as the loop starts); the LED
-//! (pin 13) lit while the guidance runs.
+//! (pin 13) lit while the guidance runs; WDOG1 fed on every pass and at
+//! every solver iteration (`watchdog.rs`).
 
 use embedded_hal::serial::{Read, Write};
 use firmware::controller::Server;
@@ -12,7 +13,7 @@ use firmware::guidance::Planner;
 use firmware::link::{Heartbeat, Message};
 use teensy4_bsp::board;
 
-use crate::{clock, stack};
+use crate::{clock, stack, watchdog};
 
 unsafe extern "C" {
     /// The stack's lowest address (imxrt-rt's link script: `.stack` in
@@ -48,7 +49,9 @@ pub fn serve<P: Planner>(mut server: Server, mut planner: P) -> ! {
     let mut uart = board::lpuart(lpuart6, pins.p1, pins.p0, BAUD);
     let mut clock = clock::Clock::start();
     let mut next_heartbeat = 0u64;
+    watchdog::start();
     loop {
+        watchdog::feed();
         let now = clock.now_us();
         if now >= next_heartbeat {
             next_heartbeat = now + HEARTBEAT_US;

@@ -25,6 +25,7 @@ mod landing;
 #[path = "../../qemu-controller/src/stack.rs"]
 mod stack;
 mod storage;
+mod watchdog;
 
 /// `size_of` of the landing solver (and 0: no launch solver), read back
 /// from the ELF by `cargo xtask firmware`.
@@ -39,6 +40,7 @@ storage::once!(
 
 #[entry]
 fn main() -> ! {
-    let planner = GeneratedLandingF32::new(landing());
+    let mut planner = GeneratedLandingF32::new(landing());
+    planner.settings.on_iteration = Some(watchdog::on_iteration);
     board::serve(landing::server(), planner)
 }

@@ -22,6 +22,7 @@ mod slot;
 /// The stack high-water mark, shared with the emulated controller.
 #[path = "../../qemu-controller/src/stack.rs"]
 mod stack;
+mod watchdog;
 
 /// `size_of` of the landing and the launch solver (they share one region
 /// of [`slot::SIZE`] bytes), read back from the ELF by `cargo xtask

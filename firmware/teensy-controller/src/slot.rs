@@ -82,14 +82,18 @@ impl Planner for Shared {
                 self.hold(Phase::Landing);
                 // SAFETY: `hold` made the region a landing solver.
                 let landing = unsafe { &mut self.solvers.landing };
-                GeneratedLanding::new(landing).solve(problem, t0, plan)
+                let mut planner = GeneratedLanding::new(landing);
+                planner.settings.on_iteration = Some(crate::watchdog::on_iteration);
+                planner.solve(problem, t0, plan)
             }
             Phase::Launch => {
                 self.hold(Phase::Launch);
                 // SAFETY: `hold` made the region a launch solver (or it has
                 // been one since the start).
                 let launch = unsafe { &mut self.solvers.launch };
-                GeneratedLaunch::new(launch).solve(problem, t0, plan)
+                let mut planner = GeneratedLaunch::new(launch);
+                planner.settings.on_iteration = Some(crate::watchdog::on_iteration);
+                planner.solve(problem, t0, plan)
             }
             Phase::Coast => Report::rejected(Status::InvalidParameters),
         }

@@ -1,0 +1,61 @@
+//! The i.MX RT1062's WDOG1 on the controller board: started as the board
+//! loop starts with its shortest time-out, [`TIMEOUT_MS`], fed on every
+//! pass of the loop and at every solver iteration ([`on_iteration`], the
+//! solvers' `Settings::on_iteration`). Guidance that stops for longer —
+//! a hang, or a fault handler parking the core — resets the chip, which
+//! boots the image again; the simulation board's link follows the
+//! restarted controller (`firmware::link::seq::RESYNC_AFTER`), keeps
+//! flying its last plan meanwhile, and the rebooted controller begins the
+//! landing again from the next state. `cargo xtask pil landing_n150
+//! --hang-at N` tests the same path on the emulated controller (its
+//! CMSDK watchdog, `firmware/qemu-controller/src/watchdog.rs`). Not yet
+//! run on a board.
+//!
+//! Registers (i.MX RT1060 reference manual, WDOG chapter; the field names
+//! of `imxrt-ral`'s `wdog` module): WCR (control, 16 bits) at +0, WSR
+//! (service) at +2, WMCR (power-down counter) at +8.
+
+use core::ptr::write_volatile;
+
+/// WDOG1's registers.
+const BASE: usize = 0x400B_8000;
+const WCR: usize = BASE;
+const WSR: usize = BASE + 0x2;
+const WMCR: usize = BASE + 0x8;
+
+/// WCR: WDE (enable; write-once), SRS and WDA (1: no software reset, no
+/// software WDOG_B assertion), WT (time-out (WT + 1) × 0.5 s) = 0. WDT
+/// stays 0: the time-out resets the chip without driving the WDOG_B pad,
+/// which the Teensy 4.1 does not wire.
+const WCR_START: u16 = (1 << 2) | (1 << 4) | (1 << 5);
+
+/// The time-out, ms: WDOG1's shortest. About one solver iteration is the
+/// longest stretch between two feeds: at most 2.03 M instructions over
+/// case B's flight on the emulated controller (`cargo xtask pil
+/// landing_n150`, `target/pil/b-steps.csv`, 2026-12-24), 3.4 ms at 600 MHz
+/// and one instruction per cycle, a 150th of the time-out.
+pub const TIMEOUT_MS: u32 = 500;
+
+fn write(addr: usize, value: u16) {
+    // SAFETY: `addr` is one of WDOG1's 16-bit registers above; MMIO, so
+    // volatile; one core, and only this module writes them.
+    unsafe { write_volatile(addr as *mut u16, value) }
+}
+
+/// Starts WDOG1 (and turns its power-down counter off, which would
+/// otherwise assert WDOG_B 16 s after reset).
+pub fn start() {
+    write(WMCR, 0);
+    write(WCR, WCR_START);
+}
+
+/// Restarts the time-out (the service sequence 0x5555, 0xAAAA).
+pub fn feed() {
+    write(WSR, 0x5555);
+    write(WSR, 0xAAAA);
+}
+
+/// `Settings::on_iteration` of the controller's solvers: feeds WDOG1.
+pub fn on_iteration(_: &generated_solver::ipm::Info<f64>) {
+    feed();
+}
