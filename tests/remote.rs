@@ -274,35 +274,55 @@ fn corrupted_frames_are_sent_again_and_the_landing_does_not_change() {
     });
 }
 
+/// Flies `s` with the loopback controller reset at its `at`-th write from
+/// the plant; checks that the plant followed the restart and the flight
+/// still landed within 0.5 m and 0.5 m/s; returns the flight and its guide.
+fn reset_at(s: &Scenario, at: u32) -> (Outcome, RemoteGuide<Loopback>) {
+    let mut board = loopback(s);
+    board.reset_at = Some(at);
+    let mut guide = RemoteGuide::new(board, 0, Timing::DEFAULT);
+    let got = flight::fly_with(s, &mut guide, &mut NoLog);
+    assert_eq!(guide.error(), None);
+    assert_eq!(got.end, flight::End::Touchdown);
+    let st = got.last.state;
+    let (d, v) = (st.x.hypot(st.z.max(0.0)), st.vx.hypot(st.vz));
+    assert!(d <= 0.5 && v <= 0.5, "landed {d} m from the pad at {v} m/s");
+    // the plant followed the controller's new sequence numbers once
+    let rs = *guide.rx_stats();
+    assert_eq!(rs.resyncs, 1, "{rs:?}");
+    let ex = *guide.exchanges();
+    assert!(ex.resends > 0, "{ex:?}");
+    assert_eq!(ex.given_up, 0, "{ex:?}");
+    println!(
+        "reset at write {at}: {} resends, {} old frames (late or repeated numbers) before the resync; landed {d:.6} m \
+         from the pad at {v:.6} m/s ({} solves)",
+        ex.resends,
+        rs.late + rs.duplicates,
+        got.stats.solves
+    );
+    (got, guide)
+}
+
 #[test]
-fn a_controller_reset_mid_flight_is_followed_and_the_landing_still_lands() {
+fn a_controller_reset_mid_landing_is_followed_and_the_landing_still_lands() {
     big_stack(|| {
         let s = dummy_landing(Horizon::TimeToGo);
         let (want, _) = local(&s);
-        let mut board = loopback(&s);
         // some way into the landing's guidance steps (a write per state)
-        board.reset_at = Some(want.stats.solves / 4);
-        let mut guide = RemoteGuide::new(board, 0, Timing::DEFAULT);
-        let got = flight::fly_with(&s, &mut guide, &mut NoLog);
-        assert_eq!(guide.error(), None);
-        assert_eq!(got.end, flight::End::Touchdown);
-        let st = got.last.state;
-        let (d, v) = (st.x.hypot(st.z.max(0.0)), st.vx.hypot(st.vz));
-        assert!(d <= 0.5 && v <= 0.5, "landed {d} m from the pad at {v} m/s");
-        // the plant followed the controller's new sequence numbers once
-        let rs = *guide.rx_stats();
-        assert_eq!(rs.resyncs, 1, "{rs:?}");
-        let ex = *guide.exchanges();
-        assert!(ex.resends > 0, "{ex:?}");
-        assert_eq!(ex.given_up, 0, "{ex:?}");
-        println!(
-            "reset at write {:?}: {} resends, {} late frames before the resync; landed {d:.6} m from the pad at {v:.6} m/s \
-             ({} solves against {} without the reset)",
-            guide.transport().reset_at,
-            ex.resends,
-            rs.late,
-            got.stats.solves,
-            want.stats.solves
-        );
+        let (got, _) = reset_at(&s, want.stats.solves / 4);
+        println!("without the reset: {} solves", want.stats.solves);
+        assert_ne!(bits(&got), bits(&want), "the reset changed nothing");
+    });
+}
+
+#[test]
+fn a_controller_reset_mid_launch_begins_the_launch_again_and_the_flight_lands() {
+    big_stack(|| {
+        // case E's launch: the rebooted controller gets a guidance step's
+        // state, with the mission in its flags, and begins the launch
+        // again from it
+        let s = case_e();
+        let (got, _) = reset_at(&s, 10);
+        assert!(got.launch_end.is_some() && got.landing_start.is_some());
     });
 }

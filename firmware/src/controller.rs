@@ -8,15 +8,19 @@
 //! UART with SysTick, the host tests on a buffer; the plant's side is
 //! [`crate::remote::RemoteGuide`].
 //!
-//! A state with [`state_flags::BEGIN`] starts its phase (for the time-to-go
-//! horizon: the arrival-time search) with the leg of that phase of the
-//! mission its upper nibble names, so one controller flies a launch, the
-//! coast (the plant's alone) and the landing of a whole flight; every other
-//! state is one guidance step of the current phase (the first one starts
-//! the controller's first phase with mission 0 when no BEGIN came). A state
-//! whose phase is not the current one (without BEGIN), or names a phase
-//! the mission has no leg for, or is not finite, is
-//! [`decision_code::REFUSED`] with status `InvalidParameters`: the plant
+//! Every state names its mission (the index into the controller's list of
+//! legs) in the upper nibble of its flags. A state with
+//! [`state_flags::BEGIN`] starts its phase (for the time-to-go horizon: the
+//! arrival-time search) with the leg of that phase of its mission, so one
+//! controller flies a launch, the coast (the plant's alone) and the
+//! landing of a whole flight; every other state is one guidance step of
+//! the current phase. A controller that has begun no phase — just booted,
+//! or reset by its watchdog in mid-flight — begins the phase of the first
+//! state it gets, BEGIN or not, with that state's mission: a restarted
+//! controller picks the flight up from the plant's next state. A state
+//! whose phase is not the current one (without BEGIN, once a phase has
+//! begun), or names a phase the mission has no leg for, or is not finite,
+//! is [`decision_code::REFUSED`] with status `InvalidParameters`: the plant
 //! keeps flying its last valid plan.
 //!
 //! Per received `State` the server writes, in this order: a [`Heartbeat`]
@@ -89,8 +93,9 @@ pub fn status_from_code(code: u8) -> Option<Status> {
 pub mod state_flags {
     /// Begin the phase (the time-to-go search) instead of a guidance step.
     pub const BEGIN: u8 = 1;
-    /// The mission (index into the board's list of legs) of a BEGIN state
-    /// is `flags >> MISSION_SHIFT`.
+    /// The mission (index into the board's list of legs) of a state is
+    /// `flags >> MISSION_SHIFT` (the plant sets it on every state; the
+    /// controller reads it when the state begins a phase).
     pub const MISSION_SHIFT: u8 = 4;
 }
 
@@ -259,10 +264,11 @@ impl Controller {
             .iter()
             .all(|v| v.is_finite());
         let begin = state.flags & state_flags::BEGIN != 0;
-        // A BEGIN state may start another phase; any other state steps the
+        // A BEGIN state may start another phase, and so may the first state
+        // of a controller that has begun none; any other state steps the
         // current one.
         let phase = match phase_of(state.phase) {
-            Some(p) if begin || p == self.phase => p,
+            Some(p) if begin || !self.started || p == self.phase => p,
             _ => return self.refused(),
         };
         if !finite || state.mass <= 0.0 {
@@ -275,11 +281,7 @@ impl Controller {
         };
         let mut search = None;
         if begin || !self.started {
-            let mission = if begin {
-                usize::from(state.flags >> state_flags::MISSION_SHIFT)
-            } else {
-                0
-            };
+            let mission = usize::from(state.flags >> state_flags::MISSION_SHIFT);
             let Some(leg) = self.flights.get(mission).and_then(|f| f.leg(phase)) else {
                 return self.refused();
             };
@@ -771,6 +773,35 @@ mod tests {
         // the boards' controller: case B's landing until a BEGIN names another
         let c = Controller::for_cases();
         assert!(c.is_some_and(|c| c.phase() == Phase::Landing));
+    }
+
+    #[test]
+    fn a_controller_that_began_nothing_begins_the_phase_and_mission_of_its_first_state() {
+        // what a controller reset by its watchdog in mid-flight gets: a
+        // guidance step's state, not a BEGIN
+        let flight = case_flights(&RECEDING).map_or_else(Flight::default, |f| f[3]);
+        let landing_only = Flight {
+            launch: None,
+            landing: flight.landing,
+        };
+        let fresh = || Controller::with_flights(&[landing_only, flight]);
+        let mid_launch = |mission: u8| State {
+            flags: mission << state_flags::MISSION_SHIFT,
+            ..state(phase_code::LAUNCH)
+        };
+        let c = fresh();
+        assert!(c.is_some());
+        let Some(mut c) = c else { return };
+        assert_eq!(c.step(&mut Coast, &mid_launch(1)).decision, decision_code::REPLANNED);
+        assert_eq!(c.phase(), Phase::Launch);
+        assert!(c.mpc().stats.solves > 0);
+        // begun: a state of another phase is refused again
+        let a = c.step(&mut Coast, &state(phase_code::LANDING));
+        assert_eq!(a.decision, decision_code::REFUSED);
+        // mission 0 has no launch leg
+        let Some(mut c) = fresh() else { return };
+        assert_eq!(c.step(&mut Coast, &mid_launch(0)).decision, decision_code::REFUSED);
+        assert_eq!(c.mpc().stats.solves, 0);
     }
 
     #[test]

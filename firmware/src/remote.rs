@@ -440,7 +440,9 @@ impl<T: Transport> Guide for RemoteGuide<T> {
         if self.phase == Phase::Coast || !self.replanning {
             return Decision::Holding;
         }
-        let state = self.state(t, est, 0);
+        // the mission on every state: a controller that restarted begins
+        // the phase again from it
+        let state = self.state(t, est, self.mission << state_flags::MISSION_SHIFT);
         match self.exchange(&state) {
             Ok(a) => {
                 self.apply(&a);

@@ -18,21 +18,21 @@ use imxrt_rt::{Family, FlexRamBanks, Memory, RuntimeBuilder};
 
 /// The stack of the f64 images, bytes (64 KiB). `cargo xtask pil landing_n150
 /// [--case d|e]` measures the emulated controller's stack high-water mark:
-/// 46 876 bytes over case B, 49 448 over the whole flights of cases D and
+/// 46 884 bytes over case B, 49 456 over the whole flights of cases D and
 /// E (2026-12-24), since the plans and the server's construction left the
 /// guidance's frames (when these images reserved 128 KiB, the peaks were
 /// half as large again). These images inline the guidance differently
 /// (their frames are not the emulated image's), so 64 KiB keeps a margin
 /// of 16 KB over the emulated peak; they send their own peak in every
 /// heartbeat, and `cargo xtask firmware` bounds their stacks from the
-/// ELF's call graph (45 232 bytes for teensy-controller, 49 872 for
+/// ELF's call graph (45 240 bytes for teensy-controller, 49 888 for
 /// teensy-flight, 2026-12-24) and fails when a bound passes its
 /// reservation. Keep xtask's CONTROLLER_STACK equal to it.
 const STACK: usize = 64 * 1024;
 
 /// The stack of `teensy-controller-f32`, bytes (43.75 KiB): its static
-/// bound from the ELF's call graph (44 400 bytes, `cargo xtask firmware`,
-/// 2026-12-24) and 400 more, within the 45 044 that the 384 KiB budget
+/// bound from the ELF's call graph (44 408 bytes, `cargo xtask firmware`,
+/// 2026-12-24) and 392 more, within the 45 044 that the 384 KiB budget
 /// leaves beside the solver's 347 776 bytes and the image's other 396.
 /// `cargo xtask firmware` fails if the bound outgrows it. Keep xtask's
 /// CONTROLLER_F32_STACK equal to it.

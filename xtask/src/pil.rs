@@ -86,8 +86,9 @@ pub struct Args {
     /// boot (a test of its watchdog, `firmware/qemu-controller/src/watchdog.rs`):
     /// unfed for two watchdog periods, the emulated board resets and boots
     /// again, the plant flies its last plan meanwhile and resends the
-    /// state, and the rebooted controller starts the landing again from
-    /// it; the landing must still be within 0.5 m and 0.5 m/s. Case b or c.
+    /// state, and the rebooted controller begins the phase again from it
+    /// (the state names its mission); the landing must still be within
+    /// 0.5 m and 0.5 m/s.
     #[arg(long, value_name = "N")]
     hang_at: Option<u32>,
     /// Fail when the worst estimated solve time (CPI 1, 600 MHz) exceeds
@@ -479,17 +480,6 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 .with_help("iterations count from 1, e.g. --hang-at 400"),
         ));
     }
-    if args.hang_at.is_some() && !matches!(args.case.as_str(), "b" | "c") {
-        return Err(Failure::Input(
-            Diagnostic::new(format!(
-                "--hang-at with case {}: a rebooted controller flies a landing again from the next state, not a launch",
-                args.case
-            ))
-            .with_help(
-                "fly case b or c; a whole flight would need the plant to begin the phase again after the restart",
-            ),
-        ));
-    }
     let start = Instant::now();
     let Some(case) = cases::find(&args.case) else {
         return Err(Failure::Failed(format!("no case `{}`", args.case)));
@@ -791,10 +781,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if let Some(n) = args.hang_at {
         println!(
             "watchdog: the controller hung in its solver iteration {n}; the plant's receiver followed {} restart{} of it \
-             (its sequence numbers began again; {} late frames dropped before)",
+             (its sequence numbers began again; {} old frames, late or repeated numbers, dropped before)",
             rs.resyncs,
             if rs.resyncs == 1 { "" } else { "s" },
-            rs.late
+            rs.late + rs.duplicates
         );
         // the rebooted controller began the landing again: that step ran
         // an arrival-time search, the most solves of any guided step
@@ -805,7 +795,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .max_by_key(|(_, s)| s.answer.solves)
         {
             println!(
-                "  the first step after the restart began the landing again from the plant's state: step {k} at t = {:.2} s, \
+                "  the first step after the restart began the phase again from the plant's state: step {k} at t = {:.2} s, \
                  {} solves (its arrival-time search), {} instructions, estimate {:.1} ms (the real-time budget's worst step above)",
                 s.t,
                 s.answer.solves,

@@ -35,10 +35,11 @@ const CLOCK_HZ: u32 = 25_000_000;
 /// One watchdog period, ms of QEMU's virtual time (under `-icount
 /// shift=0`, 10⁸ instructions): the interrupt after one period without a
 /// feed, the reset after two. The longest stretch between two feeds is
-/// about one solver iteration: over case B's flight a guidance step took
-/// at most 2.03 M instructions per iteration, setup included (`cargo xtask
-/// pil landing_n150`, `target/pil/b-steps.csv`, 2026-12-24), a fiftieth of
-/// the period.
+/// about one solver iteration: a guidance step of one solve took at most
+/// 1.93 M instructions per iteration, setup included, over case B's
+/// flight, 3.13 M over case D's (the launch solver; `cargo xtask pil
+/// landing_n150 [--case d]`, `target/pil/<case>-steps.csv`, 2026-12-24),
+/// a 32nd of the period.
 pub const TIMEOUT_MS: u32 = 100;
 
 /// PSRAM word that says the `hang=` test has hung once (a value the

@@ -10,9 +10,11 @@
 /// How many sequence numbers behind the newest the window remembers.
 pub const WINDOW: u32 = 64;
 
-/// Consecutive late frames after which the tracker assumes the peer
-/// restarted (its counter began again) and follows it. Reordering on a serial
-/// line never produces that many in a row; a rebooted controller always does.
+/// Consecutive old frames (late or repeated) after which the tracker
+/// assumes the peer restarted (its counter began again) and follows it.
+/// Reordering or duplication on a serial line never produces that many in
+/// a row; a rebooted controller always does — as repeats when it restarts
+/// within [`WINDOW`] frames of its old counter, as late frames after that.
 pub const RESYNC_AFTER: u32 = 16;
 
 /// Whether `a` comes after `b` in serial-number order.
@@ -35,7 +37,8 @@ pub enum Verdict {
     /// Older than the newest accepted and not accepted before: reordered or
     /// stale. Never applied.
     Late,
-    /// Late again and again: the peer restarted; accept and follow it.
+    /// Old (late or repeated) again and again: the peer restarted; accept
+    /// and follow it.
     Resync,
 }
 
@@ -45,8 +48,8 @@ pub struct SeqWindow {
     last: Option<u32>,
     /// Bit `i`: `last − i` was accepted.
     seen: u64,
-    /// Late frames in a row.
-    late_run: u32,
+    /// Old (late or repeated) frames in a row.
+    old_run: u32,
 }
 
 impl SeqWindow {
@@ -55,7 +58,7 @@ impl SeqWindow {
         SeqWindow {
             last: None,
             seen: 0,
-            late_run: 0,
+            old_run: 0,
         }
     }
 
@@ -75,10 +78,10 @@ impl SeqWindow {
             };
         }
         let back = last.wrapping_sub(seq);
-        if back < WINDOW && (self.seen >> back) & 1 == 1 {
-            Verdict::Duplicate
-        } else if self.late_run.saturating_add(1) >= RESYNC_AFTER {
+        if self.old_run.saturating_add(1) >= RESYNC_AFTER {
             Verdict::Resync
+        } else if back < WINDOW && (self.seen >> back) & 1 == 1 {
+            Verdict::Duplicate
         } else {
             Verdict::Late
         }
@@ -93,15 +96,14 @@ impl SeqWindow {
                 let shift = self.last.map_or(u32::MAX, |last| seq.wrapping_sub(last));
                 self.seen = if shift < WINDOW { (self.seen << shift) | 1 } else { 1 };
                 self.last = Some(seq);
-                self.late_run = 0;
+                self.old_run = 0;
             }
             Verdict::Resync => {
                 self.seen = 1;
                 self.last = Some(seq);
-                self.late_run = 0;
+                self.old_run = 0;
             }
-            Verdict::Late => self.late_run = self.late_run.saturating_add(1),
-            Verdict::Duplicate => {}
+            Verdict::Late | Verdict::Duplicate => self.old_run = self.old_run.saturating_add(1),
         }
         verdict
     }
@@ -160,5 +162,24 @@ mod tests {
         assert_eq!(w.check(RESYNC_AFTER - 1), Verdict::Resync);
         assert_eq!(w.check(RESYNC_AFTER), Verdict::New { skipped: 0 });
         assert_eq!(w.check(RESYNC_AFTER - 1), Verdict::Duplicate);
+    }
+
+    #[test]
+    fn a_peer_restarted_within_the_window_is_followed() {
+        // its new numbers are ones the window saw accepted: repeats
+        let mut w = SeqWindow::new();
+        for seq in 0..40 {
+            assert!(matches!(w.check(seq), Verdict::New { .. }));
+        }
+        for seq in 0..RESYNC_AFTER - 1 {
+            assert_eq!(w.check(seq), Verdict::Duplicate);
+        }
+        assert_eq!(w.check(RESYNC_AFTER - 1), Verdict::Resync);
+        assert_eq!(w.check(RESYNC_AFTER), Verdict::New { skipped: 0 });
+        // the old counter's frames are forgotten: late now; a new frame
+        // ends the run of old ones
+        assert_eq!(w.check(3), Verdict::Late);
+        assert_eq!(w.check(RESYNC_AFTER), Verdict::Duplicate);
+        assert_eq!(w.check(RESYNC_AFTER + 1), Verdict::New { skipped: 0 });
     }
 }

@@ -15,7 +15,12 @@
 //! of `imxrt-ral`'s `wdog` module): WCR (control, 16 bits) at +0, WSR
 //! (service) at +2, WMCR (power-down counter) at +8.
 
-use core::ptr::write_volatile;
+use core::ptr::{read_volatile, write_volatile};
+
+/// CCM_CCGR3, whose CG8 (bits 16–17) gates WDOG1's clock (on out of
+/// reset; set again here, whatever the startup code did).
+const CCM_CCGR3: usize = 0x400F_C074;
+const CG8_ON: u32 = 0b11 << 16;
 
 /// WDOG1's registers.
 const BASE: usize = 0x400B_8000;
@@ -30,10 +35,11 @@ const WMCR: usize = BASE + 0x8;
 const WCR_START: u16 = (1 << 2) | (1 << 4) | (1 << 5);
 
 /// The time-out, ms: WDOG1's shortest. About one solver iteration is the
-/// longest stretch between two feeds: at most 2.03 M instructions over
-/// case B's flight on the emulated controller (`cargo xtask pil
-/// landing_n150`, `target/pil/b-steps.csv`, 2026-12-24), 3.4 ms at 600 MHz
-/// and one instruction per cycle, a 150th of the time-out.
+/// longest stretch between two feeds: at most 1.93 M instructions over
+/// case B's flight on the emulated controller, 3.13 M over case D's (the
+/// launch solver; `cargo xtask pil landing_n150 [--case d]`,
+/// `target/pil/<case>-steps.csv`, 2026-12-24), 5.2 ms at 600 MHz and one
+/// instruction per cycle, a 96th of the time-out.
 pub const TIMEOUT_MS: u32 = 500;
 
 fn write(addr: usize, value: u16) {
@@ -42,9 +48,15 @@ fn write(addr: usize, value: u16) {
     unsafe { write_volatile(addr as *mut u16, value) }
 }
 
-/// Starts WDOG1 (and turns its power-down counter off, which would
-/// otherwise assert WDOG_B 16 s after reset).
+/// Starts WDOG1 (its clock gated on, and its power-down counter off,
+/// which would otherwise assert WDOG_B 16 s after reset).
 pub fn start() {
+    // SAFETY: CCM_CCGR3 is a 32-bit CCM register; MMIO, so volatile; read
+    // and written back with one more gate on, before any WDOG1 access.
+    unsafe {
+        let gates = read_volatile(CCM_CCGR3 as *const u32);
+        write_volatile(CCM_CCGR3 as *mut u32, gates | CG8_ON);
+    }
     write(WMCR, 0);
     write(WCR, WCR_START);
 }
