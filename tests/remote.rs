@@ -34,17 +34,44 @@ struct Loopback {
     flight: Flight,
     /// Writes from the plant so far.
     sends: u32,
-    /// At this write the controller hangs and its watchdog resets it: the
-    /// write is lost, so is what it had not sent yet, and a fresh server
-    /// (fresh solvers) boots and sends its boot heartbeat.
+    /// At this write the controller acknowledges the state, hangs in its
+    /// guidance step and is reset by its watchdog: nothing after the
+    /// acknowledgement goes out, and a fresh server (fresh solvers) boots
+    /// and sends its boot heartbeat.
     reset_at: Option<u32>,
+}
+
+impl Loopback {
+    /// Feeds `bytes` to the server; what it writes goes to `sent`.
+    fn serve(&mut self, bytes: &[u8], sent: &mut Vec<u8>) {
+        let mut planner = Generated::new(&mut self.landing, &mut self.launch);
+        for &b in bytes {
+            let cycles = &mut self.cycles;
+            let mut clock = || {
+                *cycles += 1;
+                *cycles
+            };
+            let _ = self
+                .server
+                .push(b, self.clock_us, &mut planner, &mut clock, &mut |w| sent.extend(w));
+        }
+    }
 }
 
 impl Transport for Loopback {
     fn send(&mut self, bytes: &[u8]) -> Result<(), TransportError> {
         self.sends += 1;
         if self.reset_at == Some(self.sends) {
-            self.out.clear();
+            let mut sent = Vec::new();
+            self.serve(bytes, &mut sent);
+            // the acknowledging heartbeat, the first frame: 0x00 .. 0x00
+            let ack = sent
+                .iter()
+                .enumerate()
+                .filter(|&(_, &b)| b == 0)
+                .nth(1)
+                .map_or(0, |(i, _)| i + 1);
+            self.out.extend(sent.get(..ack).unwrap_or(&[]));
             let Some(controller) = Controller::with_flights(&[self.flight]) else {
                 return Err(TransportError("the scenario does not fly"));
             };
@@ -56,18 +83,9 @@ impl Transport for Loopback {
             self.server.send(&Message::Heartbeat(boot), &mut |w| out.extend(w));
             return Ok(());
         }
-        let mut planner = Generated::new(&mut self.landing, &mut self.launch);
-        for &b in bytes {
-            let out = &mut self.out;
-            let cycles = &mut self.cycles;
-            let mut clock = || {
-                *cycles += 1;
-                *cycles
-            };
-            let _ = self
-                .server
-                .push(b, self.clock_us, &mut planner, &mut clock, &mut |w| out.extend(w));
-        }
+        let mut sent = Vec::new();
+        self.serve(bytes, &mut sent);
+        self.out.extend(sent);
         Ok(())
     }
 
@@ -287,18 +305,18 @@ fn reset_at(s: &Scenario, at: u32) -> (Outcome, RemoteGuide<Loopback>) {
     let st = got.last.state;
     let (d, v) = (st.x.hypot(st.z.max(0.0)), st.vx.hypot(st.vz));
     assert!(d <= 0.5 && v <= 0.5, "landed {d} m from the pad at {v} m/s");
-    // the plant followed the controller's new sequence numbers once
+    // the plant followed the controller's new sequence numbers at most
+    // once (a reset a few frames into the flight needs no resync: the
+    // new numbers run ahead of the old ones)
     let rs = *guide.rx_stats();
-    assert_eq!(rs.resyncs, 1, "{rs:?}");
+    assert!(rs.resyncs <= 1, "{rs:?}");
     let ex = *guide.exchanges();
     assert!(ex.resends > 0, "{ex:?}");
     assert_eq!(ex.given_up, 0, "{ex:?}");
     println!(
-        "reset at write {at}: {} resends, {} old frames (late or repeated numbers) before the resync; landed {d:.6} m \
+        "reset at write {at}: {} resends, {} resync after {} late and {} repeated frames; landed {d:.6} m \
          from the pad at {v:.6} m/s ({} solves)",
-        ex.resends,
-        rs.late + rs.duplicates,
-        got.stats.solves
+        ex.resends, rs.resyncs, rs.late, rs.duplicates, got.stats.solves
     );
     (got, guide)
 }
@@ -309,8 +327,9 @@ fn a_controller_reset_mid_landing_is_followed_and_the_landing_still_lands() {
         let s = dummy_landing(Horizon::TimeToGo);
         let (want, _) = local(&s);
         // some way into the landing's guidance steps (a write per state)
-        let (got, _) = reset_at(&s, want.stats.solves / 4);
+        let (got, guide) = reset_at(&s, want.stats.solves / 4);
         println!("without the reset: {} solves", want.stats.solves);
+        assert_eq!(guide.rx_stats().resyncs, 1);
         assert_ne!(bits(&got), bits(&want), "the reset changed nothing");
     });
 }
@@ -320,9 +339,14 @@ fn a_controller_reset_mid_launch_begins_the_launch_again_and_the_flight_lands() 
     big_stack(|| {
         // case E's launch: the rebooted controller gets a guidance step's
         // state, with the mission in its flags, and begins the launch
-        // again from it
+        // again from it; its new sequence numbers are repeats of the old
+        // ones at the 10th write (within the window) and late ones at the
+        // 20th, and both are followed
         let s = case_e();
-        let (got, _) = reset_at(&s, 10);
-        assert!(got.launch_end.is_some() && got.landing_start.is_some());
+        for at in [10, 20] {
+            let (got, guide) = reset_at(&s, at);
+            assert_eq!(guide.rx_stats().resyncs, 1);
+            assert!(got.launch_end.is_some() && got.landing_start.is_some());
+        }
     });
 }

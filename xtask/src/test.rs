@@ -106,28 +106,19 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         // Case B's whole landing with the guidance on the emulated
         // Cortex-M7 and the plant here, over the board link, checked bit for
         // bit against the host-only landing (about 35 s), then again with a
-        // bit flipped in 1 % of the frames each way and the controller hung
-        // once mid-solve (its watchdog resets it, the plant follows the
-        // restart), which must still land within 0.5 m and 0.5 m/s (tests/remote.rs covers the
-        // corrupted link in-process), profiled on the way (the profile fails the
-        // step if no sample arrives).
+        // bit flipped in 1 % of the frames each way, which must still land
+        // within 0.5 m and 0.5 m/s (about 40 s; tests/remote.rs covers the
+        // same path in-process, and a controller reset mid-flight), profiled
+        // on the way (the profile fails the step if no sample arrives). The
+        // watchdog's PIL test (`pil landing_n150 --hang-at 1500`) is not
+        // here: it adds more than two minutes to the run.
         step(
             "cargo xtask pil landing_n150 (closed loop, QEMU)",
             xtask(&["pil", "landing_n150"])?,
         )?;
         step(
-            "cargo xtask pil landing_n150 --corrupt 0.01 --hang-at 1500 --profile (1 % of the frames hit, one watchdog reset)",
-            xtask(&[
-                "pil",
-                "landing_n150",
-                "--corrupt",
-                "0.01",
-                "--seed",
-                "1",
-                "--hang-at",
-                "1500",
-                "--profile",
-            ])?,
+            "cargo xtask pil landing_n150 --corrupt 0.01 --profile (1 % of the frames hit)",
+            xtask(&["pil", "landing_n150", "--corrupt", "0.01", "--seed", "1", "--profile"])?,
         )?;
     }
     let mut test = cargo();
