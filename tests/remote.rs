@@ -302,8 +302,7 @@ fn reset_at(s: &Scenario, at: u32) -> (Outcome, RemoteGuide<Loopback>) {
     let got = flight::fly_with(s, &mut guide, &mut NoLog);
     assert_eq!(guide.error(), None);
     assert_eq!(got.end, flight::End::Touchdown);
-    let st = got.last.state;
-    let (d, v) = (st.x.hypot(st.z.max(0.0)), st.vx.hypot(st.vz));
+    let (d, v) = got.miss();
     assert!(d <= 0.5 && v <= 0.5, "landed {d} m from the pad at {v} m/s");
     // the plant followed the controller's new sequence numbers at most
     // once (a reset a few frames into the flight needs no resync: the

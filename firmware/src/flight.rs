@@ -81,6 +81,16 @@ pub struct Outcome {
     pub stats: Stats,
 }
 
+impl Outcome {
+    /// (distance from the pad, speed) at the final moment, m and m/s; a
+    /// height below the ground (the touchdown event's rounding) counts as
+    /// zero.
+    pub fn miss(&self) -> (f64, f64) {
+        let s = self.last.state;
+        (libm::hypot(s.x, s.z.max(0.0)), libm::hypot(s.vx, s.vz))
+    }
+}
+
 /// Receives what happens during a flight (every method defaults to
 /// nothing). `sample` is called after every plant step.
 pub trait FlightLog {

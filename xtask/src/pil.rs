@@ -89,7 +89,7 @@ pub struct Args {
     /// state, and the rebooted controller begins the phase again from it
     /// (the state names its mission); the landing must still be within
     /// 0.5 m and 0.5 m/s.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     hang_at: Option<u32>,
     /// Fail when the worst estimated solve time (CPI 1, 600 MHz) exceeds
     /// this, ms. Without it the worst case is only compared with the
@@ -415,11 +415,6 @@ fn figures(o: &Outcome) -> [f64; 6] {
     [o.last.t, s.x, s.z, s.vx, s.vz, s.m]
 }
 
-fn distance_speed(o: &Outcome) -> (f64, f64) {
-    let s = o.last.state;
-    (s.x.hypot(s.z.max(0.0)), s.vx.hypot(s.vz))
-}
-
 fn bit_identical(a: &Outcome, b: &Outcome) -> bool {
     a.end == b.end
         && figures(a)
@@ -437,8 +432,8 @@ fn print_touchdowns(labels: [&str; 2], a: &Outcome, b: &Outcome) {
         let same = if x.to_bits() == y.to_bits() { "=" } else { "DIFFER" };
         println!("{name:>10} {x:>24.15e} {y:>24.15e}  {same}");
     }
-    let (da, sa) = distance_speed(a);
-    let (db, sb) = distance_speed(b);
+    let (da, sa) = a.miss();
+    let (db, sb) = b.miss();
     println!("{:>10} {da:>24.6} {db:>24.6}", "distance");
     println!("{:>10} {sa:>24.6} {sb:>24.6}", "speed");
     println!(
@@ -456,7 +451,7 @@ fn print_touchdowns(labels: [&str; 2], a: &Outcome, b: &Outcome) {
 }
 
 fn landed(o: &Outcome) -> bool {
-    let (d, s) = distance_speed(o);
+    let (d, s) = o.miss();
     o.end == flight::End::Touchdown && d <= LANDED.0 && s <= LANDED.1
 }
 
@@ -472,12 +467,6 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         return Err(Failure::Input(
             Diagnostic::new(format!("--corrupt {} is not a fraction in [0, 1]", args.corrupt))
                 .with_help("e.g. --corrupt 0.01 flips a bit in 1 % of the frames each way"),
-        ));
-    }
-    if args.hang_at == Some(0) {
-        return Err(Failure::Input(
-            Diagnostic::new("--hang-at 0 names no solver iteration")
-                .with_help("iterations count from 1, e.g. --hang-at 400"),
         ));
     }
     let start = Instant::now();
@@ -811,7 +800,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         }
     }
     if args.corrupt > 0.0 || args.hang_at.is_some() {
-        let (d, s) = distance_speed(&pil);
+        let (d, s) = pil.miss();
         println!(
             "with faults: {} ({d:.3} m, {s:.3} m/s; target ≤ {} m, ≤ {} m/s); {} the fault-free (host-only) flight",
             if landed(&pil) { "landed" } else { "NOT landed" },
@@ -836,7 +825,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     if let Some(path) = &args.json {
         let touchdown = |o: &Outcome| {
             let [t, x, z, vx, vz, m] = figures(o);
-            let (d, v) = distance_speed(o);
+            let (d, v) = o.miss();
             serde_json::json!({
                 "end": format!("{:?}", o.end), "t": t, "x": x, "z": z, "vx": vx, "vz": vz, "m": m,
                 "distance": d, "speed": v, "solves": o.stats.solves, "failures": o.stats.failures,

@@ -150,32 +150,31 @@ mod tests {
         assert_eq!(w.last(), Some(3 + WINDOW + 10));
     }
 
-    #[test]
-    fn a_restarted_peer_is_followed() {
+    /// A window that accepted `before`, then a peer restarted at 0 whose
+    /// first `RESYNC_AFTER - 1` numbers come as `old`, then the resync.
+    fn restarted(before: core::ops::Range<u32>, old: Verdict) -> SeqWindow {
         let mut w = SeqWindow::new();
-        for seq in 1000..1100 {
+        for seq in before {
             assert!(matches!(w.check(seq), Verdict::New { .. }));
         }
         for seq in 0..RESYNC_AFTER - 1 {
-            assert_eq!(w.check(seq), Verdict::Late);
+            assert_eq!(w.check(seq), old);
         }
         assert_eq!(w.check(RESYNC_AFTER - 1), Verdict::Resync);
         assert_eq!(w.check(RESYNC_AFTER), Verdict::New { skipped: 0 });
+        w
+    }
+
+    #[test]
+    fn a_restarted_peer_is_followed() {
+        let mut w = restarted(1000..1100, Verdict::Late);
         assert_eq!(w.check(RESYNC_AFTER - 1), Verdict::Duplicate);
     }
 
     #[test]
     fn a_peer_restarted_within_the_window_is_followed() {
         // its new numbers are ones the window saw accepted: repeats
-        let mut w = SeqWindow::new();
-        for seq in 0..40 {
-            assert!(matches!(w.check(seq), Verdict::New { .. }));
-        }
-        for seq in 0..RESYNC_AFTER - 1 {
-            assert_eq!(w.check(seq), Verdict::Duplicate);
-        }
-        assert_eq!(w.check(RESYNC_AFTER - 1), Verdict::Resync);
-        assert_eq!(w.check(RESYNC_AFTER), Verdict::New { skipped: 0 });
+        let mut w = restarted(0..40, Verdict::Duplicate);
         // the old counter's frames are forgotten: late now; a new frame
         // ends the run of old ones
         assert_eq!(w.check(3), Verdict::Late);
