@@ -57,6 +57,9 @@ fn random_message(rng: &mut Rng) -> Message {
             mass: rng.f64(1e3, 5e5),
             phase: rng.below(3) as u8,
             flags: rng.below(256) as u8,
+            plan_start: rng.f64(0.0, 200.0),
+            arrival: rng.f64(0.0, 200.0),
+            rx_next: rng.below(1000) as u32,
         }),
         4..=8 => {
             let n = rng.below(PLAN_MAX + 1);
@@ -580,6 +583,9 @@ fn fuzz_seeds() -> Vec<(&'static str, Vec<u8>, usize)> {
         mass: 395_700.0,
         phase: 2,
         flags: 0,
+        plan_start: 0.0,
+        arrival: 0.0,
+        rx_next: 0,
     });
     let samples: Vec<[f64; 2]> = (0..8).map(|k| [0.5 * k as f64 - 2.0, 9.0 + 0.25 * k as f64]).collect();
     let mut plan = Plan::new(0.0, 100.0 / 150.0, &samples).expect("a seed plan");

@@ -14,9 +14,9 @@ use firmware::flight::{self, FlightLog, NoLog, Outcome, Scenario};
 use firmware::guidance::{
     Generated, GeneratedLanding, GeneratedLaunch, Horizon, Mpc, Phase, Plan, Planner, Problem, Report,
 };
-use firmware::link::Message;
+use firmware::link::{Answer, Message};
 use firmware::plant::State2;
-use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
+use firmware::remote::{Faulty, RemoteError, RemoteGuide, Timing, Transport, TransportError};
 use generated_solver::{landing_n150, launch_n150};
 use integration_tests::dummy_landing;
 
@@ -39,6 +39,8 @@ struct Loopback {
     /// acknowledgement goes out, and a fresh server (fresh solvers) boots
     /// and sends its boot heartbeat.
     reset_at: Option<u32>,
+    /// The first answer of the server that booted after the reset.
+    after_reset: Option<Answer>,
 }
 
 impl Loopback {
@@ -51,9 +53,15 @@ impl Loopback {
                 *cycles += 1;
                 *cycles
             };
-            let _ = self
+            let got = self
                 .server
                 .push(b, self.clock_us, &mut planner, &mut clock, &mut |w| sent.extend(w));
+            if let Some(Message::Answer(a)) = got
+                && self.after_reset.is_none()
+                && self.reset_at.is_some_and(|at| self.sends > at)
+            {
+                self.after_reset = Some(a);
+            }
         }
     }
 }
@@ -119,6 +127,7 @@ fn loopback(s: &Scenario) -> Loopback {
         flight,
         sends: 0,
         reset_at: None,
+        after_reset: None,
     }
 }
 
@@ -285,6 +294,7 @@ fn corrupted_frames_are_sent_again_and_the_landing_does_not_change() {
         assert_eq!(got.stats, want.stats);
         let (steps, repeats) = guide.transport().inner.server.steps();
         assert_eq!(steps, ex.steps, "each step solved once");
+        assert_eq!(ex.restarts, 0, "{ex:?}");
         println!(
             "faults: {} of {} frames up, {} of {} down; {} resends, {} repeated answers, {} incomplete",
             up.corrupted, up.frames, down.corrupted, down.frames, ex.resends, repeats, ex.incomplete
@@ -293,8 +303,10 @@ fn corrupted_frames_are_sent_again_and_the_landing_does_not_change() {
 }
 
 /// Flies `s` with the loopback controller reset at its `at`-th write from
-/// the plant; checks that the plant followed the restart and the flight
-/// still landed within 0.5 m and 0.5 m/s; returns the flight and its guide.
+/// the plant; checks that the plant took the restarted controller's frames
+/// at once, that the rebooted controller resumed the phase without a
+/// search, and that the flight still landed within 0.5 m and 0.5 m/s;
+/// returns the flight and its guide.
 fn reset_at(s: &Scenario, at: u32) -> (Outcome, RemoteGuide<Loopback>) {
     let mut board = loopback(s);
     board.reset_at = Some(at);
@@ -304,18 +316,33 @@ fn reset_at(s: &Scenario, at: u32) -> (Outcome, RemoteGuide<Loopback>) {
     assert_eq!(got.end, flight::End::Touchdown);
     let (d, v) = got.miss();
     assert!(d <= 0.5 && v <= 0.5, "landed {d} m from the pad at {v} m/s");
-    // the plant followed the controller's new sequence numbers at most
-    // once (a reset a few frames into the flight needs no resync: the
-    // new numbers run ahead of the old ones)
+    // the state lost with the hang is sent once more; the rebooted
+    // controller numbers on from what the plant expects (`State::rx_next`),
+    // so only its boot heartbeat is old to the plant and no resync is needed
     let rs = *guide.rx_stats();
-    assert!(rs.resyncs <= 1, "{rs:?}");
+    assert_eq!((rs.resyncs, rs.late + rs.duplicates), (0, 1), "{rs:?}");
     let ex = *guide.exchanges();
-    assert!(ex.resends > 0, "{ex:?}");
-    assert_eq!(ex.given_up, 0, "{ex:?}");
+    assert_eq!((ex.resends, ex.given_up), (1, 0), "{ex:?}");
+    // its heartbeats say it restarted, once
+    assert_eq!(ex.restarts, 1, "{ex:?}");
+    // the rebooted controller picked the phase up at the arrival the plant
+    // flew: a fresh start's two solves, or a failed one and at most six
+    // retimes of two, never a search (its grid alone is 12 horizons of two
+    // solves each)
+    let first = guide.transport().after_reset;
+    assert!(
+        first.is_some_and(|a| a.flags & Answer::FLAG_SEARCH == 0 && (1..=13).contains(&a.solves)),
+        "{first:?}"
+    );
     println!(
-        "reset at write {at}: {} resends, {} resync after {} late and {} repeated frames; landed {d:.6} m \
-         from the pad at {v:.6} m/s ({} solves)",
-        ex.resends, rs.resyncs, rs.late, rs.duplicates, got.stats.solves
+        "reset at write {at}: {} resend, {} late and {} repeated frames; the rebooted controller's first \
+         step {} solves (decision {}); landed {d:.6} m from the pad at {v:.6} m/s ({} solves)",
+        ex.resends,
+        rs.late,
+        rs.duplicates,
+        first.map_or(0, |a| a.solves),
+        first.map_or(0, |a| a.decision),
+        got.stats.solves
     );
     (got, guide)
 }
@@ -328,24 +355,49 @@ fn a_controller_reset_mid_landing_is_followed_and_the_landing_still_lands() {
         // some way into the landing's guidance steps (a write per state)
         let (got, guide) = reset_at(&s, want.stats.solves / 4);
         println!("without the reset: {} solves", want.stats.solves);
-        assert_eq!(guide.rx_stats().resyncs, 1);
+        assert!(guide.transport().after_reset.is_some());
         assert_ne!(bits(&got), bits(&want), "the reset changed nothing");
     });
 }
 
 #[test]
-fn a_controller_reset_mid_launch_begins_the_launch_again_and_the_flight_lands() {
+fn a_controller_reset_mid_launch_picks_the_launch_up_and_the_flight_lands() {
     big_stack(|| {
         // case E's launch: the rebooted controller gets a guidance step's
-        // state, with the mission in its flags, and begins the launch
-        // again from it; its new sequence numbers are repeats of the old
-        // ones at the 10th write (within the window) and late ones at the
-        // 20th, and both are followed
+        // state, with the mission in its flags and the arrival time of the
+        // plan flown, and picks the launch up from it. Its boot heartbeat
+        // repeats a number the plant's window accepted at the 10th write
+        // and is late at the 20th. At the 39th (t = 38 s) the launch is
+        // replanning against failed solves, and the rebooted controller
+        // finds no plan for the first state it gets: the plant flies its
+        // own (this once gave up the step: eight answers of two old frames
+        // each never added up to a resync).
         let s = case_e();
-        for at in [10, 20] {
+        for at in [10, 20, 39] {
             let (got, guide) = reset_at(&s, at);
-            assert_eq!(guide.rx_stats().resyncs, 1);
             assert!(got.launch_end.is_some() && got.landing_start.is_some());
+            let first = guide.transport().after_reset;
+            let planless = first.is_some_and(|a| a.flags & Answer::FLAG_PLAN == 0);
+            assert_eq!(planless, at == 39, "{first:?}");
         }
     });
+}
+
+#[test]
+fn remote_errors_read_as_words() {
+    // the simulation board logs them with `Display` (`Debug` of a string
+    // would bring core's escaping, and its recursion, into the image)
+    assert_eq!(
+        RemoteError::Transport(TransportError("the emulator exited")).to_string(),
+        "the link to the controller failed: the emulator exited"
+    );
+    assert_eq!(
+        RemoteError::NoAnswer { attempts: 8 }.to_string(),
+        "no complete answer after 8 attempts"
+    );
+    assert!(
+        RemoteError::Refused
+            .to_string()
+            .starts_with("the controller refused the state")
+    );
 }

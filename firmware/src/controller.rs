@@ -18,6 +18,11 @@
 //! or reset by its watchdog in mid-flight — begins the phase of the first
 //! state it gets, BEGIN or not, with that state's mission: a restarted
 //! controller picks the flight up from the plant's next state. A state
+//! that is not a BEGIN carries the end of the plan the plant flies
+//! ([`State::arrival`]) and whether the phase released its thrust reserve
+//! ([`state_flags::RESERVE`]); with them the restarted controller keeps that
+//! arrival time ([`Mpc::resume`]) instead of searching again, so its first
+//! answer costs one guidance step, not a phase's start. A state
 //! whose phase is not the current one (without BEGIN, once a phase has
 //! begun), or names a phase the mission has no leg for, or is not finite,
 //! is [`decision_code::REFUSED`] with status `InvalidParameters`: the plant
@@ -26,14 +31,18 @@
 //! Per received `State` the server writes, in this order: a [`Heartbeat`]
 //! acknowledging it (`last_rx_seq` = the state's sequence number, sent
 //! before the guidance step starts), the plan frames, then the [`Answer`].
-//! A state equal bit for bit to the last one stepped is a retransmission:
-//! it gets the same answer again (under its own sequence number) without a
-//! second guidance step, so a lost answer never changes the flight.
+//! A state equal bit for bit to the last one stepped (its `rx_next` aside)
+//! is a retransmission: it gets the same answer again (under its own
+//! sequence number) without a second guidance step, so a lost answer never
+//! changes the flight. Every state says which number the plant expects
+//! next ([`State::rx_next`]); a server that restarted numbers on from there
+//! ([`link::Sender::catch_up`]), so its first answer is new to the plant,
+//! however few frames it has sent since.
 
 use generated_solver::ipm::Status;
 
 use crate::flight::Leg;
-use crate::guidance::{Decision, Estimate, Mpc, Phase, Plan, Planner, Problem, Report, STAGES, Search};
+use crate::guidance::{Decision, Estimate, Flown, Mpc, Phase, Plan, Planner, Problem, Report, STAGES, Search};
 use crate::link::{self, Answer, Heartbeat, LinkStats, MAX_ENCODED, Message, PLAN_MAX, Receiver, Sender, State};
 
 /// Phase codes of [`State::phase`], as the boards agree on them.
@@ -93,6 +102,10 @@ pub fn status_from_code(code: u8) -> Option<Status> {
 pub mod state_flags {
     /// Begin the phase (the time-to-go search) instead of a guidance step.
     pub const BEGIN: u8 = 1;
+    /// The phase flies with the thrust reserve released (the controller
+    /// said so in its answers: [`Answer::FLAG_RESERVE`](crate::link::Answer::FLAG_RESERVE)); read by a
+    /// controller that restarted, with [`State::arrival`](crate::link::State::arrival).
+    pub const RESERVE: u8 = 2;
     /// The mission (index into the board's list of legs) of a state is
     /// `flags >> MISSION_SHIFT` (the plant sets it on every state; the
     /// controller reads it when the state begins a phase).
@@ -287,9 +300,18 @@ impl Controller {
             };
             self.phase = phase;
             self.started = true;
-            search = self
-                .mpc
-                .begin(planner, self.phase, leg.config, leg.mission, state.t, &est);
+            // restarted in mid-phase: pick up the plan the plant flies
+            let flown = Flown {
+                start: state.plan_start,
+                arrival: state.arrival,
+                reserve: state.flags & state_flags::RESERVE != 0,
+            };
+            let resumed = !begin && self.mpc.resume(phase, leg.config, leg.mission, state.t, &flown);
+            if !resumed {
+                search = self
+                    .mpc
+                    .begin(planner, self.phase, leg.config, leg.mission, state.t, &est);
+            }
         }
         let mut a = if begin {
             Answer {
@@ -301,9 +323,6 @@ impl Controller {
         };
         if let Some(s) = search {
             a.flags |= Answer::FLAG_SEARCH;
-            if s.reserve {
-                a.flags |= Answer::FLAG_RESERVE;
-            }
             a.search_horizon = s.horizon;
             a.search_propellant = s.propellant;
             a.search_solves = s.solves;
@@ -330,6 +349,9 @@ impl Controller {
     fn finish(&self, mut a: Answer, t: f64) -> Answer {
         if self.mpc.replanning() {
             a.flags |= Answer::FLAG_REPLANNING;
+        }
+        if self.mpc.reserve_released() {
+            a.flags |= Answer::FLAG_RESERVE;
         }
         if let Some(plan) = self
             .mpc
@@ -500,7 +522,7 @@ pub struct Server {
 }
 
 /// The bits of a state, for telling a retransmission from a new state.
-fn state_bits(s: &State) -> [u64; 7] {
+fn state_bits(s: &State) -> [u64; 9] {
     [
         s.t.to_bits(),
         s.x.to_bits(),
@@ -509,6 +531,8 @@ fn state_bits(s: &State) -> [u64; 7] {
         s.vz.to_bits(),
         s.mass.to_bits(),
         u64::from(s.phase) << 8 | u64::from(s.flags),
+        s.plan_start.to_bits(),
+        s.arrival.to_bits(),
     ]
 }
 
@@ -578,6 +602,8 @@ impl Server {
         let Message::State(state) = accepted.message else {
             return Some(accepted.message);
         };
+        // restarted: number on from where the plant's receiver is
+        self.tx.catch_up(state.rx_next);
         let ack = self.heartbeat(now_us);
         self.send(&Message::Heartbeat(ack), write);
         let mut answer = match self.last {
@@ -667,6 +693,9 @@ mod tests {
             mass: 30_000.0,
             phase,
             flags: 0,
+            plan_start: 0.0,
+            arrival: 0.0,
+            rx_next: 0,
         }
     }
 
@@ -802,6 +831,46 @@ mod tests {
         let Some(mut c) = fresh() else { return };
         assert_eq!(c.step(&mut Coast, &mid_launch(0)).decision, decision_code::REFUSED);
         assert_eq!(c.mpc().stats.solves, 0);
+    }
+
+    #[test]
+    fn a_restarted_controller_keeps_the_arrival_the_plant_flies_instead_of_searching() {
+        // case E's launch with time-to-go guidance, 20 s into the launch: a
+        // state that names the end of the plan flown (and the reserve)
+        let flights = case_flights(&cases::Guidance::DEFAULT);
+        assert!(flights.is_some());
+        let flights = flights.unwrap_or([Flight::default(); MISSIONS]);
+        let leg = flights[3].leg(Phase::Launch);
+        assert!(leg.is_some_and(|l| l.config.policy == Horizon::TimeToGo && l.mission.model.t_reserve > 0.0));
+        let state = State {
+            t: 20.0,
+            flags: 3 << state_flags::MISSION_SHIFT,
+            ..state(phase_code::LAUNCH)
+        };
+        let (searched, mut resumed) = (Controller::with_flights(&flights), Controller::with_flights(&flights));
+        assert!(searched.is_some() && resumed.is_some());
+        let Some(mut searched) = searched else { return };
+        // without an arrival: the phase begins again, search and all
+        let a = searched.step(&mut Coast, &state);
+        assert_eq!(a.decision, decision_code::REPLANNED);
+        assert_ne!(a.flags & Answer::FLAG_SEARCH, 0);
+        assert!(searched.mpc().stats.solves > 2, "{:?}", searched.mpc().stats);
+        // with one: two solves (a fresh start) to that arrival
+        let resume = State {
+            arrival: 70.0,
+            flags: state.flags | state_flags::RESERVE,
+            ..state
+        };
+        let a = resumed.as_mut().map(|c| c.step(&mut Coast, &resume));
+        assert!(a.is_some_and(|a| a.decision == decision_code::REPLANNED && a.flags & Answer::FLAG_SEARCH == 0));
+        let Some(c) = resumed else { return };
+        assert_eq!(c.mpc().stats.solves, 2);
+        assert_eq!(c.phase(), Phase::Launch);
+        assert_eq!(c.mpc().arrival(), Some(70.0));
+        assert_eq!(c.mpc().plan().map(|p| p.dt), Some(50.0 / STAGES as f64));
+        // the reserve stays released, and every answer says so
+        assert_eq!(c.mpc().mission().model.t_reserve, 0.0);
+        assert!(a.is_some_and(|a| a.flags & Answer::FLAG_RESERVE != 0));
     }
 
     #[test]

@@ -20,7 +20,9 @@
 //! retransmission never changes the flight. After [`Timing::attempts`]
 //! attempts the step is given up: the plant keeps flying its last plan
 //! (reported as `KeptLastPlan` with status `Unsolved`) and the next step
-//! tries again. [`Faulty`] injects seeded bit flips for tests.
+//! tries again. An answer without a plan (a controller that restarted and
+//! has none yet) leaves the plant flying its last one. [`Faulty`] injects
+//! seeded bit flips for tests.
 
 use generated_solver::ipm::Status;
 
@@ -92,6 +94,26 @@ pub enum RemoteError {
     Refused,
 }
 
+impl core::fmt::Display for TransportError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
+/// For logs: what happened, in words (without `Debug`'s string escaping,
+/// whose code a board image would carry for it).
+impl core::fmt::Display for RemoteError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            RemoteError::Transport(e) => write!(f, "the link to the controller failed: {e}"),
+            RemoteError::NoAnswer { attempts } => write!(f, "no complete answer after {attempts} attempts"),
+            RemoteError::Refused => {
+                f.write_str("the controller refused the state (another phase or mission, or not finite)")
+            }
+        }
+    }
+}
+
 /// The plant side's counters of the exchanges.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Exchanges {
@@ -106,6 +128,9 @@ pub struct Exchanges {
     /// Answers to an earlier state of the same step, or of an earlier step,
     /// that arrived after the step was answered (ignored).
     pub stale: u32,
+    /// Heartbeats that say the controller restarted since the one before:
+    /// its uptime, or its count of accepted frames, went back.
+    pub restarts: u32,
 }
 
 /// Chunks kept while a step's answer is assembled.
@@ -123,6 +148,9 @@ pub struct RemoteGuide<T> {
     incoming: Plan,
     have_plan: bool,
     replanning: bool,
+    /// The phase flies with the thrust reserve released (the controller's
+    /// last answer said so), told to the controller on every state.
+    reserve: bool,
     stats: Stats,
     exchanges: Exchanges,
     last: Option<Answer>,
@@ -147,6 +175,7 @@ impl<T: Transport> RemoteGuide<T> {
             incoming: Plan::EMPTY,
             have_plan: false,
             replanning: false,
+            reserve: false,
             stats: Stats::default(),
             exchanges: Exchanges::default(),
             last: None,
@@ -222,7 +251,7 @@ impl<T: Transport> RemoteGuide<T> {
                     let (used, accepted) = self.rx.feed(rest, now);
                     rest = rest.get(used..).unwrap_or(&[]);
                     if let Some(Message::Heartbeat(h)) = accepted.map(|a| a.message) {
-                        self.peer = Some(h);
+                        self.heard(h);
                         if h.last_rx_seq == seq {
                             return Ok(h);
                         }
@@ -237,6 +266,14 @@ impl<T: Transport> RemoteGuide<T> {
     }
 
     fn state(&self, t: f64, est: &Estimate, flags: u8) -> State {
+        // what a restarted controller picks the phase up from
+        let (start, arrival) = if self.have_plan {
+            (self.plan.t0, self.plan.t_end())
+        } else {
+            (0.0, 0.0)
+        };
+        let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+        let reserve = if self.reserve { state_flags::RESERVE } else { 0 };
         State {
             t,
             x: est.r[0],
@@ -245,8 +282,28 @@ impl<T: Transport> RemoteGuide<T> {
             vz: est.v[1],
             mass: est.m,
             phase: code_of(self.phase),
-            flags,
+            flags: flags | reserve,
+            plan_start: finite(start),
+            arrival: finite(arrival),
+            // numbered per attempt (`exchange`): what this end expects then
+            rx_next: 0,
         }
+    }
+
+    /// Keeps the controller's newest heartbeat, counting its restarts.
+    fn heard(&mut self, h: Heartbeat) {
+        if self
+            .peer
+            .is_some_and(|p| h.uptime_us < p.uptime_us || h.rx_ok < p.rx_ok)
+        {
+            self.exchanges.restarts = self.exchanges.restarts.saturating_add(1);
+        }
+        self.peer = Some(h);
+    }
+
+    /// The sequence number expected next from the controller.
+    fn rx_next(&self) -> u32 {
+        self.rx.last_seq().map_or(0, |s| s.wrapping_add(1))
     }
 
     fn fail(&mut self, e: RemoteError) {
@@ -273,9 +330,13 @@ impl<T: Transport> RemoteGuide<T> {
             return;
         }
         self.replanning = a.flags & Answer::FLAG_REPLANNING != 0;
-        self.have_plan = a.flags & Answer::FLAG_PLAN != 0;
-        if self.have_plan {
+        self.reserve = a.flags & Answer::FLAG_RESERVE != 0;
+        // An answer without a plan leaves the plant's: within a phase the
+        // controller's plan only ever changes to a new one, so this is a
+        // controller that restarted and has none yet.
+        if a.flags & Answer::FLAG_PLAN != 0 {
             self.plan = self.incoming;
+            self.have_plan = true;
         }
     }
 
@@ -333,9 +394,15 @@ impl<T: Transport> RemoteGuide<T> {
                 self.exchanges.resends = self.exchanges.resends.saturating_add(1);
             }
             let seq = self.tx.next_seq();
+            // the same state, with what this end expects now (a restarted
+            // controller numbers on from there)
+            let state = State {
+                rx_next: self.rx_next(),
+                ..*state
+            };
             let n = self
                 .tx
-                .encode(&Message::State(*state), &mut wire)
+                .encode(&Message::State(state), &mut wire)
                 .map_err(|_| RemoteError::Refused)?;
             self.transport
                 .send(wire.get(..n).unwrap_or(&[]))
@@ -367,7 +434,7 @@ impl<T: Transport> RemoteGuide<T> {
                     let Some(accepted) = accepted else { continue };
                     match accepted.message {
                         Message::Heartbeat(h) => {
-                            self.peer = Some(h);
+                            self.heard(h);
                             if mine.contains(&h.last_rx_seq) {
                                 acked = true;
                             }
@@ -417,6 +484,7 @@ impl<T: Transport> Guide for RemoteGuide<T> {
     fn begin(&mut self, phase: Phase, _leg: &Leg, t: f64, est: &Estimate) -> Option<Search> {
         self.phase = phase;
         self.have_plan = false;
+        self.reserve = false;
         self.replanning = phase != Phase::Coast;
         if phase == Phase::Coast || self.error.is_some_and(|e| !matches!(e, RemoteError::NoAnswer { .. })) {
             return None;
@@ -446,7 +514,14 @@ impl<T: Transport> Guide for RemoteGuide<T> {
         match self.exchange(&state) {
             Ok(a) => {
                 self.apply(&a);
-                controller::decision_of(&a).unwrap_or_else(lost)
+                match controller::decision_of(&a) {
+                    // a restarted controller without a plan yet: the
+                    // plant flies its last one
+                    Some(Decision::NoPlan { horizon, report }) if self.have_plan => {
+                        Decision::KeptLastPlan { horizon, report }
+                    }
+                    d => d.unwrap_or_else(lost),
+                }
             }
             Err(e) => {
                 self.exchanges.given_up = self.exchanges.given_up.saturating_add(1);

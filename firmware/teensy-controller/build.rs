@@ -18,25 +18,25 @@ use imxrt_rt::{Family, FlexRamBanks, Memory, RuntimeBuilder};
 
 /// The stack of the f64 images, bytes (64 KiB). `cargo xtask pil landing_n150
 /// [--case d|e]` measures the emulated controller's stack high-water mark:
-/// 46 884 bytes over case B, 49 456 over the whole flights of cases D and
-/// E (2026-12-24), since the plans and the server's construction left the
+/// 47 068 bytes over case B, 49 624 over each of the whole flights of
+/// cases D and E (2026-12-25), since the plans and the server's construction left the
 /// guidance's frames (when these images reserved 128 KiB, the peaks were
 /// half as large again). These images inline the guidance differently
 /// (their frames are not the emulated image's), so 64 KiB keeps a margin
 /// of 16 KB over the emulated peak; they send their own peak in every
 /// heartbeat, and `cargo xtask firmware` bounds their stacks from the
-/// ELF's call graph (45 240 bytes for teensy-controller, 49 888 for
-/// teensy-flight, 2026-12-24) and fails when a bound passes its
+/// ELF's call graph (45 560 bytes for teensy-controller, 50 192 for
+/// teensy-flight, 2026-12-25) and fails when a bound passes its
 /// reservation. Keep xtask's CONTROLLER_STACK equal to it.
 const STACK: usize = 64 * 1024;
 
-/// The stack of `teensy-controller-f32`, bytes (43.75 KiB): its static
-/// bound from the ELF's call graph (44 408 bytes, `cargo xtask firmware`,
-/// 2026-12-24) and 392 more, within the 45 044 that the 384 KiB budget
-/// leaves beside the solver's 347 776 bytes and the image's other 396.
-/// `cargo xtask firmware` fails if the bound outgrows it. Keep xtask's
-/// CONTROLLER_F32_STACK equal to it.
-const F32_STACK: usize = 44_800;
+/// The stack of `teensy-controller-f32`, bytes (43.98 KiB): all that the
+/// 384 KiB budget leaves beside the solver's 347 776 bytes and the
+/// image's other 396 (45 044, down to a multiple of 8); its static bound
+/// from the ELF's call graph is 44 728 bytes (`cargo xtask firmware`,
+/// 2026-12-25). `cargo xtask firmware` fails if the bound outgrows it.
+/// Keep xtask's CONTROLLER_F32_STACK equal to it.
+const F32_STACK: usize = 45_040;
 
 fn main() {
     // (script, FlexRAM banks for OCRAM, for DTCM, stack bytes, the binary

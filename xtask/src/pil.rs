@@ -35,8 +35,8 @@ use codegen::diag::Diagnostic;
 use firmware::cases::{self, Guidance};
 use firmware::flight::{self, Guide, Leg, NoLog, Outcome};
 use firmware::guidance::{Decision, Estimate, Mpc, Phase, Plan, Search, Stats};
-use firmware::link::{self, Answer, Message};
-use firmware::remote::{Faulty, RemoteGuide, Timing, Transport, TransportError};
+use firmware::link::{self, Answer, LinkStats, Message};
+use firmware::remote::{Exchanges, Faulty, RemoteError, RemoteGuide, Timing, Transport, TransportError};
 
 use crate::Failure;
 use crate::cross;
@@ -86,9 +86,9 @@ pub struct Args {
     /// boot (a test of its watchdog, `firmware/qemu-controller/src/watchdog.rs`):
     /// unfed for two watchdog periods, the emulated board resets and boots
     /// again, the plant flies its last plan meanwhile and resends the
-    /// state, and the rebooted controller begins the phase again from it
-    /// (the state names its mission); the landing must still be within
-    /// 0.5 m and 0.5 m/s.
+    /// state, and the rebooted controller resumes the phase from it (the
+    /// state names its mission and the arrival time of the plan flown);
+    /// the landing must still be within 0.5 m and 0.5 m/s.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     hang_at: Option<u32>,
     /// Fail when the worst estimated solve time (CPI 1, 600 MHz) exceeds
@@ -347,18 +347,50 @@ fn write_steps(stem: &str, steps: &[StepRecord]) -> Result<String, Failure> {
     Ok(path.strip_prefix(&root).unwrap_or(&path).display().to_string())
 }
 
-/// A guide that keeps every answer of the remote one.
+/// A guide that keeps every answer of the remote one, and prints each
+/// step whose exchange was not clean (resent, late or repeated frames, a
+/// resync, a step given up, a controller restart).
 struct Recorded<T> {
     inner: RemoteGuide<T>,
     steps: Vec<StepRecord>,
     seen: u32,
+    /// The counters after the last step: resent, given up, late,
+    /// duplicates, resyncs, controller restarts.
+    counters: [u32; 6],
+    /// The first step answered after the controller restarted (an index
+    /// into `steps`).
+    restarted_at: Option<usize>,
 }
 
 impl<T: Transport> Recorded<T> {
+    fn counters(&self) -> [u32; 6] {
+        let (ex, rs) = (self.inner.exchanges(), self.inner.rx_stats());
+        [ex.resends, ex.given_up, rs.late, rs.duplicates, rs.resyncs, ex.restarts]
+    }
+
     fn note(&mut self, t: f64) {
         let n = self.inner.exchanges().steps;
         if n != self.seen {
             self.seen = n;
+            let now = self.counters();
+            if now != self.counters {
+                let d: Vec<u32> = now.iter().zip(self.counters).map(|(a, b)| a - b).collect();
+                eprintln!(
+                    "    step {} (t = {t:.2} s): {} resent, {} given up; {} late and {} repeated frames dropped, {} resyncs; \
+                     {} controller restarts",
+                    self.steps.len(),
+                    d[0],
+                    d[1],
+                    d[2],
+                    d[3],
+                    d[4],
+                    d[5]
+                );
+                if d[5] > 0 && self.restarted_at.is_none() {
+                    self.restarted_at = Some(self.steps.len());
+                }
+                self.counters = now;
+            }
             if let Some(a) = self.inner.last_answer() {
                 self.steps.push(StepRecord { t, answer: *a });
             }
@@ -413,6 +445,27 @@ fn median(v: &mut [u64]) -> u64 {
 fn figures(o: &Outcome) -> [f64; 6] {
     let s = o.last.state;
     [o.last.t, s.x, s.z, s.vx, s.vz, s.m]
+}
+
+/// The plant side's link counters, in words.
+fn plant_link(ex: &Exchanges, rs: &LinkStats) -> String {
+    format!(
+        "{} steps sent, {} resent, {} answers incomplete, {} stale answers ignored, {} given up; received {} frames \
+         accepted, {} rejected ({} CRC), {} missing, {} duplicates, {} late, {} resyncs; {} controller restarts",
+        ex.steps,
+        ex.resends,
+        ex.incomplete,
+        ex.stale,
+        ex.given_up,
+        rs.accepted,
+        rs.rejected(),
+        rs.checksum,
+        rs.missing,
+        rs.duplicates,
+        rs.late,
+        rs.resyncs,
+        ex.restarts
+    )
 }
 
 fn bit_identical(a: &Outcome, b: &Outcome) -> bool {
@@ -567,6 +620,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         inner: RemoteGuide::new(transport, mission, timing),
         steps: Vec::new(),
         seen: 0,
+        counters: [0; 6],
+        restarted_at: None,
     };
     let pil_start = Instant::now();
     let pil = flight::fly_with(&scenario, &mut guide, &mut NoLog);
@@ -577,11 +632,15 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let up = guide.inner.transport().up;
     let down = guide.inner.transport().down;
     let exit = guide.inner.transport_mut().inner.finish();
-    if let Some(e) = error {
+    // A step given up (no answer after every attempt) is flown on the last
+    // plan and counted; the landing checks below judge the flight. A
+    // broken transport or a refused state is the end.
+    if let Some(e) = error.filter(|e| !matches!(e, RemoteError::NoAnswer { .. })) {
         let detail = guide.inner.transport().inner.closed.clone().unwrap_or_default();
         return Err(Failure::Failed(format!(
-            "the PIL flight lost its controller: {e:?} {detail} (raise --timeout, or run the image by hand: \
-             see firmware/qemu-controller/.cargo/config.toml)"
+            "the PIL flight lost its controller: {e} {detail} (link: {}) (raise --timeout, or run the image by hand: \
+             see firmware/qemu-controller/.cargo/config.toml)",
+            plant_link(guide.inner.exchanges(), guide.inner.rx_stats())
         )));
     }
 
@@ -709,20 +768,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     );
     let ex = guide.inner.exchanges();
     let rs = guide.inner.rx_stats();
-    println!(
-        "link, plant side: {} steps sent, {} resent, {} answers incomplete, {} stale answers ignored, {} given up; \
-         received {} frames accepted, {} rejected ({} CRC), {} missing, {} duplicates",
-        ex.steps,
-        ex.resends,
-        ex.incomplete,
-        ex.stale,
-        ex.given_up,
-        rs.accepted,
-        rs.rejected(),
-        rs.checksum,
-        rs.missing,
-        rs.duplicates
-    );
+    println!("link, plant side: {}", plant_link(ex, rs));
     match &farewell {
         Ok(h) => println!(
             "link, controller side (its final heartbeat): {} frames accepted, {} rejected, {} missing, {} timeouts; \
@@ -768,34 +814,35 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         start.elapsed().as_secs_f64()
     );
     if let Some(n) = args.hang_at {
+        let restarts = guide.inner.exchanges().restarts;
         println!(
-            "watchdog: the controller hung in its solver iteration {n}; the plant's receiver followed {} restart{} of it \
-             (its sequence numbers began again; {} old frames, late or repeated numbers, dropped before)",
-            rs.resyncs,
-            if rs.resyncs == 1 { "" } else { "s" },
-            rs.late + rs.duplicates
+            "watchdog: the controller hung in its solver iteration {n}; its heartbeats said it restarted {restarts} time{} \
+             (uptime and accepted frames back to zero); the plant's receiver dropped {} old frames (late or repeated \
+             numbers) and resynced {} times",
+            if restarts == 1 { "" } else { "s" },
+            rs.late + rs.duplicates,
+            rs.resyncs
         );
-        // the rebooted controller began the landing again: that step ran
-        // an arrival-time search, the most solves of any guided step
-        if let Some((k, s)) = steps
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.answer.decision != firmware::controller::decision_code::BEGUN)
-            .max_by_key(|(_, s)| s.answer.solves)
-        {
+        if let Some((k, s)) = guide.restarted_at.and_then(|k| steps.get(k).map(|s| (k, s))) {
+            let how = if s.answer.flags & Answer::FLAG_SEARCH != 0 {
+                "began the phase again (an arrival-time search)"
+            } else {
+                "resumed the phase at the plant's arrival time (no search)"
+            };
             println!(
-                "  the first step after the restart began the phase again from the plant's state: step {k} at t = {:.2} s, \
-                 {} solves (its arrival-time search), {} instructions, estimate {:.1} ms (the real-time budget's worst step above)",
+                "  the first step after the restart {how}: step {k} at t = {:.2} s, {}, {} solves, {} instructions, \
+                 estimate {:.1} ms",
                 s.t,
+                decision_name(s.answer.decision),
                 s.answer.solves,
                 s.answer.cycles,
                 ms(s.answer.cycles)
             );
         }
-        if rs.resyncs == 0 {
+        if restarts == 0 {
             return Err(Failure::Failed(format!(
-                "--hang-at {n}: the controller never restarted (no resync on the plant's side): did the flight \
-                 reach {n} solver iterations, and does the image feed and start its watchdog?"
+                "--hang-at {n}: the controller never restarted (no heartbeat said so): did the flight reach {n} \
+                 solver iterations, and does the image feed and start its watchdog?"
             )));
         }
     }
@@ -837,7 +884,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "corrupt": args.corrupt,
             "seed": args.seed,
             "hang_at": args.hang_at,
-            "controller_restarts": rs.resyncs,
+            "controller_restarts": guide.inner.exchanges().restarts,
+            "resyncs": rs.resyncs,
             "pil": touchdown(&pil),
             "host": touchdown(&host),
             "bit_identical": same,

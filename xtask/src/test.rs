@@ -109,9 +109,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         // bit flipped in 1 % of the frames each way, which must still land
         // within 0.5 m and 0.5 m/s (about 40 s; tests/remote.rs covers the
         // same path in-process, and a controller reset mid-flight), profiled
-        // on the way (the profile fails the step if no sample arrives). The
-        // watchdog's PIL test (`pil landing_n150 --hang-at 1500`) is not
-        // here: it adds more than two minutes to the run.
+        // on the way (the profile fails the step if no sample arrives); then
+        // with the controller hung once mid-solve, which its watchdog must
+        // reset and the flight survive (about 35 s: the hung core is
+        // emulated at full speed and parks asleep until the reset).
         step(
             "cargo xtask pil landing_n150 (closed loop, QEMU)",
             xtask(&["pil", "landing_n150"])?,
@@ -119,6 +120,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         step(
             "cargo xtask pil landing_n150 --corrupt 0.01 --profile (1 % of the frames hit)",
             xtask(&["pil", "landing_n150", "--corrupt", "0.01", "--seed", "1", "--profile"])?,
+        )?;
+        step(
+            "cargo xtask pil landing_n150 --hang-at 1500 (the watchdog resets the controller mid-flight)",
+            xtask(&["pil", "landing_n150", "--hang-at", "1500"])?,
         )?;
     }
     let mut test = cargo();

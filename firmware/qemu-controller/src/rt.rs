@@ -101,11 +101,21 @@ core::arch::global_asm!(
 
 /// NMI (the watchdog's first expiry), faults and unexpected exceptions:
 /// park the core, unfed, until the watchdog's second expiry resets it
-/// (`watchdog.rs`).
+/// (`watchdog.rs`). Asleep (WFI: nothing else can preempt these handlers,
+/// so nothing wakes it) rather than spinning: QEMU then lets the virtual
+/// clock run on to the reset instead of emulating a loop for it, and
+/// `spin_loop`'s YIELD would leave QEMU's execution loop on every pass.
 unsafe extern "C" fn fault() -> ! {
     loop {
-        core::hint::spin_loop();
+        wait_for_interrupt();
     }
+}
+
+/// Wait for interrupt.
+fn wait_for_interrupt() {
+    // SAFETY: WFI only halts the core until an interrupt or event is
+    // pending; it touches no memory or register the program sees.
+    unsafe { core::arch::asm!("wfi", options(nomem, nostack, preserves_flags)) }
 }
 
 /// SysTick wraps since [`crate::timer::start`] (one per reload + 1 ticks).

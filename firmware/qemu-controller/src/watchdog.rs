@@ -5,8 +5,10 @@
 //! Code that stops feeding it for one period raises its interrupt; for a
 //! second one, it resets the system, and the image boots again (QEMU's
 //! default watchdog action is a system reset). The board link sees a
-//! controller that restarted: a boot heartbeat, sequence numbers from 0,
-//! which the plant's receiver follows (`link::seq::RESYNC_AFTER`).
+//! controller that restarted: a boot heartbeat (uptime and counters from
+//! 0), then answers numbered on from the `rx_next` of the plant's resent
+//! state (`link::Sender::catch_up`), from a controller that resumed the
+//! phase at the plant's arrival time (`guidance::Mpc::resume`).
 //!
 //! `hang=N` on the semihosting command line (`cargo xtask pil --hang-at N`)
 //! stops the core inside the N-th solver iteration since power-on, once: a
@@ -93,8 +95,11 @@ pub fn on_iteration(_: &generated_solver::ipm::Info<f64>) {
     let k = ITERATIONS.fetch_add(1, Ordering::Relaxed).wrapping_add(1);
     if k == HANG_AT.load(Ordering::Relaxed) {
         write(HUNG_FLAG, HUNG);
+        // A branch to itself, as a hung loop is: QEMU chains it at full
+        // speed (`spin_loop`'s YIELD leaves QEMU's execution loop on every
+        // pass, 65 s of wall time for the two periods).
         loop {
-            core::hint::spin_loop();
+            core::sync::atomic::compiler_fence(Ordering::SeqCst);
         }
     }
 }

@@ -16,7 +16,7 @@ mod problem;
 
 pub use horizon::{Horizon, TpufSchedule, minimise};
 pub use ignition::{Ignition, coasted, fall_time};
-pub use mpc::{Config, Decision, Estimate, Mission, Mpc, Search, Stats};
+pub use mpc::{Config, Decision, Estimate, Flown, Mission, Mpc, Search, Stats};
 pub use plan::{Burn, Plan};
 pub use planner::{
     Generated, GeneratedLanding, GeneratedLandingF32, GeneratedLaunch, GeneratedLimits, Planner, Report,

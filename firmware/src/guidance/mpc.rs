@@ -131,6 +131,19 @@ pub enum Decision {
     Holding,
 }
 
+/// What the plant flies, as it tells a controller that lost the phase
+/// (a reset): [`Mpc::resume`] picks the phase up from it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Flown {
+    /// The start of the plan flown, s: a free ignition's instant while the
+    /// engines are still off.
+    pub start: f64,
+    /// The end of the plan flown, s: the time-to-go policy's arrival.
+    pub arrival: f64,
+    /// The phase released its thrust reserve.
+    pub reserve: bool,
+}
+
 /// Outcome of the time-to-go search.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Search {
@@ -190,6 +203,9 @@ pub struct Mpc {
     /// a plan is thousands of f64, and the controller boards' stacks are measured.
     spare: Plan,
     have_plan: bool,
+    /// The phase plans with the thrust reserve released (the search
+    /// needed it, or the plant said so at a [`resume`](Self::resume)).
+    reserve_released: bool,
     /// The arrival-time search's best solve at the start of a phase, its
     /// plan kept in `plan` (not yet flown): (t, horizon, report), for the
     /// phase's first `update`, which would solve that same problem again.
@@ -216,6 +232,7 @@ impl Mpc {
             scratch: Plan::EMPTY,
             spare: Plan::EMPTY,
             have_plan: false,
+            reserve_released: false,
             searched: None,
             replanning: false,
             failures_in_row: 0,
@@ -232,6 +249,19 @@ impl Mpc {
     /// The plan being flown, if any.
     pub fn plan(&self) -> Option<&Plan> {
         self.have_plan.then_some(&self.plan)
+    }
+
+    /// The mission flown: the phase's, with the thrust reserve released
+    /// (`model.t_reserve` 0, added to `model.t_max`) and the elevation cone
+    /// shrunk when the search needed them.
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    /// Whether the phase plans with the thrust reserve released (for the
+    /// rest of the phase, once a search needed it).
+    pub fn reserve_released(&self) -> bool {
+        self.reserve_released
     }
 
     /// Time-to-go policy: the arrival time, s.
@@ -268,10 +298,53 @@ impl Mpc {
         t: f64,
         est: &Estimate,
     ) -> Option<Search> {
+        self.start(phase, config, mission, t);
+        if phase == Phase::Coast || config.policy != Horizon::TimeToGo {
+            return None;
+        }
+        if phase == Phase::Landing && config.ignition == Ignition::Free {
+            return self.ignition_search(planner, t, est);
+        }
+        self.search(planner, t, est, true)
+    }
+
+    /// Picks `phase` up at `t` after the controller lost it (a reset in
+    /// mid-flight), from the plant's word of what it flies (`flown`): the
+    /// span of its plan, and whether the phase had released the thrust
+    /// reserve. Like [`begin`](Self::begin) without the search: the
+    /// time-to-go policy keeps the plan's arrival, a free ignition still
+    /// ahead (the plan starts after `t`) keeps its instant, and the next
+    /// [`update`](Self::update) solves fresh to them, with the usual
+    /// retiming (and a search) if that is infeasible. Returns false,
+    /// changing nothing, when there is nothing to resume (a coast, a fixed
+    /// horizon, an arrival not after `t`): [`begin`](Self::begin) the phase
+    /// then. A glide-slope cone the lost search had shrunk is not known
+    /// here: the first update's fallbacks shrink it again if needed.
+    pub fn resume(&mut self, phase: Phase, config: Config, mission: Mission, t: f64, flown: &Flown) -> bool {
+        // NaN is no time either
+        let after = |s: f64| s.partial_cmp(&t) == Some(core::cmp::Ordering::Greater);
+        if phase == Phase::Coast || config.policy != Horizon::TimeToGo || !after(flown.arrival) {
+            return false;
+        }
+        self.start(phase, config, mission, t);
+        self.arrival = flown.arrival;
+        if phase == Phase::Landing && config.ignition == Ignition::Free && after(flown.start) {
+            self.ignition = Some(flown.start);
+        }
+        if flown.reserve {
+            self.release_reserve();
+        }
+        true
+    }
+
+    /// What [`begin`](Self::begin) and [`resume`](Self::resume) share:
+    /// `phase` from `t` with `config` and `mission`, no plan.
+    fn start(&mut self, phase: Phase, config: Config, mission: Mission, t: f64) {
         self.config = config;
         self.phase = phase;
         self.mission = mission;
         self.have_plan = false;
+        self.reserve_released = false;
         self.searched = None;
         self.replanning = phase != Phase::Coast;
         self.failures_in_row = 0;
@@ -282,13 +355,14 @@ impl Mpc {
         };
         self.tpuf = TpufSchedule::new(factor, t, config.horizon, config.max_time);
         self.arrival = t + config.horizon;
-        if phase == Phase::Coast || config.policy != Horizon::TimeToGo {
-            return None;
-        }
-        if phase == Phase::Landing && config.ignition == Ignition::Free {
-            return self.ignition_search(planner, t, est);
-        }
-        self.search(planner, t, est, true)
+    }
+
+    /// Plans with the thrust reserve released for the rest of the phase.
+    fn release_reserve(&mut self) {
+        let model = &mut self.mission.model;
+        model.t_max += model.t_reserve;
+        model.t_reserve = 0.0;
+        self.reserve_released = true;
     }
 
     /// Free ignition: minimises the propellant over the engines-off coast
@@ -367,12 +441,11 @@ impl Mpc {
             found
         };
         let mut found = search(self, &mut best);
-        let mission = self.mission;
+        let (mission, released) = (self.mission, self.reserve_released);
         if found.is_none() && fallbacks && mission.model.t_reserve > 0.0 {
             // No plan within the margin: release the reserve for the rest
             // of the phase (the engine has it; the margin was for tracking).
-            self.mission.model.t_max = mission.model.t_max + mission.model.t_reserve;
-            self.mission.model.t_reserve = 0.0;
+            self.release_reserve();
             found = search(self, &mut best);
         }
         // Nor within the elevation cone: a fifth of it, a 25th, then without it
@@ -385,9 +458,9 @@ impl Mpc {
             found = search(self, &mut best);
         }
         if found.is_none() {
-            self.mission = mission;
+            (self.mission, self.reserve_released) = (mission, released);
         }
-        let reserve = self.mission.model.t_max > mission.model.t_max;
+        let reserve = self.reserve_released && !released;
         let solves = self.stats.solves - before;
         let (horizon, propellant) = found?;
         self.arrival = t + horizon;
@@ -858,6 +931,46 @@ mod tests {
         let d = mpc.update(&mut Slam, ti + 0.5, &coasted(&mpc.mission.model, &est, ti));
         assert!(matches!(d, Decision::Replanned { .. }), "{d:?}");
         assert!(mpc.plan().is_some_and(|p| p.t0 == ti + 0.5));
+    }
+
+    #[test]
+    fn a_resumed_free_ignition_landing_still_lights_at_its_instant() {
+        let (mpc, _, est) = slam(Ignition::Free);
+        let ti = mpc.ignition().unwrap_or(f64::NAN);
+        let arrival = mpc.arrival().unwrap_or(f64::NAN);
+        assert!(ti > 1.0 && arrival > ti, "ignition {ti}, arrival {arrival}");
+        // a controller reset 1 s into the coast, told what the plant flies
+        let at_1s = coasted(&mpc.mission.model, &est, 1.0);
+        let flown = Flown {
+            start: ti,
+            arrival,
+            reserve: false,
+        };
+        let mut resumed = Mpc::new(mpc.config, mpc.mission);
+        assert!(resumed.resume(Phase::Landing, mpc.config, mpc.mission, 1.0, &flown));
+        assert_eq!((resumed.ignition(), resumed.arrival()), (Some(ti), Some(arrival)));
+        let d = resumed.update(&mut Slam, 1.0, &at_1s);
+        assert!(matches!(d, Decision::Replanned { .. }), "{d:?}");
+        assert_eq!(resumed.stats.solves, 2, "a fresh start's two solves, no search");
+        assert!(resumed.plan().is_some_and(|p| p.t0 == ti));
+        assert_eq!(resumed.accel(0.5 * (1.0 + ti)), [0.0; 2]);
+        // told of no plan start ahead, it lights at once
+        let mut lit = Mpc::new(mpc.config, mpc.mission);
+        let now = Flown { start: 0.0, ..flown };
+        assert!(lit.resume(Phase::Landing, mpc.config, mpc.mission, 1.0, &now));
+        assert_eq!(lit.ignition(), None);
+        let d = lit.update(&mut Slam, 1.0, &at_1s);
+        assert!(matches!(d, Decision::Replanned { .. }), "{d:?}");
+        assert!(lit.plan().is_some_and(|p| p.t0 == 1.0));
+        // nothing to resume without an arrival ahead
+        let mut fresh = Mpc::new(mpc.config, mpc.mission);
+        let past = Flown { arrival: 0.5, ..flown };
+        assert!(!fresh.resume(Phase::Landing, mpc.config, mpc.mission, 1.0, &past));
+        let nan = Flown {
+            arrival: f64::NAN,
+            ..flown
+        };
+        assert!(!fresh.resume(Phase::Landing, mpc.config, mpc.mission, 1.0, &nan));
     }
 
     #[test]

@@ -31,7 +31,10 @@ use super::message;
 /// or to a message layout. Version 2: plan samples are thrust accelerations
 /// (m/s²), not thrusts (N), and the [`Kind::Answer`] message is new.
 /// Version 3: the heartbeat carries the sender's stack high-water mark.
-pub const VERSION: u8 = 3;
+/// Version 4: the state carries the span of the plan the plant flies
+/// (`State::plan_start`, `State::arrival`) and the sequence number it
+/// expects next (`State::rx_next`), for a controller that restarted.
+pub const VERSION: u8 = 4;
 
 /// Header bytes before the payload.
 pub const HEADER_LEN: usize = 8;
@@ -488,11 +491,11 @@ mod tests {
 
     #[test]
     fn known_wire_bytes() {
-        // Empty heartbeat, seq 1: header 03 03 01000000 0000, then its CRC-32
-        // 0x111911b2 (python: zlib.crc32(bytes([3,3,1,0,0,0,0,0]))).
+        // Empty heartbeat, seq 1: header 04 03 01000000 0000, then its CRC-32
+        // 0x1bdc18ab (python: zlib.crc32(bytes([4,3,1,0,0,0,0,0]))).
         let (out, n) = encode(Kind::Heartbeat, 1, &[]);
         let expect = [
-            0x00, 0x04, 0x03, 0x03, 0x01, 0x01, 0x01, 0x01, 0x01, 0x05, 0xb2, 0x11, 0x19, 0x11, 0x00,
+            0x00, 0x04, 0x04, 0x03, 0x01, 0x01, 0x01, 0x01, 0x01, 0x05, 0xab, 0x18, 0xdc, 0x1b, 0x00,
         ];
         assert_eq!(out.get(..n), Some(&expect[..]));
     }

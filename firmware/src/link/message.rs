@@ -5,7 +5,7 @@
 //!
 //! | kind | payload bytes |
 //! |---|---|
-//! | [`State`] | [`STATE_LEN`] = 50 |
+//! | [`State`] | [`STATE_LEN`] = 70 |
 //! | [`Plan`] | [`PLAN_HEAD_LEN`] + 16 × samples = 32 .. [`MAX_PAYLOAD`] (544) |
 //! | [`Heartbeat`] | [`HEARTBEAT_LEN`] = 32 |
 //! | [`Answer`] | [`ANSWER_LEN`] = 136 |
@@ -21,7 +21,7 @@ use super::frame::{Frame, Kind, encode_frame};
 pub const PLAN_MAX: usize = 32;
 
 /// Payload bytes of a [`State`].
-pub const STATE_LEN: usize = 50;
+pub const STATE_LEN: usize = 70;
 
 /// Payload bytes of a [`Plan`] before its samples.
 pub const PLAN_HEAD_LEN: usize = 32;
@@ -41,7 +41,8 @@ pub const MAX_PAYLOAD: usize = PLAN_HEAD_LEN + PLAN_SAMPLE_LEN * PLAN_MAX;
 /// Simulation board → controller: the plant state at sim time `t`.
 ///
 /// Layout: `t` @0, `x` @8, `z` @16, `vx` @24, `vz` @32, `mass` @40 (f64),
-/// `phase` @48, `flags` @49 (u8).
+/// `phase` @48, `flags` @49 (u8), `plan_start` @50, `arrival` @58 (f64),
+/// `rx_next` @66 (u32).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State {
     /// Simulation time, s.
@@ -61,6 +62,22 @@ pub struct State {
     pub phase: u8,
     /// Event flags (touchdown, apogee, …), opaque to the link.
     pub flags: u8,
+    /// The start of the plan the plant flies, s: after `t` while the
+    /// engines are off before a free ignition (the ignition instant the
+    /// controller set), for a controller that restarted; 0 when the plant
+    /// flies no plan. Opaque to the link (finite).
+    pub plan_start: f64,
+    /// The end of the plan the plant flies, s: the arrival time the
+    /// controller set (time-to-go guidance), for a controller that
+    /// restarted to pick the phase up without searching again; 0 when the
+    /// plant flies no plan. Opaque to the link (finite).
+    pub arrival: f64,
+    /// The sequence number the plant expects next from the controller (one
+    /// past the newest it accepted; 0 before any): a controller that
+    /// restarted, whose own count began again, numbers its frames from
+    /// there ([`Sender::catch_up`](super::Sender::catch_up)), so the plant
+    /// takes them as new at once.
+    pub rx_next: u32,
 }
 
 /// Controller → simulation board: commanded thrust accelerations (thrust
@@ -195,7 +212,8 @@ impl Answer {
     pub const FLAG_PLAN: u8 = 2;
     /// This step began the phase and its search found a time (`search_*`).
     pub const FLAG_SEARCH: u8 = 4;
-    /// The search needed the released thrust reserve.
+    /// The phase flies with the thrust reserve released (its search
+    /// needed it); on every answer from then on.
     pub const FLAG_RESERVE: u8 = 8;
 
     /// Plan frames that precede this answer.
@@ -398,6 +416,8 @@ impl State {
         finite(self.vx, "vx")?;
         finite(self.vz, "vz")?;
         finite(self.mass, "mass")?;
+        finite(self.plan_start, "plan_start")?;
+        finite(self.arrival, "arrival")?;
         if self.mass > 0.0 {
             Ok(())
         } else {
@@ -413,6 +433,9 @@ impl State {
             w.f64(v)?;
         }
         w.bytes(&[self.phase, self.flags])?;
+        w.f64(self.plan_start)?;
+        w.f64(self.arrival)?;
+        w.bytes(&self.rx_next.to_le_bytes())?;
         Ok(w.pos)
     }
 
@@ -429,6 +452,9 @@ impl State {
             mass: r.f64("mass")?,
             phase: r.u8(),
             flags: r.u8(),
+            plan_start: r.f64("plan_start")?,
+            arrival: r.f64("arrival")?,
+            rx_next: r.u32(),
         };
         s.validate()?;
         Ok(s)
@@ -668,6 +694,9 @@ mod tests {
             mass: 25_000.0,
             phase: 2,
             flags: 0x81,
+            plan_start: 12.5,
+            arrival: 40.75,
+            rx_next: 0x0102_0304,
         }
     }
 
@@ -692,6 +721,9 @@ mod tests {
         assert_eq!(state().encode(&mut out), Ok(STATE_LEN));
         assert_eq!(out.get(16..24), Some(&1500.0f64.to_le_bytes()[..]));
         assert_eq!(out.get(48..50), Some(&[2u8, 0x81][..]));
+        assert_eq!(out.get(50..58), Some(&12.5f64.to_le_bytes()[..]));
+        assert_eq!(out.get(58..66), Some(&40.75f64.to_le_bytes()[..]));
+        assert_eq!(out.get(66..70), Some(&[4u8, 3, 2, 1][..]));
         assert_eq!(State::decode(out.get(..STATE_LEN).unwrap_or(&[])), Ok(state()));
         assert_eq!(
             State::decode(out.get(..STATE_LEN - 1).unwrap_or(&[])),
@@ -718,6 +750,12 @@ mod tests {
         assert_eq!(
             State::decode(bad.get(..STATE_LEN).unwrap_or(&[])),
             Err(LinkError::OutOfRange { field: "mass" })
+        );
+        let mut bad = out;
+        bad[58..66].copy_from_slice(&f64::INFINITY.to_le_bytes());
+        assert_eq!(
+            State::decode(bad.get(..STATE_LEN).unwrap_or(&[])),
+            Err(LinkError::NotFinite { field: "arrival" })
         );
         let mut s = state();
         s.z = f64::INFINITY;

@@ -30,6 +30,19 @@ impl Sender {
         self.next_seq
     }
 
+    /// Jumps to `expected` when the peer expects a later number than this
+    /// sender's next one: it accepted frames of an earlier life of this end
+    /// (this end restarted, its count began again), and would take the new
+    /// ones as old. Returns whether it jumped. A peer never expects a number
+    /// this end has not sent, so without a restart nothing changes.
+    pub fn catch_up(&mut self, expected: u32) -> bool {
+        let jump = super::seq::seq_newer(expected, self.next_seq);
+        if jump {
+            self.next_seq = expected;
+        }
+        jump
+    }
+
     /// Encodes `message` as the next frame into `out` (size it with
     /// [`MAX_ENCODED`](super::MAX_ENCODED)); returns the wire length. The
     /// sequence number advances only when a frame was written.
@@ -199,7 +212,7 @@ impl Receiver {
 #[cfg(test)]
 mod tests {
     use super::super::frame::{Kind, MAX_ENCODED, encode_frame};
-    use super::super::message::{Heartbeat, State};
+    use super::super::message::{Heartbeat, STATE_LEN, State};
     use super::*;
 
     fn state(t: f64) -> Message {
@@ -212,6 +225,9 @@ mod tests {
             mass: 5.0,
             phase: 0,
             flags: 0,
+            plan_start: 0.0,
+            arrival: 0.0,
+            rx_next: 0,
         })
     }
 
@@ -250,6 +266,28 @@ mod tests {
     }
 
     #[test]
+    fn a_restarted_sender_catches_up_with_what_its_peer_expects() {
+        let mut tx = Sender::new(0);
+        assert!(!tx.catch_up(0), "nothing accepted yet");
+        let mut wire = [0u8; MAX_ENCODED];
+        for _ in 0..3 {
+            assert!(tx.encode(&state(1.0), &mut wire).is_ok());
+        }
+        // a peer that lost frames, or has them in flight, expects no more
+        for expected in [0, 1, 3] {
+            assert!(!tx.catch_up(expected));
+            assert_eq!(tx.next_seq(), 3);
+        }
+        // one that accepted up to 41 from this end's earlier life
+        assert!(tx.catch_up(42));
+        assert_eq!(tx.next_seq(), 42);
+        // across the wrap
+        let mut tx = Sender::new(u32::MAX - 1);
+        assert!(tx.catch_up(2));
+        assert_eq!(tx.next_seq(), 2);
+    }
+
+    #[test]
     fn sequence_faults_are_counted_not_applied() {
         let mut rx = Receiver::new(1000);
         assert!(deliver(&mut rx, 10, &state(1.0), 0).is_some());
@@ -264,9 +302,9 @@ mod tests {
     #[test]
     fn bad_payload_is_rejected_with_its_bytes_counted() {
         let mut rx = Receiver::new(1000);
-        let mut payload = [0u8; 50];
+        let mut payload = [0u8; STATE_LEN];
         if let Message::State(s) = state(1.0) {
-            assert_eq!(s.encode(&mut payload), Ok(50));
+            assert_eq!(s.encode(&mut payload), Ok(STATE_LEN));
         }
         payload[0..8].copy_from_slice(&f64::NAN.to_le_bytes());
         let mut wire = [0u8; MAX_ENCODED];

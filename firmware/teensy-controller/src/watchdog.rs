@@ -3,10 +3,11 @@
 //! pass of the loop and at every solver iteration ([`on_iteration`], the
 //! solvers' `Settings::on_iteration`). Guidance that stops for longer —
 //! a hang, or a fault handler parking the core — resets the chip, which
-//! boots the image again; the simulation board's link follows the
-//! restarted controller (`firmware::link::seq::RESYNC_AFTER`), keeps
-//! flying its last plan meanwhile, and the rebooted controller begins the
-//! landing again from the next state. `cargo xtask pil landing_n150
+//! boots the image again; the simulation board keeps flying its last
+//! plan and resends the state, and the rebooted controller numbers its
+//! frames on from that state's `rx_next` (`firmware::link::Sender::catch_up`)
+//! and resumes the phase at the arrival time the plant flies
+//! (`firmware::guidance::Mpc::resume`). `cargo xtask pil landing_n150
 //! --hang-at N` tests the same path on the emulated controller (its
 //! CMSDK watchdog, `firmware/qemu-controller/src/watchdog.rs`). Not yet
 //! run on a board.

@@ -210,7 +210,7 @@ fn main() -> ! {
         guide.exchanges()
     );
     if let Some(e) = guide.error() {
-        log::warn!("the controller was lost: {e:?}");
+        log::warn!("the controller was lost: {e}");
     } else {
         // the controller's heartbeat carries its stack high-water mark
         let uptime = guide.transport_mut().now_us();
@@ -223,7 +223,7 @@ fn main() -> ! {
                 h.rx_missing,
                 h.rx_timeouts
             ),
-            Err(e) => log::warn!("no heartbeat from the controller at the end: {e:?}"),
+            Err(e) => log::warn!("no heartbeat from the controller at the end: {e}"),
         }
     }
     loop {
