@@ -10,7 +10,8 @@
 //! two solvers in one region of about 652 KiB): five (160 KiB) to OCRAM,
 //! eleven (352 KiB) to DTCM. `t4controller-f32.x` (landings in f32, about
 //! 340 KiB of solver, which OCRAM2 holds alone): no bank to OCRAM, all
-//! sixteen to DTCM, and a stack cut to its bound (see [`F32_STACK`]). The
+//! sixteen to DTCM, and a stack cut to what the budget leaves (see
+//! [`F32_STACK`]). The
 //! BSP's own `t4link.x` puts `.bss` in a 320 KiB DTCM, too small for
 //! either f64 solver.
 
@@ -33,7 +34,7 @@ const STACK: usize = 64 * 1024;
 /// The stack of `teensy-controller-f32`, bytes (43.98 KiB): all that the
 /// 384 KiB budget leaves beside the solver's 347 776 bytes and the
 /// image's other 396 (45 044, down to a multiple of 8); its static bound
-/// from the ELF's call graph is 44 728 bytes (`cargo xtask firmware`,
+/// from the ELF's call graph is 36 232 bytes (`cargo xtask firmware`,
 /// 2026-12-25). `cargo xtask firmware` fails if the bound outgrows it.
 /// Keep xtask's CONTROLLER_F32_STACK equal to it.
 const F32_STACK: usize = 45_040;

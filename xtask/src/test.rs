@@ -112,7 +112,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         // on the way (the profile fails the step if no sample arrives); then
         // with the controller hung once mid-solve, which its watchdog must
         // reset and the flight survive (about 35 s: the hung core is
-        // emulated at full speed and parks asleep until the reset).
+        // emulated at full speed and parks asleep until the reset), and in
+        // a whole flight's launch (case E, about 50 s), where the rebooted
+        // controller resumes the launch and then flies the landing.
         step(
             "cargo xtask pil landing_n150 (closed loop, QEMU)",
             xtask(&["pil", "landing_n150"])?,
@@ -124,6 +126,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         step(
             "cargo xtask pil landing_n150 --hang-at 1500 (the watchdog resets the controller mid-flight)",
             xtask(&["pil", "landing_n150", "--hang-at", "1500"])?,
+        )?;
+        step(
+            "cargo xtask pil landing_n150 --case e --hang-at 1200 (the same in a whole flight's launch)",
+            xtask(&["pil", "landing_n150", "--case", "e", "--hang-at", "1200"])?,
         )?;
     }
     let mut test = cargo();

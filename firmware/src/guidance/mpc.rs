@@ -181,8 +181,6 @@ enum Slot {
     Plan,
     /// Where a solve writes its plan.
     Scratch,
-    /// The second solve of a fresh start.
-    Spare,
 }
 
 /// The controller.
@@ -196,12 +194,12 @@ pub struct Mpc {
     arrival: f64,
     plan: Plan,
     /// Where a solve writes its plan ([`solve_fresh`](Self::solve_fresh)'s
-    /// answer), copied into `plan` when it is usable.
+    /// answer), copied into `plan` when it is usable. The plans live here,
+    /// not on the stack: a plan is thousands of f64, and the controller
+    /// boards' stacks are measured. Two are enough: a [`Planner`] writes a
+    /// plan only when its report is usable, so a solve about `scratch`
+    /// into `scratch` that fails leaves the plan it started from.
     scratch: Plan,
-    /// The second solve of [`solve_fresh`](Self::solve_fresh), swapped into
-    /// `scratch` when it is usable. The plans live here, not on the stack:
-    /// a plan is thousands of f64, and the controller boards' stacks are measured.
-    spare: Plan,
     have_plan: bool,
     /// The phase plans with the thrust reserve released (the search
     /// needed it, or the plant said so at a [`resume`](Self::resume)).
@@ -230,7 +228,6 @@ impl Mpc {
             arrival: 0.0,
             plan: Plan::EMPTY,
             scratch: Plan::EMPTY,
-            spare: Plan::EMPTY,
             have_plan: false,
             reserve_released: false,
             searched: None,
@@ -535,13 +532,11 @@ impl Mpc {
         if !first.usable() {
             return Err(first);
         }
-        let second = self.solve_into(planner, t, est, horizon, Some(Slot::Scratch), Slot::Spare);
-        if second.usable() {
-            core::mem::swap(&mut self.scratch, &mut self.spare);
-            Ok(second)
-        } else {
-            Ok(first)
-        }
+        // its problem is made before the solve, so the solve may write
+        // into the plan it is linearised about (only if usable: the
+        // planner's contract; else `scratch` keeps the first answer)
+        let second = self.solve_into(planner, t, est, horizon, Some(Slot::Scratch), Slot::Scratch);
+        Ok(if second.usable() { second } else { first })
     }
 
     /// One solve from `est` at `t` with `horizon` about the plan in
@@ -564,7 +559,6 @@ impl Mpc {
         let plan = match into {
             Slot::Plan => &mut self.plan,
             Slot::Scratch => &mut self.scratch,
-            Slot::Spare => &mut self.spare,
         };
         let report = planner.solve(&problem, t, plan);
         self.count(&report);
@@ -576,7 +570,6 @@ impl Mpc {
         match slot {
             Slot::Plan => &self.plan,
             Slot::Scratch => &self.scratch,
-            Slot::Spare => &self.spare,
         }
     }
 
@@ -863,6 +856,53 @@ mod tests {
         let solves = late.stats.solves;
         let _ = late.update(&mut planner, 0.5, &est);
         assert!(late.stats.solves > solves, "a step at another time solves");
+    }
+
+    /// Answers the vacuum solve of a fresh start (no reference: its masses
+    /// are zero) with a vertical thrust of 1 m/s²; the solve about that
+    /// answer with 2 m/s², or fails if `second_fails`.
+    struct Fresh {
+        second_fails: bool,
+    }
+
+    impl Planner for Fresh {
+        fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report {
+            let about = problem.m_ref.iter().any(|&m| m != 0.0);
+            if about && self.second_fails {
+                return Report::rejected(Status::NumericalError);
+            }
+            let a = if about { 2.0 } else { 1.0 };
+            solved(problem, t0, [0.0, a], 100.0 + (problem.horizon - 40.0).powi(2), plan)
+        }
+    }
+
+    #[test]
+    fn a_fresh_start_flies_its_second_answer_or_else_its_first() {
+        for (second_fails, thrust) in [(false, 2.0), (true, 1.0)] {
+            let mut config = Config::thesis(100.0, 100.0);
+            config.policy = Horizon::TimeToGo;
+            let mission = mission(0.0, 0.0, 0.0);
+            let est = Estimate {
+                r: [1000.0, 1000.0],
+                v: [0.0; 2],
+                m: 2.0e3,
+            };
+            let mut mpc = Mpc::new(config, mission);
+            let mut planner = Fresh { second_fails };
+            let s = mpc.begin(&mut planner, Phase::Landing, config, mission, 0.0, &est);
+            assert!(s.is_some(), "a horizon ({second_fails})");
+            // the first step flies the search's best plan
+            let _ = mpc.update(&mut planner, 0.0, &est);
+            let plan = mpc.plan();
+            assert!(
+                plan.is_some_and(|p| p.accel.iter().all(|&a| a == [0.0, thrust])),
+                "second solve fails: {second_fails}; {:?}",
+                plan.map(|p| p.accel[0])
+            );
+            // every second solve failed, and was counted as a failure
+            let failures = if second_fails { mpc.stats.solves / 2 } else { 0 };
+            assert_eq!(mpc.stats.failures, failures);
+        }
     }
 
     /// A hoverslam: from `r0` the propellant falls with the height the

@@ -49,7 +49,8 @@ impl Report {
 pub trait Planner {
     /// Solves `problem`, whose stage 0 is flight time `t0`. When the report
     /// is [`Report::usable`], `plan` holds the answer; otherwise `plan` is
-    /// left as it was.
+    /// left as it was: [`Mpc`](super::Mpc) re-solves about a plan into that
+    /// same plan, and falls back on it when the solve fails.
     fn solve(&mut self, problem: &Problem, t0: f64, plan: &mut Plan) -> Report;
 }
 
