@@ -602,6 +602,7 @@ fn fuzz_seeds() -> Vec<(&'static str, Vec<u8>, usize)> {
         rx_timeouts: 0,
         last_rx_seq: 29,
         stack_peak: 72_000,
+        boots: 2,
     });
     let answer = Message::Answer(firmware::link::Answer {
         state_seq: 7,

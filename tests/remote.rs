@@ -41,6 +41,9 @@ struct Loopback {
     reset_at: Option<u32>,
     /// The first answer of the server that booted after the reset.
     after_reset: Option<Answer>,
+    /// Boots of the board's controller, counted as a board that keeps the
+    /// count in memory no reset clears ([`Server::set_boots`]).
+    boots: u32,
 }
 
 impl Loopback {
@@ -84,6 +87,8 @@ impl Transport for Loopback {
                 return Err(TransportError("the scenario does not fly"));
             };
             self.server = Server::new(controller, 10_000_000);
+            self.boots += 1;
+            self.server.set_boots(self.boots);
             *self.landing = landing_n150::Solver::new();
             *self.launch = launch_n150::Solver::new();
             let boot = self.server.heartbeat(0);
@@ -117,8 +122,10 @@ impl Transport for Loopback {
 fn loopback(s: &Scenario) -> Loopback {
     let flight = Flight::of(s);
     let controller = Controller::with_flights(&[flight]).unwrap_or_else(|| unreachable!("the scenario flies"));
+    let mut server = Server::new(controller, 10_000_000);
+    server.set_boots(1);
     Loopback {
-        server: Server::new(controller, 10_000_000),
+        server,
         landing: Box::new(landing_n150::Solver::new()),
         launch: Box::new(launch_n150::Solver::new()),
         out: VecDeque::new(),
@@ -128,6 +135,7 @@ fn loopback(s: &Scenario) -> Loopback {
         sends: 0,
         reset_at: None,
         after_reset: None,
+        boots: 1,
     }
 }
 
@@ -357,6 +365,33 @@ fn a_controller_reset_mid_landing_is_followed_and_the_landing_still_lands() {
         println!("without the reset: {} solves", want.stats.solves);
         assert!(guide.transport().after_reset.is_some());
         assert_ne!(bits(&got), bits(&want), "the reset changed nothing");
+    });
+}
+
+#[test]
+fn a_controller_reset_before_its_first_answer_is_seen_by_its_boot_count() {
+    big_stack(|| {
+        // The hang comes in the phase's first step (its arrival-time
+        // search), after the acknowledgement: of the controller before the
+        // reset the plant heard only that heartbeat, whose uptime and
+        // counts the rebooted controller's next one matches (its boot
+        // heartbeat repeats a sequence number and is dropped); only the
+        // boot count tells.
+        let s = dummy_landing(Horizon::TimeToGo);
+        let (want, _) = local(&s);
+        let mut board = loopback(&s);
+        board.reset_at = Some(1);
+        let mut guide = RemoteGuide::new(board, 0, Timing::DEFAULT);
+        let got = flight::fly_with(&s, &mut guide, &mut NoLog);
+        assert_eq!(guide.error(), None);
+        let ex = *guide.exchanges();
+        assert_eq!((ex.restarts, ex.resends), (1, 1), "{ex:?}");
+        assert_eq!(guide.transport().boots, 2);
+        // the rebooted controller began the phase again (nothing was
+        // flown yet): the flight is the fault-free one
+        let first = guide.transport().after_reset;
+        assert!(first.is_some_and(|a| a.flags & Answer::FLAG_SEARCH != 0), "{first:?}");
+        assert_eq!(bits(&got), bits(&want));
     });
 }
 

@@ -4,7 +4,7 @@
  *   0x0000_0000  4 MiB  ZBT SSRAM1   (code: vector table at 0, VTOR = 0;
  *                                     mirrored at 0x0040_0000)
  *   0x2000_0000  4 MiB  ZBT SSRAM2/3 (data, bss, stack; mirrored above)
- *   0x6000_0000 16 MiB  PSRAM        (unused: room for a bigger solver)
+ *   0x6000_0000 16 MiB  PSRAM        (unused but for two words of src/watchdog.rs that outlive a reset)
  * All of it is plain RAM for QEMU; `-kernel ELF` loads CODE (and the
  * initial values of .data) before reset. The two generated solvers'
  * storage (~0.5 MiB each) sits in RAM; the rest is stack.

@@ -519,6 +519,7 @@ pub struct Server {
     wire: [u8; MAX_ENCODED],
     steps: u32,
     repeats: u32,
+    boots: u32,
 }
 
 /// The bits of a state, for telling a retransmission from a new state.
@@ -548,7 +549,16 @@ impl Server {
             wire: [0; MAX_ENCODED],
             steps: 0,
             repeats: 0,
+            boots: 0,
         }
+    }
+
+    /// The server of a board that counts its boots (in memory no reset
+    /// clears): `boots` since power-on, this one included, goes out in
+    /// every heartbeat ([`Heartbeat::boots`]), so the plant sees a
+    /// watchdog reset however early it came.
+    pub fn set_boots(&mut self, boots: u32) {
+        self.boots = boots;
     }
 
     /// The controller.
@@ -571,9 +581,12 @@ impl Server {
         self.rx.poll(now_us)
     }
 
-    /// A heartbeat with this end's counters at `uptime_us`.
+    /// A heartbeat with this end's counters and boot count at `uptime_us`.
     pub fn heartbeat(&self, uptime_us: u64) -> Heartbeat {
-        self.rx.heartbeat(uptime_us)
+        Heartbeat {
+            boots: self.boots,
+            ..self.rx.heartbeat(uptime_us)
+        }
     }
 
     /// Frames `message` and hands its bytes to `write` (a message of the

@@ -129,7 +129,8 @@ pub struct Exchanges {
     /// that arrived after the step was answered (ignored).
     pub stale: u32,
     /// Heartbeats that say the controller restarted since the one before:
-    /// its uptime, or its count of accepted frames, went back.
+    /// its boot count changed, or its uptime or its count of accepted
+    /// frames went back.
     pub restarts: u32,
 }
 
@@ -290,11 +291,12 @@ impl<T: Transport> RemoteGuide<T> {
         }
     }
 
-    /// Keeps the controller's newest heartbeat, counting its restarts.
+    /// Keeps the controller's newest heartbeat, counting its restarts: its
+    /// boot count changed, or its uptime or accepted frames went back.
     fn heard(&mut self, h: Heartbeat) {
         if self
             .peer
-            .is_some_and(|p| h.uptime_us < p.uptime_us || h.rx_ok < p.rx_ok)
+            .is_some_and(|p| h.boots != p.boots || h.uptime_us < p.uptime_us || h.rx_ok < p.rx_ok)
         {
             self.exchanges.restarts = self.exchanges.restarts.saturating_add(1);
         }

@@ -815,10 +815,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     );
     if let Some(n) = args.hang_at {
         let restarts = guide.inner.exchanges().restarts;
+        let boots = farewell.as_ref().ok().map_or(0, |h| h.boots);
         println!(
             "watchdog: the controller hung in its solver iteration {n}; its heartbeats said it restarted {restarts} time{} \
-             (uptime and accepted frames back to zero); the plant's receiver dropped {} old frames (late or repeated \
-             numbers) and resynced {} times",
+             (its boot count changed, or its uptime and accepted frames went back; {boots} boots since power-on by its \
+             final heartbeat); the plant's receiver dropped {} old frames (late or repeated numbers) and resynced {} times",
             if restarts == 1 { "" } else { "s" },
             rs.late + rs.duplicates,
             rs.resyncs

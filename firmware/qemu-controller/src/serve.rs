@@ -73,6 +73,7 @@ pub fn serve<P: Planner>(planner: &mut P) -> ! {
     timer::start(profile_period());
     watchdog::start(command_arg("hang=").unwrap_or(0));
     let mut server = server();
+    server.set_boots(watchdog::count_boot());
     // Read here, written by `push`: never at the same time.
     let uart = RefCell::new(uart);
     let mut write = |bytes: &[u8]| {

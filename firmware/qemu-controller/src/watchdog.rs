@@ -48,6 +48,9 @@ pub const TIMEOUT_MS: u32 = 100;
 /// PSRAM does not hold at power-on: QEMU starts it zeroed).
 const HUNG_FLAG: usize = 0x6000_0000;
 const HUNG: u32 = 0x4855_4E47;
+/// PSRAM word that counts the boots since power-on (zero at power-on,
+/// kept by a reset): [`count_boot`].
+const BOOTS: usize = 0x6000_0004;
 
 /// The solver iteration `hang=` names (0: none).
 static HANG_AT: AtomicU32 = AtomicU32::new(0);
@@ -56,8 +59,8 @@ static ITERATIONS: AtomicU32 = AtomicU32::new(0);
 
 fn write(addr: usize, value: u32) {
     // SAFETY: `addr` is one of the watchdog's registers above, or the
-    // PSRAM word `HUNG_FLAG` (plain RAM outside every section of the
-    // image); MMIO and RAM shared with the next boot, so volatile; one
+    // PSRAM words `HUNG_FLAG` and `BOOTS` (plain RAM outside every section
+    // of the image); MMIO and RAM shared with the next boot, so volatile; one
     // core, and only this module writes them.
     unsafe { write_volatile(addr as *mut u32, value) }
 }
@@ -77,6 +80,15 @@ pub fn start(hang_at: u32) {
     write(LOAD, CLOCK_HZ / 1000 * TIMEOUT_MS);
     write(CONTROL, INTEN_RESEN);
     write(LOCK, 0);
+}
+
+/// Counts this boot in PSRAM; returns the boots since power-on, this one
+/// included (1 unless a reset came before), for the heartbeats
+/// (`link::Heartbeat::boots`).
+pub fn count_boot() -> u32 {
+    let boots = read(BOOTS).wrapping_add(1);
+    write(BOOTS, boots);
+    boots
 }
 
 /// Restarts the watchdog's period.

@@ -7,7 +7,7 @@
 //! |---|---|
 //! | [`State`] | [`STATE_LEN`] = 70 |
 //! | [`Plan`] | [`PLAN_HEAD_LEN`] + 16 × samples = 32 .. [`MAX_PAYLOAD`] (544) |
-//! | [`Heartbeat`] | [`HEARTBEAT_LEN`] = 32 |
+//! | [`Heartbeat`] | [`HEARTBEAT_LEN`] = 36 |
 //! | [`Answer`] | [`ANSWER_LEN`] = 136 |
 
 use super::error::LinkError;
@@ -30,7 +30,7 @@ pub const PLAN_HEAD_LEN: usize = 32;
 pub const PLAN_SAMPLE_LEN: usize = 16;
 
 /// Payload bytes of a [`Heartbeat`].
-pub const HEARTBEAT_LEN: usize = 32;
+pub const HEARTBEAT_LEN: usize = 36;
 
 /// Payload bytes of an [`Answer`].
 pub const ANSWER_LEN: usize = 136;
@@ -110,7 +110,8 @@ pub struct Plan {
 /// Either way: liveness and the sender's view of the link.
 ///
 /// Layout: `uptime_us` @0 (u64), `rx_ok` @8, `rx_rejected` @12, `rx_missing`
-/// @16, `rx_timeouts` @20, `last_rx_seq` @24, `stack_peak` @28 (u32).
+/// @16, `rx_timeouts` @20, `last_rx_seq` @24, `stack_peak` @28, `boots`
+/// @32 (u32).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Heartbeat {
     /// Sender's uptime, µs.
@@ -128,6 +129,12 @@ pub struct Heartbeat {
     /// Deepest the sender's stack has been since boot, bytes (a board that
     /// paints its stack at boot; 0: not measured).
     pub stack_peak: u32,
+    /// The sender's boots since power-on, this one included, counted in
+    /// memory no reset clears: 2 and up after a watchdog reset (0: the
+    /// board does not count them). A receiver that sees it change knows
+    /// its peer restarted even when nothing else tells (a reset before
+    /// the peer's first answer, whose boot heartbeat is dropped as old).
+    pub boots: u32,
 }
 
 /// Controller → simulation board: what one guidance step did, sent after
@@ -618,6 +625,7 @@ impl Heartbeat {
             self.rx_timeouts,
             self.last_rx_seq,
             self.stack_peak,
+            self.boots,
         ] {
             w.bytes(&v.to_le_bytes())?;
         }
@@ -636,6 +644,7 @@ impl Heartbeat {
             rx_timeouts: r.u32(),
             last_rx_seq: r.u32(),
             stack_peak: r.u32(),
+            boots: r.u32(),
         })
     }
 }
@@ -890,6 +899,7 @@ mod tests {
             rx_timeouts: 8,
             last_rx_seq: 9,
             stack_peak: 70_000,
+            boots: 3,
         };
         let mut out = [0u8; HEARTBEAT_LEN];
         assert_eq!(h.encode(&mut out), Ok(HEARTBEAT_LEN));

@@ -125,8 +125,10 @@ impl Receiver {
             rx_missing: s.missing,
             rx_timeouts: s.timeouts,
             last_rx_seq: self.last_seq().unwrap_or(0),
-            // the board's to fill in: the session cannot see the stack
+            // the board's to fill in: the session cannot see the stack,
+            // nor memory that outlives a reset
             stack_peak: 0,
+            boots: 0,
         }
     }
 
