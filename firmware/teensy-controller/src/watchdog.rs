@@ -12,6 +12,12 @@
 //! CMSDK watchdog, `firmware/qemu-controller/src/watchdog.rs`). Not yet
 //! run on a board.
 //!
+//! The chip's other watchdog, RTWDOG (WDOG3), which runs out of reset
+//! with a time-out of about 32 ms, is off before any of this:
+//! `imxrt-rt`'s reset handler (0.1.8, `src/target.rs`) writes its unlock
+//! key to CNT and clears CS\[EN\] as its first step, before the FlexRAM
+//! setup and the copies to RAM. WDOG2 is never started.
+//!
 //! Registers (i.MX RT1060 reference manual, WDOG chapter; the field names
 //! of `imxrt-ral`'s `wdog` module): WCR (control, 16 bits) at +0, WSR
 //! (service) at +2, WMCR (power-down counter) at +8.

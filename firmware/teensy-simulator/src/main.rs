@@ -216,8 +216,10 @@ fn main() -> ! {
         let uptime = guide.transport_mut().now_us();
         match guide.finish(uptime) {
             Ok(h) => log::info!(
-                "controller: stack peak {} bytes; link {} frames accepted, {} rejected, {} missing, {} timeouts",
+                "controller: stack peak {} bytes, {} boots (0: not counted); link {} frames accepted, {} rejected, \
+                 {} missing, {} timeouts",
                 h.stack_peak,
+                h.boots,
                 h.rx_ok,
                 h.rx_rejected,
                 h.rx_missing,
