@@ -60,6 +60,7 @@ fn random_message(rng: &mut Rng) -> Message {
             plan_start: rng.f64(0.0, 200.0),
             arrival: rng.f64(0.0, 200.0),
             rx_next: rng.below(1000) as u32,
+            cone_share: rng.f64(-1.0, 1.0),
         }),
         4..=8 => {
             let n = rng.below(PLAN_MAX + 1);
@@ -586,6 +587,7 @@ fn fuzz_seeds() -> Vec<(&'static str, Vec<u8>, usize)> {
         plan_start: 0.0,
         arrival: 0.0,
         rx_next: 0,
+        cone_share: -1.0,
     });
     let samples: Vec<[f64; 2]> = (0..8).map(|k| [0.5 * k as f64 - 2.0, 9.0 + 0.25 * k as f64]).collect();
     let mut plan = Plan::new(0.0, 100.0 / 150.0, &samples).expect("a seed plan");

@@ -305,6 +305,7 @@ impl Controller {
                 start: state.plan_start,
                 arrival: state.arrival,
                 reserve: state.flags & state_flags::RESERVE != 0,
+                cone_share: state.cone_share,
             };
             let resumed = !begin && self.mpc.resume(phase, leg.config, leg.mission, state.t, &flown);
             if !resumed {
@@ -353,6 +354,7 @@ impl Controller {
         if self.mpc.reserve_released() {
             a.flags |= Answer::FLAG_RESERVE;
         }
+        a.cone_share = self.mpc.mission().limits.glide_slope_share;
         if let Some(plan) = self
             .mpc
             .plan()
@@ -709,6 +711,7 @@ mod tests {
             plan_start: 0.0,
             arrival: 0.0,
             rx_next: 0,
+            cone_share: -1.0,
         }
     }
 
@@ -884,6 +887,49 @@ mod tests {
         // the reserve stays released, and every answer says so
         assert_eq!(c.mpc().mission().model.t_reserve, 0.0);
         assert!(a.is_some_and(|a| a.flags & Answer::FLAG_RESERVE != 0));
+    }
+
+    #[test]
+    fn a_restarted_controller_plans_with_the_cone_the_phase_had_shrunk_to() {
+        // case B's landing (mission 0), time-to-go, with the elevation cone
+        // of the Monte Carlo campaigns (half the vehicle's elevation, which
+        // a search that finds no horizon shrinks): a state 10 s in that
+        // names the plan flown and the cone the phase planned with
+        let flights = case_flights(&cases::Guidance::DEFAULT);
+        assert!(flights.is_some());
+        let mut flights = flights.unwrap_or([Flight::default(); MISSIONS]);
+        let share = 0.5;
+        assert!(flights[0].landing.is_some());
+        if let Some(leg) = flights[0].landing.as_mut() {
+            leg.mission.limits.glide_slope = 0.0;
+            leg.mission.limits.glide_slope_share = share;
+        }
+        let state = State {
+            t: 10.0,
+            arrival: 88.0,
+            ..state(phase_code::LANDING)
+        };
+        for (told, planned) in [
+            (0.2 * share, 0.2 * share),
+            (0.0, 0.0),
+            (-1.0, share),
+            (2.0 * share, share),
+        ] {
+            let c = Controller::with_flights(&flights);
+            assert!(c.is_some());
+            let Some(mut c) = c else { return };
+            let a = c.step(
+                &mut Coast,
+                &State {
+                    cone_share: told,
+                    ..state
+                },
+            );
+            assert_eq!(a.flags & Answer::FLAG_SEARCH, 0, "resumed, no search");
+            // never wider than the leg's; every answer says which it is
+            assert_eq!(c.mpc().mission().limits.glide_slope_share, planned, "told {told}");
+            assert_eq!(a.cone_share, planned);
+        }
     }
 
     #[test]

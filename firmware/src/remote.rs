@@ -152,6 +152,9 @@ pub struct RemoteGuide<T> {
     /// The phase flies with the thrust reserve released (the controller's
     /// last answer said so), told to the controller on every state.
     reserve: bool,
+    /// The elevation cone's share the phase plans with, as the controller's
+    /// last answer said (negative before one), told to it on every state.
+    cone_share: f64,
     stats: Stats,
     exchanges: Exchanges,
     last: Option<Answer>,
@@ -177,6 +180,7 @@ impl<T: Transport> RemoteGuide<T> {
             have_plan: false,
             replanning: false,
             reserve: false,
+            cone_share: -1.0,
             stats: Stats::default(),
             exchanges: Exchanges::default(),
             last: None,
@@ -288,6 +292,11 @@ impl<T: Transport> RemoteGuide<T> {
             arrival: finite(arrival),
             // numbered per attempt (`exchange`): what this end expects then
             rx_next: 0,
+            cone_share: if self.cone_share.is_finite() {
+                self.cone_share
+            } else {
+                -1.0
+            },
         }
     }
 
@@ -333,6 +342,7 @@ impl<T: Transport> RemoteGuide<T> {
         }
         self.replanning = a.flags & Answer::FLAG_REPLANNING != 0;
         self.reserve = a.flags & Answer::FLAG_RESERVE != 0;
+        self.cone_share = a.cone_share;
         // An answer without a plan leaves the plant's: within a phase the
         // controller's plan only ever changes to a new one, so this is a
         // controller that restarted and has none yet.
@@ -487,6 +497,7 @@ impl<T: Transport> Guide for RemoteGuide<T> {
         self.phase = phase;
         self.have_plan = false;
         self.reserve = false;
+        self.cone_share = -1.0;
         self.replanning = phase != Phase::Coast;
         if phase == Phase::Coast || self.error.is_some_and(|e| !matches!(e, RemoteError::NoAnswer { .. })) {
             return None;

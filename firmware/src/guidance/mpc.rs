@@ -142,6 +142,10 @@ pub struct Flown {
     pub arrival: f64,
     /// The phase released its thrust reserve.
     pub reserve: bool,
+    /// The elevation cone's share the phase planned with (a search that
+    /// found no horizon shrinks it); negative when not known. A share
+    /// wider than the mission's is ignored.
+    pub cone_share: f64,
 }
 
 /// Outcome of the time-to-go search.
@@ -315,8 +319,9 @@ impl Mpc {
     /// retiming (and a search) if that is infeasible. Returns false,
     /// changing nothing, when there is nothing to resume (a coast, a fixed
     /// horizon, an arrival not after `t`): [`begin`](Self::begin) the phase
-    /// then. A glide-slope cone the lost search had shrunk is not known
-    /// here: the first update's fallbacks shrink it again if needed.
+    /// then. The elevation cone is the one the phase planned with
+    /// (`flown.cone_share`), when that is known and not wider than the
+    /// mission's.
     pub fn resume(&mut self, phase: Phase, config: Config, mission: Mission, t: f64, flown: &Flown) -> bool {
         // NaN is no time either
         let after = |s: f64| s.partial_cmp(&t) == Some(core::cmp::Ordering::Greater);
@@ -330,6 +335,11 @@ impl Mpc {
         }
         if flown.reserve {
             self.release_reserve();
+        }
+        // a share of the cone, never a wider one (NaN: none)
+        let cone = &mut self.mission.limits.glide_slope_share;
+        if (0.0..*cone).contains(&flown.cone_share) {
+            *cone = flown.cone_share;
         }
         true
     }
@@ -985,6 +995,7 @@ mod tests {
             start: ti,
             arrival,
             reserve: false,
+            cone_share: -1.0,
         };
         let mut resumed = Mpc::new(mpc.config, mpc.mission);
         assert!(resumed.resume(Phase::Landing, mpc.config, mpc.mission, 1.0, &flown));

@@ -33,8 +33,10 @@ use super::message;
 /// Version 3: the heartbeat carries the sender's stack high-water mark.
 /// Version 4: the state carries the span of the plan the plant flies
 /// (`State::plan_start`, `State::arrival`) and the sequence number it
-/// expects next (`State::rx_next`), for a controller that restarted, and
-/// the heartbeat the sender's boot count (`Heartbeat::boots`).
+/// expects next (`State::rx_next`), and the answer and the state the
+/// elevation cone's share the phase plans with (`cone_share`), for a
+/// controller that restarted; the heartbeat the sender's boot count
+/// (`Heartbeat::boots`).
 pub const VERSION: u8 = 4;
 
 /// Header bytes before the payload.

@@ -5,10 +5,10 @@
 //!
 //! | kind | payload bytes |
 //! |---|---|
-//! | [`State`] | [`STATE_LEN`] = 70 |
+//! | [`State`] | [`STATE_LEN`] = 78 |
 //! | [`Plan`] | [`PLAN_HEAD_LEN`] + 16 × samples = 32 .. [`MAX_PAYLOAD`] (544) |
 //! | [`Heartbeat`] | [`HEARTBEAT_LEN`] = 36 |
-//! | [`Answer`] | [`ANSWER_LEN`] = 136 |
+//! | [`Answer`] | [`ANSWER_LEN`] = 144 |
 
 use super::error::LinkError;
 use super::frame::{Frame, Kind, encode_frame};
@@ -21,7 +21,7 @@ use super::frame::{Frame, Kind, encode_frame};
 pub const PLAN_MAX: usize = 32;
 
 /// Payload bytes of a [`State`].
-pub const STATE_LEN: usize = 70;
+pub const STATE_LEN: usize = 78;
 
 /// Payload bytes of a [`Plan`] before its samples.
 pub const PLAN_HEAD_LEN: usize = 32;
@@ -33,7 +33,7 @@ pub const PLAN_SAMPLE_LEN: usize = 16;
 pub const HEARTBEAT_LEN: usize = 36;
 
 /// Payload bytes of an [`Answer`].
-pub const ANSWER_LEN: usize = 136;
+pub const ANSWER_LEN: usize = 144;
 
 /// Longest payload: a full plan.
 pub const MAX_PAYLOAD: usize = PLAN_HEAD_LEN + PLAN_SAMPLE_LEN * PLAN_MAX;
@@ -42,7 +42,7 @@ pub const MAX_PAYLOAD: usize = PLAN_HEAD_LEN + PLAN_SAMPLE_LEN * PLAN_MAX;
 ///
 /// Layout: `t` @0, `x` @8, `z` @16, `vx` @24, `vz` @32, `mass` @40 (f64),
 /// `phase` @48, `flags` @49 (u8), `plan_start` @50, `arrival` @58 (f64),
-/// `rx_next` @66 (u32).
+/// `rx_next` @66 (u32), `cone_share` @70 (f64).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State {
     /// Simulation time, s.
@@ -78,6 +78,11 @@ pub struct State {
     /// there ([`Sender::catch_up`](super::Sender::catch_up)), so the plant
     /// takes them as new at once.
     pub rx_next: u32,
+    /// The elevation cone's share the phase plans with, as the controller
+    /// last said ([`Answer::cone_share`]: a search that found no horizon
+    /// shrinks it), for a controller that restarted; negative before any
+    /// answer of the phase. Opaque to the link (finite).
+    pub cone_share: f64,
 }
 
 /// Controller → simulation board: commanded thrust accelerations (thrust
@@ -149,7 +154,8 @@ pub struct Heartbeat {
 /// @68 (u32); `solve_min` @72, `solve_max` @80, `solve_total` @88 (u64);
 /// `total_solves` @96, `total_failures` @100, `max_iterations` @104 (u32);
 /// `total_iterations` @108 (u64); `search_horizon` @116,
-/// `search_propellant` @124 (f64); `search_solves` @132 (u32).
+/// `search_propellant` @124 (f64); `search_solves` @132 (u32);
+/// `cone_share` @136 (f64).
 ///
 /// `cost` and `failed_cost` travel as raw bits (a failed solve's cost is
 /// NaN); every other float must be finite, and `dt` positive when
@@ -210,6 +216,11 @@ pub struct Answer {
     pub search_propellant: f64,
     /// Time-to-go search: solves spent.
     pub search_solves: u32,
+    /// The share of the elevation cone the phase plans with
+    /// (`Limits::glide_slope_share` of the controller's mission: the
+    /// leg's, or less once a search that found no horizon shrank it); the
+    /// plant puts it on its states ([`State::cone_share`]).
+    pub cone_share: f64,
 }
 
 impl Answer {
@@ -235,6 +246,7 @@ impl Answer {
         finite(self.dt, "dt")?;
         finite(self.search_horizon, "search horizon")?;
         finite(self.search_propellant, "search propellant")?;
+        finite(self.cone_share, "cone share")?;
         if self.flags & Self::FLAG_PLAN != 0 && !dt_positive(self.dt) {
             return Err(LinkError::OutOfRange { field: "dt" });
         }
@@ -271,6 +283,7 @@ impl Answer {
         w.f64(self.search_horizon)?;
         w.f64(self.search_propellant)?;
         w.bytes(&self.search_solves.to_le_bytes())?;
+        w.f64(self.cone_share)?;
         Ok(w.pos)
     }
 
@@ -305,6 +318,7 @@ impl Answer {
             search_horizon: r.f64("search horizon")?,
             search_propellant: r.f64("search propellant")?,
             search_solves: r.u32(),
+            cone_share: r.f64("cone share")?,
         };
         a.validate()?;
         Ok(a)
@@ -425,6 +439,7 @@ impl State {
         finite(self.mass, "mass")?;
         finite(self.plan_start, "plan_start")?;
         finite(self.arrival, "arrival")?;
+        finite(self.cone_share, "cone_share")?;
         if self.mass > 0.0 {
             Ok(())
         } else {
@@ -443,6 +458,7 @@ impl State {
         w.f64(self.plan_start)?;
         w.f64(self.arrival)?;
         w.bytes(&self.rx_next.to_le_bytes())?;
+        w.f64(self.cone_share)?;
         Ok(w.pos)
     }
 
@@ -462,6 +478,7 @@ impl State {
             plan_start: r.f64("plan_start")?,
             arrival: r.f64("arrival")?,
             rx_next: r.u32(),
+            cone_share: r.f64("cone_share")?,
         };
         s.validate()?;
         Ok(s)
@@ -706,6 +723,7 @@ mod tests {
             plan_start: 12.5,
             arrival: 40.75,
             rx_next: 0x0102_0304,
+            cone_share: 0.125,
         }
     }
 
@@ -864,6 +882,7 @@ mod tests {
             search_horizon: 0.0,
             search_propellant: 0.0,
             search_solves: 0,
+            cone_share: 0.25,
         }
     }
 

@@ -21,7 +21,10 @@
 //! ```
 //! use firmware::link::{MAX_ENCODED, Message, Receiver, Sender, State};
 //!
-//! let state = State { t: 1.0, x: 0.0, z: 100.0, vx: 0.0, vz: -5.0, mass: 20.0, phase: 2, flags: 0, plan_start: 0.0, arrival: 0.0, rx_next: 0 };
+//! let state = State {
+//!     t: 1.0, x: 0.0, z: 100.0, vx: 0.0, vz: -5.0, mass: 20.0, phase: 2, flags: 0,
+//!     plan_start: 0.0, arrival: 0.0, rx_next: 0, cone_share: -1.0,
+//! };
 //! let mut tx = Sender::new(0);
 //! let mut wire = [0u8; MAX_ENCODED];
 //! let n = tx.encode(&Message::State(state), &mut wire)?;

@@ -230,6 +230,7 @@ mod tests {
             plan_start: 0.0,
             arrival: 0.0,
             rx_next: 0,
+            cone_share: -1.0,
         })
     }
 
