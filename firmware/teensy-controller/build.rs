@@ -33,11 +33,11 @@ const STACK: usize = 64 * 1024;
 
 /// The stack of `teensy-controller-f32`, bytes (43.98 KiB): all that the
 /// 384 KiB budget leaves beside the solver's 347 776 bytes and the
-/// image's other 396 (45 044, down to a multiple of 8); its static bound
-/// from the ELF's call graph is 36 232 bytes (`cargo xtask firmware`,
-/// 2026-12-25). `cargo xtask firmware` fails if the bound outgrows it.
+/// image's other 404, the boot count's `.uninit` words included (45 036,
+/// down to a multiple of 8); its static bound from the ELF's call graph
+/// is 36 472 bytes (`cargo xtask firmware`, 2026-12-25). `cargo xtask firmware` fails if the bound outgrows it.
 /// Keep xtask's CONTROLLER_F32_STACK equal to it.
-const F32_STACK: usize = 45_040;
+const F32_STACK: usize = 45_032;
 
 fn main() {
     // (script, FlexRAM banks for OCRAM, for DTCM, stack bytes, the binary

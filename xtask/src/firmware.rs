@@ -63,7 +63,7 @@ pub const CONTROLLER_STACK: u64 = 64 << 10;
 /// measure: the emulated f32 controller's frames are its own (46 772 bytes
 /// at its peak, 13 KB of them building the server of every case at boot,
 /// which this image does not), so `pil` holds it to [`CONTROLLER_STACK`].
-pub const CONTROLLER_F32_STACK: u64 = 45_040;
+pub const CONTROLLER_F32_STACK: u64 = 45_032;
 /// Issue 5's budget for the controller image: flash and RAM, bytes.
 const BUDGET_FLASH: u64 = 512 << 10;
 /// See [`BUDGET_FLASH`].

@@ -50,6 +50,7 @@ pub fn serve<P: Planner>(mut server: Server, mut planner: P) -> ! {
     let mut clock = clock::Clock::start();
     let mut next_heartbeat = 0u64;
     watchdog::start();
+    server.set_boots(watchdog::count_boot());
     loop {
         watchdog::feed();
         let now = clock.now_us();

@@ -22,6 +22,7 @@
 //! of `imxrt-ral`'s `wdog` module): WCR (control, 16 bits) at +0, WSR
 //! (service) at +2, WMCR (power-down counter) at +8.
 
+use core::mem::MaybeUninit;
 use core::ptr::{read_volatile, write_volatile};
 
 /// CCM_CCGR3, whose CG8 (bits 16–17) gates WDOG1's clock (on out of
@@ -77,4 +78,48 @@ pub fn feed() {
 /// `Settings::on_iteration` of the controller's solvers: feeds WDOG1.
 pub fn on_iteration(_: &generated_solver::ipm::Info<f64>) {
     feed();
+}
+
+/// Says that [`BOOTS`] holds a count (anything else: power-on garbage).
+const BOOTS_MAGIC: u32 = 0xB007_C047;
+
+/// The boot count and [`BOOTS_MAGIC`], in `.uninit` (OCRAM, after
+/// `.bss`): neither the startup code nor a watchdog reset, which keeps
+/// the chip powered, clears it; power-on leaves garbage there.
+#[unsafe(link_section = ".uninit.boots")]
+static mut BOOTS: MaybeUninit<[u32; 2]> = MaybeUninit::uninit();
+
+/// Counts this boot; returns the boots since power-on, this one included
+/// (1 unless a reset came before, or the count was lost), for the
+/// heartbeats (`firmware::link::Heartbeat::boots`). Not yet run on a
+/// board: if the boot ROM used that OCRAM, the count would read 1 after
+/// every reset (the plant still sees a restart by the uptime and counts).
+pub fn count_boot() -> u32 {
+    let words = (&raw mut BOOTS).cast::<u32>();
+    let (magic, count): (u32, u32);
+    // SAFETY: two aligned u32 of this module's own static, touched only
+    // here, once per boot, on one core. Read by inline assembly: the
+    // words are whatever the last boot (or power-on) left, uninitialised
+    // to Rust, and the loads' results are plain values whatever the bits.
+    unsafe {
+        core::arch::asm!(
+            "ldr {m}, [{p}]",
+            "ldr {c}, [{p}, #4]",
+            m = out(reg) magic,
+            c = out(reg) count,
+            p = in(reg) words,
+            options(nostack, preserves_flags, readonly),
+        );
+    }
+    let boots = if magic == BOOTS_MAGIC {
+        count.wrapping_add(1).max(1)
+    } else {
+        1
+    };
+    // SAFETY: as above; volatile, so the next boot finds them stored.
+    unsafe {
+        write_volatile(words, BOOTS_MAGIC);
+        write_volatile(words.wrapping_add(1), boots);
+    }
+    boots
 }
