@@ -60,7 +60,7 @@ pub const CONTROLLER_STACK: u64 = 64 << 10;
 /// The stack `teensy-controller-f32` reserves, bytes
 /// (`firmware/teensy-controller/build.rs`): [`build_teensy_controller_f32`]
 /// checks the image's static bound against it. Not `cargo xtask pil`'s
-/// measure: the emulated f32 controller's frames are its own (46 772 bytes
+/// measure: the emulated f32 controller's frames are its own (38 420 bytes
 /// at its peak, 13 KB of them building the server of every case at boot,
 /// which this image does not), so `pil` holds it to [`CONTROLLER_STACK`].
 pub const CONTROLLER_F32_STACK: u64 = 45_032;
