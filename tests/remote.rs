@@ -44,6 +44,9 @@ struct Loopback {
     /// Boots of the board's controller, counted as a board that keeps the
     /// count in memory no reset clears ([`Server::set_boots`]).
     boots: u32,
+    /// Whether the board sends a heartbeat whenever the plant waits for
+    /// nothing, as the Teensy controller does four times a second.
+    beats: bool,
 }
 
 impl Loopback {
@@ -105,6 +108,11 @@ impl Transport for Loopback {
     fn recv(&mut self, buf: &mut [u8], timeout_us: u64) -> Result<usize, TransportError> {
         if self.out.is_empty() {
             self.clock_us += timeout_us;
+            if self.beats {
+                let beat = self.server.heartbeat(self.clock_us);
+                let out = &mut self.out;
+                self.server.send(&Message::Heartbeat(beat), &mut |w| out.extend(w));
+            }
             return Ok(0);
         }
         let n = buf.len().min(self.out.len());
@@ -136,6 +144,7 @@ fn loopback(s: &Scenario) -> Loopback {
         reset_at: None,
         after_reset: None,
         boots: 1,
+        beats: false,
     }
 }
 
@@ -391,6 +400,37 @@ fn a_controller_reset_before_its_first_answer_is_seen_by_its_boot_count() {
         // flown yet): the flight is the fault-free one
         let first = guide.transport().after_reset;
         assert!(first.is_some_and(|a| a.flags & Answer::FLAG_SEARCH != 0), "{first:?}");
+        assert_eq!(bits(&got), bits(&want));
+    });
+}
+
+#[test]
+fn a_restarted_plant_numbers_on_from_the_controllers_heartbeat_and_flies_again() {
+    big_stack(|| {
+        // One flight, then the simulation board restarts (a fresh guide,
+        // its sequence numbers from 0) and flies again against the same
+        // controller, which beats as the Teensy does: the first state is
+        // old to the controller and dropped, its heartbeat names the
+        // number it expects, and the plant numbers on from there. The
+        // second flight begins the phase anew: the fault-free flight.
+        let s = dummy_landing(Horizon::TimeToGo);
+        let (want, _) = local(&s);
+        let mut first = RemoteGuide::new(loopback(&s), 0, Timing::DEFAULT);
+        let got = flight::fly_with(&s, &mut first, &mut NoLog);
+        assert_eq!(bits(&got), bits(&want));
+        let mut board = std::mem::replace(first.transport_mut(), loopback(&s));
+        board.beats = true;
+        let accepted = board.server.rx_stats().accepted;
+        let mut again = RemoteGuide::new(board, 0, Timing::DEFAULT);
+        let got = flight::fly_with(&s, &mut again, &mut NoLog);
+        assert_eq!(again.error(), None);
+        let ex = *again.exchanges();
+        assert_eq!((ex.resends, ex.given_up, ex.restarts), (1, 0, 0), "{ex:?}");
+        // the controller dropped the one state numbered from 0 (a number
+        // its window saw accepted), and never had to follow the new count
+        let rx = *again.transport().server.rx_stats();
+        assert_eq!((rx.late + rx.duplicates, rx.resyncs), (1, 0), "{rx:?}");
+        assert!(rx.accepted > accepted);
         assert_eq!(bits(&got), bits(&want));
     });
 }

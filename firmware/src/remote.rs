@@ -301,8 +301,16 @@ impl<T: Transport> RemoteGuide<T> {
     }
 
     /// Keeps the controller's newest heartbeat, counting its restarts: its
-    /// boot count changed, or its uptime or accepted frames went back.
+    /// boot count changed, or its uptime or accepted frames went back. A
+    /// controller that accepted frames of an earlier life of this end
+    /// (the simulation board restarted, its count began again) names the
+    /// number it expects next: this end numbers on from there
+    /// ([`Sender::catch_up`]), as a restarted controller does from a
+    /// state's `rx_next`, so its next state is new to the controller.
     fn heard(&mut self, h: Heartbeat) {
+        if h.rx_ok > 0 {
+            self.tx.catch_up(h.last_rx_seq.wrapping_add(1));
+        }
         if self
             .peer
             .is_some_and(|p| h.boots != p.boots || h.uptime_us < p.uptime_us || h.rx_ok < p.rx_ok)
