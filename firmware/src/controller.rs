@@ -19,8 +19,9 @@
 //! state it gets, BEGIN or not, with that state's mission: a restarted
 //! controller picks the flight up from the plant's next state. A state
 //! that is not a BEGIN carries the end of the plan the plant flies
-//! ([`State::arrival`]) and whether the phase released its thrust reserve
-//! ([`state_flags::RESERVE`]); with them the restarted controller keeps that
+//! ([`State::arrival`]), whether the phase released its thrust reserve
+//! ([`state_flags::RESERVE`]) and the elevation cone's share it plans with
+//! ([`State::cone_share`]); with them the restarted controller keeps that
 //! arrival time ([`Mpc::resume`]) instead of searching again, so its first
 //! answer costs one guidance step, not a phase's start. A state
 //! whose phase is not the current one (without BEGIN, once a phase has
@@ -525,7 +526,7 @@ pub struct Server {
 }
 
 /// The bits of a state, for telling a retransmission from a new state.
-fn state_bits(s: &State) -> [u64; 9] {
+fn state_bits(s: &State) -> [u64; 10] {
     [
         s.t.to_bits(),
         s.x.to_bits(),
@@ -536,6 +537,7 @@ fn state_bits(s: &State) -> [u64; 9] {
         u64::from(s.phase) << 8 | u64::from(s.flags),
         s.plan_start.to_bits(),
         s.arrival.to_bits(),
+        s.cone_share.to_bits(),
     ]
 }
 

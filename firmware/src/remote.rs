@@ -292,11 +292,8 @@ impl<T: Transport> RemoteGuide<T> {
             arrival: finite(arrival),
             // numbered per attempt (`exchange`): what this end expects then
             rx_next: 0,
-            cone_share: if self.cone_share.is_finite() {
-                self.cone_share
-            } else {
-                -1.0
-            },
+            // finite: every answer it came from was checked
+            cone_share: self.cone_share,
         }
     }
 

@@ -803,17 +803,20 @@ mod tests {
         }
     }
 
-    fn begin(planner: &mut Needs, t_reserve: f64, share: f64) -> (Mpc, Option<Search>) {
+    /// 1 km out and 1 km up, at rest, 2 t: where [`begin`] starts.
+    const START: Estimate = Estimate {
+        r: [1000.0, 1000.0],
+        v: [0.0; 2],
+        m: 2.0e3,
+    };
+
+    /// A time-to-go landing begun at [`START`] with `planner`.
+    fn begin<P: Planner>(planner: &mut P, t_reserve: f64, share: f64) -> (Mpc, Option<Search>) {
         let mut config = Config::thesis(100.0, 100.0);
         config.policy = Horizon::TimeToGo;
         let mission = mission(t_reserve, 0.0, share);
-        let est = Estimate {
-            r: [1000.0, 1000.0],
-            v: [0.0; 2],
-            m: 2.0e3,
-        };
         let mut mpc = Mpc::new(config, mission);
-        let search = mpc.begin(planner, Phase::Landing, config, mission, 0.0, &est);
+        let search = mpc.begin(planner, Phase::Landing, config, mission, 0.0, &START);
         (mpc, search)
     }
 
@@ -843,11 +846,7 @@ mod tests {
         let (mut mpc, s) = begin(&mut planner, 0.0, 0.0);
         assert!(s.is_some(), "a horizon");
         let (h, p) = s.map_or((f64::NAN, f64::NAN), |s| (s.horizon, s.propellant));
-        let est = Estimate {
-            r: [1000.0, 1000.0],
-            v: [0.0; 2],
-            m: 2.0e3,
-        };
+        let est = START;
         let solves = mpc.stats.solves;
         let d = mpc.update(&mut planner, 0.0, &est);
         assert!(
@@ -889,20 +888,11 @@ mod tests {
     #[test]
     fn a_fresh_start_flies_its_second_answer_or_else_its_first() {
         for (second_fails, thrust) in [(false, 2.0), (true, 1.0)] {
-            let mut config = Config::thesis(100.0, 100.0);
-            config.policy = Horizon::TimeToGo;
-            let mission = mission(0.0, 0.0, 0.0);
-            let est = Estimate {
-                r: [1000.0, 1000.0],
-                v: [0.0; 2],
-                m: 2.0e3,
-            };
-            let mut mpc = Mpc::new(config, mission);
             let mut planner = Fresh { second_fails };
-            let s = mpc.begin(&mut planner, Phase::Landing, config, mission, 0.0, &est);
+            let (mut mpc, s) = begin(&mut planner, 0.0, 0.0);
             assert!(s.is_some(), "a horizon ({second_fails})");
             // the first step flies the search's best plan
-            let _ = mpc.update(&mut planner, 0.0, &est);
+            let _ = mpc.update(&mut planner, 0.0, &START);
             let plan = mpc.plan();
             assert!(
                 plan.is_some_and(|p| p.accel.iter().all(|&a| a == [0.0, thrust])),
