@@ -145,6 +145,7 @@ fn tiny_emitted_code() {
     for f in &g.files {
         all.push_str(&format!("===== {} =====\n{}", f.name, f.text));
     }
+    all.push_str(&format!("===== include/tiny_n3.h =====\n{}", g.c_header));
     insta::assert_snapshot!(all);
 }
 

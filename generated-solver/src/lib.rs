@@ -7,6 +7,8 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+#[cfg(feature = "capi")]
+pub mod capi;
 #[cfg(feature = "std")]
 pub mod dynamic;
 pub mod ipm;

@@ -204,7 +204,7 @@ fn check_debian() -> Result<String, Failure> {
 /// Removes what the outer (rustup) cargo leaks into xtask's environment:
 /// its `CARGO*` variables, `RUSTC*`/`RUSTDOC*`/`RUSTFLAGS` and, for Debian's
 /// cargo, `RUSTUP_*`. Registry, network and terminal settings stay.
-fn scrub_env(cmd: &mut Command, tc: Toolchain) {
+pub fn scrub_env(cmd: &mut Command, tc: Toolchain) {
     const KEEP: [&str; 6] = [
         "CARGO_HOME",
         "CARGO_NET_",

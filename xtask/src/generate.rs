@@ -84,6 +84,8 @@ fn lib_rs(names: &[String], two_rhs: &[String]) -> String {
          extern crate std;\n\n\
          #[cfg(feature = \"std\")]\n\
          pub mod dynamic;\n\
+         #[cfg(feature = \"capi\")]\n\
+         pub mod capi;\n\
          pub mod ipm;\n\n",
     );
     for n in names {
@@ -176,6 +178,18 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 std::fs::write(&path, &f.text).map_err(|e| Failure::Failed(format!("{}: {e}", path.display())))?;
             }
         }
+        let include = root().join("generated-solver").join("include");
+        let path = include.join(format!("{name}.h"));
+        let old = std::fs::read_to_string(&path).ok();
+        if old.as_deref() != Some(g.c_header.as_str()) {
+            if args.check {
+                stale.push(rel(&path));
+            } else {
+                std::fs::create_dir_all(&include)
+                    .map_err(|e| Failure::Failed(format!("{}: {e}", include.display())))?;
+                std::fs::write(&path, &g.c_header).map_err(|e| Failure::Failed(format!("{}: {e}", path.display())))?;
+            }
+        }
         let k = &g.kkt;
         let lines = g.lines();
         if !args.check {
@@ -197,7 +211,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 g.schedule.runs.len(),
                 g.schedule.emitted_ops()
             );
-            println!("  wrote generated-solver/src/{name}/: {lines} lines in {secs:.2} s");
+            println!(
+                "  wrote generated-solver/src/{name}/: {lines} lines in {secs:.2} s; C header generated-solver/include/{name}.h"
+            );
         }
         report.push(json!({
             "spec": rel(spec),

@@ -7,6 +7,8 @@
 
 #[cfg(feature = "solvers")]
 mod bench;
+#[cfg(feature = "solvers")]
+mod capi;
 mod cross;
 mod firmware;
 mod flash;
@@ -138,9 +140,17 @@ enum Command {
     /// of the ELF is wrong).
     #[cfg(feature = "solvers")]
     Pil(pil::Args),
+    /// The solvers from C: build `libsocp_capi.a` (every spec's `extern "C"`
+    /// functions, declared by `generated-solver/include/<spec>.h`), compile
+    /// a C program against the headers with the host's C compiler, run it,
+    /// and check its solves and accessors against the Rust API's, bit for
+    /// bit. Exit status 1 when any line differs or a misuse check fails.
+    #[cfg(feature = "solvers")]
+    Capi(capi::Args),
     /// Run every check CI runs: rustfmt, clippy (warnings are errors), the
-    /// Cortex-M7 cross build, every board image, a processor-in-the-loop
-    /// landing on QEMU and all tests.
+    /// generated code's freshness, the C interface from C, the Cortex-M7
+    /// cross build, every board image, processor-in-the-loop flights on
+    /// QEMU and all tests.
     Test(test::Args),
 }
 
@@ -189,6 +199,8 @@ fn dispatch(cli: Cli) -> ExitCode {
         Command::Flash(args) => flash::run(&args),
         #[cfg(feature = "solvers")]
         Command::Pil(args) => pil::run(&args),
+        #[cfg(feature = "solvers")]
+        Command::Capi(args) => capi::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -243,8 +243,10 @@ impl<'a> Module<'a> {
             pub const NAMES: [&str; #count] = [#(#names),*];
 
             /// Runtime inputs of the problem. Values change every solve; the
-            /// sparsity of the problem never does.
+            /// sparsity of the problem never does. Laid out as C's
+            /// `<spec>_params` of the C interface.
             #[derive(Clone, Copy, Debug, PartialEq)]
+            #[repr(C)]
             pub struct Params {
                 #fields
             }
@@ -682,6 +684,8 @@ impl<'a> Module<'a> {
             mod products;
             mod params;
             pub(crate) mod structure;
+            #[cfg(feature = "capi")]
+            pub mod capi;
 
             pub use params::{NAMES, Params};
 

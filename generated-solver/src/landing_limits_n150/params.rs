@@ -26,8 +26,10 @@ pub const NAMES: [&str; 17] = [
     "m_ref",
 ];
 /// Runtime inputs of the problem. Values change every solve; the
-/// sparsity of the problem never does.
+/// sparsity of the problem never does. Laid out as C's
+/// `<spec>_params` of the C interface.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Params {
     /// time step (horizon / N) [s]
     ///

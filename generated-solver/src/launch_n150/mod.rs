@@ -27,6 +27,8 @@ mod kkt;
 mod products;
 mod params;
 pub(crate) mod structure;
+#[cfg(feature = "capi")]
+pub mod capi;
 pub use params::{NAMES, Params};
 use crate::ipm::{self, Data, Info, Settings, Status, Workspace};
 /// The scalar type of this solver.

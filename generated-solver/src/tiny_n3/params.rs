@@ -8,8 +8,10 @@ use super::R;
 /// [`Params::values`] and [`Params::set`]).
 pub const NAMES: [&str; 7] = ["dt", "g", "umax", "w", "r0", "v0", "bias"];
 /// Runtime inputs of the problem. Values change every solve; the
-/// sparsity of the problem never does.
+/// sparsity of the problem never does. Laid out as C's
+/// `<spec>_params` of the C interface.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Params {
     /// time step [s]
     ///

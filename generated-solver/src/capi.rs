@@ -1,0 +1,333 @@
+//! What every spec's C interface shares (`generated-solver/include/socp.h`):
+//! the settings and figures of a solve as C structs, the return codes, and
+//! the slot that holds each spec's one solver. Only with the `capi` feature;
+//! the functions themselves are generated per spec (`<spec>/capi.rs`, named
+//! `<spec>_solve`, `<spec>_default_params`, …) and linked into a static
+//! library by `generated-solver/capi/`.
+//!
+//! As CVXGEN's C code, each spec has one solver, a static in `.bss`; a call
+//! made while another is inside it (a solve from an interrupt handler that
+//! preempted a solve) returns [`BUSY`] and changes nothing.
+
+use core::cell::UnsafeCell;
+use core::sync::atomic::{AtomicBool, Ordering};
+
+use crate::ipm::{Float, Info, Settings, Status};
+
+/// Return code of an accessor: the value was written.
+pub const OK: i32 = 0;
+/// A pointer argument was NULL; nothing was written.
+pub const NULL_ARGUMENT: i32 = -1;
+/// The spec's solver is in use by another call (an interrupt handler's, or
+/// another thread's); nothing was done.
+pub const BUSY: i32 = -2;
+/// A stage index outside the variable's or output's stages.
+pub const OUT_OF_RANGE: i32 = -3;
+
+/// The C code of a status (`socp_status` in `socp.h`): its position in
+/// [`Status`], from `SOCP_UNSOLVED = 0` to `SOCP_INVALID_PARAMETERS = 10`.
+pub const fn status_code(s: Status) -> i32 {
+    match s {
+        Status::Unsolved => 0,
+        Status::Solved => 1,
+        Status::AlmostSolved => 2,
+        Status::PrimalInfeasible => 3,
+        Status::AlmostPrimalInfeasible => 4,
+        Status::DualInfeasible => 5,
+        Status::AlmostDualInfeasible => 6,
+        Status::MaxIterations => 7,
+        Status::NumericalError => 8,
+        Status::InsufficientProgress => 9,
+        Status::InvalidParameters => 10,
+    }
+}
+
+/// [`Settings`] as C sees them (`socp_settings`): every tolerance in double
+/// whatever the spec's scalar, flags as bytes (0 off, anything else on).
+/// The progress callback and the centrality correctors are Rust-only.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(missing_docs)] // the fields are `Settings`' own, documented there
+pub struct CSettings {
+    pub max_iter: u32,
+    pub equilibrate_max_iter: u32,
+    pub iterative_refinement_max_iter: u32,
+    pub equilibrate_enable: u8,
+    pub iterative_refinement_enable: u8,
+    pub max_step_fraction: f64,
+    pub tol_gap_abs: f64,
+    pub tol_gap_rel: f64,
+    pub tol_feas: f64,
+    pub tol_infeas_abs: f64,
+    pub tol_infeas_rel: f64,
+    pub tol_ktratio: f64,
+    pub reduced_tol_gap_abs: f64,
+    pub reduced_tol_gap_rel: f64,
+    pub reduced_tol_feas: f64,
+    pub reduced_tol_infeas_abs: f64,
+    pub reduced_tol_infeas_rel: f64,
+    pub reduced_tol_ktratio: f64,
+    pub equilibrate_min_scaling: f64,
+    pub equilibrate_max_scaling: f64,
+    pub static_regularization_constant: f64,
+    pub static_regularization_proportional: f64,
+    pub dynamic_regularization_eps: f64,
+    pub dynamic_regularization_delta: f64,
+    pub iterative_refinement_reltol: f64,
+    pub iterative_refinement_abstol: f64,
+    pub iterative_refinement_stop_ratio: f64,
+}
+
+impl CSettings {
+    /// `s` for C.
+    pub fn from_settings<T: Float>(s: &Settings<T>) -> Self {
+        let f = |v: T| v.to_f64();
+        Self {
+            max_iter: s.max_iter,
+            equilibrate_max_iter: s.equilibrate_max_iter,
+            iterative_refinement_max_iter: s.iterative_refinement_max_iter,
+            equilibrate_enable: u8::from(s.equilibrate_enable),
+            iterative_refinement_enable: u8::from(s.iterative_refinement_enable),
+            max_step_fraction: f(s.max_step_fraction),
+            tol_gap_abs: f(s.tol_gap_abs),
+            tol_gap_rel: f(s.tol_gap_rel),
+            tol_feas: f(s.tol_feas),
+            tol_infeas_abs: f(s.tol_infeas_abs),
+            tol_infeas_rel: f(s.tol_infeas_rel),
+            tol_ktratio: f(s.tol_ktratio),
+            reduced_tol_gap_abs: f(s.reduced_tol_gap_abs),
+            reduced_tol_gap_rel: f(s.reduced_tol_gap_rel),
+            reduced_tol_feas: f(s.reduced_tol_feas),
+            reduced_tol_infeas_abs: f(s.reduced_tol_infeas_abs),
+            reduced_tol_infeas_rel: f(s.reduced_tol_infeas_rel),
+            reduced_tol_ktratio: f(s.reduced_tol_ktratio),
+            equilibrate_min_scaling: f(s.equilibrate_min_scaling),
+            equilibrate_max_scaling: f(s.equilibrate_max_scaling),
+            static_regularization_constant: f(s.static_regularization_constant),
+            static_regularization_proportional: f(s.static_regularization_proportional),
+            dynamic_regularization_eps: f(s.dynamic_regularization_eps),
+            dynamic_regularization_delta: f(s.dynamic_regularization_delta),
+            iterative_refinement_reltol: f(s.iterative_refinement_reltol),
+            iterative_refinement_abstol: f(s.iterative_refinement_abstol),
+            iterative_refinement_stop_ratio: f(s.iterative_refinement_stop_ratio),
+        }
+    }
+
+    /// These settings in the solver's scalar `T` (rounded for f32), over
+    /// `base` for what C does not set (the callback, the correctors).
+    pub fn to_settings<T: Float>(&self, base: &Settings<T>) -> Settings<T> {
+        let f = T::from_f64;
+        Settings {
+            max_iter: self.max_iter,
+            equilibrate_max_iter: self.equilibrate_max_iter,
+            iterative_refinement_max_iter: self.iterative_refinement_max_iter,
+            equilibrate_enable: self.equilibrate_enable != 0,
+            iterative_refinement_enable: self.iterative_refinement_enable != 0,
+            max_step_fraction: f(self.max_step_fraction),
+            tol_gap_abs: f(self.tol_gap_abs),
+            tol_gap_rel: f(self.tol_gap_rel),
+            tol_feas: f(self.tol_feas),
+            tol_infeas_abs: f(self.tol_infeas_abs),
+            tol_infeas_rel: f(self.tol_infeas_rel),
+            tol_ktratio: f(self.tol_ktratio),
+            reduced_tol_gap_abs: f(self.reduced_tol_gap_abs),
+            reduced_tol_gap_rel: f(self.reduced_tol_gap_rel),
+            reduced_tol_feas: f(self.reduced_tol_feas),
+            reduced_tol_infeas_abs: f(self.reduced_tol_infeas_abs),
+            reduced_tol_infeas_rel: f(self.reduced_tol_infeas_rel),
+            reduced_tol_ktratio: f(self.reduced_tol_ktratio),
+            equilibrate_min_scaling: f(self.equilibrate_min_scaling),
+            equilibrate_max_scaling: f(self.equilibrate_max_scaling),
+            static_regularization_constant: f(self.static_regularization_constant),
+            static_regularization_proportional: f(self.static_regularization_proportional),
+            dynamic_regularization_eps: f(self.dynamic_regularization_eps),
+            dynamic_regularization_delta: f(self.dynamic_regularization_delta),
+            iterative_refinement_reltol: f(self.iterative_refinement_reltol),
+            iterative_refinement_abstol: f(self.iterative_refinement_abstol),
+            iterative_refinement_stop_ratio: f(self.iterative_refinement_stop_ratio),
+            ..*base
+        }
+    }
+}
+
+/// [`Info`] as C sees it (`socp_info`): the status as its
+/// [`status_code`], every figure in double.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(missing_docs)] // the fields are `Info`'s own, documented there
+pub struct CInfo {
+    pub status: i32,
+    pub iterations: u32,
+    pub cost_primal: f64,
+    pub cost_dual: f64,
+    pub res_primal: f64,
+    pub res_dual: f64,
+    pub res_primal_inf: f64,
+    pub res_dual_inf: f64,
+    pub gap_abs: f64,
+    pub gap_rel: f64,
+    pub ktratio: f64,
+    pub step_length: f64,
+    pub mu: f64,
+}
+
+impl CInfo {
+    /// `i` for C.
+    pub fn from_info<T: Float>(i: &Info<T>) -> Self {
+        let i = i.to_f64();
+        Self {
+            status: status_code(i.status),
+            iterations: i.iterations,
+            cost_primal: i.cost_primal,
+            cost_dual: i.cost_dual,
+            res_primal: i.res_primal,
+            res_dual: i.res_dual,
+            res_primal_inf: i.res_primal_inf,
+            res_dual_inf: i.res_dual_inf,
+            gap_abs: i.gap_abs,
+            gap_rel: i.gap_rel,
+            ktratio: i.ktratio,
+            step_length: i.step_length,
+            mu: i.mu,
+        }
+    }
+}
+
+/// What a generated `<spec>_solve` returns: the status code of `i`, which
+/// is written to `out` when the caller gave one.
+pub fn report<T: Float>(out: Option<&mut CInfo>, i: &Info<T>) -> i32 {
+    let c = CInfo::from_info(i);
+    if let Some(o) = out {
+        *o = c;
+    }
+    c.status
+}
+
+/// What a generated accessor returns: `got()` (the solver's value, `None`
+/// when the solver is busy, `Some(None)` for a stage outside the range)
+/// written to `out`, and the code saying whether it was. `got` is not
+/// called when `out` is NULL.
+pub fn write<T>(out: Option<&mut T>, got: impl FnOnce() -> Option<Option<T>>) -> i32 {
+    let Some(out) = out else { return NULL_ARGUMENT };
+    match got() {
+        Some(Some(v)) => {
+            *out = v;
+            OK
+        }
+        Some(None) => OUT_OF_RANGE,
+        None => BUSY,
+    }
+}
+
+/// What a generated vector accessor returns: `fill` (which copies the
+/// solver's vector into `out` straight, with no temporary the size of the
+/// vector on the stack, and returns `None` when the solver is busy) on
+/// `out`, and the code saying whether it was filled.
+pub fn copy<T>(out: Option<&mut T>, fill: impl FnOnce(&mut T) -> Option<()>) -> i32 {
+    let Some(out) = out else { return NULL_ARGUMENT };
+    fill(out).map_or(BUSY, |()| OK)
+}
+
+/// One value behind a busy flag: a `static` that C calls reach one at a
+/// time, with no lock to wait on (a second caller is refused, not blocked,
+/// as an interrupt handler must never wait for the code it preempted).
+pub struct Slot<T> {
+    busy: AtomicBool,
+    value: UnsafeCell<T>,
+}
+
+// SAFETY: the value is reached only inside `with`, after the flag has been
+// swapped from false to true by this caller alone (an atomic
+// compare-exchange), and the flag is cleared only when that access ends; so
+// no two threads or interrupt levels ever hold references to it at once.
+// `T: Send` because the value may be reached from any of them.
+#[allow(unsafe_code)]
+unsafe impl<T: Send> Sync for Slot<T> {}
+
+impl<T> Slot<T> {
+    /// A free slot holding `value`.
+    pub const fn new(value: T) -> Self {
+        Self {
+            busy: AtomicBool::new(false),
+            value: UnsafeCell::new(value),
+        }
+    }
+
+    /// `f` on the value, or `None` (and `f` not called) while another call
+    /// is inside it.
+    pub fn with<R>(&self, f: impl FnOnce(&mut T) -> R) -> Option<R> {
+        if self
+            .busy
+            .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
+            .is_err()
+        {
+            return None;
+        }
+        // SAFETY: the compare-exchange above made this call the only one
+        // between here and the store below (see `Sync`), so this is the one
+        // reference to the value; `f` cannot keep it past its return.
+        #[allow(unsafe_code)]
+        let r = f(unsafe { &mut *self.value.get() });
+        self.busy.store(false, Ordering::Release);
+        Some(r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_slot_refuses_a_call_made_inside_another() {
+        let slot = Slot::new(1_u32);
+        let inner = slot.with(|v| {
+            *v += 1;
+            slot.with(|w| *w += 10)
+        });
+        assert_eq!(inner, Some(None));
+        assert_eq!(slot.with(|v| *v), Some(2));
+    }
+
+    #[test]
+    fn an_accessor_says_why_it_wrote_nothing() {
+        let mut v = 0_u32;
+        assert_eq!(write(Some(&mut v), || Some(Some(7))), OK);
+        assert_eq!(v, 7);
+        assert_eq!(write(Some(&mut v), || Some(None)), OUT_OF_RANGE);
+        assert_eq!(write(Some(&mut v), || None), BUSY);
+        assert_eq!(v, 7);
+        let called = core::cell::Cell::new(false);
+        let got = || {
+            called.set(true);
+            Some(Some(1))
+        };
+        assert_eq!(write(None, got), NULL_ARGUMENT);
+        assert!(!called.get(), "no solver access for a NULL pointer");
+        let fill = |o: &mut u32| {
+            *o = 9;
+            Some(())
+        };
+        assert_eq!(copy(Some(&mut v), fill), OK);
+        assert_eq!(v, 9);
+        assert_eq!(copy(Some(&mut v), |_| None), BUSY);
+        assert_eq!(copy::<u32>(None, |_| Some(())), NULL_ARGUMENT);
+    }
+
+    #[test]
+    fn settings_cross_to_c_and_back_unchanged() {
+        let s = Settings::<f64>::new();
+        let back = CSettings::from_settings(&s).to_settings(&s);
+        assert_eq!(CSettings::from_settings(&back), CSettings::from_settings(&s));
+        let f = Settings::<f32>::new();
+        let c = CSettings::from_settings(&f);
+        assert_eq!(CSettings::from_settings(&c.to_settings(&f)), c);
+        assert_eq!(c.tol_feas, f64::from(1e-6_f32));
+    }
+
+    #[test]
+    fn status_codes_follow_the_declaration_order() {
+        assert_eq!(status_code(Status::Unsolved), 0);
+        assert_eq!(status_code(Status::Solved), 1);
+        assert_eq!(status_code(Status::InvalidParameters), 10);
+    }
+}
