@@ -146,6 +146,7 @@ fn tiny_emitted_code() {
         all.push_str(&format!("===== {} =====\n{}", f.name, f.text));
     }
     all.push_str(&format!("===== include/tiny_n3.h =====\n{}", g.c_header));
+    all.push_str(&format!("===== python/tiny_n3.py =====\n{}", g.python));
     insta::assert_snapshot!(all);
 }
 

@@ -9,7 +9,9 @@
 //! built for thumbv7em-none-eabihf, check.c and its runtime `m7.c`
 //! compiled by clang, linked by ld.lld (`m7.ld`), run on QEMU's mps2-an500
 //! under `-icount shift=0`; its lines must be the host's, bit for bit, and
-//! its solves' SysTick ticks give their instruction counts.
+//! its solves' SysTick ticks give their instruction counts. And the same
+//! solves from Python (`generated-solver/python/check.py`, ctypes over the
+//! library's shared build `libsocp_capi.so` and the generated modules).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -21,16 +23,18 @@ use generated_solver::{landing_f32_n150, landing_n150, tiny_n3};
 use crate::Failure;
 use crate::cross::{Toolchain, apt_install, dpkg_installed, output, scrub_env, workspace_root};
 
-/// Build the C interface's static library, compile a C program against the
-/// generated headers, run it and check its solves against the Rust API's.
+/// Build the C interface's library, compile a C program against the
+/// generated headers, run it on the host and on the emulated Cortex-M7, run
+/// the same from Python, and check every solve against the Rust API's.
 ///
 /// The C program (`generated-solver/capi/c/check.c`) solves tiny_n3,
 /// landing_n150 and landing_f32_n150 through `<spec>_solve`, reads the
 /// solution back through the accessors and prints the bits; it also checks
 /// the misuse paths (NULL pointers, a stage out of range, NaN and
-/// out-of-range parameters, an iteration limit from C's settings). This
-/// command prints the same lines from the Rust API and fails unless all
-/// agree.
+/// out-of-range parameters, an iteration limit from C's settings).
+/// `generated-solver/python/check.py` does the same through the generated
+/// Python modules. This command prints the same lines from the Rust API
+/// and fails unless all agree.
 #[derive(clap::Args)]
 pub struct Args {
     /// The host's C compiler (default: `$CC`, else `cc`).
@@ -190,6 +194,32 @@ fn must(what: &str, cmd: &mut Command) -> Result<std::process::Output, Failure> 
     Ok(out)
 }
 
+/// What `generated-solver/python/check.py` printed, run on the shared
+/// library `so`.
+fn run_python(so: &std::path::Path) -> Result<String, Failure> {
+    let dir = workspace_root().join("generated-solver").join("python");
+    let mut py = Command::new("python3");
+    py.current_dir(&dir)
+        .arg("check.py")
+        .env("SOCP_CAPI_LIB", so)
+        .env("PYTHONDONTWRITEBYTECODE", "1");
+    let out = output("python3 (the Python check)", &mut py).map_err(|e| match e {
+        Failure::Failed(m) => Failure::Failed(format!(
+            "{m}\nthe Python check needs python3: `apt-get install python3`"
+        )),
+        other => other,
+    })?;
+    let printed = String::from_utf8_lossy(&out.stdout).into_owned();
+    if !out.status.success() {
+        return Err(Failure::Failed(format!(
+            "the Python check failed ({}):\n{printed}{}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        )));
+    }
+    Ok(printed)
+}
+
 /// The C check on the emulated Cortex-M7: what it printed, and the ELF.
 fn run_m7() -> Result<(String, PathBuf), Failure> {
     let root = workspace_root();
@@ -344,6 +374,18 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         exe.strip_prefix(&root).unwrap_or(&exe).display(),
         host.flash() as f64 / 1e3,
         host.ram() as f64 / 1e3
+    );
+    let python = run_python(&lib.with_extension("so"))?;
+    let differ = compare(&want, &python, "Python");
+    if !differ.is_empty() {
+        return Err(Failure::Failed(format!(
+            "the Python interface and the Rust API disagree:\n{}",
+            differ.join("\n")
+        )));
+    }
+    println!(
+        "Python interface (ctypes, generated-solver/python/check.py): the same {} lines, bit for bit",
+        want.len()
     );
     if args.host_only {
         return Ok(());

@@ -178,16 +178,21 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 std::fs::write(&path, &f.text).map_err(|e| Failure::Failed(format!("{}: {e}", path.display())))?;
             }
         }
-        let include = root().join("generated-solver").join("include");
-        let path = include.join(format!("{name}.h"));
-        let old = std::fs::read_to_string(&path).ok();
-        if old.as_deref() != Some(g.c_header.as_str()) {
-            if args.check {
-                stale.push(rel(&path));
-            } else {
-                std::fs::create_dir_all(&include)
-                    .map_err(|e| Failure::Failed(format!("{}: {e}", include.display())))?;
-                std::fs::write(&path, &g.c_header).map_err(|e| Failure::Failed(format!("{}: {e}", path.display())))?;
+        let interfaces = [
+            ("include", format!("{name}.h"), &g.c_header),
+            ("python", format!("{name}.py"), &g.python),
+        ];
+        for (dir, file, text) in interfaces {
+            let dir = root().join("generated-solver").join(dir);
+            let path = dir.join(file);
+            let old = std::fs::read_to_string(&path).ok();
+            if old.as_deref() != Some(text.as_str()) {
+                if args.check {
+                    stale.push(rel(&path));
+                } else {
+                    std::fs::create_dir_all(&dir).map_err(|e| Failure::Failed(format!("{}: {e}", dir.display())))?;
+                    std::fs::write(&path, text).map_err(|e| Failure::Failed(format!("{}: {e}", path.display())))?;
+                }
             }
         }
         let k = &g.kkt;
@@ -212,7 +217,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 g.schedule.emitted_ops()
             );
             println!(
-                "  wrote generated-solver/src/{name}/: {lines} lines in {secs:.2} s; C header generated-solver/include/{name}.h"
+                "  wrote generated-solver/src/{name}/: {lines} lines in {secs:.2} s; generated-solver/include/{name}.h and python/{name}.py"
             );
         }
         report.push(json!({

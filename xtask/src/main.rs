@@ -140,11 +140,13 @@ enum Command {
     /// of the ELF is wrong).
     #[cfg(feature = "solvers")]
     Pil(pil::Args),
-    /// The solvers from C: build `libsocp_capi.a` (every spec's `extern "C"`
-    /// functions, declared by `generated-solver/include/<spec>.h`), compile
-    /// a C program against the headers with the host's C compiler, run it,
-    /// and check its solves and accessors against the Rust API's, bit for
-    /// bit. Exit status 1 when any line differs or a misuse check fails.
+    /// The solvers from C and Python: build `libsocp_capi.a` and `.so`
+    /// (every spec's `extern "C"` functions, declared by
+    /// `generated-solver/include/<spec>.h`), compile a C program against the
+    /// headers and run it on the host and on the emulated Cortex-M7, run the
+    /// same solves from Python (`generated-solver/python/`, ctypes), and
+    /// check every line against the Rust API's, bit for bit. Exit status 1
+    /// when any line differs or a misuse check fails.
     #[cfg(feature = "solvers")]
     Capi(capi::Args),
     /// Run every check CI runs: rustfmt, clippy (warnings are errors), the

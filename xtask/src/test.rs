@@ -101,15 +101,18 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     eprintln!("==> cargo xtask gen --check");
     crate::generate::run(&crate::generate::Args::check_all())?;
     // the C interface: libsocp_capi.a, a C program against the generated
-    // headers, its solves against the Rust API's, on the host and (unless
-    // --no-cross) freestanding on the emulated Cortex-M7 (about 2 min on a
-    // fresh clone: two release builds of the library)
+    // headers, its solves against the Rust API's, on the host, from Python
+    // and (unless --no-cross) freestanding on the emulated Cortex-M7 (about
+    // 2 min on a fresh clone: two release builds of the library)
     let capi = if args.no_cross {
         xtask(&["capi", "--host-only"])?
     } else {
         xtask(&["capi"])?
     };
-    step("cargo xtask capi (the solvers from C, host and Cortex-M7)", capi)?;
+    step(
+        "cargo xtask capi (the solvers from C and Python, host and Cortex-M7)",
+        capi,
+    )?;
     if !args.no_cross {
         crate::cross::check()?;
         step("cargo xtask firmware (every board image)", xtask(&["firmware"])?)?;

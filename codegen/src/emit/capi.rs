@@ -335,6 +335,220 @@ pub fn header(t: &ProblemTemplate, generated_by: &str, n: usize, m: usize) -> St
     h
 }
 
+/// A Python docstring's text: `\` and `"""` escaped.
+fn py_text(text: &str) -> String {
+    text.replace('\\', "\\\\").replace("\"\"\"", "\\\"\\\"\\\"")
+}
+
+/// `generated-solver/python/<name>.py`: the spec from Python through
+/// ctypes and the shared library `libsocp_capi.so`, as CVXPYgen wraps its
+/// generated C code. `generated_by` is the generated files' first comment.
+pub fn python(t: &ProblemTemplate, generated_by: &str, n: usize, m: usize) -> String {
+    let p = &t.name;
+    let (r, r_name) = match t.options.scalar {
+        Scalar::F64 => ("ctypes.c_double", "double"),
+        Scalar::F32 => ("ctypes.c_float", "float"),
+    };
+    let mut h = String::new();
+    let mut top = format!("{generated_by}\n\n");
+    if let Some(d) = &t.doc {
+        top.push_str(d);
+        top.push_str("\n\n");
+    }
+    top.push_str(&format!(
+        "The `{p}` solver from Python: ctypes over the C interface (`{p}.h`) in\n\
+         `libsocp_capi.so`, which `cargo xtask capi` builds ({n} variables, {m}\n\
+         constraint rows, scalars in {r_name}). Only the standard library.\n\n\
+         \x20   import {p}\n\
+         \x20   p = {p}.default_params()\n\
+         \x20   info = {p}.solve(p)   # a socp.Info; info.status_name == \"Solved\"\n\
+         \x20   x = {p}.primal()\n\n\
+         A call the C interface refuses raises (`IndexError` for a stage out of\n\
+         range, `socp.SolverError` while another call is inside the solver); an\n\
+         invalid parameter is a status (`InvalidParameters`), not an exception,\n\
+         as in C and Rust."
+    ));
+    let _ = writeln!(h, "\"\"\"{}\n\"\"\"", py_text(&top));
+    let _ = writeln!(h);
+    let _ = writeln!(h, "import ctypes");
+    let _ = writeln!(h);
+    let _ = writeln!(h, "import socp");
+    let _ = writeln!(h);
+    let _ = writeln!(h, "#: The scalar of parameters and solutions.");
+    let _ = writeln!(h, "R = {r}");
+    let _ = writeln!(h, "#: Variables (the length of `primal()`).");
+    let _ = writeln!(h, "N = {n}");
+    let _ = writeln!(h, "#: Constraint rows (the length of `slacks()` and `duals()`).");
+    let _ = writeln!(h, "M = {m}");
+    let _ = writeln!(h, "#: Each variable's stages, (first, last).");
+    let _ = writeln!(h, "STAGES = {{");
+    for v in &t.vars {
+        let _ = writeln!(h, "    \"{}\": ({}, {}),", v.name, v.stages.first, v.stages.last);
+    }
+    let _ = writeln!(h, "}}");
+    let _ = writeln!(h);
+    let _ = writeln!(h);
+    let _ = writeln!(h, "class Params(ctypes.Structure):");
+    let mut doc = format!("The spec's parameters, in declaration order (C's `{p}_params`).\n");
+    for d in &t.params {
+        let mut text = with_unit(&d.doc, format!("parameter `{}`", d.name), &d.unit);
+        if let Some(s) = d.stages {
+            text.push_str(&format!("; one value per stage {s} (index k - {})", s.first));
+        }
+        match (d.min, d.max) {
+            (Some(a), Some(b)) => text.push_str(&format!("; allowed range {a} to {b}")),
+            (Some(a), None) => text.push_str(&format!("; allowed range >= {a}")),
+            (None, Some(b)) => text.push_str(&format!("; allowed range <= {b}")),
+            (None, None) => {}
+        }
+        doc.push_str(&format!("\n{}: {text}.", d.name));
+    }
+    let _ = writeln!(
+        h,
+        "    \"\"\"{}\n    \"\"\"",
+        py_text(&doc).replace('\n', "\n    ").replace("\n    \n", "\n\n")
+    );
+    let _ = writeln!(h);
+    let _ = writeln!(h, "    _fields_ = [");
+    for d in &t.params {
+        let scalar_field = d.dim == 1 && !d.is_vector;
+        let ty = match d.stages {
+            Some(s) if scalar_field => format!("R * {}", s.len()),
+            Some(s) => format!("(R * {}) * {}", d.dim, s.len()),
+            None if scalar_field => "R".to_owned(),
+            None => format!("R * {}", d.dim),
+        };
+        let _ = writeln!(h, "        (\"{}\", {ty}),", d.name);
+    }
+    let _ = writeln!(h, "    ]");
+    let _ = writeln!(h);
+    let _ = writeln!(h);
+    let _ = writeln!(h, "_lib = socp.load()");
+    let _ = writeln!(h, "_P = ctypes.POINTER");
+    let mut sig = |f: &str, args: &str| {
+        let _ = writeln!(h, "_lib.{p}_{f}.argtypes = [{args}]");
+        let _ = writeln!(h, "_lib.{p}_{f}.restype = ctypes.c_int32");
+    };
+    sig("default_params", "_P(Params)");
+    sig("default_settings", "_P(socp.Settings)");
+    sig("solve", "_P(Params), _P(socp.Settings), _P(socp.Info)");
+    for f in ["primal", "slacks", "duals"] {
+        sig(f, "_P(R)");
+    }
+    for v in &t.vars {
+        sig(&format!("var_{}", v.name), "ctypes.c_size_t, _P(R)");
+    }
+    for o in &t.outputs {
+        let args = if o.stages.is_some() {
+            "ctypes.c_size_t, _P(R)"
+        } else {
+            "_P(R)"
+        };
+        sig(&format!("out_{}", o.name), args);
+    }
+    let _ = writeln!(h);
+    let _ = write!(
+        h,
+        r#"
+
+def default_params():
+    """The spec's default parameter values."""
+    p = Params()
+    socp.check(_lib.{p}_default_params(ctypes.byref(p)), "default_params")
+    return p
+
+
+def default_settings():
+    """The spec's default settings (its `[options]` over the runtime's)."""
+    s = socp.Settings()
+    socp.check(_lib.{p}_default_settings(ctypes.byref(s)), "default_settings")
+    return s
+
+
+def solve(params=None, settings=None):
+    """Solves for `params` (None: the defaults) with `settings` (None: the
+    spec's); the figures of the solve, a `socp.Info`."""
+    if params is None:
+        params = default_params()
+    info = socp.Info()
+    code = _lib.{p}_solve(ctypes.byref(params), None if settings is None else ctypes.byref(settings), ctypes.byref(info))
+    if code < 0:
+        socp.check(code, "solve")
+    return info
+
+
+def _vector(f, n, what):
+    out = (R * n)()
+    socp.check(f(out), what)
+    return list(out)
+
+
+def primal():
+    """The primal solution x of the last solve, in column order."""
+    return _vector(_lib.{p}_primal, N, "primal")
+
+
+def slacks():
+    """The slacks s of the last solve, in row order."""
+    return _vector(_lib.{p}_slacks, M, "slacks")
+
+
+def duals():
+    """The duals z of the last solve, in row order."""
+    return _vector(_lib.{p}_duals, M, "duals")
+"#
+    );
+    let value = |len: usize| {
+        if len == 1 {
+            "out[0]".to_owned()
+        } else {
+            "tuple(out)".to_owned()
+        }
+    };
+    for v in &t.vars {
+        let text = with_unit(&v.doc, format!("Variable `{}`", v.name), &v.unit);
+        let _ = write!(
+            h,
+            "\n\ndef var_{name}(k):\n    \"\"\"{doc} at stage `k` ({st}) of the last solve{shape}; IndexError\n    outside its stages.\"\"\"\n    out = (R * {dim})()\n    socp.check(_lib.{p}_var_{name}(k, out), \"var_{name}\")\n    return {ret}\n",
+            name = v.name,
+            doc = py_text(&text),
+            st = v.stages,
+            shape = if v.dim == 1 {
+                String::new()
+            } else {
+                format!(", a tuple of {}", v.dim)
+            },
+            dim = v.dim,
+            ret = value(v.dim),
+        );
+    }
+    for o in &t.outputs {
+        let text = with_unit(&o.doc, format!("Output `{}`", o.name), &o.unit);
+        let len = o.exprs.len();
+        match o.stages {
+            Some(s) => {
+                let _ = write!(
+                    h,
+                    "\n\ndef out_{name}(k):\n    \"\"\"{doc} at stage `k` ({s}) of the last solve; IndexError outside them.\"\"\"\n    out = (R * {len})()\n    socp.check(_lib.{p}_out_{name}(k, out), \"out_{name}\")\n    return {ret}\n",
+                    name = o.name,
+                    doc = py_text(&text),
+                    ret = value(len),
+                );
+            }
+            None => {
+                let _ = write!(
+                    h,
+                    "\n\ndef out_{name}():\n    \"\"\"{doc} of the last solve.\"\"\"\n    out = (R * {len})()\n    socp.check(_lib.{p}_out_{name}(out), \"out_{name}\")\n    return {ret}\n",
+                    name = o.name,
+                    doc = py_text(&text),
+                    ret = value(len),
+                );
+            }
+        }
+    }
+    h
+}
+
 #[cfg(test)]
 mod tests {
     use crate::emit::generate;
@@ -399,6 +613,29 @@ mod tests {
                 "    double bias[3][2];"
             ]
         );
+    }
+
+    #[test]
+    fn the_python_module_mirrors_the_c_struct_and_declares_every_function() {
+        let t = spec::from_text("tiny_n3.toml", &tiny()).unwrap_or_else(|d| panic!("{d}"));
+        let g = generate(&t, "test").unwrap_or_else(|d| panic!("{d}"));
+        let fields = "        (\"dt\", R),\n        (\"g\", R),\n        (\"umax\", R),\n        (\"w\", R),\n        (\"r0\", R * 2),\n        (\"v0\", R * 2),\n        (\"bias\", (R * 2) * 3),\n";
+        assert!(g.python.contains(fields), "{}", g.python);
+        for f in [
+            "def var_u(k):",
+            "def var_s(k):",
+            "def out_effort():",
+            "def out_speed(k):",
+            "def solve(params=None, settings=None):",
+        ] {
+            assert!(g.python.contains(f), "`{f}` missing");
+        }
+        for sym in ["tiny_n3_var_u", "tiny_n3_out_speed", "tiny_n3_solve", "tiny_n3_primal"] {
+            assert!(
+                g.python.contains(&format!("_lib.{sym}.argtypes")),
+                "{sym} has no argtypes"
+            );
+        }
     }
 
     #[test]
