@@ -194,6 +194,34 @@ fn must(what: &str, cmd: &mut Command) -> Result<std::process::Output, Failure> 
     Ok(out)
 }
 
+/// Every header of `generated-solver/include/` in one translation unit,
+/// compiled (syntax only) as C99 by `cc` and as C++17 by `c++`: no two
+/// specs' names collide, and C++ callers get the `extern "C"` block. The
+/// number of headers.
+fn headers_compile(cc: &str) -> Result<usize, Failure> {
+    let root = workspace_root();
+    let include = root.join("generated-solver").join("include");
+    let mut names: Vec<String> = std::fs::read_dir(&include)
+        .map_err(|e| Failure::Failed(format!("{}: {e}", include.display())))?
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".h"))
+        .collect();
+    names.sort();
+    let unit: String = names.iter().map(|n| format!("#include \"{n}\"\n")).collect();
+    let dir = root.join("target").join("capi");
+    std::fs::create_dir_all(&dir).map_err(|e| Failure::Failed(format!("{}: {e}", dir.display())))?;
+    for (compiler, std, file) in [(cc, "-std=c99", "headers.c"), ("c++", "-std=c++17", "headers.cpp")] {
+        let path = dir.join(file);
+        std::fs::write(&path, &unit).map_err(|e| Failure::Failed(format!("{}: {e}", path.display())))?;
+        let mut cmd = Command::new(compiler);
+        cmd.args([std, "-Wall", "-Wextra", "-Werror", "-pedantic", "-fsyntax-only", "-I"])
+            .arg(&include)
+            .arg(&path);
+        must(&format!("{compiler} {std} (every header in one unit)"), &mut cmd)?;
+    }
+    Ok(names.len())
+}
+
 /// What `generated-solver/python/check.py` printed, run on the shared
 /// library `so`.
 fn run_python(so: &std::path::Path) -> Result<String, Failure> {
@@ -343,6 +371,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             &out,
         ));
     }
+    let headers = headers_compile(&cc)?;
     let run = output("the C check", &mut Command::new(&exe))?;
     let printed = String::from_utf8_lossy(&run.stdout).into_owned();
     if !run.status.success() {
@@ -365,6 +394,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     let size = std::fs::metadata(&lib).map(|m| m.len()).unwrap_or(0);
     let host = crate::cross::sections(&exe)?;
+    println!("C headers: all {headers} of generated-solver/include/ in one unit compile as C99 ({cc}) and C++17 (c++)");
     println!(
         "C interface, host: {} lines from C ({cc}, {}) agree bit for bit with the Rust API; {} ({:.1} MB, built in {built:.1} s); {}: {:.1} KB code and constants, {:.1} KB static RAM (three specs)",
         want.len(),
