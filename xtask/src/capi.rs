@@ -20,6 +20,8 @@ use generated_solver::capi::{CInfo, CSettings, status_code};
 use generated_solver::ipm::{Info, Settings};
 use generated_solver::{landing_f32_n150, landing_n150, tiny_n3};
 
+use serde_json::json;
+
 use crate::Failure;
 use crate::cross::{Toolchain, apt_install, dpkg_installed, output, scrub_env, workspace_root};
 
@@ -44,6 +46,10 @@ pub struct Args {
     /// toolchain, clang and QEMU, installed with apt-get when missing).
     #[arg(long)]
     host_only: bool,
+    /// Also write the figures (the lines compared, sizes, instruction
+    /// counts) to this JSON file.
+    #[arg(long)]
+    json: Option<PathBuf>,
 }
 
 /// The C compiler of the Cortex-M7 build, and its Debian package.
@@ -417,8 +423,26 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         "Python interface (ctypes, generated-solver/python/check.py): the same {} lines, bit for bit",
         want.len()
     );
+    let mut report = json!({
+        "lines": want,
+        "headers": headers,
+        "host": {
+            "library_bytes": size,
+            "program_flash": host.flash(),
+            "program_ram": host.ram(),
+            "c": "agree",
+            "python": "agree",
+        },
+    });
+    let write_json = |report: &serde_json::Value| -> Result<(), Failure> {
+        if let Some(path) = &args.json {
+            let text = serde_json::to_string_pretty(report).unwrap_or_default();
+            std::fs::write(path, text).map_err(|e| Failure::Failed(format!("{}: {e}", path.display())))?;
+        }
+        Ok(())
+    };
     if args.host_only {
-        return Ok(());
+        return write_json(&report);
     }
     let (printed, elf) = run_m7()?;
     let differ = compare(&want, &printed, "C on the M7");
@@ -436,17 +460,25 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         sizes.flash() as f64 / 1e3,
         sizes.ram() as f64 / 1e3
     );
+    let mut solves = serde_json::Map::new();
     for l in printed.lines().filter_map(|l| l.strip_prefix("m7 ")) {
         let mut it = l.split(" ticks=");
         let (Some(what), Some(ticks)) = (it.next(), it.next().and_then(|t| t.trim().parse::<u64>().ok())) else {
             continue;
         };
         let n = ticks * INSTRUCTIONS_PER_TICK;
+        let ms = n as f64 / CLOCK_HZ * 1e3;
         println!(
-            "  {what} from C: {:.2} M instructions, {:.1} ms at 600 MHz (an estimate, CPI 1)",
-            n as f64 / 1e6,
-            n as f64 / CLOCK_HZ * 1e3
+            "  {what} from C: {:.2} M instructions, {ms:.1} ms at 600 MHz (an estimate, CPI 1)",
+            n as f64 / 1e6
         );
+        solves.insert(what.to_owned(), json!({ "instructions": n, "ms_at_600mhz_cpi1": ms }));
     }
-    Ok(())
+    report["cortex_m7"] = json!({
+        "c": "agree",
+        "program_flash": sizes.flash(),
+        "program_ram": sizes.ram(),
+        "solves": solves,
+    });
+    write_json(&report)
 }
