@@ -432,6 +432,8 @@ fn a_restarted_plant_numbers_on_from_the_controllers_heartbeat_and_flies_again()
         assert_eq!((rx.late + rx.duplicates, rx.resyncs), (1, 0), "{rx:?}");
         assert!(rx.accepted > accepted);
         assert_eq!(bits(&got), bits(&want));
+        // and the controller counts the new flight's solves from zero
+        assert_eq!(got.stats, want.stats);
     });
 }
 

@@ -43,7 +43,7 @@
 use generated_solver::ipm::Status;
 
 use crate::flight::Leg;
-use crate::guidance::{Decision, Estimate, Flown, Mpc, Phase, Plan, Planner, Problem, Report, STAGES, Search};
+use crate::guidance::{Decision, Estimate, Flown, Mpc, Phase, Plan, Planner, Problem, Report, STAGES, Search, Stats};
 use crate::link::{self, Answer, Heartbeat, LinkStats, MAX_ENCODED, Message, PLAN_MAX, Receiver, Sender, State};
 
 /// Phase codes of [`State::phase`], as the boards agree on them.
@@ -296,9 +296,18 @@ impl Controller {
         let mut search = None;
         if begin || !self.started {
             let mission = usize::from(state.flags >> state_flags::MISSION_SHIFT);
-            let Some(leg) = self.flights.get(mission).and_then(|f| f.leg(phase)) else {
+            let Some(flight) = self.flights.get(mission) else {
                 return self.refused();
             };
+            let Some(leg) = flight.leg(phase) else {
+                return self.refused();
+            };
+            // the first phase of a flight begins a new one (the plant
+            // restarted after a touchdown): its counters start from zero,
+            // as a controller booted for it would
+            if begin && flight.first().is_some_and(|(p, _)| p == phase) {
+                self.mpc.stats = Stats::default();
+            }
             self.phase = phase;
             self.started = true;
             // restarted in mid-phase: pick up the plan the plant flies

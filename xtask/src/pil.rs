@@ -91,6 +91,15 @@ pub struct Args {
     /// the landing must still be within 0.5 m and 0.5 m/s.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     hang_at: Option<u32>,
+    /// Fly the case this many times against the one controller, as if the
+    /// simulation board restarted after each touchdown: every flight after
+    /// the first starts a fresh plant (sequence numbers from 0, no phase)
+    /// while the emulated controller runs on, and must be bit-identical to
+    /// the host-only flight too (with faults injected: land within 0.5 m,
+    /// 0.5 m/s). The instruction counts and link figures are the first
+    /// flight's.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10))]
+    flights: u32,
     /// Fail when the worst estimated solve time (CPI 1, 600 MHz) exceeds
     /// this, ms. Without it the worst case is only compared with the
     /// issue's target, 20 ms.
@@ -627,6 +636,29 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let pil = flight::fly_with(&scenario, &mut guide, &mut NoLog);
     let pil_wall = pil_start.elapsed().as_secs_f64();
     let error = guide.inner.error();
+    let (ex, rs) = (*guide.inner.exchanges(), *guide.inner.rx_stats());
+    // The simulation board restarts after each touchdown: a fresh plant
+    // guide (the RemoteGuide itself, unrecorded) over the same link, the
+    // controller running on.
+    let mut again = Vec::new();
+    for k in 2..=args.flights {
+        if guide
+            .inner
+            .error()
+            .is_some_and(|e| !matches!(e, RemoteError::NoAnswer { .. }))
+        {
+            break;
+        }
+        guide.inner.restart();
+        let wall = Instant::now();
+        let o = flight::fly_with(&scenario, &mut guide.inner, &mut NoLog);
+        let g = &guide.inner;
+        eprintln!(
+            "    flight {k} (a fresh plant, the same controller): {:.1} s",
+            wall.elapsed().as_secs_f64()
+        );
+        again.push((k, o, *g.exchanges(), *g.rx_stats(), g.error()));
+    }
     let uptime = guide.inner.transport_mut().now_us();
     let farewell = guide.inner.finish(uptime);
     let up = guide.inner.transport().up;
@@ -640,8 +672,16 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         return Err(Failure::Failed(format!(
             "the PIL flight lost its controller: {e} {detail} (link: {}) (raise --timeout, or run the image by hand: \
              see firmware/qemu-controller/.cargo/config.toml)",
-            plant_link(guide.inner.exchanges(), guide.inner.rx_stats())
+            plant_link(&ex, &rs)
         )));
+    }
+    for (k, _, ex, rs, e) in &again {
+        if let Some(e) = e.filter(|e| !matches!(e, RemoteError::NoAnswer { .. })) {
+            return Err(Failure::Failed(format!(
+                "flight {k} (after the simulation board's restart) lost its controller: {e} (link: {})",
+                plant_link(ex, rs)
+            )));
+        }
     }
 
     eprintln!("==> the same case host-only");
@@ -766,9 +806,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         if share <= 1.0 { "fits" } else { "DOES NOT FIT" },
         ms(begin_step)
     );
-    let ex = guide.inner.exchanges();
-    let rs = guide.inner.rx_stats();
-    println!("link, plant side: {}", plant_link(ex, rs));
+    println!("link, plant side: {}", plant_link(&ex, &rs));
     match &farewell {
         Ok(h) => println!(
             "link, controller side (its final heartbeat): {} frames accepted, {} rejected, {} missing, {} timeouts; \
@@ -814,7 +852,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         start.elapsed().as_secs_f64()
     );
     if let Some(n) = args.hang_at {
-        let restarts = guide.inner.exchanges().restarts;
+        let restarts = ex.restarts;
         let boots = farewell.as_ref().ok().map_or(0, |h| h.boots);
         println!(
             "watchdog: the controller hung in its solver iteration {n}; its heartbeats said it restarted {restarts} time{} \
@@ -870,6 +908,34 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 .into(),
         ));
     }
+    // the flights after a restart of the simulation board
+    let faults = args.corrupt > 0.0 || args.hang_at.is_some();
+    for (k, o, ex, rs, _) in &again {
+        let same = bit_identical(o, &host);
+        let (d, v) = o.miss();
+        println!(
+            "flight {k} (the simulation board restarted: a fresh plant, the same controller): touchdown {d:.6} m from \
+             the pad at {v:.6} m/s, {}bit-identical to the host-only flight; link, plant side: {}",
+            if same { "" } else { "NOT " },
+            plant_link(ex, rs)
+        );
+        if !same {
+            print_touchdowns([&format!("PIL flight {k}"), "host only"], o, &host);
+            println!("solver counters: flight {k} {:?}, host only {:?}", o.stats, host.stats);
+        }
+        if faults && !landed(o) {
+            return Err(Failure::Failed(format!(
+                "flight {k} (after the simulation board's restart) did not land within {} m and {} m/s",
+                LANDED.0, LANDED.1
+            )));
+        }
+        if !faults && !same {
+            return Err(Failure::Failed(format!(
+                "flight {k} (after the simulation board's restart) is not bit-identical to the host-only flight: \
+                 the controller carried something over from the flight before"
+            )));
+        }
+    }
     if let Some(path) = &args.json {
         let touchdown = |o: &Outcome| {
             let [t, x, z, vx, vz, m] = figures(o);
@@ -885,7 +951,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "corrupt": args.corrupt,
             "seed": args.seed,
             "hang_at": args.hang_at,
-            "controller_restarts": guide.inner.exchanges().restarts,
+            "controller_restarts": ex.restarts,
             "resyncs": rs.resyncs,
             "pil": touchdown(&pil),
             "host": touchdown(&host),
@@ -909,6 +975,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "stack_bound_bytes": bound,
             "stack_reserved_bytes": reserved,
             "wall_s": { "pil": pil_wall, "host": host_wall },
+            "flights_after_restart": again.iter().map(|(k, o, ex, _, _)| serde_json::json!({
+                "flight": k, "touchdown": touchdown(o), "bit_identical": bit_identical(o, &host),
+                "steps": ex.steps, "resends": ex.resends, "given_up": ex.given_up,
+            })).collect::<Vec<_>>(),
         });
         let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
         std::fs::write(path, text + "\n")

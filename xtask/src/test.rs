@@ -118,7 +118,9 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         step("cargo xtask firmware (every board image)", xtask(&["firmware"])?)?;
         // Case B's whole landing with the guidance on the emulated
         // Cortex-M7 and the plant here, over the board link, checked bit for
-        // bit against the host-only landing (about 35 s), then again with a
+        // bit against the host-only landing (about 35 s), and once more
+        // against the same controller as if the simulation board had
+        // restarted after the touchdown (about 40 s), then again with a
         // bit flipped in 1 % of the frames each way, which must still land
         // within 0.5 m and 0.5 m/s (about 40 s; tests/remote.rs covers the
         // same path in-process, and a controller reset mid-flight), profiled
@@ -129,8 +131,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         // a whole flight's launch (case E, about 50 s), where the rebooted
         // controller resumes the launch and then flies the landing.
         step(
-            "cargo xtask pil landing_n150 (closed loop, QEMU)",
-            xtask(&["pil", "landing_n150"])?,
+            "cargo xtask pil landing_n150 --flights 2 (closed loop, QEMU; then a restarted plant flies again)",
+            xtask(&["pil", "landing_n150", "--flights", "2"])?,
         )?;
         step(
             "cargo xtask pil landing_n150 --corrupt 0.01 --profile (1 % of the frames hit)",

@@ -29,6 +29,10 @@ const BAUD: u32 = 115_200;
 const INSTRUCTIONS_PER_TICK: u64 = 40;
 /// Link silence counted as a timeout, µs (of instruction time).
 const TIMEOUT_US: u64 = 10_000_000;
+/// Heartbeat period, µs of instruction time: the Teensy controller's
+/// (`firmware/teensy-controller/src/board.rs`), so that a plant that
+/// restarted hears which sequence number the controller expects.
+const HEARTBEAT_US: u64 = 250_000;
 
 /// Instructions since boot (SysTick × 40).
 fn instructions() -> u64 {
@@ -86,8 +90,21 @@ pub fn serve<P: Planner>(planner: &mut P) -> ! {
         ..server.heartbeat(0)
     };
     server.send(&Message::Heartbeat(boot), &mut write);
+    let mut next_heartbeat = HEARTBEAT_US;
     loop {
         watchdog::feed();
+        // as the Teensy's loop: a heartbeat every period, the link's
+        // silence counted
+        let now_us = instructions() / 1000;
+        if now_us >= next_heartbeat {
+            next_heartbeat = now_us + HEARTBEAT_US;
+            let beat = Heartbeat {
+                stack_peak: stack_peak(),
+                ..server.heartbeat(now_us)
+            };
+            server.send(&Message::Heartbeat(beat), &mut write);
+        }
+        let _ = server.poll(now_us);
         let Ok(Some(byte)) = uart.try_borrow_mut().map(|mut u| u.try_read_byte()) else {
             continue;
         };
