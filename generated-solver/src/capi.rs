@@ -47,34 +47,60 @@ pub const fn status_code(s: Status) -> i32 {
 /// The progress callback and the centrality correctors are Rust-only.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(missing_docs)] // the fields are `Settings`' own, documented there
 pub struct CSettings {
+    /// [`Settings::max_iter`].
     pub max_iter: u32,
+    /// [`Settings::equilibrate_max_iter`].
     pub equilibrate_max_iter: u32,
+    /// [`Settings::iterative_refinement_max_iter`].
     pub iterative_refinement_max_iter: u32,
+    /// [`Settings::equilibrate_enable`]: 0 off, anything else on.
     pub equilibrate_enable: u8,
+    /// [`Settings::iterative_refinement_enable`]: 0 off, anything else on.
     pub iterative_refinement_enable: u8,
+    /// [`Settings::max_step_fraction`].
     pub max_step_fraction: f64,
+    /// [`Settings::tol_gap_abs`].
     pub tol_gap_abs: f64,
+    /// [`Settings::tol_gap_rel`].
     pub tol_gap_rel: f64,
+    /// [`Settings::tol_feas`].
     pub tol_feas: f64,
+    /// [`Settings::tol_infeas_abs`].
     pub tol_infeas_abs: f64,
+    /// [`Settings::tol_infeas_rel`].
     pub tol_infeas_rel: f64,
+    /// [`Settings::tol_ktratio`].
     pub tol_ktratio: f64,
+    /// [`Settings::reduced_tol_gap_abs`].
     pub reduced_tol_gap_abs: f64,
+    /// [`Settings::reduced_tol_gap_rel`].
     pub reduced_tol_gap_rel: f64,
+    /// [`Settings::reduced_tol_feas`].
     pub reduced_tol_feas: f64,
+    /// [`Settings::reduced_tol_infeas_abs`].
     pub reduced_tol_infeas_abs: f64,
+    /// [`Settings::reduced_tol_infeas_rel`].
     pub reduced_tol_infeas_rel: f64,
+    /// [`Settings::reduced_tol_ktratio`].
     pub reduced_tol_ktratio: f64,
+    /// [`Settings::equilibrate_min_scaling`].
     pub equilibrate_min_scaling: f64,
+    /// [`Settings::equilibrate_max_scaling`].
     pub equilibrate_max_scaling: f64,
+    /// [`Settings::static_regularization_constant`].
     pub static_regularization_constant: f64,
+    /// [`Settings::static_regularization_proportional`].
     pub static_regularization_proportional: f64,
+    /// [`Settings::dynamic_regularization_eps`].
     pub dynamic_regularization_eps: f64,
+    /// [`Settings::dynamic_regularization_delta`].
     pub dynamic_regularization_delta: f64,
+    /// [`Settings::iterative_refinement_reltol`].
     pub iterative_refinement_reltol: f64,
+    /// [`Settings::iterative_refinement_abstol`].
     pub iterative_refinement_abstol: f64,
+    /// [`Settings::iterative_refinement_stop_ratio`].
     pub iterative_refinement_stop_ratio: f64,
 }
 
@@ -154,20 +180,32 @@ impl CSettings {
 /// [`status_code`], every figure in double.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(missing_docs)] // the fields are `Info`'s own, documented there
 pub struct CInfo {
+    /// [`Info::status`], as its [`status_code`].
     pub status: i32,
+    /// [`Info::iterations`].
     pub iterations: u32,
+    /// [`Info::cost_primal`].
     pub cost_primal: f64,
+    /// [`Info::cost_dual`].
     pub cost_dual: f64,
+    /// [`Info::res_primal`].
     pub res_primal: f64,
+    /// [`Info::res_dual`].
     pub res_dual: f64,
+    /// [`Info::res_primal_inf`].
     pub res_primal_inf: f64,
+    /// [`Info::res_dual_inf`].
     pub res_dual_inf: f64,
+    /// [`Info::gap_abs`].
     pub gap_abs: f64,
+    /// [`Info::gap_rel`].
     pub gap_rel: f64,
+    /// [`Info::ktratio`].
     pub ktratio: f64,
+    /// [`Info::step_length`].
     pub step_length: f64,
+    /// [`Info::mu`].
     pub mu: f64,
 }
 
