@@ -120,6 +120,21 @@ typedef struct {
     double mu;
 } socp_info;
 
+/**
+ * A progress callback: called at every iteration of every solve, after the
+ * residuals and before the termination test (the rows of clarabel's
+ * verbose log), with the figures so far and the pointer given to
+ * socp_set_progress. It runs inside the solve: it may not solve.
+ */
+typedef void (*socp_progress)(const socp_info *info, void *user);
+
+/**
+ * Sets the progress callback of every spec's solves (NULL: none, the
+ * default) and the pointer it is called with. SOCP_OK, or SOCP_BUSY when
+ * an interrupt's call is reading or setting it at that moment.
+ */
+int32_t socp_set_progress(socp_progress callback, void *user);
+
 #ifdef __cplusplus
 }
 #endif

@@ -67,6 +67,12 @@ def tiny():
         f"effort={b64(tiny_n3.out_effort()):016x}"
     )
 
+    seen = []
+    socp.set_progress(lambda info: seen.append(info.iterations))
+    info = tiny_n3.solve(p, s)
+    socp.set_progress(None)
+    print(f"tiny_n3 progress calls={len(seen)} last={seen[-1] if seen else 0} it={info.iterations}")
+
     try:
         tiny_n3.var_u(tiny_n3.STAGES["u"][1] + 1)
         expect(False, "a stage past the last raises IndexError")

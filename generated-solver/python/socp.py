@@ -110,6 +110,24 @@ class Info(ctypes.Structure):
         )
 
 
+#: The C type of a progress callback (``socp_progress``).
+PROGRESS = ctypes.CFUNCTYPE(None, ctypes.POINTER(Info), ctypes.c_void_p)
+
+_progress = None
+
+
+def set_progress(callback):
+    """Calls ``callback(info)`` (a ``socp.Info``) at every iteration of every
+    solve, as clarabel's verbose log; ``None`` stops it."""
+    global _progress
+    lib = load()
+    lib.socp_set_progress.argtypes = [PROGRESS, ctypes.c_void_p]
+    lib.socp_set_progress.restype = ctypes.c_int32
+    # kept referenced: ctypes frees the trampoline with the Python object
+    _progress = None if callback is None else PROGRESS(lambda info, _user: callback(info.contents))
+    check(lib.socp_set_progress(_progress if _progress is not None else PROGRESS(), None), "set_progress")
+
+
 class SolverError(RuntimeError):
     """A call the C interface refused (``BUSY``, ``NULL_ARGUMENT``)."""
 

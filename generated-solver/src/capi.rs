@@ -266,6 +266,42 @@ pub fn copy<T>(out: Option<&mut T>, fill: impl FnOnce(&mut T) -> Option<()>) -> 
     fill(out).map_or(BUSY, |()| OK)
 }
 
+/// The C progress callback (`socp_progress` in `socp.h`): called at every
+/// iteration of every solve with its figures (Rust's
+/// [`Settings::on_iteration`]) and the pointer given with it.
+pub type Progress = extern "C" fn(info: &CInfo, user: *mut core::ffi::c_void);
+
+/// The callback [`socp_set_progress`] set, with its pointer (kept as an
+/// address: it is only handed back).
+static PROGRESS: Slot<Option<(Progress, usize)>> = Slot::new(None);
+
+/// Sets (or, with NULL, clears) the progress callback of every spec's
+/// solves, and the pointer it is called with: `OK`, or `BUSY` when another
+/// call is reading or setting it at that moment (an interrupt's). The
+/// callback itself may set another: it is copied out before it is called.
+#[unsafe(no_mangle)]
+#[allow(unsafe_code)] // `no_mangle` only: `socp_` is this crate's prefix, no other symbol's
+pub extern "C" fn socp_set_progress(callback: Option<Progress>, user: *mut core::ffi::c_void) -> i32 {
+    let set = callback.map(|f| (f, user as usize));
+    PROGRESS.with(|p| *p = set).map_or(BUSY, |()| OK)
+}
+
+/// The `on_iteration` hook a C solve runs with: the C callback's
+/// trampoline when one is set.
+pub fn on_iteration() -> Option<fn(&Info<f64>)> {
+    PROGRESS
+        .with(|p| p.is_some())
+        .unwrap_or(false)
+        .then_some(progress as fn(&Info<f64>))
+}
+
+fn progress(info: &Info<f64>) {
+    // read out of the slot, so that the callback may set another
+    if let Some(Some((f, user))) = PROGRESS.with(|p| *p) {
+        f(&CInfo::from_info(info), user as *mut core::ffi::c_void);
+    }
+}
+
 /// One value behind a busy flag: a `static` that C calls reach one at a
 /// time, with no lock to wait on (a second caller is refused, not blocked,
 /// as an interrupt handler must never wait for the code it preempted).
@@ -360,6 +396,26 @@ mod tests {
         let c = CSettings::from_settings(&f);
         assert_eq!(CSettings::from_settings(&c.to_settings(&f)), c);
         assert_eq!(c.tol_feas, f64::from(1e-6_f32));
+    }
+
+    #[test]
+    fn a_c_progress_callback_sees_every_iteration_of_a_c_solve() {
+        use core::sync::atomic::{AtomicU32, Ordering};
+        static CALLS: AtomicU32 = AtomicU32::new(0);
+        extern "C" fn count(info: &CInfo, user: *mut core::ffi::c_void) {
+            CALLS.fetch_add(1, Ordering::Relaxed);
+            assert_eq!(user as usize, 42);
+            assert!(info.iterations < 200);
+        }
+        use crate::tiny_n3::{Params, capi};
+        assert_eq!(socp_set_progress(Some(count), 42 as *mut core::ffi::c_void), OK);
+        let mut info = CInfo::from_info(&Info::<f64>::new(Status::Unsolved));
+        let st = capi::tiny_n3_solve(Some(&Params::DEFAULT), None, Some(&mut info));
+        assert_eq!(socp_set_progress(None, core::ptr::null_mut()), OK);
+        assert_eq!(st, status_code(Status::Solved));
+        // once per iteration and once at the end, as `on_iteration`
+        assert_eq!(CALLS.load(Ordering::Relaxed), info.iterations + 1);
+        assert!(on_iteration().is_none(), "cleared");
     }
 
     #[test]

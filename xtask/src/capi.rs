@@ -15,6 +15,7 @@
 
 use std::path::PathBuf;
 use std::process::Command;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use generated_solver::capi::{CInfo, CSettings, status_code};
 use generated_solver::ipm::{Info, Settings};
@@ -115,6 +116,24 @@ fn expected() -> Vec<String> {
         hx(u[1]),
         hx(s.speed(3).unwrap_or(f64::NAN)),
         hx(s.effort())
+    ));
+    // the progress callback: calls counted, the last iteration kept
+    static CALLS: AtomicU32 = AtomicU32::new(0);
+    static LAST: AtomicU32 = AtomicU32::new(0);
+    fn count(i: &Info<f64>) {
+        CALLS.fetch_add(1, Ordering::Relaxed);
+        LAST.store(i.iterations, Ordering::Relaxed);
+    }
+    let logged = Settings {
+        on_iteration: Some(count),
+        ..tiny_n3::SETTINGS
+    };
+    let i = s.solve(&p, &logged);
+    lines.push(format!(
+        "tiny_n3 progress calls={} last={} it={}",
+        CALLS.load(Ordering::Relaxed),
+        LAST.load(Ordering::Relaxed),
+        i.iterations
     ));
     let limited = Settings {
         max_iter: 3,

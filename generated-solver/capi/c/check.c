@@ -151,6 +151,15 @@ static void print_info(const char *spec, const char *what, int32_t status, const
     end_line();
 }
 
+/* A progress callback: counts its calls and keeps the last iteration. */
+static uint32_t progress_last = 0;
+
+static void count_progress(const socp_info *info, void *user) {
+    uint32_t *calls = user;
+    (*calls)++;
+    progress_last = info->iterations;
+}
+
 static void tiny(void) {
     tiny_n3_params p;
     socp_settings s;
@@ -182,6 +191,19 @@ static void tiny(void) {
     put_bits64(speed);
     put(" effort=");
     put_bits64(effort);
+    end_line();
+
+    /* the progress callback sees every iteration */
+    uint32_t calls = 0;
+    expect(socp_set_progress(count_progress, &calls) == SOCP_OK, "socp_set_progress");
+    st = tiny_n3_solve(&p, &s, &info);
+    expect(socp_set_progress(0, 0) == SOCP_OK, "socp_set_progress(NULL)");
+    put("tiny_n3 progress calls=");
+    put_u32(calls);
+    put(" last=");
+    put_u32(progress_last);
+    put(" it=");
+    put_u32(info.iterations);
     end_line();
 
     /* misuse: nothing is written, the codes say why */

@@ -40,7 +40,8 @@ pub extern "C" fn landing_limits_n150_solve(
     info: Option<&mut CInfo>,
 ) -> i32 {
     let Some(params) = params else { return capi::NULL_ARGUMENT };
-    let settings = settings.map_or(SETTINGS, |s| s.to_settings(&SETTINGS));
+    let mut settings = settings.map_or(SETTINGS, |s| s.to_settings(&SETTINGS));
+    settings.on_iteration = capi::on_iteration();
     match SOLVER.with(|s| s.solve(params, &settings)) {
         Some(i) => capi::report(info, &i),
         None => capi::BUSY,
