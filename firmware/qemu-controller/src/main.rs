@@ -12,8 +12,11 @@
 //! (launch, coast and landing; the BEGIN state's phase picks the leg), all
 //! time-to-go, 1 s period, 95 % throttle, vacuum guidance — `cargo xtask
 //! sim`'s defaults.
-//! At boot the image sends a heartbeat; a heartbeat from the host makes it
-//! answer with its final heartbeat and end QEMU (semihosting). With
+//! At boot the image sends a heartbeat, then one every 250 ms of
+//! instruction time between steps, as the Teensy controller does (a plant
+//! that restarted learns from it the sequence number to use); a heartbeat
+//! from the host makes it answer with its final heartbeat and end QEMU
+//! (semihosting). With
 //! `profile=TICKS` on the semihosting command line (`cargo xtask pil
 //! --profile`) SysTick also samples the program counter onto UART1. The
 //! stack is painted at boot; each heartbeat carries its high-water mark.
