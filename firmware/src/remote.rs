@@ -164,7 +164,7 @@ pub struct RemoteGuide<T> {
     next_slot: usize,
 }
 
-impl<T> RemoteGuide<T> {
+impl<T: Transport> RemoteGuide<T> {
     /// A guide over `transport` flying the controller's mission `mission`
     /// (0–15: the index into the controller's list of legs).
     pub fn new(transport: T, mission: u8, timing: Timing) -> Self {
@@ -191,50 +191,14 @@ impl<T> RemoteGuide<T> {
         }
     }
 
-    /// The simulation board's restart: everything as [`new`](Self::new)
-    /// makes it (sequence numbers from 0, no phase, no plan, counters
-    /// zero) but the transport, whose other end (the controller) keeps
-    /// running. The next flight's first state is then old to the
-    /// controller's window; the controller's next heartbeat names the
-    /// number it expects and the guide numbers on from there.
-    pub fn restart(&mut self) {
-        let RemoteGuide {
-            transport: (),
-            timing: _,
-            mission: _,
-            tx,
-            rx,
-            phase,
-            plan,
-            incoming,
-            have_plan,
-            replanning,
-            reserve,
-            cone_share,
-            stats,
-            exchanges,
-            last,
-            peer,
-            error,
-            slots,
-            next_slot,
-        } = RemoteGuide::new((), self.mission, self.timing);
-        self.tx = tx;
-        self.rx = rx;
-        self.phase = phase;
-        self.plan = plan;
-        self.incoming = incoming;
-        self.have_plan = have_plan;
-        self.replanning = replanning;
-        self.reserve = reserve;
-        self.cone_share = cone_share;
-        self.stats = stats;
-        self.exchanges = exchanges;
-        self.last = last;
-        self.peer = peer;
-        self.error = error;
-        self.slots = slots;
-        self.next_slot = next_slot;
+    /// The simulation board's restart: the guide [`new`](Self::new) makes
+    /// (sequence numbers from 0, no phase, no plan, counters zero) over the
+    /// same transport, whose other end (the controller) keeps running. The
+    /// next flight's first state is then old to the controller's window;
+    /// the controller's next heartbeat names the number it expects and the
+    /// guide numbers on from there.
+    pub fn restart(self) -> Self {
+        Self::new(self.transport, self.mission, self.timing)
     }
 
     /// The transport.
@@ -271,9 +235,7 @@ impl<T> RemoteGuide<T> {
     pub fn error(&self) -> Option<RemoteError> {
         self.error
     }
-}
 
-impl<T: Transport> RemoteGuide<T> {
     /// Ends the session: sends a heartbeat (this end's counters at
     /// `uptime_us`) until the controller answers with one acknowledging it
     /// (at most [`Timing::attempts`] times, [`Timing::ack_us`] each);

@@ -78,158 +78,105 @@ class Params(ctypes.Structure):
 
 _lib = socp.load()
 _P = ctypes.POINTER
-_lib.landing3d_n100_default_params.argtypes = [_P(Params)]
-_lib.landing3d_n100_default_params.restype = ctypes.c_int32
-_lib.landing3d_n100_default_settings.argtypes = [_P(socp.Settings)]
-_lib.landing3d_n100_default_settings.restype = ctypes.c_int32
-_lib.landing3d_n100_solve.argtypes = [_P(Params), _P(socp.Settings), _P(socp.Info)]
-_lib.landing3d_n100_solve.restype = ctypes.c_int32
-_lib.landing3d_n100_primal.argtypes = [_P(R)]
-_lib.landing3d_n100_primal.restype = ctypes.c_int32
-_lib.landing3d_n100_slacks.argtypes = [_P(R)]
-_lib.landing3d_n100_slacks.restype = ctypes.c_int32
-_lib.landing3d_n100_duals.argtypes = [_P(R)]
-_lib.landing3d_n100_duals.restype = ctypes.c_int32
-_lib.landing3d_n100_var_r.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.landing3d_n100_var_r.restype = ctypes.c_int32
-_lib.landing3d_n100_var_v.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.landing3d_n100_var_v.restype = ctypes.c_int32
-_lib.landing3d_n100_var_eta.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.landing3d_n100_var_eta.restype = ctypes.c_int32
-_lib.landing3d_n100_var_u.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.landing3d_n100_var_u.restype = ctypes.c_int32
-_lib.landing3d_n100_var_sigma.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.landing3d_n100_var_sigma.restype = ctypes.c_int32
-_lib.landing3d_n100_out_final_mass.argtypes = [_P(R)]
-_lib.landing3d_n100_out_final_mass.restype = ctypes.c_int32
-_lib.landing3d_n100_out_propellant.argtypes = [_P(R)]
-_lib.landing3d_n100_out_propellant.restype = ctypes.c_int32
-_lib.landing3d_n100_out_final_position.argtypes = [_P(R)]
-_lib.landing3d_n100_out_final_position.restype = ctypes.c_int32
-_lib.landing3d_n100_out_final_velocity.argtypes = [_P(R)]
-_lib.landing3d_n100_out_final_velocity.restype = ctypes.c_int32
-_lib.landing3d_n100_out_thrust.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.landing3d_n100_out_thrust.restype = ctypes.c_int32
-
+socp.declare(_lib.landing3d_n100_default_params, _P(Params))
+socp.declare(_lib.landing3d_n100_default_settings, _P(socp.Settings))
+socp.declare(_lib.landing3d_n100_solve, _P(Params), _P(socp.Settings), _P(socp.Info))
+socp.declare(_lib.landing3d_n100_primal, _P(R))
+socp.declare(_lib.landing3d_n100_slacks, _P(R))
+socp.declare(_lib.landing3d_n100_duals, _P(R))
+socp.declare(_lib.landing3d_n100_var_r, ctypes.c_size_t, _P(R))
+socp.declare(_lib.landing3d_n100_var_v, ctypes.c_size_t, _P(R))
+socp.declare(_lib.landing3d_n100_var_eta, ctypes.c_size_t, _P(R))
+socp.declare(_lib.landing3d_n100_var_u, ctypes.c_size_t, _P(R))
+socp.declare(_lib.landing3d_n100_var_sigma, ctypes.c_size_t, _P(R))
+socp.declare(_lib.landing3d_n100_out_final_mass, _P(R))
+socp.declare(_lib.landing3d_n100_out_propellant, _P(R))
+socp.declare(_lib.landing3d_n100_out_final_position, _P(R))
+socp.declare(_lib.landing3d_n100_out_final_velocity, _P(R))
+socp.declare(_lib.landing3d_n100_out_thrust, ctypes.c_size_t, _P(R))
 
 
 def default_params():
     """The spec's default parameter values."""
-    p = Params()
-    socp.check(_lib.landing3d_n100_default_params(ctypes.byref(p)), "default_params")
-    return p
+    return socp.defaults(_lib.landing3d_n100_default_params, Params)
 
 
 def default_settings():
     """The spec's default settings (its `[options]` over the runtime's)."""
-    s = socp.Settings()
-    socp.check(_lib.landing3d_n100_default_settings(ctypes.byref(s)), "default_settings")
-    return s
+    return socp.defaults(_lib.landing3d_n100_default_settings, socp.Settings)
 
 
 def solve(params=None, settings=None):
     """Solves for `params` (None: the defaults) with `settings` (None: the
     spec's); the figures of the solve, a `socp.Info`."""
-    if params is None:
-        params = default_params()
-    info = socp.Info()
-    code = _lib.landing3d_n100_solve(ctypes.byref(params), None if settings is None else ctypes.byref(settings), ctypes.byref(info))
-    if code < 0:
-        socp.check(code, "solve")
-    return info
-
-
-def _vector(f, n, what):
-    out = (R * n)()
-    socp.check(f(out), what)
-    return list(out)
+    return socp.solve(_lib.landing3d_n100_solve, default_params() if params is None else params, settings)
 
 
 def primal():
     """The primal solution x of the last solve, in column order."""
-    return _vector(_lib.landing3d_n100_primal, N, "primal")
+    return list(socp.values(_lib.landing3d_n100_primal, R, N))
 
 
 def slacks():
     """The slacks s of the last solve, in row order."""
-    return _vector(_lib.landing3d_n100_slacks, M, "slacks")
+    return list(socp.values(_lib.landing3d_n100_slacks, R, M))
 
 
 def duals():
     """The duals z of the last solve, in row order."""
-    return _vector(_lib.landing3d_n100_duals, M, "duals")
+    return list(socp.values(_lib.landing3d_n100_duals, R, M))
 
 
 def var_r(k):
     """position [m] at stage `k` (0..=100) of the last solve, a tuple of 3; IndexError
     outside its stages."""
-    out = (R * 3)()
-    socp.check(_lib.landing3d_n100_var_r(k, out), "var_r")
-    return tuple(out)
+    return socp.value(socp.values(_lib.landing3d_n100_var_r, R, 3, k))
 
 
 def var_v(k):
     """velocity [m/s] at stage `k` (0..=100) of the last solve, a tuple of 3; IndexError
     outside its stages."""
-    out = (R * 3)()
-    socp.check(_lib.landing3d_n100_var_v(k, out), "var_v")
-    return tuple(out)
+    return socp.value(socp.values(_lib.landing3d_n100_var_v, R, 3, k))
 
 
 def var_eta(k):
     """log of the mass [ln kg] at stage `k` (0..=100) of the last solve; IndexError
     outside its stages."""
-    out = (R * 1)()
-    socp.check(_lib.landing3d_n100_var_eta(k, out), "var_eta")
-    return out[0]
+    return socp.value(socp.values(_lib.landing3d_n100_var_eta, R, 1, k))
 
 
 def var_u(k):
     """thrust acceleration T/m [m/s^2] at stage `k` (0..=99) of the last solve, a tuple of 3; IndexError
     outside its stages."""
-    out = (R * 3)()
-    socp.check(_lib.landing3d_n100_var_u(k, out), "var_u")
-    return tuple(out)
+    return socp.value(socp.values(_lib.landing3d_n100_var_u, R, 3, k))
 
 
 def var_sigma(k):
     """bound on |u| (thrust magnitude / mass) [m/s^2] at stage `k` (0..=99) of the last solve; IndexError
     outside its stages."""
-    out = (R * 1)()
-    socp.check(_lib.landing3d_n100_var_sigma(k, out), "var_sigma")
-    return out[0]
+    return socp.value(socp.values(_lib.landing3d_n100_var_sigma, R, 1, k))
 
 
 def out_final_mass():
     """Output `final_mass` [kg] of the last solve."""
-    out = (R * 1)()
-    socp.check(_lib.landing3d_n100_out_final_mass(out), "out_final_mass")
-    return out[0]
+    return socp.value(socp.values(_lib.landing3d_n100_out_final_mass, R, 1))
 
 
 def out_propellant():
     """Output `propellant` [kg] of the last solve."""
-    out = (R * 1)()
-    socp.check(_lib.landing3d_n100_out_propellant(out), "out_propellant")
-    return out[0]
+    return socp.value(socp.values(_lib.landing3d_n100_out_propellant, R, 1))
 
 
 def out_final_position():
     """Output `final_position` [m] of the last solve."""
-    out = (R * 3)()
-    socp.check(_lib.landing3d_n100_out_final_position(out), "out_final_position")
-    return tuple(out)
+    return socp.value(socp.values(_lib.landing3d_n100_out_final_position, R, 3))
 
 
 def out_final_velocity():
     """Output `final_velocity` [m/s] of the last solve."""
-    out = (R * 3)()
-    socp.check(_lib.landing3d_n100_out_final_velocity(out), "out_final_velocity")
-    return tuple(out)
+    return socp.value(socp.values(_lib.landing3d_n100_out_final_velocity, R, 3))
 
 
 def out_thrust(k):
     """Output `thrust` [N] at stage `k` (0..=99) of the last solve; IndexError outside them."""
-    out = (R * 1)()
-    socp.check(_lib.landing3d_n100_out_thrust(k, out), "out_thrust")
-    return out[0]
+    return socp.value(socp.values(_lib.landing3d_n100_out_thrust, R, 1, k))

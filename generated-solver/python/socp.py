@@ -151,6 +151,44 @@ def load(path=None):
     return _LIB
 
 
+def declare(fn, *argtypes):
+    """Declares the C function ``fn``'s arguments; every one returns an
+    int32 code."""
+    fn.argtypes = list(argtypes)
+    fn.restype = ctypes.c_int32
+    return fn
+
+
+def defaults(fn, struct):
+    """A ``struct`` that the C function ``fn`` fills (``<spec>_default_*``)."""
+    value = struct()
+    check(fn(ctypes.byref(value)), fn.__name__)
+    return value
+
+
+def solve(fn, params, settings):
+    """``fn`` (``<spec>_solve``) on ``params`` and ``settings`` (None: the
+    spec's): the figures, an ``Info``."""
+    info = Info()
+    code = fn(ctypes.byref(params), None if settings is None else ctypes.byref(settings), ctypes.byref(info))
+    if code < 0:
+        check(code, fn.__name__)
+    return info
+
+
+def values(fn, r, n, *stage):
+    """The ``n`` values of scalar type ``r`` that the accessor ``fn`` writes,
+    at ``stage`` when given: a ctypes array."""
+    out = (r * n)()
+    check(fn(*stage, out), fn.__name__)
+    return out
+
+
+def value(out):
+    """One value as a float, more as a tuple."""
+    return out[0] if len(out) == 1 else tuple(out)
+
+
 def check(code, what):
     """``code`` if it is ``OK``; else the error the C interface meant."""
     if code == OUT_OF_RANGE:

@@ -61,130 +61,86 @@ class Params(ctypes.Structure):
 
 _lib = socp.load()
 _P = ctypes.POINTER
-_lib.tiny_n3_default_params.argtypes = [_P(Params)]
-_lib.tiny_n3_default_params.restype = ctypes.c_int32
-_lib.tiny_n3_default_settings.argtypes = [_P(socp.Settings)]
-_lib.tiny_n3_default_settings.restype = ctypes.c_int32
-_lib.tiny_n3_solve.argtypes = [_P(Params), _P(socp.Settings), _P(socp.Info)]
-_lib.tiny_n3_solve.restype = ctypes.c_int32
-_lib.tiny_n3_primal.argtypes = [_P(R)]
-_lib.tiny_n3_primal.restype = ctypes.c_int32
-_lib.tiny_n3_slacks.argtypes = [_P(R)]
-_lib.tiny_n3_slacks.restype = ctypes.c_int32
-_lib.tiny_n3_duals.argtypes = [_P(R)]
-_lib.tiny_n3_duals.restype = ctypes.c_int32
-_lib.tiny_n3_var_r.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.tiny_n3_var_r.restype = ctypes.c_int32
-_lib.tiny_n3_var_v.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.tiny_n3_var_v.restype = ctypes.c_int32
-_lib.tiny_n3_var_u.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.tiny_n3_var_u.restype = ctypes.c_int32
-_lib.tiny_n3_var_s.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.tiny_n3_var_s.restype = ctypes.c_int32
-_lib.tiny_n3_out_effort.argtypes = [_P(R)]
-_lib.tiny_n3_out_effort.restype = ctypes.c_int32
-_lib.tiny_n3_out_peak_u.argtypes = [_P(R)]
-_lib.tiny_n3_out_peak_u.restype = ctypes.c_int32
-_lib.tiny_n3_out_speed.argtypes = [ctypes.c_size_t, _P(R)]
-_lib.tiny_n3_out_speed.restype = ctypes.c_int32
-
+socp.declare(_lib.tiny_n3_default_params, _P(Params))
+socp.declare(_lib.tiny_n3_default_settings, _P(socp.Settings))
+socp.declare(_lib.tiny_n3_solve, _P(Params), _P(socp.Settings), _P(socp.Info))
+socp.declare(_lib.tiny_n3_primal, _P(R))
+socp.declare(_lib.tiny_n3_slacks, _P(R))
+socp.declare(_lib.tiny_n3_duals, _P(R))
+socp.declare(_lib.tiny_n3_var_r, ctypes.c_size_t, _P(R))
+socp.declare(_lib.tiny_n3_var_v, ctypes.c_size_t, _P(R))
+socp.declare(_lib.tiny_n3_var_u, ctypes.c_size_t, _P(R))
+socp.declare(_lib.tiny_n3_var_s, ctypes.c_size_t, _P(R))
+socp.declare(_lib.tiny_n3_out_effort, _P(R))
+socp.declare(_lib.tiny_n3_out_peak_u, _P(R))
+socp.declare(_lib.tiny_n3_out_speed, ctypes.c_size_t, _P(R))
 
 
 def default_params():
     """The spec's default parameter values."""
-    p = Params()
-    socp.check(_lib.tiny_n3_default_params(ctypes.byref(p)), "default_params")
-    return p
+    return socp.defaults(_lib.tiny_n3_default_params, Params)
 
 
 def default_settings():
     """The spec's default settings (its `[options]` over the runtime's)."""
-    s = socp.Settings()
-    socp.check(_lib.tiny_n3_default_settings(ctypes.byref(s)), "default_settings")
-    return s
+    return socp.defaults(_lib.tiny_n3_default_settings, socp.Settings)
 
 
 def solve(params=None, settings=None):
     """Solves for `params` (None: the defaults) with `settings` (None: the
     spec's); the figures of the solve, a `socp.Info`."""
-    if params is None:
-        params = default_params()
-    info = socp.Info()
-    code = _lib.tiny_n3_solve(ctypes.byref(params), None if settings is None else ctypes.byref(settings), ctypes.byref(info))
-    if code < 0:
-        socp.check(code, "solve")
-    return info
-
-
-def _vector(f, n, what):
-    out = (R * n)()
-    socp.check(f(out), what)
-    return list(out)
+    return socp.solve(_lib.tiny_n3_solve, default_params() if params is None else params, settings)
 
 
 def primal():
     """The primal solution x of the last solve, in column order."""
-    return _vector(_lib.tiny_n3_primal, N, "primal")
+    return list(socp.values(_lib.tiny_n3_primal, R, N))
 
 
 def slacks():
     """The slacks s of the last solve, in row order."""
-    return _vector(_lib.tiny_n3_slacks, M, "slacks")
+    return list(socp.values(_lib.tiny_n3_slacks, R, M))
 
 
 def duals():
     """The duals z of the last solve, in row order."""
-    return _vector(_lib.tiny_n3_duals, M, "duals")
+    return list(socp.values(_lib.tiny_n3_duals, R, M))
 
 
 def var_r(k):
     """Variable `r` [m] at stage `k` (0..=3) of the last solve, a tuple of 2; IndexError
     outside its stages."""
-    out = (R * 2)()
-    socp.check(_lib.tiny_n3_var_r(k, out), "var_r")
-    return tuple(out)
+    return socp.value(socp.values(_lib.tiny_n3_var_r, R, 2, k))
 
 
 def var_v(k):
     """Variable `v` [m/s] at stage `k` (0..=3) of the last solve, a tuple of 2; IndexError
     outside its stages."""
-    out = (R * 2)()
-    socp.check(_lib.tiny_n3_var_v(k, out), "var_v")
-    return tuple(out)
+    return socp.value(socp.values(_lib.tiny_n3_var_v, R, 2, k))
 
 
 def var_u(k):
     """Variable `u` [m/s^2] at stage `k` (0..=2) of the last solve, a tuple of 2; IndexError
     outside its stages."""
-    out = (R * 2)()
-    socp.check(_lib.tiny_n3_var_u(k, out), "var_u")
-    return tuple(out)
+    return socp.value(socp.values(_lib.tiny_n3_var_u, R, 2, k))
 
 
 def var_s(k):
     """Variable `s` [m/s^2] at stage `k` (0..=2) of the last solve; IndexError
     outside its stages."""
-    out = (R * 1)()
-    socp.check(_lib.tiny_n3_var_s(k, out), "var_s")
-    return out[0]
+    return socp.value(socp.values(_lib.tiny_n3_var_s, R, 1, k))
 
 
 def out_effort():
     """Output `effort` [m/s] of the last solve."""
-    out = (R * 1)()
-    socp.check(_lib.tiny_n3_out_effort(out), "out_effort")
-    return out[0]
+    return socp.value(socp.values(_lib.tiny_n3_out_effort, R, 1))
 
 
 def out_peak_u():
     """Output `peak_u` [m/s^2] of the last solve."""
-    out = (R * 1)()
-    socp.check(_lib.tiny_n3_out_peak_u(out), "out_peak_u")
-    return out[0]
+    return socp.value(socp.values(_lib.tiny_n3_out_peak_u, R, 1))
 
 
 def out_speed(k):
     """Output `speed` [m/s] at stage `k` (0..=3) of the last solve; IndexError outside them."""
-    out = (R * 1)()
-    socp.check(_lib.tiny_n3_out_speed(k, out), "out_speed")
-    return out[0]
+    return socp.value(socp.values(_lib.tiny_n3_out_speed, R, 1, k))

@@ -231,14 +231,34 @@ impl CInfo {
     }
 }
 
-/// What a generated `<spec>_solve` returns: the status code of `i`, which
-/// is written to `out` when the caller gave one.
-pub fn report<T: Float>(out: Option<&mut CInfo>, i: &Info<T>) -> i32 {
-    let c = CInfo::from_info(i);
-    if let Some(o) = out {
+/// What a generated `<spec>_solve` does: `run` (the spec's solver, `None`
+/// when it is busy) on `params` with `settings` in the spec's scalar
+/// (NULL: `defaults`, the spec's) and the C progress callback, if one is
+/// set ([`socp_set_progress`]); returns the status code, also written to
+/// `info` when the caller gave one.
+pub fn solve<T: Float, P>(
+    params: Option<&P>,
+    settings: Option<&CSettings>,
+    info: Option<&mut CInfo>,
+    defaults: &Settings<T>,
+    run: impl FnOnce(&P, &Settings<T>) -> Option<Info<T>>,
+) -> i32 {
+    let Some(params) = params else { return NULL_ARGUMENT };
+    let mut settings = settings.map_or(*defaults, |s| s.to_settings(defaults));
+    settings.on_iteration = on_iteration();
+    let Some(i) = run(params, &settings) else { return BUSY };
+    let c = CInfo::from_info(&i);
+    if let Some(o) = info {
         *o = c;
     }
     c.status
+}
+
+/// `value` into `out`: `OK`, or `NULL_ARGUMENT` when there is no `out`.
+pub fn put<T>(out: Option<&mut T>, value: T) -> i32 {
+    let Some(out) = out else { return NULL_ARGUMENT };
+    *out = value;
+    OK
 }
 
 /// What a generated accessor returns: `got()` (the solver's value, `None`
@@ -246,12 +266,11 @@ pub fn report<T: Float>(out: Option<&mut CInfo>, i: &Info<T>) -> i32 {
 /// written to `out`, and the code saying whether it was. `got` is not
 /// called when `out` is NULL.
 pub fn write<T>(out: Option<&mut T>, got: impl FnOnce() -> Option<Option<T>>) -> i32 {
-    let Some(out) = out else { return NULL_ARGUMENT };
+    if out.is_none() {
+        return NULL_ARGUMENT;
+    }
     match got() {
-        Some(Some(v)) => {
-            *out = v;
-            OK
-        }
+        Some(Some(v)) => put(out, v),
         Some(None) => OUT_OF_RANGE,
         None => BUSY,
     }
@@ -288,7 +307,7 @@ pub extern "C" fn socp_set_progress(callback: Option<Progress>, user: *mut core:
 
 /// The `on_iteration` hook a C solve runs with: the C callback's
 /// trampoline when one is set.
-pub fn on_iteration() -> Option<fn(&Info<f64>)> {
+fn on_iteration() -> Option<fn(&Info<f64>)> {
     PROGRESS
         .with(|p| p.is_some())
         .unwrap_or(false)

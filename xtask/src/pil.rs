@@ -477,6 +477,13 @@ fn plant_link(ex: &Exchanges, rs: &LinkStats) -> String {
     )
 }
 
+/// The error that ended a flight's link: a broken transport or a refused
+/// state (a step given up, `NoAnswer`, is flown on the last plan and
+/// counted instead).
+fn lost(error: Option<RemoteError>) -> Option<RemoteError> {
+    error.filter(|e| !matches!(e, RemoteError::NoAnswer { .. }))
+}
+
 fn bit_identical(a: &Outcome, b: &Outcome) -> bool {
     a.end == b.end
         && figures(a)
@@ -642,14 +649,10 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     // controller running on.
     let mut again = Vec::new();
     for k in 2..=args.flights {
-        if guide
-            .inner
-            .error()
-            .is_some_and(|e| !matches!(e, RemoteError::NoAnswer { .. }))
-        {
+        if lost(guide.inner.error()).is_some() {
             break;
         }
-        guide.inner.restart();
+        guide.inner = guide.inner.restart();
         let wall = Instant::now();
         let o = flight::fly_with(&scenario, &mut guide.inner, &mut NoLog);
         let g = &guide.inner;
@@ -664,10 +667,8 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     let up = guide.inner.transport().up;
     let down = guide.inner.transport().down;
     let exit = guide.inner.transport_mut().inner.finish();
-    // A step given up (no answer after every attempt) is flown on the last
-    // plan and counted; the landing checks below judge the flight. A
-    // broken transport or a refused state is the end.
-    if let Some(e) = error.filter(|e| !matches!(e, RemoteError::NoAnswer { .. })) {
+    // the landing checks below judge a flight with steps given up
+    if let Some(e) = lost(error) {
         let detail = guide.inner.transport().inner.closed.clone().unwrap_or_default();
         return Err(Failure::Failed(format!(
             "the PIL flight lost its controller: {e} {detail} (link: {}) (raise --timeout, or run the image by hand: \
@@ -676,7 +677,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         )));
     }
     for (k, _, ex, rs, e) in &again {
-        if let Some(e) = e.filter(|e| !matches!(e, RemoteError::NoAnswer { .. })) {
+        if let Some(e) = lost(*e) {
             return Err(Failure::Failed(format!(
                 "flight {k} (after the simulation board's restart) lost its controller: {e} (link: {})",
                 plant_link(ex, rs)

@@ -14,6 +14,7 @@ use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
 use super::expr::idx;
+use crate::params::ParamDecl;
 use crate::template::{ProblemTemplate, Scalar};
 
 /// C keywords that are not Rust's, which a parameter may be named: the
@@ -60,6 +61,62 @@ fn with_unit(doc: &Option<String>, fallback: String, unit: &Option<String>) -> S
     text
 }
 
+/// A parameter's array dimensions, outermost first, as `Params` stores it:
+/// none for a scalar, `[dim]` for a vector, `[stages]` or `[stages, dim]`
+/// for one value per stage.
+fn param_shape(d: &ParamDecl) -> Vec<usize> {
+    let scalar = d.dim == 1 && !d.is_vector;
+    match (d.stages, scalar) {
+        (Some(s), true) => vec![s.len()],
+        (Some(s), false) => vec![s.len(), d.dim],
+        (None, true) => Vec::new(),
+        (None, false) => vec![d.dim],
+    }
+}
+
+/// A parameter's allowed range, in ASCII: `a to b`, `>= a` or `<= b`.
+fn allowed_range(d: &ParamDecl) -> Option<String> {
+    match (d.min, d.max) {
+        (Some(a), Some(b)) => Some(format!("{a} to {b}")),
+        (Some(a), None) => Some(format!(">= {a}")),
+        (None, Some(b)) => Some(format!("<= {b}")),
+        (None, None) => None,
+    }
+}
+
+/// The Rust type of a value of `len` components: `R` or `[R; len]`.
+fn value_type(len: usize) -> TokenStream {
+    if len == 1 {
+        quote!(R)
+    } else {
+        let d = idx(len);
+        quote!([R; #d])
+    }
+}
+
+/// One accessor of the C interface: `sym` reads the solver's `name`, by
+/// stage when `staged`.
+fn accessor(sym: &str, name: &str, len: usize, staged: bool, doc: &str) -> TokenStream {
+    let (sym, name, ty) = (format_ident!("{sym}"), format_ident!("{name}"), value_type(len));
+    if staged {
+        quote! {
+            #[doc = #doc]
+            #[unsafe(no_mangle)]
+            pub extern "C" fn #sym(k: usize, out: Option<&mut #ty>) -> i32 {
+                capi::write(out, || SOLVER.with(|s| s.#name(k)))
+            }
+        }
+    } else {
+        quote! {
+            #[doc = #doc]
+            #[unsafe(no_mangle)]
+            pub extern "C" fn #sym(out: Option<&mut #ty>) -> i32 {
+                capi::write(out, || SOLVER.with(|s| Some(s.#name())))
+            }
+        }
+    }
+}
+
 /// `capi.rs` of the spec's module.
 pub fn rust(t: &ProblemTemplate) -> TokenStream {
     let p = &t.name;
@@ -68,60 +125,22 @@ pub fn rust(t: &ProblemTemplate) -> TokenStream {
     let (primal, slacks, duals) = (f("primal"), f("slacks"), f("duals"));
     let mut accessors = TokenStream::new();
     for v in &t.vars {
-        let sym = format_ident!("{p}_var_{}", v.name);
-        let name = format_ident!("{}", v.name);
-        let ty = if v.dim == 1 {
-            quote!(R)
-        } else {
-            let d = idx(v.dim);
-            quote!([R; #d])
-        };
-        let docs = format!(
+        let doc = format!(
             " `{}` at stage `k` ({}) of the last solve into `out`: `OK`, or `OUT_OF_RANGE` outside its stages.",
             v.name, v.stages
         );
-        accessors.extend(quote! {
-            #[doc = #docs]
-            #[unsafe(no_mangle)]
-            pub extern "C" fn #sym(k: usize, out: Option<&mut #ty>) -> i32 {
-                capi::write(out, || SOLVER.with(|s| s.#name(k)))
-            }
-        });
+        accessors.extend(accessor(&format!("{p}_var_{}", v.name), &v.name, v.dim, true, &doc));
     }
     for o in &t.outputs {
-        let sym = format_ident!("{p}_out_{}", o.name);
-        let name = format_ident!("{}", o.name);
-        let ty = if o.exprs.len() == 1 {
-            quote!(R)
-        } else {
-            let d = idx(o.exprs.len());
-            quote!([R; #d])
+        let doc = match o.stages {
+            Some(s) => format!(
+                " Output `{}` at stage `k` ({s}) of the last solve into `out`: `OK`, or `OUT_OF_RANGE` outside its stages.",
+                o.name
+            ),
+            None => format!(" Output `{}` of the last solve into `out`.", o.name),
         };
-        match o.stages {
-            Some(s) => {
-                let docs = format!(
-                    " Output `{}` at stage `k` ({s}) of the last solve into `out`: `OK`, or `OUT_OF_RANGE` outside its stages.",
-                    o.name
-                );
-                accessors.extend(quote! {
-                    #[doc = #docs]
-                    #[unsafe(no_mangle)]
-                    pub extern "C" fn #sym(k: usize, out: Option<&mut #ty>) -> i32 {
-                        capi::write(out, || SOLVER.with(|s| s.#name(k)))
-                    }
-                });
-            }
-            None => {
-                let docs = format!(" Output `{}` of the last solve into `out`.", o.name);
-                accessors.extend(quote! {
-                    #[doc = #docs]
-                    #[unsafe(no_mangle)]
-                    pub extern "C" fn #sym(out: Option<&mut #ty>) -> i32 {
-                        capi::write(out, || SOLVER.with(|s| Some(s.#name())))
-                    }
-                });
-            }
-        }
+        let sym = format!("{p}_out_{}", o.name);
+        accessors.extend(accessor(&sym, &o.name, o.exprs.len(), o.stages.is_some(), &doc));
     }
     let head = format!(
         " The C interface of `{p}`, declared by `generated-solver/include/{p}.h`: one\n solver, a static in `.bss`, reached by the functions below (see `crate::capi`).\n\n `unsafe_code` is allowed for `#[unsafe(no_mangle)]` alone, which asks that no\n other symbol has the name: every name here starts with the spec's, which no\n other module's does. C's pointers arrive as `Option<&T>` / `Option<&mut T>`\n (NULL is `None`): references C's caller promises valid, aligned and not\n aliased for the call, as the header says."
@@ -140,17 +159,13 @@ pub fn rust(t: &ProblemTemplate) -> TokenStream {
         /// The spec's default parameter values into `out`.
         #[unsafe(no_mangle)]
         pub extern "C" fn #default_params(out: Option<&mut Params>) -> i32 {
-            let Some(out) = out else { return capi::NULL_ARGUMENT };
-            *out = Params::DEFAULT;
-            capi::OK
+            capi::put(out, Params::DEFAULT)
         }
 
         /// The spec's default settings (its `[options]` over the runtime's) into `out`.
         #[unsafe(no_mangle)]
         pub extern "C" fn #default_settings(out: Option<&mut CSettings>) -> i32 {
-            let Some(out) = out else { return capi::NULL_ARGUMENT };
-            *out = CSettings::from_settings(&SETTINGS);
-            capi::OK
+            capi::put(out, CSettings::from_settings(&SETTINGS))
         }
 
         /// Solves for `params` with `settings` (NULL: the spec's defaults);
@@ -158,13 +173,7 @@ pub fn rust(t: &ProblemTemplate) -> TokenStream {
         /// another call is inside the solver, `NULL_ARGUMENT` without params.
         #[unsafe(no_mangle)]
         pub extern "C" fn #solve(params: Option<&Params>, settings: Option<&CSettings>, info: Option<&mut CInfo>) -> i32 {
-            let Some(params) = params else { return capi::NULL_ARGUMENT };
-            let mut settings = settings.map_or(SETTINGS, |s| s.to_settings(&SETTINGS));
-            settings.on_iteration = capi::on_iteration();
-            match SOLVER.with(|s| s.solve(params, &settings)) {
-                Some(i) => capi::report(info, &i),
-                None => capi::BUSY,
-            }
+            capi::solve(params, settings, info, &SETTINGS, |p, s| SOLVER.with(|v| v.solve(p, s)))
         }
 
         /// The primal solution x of the last solve into `out` (`N` values).
@@ -245,20 +254,11 @@ pub fn header(t: &ProblemTemplate, generated_by: &str, n: usize, m: usize) -> St
         if let Some(s) = d.stages {
             text.push_str(&format!("\nOne value per stage {s}: index k - {}.", s.first));
         }
-        match (d.min, d.max) {
-            (Some(a), Some(b)) => text.push_str(&format!("\nAllowed range: {a} to {b}.")),
-            (Some(a), None) => text.push_str(&format!("\nAllowed range: >= {a}.")),
-            (None, Some(b)) => text.push_str(&format!("\nAllowed range: <= {b}.")),
-            (None, None) => {}
+        if let Some(range) = allowed_range(d) {
+            text.push_str(&format!("\nAllowed range: {range}."));
         }
         c_doc(&mut h, "    ", &text);
-        let scalar_field = d.dim == 1 && !d.is_vector;
-        let dims = match d.stages {
-            Some(s) if scalar_field => format!("[{}]", s.len()),
-            Some(s) => format!("[{}][{}]", s.len(), d.dim),
-            None if scalar_field => String::new(),
-            None => format!("[{}]", d.dim),
-        };
+        let dims: String = param_shape(d).iter().map(|n| format!("[{n}]")).collect();
         let _ = writeln!(h, "    {r} {}{dims};", c_field(&d.name));
     }
     let _ = writeln!(h, "}} {p}_params;");
@@ -396,11 +396,8 @@ pub fn python(t: &ProblemTemplate, generated_by: &str, n: usize, m: usize) -> St
         if let Some(s) = d.stages {
             text.push_str(&format!("; one value per stage {s} (index k - {})", s.first));
         }
-        match (d.min, d.max) {
-            (Some(a), Some(b)) => text.push_str(&format!("; allowed range {a} to {b}")),
-            (Some(a), None) => text.push_str(&format!("; allowed range >= {a}")),
-            (None, Some(b)) => text.push_str(&format!("; allowed range <= {b}")),
-            (None, None) => {}
+        if let Some(range) = allowed_range(d) {
+            text.push_str(&format!("; allowed range {range}"));
         }
         doc.push_str(&format!("\n{}: {text}.", d.name));
     }
@@ -412,13 +409,11 @@ pub fn python(t: &ProblemTemplate, generated_by: &str, n: usize, m: usize) -> St
     let _ = writeln!(h);
     let _ = writeln!(h, "    _fields_ = [");
     for d in &t.params {
-        let scalar_field = d.dim == 1 && !d.is_vector;
-        let ty = match d.stages {
-            Some(s) if scalar_field => format!("R * {}", s.len()),
-            Some(s) => format!("(R * {}) * {}", d.dim, s.len()),
-            None if scalar_field => "R".to_owned(),
-            None => format!("R * {}", d.dim),
-        };
+        // ctypes nests arrays innermost first: (R * dim) * stages
+        let ty = param_shape(d).iter().rev().fold("R".to_owned(), |ty, n| {
+            let inner = if ty.contains('*') { format!("({ty})") } else { ty };
+            format!("{inner} * {n}")
+        });
         let _ = writeln!(h, "        (\"{}\", {ty}),", d.name);
     }
     let _ = writeln!(h, "    ]");
@@ -426,18 +421,17 @@ pub fn python(t: &ProblemTemplate, generated_by: &str, n: usize, m: usize) -> St
     let _ = writeln!(h);
     let _ = writeln!(h, "_lib = socp.load()");
     let _ = writeln!(h, "_P = ctypes.POINTER");
-    let mut sig = |f: &str, args: &str| {
-        let _ = writeln!(h, "_lib.{p}_{f}.argtypes = [{args}]");
-        let _ = writeln!(h, "_lib.{p}_{f}.restype = ctypes.c_int32");
+    let mut declare = |f: &str, args: &str| {
+        let _ = writeln!(h, "socp.declare(_lib.{p}_{f}, {args})");
     };
-    sig("default_params", "_P(Params)");
-    sig("default_settings", "_P(socp.Settings)");
-    sig("solve", "_P(Params), _P(socp.Settings), _P(socp.Info)");
+    declare("default_params", "_P(Params)");
+    declare("default_settings", "_P(socp.Settings)");
+    declare("solve", "_P(Params), _P(socp.Settings), _P(socp.Info)");
     for f in ["primal", "slacks", "duals"] {
-        sig(f, "_P(R)");
+        declare(f, "_P(R)");
     }
     for v in &t.vars {
-        sig(&format!("var_{}", v.name), "ctypes.c_size_t, _P(R)");
+        declare(&format!("var_{}", v.name), "ctypes.c_size_t, _P(R)");
     }
     for o in &t.outputs {
         let args = if o.stages.is_some() {
@@ -445,107 +439,73 @@ pub fn python(t: &ProblemTemplate, generated_by: &str, n: usize, m: usize) -> St
         } else {
             "_P(R)"
         };
-        sig(&format!("out_{}", o.name), args);
+        declare(&format!("out_{}", o.name), args);
     }
-    let _ = writeln!(h);
     let _ = write!(
         h,
         r#"
 
 def default_params():
     """The spec's default parameter values."""
-    p = Params()
-    socp.check(_lib.{p}_default_params(ctypes.byref(p)), "default_params")
-    return p
+    return socp.defaults(_lib.{p}_default_params, Params)
 
 
 def default_settings():
     """The spec's default settings (its `[options]` over the runtime's)."""
-    s = socp.Settings()
-    socp.check(_lib.{p}_default_settings(ctypes.byref(s)), "default_settings")
-    return s
+    return socp.defaults(_lib.{p}_default_settings, socp.Settings)
 
 
 def solve(params=None, settings=None):
     """Solves for `params` (None: the defaults) with `settings` (None: the
     spec's); the figures of the solve, a `socp.Info`."""
-    if params is None:
-        params = default_params()
-    info = socp.Info()
-    code = _lib.{p}_solve(ctypes.byref(params), None if settings is None else ctypes.byref(settings), ctypes.byref(info))
-    if code < 0:
-        socp.check(code, "solve")
-    return info
-
-
-def _vector(f, n, what):
-    out = (R * n)()
-    socp.check(f(out), what)
-    return list(out)
+    return socp.solve(_lib.{p}_solve, default_params() if params is None else params, settings)
 
 
 def primal():
     """The primal solution x of the last solve, in column order."""
-    return _vector(_lib.{p}_primal, N, "primal")
+    return list(socp.values(_lib.{p}_primal, R, N))
 
 
 def slacks():
     """The slacks s of the last solve, in row order."""
-    return _vector(_lib.{p}_slacks, M, "slacks")
+    return list(socp.values(_lib.{p}_slacks, R, M))
 
 
 def duals():
     """The duals z of the last solve, in row order."""
-    return _vector(_lib.{p}_duals, M, "duals")
+    return list(socp.values(_lib.{p}_duals, R, M))
 "#
     );
-    let value = |len: usize| {
-        if len == 1 {
-            "out[0]".to_owned()
-        } else {
-            "tuple(out)".to_owned()
-        }
+    // one accessor: `def name(k)` (staged) or `def name()`, a float or a tuple
+    let mut accessor = |name: &str, len: usize, staged: bool, doc: &str| {
+        let (arg, call) = if staged { ("k", "k") } else { ("", "") };
+        let _ = write!(
+            h,
+            "\n\ndef {name}({arg}):\n    \"\"\"{doc}\"\"\"\n    return socp.value(socp.values(_lib.{p}_{name}, R, {len}{sep}{call}))\n",
+            doc = py_text(doc),
+            sep = if staged { ", " } else { "" },
+        );
     };
     for v in &t.vars {
         let text = with_unit(&v.doc, format!("Variable `{}`", v.name), &v.unit);
-        let _ = write!(
-            h,
-            "\n\ndef var_{name}(k):\n    \"\"\"{doc} at stage `k` ({st}) of the last solve{shape}; IndexError\n    outside its stages.\"\"\"\n    out = (R * {dim})()\n    socp.check(_lib.{p}_var_{name}(k, out), \"var_{name}\")\n    return {ret}\n",
-            name = v.name,
-            doc = py_text(&text),
-            st = v.stages,
-            shape = if v.dim == 1 {
-                String::new()
-            } else {
-                format!(", a tuple of {}", v.dim)
-            },
-            dim = v.dim,
-            ret = value(v.dim),
+        let shape = if v.dim == 1 {
+            String::new()
+        } else {
+            format!(", a tuple of {}", v.dim)
+        };
+        let doc = format!(
+            "{text} at stage `k` ({}) of the last solve{shape}; IndexError\n    outside its stages.",
+            v.stages
         );
+        accessor(&format!("var_{}", v.name), v.dim, true, &doc);
     }
     for o in &t.outputs {
         let text = with_unit(&o.doc, format!("Output `{}`", o.name), &o.unit);
-        let len = o.exprs.len();
-        match o.stages {
-            Some(s) => {
-                let _ = write!(
-                    h,
-                    "\n\ndef out_{name}(k):\n    \"\"\"{doc} at stage `k` ({s}) of the last solve; IndexError outside them.\"\"\"\n    out = (R * {len})()\n    socp.check(_lib.{p}_out_{name}(k, out), \"out_{name}\")\n    return {ret}\n",
-                    name = o.name,
-                    doc = py_text(&text),
-                    ret = value(len),
-                );
-            }
-            None => {
-                let _ = write!(
-                    h,
-                    "\n\ndef out_{name}():\n    \"\"\"{doc} of the last solve.\"\"\"\n    out = (R * {len})()\n    socp.check(_lib.{p}_out_{name}(out), \"out_{name}\")\n    return {ret}\n",
-                    name = o.name,
-                    doc = py_text(&text),
-                    ret = value(len),
-                );
-            }
-        }
+        let doc = match o.stages {
+            Some(s) => format!("{text} at stage `k` ({s}) of the last solve; IndexError outside them."),
+            None => format!("{text} of the last solve."),
+        };
+        accessor(&format!("out_{}", o.name), o.exprs.len(), o.stages.is_some(), &doc);
     }
     h
 }
@@ -633,7 +593,7 @@ mod tests {
         }
         for sym in ["tiny_n3_var_u", "tiny_n3_out_speed", "tiny_n3_solve", "tiny_n3_primal"] {
             assert!(
-                g.python.contains(&format!("_lib.{sym}.argtypes")),
+                g.python.contains(&format!("socp.declare(_lib.{sym}, ")),
                 "{sym} has no argtypes"
             );
         }

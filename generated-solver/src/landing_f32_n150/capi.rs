@@ -17,16 +17,12 @@ static SOLVER: Slot<Solver> = Slot::new(Solver::new());
 /// The spec's default parameter values into `out`.
 #[unsafe(no_mangle)]
 pub extern "C" fn landing_f32_n150_default_params(out: Option<&mut Params>) -> i32 {
-    let Some(out) = out else { return capi::NULL_ARGUMENT };
-    *out = Params::DEFAULT;
-    capi::OK
+    capi::put(out, Params::DEFAULT)
 }
 /// The spec's default settings (its `[options]` over the runtime's) into `out`.
 #[unsafe(no_mangle)]
 pub extern "C" fn landing_f32_n150_default_settings(out: Option<&mut CSettings>) -> i32 {
-    let Some(out) = out else { return capi::NULL_ARGUMENT };
-    *out = CSettings::from_settings(&SETTINGS);
-    capi::OK
+    capi::put(out, CSettings::from_settings(&SETTINGS))
 }
 /// Solves for `params` with `settings` (NULL: the spec's defaults);
 /// the status code, also in `info` unless that is NULL; `BUSY` while
@@ -37,13 +33,7 @@ pub extern "C" fn landing_f32_n150_solve(
     settings: Option<&CSettings>,
     info: Option<&mut CInfo>,
 ) -> i32 {
-    let Some(params) = params else { return capi::NULL_ARGUMENT };
-    let mut settings = settings.map_or(SETTINGS, |s| s.to_settings(&SETTINGS));
-    settings.on_iteration = capi::on_iteration();
-    match SOLVER.with(|s| s.solve(params, &settings)) {
-        Some(i) => capi::report(info, &i),
-        None => capi::BUSY,
-    }
+    capi::solve(params, settings, info, &SETTINGS, |p, s| SOLVER.with(|v| v.solve(p, s)))
 }
 /// The primal solution x of the last solve into `out` (`N` values).
 #[unsafe(no_mangle)]
